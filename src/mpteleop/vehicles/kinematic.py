@@ -1,0 +1,45 @@
+"""A kinematic vehicle: it is exactly where the reference says (perfect tracking)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from mpteleop.vehicles.base import VehicleState
+
+
+class KinematicVehicle:
+    """Executes the selected primitives exactly: its state is the reference itself.
+
+    Use it for fast studies and tests; the reference passed to :meth:`step` must be the
+    one evaluated at ``t + dt`` (the state after the step). Ground robots and quadrotors
+    alike (the reference is 3-D; ground robots keep z constant).
+    """
+
+    def __init__(self) -> None:
+        self._state: VehicleState | None = None
+
+    @property
+    def state(self) -> VehicleState:
+        if self._state is None:
+            raise RuntimeError("call reset() before using the vehicle")
+        return self._state
+
+    def reset(self, position: np.ndarray, yaw: float, *, seed: int | None = None) -> VehicleState:
+        position = np.asarray(position, dtype=float).reshape(3)
+        if not np.all(np.isfinite(position)) or not np.isfinite(yaw):
+            raise ValueError("start position and yaw must be finite")
+        self._state = VehicleState(0.0, position.copy(), np.zeros(3), float(yaw), 0.0)
+        return self._state
+
+    def step(self, t: float, dt: float, reference: dict[str, np.ndarray]) -> VehicleState:
+        """Jump to ``reference`` (the flat output at ``t + dt``)."""
+        if self._state is None:
+            raise RuntimeError("call reset() before step()")
+        self._state = VehicleState(
+            t + dt,
+            np.array(reference["x"], dtype=float),
+            np.array(reference["x_dot"], dtype=float),
+            float(reference["yaw"]),
+            float(reference["yaw_dot"]),
+        )
+        return self._state
