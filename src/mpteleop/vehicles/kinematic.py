@@ -10,8 +10,9 @@ from mpteleop.vehicles.base import VehicleState
 class KinematicVehicle:
     """Executes the selected primitives exactly: its state is the reference itself.
 
-    Use it for fast studies and tests; the reference passed to :meth:`step` must be the
-    one evaluated at ``t + dt`` (the state after the step). Ground robots and quadrotors
+    Use it for fast studies and tests. ``reference`` is either a callable
+    ``reference(t) -> flat-output dict`` (evaluated at ``t + dt``: the state after the step)
+    or a flat-output dict already evaluated at ``t + dt``. Ground robots and quadrotors
     alike (the reference is 3-D; ground robots keep z constant).
     """
 
@@ -31,10 +32,12 @@ class KinematicVehicle:
         self._state = VehicleState(0.0, position.copy(), np.zeros(3), float(yaw), 0.0)
         return self._state
 
-    def step(self, t: float, dt: float, reference: dict[str, np.ndarray]) -> VehicleState:
-        """Jump to ``reference`` (the flat output at ``t + dt``)."""
+    def step(self, t: float, dt: float, reference) -> VehicleState:
+        """Jump to the reference at ``t + dt``."""
         if self._state is None:
             raise RuntimeError("call reset() before step()")
+        if callable(reference):
+            reference = reference(t + dt)
         self._state = VehicleState(
             t + dt,
             np.array(reference["x"], dtype=float),

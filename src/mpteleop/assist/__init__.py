@@ -1,0 +1,17 @@
+"""Assistance policies: raw stick input → a primitive of the library."""
+
+from mpteleop.assist.base import AssistPolicy, PolicyContext, Selection
+from mpteleop.assist.direct import DirectPolicy
+from mpteleop.assist.lowpass import LowPassPolicy
+from mpteleop.assist.selector import check_stick, select_in_set, select_per_axis
+
+__all__ = [
+    "AssistPolicy",
+    "DirectPolicy",
+    "LowPassPolicy",
+    "PolicyContext",
+    "Selection",
+    "check_stick",
+    "select_in_set",
+    "select_per_axis",
+]

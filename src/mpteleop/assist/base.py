@@ -1,0 +1,75 @@
+"""The policy interface: (time, raw input, vehicle state) → selected primitive."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Protocol, runtime_checkable
+
+import numpy as np
+
+from mpteleop.primitives.kinematics import MotionState
+from mpteleop.primitives.library import ForwardArcLibrary
+
+if TYPE_CHECKING:  # vehicles sit above assist in the layering; type only
+    from mpteleop.vehicles.base import VehicleState
+
+
+@dataclass(frozen=True)
+class PolicyContext:
+    """What a policy may look at when it decides.
+
+    Attributes
+    ----------
+    library : ForwardArcLibrary
+    state : MotionState
+        The reference trajectory's anchor moved to the decision time.
+    current_index : int
+        Library index being executed (−1: stop command, −2: initial state).
+    vehicle : VehicleState or None
+        The observed vehicle state, if the caller has one.
+    """
+
+    library: ForwardArcLibrary
+    state: MotionState
+    current_index: int
+    vehicle: VehicleState | None = None  # noqa: F821
+
+
+@dataclass(frozen=True)
+class Selection:
+    """A policy's decision.
+
+    Attributes
+    ----------
+    index : int
+        Flat library index of the selected primitive.
+    candidates : ndarray of int, or None
+        Flat indices that were available (None: the full library).
+    n_candidates : int
+        Size of the available set.
+    info : dict
+        Policy-specific diagnostics (e.g. belief statistics).
+    """
+
+    index: int
+    candidates: np.ndarray | None
+    n_candidates: int
+    info: dict = field(default_factory=dict)
+
+
+@runtime_checkable
+class AssistPolicy(Protocol):
+    """Maps raw stick input to a primitive. Called by the loop at every input tick.
+
+    ``stick`` is the latest valid, clamped reading (q,) in stick units; ``new_input``
+    says whether it is a new input event. Return None to keep the current primitive
+    (the loop keeps ``a_{t+1} = a_t``).
+    """
+
+    name: str
+
+    def reset(self, library: ForwardArcLibrary, *, seed: int | None = None) -> None: ...
+
+    def select(
+        self, t: float, stick: np.ndarray, new_input: bool, context: PolicyContext
+    ) -> Selection | None: ...

@@ -1,0 +1,28 @@
+"""No assistance: the nearest primitive of the full library to the raw input."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from mpteleop.assist.base import PolicyContext, Selection
+from mpteleop.assist.selector import select_per_axis
+from mpteleop.primitives.library import ForwardArcLibrary
+
+
+class DirectPolicy:
+    """Eq. (16) over the whole library; the operator's input passes through unchanged
+    up to the grid resolution."""
+
+    name = "direct"
+
+    def __init__(self) -> None:
+        self.library: ForwardArcLibrary | None = None
+
+    def reset(self, library: ForwardArcLibrary, *, seed: int | None = None) -> None:
+        self.library = library
+
+    def select(self, t: float, stick: np.ndarray, new_input: bool, context: PolicyContext):
+        if not new_input:
+            return None
+        lib = context.library
+        return Selection(select_per_axis(lib.space, stick), None, lib.size)

@@ -1,0 +1,57 @@
+"""The selector of Eq. (16): the available primitive nearest to the raw input.
+
+Distance is Euclidean in normalised stick units (each axis scaled to [-1, 1]), so axes
+with different physical units weigh equally. Ties go to the lowest flat library index.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from mpteleop.actions import ActionSpace
+
+
+def check_stick(space: ActionSpace, stick) -> np.ndarray:
+    """Validate a stick reading: shape (q,) → float array; ValueError otherwise."""
+    arr = np.asarray(stick, dtype=float)
+    if arr.shape == () and space.ndim == 1:
+        arr = arr.reshape(1)
+    if arr.shape != (space.ndim,):
+        raise ValueError(
+            f"stick reading must have shape ({space.ndim},) for axes {space.names}, "
+            f"got shape {arr.shape}"
+        )
+    return arr
+
+
+def select_in_set(space: ActionSpace, stick: np.ndarray, candidates: np.ndarray) -> int:
+    """Flat index in ``candidates`` (any flat indices) nearest to ``stick`` (q,)."""
+    stick = check_stick(space, stick)
+    cand = np.unique(np.asarray(candidates, dtype=np.intp))  # sorted: ties → lowest
+    if cand.size == 0:
+        raise ValueError("the candidate set is empty")
+    dist2 = np.sum((space.normalized(cand) - stick) ** 2, axis=1)
+    return int(cand[np.argmin(dist2)])
+
+
+def select_per_axis(
+    space: ActionSpace, stick: np.ndarray, candidates: Sequence[np.ndarray] | None = None
+) -> int:
+    """Nearest primitive when the available set is a product of per-axis index sets.
+
+    For a product set, the Euclidean nearest point is the per-axis nearest value, so
+    each axis is searched alone (``candidates[d]``: grid indices of axis d; None: all).
+    """
+    stick = check_stick(space, stick)
+    multi = np.empty(space.ndim, dtype=np.intp)
+    for d, grid in enumerate(space.grids):
+        if candidates is None or candidates[d] is None:
+            idx = np.arange(grid.n)
+        else:
+            idx = np.unique(np.asarray(candidates[d], dtype=np.intp))
+            if idx.size == 0:
+                raise ValueError(f"the candidate set of axis {grid.name!r} is empty")
+        multi[d] = idx[np.argmin(np.abs(grid.normalized_values[idx] - stick[d]))]
+    return int(space.ravel(multi))

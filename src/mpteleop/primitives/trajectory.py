@@ -1,0 +1,84 @@
+"""The executed trajectory: primitives concatenated at switch times (Fig. 3c)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from mpteleop.primitives.kinematics import MotionState, advance, evaluate
+
+
+@dataclass(frozen=True)
+class Segment:
+    """One executed primitive: from ``state.t`` until the next switch.
+
+    ``index`` is the library index (−1 for the stop command, −2 for the initial state).
+    """
+
+    state: MotionState
+    index: int
+
+
+class Trajectory:
+    """Snap-continuous concatenation of forward-arc primitives.
+
+    Parameters
+    ----------
+    start : MotionState
+        Initial anchor.
+    transition_time : float
+        Blend time τ of every switch, s.
+    """
+
+    def __init__(self, start: MotionState, transition_time: float) -> None:
+        if not (np.isfinite(transition_time) and transition_time > 0):
+            raise ValueError(f"transition_time must be > 0 s, got {transition_time}")
+        self.tau = float(transition_time)
+        self.segments: list[Segment] = [Segment(start, -2)]
+
+    @property
+    def state(self) -> MotionState:
+        """The latest anchor."""
+        return self.segments[-1].state
+
+    def state_at(self, t: float) -> MotionState:
+        """Anchor moved forward to ``t`` (≥ latest switch), without switching."""
+        return advance(self.state, t - self.state.t, self.tau)
+
+    def switch(self, t: float, command: np.ndarray, index: int) -> MotionState:
+        """Start the primitive of ``command`` (3,) at time ``t`` ≥ the last switch."""
+        if t < self.state.t:
+            raise ValueError(f"switch at t={t} s precedes the last switch at {self.state.t} s")
+        new = advance(self.state, t - self.state.t, self.tau, command)
+        self.segments.append(Segment(new, int(index)))
+        return new
+
+    def flat_output(self, t: float) -> dict[str, np.ndarray]:
+        """Flat-output reference at one time ``t`` (s), shapes (3,) and scalars."""
+        seg = self._segment_for(t)
+        out = evaluate(seg.state, None, np.array([t - seg.state.t]), self.tau, order=4)
+        return {k: (v[0, 0].copy() if v.ndim == 3 else float(v[0, 0])) for k, v in out.items()}
+
+    def sample(self, times: np.ndarray, order: int = 4) -> dict[str, np.ndarray]:
+        """Flat outputs at sorted times (M,), arrays (M, 3) / (M,)."""
+        times = np.asarray(times, dtype=float)
+        if times.ndim != 1 or np.any(np.diff(times) < 0):
+            raise ValueError("times must be a sorted 1-D array")
+        starts = np.array([s.state.t for s in self.segments])
+        which = np.searchsorted(starts, times, side="right") - 1
+        if np.any(which < 0):
+            raise ValueError("cannot sample before the start of the trajectory")
+        parts: dict[str, list[np.ndarray]] = {}
+        for j in np.unique(which):
+            st = self.segments[j].state
+            out = evaluate(st, None, times[which == j] - st.t, self.tau, order)
+            for k, v in out.items():
+                parts.setdefault(k, []).append(v[0])
+        return {k: np.concatenate(v) for k, v in parts.items()}
+
+    def _segment_for(self, t: float) -> Segment:
+        for seg in reversed(self.segments):
+            if seg.state.t <= t:
+                return seg
+        raise ValueError(f"t={t} s precedes the start of the trajectory")
