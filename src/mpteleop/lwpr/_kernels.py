@@ -1,0 +1,652 @@
+"""Numba kernels of the LWPR estimator (private).
+
+All receptive-field (RF) state of one output dimension ("sub-model") lives in six
+preallocated arrays whose first axis is the RF slot (capacity ``K``); the first ``nrf``
+slots are in use.  Coordinates are *normalised* (``x / norm_in``, ``y / norm_out``).
+
+==========  =====================  ==========================================================
+array       shape                  contents (index constants below)
+==========  =====================  ==========================================================
+``mats``    (K, 5, d, d)           M (upper Cholesky factor, D = MᵀM), D, alpha (learning
+                                   rates), b = log(alpha) and h (meta-learning memory)
+``proj``    (K, 4, d, d)           per projection r (3rd axis): SXresYres, U, P, SSXres
+``pvec``    (K, 10, d)             per projection r: beta, SSs2, SSYres, H, r, sum_w,
+                                   sum_e_cv2, n_data, lambda, s
+``xvec``    (K, 3, d)              centre c, weighted input mean, weighted input variance
+``scal``    (K, 4)                 beta0, sum_e2, SSp, trustworthy (0/1)
+``nreg``    (K,) int64             number of PLS projections in use (1 … d)
+==========  =====================  ==========================================================
+
+Parameters are passed as a float vector ``fp`` and an int vector ``ip`` (indices below);
+``init`` is (3, d, d): init_D, init_M, init_alpha.
+
+The kernels implement Vijayakumar, D'Souza & Schaal (2005) with the numerical safety
+heuristics of the reference C library (Klanke & Vijayakumar); see ``docs/lwpr.md``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+# -- layout constants (module globals are compile-time constants for numba) --------------
+M_M, M_D, M_ALPHA, M_B, M_H = 0, 1, 2, 3, 4
+N_MATS = 5
+P_SXY, P_U, P_P, P_SXR = 0, 1, 2, 3
+N_PROJ = 4
+V_BETA, V_SSS2, V_SSY, V_H, V_R, V_SUMW, V_SECV, V_NDATA, V_LAM, V_S = range(10)
+N_PVEC = 10
+X_C, X_MEAN, X_VAR = 0, 1, 2
+N_XVEC = 3
+S_BETA0, S_SUME2, S_SSP, S_TRUST = 0, 1, 2, 3
+N_SCAL = 4
+
+F_W_GEN, F_W_PRUNE, F_PENALTY, F_META_RATE = 0, 1, 2, 3
+F_INIT_LAMBDA, F_TAU_LAMBDA, F_FINAL_LAMBDA, F_INIT_S2, F_ADD_THRESHOLD = 4, 5, 6, 7, 8
+N_FP = 9
+I_KERNEL, I_DIAG, I_META, I_UPDATE_D, I_PRUNE, I_MAX_RFS = 0, 1, 2, 3, 4, 5
+N_IP = 6
+
+KERNEL_GAUSSIAN, KERNEL_BISQUARE = 0, 1
+PRUNE_WIDER, PRUNE_NARROWER = 0, 1
+
+#: Minimum activation for a receptive field to be updated by a sample (reference value).
+W_UPDATE_MIN = 0.001
+
+
+@njit(cache=True, inline="always")
+def _kernel(kind, q):
+    """Activation w(q) and its first two derivatives with respect to q = xcᵀ D xc."""
+    if not (q < 1e300):  # also catches NaN
+        return 0.0, 0.0, 0.0
+    if kind == KERNEL_GAUSSIAN:
+        w = math.exp(-0.5 * q)
+        return w, -0.5 * w, 0.25 * w
+    e = 1.0 - 0.25 * q
+    if e <= 0.0:
+        return 0.0, 0.0, 0.0
+    return e * e, -0.5 * e, 0.125
+
+
+@njit(cache=True, inline="always")
+def _quad(D, xc, d):
+    q = 0.0
+    for i in range(d):
+        acc = 0.0
+        for j in range(d):
+            acc += D[i, j] * xc[j]
+        q += xc[i] * acc
+    return q
+
+
+@njit(cache=True)
+def init_rf(k, x, y, tmpl, init, mats, proj, pvec, xvec, scal, nreg, fp):
+    """Initialise slot ``k`` as a new RF centred at ``x``; copy metric from ``tmpl`` ≥ 0."""
+    d = x.shape[0]
+    mats[k, :, :, :] = 0.0
+    proj[k, :, :, :] = 0.0
+    pvec[k, :, :] = 0.0
+    xvec[k, :, :] = 0.0
+    scal[k, :] = 0.0
+    if tmpl >= 0:
+        r = nreg[tmpl]
+        for i in range(d):
+            for j in range(d):
+                mats[k, M_D, i, j] = mats[tmpl, M_D, i, j]
+                mats[k, M_M, i, j] = mats[tmpl, M_M, i, j]
+                mats[k, M_ALPHA, i, j] = mats[tmpl, M_ALPHA, i, j]
+        scal[k, S_BETA0] = scal[tmpl, S_BETA0]
+    else:
+        r = 2 if d > 1 else 1
+        for i in range(d):
+            for j in range(d):
+                mats[k, M_D, i, j] = init[0, i, j]
+                mats[k, M_M, i, j] = init[1, i, j]
+                mats[k, M_ALPHA, i, j] = init[2, i, j]
+        scal[k, S_BETA0] = y
+    nreg[k] = r
+    for i in range(d):
+        xvec[k, X_C, i] = x[i]
+    for j in range(r):
+        pvec[k, V_SSS2, j] = fp[F_INIT_S2]
+        proj[k, P_U, j, j] = 1.0
+        proj[k, P_P, j, j] = 1.0
+        pvec[k, V_SUMW, j] = 1e-10
+        pvec[k, V_NDATA, j] = 1e-10
+        pvec[k, V_LAM, j] = fp[F_INIT_LAMBDA]
+    for j in range(d):
+        for i in range(j + 1):
+            mats[k, M_B, i, j] = math.log(mats[k, M_ALPHA, i, j] + 1e-10)
+
+
+@njit(cache=True)
+def copy_rf(dst, src, mats, proj, pvec, xvec, scal, nreg):
+    mats[dst] = mats[src]
+    proj[dst] = proj[src]
+    pvec[dst] = pvec[src]
+    xvec[dst] = xvec[src]
+    scal[dst] = scal[src]
+    nreg[dst] = nreg[src]
+
+
+@njit(cache=True)
+def _update_regression(k, xmz, ymz, w, d, mats, proj, pvec, scal, nreg, xres, ecv, ytar, out):
+    """Incremental PLS update of RF ``k``; writes (yp - beta0, e_cv, e) into ``out``."""
+    R = nreg[k]
+    # projections with residuals (old U, P)
+    for i in range(d):
+        xres[0, i] = xmz[i]
+    for j in range(R):
+        sj = 0.0
+        for i in range(d):
+            sj += proj[k, P_U, j, i] * xres[j, i]
+        pvec[k, V_S, j] = sj
+        if j + 1 < R:
+            for i in range(d):
+                xres[j + 1, i] = xres[j, i] - proj[k, P_P, j, i] * sj
+    # leave-one-out (pre-update) residual errors after each projection
+    cum = 0.0
+    for j in range(R):
+        cum += pvec[k, V_BETA, j] * pvec[k, V_S, j]
+        ecv[j] = ymz - cum
+        pvec[k, V_SUMW, j] = pvec[k, V_SUMW, j] * pvec[k, V_LAM, j] + w
+    ytar[0] = ymz
+    for j in range(R - 1):
+        ytar[j + 1] = ecv[j]
+    ws2 = 0.0
+    for j in range(R):
+        lam = pvec[k, V_LAM, j]
+        lam_slow = 0.9 + 0.1 * lam
+        wyt = w * ytar[j]
+        nrm = 0.0
+        for i in range(d):
+            v = proj[k, P_SXY, j, i] * lam_slow + wyt * xres[j, i]
+            proj[k, P_SXY, j, i] = v
+            nrm += v * v
+        if nrm > 1e-24:
+            inv = 1.0 / math.sqrt(nrm)
+            for i in range(d):
+                proj[k, P_U, j, i] = proj[k, P_SXY, j, i] * inv
+        sj = pvec[k, V_S, j]
+        wsj = w * sj
+        pvec[k, V_SSS2, j] = lam * pvec[k, V_SSS2, j] + sj * wsj
+        pvec[k, V_SSY, j] = lam * pvec[k, V_SSY, j] + ytar[j] * wsj
+        inv_ss = 1.0 / pvec[k, V_SSS2, j]
+        for i in range(d):
+            v = lam * proj[k, P_SXR, j, i] + wsj * xres[j, i]
+            proj[k, P_SXR, j, i] = v
+            proj[k, P_P, j, i] = v * inv_ss
+        pvec[k, V_BETA, j] = pvec[k, V_SSY, j] * inv_ss
+        ws2 += wsj * wsj * inv_ss
+    scal[k, S_SSP] = pvec[k, V_LAM, R - 1] * scal[k, S_SSP] + ws2
+    # projections with the updated U, P
+    for i in range(d):
+        xres[0, i] = xmz[i]
+    for j in range(R):
+        sj = 0.0
+        for i in range(d):
+            sj += proj[k, P_U, j, i] * xres[0, i]
+        pvec[k, V_S, j] = sj
+        for i in range(d):
+            xres[0, i] -= proj[k, P_P, j, i] * sj
+    # the newest projection does not contribute before it has seen 2d samples
+    yp = 0.0
+    if pvec[k, V_NDATA, R - 1] > 2.0 * d:
+        for j in range(R):
+            yp += pvec[k, V_BETA, j] * pvec[k, V_S, j]
+        e_cv = ecv[R - 1]
+    else:
+        for j in range(R - 1):
+            yp += pvec[k, V_BETA, j] * pvec[k, V_S, j]
+        e_cv = ecv[R - 2] if R >= 2 else ymz
+    e = ymz - yp
+    if pvec[k, V_NDATA, 0] * (1.0 - pvec[k, V_LAM, 0]) > 0.1:
+        scal[k, S_SUME2] = scal[k, S_SUME2] * pvec[k, V_LAM, R - 1] + w * e * e
+        for j in range(R):
+            pvec[k, V_SECV, j] = pvec[k, V_SECV, j] * pvec[k, V_LAM, j] + w * ecv[j] * ecv[j]
+    if pvec[k, V_NDATA, 0] > 2.0 * d:
+        scal[k, S_TRUST] = 1.0
+    out[0] = yp
+    out[1] = e_cv
+    out[2] = e
+
+
+@njit(cache=True)
+def _update_metric(k, x, w, dwdq, ddwdqdq, e_cv, e, d, fp, ip, mats, pvec, xvec, scal, nreg,
+                   dx, ok, Ps, dwdM, dJdM, ddwdMdM, ddJ2dMdM, Mold):
+    """Gradient step on the Cholesky factor M of RF ``k`` (optionally with meta-learning)."""
+    R = nreg[k]
+    lam0 = pvec[k, V_LAM, 0]
+    for j in range(R):
+        ok[j] = pvec[k, V_NDATA, j] * (1.0 - lam0) > 0.1
+    if not ok[0]:
+        return
+    diag = ip[I_DIAG] != 0
+    meta = ip[I_META] != 0
+    penalty = fp[F_PENALTY] / d
+    e2 = e * e
+    ecv2 = e_cv * e_cv
+    h = 0.0
+    for j in range(R):
+        if ok[j]:
+            sj = pvec[k, V_S, j]
+            h += sj * sj / pvec[k, V_SSS2, j]
+    h *= w
+    W = pvec[k, V_SUMW, 0]
+    if R == 1 or pvec[k, V_NDATA, R - 1] > 2.0 * d:
+        E = pvec[k, V_SECV, R - 1]
+    else:
+        E = pvec[k, V_SECV, R - 2]
+    tm = scal[k, S_SUME2] / (E + 1e-10)
+    tm = tm * tm
+    tm = tm * tm
+    if tm > 1.0:
+        tm = 1.0
+    dJ1dw = -E / W + ecv2
+    sPse = 0.0
+    for j in range(R):
+        if ok[j]:
+            Ps[j] = pvec[k, V_S, j] / pvec[k, V_SSS2, j]
+            dJ1dw -= 2.0 * e * Ps[j] * pvec[k, V_H, j] + 2.0 * Ps[j] * Ps[j] * pvec[k, V_R, j]
+            sPse += pvec[k, V_S, j] * e * Ps[j]
+        else:
+            Ps[j] = 0.0
+    dJ1dw /= W
+    wW = w / W
+    for i in range(d):
+        dx[i] = x[i] - xvec[k, X_C, i]
+    M = mats[k, M_M]
+    D = mats[k, M_D]
+    # first (and for meta-learning second) derivatives w.r.t. the upper-triangular M
+    for n in range(d):
+        m0 = n if diag else n
+        m1 = n + 1 if diag else d
+        Mdx = 0.0
+        if not diag:
+            for i in range(n, d):
+                Mdx += M[n, i] * dx[i]
+        for m in range(m0, m1):
+            if diag:
+                dqdM = 2.0 * M[n, n] * dx[n] * dx[n]
+                sum_aux = D[n, n] * M[n, n]
+                sum_aux1 = 3.0 * M[n, n] * M[n, n]  # = D_mm + 2 M_nn² for diagonal D
+                dmm = 0.0
+            else:
+                dqdM = 2.0 * dx[m] * Mdx
+                sum_aux = 0.0
+                sum_aux1 = M[n, m] * M[n, m]
+                for i in range(n, d):
+                    sum_aux += D[i, m] * M[n, i]
+                    sum_aux1 += M[n, i] * M[n, i]
+                dmm = D[m, m]
+            dwdM[n, m] = dqdM * dwdq
+            dJdM[n, m] = wW * 4.0 * penalty * sum_aux + dJ1dw * dwdM[n, m]
+            if meta:
+                ddwdMdM[n, m] = ddwdqdq * dqdM * dqdM + 2.0 * dwdq * dx[m] * dx[m]
+                ddJ2dMdM[n, m] = 4.0 * penalty * (dmm + sum_aux1)
+    alpha = mats[k, M_ALPHA]
+    if meta:
+        ddJ1dwdw = 2.0 * (e2 * h / w - ecv2 / W) + E / (W * W)
+        for j in range(R):
+            ddJ1dwdw += 4.0 * (e * Ps[j] / W + Ps[j] * sPse) * pvec[k, V_H, j]
+        ddJ1dwdw /= W
+        rate = fp[F_META_RATE]
+        b = mats[k, M_B]
+        hm = mats[k, M_H]
+        for n in range(d):
+            m1 = n + 1 if diag else d
+            for m in range(n, m1):
+                ddJ = wW * ddJ2dMdM[n, m] + ddwdMdM[n, m] * dJ1dw + dwdM[n, m] * dwdM[n, m] * ddJ1dwdw
+                # incremental delta-bar-delta (Sutton 1992) with the reference safety limits
+                aux = rate * tm * dJdM[n, m] * hm[n, m]
+                if aux > 0.1:
+                    aux = 0.1
+                elif aux < -0.1:
+                    aux = -0.1
+                bb = b[n, m] - aux
+                if bb > 10.0:
+                    bb = 10.0
+                elif bb < -10.0:
+                    bb = -10.0
+                b[n, m] = bb
+                a = math.exp(bb)
+                alpha[n, m] = a
+                aux = 1.0 - a * ddJ * tm
+                if aux < 0.0:
+                    aux = 0.0
+                hm[n, m] = hm[n, m] * aux - a * tm * dJdM[n, m]
+    maxM = 0.0
+    for n in range(d):
+        m1 = n + 1 if diag else d
+        for m in range(n, m1):
+            Mold[n, m] = M[n, m]
+            v = abs(M[n, m])
+            if v > maxM:
+                maxM = v
+    finite = True
+    for n in range(d):
+        m1 = n + 1 if diag else d
+        for m in range(n, m1):
+            delta = alpha[n, m] * tm * dJdM[n, m]
+            if delta > 0.1 * maxM:
+                alpha[n, m] *= 0.5
+            else:
+                M[n, m] -= delta
+            if not math.isfinite(M[n, m]):
+                finite = False
+    if not finite:  # safety: never let a non-finite metric into the state
+        for n in range(d):
+            m1 = n + 1 if diag else d
+            for m in range(n, m1):
+                M[n, m] = Mold[n, m]
+    for i in range(d):
+        for j in range(i, d):
+            acc = 0.0
+            for l in range(min(i, j) + 1):
+                acc += M[l, i] * M[l, j]
+            D[i, j] = acc
+            D[j, i] = acc
+    one_h = 1.0 - h
+    if one_h > 1e-10:
+        for j in range(R):
+            if ok[j]:
+                lam = pvec[k, V_LAM, j]
+                sj = pvec[k, V_S, j]
+                pvec[k, V_H, j] = lam * pvec[k, V_H, j] + (w / one_h) * sj * e_cv * tm
+                pvec[k, V_R, j] = lam * pvec[k, V_R, j] + (w * w * ecv2 / one_h) * sj * sj * tm
+
+
+@njit(cache=True)
+def _check_add_projection(k, d, fp, proj, pvec, scal, nreg):
+    R = nreg[k]
+    if R >= d:
+        return
+    mse_r = pvec[k, V_SECV, R - 1] / pvec[k, V_SUMW, R - 1] + 1e-10
+    mse_r1 = pvec[k, V_SECV, R - 2] / pvec[k, V_SUMW, R - 2] + 1e-10
+    if (mse_r < fp[F_ADD_THRESHOLD] * mse_r1
+            and pvec[k, V_NDATA, R - 1] > 0.99 * pvec[k, V_NDATA, 0]
+            and pvec[k, V_NDATA, R - 1] * (1.0 - pvec[k, V_LAM, R - 1]) > 0.5):
+        for q in range(N_PVEC):
+            pvec[k, q, R] = 0.0
+        for q in range(N_PROJ):
+            for i in range(d):
+                proj[k, q, R, i] = 0.0
+        pvec[k, V_SSS2, R] = fp[F_INIT_S2]
+        proj[k, P_U, R, R] = 1.0
+        proj[k, P_P, R, R] = 1.0
+        pvec[k, V_SUMW, R] = 1e-10
+        pvec[k, V_LAM, R] = fp[F_INIT_LAMBDA]
+        nreg[k] = R + 1
+        scal[k, S_SSP] = 0.0
+
+
+@njit(cache=True)
+def update_batch(X, Y, start, nrf, fp, ip, init, mats, proj, pvec, xvec, scal, nreg,
+                 yp_out, wmax_out, counters):
+    """Update one sub-model with samples ``X[start:], Y[start:]`` in order.
+
+    Returns ``(t, nrf)``: ``t`` is the index of the first sample *not* processed (``len(X)``
+    when done; smaller when a new RF is needed but all ``K`` slots are in use, in which
+    case the caller grows the arrays and calls again from ``t``).  ``yp_out[t]`` receives the
+    model's prediction for sample ``t`` made during the update, ``wmax_out[t]`` the largest
+    activation; ``counters[0]`` counts pruned RFs, ``counters[1]`` RFs not created because
+    ``max_rfs`` was reached.
+    """
+    n, d = X.shape
+    K = mats.shape[0]
+    max_rfs = ip[I_MAX_RFS]
+    kind = ip[I_KERNEL]
+    upd_D = ip[I_UPDATE_D] != 0
+    tau = fp[F_TAU_LAMBDA]
+    lam_f = fp[F_FINAL_LAMBDA]
+    xc = np.empty(d)
+    xmz = np.empty(d)
+    xres = np.empty((d, d))
+    ecv = np.empty(d)
+    ytar = np.empty(d)
+    out = np.empty(3)
+    dx = np.empty(d)
+    ok = np.zeros(d, dtype=np.bool_)
+    Ps = np.empty(d)
+    dwdM = np.zeros((d, d))
+    dJdM = np.zeros((d, d))
+    ddwdMdM = np.zeros((d, d))
+    ddJ2dMdM = np.zeros((d, d))
+    Mold = np.zeros((d, d))
+    for t in range(start, n):
+        if nrf >= K and (max_rfs < 0 or nrf < max_rfs):
+            return t, nrf
+        x = X[t]
+        y = Y[t]
+        w_max = 0.0
+        w_sec = 0.0
+        i_max = -1
+        i_sec = -1
+        yp = 0.0
+        sum_w = 0.0
+        for k in range(nrf):
+            for i in range(d):
+                xc[i] = x[i] - xvec[k, X_C, i]
+            w, dwdq, ddwdqdq = _kernel(kind, _quad(mats[k, M_D], xc, d))
+            if w > w_sec:
+                if w > w_max:
+                    w_sec = w_max
+                    i_sec = i_max
+                    w_max = w
+                    i_max = k
+                else:
+                    w_sec = w
+                    i_sec = k
+            if w > W_UPDATE_MIN:
+                # weighted means
+                swl = pvec[k, V_SUMW, 0] * pvec[k, V_LAM, 0]
+                inv = 1.0 / (swl + w)
+                for i in range(d):
+                    mx = (swl * xvec[k, X_MEAN, i] + w * x[i]) * inv
+                    xvec[k, X_MEAN, i] = mx
+                    xm = x[i] - mx
+                    xmz[i] = xm
+                    xvec[k, X_VAR, i] = (swl * xvec[k, X_VAR, i] + w * xm * xm) * inv
+                b0 = (swl * scal[k, S_BETA0] + w * y) * inv
+                scal[k, S_BETA0] = b0
+                _update_regression(k, xmz, y - b0, w, d, mats, proj, pvec, scal, nreg,
+                                   xres, ecv, ytar, out)
+                if scal[k, S_TRUST] != 0.0:
+                    yp += w * (out[0] + b0)
+                    sum_w += w
+                if upd_D:
+                    _update_metric(k, x, w, dwdq, ddwdqdq, out[1], out[2], d, fp, ip, mats,
+                                   pvec, xvec, scal, nreg, dx, ok, Ps, dwdM, dJdM, ddwdMdM,
+                                   ddJ2dMdM, Mold)
+                _check_add_projection(k, d, fp, proj, pvec, scal, nreg)
+                for j in range(nreg[k]):
+                    lam = pvec[k, V_LAM, j]
+                    pvec[k, V_NDATA, j] = pvec[k, V_NDATA, j] * lam + 1.0
+                    pvec[k, V_LAM, j] = tau * lam + lam_f * (1.0 - tau)
+        yp_out[t] = yp / sum_w if sum_w > 0.0 else 0.0
+        wmax_out[t] = w_max
+        if w_max <= fp[F_W_GEN]:
+            if max_rfs < 0 or nrf < max_rfs:
+                tmpl = -1
+                if i_max >= 0 and w_max > 0.1 * fp[F_W_GEN] and scal[i_max, S_TRUST] != 0.0:
+                    tmpl = i_max
+                init_rf(nrf, x, y, tmpl, init, mats, proj, pvec, xvec, scal, nreg, fp)
+                nrf += 1
+            else:
+                counters[1] += 1
+        elif w_sec > fp[F_W_PRUNE] and i_sec >= 0:
+            tr_max = 0.0
+            tr_sec = 0.0
+            for i in range(d):
+                tr_max += mats[i_max, M_D, i, i]
+                tr_sec += mats[i_sec, M_D, i, i]
+            if ip[I_PRUNE] == PRUNE_WIDER:
+                victim = i_max if tr_max < tr_sec else i_sec
+            else:
+                victim = i_max if tr_max > tr_sec else i_sec
+            if victim < nrf - 1:
+                copy_rf(victim, nrf - 1, mats, proj, pvec, xvec, scal, nreg)
+            nrf -= 1
+            counters[0] += 1
+    return n, nrf
+
+
+@njit(cache=True, inline="always")
+def _rf_predict(k, xn, d, nrf_dummy, proj, pvec, xvec, scal, nreg, xm, s):
+    """Local prediction of trustworthy RF ``k`` (without beta0) and its Σ s²/SSs2; fills s."""
+    R = nreg[k]
+    if pvec[k, V_NDATA, R - 1] <= 2.0 * d:
+        R -= 1
+    for i in range(d):
+        xm[i] = xn[i] - xvec[k, X_MEAN, i]
+    yk = 0.0
+    ss = 0.0
+    for j in range(R):
+        sj = 0.0
+        for i in range(d):
+            sj += proj[k, P_U, j, i] * xm[i]
+        for i in range(d):
+            xm[i] -= proj[k, P_P, j, i] * sj
+        s[j] = sj
+        yk += pvec[k, V_BETA, j] * sj
+        ss += sj * sj / pvec[k, V_SSS2, j]
+    return yk, ss, R
+
+
+@njit(cache=True)
+def predict_batch(Xn, cutoff, kind, nrf, mats, proj, pvec, xvec, scal, nreg, want_conf,
+                  yp, conf, wmax):
+    """Predict one sub-model at the rows of ``Xn``; ``conf`` is filled if ``want_conf``.
+
+    Points where no trustworthy RF is active above ``cutoff`` get ``yp = 0`` and
+    ``conf = inf``.
+    """
+    n, d = Xn.shape
+    xc = np.empty(d)
+    xm = np.empty(d)
+    s = np.empty(d)
+    for t in range(n):
+        x = Xn[t]
+        sum_w = 0.0
+        sum_wy = 0.0
+        sum_wyy = 0.0
+        sum_conf = 0.0
+        w_max = 0.0
+        for k in range(nrf):
+            for i in range(d):
+                xc[i] = x[i] - xvec[k, X_C, i]
+            w, _, _ = _kernel(kind, _quad(mats[k, M_D], xc, d))
+            if w > w_max:
+                w_max = w
+            if w > cutoff and scal[k, S_TRUST] != 0.0:
+                yk, ss, R = _rf_predict(k, x, d, nrf, proj, pvec, xvec, scal, nreg, xm, s)
+                yk += scal[k, S_BETA0]
+                sum_w += w
+                sum_wy += w * yk
+                if want_conf:
+                    den = pvec[k, V_SUMW, R - 1] - scal[k, S_SSP]
+                    sig2 = pvec[k, V_SECV, R - 1] / den * (1.0 + w * ss)
+                    sum_conf += w * sig2
+                    sum_wyy += w * yk * yk
+        wmax[t] = w_max
+        if sum_w > 0.0:
+            m = sum_wy / sum_w
+            yp[t] = m
+            if want_conf:
+                c = math.sqrt(abs(sum_conf + sum_wyy - sum_wy * m)) / sum_w
+                conf[t] = c if math.isfinite(c) else np.inf
+        else:
+            yp[t] = 0.0
+            if want_conf:
+                conf[t] = np.inf
+
+
+@njit(cache=True)
+def predict_jac_batch(Xn, cutoff, kind, nrf, mats, proj, pvec, xvec, scal, nreg, yp, jac):
+    """Prediction and its gradient ∂y/∂x (normalised units) at the rows of ``Xn``."""
+    n, d = Xn.shape
+    xc = np.empty(d)
+    xm = np.empty(d)
+    Dx = np.empty(d)
+    Z = np.empty((d, d))
+    dsdx = np.empty(d)
+    slope = np.empty(d)
+    sum_dw = np.empty(d)
+    sum_num = np.empty(d)
+    for t in range(n):
+        x = Xn[t]
+        sum_w = 0.0
+        sum_wy = 0.0
+        sum_dw[:] = 0.0
+        sum_num[:] = 0.0
+        for k in range(nrf):
+            q = 0.0
+            for i in range(d):
+                xc[i] = x[i] - xvec[k, X_C, i]
+            for i in range(d):
+                acc = 0.0
+                for j in range(d):
+                    acc += mats[k, M_D, i, j] * xc[j]
+                Dx[i] = acc
+                q += xc[i] * acc
+            w, dwdq, _ = _kernel(kind, q)
+            if w > cutoff and scal[k, S_TRUST] != 0.0:
+                R = nreg[k]
+                if pvec[k, V_NDATA, R - 1] <= 2.0 * d:
+                    R -= 1
+                for i in range(d):
+                    xm[i] = x[i] - xvec[k, X_MEAN, i]
+                    slope[i] = 0.0
+                    for j in range(d):
+                        Z[i, j] = 1.0 if i == j else 0.0
+                yk = scal[k, S_BETA0]
+                for r in range(R):
+                    sr = 0.0
+                    for i in range(d):
+                        sr += proj[k, P_U, r, i] * xm[i]
+                    # ds_r/dx = U_rᵀ Z, where Z = ∂(residual input)/∂x
+                    for j in range(d):
+                        acc = 0.0
+                        for i in range(d):
+                            acc += proj[k, P_U, r, i] * Z[i, j]
+                        dsdx[j] = acc
+                    for i in range(d):
+                        xm[i] -= proj[k, P_P, r, i] * sr
+                        for j in range(d):
+                            Z[i, j] -= proj[k, P_P, r, i] * dsdx[j]
+                    beta = pvec[k, V_BETA, r]
+                    yk += beta * sr
+                    for j in range(d):
+                        slope[j] += beta * dsdx[j]
+                sum_w += w
+                sum_wy += w * yk
+                for i in range(d):
+                    dw = 2.0 * dwdq * Dx[i]
+                    sum_dw[i] += dw
+                    sum_num[i] += yk * dw + w * slope[i]
+        if sum_w > 0.0:
+            m = sum_wy / sum_w
+            yp[t] = m
+            for i in range(d):
+                jac[t, i] = (sum_num[i] - m * sum_dw[i]) / sum_w
+        else:
+            yp[t] = 0.0
+            for i in range(d):
+                jac[t, i] = 0.0
+
+
+@njit(cache=True)
+def update_stats(X, mean, var, n_data):
+    """Running mean/variance of the raw inputs (information only); returns the new count."""
+    n, d = X.shape
+    for t in range(n):
+        inv = 1.0 / (n_data + 1.0)
+        for i in range(d):
+            m = (mean[i] * n_data + X[t, i]) * inv
+            mean[i] = m
+            a = X[t, i] - m
+            var[i] = (var[i] * n_data + a * a) * inv
+        n_data += 1.0
+    return n_data

@@ -1,0 +1,728 @@
+"""The :class:`LWPR` estimator (Locally Weighted Projection Regression)."""
+
+from __future__ import annotations
+
+import copy as _copy
+import math
+import numbers
+import operator
+from typing import Any
+
+import numpy as np
+
+from . import _kernels as K
+
+__all__ = ["LWPR", "NotFittedError"]
+
+
+class NotFittedError(ValueError, AttributeError):
+    """Raised when a method that needs a trained model is called before ``partial_fit``."""
+
+
+# Parameter names in constructor order, with defaults (DESIGN.md §8 + documented extras).
+_DEFAULTS: dict[str, Any] = {
+    "init_D": 25.0,
+    "init_alpha": 50.0,
+    "w_gen": 0.1,
+    "w_prune": 1.0,
+    "penalty": 1e-6,
+    "diag_only": True,
+    "update_D": True,
+    "meta": False,
+    "meta_rate": 250.0,
+    "init_lambda": 0.999,
+    "tau_lambda": 0.9999,
+    "final_lambda": 0.99999,
+    "init_S2": 1e-10,
+    "add_threshold": 0.5,
+    "kernel": "gaussian",
+    "norm_in": 1.0,
+    "norm_out": 1.0,
+    "cutoff": 0.001,
+    "max_rfs": None,
+    "prune": "wider",
+}
+_PARAM_NAMES = tuple(_DEFAULTS)
+_KERNELS = {"gaussian": K.KERNEL_GAUSSIAN, "bisquare": K.KERNEL_BISQUARE}
+_PRUNE = {"wider": K.PRUNE_WIDER, "narrower": K.PRUNE_NARROWER}
+_INITIAL_CAPACITY = 16
+
+
+class _Config:
+    """Validated numeric form of the parameters for a given (n_features, n_outputs)."""
+
+    __slots__ = ("fp", "ip", "init", "norm_in", "norm_out", "cutoff", "kind")
+
+    def __init__(self, fp, ip, init, norm_in, norm_out, cutoff, kind):
+        self.fp = fp
+        self.ip = ip
+        self.init = init
+        self.norm_in = norm_in
+        self.norm_out = norm_out
+        self.cutoff = cutoff
+        self.kind = kind
+
+
+class _SubModel:
+    """Receptive fields of one output dimension (arrays described in ``_kernels``)."""
+
+    __slots__ = ("mats", "proj", "pvec", "xvec", "scal", "nreg", "nrf", "counters")
+
+    def __init__(self, d: int, capacity: int = _INITIAL_CAPACITY):
+        self.mats = np.zeros((capacity, K.N_MATS, d, d))
+        self.proj = np.zeros((capacity, K.N_PROJ, d, d))
+        self.pvec = np.zeros((capacity, K.N_PVEC, d))
+        self.xvec = np.zeros((capacity, K.N_XVEC, d))
+        self.scal = np.zeros((capacity, K.N_SCAL))
+        self.nreg = np.zeros(capacity, dtype=np.int64)
+        self.nrf = 0
+        self.counters = np.zeros(2, dtype=np.int64)  # [n_pruned, n_refused_by_max_rfs]
+
+    ARRAYS = ("mats", "proj", "pvec", "xvec", "scal", "nreg")
+
+    @property
+    def capacity(self) -> int:
+        return self.mats.shape[0]
+
+    def grow(self, capacity: int) -> None:
+        for name in self.ARRAYS:
+            old = getattr(self, name)
+            new = np.zeros((capacity,) + old.shape[1:], dtype=old.dtype)
+            new[: self.nrf] = old[: self.nrf]
+            setattr(self, name, new)
+
+    def args(self):
+        return self.mats, self.proj, self.pvec, self.xvec, self.scal, self.nreg
+
+
+def _is_bool(v) -> bool:
+    return isinstance(v, (bool, np.bool_))
+
+
+def _real(name, v, lo=None, hi=None, lo_open=False, hi_open=False) -> float:
+    if _is_bool(v) or not isinstance(v, numbers.Real):
+        raise ValueError(f"{name} must be a real number, got {v!r}")
+    f = float(v)
+    if not math.isfinite(f):
+        raise ValueError(f"{name} must be finite, got {v!r}")
+    if lo is not None and (f < lo or (lo_open and f == lo)):
+        raise ValueError(f"{name} must be {'>' if lo_open else '>='} {lo}, got {v!r}")
+    if hi is not None and (f > hi or (hi_open and f == hi)):
+        raise ValueError(f"{name} must be {'<' if hi_open else '<='} {hi}, got {v!r}")
+    return f
+
+
+def _as_matrix_param(name: str, v, d: int, allow_vector: bool) -> np.ndarray:
+    """Scalar → scalar·I (init_D) or filled matrix (init_alpha); vector → diagonal."""
+    if _is_bool(v):
+        raise ValueError(f"{name} must be a number or an array, got {v!r}")
+    try:
+        a = np.asarray(v, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number or an array of numbers, got {v!r}") from None
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} must be finite")
+    if a.ndim == 0:
+        return a
+    if a.ndim == 1 and allow_vector:
+        if a.shape[0] != d:
+            raise ValueError(f"{name} as a vector must have length n_features={d}, got {a.shape[0]}")
+        return np.diag(a)
+    if a.ndim == 2:
+        if a.shape != (d, d):
+            raise ValueError(f"{name} as a matrix must have shape ({d}, {d}), got {a.shape}")
+        return a.copy()
+    raise ValueError(f"{name} must be a scalar{', a vector' if allow_vector else ''} or a "
+                     f"({d}, {d}) matrix, got an array of shape {a.shape}")
+
+
+def _vector_param(name: str, v, n: int, what: str) -> np.ndarray:
+    if _is_bool(v):
+        raise ValueError(f"{name} must be a positive number or vector, got {v!r}")
+    try:
+        a = np.asarray(v, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a positive number or vector, got {v!r}") from None
+    if a.ndim == 0:
+        a = np.full(n, float(a))
+    elif a.ndim != 1 or a.shape[0] != n:
+        raise ValueError(f"{name} must be a scalar or a vector of length {what}={n}, "
+                         f"got shape {a.shape}")
+    if not (np.all(np.isfinite(a)) and np.all(a > 0)):
+        raise ValueError(f"{name} must be finite and > 0, got {v!r}")
+    return np.ascontiguousarray(a)
+
+
+class LWPR:
+    """Locally Weighted Projection Regression (Vijayakumar, D'Souza & Schaal, 2005).
+
+    An incremental, local, nonlinear regressor: a growing set of Gaussian (or bisquare)
+    receptive fields, each with an incremental partial-least-squares linear model and an
+    incrementally learned distance metric ``D = MᵀM``.  Each output dimension is an
+    independent sub-model with its own receptive fields, exactly as in the reference C
+    library.  Parameters follow the reference names and defaults (DESIGN.md §8).
+
+    Parameters
+    ----------
+    init_D : float, array of shape (d,) or (d, d), default=25.0
+        Initial distance metric of new receptive fields in *normalised* input units: a scalar
+        gives ``init_D·I``, a vector a diagonal matrix, a matrix must be symmetric positive
+        definite.  Larger values mean narrower fields.
+    init_alpha : float or array of shape (d, d), default=50.0
+        Initial learning rate(s) for the Cholesky factor ``M``; a scalar fills all entries.
+        Must be > 0.
+    w_gen : float, default=0.1
+        A new receptive field is created at a training point whose largest activation is
+        ``<= w_gen``.  Range (0, 1).
+    w_prune : float, default=1.0
+        If the two largest activations both exceed ``w_prune`` one of the two fields is
+        pruned (see ``prune``).  With the Gaussian kernel ``w <= 1``, so 1.0 disables
+        pruning.  Range (0, inf).
+    penalty : float, default=1e-6
+        Smoothness penalty γ on the distance metric (``γ/d · Σ D_ij²``).  Range [0, inf).
+    diag_only : bool, default=True
+        Learn only a diagonal distance metric.
+    update_D : bool, default=True
+        Learn the distance metric at all.
+    meta : bool, default=False
+        Meta-learn the learning rates ``alpha`` (incremental delta-bar-delta).
+    meta_rate : float, default=250.0
+        Meta learning rate.  Range (0, inf).
+    init_lambda, tau_lambda, final_lambda : float, default=0.999, 0.9999, 0.99999
+        Forgetting factor: starts at ``init_lambda`` and moves to ``final_lambda`` by
+        ``λ ← τ·λ + (1-τ)·λ_final`` each update.  λ in (0, 1], τ in [0, 1].
+    init_S2 : float, default=1e-10
+        Initial value of the PLS projection variances (regulariser).  Range (0, inf).
+    add_threshold : float, default=0.5
+        A PLS projection is added when the ratio of the residual cross-validation errors of
+        the last two projections drops below this value.  Range (0, inf).
+    kernel : {"gaussian", "bisquare"}, default="gaussian"
+        ``w = exp(-q/2)`` or ``w = max(0, 1 - q/4)²`` with ``q = (x-c)ᵀ D (x-c)``.
+    norm_in : float or array of shape (d,), default=1.0
+        Input normalisation: the model works with ``x / norm_in``.  Must be > 0.
+    norm_out : float or array of shape (n_outputs,), default=1.0
+        Output normalisation: the model works with ``y / norm_out``.  Must be > 0.
+    cutoff : float, default=0.001
+        Default activation threshold for prediction: only trustworthy fields with
+        activation ``> cutoff`` contribute.  Range [0, 1).
+    max_rfs : int or None, default=None
+        Upper bound on the number of receptive fields *per output*.  When it is reached no
+        new field is created (the sample still updates the existing fields, and the refusal
+        is counted in :attr:`n_refused_rfs_`).  ``None`` means unbounded.
+    prune : {"wider", "narrower"}, default="wider"
+        Which of two overlapping fields to remove: ``"wider"`` (smaller trace of ``D``) as in
+        the reference C library, or ``"narrower"`` as in the paper and the Matlab code.
+
+    Attributes
+    ----------
+    n_features_in_ : int
+        Input dimension d, fixed by the first ``partial_fit``.
+    n_outputs_ : int
+        Number of outputs.
+    n_data_ : float
+        Number of training samples seen.
+    mean_x_, var_x_ : ndarray of shape (d,)
+        Running mean and variance of the raw training inputs (information only).
+
+    Notes
+    -----
+    Where no trustworthy field is active above ``cutoff`` (far from all training data, or
+    before any field has seen more than ``2·d`` samples) the prediction is ``0``, the
+    confidence bound ``inf`` and the Jacobian ``0``.
+
+    ``partial_fit`` on a batch is, bit for bit, the same as calling it on each row in turn.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> rng = np.random.default_rng(0)
+    >>> X = rng.uniform(-1, 1, size=(2000, 1))
+    >>> model = LWPR(init_D=20.0, init_alpha=100.0).partial_fit(X, np.sin(3 * X[:, 0]))
+    >>> yhat, conf = model.predict(np.array([[0.3]]), return_conf=True)
+    >>> bool(abs(yhat[0] - np.sin(0.9)) < 0.05), bool(conf[0] > 0)
+    (True, True)
+    """
+
+    def __init__(self, *, init_D=25.0, init_alpha=50.0, w_gen=0.1, w_prune=1.0,
+                 penalty=1e-6, diag_only=True, update_D=True, meta=False, meta_rate=250.0,
+                 init_lambda=0.999, tau_lambda=0.9999, final_lambda=0.99999, init_S2=1e-10,
+                 add_threshold=0.5, kernel="gaussian", norm_in=1.0, norm_out=1.0,
+                 cutoff=0.001, max_rfs=None, prune="wider"):
+        self.init_D = init_D
+        self.init_alpha = init_alpha
+        self.w_gen = w_gen
+        self.w_prune = w_prune
+        self.penalty = penalty
+        self.diag_only = diag_only
+        self.update_D = update_D
+        self.meta = meta
+        self.meta_rate = meta_rate
+        self.init_lambda = init_lambda
+        self.tau_lambda = tau_lambda
+        self.final_lambda = final_lambda
+        self.init_S2 = init_S2
+        self.add_threshold = add_threshold
+        self.kernel = kernel
+        self.norm_in = norm_in
+        self.norm_out = norm_out
+        self.cutoff = cutoff
+        self.max_rfs = max_rfs
+        self.prune = prune
+
+    # ------------------------------------------------------------------ parameters
+    def get_params(self, deep: bool = True) -> dict[str, Any]:
+        """Constructor parameters as a dict (``deep`` is accepted for scikit-learn)."""
+        return {name: getattr(self, name) for name in _PARAM_NAMES}
+
+    def set_params(self, **params) -> "LWPR":
+        """Set constructor parameters; they are validated at the next fit/predict call.
+
+        Parameters that shape new fields (``init_D``, ``w_gen``, …) apply from the next
+        update on.  ``norm_in``/``norm_out`` should not be changed after fitting (the
+        stored fields are in normalised units).
+        """
+        for name, value in params.items():
+            if name not in _DEFAULTS:
+                raise ValueError(f"unknown parameter {name!r} for LWPR; valid: {_PARAM_NAMES}")
+            setattr(self, name, value)
+        return self
+
+    def clone(self) -> "LWPR":
+        """A fresh, untrained model with (copies of) the same parameters."""
+        return type(self)(**_copy.deepcopy(self.get_params()))
+
+    def copy(self) -> "LWPR":
+        """A deep copy, including all receptive fields."""
+        return _copy.deepcopy(self)
+
+    def __repr__(self) -> str:
+        items = []
+        for name in _PARAM_NAMES:
+            v = getattr(self, name)
+            dv = _DEFAULTS[name]
+            same = v is dv
+            if not same:
+                try:
+                    same = bool(np.array_equal(np.asarray(v), np.asarray(dv))) and \
+                        type(v) is type(dv)
+                except Exception:  # noqa: BLE001 - repr must never fail
+                    same = False
+            if not same:
+                items.append(f"{name}={v!r}")
+        return f"{type(self).__name__}({', '.join(items)})"
+
+    def _config(self, d: int, n_out: int) -> _Config:
+        values = tuple(getattr(self, n) for n in _PARAM_NAMES)
+        cache = self.__dict__.get("_cfg_cache")
+        if (cache is not None and cache[0] == (d, n_out)
+                and all(map(operator.is_, cache[1], values))):
+            return cache[2]
+        cfg = self._validate_params(d, n_out)
+        self.__dict__["_cfg_cache"] = ((d, n_out), values, cfg)
+        return cfg
+
+    def _validate_params(self, d: int, n_out: int) -> _Config:
+        p = self.get_params()
+        w_gen = _real("w_gen", p["w_gen"], 0.0, 1.0, lo_open=True, hi_open=True)
+        w_prune = _real("w_prune", p["w_prune"], 0.0, lo_open=True)
+        penalty = _real("penalty", p["penalty"], 0.0)
+        meta_rate = _real("meta_rate", p["meta_rate"], 0.0, lo_open=True)
+        init_lambda = _real("init_lambda", p["init_lambda"], 0.0, 1.0, lo_open=True)
+        tau_lambda = _real("tau_lambda", p["tau_lambda"], 0.0, 1.0)
+        final_lambda = _real("final_lambda", p["final_lambda"], 0.0, 1.0, lo_open=True)
+        init_S2 = _real("init_S2", p["init_S2"], 0.0, lo_open=True)
+        add_threshold = _real("add_threshold", p["add_threshold"], 0.0, lo_open=True)
+        cutoff = _real("cutoff", p["cutoff"], 0.0, 1.0, hi_open=True)
+        for name in ("diag_only", "update_D", "meta"):
+            if not _is_bool(p[name]):
+                raise ValueError(f"{name} must be a bool, got {p[name]!r}")
+        kernel = p["kernel"]
+        if not isinstance(kernel, str) or kernel.lower() not in _KERNELS:
+            raise ValueError(f"kernel must be one of {sorted(_KERNELS)}, got {kernel!r}")
+        prune = p["prune"]
+        if not isinstance(prune, str) or prune not in _PRUNE:
+            raise ValueError(f"prune must be one of {sorted(_PRUNE)}, got {prune!r}")
+        max_rfs = p["max_rfs"]
+        if max_rfs is None:
+            max_rfs_i = -1
+        elif _is_bool(max_rfs) or not isinstance(max_rfs, numbers.Integral) or max_rfs < 1:
+            raise ValueError(f"max_rfs must be None or an int >= 1, got {max_rfs!r}")
+        else:
+            max_rfs_i = int(max_rfs)
+        # init_D: scalar -> s*I, vector -> diag, matrix -> SPD
+        D0 = _as_matrix_param("init_D", p["init_D"], d, allow_vector=True)
+        if D0.ndim == 0:
+            if not D0 > 0:
+                raise ValueError(f"init_D must be > 0, got {p['init_D']!r}")
+            D0 = float(D0) * np.eye(d)
+        if not np.allclose(D0, D0.T, rtol=1e-10, atol=0.0):
+            raise ValueError("init_D must be symmetric")
+        D0 = 0.5 * (D0 + D0.T)
+        try:
+            L = np.linalg.cholesky(D0)
+        except np.linalg.LinAlgError:
+            raise ValueError("init_D must be positive definite") from None
+        M0 = np.ascontiguousarray(L.T)
+        if not np.all(np.isfinite(M0)) or np.any(np.diag(M0) <= 0):
+            raise ValueError("init_D must be positive definite")
+        A0 = _as_matrix_param("init_alpha", p["init_alpha"], d, allow_vector=False)
+        if A0.ndim == 0:
+            A0 = np.full((d, d), float(A0))
+        if not np.all(A0 > 0):
+            raise ValueError(f"init_alpha must be > 0, got {p['init_alpha']!r}")
+        if not p["diag_only"] and not np.allclose(D0, M0.T @ M0, rtol=1e-9, atol=1e-12):
+            raise ValueError("init_D is too ill-conditioned for a Cholesky factorisation")
+        if p["diag_only"]:
+            # a diagonal-only model keeps D diagonal: off-diagonal init_D is not allowed
+            if np.any(D0[~np.eye(d, dtype=bool)] != 0):
+                raise ValueError("init_D must be diagonal when diag_only=True")
+        norm_in = _vector_param("norm_in", p["norm_in"], d, "n_features")
+        norm_out = _vector_param("norm_out", p["norm_out"], n_out, "n_outputs")
+        fp = np.empty(K.N_FP)
+        fp[K.F_W_GEN] = w_gen
+        fp[K.F_W_PRUNE] = w_prune
+        fp[K.F_PENALTY] = penalty
+        fp[K.F_META_RATE] = meta_rate
+        fp[K.F_INIT_LAMBDA] = init_lambda
+        fp[K.F_TAU_LAMBDA] = tau_lambda
+        fp[K.F_FINAL_LAMBDA] = final_lambda
+        fp[K.F_INIT_S2] = init_S2
+        fp[K.F_ADD_THRESHOLD] = add_threshold
+        ip = np.empty(K.N_IP, dtype=np.int64)
+        ip[K.I_KERNEL] = _KERNELS[kernel.lower()]
+        ip[K.I_DIAG] = int(p["diag_only"])
+        ip[K.I_META] = int(p["meta"])
+        ip[K.I_UPDATE_D] = int(p["update_D"])
+        ip[K.I_PRUNE] = _PRUNE[prune]
+        ip[K.I_MAX_RFS] = max_rfs_i
+        init = np.ascontiguousarray(np.stack([D0, M0, A0]))
+        return _Config(fp, ip, init, norm_in, norm_out, cutoff, int(ip[K.I_KERNEL]))
+
+    # ------------------------------------------------------------------ input checks
+    def _is_fitted(self) -> bool:
+        return "n_features_in_" in self.__dict__
+
+    def _check_fitted(self) -> None:
+        if not self._is_fitted():
+            raise NotFittedError(f"this {type(self).__name__} instance is not fitted yet; "
+                                 "call partial_fit first")
+
+    @staticmethod
+    def _check_X(X, d: int | None, what="X") -> tuple[np.ndarray, bool]:
+        """Return a C-contiguous float (n, d) array and whether a single sample was given."""
+        try:
+            A = np.asarray(X, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ValueError(f"{what} must be a numeric array") from None
+        single = A.ndim == 1
+        if single:
+            A = A.reshape(1, -1)
+        elif A.ndim != 2:
+            raise ValueError(f"{what} must have shape (n_samples, n_features) or "
+                             f"(n_features,), got an array of shape {A.shape}")
+        if A.shape[1] == 0:
+            raise ValueError(f"{what} must have at least one feature")
+        if d is not None and A.shape[1] != d:
+            raise ValueError(f"{what} has {A.shape[1]} features, but this model has "
+                             f"n_features_in_={d}")
+        if not np.isfinite(A).all():
+            raise ValueError(f"{what} contains NaN or infinity")
+        if not A.flags.c_contiguous:
+            A = np.ascontiguousarray(A)
+        return A, single
+
+    # ------------------------------------------------------------------ fitting
+    def partial_fit(self, X, y) -> "LWPR":
+        """Update the model with one sample or a batch of samples (processed in order).
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_features) or (n_features,)
+            A 2-D array is a batch; a 1-D array is a single sample.
+        y : array-like of shape (n_samples,), (n_samples, n_outputs), scalar or (n_outputs,)
+            Targets: for a batch one row (or value) per sample, for a single sample a scalar
+            or one value per output.  The output shape of ``predict`` follows the first call
+            (1-D targets → 1-D predictions).
+
+        Returns
+        -------
+        self : LWPR
+
+        Raises
+        ------
+        ValueError
+            On wrong shapes, NaN/inf, or invalid parameters; the model is then unchanged.
+        """
+        fitted = self._is_fitted()
+        d = self.n_features_in_ if fitted else None
+        Xa, single = self._check_X(X, d)
+        n, d = Xa.shape
+        try:
+            Y = np.asarray(y, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ValueError("y must be a numeric array") from None
+        if single:
+            if Y.ndim > 1:
+                raise ValueError(f"for a single sample y must be a scalar or 1-D, got shape {Y.shape}")
+            one_d = Y.ndim == 0
+            Y = Y.reshape(1, -1)
+        else:
+            if Y.ndim == 1:
+                one_d = True
+                Y = Y.reshape(-1, 1)
+            elif Y.ndim == 2:
+                one_d = False
+            else:
+                raise ValueError(f"y must have shape (n_samples,) or (n_samples, n_outputs), "
+                                 f"got {Y.shape}")
+            if Y.shape[0] != n:
+                raise ValueError(f"X and y have different numbers of samples: {n} != {Y.shape[0]}")
+        n_out = Y.shape[1]
+        if n_out == 0:
+            raise ValueError("y must have at least one output")
+        if fitted and n_out != self.n_outputs_:
+            raise ValueError(f"y has {n_out} outputs, but this model has n_outputs_={self.n_outputs_}")
+        if not np.isfinite(Y).all():
+            raise ValueError("y contains NaN or infinity")
+        cfg = self._config(d, n_out)  # raises ValueError before any state change
+        if not fitted:
+            self._subs = [_SubModel(d) for _ in range(n_out)]
+            self.mean_x_ = np.zeros(d)
+            self.var_x_ = np.zeros(d)
+            self.n_data_ = 0.0
+            self._single_output = bool(one_d) and n_out == 1
+            self.n_outputs_ = n_out
+            self.n_features_in_ = d
+        if n == 0:
+            return self
+        self.n_data_ = K.update_stats(Xa, self.mean_x_, self.var_x_, float(self.n_data_))
+        Xn = Xa / cfg.norm_in
+        Yn = Y / cfg.norm_out
+        yp = self.__dict__.get("_ws_yp")
+        if yp is None or yp.shape[0] < n:
+            yp = np.empty(max(n, 1))
+            wm = np.empty(max(n, 1))
+            self.__dict__["_ws_yp"], self.__dict__["_ws_wm"] = yp, wm
+        wm = self.__dict__["_ws_wm"]
+        for o, sub in enumerate(self._subs):
+            yo = Yn[:, o] if n_out > 1 else Yn.reshape(-1)
+            if not yo.flags.c_contiguous:
+                yo = np.ascontiguousarray(yo)
+            t = 0
+            while True:
+                t, sub.nrf = K.update_batch(Xn, yo, t, sub.nrf, cfg.fp, cfg.ip, cfg.init,
+                                            sub.mats, sub.proj, sub.pvec, sub.xvec, sub.scal,
+                                            sub.nreg, yp, wm, sub.counters)
+                if t >= n:
+                    break
+                sub.grow(2 * sub.capacity)
+        return self
+
+    def fit(self, X, y) -> "LWPR":
+        """Forget any previous training, then ``partial_fit(X, y)`` (one pass, in order)."""
+        new = self.clone()
+        new.partial_fit(X, y)  # validation errors leave ``self`` untouched
+        self.__dict__.update({k: v for k, v in new.__dict__.items() if k not in _PARAM_NAMES})
+        return self
+
+    # ------------------------------------------------------------------ prediction
+    def _prepare_predict(self, X, cutoff):
+        self._check_fitted()
+        Xa, single = self._check_X(X, self.n_features_in_)
+        cfg = self._config(self.n_features_in_, self.n_outputs_)
+        if cutoff is None:
+            c = cfg.cutoff
+        else:
+            c = _real("cutoff", cutoff, 0.0, 1.0, hi_open=True)
+        return Xa, single, cfg, c
+
+    def _shape_out(self, A: np.ndarray, single: bool):
+        """(n, n_out[, …]) → user shape: drop the output axis for 1-D targets, the sample
+        axis for a single point (a Python float for a scalar)."""
+        if self._single_output:
+            A = A[:, 0]
+        if single:
+            A = A[0]
+            if A.ndim == 0:
+                return float(A)
+        return A
+
+    def predict(self, X, return_conf: bool = False, return_max_w: bool = False,
+                cutoff: float | None = None):
+        """Predict at one point or a batch.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_features) or (n_features,)
+        return_conf : bool, default=False
+            Also return the confidence bound (standard deviation of the prediction, built
+            from each field's cross-validation error and combined across fields, in output
+            units).  ``inf`` where no trustworthy field is active.
+        return_max_w : bool, default=False
+            Also return the largest activation over all fields (per output).
+        cutoff : float or None, default=None
+            Activation threshold; ``None`` uses the ``cutoff`` parameter.
+
+        Returns
+        -------
+        y : ndarray of shape (n_samples,) or (n_samples, n_outputs), or float / (n_outputs,)
+            for a single point.  ``0`` where no trustworthy field is active.
+        conf : same shape as ``y``, only if ``return_conf``.
+        max_w : same shape as ``y``, only if ``return_max_w``.
+        """
+        Xa, single, cfg, c = self._prepare_predict(X, cutoff)
+        n = Xa.shape[0]
+        Xn = Xa / cfg.norm_in
+        n_out = self.n_outputs_
+        yp = np.empty((n_out, n))
+        wm = np.empty((n_out, n))
+        conf = np.empty((n_out, n)) if return_conf else wm
+        for o, sub in enumerate(self._subs):
+            K.predict_batch(Xn, c, cfg.kind, sub.nrf, sub.mats, sub.proj, sub.pvec, sub.xvec,
+                            sub.scal, sub.nreg, return_conf, yp[o], conf[o], wm[o])
+        yp = (yp * cfg.norm_out[:, None]).T
+        out = [self._shape_out(yp, single)]
+        if return_conf:
+            out.append(self._shape_out((conf * cfg.norm_out[:, None]).T, single))
+        if return_max_w:
+            out.append(self._shape_out(np.ascontiguousarray(wm.T), single))
+        return out[0] if len(out) == 1 else tuple(out)
+
+    def predict_jacobian(self, X, cutoff: float | None = None):
+        """Prediction and its Jacobian ∂y/∂x (input and output units).
+
+        Returns
+        -------
+        y : as in :meth:`predict`.
+        J : ndarray of shape (n_samples, n_features) for 1-D targets, else
+            (n_samples, n_outputs, n_features); the sample axis is dropped for a single
+            point.  ``0`` where no trustworthy field is active.
+        """
+        Xa, single, cfg, c = self._prepare_predict(X, cutoff)
+        n, d = Xa.shape
+        Xn = Xa / cfg.norm_in
+        n_out = self.n_outputs_
+        yp = np.empty((n_out, n))
+        jac = np.empty((n, n_out, d))
+        tmp = np.empty((n, d))
+        for o, sub in enumerate(self._subs):
+            K.predict_jac_batch(Xn, c, cfg.kind, sub.nrf, sub.mats, sub.proj, sub.pvec,
+                                sub.xvec, sub.scal, sub.nreg, yp[o], tmp)
+            jac[:, o, :] = tmp * (cfg.norm_out[o] / cfg.norm_in)
+        yp = (yp * cfg.norm_out[:, None]).T
+        return self._shape_out(yp, single), self._shape_out(jac, single)
+
+    def score(self, X, y) -> float:
+        """Coefficient of determination R² of the prediction (averaged over outputs)."""
+        yhat = np.asarray(self.predict(X), dtype=float).reshape(len(np.atleast_2d(X)), -1)
+        Y = np.asarray(y, dtype=float).reshape(yhat.shape)
+        ss_res = ((Y - yhat) ** 2).sum(axis=0)
+        ss_tot = ((Y - Y.mean(axis=0)) ** 2).sum(axis=0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            r2 = np.where(ss_tot > 0, 1.0 - ss_res / ss_tot, 0.0)
+        return float(r2.mean())
+
+    # ------------------------------------------------------------------ inspection
+    @property
+    def n_rfs(self) -> int:
+        """Total number of receptive fields (summed over outputs); 0 before fitting."""
+        if not self._is_fitted():
+            return 0
+        return int(sum(s.nrf for s in self._subs))
+
+    @property
+    def n_rfs_per_output(self) -> tuple[int, ...]:
+        """Number of receptive fields of each output's sub-model."""
+        self._check_fitted()
+        return tuple(int(s.nrf) for s in self._subs)
+
+    @property
+    def n_pruned_(self) -> tuple[int, ...]:
+        """Number of fields pruned so far, per output."""
+        self._check_fitted()
+        return tuple(int(s.counters[0]) for s in self._subs)
+
+    @property
+    def n_refused_rfs_(self) -> tuple[int, ...]:
+        """Number of fields not created because ``max_rfs`` was reached, per output."""
+        self._check_fitted()
+        return tuple(int(s.counters[1]) for s in self._subs)
+
+    def _sub(self, output: int) -> _SubModel:
+        self._check_fitted()
+        if not (isinstance(output, numbers.Integral) and 0 <= output < self.n_outputs_):
+            raise ValueError(f"output must be an int in [0, {self.n_outputs_}), got {output!r}")
+        return self._subs[output]
+
+    def rf_centers(self, output: int = 0) -> np.ndarray:
+        """Centres of the receptive fields of ``output``, shape (n_rfs, d), input units."""
+        sub = self._sub(output)
+        cfg = self._config(self.n_features_in_, self.n_outputs_)
+        return sub.xvec[: sub.nrf, K.X_C, :] * cfg.norm_in
+
+    def rf_metrics(self, output: int = 0, normalised: bool = False) -> np.ndarray:
+        """Distance metrics D of the fields of ``output``, shape (n_rfs, d, d).
+
+        In input units by default (``q = (x-c)ᵀ D (x-c)`` with raw ``x``); with
+        ``normalised=True`` in the model's internal units ``x / norm_in``.
+        """
+        sub = self._sub(output)
+        D = sub.mats[: sub.nrf, K.M_D].copy()
+        if normalised:
+            return D
+        cfg = self._config(self.n_features_in_, self.n_outputs_)
+        s = 1.0 / cfg.norm_in
+        return D * s[None, :, None] * s[None, None, :]
+
+    @property
+    def centers_(self) -> np.ndarray:
+        """Receptive-field centres of output 0, shape (n_rfs, d) (see :meth:`rf_centers`)."""
+        return self.rf_centers(0)
+
+    @property
+    def metrics_(self) -> np.ndarray:
+        """Distance metrics of output 0, shape (n_rfs, d, d) (see :meth:`rf_metrics`)."""
+        return self.rf_metrics(0)
+
+    def rf_info(self, output: int = 0) -> dict[str, np.ndarray]:
+        """Copies of the per-field state of ``output`` in normalised units.
+
+        Keys: ``c`` (n, d), ``D``, ``M``, ``alpha`` (n, d, d), ``beta0`` (n,), ``beta``
+        (n, d; entries beyond ``n_reg`` are 0), ``n_reg`` (n,), ``n_data`` (n,),
+        ``trustworthy`` (n,) bool, ``lambda`` (n,), ``mean_x`` (n, d).
+        """
+        sub = self._sub(output)
+        k = sub.nrf
+        return {
+            "c": sub.xvec[:k, K.X_C].copy(),
+            "D": sub.mats[:k, K.M_D].copy(),
+            "M": sub.mats[:k, K.M_M].copy(),
+            "alpha": sub.mats[:k, K.M_ALPHA].copy(),
+            "beta0": sub.scal[:k, K.S_BETA0].copy(),
+            "beta": sub.pvec[:k, K.V_BETA].copy(),
+            "n_reg": sub.nreg[:k].copy(),
+            "n_data": sub.pvec[:k, K.V_NDATA, 0].copy(),
+            "trustworthy": sub.scal[:k, K.S_TRUST] != 0,
+            "lambda": sub.pvec[:k, K.V_LAM, 0].copy(),
+            "mean_x": sub.xvec[:k, K.X_MEAN].copy(),
+        }
+
+    # ------------------------------------------------------------------ persistence
+    def save(self, path) -> None:
+        """Write the model (parameters and state) to an ``.npz`` file; see ``docs/lwpr.md``."""
+        from .io import save
+
+        save(self, path)
+
+    @classmethod
+    def load(cls, path) -> "LWPR":
+        """Read a model written by :meth:`save`."""
+        from .io import load
+
+        return load(path)
+
+    def __getstate__(self):
+        state = self.__dict__.copy()
+        for k in ("_cfg_cache", "_ws_yp", "_ws_wm"):
+            state.pop(k, None)
+        return state
