@@ -315,6 +315,7 @@ class QuadrotorVehicle:
 
         self._s: np.ndarray | None = None
         self._k = 0  # controller samples since reset
+        self._t0: float | None = None  # clock origin: the t of the first step after reset
         self._yaw = 0.0
         self._rng: np.random.Generator | None = None
         self._err_t: list[float] = []
@@ -340,7 +341,8 @@ class QuadrotorVehicle:
     def reset(self, position: np.ndarray, yaw: float, *, seed: int | None = None) -> VehicleState:
         """Hover at rest at ``position`` (3,) m with heading ``yaw`` rad, rotors at hover speed.
 
-        Time restarts at 0 and the tracking record is cleared. ``seed`` reseeds the noise
+        The returned state has ``t = 0``; the next :meth:`step` call's ``t`` becomes the
+        clock origin. The tracking record is cleared. ``seed`` reseeds the noise
         Generator; without it, the first reset seeds from the constructor's ``seed`` and
         later resets continue the same stream (Gymnasium's convention).
         """
@@ -359,6 +361,7 @@ class QuadrotorVehicle:
         s[13:16] = self._wind_at(0.0, position)
         self._s = s
         self._k = 0
+        self._t0 = None
         self._yaw = float(yaw)
         self._err_t, self._err, self._sat = [], [], []
         self._last = {"cmd_motor_speeds": np.full(4, self.hover_speed), "position_error": 0.0}
@@ -371,7 +374,9 @@ class QuadrotorVehicle:
         Parameters
         ----------
         t : float
-            Current time, s; must equal the vehicle's time (``state.t``).
+            Current time, s. The first step after :meth:`reset` sets the vehicle's clock
+            (``reset`` itself reports ``t = 0``, as it cannot know the start time); later
+            steps must continue it: ``t`` = previous ``t + dt``.
         dt : float
             Duration, s; a positive whole multiple of the control period.
         reference : callable or dict
@@ -398,9 +403,15 @@ class QuadrotorVehicle:
             raise RuntimeError("call reset() before step()")
         n = self._n_samples(dt)
         period = self.config.control_period
-        t_now = self._k * period
-        if not (math.isfinite(t) and abs(t - t_now) <= 1e-9 * max(1.0, abs(t_now))):
-            raise ValueError(f"t={t!r} does not match the vehicle time {t_now!r} s")
+        if not isinstance(t, (int, float, np.integer, np.floating)) or not math.isfinite(t):
+            raise ValueError(f"t must be a finite number, got {t!r}")
+        t0 = float(t) if self._t0 is None else self._t0
+        t_now = t0 + self._k * period
+        if abs(t - t_now) > 1e-9 * max(1.0, abs(t_now)):
+            raise ValueError(
+                f"t={t!r} s does not continue the vehicle's clock ({t_now!r} s); "
+                "steps must follow each other without gaps"
+            )
         if callable(reference):
             refs = [self._pack_reference(reference(t_now + i * period), t_now + i * period) for i in range(n)]
         else:
@@ -411,7 +422,7 @@ class QuadrotorVehicle:
         sats = np.zeros(n, dtype=bool)
         cmd = thrust = None
         for i in range(n):
-            tk = (self._k + i) * period
+            tk = t0 + (self._k + i) * period
             s[13:16] = self._wind_at(tk, s[0:3])
             ref = refs[i]
             errs[i] = math.sqrt((s[0] - ref[0]) ** 2 + (s[1] - ref[1]) ** 2 + (s[2] - ref[2]) ** 2)
@@ -423,9 +434,10 @@ class QuadrotorVehicle:
                 "state left unchanged"
             )
         # Commit.
+        self._t0 = t0
         self._s = s
         self._k += n
-        self._err_t.extend((self._k - n + np.arange(n)) * period)
+        self._err_t.extend(t0 + (self._k - n + np.arange(n)) * period)
         self._err.extend(errs.tolist())
         self._sat.extend(sats.tolist())
         self._last = {
@@ -600,5 +612,6 @@ class QuadrotorVehicle:
             "saturated": self._last.get("saturated", False),
             "position_error": self._last.get("position_error", 0.0),
         }
-        return VehicleState(self._k * self.config.control_period, s[0:3].copy(), s[3:6].copy(),
+        t = (self._t0 or 0.0) + self._k * self.config.control_period
+        return VehicleState(t, s[0:3].copy(), s[3:6].copy(),
                             float(self._yaw), float(yaw_rate), extra)
