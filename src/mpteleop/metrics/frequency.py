@@ -144,8 +144,12 @@ def input_frequency(
         ends = np.array([float(t0) + float(duration)])
     else:
         k = int(np.floor((duration - window) / step + _COUNT_TOL)) + 1
-        starts = t0 + np.arange(k) * step
-        ends = starts + window
+        if step == window:  # fixed windows tile exactly: each end is the next start
+            edges = t0 + np.arange(k + 1) * step
+            starts, ends = edges[:-1], edges[1:]
+        else:
+            starts = t0 + np.arange(k) * step
+            ends = starts + window
     counts = (np.searchsorted(ev, ends, side="left") - np.searchsorted(ev, starts, side="left"))
     n = int(np.searchsorted(ev, t0 + duration, side="right") - np.searchsorted(ev, t0, "left"))
     return InputFrequency(

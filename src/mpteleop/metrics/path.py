@@ -125,7 +125,8 @@ class PolylineProjection:
     segment : ndarray of int of shape (T,)
         Index j of the nearest segment (vertices j, j + 1).
     fraction : ndarray of shape (T,)
-        Position along that segment in [0, 1] (0 on a zero-length segment).
+        Position along that segment in [0, 1] (0 on a zero-length segment, including one
+        shorter than floating-point rounding at the path's coordinate scale).
     closest : ndarray of shape (T, D)
         The nearest points.
     arc_length : ndarray of shape (T,)
@@ -180,7 +181,9 @@ def project_to_polyline(
     a = p[:-1]  # (M, D)
     d = np.diff(p, axis=0)  # (M, D)
     dd = np.einsum("md,md->m", d, d)
-    inv = np.divide(1.0, dd, out=np.zeros_like(dd), where=dd > 0)
+    # Segments shorter than rounding at the path's scale (or subnormal) are points.
+    scale = float(np.max(np.abs(p)))
+    proper = dd > max((np.finfo(float).eps * scale) ** 2, np.finfo(float).tiny)
     seg_len = np.sqrt(dd)
     s0 = np.concatenate([[0.0], np.cumsum(seg_len)[:-1]])
     m = a.shape[0]
@@ -190,7 +193,8 @@ def project_to_polyline(
     chunk = max(1, _BLOCK // m)
     for i in range(0, n, chunk):
         w = q[i : i + chunk, None, :] - a[None, :, :]  # (c, M, D)
-        t = np.clip(np.einsum("cmd,md->cm", w, d) * inv, 0.0, 1.0)
+        dot = np.einsum("cmd,md->cm", w, d)
+        t = np.clip(np.divide(dot, dd, out=np.zeros_like(dot), where=proper), 0.0, 1.0)
         r = w - t[:, :, None] * d[None, :, :]
         d2 = np.einsum("cmd,cmd->cm", r, r)
         j = np.argmin(d2, axis=1)
