@@ -1,0 +1,228 @@
+"""Scenario definitions (DESIGN §6) and the lap / termination rule.
+
+A :class:`Scenario` is data: the track, what the assistance may know about it, where the
+vehicle starts, the constant forward speed, and when a trial ends. Ending follows the
+Gymnasium split: *terminated* (the task is done: one lap, or the end of an open path) versus
+*truncated* (the time limit, ``max_duration``). :class:`LapTracker` applies the rule online.
+
+========== ========== ============ ========== ================= =======================
+name       path known intent mode  v_x (m/s)  nominal lap (s)   max duration (s)
+========== ========== ============ ========== ================= =======================
+racetrack  True       ``global``   0.5        142.8 (71.42 m)   285.7 (2 × nominal)
+lemniscate False      ``rolling``  0.5        26.2 (13.11 m)    52.4 (2 × nominal)
+========== ========== ============ ========== ================= =======================
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import TYPE_CHECKING, Literal
+
+import numpy as np
+
+from mpteleop.scenarios.path import Path
+from mpteleop.scenarios.tracks import lemniscate, racetrack
+
+if TYPE_CHECKING:  # pragma: no cover
+    from mpteleop.operators import SimulatedOperator
+
+IntentMode = Literal["global", "rolling"]
+
+
+@dataclass(frozen=True, eq=False)
+class Scenario:
+    """One evaluation scenario.
+
+    Attributes
+    ----------
+    name : str
+        Registry name.
+    path : Path
+        The reference track, used by metrics and plots, and by the assistance only when
+        ``path_known`` is True.
+    path_known : bool
+        Whether the assistance may use ``path`` (racetrack: distance-error basis on;
+        lemniscate: False, hindsight bases only).
+    intent_mode : {"global", "rolling"}
+        Intent-model mode: one persistent LWPR model (single intent) or the rolling queue.
+    start_position : ndarray of shape (3,)
+        Start position, m; on the path at arc length ``start_s``.
+    start_yaw : float
+        Start heading, rad: the path tangent at ``start_s``.
+    forward_speed : float, default=0.5
+        Constant forward speed v_x, m/s (the operator steers ω only).
+    laps : int, default=1
+        Laps to complete (closed paths); an open path is complete at its end.
+    max_duration : float
+        Time limit, s (default: 2 × nominal time for ``laps``).
+    operator_plan : Path
+        What the simulated operator follows. Racetrack: the track itself (it is shown to
+        the operator). Lemniscate: the operator's own figure-eight plan, which the system
+        does not see.
+    start_s : float, default=0.0
+        Arc length of the start on ``path`` and on ``operator_plan``, m.
+    description : str
+        One line for reports.
+    """
+
+    name: str
+    path: Path
+    path_known: bool
+    intent_mode: IntentMode
+    start_position: np.ndarray
+    start_yaw: float
+    operator_plan: Path
+    forward_speed: float = 0.5
+    laps: int = 1
+    max_duration: float | None = None
+    start_s: float = 0.0
+    description: str = ""
+
+    def __post_init__(self) -> None:
+        pos = np.array(self.start_position, dtype=float).reshape(3)
+        pos.setflags(write=False)
+        object.__setattr__(self, "start_position", pos)
+        if self.intent_mode not in ("global", "rolling"):
+            raise ValueError(f"intent_mode must be 'global' or 'rolling', got {self.intent_mode!r}")
+        if not (np.isfinite(self.forward_speed) and self.forward_speed > 0):
+            raise ValueError(f"forward_speed must be > 0 m/s, got {self.forward_speed}")
+        if int(self.laps) != self.laps or self.laps < 1:
+            raise ValueError(f"laps must be a positive integer, got {self.laps}")
+        if self.max_duration is None:
+            object.__setattr__(self, "max_duration", 2.0 * self.nominal_duration)
+        elif not (np.isfinite(self.max_duration) and self.max_duration > 0):
+            raise ValueError(f"max_duration must be > 0 s, got {self.max_duration}")
+
+    @property
+    def distance_basis(self) -> bool:
+        """Whether the distance-error reward basis (Eq. 14) is on (= ``path_known``)."""
+        return self.path_known
+
+    @property
+    def task_length(self) -> float:
+        """Arc length to cover, m: ``laps × length`` (closed) or the rest of the path (open)."""
+        if self.path.closed:
+            return self.laps * self.path.length
+        return self.path.length - self.start_s
+
+    @property
+    def nominal_duration(self) -> float:
+        """Time to cover ``task_length`` at ``forward_speed`` on the path, s."""
+        return self.task_length / self.forward_speed
+
+    def lap_tracker(self) -> LapTracker:
+        """A fresh :class:`LapTracker` for one trial of this scenario."""
+        return LapTracker(self)
+
+    def make_operator(self, name: str, **overrides) -> SimulatedOperator:
+        """The preset simulated operator ``name`` following this scenario's operator plan.
+
+        ``overrides`` replace fields of the preset's :class:`~mpteleop.operators.OperatorParams`;
+        ``speed`` defaults to this scenario's forward speed.
+        """
+        from mpteleop.operators import get_operator
+
+        overrides.setdefault("speed", self.forward_speed)
+        return get_operator(name, self.operator_plan, start_s=self.start_s, **overrides)
+
+    def replace(self, **changes) -> Scenario:
+        """A copy with fields replaced (``max_duration`` is recomputed unless given)."""
+        if "max_duration" not in changes and any(k in changes for k in ("path", "laps", "forward_speed", "start_s")):
+            changes["max_duration"] = None
+        return dataclasses.replace(self, **changes)
+
+
+class LapTracker:
+    """Online lap / termination rule for one trial (Gymnasium-style flags).
+
+    Progress is the unwrapped arc length of the vehicle's projection on the scenario path,
+    followed with a local search window (so the lemniscate's crossing is passed on the
+    right branch). The trial is *terminated* when ``progress − start_s ≥ task_length``
+    (1 mm tolerance) and *truncated* when ``t ≥ max_duration`` without completing.
+
+    Attributes
+    ----------
+    progress : float
+        Unwrapped arc length of the latest projection, m.
+    distance : float
+        Latest distance to the path, m.
+    """
+
+    def __init__(self, scenario: Scenario, window: float = 1.0) -> None:
+        self.scenario = scenario
+        self.window = float(window)
+        self.reset()
+
+    def reset(self) -> None:
+        """Restart at the scenario's start."""
+        self.progress = float(self.scenario.start_s)
+        self.distance = 0.0
+
+    @property
+    def covered(self) -> float:
+        """Arc length covered so far, m (negative when driving backwards)."""
+        return self.progress - self.scenario.start_s
+
+    def update(self, t: float, position: np.ndarray) -> tuple[bool, bool]:
+        """Feed the vehicle position (3,) m at time ``t`` s; returns ``(terminated, truncated)``."""
+        path = self.scenario.path
+        s, d = path.project(np.asarray(position, dtype=float).reshape(1, 3), s_hint=self.progress, window=self.window)
+        if path.closed:
+            self.progress = path._unwrap_near(float(s[0]), self.progress)
+        else:
+            self.progress = float(s[0])
+        self.distance = float(d[0])
+        terminated = self.covered >= self.scenario.task_length - 1e-3
+        truncated = (not terminated) and t >= self.scenario.max_duration
+        return terminated, truncated
+
+
+@lru_cache(maxsize=None)
+def _racetrack() -> Scenario:
+    path = racetrack()
+    return Scenario(
+        name="racetrack",
+        path=path,
+        path_known=True,
+        intent_mode="global",
+        start_position=path.point_at(0.0),
+        start_yaw=path.yaw_at(0.0),
+        operator_plan=path,
+        description="Quadrotor racetrack 30 m x 10 m at 1 m, one lap, known path (distance basis on)",
+    )
+
+
+@lru_cache(maxsize=None)
+def _lemniscate() -> Scenario:
+    path = lemniscate()
+    return Scenario(
+        name="lemniscate",
+        path=path,
+        path_known=False,
+        intent_mode="rolling",
+        start_position=path.point_at(0.0),
+        start_yaw=path.yaw_at(0.0),
+        operator_plan=path,
+        description="Free-form lemniscate 5 m long at 1 m, one figure-eight, path unknown to the assistance",
+    )
+
+
+#: Scenario factories by name.
+SCENARIOS = {"racetrack": _racetrack, "lemniscate": _lemniscate}
+
+
+def get_scenario(name: str) -> Scenario:
+    """The named scenario (``"racetrack"`` or ``"lemniscate"``); immutable, built once.
+
+    Raises
+    ------
+    ValueError
+        For an unknown name (the message lists the valid ones).
+    """
+    try:
+        factory = SCENARIOS[name]
+    except (KeyError, TypeError):
+        raise ValueError(f"unknown scenario {name!r}; valid names: {', '.join(sorted(SCENARIOS))}") from None
+    return factory()
