@@ -213,6 +213,11 @@ def test_nan_in_signal_raises(bad):
         E.prediction_error(u)
 
 
+def test_overflowing_error_raises():
+    with pytest.raises(ValueError, match="overflow"):
+        E.prediction_error([0.0, 1e308, -1e308, 1e308])
+
+
 def test_bad_shapes_and_counts():
     with pytest.raises(ValueError):
         E.steering_entropy(np.zeros((5, 2, 2)), 1.0)

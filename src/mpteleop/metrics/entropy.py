@@ -137,7 +137,8 @@ def prediction_error(u: ArrayLike) -> NDArray[np.float64]:
     Raises
     ------
     ValueError
-        If ``u`` has the wrong number of dimensions or contains NaN/inf.
+        If ``u`` has the wrong number of dimensions or contains NaN/inf, or the error
+        overflows (values near the largest float).
 
     Examples
     --------
@@ -152,8 +153,11 @@ def prediction_error(u: ArrayLike) -> NDArray[np.float64]:
     else:
         # Difference form of u_t - (2.5 u_{t-1} - 2 u_{t-2} + 0.5 u_{t-3}):
         # e_t = Δ²u_t - ½ Δ²u_{t-1}, exactly 0 for a constant signal in floating point.
-        d2 = np.diff(a, n=2, axis=0)
-        e = d2[1:] - 0.5 * d2[:-1]
+        with np.errstate(over="ignore", invalid="ignore"):
+            d2 = np.diff(a, n=2, axis=0)
+            e = d2[1:] - 0.5 * d2[:-1]
+        if not np.all(np.isfinite(e)):
+            raise ValueError("the prediction error overflowed; rescale the signal")
     return e[:, 0] if squeeze else e
 
 

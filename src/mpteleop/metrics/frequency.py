@@ -80,10 +80,13 @@ class InputFrequency:
         return 0.5 * (self.window_start + self.window_end)
 
     def trend(self) -> float:
-        """Least-squares slope of ``rate`` against ``window_center``, Hz/s.
+        """Least-squares slope of ``rate`` against ``window_center``.
 
-        Negative when the operator gives inputs less and less often. NaN with fewer than two
-        windows.
+        Returns
+        -------
+        float
+            Slope in Hz/s: negative when the operator gives inputs less and less often; NaN
+            with fewer than two windows.
         """
         if self.rate.shape[0] < 2:
             return float("nan")
