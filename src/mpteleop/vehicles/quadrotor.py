@@ -412,8 +412,9 @@ class QuadrotorVehicle:
                 f"t={t!r} s does not continue the vehicle's clock ({t_now!r} s); "
                 "steps must follow each other without gaps"
             )
+        times = [t0 + (self._k + i) * period for i in range(n)]  # same formula as the clock
         if callable(reference):
-            refs = [self._pack_reference(reference(t_now + i * period), t_now + i * period) for i in range(n)]
+            refs = [self._pack_reference(reference(tk), tk) for tk in times]
         else:
             refs = [self._pack_reference(reference, t_now)] * n
 
@@ -421,8 +422,7 @@ class QuadrotorVehicle:
         errs = np.empty(n)
         sats = np.zeros(n, dtype=bool)
         cmd = thrust = None
-        for i in range(n):
-            tk = t0 + (self._k + i) * period
+        for i, tk in enumerate(times):
             s[13:16] = self._wind_at(tk, s[0:3])
             ref = refs[i]
             errs[i] = math.sqrt((s[0] - ref[0]) ** 2 + (s[1] - ref[1]) ** 2 + (s[2] - ref[2]) ** 2)
@@ -437,7 +437,7 @@ class QuadrotorVehicle:
         self._t0 = t0
         self._s = s
         self._k += n
-        self._err_t.extend(t0 + (self._k - n + np.arange(n)) * period)
+        self._err_t.extend(times)
         self._err.extend(errs.tolist())
         self._sat.extend(sats.tolist())
         self._last = {
