@@ -149,11 +149,11 @@ class ActionSpace:
         """Number of input dimensions q."""
         return len(self.grids)
 
-    @property
+    @cached_property
     def shape(self) -> tuple[int, ...]:
         return tuple(g.n for g in self.grids)
 
-    @property
+    @cached_property
     def size(self) -> int:
         """Number of primitives (product of grid sizes)."""
         return int(np.prod(self.shape))
@@ -168,6 +168,8 @@ class ActionSpace:
     def ravel(self, multi: np.ndarray) -> np.ndarray:
         """Multi-indices (K, q) → flat indices (K,)."""
         multi = np.asarray(multi, dtype=np.intp)
+        if len(self.grids) == 1 and multi.shape[-1:] == (1,):
+            return multi[..., 0]
         if multi.shape[-1] != self.ndim:
             raise ValueError(f"expected multi-indices with last dimension {self.ndim}")
         return np.ravel_multi_index(tuple(np.moveaxis(multi, -1, 0)), self.shape)
@@ -176,6 +178,11 @@ class ActionSpace:
         """Physical actions of flat indices (all if None), shape (K, q)."""
         if flat is None:
             flat = np.arange(self.size)
+        if len(self.grids) == 1:
+            flat = np.atleast_1d(np.asarray(flat, dtype=np.intp))
+            if flat.size and (flat.min() < 0 or flat.max() >= self.size):
+                raise ValueError(f"flat index out of range [0, {self.size})")
+            return self.grids[0].values[flat][:, None]
         multi = self.unravel(np.atleast_1d(flat))
         return np.stack([g.values[multi[:, d]] for d, g in enumerate(self.grids)], axis=-1)
 

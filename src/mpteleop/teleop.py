@@ -21,6 +21,7 @@ the raw reading. Semantics, in order:
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -159,7 +160,7 @@ class TeleopLoop:
         self.counts["steps"] += 1
         no_reading = reading is None
         raw = np.full(space.ndim, np.nan) if no_reading else check_stick(space, reading)
-        invalid = (not no_reading) and not bool(np.all(np.isfinite(raw)))
+        invalid = (not no_reading) and not math.isfinite(float(raw.sum()))
         clamped = False
         new_input = rate_limited = stale = False
         if no_reading:
@@ -167,14 +168,14 @@ class TeleopLoop:
         elif invalid:
             self.counts["invalid"] += 1
         else:
-            clipped = np.clip(raw, -1.0, 1.0)
-            clamped = bool(np.any(clipped != raw))
+            clipped = raw.clip(-1.0, 1.0)
+            clamped = bool((clipped != raw).any())
             self.counts["clamped"] += int(clamped)
             self._last_valid_time = t
             changed = (
                 self._last_accepted is None
                 or self._stopped
-                or float(np.max(np.abs(clipped - self._last_accepted))) > cfg.change_threshold
+                or float(np.abs(clipped - self._last_accepted).max()) > cfg.change_threshold
             )
             if changed:
                 self._stick = clipped
@@ -199,7 +200,7 @@ class TeleopLoop:
                 self.index, self._stopped, switched = STOP_INDEX, True, True
         elif self._stick is not None and (new_input or not self._stopped):
             context = PolicyContext(
-                self.library, self.trajectory.state_at(t), self.index, vehicle
+                self.library, lambda: self.trajectory.state_at(t), self.index, vehicle
             )
             selection = self.policy.select(t, self._stick, new_input, context)
             if selection is not None and selection.index != self.index:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from collections.abc import Callable
 from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 import numpy as np
@@ -14,7 +15,6 @@ if TYPE_CHECKING:  # vehicles sit above assist in the layering; type only
     from mpteleop.vehicles.base import VehicleState
 
 
-@dataclass(frozen=True)
 class PolicyContext:
     """What a policy may look at when it decides.
 
@@ -22,17 +22,31 @@ class PolicyContext:
     ----------
     library : ForwardArcLibrary
     state : MotionState
-        The reference trajectory's anchor moved to the decision time.
+        The reference trajectory's anchor moved to the decision time (computed on first
+        access, so policies that do not look at it cost nothing).
     current_index : int
         Library index being executed (−1: stop command, −2: initial state).
     vehicle : VehicleState or None
         The observed vehicle state, if the caller has one.
     """
 
-    library: ForwardArcLibrary
-    state: MotionState
-    current_index: int
-    vehicle: VehicleState | None = None  # noqa: F821
+    def __init__(
+        self,
+        library: ForwardArcLibrary,
+        state: MotionState | Callable[[], MotionState],
+        current_index: int,
+        vehicle: VehicleState | None = None,
+    ) -> None:
+        self.library = library
+        self._state = state
+        self.current_index = current_index
+        self.vehicle = vehicle
+
+    @property
+    def state(self) -> MotionState:
+        if callable(self._state):
+            self._state = self._state()
+        return self._state
 
 
 @dataclass(frozen=True)

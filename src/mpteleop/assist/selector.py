@@ -48,7 +48,8 @@ def select_per_axis(
     multi = np.empty(space.ndim, dtype=np.intp)
     for d, grid in enumerate(space.grids):
         if candidates is None or candidates[d] is None:
-            idx = np.arange(grid.n)
+            multi[d] = np.argmin(np.abs(grid.normalized_values - stick[d]))
+            continue
         else:
             idx = np.unique(np.asarray(candidates[d], dtype=np.intp))
             if idx.size == 0:

@@ -25,12 +25,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from mpteleop.primitives._kernels import empty_outputs, evaluate_kernel
 from mpteleop.primitives.smoothstep import smoothstep, smoothstep_integral
 
-#: Gauss–Legendre nodes per transition piece; 12 nodes integrate the pieces (θ polynomial
-#: of degree 8, |Δθ| ≲ 1 rad) to ≈1e-15 relative.
-QUAD_NODES = 12
+#: Gauss–Legendre nodes per transition piece; 16 nodes integrate the pieces (θ polynomial
+#: of degree 8) to ≈1e-16 even for a full ω reversal in τ = 0.3 s (12 nodes: 7e-14).
+QUAD_NODES = 16
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(QUAD_NODES)
+#: Nodes for pieces shorter than τ/8 (between close sample times): 6 suffice there.
+_GS_X, _GS_W = np.polynomial.legendre.leggauss(6)
 
 
 @dataclass(frozen=True)
@@ -63,15 +66,25 @@ class MotionState:
         position = np.asarray(self.position, dtype=float).reshape(3)
         command = np.asarray(self.command, dtype=float).reshape(3)
         pending = np.asarray(self.pending, dtype=float).reshape(-1, 4)
-        if not (np.all(np.isfinite(position)) and np.isfinite(self.yaw) and np.isfinite(self.t)):
-            raise ValueError("MotionState: t, position and yaw must be finite")
-        if not (np.all(np.isfinite(command)) and np.all(np.isfinite(pending))):
-            raise ValueError("MotionState: command and pending transitions must be finite")
+        if not np.isfinite(position.sum() + command.sum() + pending.sum() + self.yaw + self.t):
+            raise ValueError("MotionState: t, position, yaw, command and pending must be finite")
         object.__setattr__(self, "position", position)
         object.__setattr__(self, "command", command)
         object.__setattr__(self, "pending", pending)
         object.__setattr__(self, "t", float(self.t))
         object.__setattr__(self, "yaw", float(self.yaw))
+
+    @classmethod
+    def _trusted(cls, t, position, yaw, command, pending) -> MotionState:
+        """Construct without validation (inputs already float arrays of the right shape,
+        finite: produced by :func:`advance` from a validated state)."""
+        obj = object.__new__(cls)
+        object.__setattr__(obj, "t", t)
+        object.__setattr__(obj, "position", position)
+        object.__setattr__(obj, "yaw", yaw)
+        object.__setattr__(obj, "command", command)
+        object.__setattr__(obj, "pending", pending)
+        return obj
 
     @classmethod
     def at_rest(cls, position=(0.0, 0.0, 0.0), yaw: float = 0.0, t: float = 0.0) -> MotionState:
@@ -143,10 +156,77 @@ def evaluate(
     Returns
     -------
     dict
-        ``x`` (K, M, 3) m, ``yaw`` (K, M) rad, and for ``order`` ≥ 1..4 the keys
-        ``x_dot``, ``x_ddot``, ``x_dddot``, ``x_ddddot`` (K, M, 3) and ``yaw_dot``,
-        ``yaw_ddot`` (K, M), plus ``command`` (K, M, 3): the blended channels.
+        ``x`` (K, M, 3) m, ``yaw`` (K, M) rad, ``command`` (K, M, 3): the blended channels,
+        and for ``order`` ≥ 1 the keys ``x_dot``, ``x_ddot``, ``x_dddot``, ``x_ddddot``
+        (K, M, 3, up to ``order``), ``yaw_dot`` and ``yaw_ddot`` (K, M).
     """
+    deltas, r = _validate(state, deltas, r, tau)
+    if not 0 <= order <= 4:
+        raise ValueError(f"order must be in 0..4, got {order}")
+    return _evaluate_unchecked(state, deltas, r, float(tau), order)
+
+
+def _evaluate_unchecked(state, deltas, r, tau, order):
+    pending = state.pending
+    ages = state.t - pending[:, 0]
+    if pending.shape[0]:
+        base = state.command - pending[:, 1:].sum(axis=0)
+        breaks = np.sort(np.append(tau - ages, tau))
+        breaks = breaks[breaks > 0]
+    else:
+        base = state.command
+        breaks = np.array([tau])
+    sort = None
+    if r.shape[0] > 1 and np.any(np.diff(r) < 0):
+        sort = np.argsort(r, kind="stable")
+        r = r[sort]
+    x, d, yaw, w, cmd = empty_outputs(deltas.shape[0], r.shape[0])
+    evaluate_kernel(state.position, state.yaw, base, ages, np.ascontiguousarray(pending[:, 1:]),
+                    deltas, r, breaks, tau, order, _GL_X, _GL_W, _GS_X, _GS_W,
+                    x, d, yaw, w, cmd)
+    out = {"x": x, "yaw": yaw, "command": cmd}
+    for j, key in enumerate(("x_dot", "x_ddot", "x_dddot", "x_ddddot")[:order]):
+        out[key] = d[j]
+    if order >= 1:
+        out["yaw_dot"] = w[..., 0]
+    if order >= 2:
+        out["yaw_ddot"] = w[..., 1]
+    if sort is not None:
+        inv = np.empty_like(sort)
+        inv[sort] = np.arange(sort.size)
+        out = {k: v[:, inv] for k, v in out.items()}
+    return out
+
+
+_NO_SWITCH = np.zeros((1, 3))
+
+
+def _position_at(state: MotionState, dt: float, tau: float) -> tuple[np.ndarray, float]:
+    """Position (3,) and yaw at ``state.t + dt`` without a switch (lean path of evaluate)."""
+    pending = state.pending
+    ages = state.t - pending[:, 0]
+    if pending.shape[0]:
+        base = state.command - pending[:, 1:].sum(axis=0)
+        breaks = np.sort(np.append(tau - ages, tau))
+        breaks = breaks[breaks > 0]
+    else:
+        base, breaks = state.command, np.array([tau])
+    x, d, yaw, w, cmd = empty_outputs(1, 1)
+    evaluate_kernel(state.position, state.yaw, base, ages, np.ascontiguousarray(pending[:, 1:]),
+                    _NO_SWITCH, np.array([dt]), breaks, tau, 0, _GL_X, _GL_W, _GS_X, _GS_W,
+                    x, d, yaw, w, cmd)
+    return x[0, 0], float(yaw[0, 0])
+
+
+def evaluate_reference(
+    state: MotionState,
+    deltas: np.ndarray | None,
+    r: np.ndarray,
+    tau: float,
+    order: int = 4,
+) -> dict[str, np.ndarray]:
+    """Pure-NumPy reference of :func:`evaluate` (same contract; slower: it is the
+    independent check of the numba kernel in the tests)."""
     deltas, r = _validate(state, deltas, r, tau)
     if not 0 <= order <= 4:
         raise ValueError(f"order must be in 0..4, got {order}")
@@ -256,17 +336,24 @@ def advance(state: MotionState, dt: float, tau: float, new_command=None) -> Moti
     """
     if not (np.isfinite(dt) and dt >= 0):
         raise ValueError(f"dt must be finite and >= 0, got {dt}")
-    flat = evaluate(state, None, np.array([dt]), tau, order=0)
-    t_new = state.t + dt
+    position, yaw = _position_at(state, float(dt), float(tau))
+    t_new = state.t + float(dt)
     pending = state.pending
-    pending = pending[pending[:, 0] > t_new - tau]
+    if pending.shape[0]:
+        pending = pending[pending[:, 0] > t_new - tau]
     command = state.command
     if new_command is not None:
-        new_command = np.asarray(new_command, dtype=float).reshape(3)
-        if not np.all(np.isfinite(new_command)):
+        new_command = np.array(new_command, dtype=float).reshape(3)
+        if not np.isfinite(new_command.sum()):
             raise ValueError("new command must be finite")
         delta = new_command - command
-        if np.any(delta != 0.0):
-            pending = np.vstack([pending, np.concatenate([[t_new], delta])])
+        if delta.any():
+            grown = np.empty((pending.shape[0] + 1, 4))
+            grown[:-1] = pending
+            grown[-1, 0] = t_new
+            grown[-1, 1:] = delta
+            pending = grown
         command = new_command
-    return MotionState(t_new, flat["x"][0, 0], float(flat["yaw"][0, 0]), command, pending)
+    if not np.isfinite(position.sum() + yaw):
+        raise ValueError("advance produced a non-finite state")
+    return MotionState._trusted(t_new, position, yaw, command, pending)

@@ -16,7 +16,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from mpteleop.actions import CHANNELS, ActionSpace, table4_space
-from mpteleop.primitives.kinematics import MotionState, _arc_displacement, evaluate
+from mpteleop.primitives._kernels import arcs_kernel, empty_outputs
+from mpteleop.primitives.kinematics import MotionState, evaluate
 
 KINDS = ("ground", "air")
 
@@ -92,6 +93,7 @@ class ForwardArcLibrary:
         self.fixed = fixed
         self.config = config or LibraryConfig()
         self._channel_of_dim = tuple(CHANNELS.index(n) for n in space.names)
+        self._table: np.ndarray | None = None
 
     @property
     def size(self) -> int:
@@ -106,8 +108,23 @@ class ForwardArcLibrary:
     def transition_time(self) -> float:
         return self.config.transition_time
 
+    #: Libraries up to this size keep a table of all commands (fast lookups in the loop).
+    TABLE_MAX = 200_000
+
     def commands(self, indices: np.ndarray | int | None = None) -> np.ndarray:
         """Commands ``(v_x, ω, v_z)`` of flat indices (all if None), shape (K, 3)."""
+        if self.size <= self.TABLE_MAX:
+            if self._table is None:
+                self._table = self._commands(None)
+            if indices is None:
+                return self._table.copy()
+            idx = np.atleast_1d(np.asarray(indices, dtype=np.intp))
+            if idx.size and (idx.min() < 0 or idx.max() >= self.size):
+                raise ValueError(f"flat index out of range [0, {self.size})")
+            return self._table[idx]
+        return self._commands(indices)
+
+    def _commands(self, indices) -> np.ndarray:
         actions = self.space.values(indices)
         out = np.empty((actions.shape[0], 3))
         for c, name in enumerate(CHANNELS):
@@ -209,34 +226,22 @@ def forward_arcs(position, yaw: float, commands: np.ndarray, times: np.ndarray, 
         Same keys and shapes as :func:`mpteleop.primitives.kinematics.evaluate`.
     """
     p0 = np.asarray(position, dtype=float).reshape(3)
-    commands = np.asarray(commands, dtype=float)
-    times = np.asarray(times, dtype=float)
-    v, w, vz = commands[:, 0:1], commands[:, 1:2], commands[:, 2:3]
-    t = times[None, :]
-    disp = _arc_displacement(v, w, yaw, t)
-    k_count, m_count = commands.shape[0], times.shape[0]
-    out = {}
-    x = np.empty((k_count, m_count, 3))
-    x[..., 0] = p0[0] + disp.real
-    x[..., 1] = p0[1] + disp.imag
-    x[..., 2] = p0[2] + vz * t
-    out["x"] = x
-    theta = yaw + w * t
-    out["yaw"] = theta
-    out["command"] = np.broadcast_to(commands[:, None, :], (k_count, m_count, 3))
+    commands = np.ascontiguousarray(commands, dtype=float)
+    times = np.ascontiguousarray(times, dtype=float)
+    if commands.ndim != 2 or commands.shape[1] != 3 or times.ndim != 1:
+        raise ValueError("commands must have shape (K, 3) and times shape (M,)")
+    if not (np.all(np.isfinite(p0)) and np.isfinite(yaw) and np.all(np.isfinite(commands))):
+        raise ValueError("pose and commands must be finite")
+    x, d, theta, w, _ = empty_outputs(commands.shape[0], times.shape[0])
+    arcs_kernel(p0, float(yaw), commands, times, order, x, d, theta, w)
+    out = {"x": x, "yaw": theta,
+           "command": np.broadcast_to(commands[:, None, :], (*theta.shape, 3))}
+    for j, key in enumerate(("x_dot", "x_ddot", "x_dddot", "x_ddddot")[:order]):
+        out[key] = d[j]
     if order >= 1:
-        heading = np.exp(1j * theta)
-        amps = (v, 1j * v * w, -v * w**2, -1j * v * w**3)
-        for k, key in enumerate(("x_dot", "x_ddot", "x_dddot", "x_ddddot")[:order]):
-            d = amps[k] * heading
-            arr = np.zeros((k_count, m_count, 3))
-            arr[..., 0], arr[..., 1] = d.real, d.imag
-            if k == 0:
-                arr[..., 2] = vz
-            out[key] = arr
-        out["yaw_dot"] = np.broadcast_to(w, (k_count, m_count))
-        if order >= 2:
-            out["yaw_ddot"] = np.zeros((k_count, m_count))
+        out["yaw_dot"] = w[..., 0]
+    if order >= 2:
+        out["yaw_ddot"] = w[..., 1]
     return out
 
 

@@ -1,0 +1,223 @@
+"""Numba kernels for primitive evaluation (profiling: the NumPy version spent ~0.5 ms per
+call in small-array overhead; these fuse the K × M loops).
+
+All arrays are float64; see :mod:`mpteleop.primitives.kinematics` for the mathematics.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True, inline="always")
+def _ss(s: float, order: int) -> float:
+    """Septic smoothstep derivative (0 outside (0, 1) for order ≥ 1)."""
+    if order == 0:
+        if s <= 0.0:
+            return 0.0
+        if s >= 1.0:
+            return 1.0
+        return s**4 * (35.0 + s * (-84.0 + s * (70.0 - 20.0 * s)))
+    if s <= 0.0 or s >= 1.0:
+        return 0.0
+    if order == 1:
+        return 140.0 * s**3 * (1.0 - s) ** 3
+    if order == 2:
+        return s * s * (420.0 + s * (-1680.0 + s * (2100.0 - 840.0 * s)))
+    if order == 3:
+        return s * (840.0 + s * (-5040.0 + s * (8400.0 - 4200.0 * s)))
+    return 840.0 + s * (-10080.0 + s * (25200.0 - 16800.0 * s))
+
+
+@njit(cache=True, inline="always")
+def _ssi(s: float) -> float:
+    """Integral of the smoothstep from 0 to s."""
+    if s <= 0.0:
+        return 0.0
+    if s >= 1.0:
+        return 0.5 + (s - 1.0)
+    return s**5 * (7.0 + s * (-14.0 + s * (10.0 - 2.5 * s)))
+
+
+@njit(cache=True, inline="always")
+def _chan(c, r, base, ages, pdel, dk, tau, order):
+    """Channel c, derivative ``order``, at relative time r."""
+    scale = 1.0 / tau**order
+    val = base[c] if order == 0 else 0.0
+    for p in range(ages.shape[0]):
+        val += pdel[p, c] * _ss((r + ages[p]) / tau, order) * scale
+    val += dk[c] * _ss(r / tau, order) * scale
+    return val
+
+
+@njit(cache=True, inline="always")
+def _integ(c, r, base, ages, pdel, dk, tau):
+    """∫_0^r channel c."""
+    val = base[c] * r
+    for p in range(ages.shape[0]):
+        val += pdel[p, c] * tau * (_ssi((r + ages[p]) / tau) - _ssi(ages[p] / tau))
+    val += dk[c] * tau * _ssi(r / tau)
+    return val
+
+
+@njit(cache=True)
+def _quad_planar(a, b, yaw0, base, ages, pdel, dk, tau, gl_x, gl_w):
+    """∫_a^b v e^{iθ} dt on a smooth piece, returned as (x, y)."""
+    half = 0.5 * (b - a)
+    mid = 0.5 * (b + a)
+    sx = 0.0
+    sy = 0.0
+    for g in range(gl_x.shape[0]):
+        u = mid + half * gl_x[g]
+        v = _chan(0, u, base, ages, pdel, dk, tau, 0)
+        th = yaw0 + _integ(1, u, base, ages, pdel, dk, tau)
+        w = gl_w[g] * half * v
+        sx += w * math.cos(th)
+        sy += w * math.sin(th)
+    return sx, sy
+
+
+@njit(cache=True)
+def evaluate_kernel(pos0, yaw0, base, ages, pdel, deltas, r_sorted, breaks, tau, order,
+                    gl_x, gl_w, gs_x, gs_w, out_x, out_d, out_yaw, out_w, out_cmd):
+    """Fill outputs for K candidates (``deltas`` (K, 3)) at sorted times ``r_sorted`` (M,).
+
+    ``breaks`` (B,) sorted positive relative times where a transition ends; the last one is
+    the end of all blending. ``out_d`` (4, K, M, 3) receives velocity … snap,
+    ``out_w`` (K, M, 2) yaw rate and yaw acceleration. Pieces shorter than τ/8 use the
+    short Gauss–Legendre rule ``gs_*``, longer ones ``gl_*``.
+    """
+    k_count = deltas.shape[0]
+    m_count = r_sorted.shape[0]
+    r_end = breaks[breaks.shape[0] - 1]
+    for k in range(k_count):
+        dk = deltas[k]
+        # cumulative planar integral along sorted times, split at breakpoints
+        cx = pos0[0]
+        cy = pos0[1]
+        r_prev = 0.0
+        end_x = 0.0
+        end_y = 0.0
+        end_done = False
+        for m in range(m_count):
+            r = r_sorted[m]
+            target = r if r < r_end else r_end
+            if not end_done:
+                while r_prev < target:
+                    nxt = target
+                    for b in range(breaks.shape[0]):
+                        if breaks[b] > r_prev and breaks[b] < nxt:
+                            nxt = breaks[b]
+                    if nxt - r_prev <= 0.125 * tau:
+                        dx, dy = _quad_planar(r_prev, nxt, yaw0, base, ages, pdel, dk, tau,
+                                              gs_x, gs_w)
+                    else:
+                        dx, dy = _quad_planar(r_prev, nxt, yaw0, base, ages, pdel, dk, tau,
+                                              gl_x, gl_w)
+                    cx += dx
+                    cy += dy
+                    r_prev = nxt
+                if r >= r_end:
+                    end_x, end_y, end_done = cx, cy, True
+            if r <= r_end:
+                px, py = cx, cy
+            else:
+                v_end = _chan(0, r_end, base, ages, pdel, dk, tau, 0)
+                w_end = _chan(1, r_end, base, ages, pdel, dk, tau, 0)
+                th_end = yaw0 + _integ(1, r_end, base, ages, pdel, dk, tau)
+                d = r - r_end
+                half = 0.5 * w_end * d
+                sinc = 1.0 if half == 0.0 else math.sin(half) / half
+                amp = v_end * d * sinc
+                px = end_x + amp * math.cos(th_end + half)
+                py = end_y + amp * math.sin(th_end + half)
+            out_x[k, m, 0] = px
+            out_x[k, m, 1] = py
+            out_x[k, m, 2] = pos0[2] + _integ(2, r, base, ages, pdel, dk, tau)
+            th = yaw0 + _integ(1, r, base, ages, pdel, dk, tau)
+            out_yaw[k, m] = th
+            v0 = _chan(0, r, base, ages, pdel, dk, tau, 0)
+            w0 = _chan(1, r, base, ages, pdel, dk, tau, 0)
+            out_cmd[k, m, 0] = v0
+            out_cmd[k, m, 1] = w0
+            out_cmd[k, m, 2] = _chan(2, r, base, ages, pdel, dk, tau, 0)
+            if order >= 1:
+                v1 = _chan(0, r, base, ages, pdel, dk, tau, 1)
+                v2 = _chan(0, r, base, ages, pdel, dk, tau, 2)
+                v3 = _chan(0, r, base, ages, pdel, dk, tau, 3)
+                w1 = _chan(1, r, base, ages, pdel, dk, tau, 1)
+                w2 = _chan(1, r, base, ages, pdel, dk, tau, 2)
+                c = math.cos(th)
+                s = math.sin(th)
+                amps_re = (v0, v1, v2 - v0 * w0 * w0,
+                           v3 - 3.0 * v1 * w0 * w0 - 3.0 * v0 * w0 * w1)
+                amps_im = (0.0, v0 * w0, 2.0 * v1 * w0 + v0 * w1,
+                           3.0 * v2 * w0 + 3.0 * v1 * w1 + v0 * w2 - v0 * w0**3)
+                for j in range(min(order, 4)):
+                    re = amps_re[j]
+                    im = amps_im[j]
+                    out_d[j, k, m, 0] = re * c - im * s
+                    out_d[j, k, m, 1] = re * s + im * c
+                    out_d[j, k, m, 2] = _chan(2, r, base, ages, pdel, dk, tau, j)
+                out_w[k, m, 0] = w0
+                out_w[k, m, 1] = w1
+
+
+@njit(cache=True)
+def arcs_kernel(pos0, yaw0, commands, times, order, out_x, out_d, out_yaw, out_w):
+    """Pure forward arcs (constant commands (K, 3)) at times (M,): Eq. (1)/(2)."""
+    c0 = math.cos(yaw0)
+    s0 = math.sin(yaw0)
+    for k in range(commands.shape[0]):
+        v = commands[k, 0]
+        w = commands[k, 1]
+        vz = commands[k, 2]
+        for m in range(times.shape[0]):
+            t = times[m]
+            half = 0.5 * w * t
+            ch = math.cos(half)
+            sh = math.sin(half)
+            sinc = 1.0 if half == 0.0 else sh / half
+            # e^{i(θ0 + ωt/2)} and e^{iθ} = e^{iθ0} (e^{iωt/2})²
+            cm = c0 * ch - s0 * sh
+            sm = s0 * ch + c0 * sh
+            c = cm * ch - sm * sh
+            s = sm * ch + cm * sh
+            amp = v * t * sinc
+            out_x[k, m, 0] = pos0[0] + amp * cm
+            out_x[k, m, 1] = pos0[1] + amp * sm
+            out_x[k, m, 2] = pos0[2] + vz * t
+            out_yaw[k, m] = yaw0 + w * t
+            if order >= 1:
+                # amplitudes v, i v ω, −v ω², −i v ω³ times e^{iθ}
+                out_d[0, k, m, 0] = v * c
+                out_d[0, k, m, 1] = v * s
+                out_d[0, k, m, 2] = vz
+                vw = v * w
+                if order >= 2:
+                    out_d[1, k, m, 0] = -vw * s
+                    out_d[1, k, m, 1] = vw * c
+                    out_d[1, k, m, 2] = 0.0
+                if order >= 3:
+                    out_d[2, k, m, 0] = -vw * w * c
+                    out_d[2, k, m, 1] = -vw * w * s
+                    out_d[2, k, m, 2] = 0.0
+                if order >= 4:
+                    out_d[3, k, m, 0] = vw * w * w * s
+                    out_d[3, k, m, 1] = -vw * w * w * c
+                    out_d[3, k, m, 2] = 0.0
+                out_w[k, m, 0] = w
+                out_w[k, m, 1] = 0.0
+
+
+def empty_outputs(k_count: int, m_count: int):
+    return (
+        np.empty((k_count, m_count, 3)),
+        np.empty((4, k_count, m_count, 3)),
+        np.empty((k_count, m_count)),
+        np.empty((k_count, m_count, 2)),
+        np.empty((k_count, m_count, 3)),
+    )
