@@ -7,8 +7,8 @@ second-order Taylor predictor
         = 2.5 u_{t-1} - 2 u_{t-2} + 0.5 u_{t-3}
 
 gives the prediction error ``e_t = u_t - û_t`` for t ≥ 3 (the first three samples have no
-error). The errors are counted in 9 bins whose edges are ±0.5α, ±α, ±2.5α, ±5α; the outer two
-bins are open-ended. ``α`` is the 90th percentile of ``|e|`` over one operator's
+error). The errors are counted in 9 bins whose edges are ±0.5α, ±α, ±2.5α, ±5α; the outer
+two bins are open-ended. ``α`` is the 90th percentile of ``|e|`` over one operator's
 no-assistance (baseline) trials, see :func:`steering_alpha`. With ``n_i`` the count of bin
 ``i``, ``P_i = n_i / Σ n + ε`` (ε = 1e-6, not renormalised) and ``H = -Σ P_i log₉ P_i``.
 

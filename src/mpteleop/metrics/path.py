@@ -208,7 +208,9 @@ def project_to_polyline(
     )
 
 
-def distance_to_path(points: ArrayLike, path: ArrayLike, *, closed: bool = False) -> NDArray[np.float64]:
+def distance_to_path(
+    points: ArrayLike, path: ArrayLike, *, closed: bool = False
+) -> NDArray[np.float64]:
     """Shortest distance from each point to a polyline.
 
     Parameters
