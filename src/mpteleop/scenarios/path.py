@@ -10,7 +10,7 @@ Conventions
   ``point_at(length + 1.0) == point_at(1.0)``. The closing segment (last vertex → first) is
   added automatically unless the polyline already ends where it starts.
 - **Open paths** clamp ``s`` to ``[0, length]``.
-- **Degenerate input** is legal: consecutive duplicate vertices are dropped, a single point
+- **Degenerate input** is legal: consecutive vertices closer than 1e-12 m are merged, a single point
   gives a path of length 0 whose every query returns that point (tangent ``[1, 0, 0]`` by
   convention, distance ``|p − point|``). No query returns NaN for finite input.
 - **Tangents** are piecewise constant (the direction of the segment that contains ``s``;
@@ -25,6 +25,21 @@ import numpy as np
 
 _DEFAULT_WINDOW = 1.0  # m, half-width of the local search window when a hint is given
 _CHUNK = 1_000_000  # max (points × segments) per vectorised block, bounds memory to ~50 MB
+
+
+_MIN_SEGMENT = 1e-12  # m, shorter segments are merged away
+
+
+def _dedupe(pts: np.ndarray) -> np.ndarray:
+    """Drop vertices closer than _MIN_SEGMENT to the previous kept vertex."""
+    steps = np.linalg.norm(np.diff(pts, axis=0), axis=1)
+    if np.all(steps > _MIN_SEGMENT):
+        return pts
+    keep = [0]
+    for i in range(1, len(pts)):
+        if np.linalg.norm(pts[i] - pts[keep[-1]]) > _MIN_SEGMENT:
+            keep.append(i)
+    return pts[keep]
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:
@@ -84,16 +99,13 @@ class Path:
         if not np.all(np.isfinite(pts)):
             raise ValueError("points must be finite")
         object.__setattr__(self, "points", _readonly(pts))
-        # Drop consecutive duplicates (zero-length segments carry no geometry).
-        keep = np.ones(len(pts), dtype=bool)
-        keep[1:] = np.any(pts[1:] != pts[:-1], axis=1)
-        v = pts[keep]
+        # Drop (near-)duplicate consecutive vertices: zero-length segments carry no geometry.
+        v = _dedupe(pts)
         closed = bool(self.closed)
         if closed and len(v) > 1:
-            if np.array_equal(v[0], v[-1]):
-                if len(v) == 2:  # "closed" two identical points
-                    v = v[:1]
-            else:
+            if np.linalg.norm(v[-1] - v[0]) <= _MIN_SEGMENT:
+                v = v[:-1]
+            if len(v) > 1:
                 v = np.vstack([v, v[:1]])
         seg = np.linalg.norm(np.diff(v, axis=0), axis=1)
         s = np.concatenate([[0.0], np.cumsum(seg)])
