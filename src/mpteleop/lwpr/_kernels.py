@@ -52,6 +52,12 @@ N_IP = 6
 KERNEL_GAUSSIAN, KERNEL_BISQUARE = 0, 1
 PRUNE_WIDER, PRUNE_NARROWER = 0, 1
 
+# scratch rows: vector workspace wv (N_WV, d), matrix workspace wm (N_WM, d, d)
+WV_XMZ, WV_ECV, WV_YTAR, WV_DX, WV_OK, WV_PS, WV_XC = 0, 1, 2, 3, 4, 5, 6
+N_WV = 7
+WM_XRES, WM_DWDM, WM_DJDM, WM_DDW, WM_DDJ2, WM_MOLD = 0, 1, 2, 3, 4, 5
+N_WM = 6
+
 #: Minimum activation for a receptive field to be updated by a sample (reference value).
 W_UPDATE_MIN = 0.001
 
@@ -132,9 +138,14 @@ def copy_rf(dst, src, mats, proj, pvec, xvec, scal, nreg):
 
 
 @njit(cache=True)
-def _update_regression(k, xmz, ymz, w, d, mats, proj, pvec, scal, nreg, xres, ecv, ytar, out):
-    """Incremental PLS update of RF ``k``; writes (yp - beta0, e_cv, e) into ``out``."""
+def _update_regression(k, ymz, w, d, proj, pvec, scal, nreg, wv, wm):
+    """Incremental PLS update of RF ``k`` with the centred input ``wv[WV_XMZ]`` and target
+    ``ymz``; returns (local prediction without beta0, e_cv, e)."""
     R = nreg[k]
+    xmz = wv[WV_XMZ]
+    ecv = wv[WV_ECV]
+    ytar = wv[WV_YTAR]
+    xres = wm[WM_XRES]
     # projections with residuals (old U, P)
     for i in range(d):
         xres[0, i] = xmz[i]
@@ -208,29 +219,32 @@ def _update_regression(k, xmz, ymz, w, d, mats, proj, pvec, scal, nreg, xres, ec
             pvec[k, V_SECV, j] = pvec[k, V_SECV, j] * pvec[k, V_LAM, j] + w * ecv[j] * ecv[j]
     if pvec[k, V_NDATA, 0] > 2.0 * d:
         scal[k, S_TRUST] = 1.0
-    out[0] = yp
-    out[1] = e_cv
-    out[2] = e
+    return yp, e_cv, e
 
 
 @njit(cache=True)
-def _update_metric(k, x, w, dwdq, ddwdqdq, e_cv, e, d, fp, ip, mats, pvec, xvec, scal, nreg,
-                   dx, ok, Ps, dwdM, dJdM, ddwdMdM, ddJ2dMdM, Mold):
+def _update_metric(k, x, w, dwdq, ddwdqdq, e_cv, e, d, diag, meta, penalty, rate,
+                   mats, pvec, xvec, scal, nreg, wv, wm):
     """Gradient step on the Cholesky factor M of RF ``k`` (optionally with meta-learning)."""
     R = nreg[k]
     lam0 = pvec[k, V_LAM, 0]
-    for j in range(R):
-        ok[j] = pvec[k, V_NDATA, j] * (1.0 - lam0) > 0.1
-    if not ok[0]:
+    if not pvec[k, V_NDATA, 0] * (1.0 - lam0) > 0.1:
         return
-    diag = ip[I_DIAG] != 0
-    meta = ip[I_META] != 0
-    penalty = fp[F_PENALTY] / d
+    ok = wv[WV_OK]
+    for j in range(R):
+        ok[j] = 1.0 if pvec[k, V_NDATA, j] * (1.0 - lam0) > 0.1 else 0.0
+    dx = wv[WV_DX]
+    Ps = wv[WV_PS]
+    dwdM = wm[WM_DWDM]
+    dJdM = wm[WM_DJDM]
+    ddwdMdM = wm[WM_DDW]
+    ddJ2dMdM = wm[WM_DDJ2]
+    Mold = wm[WM_MOLD]
     e2 = e * e
     ecv2 = e_cv * e_cv
     h = 0.0
     for j in range(R):
-        if ok[j]:
+        if ok[j] != 0.0:
             sj = pvec[k, V_S, j]
             h += sj * sj / pvec[k, V_SSS2, j]
     h *= w
@@ -247,7 +261,7 @@ def _update_metric(k, x, w, dwdq, ddwdqdq, e_cv, e, d, fp, ip, mats, pvec, xvec,
     dJ1dw = -E / W + ecv2
     sPse = 0.0
     for j in range(R):
-        if ok[j]:
+        if ok[j] != 0.0:
             Ps[j] = pvec[k, V_S, j] / pvec[k, V_SSS2, j]
             dJ1dw -= 2.0 * e * Ps[j] * pvec[k, V_H, j] + 2.0 * Ps[j] * Ps[j] * pvec[k, V_R, j]
             sPse += pvec[k, V_S, j] * e * Ps[j]
@@ -261,13 +275,12 @@ def _update_metric(k, x, w, dwdq, ddwdqdq, e_cv, e, d, fp, ip, mats, pvec, xvec,
     D = mats[k, M_D]
     # first (and for meta-learning second) derivatives w.r.t. the upper-triangular M
     for n in range(d):
-        m0 = n if diag else n
         m1 = n + 1 if diag else d
         Mdx = 0.0
         if not diag:
             for i in range(n, d):
                 Mdx += M[n, i] * dx[i]
-        for m in range(m0, m1):
+        for m in range(n, m1):
             if diag:
                 dqdM = 2.0 * M[n, n] * dx[n] * dx[n]
                 sum_aux = D[n, n] * M[n, n]
@@ -292,7 +305,6 @@ def _update_metric(k, x, w, dwdq, ddwdqdq, e_cv, e, d, fp, ip, mats, pvec, xvec,
         for j in range(R):
             ddJ1dwdw += 4.0 * (e * Ps[j] / W + Ps[j] * sPse) * pvec[k, V_H, j]
         ddJ1dwdw /= W
-        rate = fp[F_META_RATE]
         b = mats[k, M_B]
         hm = mats[k, M_H]
         for n in range(d):
@@ -351,7 +363,7 @@ def _update_metric(k, x, w, dwdq, ddwdqdq, e_cv, e, d, fp, ip, mats, pvec, xvec,
     one_h = 1.0 - h
     if one_h > 1e-10:
         for j in range(R):
-            if ok[j]:
+            if ok[j] != 0.0:
                 lam = pvec[k, V_LAM, j]
                 sj = pvec[k, V_S, j]
                 pvec[k, V_H, j] = lam * pvec[k, V_H, j] + (w / one_h) * sj * e_cv * tm
@@ -383,16 +395,18 @@ def _check_add_projection(k, d, fp, proj, pvec, scal, nreg):
 
 
 @njit(cache=True)
-def update_batch(X, Y, start, nrf, fp, ip, init, mats, proj, pvec, xvec, scal, nreg,
-                 yp_out, wmax_out, counters):
-    """Update one sub-model with samples ``X[start:], Y[start:]`` in order.
+def update_batch(X, Y, o, start, nrf, fp, ip, init, norm_in, norm_out, mats, proj, pvec,
+                 xvec, scal, nreg, counters, stats, out):
+    """Update the sub-model of output ``o`` with samples ``X[start:], Y[start:, o]`` in order.
 
-    Returns ``(t, nrf)``: ``t`` is the index of the first sample *not* processed (``len(X)``
-    when done; smaller when a new RF is needed but all ``K`` slots are in use, in which
-    case the caller grows the arrays and calls again from ``t``).  ``yp_out[t]`` receives the
-    model's prediction for sample ``t`` made during the update, ``wmax_out[t]`` the largest
-    activation; ``counters[0]`` counts pruned RFs, ``counters[1]`` RFs not created because
-    ``max_rfs`` was reached.
+    ``X`` (n, d) and ``Y`` (n, n_out) are in raw units and are normalised here.  Returns
+    ``(t, nrf)``: ``t`` is the index of the first sample *not* processed (``n`` when done;
+    smaller when a new RF is needed but all ``K`` slots are in use, in which case the caller
+    grows the arrays and calls again from ``t``).  ``out[t, 0]`` receives the prediction
+    for sample ``t`` made during the update (normalised units), ``out[t, 1]`` the largest
+    activation.  ``counters[0]`` counts pruned RFs, ``counters[1]`` RFs not created because
+    ``max_rfs`` was reached.  For ``o == 0`` the running input statistics ``stats``
+    (mean (d), variance (d), count) are updated as well.
     """
     n, d = X.shape
     K = mats.shape[0]
@@ -401,25 +415,31 @@ def update_batch(X, Y, start, nrf, fp, ip, init, mats, proj, pvec, xvec, scal, n
     upd_D = ip[I_UPDATE_D] != 0
     tau = fp[F_TAU_LAMBDA]
     lam_f = fp[F_FINAL_LAMBDA]
-    xc = np.empty(d)
-    xmz = np.empty(d)
-    xres = np.empty((d, d))
-    ecv = np.empty(d)
-    ytar = np.empty(d)
-    out = np.empty(3)
-    dx = np.empty(d)
-    ok = np.zeros(d, dtype=np.bool_)
-    Ps = np.empty(d)
-    dwdM = np.zeros((d, d))
-    dJdM = np.zeros((d, d))
-    ddwdMdM = np.zeros((d, d))
-    ddJ2dMdM = np.zeros((d, d))
-    Mold = np.zeros((d, d))
+    diag = ip[I_DIAG] != 0
+    meta = ip[I_META] != 0
+    penalty = fp[F_PENALTY] / d
+    rate = fp[F_META_RATE]
+    wv = np.zeros((N_WV + 1, d))
+    wm = np.zeros((N_WM, d, d))
+    xc = wv[WV_XC]
+    xmz = wv[WV_XMZ]
+    x = wv[N_WV]
+    nout = norm_out[o]
     for t in range(start, n):
         if nrf >= K and (max_rfs < 0 or nrf < max_rfs):
             return t, nrf
-        x = X[t]
-        y = Y[t]
+        if o == 0:
+            cnt = stats[2 * d]
+            inv = 1.0 / (cnt + 1.0)
+            for i in range(d):
+                mu = (stats[i] * cnt + X[t, i]) * inv
+                stats[i] = mu
+                a = X[t, i] - mu
+                stats[d + i] = (stats[d + i] * cnt + a * a) * inv
+            stats[2 * d] = cnt + 1.0
+        for i in range(d):
+            x[i] = X[t, i] / norm_in[i]
+        y = Y[t, o] / nout
         w_max = 0.0
         w_sec = 0.0
         i_max = -1
@@ -451,22 +471,21 @@ def update_batch(X, Y, start, nrf, fp, ip, init, mats, proj, pvec, xvec, scal, n
                     xvec[k, X_VAR, i] = (swl * xvec[k, X_VAR, i] + w * xm * xm) * inv
                 b0 = (swl * scal[k, S_BETA0] + w * y) * inv
                 scal[k, S_BETA0] = b0
-                _update_regression(k, xmz, y - b0, w, d, mats, proj, pvec, scal, nreg,
-                                   xres, ecv, ytar, out)
+                yk, e_cv, e = _update_regression(k, y - b0, w, d, proj, pvec, scal, nreg,
+                                                 wv, wm)
                 if scal[k, S_TRUST] != 0.0:
-                    yp += w * (out[0] + b0)
+                    yp += w * (yk + b0)
                     sum_w += w
                 if upd_D:
-                    _update_metric(k, x, w, dwdq, ddwdqdq, out[1], out[2], d, fp, ip, mats,
-                                   pvec, xvec, scal, nreg, dx, ok, Ps, dwdM, dJdM, ddwdMdM,
-                                   ddJ2dMdM, Mold)
+                    _update_metric(k, x, w, dwdq, ddwdqdq, e_cv, e, d, diag, meta, penalty,
+                                   rate, mats, pvec, xvec, scal, nreg, wv, wm)
                 _check_add_projection(k, d, fp, proj, pvec, scal, nreg)
                 for j in range(nreg[k]):
                     lam = pvec[k, V_LAM, j]
                     pvec[k, V_NDATA, j] = pvec[k, V_NDATA, j] * lam + 1.0
                     pvec[k, V_LAM, j] = tau * lam + lam_f * (1.0 - tau)
-        yp_out[t] = yp / sum_w if sum_w > 0.0 else 0.0
-        wmax_out[t] = w_max
+        out[t, 0] = yp / sum_w if sum_w > 0.0 else 0.0
+        out[t, 1] = w_max
         if w_max <= fp[F_W_GEN]:
             if max_rfs < 0 or nrf < max_rfs:
                 tmpl = -1
@@ -635,18 +654,3 @@ def predict_jac_batch(Xn, cutoff, kind, nrf, mats, proj, pvec, xvec, scal, nreg,
             yp[t] = 0.0
             for i in range(d):
                 jac[t, i] = 0.0
-
-
-@njit(cache=True)
-def update_stats(X, mean, var, n_data):
-    """Running mean/variance of the raw inputs (information only); returns the new count."""
-    n, d = X.shape
-    for t in range(n):
-        inv = 1.0 / (n_data + 1.0)
-        for i in range(d):
-            m = (mean[i] * n_data + X[t, i]) * inv
-            mean[i] = m
-            a = X[t, i] - m
-            var[i] = (var[i] * n_data + a * a) * inv
-        n_data += 1.0
-    return n_data

@@ -16,8 +16,8 @@ key                        contents
 ``n_features_in``          int64 d
 ``n_outputs``              int64
 ``single_output``          bool: 1-D targets at fit time (predict returns 1-D)
-``n_data``                 float64 number of samples seen
-``mean_x``, ``var_x``      float64 (d,) running statistics of the raw inputs
+``stats``                  float64 (2d+1,): running mean (d) and variance (d) of the
+                           raw inputs, then the number of samples seen
 ``sub<o>.<array>``         for output o: the receptive-field arrays ``mats`` (n, 5, d, d),
                            ``proj`` (n, 4, d, d), ``pvec`` (n, 10, d), ``xvec`` (n, 3, d),
                            ``scal`` (n, 4), ``nreg`` (n,) int64, ``counters`` (2,) int64,
@@ -72,9 +72,7 @@ def save(model: LWPR, path: str | os.PathLike) -> None:
         arrays["n_features_in"] = np.array(model.n_features_in_, dtype=np.int64)
         arrays["n_outputs"] = np.array(model.n_outputs_, dtype=np.int64)
         arrays["single_output"] = np.array(bool(model._single_output))
-        arrays["n_data"] = np.array(model.n_data_, dtype=np.float64)
-        arrays["mean_x"] = model.mean_x_
-        arrays["var_x"] = model.var_x_
+        arrays["stats"] = model._stats
         for o, sub in enumerate(model._subs):
             for name in _SubModel.ARRAYS:
                 arrays[f"sub{o}.{name}"] = getattr(sub, name)[: sub.nrf]
@@ -109,9 +107,7 @@ def load(path: str | os.PathLike) -> LWPR:
                 sub.counters = z[f"sub{o}.counters"].astype(np.int64).copy()
                 subs.append(sub)
             model._subs = subs
-            model.mean_x_ = z["mean_x"].copy()
-            model.var_x_ = z["var_x"].copy()
-            model.n_data_ = float(z["n_data"])
+            model._stats = z["stats"].astype(np.float64).copy()
             model._single_output = bool(z["single_output"])
             model.n_outputs_ = n_out
             model.n_features_in_ = d

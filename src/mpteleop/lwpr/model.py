@@ -5,7 +5,6 @@ from __future__ import annotations
 import copy as _copy
 import math
 import numbers
-import operator
 from typing import Any
 
 import numpy as np
@@ -43,6 +42,7 @@ _DEFAULTS: dict[str, Any] = {
     "prune": "wider",
 }
 _PARAM_NAMES = tuple(_DEFAULTS)
+_PARAM_SET = frozenset(_DEFAULTS)
 _KERNELS = {"gaussian": K.KERNEL_GAUSSIAN, "bisquare": K.KERNEL_BISQUARE}
 _PRUNE = {"wider": K.PRUNE_WIDER, "narrower": K.PRUNE_NARROWER}
 _INITIAL_CAPACITY = 16
@@ -223,6 +223,11 @@ class LWPR:
         Number of training samples seen.
     mean_x_, var_x_ : ndarray of shape (d,)
         Running mean and variance of the raw training inputs (information only).
+    n_rfs : int
+        Total number of receptive fields (see also :attr:`n_rfs_per_output`).
+    centers_, metrics_ : ndarray of shape (n_rfs, d) and (n_rfs, d, d)
+        Centres and distance metrics of output 0 in input units (see :meth:`rf_centers`,
+        :meth:`rf_metrics`, :meth:`rf_info`).
 
     Notes
     -----
@@ -311,14 +316,21 @@ class LWPR:
                 items.append(f"{name}={v!r}")
         return f"{type(self).__name__}({', '.join(items)})"
 
+    def __setattr__(self, name, value):
+        if name in _PARAM_SET:  # any parameter change invalidates the validated config
+            self.__dict__.pop("_cfg_cache", None)
+        object.__setattr__(self, name, value)
+
     def _config(self, d: int, n_out: int) -> _Config:
-        values = tuple(getattr(self, n) for n in _PARAM_NAMES)
+        """Validated parameters, cached until a parameter is assigned again.
+
+        (Mutating an array-valued parameter in place is not detected; assign a new value.)
+        """
         cache = self.__dict__.get("_cfg_cache")
-        if (cache is not None and cache[0] == (d, n_out)
-                and all(map(operator.is_, cache[1], values))):
+        if cache is not None and cache[0] == d and cache[1] == n_out:
             return cache[2]
         cfg = self._validate_params(d, n_out)
-        self.__dict__["_cfg_cache"] = ((d, n_out), values, cfg)
+        self.__dict__["_cfg_cache"] = (d, n_out, cfg)
         return cfg
 
     def _validate_params(self, d: int, n_out: int) -> _Config:
@@ -484,39 +496,51 @@ class LWPR:
             raise ValueError(f"y has {n_out} outputs, but this model has n_outputs_={self.n_outputs_}")
         if not np.isfinite(Y).all():
             raise ValueError("y contains NaN or infinity")
+        if not Y.flags.c_contiguous:
+            Y = np.ascontiguousarray(Y)
         cfg = self._config(d, n_out)  # raises ValueError before any state change
         if not fitted:
             self._subs = [_SubModel(d) for _ in range(n_out)]
-            self.mean_x_ = np.zeros(d)
-            self.var_x_ = np.zeros(d)
-            self.n_data_ = 0.0
+            self._stats = np.zeros(2 * d + 1)
             self._single_output = bool(one_d) and n_out == 1
             self.n_outputs_ = n_out
             self.n_features_in_ = d
         if n == 0:
             return self
-        self.n_data_ = K.update_stats(Xa, self.mean_x_, self.var_x_, float(self.n_data_))
-        Xn = Xa / cfg.norm_in
-        Yn = Y / cfg.norm_out
-        yp = self.__dict__.get("_ws_yp")
-        if yp is None or yp.shape[0] < n:
-            yp = np.empty(max(n, 1))
-            wm = np.empty(max(n, 1))
-            self.__dict__["_ws_yp"], self.__dict__["_ws_wm"] = yp, wm
-        wm = self.__dict__["_ws_wm"]
+        out = self.__dict__.get("_ws_out")
+        if out is None or out.shape[0] < n:
+            out = self.__dict__["_ws_out"] = np.empty((max(n, 16), 2))
+        stats = self._stats
         for o, sub in enumerate(self._subs):
-            yo = Yn[:, o] if n_out > 1 else Yn.reshape(-1)
-            if not yo.flags.c_contiguous:
-                yo = np.ascontiguousarray(yo)
             t = 0
             while True:
-                t, sub.nrf = K.update_batch(Xn, yo, t, sub.nrf, cfg.fp, cfg.ip, cfg.init,
-                                            sub.mats, sub.proj, sub.pvec, sub.xvec, sub.scal,
-                                            sub.nreg, yp, wm, sub.counters)
+                t, sub.nrf = K.update_batch(Xa, Y, o, t, sub.nrf, cfg.fp, cfg.ip, cfg.init,
+                                            cfg.norm_in, cfg.norm_out, sub.mats, sub.proj,
+                                            sub.pvec, sub.xvec, sub.scal, sub.nreg,
+                                            sub.counters, stats, out)
                 if t >= n:
                     break
                 sub.grow(2 * sub.capacity)
         return self
+
+    @property
+    def n_data_(self) -> float:
+        """Number of training samples seen."""
+        self._check_fitted()
+        return float(self._stats[-1])
+
+    @property
+    def mean_x_(self) -> np.ndarray:
+        """Running mean of the raw training inputs, shape (d,) (information only)."""
+        self._check_fitted()
+        return self._stats[: self.n_features_in_].copy()
+
+    @property
+    def var_x_(self) -> np.ndarray:
+        """Running variance of the raw training inputs, shape (d,) (information only)."""
+        self._check_fitted()
+        d = self.n_features_in_
+        return self._stats[d: 2 * d].copy()
 
     def fit(self, X, y) -> "LWPR":
         """Forget any previous training, then ``partial_fit(X, y)`` (one pass, in order)."""
@@ -723,6 +747,6 @@ class LWPR:
 
     def __getstate__(self):
         state = self.__dict__.copy()
-        for k in ("_cfg_cache", "_ws_yp", "_ws_wm"):
+        for k in ("_cfg_cache", "_ws_out"):
             state.pop(k, None)
         return state
