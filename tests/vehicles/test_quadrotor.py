@@ -480,3 +480,22 @@ def test_bad_reset_input():
 def test_vehicles_package_does_not_import_rotorpy():
     code = "import sys, mpteleop.vehicles, mpteleop.vehicles.quadrotor; assert 'rotorpy' not in sys.modules"
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_failed_step_leaves_the_noise_stream_unchanged():
+    noisy = dict(crazyflie, motor_noise_std=20.0)
+    start = np.zeros(3)
+    a, b = QuadrotorVehicle(noisy, seed=1), QuadrotorVehicle(noisy, seed=1)
+    a.reset(start, 0.0)
+    b.reset(start, 0.0)
+
+    class FailingWind:
+        def update(self, t, position):
+            return np.zeros(3) if t < 0.05 else np.array([np.nan, 0.0, 0.0])
+
+    b.wind = FailingWind()
+    with pytest.raises(ValueError, match="wind"):
+        b.step(0.0, STEP_DT, hold(start))
+    b.wind = None
+    np.testing.assert_array_equal(a.step(0.0, STEP_DT, hold(start)).position,
+                                  b.step(0.0, STEP_DT, hold(start)).position)

@@ -422,17 +422,23 @@ class QuadrotorVehicle:
         errs = np.empty(n)
         sats = np.zeros(n, dtype=bool)
         cmd = thrust = None
-        for i, tk in enumerate(times):
-            s[13:16] = self._wind_at(tk, s[0:3])
-            ref = refs[i]
-            errs[i] = math.sqrt((s[0] - ref[0]) ** 2 + (s[1] - ref[1]) ** 2 + (s[2] - ref[2]) ** 2)
-            noise = self._rng.normal(0.0, self._motor_noise, 4) if self._motor_noise > 0 else None
-            s, cmd, thrust, sats[i] = self._advance(s, ref, noise)
-        if not np.all(np.isfinite(s)):
-            raise FloatingPointError(
-                f"the quadrotor simulation diverged between t={t_now:.3f} s and {t_now + n * period:.3f} s; "
-                "state left unchanged"
-            )
+        rng_state = self._rng.bit_generator.state if self._motor_noise > 0 else None
+        try:
+            for i, tk in enumerate(times):
+                s[13:16] = self._wind_at(tk, s[0:3])
+                ref = refs[i]
+                errs[i] = math.sqrt((s[0] - ref[0]) ** 2 + (s[1] - ref[1]) ** 2 + (s[2] - ref[2]) ** 2)
+                noise = self._rng.normal(0.0, self._motor_noise, 4) if rng_state is not None else None
+                s, cmd, thrust, sats[i] = self._advance(s, ref, noise)
+            if not np.all(np.isfinite(s)):
+                raise FloatingPointError(
+                    f"the quadrotor simulation diverged between t={t_now:.3f} s and "
+                    f"{t_now + n * period:.3f} s; state left unchanged"
+                )
+        except BaseException:
+            if rng_state is not None:  # leave the noise stream where it was, too
+                self._rng.bit_generator.state = rng_state
+            raise
         # Commit.
         self._t0 = t0
         self._s = s
