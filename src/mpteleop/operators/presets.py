@@ -14,7 +14,7 @@ refractory [s]      0.50   0.38   0.27   intermittent control, 0.25–0.55 s
                                          (Gawthrop, Loram, Lakie & Gollee 2011)
 omega_n [rad/s]     10.0   11.0   12.0   neuromuscular mode ≈ 10–12 rad/s
 zeta [-]            0.30   0.25   0.20   neuromuscular damping 0.2–0.3 (McRuer et al.)
-threshold [stick]   0.02   0.03   0.05   satisficing ("good enough", Simon 1956);
+threshold [stick]   0.03   0.04   0.06   satisficing ("good enough", Simon 1956);
                                          below the 0.05–0.1 joystick deadband
 lookahead [m]       1.00   0.80   0.60   1.2–2 s preview at 0.5 m/s (pure pursuit)
 motor_noise [-]     0.06   0.10   0.16   signal-dependent noise (Harris & Wolpert 1998)
