@@ -365,16 +365,21 @@ class Path:
         if T == 0:
             return prog, dist
         s_prev, d0 = self.project(p[:1], s_hint=s0, window=window)
-        prog[0] = s_prev[0] if s0 is None or not self.closed else self._unwrap_near(s_prev[0], s0)
+        prog[0] = s_prev[0] if s0 is None or not self.closed else self.unwrap(s_prev[0], s0)
         dist[0] = d0[0]
         for i in range(1, T):
             s_i, d_i = self.project(p[i : i + 1], s_hint=prog[i - 1], window=window)
-            prog[i] = self._unwrap_near(s_i[0], prog[i - 1]) if self.closed else s_i[0]
+            prog[i] = self.unwrap(s_i[0], prog[i - 1]) if self.closed else s_i[0]
             dist[i] = d_i[0]
         return prog, dist
 
-    def _unwrap_near(self, s: float, ref: float) -> float:
-        """The representative of ``s`` (mod length) closest to the unwrapped ``ref``."""
+    def unwrap(self, s: float, ref: float) -> float:
+        """On a closed path, the representative of ``s`` (mod length) closest to ``ref``.
+
+        Used to turn wrapped projections into continuous progress; open paths return ``s``.
+        """
+        if not self.closed:
+            return float(s)
         L = self.length
         if L == 0.0:
             return 0.0

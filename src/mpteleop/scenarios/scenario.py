@@ -169,10 +169,7 @@ class LapTracker:
         """Feed the vehicle position (3,) m at time ``t`` s; returns ``(terminated, truncated)``."""
         path = self.scenario.path
         s, d = path.project(np.asarray(position, dtype=float).reshape(1, 3), s_hint=self.progress, window=self.window)
-        if path.closed:
-            self.progress = path._unwrap_near(float(s[0]), self.progress)
-        else:
-            self.progress = float(s[0])
+        self.progress = path.unwrap(float(s[0]), self.progress)
         self.distance = float(d[0])
         terminated = self.covered >= self.scenario.task_length - 1e-3
         truncated = (not terminated) and t >= self.scenario.max_duration
