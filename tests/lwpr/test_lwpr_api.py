@@ -153,6 +153,8 @@ def test_invalid_parameters_raise_and_leave_state_unchanged(trained, data, param
     (np.zeros((2, 2)), np.array([0.0, -np.inf]), "y contains NaN"),
     ([["a", "b"]], [1.0], "numeric"),
     (np.zeros(2), np.zeros((2, 2)), "single sample"),
+    (np.array([[0.0, 2e50]]), np.zeros(1), "X / norm_in"),
+    (np.zeros((1, 2)), np.array([-2e50]), "y / norm_out"),
 ])
 def test_bad_training_input_raises_and_leaves_state_unchanged(trained, X, y, match):
     m = trained.copy()

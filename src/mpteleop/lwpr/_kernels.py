@@ -223,6 +223,22 @@ def _update_regression(k, ymz, w, d, proj, pvec, scal, nreg, wv, wm):
 
 
 @njit(cache=True)
+def _metric_from_cholesky(M, D, d):
+    """D = MᵀM for upper-triangular M; returns whether all entries are finite."""
+    finite = True
+    for i in range(d):
+        for j in range(i, d):
+            acc = 0.0
+            for l in range(i + 1):
+                acc += M[l, i] * M[l, j]
+            D[i, j] = acc
+            D[j, i] = acc
+            if not math.isfinite(acc):
+                finite = False
+    return finite
+
+
+@njit(cache=True)
 def _update_metric(k, x, w, dwdq, ddwdqdq, e_cv, e, d, diag, meta, penalty, rate,
                    mats, pvec, xvec, scal, nreg, wv, wm):
     """Gradient step on the Cholesky factor M of RF ``k`` (optionally with meta-learning)."""
@@ -311,6 +327,8 @@ def _update_metric(k, x, w, dwdq, ddwdqdq, e_cv, e, d, diag, meta, penalty, rate
             m1 = n + 1 if diag else d
             for m in range(n, m1):
                 ddJ = wW * ddJ2dMdM[n, m] + ddwdMdM[n, m] * dJ1dw + dwdM[n, m] * dwdM[n, m] * ddJ1dwdw
+                if not (math.isfinite(ddJ) and math.isfinite(dJdM[n, m])):
+                    continue  # safety (not in the reference): keep rates finite
                 # incremental delta-bar-delta (Sutton 1992) with the reference safety limits
                 aux = rate * tm * dJdM[n, m] * hm[n, m]
                 if aux > 0.1:
@@ -328,7 +346,8 @@ def _update_metric(k, x, w, dwdq, ddwdqdq, e_cv, e, d, diag, meta, penalty, rate
                 aux = 1.0 - a * ddJ * tm
                 if aux < 0.0:
                     aux = 0.0
-                hm[n, m] = hm[n, m] * aux - a * tm * dJdM[n, m]
+                hv = hm[n, m] * aux - a * tm * dJdM[n, m]
+                hm[n, m] = hv if math.isfinite(hv) else 0.0  # safety: reset the memory
     maxM = 0.0
     for n in range(d):
         m1 = n + 1 if diag else d
@@ -337,7 +356,6 @@ def _update_metric(k, x, w, dwdq, ddwdqdq, e_cv, e, d, diag, meta, penalty, rate
             v = abs(M[n, m])
             if v > maxM:
                 maxM = v
-    finite = True
     for n in range(d):
         m1 = n + 1 if diag else d
         for m in range(n, m1):
@@ -346,28 +364,24 @@ def _update_metric(k, x, w, dwdq, ddwdqdq, e_cv, e, d, diag, meta, penalty, rate
                 alpha[n, m] *= 0.5
             else:
                 M[n, m] -= delta
-            if not math.isfinite(M[n, m]):
-                finite = False
-    if not finite:  # safety: never let a non-finite metric into the state
+    if not _metric_from_cholesky(M, D, d):
+        # safety (not in the reference): never let a non-finite metric into the state
         for n in range(d):
             m1 = n + 1 if diag else d
             for m in range(n, m1):
                 M[n, m] = Mold[n, m]
-    for i in range(d):
-        for j in range(i, d):
-            acc = 0.0
-            for l in range(min(i, j) + 1):
-                acc += M[l, i] * M[l, j]
-            D[i, j] = acc
-            D[j, i] = acc
+        _metric_from_cholesky(M, D, d)
     one_h = 1.0 - h
     if one_h > 1e-10:
         for j in range(R):
             if ok[j] != 0.0:
                 lam = pvec[k, V_LAM, j]
                 sj = pvec[k, V_S, j]
-                pvec[k, V_H, j] = lam * pvec[k, V_H, j] + (w / one_h) * sj * e_cv * tm
-                pvec[k, V_R, j] = lam * pvec[k, V_R, j] + (w * w * ecv2 / one_h) * sj * sj * tm
+                Hn = lam * pvec[k, V_H, j] + (w / one_h) * sj * e_cv * tm
+                rn = lam * pvec[k, V_R, j] + (w * w * ecv2 / one_h) * sj * sj * tm
+                if math.isfinite(Hn) and math.isfinite(rn):  # safety (not in the reference)
+                    pvec[k, V_H, j] = Hn
+                    pvec[k, V_R, j] = rn
 
 
 @njit(cache=True)

@@ -46,6 +46,8 @@ _PARAM_SET = frozenset(_DEFAULTS)
 _KERNELS = {"gaussian": K.KERNEL_GAUSSIAN, "bisquare": K.KERNEL_BISQUARE}
 _PRUNE = {"wider": K.PRUNE_WIDER, "narrower": K.PRUNE_NARROWER}
 _INITIAL_CAPACITY = 16
+#: Largest accepted |x / norm_in| and |y / norm_out| in training (squares must not overflow).
+_MAX_ABS = 1e50
 
 
 class _Config:
@@ -463,7 +465,8 @@ class LWPR:
         Raises
         ------
         ValueError
-            On wrong shapes, NaN/inf, or invalid parameters; the model is then unchanged.
+            On wrong shapes, NaN/inf, normalised values beyond ±1e50, or invalid
+            parameters; the model is then unchanged.
         """
         fitted = self._is_fitted()
         d = self.n_features_in_ if fitted else None
@@ -499,6 +502,12 @@ class LWPR:
         if not Y.flags.c_contiguous:
             Y = np.ascontiguousarray(Y)
         cfg = self._config(d, n_out)  # raises ValueError before any state change
+        if n and (np.abs(Xa).max(axis=0) > _MAX_ABS * cfg.norm_in).any():
+            raise ValueError(f"X / norm_in must be within ±{_MAX_ABS:g} (float64 statistics "
+                             "would overflow)")
+        if n and (np.abs(Y).max(axis=0) > _MAX_ABS * cfg.norm_out).any():
+            raise ValueError(f"y / norm_out must be within ±{_MAX_ABS:g} (float64 statistics "
+                             "would overflow)")
         if not fitted:
             self._subs = [_SubModel(d) for _ in range(n_out)]
             self._stats = np.zeros(2 * d + 1)
