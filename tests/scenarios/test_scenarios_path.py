@@ -12,6 +12,7 @@ SETTINGS = settings(max_examples=40, deadline=None)
 
 RACETRACK = racetrack()
 LEMNISCATE = lemniscate()
+OPEN_S = Path(np.column_stack([np.linspace(0, 6, 121), np.sin(np.linspace(0, 6, 121)), np.zeros(121)]))
 coords = st.floats(-10, 10, allow_nan=False, width=64)
 
 
@@ -190,3 +191,31 @@ def test_large_batch_projection_chunks():
     pts = RACETRACK.point_at(np.linspace(0, RACETRACK.length, 1500)) + np.array([0, 0, 0.3])
     s, d = RACETRACK.project(pts)
     np.testing.assert_allclose(d, 0.3, atol=1e-9)
+
+
+@SETTINGS
+@given(
+    st.floats(0, 1),
+    st.floats(-0.5, 0.5),
+    st.floats(-0.4, 0.4),
+    st.floats(0.05, 3.0),
+    st.sampled_from(["racetrack", "lemniscate", "open"]),
+)
+def test_hinted_projection_scalar_fast_path_matches_batched(frac, offset, lateral, window, which):
+    """One point with a scalar hint (fast path) agrees with the batched masked search."""
+    path = {"racetrack": RACETRACK, "lemniscate": LEMNISCATE, "open": OPEN_S}[which]
+    s = frac * path.length
+    p = path.point_at(s) + np.array([0.0, lateral, 0.0])
+    hint = s + offset
+    s1, d1 = path.project(p[None], s_hint=hint, window=window)
+    s2, d2 = path.project(np.vstack([p, p]), s_hint=np.array([hint, hint]), window=window)
+    assert d1[0] == pytest.approx(d2[0], abs=1e-9)
+    np.testing.assert_allclose(path.point_at(s1[0]), path.point_at(s2[0]), atol=1e-6)
+    assert d1[0] >= path.project(p[None])[1][0] - 1e-12
+
+
+def test_empty_query():
+    s, d = RACETRACK.project(np.zeros((0, 3)))
+    assert s.shape == (0,) and d.shape == (0,)
+    s, d = RACETRACK.project(np.zeros((0, 3)), s_hint=1.0)
+    assert s.shape == (0,) and d.shape == (0,)
