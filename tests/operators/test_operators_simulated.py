@@ -216,3 +216,26 @@ def test_presets_inside_literature_ranges():
         assert 0.05 <= p.deadband <= 0.1
         assert p.omega_max == 3.0
     assert len({dataclasses.astuple(p) for p in OPERATORS.values()}) == 3
+
+
+def test_start_on_crossing_without_start_s_picks_heading_branch():
+    sc = get_scenario("lemniscate")
+    with_s = sc.make_operator("B")
+    without = get_operator("B", sc.operator_plan)  # no start_s: heading decides the branch
+    a = ideal_unicycle_trial(sc, with_s, seed=2)
+    b = ideal_unicycle_trial(sc, without, seed=2)
+    np.testing.assert_array_equal(a.stick, b.stick)
+    # heading along the second branch at the crossing: the estimate starts there
+    op = get_operator("B", sc.operator_plan)
+    op.reset(seed=0)
+    yaw2 = sc.path.yaw_at(sc.path.length / 2 + 1e-6)
+    op.act(0.0, VehicleState(0.0, sc.start_position, np.zeros(3), yaw2, 0.0))
+    assert op._s_est == pytest.approx(sc.path.length / 2, abs=0.05)
+
+
+def test_operators_do_not_import_scenarios():
+    import subprocess
+    import sys
+
+    code = "import sys, mpteleop.operators; assert 'mpteleop.scenarios' not in sys.modules"
+    subprocess.run([sys.executable, "-c", code], check=True)

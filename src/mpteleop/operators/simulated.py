@@ -163,9 +163,10 @@ class SimulatedOperator:
     params : OperatorParams, optional
         Model parameters (default: ``OperatorParams()``).
     start_s : float, optional
-        Arc length of the start on ``path`` [m], to begin the branch-following projection
-        unambiguously (needed when the start is at a self-crossing, as on the lemniscate).
-        Default: global projection of the first observed position.
+        Arc length of the start on ``path`` [m], where the branch-following projection
+        begins. Default: searched along the whole path for the closest point whose tangent
+        agrees with the observed heading (so a start on a self-crossing, as on the
+        lemniscate, still picks the branch the vehicle is heading along).
 
     Attributes
     ----------
@@ -307,6 +308,8 @@ class SimulatedOperator:
         p = self.params
         pos, yaw = self._perceive(tau - p.delay)
         path = self.path
+        if self._s_est is None:
+            self._s_est = self._initial_s(pos, yaw)
         s, _ = path.project(pos.reshape(1, 3), s_hint=self._s_est, window=p.search_window)
         s = float(s[0])
         if self._s_est is not None and path.closed and path.length > 0:
@@ -322,6 +325,32 @@ class SimulatedOperator:
         alpha = min(max(alpha, -0.5 * math.pi), 0.5 * math.pi)
         omega = p.speed * 2.0 * math.sin(alpha) / max(ell, 1e-3)
         return min(max(omega / p.omega_max, -1.0), 1.0)
+
+    def _initial_s(self, pos: np.ndarray, yaw: float) -> float:
+        """Where on the path the operator thinks it starts, without a ``start_s``.
+
+        Local projections are tried from hints spread along the whole path; the best
+        scores distance + lookahead·(1 − cos heading error), so at a self-crossing the
+        branch the vehicle is heading along wins.
+        """
+        path, w = self.path, self.params.search_window
+        if path.length <= 0:
+            return 0.0
+        hints = np.arange(0.0, path.length, w) if path.length > w else np.array([0.0])
+        best, best_score = 0.0, math.inf
+        eps = min(0.05, 0.25 * path.length)
+        for h in hints:
+            s, d = path.project(pos.reshape(1, 3), s_hint=float(h), window=w)
+            s = float(s[0])
+            ahead = np.asarray(path.point_at(s + eps)) - np.asarray(path.point_at(s - eps))
+            if math.hypot(ahead[0], ahead[1]) > 0:
+                cos_err = math.cos(math.atan2(ahead[1], ahead[0]) - yaw)
+            else:
+                cos_err = 1.0
+            score = float(d[0]) + self.params.lookahead * (1.0 - cos_err)
+            if score < best_score - 1e-12:
+                best, best_score = s, score
+        return best
 
     def _decide(self, tau: float) -> None:
         p = self.params
