@@ -97,12 +97,17 @@ def test_reset_without_seed_continues_stream():
 
 @pytest.mark.parametrize("name", sorted(OPERATORS))
 @pytest.mark.parametrize("read_dt", [0.1, 0.01])
-def test_step_reaches_stick_not_before_delay(name, read_dt):
-    """A lateral jump observed at t_s changes the stick no earlier than (t_s − dt) + delay."""
+@pytest.mark.parametrize("perception", ["linear", "hold"])
+def test_step_reaches_stick_not_before_delay(name, read_dt, perception):
+    """A lateral jump first observed at t_s (last unchanged observation at t_s − dt).
+
+    Linear interpolation treats the jump as a ramp over (t_s − dt, t_s]: no stick change
+    before (t_s − dt) + delay. Zero-order hold is strictly causal: none before t_s + delay.
+    """
     t_s = 2.0
     times = np.round(np.arange(0.0, 4.0, read_dt), 10)
-    op_ref = get_operator(name, STRAIGHT, **QUIET)
-    op_step = get_operator(name, STRAIGHT, **QUIET)
+    op_ref = get_operator(name, STRAIGHT, perception=perception, **QUIET)
+    op_step = get_operator(name, STRAIGHT, perception=perception, **QUIET)
     op_ref.reset(seed=5)
     op_step.reset(seed=5)
     u_ref = run_open_loop(op_ref, times, lambda t: 0.0)
@@ -112,11 +117,12 @@ def test_step_reaches_stick_not_before_delay(name, read_dt):
     assert len(differs) > 0, "the operator never reacted to a 1 m jump"
     first = differs[0]
     t_prev_obs = t_s - read_dt  # last observation before the jump
-    assert first >= t_prev_obs + delay - 1e-9
+    earliest = t_prev_obs + delay if perception == "linear" else t_s + delay
+    assert first >= earliest - 1e-9
     assert first <= t_s + delay + read_dt + op_step.params.substep + 1e-9
     # first decision happens after the delay as well, and turns towards the path (right)
     t_dec, wanted, _ = op_step.decisions_[0]
-    assert t_dec >= t_prev_obs + delay - 1e-9 and wanted < 0
+    assert t_dec >= earliest - 1e-9 and wanted < 0
 
 
 @pytest.mark.parametrize("name", sorted(OPERATORS))
@@ -195,6 +201,8 @@ def test_params_validation_and_registry():
         OperatorParams(tremor=float("nan"))
     with pytest.raises(TypeError):
         OperatorParams(delay="0.2")
+    with pytest.raises(ValueError, match="perception"):
+        OperatorParams(perception="cubic")
     with pytest.raises(ValueError, match="A, B, C"):
         get_operator("D", STRAIGHT)
     with pytest.raises(TypeError, match="gain"):

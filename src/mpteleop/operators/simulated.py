@@ -6,7 +6,8 @@ The model, in the order a signal goes through it (units in brackets):
    the state at ``τ − delay``, linearly interpolated between buffered observations
    (position component-wise, yaw along the shorter arc). A change that happens between
    two observations at ``t_a < t_b`` can therefore reach the stick from ``t_a + delay`` on,
-   never earlier.
+   never earlier. ``perception="hold"`` uses the latest observation at least ``delay`` old
+   instead (strictly causal: from ``t_b + delay`` on).
 2. **Intent: pure pursuit** on the operator's path (the track, or its own plan for a
    free-form task). The perceived position is projected on the path near the previous
    estimate (a local window, so a self-crossing plan is followed branch by branch); the
@@ -88,6 +89,12 @@ class OperatorParams:
         Decision-check and integration grid [s], > 0.
     search_window : float, default=1.0
         Half-width of the path-projection window around the previous estimate [m], > 0.
+    perception : {"linear", "hold"}, default="linear"
+        Reconstruction of the delayed state between observations: linear interpolation
+        (effective delay exactly ``delay`` on smooth motion; a jump between observations
+        at t_a < t_b reaches the stick from t_a + delay) or zero-order hold of the latest
+        observation at least ``delay`` old (strictly causal: nothing observed at t_b acts
+        before t_b + delay; effective delay grows by up to one observation period).
     """
 
     delay: float = 0.2
@@ -105,6 +112,7 @@ class OperatorParams:
     speed: float = 0.5
     substep: float = 0.01
     search_window: float = 1.0
+    perception: str = "linear"
 
     _RULES = {
         "delay": (0.0, None, True),
@@ -125,7 +133,11 @@ class OperatorParams:
     }
 
     def __post_init__(self) -> None:
+        if self.perception not in ("linear", "hold"):
+            raise ValueError(f"perception must be 'linear' or 'hold', got {self.perception!r}")
         for f in fields(self):
+            if f.name == "perception":
+                continue
             value = getattr(self, f.name)
             if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
                 raise TypeError(f"{f.name} must be a real number, got {value!r}")
@@ -141,7 +153,7 @@ class OperatorParams:
         if self.substep > 0.1:
             raise ValueError(f"substep must be <= 0.1 s (finer than the 10 Hz reads), got {self.substep}")
 
-    def as_dict(self) -> dict[str, float]:
+    def as_dict(self) -> dict[str, float | str]:
         """The parameters as a plain dict (for logs and reports)."""
         return asdict(self)
 
@@ -297,6 +309,8 @@ class SimulatedOperator:
         if tp >= ts[-1]:
             return self._buf_p[-1], self._buf_yaw[-1]
         i = int(np.searchsorted(ts, tp, side="right"))  # ts[i-1] <= tp < ts[i]
+        if self.params.perception == "hold":
+            return self._buf_p[i - 1], self._buf_yaw[i - 1]
         t0, t1 = ts[i - 1], ts[i]
         f = (tp - t0) / (t1 - t0)
         p = self._buf_p[i - 1] + f * (self._buf_p[i] - self._buf_p[i - 1])
