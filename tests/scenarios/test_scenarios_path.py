@@ -12,7 +12,8 @@ SETTINGS = settings(max_examples=40, deadline=None)
 
 RACETRACK = racetrack()
 LEMNISCATE = lemniscate()
-OPEN_S = Path(np.column_stack([np.linspace(0, 6, 121), np.sin(np.linspace(0, 6, 121)), np.zeros(121)]))
+_X = np.linspace(0, 6, 121)
+OPEN_S = Path(np.column_stack([_X, np.sin(_X), np.zeros_like(_X)]))
 coords = st.floats(-10, 10, allow_nan=False, width=64)
 
 
@@ -122,14 +123,19 @@ def test_projection_exact_and_finite(verts, pts, closed):
     if path.n_segments:
         for p, di in zip(pts, d):
             assert di <= brute_distance(path, p) + 1e-9
-            assert di >= brute_distance(path, p) - 0.02 * max(path.length, 1.0)  # sampling tolerance
+            # dense sampling of the reference is only accurate to a fraction of the length
+            assert di >= brute_distance(path, p) - 0.02 * max(path.length, 1.0)
     # hinted projection never beats the global one and stays finite
     s_h, d_h = path.project(pts, s_hint=0.5 * path.length, window=0.5)
     assert np.all(np.isfinite(d_h)) and np.all(d_h >= d - 1e-12)
 
 
 @SETTINGS
-@given(arrays(float, st.tuples(st.integers(2, 6), st.just(3)), elements=coords), st.booleans(), st.floats(-50, 50))
+@given(
+    arrays(float, st.tuples(st.integers(2, 6), st.just(3)), elements=coords),
+    st.booleans(),
+    st.floats(-50, 50),
+)
 def test_point_tangent_consistency(verts, closed, s):
     path = Path(verts, closed=closed)
     p = path.point_at(s)

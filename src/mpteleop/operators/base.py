@@ -57,7 +57,10 @@ class PathLike(Protocol):
         ...
 
     def project(
-        self, points: np.ndarray, s_hint: np.ndarray | float | None = None, window: float | None = None
+        self,
+        points: np.ndarray,
+        s_hint: np.ndarray | float | None = None,
+        window: float | None = None,
     ) -> tuple[np.ndarray, np.ndarray]:
         """Closest arc lengths (T,) and distances (T,) of ``points`` (T, 3)."""
         ...

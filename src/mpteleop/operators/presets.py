@@ -81,7 +81,9 @@ DESCRIPTIONS = {
 }
 
 
-def get_operator(name: str, path: PathLike, *, start_s: float | None = None, **overrides) -> SimulatedOperator:
+def get_operator(
+    name: str, path: PathLike, *, start_s: float | None = None, **overrides
+) -> SimulatedOperator:
     """The preset operator ``name`` following ``path``.
 
     Parameters
@@ -105,11 +107,13 @@ def get_operator(name: str, path: PathLike, *, start_s: float | None = None, **o
     try:
         params = OPERATORS[name]
     except (KeyError, TypeError):
-        raise ValueError(f"unknown operator {name!r}; valid names: {', '.join(sorted(OPERATORS))}") from None
+        valid = ", ".join(sorted(OPERATORS))
+        raise ValueError(f"unknown operator {name!r}; valid names: {valid}") from None
     if overrides:
         valid = {f.name for f in dataclasses.fields(OperatorParams)}
         unknown = sorted(set(overrides) - valid)
         if unknown:
-            raise TypeError(f"unknown OperatorParams field(s) {unknown}; valid: {', '.join(sorted(valid))}")
+            listed = ", ".join(sorted(valid))
+            raise TypeError(f"unknown OperatorParams field(s) {unknown}; valid: {listed}")
         params = dataclasses.replace(params, **overrides)
     return SimulatedOperator(path, params, start_s=start_s)

@@ -139,7 +139,8 @@ class OperatorParams:
             if f.name == "perception":
                 continue
             value = getattr(self, f.name)
-            if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+            is_real = isinstance(value, (int, float, np.floating, np.integer))
+            if isinstance(value, bool) or not is_real:
                 raise TypeError(f"{f.name} must be a real number, got {value!r}")
             if not math.isfinite(value):
                 raise ValueError(f"{f.name} must be finite, got {value}")
@@ -151,7 +152,7 @@ class OperatorParams:
                 hi_s = f"{hi})" if hi is not None else "inf)"
                 raise ValueError(f"{f.name} must be in {lo_s}{lo}, {hi_s}, got {value}")
         if self.substep > 0.1:
-            raise ValueError(f"substep must be <= 0.1 s (finer than the 10 Hz reads), got {self.substep}")
+            raise ValueError(f"substep must be <= 0.1 s (finer than 10 Hz reads), got {self.substep}")
 
     def as_dict(self) -> dict[str, float | str]:
         """The parameters as a plain dict (for logs and reports)."""
@@ -202,9 +203,11 @@ class SimulatedOperator:
     n_axes = 1
     axis_names = ("omega",)
 
-    def __init__(self, path: PathLike, params: OperatorParams | None = None, *, start_s: float | None = None) -> None:
+    def __init__(
+        self, path: PathLike, params: OperatorParams | None = None, *, start_s: float | None = None
+    ) -> None:
         if not isinstance(path, PathLike):
-            raise TypeError("path must provide closed, length, point_at() and project() (see PathLike)")
+            raise TypeError("path must provide closed, length, point_at(), project() (PathLike)")
         self.path = path
         self.params = OperatorParams() if params is None else params
         if not isinstance(self.params, OperatorParams):

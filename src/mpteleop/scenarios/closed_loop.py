@@ -67,11 +67,13 @@ class UnicycleTrial:
     @property
     def change_rate(self) -> float:
         """Reads per second whose value differs from the previous read, 1/s."""
-        return float(np.sum(np.any(np.diff(self.stick, axis=0) != 0, axis=1)) / max(self.duration, 1e-9))
+        changed = np.any(np.diff(self.stick, axis=0) != 0, axis=1)
+        return float(np.sum(changed) / max(self.duration, 1e-9))
 
     def change_rate_above(self, step: float) -> float:
         """Reads per second that moved by more than ``step`` stick units since the last one."""
-        return float(np.sum(np.any(np.abs(np.diff(self.stick, axis=0)) > step, axis=1)) / max(self.duration, 1e-9))
+        changed = np.any(np.abs(np.diff(self.stick, axis=0)) > step, axis=1)
+        return float(np.sum(changed) / max(self.duration, 1e-9))
 
 
 def ideal_unicycle_trial(
@@ -116,7 +118,8 @@ def ideal_unicycle_trial(
     while not (terminated or truncated):
         t = i * sim_dt
         if i % n_sub == 0:
-            state = VehicleState(t, pos.copy(), np.array([v * math.cos(yaw), v * math.sin(yaw), 0.0]), yaw, omega)
+            vel = np.array([v * math.cos(yaw), v * math.sin(yaw), 0.0])
+            state = VehicleState(t, pos.copy(), vel, yaw, omega)
             reading = operator.act(t, state)
             read_t.append(t)
             if reading is None:

@@ -93,7 +93,7 @@ class Path:
         if pts.ndim == 1 and pts.size in (2, 3):
             pts = pts[None, :]
         if pts.ndim != 2 or pts.shape[1] not in (2, 3) or pts.shape[0] < 1:
-            raise ValueError(f"points must have shape (P, 3) or (P, 2) with P >= 1, got {pts.shape}")
+            raise ValueError(f"points must have shape (P, 3) or (P, 2), P >= 1, got {pts.shape}")
         if pts.shape[1] == 2:
             pts = np.column_stack([pts, np.zeros(len(pts))])
         if not np.all(np.isfinite(pts)):
@@ -320,7 +320,7 @@ class Path:
         pd = pc @ self._d.T  # (T, M)
         ad = np.einsum("ij,ij->i", ac, self._d)  # (M,)
         t = np.clip((pd - ad) / self._len2, 0.0, 1.0)
-        # |p − a − t d|² = |p − a|² − 2 t (p − a)·d + t² |d|²  (centred to limit cancellation)
+        # |p − a − t d|² = |p − a|² − 2 t (p − a)·d + t² |d|², centred to limit cancellation
         pa2 = (
             np.einsum("ij,ij->i", pc, pc)[:, None]
             - 2.0 * (pc @ ac.T)

@@ -129,7 +129,8 @@ class Scenario:
 
     def replace(self, **changes) -> Scenario:
         """A copy with fields replaced (``max_duration`` is recomputed unless given)."""
-        if "max_duration" not in changes and any(k in changes for k in ("path", "laps", "forward_speed", "start_s")):
+        derived_from = ("path", "laps", "forward_speed", "start_s")
+        if "max_duration" not in changes and any(k in changes for k in derived_from):
             changes["max_duration"] = None
         return dataclasses.replace(self, **changes)
 
@@ -168,7 +169,8 @@ class LapTracker:
     def update(self, t: float, position: np.ndarray) -> tuple[bool, bool]:
         """Feed the vehicle position (3,) m at time ``t`` s; returns ``(terminated, truncated)``."""
         path = self.scenario.path
-        s, d = path.project(np.asarray(position, dtype=float).reshape(1, 3), s_hint=self.progress, window=self.window)
+        p = np.asarray(position, dtype=float).reshape(1, 3)
+        s, d = path.project(p, s_hint=self.progress, window=self.window)
         self.progress = path.unwrap(float(s[0]), self.progress)
         self.distance = float(d[0])
         terminated = self.covered >= self.scenario.task_length - 1e-3
@@ -187,7 +189,7 @@ def _racetrack() -> Scenario:
         start_position=path.point_at(0.0),
         start_yaw=path.yaw_at(0.0),
         operator_plan=path,
-        description="Quadrotor racetrack 30 m x 10 m at 1 m, one lap, known path (distance basis on)",
+        description="Quadrotor racetrack 30 m x 10 m at 1 m, one lap, known path",
     )
 
 
@@ -202,7 +204,7 @@ def _lemniscate() -> Scenario:
         start_position=path.point_at(0.0),
         start_yaw=path.yaw_at(0.0),
         operator_plan=path,
-        description="Free-form lemniscate 5 m long at 1 m, one figure-eight, path unknown to the assistance",
+        description="Free-form lemniscate 5 m long at 1 m, one figure-eight, path not known",
     )
 
 
@@ -221,5 +223,6 @@ def get_scenario(name: str) -> Scenario:
     try:
         factory = SCENARIOS[name]
     except (KeyError, TypeError):
-        raise ValueError(f"unknown scenario {name!r}; valid names: {', '.join(sorted(SCENARIOS))}") from None
+        valid = ", ".join(sorted(SCENARIOS))
+        raise ValueError(f"unknown scenario {name!r}; valid names: {valid}") from None
     return factory()

@@ -44,7 +44,9 @@ def _line(p0: tuple[float, float], p1: tuple[float, float], ds: float) -> np.nda
     return (1 - f) * np.asarray(p0) + f * np.asarray(p1)
 
 
-def racetrack(length: float = 30.0, width: float = 10.0, height: float = 1.0, ds: float = 0.05) -> Path:
+def racetrack(
+    length: float = 30.0, width: float = 10.0, height: float = 1.0, ds: float = 0.05
+) -> Path:
     """Stadium-shaped closed track (the quadrotor racetrack, 30 m × 10 m at 1 m height).
 
     Two straights of ``length − width`` joined by semicircles of radius ``width / 2``, so the
@@ -61,7 +63,8 @@ def racetrack(length: float = 30.0, width: float = 10.0, height: float = 1.0, ds
     ds : float
         Maximum vertex spacing, m.
     """
-    length, width, ds = _check_pos("length", length), _check_pos("width", width), _check_pos("ds", ds)
+    length, width = _check_pos("length", length), _check_pos("width", width)
+    ds = _check_pos("ds", ds)
     if length < width:
         raise ValueError(f"length ({length}) must be >= width ({width})")
     r = 0.5 * width
@@ -120,13 +123,14 @@ def sinusoid(
     height: float = 0.0,
     ds: float = 0.02,
 ) -> Path:
-    """Open sinusoid ``y = amplitude · sin(wavenumber · x)`` for x ∈ [0, x_end] (humanoid track).
+    """Open sinusoid ``y = amplitude · sin(wavenumber · x)``, x ∈ [0, x_end] (humanoid track).
 
     The paper's "frequency 1 m⁻¹, amplitude 1.5 m" is read as y = 1.5 sin(x) (DESIGN §9):
     curvature up to amplitude·wavenumber² = 1.5 m⁻¹.
     """
     amplitude = float(amplitude)
-    wavenumber, x_end, ds = _check_pos("wavenumber", wavenumber), _check_pos("x_end", x_end), _check_pos("ds", ds)
+    wavenumber, x_end = _check_pos("wavenumber", wavenumber), _check_pos("x_end", x_end)
+    ds = _check_pos("ds", ds)
     x = np.linspace(0.0, x_end, max(int(np.ceil(x_end / (0.1 * ds))), 2) + 1)
     y = amplitude * np.sin(wavenumber * x)
     dense = Path(np.column_stack([x, y, np.full_like(x, float(height))]), closed=False)
@@ -148,5 +152,6 @@ def get_path(name: str, **kwargs) -> Path:
     try:
         factory = PATHS[name]
     except (KeyError, TypeError):
-        raise ValueError(f"unknown path {name!r}; valid names: {', '.join(sorted(PATHS))}") from None
+        valid = ", ".join(sorted(PATHS))
+        raise ValueError(f"unknown path {name!r}; valid names: {valid}") from None
     return factory(**kwargs)
