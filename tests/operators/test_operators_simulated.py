@@ -247,3 +247,13 @@ def test_operators_do_not_import_scenarios():
 
     code = "import sys, mpteleop.operators; assert 'mpteleop.scenarios' not in sys.modules"
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_every_parameter_documented_with_units():
+    doc = OperatorParams.__doc__
+    for f in dataclasses.fields(OperatorParams):
+        assert f"{f.name} :" in doc, f"{f.name} is not documented"
+    for f in dataclasses.fields(OperatorParams):
+        if f.name != "perception":
+            block = doc.split(f"{f.name} :", 1)[1].split("\n    ", 2)[1]
+            assert "[" in block and "]" in block, f"{f.name} has no unit in brackets"
