@@ -60,6 +60,31 @@ N_WM = 6
 
 #: Minimum activation for a receptive field to be updated by a sample (reference value).
 W_UPDATE_MIN = 0.001
+#: Largest accepted |x / norm_in| and |y / norm_out| for training (squares must not overflow).
+MAX_ABS = 1e50
+# error codes returned (as negative sample indices) by the validating kernels
+ERR_X_NONFINITE, ERR_X_RANGE, ERR_Y_NONFINITE, ERR_Y_RANGE = -1, -2, -3, -4
+
+
+@njit(cache=True)
+def validate_training(X, Y, norm_in, norm_out):
+    """0 if all values are finite and within ±MAX_ABS after normalisation, else an ERR_*."""
+    n, d = X.shape
+    n_out = Y.shape[1]
+    for t in range(n):
+        for i in range(d):
+            v = X[t, i]
+            if not math.isfinite(v):
+                return ERR_X_NONFINITE
+            if abs(v) > MAX_ABS * norm_in[i]:
+                return ERR_X_RANGE
+        for i in range(n_out):
+            v = Y[t, i]
+            if not math.isfinite(v):
+                return ERR_Y_NONFINITE
+            if abs(v) > MAX_ABS * norm_out[i]:
+                return ERR_Y_RANGE
+    return 0
 
 
 @njit(cache=True, inline="always")
@@ -74,17 +99,6 @@ def _kernel(kind, q):
     if e <= 0.0:
         return 0.0, 0.0, 0.0
     return e * e, -0.5 * e, 0.125
-
-
-@njit(cache=True, inline="always")
-def _quad(D, xc, d):
-    q = 0.0
-    for i in range(d):
-        acc = 0.0
-        for j in range(d):
-            acc += D[i, j] * xc[j]
-        q += xc[i] * acc
-    return q
 
 
 @njit(cache=True)
@@ -142,38 +156,34 @@ def _update_regression(k, ymz, w, d, proj, pvec, scal, nreg, wv, wm):
     """Incremental PLS update of RF ``k`` with the centred input ``wv[WV_XMZ]`` and target
     ``ymz``; returns (local prediction without beta0, e_cv, e)."""
     R = nreg[k]
-    xmz = wv[WV_XMZ]
-    ecv = wv[WV_ECV]
-    ytar = wv[WV_YTAR]
-    xres = wm[WM_XRES]
     # projections with residuals (old U, P)
     for i in range(d):
-        xres[0, i] = xmz[i]
+        wm[WM_XRES, 0, i] = wv[WV_XMZ, i]
     for j in range(R):
         sj = 0.0
         for i in range(d):
-            sj += proj[k, P_U, j, i] * xres[j, i]
+            sj += proj[k, P_U, j, i] * wm[WM_XRES, j, i]
         pvec[k, V_S, j] = sj
         if j + 1 < R:
             for i in range(d):
-                xres[j + 1, i] = xres[j, i] - proj[k, P_P, j, i] * sj
+                wm[WM_XRES, j + 1, i] = wm[WM_XRES, j, i] - proj[k, P_P, j, i] * sj
     # leave-one-out (pre-update) residual errors after each projection
     cum = 0.0
     for j in range(R):
         cum += pvec[k, V_BETA, j] * pvec[k, V_S, j]
-        ecv[j] = ymz - cum
+        wv[WV_ECV, j] = ymz - cum
         pvec[k, V_SUMW, j] = pvec[k, V_SUMW, j] * pvec[k, V_LAM, j] + w
-    ytar[0] = ymz
+    wv[WV_YTAR, 0] = ymz
     for j in range(R - 1):
-        ytar[j + 1] = ecv[j]
+        wv[WV_YTAR, j + 1] = wv[WV_ECV, j]
     ws2 = 0.0
     for j in range(R):
         lam = pvec[k, V_LAM, j]
         lam_slow = 0.9 + 0.1 * lam
-        wyt = w * ytar[j]
+        wyt = w * wv[WV_YTAR, j]
         nrm = 0.0
         for i in range(d):
-            v = proj[k, P_SXY, j, i] * lam_slow + wyt * xres[j, i]
+            v = proj[k, P_SXY, j, i] * lam_slow + wyt * wm[WM_XRES, j, i]
             proj[k, P_SXY, j, i] = v
             nrm += v * v
         if nrm > 1e-24:
@@ -183,10 +193,10 @@ def _update_regression(k, ymz, w, d, proj, pvec, scal, nreg, wv, wm):
         sj = pvec[k, V_S, j]
         wsj = w * sj
         pvec[k, V_SSS2, j] = lam * pvec[k, V_SSS2, j] + sj * wsj
-        pvec[k, V_SSY, j] = lam * pvec[k, V_SSY, j] + ytar[j] * wsj
+        pvec[k, V_SSY, j] = lam * pvec[k, V_SSY, j] + wv[WV_YTAR, j] * wsj
         inv_ss = 1.0 / pvec[k, V_SSS2, j]
         for i in range(d):
-            v = lam * proj[k, P_SXR, j, i] + wsj * xres[j, i]
+            v = lam * proj[k, P_SXR, j, i] + wsj * wm[WM_XRES, j, i]
             proj[k, P_SXR, j, i] = v
             proj[k, P_P, j, i] = v * inv_ss
         pvec[k, V_BETA, j] = pvec[k, V_SSY, j] * inv_ss
@@ -194,45 +204,45 @@ def _update_regression(k, ymz, w, d, proj, pvec, scal, nreg, wv, wm):
     scal[k, S_SSP] = pvec[k, V_LAM, R - 1] * scal[k, S_SSP] + ws2
     # projections with the updated U, P
     for i in range(d):
-        xres[0, i] = xmz[i]
+        wm[WM_XRES, 0, i] = wv[WV_XMZ, i]
     for j in range(R):
         sj = 0.0
         for i in range(d):
-            sj += proj[k, P_U, j, i] * xres[0, i]
+            sj += proj[k, P_U, j, i] * wm[WM_XRES, 0, i]
         pvec[k, V_S, j] = sj
         for i in range(d):
-            xres[0, i] -= proj[k, P_P, j, i] * sj
+            wm[WM_XRES, 0, i] -= proj[k, P_P, j, i] * sj
     # the newest projection does not contribute before it has seen 2d samples
     yp = 0.0
     if pvec[k, V_NDATA, R - 1] > 2.0 * d:
         for j in range(R):
             yp += pvec[k, V_BETA, j] * pvec[k, V_S, j]
-        e_cv = ecv[R - 1]
+        e_cv = wv[WV_ECV, R - 1]
     else:
         for j in range(R - 1):
             yp += pvec[k, V_BETA, j] * pvec[k, V_S, j]
-        e_cv = ecv[R - 2] if R >= 2 else ymz
+        e_cv = wv[WV_ECV, R - 2] if R >= 2 else ymz
     e = ymz - yp
     if pvec[k, V_NDATA, 0] * (1.0 - pvec[k, V_LAM, 0]) > 0.1:
         scal[k, S_SUME2] = scal[k, S_SUME2] * pvec[k, V_LAM, R - 1] + w * e * e
         for j in range(R):
-            pvec[k, V_SECV, j] = pvec[k, V_SECV, j] * pvec[k, V_LAM, j] + w * ecv[j] * ecv[j]
+            pvec[k, V_SECV, j] = pvec[k, V_SECV, j] * pvec[k, V_LAM, j] + w * wv[WV_ECV, j] * wv[WV_ECV, j]
     if pvec[k, V_NDATA, 0] > 2.0 * d:
         scal[k, S_TRUST] = 1.0
     return yp, e_cv, e
 
 
 @njit(cache=True)
-def _metric_from_cholesky(M, D, d):
-    """D = MᵀM for upper-triangular M; returns whether all entries are finite."""
+def _metric_from_cholesky(mats, k, d):
+    """D = MᵀM for the upper-triangular M of RF ``k``; returns whether D is all finite."""
     finite = True
     for i in range(d):
         for j in range(i, d):
             acc = 0.0
             for l in range(i + 1):
-                acc += M[l, i] * M[l, j]
-            D[i, j] = acc
-            D[j, i] = acc
+                acc += mats[k, M_M, l, i] * mats[k, M_M, l, j]
+            mats[k, M_D, i, j] = acc
+            mats[k, M_D, j, i] = acc
             if not math.isfinite(acc):
                 finite = False
     return finite
@@ -246,21 +256,13 @@ def _update_metric(k, x, w, dwdq, ddwdqdq, e_cv, e, d, diag, meta, penalty, rate
     lam0 = pvec[k, V_LAM, 0]
     if not pvec[k, V_NDATA, 0] * (1.0 - lam0) > 0.1:
         return
-    ok = wv[WV_OK]
     for j in range(R):
-        ok[j] = 1.0 if pvec[k, V_NDATA, j] * (1.0 - lam0) > 0.1 else 0.0
-    dx = wv[WV_DX]
-    Ps = wv[WV_PS]
-    dwdM = wm[WM_DWDM]
-    dJdM = wm[WM_DJDM]
-    ddwdMdM = wm[WM_DDW]
-    ddJ2dMdM = wm[WM_DDJ2]
-    Mold = wm[WM_MOLD]
+        wv[WV_OK, j] = 1.0 if pvec[k, V_NDATA, j] * (1.0 - lam0) > 0.1 else 0.0
     e2 = e * e
     ecv2 = e_cv * e_cv
     h = 0.0
     for j in range(R):
-        if ok[j] != 0.0:
+        if wv[WV_OK, j] != 0.0:
             sj = pvec[k, V_S, j]
             h += sj * sj / pvec[k, V_SSS2, j]
     h *= w
@@ -277,104 +279,99 @@ def _update_metric(k, x, w, dwdq, ddwdqdq, e_cv, e, d, diag, meta, penalty, rate
     dJ1dw = -E / W + ecv2
     sPse = 0.0
     for j in range(R):
-        if ok[j] != 0.0:
-            Ps[j] = pvec[k, V_S, j] / pvec[k, V_SSS2, j]
-            dJ1dw -= 2.0 * e * Ps[j] * pvec[k, V_H, j] + 2.0 * Ps[j] * Ps[j] * pvec[k, V_R, j]
-            sPse += pvec[k, V_S, j] * e * Ps[j]
+        if wv[WV_OK, j] != 0.0:
+            wv[WV_PS, j] = pvec[k, V_S, j] / pvec[k, V_SSS2, j]
+            dJ1dw -= 2.0 * e * wv[WV_PS, j] * pvec[k, V_H, j] + 2.0 * wv[WV_PS, j] * wv[WV_PS, j] * pvec[k, V_R, j]
+            sPse += pvec[k, V_S, j] * e * wv[WV_PS, j]
         else:
-            Ps[j] = 0.0
+            wv[WV_PS, j] = 0.0
     dJ1dw /= W
     wW = w / W
     for i in range(d):
-        dx[i] = x[i] - xvec[k, X_C, i]
-    M = mats[k, M_M]
-    D = mats[k, M_D]
+        wv[WV_DX, i] = x[i] - xvec[k, X_C, i]
     # first (and for meta-learning second) derivatives w.r.t. the upper-triangular M
     for n in range(d):
         m1 = n + 1 if diag else d
         Mdx = 0.0
         if not diag:
             for i in range(n, d):
-                Mdx += M[n, i] * dx[i]
+                Mdx += mats[k, M_M, n, i] * wv[WV_DX, i]
         for m in range(n, m1):
             if diag:
-                dqdM = 2.0 * M[n, n] * dx[n] * dx[n]
-                sum_aux = D[n, n] * M[n, n]
-                sum_aux1 = 3.0 * M[n, n] * M[n, n]  # = D_mm + 2 M_nn² for diagonal D
+                dqdM = 2.0 * mats[k, M_M, n, n] * wv[WV_DX, n] * wv[WV_DX, n]
+                sum_aux = mats[k, M_D, n, n] * mats[k, M_M, n, n]
+                sum_aux1 = 3.0 * mats[k, M_M, n, n] * mats[k, M_M, n, n]  # = D_mm + 2 M_nn² for diagonal D
                 dmm = 0.0
             else:
-                dqdM = 2.0 * dx[m] * Mdx
+                dqdM = 2.0 * wv[WV_DX, m] * Mdx
                 sum_aux = 0.0
-                sum_aux1 = M[n, m] * M[n, m]
+                sum_aux1 = mats[k, M_M, n, m] * mats[k, M_M, n, m]
                 for i in range(n, d):
-                    sum_aux += D[i, m] * M[n, i]
-                    sum_aux1 += M[n, i] * M[n, i]
-                dmm = D[m, m]
-            dwdM[n, m] = dqdM * dwdq
-            dJdM[n, m] = wW * 4.0 * penalty * sum_aux + dJ1dw * dwdM[n, m]
+                    sum_aux += mats[k, M_D, i, m] * mats[k, M_M, n, i]
+                    sum_aux1 += mats[k, M_M, n, i] * mats[k, M_M, n, i]
+                dmm = mats[k, M_D, m, m]
+            wm[WM_DWDM, n, m] = dqdM * dwdq
+            wm[WM_DJDM, n, m] = wW * 4.0 * penalty * sum_aux + dJ1dw * wm[WM_DWDM, n, m]
             if meta:
-                ddwdMdM[n, m] = ddwdqdq * dqdM * dqdM + 2.0 * dwdq * dx[m] * dx[m]
-                ddJ2dMdM[n, m] = 4.0 * penalty * (dmm + sum_aux1)
-    alpha = mats[k, M_ALPHA]
+                wm[WM_DDW, n, m] = ddwdqdq * dqdM * dqdM + 2.0 * dwdq * wv[WV_DX, m] * wv[WV_DX, m]
+                wm[WM_DDJ2, n, m] = 4.0 * penalty * (dmm + sum_aux1)
     if meta:
         ddJ1dwdw = 2.0 * (e2 * h / w - ecv2 / W) + E / (W * W)
         for j in range(R):
-            ddJ1dwdw += 4.0 * (e * Ps[j] / W + Ps[j] * sPse) * pvec[k, V_H, j]
+            ddJ1dwdw += 4.0 * (e * wv[WV_PS, j] / W + wv[WV_PS, j] * sPse) * pvec[k, V_H, j]
         ddJ1dwdw /= W
-        b = mats[k, M_B]
-        hm = mats[k, M_H]
         for n in range(d):
             m1 = n + 1 if diag else d
             for m in range(n, m1):
-                ddJ = wW * ddJ2dMdM[n, m] + ddwdMdM[n, m] * dJ1dw + dwdM[n, m] * dwdM[n, m] * ddJ1dwdw
-                if not (math.isfinite(ddJ) and math.isfinite(dJdM[n, m])):
+                ddJ = wW * wm[WM_DDJ2, n, m] + wm[WM_DDW, n, m] * dJ1dw + wm[WM_DWDM, n, m] * wm[WM_DWDM, n, m] * ddJ1dwdw
+                if not (math.isfinite(ddJ) and math.isfinite(wm[WM_DJDM, n, m])):
                     continue  # safety (not in the reference): keep rates finite
                 # incremental delta-bar-delta (Sutton 1992) with the reference safety limits
-                aux = rate * tm * dJdM[n, m] * hm[n, m]
+                aux = rate * tm * wm[WM_DJDM, n, m] * mats[k, M_H, n, m]
                 if aux > 0.1:
                     aux = 0.1
                 elif aux < -0.1:
                     aux = -0.1
-                bb = b[n, m] - aux
+                bb = mats[k, M_B, n, m] - aux
                 if bb > 10.0:
                     bb = 10.0
                 elif bb < -10.0:
                     bb = -10.0
-                b[n, m] = bb
+                mats[k, M_B, n, m] = bb
                 a = math.exp(bb)
-                alpha[n, m] = a
+                mats[k, M_ALPHA, n, m] = a
                 aux = 1.0 - a * ddJ * tm
                 if aux < 0.0:
                     aux = 0.0
-                hv = hm[n, m] * aux - a * tm * dJdM[n, m]
-                hm[n, m] = hv if math.isfinite(hv) else 0.0  # safety: reset the memory
+                hv = mats[k, M_H, n, m] * aux - a * tm * wm[WM_DJDM, n, m]
+                mats[k, M_H, n, m] = hv if math.isfinite(hv) else 0.0  # safety: reset the memory
     maxM = 0.0
     for n in range(d):
         m1 = n + 1 if diag else d
         for m in range(n, m1):
-            Mold[n, m] = M[n, m]
-            v = abs(M[n, m])
+            wm[WM_MOLD, n, m] = mats[k, M_M, n, m]
+            v = abs(mats[k, M_M, n, m])
             if v > maxM:
                 maxM = v
     for n in range(d):
         m1 = n + 1 if diag else d
         for m in range(n, m1):
-            delta = alpha[n, m] * tm * dJdM[n, m]
+            delta = mats[k, M_ALPHA, n, m] * tm * wm[WM_DJDM, n, m]
             if delta > 0.1 * maxM:
-                alpha[n, m] *= 0.5
+                mats[k, M_ALPHA, n, m] *= 0.5
             else:
-                M[n, m] -= delta
-    if not _metric_from_cholesky(M, D, d):
+                mats[k, M_M, n, m] -= delta
+    if not _metric_from_cholesky(mats, k, d):
         # safety (not in the reference): never let a non-finite metric into the state
         for n in range(d):
             m1 = n + 1 if diag else d
             for m in range(n, m1):
-                M[n, m] = Mold[n, m]
-        _metric_from_cholesky(M, D, d)
+                mats[k, M_M, n, m] = wm[WM_MOLD, n, m]
+        _metric_from_cholesky(mats, k, d)
     one_h = 1.0 - h
     if one_h > 1e-10:
         for j in range(R):
-            if ok[j] != 0.0:
+            if wv[WV_OK, j] != 0.0:
                 lam = pvec[k, V_LAM, j]
                 sj = pvec[k, V_S, j]
                 Hn = lam * pvec[k, V_H, j] + (w / one_h) * sj * e_cv * tm
@@ -461,9 +458,15 @@ def update_batch(X, Y, o, start, nrf, fp, ip, init, norm_in, norm_out, mats, pro
         yp = 0.0
         sum_w = 0.0
         for k in range(nrf):
+            q = 0.0
             for i in range(d):
                 xc[i] = x[i] - xvec[k, X_C, i]
-            w, dwdq, ddwdqdq = _kernel(kind, _quad(mats[k, M_D], xc, d))
+            for i in range(d):
+                acc = 0.0
+                for j in range(d):
+                    acc += mats[k, M_D, i, j] * xc[j]
+                q += xc[i] * acc
+            w, dwdq, ddwdqdq = _kernel(kind, q)
             if w > w_sec:
                 if w > w_max:
                     w_sec = w_max
@@ -526,56 +529,67 @@ def update_batch(X, Y, o, start, nrf, fp, ip, init, norm_in, norm_out, mats, pro
     return n, nrf
 
 
-@njit(cache=True, inline="always")
-def _rf_predict(k, xn, d, nrf_dummy, proj, pvec, xvec, scal, nreg, xm, s):
-    """Local prediction of trustworthy RF ``k`` (without beta0) and its Σ s²/SSs2; fills s."""
-    R = nreg[k]
-    if pvec[k, V_NDATA, R - 1] <= 2.0 * d:
-        R -= 1
-    for i in range(d):
-        xm[i] = xn[i] - xvec[k, X_MEAN, i]
-    yk = 0.0
-    ss = 0.0
-    for j in range(R):
-        sj = 0.0
+@njit(cache=True)
+def _all_finite(X):
+    n, d = X.shape
+    for t in range(n):
         for i in range(d):
-            sj += proj[k, P_U, j, i] * xm[i]
-        for i in range(d):
-            xm[i] -= proj[k, P_P, j, i] * sj
-        s[j] = sj
-        yk += pvec[k, V_BETA, j] * sj
-        ss += sj * sj / pvec[k, V_SSS2, j]
-    return yk, ss, R
+            if not math.isfinite(X[t, i]):
+                return False
+    return True
 
 
 @njit(cache=True)
-def predict_batch(Xn, cutoff, kind, nrf, mats, proj, pvec, xvec, scal, nreg, want_conf,
-                  yp, conf, wmax):
-    """Predict one sub-model at the rows of ``Xn``; ``conf`` is filled if ``want_conf``.
+def predict_batch(X, norm_in, o, nout, cutoff, kind, nrf, mats, proj, pvec, xvec, scal, nreg,
+                  want_conf, yp, conf, wmax):
+    """Predict output ``o`` at the rows of raw ``X``; writes ``yp[t, o]``, ``wmax[t, o]`` and
+    (if ``want_conf``) ``conf[t, o]`` in output units (``nout`` = norm_out[o]).
 
     Points where no trustworthy RF is active above ``cutoff`` get ``yp = 0`` and
-    ``conf = inf``.
+    ``conf = inf``.  Returns False (and writes nothing) if ``X`` is not all finite.
     """
-    n, d = Xn.shape
+    if not _all_finite(X):
+        return False
+    n, d = X.shape
     xc = np.empty(d)
     xm = np.empty(d)
-    s = np.empty(d)
+    x = np.empty(d)
     for t in range(n):
-        x = Xn[t]
+        for i in range(d):
+            x[i] = X[t, i] / norm_in[i]
         sum_w = 0.0
         sum_wy = 0.0
         sum_wyy = 0.0
         sum_conf = 0.0
         w_max = 0.0
         for k in range(nrf):
+            q = 0.0
             for i in range(d):
                 xc[i] = x[i] - xvec[k, X_C, i]
-            w, _, _ = _kernel(kind, _quad(mats[k, M_D], xc, d))
+            for i in range(d):
+                acc = 0.0
+                for j in range(d):
+                    acc += mats[k, M_D, i, j] * xc[j]
+                q += xc[i] * acc
+            w, _, _ = _kernel(kind, q)
             if w > w_max:
                 w_max = w
             if w > cutoff and scal[k, S_TRUST] != 0.0:
-                yk, ss, R = _rf_predict(k, x, d, nrf, proj, pvec, xvec, scal, nreg, xm, s)
-                yk += scal[k, S_BETA0]
+                R = nreg[k]
+                if pvec[k, V_NDATA, R - 1] <= 2.0 * d:
+                    R -= 1
+                for i in range(d):
+                    xm[i] = x[i] - xvec[k, X_MEAN, i]
+                yk = scal[k, S_BETA0]
+                ss = 0.0
+                for r in range(R):
+                    sr = 0.0
+                    for i in range(d):
+                        sr += proj[k, P_U, r, i] * xm[i]
+                    for i in range(d):
+                        xm[i] -= proj[k, P_P, r, i] * sr
+                    yk += pvec[k, V_BETA, r] * sr
+                    ss += sr * sr / pvec[k, V_SSS2, r]
                 sum_w += w
                 sum_wy += w * yk
                 if want_conf:
@@ -583,23 +597,29 @@ def predict_batch(Xn, cutoff, kind, nrf, mats, proj, pvec, xvec, scal, nreg, wan
                     sig2 = pvec[k, V_SECV, R - 1] / den * (1.0 + w * ss)
                     sum_conf += w * sig2
                     sum_wyy += w * yk * yk
-        wmax[t] = w_max
+        wmax[t, o] = w_max
         if sum_w > 0.0:
             m = sum_wy / sum_w
-            yp[t] = m
+            yp[t, o] = m * nout
             if want_conf:
-                c = math.sqrt(abs(sum_conf + sum_wyy - sum_wy * m)) / sum_w
-                conf[t] = c if math.isfinite(c) else np.inf
+                c = math.sqrt(abs(sum_conf + sum_wyy - sum_wy * m)) / sum_w * nout
+                conf[t, o] = c if math.isfinite(c) else np.inf
         else:
-            yp[t] = 0.0
+            yp[t, o] = 0.0
             if want_conf:
-                conf[t] = np.inf
+                conf[t, o] = np.inf
+    return True
 
 
 @njit(cache=True)
-def predict_jac_batch(Xn, cutoff, kind, nrf, mats, proj, pvec, xvec, scal, nreg, yp, jac):
-    """Prediction and its gradient ∂y/∂x (normalised units) at the rows of ``Xn``."""
-    n, d = Xn.shape
+def predict_jac_batch(X, norm_in, o, nout, cutoff, kind, nrf, mats, proj, pvec, xvec, scal,
+                      nreg, yp, jac):
+    """Prediction ``yp[t, o]`` and its gradient ``jac[t, o, :]`` = ∂y/∂x (raw units) at the
+    rows of raw ``X``.  Returns False (and writes nothing) if ``X`` is not all finite."""
+    if not _all_finite(X):
+        return False
+    n, d = X.shape
+    x = np.empty(d)
     xc = np.empty(d)
     xm = np.empty(d)
     Dx = np.empty(d)
@@ -609,7 +629,8 @@ def predict_jac_batch(Xn, cutoff, kind, nrf, mats, proj, pvec, xvec, scal, nreg,
     sum_dw = np.empty(d)
     sum_num = np.empty(d)
     for t in range(n):
-        x = Xn[t]
+        for i in range(d):
+            x[i] = X[t, i] / norm_in[i]
         sum_w = 0.0
         sum_wy = 0.0
         sum_dw[:] = 0.0
@@ -661,10 +682,11 @@ def predict_jac_batch(Xn, cutoff, kind, nrf, mats, proj, pvec, xvec, scal, nreg,
                     sum_num[i] += yk * dw + w * slope[i]
         if sum_w > 0.0:
             m = sum_wy / sum_w
-            yp[t] = m
+            yp[t, o] = m * nout
             for i in range(d):
-                jac[t, i] = (sum_num[i] - m * sum_dw[i]) / sum_w
+                jac[t, o, i] = (sum_num[i] - m * sum_dw[i]) / sum_w * (nout / norm_in[i])
         else:
-            yp[t] = 0.0
+            yp[t, o] = 0.0
             for i in range(d):
-                jac[t, i] = 0.0
+                jac[t, o, i] = 0.0
+    return True

@@ -47,7 +47,15 @@ _KERNELS = {"gaussian": K.KERNEL_GAUSSIAN, "bisquare": K.KERNEL_BISQUARE}
 _PRUNE = {"wider": K.PRUNE_WIDER, "narrower": K.PRUNE_NARROWER}
 _INITIAL_CAPACITY = 16
 #: Largest accepted |x / norm_in| and |y / norm_out| in training (squares must not overflow).
-_MAX_ABS = 1e50
+_MAX_ABS = K.MAX_ABS
+_TRAINING_ERRORS = {
+    K.ERR_X_NONFINITE: "X contains NaN or infinity",
+    K.ERR_X_RANGE: f"X / norm_in must be within ±{K.MAX_ABS:g} (float64 statistics would "
+                   "overflow)",
+    K.ERR_Y_NONFINITE: "y contains NaN or infinity",
+    K.ERR_Y_RANGE: f"y / norm_out must be within ±{K.MAX_ABS:g} (float64 statistics would "
+                   "overflow)",
+}
 
 
 class _Config:
@@ -423,7 +431,10 @@ class LWPR:
 
     @staticmethod
     def _check_X(X, d: int | None, what="X") -> tuple[np.ndarray, bool]:
-        """Return a C-contiguous float (n, d) array and whether a single sample was given."""
+        """Return a C-contiguous float (n, d) array and whether a single sample was given.
+
+        Values are checked for NaN/inf by the (compiled) callers.
+        """
         try:
             A = np.asarray(X, dtype=np.float64)
         except (TypeError, ValueError):
@@ -439,8 +450,6 @@ class LWPR:
         if d is not None and A.shape[1] != d:
             raise ValueError(f"{what} has {A.shape[1]} features, but this model has "
                              f"n_features_in_={d}")
-        if not np.isfinite(A).all():
-            raise ValueError(f"{what} contains NaN or infinity")
         if not A.flags.c_contiguous:
             A = np.ascontiguousarray(A)
         return A, single
@@ -497,17 +506,12 @@ class LWPR:
             raise ValueError("y must have at least one output")
         if fitted and n_out != self.n_outputs_:
             raise ValueError(f"y has {n_out} outputs, but this model has n_outputs_={self.n_outputs_}")
-        if not np.isfinite(Y).all():
-            raise ValueError("y contains NaN or infinity")
         if not Y.flags.c_contiguous:
             Y = np.ascontiguousarray(Y)
         cfg = self._config(d, n_out)  # raises ValueError before any state change
-        if n and (np.abs(Xa).max(axis=0) > _MAX_ABS * cfg.norm_in).any():
-            raise ValueError(f"X / norm_in must be within ±{_MAX_ABS:g} (float64 statistics "
-                             "would overflow)")
-        if n and (np.abs(Y).max(axis=0) > _MAX_ABS * cfg.norm_out).any():
-            raise ValueError(f"y / norm_out must be within ±{_MAX_ABS:g} (float64 statistics "
-                             "would overflow)")
+        err = K.validate_training(Xa, Y, cfg.norm_in, cfg.norm_out)
+        if err:
+            raise ValueError(_TRAINING_ERRORS[err])
         if not fitted:
             self._subs = [_SubModel(d) for _ in range(n_out)]
             self._stats = np.zeros(2 * d + 1)
@@ -605,21 +609,24 @@ class LWPR:
         """
         Xa, single, cfg, c = self._prepare_predict(X, cutoff)
         n = Xa.shape[0]
-        Xn = Xa / cfg.norm_in
         n_out = self.n_outputs_
-        yp = np.empty((n_out, n))
-        wm = np.empty((n_out, n))
-        conf = np.empty((n_out, n)) if return_conf else wm
+        yp = np.empty((n, n_out))
+        wm = np.empty((n, n_out))
+        conf = np.empty((n, n_out)) if return_conf else wm
+        norm_out = cfg.norm_out
         for o, sub in enumerate(self._subs):
-            K.predict_batch(Xn, c, cfg.kind, sub.nrf, sub.mats, sub.proj, sub.pvec, sub.xvec,
-                            sub.scal, sub.nreg, return_conf, yp[o], conf[o], wm[o])
-        yp = (yp * cfg.norm_out[:, None]).T
+            if not K.predict_batch(Xa, cfg.norm_in, o, norm_out[o], c, cfg.kind, sub.nrf,
+                                   sub.mats, sub.proj, sub.pvec, sub.xvec, sub.scal, sub.nreg,
+                                   return_conf, yp, conf, wm):
+                raise ValueError("X contains NaN or infinity")
+        if not (return_conf or return_max_w):
+            return self._shape_out(yp, single)
         out = [self._shape_out(yp, single)]
         if return_conf:
-            out.append(self._shape_out((conf * cfg.norm_out[:, None]).T, single))
+            out.append(self._shape_out(conf, single))
         if return_max_w:
-            out.append(self._shape_out(np.ascontiguousarray(wm.T), single))
-        return out[0] if len(out) == 1 else tuple(out)
+            out.append(self._shape_out(wm, single))
+        return tuple(out)
 
     def predict_jacobian(self, X, cutoff: float | None = None):
         """Prediction and its Jacobian ∂y/∂x (input and output units).
@@ -633,16 +640,14 @@ class LWPR:
         """
         Xa, single, cfg, c = self._prepare_predict(X, cutoff)
         n, d = Xa.shape
-        Xn = Xa / cfg.norm_in
         n_out = self.n_outputs_
-        yp = np.empty((n_out, n))
+        yp = np.empty((n, n_out))
         jac = np.empty((n, n_out, d))
-        tmp = np.empty((n, d))
         for o, sub in enumerate(self._subs):
-            K.predict_jac_batch(Xn, c, cfg.kind, sub.nrf, sub.mats, sub.proj, sub.pvec,
-                                sub.xvec, sub.scal, sub.nreg, yp[o], tmp)
-            jac[:, o, :] = tmp * (cfg.norm_out[o] / cfg.norm_in)
-        yp = (yp * cfg.norm_out[:, None]).T
+            if not K.predict_jac_batch(Xa, cfg.norm_in, o, cfg.norm_out[o], c, cfg.kind,
+                                       sub.nrf, sub.mats, sub.proj, sub.pvec, sub.xvec,
+                                       sub.scal, sub.nreg, yp, jac):
+                raise ValueError("X contains NaN or infinity")
         return self._shape_out(yp, single), self._shape_out(jac, single)
 
     def score(self, X, y) -> float:
