@@ -216,6 +216,19 @@ def test_fit_equals_partial_fit_on_fresh_model(trained, data):
     assert_same_state(m, ref)
 
 
+def test_readonly_and_strided_inputs(trained, data):
+    X, y = data
+    Xr = X.copy()
+    Xr.flags.writeable = False
+    np.testing.assert_array_equal(trained.predict(Xr), trained.predict(X))
+    Xf = np.asfortranarray(X)
+    np.testing.assert_array_equal(trained.predict(Xf[::2]), trained.predict(X[::2]))
+    a = trained.copy().partial_fit(Xr[:30], np.broadcast_to(1.0, (30,)))
+    b = trained.copy().partial_fit(X[:30], np.ones(30))
+    np.testing.assert_array_equal(a.predict(X[:5]), b.predict(X[:5]))
+    assert trained.predict(X[:3], return_conf=1)[1].shape == (3,)
+
+
 def test_empty_batch_is_a_no_op(trained):
     m = trained.copy()
     m.partial_fit(np.zeros((0, 2)), np.zeros(0))

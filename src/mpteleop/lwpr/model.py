@@ -450,8 +450,8 @@ class LWPR:
         if d is not None and A.shape[1] != d:
             raise ValueError(f"{what} has {A.shape[1]} features, but this model has "
                              f"n_features_in_={d}")
-        if not A.flags.c_contiguous:
-            A = np.ascontiguousarray(A)
+        if not (A.flags.c_contiguous and A.flags.writeable and A.flags.aligned):
+            A = np.array(A, order="C")  # one compiled specialisation for all inputs
         return A, single
 
     # ------------------------------------------------------------------ fitting
@@ -506,8 +506,8 @@ class LWPR:
             raise ValueError("y must have at least one output")
         if fitted and n_out != self.n_outputs_:
             raise ValueError(f"y has {n_out} outputs, but this model has n_outputs_={self.n_outputs_}")
-        if not Y.flags.c_contiguous:
-            Y = np.ascontiguousarray(Y)
+        if not (Y.flags.c_contiguous and Y.flags.writeable and Y.flags.aligned):
+            Y = np.array(Y, order="C")
         cfg = self._config(d, n_out)  # raises ValueError before any state change
         err = K.validate_training(Xa, Y, cfg.norm_in, cfg.norm_out)
         if err:
@@ -608,6 +608,7 @@ class LWPR:
         max_w : same shape as ``y``, only if ``return_max_w``.
         """
         Xa, single, cfg, c = self._prepare_predict(X, cutoff)
+        return_conf = bool(return_conf)
         n = Xa.shape[0]
         n_out = self.n_outputs_
         yp = np.empty((n, n_out))
