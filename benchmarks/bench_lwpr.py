@@ -147,6 +147,17 @@ def intent_workload(repeats, n_models=20, d=4, batch=101, steps=30, seed=1):
             "predict_ms": best_pred * 1e3, "step_ms": best_total * 1e3}
 
 
+def cpu_name():
+    try:
+        with open("/proc/cpuinfo") as fh:
+            for line in fh:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
 def import_time():
     """Wall time of a fresh interpreter importing mpteleop.lwpr and making first calls."""
     code = ("import time; t=time.perf_counter(); import numpy as np; "
@@ -199,9 +210,11 @@ def main(argv=None):
     intent = intent_workload(repeats)
     t_import = import_time()
 
-    print(f"mpteleop.lwpr benchmark — {platform.processor() or platform.machine()}, "
-          f"{os.cpu_count()} cores, Python {platform.python_version()}, "
-          f"numpy {np.__version__}")
+    import numba
+
+    print(f"mpteleop.lwpr benchmark — {cpu_name()}, {os.cpu_count()} cores, "
+          f"Python {platform.python_version()}, numpy {np.__version__}, "
+          f"numba {numba.__version__}")
     try:
         la = os.getloadavg()
         print(f"load average at the end: {la[0]:.2f} {la[1]:.2f} {la[2]:.2f}")
