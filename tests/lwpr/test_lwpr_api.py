@@ -455,3 +455,20 @@ def test_save_load_unfitted_and_wrong_file(tmp_path):
     np.savez(tmp_path / "other.npz", a=np.zeros(3))
     with pytest.raises(ValueError, match="not an mpteleop.lwpr"):
         LWPR.load(tmp_path / "other.npz")
+
+
+def test_docstring_examples():
+    import doctest
+
+    import mpteleop.lwpr
+    import mpteleop.lwpr.model
+
+    for mod in (mpteleop.lwpr, mpteleop.lwpr.model):
+        res = doctest.testmod(mod, optionflags=doctest.ELLIPSIS)
+        assert res.failed == 0
+
+
+def test_every_parameter_is_documented():
+    doc = LWPR.__doc__
+    for name in LWPR().get_params():
+        assert f"{name} :" in doc or f"{name}," in doc, name

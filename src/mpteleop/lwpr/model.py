@@ -251,11 +251,16 @@ class LWPR:
     --------
     >>> import numpy as np
     >>> rng = np.random.default_rng(0)
-    >>> X = rng.uniform(-1, 1, size=(2000, 1))
-    >>> model = LWPR(init_D=20.0, init_alpha=100.0).partial_fit(X, np.sin(3 * X[:, 0]))
-    >>> yhat, conf = model.predict(np.array([[0.3]]), return_conf=True)
-    >>> bool(abs(yhat[0] - np.sin(0.9)) < 0.05), bool(conf[0] > 0)
-    (True, True)
+    >>> X = rng.uniform(-1, 1, size=(500, 1))
+    >>> model = LWPR(init_D=20.0, init_alpha=100.0)
+    >>> for epoch in range(10):
+    ...     p = rng.permutation(500)
+    ...     model = model.partial_fit(X[p], np.sin(3 * X[p, 0]))
+    >>> yhat, conf = model.predict(np.array([[0.3], [5.0]]), return_conf=True)
+    >>> bool(abs(yhat[0] - np.sin(0.9)) < 0.1), bool(0 < conf[0] < 1), model.n_rfs
+    (True, True, 5)
+    >>> float(yhat[1]), float(conf[1])  # no receptive field covers x = 5
+    (0.0, inf)
     """
 
     def __init__(self, *, init_D=25.0, init_alpha=50.0, w_gen=0.1, w_prune=1.0,
