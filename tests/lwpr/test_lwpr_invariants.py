@@ -32,7 +32,8 @@ def reference_model(d, **kw):
     return m
 
 
-MODELS = {(d, diag): reference_model(d, diag_only=diag) for d in (1, 2, 3) for diag in (True, False)}
+MODELS = {(d, diag): reference_model(d, diag_only=diag)
+          for d in (1, 2, 3) for diag in (True, False)}
 
 finite_floats = st.floats(allow_nan=False, allow_infinity=False, width=64)
 

@@ -226,7 +226,8 @@ def _update_regression(k, ymz, w, d, proj, pvec, scal, nreg, wv, wm):
     if pvec[k, V_NDATA, 0] * (1.0 - pvec[k, V_LAM, 0]) > 0.1:
         scal[k, S_SUME2] = scal[k, S_SUME2] * pvec[k, V_LAM, R - 1] + w * e * e
         for j in range(R):
-            pvec[k, V_SECV, j] = pvec[k, V_SECV, j] * pvec[k, V_LAM, j] + w * wv[WV_ECV, j] * wv[WV_ECV, j]
+            ej = wv[WV_ECV, j]
+            pvec[k, V_SECV, j] = pvec[k, V_SECV, j] * pvec[k, V_LAM, j] + w * ej * ej
     if pvec[k, V_NDATA, 0] > 2.0 * d:
         scal[k, S_TRUST] = 1.0
     return yp, e_cv, e
@@ -280,9 +281,10 @@ def _update_metric(k, x, w, dwdq, ddwdqdq, e_cv, e, d, diag, meta, penalty, rate
     sPse = 0.0
     for j in range(R):
         if wv[WV_OK, j] != 0.0:
-            wv[WV_PS, j] = pvec[k, V_S, j] / pvec[k, V_SSS2, j]
-            dJ1dw -= 2.0 * e * wv[WV_PS, j] * pvec[k, V_H, j] + 2.0 * wv[WV_PS, j] * wv[WV_PS, j] * pvec[k, V_R, j]
-            sPse += pvec[k, V_S, j] * e * wv[WV_PS, j]
+            ps = pvec[k, V_S, j] / pvec[k, V_SSS2, j]
+            wv[WV_PS, j] = ps
+            dJ1dw -= 2.0 * e * ps * pvec[k, V_H, j] + 2.0 * ps * ps * pvec[k, V_R, j]
+            sPse += pvec[k, V_S, j] * e * ps
         else:
             wv[WV_PS, j] = 0.0
     dJ1dw /= W
@@ -300,7 +302,8 @@ def _update_metric(k, x, w, dwdq, ddwdqdq, e_cv, e, d, diag, meta, penalty, rate
             if diag:
                 dqdM = 2.0 * mats[k, M_M, n, n] * wv[WV_DX, n] * wv[WV_DX, n]
                 sum_aux = mats[k, M_D, n, n] * mats[k, M_M, n, n]
-                sum_aux1 = 3.0 * mats[k, M_M, n, n] * mats[k, M_M, n, n]  # = D_mm + 2 M_nn² for diagonal D
+                # for a diagonal metric D_mm + 2·M_nn² = 3·M_nn²
+                sum_aux1 = 3.0 * mats[k, M_M, n, n] * mats[k, M_M, n, n]
                 dmm = 0.0
             else:
                 dqdM = 2.0 * wv[WV_DX, m] * Mdx
@@ -323,7 +326,8 @@ def _update_metric(k, x, w, dwdq, ddwdqdq, e_cv, e, d, diag, meta, penalty, rate
         for n in range(d):
             m1 = n + 1 if diag else d
             for m in range(n, m1):
-                ddJ = wW * wm[WM_DDJ2, n, m] + wm[WM_DDW, n, m] * dJ1dw + wm[WM_DWDM, n, m] * wm[WM_DWDM, n, m] * ddJ1dwdw
+                dwdM = wm[WM_DWDM, n, m]
+                ddJ = wW * wm[WM_DDJ2, n, m] + wm[WM_DDW, n, m] * dJ1dw + dwdM * dwdM * ddJ1dwdw
                 if not (math.isfinite(ddJ) and math.isfinite(wm[WM_DJDM, n, m])):
                     continue  # safety (not in the reference): keep rates finite
                 # incremental delta-bar-delta (Sutton 1992) with the reference safety limits

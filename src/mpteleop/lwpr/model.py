@@ -136,7 +136,8 @@ def _as_matrix_param(name: str, v, d: int, allow_vector: bool) -> np.ndarray:
         return a
     if a.ndim == 1 and allow_vector:
         if a.shape[0] != d:
-            raise ValueError(f"{name} as a vector must have length n_features={d}, got {a.shape[0]}")
+            raise ValueError(f"{name} as a vector must have length n_features={d}, "
+                             f"got {a.shape[0]}")
         return np.diag(a)
     if a.ndim == 2:
         if a.shape != (d, d):
@@ -492,7 +493,8 @@ class LWPR:
             raise ValueError("y must be a numeric array") from None
         if single:
             if Y.ndim > 1:
-                raise ValueError(f"for a single sample y must be a scalar or 1-D, got shape {Y.shape}")
+                raise ValueError("for a single sample y must be a scalar or 1-D, "
+                                 f"got shape {Y.shape}")
             one_d = Y.ndim == 0
             Y = Y.reshape(1, -1)
         else:
@@ -510,7 +512,8 @@ class LWPR:
         if n_out == 0:
             raise ValueError("y must have at least one output")
         if fitted and n_out != self.n_outputs_:
-            raise ValueError(f"y has {n_out} outputs, but this model has n_outputs_={self.n_outputs_}")
+            raise ValueError(f"y has {n_out} outputs, but this model has "
+                             f"n_outputs_={self.n_outputs_}")
         if not (Y.flags.c_contiguous and Y.flags.writeable and Y.flags.aligned):
             Y = np.array(Y, order="C")
         cfg = self._config(d, n_out)  # raises ValueError before any state change
