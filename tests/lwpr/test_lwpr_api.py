@@ -82,6 +82,15 @@ def test_clone_and_get_params_construct_fresh_models(trained):
     assert c.n_rfs == 0 and not hasattr(c, "n_features_in_")
     d = LWPR(**trained.get_params())
     assert d.get_params() == c.get_params()
+    # array parameters are copied, and the clone's own changes are validated again
+    arr = LWPR(init_D=np.array([50.0, 20.0])).partial_fit(np.zeros((1, 2)), [0.0])
+    twin = arr.clone()
+    assert twin.init_D is not arr.init_D
+    np.testing.assert_array_equal(twin.init_D, arr.init_D)
+    twin.set_params(init_D=-1.0)
+    with pytest.raises(ValueError, match="init_D"):
+        twin.partial_fit(np.zeros((1, 2)), [0.0])
+    arr.partial_fit(np.zeros((1, 2)), [0.0])
 
 
 @pytest.mark.parametrize("init_D", [50.0, [50.0, 50.0], 50.0 * np.eye(2)])

@@ -309,8 +309,17 @@ class LWPR:
         return self
 
     def clone(self) -> "LWPR":
-        """A fresh, untrained model with (copies of) the same parameters."""
-        return type(self)(**_copy.deepcopy(self.get_params()))
+        """A fresh, untrained model with (copies of) the same parameters.
+
+        Cheap: the validated form of the parameters is shared with ``self``.
+        """
+        params = {k: v if isinstance(v, (str, numbers.Number, type(None))) else _copy.deepcopy(v)
+                  for k, v in self.get_params().items()}
+        new = type(self)(**params)
+        cache = self.__dict__.get("_cfg_cache")
+        if cache is not None:  # read-only arrays; invalidated on the clone's own assignments
+            new.__dict__["_cfg_cache"] = cache
+        return new
 
     def copy(self) -> "LWPR":
         """A deep copy, including all receptive fields."""
