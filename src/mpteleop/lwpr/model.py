@@ -264,6 +264,26 @@ class LWPR:
     (0.0, inf)
     """
 
+    #: Declared constraints of the scalar parameters: ("real", low, high, low_open,
+    #: high_open) with None for no bound, or ("bool",).  The array-valued and string
+    #: parameters (init_D, init_alpha, norm_in, norm_out, kernel, prune, max_rfs) have
+    #: hand-written checks in :meth:`_validate_params` because they depend on d.
+    _parameter_constraints = {
+        "w_gen": ("real", 0.0, 1.0, True, True),
+        "w_prune": ("real", 0.0, None, True, False),
+        "penalty": ("real", 0.0, None, False, False),
+        "meta_rate": ("real", 0.0, None, True, False),
+        "init_lambda": ("real", 0.0, 1.0, True, False),
+        "tau_lambda": ("real", 0.0, 1.0, False, False),
+        "final_lambda": ("real", 0.0, 1.0, True, False),
+        "init_S2": ("real", 0.0, None, True, False),
+        "add_threshold": ("real", 0.0, None, True, False),
+        "cutoff": ("real", 0.0, 1.0, False, True),
+        "diag_only": ("bool",),
+        "update_D": ("bool",),
+        "meta": ("bool",),
+    }
+
     def __init__(self, *, init_D=25.0, init_alpha=50.0, w_gen=0.1, w_prune=1.0,
                  penalty=1e-6, diag_only=True, update_D=True, meta=False, meta_rate=250.0,
                  init_lambda=0.999, tau_lambda=0.9999, final_lambda=0.99999, init_S2=1e-10,
@@ -360,19 +380,17 @@ class LWPR:
 
     def _validate_params(self, d: int, n_out: int) -> _Config:
         p = self.get_params()
-        w_gen = _real("w_gen", p["w_gen"], 0.0, 1.0, lo_open=True, hi_open=True)
-        w_prune = _real("w_prune", p["w_prune"], 0.0, lo_open=True)
-        penalty = _real("penalty", p["penalty"], 0.0)
-        meta_rate = _real("meta_rate", p["meta_rate"], 0.0, lo_open=True)
-        init_lambda = _real("init_lambda", p["init_lambda"], 0.0, 1.0, lo_open=True)
-        tau_lambda = _real("tau_lambda", p["tau_lambda"], 0.0, 1.0)
-        final_lambda = _real("final_lambda", p["final_lambda"], 0.0, 1.0, lo_open=True)
-        init_S2 = _real("init_S2", p["init_S2"], 0.0, lo_open=True)
-        add_threshold = _real("add_threshold", p["add_threshold"], 0.0, lo_open=True)
-        cutoff = _real("cutoff", p["cutoff"], 0.0, 1.0, hi_open=True)
-        for name in ("diag_only", "update_D", "meta"):
-            if not _is_bool(p[name]):
+        v = {}
+        for name, rule in self._parameter_constraints.items():
+            if rule[0] == "real":
+                _, lo, hi, lo_open, hi_open = rule
+                v[name] = _real(name, p[name], lo, hi, lo_open=lo_open, hi_open=hi_open)
+            elif rule[0] == "bool" and not _is_bool(p[name]):
                 raise ValueError(f"{name} must be a bool, got {p[name]!r}")
+        w_gen, w_prune, penalty = v["w_gen"], v["w_prune"], v["penalty"]
+        meta_rate, init_S2, add_threshold = v["meta_rate"], v["init_S2"], v["add_threshold"]
+        init_lambda, tau_lambda = v["init_lambda"], v["tau_lambda"]
+        final_lambda, cutoff = v["final_lambda"], v["cutoff"]
         kernel = p["kernel"]
         if not isinstance(kernel, str) or kernel.lower() not in _KERNELS:
             raise ValueError(f"kernel must be one of {sorted(_KERNELS)}, got {kernel!r}")
