@@ -1,0 +1,40 @@
+"""The study (issue 5): protocol, runner, report and command line.
+
+- :mod:`~mpteleop.study.config`: :class:`StudyConfig` (validated; JSON/TOML files).
+- :mod:`~mpteleop.study.trial`: :class:`TrialSpec`, :func:`run_trial` (one seeded trial),
+  :func:`intent_config_for` (the adaptive condition's intent model).
+- :mod:`~mpteleop.study.runner`: :func:`plan_trials` (randomised order), :func:`run_study`
+  (parallel, resumable, failures recorded), :func:`replay_trial`.
+- :mod:`~mpteleop.study.report`: :func:`write_report` (Markdown + PNG figures).
+- :mod:`~mpteleop.study.cli`: :func:`add_study_parser` (``mpteleop study quadrotor``).
+"""
+
+from mpteleop.study.config import (
+    CONDITIONS,
+    LOWPASS_RATES,
+    SCENARIO_NAMES,
+    VEHICLES,
+    StudyConfig,
+    StudyConfigError,
+)
+from mpteleop.study.trial import (
+    TrialOutcome,
+    TrialSpec,
+    intent_config_for,
+    run_trial,
+    trial_seed,
+)
+
+__all__ = [
+    "CONDITIONS",
+    "LOWPASS_RATES",
+    "SCENARIO_NAMES",
+    "VEHICLES",
+    "StudyConfig",
+    "StudyConfigError",
+    "TrialOutcome",
+    "TrialSpec",
+    "intent_config_for",
+    "run_trial",
+    "trial_seed",
+]

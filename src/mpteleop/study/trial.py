@@ -1,0 +1,445 @@
+"""One study trial: scenario, operator, policy, loop and vehicle built from a seed, flown once.
+
+A :class:`TrialSpec` names everything a trial depends on; :func:`run_trial` builds the
+pieces from it and flies until the lap is done (``completed``) or the scenario's time limit
+(``timeout``); a diverging vehicle ends the trial as ``failed``. The result is a metrics
+:class:`~mpteleop.metrics.TrialResult` with the per-tick signals the report draws, plus a
+flat row of metrics that do not need the operator's steering-entropy scale α (that is
+computed over all of an operator's ``none`` trials, see :mod:`mpteleop.study.runner`).
+
+Seeds
+-----
+``spec.seed`` is the *trial seed*. It is derived from (base seed, scenario, operator, trial
+number) by :func:`trial_seed` and does **not** depend on the condition, so the three
+conditions of one trial number see identical operator noise (common random numbers).
+Three child seeds are spawned from it with ``numpy.random.SeedSequence``: the operator's,
+the vehicle's (motor noise; zero on the default Crazyflie) and the policy's (Algorithm 1's
+draws). A trial is a pure function of its spec: :func:`run_trial` twice gives the same
+numbers.
+
+Loop (same semantics as :func:`mpteleop.simulate.run_closed_loop`)
+------------------------------------------------------------------
+At every input tick t = k / 10 Hz: the operator reads the vehicle state observed at t;
+``TeleopLoop.step(t, reading, state)``; the vehicle is stepped over [t, t + 0.1 s) at its
+100 Hz controller rate. The flat-output reference of the whole tick is evaluated with one
+vectorised ``Trajectory.sample`` call at the controller's sample times (the quadrotor then
+looks each sample up), instead of one ``Trajectory.flat_output`` call per controller step.
+The kinematic vehicle needs only the reference at t + 0.1 s. The lap rule is checked with
+the vehicle position at t + 0.1 s.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import math
+import time
+import zlib
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from mpteleop.metrics import TrialResult, TrialStatus, summarize
+from mpteleop.study.config import CONDITIONS, LOWPASS_RATES, VEHICLES, resolve_operator_factory
+
+__all__ = [
+    "INPUT_RATE_HZ",
+    "TrialOutcome",
+    "TrialSpec",
+    "build_library",
+    "intent_config_for",
+    "run_trial",
+    "trial_seed",
+]
+
+#: Stick read / input rate of the study, Hz (Sect. 4.2: inputs bounded to 10 Hz).
+INPUT_RATE_HZ = 10.0
+#: Controller rate of the quadrotor, Hz.
+CONTROL_RATE_HZ = 100.0
+#: Version of the per-trial record format (part of the spec hash).
+RECORD_VERSION = 1
+
+
+def intent_config_for(scenario):
+    """The intent-model configuration of the adaptive condition in ``scenario``.
+
+    ``scenario.intent_mode`` (racetrack: ``"global"``, lemniscate: ``"rolling"``) is a
+    hint only; the intent model's owner sets the values here. Currently the defaults.
+
+    Parameters
+    ----------
+    scenario : mpteleop.scenarios.Scenario
+
+    Returns
+    -------
+    mpteleop.intent.IntentConfig
+    """
+    from mpteleop.intent.config import IntentConfig
+
+    return IntentConfig()
+
+
+def trial_seed(base_seed: int, scenario: str, operator: str, trial: int) -> int:
+    """Seed of trial number ``trial`` of ``operator`` in ``scenario`` (any condition).
+
+    ``SeedSequence([base_seed, crc32(scenario), crc32(operator), trial])``, first 32-bit
+    word: stable across runs, platforms and Python versions.
+    """
+    key = [int(base_seed), zlib.crc32(scenario.encode()), zlib.crc32(operator.encode()),
+           int(trial)]
+    return int(np.random.SeedSequence(key).generate_state(1)[0])
+
+
+@dataclass(frozen=True)
+class TrialSpec:
+    """Everything a trial depends on.
+
+    Attributes
+    ----------
+    scenario : str
+        Scenario name.
+    operator : str
+        Operator preset, or plug-in ``"package.module:factory"``.
+    condition : {"none", "lowpass", "adaptive"}
+    trial : int
+        Trial number within scenario × operator × condition, from 0.
+    seed : int
+        Trial seed (:func:`trial_seed`; identical across conditions).
+    vehicle : {"quadrotor", "kinematic"}, default="quadrotor"
+    lowpass_rate : {"tick", "input"}, default="tick"
+    lowpass_alpha : float, default=0.5
+    max_duration : float or None, default=None
+        Time limit, s (None: the scenario's).
+    """
+
+    scenario: str
+    operator: str
+    condition: str
+    trial: int
+    seed: int
+    vehicle: str = "quadrotor"
+    lowpass_rate: str = "tick"
+    lowpass_alpha: float = 0.5
+    max_duration: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.condition not in CONDITIONS:
+            raise ValueError(f"unknown condition {self.condition!r}; valid: {', '.join(CONDITIONS)}")
+        if self.vehicle not in VEHICLES:
+            raise ValueError(f"unknown vehicle {self.vehicle!r}; valid: {', '.join(VEHICLES)}")
+        if self.lowpass_rate not in LOWPASS_RATES:
+            raise ValueError(f"unknown lowpass_rate {self.lowpass_rate!r}")
+
+    @property
+    def trial_id(self) -> str:
+        """File-name-safe identifier, e.g. ``racetrack-B-adaptive-03``."""
+        op = "".join(c if c.isalnum() else "_" for c in self.operator)
+        return f"{self.scenario}-{op}-{self.condition}-{self.trial:02d}"
+
+    def child_seeds(self) -> dict[str, int]:
+        """Seeds of the operator, the vehicle and the policy, spawned from ``seed``."""
+        kids = np.random.SeedSequence(self.seed).spawn(3)
+        names = ("operator", "vehicle", "policy")
+        return {n: int(k.generate_state(1)[0]) for n, k in zip(names, kids)}
+
+    def to_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> TrialSpec:
+        return cls(**data)
+
+    def hash_payload(self) -> dict[str, Any]:
+        """What the spec hash covers: the spec, the record version and, for the adaptive
+        condition, the resolved intent configuration (so a re-tuned model is re-run)."""
+        payload: dict[str, Any] = {"spec": self.to_dict(), "record_version": RECORD_VERSION}
+        if self.condition == "adaptive":
+            from mpteleop.scenarios import get_scenario
+
+            payload["intent"] = dataclasses.asdict(intent_config_for(get_scenario(self.scenario)))
+        return payload
+
+    def spec_hash(self) -> str:
+        """SHA-256 (hex) of :meth:`hash_payload` as canonical JSON."""
+        text = json.dumps(self.hash_payload(), sort_keys=True, default=repr)
+        return hashlib.sha256(text.encode()).hexdigest()
+
+
+@dataclass(frozen=True, eq=False)
+class TrialOutcome:
+    """A finished trial.
+
+    Attributes
+    ----------
+    spec : TrialSpec
+    result : TrialResult
+        Per-tick signals at the input rate: ``time`` (T,), ``stick`` (T, 1) (clamped reading
+        held between valid reads), ``action`` (T, 1) rad/s, ``position`` (T, 3) observed at
+        each tick, ``event_times`` (new inputs), ``subsample_size`` (one per new input: size
+        of the set offered). ``signals``: ``reference`` (T, 3); ``yaw`` (T,);
+        ``new_input`` (T,) 0/1; ``n_candidates`` (T,); per new input (E,):
+        ``input_stick`` (the stick at the event), ``belief_mean``/``belief_std`` (stick
+        units) of the belief predicted *for* that input (NaN for the first and outside
+        the adaptive condition), ``direct_offset`` (executed − nearest grid value, grid
+        steps).
+    metrics : dict
+        Flat row: spec fields, seeds, :func:`~mpteleop.metrics.summarize` without α
+        (path distance, input rate, subsample size), completion, tracking, assistance
+        diagnostics, timing (``sim_time_s``, ``wall_time_s``, ``sim_per_wall``).
+    """
+
+    spec: TrialSpec
+    result: TrialResult
+    metrics: dict[str, Any]
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "ok": True,
+            "spec": self.spec.to_dict(),
+            "spec_hash": self.spec.spec_hash(),
+            "seeds": self.spec.child_seeds(),
+            "metrics": _json_scalars(self.metrics),
+            "result": self.result.to_dict(),
+        }
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> TrialOutcome:
+        metrics = {k: (math.nan if v is None else v) for k, v in data["metrics"].items()}
+        return cls(TrialSpec.from_dict(data["spec"]), TrialResult.from_dict(data["result"]),
+                   metrics)
+
+
+def _json_scalars(row: dict[str, Any]) -> dict[str, Any]:
+    out = {}
+    for k, v in row.items():
+        if isinstance(v, (np.floating, np.integer, np.bool_)):
+            v = v.item()
+        if isinstance(v, float) and not math.isfinite(v):
+            v = None
+        out[k] = v
+    return out
+
+
+def build_library(scenario):
+    """The study's library: 101 ω primitives (Table 4) at the scenario's fixed v_x, v_z = 0."""
+    from mpteleop.primitives import air_library
+
+    return air_library(channels=("omega",), fixed={"v_x": scenario.forward_speed, "v_z": 0.0})
+
+
+def _build_policy(spec: TrialSpec, scenario):
+    from mpteleop.assist import AdaptivePolicy, DirectPolicy, LowPassPolicy
+
+    if spec.condition == "none":
+        return DirectPolicy()
+    if spec.condition == "lowpass":
+        return LowPassPolicy(alpha=spec.lowpass_alpha, rate=spec.lowpass_rate)
+    path = scenario.path if scenario.path_known else None
+    return AdaptivePolicy(intent_config_for(scenario), reference_path=path, record_belief=False)
+
+
+def _build_operator(spec: TrialSpec, scenario):
+    factory = resolve_operator_factory(spec.operator)
+    if factory is not None:
+        return factory(scenario)
+    return scenario.make_operator(spec.operator)
+
+
+class _TickReference:
+    """The reference over one tick, sampled once; ``__call__(t)`` looks a sample up."""
+
+    __slots__ = ("t0", "dt", "samples")
+
+    def __init__(self, traj, t0: float, dt: float, times: np.ndarray) -> None:
+        s = traj.sample(times)
+        self.t0, self.dt = t0, dt
+        self.samples = [
+            {"x": s["x"][i], "x_dot": s["x_dot"][i], "x_ddot": s["x_ddot"][i],
+             "x_dddot": s["x_dddot"][i], "x_ddddot": s["x_ddddot"][i],
+             "yaw": float(s["yaw"][i]), "yaw_dot": float(s["yaw_dot"][i]),
+             "yaw_ddot": float(s["yaw_ddot"][i])}
+            for i in range(len(times))
+        ]
+
+    def __call__(self, t: float) -> dict:
+        i = int(round((t - self.t0) / self.dt))
+        if not 0 <= i < len(self.samples) or abs(self.t0 + i * self.dt - t) > 1e-9:
+            raise ValueError(f"reference requested at t={t} s outside the sampled tick")
+        return self.samples[i]
+
+
+def run_trial(spec: TrialSpec) -> TrialOutcome:
+    """Fly one trial; deterministic from ``spec``.
+
+    Parameters
+    ----------
+    spec : TrialSpec
+
+    Returns
+    -------
+    TrialOutcome
+
+    Raises
+    ------
+    Exception
+        Whatever a part raises (e.g. a plug-in operator); the runner records it. A
+        diverging quadrotor (``FloatingPointError``) is not raised: the trial ends as
+        ``failed`` with the signals up to then.
+    """
+    from mpteleop.primitives import MotionState
+    from mpteleop.scenarios import get_scenario
+    from mpteleop.teleop import LoopConfig, TeleopLoop
+    from mpteleop.vehicles import KinematicVehicle, QuadrotorVehicle
+
+    wall0 = time.perf_counter()
+    scenario = get_scenario(spec.scenario)
+    if spec.max_duration is not None:
+        scenario = scenario.replace(max_duration=spec.max_duration)
+    seeds = spec.child_seeds()
+    library = build_library(scenario)
+    space = library.space
+    step_stick = space.grids[0].normalized_step
+    policy = _build_policy(spec, scenario)
+    operator = _build_operator(spec, scenario)
+    loop = TeleopLoop(library, policy, LoopConfig(input_rate_hz=INPUT_RATE_HZ),
+                      record_candidates=False)
+    start = MotionState.at_rest(scenario.start_position, scenario.start_yaw)
+    loop.reset(start, seed=seeds["policy"])
+    operator.reset(seed=seeds["operator"])
+    quad = spec.vehicle == "quadrotor"
+    vehicle = (QuadrotorVehicle(control_rate_hz=CONTROL_RATE_HZ, seed=seeds["vehicle"]) if quad
+               else KinematicVehicle())
+    vstate = vehicle.reset(scenario.start_position, scenario.start_yaw, seed=seeds["vehicle"])
+    tracker = scenario.lap_tracker()
+    traj = loop.trajectory
+    tick = 1.0 / INPUT_RATE_HZ
+    sub = int(round(CONTROL_RATE_HZ / INPUT_RATE_HZ))
+    dtc = 1.0 / CONTROL_RATE_HZ
+    max_ticks = int(math.ceil(scenario.max_duration * INPUT_RATE_HZ - 1e-9)) + 1
+
+    ts, pos, yaw, ref = [], [], [], []
+    ev_stick, ev_mean, ev_std, ev_offset = [], [], [], []
+    last_mean = last_std = math.nan
+    status = TrialStatus.TIMEOUT
+    t_end = 0.0
+    failure = ""
+    for k in range(max_ticks):
+        t = start.t + k * tick
+        reading = operator.act(t, vstate)
+        rec = loop.step(t, reading, vstate)
+        ts.append(t)
+        pos.append(vstate.position)
+        yaw.append(vstate.yaw)
+        if rec.new_input:
+            direct = int(np.argmin(np.abs(space.grids[0].normalized_values - rec.stick[0])))
+            executed = int(space.unravel(rec.index)[0][0]) if rec.index >= 0 else direct
+            ev_stick.append(float(rec.stick[0]))
+            ev_offset.append(executed - direct)
+            ev_mean.append(last_mean)
+            ev_std.append(last_std)
+            if "belief_mean" in rec.info:
+                last_mean = float(rec.info["belief_mean"][0])
+                last_std = float(np.sqrt(rec.info["belief_var"][0]))
+        try:
+            if quad:
+                times = start.t + (k * sub + np.arange(sub)) * dtc
+                reference = _TickReference(traj, times[0], dtc, times)
+                ref.append(reference.samples[0]["x"])
+                vstate = vehicle.step(t, tick, reference)
+            else:
+                ref.append(traj.sample(np.array([t]), order=0)["x"][0])
+                vstate = vehicle.step(t, tick, traj.flat_output(t + tick))
+        except FloatingPointError as exc:
+            status, failure = TrialStatus.FAILED, str(exc)
+            t_end = t
+            break
+        t_end = t + tick
+        terminated, truncated = tracker.update(t_end, vstate.position)
+        if terminated:
+            status = TrialStatus.COMPLETED
+            break
+        if truncated:
+            status = TrialStatus.TIMEOUT
+            break
+    wall = time.perf_counter() - wall0
+
+    log = loop.log()
+    n = len(ts)
+    stick = log["stick"][:n]
+    stick = np.where(np.isfinite(stick), stick, 0.0)  # before the first valid reading
+    new_input = log["new_input"][:n]
+    result = TrialResult(
+        time=np.array(ts),
+        stick=stick,
+        action=np.where(np.isfinite(log["action"][:n]), log["action"][:n], 0.0),
+        position=np.array(pos).reshape(-1, 3),
+        event_times=np.array(ts)[new_input],
+        subsample_size=log["n_candidates"][:n][new_input],
+        status=status,
+        duration=t_end - start.t,
+        metadata={"scenario": spec.scenario, "operator": spec.operator,
+                  "condition": spec.condition, "trial": spec.trial, "seed": spec.seed},
+        signals={
+            "reference": np.array(ref).reshape(-1, 3),
+            "yaw": np.array(yaw),
+            "new_input": new_input.astype(float),
+            "n_candidates": log["n_candidates"][:n].astype(float),
+            "input_stick": np.array(ev_stick),
+            "belief_mean": np.array(ev_mean),
+            "belief_std": np.array(ev_std),
+            "direct_offset": np.array(ev_offset, dtype=float),
+        },
+    )
+    metrics = trial_metrics(spec, result, scenario, library.size, step_stick)
+    metrics["failure"] = failure
+    metrics["progress_fraction"] = tracker.covered / scenario.task_length
+    metrics["task_completed"] = status is TrialStatus.COMPLETED
+    metrics["completion_time_s"] = (result.duration if status is TrialStatus.COMPLETED
+                                    else math.nan)
+    metrics["n_switches"] = int(np.sum(log["switched"]))
+    if quad:
+        tr = vehicle.tracking_summary()
+        metrics["tracking_rms_m"] = float(tr.rms)
+        metrics["tracking_max_m"] = float(tr.max)
+        metrics["saturated_steps"] = int(tr.saturated_steps)
+    else:
+        metrics.update(tracking_rms_m=0.0, tracking_max_m=0.0, saturated_steps=0)
+    metrics["sim_time_s"] = result.duration
+    metrics["wall_time_s"] = wall
+    metrics["sim_per_wall"] = result.duration / wall if wall > 0 else math.nan
+    return TrialOutcome(spec, result, metrics)
+
+
+def trial_metrics(spec: TrialSpec, result: TrialResult, scenario, library_size: int,
+                  grid_step: float, alpha=None) -> dict[str, Any]:
+    """The metric row of a trial (steering entropy only when ``alpha`` is given).
+
+    Parameters
+    ----------
+    spec : TrialSpec
+    result : TrialResult
+    scenario : Scenario
+        For the path (distance metrics; the closed track's closing segment included).
+    library_size : int
+        N, for the subsample fraction.
+    grid_step : float
+        Grid spacing in stick units, for the diagnostics in grid steps.
+    alpha : float, optional
+        Steering-entropy scale of the operator.
+    """
+    row: dict[str, Any] = {"trial_id": spec.trial_id}
+    row.update({k: v for k, v in spec.to_dict().items()})
+    row.update({f"seed_{k}": v for k, v in spec.child_seeds().items()})
+    meta_keys = set(result.metadata)
+    summary = summarize(result, alpha, path=scenario.path.vertices, closed_path=False,
+                        library_size=library_size)
+    row.update({k: v for k, v in summary.items() if k not in meta_keys})
+    off = result.signals["direct_offset"]
+    row["assist_altered_fraction"] = float(np.mean(off != 0)) if off.size else math.nan
+    row["assist_offset_mean_steps"] = float(np.mean(np.abs(off))) if off.size else math.nan
+    bstd = result.signals["belief_std"]
+    bstd = bstd[np.isfinite(bstd)]
+    row["belief_std_mean_steps"] = float(np.mean(bstd) / grid_step) if bstd.size else math.nan
+    return row
