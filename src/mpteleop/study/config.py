@@ -220,11 +220,11 @@ class StudyConfig:
     def quick(cls, **changes: Any) -> StudyConfig:
         """The ``--quick`` smoke configuration (≤ 30 s with the report on 2 cores).
 
-        Both scenarios, operator B, all three conditions, 2 trials each, 15 s per trial
+        Both scenarios, operator B, all three conditions, 2 trials each, 45 s per trial
         (the racetrack lap is not finished: those trials end as ``timeout``), quadrotor.
         ``changes`` override fields.
         """
-        base = dict(operators=("B",), trials=2, max_duration=15.0, out="mpteleop-out/study-quick")
+        base = dict(operators=("B",), trials=2, max_duration=45.0, out="mpteleop-out/study-quick")
         base.update(changes)
         return cls(**base)
 

@@ -1,0 +1,335 @@
+"""The study report: ``report.md`` with PNG figures, tables and generated findings.
+
+Everything in the report is computed from the trial records of the run; the "Findings"
+section is assembled from the numbers by fixed, stated rules (no conclusion is written in
+advance). The rule for calling a difference: the paired differences between a condition
+and ``none`` over matching (operator, trial number) pairs — which share the operator's
+noise — are "lower"/"higher" when their mean is more than two standard errors from zero,
+and "no clear difference" otherwise.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import math
+import os
+import platform
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from mpteleop.metrics import condition_table
+
+__all__ = ["METRICS", "paired_difference", "write_report"]
+
+#: Metrics tabulated per scenario: key, label, unit, decimals, omit NaN.
+METRICS = (
+    ("steering_entropy", "Steering entropy H", "-", 3, False),
+    ("input_rate_hz", "Input frequency", "1/s", 2, False),
+    ("path_distance_mean_m", "Mean distance to path", "m", 3, False),
+    ("path_distance_max_m", "Max distance to path", "m", 3, False),
+    ("completion_time_s", "Completion time (completed trials)", "s", 1, True),
+    ("progress_fraction", "Progress (fraction of the task)", "-", 3, False),
+    ("subsample_size_mean", "Primitives offered per input", "-", 1, False),
+    ("assist_altered_fraction", "Inputs whose primitive was changed by the policy", "-", 3,
+     False),
+    ("tracking_rms_m", "Quadrotor tracking error RMS", "m", 4, False),
+)
+
+
+def paired_difference(rows: Sequence[dict], metric: str, treatment: str,
+                      reference: str = "none") -> dict[str, Any]:
+    """Paired differences ``treatment − reference`` over (operator, trial) pairs.
+
+    Returns
+    -------
+    dict
+        ``n`` pairs, ``mean``, ``std`` (ddof=1), ``se``, ``n_lower`` (pairs where the
+        treatment is lower), ``verdict`` in {"lower", "higher", "no clear difference",
+        "too few pairs"} by the two-standard-error rule.
+    """
+    by = {}
+    for r in rows:
+        v = r.get(metric)
+        if isinstance(v, (int, float)) and math.isfinite(float(v)):
+            by[(r["operator"], r["trial"], r["condition"])] = float(v)
+    d = [by[(o, k, treatment)] - by[(o, k, reference)]
+         for (o, k, c) in list(by) if c == treatment and (o, k, reference) in by]
+    d = np.array(d, dtype=float)
+    out: dict[str, Any] = {"n": int(d.size), "mean": math.nan, "std": math.nan, "se": math.nan,
+                           "n_lower": int(np.sum(d < 0)), "verdict": "too few pairs"}
+    if d.size:
+        out["mean"] = float(d.mean())
+    if d.size >= 2:
+        out["std"] = float(d.std(ddof=1))
+        out["se"] = out["std"] / math.sqrt(d.size)
+        if out["se"] == 0.0:
+            out["verdict"] = ("no clear difference" if out["mean"] == 0 else
+                              ("lower" if out["mean"] < 0 else "higher"))
+        elif abs(out["mean"]) > 2 * out["se"]:
+            out["verdict"] = "lower" if out["mean"] < 0 else "higher"
+        else:
+            out["verdict"] = "no clear difference"
+    return out
+
+
+def _fmt(x: float, p: int) -> str:
+    return "–" if x is None or not math.isfinite(x) else f"{x:.{p}f}"
+
+
+def _pct(x: float) -> str:
+    return "–" if x is None or not math.isfinite(x) else f"{100 * x:+.1f} %"
+
+
+def _table(rows: list[dict], metric: str, precision: int, omit_nan: bool,
+           conditions: list[str]) -> list[str]:
+    good = [r for r in rows if r.get("status") != "error" and metric in r]
+    if not good:
+        return ["(no values)"]
+    vs_none = condition_table(good, metric, omit_nan=omit_nan)
+    lp = (condition_table(good, metric, treatment="lowpass", omit_nan=omit_nan)
+          if "lowpass" in conditions else None)
+    head = ["operator"] + conditions
+    if "adaptive" in conditions and "none" in conditions:
+        head.append("adaptive vs none")
+    if lp is not None and "none" in conditions:
+        head.append("lowpass vs none")
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for i, t in enumerate(vs_none):
+        cells = [str(t["operator"])]
+        for c in conditions:
+            m, s, n = t.get(f"{c}_mean", math.nan), t.get(f"{c}_std", math.nan), t.get(f"{c}_n", 0)
+            cells.append(f"{_fmt(m, precision)} ± {_fmt(s, precision)} (n={n})" if n else "–")
+        if "adaptive" in conditions and "none" in conditions:
+            cells.append(_pct(t["relative_change"]))
+        if lp is not None and "none" in conditions:
+            cells.append(_pct(lp[i]["relative_change"]))
+        lines.append("| " + " | ".join(cells) + " |")
+    return lines
+
+
+def _mean(vals) -> float:
+    v = np.array([x for x in vals if isinstance(x, (int, float)) and math.isfinite(x)], float)
+    return float(v.mean()) if v.size else math.nan
+
+
+def _findings(scenario: str, rows: list[dict], alphas: dict, grid_step: float,
+              conditions: list[str]) -> list[str]:
+    """Generated findings of one scenario (bullet lines)."""
+    out: list[str] = []
+    good = [r for r in rows if r.get("status") != "error"]
+    if "none" not in conditions:
+        return ["- No `none` trials: nothing to compare against."]
+    for treat in [c for c in ("adaptive", "lowpass") if c in conditions]:
+        for metric, label, unit in (("steering_entropy", "steering entropy", ""),
+                                    ("input_rate_hz", "input frequency", " 1/s"),
+                                    ("path_distance_mean_m", "mean distance to the path", " m")):
+            pd = paired_difference(good, metric, treat)
+            if pd["n"] == 0:
+                continue
+            rel = condition_table(good, metric, treatment=treat)[-1]["relative_change"]
+            spread = (f"paired difference {pd['mean']:+.4g} ± {pd['std']:.2g}{unit} "
+                      f"(mean ± std over {pd['n']} pairs)" if pd["n"] >= 2 else
+                      f"paired difference {pd['mean']:+.4g}{unit} (1 pair)")
+            out.append(f"- **{treat} vs none, {label}**: {pd['verdict']} — pooled relative "
+                       f"change {_pct(rel)}; {spread}; {treat} lower in {pd['n_lower']} of "
+                       f"{pd['n']} pairs.")
+        ops = sorted({r["operator"] for r in good})
+        lower = []
+        for op in ops:
+            a = _mean(r["steering_entropy"] for r in good if r["operator"] == op
+                      and r["condition"] == treat)
+            n = _mean(r["steering_entropy"] for r in good if r["operator"] == op
+                      and r["condition"] == "none")
+            if math.isfinite(a) and math.isfinite(n) and a < n:
+                lower.append(op)
+        out.append(f"- {treat}: mean steering entropy below `none` for "
+                   f"{len(lower)} of {len(ops)} operators ({', '.join(lower) or 'none'}).")
+    if "adaptive" in conditions:
+        ad = [r for r in good if r["condition"] == "adaptive"]
+        if ad:
+            altered = _mean(r.get("assist_altered_fraction") for r in ad)
+            offset = _mean(r.get("assist_offset_mean_steps") for r in ad)
+            bstd = _mean(r.get("belief_std_mean_steps") for r in ad)
+            frac = _mean(r.get("subsample_fraction_mean") for r in ad)
+            a_steps = _mean(a / grid_step for (s, _), (a, _) in alphas.items() if s == scenario)
+            out.append(
+                f"- **What the assistance did (adaptive trials)**: the policy executed a "
+                f"primitive other than the one nearest to the raw input at "
+                f"{_fmt(100 * altered, 1)} % of the inputs (mean |offset| "
+                f"{_fmt(offset, 2)} grid steps); it offered {_fmt(100 * frac, 1)} % of the "
+                f"library per input on average; the belief's std averaged "
+                f"{_fmt(bstd, 1)} grid steps, against the operators' input prediction "
+                f"error α (90th percentile, `none` trials) of {_fmt(a_steps, 1)} grid steps.")
+            pd = paired_difference(good, "steering_entropy", "adaptive")
+            if pd["verdict"] != "lower":
+                why = []
+                if math.isfinite(altered) and altered < 0.25:
+                    why.append(
+                        "the executed commands were mostly those of no assistance: the "
+                        "subsampled set nearly always still held a primitive at the grid "
+                        "value nearest to the input, so the selector (Eq. 16) returned the "
+                        "direct choice")
+                if math.isfinite(bstd) and math.isfinite(a_steps) and bstd > a_steps:
+                    why.append(
+                        f"the belief ({_fmt(bstd, 1)} steps std) was wider than the "
+                        f"operators' own input variation ({_fmt(a_steps, 1)} steps): a belief "
+                        "wider than the stick noise leaves the available set dense around "
+                        "the input and cannot filter that noise (DESIGN §10)")
+                if math.isfinite(bstd) and math.isfinite(a_steps) and bstd <= a_steps:
+                    why.append(
+                        f"the belief ({_fmt(bstd, 1)} steps std) was narrower than the "
+                        f"operators' input variation ({_fmt(a_steps, 1)} steps), so the "
+                        "assistance did constrain the commands; the entropy is measured on "
+                        "the raw stick, which changes only if the operator reacts "
+                        "differently to the vehicle's motion")
+                why.append(
+                    "the simulated operators react to the vehicle's motion only (perception "
+                    "delay, pure pursuit, satisficing threshold, motor noise): their stick "
+                    "noise is independent of the condition, so only a change of the "
+                    "vehicle's path can change their corrections")
+                out.append("- **Why adaptation did not lower the entropy here** (from the "
+                           "numbers above): " + "; ".join(why) + ".")
+    return out
+
+
+def write_report(run) -> Path:
+    """Write ``report.md`` and ``figures/*.png`` for a :class:`~mpteleop.study.runner.StudyRun`.
+
+    Returns
+    -------
+    Path
+        The report file.
+    """
+    from mpteleop.figures import study as figs
+    from mpteleop.scenarios import get_scenario
+    from mpteleop.study.trial import build_library
+
+    cfg = run.config
+    out = Path(cfg.out_dir)
+    fig_dir = out / "figures"
+    fig_dir.mkdir(parents=True, exist_ok=True)
+    conditions = [c for c in ("none", "lowpass", "adaptive") if c in cfg.conditions]
+    L: list[str] = []
+    now = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    L += ["# mpteleop study: quadrotor teleoperation with motion primitives", "",
+          f"Generated {now} on {platform.node() or 'this machine'} "
+          f"({os.cpu_count()} cores, {cfg.n_workers} workers, Python {platform.python_version()}).",
+          ""]
+    n_fail = len(run.failures)
+    L += ["## Protocol", "",
+          f"- Scenarios: {', '.join(cfg.scenarios)}; operators: {', '.join(cfg.operators)}; "
+          f"conditions: {', '.join(cfg.conditions)}; {cfg.trials} trial(s) each → "
+          f"{len(run.plan)} trials, run in a randomised order (seeded by the base seed "
+          f"{cfg.seed}; the order is in `study.json`).",
+          f"- Vehicle: {cfg.vehicle}"
+          + (" (RotorPy Crazyflie, drag on, SE(3) controller at 100 Hz)" if cfg.vehicle ==
+             "quadrotor" else " (state = reference)")
+          + "; v_x fixed at 0.5 m/s, 101 ω primitives in [−3, 3] rad/s; inputs at ≤ 10 Hz.",
+          f"- Low-pass: EMA α = {cfg.lowpass_alpha:g} on the raw input, run at every "
+          + ("10 Hz loop tick" if cfg.lowpass_rate == "tick" else "input event")
+          + " (see docs/study.md for why).",
+          "- Adaptive: `mpteleop.study.intent_config_for(scenario)`; racetrack with the "
+          "known path (distance basis), lemniscate with hindsight bases only.",
+          "- Every trial's seed is in its record and in `trials.csv`; the three conditions "
+          "of one (operator, trial number) share the seed, hence the operator's noise.",
+          "- Steering entropy α per operator and scenario: 90th percentile of the prediction "
+          "error over that operator's `none` trials.",
+          f"- Trials: {len(run.outcomes)} finished ({run.n_run} run now, {run.n_skipped} "
+          f"resumed from earlier records), {n_fail} failed; wall time of the trial phase "
+          f"{run.wall_time_s:.1f} s"
+          + (f"; max duration {cfg.max_duration:g} s per trial" if cfg.max_duration else "")
+          + ".", ""]
+    if cfg.max_duration:
+        L += [f"> Shortened trials (max duration {cfg.max_duration:g} s): a smoke "
+              "configuration, not the study's numbers.", ""]
+
+    for sc_name in cfg.scenarios:
+        sc = get_scenario(sc_name)
+        lib = build_library(sc)
+        grid_step = lib.space.grids[0].normalized_step
+        outs = [o for o in run.outcomes if o.spec.scenario == sc_name]
+        rows = [r for r in run.rows if r.get("scenario") == sc_name]
+        L += [f"## Scenario: {sc_name}", "", sc.description + ".", ""]
+        if not outs:
+            L += ["No finished trials.", ""]
+            continue
+        al = [f"{op}: {_fmt(a, 4)} ({b})" for (s, op), (a, b) in run.alphas.items()
+              if s == sc_name]
+        L += ["Entropy α (stick units, basis): " + "; ".join(al) + ".", ""]
+        status = {}
+        for r in rows:
+            status.setdefault(r["condition"], {}).setdefault(r["status"], 0)
+            status[r["condition"]][r["status"]] += 1
+        L += ["Trial endings: " + "; ".join(
+            f"{c}: " + ", ".join(f"{n} {s}" for s, n in sorted(v.items()))
+            for c, v in status.items()) + ".", ""]
+        figures = [
+            ("Odometry per operator and condition (paper Fig. 8/11)",
+             figs.draw_odometry(outs, sc.path, fig_dir / f"{sc_name}_odometry.png")),
+            ("Steering entropy per condition, mean ± std (paper Fig. 9a/10a)",
+             figs.draw_entropy(rows, fig_dir / f"{sc_name}_entropy.png")),
+            ("Input frequency over time, mean ± std over trials (paper Fig. 9b/10b)",
+             figs.draw_input_frequency(outs, fig_dir / f"{sc_name}_input_frequency.png")),
+            ("Raw input vs predicted mean ± 2 std, adaptive trials (paper Fig. 13)",
+             figs.draw_prediction(outs, sc.path, fig_dir / f"{sc_name}_prediction.png")),
+            ("Subsampled set size over time, adaptive trials (paper Fig. 17)",
+             figs.draw_subsample(outs, lib.size, fig_dir / f"{sc_name}_subsample.png")),
+        ]
+        for caption, path in figures:
+            if path is not None:
+                L += [f"### {caption}", "", f"![{caption}](figures/{path.name})", ""]
+        L += ["### Mean ± std per operator and condition", "",
+              "Relative change = (mean(treatment) − mean(none)) / |mean(none)|; `all` pools "
+              "the operators.", ""]
+        for key, label, unit, prec, omit in METRICS:
+            if not any(key in r for r in rows):
+                continue
+            L += [f"**{label}** [{unit}]", ""] + _table(rows, key, prec, omit, conditions) + [""]
+        L += ["### Findings", ""] + _findings(sc_name, rows, run.alphas, grid_step,
+                                              conditions) + [""]
+
+    L += ["## Speed: simulated seconds per wall second, per trial", ""]
+    if run.outcomes:
+        ratios = np.array([o.metrics["sim_per_wall"] for o in run.outcomes], float)
+        sim = sum(o.metrics["sim_time_s"] for o in run.outcomes)
+        wall = sum(o.metrics["wall_time_s"] for o in run.outcomes)
+        L += [f"{sim:.0f} simulated s in {wall:.1f} s of trial wall time summed over workers "
+              f"({sim / wall:.0f}× real time overall; per trial median "
+              f"{np.median(ratios):.0f}×, min {ratios.min():.0f}×, max {ratios.max():.0f}×). "
+              f"Study trial phase: {run.wall_time_s:.1f} s wall on {cfg.n_workers} workers"
+              + (f" ({run.n_skipped} trials resumed, their times are from the earlier run)"
+                 if run.n_skipped else "") + ".", ""]
+        L += ["| trial | status | seed | sim s | wall s | sim-s/wall-s |", "|---|---|---|---|---|---|"]
+        for o in sorted(run.outcomes, key=lambda o: o.spec.trial_id):
+            m = o.metrics
+            L.append(f"| {o.spec.trial_id} | {m['status']} | {o.spec.seed} | "
+                     f"{m['sim_time_s']:.1f} | {m['wall_time_s']:.2f} | {m['sim_per_wall']:.0f} |")
+        L.append("")
+    L += ["## Failed trials", ""]
+    if run.failures:
+        L += ["| trial | seed | error | record |", "|---|---|---|---|"]
+        for f in run.failures:
+            spec = f["spec"]
+            from mpteleop.study.trial import TrialSpec
+
+            tid = TrialSpec.from_dict(spec).trial_id
+            err = str(f.get("error", "")).replace("|", "\\|").splitlines()[0][:160] if f.get(
+                "error") else ""
+            L.append(f"| {tid} | {spec['seed']} | {err} | `trials/{tid}.json` |")
+        L += ["", "Each record holds the full traceback. Failed trials are run again on resume.", ""]
+    else:
+        L += ["None.", ""]
+    L += ["## Reproduce", "",
+          "Every trial is a pure function of its record's `spec` (its seed included):",
+          "", "```python", "from mpteleop.study.runner import replay_trial",
+          "outcome, identical = replay_trial('trials/<trial_id>.json')", "```", "",
+          "Outputs: `trials/*.json` (one record per trial), `trials.csv` (one row per trial),"
+          " `study.json` (config, plan, seeds, α, timings, failures).", ""]
+    path = out / "report.md"
+    tmp = out / ".report.md.tmp"
+    tmp.write_text("\n".join(L), encoding="utf-8")
+    os.replace(tmp, path)
+    return path

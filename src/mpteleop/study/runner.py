@@ -1,0 +1,445 @@
+"""Run a study: plan the trials in randomised order, fly them in parallel, collect, resume.
+
+Output folder layout (``config.out``)::
+
+    trials/<trial_id>.json   one record per trial (written by the worker when it ends)
+    trials.csv               one row per trial, with the steering entropy (α per operator)
+    study.json               config, the plan (order, seeds, spec hashes), α, timings, failures
+    report.md, figures/*.png written by mpteleop.study.report
+
+A record is either a finished trial (``"ok": true``: spec, spec hash, seeds, metrics and
+the :class:`~mpteleop.metrics.TrialResult`) or a failure (``"ok": false``: spec, seed,
+error and traceback). Records are written atomically (temporary file, then rename), so an
+interrupted study leaves only complete records. **Resume** skips every planned trial whose
+record is ``ok`` and whose spec hash matches the plan; failed trials are run again.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+import sys
+import tempfile
+import time
+import traceback
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from mpteleop.study.config import StudyConfig, StudyConfigError
+from mpteleop.study.trial import TrialOutcome, TrialSpec, _json_scalars, run_trial, trial_seed
+
+__all__ = [
+    "StudyRun",
+    "check_output_dir",
+    "collect_rows",
+    "load_record",
+    "plan_trials",
+    "replay_trial",
+    "run_study",
+    "trial_path",
+]
+
+#: Extra entropy word for the order permutation (independent of the trial seeds).
+_ORDER_KEY = 0x6F72646572  # "order"
+
+
+def plan_trials(config: StudyConfig) -> list[TrialSpec]:
+    """All trials of ``config`` in randomised order (a permutation seeded by ``config.seed``).
+
+    Trial seeds come from :func:`~mpteleop.study.trial.trial_seed` and are the same for
+    the conditions of one (scenario, operator, trial number).
+    """
+    specs = [
+        TrialSpec(sc, op, cond, k, trial_seed(config.seed, sc, op, k), vehicle=config.vehicle,
+                  lowpass_rate=config.lowpass_rate, lowpass_alpha=config.lowpass_alpha,
+                  max_duration=config.max_duration)
+        for sc in config.scenarios
+        for op in config.operators
+        for cond in config.conditions
+        for k in range(config.trials)
+    ]
+    rng = np.random.default_rng(np.random.SeedSequence([config.seed, _ORDER_KEY]))
+    return [specs[i] for i in rng.permutation(len(specs))]
+
+
+def check_output_dir(path: str | os.PathLike) -> Path:
+    """Create ``path`` (and ``trials/``) and check that files can be written there.
+
+    Raises
+    ------
+    StudyConfigError
+        If the folder cannot be created or written (the message says which and why).
+    """
+    p = Path(path)
+    try:
+        (p / "trials").mkdir(parents=True, exist_ok=True)
+        fd, probe = tempfile.mkstemp(prefix=".write-test-", dir=p / "trials")
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        raise StudyConfigError(
+            f"output folder {str(p)!r} is not writable: {exc.strerror or exc}") from None
+    return p
+
+
+def trial_path(out: str | os.PathLike, spec: TrialSpec) -> Path:
+    """Where the record of ``spec`` goes."""
+    return Path(out) / "trials" / f"{spec.trial_id}.json"
+
+
+def _write_json(path: Path, data: Any) -> None:
+    """Write atomically: a temporary file in the same folder, then rename."""
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            json.dump(data, f, allow_nan=False, separators=(",", ":"))
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+
+
+def load_record(path: str | os.PathLike) -> dict | None:
+    """A trial record, or None if missing or unreadable (treated as not run)."""
+    try:
+        with open(path, encoding="utf-8") as f:
+            data = json.load(f)
+    except (OSError, ValueError):
+        return None
+    return data if isinstance(data, dict) and "spec" in data else None
+
+
+def _is_done(record: dict | None, spec: TrialSpec, spec_hash: str) -> bool:
+    return bool(record and record.get("ok") and record.get("spec_hash") == spec_hash)
+
+
+def execute_trial(spec: TrialSpec, out: str) -> dict[str, Any]:
+    """Run ``spec`` and write its record (success or failure); return a short status."""
+    t0 = time.perf_counter()
+    path = trial_path(out, spec)
+    try:
+        outcome = run_trial(spec)
+        record = outcome.to_dict()
+        status = {"ok": True, "sim_time_s": outcome.metrics["sim_time_s"],
+                  "wall_time_s": outcome.metrics["wall_time_s"]}
+    except Exception as exc:  # noqa: BLE001 - a failing trial must not stop the rest
+        record = {
+            "ok": False,
+            "spec": spec.to_dict(),
+            "spec_hash": spec.spec_hash(),
+            "seeds": spec.child_seeds(),
+            "error": f"{type(exc).__name__}: {exc}",
+            "traceback": traceback.format_exc(),
+            "wall_time_s": time.perf_counter() - t0,
+        }
+        status = {"ok": False, "error": record["error"]}
+    _write_json(path, record)
+    status["trial_id"] = spec.trial_id
+    return status
+
+
+def _run_chunk(specs: list[TrialSpec], out: str) -> list[dict[str, Any]]:
+    return [execute_trial(s, out) for s in specs]
+
+
+def _warm_up() -> None:
+    """Load the compiled kernels (numba's cache) before the first timed trial."""
+    try:
+        run_trial(TrialSpec("lemniscate", "B", "adaptive", 0, 0, max_duration=0.3))
+    except Exception:  # noqa: BLE001 - warm-up only; a real trial reports the problem
+        pass
+
+
+@dataclass
+class StudyRun:
+    """What :func:`run_study` did.
+
+    Attributes
+    ----------
+    config : StudyConfig
+    plan : list of TrialSpec
+        All planned trials, in run order.
+    outcomes : list of TrialOutcome
+        Finished trials (run now or resumed), in plan order.
+    failures : list of dict
+        Failure records (``spec``, ``seeds``, ``error``, ``traceback``).
+    n_run, n_skipped : int
+        Trials run now / skipped because a matching record existed.
+    wall_time_s : float
+        Wall time of the trial phase, s.
+    rows : list of dict
+        ``trials.csv`` rows (with steering entropy).
+    alphas : dict
+        ``(scenario, operator) -> (alpha, basis)``.
+    paths : dict
+        Written files by role (``csv``, ``summary``, ``report``).
+    """
+
+    config: StudyConfig
+    plan: list[TrialSpec]
+    outcomes: list[TrialOutcome] = field(default_factory=list)
+    failures: list[dict] = field(default_factory=list)
+    n_run: int = 0
+    n_skipped: int = 0
+    wall_time_s: float = 0.0
+    rows: list[dict] = field(default_factory=list)
+    alphas: dict = field(default_factory=dict)
+    paths: dict = field(default_factory=dict)
+
+
+def _chunks(items: list, size: int) -> list[list]:
+    return [items[i:i + size] for i in range(0, len(items), size)]
+
+
+def _run_pending(pending: list[TrialSpec], config: StudyConfig, progress: bool,
+                 n_done: int) -> list[dict]:
+    """Run ``pending`` in worker processes (or here with one worker) with a progress bar."""
+    from tqdm import tqdm
+
+    out = str(config.out_dir)
+    workers = min(config.n_workers, max(len(pending), 1))
+    statuses: list[dict] = []
+    total = n_done + len(pending)
+
+    def bar():
+        return tqdm(total=total, initial=n_done, desc="study", unit="trial",
+                    disable=not progress, file=sys.stderr, dynamic_ncols=True)
+
+    if workers <= 1:
+        _warm_up()
+        with bar() as pbar:
+            for spec in pending:
+                st = execute_trial(spec, out)
+                statuses.append(st)
+                pbar.update(1)
+                if not st["ok"]:
+                    pbar.set_postfix(failed=sum(not s["ok"] for s in statuses))
+        return statuses
+
+    size = max(1, min(4, len(pending) // (workers * 8)))
+    chunks = _chunks(pending, size)
+    executor = ProcessPoolExecutor(max_workers=workers, initializer=_warm_up)
+    try:
+        futures = {executor.submit(_run_chunk, c, out): c for c in chunks}
+        with bar() as pbar:  # after submit: the workers exist before the bar's thread
+            for fut in as_completed(futures):
+                chunk = futures[fut]
+                try:
+                    got = fut.result()
+                except BrokenProcessPool as exc:  # a worker died (e.g. killed, out of memory)
+                    got = [_record_crash(s, out, f"worker process died: {exc}") for s in chunk]
+                statuses.extend(got)
+                pbar.update(len(got))
+                n_failed = sum(not s["ok"] for s in statuses)
+                if n_failed:
+                    pbar.set_postfix(failed=n_failed)
+    except BaseException:
+        executor.shutdown(wait=False, cancel_futures=True)
+        raise
+    executor.shutdown(wait=True)
+    return statuses
+
+
+def _record_crash(spec: TrialSpec, out: str, message: str) -> dict:
+    path = trial_path(out, spec)
+    rec = load_record(path)
+    if _is_done(rec, spec, spec.spec_hash()):
+        return {"ok": True, "trial_id": spec.trial_id}
+    _write_json(path, {"ok": False, "spec": spec.to_dict(), "spec_hash": spec.spec_hash(),
+                       "seeds": spec.child_seeds(), "error": message, "traceback": "",
+                       "wall_time_s": 0.0})
+    return {"ok": False, "trial_id": spec.trial_id, "error": message}
+
+
+def collect_rows(outcomes: list[TrialOutcome], failures: list[dict]) -> tuple[list[dict], dict]:
+    """``trials.csv`` rows and α per (scenario, operator).
+
+    α is the 90th percentile of the prediction error over that operator's ``none`` trials of
+    the same scenario (DESIGN §6). Without any ``none`` trial the operator's trials of all
+    conditions are pooled instead (``alpha_basis = "all"``). Failed trials get a row with
+    ``status = "error"`` and their seed.
+    """
+    from mpteleop.metrics import steering_alpha, steering_entropy
+
+    alphas: dict[tuple[str, str], tuple[float, str]] = {}
+    groups: dict[tuple[str, str], list[TrialOutcome]] = {}
+    for o in outcomes:
+        groups.setdefault((o.spec.scenario, o.spec.operator), []).append(o)
+    for key, group in groups.items():
+        base = [o for o in group if o.spec.condition == "none"]
+        basis = "none"
+        if not base:
+            base, basis = group, "all"
+        try:
+            a = float(np.atleast_1d(steering_alpha([o.result.stick for o in base]))[0])
+        except ValueError:
+            a = math.nan
+        alphas[key] = (a, basis)
+    rows = []
+    for o in outcomes:
+        row = dict(o.metrics)
+        a, basis = alphas[(o.spec.scenario, o.spec.operator)]
+        row["entropy_alpha"] = a
+        row["alpha_basis"] = basis
+        try:
+            h = steering_entropy(o.result.stick, a) if math.isfinite(a) else math.nan
+            row["steering_entropy"] = float(np.atleast_1d(h)[0])
+        except ValueError:
+            row["steering_entropy"] = math.nan
+        rows.append(row)
+    for f in failures:
+        spec = f["spec"]
+        rows.append({"trial_id": TrialSpec.from_dict(spec).trial_id, **spec,
+                     **{f"seed_{k}": v for k, v in f.get("seeds", {}).items()},
+                     "status": "error", "failure": f.get("error", "")})
+    return rows, alphas
+
+
+def _write_csv(path: Path, rows: list[dict]) -> None:
+    keys: list[str] = []
+    for r in rows:
+        for k in r:
+            if k not in keys:
+                keys.append(k)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    with os.fdopen(fd, "w", newline="", encoding="utf-8") as f:
+        w = csv.DictWriter(f, fieldnames=keys, restval="")
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: ("" if isinstance(v, float) and math.isnan(v) else v)
+                        for k, v in r.items()})
+    os.replace(tmp, path)
+
+
+def run_study(config: StudyConfig, *, resume: bool = True, progress: bool = True,
+              report: bool = True) -> StudyRun:
+    """Run (or resume) the study of ``config`` and write its outputs.
+
+    Parameters
+    ----------
+    config : StudyConfig
+        Validated on construction; the output folder is checked here, before any trial.
+    resume : bool, default=True
+        Skip trials whose record exists, is ``ok`` and matches the spec hash.
+    progress : bool, default=True
+        Show a tqdm progress bar on stderr.
+    report : bool, default=True
+        Write ``report.md`` and the figures (:func:`mpteleop.study.report.write_report`).
+
+    Returns
+    -------
+    StudyRun
+
+    Raises
+    ------
+    StudyConfigError
+        If the output folder is not writable (before any trial runs).
+    """
+    out = check_output_dir(config.out_dir)
+    plan = plan_trials(config)
+    hashes = {s.trial_id: s.spec_hash() for s in plan}
+    pending, n_skipped = [], 0
+    for spec in plan:
+        if resume and _is_done(load_record(trial_path(out, spec)), spec, hashes[spec.trial_id]):
+            n_skipped += 1
+        else:
+            pending.append(spec)
+    t0 = time.perf_counter()
+    _run_pending(pending, config, progress, n_skipped)
+    wall = time.perf_counter() - t0
+
+    run = StudyRun(config, plan, n_run=len(pending), n_skipped=n_skipped, wall_time_s=wall)
+    for spec in plan:  # read back in plan order: resumed and new trials alike
+        rec = load_record(trial_path(out, spec))
+        if rec is None or rec.get("spec_hash") != hashes[spec.trial_id]:
+            run.failures.append({"spec": spec.to_dict(), "seeds": spec.child_seeds(),
+                                 "error": "no record was written", "traceback": ""})
+        elif rec.get("ok"):
+            run.outcomes.append(TrialOutcome.from_dict(rec))
+        else:
+            run.failures.append(rec)
+    run.rows, run.alphas = collect_rows(run.outcomes, run.failures)
+    run.paths["csv"] = out / "trials.csv"
+    _write_csv(run.paths["csv"], run.rows)
+    run.paths["summary"] = out / "study.json"
+    _write_json(run.paths["summary"], _summary(run))
+    if report:
+        from mpteleop.study.report import write_report
+
+        run.paths["report"] = write_report(run)
+    return run
+
+
+def _summary(run: StudyRun) -> dict[str, Any]:
+    def clean(v):
+        return None if isinstance(v, float) and not math.isfinite(v) else v
+
+    return {
+        "format": "mpteleop.study",
+        "version": 1,
+        "config": run.config.to_dict(),
+        "n_workers": run.config.n_workers,
+        "cpu_count": os.cpu_count(),
+        "n_planned": len(run.plan),
+        "n_run": run.n_run,
+        "n_skipped": run.n_skipped,
+        "n_failed": len(run.failures),
+        "wall_time_s": run.wall_time_s,
+        "plan": [{"order": i, "trial_id": s.trial_id, "seed": s.seed, **s.child_seeds(),
+                  "spec_hash": s.spec_hash()} for i, s in enumerate(run.plan)],
+        "alpha": [{"scenario": k[0], "operator": k[1], "alpha": clean(a), "basis": b}
+                  for k, (a, b) in run.alphas.items()],
+        "failures": [{"trial_id": TrialSpec.from_dict(f["spec"]).trial_id,
+                      "seed": f["spec"]["seed"], "error": f.get("error", "")}
+                     for f in run.failures],
+        "timing": [{"trial_id": o.spec.trial_id, "sim_time_s": o.metrics["sim_time_s"],
+                    "wall_time_s": o.metrics["wall_time_s"],
+                    "sim_per_wall": o.metrics["sim_per_wall"]} for o in run.outcomes],
+    }
+
+
+def replay_trial(record: str | os.PathLike | dict) -> tuple[TrialOutcome, bool]:
+    """Re-run a trial from its record (file or dict) and compare with the stored numbers.
+
+    Returns
+    -------
+    outcome : TrialOutcome
+        The fresh run.
+    identical : bool
+        Whether every stored signal and every metric except the wall-clock timings equal
+        the fresh run's exactly (NaN equals NaN).
+    """
+    rec = load_record(record) if not isinstance(record, dict) else record
+    if rec is None:
+        raise ValueError(f"no readable trial record at {record}")
+    spec = TrialSpec.from_dict(rec["spec"])
+    fresh = run_trial(spec)
+    if not rec.get("ok"):
+        return fresh, False
+    stored = TrialOutcome.from_dict(rec)
+    return fresh, outcomes_equal(stored, fresh)
+
+
+_TIMING_KEYS = ("wall_time_s", "sim_per_wall")
+
+
+def outcomes_equal(a: TrialOutcome, b: TrialOutcome) -> bool:
+    """Exact equality of two outcomes' signals and metrics (timings excluded)."""
+    da, db = a.result.to_dict(), b.result.to_dict()
+    if json.dumps(da, sort_keys=True) != json.dumps(db, sort_keys=True):
+        return False
+    def norm(m: dict) -> str:
+        kept = {k: v for k, v in _json_scalars(m).items() if k not in _TIMING_KEYS}
+        return json.dumps(kept, sort_keys=True, default=str)
+
+    return norm(a.metrics) == norm(b.metrics)
