@@ -17,6 +17,8 @@ from mpteleop.study.config import (
     StudyConfig,
     StudyConfigError,
 )
+from mpteleop.study.cli import add_study_parser, study_command
+from mpteleop.study.runner import StudyRun, plan_trials, replay_trial, run_study
 from mpteleop.study.trial import (
     TrialOutcome,
     TrialSpec,
@@ -32,9 +34,15 @@ __all__ = [
     "VEHICLES",
     "StudyConfig",
     "StudyConfigError",
+    "StudyRun",
     "TrialOutcome",
     "TrialSpec",
+    "add_study_parser",
     "intent_config_for",
+    "plan_trials",
+    "replay_trial",
+    "run_study",
     "run_trial",
+    "study_command",
     "trial_seed",
 ]

@@ -152,9 +152,13 @@ class TrialSpec:
         return cls(**data)
 
     def hash_payload(self) -> dict[str, Any]:
-        """What the spec hash covers: the spec, the record version and, for the adaptive
-        condition, the resolved intent configuration (so a re-tuned model is re-run)."""
-        payload: dict[str, Any] = {"spec": self.to_dict(), "record_version": RECORD_VERSION}
+        """What the spec hash covers: the spec (the low-pass settings only in the lowpass
+        condition), the record version and, for the adaptive condition, the resolved intent
+        configuration (so a re-tuned intent model is re-run on resume)."""
+        spec = self.to_dict()
+        if self.condition != "lowpass":  # the filter's settings do not touch other trials
+            del spec["lowpass_rate"], spec["lowpass_alpha"]
+        payload: dict[str, Any] = {"spec": spec, "record_version": RECORD_VERSION}
         if self.condition == "adaptive":
             from mpteleop.scenarios import get_scenario
 

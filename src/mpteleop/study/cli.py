@@ -1,0 +1,160 @@
+"""``mpteleop study quadrotor``: the study's command line (thin over :func:`run_study`).
+
+Wire it into the main parser with ``add_study_parser(subparsers)``; the registered
+sub-command sets ``func`` to :func:`study_command`, which returns the exit status (0: all
+trials finished, 1: some failed — they are listed in the report). Invalid names, values,
+config files or output folders raise :class:`~mpteleop.study.config.StudyConfigError`
+(a ``ValueError``) before any trial runs.
+
+Precedence: defaults (or the ``--quick`` preset) < ``--config FILE`` < explicit options.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from typing import Any
+
+from mpteleop.study.config import CONDITIONS, LOWPASS_RATES, SCENARIO_NAMES, VEHICLES, StudyConfig
+
+__all__ = ["FAMILIES", "add_study_parser", "config_from_args", "study_command"]
+
+#: Experiment families: name → scenarios.
+FAMILIES = {"quadrotor": SCENARIO_NAMES}
+
+
+def _names(text: str) -> list[str]:
+    return [t.strip() for t in text.split(",") if t.strip()]
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
+    return value
+
+
+def _seed(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {value}")
+    return value
+
+
+def add_study_parser(subparsers) -> argparse.ArgumentParser:
+    """Register the ``study`` sub-command on an ``argparse`` sub-parsers object.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        From ``parser.add_subparsers(...)``.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The ``study`` parser (its ``func`` default is :func:`study_command`).
+    """
+    p = subparsers.add_parser(
+        "study",
+        help="run the simulated-operator study and write a report (issue 5)",
+        description="Run scenarios x operators x conditions x trials of simulated "
+        "teleoperation in randomised order on all cores, write one JSON record per trial, "
+        "trials.csv, study.json and report.md with figures. Interrupted studies resume.",
+    )
+    p.add_argument("family", choices=sorted(FAMILIES),
+                   help="experiment family: 'quadrotor' = racetrack and lemniscate")
+    p.add_argument("--out", default=None,
+                   help="output folder (default mpteleop-out/study, or mpteleop-out/"
+                   "study-quick with --quick)")
+    p.add_argument("--quick", action="store_true",
+                   help="smoke configuration: operator B, 2 trials, 45 s per trial "
+                   "(about 10-20 s with the report on 2 cores)")
+    p.add_argument("--trials", type=_positive_int, default=None,
+                   help="trials per scenario x operator x condition (default 5)")
+    p.add_argument("--operators", type=_names, default=None,
+                   help="comma-separated operator presets (A,B,C) or plug-ins "
+                   "'package.module:factory' (default A,B,C)")
+    p.add_argument("--conditions", type=_names, default=None,
+                   help=f"comma-separated conditions from {','.join(CONDITIONS)} (default all)")
+    p.add_argument("--scenarios", type=_names, default=None,
+                   help="comma-separated scenarios of the family (default: all of it)")
+    p.add_argument("--vehicle", choices=VEHICLES, default=None,
+                   help="quadrotor (RotorPy, default) or kinematic (state = reference, fast)")
+    p.add_argument("--workers", type=_positive_int, default=None,
+                   help="worker processes (default: os.cpu_count(); 1 runs in this process)")
+    p.add_argument("--seed", type=_seed, default=None,
+                   help="base seed of the trial seeds and of the randomised order (default 0)")
+    p.add_argument("--lowpass-rate", choices=LOWPASS_RATES, default=None,
+                   help="run the low-pass filter at every 10 Hz tick (default) or on each "
+                   "input event only")
+    p.add_argument("--max-duration", type=float, default=None,
+                   help="time limit per trial in s (default: the scenario's, 2 x nominal lap)")
+    p.add_argument("--config", metavar="FILE", default=None,
+                   help="JSON or TOML file with StudyConfig keys (options given here win)")
+    p.add_argument("--resume", action=argparse.BooleanOptionalAction, default=True,
+                   help="skip trials whose record in the output folder matches (default on);"
+                   " --no-resume runs every trial again")
+    p.add_argument("--progress", action=argparse.BooleanOptionalAction, default=True,
+                   help="show a progress bar on stderr (default on)")
+    p.set_defaults(func=study_command)
+    return p
+
+
+def config_from_args(args: argparse.Namespace) -> StudyConfig:
+    """The :class:`StudyConfig` of parsed arguments (validated).
+
+    Raises
+    ------
+    StudyConfigError
+        For invalid names or values, or a malformed config file.
+    """
+    base = StudyConfig.quick() if args.quick else StudyConfig()
+    if args.config:
+        base = StudyConfig.from_file(args.config, base=base)
+    changes: dict[str, Any] = {}
+    for key in ("out", "trials", "operators", "conditions", "scenarios", "vehicle", "workers",
+                "seed", "max_duration"):
+        v = getattr(args, key)
+        if v is not None:
+            changes[key] = v
+    if args.lowpass_rate is not None:
+        changes["lowpass_rate"] = args.lowpass_rate
+    if args.scenarios is None and not args.config:
+        changes["scenarios"] = FAMILIES[args.family]
+    cfg = base.replace(**changes)
+    bad = [s for s in cfg.scenarios if s not in FAMILIES[args.family]]
+    if bad:
+        from mpteleop.study.config import StudyConfigError
+
+        raise StudyConfigError(f"scenario(s) {', '.join(bad)} are not in the {args.family!r} "
+                               f"family ({', '.join(FAMILIES[args.family])})")
+    return cfg
+
+
+def study_command(args: argparse.Namespace) -> int:
+    """Run the study of ``args``; print where the outputs are. Returns the exit status."""
+    from mpteleop.study.runner import run_study
+
+    cfg = config_from_args(args)
+    t0 = time.perf_counter()
+    print(f"mpteleop study {args.family}: {cfg.n_trials} trials on {cfg.n_workers} worker(s) "
+          f"-> {cfg.out_dir}", file=sys.stderr)
+    run = run_study(cfg, resume=args.resume, progress=args.progress)
+    wall = time.perf_counter() - t0
+    print(f"{len(run.outcomes)} trials finished ({run.n_run} run, {run.n_skipped} resumed), "
+          f"{len(run.failures)} failed, {wall:.1f} s wall")
+    for role in ("report", "csv", "summary"):
+        if role in run.paths:
+            print(f"wrote {run.paths[role]}")
+    for f in run.failures:
+        print(f"failed: {f['spec']['scenario']}/{f['spec']['operator']}/"
+              f"{f['spec']['condition']}/trial {f['spec']['trial']} seed {f['spec']['seed']}: "
+              f"{f.get('error', '')}", file=sys.stderr)
+    return 1 if run.failures else 0
