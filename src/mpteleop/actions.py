@@ -159,8 +159,8 @@ class ActionSpace:
         return int(np.prod(self.shape))
 
     def unravel(self, flat: np.ndarray | int) -> np.ndarray:
-        """Flat indices (K,) → multi-indices (K, q)."""
-        flat = np.asarray(flat, dtype=np.intp)
+        """Flat indices (K,) (or one int) → multi-indices (K, q)."""
+        flat = np.atleast_1d(np.asarray(flat, dtype=np.intp))
         if np.any(flat < 0) or np.any(flat >= self.size):
             raise ValueError(f"flat index out of range [0, {self.size})")
         return np.stack(np.unravel_index(flat, self.shape), axis=-1)

@@ -1,0 +1,179 @@
+"""Adaptive assistance (Sect. 3.3, Algorithm 1): subsample the library by the belief.
+
+At each new input u_t:
+
+1. **select** γ_t: the primitive of the available set Γ̄_t nearest to u_t (Eq. 16);
+2. **learn**: every dimension's reward model is trained on (features of the candidates
+   offered at the previous decision, targets around the *raw* input u_t);
+3. **record** γ_t and its end point γ_t(T) in the executed history;
+4. **predict**: features of the next candidates (from the reference one decision period
+   ahead) → R̂ → belief w per dimension (Eq. 10);
+5. **subsample**: K draws with replacement per dimension; Γ̄_{t+1} is the product of the
+   distinct draws (a 101³ library costs 3 × 101 evaluations, not 10⁶).
+
+No new input: nothing changes (a_{t+1} = a_t, Γ̄_{t+1} = Γ̄_t) — unless the operator holds
+the stick more than ``held_input_steps`` grid steps away from the executed action, which
+counts as a repeated input at each tick (see :class:`~mpteleop.intent.IntentConfig`).
+"""
+
+from __future__ import annotations
+
+import time
+from collections import deque
+
+import numpy as np
+
+from mpteleop.assist.base import PolicyContext, Selection
+from mpteleop.assist.selector import select_per_axis
+from mpteleop.intent.belief import draw
+from mpteleop.intent.config import IntentConfig
+from mpteleop.intent.features import CandidateGeometry, active_bases, feature_matrix
+from mpteleop.intent.model import DimensionIntent
+from mpteleop.primitives.kinematics import advance, evaluate
+from mpteleop.primitives.library import ForwardArcLibrary
+
+
+class AdaptivePolicy:
+    """The paper's adaptive teleoperation policy.
+
+    Parameters
+    ----------
+    config : IntentConfig, optional
+    reference_path : path-like, optional
+        Known path (``project(points, s_hint=None, window=None) -> (s, dist)`` and
+        ``point_at(s)``, e.g. :class:`mpteleop.scenarios.Path`); turns on the distance basis.
+    record_belief : bool, default=True
+        Put the full belief (N,) of each dimension into the selection info.
+
+    Attributes
+    ----------
+    dims : list of DimensionIntent
+    available : list of ndarray
+        Per-dimension grid indices of the available set Γ̄.
+    """
+
+    name = "adaptive"
+
+    def __init__(self, config: IntentConfig | None = None, reference_path=None,
+                 record_belief: bool = True) -> None:
+        self.config = config or IntentConfig()
+        self.reference_path = reference_path
+        self.record_belief = record_belief
+        self.library: ForwardArcLibrary | None = None
+
+    def reset(self, library: ForwardArcLibrary, *, seed: int | None = None) -> None:
+        cfg = self.config
+        self.library = library
+        self.rng = np.random.default_rng(seed)
+        self.dims = [DimensionIntent(g, cfg) for g in library.space.grids]
+        self._names = [
+            active_bases(cfg.bases, g.name == "v_x", self.reference_path is not None)
+            for g in library.space.grids
+        ]
+        self.available = [self._draw(d.w) for d in self.dims]
+        self._actions: deque[np.ndarray] = deque(maxlen=cfg.window + 1)
+        self._points: deque[np.ndarray] = deque(maxlen=cfg.window + 1)
+        self._last_multi: np.ndarray | None = None
+        self._s_hint: float | None = None
+
+    def _draw(self, w: np.ndarray) -> np.ndarray:
+        k = self.config.n_samples or w.shape[0]
+        return draw(w, k, self.rng)
+
+    def _overriding(self, stick: np.ndarray, current: int, space) -> bool:
+        """Whether a held stick is far enough from the executed action to count as input."""
+        limit = self.config.held_input_steps
+        if limit is None or current < 0:
+            return False
+        executed = space.normalized(current)[0]
+        steps = np.array([max(g.normalized_step, 1e-12) for g in space.grids])
+        return bool(np.any(np.abs(stick - executed) / steps > limit))
+
+    def select(self, t: float, stick: np.ndarray, new_input: bool, context: PolicyContext):
+        lib = context.library
+        space = lib.space
+        if not new_input and not self._overriding(stick, context.current_index, space):
+            return None
+        timing = {}
+        t0 = time.perf_counter()
+        index = select_per_axis(space, stick, self.available)
+        offered = [a.copy() for a in self.available]
+        t1 = time.perf_counter()
+        timing["select"] = t1 - t0
+
+        for d, dim in enumerate(self.dims):
+            dim.update(float(stick[d]))
+        t2 = time.perf_counter()
+        timing["lwpr_update"] = t2 - t1
+
+        tau = lib.transition_time
+        now = advance(context.state, 0.0, tau, lib.commands(index)[0])
+        end = evaluate(now, None, np.array([lib.duration]), tau, order=0)["x"][0, 0]
+        multi = space.unravel(index)[0]
+        self._actions.append(space.normalized(index)[0])
+        self._points.append(end)
+        nxt = advance(now, self.config.decision_period, tau)
+        features = [self._features(lib, nxt, multi, d) for d in range(space.ndim)]
+        t3 = time.perf_counter()
+        timing["bases"] = t3 - t2
+
+        for d, dim in enumerate(self.dims):
+            dim.predict(features[d], int(multi[d]))
+        t4 = time.perf_counter()
+        timing["predict_belief"] = t4 - t3
+
+        self.available = [self._draw(dim.w) for dim in self.dims]
+        t5 = time.perf_counter()
+        timing["subsample"] = t5 - t4
+
+        moments = [dim.moments() for dim in self.dims]
+        n_offered = int(np.prod([a.size for a in offered]))
+        info = {
+            "belief_mean": np.array([m[0] for m in moments]),
+            "belief_var": np.array([m[1] for m in moments]),
+            "n_available_next": np.array([a.size for a in self.available]),
+            "n_rfs": np.array([dim.reward.n_rfs for dim in self.dims]),
+            "fallbacks": int(sum(dim.fallbacks for dim in self.dims)),
+            "timing": timing,
+        }
+        if self.record_belief:
+            info["belief"] = [dim.w.copy() for dim in self.dims]
+            info["predicted_reward"] = [dim.predicted_reward.copy() for dim in self.dims]
+        candidates = space.ravel(offered[0][:, None]) if space.ndim == 1 else None
+        return Selection(index, candidates, n_offered, info)
+
+    def _features(self, lib: ForwardArcLibrary, state, multi: np.ndarray, d: int) -> np.ndarray:
+        """Features (N_d, Q) of the candidates varying dimension d, others at ``multi``."""
+        space = lib.space
+        grid = space.grids[d]
+        cand = np.repeat(multi[None, :], grid.n, axis=0)
+        cand[:, d] = np.arange(grid.n)
+        flat = space.ravel(cand)
+        names = self._names[d]
+        use_path = "distance" in names
+        times = (np.linspace(0.0, lib.duration, self.config.path_samples) if use_path
+                 else np.array([lib.duration]))
+        out = lib.evaluate(state, flat, times, order=0)
+        reference = self._reference(state, times) if use_path else None
+        geometry = CandidateGeometry(
+            actions=grid.normalized_values,
+            end_points=out["x"][:, -1],
+            v_x=lib.commands(flat)[:, 0],
+            paths=out["x"] if use_path else None,
+            reference=reference,
+        )
+        hist_a = np.array([a[d] for a in self._actions])
+        hist_p = np.array(self._points)
+        return feature_matrix(names, self.config, hist_a, hist_p, geometry)
+
+    def _reference(self, state, times: np.ndarray) -> np.ndarray:
+        """The reference stretch matching the candidates' samples: from the projection of
+        the start point, at the arc lengths the current speed covers at ``times``."""
+        path = self.reference_path
+        if self._s_hint is None:
+            s, _ = path.project(state.position[None])
+        else:
+            s, _ = path.project(state.position[None], s_hint=self._s_hint, window=2.0)
+        self._s_hint = float(s[0])
+        speed = max(abs(float(state.command[0])), 0.05)
+        return np.asarray(path.point_at(self._s_hint + speed * times)).reshape(-1, 3)

@@ -1,0 +1,143 @@
+"""The reward regression of Sect. 3.2.2: LWPR over the bases, in three modes.
+
+* ``rolling`` (paper): a queue of l models; every model is trained with each step's data;
+  at each input the oldest (it has seen the last l steps) predicts and is replaced by a
+  fresh one.
+* ``global`` (paper): one persistent model (single intent).
+* ``selective`` (ours, default): the global model *and* the rolling queue; the model that
+  predicts is the one whose recent predictions explained the operator's raw inputs best
+  (discounted predictive log score). A steady intent is served by the long-memory model;
+  after a change of intent the young queue models, trained only on the new inputs, win
+  within a few inputs (retention of control). See docs/intent.md for the measurements.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+
+import numpy as np
+
+from mpteleop.intent.config import IntentConfig
+from mpteleop.lwpr import LWPR
+
+
+def training_targets(grid_values: np.ndarray, raw_input: float, sigma: float) -> np.ndarray:
+    """``r_n = exp(−(a_n − u)² / (2σ²))`` (N,), everything in stick units."""
+    return np.exp(-0.5 * ((np.asarray(grid_values) - raw_input) / sigma) ** 2)
+
+
+def _fitted(model: LWPR) -> bool:
+    return getattr(model, "n_features_in_", None) is not None
+
+
+class RewardModel:
+    """LWPR estimate of the operator's reward as a function of the bases.
+
+    Attributes
+    ----------
+    models : list of LWPR
+        The pool: ``[global]``, the queue (oldest first), or ``[global, *queue]``.
+    scores : ndarray
+        Discounted predictive log scores of the pool (``selective`` mode).
+    chosen : int
+        Pool index of the model that predicted last.
+    resets : int
+        Models replaced because they predicted a non-finite value.
+    """
+
+    def __init__(self, config: IntentConfig) -> None:
+        self.config = config
+        self._template = LWPR(**config.lwpr, max_rfs=config.max_rfs)
+        self.global_model = self._template.clone() if config.mode != "rolling" else None
+        self.queue: deque[LWPR] = deque(
+            self._template.clone() for _ in range(config.queue_length if config.mode != "global" else 0)
+        )
+        n = len(self.models)
+        self.scores = np.zeros(n)
+        self._last_pred: list[np.ndarray] | None = None
+        self.chosen = 0
+        self.resets = 0
+
+    @property
+    def models(self) -> list[LWPR]:
+        return ([self.global_model] if self.global_model is not None else []) + list(self.queue)
+
+    def update(self, features: np.ndarray, targets: np.ndarray) -> None:
+        """Score the pool on the new evidence, then train every model (features (N, Q),
+        targets (N,) in [0, 1], peaked at the raw input)."""
+        if self._last_pred is not None and self.config.mode == "selective":
+            self.scores = self.config.score_discount * self.scores + np.array(
+                [self._log_score(p, targets) for p in self._last_pred]
+            )
+        for model in self.models:
+            model.partial_fit(features, targets)
+
+    def _log_score(self, pred: np.ndarray, targets: np.ndarray) -> float:
+        """log of the (normalised, floored) predicted reward mass where the targets are."""
+        lik = np.maximum(pred, 0.0) + self.config.likelihood_floor
+        if not np.all(np.isfinite(lik)):
+            return float(np.log(self.config.likelihood_floor))
+        return float(np.log(np.dot(lik / lik.sum(), targets / targets.sum())))
+
+    def predict(self, features: np.ndarray) -> np.ndarray:
+        """R̂ (N,) from the predicting model (untrained models predict 0); NaN if that
+        model failed (it is then replaced by a fresh one, counted in :attr:`resets`)."""
+        cfg = self.config
+        n = features.shape[0]
+        if cfg.mode == "selective":
+            preds = [self._predict_one(m, features) for m in self.models]
+            self._last_pred = preds
+            # the longest-memory model (pool order: global, then the queue oldest first)
+            # whose score is within switch_margin of the best: a young model must explain
+            # the recent inputs clearly better before it takes over
+            ok = np.flatnonzero(self.scores >= self.scores.max() - cfg.switch_margin)
+            self.chosen = int(ok[0])
+            pred = preds[self.chosen]
+            # the queue rolls: the oldest queue model retires, a fresh one joins
+            if self.queue:
+                self.queue.popleft()
+                self.queue.append(self._template.clone())
+                s = self.scores
+                base = s[1:] if self.global_model is not None else s
+                fresh = float(np.min(base)) if base.size else 0.0
+                tail = list(base[1:]) + [fresh]
+                self.scores = np.array(([s[0]] if self.global_model is not None else []) + tail)
+                self._last_pred = (preds[:1] if self.global_model is not None else []) + preds[
+                    (2 if self.global_model is not None else 1):
+                ] + [np.zeros(n)]
+        elif cfg.mode == "rolling":
+            pred = self._predict_one(self.queue[0], features)
+            self.chosen = 0
+            self.queue.popleft()
+            self.queue.append(self._template.clone())
+        else:
+            pred = self._predict_one(self.global_model, features)
+            self.chosen = 0
+        if not np.all(np.isfinite(pred)):
+            self.resets += 1
+            self._replace(self.chosen)
+            return np.full(n, np.nan)
+        return pred
+
+    def _replace(self, index: int) -> None:
+        models = self.models
+        if self.global_model is not None and index == 0:
+            self.global_model = self._template.clone()
+        else:
+            q = index - (1 if self.global_model is not None else 0)
+            if 0 <= q < len(self.queue):
+                self.queue[q] = self._template.clone()
+        del models
+
+    @staticmethod
+    def _predict_one(model: LWPR, features: np.ndarray) -> np.ndarray:
+        if not _fitted(model):
+            return np.zeros(features.shape[0])
+        return np.asarray(model.predict(features), dtype=float).reshape(-1)
+
+    @property
+    def n_rfs(self) -> int:
+        """Receptive fields of the model chosen last."""
+        models = self.models
+        model = models[min(self.chosen, len(models) - 1)]
+        return model.n_rfs if _fitted(model) else 0

@@ -1,0 +1,208 @@
+"""``mpteleop probe``: drive the adaptive policy with scripted operator streams.
+
+Streams (stick units, one input per 0.1 s, on the 101-value ω library at v = 0.5 m/s):
+
+* **constant**: ``u = ω*/ω_max + N(0, σ²)`` for ``n_inputs`` inputs;
+* **steps**: the intent jumps across the range (every ordered pair of ``levels``), each
+  level held ``hold`` inputs with noise ``step_noise``;
+* **uniform**: the belief forced uniform (K = N, and K large) to compare with ``direct``.
+
+Figures: belief mass within ±5 grid steps of the intent over time, distinct subsample
+size over time, executed vs raw standard deviation, retention time per step (time until the
+executed action is first within one grid step of the new intent, inputs counted from the
+first input of the new level) and the mean error from 1 s on, agreement
+with ``direct``, and per-step timing.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from mpteleop.assist import AdaptivePolicy, DirectPolicy
+from mpteleop.intent.config import IntentConfig
+from mpteleop.primitives import MotionState, ground_library
+from mpteleop.teleop import LoopConfig, TeleopLoop
+
+
+@dataclass(frozen=True)
+class ProbeConfig:
+    """Scripted streams.
+
+    Parameters
+    ----------
+    omega : float, default=0.9
+        Constant intent ω*, rad/s.
+    noise : float, default=0.15
+        Stick noise σ of the constant stream, stick units.
+    n_inputs : int, default=100
+        Inputs of the constant stream.
+    levels : tuple of float, default=(-0.9, -0.45, 0.0, 0.45, 0.9)
+        Intent levels (stick units) of the step stream; every ordered pair is a step.
+    hold : int, default=30
+        Inputs each level is held.
+    step_noise : float, default=0.05
+        Stick noise while holding a level, stick units.
+    seed : int, default=0
+    """
+
+    omega: float = 0.9
+    noise: float = 0.15
+    n_inputs: int = 100
+    levels: tuple[float, ...] = (-0.9, -0.45, 0.0, 0.45, 0.9)
+    hold: int = 30
+    step_noise: float = 0.05
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if self.n_inputs < 10 or self.hold < 2:
+            raise ValueError("n_inputs must be >= 10 and hold >= 2")
+        if not (self.noise >= 0 and self.step_noise >= 0):
+            raise ValueError("noise levels must be >= 0")
+        if any(abs(v) > 1 for v in self.levels) or len(self.levels) < 2:
+            raise ValueError("levels must be at least two values in [-1, 1]")
+
+
+def _run(policy, sticks: np.ndarray, seed: int):
+    lib = ground_library()
+    loop = TeleopLoop(lib, policy, LoopConfig(change_threshold=0.0))
+    loop.reset(MotionState.steady(lib.commands(50)[0], [0, 0, 1]), seed=seed)
+    times = []
+    for k, u in enumerate(sticks):
+        t0 = time.perf_counter()
+        loop.step(0.1 * k, np.array([u]))
+        times.append(time.perf_counter() - t0)
+    return lib, loop, np.array(times)
+
+
+def _step_index(lib, u: float) -> int:
+    return int(lib.space.grids[0].nearest_index(u))
+
+
+def constant_stream(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Generator):
+    lib = ground_library()
+    target = cfg.omega / lib.space.grids[0].high
+    sticks = np.clip(target + rng.normal(0.0, cfg.noise, cfg.n_inputs), -1, 1)
+    pol = AdaptivePolicy(intent)
+    lib, loop, times = _run(pol, sticks, cfg.seed)
+    centre = _step_index(lib, target)
+    mass, distinct, var = [], [], []
+    for r in loop.records:
+        w = r.info["belief"][0]
+        mass.append(float(w[max(centre - 5, 0): centre + 6].sum()))
+        distinct.append(r.n_candidates)
+        var.append(float(r.info["belief_var"][0]))
+    executed = np.array([r.action[0] for r in loop.records]) / lib.space.grids[0].high
+    half = cfg.n_inputs // 2
+    direct = DirectPolicy()
+    _, dloop, _ = _run(direct, sticks, cfg.seed)
+    agree = np.mean([a.index == b.index for a, b in zip(loop.records, dloop.records)])
+    timing = {k: float(np.median([r.info["timing"][k] for r in loop.records]))
+              for k in loop.records[0].info["timing"]}
+    return {
+        "target_index": centre,
+        "mass_within_5_steps": mass,
+        "mass_within_5_steps_at_50": mass[min(49, len(mass) - 1)],
+        "distinct_subsample": distinct,
+        "distinct_first_10_mean": float(np.mean(distinct[:10])),
+        "distinct_last_10_mean": float(np.mean(distinct[-10:])),
+        "belief_std_steps_last": float(np.sqrt(var[-1]) / lib.space.grids[0].normalized_step),
+        "raw_std": float(np.std(sticks[half:])),
+        "executed_std": float(np.std(executed[half:])),
+        "std_ratio": float(np.std(executed[half:]) / max(np.std(sticks[half:]), 1e-12)),
+        "agreement_with_direct": float(agree),
+        "step_time_median_ms": float(np.median(times) * 1e3),
+        "step_time_p99_ms": float(np.percentile(times, 99) * 1e3),
+        "timing_median_ms": {k: v * 1e3 for k, v in timing.items()},
+        "n_rfs_last": int(loop.records[-1].info["n_rfs"][0]),
+    }
+
+
+def step_stream(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Generator):
+    lib = ground_library()
+    grid = lib.space.grids[0]
+    seq = [cfg.levels[0]]
+    for a in cfg.levels:
+        for b in cfg.levels:
+            if a != b:
+                seq += [a, b]
+    # compress repeats so each element is a new level
+    levels = [seq[0]] + [b for a, b in zip(seq, seq[1:]) if a != b]
+    sticks = np.concatenate(
+        [np.clip(v + rng.normal(0, cfg.step_noise, cfg.hold), -1, 1) for v in levels]
+    )
+    _, loop, _ = _run(AdaptivePolicy(intent), sticks, cfg.seed)
+    idx = np.array([r.index for r in loop.records])
+    out = []
+    for j in range(1, len(levels)):
+        start = j * cfg.hold
+        target = _step_index(lib, levels[j])
+        err = np.abs(idx[start: start + cfg.hold] - target)
+        hit = np.flatnonzero(err <= 1)
+        out.append({
+            "from": levels[j - 1], "to": levels[j],
+            "retention_s": None if hit.size == 0 else 0.1 * (int(hit[0]) + 1),
+            "mean_error_after_s": float(err[10:].mean()),  # grid steps, from 1 s on
+        })
+    ret = [o["retention_s"] for o in out]
+    worst = None if any(r is None for r in ret) else max(ret)
+    return {"steps": out, "worst_retention_s": worst,
+            "n_never": sum(r is None for r in ret), "grid_step": grid.normalized_step}
+
+
+def uniform_agreement(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Generator):
+    sticks = rng.uniform(-1, 1, 200)
+    res = {}
+    for label, k in (("K=N", None), ("K=20N", 20 * 101)):
+        flat = replace(intent, prior_uniform=1.0, belief_floor=1.0, n_samples=k)
+        _, a, _ = _run(AdaptivePolicy(flat), sticks, cfg.seed)
+        _, b, _ = _run(DirectPolicy(), sticks, cfg.seed)
+        res[label] = float(np.mean([x.index == y.index for x, y in zip(a.records, b.records)]))
+    return res
+
+
+def run_probe(cfg: ProbeConfig | None = None, intent: IntentConfig | None = None) -> dict:
+    """All probe figures as one JSON-serialisable dict."""
+    cfg = cfg or ProbeConfig()
+    intent = intent or IntentConfig()
+    rng = np.random.default_rng(cfg.seed)
+    return {
+        "config": {k: getattr(cfg, k) for k in cfg.__dataclass_fields__},
+        "constant": constant_stream(cfg, intent, rng),
+        "steps": step_stream(cfg, intent, rng),
+        "uniform_agreement": uniform_agreement(cfg, intent, rng),
+    }
+
+
+def format_probe(res: dict) -> str:
+    """A plain-text table of the probe figures."""
+    c, s, u = res["constant"], res["steps"], res["uniform_agreement"]
+    lines = [
+        "constant intent stream",
+        f"  belief mass within ±5 steps after 50 inputs : {c['mass_within_5_steps_at_50']:.3f}",
+        f"  distinct subsample, first / last 10 inputs  : {c['distinct_first_10_mean']:.1f}"
+        f" / {c['distinct_last_10_mean']:.1f}",
+        f"  belief std at the end (grid steps)          : {c['belief_std_steps_last']:.2f}",
+        f"  executed / raw std (second half)            : {c['executed_std']:.4f} / "
+        f"{c['raw_std']:.4f} = {c['std_ratio']:.2f}",
+        f"  agreement with direct                       : {c['agreement_with_direct']:.2f}",
+        f"  step time median / p99 (ms)                 : {c['step_time_median_ms']:.2f}"
+        f" / {c['step_time_p99_ms']:.2f}",
+        "  timing breakdown, median (ms)               : "
+        + ", ".join(f"{k} {v:.2f}" for k, v in c["timing_median_ms"].items()),
+        "  mass near intent over time (every 10th)     : "
+        + " ".join(f"{m:.2f}" for m in c["mass_within_5_steps"][::10]),
+        "  distinct subsample over time (every 10th)   : "
+        + " ".join(str(m) for m in c["distinct_subsample"][::10]),
+        "intent steps",
+        f"  worst retention (s)                         : {s['worst_retention_s']}"
+        f"  (never within hold: {s['n_never']})",
+    ]
+    for st in s["steps"]:
+        lines.append(f"    {st['from']:+.2f} → {st['to']:+.2f} : {st['retention_s']} s,"
+                     f" mean error after 1 s {st['mean_error_after_s']:.1f} steps")
+    lines.append("uniform belief, agreement with direct        : "
+                 + ", ".join(f"{k} {v:.2f}" for k, v in u.items()))
+    return "\n".join(lines)

@@ -1,0 +1,70 @@
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from mpteleop.intent import IntentConfig, draw, likelihood, moments, posterior, prior
+
+
+def test_prior_uniform_at_start_and_peaked_at_last_action():
+    cfg = IntentConfig()
+    p = prior(101, None, cfg)
+    assert np.allclose(p, 1 / 101)
+    p = prior(101, 70, cfg)
+    assert p.sum() == pytest.approx(1.0) and np.argmax(p) == 70
+    assert p.min() >= cfg.prior_uniform / 101 - 1e-15
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(st.floats(-1e6, 1e6), min_size=101, max_size=101), st.integers(0, 100))
+def test_posterior_normalised_floored_finite(r_hat, last):
+    cfg = IntentConfig()
+    w = posterior(likelihood(np.array(r_hat), cfg), prior(101, last, cfg), cfg)
+    assert np.all(np.isfinite(w))
+    assert w.sum() == pytest.approx(1.0)
+    assert w.min() >= cfg.belief_floor / 101 - 1e-15
+
+
+def test_likelihood_clips_negative_and_sharpens():
+    cfg = IntentConfig()
+    lik = likelihood(np.array([-5.0, 0.0, 0.5, 1.0]), cfg)
+    assert lik[0] == lik[1]
+    assert lik[3] / lik[2] == pytest.approx((1.001 / 0.501) ** cfg.likelihood_power)
+
+
+def test_draw_with_replacement_distinct_sorted_and_seeded():
+    w = np.full(101, 1 / 101)
+    a = draw(w, 101, np.random.default_rng(3))
+    b = draw(w, 101, np.random.default_rng(3))
+    assert np.array_equal(a, b) and np.all(np.diff(a) > 0)
+    # coverage of N draws from a uniform belief: 1 − (1 − 1/N)^N ≈ 63 %
+    sizes = [draw(w, 101, np.random.default_rng(s)).size for s in range(200)]
+    assert 0.60 < np.mean(sizes) / 101 < 0.66
+    assert draw(w, 20000, np.random.default_rng(0)).size == 101
+    peaked = np.zeros(101)
+    peaked[40] = 1.0
+    assert draw(peaked, 101, np.random.default_rng(0)).tolist() == [40]
+
+
+def test_moments():
+    w = np.zeros(5)
+    w[[1, 3]] = 0.5
+    assert moments(w, np.arange(5.0)) == (2.0, 1.0)
+
+
+@pytest.mark.parametrize(
+    "kwargs, msg",
+    [
+        (dict(mode="sometimes"), "mode"),
+        (dict(queue_length=0), "queue_length"),
+        (dict(sigma_r=-1.0), "sigma_r"),
+        (dict(belief_floor=1.5), "belief_floor"),
+        (dict(bases=("smoothness", "charm")), "bases"),
+        (dict(lwpr={"w_gen": 2.0}), "w_gen"),
+        (dict(lwpr={"bogus": 1}), "LWPR parameter"),
+        (dict(n_samples=0), "n_samples"),
+    ],
+)
+def test_config_validation(kwargs, msg):
+    with pytest.raises(ValueError, match=msg):
+        IntentConfig(**kwargs)
