@@ -35,6 +35,7 @@ METRICS = (
     ("subsample_size_mean", "Primitives offered per input", "-", 1, False),
     ("assist_altered_fraction", "Inputs whose primitive was changed by the policy", "-", 3,
      False),
+    ("assist_offset_mean_steps", "Mean |executed − nearest to input|", "grid steps", 2, False),
     ("tracking_rms_m", "Quadrotor tracking error RMS", "m", 4, False),
 )
 
@@ -163,8 +164,15 @@ def _findings(scenario: str, rows: list[dict], alphas: dict, grid_step: float,
                 f"library per input on average; the belief's std averaged "
                 f"{_fmt(bstd, 1)} grid steps, against the operators' input prediction "
                 f"error α (90th percentile, `none` trials) of {_fmt(a_steps, 1)} grid steps.")
+            hold = _mean(r.get("assist_holdback_fraction") for r in ad)
+            out.append(
+                f"- Of the inputs the policy overrode, {_fmt(100 * hold, 1)} % were moved "
+                "towards the previously executed primitive (the available set lagged the "
+                "operator's change of command).")
             pd = paired_difference(good, "steering_entropy", "adaptive")
             if pd["verdict"] != "lower":
+                rel = {m: condition_table(good, m)[-1]["relative_change"]
+                       for m in ("input_rate_hz", "path_distance_mean_m")}
                 why = []
                 if math.isfinite(altered) and altered < 0.25:
                     why.append(
@@ -172,6 +180,20 @@ def _findings(scenario: str, rows: list[dict], alphas: dict, grid_step: float,
                         "subsampled set nearly always still held a primitive at the grid "
                         "value nearest to the input, so the selector (Eq. 16) returned the "
                         "direct choice")
+                elif math.isfinite(altered):
+                    part = (f"the policy overrode {_fmt(100 * altered, 1)} % of the inputs "
+                            f"(mean offset {_fmt(offset, 2)} grid steps)")
+                    if math.isfinite(hold) and hold > 0.5:
+                        part += (f", mostly ({_fmt(100 * hold, 1)} %) towards the previous "
+                                 "action, so the executed yaw rate lagged the commanded one")
+                    d_rel, f_rel = rel["path_distance_mean_m"], rel["input_rate_hz"]
+                    if math.isfinite(d_rel) and d_rel > 0:
+                        part += (f"; the vehicle flew further from the path (mean distance "
+                                 f"{_pct(d_rel)} against none)")
+                    if math.isfinite(f_rel) and f_rel > 0:
+                        part += (f" and the operators, who steer by the vehicle's motion, "
+                                 f"corrected more often (input frequency {_pct(f_rel)})")
+                    why.append(part)
                 if math.isfinite(bstd) and math.isfinite(a_steps) and bstd > a_steps:
                     why.append(
                         f"the belief ({_fmt(bstd, 1)} steps std) was wider than the "
@@ -182,14 +204,12 @@ def _findings(scenario: str, rows: list[dict], alphas: dict, grid_step: float,
                     why.append(
                         f"the belief ({_fmt(bstd, 1)} steps std) was narrower than the "
                         f"operators' input variation ({_fmt(a_steps, 1)} steps), so the "
-                        "assistance did constrain the commands; the entropy is measured on "
-                        "the raw stick, which changes only if the operator reacts "
-                        "differently to the vehicle's motion")
+                        "subsampled set did constrain the commands")
                 why.append(
-                    "the simulated operators react to the vehicle's motion only (perception "
-                    "delay, pure pursuit, satisficing threshold, motor noise): their stick "
-                    "noise is independent of the condition, so only a change of the "
-                    "vehicle's path can change their corrections")
+                    "the steering entropy is measured on the raw stick: the simulated "
+                    "operators' noise does not depend on the condition (common seeds), so "
+                    "the assistance can change the entropy only through the vehicle's motion "
+                    "that the operators react to")
                 out.append("- **Why adaptation did not lower the entropy here** (from the "
                            "numbers above): " + "; ".join(why) + ".")
     return out
@@ -250,14 +270,19 @@ def write_report(run) -> Path:
         sc = get_scenario(sc_name)
         lib = build_library(sc)
         grid_step = lib.space.grids[0].normalized_step
-        outs = [o for o in run.outcomes if o.spec.scenario == sc_name]
-        rows = [r for r in run.rows if r.get("scenario") == sc_name]
+        op_rank = {op: i for i, op in enumerate(cfg.operators)}
+        c_rank = {c: i for i, c in enumerate(conditions)}
+        outs = sorted((o for o in run.outcomes if o.spec.scenario == sc_name),
+                      key=lambda o: (op_rank.get(o.spec.operator, 99), o.spec.trial))
+        rows = sorted((r for r in run.rows if r.get("scenario") == sc_name),
+                      key=lambda r: (op_rank.get(r["operator"], 99),
+                                     c_rank.get(r["condition"], 99), r["trial"]))
         L += [f"## Scenario: {sc_name}", "", sc.description + ".", ""]
         if not outs:
             L += ["No finished trials.", ""]
             continue
-        al = [f"{op}: {_fmt(a, 4)} ({b})" for (s, op), (a, b) in run.alphas.items()
-              if s == sc_name]
+        al = [f"{op}: {_fmt(run.alphas[(sc_name, op)][0], 4)} ({run.alphas[(sc_name, op)][1]})"
+              for op in cfg.operators if (sc_name, op) in run.alphas]
         L += ["Entropy α (stick units, basis): " + "; ".join(al) + ".", ""]
         status = {}
         for r in rows:

@@ -59,7 +59,7 @@ INPUT_RATE_HZ = 10.0
 #: Controller rate of the quadrotor, Hz.
 CONTROL_RATE_HZ = 100.0
 #: Version of the per-trial record format (part of the spec hash).
-RECORD_VERSION = 1
+RECORD_VERSION = 2
 
 
 def intent_config_for(scenario):
@@ -186,8 +186,9 @@ class TrialOutcome:
         ``new_input`` (T,) 0/1; ``n_candidates`` (T,); per new input (E,):
         ``input_stick`` (the stick at the event), ``belief_mean``/``belief_std`` (stick
         units) of the belief predicted *for* that input (NaN for the first and outside
-        the adaptive condition), ``direct_offset`` (executed − nearest grid value, grid
-        steps).
+        the adaptive condition), ``direct_index`` (grid index nearest to the input),
+        ``executed_index`` (grid index executed), ``previous_index`` (executed before the
+        input; −1 at the first).
     metrics : dict
         Flat row: spec fields, seeds, :func:`~mpteleop.metrics.summarize` without α
         (path distance, input rate, subsample size), completion, tracking, assistance
@@ -324,7 +325,8 @@ def run_trial(spec: TrialSpec) -> TrialOutcome:
     max_ticks = int(math.ceil(scenario.max_duration * INPUT_RATE_HZ - 1e-9)) + 1
 
     ts, pos, yaw, ref = [], [], [], []
-    ev_stick, ev_mean, ev_std, ev_offset = [], [], [], []
+    ev_stick, ev_mean, ev_std, ev_direct, ev_exec, ev_prev = [], [], [], [], [], []
+    executed_prev = -1  # grid index executed before the input (−1: none yet)
     last_mean = last_std = math.nan
     status = TrialStatus.TIMEOUT
     t_end = 0.0
@@ -340,7 +342,10 @@ def run_trial(spec: TrialSpec) -> TrialOutcome:
             direct = int(np.argmin(np.abs(space.grids[0].normalized_values - rec.stick[0])))
             executed = int(space.unravel(rec.index)[0][0]) if rec.index >= 0 else direct
             ev_stick.append(float(rec.stick[0]))
-            ev_offset.append(executed - direct)
+            ev_direct.append(direct)
+            ev_exec.append(executed)
+            ev_prev.append(executed_prev)
+            executed_prev = executed
             ev_mean.append(last_mean)
             ev_std.append(last_std)
             if "belief_mean" in rec.info:
@@ -393,7 +398,9 @@ def run_trial(spec: TrialSpec) -> TrialOutcome:
             "input_stick": np.array(ev_stick),
             "belief_mean": np.array(ev_mean),
             "belief_std": np.array(ev_std),
-            "direct_offset": np.array(ev_offset, dtype=float),
+            "direct_index": np.array(ev_direct, dtype=float),
+            "executed_index": np.array(ev_exec, dtype=float),
+            "previous_index": np.array(ev_prev, dtype=float),
         },
     )
     metrics = trial_metrics(spec, result, scenario, library.size, step_stick)
@@ -440,9 +447,17 @@ def trial_metrics(spec: TrialSpec, result: TrialResult, scenario, library_size: 
     summary = summarize(result, alpha, path=scenario.path.vertices, closed_path=False,
                         library_size=library_size)
     row.update({k: v for k, v in summary.items() if k not in meta_keys})
-    off = result.signals["direct_offset"]
+    d = result.signals["direct_index"]
+    e = result.signals["executed_index"]
+    prev = result.signals["previous_index"]
+    off = e - d
     row["assist_altered_fraction"] = float(np.mean(off != 0)) if off.size else math.nan
     row["assist_offset_mean_steps"] = float(np.mean(np.abs(off))) if off.size else math.nan
+    # overrides that lie on the side of the previous action: the set lagged the input
+    altered = (off != 0) & (prev >= 0)
+    toward = np.sign(off) == np.sign(prev - d)
+    row["assist_holdback_fraction"] = (float(np.mean(toward[altered])) if altered.any()
+                                       else math.nan)
     bstd = result.signals["belief_std"]
     bstd = bstd[np.isfinite(bstd)]
     row["belief_std_mean_steps"] = float(np.mean(bstd) / grid_step) if bstd.size else math.nan
