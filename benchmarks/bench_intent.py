@@ -1,0 +1,74 @@
+"""Adaptive-step benchmark (issue 4): one step = bases for all candidates, LWPR updates of
+every model, prediction, belief, subsampling and selection.
+
+Run: ``python benchmarks/bench_intent.py``. N = 101 ω-library, all N training pairs per
+step, a noisy constant-intent stream; medians and p99 over 300 steps after a 30-step
+warm-up, with the policy's own timing breakdown. Ratios are measured in the same run.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import replace
+
+import numpy as np
+
+from mpteleop.assist import AdaptivePolicy
+from mpteleop.intent import IntentConfig
+from mpteleop.primitives import MotionState, air_library, ground_library
+from mpteleop.teleop import LoopConfig, TeleopLoop
+
+
+def run(lib, cfg: IntentConfig, n_steps: int = 300, warmup: int = 30, seed: int = 0):
+    pol = AdaptivePolicy(cfg, record_belief=False)
+    loop = TeleopLoop(lib, pol, LoopConfig(change_threshold=0.0), record_candidates=False)
+    start = np.zeros(3)
+    start[0] = 0.3
+    loop.reset(MotionState.steady(start if lib.space.ndim > 1 else lib.commands(50)[0],
+                                  [0, 0, 1]), seed=seed)
+    rng = np.random.default_rng(seed)
+    q = lib.space.ndim
+    target = np.linspace(0.3, -0.2, q)
+    times, parts = [], []
+    for k in range(warmup + n_steps):
+        u = np.clip(target + rng.normal(0, 0.15, q), -1, 1)
+        t0 = time.perf_counter()
+        rec = loop.step(0.1 * k, u)
+        dt = time.perf_counter() - t0
+        if k >= warmup:
+            times.append(dt)
+            parts.append(rec.info["timing"])
+    times = np.array(times)
+    breakdown = {key: float(np.median([p[key] for p in parts])) for key in parts[0]}
+    return float(np.median(times)), float(np.percentile(times, 99)), breakdown
+
+
+def main() -> None:
+    lib1 = ground_library()
+    lib3 = air_library(("v_x", "v_z", "omega"))
+    base = IntentConfig()
+    cases = [
+        ("rolling queue l=20 (paper), 1-D", lib1, replace(base, mode="rolling", queue_length=20),
+         10e-3, 20e-3),
+        ("selective l=20, 1-D", lib1, replace(base, queue_length=20), 10e-3, 20e-3),
+        ("selective l=10 (default), 1-D", lib1, base, None, None),
+        ("global, 1-D", lib1, replace(base, mode="global"), 3e-3, None),
+        ("selective l=10 (default), 101³ library", lib3, base, None, None),
+        ("global, 101³ library", lib3, replace(base, mode="global"), None, None),
+    ]
+    results = {}
+    print(f"{'case':42s} {'median':>9s} {'p99':>9s} {'target':>14s}  breakdown (median ms)")
+    for name, lib, cfg, t_med, t_p99 in cases:
+        med, p99, br = run(lib, cfg)
+        results[name] = med
+        tgt = "-" if t_med is None else f"≤{t_med*1e3:.0f}" + ("" if t_p99 is None else f"/{t_p99*1e3:.0f}")
+        ok = "" if t_med is None else ("  ok" if med <= t_med and (t_p99 is None or p99 <= t_p99) else "  MISSED")
+        parts = ", ".join(f"{k} {v*1e3:.2f}" for k, v in br.items())
+        print(f"{name:42s} {med*1e3:7.2f}ms {p99*1e3:7.2f}ms {tgt + ' ms':>14s}{ok}  {parts}")
+    r = results["selective l=10 (default), 101³ library"] / results["selective l=10 (default), 1-D"]
+    g = results["global, 101³ library"] / results["global, 1-D"]
+    print(f"101³ / 1-D cost ratio: selective {r:.2f}×, global {g:.2f}× (target ≤ 3×)")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,135 @@
+"""Behaviour of the adaptive policy on scripted operator streams (fixed seeds)."""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from mpteleop.assist import AdaptivePolicy, PolicyContext
+from mpteleop.intent import IntentConfig
+from mpteleop.primitives import MotionState, air_library, ground_library
+from mpteleop.probe import ProbeConfig, constant_stream, step_stream, uniform_agreement
+from mpteleop.scenarios import Path
+from mpteleop.teleop import LoopConfig, TeleopLoop
+
+
+@pytest.fixture(scope="module")
+def constant():
+    return constant_stream(ProbeConfig(seed=0), IntentConfig(), np.random.default_rng(0))
+
+
+def test_constant_intent_concentrates_belief(constant):
+    assert constant["mass_within_5_steps_at_50"] >= 0.8
+    assert np.mean(constant["mass_within_5_steps"][50:]) >= 0.8
+
+
+def test_constant_intent_subsample_shrinks(constant):
+    assert constant["distinct_last_10_mean"] < constant["distinct_first_10_mean"]
+
+
+def test_constant_intent_halves_executed_std(constant):
+    assert constant["std_ratio"] <= 0.5
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_retention_of_control_across_range(seed):
+    res = step_stream(ProbeConfig(seed=seed), IntentConfig(), np.random.default_rng(seed))
+    assert res["n_never"] == 0
+    assert res["worst_retention_s"] <= 1.0 + 1e-9
+
+
+def test_held_stick_is_retained_too():
+    res = step_stream(ProbeConfig(seed=0, step_noise=0.0), IntentConfig(), np.random.default_rng(0))
+    assert res["n_never"] == 0 and res["worst_retention_s"] <= 1.0 + 1e-9
+
+
+def test_uniform_belief_matches_direct_up_to_grid_coverage():
+    res = uniform_agreement(ProbeConfig(), IntentConfig(), np.random.default_rng(0))
+    assert res["K=N"] >= 0.6
+    assert res["K=20N"] == 1.0
+
+
+def test_nan_input_never_reaches_models():
+    lib = ground_library()
+    pol = AdaptivePolicy()
+    loop = TeleopLoop(lib, pol, LoopConfig(change_threshold=0.0))
+    loop.reset(MotionState.steady(lib.commands(50)[0]), seed=0)
+    rng = np.random.default_rng(1)
+    for k in range(20):
+        loop.step(0.1 * k, np.array([0.3 + rng.normal(0, 0.1)]))
+    n_data = [m.n_data_ for m in pol.dims[0].reward.models if hasattr(m, "n_features_in_")]
+    before = (pol.dims[0].w.copy(), n_data)
+    for k in range(20, 25):
+        r = loop.step(0.1 * k, np.array([np.nan]))
+        assert r.invalid and r.n_candidates == 0
+    assert np.array_equal(pol.dims[0].w, before[0])
+    n_after = [m.n_data_ for m in pol.dims[0].reward.models if hasattr(m, "n_features_in_")]
+    assert n_after == before[1]
+
+
+def test_non_finite_prediction_falls_back_and_resets():
+    lib = ground_library()
+    pol = AdaptivePolicy()
+    pol.reset(lib, seed=0)
+    ctx = PolicyContext(lib, MotionState.steady(lib.commands(50)[0]), 50)
+    pol.select(0.0, np.array([0.2]), True, ctx)
+    w_before = pol.dims[0].w.copy()
+
+    class Broken:
+        n_features_in_ = 1
+
+        def predict(self, x):
+            return np.full(x.shape[0], np.nan)
+
+        def partial_fit(self, x, y):
+            return self
+
+    pol.dims[0].reward.global_model = Broken()
+    pol.dims[0].reward.scores[:] = 0.0
+    pol.dims[0].reward.scores[0] = 100.0  # make it the predicting model
+    sel = pol.select(0.1, np.array([0.2]), True, ctx)
+    assert pol.dims[0].fallbacks == 1 and pol.dims[0].reward.resets == 1
+    assert np.array_equal(pol.dims[0].w, w_before)
+    assert sel is not None
+    assert not isinstance(pol.dims[0].reward.global_model, Broken)
+
+
+def test_same_seed_same_selections():
+    a = constant_stream(ProbeConfig(seed=3, n_inputs=30), IntentConfig(), np.random.default_rng(3))
+    b = constant_stream(ProbeConfig(seed=3, n_inputs=30), IntentConfig(), np.random.default_rng(3))
+    assert a["distinct_subsample"] == b["distinct_subsample"]
+
+
+def test_distance_basis_moves_belief_to_path_follower():
+    """On a circle, with only the distance basis, the belief concentrates on the yaw rate
+    that follows the path (v/R) although the operator's inputs are noisy around it."""
+    lib = ground_library()
+    radius = 0.5 / 0.9  # follow with ω = 0.9 rad/s
+    th = np.linspace(0, 2 * np.pi, 721)
+    circle = Path(np.stack([radius * np.sin(th), radius * (1 - np.cos(th)), 0 * th + 1], 1),
+                  closed=True)
+    cfg = replace(IntentConfig(), bases=("distance",))
+    rng = np.random.default_rng(0)
+    sticks = np.clip(0.3 + rng.normal(0, 0.15, 60), -1, 1)
+    pol = AdaptivePolicy(cfg, reference_path=circle)
+    loop = TeleopLoop(lib, pol, LoopConfig(change_threshold=0.0))
+    loop.reset(MotionState.steady(lib.commands(65)[0], [0, 0, 1], 0.0), seed=0)
+    for k, u in enumerate(sticks):
+        loop.step(0.1 * k, np.array([u]))
+    w = np.mean([r.info["belief"][0] for r in loop.records[-20:]], axis=0)
+    assert w[60:71].sum() >= 0.6
+    assert abs(np.dot(w, np.arange(101)) - 65) <= 4
+
+
+def test_multidimensional_library_samples_per_dimension():
+    lib = air_library(("v_x", "v_z", "omega"), n=101)
+    pol = AdaptivePolicy()
+    loop = TeleopLoop(lib, pol, LoopConfig(change_threshold=0.0))
+    loop.reset(MotionState.steady([0.3, 0.0, 0.0], [0, 0, 1]), seed=0)
+    rng = np.random.default_rng(0)
+    for k in range(30):
+        r = loop.step(0.1 * k, np.clip([0.6, 0.0, 0.3] + rng.normal(0, 0.1, 3), -1, 1))
+    assert len(r.info["belief"]) == 3 and all(b.shape == (101,) for b in r.info["belief"])
+    prev = loop.records[-2]
+    assert r.n_candidates == int(np.prod(prev.info["n_available_next"]))
+    assert r.n_candidates < lib.size // 100  # the product of per-dimension subsamples
