@@ -81,12 +81,17 @@ def _step_index(lib, u: float) -> int:
     return int(lib.space.grids[0].nearest_index(u))
 
 
-def constant_stream(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Generator):
+def constant_stream(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Generator,
+                    record: str | None = None):
     lib = ground_library()
     target = cfg.omega / lib.space.grids[0].high
     sticks = np.clip(target + rng.normal(0.0, cfg.noise, cfg.n_inputs), -1, 1)
     pol = AdaptivePolicy(intent)
     lib, loop, times = _run(pol, sticks, cfg.seed)
+    if record is not None:
+        from mpteleop.recording import save_run
+
+        save_run(loop, record)
     centre = _step_index(lib, target)
     mass, distinct, var = [], [], []
     for r in loop.records:
@@ -163,14 +168,16 @@ def uniform_agreement(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Gen
     return res
 
 
-def run_probe(cfg: ProbeConfig | None = None, intent: IntentConfig | None = None) -> dict:
-    """All probe figures as one JSON-serialisable dict."""
+def run_probe(cfg: ProbeConfig | None = None, intent: IntentConfig | None = None,
+              record: str | None = None) -> dict:
+    """All probe figures as one JSON-serialisable dict (``record``: save the constant
+    stream's run there)."""
     cfg = cfg or ProbeConfig()
     intent = intent or IntentConfig()
     rng = np.random.default_rng(cfg.seed)
     return {
         "config": {k: getattr(cfg, k) for k in cfg.__dataclass_fields__},
-        "constant": constant_stream(cfg, intent, rng),
+        "constant": constant_stream(cfg, intent, rng, record),
         "steps": step_stream(cfg, intent, rng),
         "uniform_agreement": uniform_agreement(cfg, intent, rng),
     }
