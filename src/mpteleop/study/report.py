@@ -194,17 +194,18 @@ def _findings(scenario: str, rows: list[dict], alphas: dict, grid_step: float,
                         part += (f" and the operators, who steer by the vehicle's motion, "
                                  f"corrected more often (input frequency {_pct(f_rel)})")
                     why.append(part)
-                if math.isfinite(bstd) and math.isfinite(a_steps) and bstd > a_steps:
+                few = math.isfinite(altered) and altered < 0.25
+                if few and math.isfinite(bstd) and math.isfinite(a_steps) and bstd > a_steps:
                     why.append(
                         f"the belief ({_fmt(bstd, 1)} steps std) was wider than the "
                         f"operators' own input variation ({_fmt(a_steps, 1)} steps): a belief "
                         "wider than the stick noise leaves the available set dense around "
                         "the input and cannot filter that noise (DESIGN §10)")
-                if math.isfinite(bstd) and math.isfinite(a_steps) and bstd <= a_steps:
+                if few and math.isfinite(bstd) and math.isfinite(a_steps) and bstd <= a_steps:
                     why.append(
                         f"the belief ({_fmt(bstd, 1)} steps std) was narrower than the "
                         f"operators' input variation ({_fmt(a_steps, 1)} steps), so the "
-                        "subsampled set did constrain the commands")
+                        "subsampled set could constrain the commands, yet seldom did")
                 why.append(
                     "the steering entropy is measured on the raw stick: the simulated "
                     "operators' noise does not depend on the condition (common seeds), so "
