@@ -26,7 +26,7 @@ def _cmd_probe(args: argparse.Namespace) -> int:
     import json
     from dataclasses import replace
 
-    from mpteleop.intent import IntentConfig
+    from mpteleop.intent import IntentConfig, table3_lwpr
     from mpteleop.probe import ProbeConfig, format_probe, run_probe
 
     overrides = {}
@@ -35,7 +35,14 @@ def _cmd_probe(args: argparse.Namespace) -> int:
         if key not in IntentConfig.field_names() or key in ("lwpr", "bases"):
             raise ValueError(f"--set: unknown or unsupported intent parameter {key!r}")
         overrides[key] = None if value == "None" else type(getattr(IntentConfig(), key) or 0.0)(value)
-    intent = replace(IntentConfig(), **overrides)
+    lwpr = {
+        "library": {},
+        "table3": table3_lwpr(1.0),
+        "table3-noprune": {**table3_lwpr(1.0), "w_prune": 1.0},
+        "table3-noprune-lowpenalty": {**table3_lwpr(1.0), "w_prune": 1.0, "penalty": 1e-6},
+    }[args.lwpr]
+    bases = tuple(args.bases.split(",")) if args.bases else IntentConfig().bases
+    intent = replace(IntentConfig(), lwpr=lwpr, bases=bases, **overrides)
     cfg = ProbeConfig(seed=args.seed, noise=args.noise, omega=args.omega)
     result = run_probe(cfg, intent, record=args.record)
     if args.json:
@@ -96,6 +103,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--set", action="append", metavar="NAME=VALUE",
                    help="override an IntentConfig parameter, e.g. --set mode=global "
                    "(repeatable)")
+    p.add_argument("--lwpr", default="library",
+                   choices=("library", "table3", "table3-noprune", "table3-noprune-lowpenalty"),
+                   help="LWPR parameters: library defaults (DESIGN §8, the default), the "
+                   "paper's Table 3 with w_cutoff read as w_prune, without pruning, or "
+                   "without pruning and with the library penalty 1e-6")
+    p.add_argument("--bases", default=None,
+                   help="comma-separated bases, e.g. smoothness,orthogonality (the paper's "
+                   "hindsight bases) or action (default: time,distance,action where they apply)")
     p.add_argument("--record", default=None,
                    help="also save the constant-stream run to this .npz (for `mpteleop plot`)")
     p.set_defaults(func=_cmd_probe)
