@@ -204,6 +204,7 @@ class TrialOutcome:
             "ok": True,
             "spec": self.spec.to_dict(),
             "spec_hash": self.spec.spec_hash(),
+            "hashed": json.loads(json.dumps(self.spec.hash_payload(), default=repr)),
             "seeds": self.spec.child_seeds(),
             "metrics": _json_scalars(self.metrics),
             "result": self.result.to_dict(),
