@@ -136,3 +136,36 @@ def test_errors_before_any_trial(tmp_path, monkeypatch):
         _parser().parse_args(["study", "humanoid"])
     assert calls == []
     assert not (tmp_path / "never").exists()
+
+
+def test_interrupted_study_resumes_without_redoing_finished_trials(tmp_path, monkeypatch):
+    cfg = _small(tmp_path, conditions=("none", "lowpass", "adaptive"))
+    real = runner.execute_trial
+    done = []
+
+    def interrupt_after_two(spec, out):
+        if len(done) == 2:
+            raise KeyboardInterrupt
+        done.append(spec.trial_id)
+        return real(spec, out)
+
+    monkeypatch.setattr(runner, "execute_trial", interrupt_after_two)
+    with pytest.raises(KeyboardInterrupt):
+        run_study(cfg, progress=False)
+    assert sorted(p.stem for p in (cfg.out_dir / "trials").glob("*.json")) == sorted(done)
+    monkeypatch.setattr(runner, "execute_trial", real)
+    resumed = run_study(cfg, progress=False, report=False)
+    assert (resumed.n_run, resumed.n_skipped, len(resumed.outcomes)) == (1, 2, 3)
+
+
+def test_config_file_and_options_precedence(tmp_path):
+    from mpteleop.study.cli import config_from_args
+
+    f = tmp_path / "s.toml"
+    f.write_text('trials = 3\noperators = ["A", "C"]\nseed = 4\n')
+    args = _parser().parse_args(["study", "quadrotor", "--config", str(f), "--trials", "2",
+                                 "--out", str(tmp_path / "o")])
+    cfg = config_from_args(args)
+    assert (cfg.trials, cfg.operators, cfg.seed, cfg.out) == (2, ("A", "C"), 4, str(tmp_path / "o"))
+    quick = config_from_args(_parser().parse_args(["study", "quadrotor", "--quick"]))
+    assert quick == StudyConfig.quick()

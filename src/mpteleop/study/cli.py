@@ -2,7 +2,8 @@
 
 Wire it into the main parser with ``add_study_parser(subparsers)``; the registered
 sub-command sets ``func`` to :func:`study_command`, which returns the exit status (0: all
-trials finished, 1: some failed — they are listed in the report). Invalid names, values,
+trials finished, 1: some failed — they are listed in the report, 130: interrupted;
+run the same command again to resume). Invalid names, values,
 config files or output folders raise :class:`~mpteleop.study.config.StudyConfigError`
 (a ``ValueError``) before any trial runs.
 
@@ -146,7 +147,13 @@ def study_command(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     print(f"mpteleop study {args.family}: {cfg.n_trials} trials on {cfg.n_workers} worker(s) "
           f"-> {cfg.out_dir}", file=sys.stderr)
-    run = run_study(cfg, resume=args.resume, progress=args.progress)
+    try:
+        run = run_study(cfg, resume=args.resume, progress=args.progress)
+    except KeyboardInterrupt:
+        done = len(list((cfg.out_dir / "trials").glob("*.json")))
+        print(f"\ninterrupted: {done} trial record(s) in {cfg.out_dir / 'trials'}; run the "
+              "same command again to resume", file=sys.stderr)
+        return 130
     wall = time.perf_counter() - t0
     print(f"{len(run.outcomes)} trials finished ({run.n_run} run, {run.n_skipped} resumed), "
           f"{len(run.failures)} failed, {wall:.1f} s wall")

@@ -243,7 +243,9 @@ def _run_pending(pending: list[TrialSpec], config: StudyConfig, progress: bool,
                 n_failed = sum(not s["ok"] for s in statuses)
                 if n_failed:
                     pbar.set_postfix(failed=n_failed)
-    except BaseException:
+    except BaseException:  # interrupted (Ctrl-C) or a bug here: stop the workers now
+        for proc in list(getattr(executor, "_processes", {}).values()):
+            proc.terminate()  # trials in flight leave no record and are re-run on resume
         executor.shutdown(wait=False, cancel_futures=True)
         raise
     executor.shutdown(wait=True)
