@@ -28,7 +28,6 @@ import statistics
 import sys
 import tempfile
 import time
-from pathlib import Path
 
 
 def _profile() -> int:
@@ -55,7 +54,8 @@ def _profile() -> int:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--trials", type=int, default=5, help="trials per cell (5 = full study)")
-    ap.add_argument("--workers", type=int, default=None, help="worker processes (default: all cores)")
+    ap.add_argument("--workers", type=int, default=None,
+                    help="worker processes (default: all cores)")
     ap.add_argument("--out", default=None, help="output folder (default: a temporary one)")
     ap.add_argument("--profile", action="store_true", help="profile single trials instead")
     args = ap.parse_args(argv)

@@ -3,7 +3,6 @@
 import argparse
 import csv
 import json
-import os
 
 import pytest
 
@@ -70,7 +69,8 @@ def test_resume_skips_finished_trials(tmp_path):
     again = run_study(cfg, progress=False, report=False)
     assert (again.n_run, again.n_skipped) == (0, 6)
     assert {p: p.stat().st_mtime_ns for p in records} == mtimes
-    assert [r["steering_entropy"] for r in again.rows] == [r["steering_entropy"] for r in first.rows]
+    entropy = [r["steering_entropy"] for r in first.rows]
+    assert [r["steering_entropy"] for r in again.rows] == entropy
     # an interrupted study: one record missing, one truncated mid-write
     records[0].unlink()
     records[1].write_text('{"ok": true, "spec": ')

@@ -26,7 +26,7 @@ import json
 import math
 import os
 from collections.abc import Mapping
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
@@ -179,7 +179,8 @@ class StudyConfig:
         set_("trials", _int("trials", self.trials, 1))
         set_("seed", _int("seed", self.seed, 0))
         if self.vehicle not in VEHICLES:
-            raise StudyConfigError(f"unknown vehicle {self.vehicle!r}; valid: {', '.join(VEHICLES)}")
+            raise StudyConfigError(f"unknown vehicle {self.vehicle!r}; valid: "
+                                   f"{', '.join(VEHICLES)}")
         if self.lowpass_rate not in LOWPASS_RATES:
             raise StudyConfigError(f"unknown lowpass_rate {self.lowpass_rate!r}; valid: "
                                    f"{', '.join(LOWPASS_RATES)}")
@@ -264,7 +265,8 @@ class StudyConfig:
         try:
             text = p.read_text(encoding="utf-8")
         except OSError as exc:
-            raise StudyConfigError(f"config file {p}: cannot read it: {exc.strerror or exc}") from None
+            raise StudyConfigError(
+                f"config file {p}: cannot read it: {exc.strerror or exc}") from None
         try:
             if suffix == ".json":
                 data = json.loads(text)

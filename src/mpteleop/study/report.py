@@ -328,7 +328,8 @@ def write_report(run) -> Path:
               f"Study trial phase: {run.wall_time_s:.1f} s wall on {cfg.n_workers} workers"
               + (f" ({run.n_skipped} trials resumed, their times are from the earlier run)"
                  if run.n_skipped else "") + ".", ""]
-        L += ["| trial | status | seed | sim s | wall s | sim-s/wall-s |", "|---|---|---|---|---|---|"]
+        L += ["| trial | status | seed | sim s | wall s | sim-s/wall-s |",
+              "|---|---|---|---|---|---|"]
         for o in sorted(run.outcomes, key=lambda o: o.spec.trial_id):
             m = o.metrics
             L.append(f"| {o.spec.trial_id} | {m['status']} | {o.spec.seed} | "
@@ -345,7 +346,8 @@ def write_report(run) -> Path:
             err = str(f.get("error", "")).replace("|", "\\|").splitlines()[0][:160] if f.get(
                 "error") else ""
             L.append(f"| {tid} | {spec['seed']} | {err} | `trials/{tid}.json` |")
-        L += ["", "Each record holds the full traceback. Failed trials are run again on resume.", ""]
+        L += ["", "Each record holds the full traceback. Failed trials are run again on "
+              "resume.", ""]
     else:
         L += ["None.", ""]
     L += ["## Reproduce", "",

@@ -59,7 +59,7 @@ INPUT_RATE_HZ = 10.0
 #: Controller rate of the quadrotor, Hz.
 CONTROL_RATE_HZ = 100.0
 #: Version of the per-trial record format (part of the spec hash).
-RECORD_VERSION = 2
+RECORD_VERSION = 3
 
 
 def intent_config_for(scenario):
@@ -126,7 +126,8 @@ class TrialSpec:
 
     def __post_init__(self) -> None:
         if self.condition not in CONDITIONS:
-            raise ValueError(f"unknown condition {self.condition!r}; valid: {', '.join(CONDITIONS)}")
+            raise ValueError(f"unknown condition {self.condition!r}; valid: "
+                             f"{', '.join(CONDITIONS)}")
         if self.vehicle not in VEHICLES:
             raise ValueError(f"unknown vehicle {self.vehicle!r}; valid: {', '.join(VEHICLES)}")
         if self.lowpass_rate not in LOWPASS_RATES:
@@ -187,8 +188,8 @@ class TrialOutcome:
         ``input_stick`` (the stick at the event), ``belief_mean``/``belief_std`` (stick
         units) of the belief predicted *for* that input (NaN for the first and outside
         the adaptive condition), ``direct_index`` (grid index nearest to the input),
-        ``executed_index`` (grid index executed), ``previous_index`` (executed before the
-        input; −1 at the first).
+        ``executed_index`` (grid index executed), ``previous_index`` (executing just
+        before the input; −1 for the initial state or the stop primitive).
     metrics : dict
         Flat row: spec fields, seeds, :func:`~mpteleop.metrics.summarize` without α
         (path distance, input rate, subsample size), completion, tracking, assistance
@@ -327,7 +328,6 @@ def run_trial(spec: TrialSpec) -> TrialOutcome:
 
     ts, pos, yaw, ref = [], [], [], []
     ev_stick, ev_mean, ev_std, ev_direct, ev_exec, ev_prev = [], [], [], [], [], []
-    executed_prev = -1  # grid index executed before the input (−1: none yet)
     last_mean = last_std = math.nan
     status = TrialStatus.TIMEOUT
     t_end = 0.0
@@ -335,6 +335,7 @@ def run_trial(spec: TrialSpec) -> TrialOutcome:
     for k in range(max_ticks):
         t = start.t + k * tick
         reading = operator.act(t, vstate)
+        before = loop.index  # library index executing until this tick (< 0: initial/stop)
         rec = loop.step(t, reading, vstate)
         ts.append(t)
         pos.append(vstate.position)
@@ -345,8 +346,7 @@ def run_trial(spec: TrialSpec) -> TrialOutcome:
             ev_stick.append(float(rec.stick[0]))
             ev_direct.append(direct)
             ev_exec.append(executed)
-            ev_prev.append(executed_prev)
-            executed_prev = executed
+            ev_prev.append(int(space.unravel(before)[0][0]) if before >= 0 else -1)
             ev_mean.append(last_mean)
             ev_std.append(last_std)
             if "belief_mean" in rec.info:
