@@ -37,3 +37,7 @@ def raising_operator(scenario):
 
 def noise_operator(scenario):
     return NoiseOperator()
+
+
+def broken_factory(scenario):
+    raise RuntimeError("cannot build this operator")

@@ -115,6 +115,9 @@ def test_errors_before_any_trial(tmp_path, monkeypatch):
     blocker.write_text("not a folder")
     with pytest.raises(StudyConfigError, match="not writable"):
         run_study(_small(tmp_path, out=str(blocker / "sub")), progress=False)
+    with pytest.raises(StudyConfigError, match="cannot build this operator"):
+        run_study(_small(tmp_path, operators=("_study_hooks:broken_factory",),
+                         out=str(tmp_path / "never")), progress=False)
     bad_config = tmp_path / "bad.json"
     bad_config.write_text('{"trials": 1, "speed": 3}')
     cases = [

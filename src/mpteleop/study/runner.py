@@ -41,6 +41,7 @@ __all__ = [
     "collect_rows",
     "load_record",
     "plan_trials",
+    "preflight",
     "replay_trial",
     "run_study",
     "trial_path",
@@ -87,6 +88,34 @@ def check_output_dir(path: str | os.PathLike) -> Path:
         raise StudyConfigError(
             f"output folder {str(p)!r} is not writable: {exc.strerror or exc}") from None
     return p
+
+
+def preflight(config: StudyConfig) -> None:
+    """Checks that need more than the config's own values, run before any trial.
+
+    The quadrotor vehicle needs RotorPy; every operator must be constructible for every
+    scenario (a plug-in factory that raises is reported here, not once per trial).
+
+    Raises
+    ------
+    StudyConfigError
+    """
+    import importlib.util
+
+    from mpteleop.scenarios import get_scenario
+    from mpteleop.study.trial import _build_operator
+
+    if config.vehicle == "quadrotor" and importlib.util.find_spec("rotorpy") is None:
+        raise StudyConfigError("vehicle 'quadrotor' needs RotorPy (pip install "
+                               "'mpteleop[quadrotor]'), or use vehicle 'kinematic'")
+    for sc in config.scenarios:
+        for op in config.operators:
+            spec = TrialSpec(sc, op, "none", 0, 0)
+            try:
+                _build_operator(spec, get_scenario(sc))
+            except Exception as exc:  # noqa: BLE001
+                raise StudyConfigError(f"operator {op!r} cannot be built for scenario "
+                                       f"{sc!r}: {type(exc).__name__}: {exc}") from None
 
 
 def trial_path(out: str | os.PathLike, spec: TrialSpec) -> Path:
@@ -347,6 +376,7 @@ def run_study(config: StudyConfig, *, resume: bool = True, progress: bool = True
     StudyConfigError
         If the output folder is not writable (before any trial runs).
     """
+    preflight(config)
     out = check_output_dir(config.out_dir)
     plan = plan_trials(config)
     hashes = {s.trial_id: s.spec_hash() for s in plan}
