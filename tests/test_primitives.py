@@ -120,7 +120,8 @@ def _bounds_ok(cmd, lib):
 )
 def test_concatenation_snap_continuous_and_bounded(steps, tau):
     """Random inputs at random switch times: derivatives up to snap continuous (1e-9
-    relative at the switch), commanded velocities within the library bounds."""
+    relative at the switch, plus the rounding of the switch time, which the k-th
+    derivative amplifies by 1/τ^k: 1e-12/τ⁴), commanded velocities within the bounds."""
     lib = ForwardArcLibrary(
         table4_space("v_x", "v_z", "omega", n=5), "air", config=LibraryConfig(1.0, tau)
     )
@@ -134,7 +135,8 @@ def test_concatenation_snap_continuous_and_bounded(steps, tau):
         right = evaluate(new, None, np.array([0.0]), tau)
         for key in KEYS + ("yaw", "yaw_dot", "yaw_ddot"):
             scale = 1.0 + np.abs(left[key]).max()
-            assert np.abs(left[key] - right[key]).max() <= 1e-9 * scale, key
+            tol = 1e-9 * scale + 1e-12 / tau**4
+            assert np.abs(left[key] - right[key]).max() <= tol, key
         t = t_new
     times = np.linspace(0, t + 1.0, 400)
     out = traj.sample(times)

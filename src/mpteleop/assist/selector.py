@@ -36,6 +36,21 @@ def select_in_set(space: ActionSpace, stick: np.ndarray, candidates: np.ndarray)
     return int(cand[np.argmin(dist2)])
 
 
+def _nearest_on_grid(grid, u: float) -> int:
+    """``argmin |grid − u|`` over the whole grid (lowest index on ties), computed from the
+    arithmetic estimate and its two neighbours: distances along a sorted grid are
+    unimodal, so the minimum is within one index of the estimate."""
+    vals = grid.normalized_values
+    guess = int(grid.nearest_index(u))
+    best, best_d = guess, abs(vals[guess] - u)
+    for j in (guess - 1, guess + 1):
+        if 0 <= j < grid.n:
+            dj = abs(vals[j] - u)
+            if dj < best_d or (dj == best_d and j < best):
+                best, best_d = j, dj
+    return best
+
+
 def select_per_axis(
     space: ActionSpace, stick: np.ndarray, candidates: Sequence[np.ndarray] | None = None
 ) -> int:
@@ -48,7 +63,7 @@ def select_per_axis(
     multi = np.empty(space.ndim, dtype=np.intp)
     for d, grid in enumerate(space.grids):
         if candidates is None or candidates[d] is None:
-            multi[d] = np.argmin(np.abs(grid.normalized_values - stick[d]))
+            multi[d] = _nearest_on_grid(grid, float(stick[d]))
             continue
         else:
             idx = np.unique(np.asarray(candidates[d], dtype=np.intp))

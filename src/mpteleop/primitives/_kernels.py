@@ -85,8 +85,8 @@ def evaluate_kernel(pos0, yaw0, base, ages, pdel, deltas, r_sorted, breaks, tau,
                     gl_x, gl_w, gs_x, gs_w, out_x, out_d, out_yaw, out_w, out_cmd):
     """Fill outputs for K candidates (``deltas`` (K, 3)) at sorted times ``r_sorted`` (M,).
 
-    ``breaks`` (B,) sorted positive relative times where a transition ends; the last one is
-    the end of all blending. ``out_d`` (4, K, M, 3) receives velocity … snap,
+    ``breaks`` (B,) relative times where a transition ends, in any order except that the
+    last one must be the largest (the end of all blending); values ≤ 0 are ignored. ``out_d`` (4, K, M, 3) receives velocity … snap,
     ``out_w`` (K, M, 2) yaw rate and yaw acceleration. Pieces shorter than τ/8 use the
     short Gauss–Legendre rule ``gs_*``, longer ones ``gl_*``.
     """
@@ -221,3 +221,58 @@ def empty_outputs(k_count: int, m_count: int):
         np.empty((k_count, m_count, 2)),
         np.empty((k_count, m_count, 3)),
     )
+
+
+@njit(cache=True)
+def advance_kernel(t0, pos0, yaw0, command, pending, dt, tau, new_command, switch,
+                   gl_x, gl_w, gs_x, gs_w):
+    """The anchor ``dt`` later, optionally switching to ``new_command`` (3,) there.
+
+    Returns (position (3,), yaw, command (3,), pending (P', 4)); see
+    :func:`mpteleop.primitives.kinematics.advance`.
+    """
+    n_p = pending.shape[0]
+    base = command.copy()
+    ages = np.empty(n_p)
+    pdel = np.empty((n_p, 3))
+    breaks = np.empty(n_p + 1)
+    for p in range(n_p):
+        ages[p] = t0 - pending[p, 0]
+        for c in range(3):
+            pdel[p, c] = pending[p, 1 + c]
+            base[c] -= pending[p, 1 + c]
+        breaks[p] = tau - ages[p]
+    breaks[n_p] = tau
+    r = np.array([dt])
+    no_switch = np.zeros((1, 3))
+    x = np.empty((1, 1, 3))
+    d = np.empty((4, 1, 1, 3))
+    yaw = np.empty((1, 1))
+    w = np.empty((1, 1, 2))
+    cmd = np.empty((1, 1, 3))
+    evaluate_kernel(pos0, yaw0, base, ages, pdel, no_switch, r, breaks, tau, 0,
+                    gl_x, gl_w, gs_x, gs_w, x, d, yaw, w, cmd)
+    t_new = t0 + dt
+    keep = 0
+    for p in range(n_p):
+        if pending[p, 0] > t_new - tau:
+            keep += 1
+    add = False
+    if switch:
+        for c in range(3):
+            if new_command[c] != command[c]:
+                add = True
+    out = np.empty((keep + (1 if add else 0), 4))
+    j = 0
+    for p in range(n_p):
+        if pending[p, 0] > t_new - tau:
+            out[j] = pending[p]
+            j += 1
+    new_cmd = command.copy()
+    if switch:
+        if add:
+            out[j, 0] = t_new
+            for c in range(3):
+                out[j, 1 + c] = new_command[c] - command[c]
+        new_cmd = new_command.copy()
+    return x[0, 0].copy(), yaw[0, 0], new_cmd, out
