@@ -165,10 +165,14 @@ def _findings(scenario: str, rows: list[dict], alphas: dict, grid_step: float,
                 f"{_fmt(bstd, 1)} grid steps, against the operators' input prediction "
                 f"error α (90th percentile, `none` trials) of {_fmt(a_steps, 1)} grid steps.")
             hold = _mean(r.get("assist_holdback_fraction") for r in ad)
+            first = [bool(r["first_input_altered"]) for r in ad if "first_input_altered" in r]
             out.append(
                 f"- Of the inputs the policy overrode, {_fmt(100 * hold, 1)} % were moved "
                 "towards the previously executed primitive (the available set lagged the "
-                "operator's change of command).")
+                "operator's change of command)."
+                + (f" The very first input (belief still uniform, K draws with replacement) "
+                   f"was overridden in {sum(first)} of {len(first)} adaptive trials."
+                   if first else ""))
             pd = paired_difference(good, "steering_entropy", "adaptive")
             if pd["verdict"] != "lower":
                 rel = {m: condition_table(good, m)[-1]["relative_change"]

@@ -59,7 +59,7 @@ INPUT_RATE_HZ = 10.0
 #: Controller rate of the quadrotor, Hz.
 CONTROL_RATE_HZ = 100.0
 #: Version of the per-trial record format (part of the spec hash).
-RECORD_VERSION = 3
+RECORD_VERSION = 4
 
 
 def intent_config_for(scenario):
@@ -454,6 +454,7 @@ def trial_metrics(spec: TrialSpec, result: TrialResult, scenario, library_size: 
     off = e - d
     row["assist_altered_fraction"] = float(np.mean(off != 0)) if off.size else math.nan
     row["assist_offset_mean_steps"] = float(np.mean(np.abs(off))) if off.size else math.nan
+    row["first_input_altered"] = bool(off.size and off[0] != 0)
     # overrides that lie on the side of the previous action: the set lagged the input
     altered = (off != 0) & (prev >= 0)
     toward = np.sign(off) == np.sign(prev - d)
