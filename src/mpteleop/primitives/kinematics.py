@@ -200,6 +200,117 @@ def _evaluate_unchecked(state, deltas, r, tau, order):
 _NO_SWITCH = np.zeros((1, 3))
 
 
+def evaluate_reference(
+    state: MotionState,
+    deltas: np.ndarray | None,
+    r: np.ndarray,
+    tau: float,
+    order: int = 4,
+) -> dict[str, np.ndarray]:
+    """Pure-NumPy reference of :func:`evaluate` (same contract; slower: it is the
+    independent check of the numba kernel in the tests)."""
+    deltas, r = _validate(state, deltas, r, tau)
+    if not 0 <= order <= 4:
+        raise ValueError(f"order must be in 0..4, got {order}")
+    n_deriv = max(order, 3)  # snap needs channel derivatives up to 3
+    shared = _channel_terms(state, r, tau, n_deriv)  # (D, M, 3)
+    step = np.stack([smoothstep(r / tau, k) / tau**k for k in range(n_deriv + 1)])  # (D, M)
+    chan = shared[:, None] + step[:, None, :, None] * deltas[None, :, None, :]  # (D,K,M,3)
+
+    integ = _channel_integral(state, r, tau)[None] + (tau * smoothstep_integral(r / tau))[
+        None, :, None
+    ] * deltas[:, None, :]  # (K, M, 3)
+    yaw = state.yaw + integ[..., 1]
+    height = state.position[2] + integ[..., 2]
+    planar = _planar_position(state, deltas, r, tau)
+
+    k_count, m_count = deltas.shape[0], r.shape[0]
+    out: dict[str, np.ndarray] = {}
+    x = np.empty((k_count, m_count, 3))
+    x[..., 0], x[..., 1], x[..., 2] = planar.real, planar.imag, height
+    out["x"] = x
+    out["yaw"] = yaw
+    out["command"] = chan[0]
+    if order >= 1:
+        v, w, vz = (chan[:, ..., i] for i in range(3))  # each (D, K, M)
+        heading = np.exp(1j * yaw)
+        amps = [
+            v[0],
+            v[1] + 1j * v[0] * w[0],
+            (v[2] - v[0] * w[0] ** 2) + 1j * (2 * v[1] * w[0] + v[0] * w[1]),
+            (v[3] - 3 * v[1] * w[0] ** 2 - 3 * v[0] * w[0] * w[1])
+            + 1j * (3 * v[2] * w[0] + 3 * v[1] * w[1] + v[0] * w[2] - v[0] * w[0] ** 3),
+        ]
+        for k, key in enumerate(("x_dot", "x_ddot", "x_dddot", "x_ddddot")[:order]):
+            d = amps[k] * heading
+            arr = np.empty((k_count, m_count, 3))
+            arr[..., 0], arr[..., 1], arr[..., 2] = d.real, d.imag, vz[k]
+            out[key] = arr
+        out["yaw_dot"] = w[0]
+        if order >= 2:
+            out["yaw_ddot"] = w[1]
+    return out
+
+
+def _arc_displacement(v: np.ndarray, w: np.ndarray, yaw0: np.ndarray, d: np.ndarray):
+    """Complex planar displacement of the constant arc (v, ω) over duration d from yaw0.
+
+    ``v d e^{i(θ0 + ωd/2)} sinc(ωd/2π)``: exact, and exactly the straight line at ω = 0.
+    """
+    half = 0.5 * w * d
+    return v * d * np.exp(1j * (yaw0 + half)) * np.sinc(half / np.pi)
+
+
+def _planar_position(state: MotionState, deltas: np.ndarray, r: np.ndarray, tau: float):
+    """Complex planar position (K, M) at relative times r."""
+    ages = state.t - state.pending[:, 0]
+    breaks = np.unique(np.concatenate([tau - ages, [tau]]))
+    breaks = breaks[breaks > 0]
+    r_end = float(breaks[-1])
+    z0 = complex(state.position[0], state.position[1])
+    k_count = deltas.shape[0]
+
+    # Quadrature targets: the times inside the transition window, plus its end.
+    inside = r <= r_end
+    r_q = np.concatenate([r[inside], [r_end]])
+    edges = np.concatenate([[0.0], breaks])
+    lo = edges[:-1]  # (S,)
+    hi = np.clip(r_q[:, None], lo[None, :], edges[1:][None, :])  # (Q, S)
+    half = 0.5 * (hi - lo[None, :])
+    nodes = (lo[None, :] + half)[..., None] + half[..., None] * _GL_X  # (Q, S, G)
+    weights = half[..., None] * _GL_W
+
+    shared_v = _channel_terms(state, nodes, tau, 0)[0]  # (Q, S, G, 3)
+    step = smoothstep(nodes / tau)  # (Q, S, G)
+    v = shared_v[None, ..., 0] + step[None] * deltas[:, 0, None, None, None]
+    integ_w = _channel_integral(state, nodes, tau)[..., 1]  # (Q, S, G)
+    yaw = (
+        state.yaw
+        + integ_w[None]
+        + (tau * smoothstep_integral(nodes / tau))[None] * deltas[:, 1, None, None, None]
+    )
+    z_q = z0 + np.sum(v * np.exp(1j * yaw) * weights[None], axis=(2, 3))  # (K, Q)
+
+    out = np.empty((k_count, r.shape[0]), dtype=complex)
+    out[:, inside] = z_q[:, :-1]
+    if np.any(~inside):
+        z_end = z_q[:, -1:]
+        end = evaluate_channels_at(state, deltas, np.array([r_end]), tau)  # (K, 1, 3)
+        yaw_end = state.yaw + (
+            _channel_integral(state, np.array([r_end]), tau)[None, :, 1]
+            + tau * smoothstep_integral(r_end / tau) * deltas[:, 1, None]
+        )
+        d = r[~inside][None, :] - r_end
+        out[:, ~inside] = z_end + _arc_displacement(end[..., 0], end[..., 1], yaw_end, d)
+    return out
+
+
+def evaluate_channels_at(state: MotionState, deltas: np.ndarray, r: np.ndarray, tau: float):
+    """Blended channel values (K, M, 3) of K candidate switches at relative times r."""
+    shared = _channel_terms(state, r, tau, 0)[0]
+    return shared[None] + smoothstep(r / tau)[None, :, None] * deltas[:, None, :]
+
+
 def advance(state: MotionState, dt: float, tau: float, new_command=None) -> MotionState:
     """The anchor ``dt`` s later, optionally switching there to ``new_command`` (3,).
 
