@@ -86,3 +86,11 @@ def test_file_errors(tmp_path):
     bad_value.write_text("trials = -1\n")
     with pytest.raises(StudyConfigError, match="v.toml.*trials"):
         StudyConfig.from_file(bad_value)
+
+
+def test_every_field_is_documented():
+    import dataclasses
+
+    doc = StudyConfig.__doc__
+    for f in dataclasses.fields(StudyConfig):
+        assert f"{f.name} :" in doc, f.name

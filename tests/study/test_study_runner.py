@@ -38,8 +38,12 @@ def test_every_option_is_documented():
 
 
 def test_quick_study_end_to_end(tmp_path):
+    import time
+
     out = tmp_path / "quick"
+    t0 = time.perf_counter()
     assert _main(["study", "quadrotor", "--quick", "--out", str(out), "--no-progress"]) == 0
+    assert time.perf_counter() - t0 < 30.0  # the --quick budget, report included
     report = (out / "report.md").read_text()
     for needle in ("## Scenario: racetrack", "## Scenario: lemniscate", "### Findings",
                    "sim-s/wall-s", "adaptive vs none"):
