@@ -253,7 +253,7 @@ def draw_subsample(outcomes, library_size: int, out: Path, title: str = "") -> P
                 label=f"operator {o.spec.operator}, trial {o.spec.trial}")
     ax.axhline(library_size, color="k", ls=":", lw=0.8, label=f"library N = {library_size}")
     ax.set_xlabel("time [s]")
-    ax.set_ylabel("primitives offered |Γ̄|")
+    ax.set_ylabel("primitives offered per input")
     ax.set_ylim(0, library_size * 1.08)
     ax.legend(fontsize=8)
     ax.set_title(title or "Subsampled set size at each input")
