@@ -220,6 +220,34 @@ def _findings(scenario: str, rows: list[dict], alphas: dict, grid_step: float,
     return out
 
 
+def _summary_table(rows: list[dict], scenarios: Sequence[str],
+                   conditions: list[str]) -> list[str]:
+    """Pooled mean ± std per scenario, metric and condition, with the change against none."""
+    head = ["scenario", "metric"] + [
+        c if c == "none" or "none" not in conditions else f"{c} (vs none)" for c in conditions]
+    L = ["## Summary (all operators pooled, mean ± std over trials)", "",
+         "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for sc in scenarios:
+        good = [r for r in rows if r.get("scenario") == sc and r.get("status") != "error"]
+        if not good:
+            continue
+        for key, label, prec in (("steering_entropy", "steering entropy", 3),
+                                 ("input_rate_hz", "input frequency [1/s]", 2),
+                                 ("path_distance_mean_m", "mean distance to path [m]", 3)):
+            cells = [sc, label]
+            for c in conditions:
+                t = condition_table(good, key, treatment=c, overall=True)[-1]
+                m, sd, n = t.get(f"{c}_mean", math.nan), t.get(f"{c}_std", math.nan), t.get(
+                    f"{c}_n", 0)
+                cell = f"{_fmt(m, prec)} ± {_fmt(sd, prec)}" if n else "–"
+                if c != "none" and "none" in conditions and n:
+                    cell += f" ({_pct(t['relative_change'])})"
+                cells.append(cell)
+            L.append("| " + " | ".join(cells) + " |")
+    return L + ["", "Per-operator tables, figures and the generated findings follow per "
+                "scenario.", ""]
+
+
 def write_report(run) -> Path:
     """Write ``report.md`` and ``figures/*.png`` for a :class:`~mpteleop.study.runner.StudyRun`.
 
@@ -271,6 +299,7 @@ def write_report(run) -> Path:
         L += [f"> Shortened trials (max duration {cfg.max_duration:g} s): a smoke "
               "configuration, not the study's numbers.", ""]
 
+    L += _summary_table(run.rows, cfg.scenarios, conditions)
     for sc_name in cfg.scenarios:
         sc = get_scenario(sc_name)
         lib = build_library(sc)
