@@ -5,6 +5,7 @@ Streams (stick units, one input per 0.1 s, on the 101-value ω library at v = 0.
 * **constant**: ``u = ω*/ω_max + N(0, σ²)`` for ``n_inputs`` inputs;
 * **steps**: the intent jumps across the range (every ordered pair of ``levels``), each
   level held ``hold`` inputs with noise ``step_noise``;
+* **ramp**: the intent follows a sine (continuous change, as on a figure eight);
 * **uniform**: the belief forced uniform (K = N, and K large) to compare with ``direct``.
 
 Figures: belief mass within ±5 grid steps of the intent over time, distinct subsample
@@ -44,7 +45,9 @@ class ProbeConfig:
     hold : int, default=30
         Inputs each level is held.
     step_noise : float, default=0.05
-        Stick noise while holding a level, stick units.
+        Stick noise while holding a level (and on the ramp), stick units.
+    ramp_amplitude, ramp_period : float, default=0.5, 6.0
+        Sine intent of the ramp stream: stick units, s.
     seed : int, default=0
     """
 
@@ -54,6 +57,8 @@ class ProbeConfig:
     levels: tuple[float, ...] = (-0.9, -0.45, 0.0, 0.45, 0.9)
     hold: int = 30
     step_noise: float = 0.05
+    ramp_amplitude: float = 0.5
+    ramp_period: float = 6.0
     seed: int = 0
 
     def __post_init__(self) -> None:
@@ -157,8 +162,31 @@ def step_stream(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Generator
             "n_never": sum(r is None for r in ret), "grid_step": grid.normalized_step}
 
 
+def ramp_stream(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Generator):
+    """A continuously changing intent (a sine of amplitude ``ramp_amplitude`` stick units
+    and period ``ramp_period`` s, like steering through a figure eight) with noise
+    ``step_noise``: RMS error of the executed action to the intent, and its lag, for the
+    adaptive policy and for ``direct``."""
+    n = int(round(3 * cfg.ramp_period / 0.1))
+    k = np.arange(n)
+    intent_u = cfg.ramp_amplitude * np.sin(2 * np.pi * 0.1 * k / cfg.ramp_period)
+    sticks = np.clip(intent_u + rng.normal(0, cfg.step_noise, n), -1, 1)
+    out = {}
+    for label, policy in (("adaptive", AdaptivePolicy(intent)), ("direct", DirectPolicy())):
+        lib, loop, _ = _run(policy, sticks, cfg.seed)
+        executed = lib.space.normalized(np.array([r.index for r in loop.records]))[:, 0]
+        err = (executed - intent_u) / lib.space.grids[0].normalized_step
+        lags = range(0, 11)
+        corr = [np.dot(executed[lag:], intent_u[: n - lag]) for lag in lags]
+        out[label] = {
+            "rms_error_steps": float(np.sqrt(np.mean(err**2))),
+            "lag_s": 0.1 * int(np.argmax(corr)),
+        }
+    return out
+
+
 def uniform_agreement(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Generator):
-    sticks = rng.uniform(-1, 1, 200)
+    sticks = rng.uniform(-1, 1, 1000)
     res = {}
     for label, k in (("K=N", None), ("K=20N", 20 * 101)):
         flat = replace(intent, prior_uniform=1.0, belief_floor=1.0, n_samples=k)
@@ -179,6 +207,7 @@ def run_probe(cfg: ProbeConfig | None = None, intent: IntentConfig | None = None
         "config": {k: getattr(cfg, k) for k in cfg.__dataclass_fields__},
         "constant": constant_stream(cfg, intent, rng, record),
         "steps": step_stream(cfg, intent, rng),
+        "ramp": ramp_stream(cfg, intent, rng),
         "uniform_agreement": uniform_agreement(cfg, intent, rng),
     }
 
@@ -210,6 +239,11 @@ def format_probe(res: dict) -> str:
     for st in s["steps"]:
         lines.append(f"    {st['from']:+.2f} → {st['to']:+.2f} : {st['retention_s']} s,"
                      f" mean error after 1 s {st['mean_error_after_s']:.1f} steps")
+    r = res["ramp"]
+    lines.append("continuously changing intent (sine)")
+    for label in ("adaptive", "direct"):
+        lines.append(f"  {label:9s} RMS error to intent (steps) / lag : "
+                     f"{r[label]['rms_error_steps']:.2f} / {r[label]['lag_s']:.1f} s")
     lines.append("uniform belief, agreement with direct        : "
                  + ", ".join(f"{k} {v:.2f}" for k, v in u.items()))
     return "\n".join(lines)

@@ -11,6 +11,8 @@ At each new input u_t:
 5. **subsample**: K draws with replacement per dimension; Γ̄_{t+1} is the product of the
    distinct draws (a 101³ library costs 3 × 101 evaluations, not 10⁶).
 
+Before the first input there is no evidence, so Γ̄_1 is the whole library.
+
 No new input: nothing changes (a_{t+1} = a_t, Γ̄_{t+1} = Γ̄_t) — unless the operator holds
 the stick more than ``held_input_steps`` grid steps away from the executed action, which
 counts as a repeated input at each tick (see :class:`~mpteleop.intent.IntentConfig`).
@@ -70,7 +72,9 @@ class AdaptivePolicy:
             active_bases(cfg.bases, g.name == "v_x", self.reference_path is not None)
             for g in library.space.grids
         ]
-        self.available = [self._draw(d.w) for d in self.dims]
+        # no evidence yet: the whole library is available for the first input (drawing K
+        # from the uniform belief would refuse ≈37 % of the grid to the very first input)
+        self.available = [np.arange(g.n) for g in library.space.grids]
         self._actions: deque[np.ndarray] = deque(maxlen=cfg.window + 1)
         self._points: deque[np.ndarray] = deque(maxlen=cfg.window + 1)
         self._last_multi: np.ndarray | None = None
