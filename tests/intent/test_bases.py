@@ -63,3 +63,17 @@ def test_bases_never_nan(xs):
     o = bases.orthogonality(p[0], p[1], p[2:])
     assert np.all(np.isfinite(o)) and np.all(o >= 0)
     assert np.all((bases.bounded(o) >= 0) & (bases.bounded(o) < 1))
+
+
+def test_feature_matrix_scales_and_clips():
+    from mpteleop.intent import CandidateGeometry, IntentConfig, feature_matrix
+
+    cfg = IntentConfig()
+    acts = np.linspace(-1, 1, 5)
+    geo = CandidateGeometry(acts, np.zeros((5, 3)) + [1.0, 0, 0], np.full(5, 0.5))
+    x = feature_matrix(("action", "change", "smoothness"), cfg, np.array([0.0, 0.5]),
+                       np.array([[0.0, 0, 0], [0.5, 0, 0]]), geo)
+    assert np.allclose(x[:, 0], (acts + 1) / cfg.smoothness_scale)
+    assert np.allclose(x[:, 1], np.clip((acts - 0.5 + 2) / cfg.smoothness_scale, 0, 10))
+    assert np.allclose(x[:, 2], np.abs(acts - 0.5) / cfg.smoothness_scale)
+    assert x.max() <= cfg.feature_clip and x.min() >= 0

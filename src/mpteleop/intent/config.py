@@ -154,7 +154,7 @@ class IntentConfig:
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and 0.0 <= v <= 1.0):
                 raise ValueError(f"{name} must be in [0, 1], got {v!r}")
-        known = ("smoothness", "orthogonality", "time", "distance", "action")
+        known = ("smoothness", "orthogonality", "time", "distance", "action", "change")
         bad = [b for b in self.bases if b not in known]
         if bad or not self.bases:
             raise ValueError(f"bases must be a non-empty subset of {known}, got {self.bases!r}")

@@ -14,7 +14,7 @@ import numpy as np
 from mpteleop.intent import bases
 from mpteleop.intent.config import IntentConfig
 
-BASIS_NAMES = ("smoothness", "orthogonality", "time", "distance", "action")
+BASIS_NAMES = ("smoothness", "orthogonality", "time", "distance", "action", "change")
 
 
 @dataclass(frozen=True)
@@ -101,6 +101,8 @@ def feature_matrix(
         elif name == "orthogonality":
             raw = bases.orthogonality(history_points[0], history_points[-1], geometry.end_points)
             col = bases.bounded(raw) / config.orthogonality_scale
+        elif name == "change":
+            col = (np.asarray(geometry.actions, dtype=float) - last + 2.0) / config.smoothness_scale
         elif name == "action":
             col = (np.asarray(geometry.actions, dtype=float) + 1.0) / config.smoothness_scale
         elif name == "time":

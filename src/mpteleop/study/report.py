@@ -170,7 +170,7 @@ def _findings(scenario: str, rows: list[dict], alphas: dict, grid_step: float,
                 f"- Of the inputs the policy overrode, {_fmt(100 * hold, 1)} % were moved "
                 "towards the previously executed primitive (the available set lagged the "
                 "operator's change of command)."
-                + (f" The very first input (belief still uniform, K draws with replacement) "
+                + (f" The very first input (no evidence yet) "
                    f"was overridden in {sum(first)} of {len(first)} adaptive trials."
                    if first else ""))
             pd = paired_difference(good, "steering_entropy", "adaptive")
