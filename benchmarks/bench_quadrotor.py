@@ -140,8 +140,8 @@ def main(argv: list[str] | None = None) -> int:
     worst = max(float(np.max(np.linalg.norm(r[2] - ref_final, axis=1))) for r in results)
     base = sim_s / results[0][1]
     print()
-    print(f"| path | sim s / wall s | ratio to RotorPy loop | µs per 10 ms step |")
-    print(f"|---|---:|---:|---:|")
+    print("| path | sim s / wall s | ratio to RotorPy loop | µs per 10 ms step |")
+    print("|---|---:|---:|---:|")
     for name, wall, _ in results:
         speed = sim_s / wall
         print(f"| {name} | {speed:8.1f} | {speed / base:6.1f}× | {wall / n * 1e6:8.1f} |")

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from mpteleop.figures.primitives import _pyplot
+from mpteleop.figures.primitives import _pyplot, save_figure
 
 
 def draw_belief(run: dict, times: list[float], out: Path, dim: int = 0) -> Path:
@@ -31,12 +31,7 @@ def draw_belief(run: dict, times: list[float], out: Path, dim: int = 0) -> Path:
         ax.set_xlabel(str(run["names"][dim]))
         ax.set_ylabel("belief w")
         ax.legend(fontsize=7)
-    fig.tight_layout()
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
-    return out
+    return save_figure(fig, out)
 
 
 def draw_subsample(run: dict, out: Path) -> Path:
@@ -49,9 +44,4 @@ def draw_subsample(run: dict, out: Path) -> Path:
     ax.set_xlabel("t [s]")
     ax.set_ylabel("subsample size |Γ̄|")
     ax.set_title("subsampled primitives over time")
-    fig.tight_layout()
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
-    return out
+    return save_figure(fig, out)

@@ -20,6 +20,18 @@ def _pyplot():
     return plt
 
 
+def save_figure(fig, out: Path) -> Path:
+    """Lay out, write ``fig`` to the PNG ``out`` (folders created) and close it."""
+    import matplotlib.pyplot as plt
+
+    fig.tight_layout()
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out
+
+
 def concatenated_trajectory(
     library: ForwardArcLibrary, stick_sequence: np.ndarray, period: float
 ) -> tuple[Trajectory, list[np.ndarray]]:
@@ -88,9 +100,4 @@ def draw_primitives_figure(out: Path, n: int = 21, steps: int = 4, seed: int = 0
     ax.set_aspect("equal")
     ax.legend(loc="best", fontsize=8)
 
-    fig.tight_layout()
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
-    return out
+    return save_figure(fig, out)

@@ -213,6 +213,18 @@ def arcs_kernel(pos0, yaw0, commands, times, order, out_x, out_d, out_yaw, out_w
                 out_w[k, m, 1] = 0.0
 
 
+def flat_dict(x, d, yaw, w, command, order: int) -> dict:
+    """Kernel outputs → the flat-output dict (RotorPy key names) up to derivative ``order``."""
+    out = {"x": x, "yaw": yaw, "command": command}
+    for j, key in enumerate(("x_dot", "x_ddot", "x_dddot", "x_ddddot")[:order]):
+        out[key] = d[j]
+    if order >= 1:
+        out["yaw_dot"] = w[..., 0]
+    if order >= 2:
+        out["yaw_ddot"] = w[..., 1]
+    return out
+
+
 def empty_outputs(k_count: int, m_count: int):
     return (
         np.empty((k_count, m_count, 3)),

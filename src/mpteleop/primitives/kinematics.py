@@ -25,7 +25,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from mpteleop.primitives._kernels import advance_kernel, empty_outputs, evaluate_kernel
+from mpteleop.primitives._kernels import (
+    advance_kernel,
+    empty_outputs,
+    evaluate_kernel,
+    flat_dict,
+)
 from mpteleop.primitives.smoothstep import smoothstep, smoothstep_integral
 
 #: Gauss–Legendre nodes per transition piece; 16 nodes integrate the pieces (θ polynomial
@@ -183,13 +188,7 @@ def _evaluate_unchecked(state, deltas, r, tau, order):
     evaluate_kernel(state.position, state.yaw, base, ages, np.ascontiguousarray(pending[:, 1:]),
                     deltas, r, breaks, tau, order, _GL_X, _GL_W, _GS_X, _GS_W,
                     x, d, yaw, w, cmd)
-    out = {"x": x, "yaw": yaw, "command": cmd}
-    for j, key in enumerate(("x_dot", "x_ddot", "x_dddot", "x_ddddot")[:order]):
-        out[key] = d[j]
-    if order >= 1:
-        out["yaw_dot"] = w[..., 0]
-    if order >= 2:
-        out["yaw_ddot"] = w[..., 1]
+    out = flat_dict(x, d, yaw, w, cmd, order)
     if sort is not None:
         inv = np.empty_like(sort)
         inv[sort] = np.arange(sort.size)

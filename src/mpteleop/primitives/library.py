@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from mpteleop.actions import CHANNELS, ActionSpace, table4_space
-from mpteleop.primitives._kernels import arcs_kernel, empty_outputs
+from mpteleop.primitives._kernels import arcs_kernel, empty_outputs, flat_dict
 from mpteleop.primitives.kinematics import MotionState, evaluate
 
 KINDS = ("ground", "air")
@@ -234,15 +234,8 @@ def forward_arcs(position, yaw: float, commands: np.ndarray, times: np.ndarray, 
         raise ValueError("pose and commands must be finite")
     x, d, theta, w, _ = empty_outputs(commands.shape[0], times.shape[0])
     arcs_kernel(p0, float(yaw), commands, times, order, x, d, theta, w)
-    out = {"x": x, "yaw": theta,
-           "command": np.broadcast_to(commands[:, None, :], (*theta.shape, 3))}
-    for j, key in enumerate(("x_dot", "x_ddot", "x_dddot", "x_ddddot")[:order]):
-        out[key] = d[j]
-    if order >= 1:
-        out["yaw_dot"] = w[..., 0]
-    if order >= 2:
-        out["yaw_ddot"] = w[..., 1]
-    return out
+    command = np.broadcast_to(commands[:, None, :], (*theta.shape, 3))
+    return flat_dict(x, d, theta, w, command, order)
 
 
 def ground_library(n: int = 101, v_x: float = 0.5, config: LibraryConfig | None = None):
