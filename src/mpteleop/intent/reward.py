@@ -81,53 +81,47 @@ class RewardModel:
 
     def predict(self, features: np.ndarray) -> np.ndarray:
         """R̂ (N,) from the predicting model (untrained models predict 0); NaN if that
-        model failed (it is then replaced by a fresh one, counted in :attr:`resets`)."""
+        model failed (it is then replaced by a fresh one, counted in :attr:`resets`).
+
+        Afterwards the queue rolls (rolling and selective modes): its oldest model retires
+        and a fresh one joins (scores and stored predictions roll with it).
+        """
         cfg = self.config
         n = features.shape[0]
+        models = self.models
         if cfg.mode == "selective":
-            preds = [self._predict_one(m, features) for m in self.models]
-            self._last_pred = preds
+            preds = [self._predict_one(m, features) for m in models]
             # the longest-memory model (pool order: global, then the queue oldest first)
             # whose score is within switch_margin of the best: a young model must explain
             # the recent inputs clearly better before it takes over
             ok = np.flatnonzero(self.scores >= self.scores.max() - cfg.switch_margin)
             self.chosen = int(ok[0])
-            pred = preds[self.chosen]
-            # the queue rolls: the oldest queue model retires, a fresh one joins
-            if self.queue:
-                self.queue.popleft()
-                self.queue.append(self._template.clone())
-                s = self.scores
-                base = s[1:] if self.global_model is not None else s
-                fresh = float(np.min(base)) if base.size else 0.0
-                tail = list(base[1:]) + [fresh]
-                self.scores = np.array(([s[0]] if self.global_model is not None else []) + tail)
-                self._last_pred = (preds[:1] if self.global_model is not None else []) + preds[
-                    (2 if self.global_model is not None else 1):
-                ] + [np.zeros(n)]
-        elif cfg.mode == "rolling":
-            pred = self._predict_one(self.queue[0], features)
-            self.chosen = 0
-            self.queue.popleft()
-            self.queue.append(self._template.clone())
         else:
-            pred = self._predict_one(self.global_model, features)
             self.chosen = 0
-        if not np.all(np.isfinite(pred)):
+            preds = [self._predict_one(models[0], features)]
+        pred = preds[self.chosen]
+        failed = not np.all(np.isfinite(pred))
+        if failed:
             self.resets += 1
             self._replace(self.chosen)
-            return np.full(n, np.nan)
-        return pred
+            preds[self.chosen] = np.zeros(n)
+        if cfg.mode != "global":
+            off = 1 if self.global_model is not None else 0
+            self.queue.popleft()
+            self.queue.append(self._template.clone())
+            if cfg.mode == "selective":
+                fresh = float(self.scores[off:].min())
+                self.scores = np.concatenate([self.scores[:off], self.scores[off + 1:], [fresh]])
+                preds = preds[:off] + preds[off + 1:] + [np.zeros(n)]
+        self._last_pred = preds if cfg.mode == "selective" else None
+        return np.full(n, np.nan) if failed else pred
 
     def _replace(self, index: int) -> None:
-        models = self.models
+        """Put a fresh model at pool position ``index``."""
         if self.global_model is not None and index == 0:
             self.global_model = self._template.clone()
         else:
-            q = index - (1 if self.global_model is not None else 0)
-            if 0 <= q < len(self.queue):
-                self.queue[q] = self._template.clone()
-        del models
+            self.queue[index - (1 if self.global_model is not None else 0)] = self._template.clone()
 
     @staticmethod
     def _predict_one(model: LWPR, features: np.ndarray) -> np.ndarray:
