@@ -196,9 +196,6 @@ def _evaluate_unchecked(state, deltas, r, tau, order):
     return out
 
 
-_NO_SWITCH = np.zeros((1, 3))
-
-
 def evaluate_reference(
     state: MotionState,
     deltas: np.ndarray | None,
