@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 _DEFAULT_WINDOW = 1.0  # m, half-width of the local search window when a hint is given
-_CHUNK = 1_000_000  # max (points × segments) per vectorised block, bounds memory to ~50 MB
+_CHUNK = 1_000_000  # max (points × segments) per vectorised block, bounds memory to ~100 MB
 
 
 _MIN_SEGMENT = 1e-12  # m, shorter segments are merged away
@@ -119,7 +119,6 @@ class Path:
         object.__setattr__(self, "_d", d)
         object.__setattr__(self, "_len", seg)
         object.__setattr__(self, "_len2", seg**2)
-        object.__setattr__(self, "_center", v.mean(axis=0))
 
     def __repr__(self) -> str:
         kind = "closed" if self.closed else "open"
@@ -313,27 +312,19 @@ class Path:
     def _project_block(
         self, p: np.ndarray, mask: np.ndarray | None
     ) -> tuple[np.ndarray, np.ndarray]:
-        c = self._center
-        pc = p - c
-        ac = self._a - c
-        # t_j = (p − a_j)·d_j / |d_j|², clipped to the segment.
-        pd = pc @ self._d.T  # (T, M)
-        ad = np.einsum("ij,ij->i", ac, self._d)  # (M,)
-        t = np.clip((pd - ad) / self._len2, 0.0, 1.0)
-        # |p − a − t d|² = |p − a|² − 2 t (p − a)·d + t² |d|², centred to limit cancellation
-        pa2 = (
-            np.einsum("ij,ij->i", pc, pc)[:, None]
-            - 2.0 * (pc @ ac.T)
-            + np.einsum("ij,ij->i", ac, ac)[None, :]
-        )
-        d2 = pa2 - 2.0 * t * (pd - ad) + t**2 * self._len2
+        # Exact point-to-segment distances (the same formula as _project_local): the
+        # expanded |p−a|² − 2t(p−a)·d + t²|d|² loses ~1e-10 m to cancellation near the path
+        # and then picked the wrong segment.
+        rel = p[:, None, :] - self._a[None, :, :]  # (T, M, 3)
+        t = np.clip(np.einsum("tmk,mk->tm", rel, self._d) / self._len2, 0.0, 1.0)
+        diff = rel - t[:, :, None] * self._d[None, :, :]
+        d2 = np.einsum("tmk,tmk->tm", diff, diff)
         if mask is not None:
             d2 = np.where(mask, d2, np.inf)
         j = np.argmin(d2, axis=1)
         rows = np.arange(len(p))
         tj = t[rows, j]
-        closest = self._a[j] + tj[:, None] * self._d[j]
-        dist = np.linalg.norm(p - closest, axis=1)  # exact, recomputed directly
+        dist = np.sqrt(d2[rows, j])
         s = self.arclength[j] + tj * self._len[j]
         return np.minimum(s, self.length), dist
 
