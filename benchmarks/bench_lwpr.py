@@ -24,23 +24,9 @@ import time
 import numpy as np
 
 from mpteleop.lwpr import LWPR
+from mpteleop.lwpr.datasets import cross_problem as problem
 
 PARAMS = dict(init_D=50.0, init_alpha=250.0)
-
-
-def cross(X):
-    x1, x2 = X[:, 0], X[:, 1]
-    return np.maximum.reduce([np.exp(-10 * x1**2), np.exp(-50 * x2**2),
-                              1.25 * np.exp(-5 * (x1**2 + x2**2))])
-
-
-def problem(seed=0):
-    rng = np.random.default_rng(seed)
-    X = rng.uniform(-1, 1, size=(500, 2))
-    y = cross(X) + rng.normal(0, 0.1, size=500)
-    g = np.linspace(-1, 1, 41)
-    G = np.column_stack([np.tile(g, 41), np.repeat(g, 41)])
-    return rng, X, y, G, cross(G)
 
 
 def best_of(fn, repeats):

@@ -7,12 +7,7 @@ import numpy as np
 import pytest
 
 from mpteleop.lwpr import LWPR, NotFittedError, load, save
-
-
-def cross(X):
-    x1, x2 = X[:, 0], X[:, 1]
-    return np.maximum.reduce([np.exp(-10 * x1**2), np.exp(-50 * x2**2),
-                              1.25 * np.exp(-5 * (x1**2 + x2**2))])
+from mpteleop.lwpr.datasets import cross
 
 
 @pytest.fixture(scope="module")

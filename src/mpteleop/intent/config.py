@@ -6,6 +6,8 @@ from dataclasses import dataclass, field, fields
 
 import numpy as np
 
+from mpteleop.lwpr import PAPER_TABLE3
+
 MODES = ("selective", "rolling", "global")
 PENALTIES = {"paper": 1.0, "library": 1e-6}
 
@@ -16,8 +18,7 @@ def table3_lwpr(penalty: float = 1.0) -> dict:
     ``init_D = 7``, ``init_alpha = 250``, ``w_gen = 0.3``, ``w_prune`` (w_cutoff) ``= 0.5``,
     ``meta = False``, ``penalty = 1.0``.
     """
-    return dict(init_D=7.0, init_alpha=250.0, w_gen=0.3, w_prune=0.5, meta=False,
-                penalty=penalty)
+    return {**PAPER_TABLE3, "penalty": penalty}
 
 
 @dataclass(frozen=True)
