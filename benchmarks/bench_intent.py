@@ -24,8 +24,10 @@ def run(lib, cfg: IntentConfig, n_steps: int = 300, warmup: int = 30, seed: int 
     loop = TeleopLoop(lib, pol, LoopConfig(change_threshold=0.0), record_candidates=False)
     start = np.zeros(3)
     start[0] = 0.3
-    loop.reset(MotionState.steady(start if lib.space.ndim > 1 else lib.commands(50)[0],
-                                  [0, 0, 1]), seed=seed)
+    loop.reset(
+        MotionState.steady(start if lib.space.ndim > 1 else lib.commands(50)[0], [0, 0, 1]),
+        seed=seed,
+    )
     rng = np.random.default_rng(seed)
     q = lib.space.ndim
     target = np.linspace(0.3, -0.2, q)
@@ -48,8 +50,13 @@ def main() -> None:
     lib3 = air_library(("v_x", "v_z", "omega"))
     base = IntentConfig()
     cases = [
-        ("rolling queue l=20 (paper), 1-D", lib1, replace(base, mode="rolling", queue_length=20),
-         10e-3, 20e-3),
+        (
+            "rolling queue l=20 (paper), 1-D",
+            lib1,
+            replace(base, mode="rolling", queue_length=20),
+            10e-3,
+            20e-3,
+        ),
         ("selective l=20, 1-D", lib1, replace(base, queue_length=20), 10e-3, 20e-3),
         ("selective l=10 (default), 1-D", lib1, base, None, None),
         ("global, 1-D", lib1, replace(base, mode="global"), 3e-3, None),
@@ -61,10 +68,18 @@ def main() -> None:
     for name, lib, cfg, t_med, t_p99 in cases:
         med, p99, br = run(lib, cfg)
         results[name] = med
-        tgt = "-" if t_med is None else f"≤{t_med*1e3:.0f}" + ("" if t_p99 is None else f"/{t_p99*1e3:.0f}")
-        ok = "" if t_med is None else ("  ok" if med <= t_med and (t_p99 is None or p99 <= t_p99) else "  MISSED")
-        parts = ", ".join(f"{k} {v*1e3:.2f}" for k, v in br.items())
-        print(f"{name:42s} {med*1e3:7.2f}ms {p99*1e3:7.2f}ms {tgt + ' ms':>14s}{ok}  {parts}")
+        tgt = (
+            "-"
+            if t_med is None
+            else f"≤{t_med * 1e3:.0f}" + ("" if t_p99 is None else f"/{t_p99 * 1e3:.0f}")
+        )
+        ok = (
+            ""
+            if t_med is None
+            else ("  ok" if med <= t_med and (t_p99 is None or p99 <= t_p99) else "  MISSED")
+        )
+        parts = ", ".join(f"{k} {v * 1e3:.2f}" for k, v in br.items())
+        print(f"{name:42s} {med * 1e3:7.2f}ms {p99 * 1e3:7.2f}ms {tgt + ' ms':>14s}{ok}  {parts}")
     r = results["selective l=10 (default), 101³ library"] / results["selective l=10 (default), 1-D"]
     g = results["global, 101³ library"] / results["global, 1-D"]
     print(f"101³ / 1-D cost ratio: selective {r:.2f}×, global {g:.2f}× (target ≤ 3×)")

@@ -78,10 +78,14 @@ def timings(model, X, y, G, repeats, single_n=500):
         model.predict_jacobian(G)
         return (time.perf_counter() - t0) / len(G)
 
-    for name, fn in [("partial_fit batch", fit_batch), ("predict batch", predict_batch),
-                     ("predict batch + conf", predict_batch_conf),
-                     ("predict_jacobian batch", jacobian_batch),
-                     ("partial_fit single", fit_single), ("predict single", predict_single)]:
+    for name, fn in [
+        ("partial_fit batch", fit_batch),
+        ("predict batch", predict_batch),
+        ("predict batch + conf", predict_batch_conf),
+        ("predict_jacobian batch", jacobian_batch),
+        ("partial_fit single", fit_single),
+        ("predict single", predict_single),
+    ]:
         out[name] = best_of(fn, repeats) * 1e6
     return out
 
@@ -96,13 +100,15 @@ def pure_python_child(path, X, y, G, repeats, n_fit, n_pred):
 def intent_workload(repeats, n_models=20, d=4, batch=101, steps=30, seed=1):
     """Rolling-queue pattern: each step update every model with a batch, predict with one."""
     rng = np.random.default_rng(seed)
-    models = [LWPR(init_D=7.0, init_alpha=250.0, w_gen=0.3, w_prune=0.5, penalty=1.0,
-                   max_rfs=200) for _ in range(n_models)]
+    models = [
+        LWPR(init_D=7.0, init_alpha=250.0, w_gen=0.3, w_prune=0.5, penalty=1.0, max_rfs=200)
+        for _ in range(n_models)
+    ]
     w_true = rng.normal(size=d)
 
     def batch_data():
         phi = rng.uniform(0, 1, size=(batch, d))
-        return phi, np.exp(-((phi @ w_true) - 0.5) ** 2)
+        return phi, np.exp(-(((phi @ w_true) - 0.5) ** 2))
 
     for _ in range(steps):  # warm up: let the models grow their fields
         phi, r = batch_data()
@@ -127,10 +133,16 @@ def intent_workload(repeats, n_models=20, d=4, batch=101, steps=30, seed=1):
         best_fit = min(best_fit, one_step.fit)
         best_pred = min(best_pred, one_step.pred)
     rfs = [m.n_rfs for m in models]
-    return {"models": n_models, "d": d, "batch": batch, "rfs_mean": float(np.mean(rfs)),
-            "update_all_ms": best_fit * 1e3,
-            "update_us_per_sample": best_fit / (n_models * batch) * 1e6,
-            "predict_ms": best_pred * 1e3, "step_ms": best_total * 1e3}
+    return {
+        "models": n_models,
+        "d": d,
+        "batch": batch,
+        "rfs_mean": float(np.mean(rfs)),
+        "update_all_ms": best_fit * 1e3,
+        "update_us_per_sample": best_fit / (n_models * batch) * 1e6,
+        "predict_ms": best_pred * 1e3,
+        "step_ms": best_total * 1e3,
+    }
 
 
 def cpu_name():
@@ -146,12 +158,13 @@ def cpu_name():
 
 def import_time():
     """Wall time of a fresh interpreter importing mpteleop.lwpr and making first calls."""
-    code = ("import time; t=time.perf_counter(); import numpy as np; "
-            "from mpteleop.lwpr import LWPR; m=LWPR().partial_fit(np.zeros((3,2)), np.zeros(3)); "
-            "m.predict(np.zeros((2,2)), return_conf=True); m.predict_jacobian(np.zeros(2)); "
-            "print(time.perf_counter()-t)")
-    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         check=True)
+    code = (
+        "import time; t=time.perf_counter(); import numpy as np; "
+        "from mpteleop.lwpr import LWPR; m=LWPR().partial_fit(np.zeros((3,2)), np.zeros(3)); "
+        "m.predict(np.zeros((2,2)), return_conf=True); m.predict_jacobian(np.zeros(2)); "
+        "print(time.perf_counter()-t)"
+    )
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     return float(res.stdout.strip().splitlines()[-1])
 
 
@@ -159,8 +172,12 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="fewer repeats")
     ap.add_argument("--no-pure", action="store_true", help="skip the numba-disabled run")
-    ap.add_argument("--_child", nargs=5, help=argparse.SUPPRESS,
-                    metavar=("MODEL", "N_FIT", "N_PRED", "ORDER", "REPEATS"))
+    ap.add_argument(
+        "--_child",
+        nargs=5,
+        help=argparse.SUPPRESS,
+        metavar=("MODEL", "N_FIT", "N_PRED", "ORDER", "REPEATS"),
+    )
     args = ap.parse_args(argv)
     repeats = 3 if args.quick else 9
 
@@ -188,9 +205,22 @@ def main(argv=None):
             model.save(path)
             np.save(os.path.join(tmp, "order.npy"), order)
             env = dict(os.environ, NUMBA_DISABLE_JIT="1")
-            res = subprocess.run([sys.executable, __file__, "--_child", path, "100", "200",
-                                  os.path.join(tmp, "order.npy"), "1"],
-                                 env=env, capture_output=True, text=True, check=True)
+            res = subprocess.run(
+                [
+                    sys.executable,
+                    __file__,
+                    "--_child",
+                    path,
+                    "100",
+                    "200",
+                    os.path.join(tmp, "order.npy"),
+                    "1",
+                ],
+                env=env,
+                capture_output=True,
+                text=True,
+                check=True,
+            )
             pure = json.loads(res.stdout.strip().splitlines()[-1])
 
     intent = intent_workload(repeats)
@@ -198,35 +228,47 @@ def main(argv=None):
 
     import numba
 
-    print(f"mpteleop.lwpr benchmark — {cpu_name()}, {os.cpu_count()} cores, "
-          f"Python {platform.python_version()}, numpy {np.__version__}, "
-          f"numba {numba.__version__}")
+    print(
+        f"mpteleop.lwpr benchmark — {cpu_name()}, {os.cpu_count()} cores, "
+        f"Python {platform.python_version()}, numpy {np.__version__}, "
+        f"numba {numba.__version__}"
+    )
     try:
         la = os.getloadavg()
         print(f"load average at the end: {la[0]:.2f} {la[1]:.2f} {la[2]:.2f}")
     except OSError:
         pass
-    print(f"cross problem: 500 points, 20 epochs, init_D=50·I, init_alpha=250 → "
-          f"{n_rfs} receptive fields, nMSE on 41×41 grid = {nmse:.4f}")
+    print(
+        f"cross problem: 500 points, 20 epochs, init_D=50·I, init_alpha=250 → "
+        f"{n_rfs} receptive fields, nMSE on 41×41 grid = {nmse:.4f}"
+    )
     print()
     hdr = f"{'operation':<26}{'numba µs':>11}{'target µs':>11}"
     if pure:
         hdr += f"{'pure-Python µs':>16}{'speed-up':>10}"
     print(hdr)
     print("-" * len(hdr))
-    targets = {"partial_fit batch": 3.0, "predict batch": 2.0, "partial_fit single": 15.0,
-               "predict single": 15.0}
+    targets = {
+        "partial_fit batch": 3.0,
+        "predict batch": 2.0,
+        "partial_fit single": 15.0,
+        "predict single": 15.0,
+    }
     for name, us in fast.items():
         row = f"{name:<26}{us:>11.2f}{targets.get(name, float('nan')):>11.1f}"
         if pure:
             row += f"{pure[name]:>16.1f}{pure[name] / us:>9.0f}×"
         print(row.replace("nan", " - "))
     print()
-    print(f"intent-model workload: {intent['models']} models, d={intent['d']}, batches of "
-          f"{intent['batch']} ({intent['rfs_mean']:.0f} fields per model on average)")
-    print(f"  partial_fit on all models: {intent['update_all_ms']:.2f} ms per step "
-          f"({intent['update_us_per_sample']:.2f} µs/sample); predict 101 points: "
-          f"{intent['predict_ms']:.3f} ms; whole step {intent['step_ms']:.2f} ms of 100 ms")
+    print(
+        f"intent-model workload: {intent['models']} models, d={intent['d']}, batches of "
+        f"{intent['batch']} ({intent['rfs_mean']:.0f} fields per model on average)"
+    )
+    print(
+        f"  partial_fit on all models: {intent['update_all_ms']:.2f} ms per step "
+        f"({intent['update_us_per_sample']:.2f} µs/sample); predict 101 points: "
+        f"{intent['predict_ms']:.3f} ms; whole step {intent['step_ms']:.2f} ms of 100 ms"
+    )
     print(f"fresh interpreter: import + first calls (cached numba code) {t_import:.2f} s")
     return 0
 

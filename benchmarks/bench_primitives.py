@@ -97,11 +97,15 @@ def main() -> None:
         ok = "yes" if target is None or med <= target else "NO"
         print(f"{name:62s} {med * 1e6:8.1f}µs {p99 * 1e6:8.1f}µs {tgt:>10s}  {ok}")
     ok = "yes" if peak["seconds"] <= 0.5 else "NO"
-    print(f"{'101³ air library end points (1,030,301 primitives)':62s} "
-          f"{peak['seconds']:9.3f}s {'':>10s} {'0.5 s':>10s}  {ok}")
+    print(
+        f"{'101³ air library end points (1,030,301 primitives)':62s} "
+        f"{peak['seconds']:9.3f}s {'':>10s} {'0.5 s':>10s}  {ok}"
+    )
     ok = "yes" if peak["peak_delta_mib"] <= 1024 else "NO"
-    print(f"{'  peak memory increase for those end points':62s} "
-          f"{peak['peak_delta_mib']:7.0f}MiB {'':>10s} {'1 GiB':>10s}  {ok}")
+    print(
+        f"{'  peak memory increase for those end points':62s} "
+        f"{peak['peak_delta_mib']:7.0f}MiB {'':>10s} {'1 GiB':>10s}  {ok}"
+    )
 
 
 if __name__ == "__main__":

@@ -42,14 +42,18 @@ def circle_reference(n: int, radius=2.0, speed=0.5, height=1.0) -> list[dict]:
     for k in range(n):
         th = w * k / RATE
         c, s = math.cos(th), math.sin(th)
-        refs.append({
-            "x": np.array([radius * c, radius * s, height]),
-            "x_dot": np.array([-radius * w * s, radius * w * c, 0.0]),
-            "x_ddot": np.array([-radius * w * w * c, -radius * w * w * s, 0.0]),
-            "x_dddot": np.array([radius * w**3 * s, -radius * w**3 * c, 0.0]),
-            "x_ddddot": np.array([radius * w**4 * c, radius * w**4 * s, 0.0]),
-            "yaw": th + math.pi / 2, "yaw_dot": w, "yaw_ddot": 0.0,
-        })
+        refs.append(
+            {
+                "x": np.array([radius * c, radius * s, height]),
+                "x_dot": np.array([-radius * w * s, radius * w * c, 0.0]),
+                "x_ddot": np.array([-radius * w * w * c, -radius * w * w * s, 0.0]),
+                "x_dddot": np.array([radius * w**3 * s, -radius * w**3 * c, 0.0]),
+                "x_ddddot": np.array([radius * w**4 * c, radius * w**4 * s, 0.0]),
+                "yaw": th + math.pi / 2,
+                "yaw_dot": w,
+                "yaw_ddot": 0.0,
+            }
+        )
     return refs
 
 
@@ -59,8 +63,14 @@ def run_rotorpy_loop(refs: list[dict]) -> tuple[float, np.ndarray]:
     from rotorpy.vehicles.multirotor import Multirotor
 
     hover = math.sqrt(quad_params["mass"] * 9.81 / (4 * quad_params["k_eta"]))
-    state = {"x": refs[0]["x"].copy(), "v": np.zeros(3), "q": np.array([0.0, 0.0, math.sin(math.pi / 4),
-             math.cos(math.pi / 4)]), "w": np.zeros(3), "wind": np.zeros(3), "rotor_speeds": np.full(4, hover)}
+    state = {
+        "x": refs[0]["x"].copy(),
+        "v": np.zeros(3),
+        "q": np.array([0.0, 0.0, math.sin(math.pi / 4), math.cos(math.pi / 4)]),
+        "w": np.zeros(3),
+        "wind": np.zeros(3),
+        "rotor_speeds": np.full(4, hover),
+    }
     vehicle = Multirotor(quad_params, initial_state=state, aero=True)
     controller = SE3Control(quad_params)
     every = int(round(STEP * RATE))
@@ -104,29 +114,51 @@ def per_call_us(fn, n: int) -> float:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--seconds", type=float, default=20.0, help="simulated seconds per flight (default 20)")
-    parser.add_argument("--repeats", type=int, default=3, help="flights per row; best is reported (default 3)")
+    parser.add_argument(
+        "--seconds", type=float, default=20.0, help="simulated seconds per flight (default 20)"
+    )
+    parser.add_argument(
+        "--repeats", type=int, default=3, help="flights per row; best is reported (default 3)"
+    )
     args = parser.parse_args(argv)
     n = int(round(args.seconds * RATE / (STEP * RATE))) * int(round(STEP * RATE))
     sim_s = n / RATE
     refs = circle_reference(n)
 
-    print(f"# quadrotor benchmark: {sim_s:g} s circle flights, crazyflie, drag on, {RATE:g} Hz controller")
-    print(f"# {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, Python {platform.python_version()}, "
-          f"best of {args.repeats}")
+    print(
+        f"# quadrotor benchmark: {sim_s:g} s circle flights, crazyflie, drag on, {RATE:g} Hz controller"
+    )
+    print(
+        f"# {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, Python {platform.python_version()}, "
+        f"best of {args.repeats}"
+    )
     t0 = time.perf_counter()
     QuadrotorVehicle().reset(np.zeros(3), 0.0)
     warm = QuadrotorVehicle()
     warm.reset(np.zeros(3), 0.0)
     warm.step(0.0, STEP, lambda t: refs[0])
-    print(f"# first fast vehicle (numba load/compile + first step): {time.perf_counter() - t0:.2f} s")
+    print(
+        f"# first fast vehicle (numba load/compile + first step): {time.perf_counter() - t0:.2f} s"
+    )
 
     rows = [
         ("rotorpy loop: SE3Control + Multirotor.step (solve_ivp)", None),
-        ("QuadrotorVehicle(backend='rotorpy', integrator='solve_ivp')", {"backend": "rotorpy", "integrator": "solve_ivp"}),
-        ("QuadrotorVehicle(backend='rotorpy', integrator='rk4')", {"backend": "rotorpy", "integrator": "rk4"}),
-        ("QuadrotorVehicle(backend='fast', integrator='solve_ivp')", {"backend": "fast", "integrator": "solve_ivp"}),
-        ("QuadrotorVehicle(backend='fast', integrator='rk4')  [default]", {"backend": "fast", "integrator": "rk4"}),
+        (
+            "QuadrotorVehicle(backend='rotorpy', integrator='solve_ivp')",
+            {"backend": "rotorpy", "integrator": "solve_ivp"},
+        ),
+        (
+            "QuadrotorVehicle(backend='rotorpy', integrator='rk4')",
+            {"backend": "rotorpy", "integrator": "rk4"},
+        ),
+        (
+            "QuadrotorVehicle(backend='fast', integrator='solve_ivp')",
+            {"backend": "fast", "integrator": "solve_ivp"},
+        ),
+        (
+            "QuadrotorVehicle(backend='fast', integrator='rk4')  [default]",
+            {"backend": "fast", "integrator": "rk4"},
+        ),
     ]
     results = []
     for name, kwargs in rows:
@@ -159,8 +191,14 @@ def main(argv: list[str] | None = None) -> int:
     p = _se3.pack_params(mr, ctl, True)
     rng = np.random.default_rng(0)
     q = rng.normal(size=4)
-    st = {"x": rng.normal(size=3), "v": rng.normal(size=3), "q": q / np.linalg.norm(q), "w": rng.normal(size=3),
-          "wind": np.zeros(3), "rotor_speeds": np.full(4, 1800.0)}
+    st = {
+        "x": rng.normal(size=3),
+        "v": rng.normal(size=3),
+        "q": q / np.linalg.norm(q),
+        "w": rng.normal(size=3),
+        "wind": np.zeros(3),
+        "rotor_speeds": np.full(4, 1800.0),
+    }
     flat = refs[min(50, n - 1)]
     s = Multirotor._pack_state(st)
     rv = np.concatenate([flat["x"], flat["x_dot"], flat["x_ddot"], [flat["yaw"], flat["yaw_dot"]]])
@@ -179,13 +217,17 @@ def main(argv: list[str] | None = None) -> int:
     print("| call | RotorPy µs | compiled µs (from Python) | ratio |")
     print("|---|---:|---:|---:|")
     print(f"| SE(3) controller update | {u_rp:7.1f} | {u_se3:6.2f} | {u_rp / u_se3:6.0f}× |")
-    print(f"| plant derivative (one RK stage) | {d_rp:7.1f} | {d_se3:6.2f} | {d_rp / d_se3:6.0f}× |")
+    print(
+        f"| plant derivative (one RK stage) | {d_rp:7.1f} | {d_se3:6.2f} | {d_rp / d_se3:6.0f}× |"
+    )
 
     study = 90 * 130.0
     fast = sim_s / results[-1][1]
-    print(f"\nstudy budget (90 flights × 130 s = {study:.0f} s simulated): vehicle alone ≈ "
-          f"{study / fast / 2:.0f} s wall on 2 processes with the default path, "
-          f"{study / base / 2:.0f} s with the RotorPy loop")
+    print(
+        f"\nstudy budget (90 flights × 130 s = {study:.0f} s simulated): vehicle alone ≈ "
+        f"{study / fast / 2:.0f} s wall on 2 processes with the default path, "
+        f"{study / base / 2:.0f} s with the RotorPy loop"
+    )
     if worst > 1e-6:
         print(f"ERROR: paths disagree by {worst:.2e} m", file=sys.stderr)
         return 1

@@ -45,8 +45,10 @@ def _profile() -> int:
         out = run_trial(spec)
         prof.disable()
         wall = time.perf_counter() - t0
-        print(f"\n=== racetrack B {cond}: {out.metrics['sim_time_s']:.1f} sim s in {wall:.2f} s "
-              f"(profiled) ===")
+        print(
+            f"\n=== racetrack B {cond}: {out.metrics['sim_time_s']:.1f} sim s in {wall:.2f} s "
+            f"(profiled) ==="
+        )
         pstats.Stats(prof).sort_stats("cumulative").print_stats(18)
     return 0
 
@@ -54,8 +56,9 @@ def _profile() -> int:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--trials", type=int, default=5, help="trials per cell (5 = full study)")
-    ap.add_argument("--workers", type=int, default=None,
-                    help="worker processes (default: all cores)")
+    ap.add_argument(
+        "--workers", type=int, default=None, help="worker processes (default: all cores)"
+    )
     ap.add_argument("--out", default=None, help="output folder (default: a temporary one)")
     ap.add_argument("--profile", action="store_true", help="profile single trials instead")
     args = ap.parse_args(argv)
@@ -73,11 +76,15 @@ def main(argv: list[str] | None = None) -> int:
     else:
         out = args.out
     cfg = StudyConfig(trials=args.trials, workers=args.workers, out=out)
-    print(f"machine: {platform.node()} {platform.machine()}, {os.cpu_count()} cores, "
-          f"Python {platform.python_version()}; load average "
-          f"{', '.join(f'{x:.2f}' for x in os.getloadavg())}")
-    print(f"study: {cfg.n_trials} trials ({args.trials}/5 of the default study), "
-          f"{cfg.n_workers} workers, vehicle {cfg.vehicle}, out {out}")
+    print(
+        f"machine: {platform.node()} {platform.machine()}, {os.cpu_count()} cores, "
+        f"Python {platform.python_version()}; load average "
+        f"{', '.join(f'{x:.2f}' for x in os.getloadavg())}"
+    )
+    print(
+        f"study: {cfg.n_trials} trials ({args.trials}/5 of the default study), "
+        f"{cfg.n_workers} workers, vehicle {cfg.vehicle}, out {out}"
+    )
     t0 = time.perf_counter()
     run = run_study(cfg, resume=False, progress=True, report=False)
     t_trials = time.perf_counter() - t0
@@ -89,25 +96,35 @@ def main(argv: list[str] | None = None) -> int:
     print(f"\n{'trial':32s} {'status':9s} {'sim s':>7s} {'wall s':>7s} {'sim/wall':>9s}")
     for o in sorted(run.outcomes, key=lambda o: o.spec.trial_id):
         m = o.metrics
-        print(f"{o.spec.trial_id:32s} {m['status']:9s} {m['sim_time_s']:7.1f} "
-              f"{m['wall_time_s']:7.2f} {m['sim_per_wall']:9.0f}")
+        print(
+            f"{o.spec.trial_id:32s} {m['status']:9s} {m['sim_time_s']:7.1f} "
+            f"{m['wall_time_s']:7.2f} {m['sim_per_wall']:9.0f}"
+        )
     print(f"\n{'scenario':12s} {'condition':10s} {'median sim/wall':>16s} {'mean wall s':>12s}")
     for sc in cfg.scenarios:
         for c in cfg.conditions:
             g = [o.metrics for o in run.outcomes if o.spec.scenario == sc and o.spec.condition == c]
             if g:
-                print(f"{sc:12s} {c:10s} {statistics.median(m['sim_per_wall'] for m in g):16.0f} "
-                      f"{statistics.mean(m['wall_time_s'] for m in g):12.2f}")
+                print(
+                    f"{sc:12s} {c:10s} {statistics.median(m['sim_per_wall'] for m in g):16.0f} "
+                    f"{statistics.mean(m['wall_time_s'] for m in g):12.2f}"
+                )
     sim = sum(o.metrics["sim_time_s"] for o in run.outcomes)
     busy = sum(o.metrics["wall_time_s"] for o in run.outcomes)
-    print(f"\nsimulated {sim:.0f} s; trial wall time summed over workers {busy:.1f} s "
-          f"({sim / max(busy, 1e-9):.0f}x real time per worker)")
-    print(f"trial phase {t_trials:.1f} s (incl. worker start-up), report {t_report:.1f} s, "
-          f"total {total:.1f} s wall")
+    print(
+        f"\nsimulated {sim:.0f} s; trial wall time summed over workers {busy:.1f} s "
+        f"({sim / max(busy, 1e-9):.0f}x real time per worker)"
+    )
+    print(
+        f"trial phase {t_trials:.1f} s (incl. worker start-up), report {t_report:.1f} s, "
+        f"total {total:.1f} s wall"
+    )
     if args.trials < 5:
         scale = 5 / args.trials
-        print(f"EXTRAPOLATED to the full default study (x{scale:g}, linear in trials): trial "
-              f"phase {t_trials * scale:.0f} s, total {t_trials * scale + t_report:.0f} s")
+        print(
+            f"EXTRAPOLATED to the full default study (x{scale:g}, linear in trials): trial "
+            f"phase {t_trials * scale:.0f} s, total {t_trials * scale + t_report:.0f} s"
+        )
     budget = 300.0
     est = total if args.trials >= 5 else t_trials * 5 / args.trials + t_report
     print(f"budget 300 s: {'OK' if est <= budget else 'EXCEEDED'} ({est:.0f} s)")

@@ -18,8 +18,9 @@ BENCHMARKS = ("primitives", "lwpr", "intent", "quadrotor", "study")
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--skip", nargs="*", default=[], choices=BENCHMARKS,
-                        help="benchmarks to leave out")
+    parser.add_argument(
+        "--skip", nargs="*", default=[], choices=BENCHMARKS, help="benchmarks to leave out"
+    )
     args = parser.parse_args()
     here = Path(__file__).parent
     status = 0

@@ -4,6 +4,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.integrate import quad
 
+from mpteleop.actions import table4_space
 from mpteleop.primitives import (
     ForwardArcLibrary,
     LibraryConfig,
@@ -16,7 +17,6 @@ from mpteleop.primitives import (
     ground_library,
 )
 from mpteleop.primitives.smoothstep import smoothstep, smoothstep_integral
-from mpteleop.actions import table4_space
 
 KEYS = ("x", "x_dot", "x_ddot", "x_dddot", "x_ddddot")
 
@@ -65,7 +65,9 @@ def test_straight_line_limit(w):
 def test_library_state_transition_matches_quadrature():
     tau = 0.3
     s = MotionState.steady([0.4, -0.5, 0.0], position=[1, -1, 2], yaw=-0.2)
-    lib = ForwardArcLibrary(table4_space("v_x", "omega", n=5), "ground", config=LibraryConfig(1.0, tau))
+    lib = ForwardArcLibrary(
+        table4_space("v_x", "omega", n=5), "ground", config=LibraryConfig(1.0, tau)
+    )
     idx = np.array([0, 7, 24])
     out = lib.evaluate(s, idx, np.linspace(0, 1, 9), order=0)
     cmds = lib.commands(idx)

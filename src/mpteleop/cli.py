@@ -34,7 +34,9 @@ def _cmd_probe(args: argparse.Namespace) -> int:
         key, _, value = item.partition("=")
         if key not in IntentConfig.field_names() or key in ("lwpr", "bases"):
             raise ValueError(f"--set: unknown or unsupported intent parameter {key!r}")
-        overrides[key] = None if value == "None" else type(getattr(IntentConfig(), key) or 0.0)(value)
+        overrides[key] = (
+            None if value == "None" else type(getattr(IntentConfig(), key) or 0.0)(value)
+        )
     lwpr = {
         "library": {},
         "table3": table3_lwpr(1.0),
@@ -80,10 +82,18 @@ def build_parser() -> argparse.ArgumentParser:
         "concatenated from selected primitives to a PNG.",
     )
     p.add_argument("--out", default="mpteleop-out/primitives.png", help="output PNG path")
-    p.add_argument("--n", type=_positive_int, default=21,
-                   help="grid values per axis to draw (Table 4 uses 101; 21 is readable)")
-    p.add_argument("--steps", type=_positive_int, default=4,
-                   help="number of inputs in the concatenated trajectory (panel c)")
+    p.add_argument(
+        "--n",
+        type=_positive_int,
+        default=21,
+        help="grid values per axis to draw (Table 4 uses 101; 21 is readable)",
+    )
+    p.add_argument(
+        "--steps",
+        type=_positive_int,
+        default=4,
+        help="number of inputs in the concatenated trajectory (panel c)",
+    )
     p.add_argument("--seed", type=int, default=0, help="seed of the random stick sequence")
     p.set_defaults(func=_cmd_primitives)
 
@@ -97,22 +107,38 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
     p.add_argument("--seed", type=int, default=0, help="seed of the scripted streams and policy")
-    p.add_argument("--noise", type=float, default=0.15,
-                   help="stick noise σ of the constant stream, stick units")
+    p.add_argument(
+        "--noise",
+        type=float,
+        default=0.15,
+        help="stick noise σ of the constant stream, stick units",
+    )
     p.add_argument("--omega", type=float, default=0.9, help="constant intent ω*, rad/s")
-    p.add_argument("--set", action="append", metavar="NAME=VALUE",
-                   help="override an IntentConfig parameter, e.g. --set mode=global "
-                   "(repeatable)")
-    p.add_argument("--lwpr", default="library",
-                   choices=("library", "table3", "table3-noprune", "table3-noprune-lowpenalty"),
-                   help="LWPR parameters: library defaults (DESIGN §8, the default), the "
-                   "paper's Table 3 with w_cutoff read as w_prune, without pruning, or "
-                   "without pruning and with the library penalty 1e-6")
-    p.add_argument("--bases", default=None,
-                   help="comma-separated bases, e.g. smoothness,orthogonality (the paper's "
-                   "hindsight bases) or action (default: time,distance,action where they apply)")
-    p.add_argument("--record", default=None,
-                   help="also save the constant-stream run to this .npz (for `mpteleop plot`)")
+    p.add_argument(
+        "--set",
+        action="append",
+        metavar="NAME=VALUE",
+        help="override an IntentConfig parameter, e.g. --set mode=global (repeatable)",
+    )
+    p.add_argument(
+        "--lwpr",
+        default="library",
+        choices=("library", "table3", "table3-noprune", "table3-noprune-lowpenalty"),
+        help="LWPR parameters: library defaults (DESIGN §8, the default), the "
+        "paper's Table 3 with w_cutoff read as w_prune, without pruning, or "
+        "without pruning and with the library penalty 1e-6",
+    )
+    p.add_argument(
+        "--bases",
+        default=None,
+        help="comma-separated bases, e.g. smoothness,orthogonality (the paper's "
+        "hindsight bases) or action (default: time,distance,action where they apply)",
+    )
+    p.add_argument(
+        "--record",
+        default=None,
+        help="also save the constant-stream run to this .npz (for `mpteleop plot`)",
+    )
     p.set_defaults(func=_cmd_probe)
 
     p = sub.add_parser(
@@ -124,8 +150,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("what", choices=("belief", "subsample"), help="which figure")
     p.add_argument("run", help="run file (.npz) written by mpteleop.recording.save_run")
-    p.add_argument("--times", type=float, nargs="+", default=[0.0, 0.5, 5.0],
-                   help="times (s) of the belief panels (nearest inputs are used)")
+    p.add_argument(
+        "--times",
+        type=float,
+        nargs="+",
+        default=[0.0, 0.5, 5.0],
+        help="times (s) of the belief panels (nearest inputs are used)",
+    )
     p.add_argument("--dim", type=int, default=0, help="input dimension of the belief")
     p.add_argument("--out", default="mpteleop-out/plot.png", help="output PNG path")
     p.set_defaults(func=_cmd_plot)

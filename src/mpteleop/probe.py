@@ -86,8 +86,9 @@ def _step_index(lib, u: float) -> int:
     return int(lib.space.grids[0].nearest_index(u))
 
 
-def constant_stream(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Generator,
-                    record: str | None = None):
+def constant_stream(
+    cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Generator, record: str | None = None
+):
     lib = ground_library()
     target = cfg.omega / lib.space.grids[0].high
     sticks = np.clip(target + rng.normal(0.0, cfg.noise, cfg.n_inputs), -1, 1)
@@ -101,7 +102,7 @@ def constant_stream(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Gener
     mass, distinct, var = [], [], []
     for r in loop.records:
         w = r.info["belief"][0]
-        mass.append(float(w[max(centre - 5, 0): centre + 6].sum()))
+        mass.append(float(w[max(centre - 5, 0) : centre + 6].sum()))
         distinct.append(r.n_candidates)
         var.append(float(r.info["belief_var"][0]))
     executed = np.array([r.action[0] for r in loop.records]) / lib.space.grids[0].high
@@ -109,8 +110,10 @@ def constant_stream(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Gener
     direct = DirectPolicy()
     _, dloop, _ = _run(direct, sticks, cfg.seed)
     agree = np.mean([a.index == b.index for a, b in zip(loop.records, dloop.records)])
-    timing = {k: float(np.median([r.info["timing"][k] for r in loop.records]))
-              for k in loop.records[0].info["timing"]}
+    timing = {
+        k: float(np.median([r.info["timing"][k] for r in loop.records]))
+        for k in loop.records[0].info["timing"]
+    }
     return {
         "target_index": centre,
         "mass_within_5_steps": mass,
@@ -149,17 +152,24 @@ def step_stream(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Generator
     for j in range(1, len(levels)):
         start = j * cfg.hold
         target = _step_index(lib, levels[j])
-        err = np.abs(idx[start: start + cfg.hold] - target)
+        err = np.abs(idx[start : start + cfg.hold] - target)
         hit = np.flatnonzero(err <= 1)
-        out.append({
-            "from": levels[j - 1], "to": levels[j],
-            "retention_s": None if hit.size == 0 else 0.1 * (int(hit[0]) + 1),
-            "mean_error_after_s": float(err[10:].mean()),  # grid steps, from 1 s on
-        })
+        out.append(
+            {
+                "from": levels[j - 1],
+                "to": levels[j],
+                "retention_s": None if hit.size == 0 else 0.1 * (int(hit[0]) + 1),
+                "mean_error_after_s": float(err[10:].mean()),  # grid steps, from 1 s on
+            }
+        )
     ret = [o["retention_s"] for o in out]
     worst = None if any(r is None for r in ret) else max(ret)
-    return {"steps": out, "worst_retention_s": worst,
-            "n_never": sum(r is None for r in ret), "grid_step": grid.normalized_step}
+    return {
+        "steps": out,
+        "worst_retention_s": worst,
+        "n_never": sum(r is None for r in ret),
+        "grid_step": grid.normalized_step,
+    }
 
 
 def ramp_stream(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Generator):
@@ -196,8 +206,9 @@ def uniform_agreement(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Gen
     return res
 
 
-def run_probe(cfg: ProbeConfig | None = None, intent: IntentConfig | None = None,
-              record: str | None = None) -> dict:
+def run_probe(
+    cfg: ProbeConfig | None = None, intent: IntentConfig | None = None, record: str | None = None
+) -> dict:
     """All probe figures as one JSON-serialisable dict (``record``: save the constant
     stream's run there)."""
     cfg = cfg or ProbeConfig()
@@ -237,13 +248,19 @@ def format_probe(res: dict) -> str:
         f"  (never within hold: {s['n_never']})",
     ]
     for st in s["steps"]:
-        lines.append(f"    {st['from']:+.2f} → {st['to']:+.2f} : {st['retention_s']} s,"
-                     f" mean error after 1 s {st['mean_error_after_s']:.1f} steps")
+        lines.append(
+            f"    {st['from']:+.2f} → {st['to']:+.2f} : {st['retention_s']} s,"
+            f" mean error after 1 s {st['mean_error_after_s']:.1f} steps"
+        )
     r = res["ramp"]
     lines.append("continuously changing intent (sine)")
     for label in ("adaptive", "direct"):
-        lines.append(f"  {label:9s} RMS error to intent (steps) / lag : "
-                     f"{r[label]['rms_error_steps']:.2f} / {r[label]['lag_s']:.1f} s")
-    lines.append("uniform belief, agreement with direct        : "
-                 + ", ".join(f"{k} {v:.2f}" for k, v in u.items()))
+        lines.append(
+            f"  {label:9s} RMS error to intent (steps) / lag : "
+            f"{r[label]['rms_error_steps']:.2f} / {r[label]['lag_s']:.1f} s"
+        )
+    lines.append(
+        "uniform belief, agreement with direct        : "
+        + ", ".join(f"{k} {v:.2f}" for k, v in u.items())
+    )
     return "\n".join(lines)

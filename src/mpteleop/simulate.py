@@ -86,6 +86,10 @@ def run_closed_loop(
             yaw.append(vstate.yaw)
             ref.append(traj.flat_output(tc + dt)["x"])
     return SimulationLog(
-        np.array(ts), np.array(pos).reshape(-1, 3), np.array(yaw), np.array(ref).reshape(-1, 3),
-        loop.log(), stopped,
+        np.array(ts),
+        np.array(pos).reshape(-1, 3),
+        np.array(yaw),
+        np.array(ref).reshape(-1, 3),
+        loop.log(),
+        stopped,
     )

@@ -210,9 +210,7 @@ class TeleopLoop:
             if new_input:
                 self._stopped = False
 
-        action = (
-            space.values(self.index)[0] if self.index >= 0 else np.full(space.ndim, np.nan)
-        )
+        action = space.values(self.index)[0] if self.index >= 0 else np.full(space.ndim, np.nan)
         record = StepRecord(
             t=float(t),
             raw=raw,
@@ -228,9 +226,7 @@ class TeleopLoop:
             action=action,
             n_candidates=selection.n_candidates if selection is not None else 0,
             candidates=(
-                selection.candidates
-                if selection is not None and self.record_candidates
-                else None
+                selection.candidates if selection is not None and self.record_candidates else None
             ),
             info=selection.info if selection is not None else {},
         )
@@ -250,7 +246,14 @@ class TeleopLoop:
             "index": np.array([r.index for r in recs], dtype=int),
             "n_candidates": np.array([r.n_candidates for r in recs], dtype=int),
         }
-        for flag in ("new_input", "no_reading", "invalid", "clamped", "rate_limited", "stale",
-                     "switched"):
+        for flag in (
+            "new_input",
+            "no_reading",
+            "invalid",
+            "clamped",
+            "rate_limited",
+            "stale",
+            "switched",
+        ):
             out[flag] = np.array([getattr(r, flag) for r in recs], dtype=bool)
         return out

@@ -110,8 +110,9 @@ def test_distance_basis_moves_belief_to_path_follower():
     lib = ground_library()
     radius = 0.5 / 0.9  # follow with ω = 0.9 rad/s
     th = np.linspace(0, 2 * np.pi, 721)
-    circle = Path(np.stack([radius * np.sin(th), radius * (1 - np.cos(th)), 0 * th + 1], 1),
-                  closed=True)
+    circle = Path(
+        np.stack([radius * np.sin(th), radius * (1 - np.cos(th)), 0 * th + 1], 1), closed=True
+    )
     cfg = replace(IntentConfig(), bases=("distance",))
     rng = np.random.default_rng(0)
     sticks = np.clip(0.3 + rng.normal(0, 0.15, 60), -1, 1)

@@ -71,8 +71,13 @@ def test_feature_matrix_scales_and_clips():
     cfg = IntentConfig()
     acts = np.linspace(-1, 1, 5)
     geo = CandidateGeometry(acts, np.zeros((5, 3)) + [1.0, 0, 0], np.full(5, 0.5))
-    x = feature_matrix(("action", "change", "smoothness"), cfg, np.array([0.0, 0.5]),
-                       np.array([[0.0, 0, 0], [0.5, 0, 0]]), geo)
+    x = feature_matrix(
+        ("action", "change", "smoothness"),
+        cfg,
+        np.array([0.0, 0.5]),
+        np.array([[0.0, 0, 0], [0.5, 0, 0]]),
+        geo,
+    )
     assert np.allclose(x[:, 0], (acts + 1) / cfg.smoothness_scale)
     assert np.allclose(x[:, 1], np.clip((acts - 0.5 + 2) / cfg.smoothness_scale, 0, 10))
     assert np.allclose(x[:, 2], np.abs(acts - 0.5) / cfg.smoothness_scale)

@@ -39,8 +39,9 @@ def test_cross_function_improves_with_epochs():
 @pytest.mark.parametrize("prune", ["wider", "narrower"])
 def test_cross_both_prune_policies(prune):
     rng, X, y, G, yt = cross_data(4)
-    model = train_epochs(LWPR(init_D=50.0, init_alpha=250.0, prune=prune, w_prune=0.7),
-                         rng, X, y, 10)
+    model = train_epochs(
+        LWPR(init_D=50.0, init_alpha=250.0, prune=prune, w_prune=0.7), rng, X, y, 10
+    )
     assert nmse(model.predict(G), yt) < 0.15
     assert sum(model.n_pruned_) >= 0
 
@@ -59,14 +60,14 @@ def smooth3(X):
     return np.sin(2 * X[:, 0]) * np.cos(1.5 * X[:, 1]) + 0.5 * X[:, 2] ** 2
 
 
-@pytest.mark.parametrize("diag_only,meta", [(True, False), (False, False), (True, True),
-                                            (False, True)])
+@pytest.mark.parametrize(
+    "diag_only,meta", [(True, False), (False, False), (True, True), (False, True)]
+)
 def test_3d_smooth(diag_only, meta):
     rng = np.random.default_rng(11)
     X = rng.uniform(-1, 1, size=(1500, 3))
     y = smooth3(X) + rng.normal(0, 0.05, 1500)
-    model = LWPR(init_D=4.0, init_alpha=100.0, diag_only=diag_only, meta=meta,
-                 w_gen=0.2)
+    model = LWPR(init_D=4.0, init_alpha=100.0, diag_only=diag_only, meta=meta, w_gen=0.2)
     train_epochs(model, rng, X, y, 6)
     T = rng.uniform(-0.8, 0.8, size=(500, 3))
     err = nmse(model.predict(T), smooth3(T))
@@ -83,8 +84,13 @@ def test_3d_smooth(diag_only, meta):
 
 def test_full_metric_and_meta_on_cross():
     rng, X, y, G, yt = cross_data(5)
-    model = train_epochs(LWPR(init_D=50.0, init_alpha=250.0, diag_only=False, meta=True,
-                              meta_rate=100.0), rng, X, y, 10)
+    model = train_epochs(
+        LWPR(init_D=50.0, init_alpha=250.0, diag_only=False, meta=True, meta_rate=100.0),
+        rng,
+        X,
+        y,
+        10,
+    )
     assert nmse(model.predict(G), yt) < 0.12
     alpha = model.rf_info()["alpha"]
     assert np.all(np.isfinite(alpha)) and np.any(alpha != 250.0)  # rates were adapted
@@ -116,8 +122,14 @@ def test_linear_function_one_field_adds_projections():
     X = rng.uniform(-1, 1, size=(3000, 3))
     beta = np.array([0.5, -2.0, 0.25])
     y = 1.0 + X @ beta
-    model = LWPR(init_D=1e-3, update_D=False, add_threshold=0.99, init_lambda=0.999,
-                 final_lambda=0.999, tau_lambda=1.0)
+    model = LWPR(
+        init_D=1e-3,
+        update_D=False,
+        add_threshold=0.99,
+        init_lambda=0.999,
+        final_lambda=0.999,
+        tau_lambda=1.0,
+    )
     T = rng.uniform(-1, 1, size=(50, 3))
     errs = []
     for _ in range(5):

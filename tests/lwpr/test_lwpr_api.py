@@ -49,11 +49,26 @@ def assert_same_state(a, b):
 def test_defaults_match_design_notes():
     p = LWPR().get_params()
     assert p == {
-        "init_D": 25.0, "init_alpha": 50.0, "w_gen": 0.1, "w_prune": 1.0, "penalty": 1e-6,
-        "diag_only": True, "update_D": True, "meta": False, "meta_rate": 250.0,
-        "init_lambda": 0.999, "tau_lambda": 0.9999, "final_lambda": 0.99999,
-        "init_S2": 1e-10, "add_threshold": 0.5, "kernel": "gaussian", "norm_in": 1.0,
-        "norm_out": 1.0, "cutoff": 0.001, "max_rfs": None, "prune": "wider",
+        "init_D": 25.0,
+        "init_alpha": 50.0,
+        "w_gen": 0.1,
+        "w_prune": 1.0,
+        "penalty": 1e-6,
+        "diag_only": True,
+        "update_D": True,
+        "meta": False,
+        "meta_rate": 250.0,
+        "init_lambda": 0.999,
+        "tau_lambda": 0.9999,
+        "final_lambda": 0.99999,
+        "init_S2": 1e-10,
+        "add_threshold": 0.5,
+        "kernel": "gaussian",
+        "norm_in": 1.0,
+        "norm_out": 1.0,
+        "cutoff": 0.001,
+        "max_rfs": None,
+        "prune": "wider",
     }
 
 
@@ -105,35 +120,38 @@ def test_full_init_D_matrix_needs_full_metric(data):
     np.testing.assert_allclose(m.metrics_[0], D0)
 
 
-@pytest.mark.parametrize("params,match", [
-    ({"init_D": -1.0}, "init_D"),
-    ({"init_D": [[1.0, 2.0], [2.0, 1.0]], "diag_only": False}, "positive definite"),
-    ({"init_D": [[1.0, 0.5], [0.0, 1.0]], "diag_only": False}, "symmetric"),
-    ({"init_D": [1.0, 2.0, 3.0]}, "init_D"),
-    ({"init_D": np.nan}, "init_D"),
-    ({"init_alpha": 0.0}, "init_alpha"),
-    ({"init_alpha": [1.0, 2.0]}, "init_alpha"),
-    ({"w_gen": 1.5}, "w_gen"),
-    ({"w_prune": 0.0}, "w_prune"),
-    ({"penalty": -1e-3}, "penalty"),
-    ({"meta_rate": 0.0}, "meta_rate"),
-    ({"init_lambda": 1.1}, "init_lambda"),
-    ({"tau_lambda": -0.1}, "tau_lambda"),
-    ({"final_lambda": 0.0}, "final_lambda"),
-    ({"init_S2": 0.0}, "init_S2"),
-    ({"add_threshold": 0.0}, "add_threshold"),
-    ({"kernel": "cauchy"}, "kernel"),
-    ({"norm_in": [1.0, 0.0]}, "norm_in"),
-    ({"norm_in": [1.0, 1.0, 1.0]}, "norm_in"),
-    ({"norm_out": -2.0}, "norm_out"),
-    ({"cutoff": 1.0}, "cutoff"),
-    ({"max_rfs": 0}, "max_rfs"),
-    ({"max_rfs": 2.5}, "max_rfs"),
-    ({"prune": "random"}, "prune"),
-    ({"diag_only": "yes"}, "diag_only"),
-    ({"meta": 1}, "meta"),
-    ({"w_gen": True}, "w_gen"),
-])
+@pytest.mark.parametrize(
+    "params,match",
+    [
+        ({"init_D": -1.0}, "init_D"),
+        ({"init_D": [[1.0, 2.0], [2.0, 1.0]], "diag_only": False}, "positive definite"),
+        ({"init_D": [[1.0, 0.5], [0.0, 1.0]], "diag_only": False}, "symmetric"),
+        ({"init_D": [1.0, 2.0, 3.0]}, "init_D"),
+        ({"init_D": np.nan}, "init_D"),
+        ({"init_alpha": 0.0}, "init_alpha"),
+        ({"init_alpha": [1.0, 2.0]}, "init_alpha"),
+        ({"w_gen": 1.5}, "w_gen"),
+        ({"w_prune": 0.0}, "w_prune"),
+        ({"penalty": -1e-3}, "penalty"),
+        ({"meta_rate": 0.0}, "meta_rate"),
+        ({"init_lambda": 1.1}, "init_lambda"),
+        ({"tau_lambda": -0.1}, "tau_lambda"),
+        ({"final_lambda": 0.0}, "final_lambda"),
+        ({"init_S2": 0.0}, "init_S2"),
+        ({"add_threshold": 0.0}, "add_threshold"),
+        ({"kernel": "cauchy"}, "kernel"),
+        ({"norm_in": [1.0, 0.0]}, "norm_in"),
+        ({"norm_in": [1.0, 1.0, 1.0]}, "norm_in"),
+        ({"norm_out": -2.0}, "norm_out"),
+        ({"cutoff": 1.0}, "cutoff"),
+        ({"max_rfs": 0}, "max_rfs"),
+        ({"max_rfs": 2.5}, "max_rfs"),
+        ({"prune": "random"}, "prune"),
+        ({"diag_only": "yes"}, "diag_only"),
+        ({"meta": 1}, "meta"),
+        ({"w_gen": True}, "w_gen"),
+    ],
+)
 def test_invalid_parameters_raise_and_leave_state_unchanged(trained, data, params, match):
     X, y = data
     m = trained.copy()
@@ -146,20 +164,23 @@ def test_invalid_parameters_raise_and_leave_state_unchanged(trained, data, param
         np.testing.assert_array_equal(before[k], after[k])
 
 
-@pytest.mark.parametrize("X,y,match", [
-    (np.zeros((3, 3)), np.zeros(3), "features"),
-    (np.zeros((3, 2)), np.zeros(4), "numbers of samples"),
-    (np.zeros((3, 2)), np.zeros((3, 2)), "outputs"),
-    (np.zeros((3, 2, 1)), np.zeros(3), "shape"),
-    (np.array([[0.0, np.nan]]), np.zeros(1), "NaN"),
-    (np.array([[0.0, np.inf]]), np.zeros(1), "NaN or infinity"),
-    (np.zeros((2, 2)), np.array([0.0, np.nan]), "y contains NaN"),
-    (np.zeros((2, 2)), np.array([0.0, -np.inf]), "y contains NaN"),
-    ([["a", "b"]], [1.0], "numeric"),
-    (np.zeros(2), np.zeros((2, 2)), "single sample"),
-    (np.array([[0.0, 2e50]]), np.zeros(1), "X / norm_in"),
-    (np.zeros((1, 2)), np.array([-2e50]), "y / norm_out"),
-])
+@pytest.mark.parametrize(
+    "X,y,match",
+    [
+        (np.zeros((3, 3)), np.zeros(3), "features"),
+        (np.zeros((3, 2)), np.zeros(4), "numbers of samples"),
+        (np.zeros((3, 2)), np.zeros((3, 2)), "outputs"),
+        (np.zeros((3, 2, 1)), np.zeros(3), "shape"),
+        (np.array([[0.0, np.nan]]), np.zeros(1), "NaN"),
+        (np.array([[0.0, np.inf]]), np.zeros(1), "NaN or infinity"),
+        (np.zeros((2, 2)), np.array([0.0, np.nan]), "y contains NaN"),
+        (np.zeros((2, 2)), np.array([0.0, -np.inf]), "y contains NaN"),
+        ([["a", "b"]], [1.0], "numeric"),
+        (np.zeros(2), np.zeros((2, 2)), "single sample"),
+        (np.array([[0.0, 2e50]]), np.zeros(1), "X / norm_in"),
+        (np.zeros((1, 2)), np.array([-2e50]), "y / norm_out"),
+    ],
+)
 def test_bad_training_input_raises_and_leaves_state_unchanged(trained, X, y, match):
     m = trained.copy()
     before = state(m)
@@ -293,9 +314,13 @@ def test_jacobian_matches_finite_differences(trained, data):
     h = 1e-6
     for x in X[:20]:
         _, J = trained.predict_jacobian(x, cutoff=0.0)
-        num = np.array([(trained.predict(x + h * e, cutoff=0.0)
-                         - trained.predict(x - h * e, cutoff=0.0)) / (2 * h)
-                        for e in np.eye(2)])
+        num = np.array(
+            [
+                (trained.predict(x + h * e, cutoff=0.0) - trained.predict(x - h * e, cutoff=0.0))
+                / (2 * h)
+                for e in np.eye(2)
+            ]
+        )
         np.testing.assert_allclose(J, num, rtol=1e-4, atol=1e-5)
 
 
@@ -309,8 +334,12 @@ def test_jacobian_full_metric_with_normalisation():
     h = 1e-6 * np.array([1.0, 10.0, 0.1])
     for x in X[:10]:
         _, J = m.predict_jacobian(x, cutoff=0.0)
-        num = np.array([(m.predict(x + hi * e, cutoff=0.0) - m.predict(x - hi * e, cutoff=0.0))
-                        / (2 * hi) for hi, e in zip(h, np.eye(3))])
+        num = np.array(
+            [
+                (m.predict(x + hi * e, cutoff=0.0) - m.predict(x - hi * e, cutoff=0.0)) / (2 * hi)
+                for hi, e in zip(h, np.eye(3))
+            ]
+        )
         np.testing.assert_allclose(J, num, rtol=1e-4, atol=1e-4 * np.abs(num).max())
 
 
@@ -422,9 +451,20 @@ def test_projections_grow_when_residual_error_drops():
 
 
 # ----------------------------------------------------------------------------- persistence
-@pytest.mark.parametrize("kw", [{}, {"diag_only": False, "meta": True},
-                                {"init_D": np.diag([30.0, 60.0]), "norm_in": np.array([1.0, 2.0]),
-                                 "max_rfs": 40, "kernel": "bisquare", "prune": "narrower"}])
+@pytest.mark.parametrize(
+    "kw",
+    [
+        {},
+        {"diag_only": False, "meta": True},
+        {
+            "init_D": np.diag([30.0, 60.0]),
+            "norm_in": np.array([1.0, 2.0]),
+            "max_rfs": 40,
+            "kernel": "bisquare",
+            "prune": "narrower",
+        },
+    ],
+)
 def test_save_load_roundtrip_is_exact(tmp_path, data, kw):
     X, y = data
     Y = np.column_stack([y, np.sin(X[:, 0])])
@@ -436,11 +476,13 @@ def test_save_load_roundtrip_is_exact(tmp_path, data, kw):
     assert_same_state(m, r)
     assert r.n_outputs_ == 2 and r.n_features_in_ == 2
     for name, v in m.get_params().items():
-        np.testing.assert_array_equal(np.asarray(v, dtype=object if v is None or
-                                                 isinstance(v, str) else float),
-                                      np.asarray(r.get_params()[name],
-                                                 dtype=object if v is None or isinstance(v, str)
-                                                 else float), err_msg=name)
+        np.testing.assert_array_equal(
+            np.asarray(v, dtype=object if v is None or isinstance(v, str) else float),
+            np.asarray(
+                r.get_params()[name], dtype=object if v is None or isinstance(v, str) else float
+            ),
+            err_msg=name,
+        )
     np.testing.assert_array_equal(m.predict(X[:50]), r.predict(X[:50]))
     # both continue to learn identically
     m.partial_fit(X[::-1], Y[::-1])

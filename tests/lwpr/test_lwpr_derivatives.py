@@ -49,13 +49,32 @@ def test_first_and_second_derivatives(diag):
     p = 0.7
     wv = np.zeros((K.N_WV + 1, d))
     wm = np.zeros((K.N_WM, d, d))
-    K._update_metric(0, x, w, -0.5 * w, 0.25 * w, 0.0, 0.0, d, diag, True, p, 1.0,
-                     mats, pvec, xvec, scal, nreg, wv, wm)
+    K._update_metric(
+        0,
+        x,
+        w,
+        -0.5 * w,
+        0.25 * w,
+        0.0,
+        0.0,
+        d,
+        diag,
+        True,
+        p,
+        1.0,
+        mats,
+        pvec,
+        xvec,
+        scal,
+        nreg,
+        wv,
+        wm,
+    )
     np.testing.assert_array_equal(mats[0, K.M_M], M)  # no step without error statistics
     wW = w / 50.0
     h = 1e-5
     for n in range(d):
-        for m in (range(n, n + 1) if diag else range(n, d)):
+        for m in range(n, n + 1) if diag else range(n, d):
             E = np.zeros((d, d))
             E[n, m] = h
             dw = (w_of(M + E, dx) - w_of(M - E, dx)) / (2 * h)

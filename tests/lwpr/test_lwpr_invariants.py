@@ -8,8 +8,7 @@ from hypothesis.extra import numpy as hnp
 
 from mpteleop.lwpr import LWPR
 
-SETTINGS = settings(max_examples=25, deadline=None,
-                    suppress_health_check=[HealthCheck.too_slow])
+SETTINGS = settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
 def state_is_finite(model):
@@ -32,8 +31,9 @@ def reference_model(d, **kw):
     return m
 
 
-MODELS = {(d, diag): reference_model(d, diag_only=diag)
-          for d in (1, 2, 3) for diag in (True, False)}
+MODELS = {
+    (d, diag): reference_model(d, diag_only=diag) for d in (1, 2, 3) for diag in (True, False)
+}
 
 finite_floats = st.floats(allow_nan=False, allow_infinity=False, width=64)
 
@@ -42,8 +42,7 @@ finite_floats = st.floats(allow_nan=False, allow_infinity=False, width=64)
 @given(data=st.data(), d=st.sampled_from([1, 2, 3]), diag=st.booleans())
 def test_predictions_are_finite_for_any_finite_input(data, d, diag):
     model = MODELS[(d, diag)]
-    X = data.draw(hnp.arrays(np.float64, (data.draw(st.integers(1, 8)), d),
-                             elements=finite_floats))
+    X = data.draw(hnp.arrays(np.float64, (data.draw(st.integers(1, 8)), d), elements=finite_floats))
     y, conf, w = model.predict(X, return_conf=True, return_max_w=True)
     assert np.all(np.isfinite(y))
     assert np.all(conf > 0) and not np.any(np.isnan(conf))
@@ -53,8 +52,13 @@ def test_predictions_are_finite_for_any_finite_input(data, d, diag):
 
 
 @SETTINGS
-@given(c=st.floats(-1e6, 1e6), n=st.integers(1, 400), d=st.sampled_from([1, 2, 4]),
-       meta=st.booleans(), diag=st.booleans())
+@given(
+    c=st.floats(-1e6, 1e6),
+    n=st.integers(1, 400),
+    d=st.sampled_from([1, 2, 4]),
+    meta=st.booleans(),
+    diag=st.booleans(),
+)
 def test_constant_targets(c, n, d, meta, diag):
     rng = np.random.default_rng(n)
     X = rng.uniform(-1, 1, size=(n, d))
@@ -67,8 +71,13 @@ def test_constant_targets(c, n, d, meta, diag):
 
 
 @SETTINGS
-@given(x=hnp.arrays(np.float64, 2, elements=st.floats(-10, 10)), y=st.floats(-100, 100),
-       n=st.integers(1, 3000), meta=st.booleans(), diag=st.booleans())
+@given(
+    x=hnp.arrays(np.float64, 2, elements=st.floats(-10, 10)),
+    y=st.floats(-100, 100),
+    n=st.integers(1, 3000),
+    meta=st.booleans(),
+    diag=st.booleans(),
+)
 def test_repeated_identical_sample(x, y, n, meta, diag):
     m = LWPR(meta=meta, diag_only=diag, init_D=50.0, init_alpha=250.0)
     m.partial_fit(np.tile(x, (n, 1)), np.full(n, y))
@@ -81,8 +90,9 @@ def test_repeated_identical_sample(x, y, n, meta, diag):
 
 
 @SETTINGS
-@given(data=st.data(), scale=st.sampled_from([1.0, 1e3, 1e6]), meta=st.booleans(),
-       diag=st.booleans())
+@given(
+    data=st.data(), scale=st.sampled_from([1.0, 1e3, 1e6]), meta=st.booleans(), diag=st.booleans()
+)
 def test_large_scale_inputs_with_matching_norm_in(data, scale, meta, diag):
     n = data.draw(st.integers(1, 300))
     seed = data.draw(st.integers(0, 2**32 - 1))
@@ -94,16 +104,16 @@ def test_large_scale_inputs_with_matching_norm_in(data, scale, meta, diag):
     assert state_is_finite(m)
     assert np.all(np.isfinite(m.predict(X)))
     ref = LWPR(meta=meta, diag_only=diag).partial_fit(X / scale, y / 1e3)
-    np.testing.assert_allclose(m.predict(X), 1e3 * ref.predict(X / scale),
-                               rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(m.predict(X), 1e3 * ref.predict(X / scale), rtol=1e-9, atol=1e-9)
 
 
 @SETTINGS
 @given(data=st.data(), diag=st.booleans(), meta=st.booleans())
 def test_training_far_outside_and_arbitrary_finite_values(data, diag, meta):
     m = reference_model(2, diag_only=diag, meta=meta)
-    X = data.draw(hnp.arrays(np.float64, (data.draw(st.integers(1, 20)), 2),
-                             elements=st.floats(-1e50, 1e50)))
+    X = data.draw(
+        hnp.arrays(np.float64, (data.draw(st.integers(1, 20)), 2), elements=st.floats(-1e50, 1e50))
+    )
     y = data.draw(hnp.arrays(np.float64, X.shape[0], elements=st.floats(-1e50, 1e50)))
     m.partial_fit(X, y)
     assert state_is_finite(m)

@@ -25,8 +25,7 @@ SCRIPT = textwrap.dedent("""
 def test_numba_disabled_run_matches_compiled(tmp_path):
     path = tmp_path / "pure.npz"
     env = dict(os.environ, NUMBA_DISABLE_JIT="1")
-    subprocess.run([sys.executable, "-c", SCRIPT, str(path)], env=env, check=True,
-                   timeout=120)
+    subprocess.run([sys.executable, "-c", SCRIPT, str(path)], env=env, check=True, timeout=120)
     pure = LWPR.load(path)
     rng = np.random.default_rng(7)
     X = rng.uniform(-1, 1, size=(150, 2))

@@ -50,13 +50,20 @@ def test_condition_table():
     for op in ("o1", "o2"):
         for cond, mu in (("none", 0.8), ("lowpass", 0.85), ("adaptive", 0.7)):
             for trial in range(5):
-                rows.append({"operator": op, "condition": cond, "trial": trial,
-                             "h": mu + 0.01 * rng.normal()})
+                rows.append(
+                    {
+                        "operator": op,
+                        "condition": cond,
+                        "trial": trial,
+                        "h": mu + 0.01 * rng.normal(),
+                    }
+                )
     table = condition_table(rows, "h")
     assert [r["operator"] for r in table] == ["o1", "o2", "all"]
     for r in table:
         assert set(r) == {"operator", "relative_change"} | {
-            f"{c}_{s}" for c in ("none", "lowpass", "adaptive") for s in ("mean", "std", "n")}
+            f"{c}_{s}" for c in ("none", "lowpass", "adaptive") for s in ("mean", "std", "n")
+        }
     o1 = [x["h"] for x in rows if x["operator"] == "o1" and x["condition"] == "adaptive"]
     o1n = [x["h"] for x in rows if x["operator"] == "o1" and x["condition"] == "none"]
     assert table[0]["adaptive_mean"] == pytest.approx(np.mean(o1))
@@ -67,10 +74,22 @@ def test_condition_table():
 
 
 def test_condition_table_missing_condition_and_options():
-    rows = [{"op": "a", "cond": "base", "v": 1.0}, {"op": "b", "cond": "treat", "v": 2.0},
-            {"op": "b", "cond": "base", "v": np.nan}, {"op": "b", "cond": "base", "v": 4.0}]
-    t = condition_table(rows, "v", group_by=["op"], condition_key="cond", treatment="treat",
-                        reference="base", overall=False, omit_nan=True)
+    rows = [
+        {"op": "a", "cond": "base", "v": 1.0},
+        {"op": "b", "cond": "treat", "v": 2.0},
+        {"op": "b", "cond": "base", "v": np.nan},
+        {"op": "b", "cond": "base", "v": 4.0},
+    ]
+    t = condition_table(
+        rows,
+        "v",
+        group_by=["op"],
+        condition_key="cond",
+        treatment="treat",
+        reference="base",
+        overall=False,
+        omit_nan=True,
+    )
     assert len(t) == 2
     assert t[0]["treat_n"] == 0 and math.isnan(t[0]["treat_mean"])
     assert math.isnan(t[0]["relative_change"])

@@ -30,6 +30,7 @@ def padded_entropy(props):
 
 # --- prediction error -------------------------------------------------------------------
 
+
 def test_constant_and_linear_inputs_have_zero_error():
     assert np.array_equal(E.prediction_error(np.full(20, 0.7)), np.zeros(17))
     assert np.array_equal(E.prediction_error(3.0 * np.arange(20) - 4.0), np.zeros(17))
@@ -60,6 +61,7 @@ def test_signal_helper_reproduces_errors_exactly():
 
 
 # --- entropy values ---------------------------------------------------------------------
+
 
 def test_one_error_in_each_bin_gives_entropy_one():
     alpha = 2.0  # edges ±1, ±2, ±5, ±10
@@ -111,6 +113,7 @@ def test_histogram_fields():
 
 # --- edge convention --------------------------------------------------------------------
 
+
 @pytest.mark.parametrize("alpha", [2.0, 0.3, 1e-3, 7.1])
 def test_errors_on_edges_go_to_the_bin_nearer_zero(alpha):
     f = np.array([0.5, 1.0, 2.5, 5.0])
@@ -142,6 +145,7 @@ def test_mirror_symmetry():
 
 
 # --- alpha ------------------------------------------------------------------------------
+
 
 def test_alpha_is_90th_percentile_of_pooled_errors():
     rng = np.random.default_rng(3)
@@ -183,6 +187,7 @@ def test_alpha_errors():
 
 
 # --- invalid input ----------------------------------------------------------------------
+
 
 @pytest.mark.parametrize("alpha", [0.0, -1.0, np.nan, np.inf])
 def test_invalid_alpha_raises(alpha):
@@ -233,6 +238,7 @@ def test_bad_shapes_and_counts():
 
 # --- multi-dimensional ------------------------------------------------------------------
 
+
 def test_multi_dimensional_is_per_dimension():
     rng = np.random.default_rng(5)
     u = rng.normal(size=(60, 3))
@@ -248,6 +254,7 @@ def test_multi_dimensional_is_per_dimension():
 
 
 # --- sampling at the input rate ---------------------------------------------------------
+
 
 def test_sample_at_rate_zero_order_hold():
     t = np.arange(0, 501) * 0.01  # 100 Hz for 5 s, with rounding in the stamps

@@ -60,8 +60,12 @@ def test_trend_of_decreasing_rate():
 
 
 def test_frequency_errors():
-    for kw in ({"duration": 0.0}, {"duration": np.nan}, {"duration": 1.0, "window": 0.0},
-               {"duration": 1.0, "step": -1.0}):
+    for kw in (
+        {"duration": 0.0},
+        {"duration": np.nan},
+        {"duration": 1.0, "window": 0.0},
+        {"duration": 1.0, "step": -1.0},
+    ):
         with pytest.raises(ValueError):
             F.input_frequency([0.1], **kw)
     with pytest.raises(ValueError):
@@ -105,6 +109,7 @@ def test_frequency_properties(ev, duration, window):
 
 
 # --- subsample sizes --------------------------------------------------------------------
+
 
 def test_subsample_sizes_counts_and_index_arrays():
     assert S.subsample_sizes([5, 3, 0]).tolist() == [5, 3, 0]

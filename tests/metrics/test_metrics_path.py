@@ -41,8 +41,9 @@ def test_matches_sequential_reference():
     path = rng.normal(size=(12, 3))
     path[5] = path[4]  # a zero-length segment
     pts = rng.normal(size=(200, 3)) * 2
-    np.testing.assert_allclose(Pm.distance_to_path(pts, path), reference_distance(pts, path),
-                               atol=1e-12)
+    np.testing.assert_allclose(
+        Pm.distance_to_path(pts, path), reference_distance(pts, path), atol=1e-12
+    )
 
 
 def test_chunked_evaluation_matches(monkeypatch):
@@ -104,6 +105,7 @@ def test_invalid_inputs():
 
 
 # --- laps -------------------------------------------------------------------------------
+
 
 @pytest.mark.parametrize("direction", [1.0, -1.0])
 def test_lap_time_on_a_circle_starting_off_the_seam(direction):

@@ -32,8 +32,12 @@ def make_trial(q=2, seed=0, **kw):
     pos = np.stack([5 * np.cos(th), 5 * np.sin(th), np.ones_like(t)], axis=1)
     pos[:, :2] += rng.normal(scale=0.05, size=(t.size, 2))
     fields = dict(
-        time=t, stick=stick, action=np.round(stick, 1), position=pos,
-        event_times=t[::3], subsample_size=rng.integers(1, 50, t.size),
+        time=t,
+        stick=stick,
+        action=np.round(stick, 1),
+        position=pos,
+        event_times=t[::3],
+        subsample_size=rng.integers(1, 50, t.size),
         metadata={"operator": "op1", "condition": "adaptive", "trial": 3, "seed": seed},
         signals={"belief_mean": rng.normal(size=t.size)},
     )
@@ -84,8 +88,7 @@ def test_construction_rejects_bad_fields(kw):
 
 
 def test_dict_round_trip_through_json():
-    r = make_trial(step_times=np.arange(0, 20, 0.8), status=TrialStatus.TIMEOUT,
-                   input_rate=10.0)
+    r = make_trial(step_times=np.arange(0, 20, 0.8), status=TrialStatus.TIMEOUT, input_rate=10.0)
     pos = np.array(r.position)
     pos[5] = np.nan  # NaN must survive as strict JSON (null) and come back as NaN
     r = TrialResult(**{**{f: getattr(r, f) for f in r.__dataclass_fields__}, "position": pos})

@@ -23,25 +23,28 @@ def test_quick_preset():
     assert StudyConfig.quick(trials=1).n_trials == 6
 
 
-@pytest.mark.parametrize("changes, word", [
-    ({"scenarios": ["moon"]}, "moon"),
-    ({"operators": ["A", "Z"]}, "'Z'"),
-    ({"operators": ["A", "A"]}, "twice"),
-    ({"conditions": ["fancy"]}, "fancy"),
-    ({"conditions": []}, "conditions"),
-    ({"trials": 0}, "trials"),
-    ({"trials": 2.5}, "trials"),
-    ({"trials": True}, "trials"),
-    ({"seed": -1}, "seed"),
-    ({"vehicle": "boat"}, "boat"),
-    ({"lowpass_rate": "hourly"}, "hourly"),
-    ({"lowpass_alpha": 0.0}, "lowpass_alpha"),
-    ({"max_duration": -3}, "max_duration"),
-    ({"workers": 0}, "workers"),
-    ({"out": ""}, "out"),
-    ({"operators": ["no_such_module_xyz:factory"]}, "no_such_module_xyz"),
-    ({"operators": ["json:no_such_attr"]}, "no_such_attr"),
-])
+@pytest.mark.parametrize(
+    "changes, word",
+    [
+        ({"scenarios": ["moon"]}, "moon"),
+        ({"operators": ["A", "Z"]}, "'Z'"),
+        ({"operators": ["A", "A"]}, "twice"),
+        ({"conditions": ["fancy"]}, "fancy"),
+        ({"conditions": []}, "conditions"),
+        ({"trials": 0}, "trials"),
+        ({"trials": 2.5}, "trials"),
+        ({"trials": True}, "trials"),
+        ({"seed": -1}, "seed"),
+        ({"vehicle": "boat"}, "boat"),
+        ({"lowpass_rate": "hourly"}, "hourly"),
+        ({"lowpass_alpha": 0.0}, "lowpass_alpha"),
+        ({"max_duration": -3}, "max_duration"),
+        ({"workers": 0}, "workers"),
+        ({"out": ""}, "out"),
+        ({"operators": ["no_such_module_xyz:factory"]}, "no_such_module_xyz"),
+        ({"operators": ["json:no_such_attr"]}, "no_such_attr"),
+    ],
+)
 def test_bad_values_name_the_problem(changes, word):
     with pytest.raises(StudyConfigError, match=word):
         StudyConfig(**changes)

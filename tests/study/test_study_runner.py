@@ -22,8 +22,15 @@ def _main(argv):
 
 
 def _small(tmp_path, **kw):
-    base = dict(scenarios=("lemniscate",), operators=("B",), trials=1, vehicle="kinematic",
-                max_duration=4.0, workers=1, out=str(tmp_path / "out"))
+    base = dict(
+        scenarios=("lemniscate",),
+        operators=("B",),
+        trials=1,
+        vehicle="kinematic",
+        max_duration=4.0,
+        workers=1,
+        out=str(tmp_path / "out"),
+    )
     base.update(kw)
     return StudyConfig(**base)
 
@@ -47,8 +54,13 @@ def test_quick_study_end_to_end(tmp_path):
     # here so that a loaded machine does not make the test flaky
     assert time.perf_counter() - t0 < 60.0
     report = (out / "report.md").read_text()
-    for needle in ("## Scenario: racetrack", "## Scenario: lemniscate", "### Findings",
-                   "sim-s/wall-s", "adaptive vs none"):
+    for needle in (
+        "## Scenario: racetrack",
+        "## Scenario: lemniscate",
+        "### Findings",
+        "sim-s/wall-s",
+        "adaptive vs none",
+    ):
         assert needle in report
     figures = sorted(p.name for p in (out / "figures").glob("*.png"))
     assert len(figures) == 10, figures
@@ -91,8 +103,12 @@ def test_resume_skips_finished_trials(tmp_path):
 
 @pytest.mark.parametrize("workers", [1, 2])
 def test_failed_trial_is_recorded_and_the_rest_continue(tmp_path, workers):
-    cfg = _small(tmp_path, operators=("B", "_study_hooks:raising_operator"),
-                 conditions=("none", "adaptive"), workers=workers)
+    cfg = _small(
+        tmp_path,
+        operators=("B", "_study_hooks:raising_operator"),
+        conditions=("none", "adaptive"),
+        workers=workers,
+    )
     run = run_study(cfg, progress=False)
     assert len(run.outcomes) == 2 and len(run.failures) == 2
     for f in run.failures:
@@ -107,10 +123,25 @@ def test_failed_trial_is_recorded_and_the_rest_continue(tmp_path, workers):
     again = run_study(cfg, progress=False, report=False)
     assert (again.n_run, again.n_skipped) == (2, 2)
     # the CLI signals failures with exit status 1
-    argv = ["study", "quadrotor", "--scenarios", "lemniscate", "--operators",
-            "_study_hooks:raising_operator", "--conditions", "none", "--trials", "1",
-            "--vehicle", "kinematic", "--workers", "1", "--out", str(tmp_path / "cli"),
-            "--no-progress"]
+    argv = [
+        "study",
+        "quadrotor",
+        "--scenarios",
+        "lemniscate",
+        "--operators",
+        "_study_hooks:raising_operator",
+        "--conditions",
+        "none",
+        "--trials",
+        "1",
+        "--vehicle",
+        "kinematic",
+        "--workers",
+        "1",
+        "--out",
+        str(tmp_path / "cli"),
+        "--no-progress",
+    ]
     assert _main(argv) == 1
 
 
@@ -122,8 +153,12 @@ def test_errors_before_any_trial(tmp_path, monkeypatch):
     with pytest.raises(StudyConfigError, match="not writable"):
         run_study(_small(tmp_path, out=str(blocker / "sub")), progress=False)
     with pytest.raises(StudyConfigError, match="cannot build this operator"):
-        run_study(_small(tmp_path, operators=("_study_hooks:broken_factory",),
-                         out=str(tmp_path / "never")), progress=False)
+        run_study(
+            _small(
+                tmp_path, operators=("_study_hooks:broken_factory",), out=str(tmp_path / "never")
+            ),
+            progress=False,
+        )
     bad_config = tmp_path / "bad.json"
     bad_config.write_text('{"trials": 1, "speed": 3}')
     cases = [
@@ -136,8 +171,18 @@ def test_errors_before_any_trial(tmp_path, monkeypatch):
     ]
     for extra in cases:
         with pytest.raises(ValueError):
-            _main(["study", "quadrotor", "--workers", "1", "--no-progress",
-                   "--out", str(tmp_path / "never")] + extra)
+            _main(
+                [
+                    "study",
+                    "quadrotor",
+                    "--workers",
+                    "1",
+                    "--no-progress",
+                    "--out",
+                    str(tmp_path / "never"),
+                ]
+                + extra
+            )
     for extra in (["--vehicle", "boat"], ["--trials", "0"], ["--bogus"]):
         with pytest.raises(SystemExit):
             _parser().parse_args(["study", "quadrotor"] + extra)
@@ -172,8 +217,9 @@ def test_config_file_and_options_precedence(tmp_path):
 
     f = tmp_path / "s.toml"
     f.write_text('trials = 3\noperators = ["A", "C"]\nseed = 4\n')
-    args = _parser().parse_args(["study", "quadrotor", "--config", str(f), "--trials", "2",
-                                 "--out", str(tmp_path / "o")])
+    args = _parser().parse_args(
+        ["study", "quadrotor", "--config", str(f), "--trials", "2", "--out", str(tmp_path / "o")]
+    )
     cfg = config_from_args(args)
     assert (cfg.trials, cfg.operators, cfg.seed, cfg.out) == (2, ("A", "C"), 4, str(tmp_path / "o"))
     quick = config_from_args(_parser().parse_args(["study", "quadrotor", "--quick"]))

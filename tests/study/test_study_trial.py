@@ -20,8 +20,10 @@ def test_plan_seeds_shared_across_conditions_and_order_randomised():
     assert [s.trial_id for s in again] == [s.trial_id for s in plan]
     other = plan_trials(cfg.replace(seed=1))
     assert [s.trial_id for s in other] != [s.trial_id for s in plan]
-    nested = [s.trial_id for s in sorted(plan, key=lambda s: (s.scenario, s.operator,
-                                                              s.condition, s.trial))]
+    nested = [
+        s.trial_id
+        for s in sorted(plan, key=lambda s: (s.scenario, s.operator, s.condition, s.trial))
+    ]
     assert [s.trial_id for s in plan] != nested
     s0 = plan[0]
     for cond in ("none", "lowpass", "adaptive"):
@@ -33,9 +35,15 @@ def test_same_operator_noise_in_every_condition():
     """A noise-only operator gives the identical stick sequence in all three conditions."""
     sticks = []
     for cond in ("none", "lowpass", "adaptive"):
-        spec = TrialSpec("lemniscate", "_study_hooks:noise_operator", cond, 0,
-                         trial_seed(0, "lemniscate", "_study_hooks:noise_operator", 0),
-                         vehicle="kinematic", max_duration=3.0)
+        spec = TrialSpec(
+            "lemniscate",
+            "_study_hooks:noise_operator",
+            cond,
+            0,
+            trial_seed(0, "lemniscate", "_study_hooks:noise_operator", 0),
+            vehicle="kinematic",
+            max_duration=3.0,
+        )
         sticks.append(run_trial(spec).result.stick)
     assert sticks[0].shape[0] >= 30
     for s in sticks[1:]:
@@ -43,9 +51,20 @@ def test_same_operator_noise_in_every_condition():
 
 
 def test_preset_operator_identical_until_the_conditions_diverge():
-    out = {c: run_trial(TrialSpec("racetrack", "C", c, 1, trial_seed(0, "racetrack", "C", 1),
-                                  vehicle="kinematic", max_duration=2.0))
-           for c in ("none", "adaptive")}
+    out = {
+        c: run_trial(
+            TrialSpec(
+                "racetrack",
+                "C",
+                c,
+                1,
+                trial_seed(0, "racetrack", "C", 1),
+                vehicle="kinematic",
+                max_duration=2.0,
+            )
+        )
+        for c in ("none", "adaptive")
+    }
     # first reading at t = 0 sees the same state and the same noise
     assert out["none"].result.stick[0, 0] == out["adaptive"].result.stick[0, 0]
 
@@ -79,9 +98,10 @@ def test_fast_loop_matches_the_reference_closed_loop():
     op.reset(seed=seeds["operator"])
     loop = TeleopLoop(lib, DirectPolicy())
     start = MotionState.at_rest(sc.start_position, sc.start_yaw)
-    log = run_closed_loop(loop, QuadrotorVehicle(seed=seeds["vehicle"]), op.act, start, 4.0,
-                          seed=seeds["policy"])
+    log = run_closed_loop(
+        loop, QuadrotorVehicle(seed=seeds["vehicle"]), op.act, start, 4.0, seed=seeds["policy"]
+    )
     n = fast.result.n_samples - 1
     # the fast loop records the position the operator observed at each tick (t = k/10 s)
     np.testing.assert_allclose(fast.result.position[1:], log.position[9::10][:n], atol=1e-9)
-    np.testing.assert_array_equal(fast.result.stick[:, 0], log.loop["stick"][:n + 1, 0])
+    np.testing.assert_array_equal(fast.result.stick[:, 0], log.loop["stick"][: n + 1, 0])

@@ -16,8 +16,11 @@ from rotorpy.vehicles.crazyflie_params import quad_params as crazyflie  # noqa: 
 from rotorpy.vehicles.hummingbird_params import quad_params as hummingbird  # noqa: E402
 from rotorpy.vehicles.multirotor import Multirotor  # noqa: E402
 
-from mpteleop.vehicles import KinematicVehicle, Vehicle  # noqa: E402
-from mpteleop.vehicles import _se3  # noqa: E402
+from mpteleop.vehicles import (  # noqa: E402
+    KinematicVehicle,
+    Vehicle,
+    _se3,  # noqa: E402
+)
 from mpteleop.vehicles.quadrotor import QuadrotorConfig, QuadrotorVehicle  # noqa: E402
 
 CTRL_DT = 0.01  # 100 Hz
@@ -91,8 +94,14 @@ class Circle:
         vec = [np.array([c.real, c.imag, 0.0]) for c in derivs]
         vec[0][2] = self.h
         return {
-            "x": vec[0], "x_dot": vec[1], "x_ddot": vec[2], "x_dddot": vec[3], "x_ddddot": vec[4],
-            "yaw": th + math.pi / 2, "yaw_dot": d1, "yaw_ddot": d2,
+            "x": vec[0],
+            "x_dot": vec[1],
+            "x_ddot": vec[2],
+            "x_dddot": vec[3],
+            "x_ddddot": vec[4],
+            "yaw": th + math.pi / 2,
+            "yaw_dot": d1,
+            "yaw_ddot": d2,
         }
 
 
@@ -100,8 +109,16 @@ def hold(point, yaw=0.0):
     point = np.asarray(point, dtype=float)
 
     def ref(t):
-        return {"x": point.copy(), "x_dot": np.zeros(3), "x_ddot": np.zeros(3), "x_dddot": np.zeros(3),
-                "x_ddddot": np.zeros(3), "yaw": yaw, "yaw_dot": 0.0, "yaw_ddot": 0.0}
+        return {
+            "x": point.copy(),
+            "x_dot": np.zeros(3),
+            "x_ddot": np.zeros(3),
+            "x_dddot": np.zeros(3),
+            "x_ddddot": np.zeros(3),
+            "yaw": yaw,
+            "yaw_dot": 0.0,
+            "yaw_ddot": 0.0,
+        }
 
     return ref
 
@@ -125,7 +142,12 @@ def test_circle_reference_derivatives_are_consistent():
     h = 1e-4
     for t in (0.3, 1.0, 1.9, 2.1, 7.0):  # (crackle jumps at the ramp end, t = 2)
         ref, ahead, back = c(t), c(t + h), c(t - h)
-        for k, dk in (("x", "x_dot"), ("x_dot", "x_ddot"), ("x_ddot", "x_dddot"), ("x_dddot", "x_ddddot")):
+        for k, dk in (
+            ("x", "x_dot"),
+            ("x_dot", "x_ddot"),
+            ("x_ddot", "x_dddot"),
+            ("x_dddot", "x_ddddot"),
+        ):
             np.testing.assert_allclose((ahead[k] - back[k]) / (2 * h), ref[dk], atol=2e-6)
         assert (ahead["yaw"] - back["yaw"]) / (2 * h) == pytest.approx(ref["yaw_dot"], abs=1e-7)
     assert np.allclose(c(0.0)["x_dot"], 0) and np.allclose(c(0.0)["x_ddot"], 0)
@@ -138,8 +160,11 @@ def test_circle_reference_derivatives_are_consistent():
 def _random_state(rng, params):
     q = rng.normal(size=4)
     return {
-        "x": rng.normal(size=3), "v": rng.normal(size=3), "q": q / np.linalg.norm(q),
-        "w": 3 * rng.normal(size=3), "wind": rng.normal(size=3),
+        "x": rng.normal(size=3),
+        "v": rng.normal(size=3),
+        "q": q / np.linalg.norm(q),
+        "w": 3 * rng.normal(size=3),
+        "wind": rng.normal(size=3),
         "rotor_speeds": rng.uniform(0.2, 1.0, 4) * params["rotor_speed_max"],
     }
 
@@ -152,11 +177,20 @@ def test_compiled_controller_matches_rotorpy(params):
     out = np.empty(8)
     for _ in range(300):
         st = _random_state(rng, params)
-        flat = {"x": rng.normal(size=3), "x_dot": rng.normal(size=3), "x_ddot": 2 * rng.normal(size=3),
-                "x_dddot": np.zeros(3), "x_ddddot": np.zeros(3), "yaw": rng.uniform(-7, 7),
-                "yaw_dot": rng.normal(), "yaw_ddot": 0.0}
+        flat = {
+            "x": rng.normal(size=3),
+            "x_dot": rng.normal(size=3),
+            "x_ddot": 2 * rng.normal(size=3),
+            "x_dddot": np.zeros(3),
+            "x_ddddot": np.zeros(3),
+            "yaw": rng.uniform(-7, 7),
+            "yaw_dot": rng.normal(),
+            "yaw_ddot": 0.0,
+        }
         expected = ctl.update(0.0, st, flat)
-        ref = np.concatenate([flat["x"], flat["x_dot"], flat["x_ddot"], [flat["yaw"], flat["yaw_dot"]]])
+        ref = np.concatenate(
+            [flat["x"], flat["x_dot"], flat["x_ddot"], [flat["yaw"], flat["yaw_dot"]]]
+        )
         _se3.se3_command(p, Multirotor._pack_state(st), ref, out)
         np.testing.assert_allclose(out[:4], expected["cmd_motor_speeds"], rtol=0, atol=1e-9)
         assert out[4] == pytest.approx(expected["cmd_thrust"], rel=1e-12, abs=1e-15)
@@ -194,7 +228,16 @@ def test_is_a_vehicle_and_reset_hovers():
     np.testing.assert_allclose(s.extra["rotor_speeds"], quad.hover_speed)
     thrust = 4 * quad.params["k_eta"] * quad.hover_speed**2
     assert thrust == pytest.approx(quad.params["mass"] * 9.81)
-    for key in ("q", "w", "rotor_speeds", "wind", "cmd_motor_speeds", "thrust", "saturated", "position_error"):
+    for key in (
+        "q",
+        "w",
+        "rotor_speeds",
+        "wind",
+        "cmd_motor_speeds",
+        "thrust",
+        "saturated",
+        "position_error",
+    ):
         assert key in s.extra
 
 
@@ -256,7 +299,9 @@ def test_rk4_agrees_with_rotorpy_solve_ivp(backend):
     """Our fixed-step RK4 vs RotorPy's own Multirotor.step (solve_ivp, its default RK45)."""
     circle = Circle(radius=1.0, speed=1.0, ramp=0.5)  # brisk: 1 m/s, 1 m/s² centripetal
     rk4 = fly(QuadrotorVehicle(backend=backend), circle, 2.0, *circle.start)
-    ivp = fly(QuadrotorVehicle(backend="rotorpy", integrator="solve_ivp"), circle, 2.0, *circle.start)
+    ivp = fly(
+        QuadrotorVehicle(backend="rotorpy", integrator="solve_ivp"), circle, 2.0, *circle.start
+    )
     gap = max(np.linalg.norm(a.position - b.position) for a, b in zip(rk4, ivp))
     assert gap <= 1e-6
 
@@ -312,7 +357,9 @@ def test_wind_pushes_and_is_recorded():
     assert states[-1].position[0] > start[0] + 1e-3
     assert np.linalg.norm(states[-1].position - start) < 0.2
     same = QuadrotorVehicle(wind=[2.0, 0.0, 0.0])
-    np.testing.assert_array_equal(fly(same, hold(start), 3.0, start, 0.0)[-1].position, states[-1].position)
+    np.testing.assert_array_equal(
+        fly(same, hold(start), 3.0, start, 0.0)[-1].position, states[-1].position
+    )
 
 
 def test_drag_off_tracks_better_than_drag_on():
@@ -332,7 +379,9 @@ def test_saturation_is_counted_not_raised():
     assert quad.saturation().sum() == summary.saturated_steps
     assert np.all(np.isfinite(quad.state.position))
     rs = quad.state.extra["rotor_speeds"]
-    assert np.all(rs >= quad.params["rotor_speed_min"]) and np.all(rs <= quad.params["rotor_speed_max"])
+    assert np.all(rs >= quad.params["rotor_speed_min"]) and np.all(
+        rs <= quad.params["rotor_speed_max"]
+    )
 
 
 # --------------------------------------------------------------------------- determinism
@@ -497,5 +546,6 @@ def test_failed_step_leaves_the_noise_stream_unchanged():
     with pytest.raises(ValueError, match="wind"):
         b.step(0.0, STEP_DT, hold(start))
     b.wind = None
-    np.testing.assert_array_equal(a.step(0.0, STEP_DT, hold(start)).position,
-                                  b.step(0.0, STEP_DT, hold(start)).position)
+    np.testing.assert_array_equal(
+        a.step(0.0, STEP_DT, hold(start)).position, b.step(0.0, STEP_DT, hold(start)).position
+    )

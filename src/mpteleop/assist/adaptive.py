@@ -56,8 +56,9 @@ class AdaptivePolicy:
 
     name = "adaptive"
 
-    def __init__(self, config: IntentConfig | None = None, reference_path=None,
-                 record_belief: bool = True) -> None:
+    def __init__(
+        self, config: IntentConfig | None = None, reference_path=None, record_belief: bool = True
+    ) -> None:
         self.config = config or IntentConfig()
         self.reference_path = reference_path
         self.record_belief = record_belief
@@ -155,8 +156,11 @@ class AdaptivePolicy:
         flat = space.ravel(cand)
         names = self._names[d]
         use_path = "distance" in names
-        times = (np.linspace(0.0, lib.duration, self.config.path_samples) if use_path
-                 else np.array([lib.duration]))
+        times = (
+            np.linspace(0.0, lib.duration, self.config.path_samples)
+            if use_path
+            else np.array([lib.duration])
+        )
         out = lib.evaluate(state, flat, times, order=0)
         reference = self._reference(state, times) if use_path else None
         geometry = CandidateGeometry(

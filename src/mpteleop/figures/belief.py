@@ -22,11 +22,16 @@ def draw_belief(run: dict, times: list[float], out: Path, dim: int = 0) -> Path:
     fig, axes = plt.subplots(1, len(times), figsize=(4.2 * len(times), 3.2), squeeze=False)
     for ax, want in zip(axes[0], times):
         k = have[np.argmin(np.abs(t[have] - want))]
-        ax.bar(grid, belief[k], width=(grid[1] - grid[0]) if grid.size > 1 else 1.0,
-               color="tab:blue")
+        ax.bar(
+            grid, belief[k], width=(grid[1] - grid[0]) if grid.size > 1 else 1.0, color="tab:blue"
+        )
         if np.isfinite(run["stick"][k, dim]):
-            ax.axvline(np.interp(run["stick"][k, dim], [-1, 1], [grid[0], grid[-1]]),
-                       color="tab:red", lw=1, label="raw input")
+            ax.axvline(
+                np.interp(run["stick"][k, dim], [-1, 1], [grid[0], grid[-1]]),
+                color="tab:red",
+                lw=1,
+                label="raw input",
+            )
         ax.set_title(f"t = {t[k]:.1f} s")
         ax.set_xlabel(str(run["names"][dim]))
         ax.set_ylabel("belief w")

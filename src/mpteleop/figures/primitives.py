@@ -42,7 +42,9 @@ def concatenated_trajectory(
     """
     from mpteleop.assist.selector import select_per_axis
 
-    start = MotionState.steady(library.commands(select_per_axis(library.space, stick_sequence[0]))[0])
+    start = MotionState.steady(
+        library.commands(select_per_axis(library.space, stick_sequence[0]))[0]
+    )
     traj = Trajectory(start, library.transition_time)
     offered = []
     for k, stick in enumerate(stick_sequence):

@@ -26,8 +26,7 @@ __all__ = [
 ]
 
 CONDITION_COLORS = {"none": "tab:gray", "lowpass": "tab:orange", "adaptive": "tab:blue"}
-CONDITION_LABELS = {"none": "no assistance", "lowpass": "low-pass α=0.5",
-                    "adaptive": "adaptive"}
+CONDITION_LABELS = {"none": "no assistance", "lowpass": "low-pass α=0.5", "adaptive": "adaptive"}
 #: Sliding window of the input-frequency curves, s (1 s steps).
 FREQ_WINDOW = 5.0
 
@@ -68,14 +67,22 @@ def draw_odometry(outcomes, path, out: Path, title: str = "") -> Path:
     aspect = span[0] / span[1]
     w = 4.2
     h = max(1.6, min(4.2, w / aspect)) + 0.5
-    fig, axes = plt.subplots(len(ops), len(conds), figsize=(w * len(conds), h * len(ops)),
-                             squeeze=False, sharex=True, sharey=True)
+    fig, axes = plt.subplots(
+        len(ops),
+        len(conds),
+        figsize=(w * len(conds), h * len(ops)),
+        squeeze=False,
+        sharex=True,
+        sharey=True,
+    )
     for i, op in enumerate(ops):
         for j, c in enumerate(conds):
             ax = axes[i][j]
             ax.plot(v[:, 0], v[:, 1], "k--", lw=0.8, alpha=0.6)
-            for o in sorted((o for o in outcomes if o.spec.operator == op
-                             and o.spec.condition == c), key=lambda o: o.spec.trial):
+            for o in sorted(
+                (o for o in outcomes if o.spec.operator == op and o.spec.condition == c),
+                key=lambda o: o.spec.trial,
+            ):
                 p = o.result.position
                 ax.plot(p[:, 0], p[:, 1], lw=0.9, alpha=0.85, label=f"trial {o.spec.trial}")
             ax.set_aspect("equal", adjustable="box")
@@ -104,31 +111,44 @@ def draw_entropy(rows: Sequence[dict], out: Path, title: str = "") -> Path:
     width = 0.8 / max(len(conds), 1)
     for j, c in enumerate(conds):
         for i, op in enumerate(ops):
-            vals = np.array([r["steering_entropy"] for r in rows if r["condition"] == c
-                             and (op == "all" or r["operator"] == op)], dtype=float)
+            vals = np.array(
+                [
+                    r["steering_entropy"]
+                    for r in rows
+                    if r["condition"] == c and (op == "all" or r["operator"] == op)
+                ],
+                dtype=float,
+            )
             vals = vals[np.isfinite(vals)]
             if not vals.size:
                 continue
             x = i + (j - (len(conds) - 1) / 2) * width
             std = float(np.std(vals, ddof=1)) if vals.size > 1 else 0.0
-            ax.bar(x, vals.mean(), width * 0.9, yerr=std, capsize=3,
-                   color=CONDITION_COLORS.get(c, None), alpha=0.75,
-                   label=CONDITION_LABELS.get(c, c) if i == 0 else None)
+            ax.bar(
+                x,
+                vals.mean(),
+                width * 0.9,
+                yerr=std,
+                capsize=3,
+                color=CONDITION_COLORS.get(c, None),
+                alpha=0.75,
+                label=CONDITION_LABELS.get(c, c) if i == 0 else None,
+            )
             ax.plot(np.full(vals.size, x), vals, "k.", ms=3)
     ax.set_xticks(range(len(ops)), [f"operator {o}" if o != "all" else "all" for o in ops])
     ax.set_ylabel("steering entropy H [-]")
     if ax.get_legend_handles_labels()[0]:
         ax.legend(fontsize=8, loc="lower right")
     else:
-        ax.text(0.5, 0.5, "no steering entropy (α undefined)", ha="center",
-                transform=ax.transAxes)
+        ax.text(0.5, 0.5, "no steering entropy (α undefined)", ha="center", transform=ax.transAxes)
     ax.set_title(title or "Steering entropy (mean ± std over trials, dots: trials)")
     fig.tight_layout()
     return _save(fig, out)
 
 
-def frequency_curve(outcomes, window: float = FREQ_WINDOW) -> tuple[np.ndarray, np.ndarray,
-                                                                     np.ndarray, np.ndarray]:
+def frequency_curve(
+    outcomes, window: float = FREQ_WINDOW
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Input events per second in sliding ``window`` s windows (1 s steps), over trials.
 
     Returns
@@ -142,15 +162,20 @@ def frequency_curve(outcomes, window: float = FREQ_WINDOW) -> tuple[np.ndarray, 
     """
     curves = []
     for o in outcomes:
-        f = input_frequency(o.result.event_times, max(o.result.duration, 1e-9),
-                            window=window, step=1.0, t0=float(o.result.time[0]))
+        f = input_frequency(
+            o.result.event_times,
+            max(o.result.duration, 1e-9),
+            window=window,
+            step=1.0,
+            t0=float(o.result.time[0]),
+        )
         curves.append(f.rate)
     if not curves:
         return (np.zeros(0),) * 4
     w = max(len(c) for c in curves)
     m = np.full((len(curves), w), np.nan)
     for i, c in enumerate(curves):
-        m[i, :len(c)] = c
+        m[i, : len(c)] = c
     n = np.sum(np.isfinite(m), axis=0)
     with np.errstate(invalid="ignore"):
         mean = np.nanmean(m, axis=0)
@@ -163,8 +188,7 @@ def draw_input_frequency(outcomes, out: Path, title: str = "") -> Path:
     """Input frequency over time per operator, mean ± std over trials (Fig. 9b, 10b)."""
     plt = _pyplot()
     conds, ops = _axes_of(outcomes)
-    fig, axes = plt.subplots(1, len(ops), figsize=(4.4 * len(ops), 3.2), squeeze=False,
-                             sharey=True)
+    fig, axes = plt.subplots(1, len(ops), figsize=(4.4 * len(ops), 3.2), squeeze=False, sharey=True)
     for i, op in enumerate(ops):
         ax = axes[0][i]
         for c in conds:
@@ -189,8 +213,10 @@ def draw_input_frequency(outcomes, out: Path, title: str = "") -> Path:
 
 def _examples(outcomes, n: int = 3):
     """Up to ``n`` adaptive trials, one per operator first (lowest trial number)."""
-    adaptive = sorted((o for o in outcomes if o.spec.condition == "adaptive"),
-                      key=lambda o: (o.spec.trial, o.spec.operator))
+    adaptive = sorted(
+        (o for o in outcomes if o.spec.condition == "adaptive"),
+        key=lambda o: (o.spec.trial, o.spec.operator),
+    )
     picked, ops = [], set()
     for o in adaptive:
         if o.spec.operator not in ops:
@@ -212,8 +238,9 @@ def draw_prediction(outcomes, path, out: Path, title: str = "") -> Path | None:
     if not ex:
         return None
     v = np.asarray(path.vertices)
-    fig, axes = plt.subplots(len(ex), 2, figsize=(11, 2.8 * len(ex)), squeeze=False,
-                             gridspec_kw={"width_ratios": [1, 2]})
+    fig, axes = plt.subplots(
+        len(ex), 2, figsize=(11, 2.8 * len(ex)), squeeze=False, gridspec_kw={"width_ratios": [1, 2]}
+    )
     for i, o in enumerate(ex):
         ax = axes[i][0]
         ax.plot(v[:, 0], v[:, 1], "k--", lw=0.8, alpha=0.6)
@@ -225,8 +252,15 @@ def draw_prediction(outcomes, path, out: Path, title: str = "") -> Path | None:
         u = o.result.signals["input_stick"]
         mu = o.result.signals["belief_mean"]
         sd = o.result.signals["belief_std"]
-        ax.fill_between(t, mu - 2 * sd, mu + 2 * sd, color="tab:blue", alpha=0.2, lw=0,
-                        label="predicted mean ± 2 std")
+        ax.fill_between(
+            t,
+            mu - 2 * sd,
+            mu + 2 * sd,
+            color="tab:blue",
+            alpha=0.2,
+            lw=0,
+            label="predicted mean ± 2 std",
+        )
         ax.plot(t, mu, color="tab:blue", lw=1.0, label="predicted mean")
         ax.plot(t, u, color="tab:red", lw=0.9, label="raw input")
         ax.set_ylabel("ω stick [-]")
@@ -249,8 +283,12 @@ def draw_subsample(outcomes, library_size: int, out: Path, title: str = "") -> P
         return None
     fig, ax = plt.subplots(figsize=(8, 3.2))
     for o in ex:
-        ax.plot(o.result.event_times, o.result.subsample_size, lw=0.9,
-                label=f"operator {o.spec.operator}, trial {o.spec.trial}")
+        ax.plot(
+            o.result.event_times,
+            o.result.subsample_size,
+            lw=0.9,
+            label=f"operator {o.spec.operator}, trial {o.spec.trial}",
+        )
     ax.axhline(library_size, color="k", ls=":", lw=0.8, label=f"library N = {library_size}")
     ax.set_xlabel("time [s]")
     ax.set_ylabel("primitives offered per input")

@@ -142,9 +142,19 @@ class IntentConfig:
             not isinstance(self.n_samples, (int, np.integer)) or self.n_samples < 1
         ):
             raise ValueError(f"n_samples must be None or an integer >= 1, got {self.n_samples!r}")
-        positive = ("sigma_r", "likelihood_power", "likelihood_floor", "prior_std",
-                    "smoothness_scale", "orthogonality_scale", "time_scale", "distance_scale",
-                    "feature_clip", "decision_period", "switch_margin")
+        positive = (
+            "sigma_r",
+            "likelihood_power",
+            "likelihood_floor",
+            "prior_std",
+            "smoothness_scale",
+            "orthogonality_scale",
+            "time_scale",
+            "distance_scale",
+            "feature_clip",
+            "decision_period",
+            "switch_margin",
+        )
         for name in positive:
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and np.isfinite(v) and v > 0):

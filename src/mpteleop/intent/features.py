@@ -42,9 +42,7 @@ class CandidateGeometry:
     reference: np.ndarray | None = None
 
 
-def active_bases(
-    wanted: tuple[str, ...], varies_v_x: bool, has_reference: bool
-) -> tuple[str, ...]:
+def active_bases(wanted: tuple[str, ...], varies_v_x: bool, has_reference: bool) -> tuple[str, ...]:
     """The ``wanted`` bases that can differ between the candidates of a dimension.
 
     ``time`` is constant unless the dimension is v_x; ``distance`` needs a reference path.

@@ -53,7 +53,9 @@ class DimensionIntent:
     def predict(self, features: np.ndarray, last_index: int | None) -> np.ndarray:
         """Belief over the next candidates given their features (N, Q)."""
         if features.shape[0] != self.grid.n:
-            raise ValueError(f"expected features for {self.grid.n} candidates, got {features.shape}")
+            raise ValueError(
+                f"expected features for {self.grid.n} candidates, got {features.shape}"
+            )
         r_hat = self.reward.predict(features)
         self.predicted_reward = r_hat
         self._features = features

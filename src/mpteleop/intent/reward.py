@@ -50,7 +50,8 @@ class RewardModel:
         self._template = LWPR(**config.lwpr, max_rfs=config.max_rfs)
         self.global_model = self._template.clone() if config.mode != "rolling" else None
         self.queue: deque[LWPR] = deque(
-            self._template.clone() for _ in range(config.queue_length if config.mode != "global" else 0)
+            self._template.clone()
+            for _ in range(config.queue_length if config.mode != "global" else 0)
         )
         n = len(self.models)
         self.scores = np.zeros(n)
@@ -111,8 +112,8 @@ class RewardModel:
             self.queue.append(self._template.clone())
             if cfg.mode == "selective":
                 fresh = float(self.scores[off:].min())
-                self.scores = np.concatenate([self.scores[:off], self.scores[off + 1:], [fresh]])
-                preds = preds[:off] + preds[off + 1:] + [np.zeros(n)]
+                self.scores = np.concatenate([self.scores[:off], self.scores[off + 1 :], [fresh]])
+                preds = preds[:off] + preds[off + 1 :] + [np.zeros(n)]
         self._last_pred = preds if cfg.mode == "selective" else None
         return np.full(n, np.nan) if failed else pred
 

@@ -250,8 +250,27 @@ def _metric_from_cholesky(mats, k, d):
 
 
 @njit(cache=True)
-def _update_metric(k, x, w, dwdq, ddwdqdq, e_cv, e, d, diag, meta, penalty, rate,
-                   mats, pvec, xvec, scal, nreg, wv, wm):
+def _update_metric(
+    k,
+    x,
+    w,
+    dwdq,
+    ddwdqdq,
+    e_cv,
+    e,
+    d,
+    diag,
+    meta,
+    penalty,
+    rate,
+    mats,
+    pvec,
+    xvec,
+    scal,
+    nreg,
+    wv,
+    wm,
+):
     """Gradient step on the Cholesky factor M of RF ``k`` (optionally with meta-learning)."""
     R = nreg[k]
     lam0 = pvec[k, V_LAM, 0]
@@ -392,9 +411,11 @@ def _check_add_projection(k, d, fp, proj, pvec, scal, nreg):
         return
     mse_r = pvec[k, V_SECV, R - 1] / pvec[k, V_SUMW, R - 1] + 1e-10
     mse_r1 = pvec[k, V_SECV, R - 2] / pvec[k, V_SUMW, R - 2] + 1e-10
-    if (mse_r < fp[F_ADD_THRESHOLD] * mse_r1
-            and pvec[k, V_NDATA, R - 1] > 0.99 * pvec[k, V_NDATA, 0]
-            and pvec[k, V_NDATA, R - 1] * (1.0 - pvec[k, V_LAM, R - 1]) > 0.5):
+    if (
+        mse_r < fp[F_ADD_THRESHOLD] * mse_r1
+        and pvec[k, V_NDATA, R - 1] > 0.99 * pvec[k, V_NDATA, 0]
+        and pvec[k, V_NDATA, R - 1] * (1.0 - pvec[k, V_LAM, R - 1]) > 0.5
+    ):
         for q in range(N_PVEC):
             pvec[k, q, R] = 0.0
         for q in range(N_PROJ):
@@ -410,8 +431,27 @@ def _check_add_projection(k, d, fp, proj, pvec, scal, nreg):
 
 
 @njit(cache=True)
-def update_batch(X, Y, o, start, nrf, fp, ip, init, norm_in, norm_out, mats, proj, pvec,
-                 xvec, scal, nreg, counters, stats, out):
+def update_batch(
+    X,
+    Y,
+    o,
+    start,
+    nrf,
+    fp,
+    ip,
+    init,
+    norm_in,
+    norm_out,
+    mats,
+    proj,
+    pvec,
+    xvec,
+    scal,
+    nreg,
+    counters,
+    stats,
+    out,
+):
     """Update the sub-model of output ``o`` with samples ``X[start:], Y[start:, o]`` in order.
 
     ``X`` (n, d) and ``Y`` (n, n_out) are in raw units and are normalised here.  Returns
@@ -492,14 +532,32 @@ def update_batch(X, Y, o, start, nrf, fp, ip, init, norm_in, norm_out, mats, pro
                     xvec[k, X_VAR, i] = (swl * xvec[k, X_VAR, i] + w * xm * xm) * inv
                 b0 = (swl * scal[k, S_BETA0] + w * y) * inv
                 scal[k, S_BETA0] = b0
-                yk, e_cv, e = _update_regression(k, y - b0, w, d, proj, pvec, scal, nreg,
-                                                 wv, wm)
+                yk, e_cv, e = _update_regression(k, y - b0, w, d, proj, pvec, scal, nreg, wv, wm)
                 if scal[k, S_TRUST] != 0.0:
                     yp += w * (yk + b0)
                     sum_w += w
                 if upd_D:
-                    _update_metric(k, x, w, dwdq, ddwdqdq, e_cv, e, d, diag, meta, penalty,
-                                   rate, mats, pvec, xvec, scal, nreg, wv, wm)
+                    _update_metric(
+                        k,
+                        x,
+                        w,
+                        dwdq,
+                        ddwdqdq,
+                        e_cv,
+                        e,
+                        d,
+                        diag,
+                        meta,
+                        penalty,
+                        rate,
+                        mats,
+                        pvec,
+                        xvec,
+                        scal,
+                        nreg,
+                        wv,
+                        wm,
+                    )
                 _check_add_projection(k, d, fp, proj, pvec, scal, nreg)
                 for j in range(nreg[k]):
                     lam = pvec[k, V_LAM, j]
@@ -544,8 +602,25 @@ def _all_finite(X):
 
 
 @njit(cache=True)
-def predict_batch(X, norm_in, o, nout, cutoff, kind, nrf, mats, proj, pvec, xvec, scal, nreg,
-                  want_conf, yp, conf, wmax):
+def predict_batch(
+    X,
+    norm_in,
+    o,
+    nout,
+    cutoff,
+    kind,
+    nrf,
+    mats,
+    proj,
+    pvec,
+    xvec,
+    scal,
+    nreg,
+    want_conf,
+    yp,
+    conf,
+    wmax,
+):
     """Predict output ``o`` at the rows of raw ``X``; writes ``yp[t, o]``, ``wmax[t, o]`` and
     (if ``want_conf``) ``conf[t, o]`` in output units (``nout`` = norm_out[o]).
 
@@ -616,8 +691,9 @@ def predict_batch(X, norm_in, o, nout, cutoff, kind, nrf, mats, proj, pvec, xvec
 
 
 @njit(cache=True)
-def predict_jac_batch(X, norm_in, o, nout, cutoff, kind, nrf, mats, proj, pvec, xvec, scal,
-                      nreg, yp, jac):
+def predict_jac_batch(
+    X, norm_in, o, nout, cutoff, kind, nrf, mats, proj, pvec, xvec, scal, nreg, yp, jac
+):
     """Prediction ``yp[t, o]`` and its gradient ``jac[t, o, :]`` = ∂y/∂x (raw units) at the
     rows of raw ``X``.  Returns False (and writes nothing) if ``X`` is not all finite."""
     if not _all_finite(X):

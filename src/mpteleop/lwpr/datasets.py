@@ -9,8 +9,9 @@ import numpy as np
 def cross(X: np.ndarray) -> np.ndarray:
     """``max(exp(−10 x1²), exp(−50 x2²), 1.25 exp(−5 (x1² + x2²)))`` for X (n, 2)."""
     x1, x2 = X[:, 0], X[:, 1]
-    return np.maximum.reduce([np.exp(-10 * x1**2), np.exp(-50 * x2**2),
-                              1.25 * np.exp(-5 * (x1**2 + x2**2))])
+    return np.maximum.reduce(
+        [np.exp(-10 * x1**2), np.exp(-50 * x2**2), 1.25 * np.exp(-5 * (x1**2 + x2**2))]
+    )
 
 
 def cross_problem(seed: int = 0, n: int = 500, noise: float = 0.1, grid: int = 41):

@@ -50,11 +50,10 @@ _INITIAL_CAPACITY = 16
 _MAX_ABS = K.MAX_ABS
 _TRAINING_ERRORS = {
     K.ERR_X_NONFINITE: "X contains NaN or infinity",
-    K.ERR_X_RANGE: f"X / norm_in must be within ±{K.MAX_ABS:g} (float64 statistics would "
-                   "overflow)",
+    K.ERR_X_RANGE: f"X / norm_in must be within ±{K.MAX_ABS:g} (float64 statistics would overflow)",
     K.ERR_Y_NONFINITE: "y contains NaN or infinity",
     K.ERR_Y_RANGE: f"y / norm_out must be within ±{K.MAX_ABS:g} (float64 statistics would "
-                   "overflow)",
+    "overflow)",
 }
 
 
@@ -136,15 +135,18 @@ def _as_matrix_param(name: str, v, d: int, allow_vector: bool) -> np.ndarray:
         return a
     if a.ndim == 1 and allow_vector:
         if a.shape[0] != d:
-            raise ValueError(f"{name} as a vector must have length n_features={d}, "
-                             f"got {a.shape[0]}")
+            raise ValueError(
+                f"{name} as a vector must have length n_features={d}, got {a.shape[0]}"
+            )
         return np.diag(a)
     if a.ndim == 2:
         if a.shape != (d, d):
             raise ValueError(f"{name} as a matrix must have shape ({d}, {d}), got {a.shape}")
         return a.copy()
-    raise ValueError(f"{name} must be a scalar{', a vector' if allow_vector else ''} or a "
-                     f"({d}, {d}) matrix, got an array of shape {a.shape}")
+    raise ValueError(
+        f"{name} must be a scalar{', a vector' if allow_vector else ''} or a "
+        f"({d}, {d}) matrix, got an array of shape {a.shape}"
+    )
 
 
 def _vector_param(name: str, v, n: int, what: str) -> np.ndarray:
@@ -157,8 +159,9 @@ def _vector_param(name: str, v, n: int, what: str) -> np.ndarray:
     if a.ndim == 0:
         a = np.full(n, float(a))
     elif a.ndim != 1 or a.shape[0] != n:
-        raise ValueError(f"{name} must be a scalar or a vector of length {what}={n}, "
-                         f"got shape {a.shape}")
+        raise ValueError(
+            f"{name} must be a scalar or a vector of length {what}={n}, got shape {a.shape}"
+        )
     if not (np.all(np.isfinite(a)) and np.all(a > 0)):
         raise ValueError(f"{name} must be finite and > 0, got {v!r}")
     return np.ascontiguousarray(a)
@@ -284,11 +287,30 @@ class LWPR:
         "meta": ("bool",),
     }
 
-    def __init__(self, *, init_D=25.0, init_alpha=50.0, w_gen=0.1, w_prune=1.0,
-                 penalty=1e-6, diag_only=True, update_D=True, meta=False, meta_rate=250.0,
-                 init_lambda=0.999, tau_lambda=0.9999, final_lambda=0.99999, init_S2=1e-10,
-                 add_threshold=0.5, kernel="gaussian", norm_in=1.0, norm_out=1.0,
-                 cutoff=0.001, max_rfs=None, prune="wider"):
+    def __init__(
+        self,
+        *,
+        init_D=25.0,
+        init_alpha=50.0,
+        w_gen=0.1,
+        w_prune=1.0,
+        penalty=1e-6,
+        diag_only=True,
+        update_D=True,
+        meta=False,
+        meta_rate=250.0,
+        init_lambda=0.999,
+        tau_lambda=0.9999,
+        final_lambda=0.99999,
+        init_S2=1e-10,
+        add_threshold=0.5,
+        kernel="gaussian",
+        norm_in=1.0,
+        norm_out=1.0,
+        cutoff=0.001,
+        max_rfs=None,
+        prune="wider",
+    ):
         self.init_D = init_D
         self.init_alpha = init_alpha
         self.w_gen = w_gen
@@ -315,7 +337,7 @@ class LWPR:
         """Constructor parameters as a dict (``deep`` is accepted for scikit-learn)."""
         return {name: getattr(self, name) for name in _PARAM_NAMES}
 
-    def set_params(self, **params) -> "LWPR":
+    def set_params(self, **params) -> LWPR:
         """Set constructor parameters; they are validated at the next fit/predict call.
 
         Parameters that shape new fields (``init_D``, ``w_gen``, …) apply from the next
@@ -328,20 +350,22 @@ class LWPR:
             setattr(self, name, value)
         return self
 
-    def clone(self) -> "LWPR":
+    def clone(self) -> LWPR:
         """A fresh, untrained model with (copies of) the same parameters.
 
         Cheap: the validated form of the parameters is shared with ``self``.
         """
-        params = {k: v if isinstance(v, (str, numbers.Number, type(None))) else _copy.deepcopy(v)
-                  for k, v in self.get_params().items()}
+        params = {
+            k: v if isinstance(v, (str, numbers.Number, type(None))) else _copy.deepcopy(v)
+            for k, v in self.get_params().items()
+        }
         new = type(self)(**params)
         cache = self.__dict__.get("_cfg_cache")
         if cache is not None:  # read-only arrays; invalidated on the clone's own assignments
             new.__dict__["_cfg_cache"] = cache
         return new
 
-    def copy(self) -> "LWPR":
+    def copy(self) -> LWPR:
         """A deep copy, including all receptive fields."""
         return _copy.deepcopy(self)
 
@@ -353,8 +377,9 @@ class LWPR:
             same = v is dv
             if not same:
                 try:
-                    same = bool(np.array_equal(np.asarray(v), np.asarray(dv))) and \
-                        type(v) is type(dv)
+                    same = bool(np.array_equal(np.asarray(v), np.asarray(dv))) and type(v) is type(
+                        dv
+                    )
                 except Exception:  # noqa: BLE001 - repr must never fail
                     same = False
             if not same:
@@ -459,8 +484,9 @@ class LWPR:
 
     def _check_fitted(self) -> None:
         if not self._is_fitted():
-            raise NotFittedError(f"this {type(self).__name__} instance is not fitted yet; "
-                                 "call partial_fit first")
+            raise NotFittedError(
+                f"this {type(self).__name__} instance is not fitted yet; call partial_fit first"
+            )
 
     @staticmethod
     def _check_X(X, d: int | None, what="X") -> tuple[np.ndarray, bool]:
@@ -476,19 +502,22 @@ class LWPR:
         if single:
             A = A.reshape(1, -1)
         elif A.ndim != 2:
-            raise ValueError(f"{what} must have shape (n_samples, n_features) or "
-                             f"(n_features,), got an array of shape {A.shape}")
+            raise ValueError(
+                f"{what} must have shape (n_samples, n_features) or "
+                f"(n_features,), got an array of shape {A.shape}"
+            )
         if A.shape[1] == 0:
             raise ValueError(f"{what} must have at least one feature")
         if d is not None and A.shape[1] != d:
-            raise ValueError(f"{what} has {A.shape[1]} features, but this model has "
-                             f"n_features_in_={d}")
+            raise ValueError(
+                f"{what} has {A.shape[1]} features, but this model has n_features_in_={d}"
+            )
         if not (A.flags.c_contiguous and A.flags.writeable and A.flags.aligned):
             A = np.array(A, order="C")  # one compiled specialisation for all inputs
         return A, single
 
     # ------------------------------------------------------------------ fitting
-    def partial_fit(self, X, y) -> "LWPR":
+    def partial_fit(self, X, y) -> LWPR:
         """Update the model with one sample or a batch of samples (processed in order).
 
         Parameters
@@ -520,8 +549,9 @@ class LWPR:
             raise ValueError("y must be a numeric array") from None
         if single:
             if Y.ndim > 1:
-                raise ValueError("for a single sample y must be a scalar or 1-D, "
-                                 f"got shape {Y.shape}")
+                raise ValueError(
+                    f"for a single sample y must be a scalar or 1-D, got shape {Y.shape}"
+                )
             one_d = Y.ndim == 0
             Y = Y.reshape(1, -1)
         else:
@@ -531,16 +561,18 @@ class LWPR:
             elif Y.ndim == 2:
                 one_d = False
             else:
-                raise ValueError(f"y must have shape (n_samples,) or (n_samples, n_outputs), "
-                                 f"got {Y.shape}")
+                raise ValueError(
+                    f"y must have shape (n_samples,) or (n_samples, n_outputs), got {Y.shape}"
+                )
             if Y.shape[0] != n:
                 raise ValueError(f"X and y have different numbers of samples: {n} != {Y.shape[0]}")
         n_out = Y.shape[1]
         if n_out == 0:
             raise ValueError("y must have at least one output")
         if fitted and n_out != self.n_outputs_:
-            raise ValueError(f"y has {n_out} outputs, but this model has "
-                             f"n_outputs_={self.n_outputs_}")
+            raise ValueError(
+                f"y has {n_out} outputs, but this model has n_outputs_={self.n_outputs_}"
+            )
         if not (Y.flags.c_contiguous and Y.flags.writeable and Y.flags.aligned):
             Y = np.array(Y, order="C")
         cfg = self._config(d, n_out)  # raises ValueError before any state change
@@ -562,10 +594,27 @@ class LWPR:
         for o, sub in enumerate(self._subs):
             t = 0
             while True:
-                t, sub.nrf = K.update_batch(Xa, Y, o, t, sub.nrf, cfg.fp, cfg.ip, cfg.init,
-                                            cfg.norm_in, cfg.norm_out, sub.mats, sub.proj,
-                                            sub.pvec, sub.xvec, sub.scal, sub.nreg,
-                                            sub.counters, stats, out)
+                t, sub.nrf = K.update_batch(
+                    Xa,
+                    Y,
+                    o,
+                    t,
+                    sub.nrf,
+                    cfg.fp,
+                    cfg.ip,
+                    cfg.init,
+                    cfg.norm_in,
+                    cfg.norm_out,
+                    sub.mats,
+                    sub.proj,
+                    sub.pvec,
+                    sub.xvec,
+                    sub.scal,
+                    sub.nreg,
+                    sub.counters,
+                    stats,
+                    out,
+                )
                 if t >= n:
                     break
                 sub.grow(2 * sub.capacity)
@@ -588,9 +637,9 @@ class LWPR:
         """Running variance of the raw training inputs, shape (d,) (information only)."""
         self._check_fitted()
         d = self.n_features_in_
-        return self._stats[d: 2 * d].copy()
+        return self._stats[d : 2 * d].copy()
 
-    def fit(self, X, y) -> "LWPR":
+    def fit(self, X, y) -> LWPR:
         """Forget any previous training, then ``partial_fit(X, y)`` (one pass, in order)."""
         new = self.clone()
         new.partial_fit(X, y)  # validation errors leave ``self`` untouched
@@ -619,8 +668,9 @@ class LWPR:
                 return float(A)
         return A
 
-    def predict(self, X, return_conf: bool = False, return_max_w: bool = False,
-                cutoff: float | None = None):
+    def predict(
+        self, X, return_conf: bool = False, return_max_w: bool = False, cutoff: float | None = None
+    ):
         """Predict at one point or a batch.
 
         Parameters
@@ -651,9 +701,25 @@ class LWPR:
         conf = np.empty((n, n_out)) if return_conf else wm
         norm_out = cfg.norm_out
         for o, sub in enumerate(self._subs):
-            if not K.predict_batch(Xa, cfg.norm_in, o, norm_out[o], c, cfg.kind, sub.nrf,
-                                   sub.mats, sub.proj, sub.pvec, sub.xvec, sub.scal, sub.nreg,
-                                   return_conf, yp, conf, wm):
+            if not K.predict_batch(
+                Xa,
+                cfg.norm_in,
+                o,
+                norm_out[o],
+                c,
+                cfg.kind,
+                sub.nrf,
+                sub.mats,
+                sub.proj,
+                sub.pvec,
+                sub.xvec,
+                sub.scal,
+                sub.nreg,
+                return_conf,
+                yp,
+                conf,
+                wm,
+            ):
                 raise ValueError("X contains NaN or infinity")
         if not (return_conf or return_max_w):
             return self._shape_out(yp, single)
@@ -680,9 +746,23 @@ class LWPR:
         yp = np.empty((n, n_out))
         jac = np.empty((n, n_out, d))
         for o, sub in enumerate(self._subs):
-            if not K.predict_jac_batch(Xa, cfg.norm_in, o, cfg.norm_out[o], c, cfg.kind,
-                                       sub.nrf, sub.mats, sub.proj, sub.pvec, sub.xvec,
-                                       sub.scal, sub.nreg, yp, jac):
+            if not K.predict_jac_batch(
+                Xa,
+                cfg.norm_in,
+                o,
+                cfg.norm_out[o],
+                c,
+                cfg.kind,
+                sub.nrf,
+                sub.mats,
+                sub.proj,
+                sub.pvec,
+                sub.xvec,
+                sub.scal,
+                sub.nreg,
+                yp,
+                jac,
+            ):
                 raise ValueError("X contains NaN or infinity")
         return self._shape_out(yp, single), self._shape_out(jac, single)
 
@@ -789,7 +869,7 @@ class LWPR:
         save(self, path)
 
     @classmethod
-    def load(cls, path) -> "LWPR":
+    def load(cls, path) -> LWPR:
         """Read a model written by :meth:`save`."""
         from .io import load
 

@@ -102,9 +102,7 @@ def mean_std(values: ArrayLike, *, omit_nan: bool = False) -> MeanStd:
     return MeanStd(mean=float(np.mean(v)), std=std, n=int(v.size))
 
 
-def relative_change(
-    treatment: ArrayLike, reference: ArrayLike, *, omit_nan: bool = False
-) -> float:
+def relative_change(treatment: ArrayLike, reference: ArrayLike, *, omit_nan: bool = False) -> float:
     """Relative change of the treatment mean against the reference mean.
 
     Parameters

@@ -378,11 +378,21 @@ def steering_entropy_histogram(
     edges = entropy_bin_edges(al)
     if squeeze:
         return SteeringEntropyResult(
-            entropy=float(h[0]), counts=counts[0], proportions=props[0], edges=edges[0],
-            alpha=float(al[0]), errors=e[:, 0], epsilon=float(epsilon),
+            entropy=float(h[0]),
+            counts=counts[0],
+            proportions=props[0],
+            edges=edges[0],
+            alpha=float(al[0]),
+            errors=e[:, 0],
+            epsilon=float(epsilon),
         )
     return SteeringEntropyResult(
-        entropy=h, counts=counts, proportions=props, edges=edges, alpha=al.copy(), errors=e,
+        entropy=h,
+        counts=counts,
+        proportions=props,
+        edges=edges,
+        alpha=al.copy(),
+        errors=e,
         epsilon=float(epsilon),
     )
 

@@ -153,7 +153,7 @@ def input_frequency(
         else:
             starts = t0 + np.arange(k) * step
             ends = starts + window
-    counts = (np.searchsorted(ev, ends, side="left") - np.searchsorted(ev, starts, side="left"))
+    counts = np.searchsorted(ev, ends, side="left") - np.searchsorted(ev, starts, side="left")
     n = int(np.searchsorted(ev, t0 + duration, side="right") - np.searchsorted(ev, t0, "left"))
     return InputFrequency(
         window_start=starts,
@@ -231,7 +231,9 @@ def inputs_per_step(event_times: ArrayLike, step_times: ArrayLike) -> InputsPerS
     idx = np.searchsorted(ev, st, side="left")
     counts = np.diff(idx).astype(np.int64)
     return InputsPerStep(
-        step_start=st[:-1].copy(), step_end=st[1:].copy(), counts=counts,
+        step_start=st[:-1].copy(),
+        step_end=st[1:].copy(),
+        counts=counts,
         mean=float(counts.mean()),
     )
 

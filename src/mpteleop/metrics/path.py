@@ -203,7 +203,10 @@ def project_to_polyline(
     closest = a[seg] + frac[:, None] * d[seg]
     dist = np.linalg.norm(q - closest, axis=1)
     return PolylineProjection(
-        distance=dist, segment=seg, fraction=frac, closest=closest,
+        distance=dist,
+        segment=seg,
+        fraction=frac,
+        closest=closest,
         arc_length=s0[seg] + frac * seg_len[seg],
     )
 
@@ -383,6 +386,10 @@ def lap_progress(path: ArrayLike, positions: ArrayLike, time: ArrayLike) -> LapP
         f = (length - a0) / (a1 - a0) if a1 > a0 else 1.0
         lap_time = float(t[k - 1] + f * (t[k] - t[k - 1]) - t[0])
     return LapProgress(
-        time=t, arc_length=s, progress=prog, distance=pr.distance, path_length=length,
+        time=t,
+        arc_length=s,
+        progress=prog,
+        distance=pr.distance,
+        path_length=length,
         lap_time=lap_time,
     )

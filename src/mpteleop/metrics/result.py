@@ -163,8 +163,9 @@ class TrialResult:
                     raise ValueError(f"{name} must have shape ({n}, q), got {a.shape}")
             set_(name, a)
         if self.action is not None and self.action.shape[1] != self.stick.shape[1]:
-            raise ValueError(f"action has {self.action.shape[1]} columns, stick has "
-                             f"{self.stick.shape[1]}")
+            raise ValueError(
+                f"action has {self.action.shape[1]} columns, stick has {self.stick.shape[1]}"
+            )
         pos = _frozen(self.position)
         if pos is not None and (pos.ndim != 2 or pos.shape[0] != n):
             raise ValueError(f"position must have shape ({n}, D), got {pos.shape}")
@@ -347,8 +348,9 @@ def summarize(
             for d, v in enumerate(h):
                 metrics[f"steering_entropy_{d}"] = float(v)
     t0 = float(result.time[0])
-    metrics["n_inputs"] = int(np.sum((result.event_times >= t0)
-                                     & (result.event_times <= t0 + result.duration)))
+    metrics["n_inputs"] = int(
+        np.sum((result.event_times >= t0) & (result.event_times <= t0 + result.duration))
+    )
     if result.duration > 0:
         f = input_frequency(result.event_times, result.duration, window=window, t0=t0)
         metrics["input_rate_hz"] = f.mean_rate
@@ -363,8 +365,10 @@ def summarize(
     if result.subsample_size is not None and result.subsample_size.size:
         s = subsample_stats(result.subsample_size, library_size=library_size)
         metrics.update(
-            subsample_size_mean=s.mean, subsample_size_std=s.std,
-            subsample_size_min=s.min, subsample_size_max=s.max,
+            subsample_size_mean=s.mean,
+            subsample_size_std=s.std,
+            subsample_size_min=s.min,
+            subsample_size_max=s.max,
         )
         if s.fraction is not None:
             metrics["subsample_fraction_mean"] = float(s.fraction.mean())
@@ -373,14 +377,17 @@ def summarize(
             raise ValueError("a reference path was given but the result has no positions")
         dist = path_distance_stats(result.position, path, closed=closed_path)
         metrics.update(
-            path_distance_mean_m=dist.mean, path_distance_rms_m=dist.rms,
+            path_distance_mean_m=dist.mean,
+            path_distance_rms_m=dist.rms,
             path_distance_max_m=dist.max,
         )
         if closed_path:
             lap = lap_progress(path, result.position, result.time)
             metrics.update(
-                path_length_m=lap.path_length, lap_completed=lap.lap_completed,
-                lap_time_s=lap.lap_time, lap_fraction=lap.fraction,
+                path_length_m=lap.path_length,
+                lap_completed=lap.lap_completed,
+                lap_time_s=lap.lap_time,
+                lap_fraction=lap.fraction,
             )
     clash = set(result.metadata) & set(metrics)
     if clash:

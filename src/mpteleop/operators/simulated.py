@@ -152,7 +152,9 @@ class OperatorParams:
                 hi_s = f"{hi})" if hi is not None else "inf)"
                 raise ValueError(f"{f.name} must be in {lo_s}{lo}, {hi_s}, got {value}")
         if self.substep > 0.1:
-            raise ValueError(f"substep must be <= 0.1 s (finer than 10 Hz reads), got {self.substep}")
+            raise ValueError(
+                f"substep must be <= 0.1 s (finer than 10 Hz reads), got {self.substep}"
+            )
 
     def as_dict(self) -> dict[str, float | str]:
         """The parameters as a plain dict (for logs and reports)."""

@@ -81,8 +81,27 @@ def _quad_planar(a, b, yaw0, base, ages, pdel, dk, tau, gl_x, gl_w):
 
 
 @njit(cache=True)
-def evaluate_kernel(pos0, yaw0, base, ages, pdel, deltas, r_sorted, breaks, tau, order,
-                    gl_x, gl_w, gs_x, gs_w, out_x, out_d, out_yaw, out_w, out_cmd):
+def evaluate_kernel(
+    pos0,
+    yaw0,
+    base,
+    ages,
+    pdel,
+    deltas,
+    r_sorted,
+    breaks,
+    tau,
+    order,
+    gl_x,
+    gl_w,
+    gs_x,
+    gs_w,
+    out_x,
+    out_d,
+    out_yaw,
+    out_w,
+    out_cmd,
+):
     """Fill outputs for K candidates (``deltas`` (K, 3)) at sorted times ``r_sorted`` (M,).
 
     ``breaks`` (B,) relative times where a transition ends, in any order except that the
@@ -112,11 +131,13 @@ def evaluate_kernel(pos0, yaw0, base, ages, pdel, deltas, r_sorted, breaks, tau,
                         if breaks[b] > r_prev and breaks[b] < nxt:
                             nxt = breaks[b]
                     if nxt - r_prev <= 0.125 * tau:
-                        dx, dy = _quad_planar(r_prev, nxt, yaw0, base, ages, pdel, dk, tau,
-                                              gs_x, gs_w)
+                        dx, dy = _quad_planar(
+                            r_prev, nxt, yaw0, base, ages, pdel, dk, tau, gs_x, gs_w
+                        )
                     else:
-                        dx, dy = _quad_planar(r_prev, nxt, yaw0, base, ages, pdel, dk, tau,
-                                              gl_x, gl_w)
+                        dx, dy = _quad_planar(
+                            r_prev, nxt, yaw0, base, ages, pdel, dk, tau, gl_x, gl_w
+                        )
                     cx += dx
                     cy += dy
                     r_prev = nxt
@@ -152,10 +173,13 @@ def evaluate_kernel(pos0, yaw0, base, ages, pdel, deltas, r_sorted, breaks, tau,
                 w2 = _chan(1, r, base, ages, pdel, dk, tau, 2)
                 c = math.cos(th)
                 s = math.sin(th)
-                amps_re = (v0, v1, v2 - v0 * w0 * w0,
-                           v3 - 3.0 * v1 * w0 * w0 - 3.0 * v0 * w0 * w1)
-                amps_im = (0.0, v0 * w0, 2.0 * v1 * w0 + v0 * w1,
-                           3.0 * v2 * w0 + 3.0 * v1 * w1 + v0 * w2 - v0 * w0**3)
+                amps_re = (v0, v1, v2 - v0 * w0 * w0, v3 - 3.0 * v1 * w0 * w0 - 3.0 * v0 * w0 * w1)
+                amps_im = (
+                    0.0,
+                    v0 * w0,
+                    2.0 * v1 * w0 + v0 * w1,
+                    3.0 * v2 * w0 + 3.0 * v1 * w1 + v0 * w2 - v0 * w0**3,
+                )
                 for j in range(min(order, 4)):
                     re = amps_re[j]
                     im = amps_im[j]
@@ -236,8 +260,9 @@ def empty_outputs(k_count: int, m_count: int):
 
 
 @njit(cache=True)
-def advance_kernel(t0, pos0, yaw0, command, pending, dt, tau, new_command, switch,
-                   gl_x, gl_w, gs_x, gs_w):
+def advance_kernel(
+    t0, pos0, yaw0, command, pending, dt, tau, new_command, switch, gl_x, gl_w, gs_x, gs_w
+):
     """The anchor ``dt`` later, optionally switching to ``new_command`` (3,) there.
 
     Returns (position (3,), yaw, command (3,), pending (P', 4)); see
@@ -262,8 +287,27 @@ def advance_kernel(t0, pos0, yaw0, command, pending, dt, tau, new_command, switc
     yaw = np.empty((1, 1))
     w = np.empty((1, 1, 2))
     cmd = np.empty((1, 1, 3))
-    evaluate_kernel(pos0, yaw0, base, ages, pdel, no_switch, r, breaks, tau, 0,
-                    gl_x, gl_w, gs_x, gs_w, x, d, yaw, w, cmd)
+    evaluate_kernel(
+        pos0,
+        yaw0,
+        base,
+        ages,
+        pdel,
+        no_switch,
+        r,
+        breaks,
+        tau,
+        0,
+        gl_x,
+        gl_w,
+        gs_x,
+        gs_w,
+        x,
+        d,
+        yaw,
+        w,
+        cmd,
+    )
     t_new = t0 + dt
     keep = 0
     for p in range(n_p):

@@ -185,9 +185,27 @@ def _evaluate_unchecked(state, deltas, r, tau, order):
         sort = np.argsort(r, kind="stable")
         r = r[sort]
     x, d, yaw, w, cmd = empty_outputs(deltas.shape[0], r.shape[0])
-    evaluate_kernel(state.position, state.yaw, base, ages, np.ascontiguousarray(pending[:, 1:]),
-                    deltas, r, breaks, tau, order, _GL_X, _GL_W, _GS_X, _GS_W,
-                    x, d, yaw, w, cmd)
+    evaluate_kernel(
+        state.position,
+        state.yaw,
+        base,
+        ages,
+        np.ascontiguousarray(pending[:, 1:]),
+        deltas,
+        r,
+        breaks,
+        tau,
+        order,
+        _GL_X,
+        _GL_W,
+        _GS_X,
+        _GS_W,
+        x,
+        d,
+        yaw,
+        w,
+        cmd,
+    )
     out = flat_dict(x, d, yaw, w, cmd, order)
     if sort is not None:
         inv = np.empty_like(sort)
@@ -213,9 +231,10 @@ def evaluate_reference(
     step = np.stack([smoothstep(r / tau, k) / tau**k for k in range(n_deriv + 1)])  # (D, M)
     chan = shared[:, None] + step[:, None, :, None] * deltas[None, :, None, :]  # (D,K,M,3)
 
-    integ = _channel_integral(state, r, tau)[None] + (tau * smoothstep_integral(r / tau))[
-        None, :, None
-    ] * deltas[:, None, :]  # (K, M, 3)
+    integ = (
+        _channel_integral(state, r, tau)[None]
+        + (tau * smoothstep_integral(r / tau))[None, :, None] * deltas[:, None, :]
+    )  # (K, M, 3)
     yaw = state.yaw + integ[..., 1]
     height = state.position[2] + integ[..., 2]
     planar = _planar_position(state, deltas, r, tau)
@@ -322,8 +341,20 @@ def advance(state: MotionState, dt: float, tau: float, new_command=None) -> Moti
     else:
         new_command = _NO_COMMAND
     position, yaw, command, pending = advance_kernel(
-        state.t, state.position, state.yaw, state.command, state.pending, float(dt),
-        float(tau), new_command, switch, _GL_X, _GL_W, _GS_X, _GS_W)
+        state.t,
+        state.position,
+        state.yaw,
+        state.command,
+        state.pending,
+        float(dt),
+        float(tau),
+        new_command,
+        switch,
+        _GL_X,
+        _GL_W,
+        _GS_X,
+        _GS_W,
+    )
     if not np.isfinite(position.sum() + yaw):
         raise ValueError("advance produced a non-finite state")
     return MotionState._trusted(state.t + float(dt), position, float(yaw), command, pending)

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache, lru_cache
 from typing import TYPE_CHECKING, Literal
 
 import numpy as np
@@ -178,7 +178,7 @@ class LapTracker:
         return terminated, truncated
 
 
-@lru_cache(maxsize=None)
+@cache
 def _racetrack() -> Scenario:
     path = racetrack()
     return Scenario(
@@ -193,7 +193,7 @@ def _racetrack() -> Scenario:
     )
 
 
-@lru_cache(maxsize=None)
+@cache
 def _lemniscate() -> Scenario:
     path = lemniscate()
     return Scenario(

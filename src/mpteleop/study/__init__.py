@@ -9,6 +9,7 @@
 - :mod:`~mpteleop.study.cli`: :func:`add_study_parser` (``mpteleop study quadrotor``).
 """
 
+from mpteleop.study.cli import add_study_parser, study_command
 from mpteleop.study.config import (
     CONDITIONS,
     LOWPASS_RATES,
@@ -17,7 +18,6 @@ from mpteleop.study.config import (
     StudyConfig,
     StudyConfigError,
 )
-from mpteleop.study.cli import add_study_parser, study_command
 from mpteleop.study.runner import StudyRun, plan_trials, replay_trial, run_study
 from mpteleop.study.trial import (
     TrialOutcome,

@@ -69,41 +69,96 @@ def add_study_parser(subparsers) -> argparse.ArgumentParser:
         "teleoperation in randomised order on all cores, write one JSON record per trial, "
         "trials.csv, study.json and report.md with figures. Interrupted studies resume.",
     )
-    p.add_argument("family", choices=sorted(FAMILIES),
-                   help="experiment family: 'quadrotor' = racetrack and lemniscate")
-    p.add_argument("--out", default=None,
-                   help="output folder (default mpteleop-out/study, or mpteleop-out/"
-                   "study-quick with --quick)")
-    p.add_argument("--quick", action="store_true",
-                   help="smoke configuration: operator B, 2 trials, 45 s per trial "
-                   "(about 10-20 s with the report on 2 cores)")
-    p.add_argument("--trials", type=_positive_int, default=None,
-                   help="trials per scenario x operator x condition (default 5)")
-    p.add_argument("--operators", type=_names, default=None,
-                   help="comma-separated operator presets (A,B,C) or plug-ins "
-                   "'package.module:factory' (default A,B,C)")
-    p.add_argument("--conditions", type=_names, default=None,
-                   help=f"comma-separated conditions from {','.join(CONDITIONS)} (default all)")
-    p.add_argument("--scenarios", type=_names, default=None,
-                   help="comma-separated scenarios of the family (default: all of it)")
-    p.add_argument("--vehicle", choices=VEHICLES, default=None,
-                   help="quadrotor (RotorPy, default) or kinematic (state = reference, fast)")
-    p.add_argument("--workers", type=_positive_int, default=None,
-                   help="worker processes (default: os.cpu_count(); 1 runs in this process)")
-    p.add_argument("--seed", type=_seed, default=None,
-                   help="base seed of the trial seeds and of the randomised order (default 0)")
-    p.add_argument("--lowpass-rate", choices=LOWPASS_RATES, default=None,
-                   help="run the low-pass filter at every 10 Hz tick (default) or on each "
-                   "input event only")
-    p.add_argument("--max-duration", type=float, default=None,
-                   help="time limit per trial in s (default: the scenario's, 2 x nominal lap)")
-    p.add_argument("--config", metavar="FILE", default=None,
-                   help="JSON or TOML file with StudyConfig keys (options given here win)")
-    p.add_argument("--resume", action=argparse.BooleanOptionalAction, default=True,
-                   help="skip trials whose record in the output folder matches (default on);"
-                   " --no-resume runs every trial again")
-    p.add_argument("--progress", action=argparse.BooleanOptionalAction, default=True,
-                   help="show a progress bar on stderr (default on)")
+    p.add_argument(
+        "family",
+        choices=sorted(FAMILIES),
+        help="experiment family: 'quadrotor' = racetrack and lemniscate",
+    )
+    p.add_argument(
+        "--out",
+        default=None,
+        help="output folder (default mpteleop-out/study, or mpteleop-out/study-quick with --quick)",
+    )
+    p.add_argument(
+        "--quick",
+        action="store_true",
+        help="smoke configuration: operator B, 2 trials, 45 s per trial "
+        "(about 10-20 s with the report on 2 cores)",
+    )
+    p.add_argument(
+        "--trials",
+        type=_positive_int,
+        default=None,
+        help="trials per scenario x operator x condition (default 5)",
+    )
+    p.add_argument(
+        "--operators",
+        type=_names,
+        default=None,
+        help="comma-separated operator presets (A,B,C) or plug-ins "
+        "'package.module:factory' (default A,B,C)",
+    )
+    p.add_argument(
+        "--conditions",
+        type=_names,
+        default=None,
+        help=f"comma-separated conditions from {','.join(CONDITIONS)} (default all)",
+    )
+    p.add_argument(
+        "--scenarios",
+        type=_names,
+        default=None,
+        help="comma-separated scenarios of the family (default: all of it)",
+    )
+    p.add_argument(
+        "--vehicle",
+        choices=VEHICLES,
+        default=None,
+        help="quadrotor (RotorPy, default) or kinematic (state = reference, fast)",
+    )
+    p.add_argument(
+        "--workers",
+        type=_positive_int,
+        default=None,
+        help="worker processes (default: os.cpu_count(); 1 runs in this process)",
+    )
+    p.add_argument(
+        "--seed",
+        type=_seed,
+        default=None,
+        help="base seed of the trial seeds and of the randomised order (default 0)",
+    )
+    p.add_argument(
+        "--lowpass-rate",
+        choices=LOWPASS_RATES,
+        default=None,
+        help="run the low-pass filter at every 10 Hz tick (default) or on each input event only",
+    )
+    p.add_argument(
+        "--max-duration",
+        type=float,
+        default=None,
+        help="time limit per trial in s (default: the scenario's, 2 x nominal lap)",
+    )
+    p.add_argument(
+        "--config",
+        metavar="FILE",
+        default=None,
+        help="JSON or TOML file with StudyConfig keys (options given here win)",
+    )
+    p.add_argument(
+        "--resume",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="skip trials whose record in the output folder matches (default on);"
+        " --no-resume runs every trial again",
+    )
+    p.add_argument(
+        "--progress",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="show a progress bar on stderr (default on)",
+    )
     p.set_defaults(func=study_command)
     return p
 
@@ -120,8 +175,17 @@ def config_from_args(args: argparse.Namespace) -> StudyConfig:
     if args.config:
         base = StudyConfig.from_file(args.config, base=base)
     changes: dict[str, Any] = {}
-    for key in ("out", "trials", "operators", "conditions", "scenarios", "vehicle", "workers",
-                "seed", "max_duration"):
+    for key in (
+        "out",
+        "trials",
+        "operators",
+        "conditions",
+        "scenarios",
+        "vehicle",
+        "workers",
+        "seed",
+        "max_duration",
+    ):
         v = getattr(args, key)
         if v is not None:
             changes[key] = v
@@ -134,8 +198,10 @@ def config_from_args(args: argparse.Namespace) -> StudyConfig:
     if bad:
         from mpteleop.study.config import StudyConfigError
 
-        raise StudyConfigError(f"scenario(s) {', '.join(bad)} are not in the {args.family!r} "
-                               f"family ({', '.join(FAMILIES[args.family])})")
+        raise StudyConfigError(
+            f"scenario(s) {', '.join(bad)} are not in the {args.family!r} "
+            f"family ({', '.join(FAMILIES[args.family])})"
+        )
     return cfg
 
 
@@ -145,23 +211,34 @@ def study_command(args: argparse.Namespace) -> int:
 
     cfg = config_from_args(args)
     t0 = time.perf_counter()
-    print(f"mpteleop study {args.family}: {cfg.n_trials} trials on {cfg.n_workers} worker(s) "
-          f"-> {cfg.out_dir}", file=sys.stderr)
+    print(
+        f"mpteleop study {args.family}: {cfg.n_trials} trials on {cfg.n_workers} worker(s) "
+        f"-> {cfg.out_dir}",
+        file=sys.stderr,
+    )
     try:
         run = run_study(cfg, resume=args.resume, progress=args.progress)
     except KeyboardInterrupt:
         done = len(list((cfg.out_dir / "trials").glob("*.json")))
-        print(f"\ninterrupted: {done} trial record(s) in {cfg.out_dir / 'trials'}; run the "
-              "same command again to resume", file=sys.stderr)
+        print(
+            f"\ninterrupted: {done} trial record(s) in {cfg.out_dir / 'trials'}; run the "
+            "same command again to resume",
+            file=sys.stderr,
+        )
         return 130
     wall = time.perf_counter() - t0
-    print(f"{len(run.outcomes)} trials finished ({run.n_run} run, {run.n_skipped} resumed), "
-          f"{len(run.failures)} failed, {wall:.1f} s wall")
+    print(
+        f"{len(run.outcomes)} trials finished ({run.n_run} run, {run.n_skipped} resumed), "
+        f"{len(run.failures)} failed, {wall:.1f} s wall"
+    )
     for role in ("report", "csv", "summary"):
         if role in run.paths:
             print(f"wrote {run.paths[role]}")
     for f in run.failures:
-        print(f"failed: {f['spec']['scenario']}/{f['spec']['operator']}/"
-              f"{f['spec']['condition']}/trial {f['spec']['trial']} seed {f['spec']['seed']}: "
-              f"{f.get('error', '')}", file=sys.stderr)
+        print(
+            f"failed: {f['spec']['scenario']}/{f['spec']['operator']}/"
+            f"{f['spec']['condition']}/trial {f['spec']['trial']} seed {f['spec']['seed']}: "
+            f"{f.get('error', '')}",
+            file=sys.stderr,
+        )
     return 1 if run.failures else 0

@@ -78,12 +78,14 @@ def resolve_operator_factory(name: str):
     try:
         module = importlib.import_module(module_name)
     except Exception as exc:  # noqa: BLE001 - any import failure is a config error
-        raise StudyConfigError(f"operator {name!r}: cannot import module {module_name!r}: {exc}"
-                               ) from None
+        raise StudyConfigError(
+            f"operator {name!r}: cannot import module {module_name!r}: {exc}"
+        ) from None
     factory = getattr(module, attr, None)
     if not callable(factory):
-        raise StudyConfigError(f"operator {name!r}: module {module_name!r} has no callable "
-                               f"{attr!r}")
+        raise StudyConfigError(
+            f"operator {name!r}: module {module_name!r} has no callable {attr!r}"
+        )
     return factory
 
 
@@ -174,24 +176,30 @@ class StudyConfig:
             elif op not in presets:
                 raise StudyConfigError(
                     f"unknown operator {op!r} in operators; valid: {', '.join(presets)} "
-                    "or a plug-in 'package.module:factory'")
+                    "or a plug-in 'package.module:factory'"
+                )
         set_("operators", ops)
         set_("trials", _int("trials", self.trials, 1))
         set_("seed", _int("seed", self.seed, 0))
         if self.vehicle not in VEHICLES:
-            raise StudyConfigError(f"unknown vehicle {self.vehicle!r}; valid: "
-                                   f"{', '.join(VEHICLES)}")
+            raise StudyConfigError(
+                f"unknown vehicle {self.vehicle!r}; valid: {', '.join(VEHICLES)}"
+            )
         if self.lowpass_rate not in LOWPASS_RATES:
-            raise StudyConfigError(f"unknown lowpass_rate {self.lowpass_rate!r}; valid: "
-                                   f"{', '.join(LOWPASS_RATES)}")
+            raise StudyConfigError(
+                f"unknown lowpass_rate {self.lowpass_rate!r}; valid: {', '.join(LOWPASS_RATES)}"
+            )
         a = self.lowpass_alpha
         if isinstance(a, bool) or not isinstance(a, (int, float)) or not 0.0 < a <= 1.0:
             raise StudyConfigError(f"lowpass_alpha must be a number in (0, 1], got {a!r}")
         set_("lowpass_alpha", float(a))
         m = self.max_duration
         if m is not None:
-            if isinstance(m, bool) or not isinstance(m, (int, float)) or not (
-                    math.isfinite(m) and m > 0):
+            if (
+                isinstance(m, bool)
+                or not isinstance(m, (int, float))
+                or not (math.isfinite(m) and m > 0)
+            ):
                 raise StudyConfigError(f"max_duration must be a number > 0 s or None, got {m!r}")
             set_("max_duration", float(m))
         if isinstance(self.out, os.PathLike):
@@ -239,13 +247,15 @@ class StudyConfig:
             For unknown keys (named) or invalid values.
         """
         if not isinstance(data, Mapping):
-            raise StudyConfigError(f"a study config must be a mapping of keys to values, got "
-                                   f"{type(data).__name__}")
+            raise StudyConfigError(
+                f"a study config must be a mapping of keys to values, got {type(data).__name__}"
+            )
         valid = [f.name for f in fields(cls)]
         unknown = sorted(str(k) for k in data if k not in valid)
         if unknown:
-            raise StudyConfigError(f"unknown study config key(s) {', '.join(unknown)}; valid: "
-                                   f"{', '.join(valid)}")
+            raise StudyConfigError(
+                f"unknown study config key(s) {', '.join(unknown)}; valid: {', '.join(valid)}"
+            )
         base = base or cls()
         return dataclasses.replace(base, **dict(data))
 
@@ -266,7 +276,8 @@ class StudyConfig:
             text = p.read_text(encoding="utf-8")
         except OSError as exc:
             raise StudyConfigError(
-                f"config file {p}: cannot read it: {exc.strerror or exc}") from None
+                f"config file {p}: cannot read it: {exc.strerror or exc}"
+            ) from None
         try:
             if suffix == ".json":
                 data = json.loads(text)
@@ -287,5 +298,6 @@ class StudyConfig:
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-serialisable dict of the fields (tuples as lists)."""
-        return {k: (list(v) if isinstance(v, tuple) else v)
-                for k, v in dataclasses.asdict(self).items()}
+        return {
+            k: (list(v) if isinstance(v, tuple) else v) for k, v in dataclasses.asdict(self).items()
+        }

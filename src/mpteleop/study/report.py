@@ -33,15 +33,15 @@ METRICS = (
     ("completion_time_s", "Completion time (completed trials)", "s", 1, True),
     ("progress_fraction", "Progress (fraction of the task)", "-", 3, False),
     ("subsample_size_mean", "Primitives offered per input", "-", 1, False),
-    ("assist_altered_fraction", "Inputs whose primitive was changed by the policy", "-", 3,
-     False),
+    ("assist_altered_fraction", "Inputs whose primitive was changed by the policy", "-", 3, False),
     ("assist_offset_mean_steps", "Mean |executed − nearest to input|", "grid steps", 2, False),
     ("tracking_rms_m", "Quadrotor tracking error RMS", "m", 4, False),
 )
 
 
-def paired_difference(rows: Sequence[dict], metric: str, treatment: str,
-                      reference: str = "none") -> dict[str, Any]:
+def paired_difference(
+    rows: Sequence[dict], metric: str, treatment: str, reference: str = "none"
+) -> dict[str, Any]:
     """Paired differences ``treatment − reference`` over (operator, trial) pairs.
 
     Returns
@@ -56,19 +56,31 @@ def paired_difference(rows: Sequence[dict], metric: str, treatment: str,
         v = r.get(metric)
         if isinstance(v, (int, float)) and math.isfinite(float(v)):
             by[(r["operator"], r["trial"], r["condition"])] = float(v)
-    d = [by[(o, k, treatment)] - by[(o, k, reference)]
-         for (o, k, c) in list(by) if c == treatment and (o, k, reference) in by]
+    d = [
+        by[(o, k, treatment)] - by[(o, k, reference)]
+        for (o, k, c) in list(by)
+        if c == treatment and (o, k, reference) in by
+    ]
     d = np.array(d, dtype=float)
-    out: dict[str, Any] = {"n": int(d.size), "mean": math.nan, "std": math.nan, "se": math.nan,
-                           "n_lower": int(np.sum(d < 0)), "verdict": "too few pairs"}
+    out: dict[str, Any] = {
+        "n": int(d.size),
+        "mean": math.nan,
+        "std": math.nan,
+        "se": math.nan,
+        "n_lower": int(np.sum(d < 0)),
+        "verdict": "too few pairs",
+    }
     if d.size:
         out["mean"] = float(d.mean())
     if d.size >= 2:
         out["std"] = float(d.std(ddof=1))
         out["se"] = out["std"] / math.sqrt(d.size)
         if out["se"] == 0.0:
-            out["verdict"] = ("no clear difference" if out["mean"] == 0 else
-                              ("lower" if out["mean"] < 0 else "higher"))
+            out["verdict"] = (
+                "no clear difference"
+                if out["mean"] == 0
+                else ("lower" if out["mean"] < 0 else "higher")
+            )
         elif abs(out["mean"]) > 2 * out["se"]:
             out["verdict"] = "lower" if out["mean"] < 0 else "higher"
         else:
@@ -84,14 +96,18 @@ def _pct(x: float) -> str:
     return "–" if x is None or not math.isfinite(x) else f"{100 * x:+.1f} %"
 
 
-def _table(rows: list[dict], metric: str, precision: int, omit_nan: bool,
-           conditions: list[str]) -> list[str]:
+def _table(
+    rows: list[dict], metric: str, precision: int, omit_nan: bool, conditions: list[str]
+) -> list[str]:
     good = [r for r in rows if r.get("status") != "error" and metric in r]
     if not good:
         return ["(no values)"]
     vs_none = condition_table(good, metric, omit_nan=omit_nan)
-    lp = (condition_table(good, metric, treatment="lowpass", omit_nan=omit_nan)
-          if "lowpass" in conditions else None)
+    lp = (
+        condition_table(good, metric, treatment="lowpass", omit_nan=omit_nan)
+        if "lowpass" in conditions
+        else None
+    )
     head = ["operator"] + conditions
     if "adaptive" in conditions and "none" in conditions:
         head.append("adaptive vs none")
@@ -116,38 +132,54 @@ def _mean(vals) -> float:
     return float(v.mean()) if v.size else math.nan
 
 
-def _findings(scenario: str, rows: list[dict], alphas: dict, grid_step: float,
-              conditions: list[str]) -> list[str]:
+def _findings(
+    scenario: str, rows: list[dict], alphas: dict, grid_step: float, conditions: list[str]
+) -> list[str]:
     """Generated findings of one scenario (bullet lines)."""
     out: list[str] = []
     good = [r for r in rows if r.get("status") != "error"]
     if "none" not in conditions:
         return ["- No `none` trials: nothing to compare against."]
     for treat in [c for c in ("adaptive", "lowpass") if c in conditions]:
-        for metric, label, unit in (("steering_entropy", "steering entropy", ""),
-                                    ("input_rate_hz", "input frequency", " 1/s"),
-                                    ("path_distance_mean_m", "mean distance to the path", " m")):
+        for metric, label, unit in (
+            ("steering_entropy", "steering entropy", ""),
+            ("input_rate_hz", "input frequency", " 1/s"),
+            ("path_distance_mean_m", "mean distance to the path", " m"),
+        ):
             pd = paired_difference(good, metric, treat)
             if pd["n"] == 0:
                 continue
             rel = condition_table(good, metric, treatment=treat)[-1]["relative_change"]
-            spread = (f"paired difference {pd['mean']:+.4g} ± {pd['std']:.2g}{unit} "
-                      f"(mean ± std over {pd['n']} pairs)" if pd["n"] >= 2 else
-                      f"paired difference {pd['mean']:+.4g}{unit} (1 pair)")
-            out.append(f"- **{treat} vs none, {label}**: {pd['verdict']} — pooled relative "
-                       f"change {_pct(rel)}; {spread}; {treat} lower in {pd['n_lower']} of "
-                       f"{pd['n']} pairs.")
+            spread = (
+                f"paired difference {pd['mean']:+.4g} ± {pd['std']:.2g}{unit} "
+                f"(mean ± std over {pd['n']} pairs)"
+                if pd["n"] >= 2
+                else f"paired difference {pd['mean']:+.4g}{unit} (1 pair)"
+            )
+            out.append(
+                f"- **{treat} vs none, {label}**: {pd['verdict']} — pooled relative "
+                f"change {_pct(rel)}; {spread}; {treat} lower in {pd['n_lower']} of "
+                f"{pd['n']} pairs."
+            )
         ops = sorted({r["operator"] for r in good})
         lower = []
         for op in ops:
-            a = _mean(r["steering_entropy"] for r in good if r["operator"] == op
-                      and r["condition"] == treat)
-            n = _mean(r["steering_entropy"] for r in good if r["operator"] == op
-                      and r["condition"] == "none")
+            a = _mean(
+                r["steering_entropy"]
+                for r in good
+                if r["operator"] == op and r["condition"] == treat
+            )
+            n = _mean(
+                r["steering_entropy"]
+                for r in good
+                if r["operator"] == op and r["condition"] == "none"
+            )
             if math.isfinite(a) and math.isfinite(n) and a < n:
                 lower.append(op)
-        out.append(f"- {treat}: mean steering entropy below `none` for "
-                   f"{len(lower)} of {len(ops)} operators ({', '.join(lower) or 'none'}).")
+        out.append(
+            f"- {treat}: mean steering entropy below `none` for "
+            f"{len(lower)} of {len(ops)} operators ({', '.join(lower) or 'none'})."
+        )
     if "adaptive" in conditions:
         ad = [r for r in good if r["condition"] == "adaptive"]
         if ad:
@@ -163,40 +195,56 @@ def _findings(scenario: str, rows: list[dict], alphas: dict, grid_step: float,
                 f"{_fmt(offset, 2)} grid steps); it offered {_fmt(100 * frac, 1)} % of the "
                 f"library per input on average; the belief's std averaged "
                 f"{_fmt(bstd, 1)} grid steps, against the operators' input prediction "
-                f"error α (90th percentile, `none` trials) of {_fmt(a_steps, 1)} grid steps.")
+                f"error α (90th percentile, `none` trials) of {_fmt(a_steps, 1)} grid steps."
+            )
             hold = _mean(r.get("assist_holdback_fraction") for r in ad)
             first = [bool(r["first_input_altered"]) for r in ad if "first_input_altered" in r]
             out.append(
                 f"- Of the inputs the policy overrode, {_fmt(100 * hold, 1)} % were moved "
                 "towards the previously executed primitive (the available set lagged the "
                 "operator's change of command)."
-                + (f" The very first input (no evidence yet) "
-                   f"was overridden in {sum(first)} of {len(first)} adaptive trials."
-                   if first else ""))
+                + (
+                    f" The very first input (no evidence yet) "
+                    f"was overridden in {sum(first)} of {len(first)} adaptive trials."
+                    if first
+                    else ""
+                )
+            )
             pd = paired_difference(good, "steering_entropy", "adaptive")
             if pd["verdict"] != "lower":
-                rel = {m: condition_table(good, m)[-1]["relative_change"]
-                       for m in ("input_rate_hz", "path_distance_mean_m")}
+                rel = {
+                    m: condition_table(good, m)[-1]["relative_change"]
+                    for m in ("input_rate_hz", "path_distance_mean_m")
+                }
                 why = []
                 if math.isfinite(altered) and altered < 0.25:
                     why.append(
                         "the executed commands were mostly those of no assistance: the "
                         "subsampled set nearly always still held a primitive at the grid "
                         "value nearest to the input, so the selector (Eq. 16) returned the "
-                        "direct choice")
+                        "direct choice"
+                    )
                 elif math.isfinite(altered):
-                    part = (f"the policy overrode {_fmt(100 * altered, 1)} % of the inputs "
-                            f"(mean offset {_fmt(offset, 2)} grid steps)")
+                    part = (
+                        f"the policy overrode {_fmt(100 * altered, 1)} % of the inputs "
+                        f"(mean offset {_fmt(offset, 2)} grid steps)"
+                    )
                     if math.isfinite(hold) and hold > 0.5:
-                        part += (f", mostly ({_fmt(100 * hold, 1)} %) towards the previous "
-                                 "action, so the executed yaw rate lagged the commanded one")
+                        part += (
+                            f", mostly ({_fmt(100 * hold, 1)} %) towards the previous "
+                            "action, so the executed yaw rate lagged the commanded one"
+                        )
                     d_rel, f_rel = rel["path_distance_mean_m"], rel["input_rate_hz"]
                     if math.isfinite(d_rel) and d_rel > 0:
-                        part += (f"; the vehicle flew further from the path (mean distance "
-                                 f"{_pct(d_rel)} against none)")
+                        part += (
+                            f"; the vehicle flew further from the path (mean distance "
+                            f"{_pct(d_rel)} against none)"
+                        )
                     if math.isfinite(f_rel) and f_rel > 0:
-                        part += (f" and the operators, who steer by the vehicle's motion, "
-                                 f"corrected more often (input frequency {_pct(f_rel)})")
+                        part += (
+                            f" and the operators, who steer by the vehicle's motion, "
+                            f"corrected more often (input frequency {_pct(f_rel)})"
+                        )
                     why.append(part)
                 few = math.isfinite(altered) and altered < 0.25
                 if few and math.isfinite(bstd) and math.isfinite(a_steps) and bstd > a_steps:
@@ -204,48 +252,65 @@ def _findings(scenario: str, rows: list[dict], alphas: dict, grid_step: float,
                         f"the belief ({_fmt(bstd, 1)} steps std) was wider than the "
                         f"operators' own input variation ({_fmt(a_steps, 1)} steps): a belief "
                         "wider than the stick noise leaves the available set dense around "
-                        "the input and cannot filter that noise (DESIGN §10)")
+                        "the input and cannot filter that noise (DESIGN §10)"
+                    )
                 if few and math.isfinite(bstd) and math.isfinite(a_steps) and bstd <= a_steps:
                     why.append(
                         f"the belief ({_fmt(bstd, 1)} steps std) was narrower than the "
                         f"operators' input variation ({_fmt(a_steps, 1)} steps), so the "
-                        "subsampled set could constrain the commands, yet seldom did")
+                        "subsampled set could constrain the commands, yet seldom did"
+                    )
                 why.append(
                     "the steering entropy is measured on the raw stick: the simulated "
                     "operators' noise does not depend on the condition (common seeds), so "
                     "the assistance can change the entropy only through the vehicle's motion "
-                    "that the operators react to")
-                out.append("- **Why adaptation did not lower the entropy here** (from the "
-                           "numbers above): " + "; ".join(why) + ".")
+                    "that the operators react to"
+                )
+                out.append(
+                    "- **Why adaptation did not lower the entropy here** (from the "
+                    "numbers above): " + "; ".join(why) + "."
+                )
     return out
 
 
-def _summary_table(rows: list[dict], scenarios: Sequence[str],
-                   conditions: list[str]) -> list[str]:
+def _summary_table(rows: list[dict], scenarios: Sequence[str], conditions: list[str]) -> list[str]:
     """Pooled mean ± std per scenario, metric and condition, with the change against none."""
     head = ["scenario", "metric"] + [
-        c if c == "none" or "none" not in conditions else f"{c} (vs none)" for c in conditions]
-    L = ["## Summary (all operators pooled, mean ± std over trials)", "",
-         "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+        c if c == "none" or "none" not in conditions else f"{c} (vs none)" for c in conditions
+    ]
+    L = [
+        "## Summary (all operators pooled, mean ± std over trials)",
+        "",
+        "| " + " | ".join(head) + " |",
+        "|" + "---|" * len(head),
+    ]
     for sc in scenarios:
         good = [r for r in rows if r.get("scenario") == sc and r.get("status") != "error"]
         if not good:
             continue
-        for key, label, prec in (("steering_entropy", "steering entropy", 3),
-                                 ("input_rate_hz", "input frequency [1/s]", 2),
-                                 ("path_distance_mean_m", "mean distance to path [m]", 3)):
+        for key, label, prec in (
+            ("steering_entropy", "steering entropy", 3),
+            ("input_rate_hz", "input frequency [1/s]", 2),
+            ("path_distance_mean_m", "mean distance to path [m]", 3),
+        ):
             cells = [sc, label]
             for c in conditions:
                 t = condition_table(good, key, treatment=c, overall=True)[-1]
-                m, sd, n = t.get(f"{c}_mean", math.nan), t.get(f"{c}_std", math.nan), t.get(
-                    f"{c}_n", 0)
+                m, sd, n = (
+                    t.get(f"{c}_mean", math.nan),
+                    t.get(f"{c}_std", math.nan),
+                    t.get(f"{c}_n", 0),
+                )
                 cell = f"{_fmt(m, prec)} ± {_fmt(sd, prec)}" if n else "–"
                 if c != "none" and "none" in conditions and n:
                     cell += f" ({_pct(t['relative_change'])})"
                 cells.append(cell)
             L.append("| " + " | ".join(cells) + " |")
-    return L + ["", "Per-operator tables, figures and the generated findings follow per "
-                "scenario.", ""]
+    return L + [
+        "",
+        "Per-operator tables, figures and the generated findings follow per scenario.",
+        "",
+    ]
 
 
 def write_report(run) -> Path:
@@ -266,38 +331,51 @@ def write_report(run) -> Path:
     fig_dir.mkdir(parents=True, exist_ok=True)
     conditions = [c for c in ("none", "lowpass", "adaptive") if c in cfg.conditions]
     L: list[str] = []
-    now = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
-    L += ["# mpteleop study: quadrotor teleoperation with motion primitives", "",
-          f"Generated {now} on {platform.node() or 'this machine'} "
-          f"({os.cpu_count()} cores, {cfg.n_workers} workers, Python {platform.python_version()}).",
-          ""]
+    now = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M UTC")
+    L += [
+        "# mpteleop study: quadrotor teleoperation with motion primitives",
+        "",
+        f"Generated {now} on {platform.node() or 'this machine'} "
+        f"({os.cpu_count()} cores, {cfg.n_workers} workers, Python {platform.python_version()}).",
+        "",
+    ]
     n_fail = len(run.failures)
-    L += ["## Protocol", "",
-          f"- Scenarios: {', '.join(cfg.scenarios)}; operators: {', '.join(cfg.operators)}; "
-          f"conditions: {', '.join(cfg.conditions)}; {cfg.trials} trial(s) each → "
-          f"{len(run.plan)} trials, run in a randomised order (seeded by the base seed "
-          f"{cfg.seed}; the order is in `study.json`).",
-          f"- Vehicle: {cfg.vehicle}"
-          + (" (RotorPy Crazyflie, drag on, SE(3) controller at 100 Hz)" if cfg.vehicle ==
-             "quadrotor" else " (state = reference)")
-          + "; v_x fixed at 0.5 m/s, 101 ω primitives in [−3, 3] rad/s; inputs at ≤ 10 Hz.",
-          f"- Low-pass: EMA α = {cfg.lowpass_alpha:g} on the raw input, run at every "
-          + ("10 Hz loop tick" if cfg.lowpass_rate == "tick" else "input event")
-          + " (see docs/study.md for why).",
-          "- Adaptive: `mpteleop.study.intent_config_for(scenario)`; racetrack with the "
-          "known path (distance basis), lemniscate with hindsight bases only.",
-          "- Every trial's seed is in its record and in `trials.csv`; the three conditions "
-          "of one (operator, trial number) share the seed, hence the operator's noise.",
-          "- Steering entropy α per operator and scenario: 90th percentile of the prediction "
-          "error over that operator's `none` trials.",
-          f"- Trials: {len(run.outcomes)} finished ({run.n_run} run now, {run.n_skipped} "
-          f"resumed from earlier records), {n_fail} failed; wall time of the trial phase "
-          f"{run.wall_time_s:.1f} s"
-          + (f"; max duration {cfg.max_duration:g} s per trial" if cfg.max_duration else "")
-          + ".", ""]
+    L += [
+        "## Protocol",
+        "",
+        f"- Scenarios: {', '.join(cfg.scenarios)}; operators: {', '.join(cfg.operators)}; "
+        f"conditions: {', '.join(cfg.conditions)}; {cfg.trials} trial(s) each → "
+        f"{len(run.plan)} trials, run in a randomised order (seeded by the base seed "
+        f"{cfg.seed}; the order is in `study.json`).",
+        f"- Vehicle: {cfg.vehicle}"
+        + (
+            " (RotorPy Crazyflie, drag on, SE(3) controller at 100 Hz)"
+            if cfg.vehicle == "quadrotor"
+            else " (state = reference)"
+        )
+        + "; v_x fixed at 0.5 m/s, 101 ω primitives in [−3, 3] rad/s; inputs at ≤ 10 Hz.",
+        f"- Low-pass: EMA α = {cfg.lowpass_alpha:g} on the raw input, run at every "
+        + ("10 Hz loop tick" if cfg.lowpass_rate == "tick" else "input event")
+        + " (see docs/study.md for why).",
+        "- Adaptive: `mpteleop.study.intent_config_for(scenario)`; racetrack with the "
+        "known path (distance basis), lemniscate with hindsight bases only.",
+        "- Every trial's seed is in its record and in `trials.csv`; the three conditions "
+        "of one (operator, trial number) share the seed, hence the operator's noise.",
+        "- Steering entropy α per operator and scenario: 90th percentile of the prediction "
+        "error over that operator's `none` trials.",
+        f"- Trials: {len(run.outcomes)} finished ({run.n_run} run now, {run.n_skipped} "
+        f"resumed from earlier records), {n_fail} failed; wall time of the trial phase "
+        f"{run.wall_time_s:.1f} s"
+        + (f"; max duration {cfg.max_duration:g} s per trial" if cfg.max_duration else "")
+        + ".",
+        "",
+    ]
     if cfg.max_duration:
-        L += [f"> Shortened trials (max duration {cfg.max_duration:g} s): a smoke "
-              "configuration, not the study's numbers.", ""]
+        L += [
+            f"> Shortened trials (max duration {cfg.max_duration:g} s): a smoke "
+            "configuration, not the study's numbers.",
+            "",
+        ]
 
     L += _summary_table(run.rows, cfg.scenarios, conditions)
     for sc_name in cfg.scenarios:
@@ -306,67 +384,111 @@ def write_report(run) -> Path:
         grid_step = lib.space.grids[0].normalized_step
         op_rank = {op: i for i, op in enumerate(cfg.operators)}
         c_rank = {c: i for i, c in enumerate(conditions)}
-        outs = sorted((o for o in run.outcomes if o.spec.scenario == sc_name),
-                      key=lambda o: (op_rank.get(o.spec.operator, 99), o.spec.trial))
-        rows = sorted((r for r in run.rows if r.get("scenario") == sc_name),
-                      key=lambda r: (op_rank.get(r["operator"], 99),
-                                     c_rank.get(r["condition"], 99), r["trial"]))
+        outs = sorted(
+            (o for o in run.outcomes if o.spec.scenario == sc_name),
+            key=lambda o: (op_rank.get(o.spec.operator, 99), o.spec.trial),
+        )
+        rows = sorted(
+            (r for r in run.rows if r.get("scenario") == sc_name),
+            key=lambda r: (
+                op_rank.get(r["operator"], 99),
+                c_rank.get(r["condition"], 99),
+                r["trial"],
+            ),
+        )
         L += [f"## Scenario: {sc_name}", "", sc.description + ".", ""]
         if not outs:
             L += ["No finished trials.", ""]
             continue
-        al = [f"{op}: {_fmt(run.alphas[(sc_name, op)][0], 4)} ({run.alphas[(sc_name, op)][1]})"
-              for op in cfg.operators if (sc_name, op) in run.alphas]
+        al = [
+            f"{op}: {_fmt(run.alphas[(sc_name, op)][0], 4)} ({run.alphas[(sc_name, op)][1]})"
+            for op in cfg.operators
+            if (sc_name, op) in run.alphas
+        ]
         L += ["Entropy α (stick units, basis): " + "; ".join(al) + ".", ""]
         status = {}
         for r in rows:
             status.setdefault(r["condition"], {}).setdefault(r["status"], 0)
             status[r["condition"]][r["status"]] += 1
-        L += ["Trial endings: " + "; ".join(
-            f"{c}: " + ", ".join(f"{n} {s}" for s, n in sorted(v.items()))
-            for c, v in status.items()) + ".", ""]
+        L += [
+            "Trial endings: "
+            + "; ".join(
+                f"{c}: " + ", ".join(f"{n} {s}" for s, n in sorted(v.items()))
+                for c, v in status.items()
+            )
+            + ".",
+            "",
+        ]
         figures = [
-            ("Odometry per operator and condition (paper Fig. 8/11)",
-             figs.draw_odometry(outs, sc.path, fig_dir / f"{sc_name}_odometry.png")),
-            ("Steering entropy per condition, mean ± std (paper Fig. 9a/10a)",
-             figs.draw_entropy(rows, fig_dir / f"{sc_name}_entropy.png")),
-            ("Input frequency over time, mean ± std over trials (paper Fig. 9b/10b)",
-             figs.draw_input_frequency(outs, fig_dir / f"{sc_name}_input_frequency.png")),
-            ("Raw input vs predicted mean ± 2 std, adaptive trials (paper Fig. 13)",
-             figs.draw_prediction(outs, sc.path, fig_dir / f"{sc_name}_prediction.png")),
-            ("Subsampled set size over time, adaptive trials (paper Fig. 17)",
-             figs.draw_subsample(outs, lib.size, fig_dir / f"{sc_name}_subsample.png")),
+            (
+                "Odometry per operator and condition (paper Fig. 8/11)",
+                figs.draw_odometry(outs, sc.path, fig_dir / f"{sc_name}_odometry.png"),
+            ),
+            (
+                "Steering entropy per condition, mean ± std (paper Fig. 9a/10a)",
+                figs.draw_entropy(rows, fig_dir / f"{sc_name}_entropy.png"),
+            ),
+            (
+                "Input frequency over time, mean ± std over trials (paper Fig. 9b/10b)",
+                figs.draw_input_frequency(outs, fig_dir / f"{sc_name}_input_frequency.png"),
+            ),
+            (
+                "Raw input vs predicted mean ± 2 std, adaptive trials (paper Fig. 13)",
+                figs.draw_prediction(outs, sc.path, fig_dir / f"{sc_name}_prediction.png"),
+            ),
+            (
+                "Subsampled set size over time, adaptive trials (paper Fig. 17)",
+                figs.draw_subsample(outs, lib.size, fig_dir / f"{sc_name}_subsample.png"),
+            ),
         ]
         for caption, path in figures:
             if path is not None:
                 L += [f"### {caption}", "", f"![{caption}](figures/{path.name})", ""]
-        L += ["### Mean ± std per operator and condition", "",
-              "Relative change = (mean(treatment) − mean(none)) / |mean(none)|; `all` pools "
-              "the operators.", ""]
+        L += [
+            "### Mean ± std per operator and condition",
+            "",
+            "Relative change = (mean(treatment) − mean(none)) / |mean(none)|; `all` pools "
+            "the operators.",
+            "",
+        ]
         for key, label, unit, prec, omit in METRICS:
             if not any(key in r for r in rows):
                 continue
             L += [f"**{label}** [{unit}]", ""] + _table(rows, key, prec, omit, conditions) + [""]
-        L += ["### Findings", ""] + _findings(sc_name, rows, run.alphas, grid_step,
-                                              conditions) + [""]
+        L += (
+            ["### Findings", ""]
+            + _findings(sc_name, rows, run.alphas, grid_step, conditions)
+            + [""]
+        )
 
     L += ["## Speed: simulated seconds per wall second, per trial", ""]
     if run.outcomes:
         ratios = np.array([o.metrics["sim_per_wall"] for o in run.outcomes], float)
         sim = sum(o.metrics["sim_time_s"] for o in run.outcomes)
         wall = sum(o.metrics["wall_time_s"] for o in run.outcomes)
-        L += [f"{sim:.0f} simulated s in {wall:.1f} s of trial wall time summed over workers "
-              f"({sim / wall:.0f}× real time overall; per trial median "
-              f"{np.median(ratios):.0f}×, min {ratios.min():.0f}×, max {ratios.max():.0f}×). "
-              f"Study trial phase: {run.wall_time_s:.1f} s wall on {cfg.n_workers} workers"
-              + (f" ({run.n_skipped} trials resumed, their times are from the earlier run)"
-                 if run.n_skipped else "") + ".", ""]
-        L += ["| trial | status | seed | sim s | wall s | sim-s/wall-s |",
-              "|---|---|---|---|---|---|"]
+        L += [
+            f"{sim:.0f} simulated s in {wall:.1f} s of trial wall time summed over workers "
+            f"({sim / wall:.0f}× real time overall; per trial median "
+            f"{np.median(ratios):.0f}×, min {ratios.min():.0f}×, max {ratios.max():.0f}×). "
+            f"Study trial phase: {run.wall_time_s:.1f} s wall on {cfg.n_workers} workers"
+            + (
+                f" ({run.n_skipped} trials resumed, their times are from the earlier run)"
+                if run.n_skipped
+                else ""
+            )
+            + ".",
+            "",
+        ]
+        L += [
+            "| trial | status | seed | sim s | wall s | sim-s/wall-s |",
+            "|---|---|---|---|---|---|",
+        ]
         for o in sorted(run.outcomes, key=lambda o: o.spec.trial_id):
             m = o.metrics
-            L.append(f"| {o.spec.trial_id} | {m['status']} | {o.spec.seed} | "
-                     f"{m['sim_time_s']:.1f} | {m['wall_time_s']:.2f} | {m['sim_per_wall']:.0f} |")
+            L.append(
+                f"| {o.spec.trial_id} | {m['status']} | {o.spec.seed} | "
+                f"{m['sim_time_s']:.1f} | {m['wall_time_s']:.2f} | {m['sim_per_wall']:.0f} |"
+            )
         L.append("")
     L += ["## Failed trials", ""]
     if run.failures:
@@ -376,19 +498,33 @@ def write_report(run) -> Path:
             from mpteleop.study.trial import TrialSpec
 
             tid = TrialSpec.from_dict(spec).trial_id
-            err = str(f.get("error", "")).replace("|", "\\|").splitlines()[0][:160] if f.get(
-                "error") else ""
+            err = (
+                str(f.get("error", "")).replace("|", "\\|").splitlines()[0][:160]
+                if f.get("error")
+                else ""
+            )
             L.append(f"| {tid} | {spec['seed']} | {err} | `trials/{tid}.json` |")
-        L += ["", "Each record holds the full traceback. Failed trials are run again on "
-              "resume.", ""]
+        L += [
+            "",
+            "Each record holds the full traceback. Failed trials are run again on resume.",
+            "",
+        ]
     else:
         L += ["None.", ""]
-    L += ["## Reproduce", "",
-          "Every trial is a pure function of its record's `spec` (its seed included):",
-          "", "```python", "from mpteleop.study.runner import replay_trial",
-          "outcome, identical = replay_trial('trials/<trial_id>.json')", "```", "",
-          "Outputs: `trials/*.json` (one record per trial), `trials.csv` (one row per trial),"
-          " `study.json` (config, plan, seeds, α, timings, failures).", ""]
+    L += [
+        "## Reproduce",
+        "",
+        "Every trial is a pure function of its record's `spec` (its seed included):",
+        "",
+        "```python",
+        "from mpteleop.study.runner import replay_trial",
+        "outcome, identical = replay_trial('trials/<trial_id>.json')",
+        "```",
+        "",
+        "Outputs: `trials/*.json` (one record per trial), `trials.csv` (one row per trial),"
+        " `study.json` (config, plan, seeds, α, timings, failures).",
+        "",
+    ]
     path = out / "report.md"
     tmp = out / ".report.md.tmp"
     tmp.write_text("\n".join(L), encoding="utf-8")

@@ -58,9 +58,17 @@ def plan_trials(config: StudyConfig) -> list[TrialSpec]:
     the conditions of one (scenario, operator, trial number).
     """
     specs = [
-        TrialSpec(sc, op, cond, k, trial_seed(config.seed, sc, op, k), vehicle=config.vehicle,
-                  lowpass_rate=config.lowpass_rate, lowpass_alpha=config.lowpass_alpha,
-                  max_duration=config.max_duration)
+        TrialSpec(
+            sc,
+            op,
+            cond,
+            k,
+            trial_seed(config.seed, sc, op, k),
+            vehicle=config.vehicle,
+            lowpass_rate=config.lowpass_rate,
+            lowpass_alpha=config.lowpass_alpha,
+            max_duration=config.max_duration,
+        )
         for sc in config.scenarios
         for op in config.operators
         for cond in config.conditions
@@ -86,7 +94,8 @@ def check_output_dir(path: str | os.PathLike) -> Path:
         os.unlink(probe)
     except OSError as exc:
         raise StudyConfigError(
-            f"output folder {str(p)!r} is not writable: {exc.strerror or exc}") from None
+            f"output folder {str(p)!r} is not writable: {exc.strerror or exc}"
+        ) from None
     return p
 
 
@@ -106,16 +115,20 @@ def preflight(config: StudyConfig) -> None:
     from mpteleop.study.trial import _build_operator
 
     if config.vehicle == "quadrotor" and importlib.util.find_spec("rotorpy") is None:
-        raise StudyConfigError("vehicle 'quadrotor' needs RotorPy (pip install "
-                               "'mpteleop[quadrotor]'), or use vehicle 'kinematic'")
+        raise StudyConfigError(
+            "vehicle 'quadrotor' needs RotorPy (pip install "
+            "'mpteleop[quadrotor]'), or use vehicle 'kinematic'"
+        )
     for sc in config.scenarios:
         for op in config.operators:
             spec = TrialSpec(sc, op, "none", 0, 0)
             try:
                 _build_operator(spec, get_scenario(sc))
             except Exception as exc:  # noqa: BLE001
-                raise StudyConfigError(f"operator {op!r} cannot be built for scenario "
-                                       f"{sc!r}: {type(exc).__name__}: {exc}") from None
+                raise StudyConfigError(
+                    f"operator {op!r} cannot be built for scenario "
+                    f"{sc!r}: {type(exc).__name__}: {exc}"
+                ) from None
 
 
 def trial_path(out: str | os.PathLike, spec: TrialSpec) -> Path:
@@ -159,8 +172,11 @@ def execute_trial(spec: TrialSpec, out: str) -> dict[str, Any]:
     try:
         outcome = run_trial(spec)
         record = outcome.to_dict()
-        status = {"ok": True, "sim_time_s": outcome.metrics["sim_time_s"],
-                  "wall_time_s": outcome.metrics["wall_time_s"]}
+        status = {
+            "ok": True,
+            "sim_time_s": outcome.metrics["sim_time_s"],
+            "wall_time_s": outcome.metrics["wall_time_s"],
+        }
     except Exception as exc:  # noqa: BLE001 - a failing trial must not stop the rest
         record = {
             "ok": False,
@@ -227,11 +243,12 @@ class StudyRun:
 
 
 def _chunks(items: list, size: int) -> list[list]:
-    return [items[i:i + size] for i in range(0, len(items), size)]
+    return [items[i : i + size] for i in range(0, len(items), size)]
 
 
-def _run_pending(pending: list[TrialSpec], config: StudyConfig, progress: bool,
-                 n_done: int) -> list[dict]:
+def _run_pending(
+    pending: list[TrialSpec], config: StudyConfig, progress: bool, n_done: int
+) -> list[dict]:
     """Run ``pending`` in worker processes (or here with one worker) with a progress bar."""
     from tqdm import tqdm
 
@@ -241,8 +258,15 @@ def _run_pending(pending: list[TrialSpec], config: StudyConfig, progress: bool,
     total = n_done + len(pending)
 
     def bar():
-        return tqdm(total=total, initial=n_done, desc="study", unit="trial",
-                    disable=not progress, file=sys.stderr, dynamic_ncols=True)
+        return tqdm(
+            total=total,
+            initial=n_done,
+            desc="study",
+            unit="trial",
+            disable=not progress,
+            file=sys.stderr,
+            dynamic_ncols=True,
+        )
 
     if workers <= 1:
         _warm_up()
@@ -286,9 +310,18 @@ def _record_crash(spec: TrialSpec, out: str, message: str) -> dict:
     rec = load_record(path)
     if _is_done(rec, spec, spec.spec_hash()):
         return {"ok": True, "trial_id": spec.trial_id}
-    _write_json(path, {"ok": False, "spec": spec.to_dict(), "spec_hash": spec.spec_hash(),
-                       "seeds": spec.child_seeds(), "error": message, "traceback": "",
-                       "wall_time_s": 0.0})
+    _write_json(
+        path,
+        {
+            "ok": False,
+            "spec": spec.to_dict(),
+            "spec_hash": spec.spec_hash(),
+            "seeds": spec.child_seeds(),
+            "error": message,
+            "traceback": "",
+            "wall_time_s": 0.0,
+        },
+    )
     return {"ok": False, "trial_id": spec.trial_id, "error": message}
 
 
@@ -330,9 +363,15 @@ def collect_rows(outcomes: list[TrialOutcome], failures: list[dict]) -> tuple[li
         rows.append(row)
     for f in failures:
         spec = f["spec"]
-        rows.append({"trial_id": TrialSpec.from_dict(spec).trial_id, **spec,
-                     **{f"seed_{k}": v for k, v in f.get("seeds", {}).items()},
-                     "status": "error", "failure": f.get("error", "")})
+        rows.append(
+            {
+                "trial_id": TrialSpec.from_dict(spec).trial_id,
+                **spec,
+                **{f"seed_{k}": v for k, v in f.get("seeds", {}).items()},
+                "status": "error",
+                "failure": f.get("error", ""),
+            }
+        )
     return rows, alphas
 
 
@@ -347,13 +386,15 @@ def _write_csv(path: Path, rows: list[dict]) -> None:
         w = csv.DictWriter(f, fieldnames=keys, restval="")
         w.writeheader()
         for r in rows:
-            w.writerow({k: ("" if isinstance(v, float) and math.isnan(v) else v)
-                        for k, v in r.items()})
+            w.writerow(
+                {k: ("" if isinstance(v, float) and math.isnan(v) else v) for k, v in r.items()}
+            )
     os.replace(tmp, path)
 
 
-def run_study(config: StudyConfig, *, resume: bool = True, progress: bool = True,
-              report: bool = True) -> StudyRun:
+def run_study(
+    config: StudyConfig, *, resume: bool = True, progress: bool = True, report: bool = True
+) -> StudyRun:
     """Run (or resume) the study of ``config`` and write its outputs.
 
     Parameters
@@ -394,8 +435,14 @@ def run_study(config: StudyConfig, *, resume: bool = True, progress: bool = True
     for spec in plan:  # read back in plan order: resumed and new trials alike
         rec = load_record(trial_path(out, spec))
         if rec is None or rec.get("spec_hash") != hashes[spec.trial_id]:
-            run.failures.append({"spec": spec.to_dict(), "seeds": spec.child_seeds(),
-                                 "error": "no record was written", "traceback": ""})
+            run.failures.append(
+                {
+                    "spec": spec.to_dict(),
+                    "seeds": spec.child_seeds(),
+                    "error": "no record was written",
+                    "traceback": "",
+                }
+            )
         elif rec.get("ok"):
             run.outcomes.append(TrialOutcome.from_dict(rec))
         else:
@@ -427,16 +474,37 @@ def _summary(run: StudyRun) -> dict[str, Any]:
         "n_skipped": run.n_skipped,
         "n_failed": len(run.failures),
         "wall_time_s": run.wall_time_s,
-        "plan": [{"order": i, "trial_id": s.trial_id, "seed": s.seed, **s.child_seeds(),
-                  "spec_hash": s.spec_hash()} for i, s in enumerate(run.plan)],
-        "alpha": [{"scenario": k[0], "operator": k[1], "alpha": clean(a), "basis": b}
-                  for k, (a, b) in run.alphas.items()],
-        "failures": [{"trial_id": TrialSpec.from_dict(f["spec"]).trial_id,
-                      "seed": f["spec"]["seed"], "error": f.get("error", "")}
-                     for f in run.failures],
-        "timing": [{"trial_id": o.spec.trial_id, "sim_time_s": o.metrics["sim_time_s"],
-                    "wall_time_s": o.metrics["wall_time_s"],
-                    "sim_per_wall": o.metrics["sim_per_wall"]} for o in run.outcomes],
+        "plan": [
+            {
+                "order": i,
+                "trial_id": s.trial_id,
+                "seed": s.seed,
+                **s.child_seeds(),
+                "spec_hash": s.spec_hash(),
+            }
+            for i, s in enumerate(run.plan)
+        ],
+        "alpha": [
+            {"scenario": k[0], "operator": k[1], "alpha": clean(a), "basis": b}
+            for k, (a, b) in run.alphas.items()
+        ],
+        "failures": [
+            {
+                "trial_id": TrialSpec.from_dict(f["spec"]).trial_id,
+                "seed": f["spec"]["seed"],
+                "error": f.get("error", ""),
+            }
+            for f in run.failures
+        ],
+        "timing": [
+            {
+                "trial_id": o.spec.trial_id,
+                "sim_time_s": o.metrics["sim_time_s"],
+                "wall_time_s": o.metrics["wall_time_s"],
+                "sim_per_wall": o.metrics["sim_per_wall"],
+            }
+            for o in run.outcomes
+        ],
     }
 
 
@@ -470,6 +538,7 @@ def outcomes_equal(a: TrialOutcome, b: TrialOutcome) -> bool:
     da, db = a.result.to_dict(), b.result.to_dict()
     if json.dumps(da, sort_keys=True) != json.dumps(db, sort_keys=True):
         return False
+
     def norm(m: dict) -> str:
         kept = {k: v for k, v in _json_scalars(m).items() if k not in _TIMING_KEYS}
         return json.dumps(kept, sort_keys=True, default=str)

@@ -87,8 +87,7 @@ def trial_seed(base_seed: int, scenario: str, operator: str, trial: int) -> int:
     ``SeedSequence([base_seed, crc32(scenario), crc32(operator), trial])``, first 32-bit
     word: stable across runs, platforms and Python versions.
     """
-    key = [int(base_seed), zlib.crc32(scenario.encode()), zlib.crc32(operator.encode()),
-           int(trial)]
+    key = [int(base_seed), zlib.crc32(scenario.encode()), zlib.crc32(operator.encode()), int(trial)]
     return int(np.random.SeedSequence(key).generate_state(1)[0])
 
 
@@ -126,8 +125,9 @@ class TrialSpec:
 
     def __post_init__(self) -> None:
         if self.condition not in CONDITIONS:
-            raise ValueError(f"unknown condition {self.condition!r}; valid: "
-                             f"{', '.join(CONDITIONS)}")
+            raise ValueError(
+                f"unknown condition {self.condition!r}; valid: {', '.join(CONDITIONS)}"
+            )
         if self.vehicle not in VEHICLES:
             raise ValueError(f"unknown vehicle {self.vehicle!r}; valid: {', '.join(VEHICLES)}")
         if self.lowpass_rate not in LOWPASS_RATES:
@@ -214,8 +214,9 @@ class TrialOutcome:
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> TrialOutcome:
         metrics = {k: (math.nan if v is None else v) for k, v in data["metrics"].items()}
-        return cls(TrialSpec.from_dict(data["spec"]), TrialResult.from_dict(data["result"]),
-                   metrics)
+        return cls(
+            TrialSpec.from_dict(data["spec"]), TrialResult.from_dict(data["result"]), metrics
+        )
 
 
 def _json_scalars(row: dict[str, Any]) -> dict[str, Any]:
@@ -263,10 +264,16 @@ class _TickReference:
         s = traj.sample(times)
         self.t0, self.dt = t0, dt
         self.samples = [
-            {"x": s["x"][i], "x_dot": s["x_dot"][i], "x_ddot": s["x_ddot"][i],
-             "x_dddot": s["x_dddot"][i], "x_ddddot": s["x_ddddot"][i],
-             "yaw": float(s["yaw"][i]), "yaw_dot": float(s["yaw_dot"][i]),
-             "yaw_ddot": float(s["yaw_ddot"][i])}
+            {
+                "x": s["x"][i],
+                "x_dot": s["x_dot"][i],
+                "x_ddot": s["x_ddot"][i],
+                "x_dddot": s["x_dddot"][i],
+                "x_ddddot": s["x_ddddot"][i],
+                "yaw": float(s["yaw"][i]),
+                "yaw_dot": float(s["yaw_dot"][i]),
+                "yaw_ddot": float(s["yaw_ddot"][i]),
+            }
             for i in range(len(times))
         ]
 
@@ -310,14 +317,18 @@ def run_trial(spec: TrialSpec) -> TrialOutcome:
     step_stick = space.grids[0].normalized_step
     policy = _build_policy(spec, scenario)
     operator = _build_operator(spec, scenario)
-    loop = TeleopLoop(library, policy, LoopConfig(input_rate_hz=INPUT_RATE_HZ),
-                      record_candidates=False)
+    loop = TeleopLoop(
+        library, policy, LoopConfig(input_rate_hz=INPUT_RATE_HZ), record_candidates=False
+    )
     start = MotionState.at_rest(scenario.start_position, scenario.start_yaw)
     loop.reset(start, seed=seeds["policy"])
     operator.reset(seed=seeds["operator"])
     quad = spec.vehicle == "quadrotor"
-    vehicle = (QuadrotorVehicle(control_rate_hz=CONTROL_RATE_HZ, seed=seeds["vehicle"]) if quad
-               else KinematicVehicle())
+    vehicle = (
+        QuadrotorVehicle(control_rate_hz=CONTROL_RATE_HZ, seed=seeds["vehicle"])
+        if quad
+        else KinematicVehicle()
+    )
     vstate = vehicle.reset(scenario.start_position, scenario.start_yaw, seed=seeds["vehicle"])
     tracker = scenario.lap_tracker()
     traj = loop.trajectory
@@ -389,8 +400,13 @@ def run_trial(spec: TrialSpec) -> TrialOutcome:
         subsample_size=log["n_candidates"][:n][new_input],
         status=status,
         duration=t_end - start.t,
-        metadata={"scenario": spec.scenario, "operator": spec.operator,
-                  "condition": spec.condition, "trial": spec.trial, "seed": spec.seed},
+        metadata={
+            "scenario": spec.scenario,
+            "operator": spec.operator,
+            "condition": spec.condition,
+            "trial": spec.trial,
+            "seed": spec.seed,
+        },
         signals={
             "reference": np.array(ref).reshape(-1, 3),
             "yaw": np.array(yaw),
@@ -408,8 +424,7 @@ def run_trial(spec: TrialSpec) -> TrialOutcome:
     metrics["failure"] = failure
     metrics["progress_fraction"] = tracker.covered / scenario.task_length
     metrics["task_completed"] = status is TrialStatus.COMPLETED
-    metrics["completion_time_s"] = (result.duration if status is TrialStatus.COMPLETED
-                                    else math.nan)
+    metrics["completion_time_s"] = result.duration if status is TrialStatus.COMPLETED else math.nan
     metrics["n_switches"] = int(np.sum(log["switched"]))
     if quad:
         tr = vehicle.tracking_summary()
@@ -424,8 +439,9 @@ def run_trial(spec: TrialSpec) -> TrialOutcome:
     return TrialOutcome(spec, result, metrics)
 
 
-def trial_metrics(spec: TrialSpec, result: TrialResult, scenario, library_size: int,
-                  grid_step: float, alpha=None) -> dict[str, Any]:
+def trial_metrics(
+    spec: TrialSpec, result: TrialResult, scenario, library_size: int, grid_step: float, alpha=None
+) -> dict[str, Any]:
     """The metric row of a trial (steering entropy only when ``alpha`` is given).
 
     Parameters
@@ -445,8 +461,9 @@ def trial_metrics(spec: TrialSpec, result: TrialResult, scenario, library_size: 
     row.update({k: v for k, v in spec.to_dict().items()})
     row.update({f"seed_{k}": v for k, v in spec.child_seeds().items()})
     meta_keys = set(result.metadata)
-    summary = summarize(result, alpha, path=scenario.path.vertices, closed_path=False,
-                        library_size=library_size)
+    summary = summarize(
+        result, alpha, path=scenario.path.vertices, closed_path=False, library_size=library_size
+    )
     row.update({k: v for k, v in summary.items() if k not in meta_keys})
     d = result.signals["direct_index"]
     e = result.signals["executed_index"]
@@ -458,8 +475,7 @@ def trial_metrics(spec: TrialSpec, result: TrialResult, scenario, library_size: 
     # overrides that lie on the side of the previous action: the set lagged the input
     altered = (off != 0) & (prev >= 0)
     toward = np.sign(off) == np.sign(prev - d)
-    row["assist_holdback_fraction"] = (float(np.mean(toward[altered])) if altered.any()
-                                       else math.nan)
+    row["assist_holdback_fraction"] = float(np.mean(toward[altered])) if altered.any() else math.nan
     bstd = result.signals["belief_std"]
     bstd = bstd[np.isfinite(bstd)]
     row["belief_std_mean_steps"] = float(np.mean(bstd) / grid_step) if bstd.size else math.nan

@@ -56,8 +56,16 @@ BACKENDS = ("fast", "rotorpy")
 AIRFRAMES = ("crazyflie", "crazyfliebrushless", "hummingbird")
 _REQUIRED_KEYS = ("x", "x_dot", "x_ddot", "yaw", "yaw_dot")
 # Where each flat-output key goes in the packed sample (see _pack_reference).
-_LAYOUT = (("x", 0, 3), ("x_dot", 3, 6), ("x_ddot", 6, 9), ("yaw", 9, 10), ("yaw_dot", 10, 11),
-           ("x_dddot", 11, 14), ("x_ddddot", 14, 17), ("yaw_ddot", 17, 18))
+_LAYOUT = (
+    ("x", 0, 3),
+    ("x_dot", 3, 6),
+    ("x_ddot", 6, 9),
+    ("yaw", 9, 10),
+    ("yaw_dot", 10, 11),
+    ("x_dddot", 11, 14),
+    ("x_ddddot", 14, 17),
+    ("yaw_ddot", 17, 18),
+)
 assert {k for k, _, _ in _LAYOUT} == set(FLAT_OUTPUT_KEYS)
 
 Reference = Callable[[float], Mapping[str, Any]] | Mapping[str, Any]
@@ -109,7 +117,9 @@ class QuadrotorConfig:
                 f"unknown integrator {self.integrator!r}; choose one of {', '.join(INTEGRATORS)}"
             )
         if self.backend not in BACKENDS:
-            raise ValueError(f"unknown backend {self.backend!r}; choose one of {', '.join(BACKENDS)}")
+            raise ValueError(
+                f"unknown backend {self.backend!r}; choose one of {', '.join(BACKENDS)}"
+            )
         if isinstance(self.substeps, bool) or not isinstance(self.substeps, (int, np.integer)):
             raise ValueError(f"substeps must be an int >= 1, got {self.substeps!r}")
         if self.substeps < 1:
@@ -155,11 +165,15 @@ def _load_airframe(params: Mapping[str, Any] | str | None) -> dict[str, Any]:
         params = "crazyflie"
     if isinstance(params, str):
         if params not in AIRFRAMES:
-            raise ValueError(f"unknown airframe {params!r}; choose one of {', '.join(AIRFRAMES)} or pass a dict")
+            raise ValueError(
+                f"unknown airframe {params!r}; choose one of {', '.join(AIRFRAMES)} or pass a dict"
+            )
         module = importlib.import_module(f"rotorpy.vehicles.{params}_params")
         params = module.quad_params
     if not isinstance(params, Mapping):
-        raise ValueError(f"params must be a RotorPy airframe dict or a name, got {type(params).__name__}")
+        raise ValueError(
+            f"params must be a RotorPy airframe dict or a name, got {type(params).__name__}"
+        )
     return copy.deepcopy(dict(params))
 
 
@@ -179,7 +193,11 @@ def _rk4_multirotor_class():
         substeps = 1
 
         def step(self, state, control, t_step):
-            cmd = np.clip(self.get_cmd_motor_speeds(state, control), self.rotor_speed_min, self.rotor_speed_max)
+            cmd = np.clip(
+                self.get_cmd_motor_speeds(state, control),
+                self.rotor_speed_min,
+                self.rotor_speed_max,
+            )
             s = Multirotor._pack_state(state)
             n = self.substeps
             h = t_step / n
@@ -192,7 +210,9 @@ def _rk4_multirotor_class():
                 s = s + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
             out = Multirotor._unpack_state(s)
             out["q"] = out["q"] / np.linalg.norm(out["q"])
-            out["rotor_speeds"] = np.clip(out["rotor_speeds"], self.rotor_speed_min, self.rotor_speed_max)
+            out["rotor_speeds"] = np.clip(
+                out["rotor_speeds"], self.rotor_speed_min, self.rotor_speed_max
+            )
             return out
 
     return RK4Multirotor
@@ -294,7 +314,9 @@ class QuadrotorVehicle:
         self._ivp_kwargs = ivp_kwargs
         cls = _rk4_multirotor_class() if cfg.integrator == "rk4" else Multirotor
         try:
-            self._multirotor = cls(self.params, aero=bool(cfg.drag), integrator_kwargs=dict(ivp_kwargs))
+            self._multirotor = cls(
+                self.params, aero=bool(cfg.drag), integrator_kwargs=dict(ivp_kwargs)
+            )
             self._controller = SE3Control(self.params)
         except KeyError as exc:
             raise ValueError(f"airframe params lack the entry {exc}") from None
@@ -304,7 +326,9 @@ class QuadrotorVehicle:
         self._motor_noise = abs(float(self._multirotor.motor_noise))
         self._multirotor.motor_noise = 0.0  # noise comes from our Generator instead
 
-        self.hover_speed = math.sqrt(self._multirotor.mass * self._multirotor.g / (4.0 * self._multirotor.k_eta))
+        self.hover_speed = math.sqrt(
+            self._multirotor.mass * self._multirotor.g / (4.0 * self._multirotor.k_eta)
+        )
         if cfg.backend == "fast":
             from mpteleop.vehicles import _se3
 
@@ -427,8 +451,12 @@ class QuadrotorVehicle:
             for i, tk in enumerate(times):
                 s[13:16] = self._wind_at(tk, s[0:3])
                 ref = refs[i]
-                errs[i] = math.sqrt((s[0] - ref[0]) ** 2 + (s[1] - ref[1]) ** 2 + (s[2] - ref[2]) ** 2)
-                noise = self._rng.normal(0.0, self._motor_noise, 4) if rng_state is not None else None
+                errs[i] = math.sqrt(
+                    (s[0] - ref[0]) ** 2 + (s[1] - ref[1]) ** 2 + (s[2] - ref[2]) ** 2
+                )
+                noise = (
+                    self._rng.normal(0.0, self._motor_noise, 4) if rng_state is not None else None
+                )
                 s, cmd, thrust, sats[i] = self._advance(s, ref, noise)
             if not np.all(np.isfinite(s)):
                 raise FloatingPointError(
@@ -483,7 +511,14 @@ class QuadrotorVehicle:
         if self._s is None:
             raise RuntimeError("call reset() before using the vehicle")
         s = self._s.copy()
-        return {"x": s[0:3], "v": s[3:6], "q": s[6:10], "w": s[10:13], "wind": s[13:16], "rotor_speeds": s[16:20]}
+        return {
+            "x": s[0:3],
+            "v": s[3:6],
+            "q": s[6:10],
+            "w": s[10:13],
+            "wind": s[13:16],
+            "rotor_speeds": s[16:20],
+        }
 
     # ------------------------------------------------------------------ internals
 
@@ -507,7 +542,9 @@ class QuadrotorVehicle:
             return wind
         w = np.asarray(wind, dtype=float)
         if w.shape != (3,) or not np.all(np.isfinite(w)):
-            raise ValueError("wind must be None, an object with update(t, position), or a finite (3,) vector")
+            raise ValueError(
+                "wind must be None, an object with update(t, position), or a finite (3,) vector"
+            )
         return _ConstantWind(w.copy())
 
     def _wind_at(self, t: float, position: np.ndarray) -> np.ndarray:
@@ -515,14 +552,18 @@ class QuadrotorVehicle:
             return np.zeros(3)
         w = np.asarray(self.wind.update(t, position.copy()), dtype=float)
         if w.shape != (3,) or not np.all(np.isfinite(w)):
-            raise ValueError(f"wind.update returned {w!r} at t={t:.3f} s; expected a finite (3,) vector")
+            raise ValueError(
+                f"wind.update returned {w!r} at t={t:.3f} s; expected a finite (3,) vector"
+            )
         return w
 
     @staticmethod
     def _pack_reference(ref: Mapping[str, Any], t: float) -> np.ndarray:
         """Checked flat-output sample as ``[x, x_dot, x_ddot, yaw, yaw_dot]`` (11,)."""
         if not isinstance(ref, Mapping):
-            raise ValueError(f"reference at t={t:.3f} s is a {type(ref).__name__}, expected a flat-output dict")
+            raise ValueError(
+                f"reference at t={t:.3f} s is a {type(ref).__name__}, expected a flat-output dict"
+            )
         vec = np.zeros(18)  # the 11 used entries, then x_dddot, x_ddddot, yaw_ddot (checked only)
         try:
             for key, lo, hi in _LAYOUT:
@@ -530,11 +571,15 @@ class QuadrotorVehicle:
                     v = np.asarray(ref[key], dtype=float)
                     if hi - lo == 3:
                         if v.shape != (3,):
-                            raise ValueError(f"reference[{key!r}] must have shape (3,), got {v.shape} at t={t:.3f} s")
+                            raise ValueError(
+                                f"reference[{key!r}] must have shape (3,), got {v.shape} at t={t:.3f} s"
+                            )
                         vec[lo:hi] = v
                     else:
                         if v.size != 1:
-                            raise ValueError(f"reference[{key!r}] must be a scalar, got shape {v.shape} at t={t:.3f} s")
+                            raise ValueError(
+                                f"reference[{key!r}] must be a scalar, got shape {v.shape} at t={t:.3f} s"
+                            )
                         vec[lo] = v.reshape(())
                 elif lo < 11:
                     missing = [k for k in _REQUIRED_KEYS if k not in ref]
@@ -553,8 +598,15 @@ class QuadrotorVehicle:
         if cfg.backend == "fast":
             se3, p, out = self._se3, self._p, self._out
             if cfg.integrator == "rk4":
-                sat = se3.control_step(p, s, ref, period / cfg.substeps, cfg.substeps,
-                                       self._zero_noise if noise is None else noise, out)
+                sat = se3.control_step(
+                    p,
+                    s,
+                    ref,
+                    period / cfg.substeps,
+                    cfg.substeps,
+                    self._zero_noise if noise is None else noise,
+                    out,
+                )
                 return s, out[0:4].copy(), out[4], bool(sat)
             se3.se3_command(p, s, ref, out)
             lo, hi = self._multirotor.rotor_speed_min, self._multirotor.rotor_speed_max
@@ -564,16 +616,32 @@ class QuadrotorVehicle:
             se3.finish_step(p, s, self._zero_noise if noise is None else noise)
             return s, out[0:4].copy(), out[4], sat
         # backend == "rotorpy"
-        st = {"x": s[0:3].copy(), "v": s[3:6].copy(), "q": s[6:10].copy(), "w": s[10:13].copy(),
-              "wind": s[13:16].copy(), "rotor_speeds": s[16:20].copy()}
-        flat = {"x": ref[0:3], "x_dot": ref[3:6], "x_ddot": ref[6:9], "x_dddot": np.zeros(3),
-                "x_ddddot": np.zeros(3), "yaw": ref[9], "yaw_dot": ref[10], "yaw_ddot": 0.0}
+        st = {
+            "x": s[0:3].copy(),
+            "v": s[3:6].copy(),
+            "q": s[6:10].copy(),
+            "w": s[10:13].copy(),
+            "wind": s[13:16].copy(),
+            "rotor_speeds": s[16:20].copy(),
+        }
+        flat = {
+            "x": ref[0:3],
+            "x_dot": ref[3:6],
+            "x_ddot": ref[6:9],
+            "x_dddot": np.zeros(3),
+            "x_ddddot": np.zeros(3),
+            "yaw": ref[9],
+            "yaw_dot": ref[10],
+            "yaw_ddot": 0.0,
+        }
         control = self._controller.update(0.0, st, flat)
         raw = np.asarray(control["cmd_motor_speeds"], dtype=float)
         mr = self._multirotor
         sat = bool(np.any((raw < mr.rotor_speed_min) | (raw > mr.rotor_speed_max)))
         new = mr.step(st, control, period)
-        out = np.concatenate([new["x"], new["v"], new["q"], new["w"], new["wind"], new["rotor_speeds"]])
+        out = np.concatenate(
+            [new["x"], new["v"], new["q"], new["w"], new["wind"], new["rotor_speeds"]]
+        )
         if noise is not None:
             out[16:20] = np.clip(out[16:20] + noise, mr.rotor_speed_min, mr.rotor_speed_max)
         return out, raw, float(control["cmd_thrust"]), sat
@@ -613,11 +681,14 @@ class QuadrotorVehicle:
             "w": s[10:13].copy(),
             "rotor_speeds": s[16:20].copy(),
             "wind": s[13:16].copy(),
-            "cmd_motor_speeds": self._last.get("cmd_motor_speeds", np.full(4, self.hover_speed)).copy(),
+            "cmd_motor_speeds": self._last.get(
+                "cmd_motor_speeds", np.full(4, self.hover_speed)
+            ).copy(),
             "thrust": self._last.get("thrust", self._multirotor.mass * self._multirotor.g),
             "saturated": self._last.get("saturated", False),
             "position_error": self._last.get("position_error", 0.0),
         }
         t = (self._t0 or 0.0) + self._k * self.config.control_period
-        return VehicleState(t, s[0:3].copy(), s[3:6].copy(),
-                            float(self._yaw), float(yaw_rate), extra)
+        return VehicleState(
+            t, s[0:3].copy(), s[3:6].copy(), float(self._yaw), float(yaw_rate), extra
+        )
