@@ -3,7 +3,6 @@ import pytest
 
 from mpteleop.assist import DirectPolicy
 from mpteleop.primitives import MotionState, air_library, ground_library
-from mpteleop.simulate import run_closed_loop
 from mpteleop.teleop import STOP_INDEX, LoopConfig, TeleopLoop
 from mpteleop.vehicles import KinematicVehicle
 
@@ -98,14 +97,18 @@ def test_loop_config_validation():
 
 
 def test_closed_loop_kinematic_vehicle_follows_reference_exactly():
+    from mpteleop.env import ScriptedOperator, TeleopEnv, run_episode
+
     lib = ground_library()
-    loop = TeleopLoop(lib, DirectPolicy())
-    sticks = iter(np.sin(np.linspace(0, 6, 60)))
-
-    def read(t, state):
-        return np.array([next(sticks)])
-
-    log = run_closed_loop(loop, KinematicVehicle(), read, MotionState.steady([0.5, 0, 0]), 5.9)
-    assert np.allclose(log.position, log.reference, atol=1e-12)
-    assert log.loop["new_input"].sum() > 40
-    assert np.all(np.isfinite(log.position))
+    env = TeleopEnv(lib, DirectPolicy(), KinematicVehicle())
+    sticks = np.sin(np.linspace(0, 6, 60))
+    episode = run_episode(
+        env,
+        ScriptedOperator(sticks),
+        options={"start": MotionState.steady([0.5, 0, 0])},
+        max_ticks=60,
+    )
+    log = episode.arrays(1)
+    assert np.allclose(log["position"], log["reference"], atol=1e-12)
+    assert log["new_input"].sum() > 40
+    assert np.all(np.isfinite(log["position"]))

@@ -25,7 +25,9 @@ import numpy as np
 from mpteleop.assist import AdaptivePolicy, DirectPolicy
 from mpteleop.intent.config import IntentConfig
 from mpteleop.primitives import MotionState, ground_library
-from mpteleop.teleop import LoopConfig, TeleopLoop
+from mpteleop.env import ScriptedOperator, TeleopEnv, run_episode
+from mpteleop.teleop import LoopConfig
+from mpteleop.vehicles.kinematic import KinematicVehicle
 
 
 @dataclass(frozen=True)
@@ -71,15 +73,16 @@ class ProbeConfig:
 
 
 def _run(policy, sticks: np.ndarray, seed: int):
+    """One episode of the scripted ``sticks`` (one per 0.1 s tick) through the policy on the
+    101-value ω library at 0.5 m/s, a kinematic vehicle and no scenario."""
     lib = ground_library()
-    loop = TeleopLoop(lib, policy, LoopConfig(change_threshold=0.0))
-    loop.reset(MotionState.steady(lib.commands(50)[0], [0, 0, 1]), seed=seed)
-    times = []
-    for k, u in enumerate(sticks):
-        t0 = time.perf_counter()
-        loop.step(0.1 * k, np.array([u]))
-        times.append(time.perf_counter() - t0)
-    return lib, loop, np.array(times)
+    env = TeleopEnv(lib, policy, KinematicVehicle(), loop_config=LoopConfig(change_threshold=0.0))
+    start = MotionState.steady(lib.commands(50)[0], [0, 0, 1])
+    episode = run_episode(
+        env, ScriptedOperator(sticks), seed=seed, options={"start": start}, max_ticks=len(sticks)
+    )
+    times = np.array([tm["policy_s"] for tm in episode.timing])
+    return lib, episode, times
 
 
 def _step_index(lib, u: float) -> int:
@@ -97,7 +100,7 @@ def constant_stream(
     if record is not None:
         from mpteleop.recording import save_run
 
-        save_run(loop, record)
+        save_run(loop.records, lib.space, record)
     centre = _step_index(lib, target)
     mass, distinct, var = [], [], []
     for r in loop.records:

@@ -12,21 +12,22 @@ from pathlib import Path
 
 import numpy as np
 
-from mpteleop.teleop import TeleopLoop
+from mpteleop.actions import ActionSpace
+from mpteleop.teleop import StepRecord, records_to_arrays
 
 FORMAT_VERSION = 1
 
 
-def run_arrays(loop: TeleopLoop) -> dict[str, np.ndarray]:
-    """The loop's records as the arrays of the file layout."""
-    out = loop.log()
-    space = loop.library.space
+def run_arrays(records: list[StepRecord], space: ActionSpace) -> dict[str, np.ndarray]:
+    """Step records of a run over ``space`` as the arrays of the file layout."""
+    records = list(records)
     q = space.ndim
-    n_steps = len(loop.records)
+    out = records_to_arrays(records, q)
+    n_steps = len(records)
     mean = np.full((n_steps, q), np.nan)
     var = np.full((n_steps, q), np.nan)
     beliefs = [np.full((n_steps, g.n), np.nan) for g in space.grids]
-    for k, rec in enumerate(loop.records):
+    for k, rec in enumerate(records):
         info = rec.info
         if "belief_mean" in info:
             mean[k], var[k] = info["belief_mean"], info["belief_var"]
@@ -41,11 +42,11 @@ def run_arrays(loop: TeleopLoop) -> dict[str, np.ndarray]:
     return out
 
 
-def save_run(loop: TeleopLoop, path: str | Path) -> Path:
-    """Write the run to ``path`` (.npz)."""
+def save_run(records: list[StepRecord], space: ActionSpace, path: str | Path) -> Path:
+    """Write the step records of a run over ``space`` to ``path`` (.npz)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    np.savez_compressed(path, **run_arrays(loop))
+    np.savez_compressed(path, **run_arrays(records, space))
     return path
 
 

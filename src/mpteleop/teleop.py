@@ -149,7 +149,7 @@ class TeleopLoop:
             ("steps", "inputs", "no_reading", "invalid", "clamped", "rate_limited", "stale"), 0
         )
 
-    def step(self, t: float, reading, vehicle=None) -> StepRecord:
+    def step(self, t: float, reading) -> StepRecord:
         """Process one stick reading (q,) or None at time ``t`` (s, non-decreasing)."""
         if self.trajectory is None:
             raise RuntimeError("call reset() before step()")
@@ -199,9 +199,7 @@ class TeleopLoop:
                 self.trajectory.switch(t, self.library.stop_command, STOP_INDEX)
                 self.index, self._stopped, switched = STOP_INDEX, True, True
         elif self._stick is not None and (new_input or not self._stopped):
-            context = PolicyContext(
-                self.library, lambda: self.trajectory.state_at(t), self.index, vehicle
-            )
+            context = PolicyContext(self.library, lambda: self.trajectory.state_at(t), self.index)
             selection = self.policy.select(t, self._stick, new_input, context)
             if selection is not None and selection.index != self.index:
                 command = self.library.commands(selection.index)[0]
@@ -234,26 +232,25 @@ class TeleopLoop:
         return record
 
     def log(self) -> dict[str, np.ndarray]:
-        """The records as arrays: ``t`` (T,), ``raw``/``stick``/``action`` (T, q), flags (T,),
-        ``index`` (T,), ``n_candidates`` (T,)."""
-        recs = self.records
-        q = self.library.space.ndim
-        out = {
-            "t": np.array([r.t for r in recs]),
-            "raw": np.array([r.raw for r in recs]).reshape(-1, q),
-            "stick": np.array([r.stick for r in recs]).reshape(-1, q),
-            "action": np.array([r.action for r in recs]).reshape(-1, q),
-            "index": np.array([r.index for r in recs], dtype=int),
-            "n_candidates": np.array([r.n_candidates for r in recs], dtype=int),
-        }
-        for flag in (
-            "new_input",
-            "no_reading",
-            "invalid",
-            "clamped",
-            "rate_limited",
-            "stale",
-            "switched",
-        ):
-            out[flag] = np.array([getattr(r, flag) for r in recs], dtype=bool)
-        return out
+        """The records as arrays, see :func:`records_to_arrays`."""
+        return records_to_arrays(self.records, self.library.space.ndim)
+
+
+FLAGS = ("new_input", "no_reading", "invalid", "clamped", "rate_limited", "stale", "switched")
+
+
+def records_to_arrays(records, q: int) -> dict[str, np.ndarray]:
+    """Step records as arrays: ``t`` (T,), ``raw``/``stick``/``action`` (T, q), the flags
+    (T,) bool, ``index`` (T,), ``n_candidates`` (T,)."""
+    recs = list(records)
+    out = {
+        "t": np.array([r.t for r in recs], dtype=float),
+        "raw": np.array([r.raw for r in recs], dtype=float).reshape(-1, q),
+        "stick": np.array([r.stick for r in recs], dtype=float).reshape(-1, q),
+        "action": np.array([r.action for r in recs], dtype=float).reshape(-1, q),
+        "index": np.array([r.index for r in recs], dtype=int),
+        "n_candidates": np.array([r.n_candidates for r in recs], dtype=int),
+    }
+    for flag in FLAGS:
+        out[flag] = np.array([getattr(r, flag) for r in recs], dtype=bool)
+    return out

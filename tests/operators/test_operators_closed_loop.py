@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from mpteleop.operators import OPERATORS
-from mpteleop.scenarios import get_scenario, ideal_unicycle_trial
+from mpteleop.plausibility import ideal_unicycle_trial
+from mpteleop.scenarios import get_scenario
 
 
 @pytest.mark.parametrize("scenario", ["racetrack", "lemniscate"])

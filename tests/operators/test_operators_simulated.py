@@ -8,7 +8,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from mpteleop.operators import OPERATORS, Operator, OperatorParams, SimulatedOperator, get_operator
-from mpteleop.scenarios import Path, get_scenario, ideal_unicycle_trial
+from mpteleop.plausibility import ideal_unicycle_trial
+from mpteleop.scenarios import Path, get_scenario
 from mpteleop.vehicles import VehicleState
 
 STRAIGHT = Path([[-10.0, 0.0, 1.0], [200.0, 0.0, 1.0]])

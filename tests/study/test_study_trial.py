@@ -51,6 +51,8 @@ def test_same_operator_noise_in_every_condition():
 
 
 def test_preset_operator_identical_until_the_conditions_diverge():
+    """Same seed, two conditions: every signal is equal tick by tick until the executed
+    action first differs, and the operator's observations differ only after that."""
     out = {
         c: run_trial(
             TrialSpec(
@@ -60,13 +62,23 @@ def test_preset_operator_identical_until_the_conditions_diverge():
                 1,
                 trial_seed(0, "racetrack", "C", 1),
                 vehicle="kinematic",
-                max_duration=2.0,
+                max_duration=30.0,
             )
-        )
+        ).result
         for c in ("none", "adaptive")
     }
-    # first reading at t = 0 sees the same state and the same noise
-    assert out["none"].result.stick[0, 0] == out["adaptive"].result.stick[0, 0]
+    a, b = out["none"], out["adaptive"]
+    n = min(a.n_samples, b.n_samples)
+    differ = np.flatnonzero(a.action[:n, 0] != b.action[:n, 0])
+    assert differ.size > 0, "the adaptive condition never executed anything else"
+    k = int(differ[0])
+    assert k >= 1  # the first input is never overridden (whole library before evidence)
+    # up to and including tick k the operator saw the same states and read the same stick
+    np.testing.assert_array_equal(a.position[: k + 1], b.position[: k + 1])
+    np.testing.assert_array_equal(a.stick[: k + 1], b.stick[: k + 1])
+    np.testing.assert_array_equal(a.action[:k], b.action[:k])
+    # the executed difference shows up in the vehicle state one tick later
+    assert np.any(a.position[k + 1 : n] != b.position[k + 1 : n])
 
 
 @pytest.mark.parametrize("condition", ["adaptive", "lowpass"])
@@ -79,29 +91,40 @@ def test_trial_is_a_pure_function_of_its_spec(condition):
     assert not outcomes_equal(a, c)
 
 
-def test_fast_loop_matches_the_reference_closed_loop():
-    """Per-tick Trajectory.sample == run_closed_loop's flat_output per controller step."""
-    from mpteleop.assist import DirectPolicy
-    from mpteleop.primitives import MotionState
-    from mpteleop.scenarios import get_scenario
-    from mpteleop.simulate import run_closed_loop
-    from mpteleop.study.trial import build_library
-    from mpteleop.teleop import TeleopLoop
-    from mpteleop.vehicles import QuadrotorVehicle
+def test_trial_reproduces_the_pre_env_study_records():
+    """The env-based trial reproduces trials recorded with the loop it replaced, bit for bit:
+    every metric, and every per-tick signal (hashes in tests/env/data/pre_env_trials.json).
 
-    spec = TrialSpec("lemniscate", "B", "none", 0, 99, max_duration=4.0)
-    fast = run_trial(spec)
-    sc = get_scenario("lemniscate")
-    lib = build_library(sc)
-    seeds = spec.child_seeds()
-    op = sc.make_operator("B")
-    op.reset(seed=seeds["operator"])
-    loop = TeleopLoop(lib, DirectPolicy())
-    start = MotionState.at_rest(sc.start_position, sc.start_yaw)
-    log = run_closed_loop(
-        loop, QuadrotorVehicle(seed=seeds["vehicle"]), op.act, start, 4.0, seed=seeds["policy"]
-    )
-    n = fast.result.n_samples - 1
-    # the fast loop records the position the operator observed at each tick (t = k/10 s)
-    np.testing.assert_allclose(fast.result.position[1:], log.position[9::10][:n], atol=1e-9)
-    np.testing.assert_array_equal(fast.result.stick[:, 0], log.loop["stick"][: n + 1, 0])
+    One exception: the quadrotor's logged ``reference`` position is now the reference at
+    the tick time t = k / 10 Hz; the old loop logged it at the controller's first sample
+    time k·10 · 0.01 s, which differs from t by float rounding. (It is a plotted signal only.)
+    """
+    import hashlib
+    import json
+    import math
+    from pathlib import Path
+
+    def digest(x):
+        x = np.ascontiguousarray(np.asarray(x, dtype=float))
+        return hashlib.sha256(x.tobytes()).hexdigest() + f":{x.shape}"
+
+    data = Path(__file__).parents[1] / "env" / "data" / "pre_env_trials.json"
+    cases = json.loads(data.read_text())
+    assert len(cases) == 7
+    for case in cases:
+        out = run_trial(TrialSpec(**case["spec"]))
+        r = out.result
+        assert r.status.value == case["status"] and r.duration == case["duration"]
+        for key, want in case["arrays"].items():
+            assert digest(getattr(r, key)) == want, (out.spec.trial_id, key)
+        for key, want in case["signals"].items():
+            if key == "reference" and out.spec.vehicle == "quadrotor":
+                continue
+            assert digest(r.signals[key]) == want, (out.spec.trial_id, key)
+        got = json.loads(json.dumps(out.metrics, default=lambda x: x.item()))
+        for key, want in case["metrics"].items():
+            have = got[key]
+            if isinstance(want, float) and math.isnan(want):
+                assert isinstance(have, float) and math.isnan(have), (out.spec.trial_id, key)
+            else:
+                assert have == want, (out.spec.trial_id, key, have, want)

@@ -1,18 +1,15 @@
-"""The policy interface: (time, raw input, vehicle state) → selected primitive."""
+"""The policy interface: (time, raw input, executed trajectory) → selected primitive."""
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Protocol, runtime_checkable
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 
 from mpteleop.primitives.kinematics import MotionState
 from mpteleop.primitives.library import ForwardArcLibrary
-
-if TYPE_CHECKING:  # vehicles sit above assist in the layering; type only
-    from mpteleop.vehicles.base import VehicleState
 
 
 class PolicyContext:
@@ -26,8 +23,6 @@ class PolicyContext:
         access, so policies that do not look at it cost nothing).
     current_index : int
         Library index being executed (−1: stop command, −2: initial state).
-    vehicle : VehicleState or None
-        The observed vehicle state, if the caller has one.
     """
 
     def __init__(
@@ -35,12 +30,10 @@ class PolicyContext:
         library: ForwardArcLibrary,
         state: MotionState | Callable[[], MotionState],
         current_index: int,
-        vehicle: VehicleState | None = None,
     ) -> None:
         self.library = library
         self._state = state
         self.current_index = current_index
-        self.vehicle = vehicle
 
     @property
     def state(self) -> MotionState:

@@ -11,6 +11,8 @@ import math
 import numpy as np
 from numba import njit
 
+from mpteleop.primitives.reference import DERIVATIVE_KEYS
+
 
 @njit(cache=True, inline="always")
 def _ss(s: float, order: int) -> float:
@@ -240,7 +242,7 @@ def arcs_kernel(pos0, yaw0, commands, times, order, out_x, out_d, out_yaw, out_w
 def flat_dict(x, d, yaw, w, command, order: int) -> dict:
     """Kernel outputs → the flat-output dict (RotorPy key names) up to derivative ``order``."""
     out = {"x": x, "yaw": yaw, "command": command}
-    for j, key in enumerate(("x_dot", "x_ddot", "x_dddot", "x_ddddot")[:order]):
+    for j, key in enumerate(DERIVATIVE_KEYS[:order]):
         out[key] = d[j]
     if order >= 1:
         out["yaw_dot"] = w[..., 0]

@@ -31,6 +31,7 @@ from mpteleop.primitives._kernels import (
     evaluate_kernel,
     flat_dict,
 )
+from mpteleop.primitives.reference import DERIVATIVE_KEYS
 from mpteleop.primitives.smoothstep import smoothstep, smoothstep_integral
 
 #: Gauss–Legendre nodes per transition piece; 16 nodes integrate the pieces (θ polynomial
@@ -256,7 +257,7 @@ def evaluate_reference(
             (v[3] - 3 * v[1] * w[0] ** 2 - 3 * v[0] * w[0] * w[1])
             + 1j * (3 * v[2] * w[0] + 3 * v[1] * w[1] + v[0] * w[2] - v[0] * w[0] ** 3),
         ]
-        for k, key in enumerate(("x_dot", "x_ddot", "x_dddot", "x_ddddot")[:order]):
+        for k, key in enumerate(DERIVATIVE_KEYS[:order]):
             d = amps[k] * heading
             arr = np.empty((k_count, m_count, 3))
             arr[..., 0], arr[..., 1], arr[..., 2] = d.real, d.imag, vz[k]

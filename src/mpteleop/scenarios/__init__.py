@@ -5,10 +5,8 @@
   :func:`sinusoid` (humanoid; paths only), by name via :func:`get_path`.
 - :class:`Scenario` / :func:`get_scenario`: ``"racetrack"`` and ``"lemniscate"``, with
   the lap / time-limit rule applied by :class:`LapTracker`.
-- :func:`ideal_unicycle_trial`: closed-loop plausibility check of an operator.
 """
 
-from mpteleop.scenarios.closed_loop import UnicycleTrial, ideal_unicycle_trial
 from mpteleop.scenarios.path import Path
 from mpteleop.scenarios.scenario import SCENARIOS, LapTracker, Scenario, get_scenario
 from mpteleop.scenarios.tracks import PATHS, circle, get_path, lemniscate, racetrack, sinusoid
@@ -19,11 +17,9 @@ __all__ = [
     "LapTracker",
     "Path",
     "Scenario",
-    "UnicycleTrial",
     "circle",
     "get_path",
     "get_scenario",
-    "ideal_unicycle_trial",
     "lemniscate",
     "racetrack",
     "sinusoid",

@@ -17,15 +17,12 @@ the vehicle's (motor noise; zero on the default Crazyflie) and the policy's (Alg
 draws). A trial is a pure function of its spec: :func:`run_trial` twice gives the same
 numbers.
 
-Loop (same semantics as :func:`mpteleop.simulate.run_closed_loop`)
-------------------------------------------------------------------
-At every input tick t = k / 10 Hz: the operator reads the vehicle state observed at t;
-``TeleopLoop.step(t, reading, state)``; the vehicle is stepped over [t, t + 0.1 s) at its
-100 Hz controller rate. The flat-output reference of the whole tick is evaluated with one
-vectorised ``Trajectory.sample`` call at the controller's sample times (the quadrotor then
-looks each sample up), instead of one ``Trajectory.flat_output`` call per controller step.
-The kinematic vehicle needs only the reference at t + 0.1 s. The lap rule is checked with
-the vehicle position at t + 0.1 s.
+Loop
+----
+The trial is one episode of :class:`mpteleop.env.TeleopEnv` (scenario, vehicle, policy,
+library) driven by the operator: at every input tick t = k / 10 Hz the operator reads the
+vehicle state observed at t, the env runs the tick (loop, vehicle over [t, t + 0.1 s) at
+its 100 Hz controller rate, lap rule at t + 0.1 s).
 """
 
 from __future__ import annotations
@@ -140,10 +137,11 @@ class TrialSpec:
         return f"{self.scenario}-{op}-{self.condition}-{self.trial:02d}"
 
     def child_seeds(self) -> dict[str, int]:
-        """Seeds of the operator, the vehicle and the policy, spawned from ``seed``."""
-        kids = np.random.SeedSequence(self.seed).spawn(3)
-        names = ("operator", "vehicle", "policy")
-        return {n: int(k.generate_state(1)[0]) for n, k in zip(names, kids)}
+        """Seeds of the operator, the vehicle and the policy, spawned from ``seed``
+        (:func:`mpteleop.env.child_seeds`, as :meth:`~mpteleop.env.TeleopEnv.reset` does)."""
+        from mpteleop.env import child_seeds
+
+        return child_seeds(self.seed)
 
     def to_dict(self) -> dict[str, Any]:
         return dataclasses.asdict(self)
@@ -255,35 +253,6 @@ def _build_operator(spec: TrialSpec, scenario):
     return scenario.make_operator(spec.operator)
 
 
-class _TickReference:
-    """The reference over one tick, sampled once; ``__call__(t)`` looks a sample up."""
-
-    __slots__ = ("t0", "dt", "samples")
-
-    def __init__(self, traj, t0: float, dt: float, times: np.ndarray) -> None:
-        s = traj.sample(times)
-        self.t0, self.dt = t0, dt
-        self.samples = [
-            {
-                "x": s["x"][i],
-                "x_dot": s["x_dot"][i],
-                "x_ddot": s["x_ddot"][i],
-                "x_dddot": s["x_dddot"][i],
-                "x_ddddot": s["x_ddddot"][i],
-                "yaw": float(s["yaw"][i]),
-                "yaw_dot": float(s["yaw_dot"][i]),
-                "yaw_ddot": float(s["yaw_ddot"][i]),
-            }
-            for i in range(len(times))
-        ]
-
-    def __call__(self, t: float) -> dict:
-        i = int(round((t - self.t0) / self.dt))
-        if not 0 <= i < len(self.samples) or abs(self.t0 + i * self.dt - t) > 1e-9:
-            raise ValueError(f"reference requested at t={t} s outside the sampled tick")
-        return self.samples[i]
-
-
 def run_trial(spec: TrialSpec) -> TrialOutcome:
     """Fly one trial; deterministic from ``spec``.
 
@@ -302,104 +271,47 @@ def run_trial(spec: TrialSpec) -> TrialOutcome:
         diverging quadrotor (``FloatingPointError``) is not raised: the trial ends as
         ``failed`` with the signals up to then.
     """
-    from mpteleop.primitives import MotionState
+    from mpteleop.env import TeleopEnv, run_episode
     from mpteleop.scenarios import get_scenario
-    from mpteleop.teleop import LoopConfig, TeleopLoop
+    from mpteleop.teleop import LoopConfig
     from mpteleop.vehicles import KinematicVehicle, QuadrotorVehicle
 
     wall0 = time.perf_counter()
     scenario = get_scenario(spec.scenario)
     if spec.max_duration is not None:
         scenario = scenario.replace(max_duration=spec.max_duration)
-    seeds = spec.child_seeds()
     library = build_library(scenario)
     space = library.space
-    step_stick = space.grids[0].normalized_step
-    policy = _build_policy(spec, scenario)
-    operator = _build_operator(spec, scenario)
-    loop = TeleopLoop(
-        library, policy, LoopConfig(input_rate_hz=INPUT_RATE_HZ), record_candidates=False
-    )
-    start = MotionState.at_rest(scenario.start_position, scenario.start_yaw)
-    loop.reset(start, seed=seeds["policy"])
-    operator.reset(seed=seeds["operator"])
-    quad = spec.vehicle == "quadrotor"
     vehicle = (
-        QuadrotorVehicle(control_rate_hz=CONTROL_RATE_HZ, seed=seeds["vehicle"])
-        if quad
+        QuadrotorVehicle(control_rate_hz=CONTROL_RATE_HZ)
+        if spec.vehicle == "quadrotor"
         else KinematicVehicle()
     )
-    vstate = vehicle.reset(scenario.start_position, scenario.start_yaw, seed=seeds["vehicle"])
-    tracker = scenario.lap_tracker()
-    traj = loop.trajectory
-    tick = 1.0 / INPUT_RATE_HZ
-    sub = int(round(CONTROL_RATE_HZ / INPUT_RATE_HZ))
-    dtc = 1.0 / CONTROL_RATE_HZ
-    max_ticks = int(math.ceil(scenario.max_duration * INPUT_RATE_HZ - 1e-9)) + 1
-
-    ts, pos, yaw, ref = [], [], [], []
-    ev_stick, ev_mean, ev_std, ev_direct, ev_exec, ev_prev = [], [], [], [], [], []
-    last_mean = last_std = math.nan
-    status = TrialStatus.TIMEOUT
-    t_end = 0.0
-    failure = ""
-    for k in range(max_ticks):
-        t = start.t + k * tick
-        reading = operator.act(t, vstate)
-        before = loop.index  # library index executing until this tick (< 0: initial/stop)
-        rec = loop.step(t, reading, vstate)
-        ts.append(t)
-        pos.append(vstate.position)
-        yaw.append(vstate.yaw)
-        if rec.new_input:
-            direct = int(np.argmin(np.abs(space.grids[0].normalized_values - rec.stick[0])))
-            executed = int(space.unravel(rec.index)[0][0]) if rec.index >= 0 else direct
-            ev_stick.append(float(rec.stick[0]))
-            ev_direct.append(direct)
-            ev_exec.append(executed)
-            ev_prev.append(int(space.unravel(before)[0][0]) if before >= 0 else -1)
-            ev_mean.append(last_mean)
-            ev_std.append(last_std)
-            if "belief_mean" in rec.info:
-                last_mean = float(rec.info["belief_mean"][0])
-                last_std = float(np.sqrt(rec.info["belief_var"][0]))
-        try:
-            if quad:
-                times = start.t + (k * sub + np.arange(sub)) * dtc
-                reference = _TickReference(traj, times[0], dtc, times)
-                ref.append(reference.samples[0]["x"])
-                vstate = vehicle.step(t, tick, reference)
-            else:
-                ref.append(traj.sample(np.array([t]), order=0)["x"][0])
-                vstate = vehicle.step(t, tick, traj.flat_output(t + tick))
-        except FloatingPointError as exc:
-            status, failure = TrialStatus.FAILED, str(exc)
-            t_end = t
-            break
-        t_end = t + tick
-        terminated, truncated = tracker.update(t_end, vstate.position)
-        if terminated:
-            status = TrialStatus.COMPLETED
-            break
-        if truncated:
-            status = TrialStatus.TIMEOUT
-            break
+    env = TeleopEnv(
+        library,
+        _build_policy(spec, scenario),
+        vehicle,
+        scenario,
+        loop_config=LoopConfig(input_rate_hz=INPUT_RATE_HZ),
+    )
+    episode = run_episode(env, _build_operator(spec, scenario), seed=spec.seed)
     wall = time.perf_counter() - wall0
 
-    log = loop.log()
-    n = len(ts)
-    stick = log["stick"][:n]
-    stick = np.where(np.isfinite(stick), stick, 0.0)  # before the first valid reading
-    new_input = log["new_input"][:n]
+    log = episode.arrays(space.ndim)
+    status = env.status
+    ts = log["t"]
+    t_end = ts[-1] if status is TrialStatus.FAILED else ts[-1] + env.tick
+    new_input = log["new_input"]
+    events = _input_events(episode.records, space)
     result = TrialResult(
-        time=np.array(ts),
-        stick=stick,
-        action=np.where(np.isfinite(log["action"][:n]), log["action"][:n], 0.0),
-        position=np.array(pos).reshape(-1, 3),
-        event_times=np.array(ts)[new_input],
-        subsample_size=log["n_candidates"][:n][new_input],
+        time=ts,
+        stick=np.where(np.isfinite(log["stick"]), log["stick"], 0.0),  # before the first read
+        action=np.where(np.isfinite(log["action"]), log["action"], 0.0),
+        position=log["position"],
+        event_times=ts[new_input],
+        subsample_size=log["n_candidates"][new_input],
         status=status,
-        duration=t_end - start.t,
+        duration=t_end - ts[0],
         metadata={
             "scenario": spec.scenario,
             "operator": spec.operator,
@@ -408,35 +320,56 @@ def run_trial(spec: TrialSpec) -> TrialOutcome:
             "seed": spec.seed,
         },
         signals={
-            "reference": np.array(ref).reshape(-1, 3),
-            "yaw": np.array(yaw),
+            "reference": log["reference"],
+            "yaw": log["yaw"],
             "new_input": new_input.astype(float),
-            "n_candidates": log["n_candidates"][:n].astype(float),
-            "input_stick": np.array(ev_stick),
-            "belief_mean": np.array(ev_mean),
-            "belief_std": np.array(ev_std),
-            "direct_index": np.array(ev_direct, dtype=float),
-            "executed_index": np.array(ev_exec, dtype=float),
-            "previous_index": np.array(ev_prev, dtype=float),
+            "n_candidates": log["n_candidates"].astype(float),
+            **events,
         },
     )
-    metrics = trial_metrics(spec, result, scenario, library.size, step_stick)
-    metrics["failure"] = failure
-    metrics["progress_fraction"] = tracker.covered / scenario.task_length
+    metrics = trial_metrics(spec, result, scenario, library.size, space.grids[0].normalized_step)
+    metrics["failure"] = env.failure
+    assert env.tracker is not None
+    metrics["progress_fraction"] = env.tracker.covered / scenario.task_length
     metrics["task_completed"] = status is TrialStatus.COMPLETED
     metrics["completion_time_s"] = result.duration if status is TrialStatus.COMPLETED else math.nan
     metrics["n_switches"] = int(np.sum(log["switched"]))
-    if quad:
-        tr = vehicle.tracking_summary()
-        metrics["tracking_rms_m"] = float(tr.rms)
-        metrics["tracking_max_m"] = float(tr.max)
-        metrics["saturated_steps"] = int(tr.saturated_steps)
-    else:
-        metrics.update(tracking_rms_m=0.0, tracking_max_m=0.0, saturated_steps=0)
+    metrics.update(vehicle.diagnostics())
     metrics["sim_time_s"] = result.duration
     metrics["wall_time_s"] = wall
     metrics["sim_per_wall"] = result.duration / wall if wall > 0 else math.nan
     return TrialOutcome(spec, result, metrics)
+
+
+def _input_events(records, space) -> dict[str, np.ndarray]:
+    """Per new input (E,): the stick, the belief predicted *for* it (mean, std; NaN before
+    the first and outside the adaptive condition), the grid index nearest to it, the one
+    executed and the one executing just before (−1: initial state or stop)."""
+    grid = space.grids[0]
+    stick, mean, std, direct, executed, previous = [], [], [], [], [], []
+    last_mean = last_std = math.nan
+    before = -2  # library index executing until the tick (< 0: initial/stop)
+    for rec in records:
+        if rec.new_input:
+            d = int(np.argmin(np.abs(grid.normalized_values - rec.stick[0])))
+            stick.append(float(rec.stick[0]))
+            direct.append(d)
+            executed.append(int(space.unravel(rec.index)[0][0]) if rec.index >= 0 else d)
+            previous.append(int(space.unravel(before)[0][0]) if before >= 0 else -1)
+            mean.append(last_mean)
+            std.append(last_std)
+            if "belief_mean" in rec.info:
+                last_mean = float(rec.info["belief_mean"][0])
+                last_std = float(np.sqrt(rec.info["belief_var"][0]))
+        before = rec.index
+    return {
+        "input_stick": np.array(stick),
+        "belief_mean": np.array(mean),
+        "belief_std": np.array(std),
+        "direct_index": np.array(direct, dtype=float),
+        "executed_index": np.array(executed, dtype=float),
+        "previous_index": np.array(previous, dtype=float),
+    }
 
 
 def trial_metrics(

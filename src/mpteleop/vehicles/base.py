@@ -1,29 +1,43 @@
-"""The vehicle interface: ``reset`` to a start pose, ``step`` towards a flat-output reference.
+"""The vehicle interface: ``reset`` to a start pose, ``step`` along a reference trajectory.
 
-A reference ("flat output", RotorPy's naming) is a dict of NumPy arrays in the world frame:
-
-=========== ======= ====== =============================================
-key         shape   unit   meaning
-=========== ======= ====== =============================================
-``x``       (3,)    m      position
-``x_dot``   (3,)    m/s    velocity
-``x_ddot``  (3,)    m/s²   acceleration
-``x_dddot`` (3,)    m/s³   jerk
-``x_ddddot``(3,)    m/s⁴   snap
-``yaw``     ()      rad    yaw (= heading for forward-arc primitives)
-``yaw_dot`` ()      rad/s  yaw rate
-``yaw_ddot``()      rad/s² yaw acceleration
-=========== ======= ====== =============================================
+A vehicle is handed the executed trajectory (any
+:class:`~mpteleop.primitives.reference.ReferenceTrajectory`: an object with a vectorised
+``sample(times)``) and samples it where its controller needs it over the interval it steps.
+The flat-output keys, shapes and units are defined once, in
+:mod:`mpteleop.primitives.reference`. For tests and analytic references, vehicles also take
+a callable ``reference(t) -> one flat-output sample`` or one sample dict (held over the
+step); :func:`sample_reference` turns all three into arrays.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import Protocol, runtime_checkable
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
-FLAT_OUTPUT_KEYS = ("x", "x_dot", "x_ddot", "x_dddot", "x_ddddot", "yaw", "yaw_dot", "yaw_ddot")
+from mpteleop.primitives.reference import FLAT_OUTPUT_KEYS, ReferenceTrajectory
+
+__all__ = ["FLAT_OUTPUT_KEYS", "Reference", "Vehicle", "VehicleState", "sample_reference"]
+
+#: What a vehicle's ``step`` accepts as its reference.
+Reference = ReferenceTrajectory | Callable[[float], Mapping[str, Any]] | Mapping[str, Any]
+
+
+def sample_reference(reference: Reference, times: list[float]) -> list[Mapping[str, Any]]:
+    """One flat-output sample per time in ``times`` (s).
+
+    A trajectory is sampled once, vectorised; a callable is called at each time; a dict is
+    repeated (zero-order hold). Values are not checked here (the vehicle checks what it
+    uses).
+    """
+    if isinstance(reference, ReferenceTrajectory) and not isinstance(reference, Mapping):
+        s = reference.sample(np.asarray(times, dtype=float))
+        return [{k: v[i] for k, v in s.items()} for i in range(len(times))]
+    if callable(reference):
+        return [reference(t) for t in times]
+    return [reference] * len(times)
 
 
 @dataclass(frozen=True)
@@ -56,12 +70,16 @@ class VehicleState:
 
 @runtime_checkable
 class Vehicle(Protocol):
-    """Executes a flat-output reference; see the module docstring for the dict layout."""
+    """Executes a reference trajectory; reports its own diagnostics."""
 
     def reset(self, position: np.ndarray, yaw: float, *, seed: int | None = None) -> VehicleState:
         """Place the vehicle at rest at ``position`` (3,) m with heading ``yaw`` rad."""
         ...
 
-    def step(self, t: float, dt: float, reference: dict[str, np.ndarray]) -> VehicleState:
-        """Advance from ``t`` to ``t + dt`` (s) tracking ``reference`` (evaluated at ``t``)."""
+    def step(self, t: float, dt: float, reference: Reference) -> VehicleState:
+        """Advance from ``t`` to ``t + dt`` (s) along ``reference``."""
+        ...
+
+    def diagnostics(self) -> dict[str, float]:
+        """Vehicle-specific numbers since the reset (tracking error, saturation …)."""
         ...

@@ -9,12 +9,14 @@ aerodynamics) over that period.
 
 Reference forms accepted by :meth:`QuadrotorVehicle.step`
 ---------------------------------------------------------
-* **callable** ``reference(t) -> dict`` (primary): evaluated at every controller sample
-  ``t, t + T_c, …, t + dt − T_c`` (``T_c = 1 / control_rate_hz``), so a step of
+* **trajectory** (primary): any object with a vectorised ``sample(times)`` (the executed
+  :class:`~mpteleop.primitives.Trajectory`), sampled once per step at every controller
+  sample ``t, t + T_c, …, t + dt − T_c`` (``T_c = 1 / control_rate_hz``), so a step of
   ``dt = 0.1 s`` at 100 Hz sees ten fresh reference samples;
-* **dict**: one flat-output sample, held constant (zero-order hold) over the whole ``dt``.
-  This is what the :class:`~mpteleop.vehicles.base.Vehicle` protocol's type hint describes;
-  it is exact only when ``dt`` is one control period.
+* **callable** ``reference(t) -> dict``: evaluated at the same controller samples (for
+  analytic test references);
+* **dict**: one flat-output sample, held constant (zero-order hold) over the whole ``dt``;
+  exact only when ``dt`` is one control period.
 
 Keys used by the controller: ``x``, ``x_dot``, ``x_ddot`` (each shape (3,)), ``yaw``,
 ``yaw_dot`` (scalars); ``x_dddot``, ``x_ddddot``, ``yaw_ddot`` are optional and only checked
@@ -49,7 +51,7 @@ from typing import Any
 
 import numpy as np
 
-from mpteleop.vehicles.base import FLAT_OUTPUT_KEYS, VehicleState
+from mpteleop.vehicles.base import FLAT_OUTPUT_KEYS, Reference, VehicleState, sample_reference
 
 INTEGRATORS = ("rk4", "solve_ivp")
 BACKENDS = ("fast", "rotorpy")
@@ -67,8 +69,6 @@ _LAYOUT = (
     ("yaw_ddot", 17, 18),
 )
 assert {k for k, _, _ in _LAYOUT} == set(FLAT_OUTPUT_KEYS)
-
-Reference = Callable[[float], Mapping[str, Any]] | Mapping[str, Any]
 
 
 @dataclass(frozen=True)
@@ -403,9 +403,9 @@ class QuadrotorVehicle:
             steps must continue it: ``t`` = previous ``t + dt``.
         dt : float
             Duration, s; a positive whole multiple of the control period.
-        reference : callable or dict
-            ``reference(t) -> flat-output dict`` sampled at every controller sample in
-            ``[t, t + dt)``, or one flat-output dict held over ``dt``.
+        reference : trajectory, callable or dict
+            Sampled at every controller sample in ``[t, t + dt)`` (a trajectory with one
+            vectorised ``sample`` call), or one flat-output dict held over ``dt``.
 
         Returns
         -------
@@ -437,10 +437,10 @@ class QuadrotorVehicle:
                 "steps must follow each other without gaps"
             )
         times = [t0 + (self._k + i) * period for i in range(n)]  # same formula as the clock
-        if callable(reference):
-            refs = [self._pack_reference(reference(tk), tk) for tk in times]
-        else:
-            refs = [self._pack_reference(reference, t_now)] * n
+        refs = [
+            self._pack_reference(r, tk)
+            for r, tk in zip(sample_reference(reference, times), times, strict=True)
+        ]
 
         s = self._s.copy()
         errs = np.empty(n)
@@ -505,6 +505,16 @@ class QuadrotorVehicle:
             n_samples=int(e.size),
             saturated_steps=int(np.count_nonzero(self._sat)),
         )
+
+    def diagnostics(self) -> dict[str, float]:
+        """``tracking_rms_m``, ``tracking_max_m`` (position error, m) and ``saturated_steps``
+        (controller samples with a clipped motor command) since the reset."""
+        tr = self.tracking_summary()
+        return {
+            "tracking_rms_m": float(tr.rms),
+            "tracking_max_m": float(tr.max),
+            "saturated_steps": int(tr.saturated_steps),
+        }
 
     def rotorpy_state(self) -> dict[str, np.ndarray]:
         """Copy of the full state in RotorPy's dict layout (x, v, q, w, wind, rotor_speeds)."""

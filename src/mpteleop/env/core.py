@@ -1,0 +1,335 @@
+"""`TeleopEnv`: the one closed loop, in the Gymnasium shape.
+
+One :meth:`TeleopEnv.step` is one input tick (``1 / input_rate_hz``, 0.1 s by default):
+
+1. the clock lets the tick run (simulated time: at once; wall time: at its deadline);
+2. the reading goes through the :class:`~mpteleop.teleop.TeleopLoop` (policy, primitive
+   switch, bad-input rules, stale-input stop);
+3. the vehicle is stepped over ``[t, t + tick)`` on the executed trajectory;
+4. the scenario's lap rule decides *terminated* (task done) and its time limit
+   *truncated*; a diverging vehicle terminates the episode with status ``failed``.
+
+Every driver is a few lines over this object: the study trial, the probe, the operator
+plausibility check, the live window and the ROS 2 node::
+
+    obs, info = env.reset(seed=seed)
+    operator.reset(seed=env.seeds["operator"])
+    while True:
+        reading = operator.act(env.time, env.state)
+        obs, reward, terminated, truncated, info = env.step(reading)
+        if terminated or truncated:
+            break
+
+Seeding
+-------
+``reset(seed=s)`` spawns three child seeds from ``numpy.random.SeedSequence(s)``, named
+``operator``, ``vehicle`` and ``policy`` in that order (:attr:`TeleopEnv.seeds`). The env
+seeds the vehicle and the policy; the driver seeds the operator. The study's trial seed
+does not depend on the condition, so all conditions of a trial see the same operator noise.
+
+Observation (what an operator may see)
+--------------------------------------
+=============== ======= ====== ================================================
+key             shape   unit   meaning
+=============== ======= ====== ================================================
+``position``    (3,)    m      vehicle position, world frame
+``velocity``    (3,)    m/s    vehicle velocity, world frame
+``yaw``         (1,)    rad    heading (not wrapped)
+``yaw_rate``    (1,)    rad/s  heading rate
+``path_ahead``  (P, 2)  m      only when the scenario shows its path
+                               (``path_known``): P points of the path ahead,
+                               every ``path_spacing`` m from the vehicle's
+                               progress, in the body frame (x forward, y left)
+=============== ======= ====== ================================================
+
+Reward: minus the vehicle's distance to the scenario path after the tick, m (0 without a
+scenario). It is a convenience for learning; the study's metrics do not use it.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Any
+
+import numpy as np
+
+from mpteleop.assist.base import AssistPolicy
+from mpteleop.env.clock import Clock, make_clock
+from mpteleop.metrics import TrialStatus
+from mpteleop.primitives.kinematics import MotionState
+from mpteleop.primitives.library import ForwardArcLibrary
+from mpteleop.primitives.trajectory import Trajectory
+from mpteleop.scenarios.scenario import LapTracker, Scenario
+from mpteleop.teleop import LoopConfig, StepRecord, TeleopLoop
+from mpteleop.vehicles.base import Vehicle, VehicleState
+
+#: Names of the child seeds spawned by :meth:`TeleopEnv.reset`, in spawn order.
+SEED_NAMES = ("operator", "vehicle", "policy")
+
+
+def child_seeds(seed: int | None) -> dict[str, int]:
+    """The operator, vehicle and policy seeds spawned from ``seed`` (None: fresh entropy)."""
+    kids = np.random.SeedSequence(seed).spawn(len(SEED_NAMES))
+    return {n: int(k.generate_state(1)[0]) for n, k in zip(SEED_NAMES, kids, strict=True)}
+
+
+class TeleopEnv:
+    """Operator reading → loop → trajectory → vehicle → lap rule, one input tick per step.
+
+    Parameters
+    ----------
+    library : ForwardArcLibrary
+        The primitive library the policy selects from.
+    policy : AssistPolicy
+        ``direct``, ``lowpass``, ``adaptive`` or any policy of the protocol.
+    vehicle : Vehicle
+        Executes the trajectory (kinematic, quadrotor, …).
+    scenario : Scenario, optional
+        Start pose, path, lap rule and time limit. None: free driving from the origin (or
+        ``options["start"]``), never terminated, truncated only at ``max_duration``.
+    loop_config : LoopConfig, optional
+        Input rate bound (the tick rate), stale-input timeout, change threshold.
+    clock : {"sim", "wall"} or Clock, default="sim"
+        Simulated time (as fast as possible) or wall time (sleep to each tick, report
+        overruns in ``info["timing"]["overrun_s"]``).
+    max_duration : float, optional
+        Time limit, s; None: the scenario's (none without a scenario).
+    record_candidates : bool, default=False
+        Keep each step's candidate indices in the step records.
+    path_points : int, default=8
+        P, points of ``path_ahead`` in the observation.
+    path_spacing : float, default=0.5
+        Spacing of ``path_ahead`` along the path, m.
+
+    Attributes
+    ----------
+    time : float
+        Time of the next tick, s; the operator reads :attr:`state` observed then.
+    state : VehicleState
+        Vehicle state at :attr:`time`.
+    seeds : dict
+        Child seeds of the last reset (see the module docstring).
+    status : TrialStatus or None
+        How the episode ended (None while it runs).
+    """
+
+    def __init__(
+        self,
+        library: ForwardArcLibrary,
+        policy: AssistPolicy,
+        vehicle: Vehicle,
+        scenario: Scenario | None = None,
+        *,
+        loop_config: LoopConfig | None = None,
+        clock: str | Clock = "sim",
+        max_duration: float | None = None,
+        record_candidates: bool = False,
+        path_points: int = 8,
+        path_spacing: float = 0.5,
+    ) -> None:
+        if max_duration is not None and not (math.isfinite(max_duration) and max_duration > 0):
+            raise ValueError(f"max_duration must be > 0 s, got {max_duration!r}")
+        if int(path_points) != path_points or path_points < 1:
+            raise ValueError(f"path_points must be a positive integer, got {path_points!r}")
+        if not (math.isfinite(path_spacing) and path_spacing > 0):
+            raise ValueError(f"path_spacing must be > 0 m, got {path_spacing!r}")
+        self.library = library
+        self.policy = policy
+        self.vehicle = vehicle
+        self.scenario = scenario
+        self.loop = TeleopLoop(library, policy, loop_config, record_candidates=record_candidates)
+        self.clock = make_clock(clock)
+        self.max_duration = (
+            float(max_duration)
+            if max_duration is not None
+            else (float(scenario.max_duration) if scenario is not None else None)
+        )
+        self.path_points = int(path_points)
+        self.path_spacing = float(path_spacing)
+        self.tick = 1.0 / self.loop.config.input_rate_hz
+        self.shows_path = scenario is not None and scenario.path_known
+        self.tracker: LapTracker | None = None
+        self.status: TrialStatus | None = None
+        self.failure = ""
+        self.seeds: dict[str, int] = {}
+        self._state: VehicleState | None = None
+        self._k = 0
+
+    # ------------------------------------------------------------------ episode
+
+    @property
+    def trajectory(self) -> Trajectory:
+        """The executed trajectory of the episode."""
+        if self.loop.trajectory is None:
+            raise RuntimeError("call reset() before using the env")
+        return self.loop.trajectory
+
+    @property
+    def state(self) -> VehicleState:
+        """Vehicle state observed at :attr:`time`."""
+        if self._state is None:
+            raise RuntimeError("call reset() before using the env")
+        return self._state
+
+    @property
+    def time(self) -> float:
+        """Time of the next tick, s: ``start.t + k · tick``."""
+        return self._start.t + self._k * self.tick
+
+    @property
+    def n_ticks(self) -> int:
+        """Ticks stepped since the reset."""
+        return self._k
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+        """Start an episode.
+
+        Parameters
+        ----------
+        seed : int, optional
+            Episode seed; the child seeds are in :attr:`seeds`.
+        options : dict, optional
+            ``"start"``: a :class:`MotionState` to start from (default: at rest at the
+            scenario's start pose, or at the origin heading +x without a scenario).
+
+        Returns
+        -------
+        observation : dict
+        info : dict
+            ``t``, ``state``, ``seeds``.
+        """
+        options = dict(options or {})
+        unknown = set(options) - {"start"}
+        if unknown:
+            raise ValueError(f"unknown reset options {sorted(unknown)}; valid: ['start']")
+        start = options.get("start")
+        if start is None:
+            if self.scenario is not None:
+                start = MotionState.at_rest(self.scenario.start_position, self.scenario.start_yaw)
+            else:
+                start = MotionState.at_rest()
+        elif not isinstance(start, MotionState):
+            raise ValueError(f"options['start'] must be a MotionState, got {type(start).__name__}")
+        self.seeds = child_seeds(seed)
+        self._start = start
+        self._k = 0
+        self.status = None
+        self.failure = ""
+        self.loop.reset(start, seed=self.seeds["policy"])
+        self._state = self.vehicle.reset(start.position, start.yaw, seed=self.seeds["vehicle"])
+        self.tracker = self.scenario.lap_tracker() if self.scenario is not None else None
+        self._max_ticks = (
+            math.ceil(self.max_duration * self.loop.config.input_rate_hz - 1e-9) + 1
+            if self.max_duration is not None
+            else None
+        )
+        self.clock.start(start.t)
+        info = {"t": start.t, "state": self._state, "seeds": dict(self.seeds)}
+        return self._observation(), info
+
+    def wait_for_tick(self) -> float:
+        """Block until the next tick may run (wall clock); returns the overrun, s.
+
+        :meth:`step` calls it too; a driver that reads a device calls it first so the
+        reading is fresh when the tick runs.
+        """
+        return self.clock.wait_until(self.time)
+
+    def step(
+        self, reading: np.ndarray | None
+    ) -> tuple[dict[str, np.ndarray], float, bool, bool, dict[str, Any]]:
+        """Run one input tick with the operator's ``reading`` (q,) stick units, or None.
+
+        Returns
+        -------
+        observation : dict
+        reward : float
+            Minus the distance to the path after the tick, m (0 without a scenario).
+        terminated : bool
+            Lap rule met, or the vehicle failed (``info["status"]``).
+        truncated : bool
+            Time limit reached.
+        info : dict
+            ``t`` (tick time, s), ``record`` (the loop's :class:`StepRecord`), ``state``
+            (vehicle after the tick), ``observed`` (the state the reading was made on),
+            ``reference`` (reference position at ``t``, (3,) m), ``distance`` (m, NaN
+            without a scenario), ``status``, ``failure``, ``timing`` (``policy_s``,
+            ``vehicle_s``, ``overrun_s``).
+        """
+        if self._state is None:
+            raise RuntimeError("call reset() before step()")
+        if self.status is not None:
+            raise RuntimeError(f"the episode has ended ({self.status.value}); call reset()")
+        overrun = self.clock.wait_until(self.time)
+        t = self.time
+        observed = self._state
+        c0 = time.perf_counter()
+        record: StepRecord = self.loop.step(t, reading)
+        c1 = time.perf_counter()
+        trajectory = self.trajectory
+        reference = trajectory.sample(np.array([t]), order=0)["x"][0]
+        terminated = truncated = False
+        try:
+            self._state = self.vehicle.step(t, self.tick, trajectory)
+        except FloatingPointError as exc:
+            self.status, self.failure = TrialStatus.FAILED, str(exc)
+            terminated = True
+        c2 = time.perf_counter()
+        self._k += 1
+        distance = math.nan
+        if not terminated:
+            t_end = t + self.tick
+            if self.tracker is not None:
+                terminated, truncated = self.tracker.update(t_end, self._state.position)
+                distance = self.tracker.distance
+            elif self.max_duration is not None:
+                truncated = t_end >= self.max_duration
+            if self._max_ticks is not None and self._k >= self._max_ticks:
+                truncated = not terminated
+            if terminated:
+                self.status = TrialStatus.COMPLETED
+            elif truncated:
+                self.status = TrialStatus.TIMEOUT
+        reward = -distance if math.isfinite(distance) else 0.0
+        info = {
+            "t": t,
+            "record": record,
+            "state": self._state,
+            "observed": observed,
+            "reference": reference,
+            "distance": distance,
+            "status": self.status,
+            "failure": self.failure,
+            "timing": {"policy_s": c1 - c0, "vehicle_s": c2 - c1, "overrun_s": overrun},
+        }
+        return self._observation(), reward, terminated, truncated, info
+
+    def close(self) -> None:
+        """Nothing to release; safe to call any number of times."""
+
+    # ------------------------------------------------------------------ observation
+
+    def _observation(self) -> dict[str, np.ndarray]:
+        s = self.state
+        obs = {
+            "position": np.asarray(s.position, dtype=float).copy(),
+            "velocity": np.asarray(s.velocity, dtype=float).copy(),
+            "yaw": np.array([s.yaw], dtype=float),
+            "yaw_rate": np.array([s.yaw_rate], dtype=float),
+        }
+        if self.shows_path:
+            obs["path_ahead"] = self._path_ahead(s)
+        return obs
+
+    def _path_ahead(self, s: VehicleState) -> np.ndarray:
+        assert self.scenario is not None and self.tracker is not None
+        path = self.scenario.path
+        arc = self.tracker.progress + self.path_spacing * np.arange(1, self.path_points + 1)
+        if not path.closed:
+            arc = np.minimum(arc, path.length)
+        pts = np.asarray(path.point_at(arc), dtype=float)[:, :2] - s.position[:2]
+        c, sn = math.cos(s.yaw), math.sin(s.yaw)
+        return np.column_stack((c * pts[:, 0] + sn * pts[:, 1], -sn * pts[:, 0] + c * pts[:, 1]))
