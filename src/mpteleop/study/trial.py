@@ -229,21 +229,23 @@ def _json_scalars(row: dict[str, Any]) -> dict[str, Any]:
 
 
 def build_library(scenario):
-    """The study's library: 101 ω primitives (Table 4) at the scenario's fixed v_x, v_z = 0."""
-    from mpteleop.primitives import air_library
+    """The study's library: :func:`mpteleop.env.factory.scenario_library`."""
+    from mpteleop.env.factory import scenario_library
 
-    return air_library(channels=("omega",), fixed={"v_x": scenario.forward_speed, "v_z": 0.0})
+    return scenario_library(scenario)
 
 
 def _build_policy(spec: TrialSpec, scenario):
-    from mpteleop.assist import AdaptivePolicy, DirectPolicy, LowPassPolicy
+    from mpteleop.env.factory import make_policy
 
-    if spec.condition == "none":
-        return DirectPolicy()
-    if spec.condition == "lowpass":
-        return LowPassPolicy(alpha=spec.lowpass_alpha, rate=spec.lowpass_rate)
-    path = scenario.path if scenario.path_known else None
-    return AdaptivePolicy(intent_config_for(scenario), reference_path=path, record_belief=False)
+    intent = intent_config_for(scenario) if spec.condition == "adaptive" else None
+    return make_policy(
+        spec.condition,
+        scenario,
+        lowpass_alpha=spec.lowpass_alpha,
+        lowpass_rate=spec.lowpass_rate,
+        intent=intent,
+    )
 
 
 def _build_operator(spec: TrialSpec, scenario):
@@ -272,9 +274,9 @@ def run_trial(spec: TrialSpec) -> TrialOutcome:
         ``failed`` with the signals up to then.
     """
     from mpteleop.env import TeleopEnv, run_episode
+    from mpteleop.env.factory import make_vehicle
     from mpteleop.scenarios import get_scenario
     from mpteleop.teleop import LoopConfig
-    from mpteleop.vehicles import KinematicVehicle, QuadrotorVehicle
 
     wall0 = time.perf_counter()
     scenario = get_scenario(spec.scenario)
@@ -282,11 +284,7 @@ def run_trial(spec: TrialSpec) -> TrialOutcome:
         scenario = scenario.replace(max_duration=spec.max_duration)
     library = build_library(scenario)
     space = library.space
-    vehicle = (
-        QuadrotorVehicle(control_rate_hz=CONTROL_RATE_HZ)
-        if spec.vehicle == "quadrotor"
-        else KinematicVehicle()
-    )
+    vehicle = make_vehicle(spec.vehicle, control_rate_hz=CONTROL_RATE_HZ)
     env = TeleopEnv(
         library,
         _build_policy(spec, scenario),
