@@ -51,7 +51,9 @@ def test_chunked_evaluation_matches(monkeypatch):
     path = rng.normal(size=(30, 3))
     pts = rng.normal(size=(500, 3))
     whole = Pm.project_to_polyline(pts, path)
-    monkeypatch.setattr(Pm, "_BLOCK", 50)  # forces many small blocks
+    import mpteleop.geometry as G
+
+    monkeypatch.setattr(G, "_BLOCK", 50)  # forces many small blocks
     parts = Pm.project_to_polyline(pts, path)
     np.testing.assert_array_equal(whole.distance, parts.distance)
     np.testing.assert_array_equal(whole.segment, parts.segment)

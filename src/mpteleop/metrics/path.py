@@ -1,8 +1,10 @@
 """Distance to a reference path, arc-length progress and lap time.
 
 A path is a polyline of P vertices, shape (P, D) (D = 3 for world positions, m; any D ≥ 1
-works). Distances are exact point-to-segment distances. Zero-length segments (repeated
-vertices) are handled as points, and a single-vertex path is a point, so no NaN appears.
+works). Distances are exact point-to-segment distances from
+:func:`mpteleop.geometry.nearest_on_segments` (the same code as the scenario paths'):
+zero-length segments (repeated vertices) are handled as points, and a single-vertex path is
+a point, so no NaN appears.
 
 Projection and ties
 -------------------
@@ -30,6 +32,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from mpteleop.geometry import nearest_on_segments
+
 __all__ = [
     "LapProgress",
     "PathDistance",
@@ -41,10 +45,6 @@ __all__ = [
     "polyline_length",
     "project_to_polyline",
 ]
-
-# Bound on the (points × segments) block evaluated at once, to bound memory.
-_BLOCK = 1 << 18
-
 
 def _as_points(x: ArrayLike, name: str) -> NDArray[np.float64]:
     """Validate an array of points of shape (N, D), N ≥ 1, finite."""
@@ -180,26 +180,9 @@ def project_to_polyline(
         p = np.concatenate([p, p], axis=0)  # one zero-length segment
     a = p[:-1]  # (M, D)
     d = np.diff(p, axis=0)  # (M, D)
-    dd = np.einsum("md,md->m", d, d)
-    # Segments shorter than rounding at the path's scale (or subnormal) are points.
-    scale = float(np.max(np.abs(p)))
-    proper = dd > max((np.finfo(float).eps * scale) ** 2, np.finfo(float).tiny)
-    seg_len = np.sqrt(dd)
+    seg_len = np.sqrt(np.einsum("md,md->m", d, d))
     s0 = np.concatenate([[0.0], np.cumsum(seg_len)[:-1]])
-    m = a.shape[0]
-    n = q.shape[0]
-    seg = np.empty(n, dtype=np.intp)
-    frac = np.empty(n)
-    chunk = max(1, _BLOCK // m)
-    for i in range(0, n, chunk):
-        w = q[i : i + chunk, None, :] - a[None, :, :]  # (c, M, D)
-        dot = np.einsum("cmd,md->cm", w, d)
-        t = np.clip(np.divide(dot, dd, out=np.zeros_like(dot), where=proper), 0.0, 1.0)
-        r = w - t[:, :, None] * d[None, :, :]
-        d2 = np.einsum("cmd,cmd->cm", r, r)
-        j = np.argmin(d2, axis=1)
-        seg[i : i + chunk] = j
-        frac[i : i + chunk] = t[np.arange(j.shape[0]), j]
+    seg, frac, _ = nearest_on_segments(q, a, d)
     closest = a[seg] + frac[:, None] * d[seg]
     dist = np.linalg.norm(q - closest, axis=1)
     return PolylineProjection(

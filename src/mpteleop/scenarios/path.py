@@ -23,6 +23,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from mpteleop.geometry import nearest_on_segments
+
 _DEFAULT_WINDOW = 1.0  # m, half-width of the local search window when a hint is given
 _CHUNK = 1_000_000  # max (points × segments) per vectorised block, bounds memory to ~100 MB
 
@@ -118,7 +120,6 @@ class Path:
         object.__setattr__(self, "_a", v[:-1])
         object.__setattr__(self, "_d", d)
         object.__setattr__(self, "_len", seg)
-        object.__setattr__(self, "_len2", seg**2)
 
     def __repr__(self) -> str:
         kind = "closed" if self.closed else "open"
@@ -299,32 +300,15 @@ class Path:
             j_lo = max(int(np.searchsorted(self.arclength, hint - w, side="right")) - 1, 0)
             j_hi = min(int(np.searchsorted(self.arclength, hint + w, side="left")) - 1, M - 1)
             idx = np.arange(j_lo, max(j_hi, j_lo) + 1)
-        a = self._a[idx]
-        d = self._d[idx]
-        rel = p - a
-        t = np.clip(np.einsum("ij,ij->i", rel, d) / self._len2[idx], 0.0, 1.0)
-        diff = rel - t[:, None] * d
-        d2 = np.einsum("ij,ij->i", diff, diff)
-        k = int(np.argmin(d2))
-        s = min(self.arclength[idx[k]] + t[k] * self._len[idx[k]], L)
-        return np.array([s]), np.array([np.sqrt(d2[k])])
+        seg, frac, dist = nearest_on_segments(p[None, :], self._a[idx], self._d[idx])
+        j = idx[seg[0]]
+        s = min(self.arclength[j] + frac[0] * self._len[j], L)
+        return np.array([s]), dist
 
     def _project_block(
         self, p: np.ndarray, mask: np.ndarray | None
     ) -> tuple[np.ndarray, np.ndarray]:
-        # Exact point-to-segment distances (the same formula as _project_local): the
-        # expanded |p−a|² − 2t(p−a)·d + t²|d|² loses ~1e-10 m to cancellation near the path
-        # and then picked the wrong segment.
-        rel = p[:, None, :] - self._a[None, :, :]  # (T, M, 3)
-        t = np.clip(np.einsum("tmk,mk->tm", rel, self._d) / self._len2, 0.0, 1.0)
-        diff = rel - t[:, :, None] * self._d[None, :, :]
-        d2 = np.einsum("tmk,tmk->tm", diff, diff)
-        if mask is not None:
-            d2 = np.where(mask, d2, np.inf)
-        j = np.argmin(d2, axis=1)
-        rows = np.arange(len(p))
-        tj = t[rows, j]
-        dist = np.sqrt(d2[rows, j])
+        j, tj, dist = nearest_on_segments(p, self._a, self._d, mask)
         s = self.arclength[j] + tj * self._len[j]
         return np.minimum(s, self.length), dist
 

@@ -1,0 +1,82 @@
+"""Point-to-segment geometry shared by the scenario paths and the path metrics.
+
+:func:`nearest_on_segments` is the one implementation of "nearest point of a set of
+segments" in the package: :class:`mpteleop.scenarios.Path` (projection with an arc-length
+hint, the lap rule) and :mod:`mpteleop.metrics.path` (distances of recorded trajectories)
+both call it.
+
+Rules
+-----
+* Distances are exact point-to-segment distances, ``|p − a − t d|`` with the clamped
+  parameter ``t = clip((p − a)·d / d·d, 0, 1)`` (not the expanded quadratic, which loses
+  ~1e-10 m to cancellation near the segment).
+* A zero-length segment — shorter than floating-point rounding at the coordinates' scale,
+  or subnormal — is a point: ``t = 0``. No NaN appears for finite input.
+* Ties (several segments equally near) go to the lowest segment index.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+# Bound on the (points × segments) block evaluated at once, to bound memory (~50 MB).
+_BLOCK = 1 << 18
+
+
+def degenerate_segments(starts: np.ndarray, deltas: np.ndarray) -> np.ndarray:
+    """Boolean (M,): segments too short to have a direction (treated as points)."""
+    dd = np.einsum("md,md->m", deltas, deltas)
+    scale = float(np.max(np.abs(starts))) if starts.size else 0.0
+    scale = max(scale, float(np.max(np.abs(starts + deltas))) if starts.size else 0.0)
+    return ~(dd > max((np.finfo(float).eps * scale) ** 2, np.finfo(float).tiny))
+
+
+def nearest_on_segments(
+    points: np.ndarray,
+    starts: np.ndarray,
+    deltas: np.ndarray,
+    mask: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Nearest segment of each point and where on it.
+
+    Parameters
+    ----------
+    points : ndarray of shape (T, D)
+        Query points (finite).
+    starts : ndarray of shape (M, D)
+        Segment starts ``a_j``, M ≥ 1.
+    deltas : ndarray of shape (M, D)
+        Segment vectors ``d_j`` (segment j runs from ``a_j`` to ``a_j + d_j``).
+    mask : ndarray of bool of shape (T, M), optional
+        Segments each point may use (each row must allow at least one).
+
+    Returns
+    -------
+    segment : ndarray of int of shape (T,)
+        Index of the nearest allowed segment (lowest index on ties).
+    fraction : ndarray of shape (T,)
+        Clamped parameter t in [0, 1] on it (0 on a zero-length segment).
+    distance : ndarray of shape (T,)
+        Euclidean distance to the nearest point, ≥ 0.
+    """
+    dd = np.einsum("md,md->m", deltas, deltas)
+    proper = ~degenerate_segments(starts, deltas)
+    n, m = points.shape[0], starts.shape[0]
+    seg = np.empty(n, dtype=np.intp)
+    frac = np.empty(n)
+    dist = np.empty(n)
+    chunk = max(1, _BLOCK // max(m, 1))
+    for i in range(0, n, chunk):
+        w = points[i : i + chunk, None, :] - starts[None, :, :]  # (c, M, D)
+        dot = np.einsum("cmd,md->cm", w, deltas)
+        t = np.clip(np.divide(dot, dd, out=np.zeros_like(dot), where=proper), 0.0, 1.0)
+        r = w - t[:, :, None] * deltas[None, :, :]
+        d2 = np.einsum("cmd,cmd->cm", r, r)
+        if mask is not None:
+            d2 = np.where(mask[i : i + chunk], d2, np.inf)
+        j = np.argmin(d2, axis=1)
+        rows = np.arange(j.shape[0])
+        seg[i : i + chunk] = j
+        frac[i : i + chunk] = t[rows, j]
+        dist[i : i + chunk] = np.sqrt(d2[rows, j])
+    return seg, frac, dist
