@@ -1,6 +1,6 @@
-"""Wall time of the default study (issue 5 budget: ≤ 5 min on 2 cores) and sim-s/wall-s per trial.
+"""Wall time of the default study (budget: ≤ 5 min on 2 cores) and sim-s/wall-s per trial.
 
-Run: ``python benchmarks/bench_study.py [--trials 5] [--workers N] [--out DIR] [--profile]``
+Run: ``python benchmarks/bench_study.py [--trials 5 | --quick] [--workers N] [--out DIR] [--profile]``
 
 With the default ``--trials 5`` this runs the whole default study (2 scenarios × 3
 operators × 3 conditions × 5 trials = 90 RotorPy flights) from scratch (no resume) into a
@@ -61,6 +61,11 @@ def main(argv: list[str] | None = None) -> int:
     )
     ap.add_argument("--out", default=None, help="output folder (default: a temporary one)")
     ap.add_argument("--profile", action="store_true", help="profile single trials instead")
+    ap.add_argument(
+        "--quick",
+        action="store_true",
+        help="the smoke configuration of `mpteleop study quadrotor --quick` (budget 30 s)",
+    )
     args = ap.parse_args(argv)
     if args.profile:
         return _profile()
@@ -75,7 +80,10 @@ def main(argv: list[str] | None = None) -> int:
         out = tmp.name
     else:
         out = args.out
-    cfg = StudyConfig(trials=args.trials, workers=args.workers, out=out)
+    if args.quick:
+        cfg = StudyConfig.quick(workers=args.workers, out=out)
+    else:
+        cfg = StudyConfig(trials=args.trials, workers=args.workers, out=out)
     print(
         f"machine: {platform.node()} {platform.machine()}, {os.cpu_count()} cores, "
         f"Python {platform.python_version()}; load average "
@@ -119,15 +127,17 @@ def main(argv: list[str] | None = None) -> int:
         f"trial phase {t_trials:.1f} s (incl. worker start-up), report {t_report:.1f} s, "
         f"total {total:.1f} s wall"
     )
-    if args.trials < 5:
+    if args.quick:
+        print(f"quick budget 30 s: {'OK' if total <= 30.0 else 'EXCEEDED'} ({total:.0f} s)")
+    elif args.trials < 5:
         scale = 5 / args.trials
         print(
             f"EXTRAPOLATED to the full default study (x{scale:g}, linear in trials): trial "
             f"phase {t_trials * scale:.0f} s, total {t_trials * scale + t_report:.0f} s"
         )
-    budget = 300.0
-    est = total if args.trials >= 5 else t_trials * 5 / args.trials + t_report
-    print(f"budget 300 s: {'OK' if est <= budget else 'EXCEEDED'} ({est:.0f} s)")
+    if not args.quick:
+        est = total if args.trials >= 5 else t_trials * 5 / args.trials + t_report
+        print(f"budget 300 s: {'OK' if est <= 300.0 else 'EXCEEDED'} ({est:.0f} s)")
 
     ok = not run.failures
     if run.failures:

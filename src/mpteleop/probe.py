@@ -17,15 +17,14 @@ with ``direct``, and per-step timing.
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass, replace
 
 import numpy as np
 
 from mpteleop.assist import AdaptivePolicy, DirectPolicy
+from mpteleop.env import ScriptedOperator, TeleopEnv, run_episode
 from mpteleop.intent.config import IntentConfig
 from mpteleop.primitives import MotionState, ground_library
-from mpteleop.env import ScriptedOperator, TeleopEnv, run_episode
 from mpteleop.teleop import LoopConfig
 from mpteleop.vehicles.kinematic import KinematicVehicle
 

@@ -5,8 +5,9 @@ import pytest
 
 gymnasium = pytest.importorskip("gymnasium", reason="the gym extra is not installed")
 
-import mpteleop.env.gym  # noqa: E402,F401  (registers the ids)
 from gymnasium.utils.env_checker import check_env  # noqa: E402
+
+import mpteleop.env.gym  # noqa: E402,F401  (registers the ids)
 
 
 @pytest.mark.filterwarnings("ignore:.*infinity:UserWarning")

@@ -36,14 +36,18 @@ def test_cross_function_improves_with_epochs():
     assert errs[1] < 0.5 * errs[0]
 
 
-@pytest.mark.parametrize("prune", ["wider", "narrower"])
-def test_cross_both_prune_policies(prune):
-    rng, X, y, G, yt = cross_data(4)
-    model = train_epochs(
-        LWPR(init_D=50.0, init_alpha=250.0, prune=prune, w_prune=0.7), rng, X, y, 10
-    )
-    assert nmse(model.predict(G), yt) < 0.15
-    assert sum(model.n_pruned_) >= 0
+def test_cross_both_prune_policies():
+    """With w_prune = 0.4 neighbouring fields overlap enough to be pruned: both policies
+    prune, they prune different fields, and both still fit the cross function."""
+    fits = {}
+    for prune in ("wider", "narrower"):
+        rng, X, y, G, yt = cross_data(4)
+        fits[prune] = train_epochs(
+            LWPR(init_D=50.0, init_alpha=250.0, prune=prune, w_prune=0.4), rng, X, y, 10
+        )
+        assert sum(fits[prune].n_pruned_) > 10
+        assert nmse(fits[prune].predict(G), yt) < 0.15
+    assert sum(fits["wider"].n_pruned_) != sum(fits["narrower"].n_pruned_)
 
 
 @pytest.mark.parametrize("kernel", ["gaussian", "bisquare"])

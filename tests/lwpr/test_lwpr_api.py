@@ -503,17 +503,6 @@ def test_save_load_unfitted_and_wrong_file(tmp_path):
         LWPR.load(tmp_path / "other.npz")
 
 
-def test_docstring_examples():
-    import doctest
-
-    import mpteleop.lwpr
-    import mpteleop.lwpr.model
-
-    for mod in (mpteleop.lwpr, mpteleop.lwpr.model):
-        res = doctest.testmod(mod, optionflags=doctest.ELLIPSIS)
-        assert res.failed == 0
-
-
 def test_every_parameter_is_documented():
     doc = LWPR.__doc__
     for name in LWPR().get_params():

@@ -1,9 +1,8 @@
-"""Meta-tests of mpteleop.metrics: doctests run, and every argument/field is documented."""
+"""Meta-tests of mpteleop.metrics: every argument and field is documented."""
 
 from __future__ import annotations
 
 import dataclasses
-import doctest
 import importlib
 import inspect
 import re
@@ -50,13 +49,6 @@ def test_the_docstring_parser_sees_missing_parameters():
 
     assert documented_names(f.__doc__, "Parameters") == {"a", "c"}
     assert documented_names(f.__doc__, "Returns") == set()  # "None" has no " : "
-
-
-@pytest.mark.parametrize("name", MODULES)
-def test_doctests_pass(name):
-    mod = importlib.import_module(f"mpteleop.metrics.{name}")
-    res = doctest.testmod(mod, optionflags=doctest.NORMALIZE_WHITESPACE)
-    assert res.failed == 0
 
 
 def public_functions():

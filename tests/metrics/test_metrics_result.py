@@ -61,7 +61,7 @@ def test_construction_converts_and_freezes():
 
 
 def test_status_enum():
-    assert {s.value for s in TrialStatus} == {"completed", "timeout", "failed", "aborted"}
+    assert {s.value for s in TrialStatus} == {"completed", "timeout", "failed"}
     r = TrialResult(time=[0.0], stick=[0.0], status="timeout")
     assert r.status is TrialStatus.TIMEOUT
     with pytest.raises(ValueError):

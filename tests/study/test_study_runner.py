@@ -45,14 +45,9 @@ def test_every_option_is_documented():
 
 
 def test_quick_study_end_to_end(tmp_path):
-    import time
-
+    # (its wall time is measured by benchmarks/bench_study.py --quick, not here)
     out = tmp_path / "quick"
-    t0 = time.perf_counter()
     assert _main(["study", "quadrotor", "--quick", "--out", str(out), "--no-progress"]) == 0
-    # budget: 30 s on an idle 2-core machine, report included (measured 5-8 s); twice that
-    # here so that a loaded machine does not make the test flaky
-    assert time.perf_counter() - t0 < 60.0
     report = (out / "report.md").read_text()
     for needle in (
         "## Scenario: racetrack",

@@ -46,6 +46,7 @@ __all__ = [
     "project_to_polyline",
 ]
 
+
 def _as_points(x: ArrayLike, name: str) -> NDArray[np.float64]:
     """Validate an array of points of shape (N, D), N ≥ 1, finite."""
     a = np.asarray(x, dtype=float)

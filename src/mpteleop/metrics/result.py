@@ -58,14 +58,11 @@ class TrialStatus(Enum):
     FAILED
         The trial ended early because of a failure (crash, fall, leaving the safe region,
         numerical failure of the simulation).
-    ABORTED
-        Stopped from outside (the operator or the experimenter quit).
     """
 
     COMPLETED = "completed"
     TIMEOUT = "timeout"
     FAILED = "failed"
-    ABORTED = "aborted"
 
 
 def _frozen(a: ArrayLike | None, dtype: Any = float) -> NDArray | None:

@@ -43,7 +43,7 @@ so condition differences are not drowned in sampling noise.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, fields
+from dataclasses import dataclass, fields
 
 import numpy as np
 
@@ -155,10 +155,6 @@ class OperatorParams:
             raise ValueError(
                 f"substep must be <= 0.1 s (finer than 10 Hz reads), got {self.substep}"
             )
-
-    def as_dict(self) -> dict[str, float | str]:
-        """The parameters as a plain dict (for logs and reports)."""
-        return asdict(self)
 
 
 def _wrap_angle(a: float) -> float:

@@ -133,14 +133,6 @@ class ForwardArcLibrary:
             out[:, c] = actions[:, d]
         return out
 
-    def command_of_action(self, action: np.ndarray) -> np.ndarray:
-        """Command (3,) of a physical action (q,) (need not be on the grid)."""
-        action = np.asarray(action, dtype=float).reshape(self.space.ndim)
-        out = np.array([self.fixed[n] for n in CHANNELS])
-        for d, c in enumerate(self._channel_of_dim):
-            out[c] = action[d]
-        return out
-
     @property
     def stop_command(self) -> np.ndarray:
         """The stop command: zero speed and yaw rate (hover for a quadrotor)."""

@@ -19,6 +19,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+import multiprocessing
 import os
 import sys
 import tempfile
@@ -297,7 +298,7 @@ def _run_pending(
                 if n_failed:
                     pbar.set_postfix(failed=n_failed)
     except BaseException:  # interrupted (Ctrl-C) or a bug here: stop the workers now
-        for proc in list(getattr(executor, "_processes", {}).values()):
+        for proc in multiprocessing.active_children():
             proc.terminate()  # trials in flight leave no record and are re-run on resume
         executor.shutdown(wait=False, cancel_futures=True)
         raise
