@@ -89,7 +89,7 @@ def _fd_check(state, deltas, tau):
     base = evaluate(state, deltas, r, tau)
     plus = evaluate(state, deltas, r + h, tau)
     minus = evaluate(state, deltas, r - h, tau)
-    for lo, hi in zip(KEYS[:-1], KEYS[1:]):
+    for lo, hi in zip(KEYS[:-1], KEYS[1:], strict=False):
         fd = (plus[lo] - minus[lo]) / (2 * h)
         scale = 1 + np.abs(base[hi]).max()
         assert np.abs(fd - base[hi]).max() < 2e-4 * scale, (lo, hi)

@@ -73,7 +73,8 @@ class ProbeConfig:
 
 def _run(policy, sticks: np.ndarray, seed: int):
     """One episode of the scripted ``sticks`` (one per 0.1 s tick) through the policy on the
-    101-value ω library at 0.5 m/s, a kinematic vehicle and no scenario."""
+    101-value ω library at 0.5 m/s, a kinematic vehicle and no scenario.
+    """
     lib = ground_library()
     env = TeleopEnv(lib, policy, KinematicVehicle(), loop_config=LoopConfig(change_threshold=0.0))
     start = MotionState.steady(lib.commands(50)[0], [0, 0, 1])
@@ -111,7 +112,7 @@ def constant_stream(
     half = cfg.n_inputs // 2
     direct = DirectPolicy()
     _, dloop, _ = _run(direct, sticks, cfg.seed)
-    agree = np.mean([a.index == b.index for a, b in zip(loop.records, dloop.records)])
+    agree = np.mean([a.index == b.index for a, b in zip(loop.records, dloop.records, strict=False)])
     timing = {
         k: float(np.median([r.info["timing"][k] for r in loop.records]))
         for k in loop.records[0].info["timing"]
@@ -144,7 +145,7 @@ def step_stream(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Generator
             if a != b:
                 seq += [a, b]
     # compress repeats so each element is a new level
-    levels = [seq[0]] + [b for a, b in zip(seq, seq[1:]) if a != b]
+    levels = [seq[0]] + [b for a, b in zip(seq, seq[1:], strict=False) if a != b]
     sticks = np.concatenate(
         [np.clip(v + rng.normal(0, cfg.step_noise, cfg.hold), -1, 1) for v in levels]
     )
@@ -178,7 +179,8 @@ def ramp_stream(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Generator
     """A continuously changing intent (a sine of amplitude ``ramp_amplitude`` stick units
     and period ``ramp_period`` s, like steering through a figure eight) with noise
     ``step_noise``: RMS error of the executed action to the intent, and its lag, for the
-    adaptive policy and for ``direct``."""
+    adaptive policy and for ``direct``.
+    """
     n = int(round(3 * cfg.ramp_period / 0.1))
     k = np.arange(n)
     intent_u = cfg.ramp_amplitude * np.sin(2 * np.pi * 0.1 * k / cfg.ramp_period)
@@ -204,7 +206,9 @@ def uniform_agreement(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Gen
         flat = replace(intent, prior_uniform=1.0, belief_floor=1.0, n_samples=k)
         _, a, _ = _run(AdaptivePolicy(flat), sticks, cfg.seed)
         _, b, _ = _run(DirectPolicy(), sticks, cfg.seed)
-        res[label] = float(np.mean([x.index == y.index for x, y in zip(a.records, b.records)]))
+        res[label] = float(
+            np.mean([x.index == y.index for x, y in zip(a.records, b.records, strict=False)])
+        )
     return res
 
 
@@ -212,7 +216,8 @@ def run_probe(
     cfg: ProbeConfig | None = None, intent: IntentConfig | None = None, record: str | None = None
 ) -> dict:
     """All probe figures as one JSON-serialisable dict (``record``: save the constant
-    stream's run there)."""
+    stream's run there).
+    """
     cfg = cfg or ProbeConfig()
     intent = intent or IntentConfig()
     rng = np.random.default_rng(cfg.seed)

@@ -222,7 +222,7 @@ def test_batch_equals_sequence_of_single_updates(data):
     X, y = data
     batch = LWPR(init_D=50.0, init_alpha=250.0).partial_fit(X, y)
     seq = LWPR(init_D=50.0, init_alpha=250.0)
-    for xi, yi in zip(X, y):
+    for xi, yi in zip(X, y, strict=False):
         seq.partial_fit(xi, yi)
     assert_same_state(batch, seq)
     # split batches, including the growth of the receptive-field storage in the middle
@@ -337,7 +337,7 @@ def test_jacobian_full_metric_with_normalisation():
         num = np.array(
             [
                 (m.predict(x + hi * e, cutoff=0.0) - m.predict(x - hi * e, cutoff=0.0)) / (2 * hi)
-                for hi, e in zip(h, np.eye(3))
+                for hi, e in zip(h, np.eye(3), strict=False)
             ]
         )
         np.testing.assert_allclose(J, num, rtol=1e-4, atol=1e-4 * np.abs(num).max())

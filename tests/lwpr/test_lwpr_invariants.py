@@ -85,8 +85,14 @@ def test_repeated_identical_sample(x, y, n, meta, diag):
     assert state_is_finite(m)
     p = m.predict(x)
     assert np.isfinite(p)
-    if n > 4:
+    # The field's n_data excludes the sample that created it and decays with lambda, and
+    # the trust flag is set on the update after n_data passes 2·d = 4: from sample 7 on.
+    trusted = bool(m.rf_info(0)["trustworthy"][0])
+    assert trusted == (n >= 7)
+    if trusted:
         assert p == pytest.approx(y, rel=1e-6, abs=1e-6)
+    else:
+        assert p == 0.0  # no trustworthy field: the documented 0 prediction
 
 
 @SETTINGS
@@ -129,7 +135,7 @@ def test_batch_equals_sequential_property(seed, n):
     y = rng.normal(size=n)
     a = LWPR(w_gen=0.3, w_prune=0.5, penalty=1.0).partial_fit(X, y)
     b = LWPR(w_gen=0.3, w_prune=0.5, penalty=1.0)
-    for xi, yi in zip(X, y):
+    for xi, yi in zip(X, y, strict=False):
         b.partial_fit(xi, yi)
     np.testing.assert_array_equal(a.predict(X), b.predict(X))
     assert a.n_rfs == b.n_rfs

@@ -22,7 +22,7 @@ def reference_distance(points, path):
     out = []
     for p in points:
         best = math.inf
-        for a, b in zip(path[:-1], path[1:]):
+        for a, b in zip(path[:-1], path[1:], strict=False):
             d = b - a
             L2 = float(d @ d)
             t = 0.0 if L2 == 0 else min(1.0, max(0.0, float((p - a) @ d) / L2))

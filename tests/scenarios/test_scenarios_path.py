@@ -121,7 +121,7 @@ def test_projection_exact_and_finite(verts, pts, closed):
     assert np.all((s >= 0) & (s <= path.length + 1e-12))
     np.testing.assert_allclose(np.linalg.norm(path.point_at(s) - pts, axis=1), d, atol=1e-9)
     if path.n_segments:
-        for p, di in zip(pts, d):
+        for p, di in zip(pts, d, strict=False):
             assert di <= brute_distance(path, p) + 1e-9
             # dense sampling of the reference is only accurate to a fraction of the length
             assert di >= brute_distance(path, p) - 0.02 * max(path.length, 1.0)

@@ -278,10 +278,12 @@ def test_quadrotor_agrees_with_kinematic_vehicle_on_a_lap():
     q_states = fly(quad, circle, circle.lap_time, *circle.start)
     k_states = fly(kin, circle, circle.lap_time, *circle.start)
     assert len(q_states) == len(k_states)
-    gaps = [np.linalg.norm(a.position - b.position) for a, b in zip(q_states, k_states)]
-    assert all(abs(a.t - b.t) < 1e-9 for a, b in zip(q_states, k_states))
+    gaps = [
+        np.linalg.norm(a.position - b.position) for a, b in zip(q_states, k_states, strict=False)
+    ]
+    assert all(abs(a.t - b.t) < 1e-9 for a, b in zip(q_states, k_states, strict=False))
     assert max(gaps) <= CIRCLE_MAX_ERR
-    yaw_gaps = [abs(a.yaw - b.yaw) for a, b in zip(q_states, k_states)]
+    yaw_gaps = [abs(a.yaw - b.yaw) for a, b in zip(q_states, k_states, strict=False)]
     assert max(yaw_gaps) <= CIRCLE_YAW_ERR
 
 
@@ -289,7 +291,7 @@ def test_fast_backend_matches_rotorpy_backend_in_closed_loop():
     circle = Circle()
     a = fly(QuadrotorVehicle(backend="fast"), circle, 4.0, *circle.start)
     b = fly(QuadrotorVehicle(backend="rotorpy"), circle, 4.0, *circle.start)
-    for sa, sb in zip(a, b):
+    for sa, sb in zip(a, b, strict=False):
         np.testing.assert_allclose(sa.position, sb.position, rtol=0, atol=1e-9)
         np.testing.assert_allclose(sa.extra["q"], sb.extra["q"], rtol=0, atol=1e-9)
 
@@ -302,7 +304,7 @@ def test_rk4_agrees_with_rotorpy_solve_ivp(backend):
     ivp = fly(
         QuadrotorVehicle(backend="rotorpy", integrator="solve_ivp"), circle, 2.0, *circle.start
     )
-    gap = max(np.linalg.norm(a.position - b.position) for a, b in zip(rk4, ivp))
+    gap = max(np.linalg.norm(a.position - b.position) for a, b in zip(rk4, ivp, strict=False))
     assert gap <= 1e-6
 
 
@@ -315,7 +317,9 @@ def test_rk4_substeps_converge():
     runs = {n: fly(QuadrotorVehicle(substeps=n), circle, 2.0, *circle.start) for n in (1, 4, 16)}
 
     def gap(a, b):
-        return max(np.linalg.norm(x.position - y.position) for x, y in zip(runs[a], runs[b]))
+        return max(
+            np.linalg.norm(x.position - y.position) for x, y in zip(runs[a], runs[b], strict=False)
+        )
 
     assert gap(1, 16) <= 1e-7
     assert gap(4, 16) <= gap(1, 16) / 50
@@ -391,7 +395,7 @@ def test_same_seed_same_states_with_motor_noise():
     noisy = dict(crazyflie, motor_noise_std=20.0)
     circle = Circle()
     runs = [fly(QuadrotorVehicle(noisy, seed=s), circle, 3.0, *circle.start) for s in (7, 7, 8)]
-    for a, b in zip(runs[0], runs[1]):
+    for a, b in zip(runs[0], runs[1], strict=False):
         np.testing.assert_array_equal(a.position, b.position)
         np.testing.assert_array_equal(a.extra["rotor_speeds"], b.extra["rotor_speeds"])
     assert not np.array_equal(runs[0][-1].position, runs[2][-1].position)
@@ -406,7 +410,7 @@ def test_deterministic_without_noise_across_instances():
     circle = Circle()
     a = fly(QuadrotorVehicle(), circle, 2.0, *circle.start)
     b = fly(QuadrotorVehicle(), circle, 2.0, *circle.start)
-    for sa, sb in zip(a, b):
+    for sa, sb in zip(a, b, strict=False):
         np.testing.assert_array_equal(sa.position, sb.position)
 
 

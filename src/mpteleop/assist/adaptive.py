@@ -176,7 +176,8 @@ class AdaptivePolicy:
 
     def _reference(self, state, times: np.ndarray) -> np.ndarray:
         """The reference stretch matching the candidates' samples: from the projection of
-        the start point, at the arc lengths the current speed covers at ``times``."""
+        the start point, at the arc lengths the current speed covers at ``times``.
+        """
         path = self.reference_path
         if self._s_hint is None:
             s, _ = path.project(state.position[None])

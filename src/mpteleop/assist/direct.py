@@ -11,7 +11,8 @@ from mpteleop.primitives.library import ForwardArcLibrary
 
 class DirectPolicy:
     """Eq. (16) over the whole library; the operator's input passes through unchanged
-    up to the grid resolution."""
+    up to the grid resolution.
+    """
 
     name = "direct"
 

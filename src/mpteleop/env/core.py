@@ -140,11 +140,10 @@ class TeleopEnv:
         self.scenario = scenario
         self.loop = TeleopLoop(library, policy, loop_config, record_candidates=record_candidates)
         self.clock = make_clock(clock)
-        self.max_duration = (
-            float(max_duration)
-            if max_duration is not None
-            else (float(scenario.max_duration) if scenario is not None else None)
-        )
+        limit = max_duration
+        if limit is None and scenario is not None:
+            limit = scenario.max_duration
+        self.max_duration: float | None = None if limit is None else float(limit)
         self.path_points = int(path_points)
         self.path_spacing = float(path_spacing)
         self.tick = 1.0 / self.loop.config.input_rate_hz

@@ -59,7 +59,8 @@ class EpisodeRecorder:
     def arrays(self, q: int) -> dict[str, np.ndarray]:
         """Per-tick arrays: ``t`` (T,), ``position`` (T, 3) and ``yaw`` (T,) observed,
         ``reference`` (T, 3), and the step records' arrays
-        (:func:`~mpteleop.teleop.records_to_arrays`, ``q`` input dimensions)."""
+        (:func:`~mpteleop.teleop.records_to_arrays`, ``q`` input dimensions).
+        """
         out = records_to_arrays(self.records, q)
         out["t"] = np.array(self.t, dtype=float)
         out["position"] = np.array([s.position for s in self.observed], dtype=float).reshape(-1, 3)
@@ -108,7 +109,8 @@ def run_episode(
     recorder: EpisodeRecorder | None = None,
 ) -> EpisodeRecorder:
     """Reset ``env`` and ``operator`` (with ``env.seeds["operator"]``) and run until the
-    episode terminates, is truncated or ``max_ticks`` ticks have run."""
+    episode terminates, is truncated or ``max_ticks`` ticks have run.
+    """
     if max_ticks is not None and max_ticks < 1:
         raise ValueError(f"max_ticks must be >= 1, got {max_ticks}")
     recorder = recorder if recorder is not None else EpisodeRecorder()

@@ -79,7 +79,7 @@ class TeleopGymEnv(gymnasium.Env):
         q = self.env.library.space.ndim
         self.action_space = spaces.Box(-1.0, 1.0, (q,), np.float32)
         inf = np.inf
-        obs = {
+        obs: dict[str, spaces.Space[Any]] = {
             "position": spaces.Box(-inf, inf, (3,), np.float64),
             "velocity": spaces.Box(-inf, inf, (3,), np.float64),
             "yaw": spaces.Box(-inf, inf, (1,), np.float64),
@@ -114,7 +114,8 @@ def _plain_info(info: dict[str, Any]) -> dict[str, Any]:
     ``t`` s, ``distance`` m, ``status`` (None or the ``TrialStatus`` value), ``index``
     executed, ``new_input``, ``n_candidates``, ``stick`` (q,), ``belief_mean``/``belief_var``
     (q,) when the policy has a belief. (No wall-clock timings: they are not
-    deterministic; ``env.unwrapped.env`` is the :class:`TeleopEnv` with all of them.)"""
+    deterministic; ``env.unwrapped.env`` is the :class:`TeleopEnv` with all of them.)
+    """
     rec = info["record"]
     out: dict[str, Any] = {
         "t": info["t"],

@@ -20,7 +20,7 @@ def draw_belief(run: dict, times: list[float], out: Path, dim: int = 0) -> Path:
     if have.size == 0:
         raise ValueError("the run has no belief (was it an adaptive run?)")
     fig, axes = plt.subplots(1, len(times), figsize=(4.2 * len(times), 3.2), squeeze=False)
-    for ax, want in zip(axes[0], times):
+    for ax, want in zip(axes[0], times, strict=False):
         k = have[np.argmin(np.abs(t[have] - want))]
         ax.bar(
             grid, belief[k], width=(grid[1] - grid[0]) if grid.size > 1 else 1.0, color="tab:blue"

@@ -86,7 +86,8 @@ def bounded(ratio_minus_one: np.ndarray) -> np.ndarray:
 
 def time_cost(v_x: np.ndarray, v_min: float = 0.05) -> np.ndarray:
     """Eq. (13): ``1 / v_x``, guarded: ``1 / max(|v_x|, v_min)`` (s/m), so a stop or a
-    reversal does not divide by zero."""
+    reversal does not divide by zero.
+    """
     if not v_min > 0:
         raise ValueError(f"v_min must be > 0, got {v_min}")
     return 1.0 / np.maximum(np.abs(np.asarray(v_x, dtype=float)), v_min)

@@ -9,7 +9,8 @@ from mpteleop.intent.config import IntentConfig
 
 def prior(n: int, center: int | None, config: IntentConfig) -> np.ndarray:
     """``p(γ^n_{t+1} | γ_{t−m:t})``: Gaussian (``prior_std`` grid steps) around the last
-    executed index mixed with a uniform share; uniform when nothing was executed yet."""
+    executed index mixed with a uniform share; uniform when nothing was executed yet.
+    """
     if center is None:
         return np.full(n, 1.0 / n)
     idx = np.arange(n)
@@ -44,7 +45,8 @@ def moments(w: np.ndarray, values: np.ndarray) -> tuple[float, float]:
 
 def draw(w: np.ndarray, k: int, rng: np.random.Generator) -> np.ndarray:
     """Algorithm 1: K indices i.i.d. with replacement from ``w``; returns the distinct
-    indices, sorted (the available set)."""
+    indices, sorted (the available set).
+    """
     cdf = np.cumsum(w)
     cdf /= cdf[-1]
     picks = np.searchsorted(cdf, rng.random(k), side="right")

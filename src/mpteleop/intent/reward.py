@@ -65,7 +65,8 @@ class RewardModel:
 
     def update(self, features: np.ndarray, targets: np.ndarray) -> None:
         """Score the pool on the new evidence, then train every model (features (N, Q),
-        targets (N,) in [0, 1], peaked at the raw input)."""
+        targets (N,) in [0, 1], peaked at the raw input).
+        """
         if self._last_pred is not None and self.config.mode == "selective":
             self.scores = self.config.score_discount * self.scores + np.array(
                 [self._log_score(p, targets) for p in self._last_pred]
@@ -74,7 +75,7 @@ class RewardModel:
             model.partial_fit(features, targets)
 
     def _log_score(self, pred: np.ndarray, targets: np.ndarray) -> float:
-        """log of the (normalised, floored) predicted reward mass where the targets are."""
+        """Log of the (normalised, floored) predicted reward mass where the targets are."""
         lik = np.maximum(pred, 0.0) + self.config.likelihood_floor
         if not np.all(np.isfinite(lik)):
             return float(np.log(self.config.likelihood_floor))

@@ -154,7 +154,8 @@ def copy_rf(dst, src, mats, proj, pvec, xvec, scal, nreg):
 @njit(cache=True)
 def _update_regression(k, ymz, w, d, proj, pvec, scal, nreg, wv, wm):
     """Incremental PLS update of RF ``k`` with the centred input ``wv[WV_XMZ]`` and target
-    ``ymz``; returns (local prediction without beta0, e_cv, e)."""
+    ``ymz``; returns (local prediction without beta0, e_cv, e).
+    """
     R = nreg[k]
     # projections with residuals (old U, P)
     for i in range(d):
@@ -695,7 +696,8 @@ def predict_jac_batch(
     X, norm_in, o, nout, cutoff, kind, nrf, mats, proj, pvec, xvec, scal, nreg, yp, jac
 ):
     """Prediction ``yp[t, o]`` and its gradient ``jac[t, o, :]`` = ∂y/∂x (raw units) at the
-    rows of raw ``X``.  Returns False (and writes nothing) if ``X`` is not all finite."""
+    rows of raw ``X``.  Returns False (and writes nothing) if ``X`` is not all finite.
+    """
     if not _all_finite(X):
         return False
     n, d = X.shape

@@ -267,6 +267,10 @@ class LWPR:
     (0.0, inf)
     """
 
+    # Learned state (set by the first partial_fit; see Attributes).
+    n_features_in_: int
+    n_outputs_: int
+
     #: Declared constraints of the scalar parameters: ("real", low, high, low_open,
     #: high_open) with None for no bound, or ("bool",).  The array-valued and string
     #: parameters (init_D, init_alpha, norm_in, norm_out, kernel, prune, max_rfs) have
@@ -659,7 +663,8 @@ class LWPR:
 
     def _shape_out(self, A: np.ndarray, single: bool):
         """(n, n_out[, …]) → user shape: drop the output axis for 1-D targets, the sample
-        axis for a single point (a Python float for a scalar)."""
+        axis for a single point (a Python float for a scalar).
+        """
         if self._single_output:
             A = A[:, 0]
         if single:

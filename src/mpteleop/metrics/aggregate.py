@@ -232,7 +232,7 @@ def condition_table(
     cells = {**per, **pooled}
     table = []
     for g in groups:
-        out: dict[str, Any] = dict(zip(by, g))
+        out: dict[str, Any] = dict(zip(by, g, strict=False))
         for c in conditions:
             vals = _values(cells.get(g + (c,), []), omit_nan)
             if vals.size:

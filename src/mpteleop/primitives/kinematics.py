@@ -83,7 +83,8 @@ class MotionState:
     @classmethod
     def _trusted(cls, t, position, yaw, command, pending) -> MotionState:
         """Construct without validation (inputs already float arrays of the right shape,
-        finite: produced by :func:`advance` from a validated state)."""
+        finite: produced by :func:`advance` from a validated state).
+        """
         obj = object.__new__(cls)
         object.__setattr__(obj, "t", t)
         object.__setattr__(obj, "position", position)
@@ -113,7 +114,7 @@ def _channel_terms(state: MotionState, r: np.ndarray, tau: float, order: int) ->
     out = np.zeros((order + 1, *r.shape, 3))
     out[0] = base
     ages = state.t - state.pending[:, 0]
-    for age, delta in zip(ages, state.pending[:, 1:]):
+    for age, delta in zip(ages, state.pending[:, 1:], strict=False):
         s = (r + age) / tau
         for k in range(order + 1):
             out[k] += smoothstep(s, k)[..., None] * (delta / tau**k)
@@ -125,7 +126,7 @@ def _channel_integral(state: MotionState, r: np.ndarray, tau: float) -> np.ndarr
     base = state.command - state.pending[:, 1:].sum(axis=0)
     out = r[..., None] * base
     ages = state.t - state.pending[:, 0]
-    for age, delta in zip(ages, state.pending[:, 1:]):
+    for age, delta in zip(ages, state.pending[:, 1:], strict=False):
         ramp = smoothstep_integral((r + age) / tau) - smoothstep_integral(age / tau)
         out = out + (tau * ramp)[..., None] * delta
     return out
@@ -223,7 +224,8 @@ def evaluate_reference(
     order: int = 4,
 ) -> dict[str, np.ndarray]:
     """Pure-NumPy reference of :func:`evaluate` (same contract; slower: it is the
-    independent check of the numba kernel in the tests)."""
+    independent check of the numba kernel in the tests).
+    """
     deltas, r = _validate(state, deltas, r, tau)
     if not 0 <= order <= 4:
         raise ValueError(f"order must be in 0..4, got {order}")

@@ -138,7 +138,8 @@ class TrialSpec:
 
     def child_seeds(self) -> dict[str, int]:
         """Seeds of the operator, the vehicle and the policy, spawned from ``seed``
-        (:func:`mpteleop.env.child_seeds`, as :meth:`~mpteleop.env.TeleopEnv.reset` does)."""
+        (:func:`mpteleop.env.child_seeds`, as :meth:`~mpteleop.env.TeleopEnv.reset` does).
+        """
         from mpteleop.env import child_seeds
 
         return child_seeds(self.seed)
@@ -153,7 +154,8 @@ class TrialSpec:
     def hash_payload(self) -> dict[str, Any]:
         """What the spec hash covers: the spec (the low-pass settings only in the lowpass
         condition), the record version and, for the adaptive condition, the resolved intent
-        configuration (so a re-tuned intent model is re-run on resume)."""
+        configuration (so a re-tuned intent model is re-run on resume).
+        """
         spec = self.to_dict()
         if self.condition != "lowpass":  # the filter's settings do not touch other trials
             del spec["lowpass_rate"], spec["lowpass_alpha"]
@@ -342,7 +344,8 @@ def run_trial(spec: TrialSpec) -> TrialOutcome:
 def _input_events(records, space) -> dict[str, np.ndarray]:
     """Per new input (E,): the stick, the belief predicted *for* it (mean, std; NaN before
     the first and outside the adaptive condition), the grid index nearest to it, the one
-    executed and the one executing just before (−1: initial state or stop)."""
+    executed and the one executing just before (−1: initial state or stop).
+    """
     grid = space.grids[0]
     stick, mean, std, direct, executed, previous = [], [], [], [], [], []
     last_mean = last_std = math.nan

@@ -508,7 +508,8 @@ class QuadrotorVehicle:
 
     def diagnostics(self) -> dict[str, float]:
         """``tracking_rms_m``, ``tracking_max_m`` (position error, m) and ``saturated_steps``
-        (controller samples with a clipped motor command) since the reset."""
+        (controller samples with a clipped motor command) since the reset.
+        """
         tr = self.tracking_summary()
         return {
             "tracking_rms_m": float(tr.rms),
