@@ -10,18 +10,45 @@ the raw reading. Semantics, in order:
 3. A valid reading is a **new input** when it differs from the last accepted input by more
    than ``change_threshold`` (stick units, max over axes), or when it is the first one
    (or the first after a stale stop).
-4. **Rate bound**: new inputs closer than ``1 / input_rate_hz`` to the last accepted one are
-   deferred (counted); the latest deferred reading is used at the next allowed tick.
-5. **Stale input**: if no valid reading arrived for more than ``stale_timeout_s``, the loop
-   commands the stop primitive (zero speed and yaw rate; hover for a quadrotor) once, and
-   waits for a valid reading to resume.
+4. **Rate bound**: new inputs closer than ``1 / input_rate_hz − tol`` to the last accepted
+   one are deferred (counted); the latest deferred reading is used at the next allowed
+   tick. ``tol`` is :func:`time_tolerance` (1 ns, or 8 float64 spacings of ``t`` at
+   wall-clock times).
+5. **Stale input**: when ``t − t_valid > stale_timeout_s + tol`` (``t_valid``: time of the
+   last valid reading, or the start), the loop commands the stop primitive
+   (zero speed and yaw rate; hover for a quadrotor) once, and waits for a valid reading to
+   resume. With ticks at ``k/10`` s and the default 0.5 s timeout the stop therefore comes
+   exactly at the sixth tick (0.6 s) after the last valid reading, whatever the rounding
+   of the tick times.
 6. No new input ⇒ ``a_{t+1} = a_t``: the policy is still asked (a filter may run on the held
    input) but the primitive only changes when the policy selects a different index.
+
+Contract for bad input (every case is tested):
+
+* ``t`` must be a finite real number with ``|t| <= MAX_TIME_S`` (1e10 s), not earlier
+  than the previous step's time (or the start time for the first step); otherwise
+  ``ValueError``. A **repeated time** (equal to
+  the previous step's) is accepted: it is another reading at the same instant (the rate
+  bound defers a changed input; a switch there replaces the primitive started at that
+  instant).
+* A reading must be ``None`` or real numbers of shape ``(q,)`` (a scalar for one axis);
+  another shape, complex numbers, strings, bools or objects raise ``ValueError``.
+* A time so far ahead that the reference cannot be evaluated there raises ``ValueError``.
+* A call that raises leaves the loop unchanged: counters, records, the executed index and
+  the trajectory are only updated once every check has passed. (An exception raised by the
+  policy itself leaves the loop unchanged too; the policy's own state is its business.)
+
+Memory is bounded: :attr:`TeleopLoop.records` keeps the last ``LoopConfig.max_records``
+steps (the counters in :attr:`TeleopLoop.counts` stay exact over the whole session), and
+the executed trajectory keeps only the segments that overlap the last
+``LoopConfig.history_s`` seconds.
 """
 
 from __future__ import annotations
 
 import math
+from collections import deque
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -31,9 +58,22 @@ from mpteleop.assist.selector import check_stick
 from mpteleop.primitives.kinematics import MotionState
 from mpteleop.primitives.library import ForwardArcLibrary
 from mpteleop.primitives.trajectory import Trajectory
+from mpteleop.validators import real_scalar
 
 STOP_INDEX = -1
 INITIAL_INDEX = -2
+#: Tolerance of the loop's time comparisons (rate bound and stale timeout), s: far above
+#: float rounding of tick times (~1e-15 s) and far below any tick period. At large times
+#: (wall-clock stamps) it grows to 8 float64 spacings of ``t`` (2e-6 s at 1.7e9 s).
+TIME_TOLERANCE_S = 1e-9
+#: Largest accepted ``|t|``, s (317 years: Unix time stamps pass; float64 still resolves
+#: 2e-6 s there).
+MAX_TIME_S = 1e10
+
+
+def time_tolerance(t: float) -> float:
+    """Tolerance of time comparisons at ``t``: ``max(1 ns, 8 ulp(t))``, s."""
+    return max(TIME_TOLERANCE_S, 8.0 * math.ulp(t))
 
 
 @dataclass(frozen=True)
@@ -49,19 +89,34 @@ class LoopConfig:
     change_threshold : float, default=0.01
         Smallest change of the stick (stick units, max over axes) that counts as a new
         input: half a grid step of a 101-value grid (0.02 stick units per step).
+    max_records : int or None, default=36000
+        Step records kept in :attr:`TeleopLoop.records` (the latest ones; one hour at
+        10 Hz). None keeps every record (memory grows with the session).
+    history_s : float or None, default=60.0
+        Seconds of executed trajectory kept before the current step: older segments are
+        dropped, and evaluating the trajectory before them raises ``ValueError``. None
+        keeps every segment.
     """
 
     input_rate_hz: float = 10.0
     stale_timeout_s: float = 0.5
     change_threshold: float = 0.01
+    max_records: int | None = 36_000
+    history_s: float | None = 60.0
 
     def __post_init__(self) -> None:
-        if not (np.isfinite(self.input_rate_hz) and self.input_rate_hz > 0):
+        rate = real_scalar("input_rate_hz", self.input_rate_hz)
+        if not rate > 0:
             raise ValueError(f"input_rate_hz must be > 0, got {self.input_rate_hz}")
-        if not (np.isfinite(self.stale_timeout_s) and self.stale_timeout_s > 0):
+        if not real_scalar("stale_timeout_s", self.stale_timeout_s) > 0:
             raise ValueError(f"stale_timeout_s must be > 0, got {self.stale_timeout_s}")
-        if not (np.isfinite(self.change_threshold) and self.change_threshold >= 0):
+        if not real_scalar("change_threshold", self.change_threshold) >= 0:
             raise ValueError(f"change_threshold must be >= 0, got {self.change_threshold}")
+        m = self.max_records
+        if m is not None and (isinstance(m, bool) or not isinstance(m, int) or m < 1):
+            raise ValueError(f"max_records must be None or an int >= 1, got {m!r}")
+        if self.history_s is not None and not real_scalar("history_s", self.history_s) >= 0:
+            raise ValueError(f"history_s must be None or >= 0, got {self.history_s}")
 
 
 @dataclass(frozen=True)
@@ -107,6 +162,16 @@ class StepRecord:
     info: dict = field(default_factory=dict)
 
 
+class RecordBuffer(deque):
+    """The latest step records: a :class:`collections.deque` with a length bound that
+    also accepts slices (``records[-20:]`` gives a list)."""
+
+    def __getitem__(self, key):
+        if isinstance(key, slice):
+            return list(self)[key]
+        return super().__getitem__(key)
+
+
 class TeleopLoop:
     """Runs a policy on stick readings and builds the executed trajectory.
 
@@ -117,6 +182,16 @@ class TeleopLoop:
     config : LoopConfig, optional
     record_candidates : bool, default=True
         Keep each step's candidate set in the records (memory: K ints per step).
+
+    Attributes
+    ----------
+    records : RecordBuffer of StepRecord
+        The latest ``config.max_records`` steps, oldest first.
+    counts : dict of str to int
+        Steps, inputs and each kind of reading over the whole session since
+        :meth:`reset` (never truncated).
+    trajectory : Trajectory
+        The executed reference (the last ``config.history_s`` seconds of it).
     """
 
     def __init__(
@@ -130,15 +205,16 @@ class TeleopLoop:
         self.policy = policy
         self.config = config or LoopConfig()
         self.record_candidates = record_candidates
-        self.records: list[StepRecord] = []
+        self.records: RecordBuffer = RecordBuffer(maxlen=self.config.max_records)
         self.trajectory: Trajectory | None = None
 
     def reset(self, start: MotionState, *, seed: int | None = None) -> None:
         """Start from ``start``; the policy is reset with ``seed``."""
         self.trajectory = Trajectory(start, self.library.transition_time)
         self.policy.reset(self.library, seed=seed)
-        self.records = []
+        self.records = RecordBuffer(maxlen=self.config.max_records)
         self.index = INITIAL_INDEX
+        self._last_t = start.t
         self._last_accepted: np.ndarray | None = None
         self._last_accept_time = -np.inf
         self._last_valid_time = start.t
@@ -150,71 +226,112 @@ class TeleopLoop:
         )
 
     def step(self, t: float, reading, vehicle=None) -> StepRecord:
-        """Process one stick reading (q,) or None at time ``t`` (s, non-decreasing)."""
+        """Process one stick reading at time ``t``.
+
+        Parameters
+        ----------
+        t : float
+            Time of the reading, s: finite, not earlier than the previous step's time.
+        reading : array-like of shape (q,), scalar (q = 1) or None
+            Raw stick values in stick units; None when the device gave nothing.
+        vehicle : VehicleState, optional
+            Observed vehicle state, passed to the policy.
+
+        Returns
+        -------
+        StepRecord
+
+        Raises
+        ------
+        RuntimeError
+            Before :meth:`reset`.
+        ValueError
+            For a bad time or reading (see the module docstring); the loop is unchanged.
+        """
         if self.trajectory is None:
             raise RuntimeError("call reset() before step()")
-        if not np.isfinite(t) or t < self.trajectory.state.t:
-            raise ValueError(f"time must be finite and non-decreasing, got t={t}")
+        # 1. Every check before any change of state.
+        t = real_scalar("time t", t, finite=False)
+        if not math.isfinite(t):
+            raise ValueError(f"time t must be finite, got {t}")
+        if abs(t) > MAX_TIME_S:
+            raise ValueError(f"time t={t!r} s is beyond the loop's limit of ±{MAX_TIME_S:g} s")
+        if t < self._last_t:
+            raise ValueError(
+                f"time went backwards: t={t!r} s is before the previous step at "
+                f"t={self._last_t!r} s"
+            )
         space = self.library.space
         cfg = self.config
-        self.counts["steps"] += 1
         no_reading = reading is None
         raw = np.full(space.ndim, np.nan) if no_reading else check_stick(space, reading)
         invalid = (not no_reading) and not math.isfinite(float(raw.sum()))
-        clamped = False
-        new_input = rate_limited = stale = False
-        if no_reading:
-            self.counts["no_reading"] += 1
-        elif invalid:
-            self.counts["invalid"] += 1
-        else:
+        valid = not (no_reading or invalid)
+        traj = self.trajectory
+        try:
+            now = traj.state_at(t)  # the anchor at t; raises if t is too far to evaluate
+        except ValueError as exc:
+            raise ValueError(f"time t={t!r} s: the reference cannot be evaluated ({exc})") from None
+
+        # 2. Decide on local copies.
+        stick, deferred, last_valid = self._stick, self._deferred, self._last_valid_time
+        last_accepted, last_accept_time = self._last_accepted, self._last_accept_time
+        index, stopped = self.index, self._stopped
+        clamped = new_input = rate_limited = switched = False
+        if valid:
             clipped = raw.clip(-1.0, 1.0)
             clamped = bool((clipped != raw).any())
-            self.counts["clamped"] += int(clamped)
-            self._last_valid_time = t
-            changed = (
-                self._last_accepted is None
-                or self._stopped
-                or float(np.abs(clipped - self._last_accepted).max()) > cfg.change_threshold
-            )
-            if changed:
-                self._stick = clipped
-                self._deferred = True
-        if self._deferred:
-            if t - self._last_accept_time >= 1.0 / cfg.input_rate_hz - 1e-9:
-                new_input, self._deferred = True, False
-                self._last_accepted = self._stick.copy()
-                self._last_accept_time = t
-                self.counts["inputs"] += 1
-            elif not no_reading and not invalid:
+            last_valid = t
+            if (
+                last_accepted is None
+                or stopped
+                or float(np.abs(clipped - last_accepted).max()) > cfg.change_threshold
+            ):
+                stick, deferred = clipped, True
+        tol = time_tolerance(t)
+        if deferred:
+            if t - last_accept_time >= 1.0 / cfg.input_rate_hz - tol:
+                new_input, deferred = True, False
+                last_accepted, last_accept_time = stick.copy(), t
+            elif valid:
                 rate_limited = True
-                self.counts["rate_limited"] += 1
-
-        switched = False
+        stale = t - last_valid > cfg.stale_timeout_s + tol
         selection = None
-        if t - self._last_valid_time > cfg.stale_timeout_s:
-            stale = True
-            self.counts["stale"] += 1
-            if not self._stopped:
-                self.trajectory.switch(t, self.library.stop_command, STOP_INDEX)
-                self.index, self._stopped, switched = STOP_INDEX, True, True
-        elif self._stick is not None and (new_input or not self._stopped):
-            context = PolicyContext(
-                self.library, lambda: self.trajectory.state_at(t), self.index, vehicle
-            )
-            selection = self.policy.select(t, self._stick, new_input, context)
-            if selection is not None and selection.index != self.index:
+        if stale:
+            if not stopped:
+                traj.switch(t, self.library.stop_command, STOP_INDEX)  # atomic
+                index, stopped, switched = STOP_INDEX, True, True
+        elif stick is not None and (new_input or not stopped):
+            context = PolicyContext(self.library, now, self.index, vehicle)
+            selection = self.policy.select(t, stick, new_input, context)
+            if selection is not None and selection.index != index:
                 command = self.library.commands(selection.index)[0]
-                self.trajectory.switch(t, command, selection.index)
-                self.index, switched = selection.index, True
+                traj.switch(t, command, selection.index)  # atomic
+                index, switched = int(selection.index), True
             if new_input:
-                self._stopped = False
+                stopped = False
 
-        action = space.values(self.index)[0] if self.index >= 0 else np.full(space.ndim, np.nan)
+        # 3. Commit.
+        self._last_t = t
+        self._stick, self._deferred, self._last_valid_time = stick, deferred, last_valid
+        self._last_accepted, self._last_accept_time = last_accepted, last_accept_time
+        self.index, self._stopped = index, stopped
+        counts = self.counts
+        counts["steps"] += 1
+        counts["no_reading"] += int(no_reading)
+        counts["invalid"] += int(invalid)
+        counts["clamped"] += int(clamped)
+        counts["inputs"] += int(new_input)
+        counts["rate_limited"] += int(rate_limited)
+        counts["stale"] += int(stale)
+        if cfg.history_s is not None:
+            traj.forget_before(t - cfg.history_s)
+
+        action = space.values(index)[0] if index >= 0 else np.full(space.ndim, np.nan)
         record = StepRecord(
-            t=float(t),
+            t=t,
             raw=raw,
-            stick=self._stick.copy() if self._stick is not None else np.full(space.ndim, np.nan),
+            stick=stick.copy() if stick is not None else np.full(space.ndim, np.nan),
             new_input=new_input,
             no_reading=no_reading,
             invalid=invalid,
@@ -222,7 +339,7 @@ class TeleopLoop:
             rate_limited=rate_limited,
             stale=stale,
             switched=switched,
-            index=self.index,
+            index=index,
             action=action,
             n_candidates=selection.n_candidates if selection is not None else 0,
             candidates=(
@@ -233,10 +350,14 @@ class TeleopLoop:
         self.records.append(record)
         return record
 
-    def log(self) -> dict[str, np.ndarray]:
-        """The records as arrays: ``t`` (T,), ``raw``/``stick``/``action`` (T, q), flags (T,),
-        ``index`` (T,), ``n_candidates`` (T,)."""
-        recs = self.records
+    def log(self, records: Iterable[StepRecord] | None = None) -> dict[str, np.ndarray]:
+        """Records as arrays: ``t`` (T,), ``raw``/``stick``/``action`` (T, q), flags (T,),
+        ``index`` (T,), ``n_candidates`` (T,).
+
+        ``records`` defaults to :attr:`records` (the latest ``max_records`` steps: T is
+        less than ``counts["steps"]`` once older records were dropped).
+        """
+        recs = list(self.records if records is None else records)
         q = self.library.space.ndim
         out = {
             "t": np.array([r.t for r in recs]),

@@ -11,11 +11,17 @@ from collections.abc import Sequence
 import numpy as np
 
 from mpteleop.actions import ActionSpace
+from mpteleop.validators import real_array
 
 
 def check_stick(space: ActionSpace, stick) -> np.ndarray:
-    """Validate a stick reading: shape (q,) → float array; ValueError otherwise."""
-    arr = np.asarray(stick, dtype=float)
+    """Validate a stick reading: shape (q,) of real numbers → a new float array.
+
+    A scalar is accepted for a one-axis space. Raises ``ValueError`` for another shape and
+    for values that are not real numbers (bool, complex, strings, objects); NaN and
+    infinity pass (the loop counts them as invalid readings).
+    """
+    arr = real_array("stick reading", stick)
     if arr.shape == () and space.ndim == 1:
         arr = arr.reshape(1)
     if arr.shape != (space.ndim,):

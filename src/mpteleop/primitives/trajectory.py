@@ -1,4 +1,9 @@
-"""The executed trajectory: primitives concatenated at switch times (Fig. 3c)."""
+"""The executed trajectory: primitives concatenated at switch times (Fig. 3c).
+
+Memory: every switch adds a :class:`Segment`. A long-running driver bounds the list with
+:meth:`Trajectory.forget_before`, which drops the segments that end before a given time;
+evaluating the trajectory before the earliest kept segment then raises ``ValueError``.
+"""
 
 from __future__ import annotations
 
@@ -36,6 +41,8 @@ class Trajectory:
             raise ValueError(f"transition_time must be > 0 s, got {transition_time}")
         self.tau = float(transition_time)
         self.segments: list[Segment] = [Segment(start, -2)]
+        #: Number of segments dropped by :meth:`forget_before`.
+        self.n_forgotten = 0
 
     @property
     def state(self) -> MotionState:
@@ -54,6 +61,26 @@ class Trajectory:
         self.segments.append(Segment(new, int(index)))
         return new
 
+    @property
+    def start_time(self) -> float:
+        """Earliest time the trajectory can still be evaluated at, s."""
+        return self.segments[0].state.t
+
+    def forget_before(self, t: float) -> int:
+        """Drop the segments that end at or before ``t`` (s); return how many went.
+
+        The segment executing at ``t`` and every later one are kept, so evaluation at any
+        time ``>= t`` is unchanged, bit for bit. The latest segment is never dropped.
+        """
+        k = 0
+        segs = self.segments
+        while k + 1 < len(segs) and segs[k + 1].state.t <= t:
+            k += 1
+        if k:
+            del segs[:k]
+            self.n_forgotten += k
+        return k
+
     def flat_output(self, t: float) -> dict[str, np.ndarray]:
         """Flat-output reference at one time ``t`` (s), shapes (3,) and scalars."""
         seg = self._segment_for(t)
@@ -68,7 +95,7 @@ class Trajectory:
         starts = np.array([s.state.t for s in self.segments])
         which = np.searchsorted(starts, times, side="right") - 1
         if np.any(which < 0):
-            raise ValueError("cannot sample before the start of the trajectory")
+            raise ValueError(self._before_message(float(times[0])))
         parts: dict[str, list[np.ndarray]] = {}
         for j in np.unique(which):
             st = self.segments[j].state
@@ -81,4 +108,12 @@ class Trajectory:
         for seg in reversed(self.segments):
             if seg.state.t <= t:
                 return seg
-        raise ValueError(f"t={t} s precedes the start of the trajectory")
+        raise ValueError(self._before_message(t))
+
+    def _before_message(self, t: float) -> str:
+        if self.n_forgotten:
+            return (
+                f"t={t} s precedes the earliest kept segment at {self.start_time} s "
+                f"({self.n_forgotten} earlier segments were dropped by forget_before)"
+            )
+        return f"t={t} s precedes the start of the trajectory at {self.start_time} s"

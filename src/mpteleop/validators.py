@@ -1,0 +1,144 @@
+"""Input validation shared by the whole package: command-line argument types and value checks.
+
+Two families, one rule: a bad value is refused with a message that names the argument
+and shows what was given.
+
+* **Argument types** (``positive_int``, ``seed``, ``finite_float``, ``positive_float``,
+  ``names``) are ``type=`` callables for :mod:`argparse`: they raise
+  :class:`argparse.ArgumentTypeError`, which ``argparse`` turns into a usage error (exit
+  status 2) naming the option.
+* **Value checks** (``real_scalar``, ``real_array``) are for library entry points: they
+  raise :class:`ValueError`. Only real numbers pass: ``bool``, complex numbers, strings and
+  other objects are refused even where NumPy would silently convert them (NumPy turns
+  ``"0.5"`` into ``0.5`` and drops the imaginary part of a complex array).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import numbers
+
+import numpy as np
+
+__all__ = [
+    "finite_float",
+    "names",
+    "nonnegative_float",
+    "positive_float",
+    "positive_int",
+    "real_array",
+    "real_scalar",
+    "seed",
+]
+
+#: dtype kinds accepted as real numbers: signed and unsigned integers, floats.
+_REAL_KINDS = "iuf"
+
+
+# ---------------------------------------------------------------- argparse types
+def _int(text: str) -> int:
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer, got {text!r}") from None
+
+
+def _float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"must be finite, got {text!r}")
+    return value
+
+
+def positive_int(text: str) -> int:
+    """An integer ``>= 1`` (e.g. a count)."""
+    value = _int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
+    return value
+
+
+def seed(text: str) -> int:
+    """A seed: an integer ``>= 0`` (NumPy's ``default_rng`` refuses negative seeds)."""
+    value = _int(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {value}")
+    return value
+
+
+def finite_float(text: str) -> float:
+    """A finite number (``nan`` and ``inf`` are refused)."""
+    return _float(text)
+
+
+def nonnegative_float(text: str) -> float:
+    """A finite number ``>= 0``."""
+    value = _float(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {text!r}")
+    return value
+
+
+def positive_float(text: str) -> float:
+    """A finite number ``> 0``."""
+    value = _float(text)
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"must be > 0, got {text!r}")
+    return value
+
+
+def names(text: str) -> list[str]:
+    """A comma-separated list of names (blanks dropped); at least one name."""
+    out = [t.strip() for t in text.split(",") if t.strip()]
+    if not out:
+        raise argparse.ArgumentTypeError(f"must name at least one item, got {text!r}")
+    return out
+
+
+# ---------------------------------------------------------------- value checks
+def real_scalar(name: str, value, *, finite: bool = True) -> float:
+    """``value`` as a float if it is one real number; ``ValueError`` otherwise.
+
+    Parameters
+    ----------
+    name : str
+        Used in the message.
+    value : int, float, NumPy real scalar or 0-d real array
+        ``bool``, complex, strings and other objects are refused.
+    finite : bool, default=True
+        Also refuse NaN and infinity.
+    """
+    if isinstance(value, (bool, np.bool_)):
+        raise ValueError(f"{name} must be a real number, got {value!r}")  # noqa: TRY004
+    if (
+        isinstance(value, numbers.Real)
+        or isinstance(value, np.ndarray)
+        and value.ndim == 0
+        and value.dtype.kind in _REAL_KINDS
+    ):
+        f = float(value)
+    else:
+        raise ValueError(f"{name} must be a real number, got {value!r}")
+    if finite and not math.isfinite(f):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    return f
+
+
+def real_array(name: str, value) -> np.ndarray:
+    """A new float64 array of ``value`` if every element is a real number.
+
+    NaN and infinity pass (callers decide what they mean); ``bool``, complex, strings and
+    objects are refused with ``ValueError``. The result never shares memory with
+    ``value``.
+    """
+    try:
+        arr = np.asarray(value)
+    except (TypeError, ValueError) as exc:  # ragged nesting
+        raise ValueError(f"{name} must be an array of real numbers ({exc})") from None
+    if arr.dtype.kind not in _REAL_KINDS:
+        raise ValueError(f"{name} must hold real numbers, got dtype {arr.dtype} ({value!r:.60})")
+    return np.array(arr, dtype=np.float64)
