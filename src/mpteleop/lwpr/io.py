@@ -24,19 +24,36 @@ key                        contents
                            with n the number of fields (layout in ``_kernels.py``)
 =========================  ================================================================
 
+``checksum``               SHA-256 of every other entry (name, dtype, shape and bytes), as
+                           ``"sha256:<hex>"``; optional (files without it load after the
+                           checks below)
+=========================  ================================================================
+
 All numbers are stored in binary (float64), and JSON floats use Python's shortest
 round-trip representation, so a saved and re-loaded model predicts and continues to learn
 bit for bit like the original.
+
+Loading validates the whole file before building the model and raises ``ValueError``
+naming the file and the field for anything wrong: not a readable ``.npz`` archive
+(truncated, another format, pickled objects), another format or version, missing or
+unknown entries, malformed parameters, and for every array its dtype, shape (consistent
+with ``n_features_in`` and the number of fields), finiteness and the invariants training
+maintains (1 ≤ projections ≤ d, non-negative counts, variances and weights, forgetting
+factors in [0, 1], positive learning rates, symmetric metrics ``D = MᵀM``, trust flags 0 or
+1). A checksum mismatch means the file was changed after it was written. A file that
+cannot be opened at all (missing, a folder, no permission) raises ``OSError``.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 
 import numpy as np
 
-from .model import LWPR, _SubModel
+from . import _kernels as K
+from .model import _PARAM_NAMES, LWPR, _SubModel
 
 FORMAT = "mpteleop.lwpr"
 VERSION = 1
@@ -77,38 +94,219 @@ def save(model: LWPR, path: str | os.PathLike) -> None:
             for name in _SubModel.ARRAYS:
                 arrays[f"sub{o}.{name}"] = getattr(sub, name)[: sub.nrf]
             arrays[f"sub{o}.counters"] = sub.counters
+    arrays["checksum"] = np.array(_checksum(arrays))
     with open(path, "wb") as fh:
         np.savez(fh, **arrays)
 
 
+def _checksum(arrays: dict[str, np.ndarray]) -> str:
+    h = hashlib.sha256()
+    for key in sorted(k for k in arrays if k != "checksum"):
+        a = np.ascontiguousarray(arrays[key])
+        h.update(f"{key}\0{a.dtype.str}\0{a.shape}\0".encode())
+        h.update(a.tobytes())
+    return "sha256:" + h.hexdigest()
+
+
 def load(path: str | os.PathLike) -> LWPR:
-    """Read a model written by :func:`save`; raises ``ValueError`` for other files."""
-    with np.load(path, allow_pickle=False) as z:
-        if "format" not in z.files or str(z["format"]) != FORMAT:
-            raise ValueError(f"{path!s} is not an mpteleop.lwpr model file")
-        version = int(z["version"])
+    """Read a model written by :func:`save`.
+
+    Raises
+    ------
+    ValueError
+        If the file is not a valid model file (see the module docstring); the message
+        names the file and the field.
+    OSError
+        If the file cannot be opened.
+    """
+    arrays = _read_arrays(path)
+    return _Reader(str(path), arrays).model()
+
+
+def _read_arrays(path) -> dict[str, np.ndarray]:
+    with open(path, "rb") as fh:  # OSError (missing file, folder, permission) propagates
+        try:
+            z = np.load(fh, allow_pickle=False)
+            if not isinstance(z, np.lib.npyio.NpzFile):
+                raise ValueError("a single .npy array, not an .npz archive")  # noqa: TRY004
+            with z:
+                return {k: z[k] for k in z.files}
+        except Exception as exc:  # noqa: BLE001 - any failure to parse untrusted bytes
+            raise ValueError(
+                f"{path!s}: not a readable mpteleop.lwpr model file ({type(exc).__name__}: {exc})"
+            ) from None
+
+
+class _Reader:
+    """Checks of one file's arrays; every error names the file and the field."""
+
+    def __init__(self, path: str, arrays: dict[str, np.ndarray]) -> None:
+        self.path = path
+        self.z = arrays
+
+    def fail(self, field: str, what: str):
+        raise ValueError(f"{self.path}: field {field!r}: {what}")
+
+    def get(self, key: str) -> np.ndarray:
+        if key not in self.z:
+            self.fail(key, "missing")
+        return self.z[key]
+
+    def scalar(self, key: str, kinds: str) -> np.ndarray:
+        a = self.get(key)
+        if a.shape != () or a.dtype.kind not in kinds:
+            self.fail(
+                key, f"expected a scalar of kind {kinds!r}, got dtype {a.dtype} shape {a.shape}"
+            )
+        return a
+
+    def integer(self, key: str, lo: int) -> int:
+        v = int(self.scalar(key, "iu"))
+        if v < lo:
+            self.fail(key, f"must be >= {lo}, got {v}")
+        return v
+
+    def array(self, key: str, shape: tuple, kind: str) -> np.ndarray:
+        a = self.get(key)
+        if a.dtype.kind != kind or (kind == "f" and a.dtype != np.float64):
+            want = "float64" if kind == "f" else "integers"
+            self.fail(key, f"expected {want}, got dtype {a.dtype}")
+        if a.shape != shape:
+            self.fail(key, f"expected shape {shape}, got {a.shape}")
+        if kind == "f" and not np.all(np.isfinite(a)):
+            self.fail(key, "contains NaN or infinity")
+        return a
+
+    def check(self, ok, key: str, what: str) -> None:
+        if not np.all(ok):
+            self.fail(key, what)
+
+    def model(self) -> LWPR:
+        z = self.z
+        fmt = z.get("format")
+        if fmt is None or fmt.shape != () or fmt.dtype.kind != "U" or str(fmt) != FORMAT:
+            raise ValueError(
+                f"{self.path} is not an mpteleop.lwpr model file (field 'format' is "
+                f"{'missing' if fmt is None else 'not ' + repr(FORMAT)})"
+            )
+        version = int(self.scalar("version", "iu"))
         if version != VERSION:
-            raise ValueError(f"unsupported mpteleop.lwpr file version {version}")
-        params = json.loads(str(z["params"]))
+            self.fail("version", f"unsupported mpteleop.lwpr file version {version}")
+        if "checksum" in z:
+            stored = self.scalar("checksum", "U")
+            if str(stored) != _checksum(z):
+                self.fail(
+                    "checksum",
+                    "does not match the contents: the file was damaged or "
+                    "modified after it was written",
+                )
+        params = self.params()
+        try:
+            model = LWPR(**params)
+        except TypeError as exc:
+            self.fail("params", str(exc))
+        fitted = bool(self.scalar("fitted", "b"))
+        expected = {"format", "version", "params", "fitted", "checksum"}
+        expected |= {f"param.{n}" for n in params}
+        if fitted:
+            expected |= self.fitted_state(model)
+        unknown = sorted(set(z) - expected)
+        if unknown:
+            self.fail(unknown[0], f"unexpected entries {unknown}")
+        return model
+
+    def params(self) -> dict:
+        text = self.scalar("params", "U")
+        try:
+            params = json.loads(str(text))
+        except ValueError as exc:
+            self.fail("params", f"not valid JSON ({exc})")
+        if not isinstance(params, dict):
+            self.fail("params", "expected a JSON object")
+        unknown = sorted(set(params) - set(_PARAM_NAMES))
+        if unknown:
+            self.fail("params", f"unknown parameters {unknown}")
         for name, v in params.items():
-            if isinstance(v, dict) and "__array__" in v:
-                params[name] = z[v["__array__"]].copy()
-        model = LWPR(**params)
-        if bool(z["fitted"]):
-            d = int(z["n_features_in"])
-            n_out = int(z["n_outputs"])
-            subs = []
-            for o in range(n_out):
-                nrf = z[f"sub{o}.nreg"].shape[0]
-                sub = _SubModel(d, capacity=max(16, nrf))
-                for name in _SubModel.ARRAYS:
-                    getattr(sub, name)[:nrf] = z[f"sub{o}.{name}"]
-                sub.nrf = nrf
-                sub.counters = z[f"sub{o}.counters"].astype(np.int64).copy()
-                subs.append(sub)
-            model._subs = subs
-            model._stats = z["stats"].astype(np.float64).copy()
-            model._single_output = bool(z["single_output"])
-            model.n_outputs_ = n_out
-            model.n_features_in_ = d
-    return model
+            if isinstance(v, dict):
+                key = v.get("__array__")
+                if set(v) != {"__array__"} or key != f"param.{name}":
+                    self.fail("params", f"{name}: malformed array reference {v!r}")
+                a = self.get(key)
+                if a.dtype != np.float64:
+                    self.fail(key, f"expected float64, got dtype {a.dtype}")
+                params[name] = a.copy()
+            elif isinstance(v, list):
+                self.fail("params", f"{name}: arrays must be stored as param.{name}")
+        return params
+
+    def fitted_state(self, model: LWPR) -> set[str]:
+        """Check and install the fitted state; return the keys it used."""
+        d = self.integer("n_features_in", 1)
+        n_out = self.integer("n_outputs", 1)
+        single = bool(self.scalar("single_output", "b"))
+        if single and n_out != 1:
+            self.fail("single_output", f"true, but n_outputs is {n_out}")
+        try:
+            model._validate_params(d, n_out)
+        except ValueError as exc:
+            self.fail("params", str(exc))
+        stats = self.array("stats", (2 * d + 1,), "f")
+        self.check(stats[d:] >= 0, "stats", "variances and the sample count must be >= 0")
+        used = {"n_features_in", "n_outputs", "single_output", "stats"}
+        subs = [self.sub_model(o, d) for o in range(n_out)]
+        for o in range(n_out):
+            used |= {f"sub{o}.{name}" for name in (*_SubModel.ARRAYS, "counters")}
+        model._subs = subs
+        model._stats = stats.astype(np.float64).copy()
+        model._single_output = single
+        model.n_outputs_ = n_out
+        model.n_features_in_ = d
+        return used
+
+    def sub_model(self, o: int, d: int) -> _SubModel:
+        key = f"sub{o}.nreg"
+        nreg = self.get(key)
+        if nreg.ndim != 1:
+            self.fail(key, f"expected a 1-D array, got shape {nreg.shape}")
+        n = nreg.shape[0]
+        nreg = self.array(key, (n,), "i")
+        self.check((nreg >= 1) & (nreg <= d), key, f"projections must be within 1..{d}")
+        shapes = {
+            "mats": (n, K.N_MATS, d, d),
+            "proj": (n, K.N_PROJ, d, d),
+            "pvec": (n, K.N_PVEC, d),
+            "xvec": (n, K.N_XVEC, d),
+            "scal": (n, K.N_SCAL),
+        }
+        a = {name: self.array(f"sub{o}.{name}", shape, "f") for name, shape in shapes.items()}
+        counters = self.array(f"sub{o}.counters", (2,), "i")
+        self.check(counters >= 0, f"sub{o}.counters", "must be >= 0")
+        p = f"sub{o}."
+        mats, pvec, scal = a["mats"], a["pvec"], a["scal"]
+        D, M = mats[:, K.M_D], mats[:, K.M_M]
+        self.check(D == np.swapaxes(D, 1, 2), p + "mats", "distance metrics D must be symmetric")
+        self.check(np.tril(M, -1) == 0, p + "mats", "Cholesky factors M must be upper triangular")
+        MtM = np.swapaxes(M, 1, 2) @ M
+        self.check(np.abs(MtM - D) <= 1e-8 * (1.0 + np.abs(D)), p + "mats", "D must equal MᵀM")
+        self.check(mats[:, K.M_ALPHA] > 0, p + "mats", "learning rates alpha must be > 0")
+        for idx, label in (
+            (K.V_SSS2, "projection variances"),
+            (K.V_SUMW, "weight sums"),
+            (K.V_SECV, "cross-validation errors"),
+            (K.V_NDATA, "sample counts"),
+        ):
+            self.check(pvec[:, idx] >= 0, p + "pvec", f"{label} must be >= 0")
+        lam = pvec[:, K.V_LAM]
+        self.check((lam >= 0) & (lam <= 1), p + "pvec", "forgetting factors must be in [0, 1]")
+        self.check(a["xvec"][:, K.X_VAR] >= 0, p + "xvec", "input variances must be >= 0")
+        for idx, label in ((K.S_SUME2, "error sums"), (K.S_SSP, "SSp")):
+            self.check(scal[:, idx] >= 0, p + "scal", f"{label} must be >= 0")
+        trust = scal[:, K.S_TRUST]
+        self.check((trust == 0) | (trust == 1), p + "scal", "trust flags must be 0 or 1")
+        sub = _SubModel(d, capacity=max(16, n))
+        for name in _SubModel.ARRAYS:
+            src = nreg if name == "nreg" else a[name]
+            getattr(sub, name)[:n] = src
+        sub.nrf = n
+        sub.counters = counters.astype(np.int64).copy()
+        return sub

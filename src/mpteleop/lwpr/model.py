@@ -121,14 +121,23 @@ def _real(name, v, lo=None, hi=None, lo_open=False, hi_open=False) -> float:
     return f
 
 
+def _real_array(name: str, v, what: str) -> np.ndarray:
+    """``v`` as a float array if it holds real numbers only (no strings, bools, complex
+    numbers or objects, which ``np.asarray(v, dtype=float)`` would convert or truncate)."""
+    try:
+        raw = np.asarray(v)
+    except (TypeError, ValueError):
+        raw = None
+    if raw is None or raw.dtype.kind not in "iuf":
+        raise ValueError(f"{name} must be {what}, got {v!r}")
+    return raw.astype(np.float64, copy=False)
+
+
 def _as_matrix_param(name: str, v, d: int, allow_vector: bool) -> np.ndarray:
     """Scalar → scalar·I (init_D) or filled matrix (init_alpha); vector → diagonal."""
     if _is_bool(v):
         raise ValueError(f"{name} must be a number or an array, got {v!r}")
-    try:
-        a = np.asarray(v, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a number or an array of numbers, got {v!r}") from None
+    a = _real_array(name, v, "a number or an array of numbers")
     if not np.all(np.isfinite(a)):
         raise ValueError(f"{name} must be finite")
     if a.ndim == 0:
@@ -152,10 +161,7 @@ def _as_matrix_param(name: str, v, d: int, allow_vector: bool) -> np.ndarray:
 def _vector_param(name: str, v, n: int, what: str) -> np.ndarray:
     if _is_bool(v):
         raise ValueError(f"{name} must be a positive number or vector, got {v!r}")
-    try:
-        a = np.asarray(v, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a positive number or vector, got {v!r}") from None
+    a = _real_array(name, v, "a positive number or vector")
     if a.ndim == 0:
         a = np.full(n, float(a))
     elif a.ndim != 1 or a.shape[0] != n:
@@ -494,10 +500,7 @@ class LWPR:
 
         Values are checked for NaN/inf by the (compiled) callers.
         """
-        try:
-            A = np.asarray(X, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise ValueError(f"{what} must be a numeric array") from None
+        A = _real_array(what, X, "a numeric array")
         single = A.ndim == 1
         if single:
             A = A.reshape(1, -1)
@@ -543,10 +546,7 @@ class LWPR:
         d = self.n_features_in_ if fitted else None
         Xa, single = self._check_X(X, d)
         n, d = Xa.shape
-        try:
-            Y = np.asarray(y, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise ValueError("y must be a numeric array") from None
+        Y = _real_array("y", y, "a numeric array")
         if single:
             if Y.ndim > 1:
                 raise ValueError(
