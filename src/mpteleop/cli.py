@@ -1,23 +1,43 @@
-"""The ``mpteleop`` command line: thin wrappers over the library."""
+"""The ``mpteleop`` command line: thin wrappers over the library.
+
+Errors never show a traceback unless ``mpteleop --debug ...`` is given. Exit status:
+
+====  =====================================================================================
+0     success
+1     failure: a file could not be read or written, an input file is damaged or of another
+      kind, a study had failed trials, or an internal error (``--debug`` shows where)
+2     usage: unknown command or option, an invalid option value, name or config file
+      (``argparse`` and :class:`~mpteleop.validators.UsageError`,
+      :class:`~mpteleop.study.config.StudyConfigError`)
+130   interrupted (Ctrl-C); an interrupted study resumes when run again
+====  =====================================================================================
+"""
 
 from __future__ import annotations
 
 import argparse
 import sys
+import traceback
+import warnings
 from pathlib import Path
 
+from mpteleop.validators import (
+    UsageError,
+    finite_float,
+    names,
+    nonnegative_float,
+    nonnegative_int,
+    positive_int,
+    seed,
+)
 
-def _positive_int(text: str) -> int:
-    value = int(text)
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
-    return value
+EXIT_OK, EXIT_FAILURE, EXIT_USAGE, EXIT_INTERRUPT = 0, 1, 2, 130
 
 
 def _cmd_primitives(args: argparse.Namespace) -> int:
     from mpteleop.figures.primitives import draw_primitives_figure
 
-    out = draw_primitives_figure(Path(args.out), n=args.n, steps=args.steps, seed=args.seed)
+    out = draw_primitives_figure(args.out, n=args.n, steps=args.steps, seed=args.seed)
     print(f"wrote {out}")
     return 0
 
@@ -29,23 +49,21 @@ def _cmd_probe(args: argparse.Namespace) -> int:
     from mpteleop.intent import IntentConfig, table3_lwpr
     from mpteleop.probe import ProbeConfig, format_probe, run_probe
 
-    overrides = {}
-    for item in args.set or []:
-        key, _, value = item.partition("=")
-        if key not in IntentConfig.field_names() or key in ("lwpr", "bases"):
-            raise ValueError(f"--set: unknown or unsupported intent parameter {key!r}")
-        overrides[key] = (
-            None if value == "None" else type(getattr(IntentConfig(), key) or 0.0)(value)
-        )
+    overrides = dict(_intent_override(item) for item in args.set or [])
     lwpr = {
         "library": {},
         "table3": table3_lwpr(1.0),
         "table3-noprune": {**table3_lwpr(1.0), "w_prune": 1.0},
         "table3-noprune-lowpenalty": {**table3_lwpr(1.0), "w_prune": 1.0, "penalty": 1e-6},
     }[args.lwpr]
-    bases = tuple(args.bases.split(",")) if args.bases else IntentConfig().bases
-    intent = replace(IntentConfig(), lwpr=lwpr, bases=bases, **overrides)
-    cfg = ProbeConfig(seed=args.seed, noise=args.noise, omega=args.omega)
+    bases = tuple(args.bases) if args.bases else IntentConfig().bases
+    try:
+        intent = replace(IntentConfig(), lwpr=lwpr, bases=bases, **overrides)
+        cfg = ProbeConfig(seed=args.seed, noise=args.noise, omega=args.omega)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    if args.record is not None:
+        args.record = _record_path(args.record)
     result = run_probe(cfg, intent, record=args.record)
     if args.json:
         print(json.dumps(result))
@@ -54,15 +72,50 @@ def _cmd_probe(args: argparse.Namespace) -> int:
     return 0
 
 
+def _intent_override(item: str) -> tuple[str, object]:
+    """``NAME=VALUE`` of ``--set`` → (name, value typed like the IntentConfig field)."""
+    from dataclasses import fields
+
+    from mpteleop.intent import IntentConfig
+
+    key, sep, value = item.partition("=")
+    kinds = {f.name: str(f.type) for f in fields(IntentConfig)}
+    if not sep or key not in kinds or key in ("lwpr", "bases"):
+        raise UsageError(
+            f"--set {item!r}: expected NAME=VALUE with NAME an IntentConfig parameter "
+            f"(not lwpr or bases; use --lwpr and --bases): "
+            f"{', '.join(k for k in kinds if k not in ('lwpr', 'bases'))}"
+        )
+    kind = kinds[key]
+    if value == "None" and "None" in kind:
+        return key, None
+    try:
+        if kind.startswith("int"):
+            return key, int(value)
+        if kind.startswith("float"):
+            return key, finite_float(value)
+    except (ValueError, argparse.ArgumentTypeError) as exc:
+        raise UsageError(f"--set {key}={value!r}: expected {kind} ({exc})") from None
+    return key, value
+
+
+def _record_path(text: str) -> str:
+    if not text.endswith(".npz") or Path(text).is_dir():
+        raise UsageError(f"--record {text!r}: expected a file name ending in .npz")
+    return text
+
+
 def _cmd_plot(args: argparse.Namespace) -> int:
     from mpteleop.figures.belief import draw_belief, draw_subsample
     from mpteleop.recording import load_run
+    from mpteleop.validators import figure_path
 
+    figure_path(args.out, args.what)  # a bad --out is a usage error, found before reading
     run = load_run(args.run)
     if args.what == "belief":
-        out = draw_belief(run, args.times, Path(args.out), dim=args.dim)
+        out = draw_belief(run, args.times, args.out, dim=args.dim)
     else:
-        out = draw_subsample(run, Path(args.out))
+        out = draw_subsample(run, args.out)
     print(f"wrote {out}")
     return 0
 
@@ -72,6 +125,12 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="mpteleop",
         description="Assistive teleoperation through motion primitives and intent inference.",
+        epilog="Exit status: 0 success, 1 failure, 2 usage error, 130 interrupted.",
+    )
+    parser.add_argument(
+        "--debug",
+        action="store_true",
+        help="show the Python traceback of an error (put it before the command)",
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
 
@@ -81,20 +140,24 @@ def build_parser() -> argparse.ArgumentParser:
         description="Draw a ground and an air forward-arc library and a trajectory "
         "concatenated from selected primitives to a PNG.",
     )
-    p.add_argument("--out", default="mpteleop-out/primitives.png", help="output PNG path")
+    p.add_argument(
+        "--out",
+        default="mpteleop-out/primitives.png",
+        help="output .png file, or a folder (then FOLDER/primitives.png)",
+    )
     p.add_argument(
         "--n",
-        type=_positive_int,
+        type=positive_int,
         default=21,
         help="grid values per axis to draw (Table 4 uses 101; 21 is readable)",
     )
     p.add_argument(
         "--steps",
-        type=_positive_int,
+        type=positive_int,
         default=4,
         help="number of inputs in the concatenated trajectory (panel c)",
     )
-    p.add_argument("--seed", type=int, default=0, help="seed of the random stick sequence")
+    p.add_argument("--seed", type=seed, default=0, help="seed of the random stick sequence (>= 0)")
     p.set_defaults(func=_cmd_primitives)
 
     p = sub.add_parser(
@@ -106,14 +169,21 @@ def build_parser() -> argparse.ArgumentParser:
         "per-step timing.",
     )
     p.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
-    p.add_argument("--seed", type=int, default=0, help="seed of the scripted streams and policy")
+    p.add_argument(
+        "--seed", type=seed, default=0, help="seed of the scripted streams and policy (>= 0)"
+    )
     p.add_argument(
         "--noise",
-        type=float,
+        type=nonnegative_float,
         default=0.15,
         help="stick noise σ of the constant stream, stick units",
     )
-    p.add_argument("--omega", type=float, default=0.9, help="constant intent ω*, rad/s")
+    p.add_argument(
+        "--omega",
+        type=finite_float,
+        default=0.9,
+        help="constant intent ω*, rad/s (beyond the library's range the stick saturates)",
+    )
     p.add_argument(
         "--set",
         action="append",
@@ -130,6 +200,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--bases",
+        type=names,
         default=None,
         help="comma-separated bases, e.g. smoothness,orthogonality (the paper's "
         "hindsight bases) or action (default: time,distance,action where they apply)",
@@ -152,13 +223,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("run", help="run file (.npz) written by mpteleop.recording.save_run")
     p.add_argument(
         "--times",
-        type=float,
+        type=finite_float,
         nargs="+",
         default=[0.0, 0.5, 5.0],
         help="times (s) of the belief panels (nearest inputs are used)",
     )
-    p.add_argument("--dim", type=int, default=0, help="input dimension of the belief")
-    p.add_argument("--out", default="mpteleop-out/plot.png", help="output PNG path")
+    p.add_argument(
+        "--dim", type=nonnegative_int, default=0, help="input dimension of the belief (>= 0)"
+    )
+    p.add_argument(
+        "--out",
+        default="mpteleop-out/plot.png",
+        help="output .png file, or a folder (then FOLDER/belief.png or FOLDER/subsample.png)",
+    )
     p.set_defaults(func=_cmd_plot)
 
     from mpteleop.study.cli import add_study_parser
@@ -168,13 +245,48 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run the command line; return the exit status (see the module docstring).
+
+    ``argparse`` usage errors (and ``--help``) raise ``SystemExit`` as usual (status 2 and 0).
+    """
     parser = build_parser()
     args = parser.parse_args(argv)
-    try:
-        return int(args.func(args) or 0)
-    except (ValueError, OSError) as exc:
-        print(f"mpteleop: error: {exc}", file=sys.stderr)
-        return 2
+    with warnings.catch_warnings():
+        warnings.showwarning = _show_warning
+        try:
+            return int(args.func(args) or 0)
+        except KeyboardInterrupt:
+            _report(args, "interrupted")
+            return EXIT_INTERRUPT
+        except Exception as exc:  # noqa: BLE001 - the one top-level handler
+            return _fail(args, exc)
+
+
+def _fail(args: argparse.Namespace, exc: Exception) -> int:
+    from mpteleop.study.config import StudyConfigError
+
+    if isinstance(exc, (UsageError, StudyConfigError)):
+        _report(args, f"error: {exc}")
+        return EXIT_USAGE
+    if isinstance(exc, (ValueError, OSError)):
+        _report(args, f"error: {exc}")
+        return EXIT_FAILURE
+    _report(
+        args,
+        f"internal error: {type(exc).__name__}: {exc}"
+        + ("" if args.debug else " (run `mpteleop --debug ...` for the traceback)"),
+    )
+    return EXIT_FAILURE
+
+
+def _report(args: argparse.Namespace, message: str) -> None:
+    if args.debug:
+        traceback.print_exc(file=sys.stderr)
+    print(f"mpteleop: {message}", file=sys.stderr)
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    print(f"mpteleop: warning: {message}", file=sys.stderr)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -100,7 +100,10 @@ def constant_stream(
         save_run(loop, record)
     centre = _step_index(lib, target)
     mass, distinct, var = [], [], []
-    for r in loop.records:
+    # The policy reports a belief at input events only: a stream that repeats one value
+    # (no noise, or an intent beyond the range that saturates the stick) has one event.
+    asked = [r for r in loop.records if "belief" in r.info]
+    for r in asked:
         w = r.info["belief"][0]
         mass.append(float(w[max(centre - 5, 0) : centre + 6].sum()))
         distinct.append(r.n_candidates)
@@ -111,8 +114,7 @@ def constant_stream(
     _, dloop, _ = _run(direct, sticks, cfg.seed)
     agree = np.mean([a.index == b.index for a, b in zip(loop.records, dloop.records)])
     timing = {
-        k: float(np.median([r.info["timing"][k] for r in loop.records]))
-        for k in loop.records[0].info["timing"]
+        k: float(np.median([r.info["timing"][k] for r in asked])) for k in asked[0].info["timing"]
     }
     return {
         "target_index": centre,
@@ -129,7 +131,8 @@ def constant_stream(
         "step_time_median_ms": float(np.median(times) * 1e3),
         "step_time_p99_ms": float(np.percentile(times, 99) * 1e3),
         "timing_median_ms": {k: v * 1e3 for k, v in timing.items()},
-        "n_rfs_last": int(loop.records[-1].info["n_rfs"][0]),
+        "n_rfs_last": int(asked[-1].info["n_rfs"][0]),
+        "n_input_events": len(asked),
     }
 
 

@@ -7,8 +7,9 @@ and shows what was given.
   ``names``) are ``type=`` callables for :mod:`argparse`: they raise
   :class:`argparse.ArgumentTypeError`, which ``argparse`` turns into a usage error (exit
   status 2) naming the option.
-* **Value checks** (``real_scalar``, ``real_array``) are for library entry points: they
-  raise :class:`ValueError`. Only real numbers pass: ``bool``, complex numbers, strings and
+* **Value checks** (``real_scalar``, ``real_array``, ``figure_path``) are for library
+  entry points: they raise :class:`ValueError` (``figure_path`` the subclass
+  :class:`UsageError`, which the command line reports as a usage error). Only real numbers pass: ``bool``, complex numbers, strings and
   other objects are refused even where NumPy would silently convert them (NumPy turns
   ``"0.5"`` into ``0.5`` and drops the imaginary part of a complex array).
 """
@@ -18,15 +19,21 @@ from __future__ import annotations
 import argparse
 import math
 import numbers
+import os
+from pathlib import Path
 
 import numpy as np
 
 __all__ = [
+    "UsageError",
+    "figure_path",
     "finite_float",
     "names",
     "nonnegative_float",
+    "nonnegative_int",
     "positive_float",
     "positive_int",
+    "read_npz",
     "real_array",
     "real_scalar",
     "seed",
@@ -34,6 +41,11 @@ __all__ = [
 
 #: dtype kinds accepted as real numbers: signed and unsigned integers, floats.
 _REAL_KINDS = "iuf"
+
+
+class UsageError(ValueError):
+    """What was asked for is invalid (an option value, a name, an output path); the command
+    line reports it with exit status 2, like ``argparse``'s own usage errors."""
 
 
 # ---------------------------------------------------------------- argparse types
@@ -64,6 +76,14 @@ def positive_int(text: str) -> int:
 
 def seed(text: str) -> int:
     """A seed: an integer ``>= 0`` (NumPy's ``default_rng`` refuses negative seeds)."""
+    value = _int(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {value}")
+    return value
+
+
+def nonnegative_int(text: str) -> int:
+    """An integer ``>= 0`` (e.g. an index)."""
     value = _int(text)
     if value < 0:
         raise argparse.ArgumentTypeError(f"must be >= 0, got {value}")
@@ -142,3 +162,67 @@ def real_array(name: str, value) -> np.ndarray:
     if arr.dtype.kind not in _REAL_KINDS:
         raise ValueError(f"{name} must hold real numbers, got dtype {arr.dtype} ({value!r:.60})")
     return np.array(arr, dtype=np.float64)
+
+
+def figure_path(out: str | os.PathLike, name: str) -> Path:
+    """Where a figure asked for as ``out`` is written.
+
+    Parameters
+    ----------
+    out : path
+        An existing folder, or a path ending with a separator (a folder, created): the
+        figure goes to ``out/<name>.png``. Otherwise a file name ending in ``.png``.
+    name : str
+        File stem used inside a folder.
+
+    Raises
+    ------
+    UsageError
+        For any other path (another suffix, or no suffix and no such folder), so a figure
+        is never written somewhere other than where it is reported.
+    """
+    text = os.fspath(out)
+    path = Path(text)
+    if path.is_dir() or text.endswith((os.sep, "/")):
+        return path / f"{name}.png"
+    if path.suffix.lower() != ".png":
+        raise UsageError(
+            f"figure output {text!r}: expected a .png file name or a folder (an existing "
+            "folder, or a path ending with '/')"
+        )
+    return path
+
+
+_ZIP_MAGIC = (b"PK\x03\x04", b"PK\x05\x06")  # a member, or an empty archive
+
+
+def read_npz(path: str | os.PathLike, what: str) -> dict[str, np.ndarray]:
+    """All arrays of the NumPy ``.npz`` archive at ``path`` (no pickled objects).
+
+    Parameters
+    ----------
+    path : path
+    what : str
+        What the file should be, for the message (e.g. ``"run file"``).
+
+    Raises
+    ------
+    ValueError
+        If the bytes are not a readable ``.npz`` archive (another format, truncated or
+        damaged, a single ``.npy`` array, object arrays); the message names the file.
+    OSError
+        If the file cannot be opened (missing, a folder, no permission).
+    """
+    with open(path, "rb") as fh:  # OSError propagates
+        head = fh.read(4)
+        if head not in _ZIP_MAGIC:
+            kind = "a single .npy array" if head.startswith(b"\x93NUM") else "not a zip archive"
+            raise ValueError(f"{os.fspath(path)}: not a readable {what} ({kind}; expected .npz)")
+        fh.seek(0)
+        try:
+            with np.load(fh, allow_pickle=False) as z:
+                return {k: z[k] for k in z.files}
+        except Exception as exc:  # noqa: BLE001 - any failure to parse untrusted bytes
+            raise ValueError(
+                f"{os.fspath(path)}: not a readable {what} ({type(exc).__name__}: {exc})"
+            ) from None

@@ -7,10 +7,20 @@ from pathlib import Path
 import numpy as np
 
 from mpteleop.figures.primitives import _pyplot, save_figure
+from mpteleop.validators import figure_path
 
 
 def draw_belief(run: dict, times: list[float], out: Path, dim: int = 0) -> Path:
-    """Belief w over dimension ``dim``'s grid at the inputs nearest to ``times`` (s)."""
+    """Belief w over dimension ``dim``'s grid at the inputs nearest to ``times`` (s).
+
+    ``out`` is a ``.png`` file name or a folder (``out/belief.png``); returns the path
+    written. ``ValueError`` if the run has no belief for ``dim``, no input with a belief,
+    or ``times`` is empty or not finite.
+    """
+    out = figure_path(out, "belief")
+    times = [float(x) for x in times]
+    if not times or not all(np.isfinite(times)):
+        raise ValueError(f"times must be one or more finite numbers, got {times}")
     key = f"belief_{dim}"
     if key not in run:
         raise ValueError(f"the run has no belief for dimension {dim}")
@@ -40,7 +50,9 @@ def draw_belief(run: dict, times: list[float], out: Path, dim: int = 0) -> Path:
 
 
 def draw_subsample(run: dict, out: Path) -> Path:
-    """Distinct primitives offered at each input over time."""
+    """Distinct primitives offered at each input over time (``out``: a ``.png`` file name
+    or a folder, then ``out/subsample.png``); returns the path written."""
+    out = figure_path(out, "subsample")
     plt = _pyplot()
     t, n = run["t"], run["n_candidates"]
     mask = n > 0

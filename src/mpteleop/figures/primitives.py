@@ -9,6 +9,7 @@ import numpy as np
 from mpteleop.primitives.kinematics import MotionState
 from mpteleop.primitives.library import ForwardArcLibrary, air_library, ground_library
 from mpteleop.primitives.trajectory import Trajectory
+from mpteleop.validators import figure_path
 
 
 def _pyplot():
@@ -20,16 +21,23 @@ def _pyplot():
     return plt
 
 
-def save_figure(fig, out: Path) -> Path:
-    """Lay out, write ``fig`` to the PNG ``out`` (folders created) and close it."""
+def save_figure(fig, out: Path, name: str = "figure") -> Path:
+    """Lay out, write ``fig`` as a PNG and close it; return the path written.
+
+    ``out`` is a ``.png`` file name or a folder (then ``out/<name>.png``); folders are
+    created. Any other path raises :class:`~mpteleop.validators.UsageError` (a
+    ``ValueError``) and nothing is written.
+    """
     import matplotlib.pyplot as plt
 
-    fig.tight_layout()
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
-    return out
+    try:
+        path = figure_path(out, name)
+        fig.tight_layout()
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fig.savefig(path, dpi=110, format="png")
+    finally:
+        plt.close(fig)
+    return path
 
 
 def concatenated_trajectory(
@@ -58,7 +66,9 @@ def concatenated_trajectory(
 
 def draw_primitives_figure(out: Path, n: int = 21, steps: int = 4, seed: int = 0) -> Path:
     """Write Fig. 3 (a) ground ω-library, (b) air (v_z, ω) library, (c) a trajectory over
-    ``steps`` switches with the selected primitives in red, to the PNG ``out``."""
+    ``steps`` switches with the selected primitives in red, to the PNG ``out`` (a file
+    name or a folder, see :func:`save_figure`); returns the path written."""
+    out = figure_path(out, "primitives")  # refuse a bad path before drawing
     plt = _pyplot()
     rng = np.random.default_rng(seed)
     fig = plt.figure(figsize=(15, 4.8))

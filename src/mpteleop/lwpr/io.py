@@ -52,6 +52,8 @@ import os
 
 import numpy as np
 
+from mpteleop.validators import read_npz
+
 from . import _kernels as K
 from .model import _PARAM_NAMES, LWPR, _SubModel
 
@@ -119,22 +121,8 @@ def load(path: str | os.PathLike) -> LWPR:
     OSError
         If the file cannot be opened.
     """
-    arrays = _read_arrays(path)
+    arrays = read_npz(path, "mpteleop.lwpr model file")
     return _Reader(str(path), arrays).model()
-
-
-def _read_arrays(path) -> dict[str, np.ndarray]:
-    with open(path, "rb") as fh:  # OSError (missing file, folder, permission) propagates
-        try:
-            z = np.load(fh, allow_pickle=False)
-            if not isinstance(z, np.lib.npyio.NpzFile):
-                raise ValueError("a single .npy array, not an .npz archive")  # noqa: TRY004
-            with z:
-                return {k: z[k] for k in z.files}
-        except Exception as exc:  # noqa: BLE001 - any failure to parse untrusted bytes
-            raise ValueError(
-                f"{path!s}: not a readable mpteleop.lwpr model file ({type(exc).__name__}: {exc})"
-            ) from None
 
 
 class _Reader:

@@ -18,35 +18,12 @@ import time
 from typing import Any
 
 from mpteleop.study.config import CONDITIONS, LOWPASS_RATES, SCENARIO_NAMES, VEHICLES, StudyConfig
+from mpteleop.validators import names, positive_float, positive_int, seed
 
 __all__ = ["FAMILIES", "add_study_parser", "config_from_args", "study_command"]
 
 #: Experiment families: name → scenarios.
 FAMILIES = {"quadrotor": SCENARIO_NAMES}
-
-
-def _names(text: str) -> list[str]:
-    return [t.strip() for t in text.split(",") if t.strip()]
-
-
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be an integer, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
-    return value
-
-
-def _seed(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be an integer, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0, got {value}")
-    return value
 
 
 def add_study_parser(subparsers) -> argparse.ArgumentParser:
@@ -87,26 +64,26 @@ def add_study_parser(subparsers) -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--trials",
-        type=_positive_int,
+        type=positive_int,
         default=None,
         help="trials per scenario x operator x condition (default 5)",
     )
     p.add_argument(
         "--operators",
-        type=_names,
+        type=names,
         default=None,
         help="comma-separated operator presets (A,B,C) or plug-ins "
         "'package.module:factory' (default A,B,C)",
     )
     p.add_argument(
         "--conditions",
-        type=_names,
+        type=names,
         default=None,
         help=f"comma-separated conditions from {','.join(CONDITIONS)} (default all)",
     )
     p.add_argument(
         "--scenarios",
-        type=_names,
+        type=names,
         default=None,
         help="comma-separated scenarios of the family (default: all of it)",
     )
@@ -118,13 +95,13 @@ def add_study_parser(subparsers) -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--workers",
-        type=_positive_int,
+        type=positive_int,
         default=None,
         help="worker processes (default: os.cpu_count(); 1 runs in this process)",
     )
     p.add_argument(
         "--seed",
-        type=_seed,
+        type=seed,
         default=None,
         help="base seed of the trial seeds and of the randomised order (default 0)",
     )
@@ -136,7 +113,7 @@ def add_study_parser(subparsers) -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--max-duration",
-        type=float,
+        type=positive_float,
         default=None,
         help="time limit per trial in s (default: the scenario's, 2 x nominal lap)",
     )

@@ -278,6 +278,10 @@ class StudyConfig:
             raise StudyConfigError(
                 f"config file {p}: cannot read it: {exc.strerror or exc}"
             ) from None
+        except UnicodeDecodeError as exc:
+            raise StudyConfigError(
+                f"config file {p} is not UTF-8 text (byte {exc.start}: {exc.reason})"
+            ) from None
         try:
             if suffix == ".json":
                 data = json.loads(text)

@@ -24,6 +24,7 @@ import sys
 import tempfile
 import time
 import traceback
+import warnings
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
@@ -161,8 +162,44 @@ def load_record(path: str | os.PathLike) -> dict | None:
     return data if isinstance(data, dict) and "spec" in data else None
 
 
+class DamagedRecordWarning(UserWarning):
+    """A trial record on disk could not be read back; the trial is run again."""
+
+
 def _is_done(record: dict | None, spec: TrialSpec, spec_hash: str) -> bool:
     return bool(record and record.get("ok") and record.get("spec_hash") == spec_hash)
+
+
+def _outcome_of(record: dict) -> TrialOutcome | str:
+    """The outcome stored in a successful record, or why it cannot be rebuilt."""
+    try:
+        return TrialOutcome.from_dict(record)
+    except Exception as exc:  # noqa: BLE001 - any damage to a file on disk
+        return f"{type(exc).__name__}: {exc}"
+
+
+def _resume_check(path: Path, spec: TrialSpec, spec_hash: str) -> bool:
+    """Whether the trial at ``path`` is done. A record that exists but cannot be read back
+    (not JSON, truncated, fields missing or malformed) is treated as not done, with a
+    :class:`DamagedRecordWarning`; failed trials and records of another spec are re-run."""
+    if not path.exists():
+        return False
+    record = load_record(path)
+    why = None
+    if record is None:
+        why = "not a readable trial record"
+    elif _is_done(record, spec, spec_hash):
+        outcome = _outcome_of(record)
+        if isinstance(outcome, TrialOutcome):
+            return True
+        why = outcome
+    if why is not None:
+        warnings.warn(
+            f"trial record {path} is damaged ({why}); running the trial again",
+            DamagedRecordWarning,
+            stacklevel=3,
+        )
+    return False
 
 
 def execute_trial(spec: TrialSpec, out: str) -> dict[str, Any]:
@@ -402,7 +439,9 @@ def run_study(
     config : StudyConfig
         Validated on construction; the output folder is checked here, before any trial.
     resume : bool, default=True
-        Skip trials whose record exists, is ``ok`` and matches the spec hash.
+        Skip trials whose record exists, is ``ok``, matches the spec hash and can be read
+        back. A damaged record (not JSON, truncated, malformed) is run again, with a
+        :class:`DamagedRecordWarning`.
     progress : bool, default=True
         Show a tqdm progress bar on stderr.
     report : bool, default=True
@@ -423,7 +462,7 @@ def run_study(
     hashes = {s.trial_id: s.spec_hash() for s in plan}
     pending, n_skipped = [], 0
     for spec in plan:
-        if resume and _is_done(load_record(trial_path(out, spec)), spec, hashes[spec.trial_id]):
+        if resume and _resume_check(trial_path(out, spec), spec, hashes[spec.trial_id]):
             n_skipped += 1
         else:
             pending.append(spec)
@@ -444,7 +483,18 @@ def run_study(
                 }
             )
         elif rec.get("ok"):
-            run.outcomes.append(TrialOutcome.from_dict(rec))
+            outcome = _outcome_of(rec)
+            if isinstance(outcome, TrialOutcome):
+                run.outcomes.append(outcome)
+            else:
+                run.failures.append(
+                    {
+                        "spec": spec.to_dict(),
+                        "seeds": spec.child_seeds(),
+                        "error": f"the record cannot be read back ({outcome})",
+                        "traceback": "",
+                    }
+                )
         else:
             run.failures.append(rec)
     run.rows, run.alphas = collect_rows(run.outcomes, run.failures)
