@@ -48,7 +48,6 @@ from __future__ import annotations
 
 import math
 from collections import deque
-from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -225,7 +224,7 @@ class TeleopLoop:
             ("steps", "inputs", "no_reading", "invalid", "clamped", "rate_limited", "stale"), 0
         )
 
-    def step(self, t: float, reading, vehicle=None) -> StepRecord:
+    def step(self, t: float, reading) -> StepRecord:
         """Process one stick reading at time ``t``.
 
         Parameters
@@ -234,8 +233,6 @@ class TeleopLoop:
             Time of the reading, s: finite, not earlier than the previous step's time.
         reading : array-like of shape (q,), scalar (q = 1) or None
             Raw stick values in stick units; None when the device gave nothing.
-        vehicle : VehicleState, optional
-            Observed vehicle state, passed to the policy.
 
         Returns
         -------
@@ -302,7 +299,7 @@ class TeleopLoop:
                 traj.switch(t, self.library.stop_command, STOP_INDEX)  # atomic
                 index, stopped, switched = STOP_INDEX, True, True
         elif stick is not None and (new_input or not stopped):
-            context = PolicyContext(self.library, now, self.index, vehicle)
+            context = PolicyContext(self.library, now, self.index)
             selection = self.policy.select(t, stick, new_input, context)
             if selection is not None and selection.index != index:
                 command = self.library.commands(selection.index)[0]
@@ -350,31 +347,28 @@ class TeleopLoop:
         self.records.append(record)
         return record
 
-    def log(self, records: Iterable[StepRecord] | None = None) -> dict[str, np.ndarray]:
-        """Records as arrays: ``t`` (T,), ``raw``/``stick``/``action`` (T, q), flags (T,),
-        ``index`` (T,), ``n_candidates`` (T,).
+    def log(self) -> dict[str, np.ndarray]:
+        """The kept records as arrays, see :func:`records_to_arrays` (the latest
+        ``max_records`` steps: T is less than ``counts["steps"]`` once older records were
+        dropped)."""
+        return records_to_arrays(self.records, self.library.space.ndim)
 
-        ``records`` defaults to :attr:`records` (the latest ``max_records`` steps: T is
-        less than ``counts["steps"]`` once older records were dropped).
-        """
-        recs = list(self.records if records is None else records)
-        q = self.library.space.ndim
-        out = {
-            "t": np.array([r.t for r in recs]),
-            "raw": np.array([r.raw for r in recs]).reshape(-1, q),
-            "stick": np.array([r.stick for r in recs]).reshape(-1, q),
-            "action": np.array([r.action for r in recs]).reshape(-1, q),
-            "index": np.array([r.index for r in recs], dtype=int),
-            "n_candidates": np.array([r.n_candidates for r in recs], dtype=int),
-        }
-        for flag in (
-            "new_input",
-            "no_reading",
-            "invalid",
-            "clamped",
-            "rate_limited",
-            "stale",
-            "switched",
-        ):
-            out[flag] = np.array([getattr(r, flag) for r in recs], dtype=bool)
-        return out
+
+FLAGS = ("new_input", "no_reading", "invalid", "clamped", "rate_limited", "stale", "switched")
+
+
+def records_to_arrays(records, q: int) -> dict[str, np.ndarray]:
+    """Step records as arrays: ``t`` (T,), ``raw``/``stick``/``action`` (T, q), the flags
+    (T,) bool, ``index`` (T,), ``n_candidates`` (T,)."""
+    recs = list(records)
+    out = {
+        "t": np.array([r.t for r in recs], dtype=float),
+        "raw": np.array([r.raw for r in recs], dtype=float).reshape(-1, q),
+        "stick": np.array([r.stick for r in recs], dtype=float).reshape(-1, q),
+        "action": np.array([r.action for r in recs], dtype=float).reshape(-1, q),
+        "index": np.array([r.index for r in recs], dtype=int),
+        "n_candidates": np.array([r.n_candidates for r in recs], dtype=int),
+    }
+    for flag in FLAGS:
+        out[flag] = np.array([getattr(r, flag) for r in recs], dtype=bool)
+    return out
