@@ -88,9 +88,11 @@ class LoopConfig:
     change_threshold : float, default=0.01
         Smallest change of the stick (stick units, max over axes) that counts as a new
         input: half a grid step of a 101-value grid (0.02 stick units per step).
-    max_records : int or None, default=36000
-        Step records kept in :attr:`TeleopLoop.records` (the latest ones; one hour at
-        10 Hz). None keeps every record (memory grows with the session).
+    max_records : int or None, default=3000
+        Step records kept in :attr:`TeleopLoop.records` (the latest ones: five minutes at
+        10 Hz, about 14 MiB with the adaptive policy's belief records). None keeps every
+        record (memory grows with the session); a driver that needs the whole session
+        records each step's ``StepRecord`` itself (or streams it to disk).
     history_s : float or None, default=60.0
         Seconds of executed trajectory kept before the current step: older segments are
         dropped, and evaluating the trajectory before them raises ``ValueError``. None
@@ -100,7 +102,7 @@ class LoopConfig:
     input_rate_hz: float = 10.0
     stale_timeout_s: float = 0.5
     change_threshold: float = 0.01
-    max_records: int | None = 36_000
+    max_records: int | None = 3000
     history_s: float | None = 60.0
 
     def __post_init__(self) -> None:
