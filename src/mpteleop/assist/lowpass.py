@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from mpteleop.assist.base import PolicyContext, Selection
-from mpteleop.assist.selector import select_per_axis
+from mpteleop.assist.selector import finite_stick, select_per_axis
 from mpteleop.primitives.library import ForwardArcLibrary
 
 RATES = ("input", "tick")
@@ -43,6 +43,7 @@ class LowPassPolicy:
     def select(self, t: float, stick: np.ndarray, new_input: bool, context: PolicyContext):
         if not new_input and self.rate == "input":
             return None
+        stick = finite_stick(context.library.space, stick)  # before the filter state changes
         if self.filtered is None:
             self.filtered = np.array(stick, dtype=float)
         else:

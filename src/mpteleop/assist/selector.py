@@ -32,9 +32,17 @@ def check_stick(space: ActionSpace, stick) -> np.ndarray:
     return arr
 
 
+def finite_stick(space: ActionSpace, stick) -> np.ndarray:
+    """:func:`check_stick`, and every value finite (what a policy may be given)."""
+    arr = check_stick(space, stick)
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"stick reading must be finite, got {arr}")
+    return arr
+
+
 def select_in_set(space: ActionSpace, stick: np.ndarray, candidates: np.ndarray) -> int:
     """Flat index in ``candidates`` (any flat indices) nearest to ``stick`` (q,)."""
-    stick = check_stick(space, stick)
+    stick = finite_stick(space, stick)
     cand = np.unique(np.asarray(candidates, dtype=np.intp))  # sorted: ties → lowest
     if cand.size == 0:
         raise ValueError("the candidate set is empty")
@@ -65,7 +73,7 @@ def select_per_axis(
     For a product set, the Euclidean nearest point is the per-axis nearest value, so
     each axis is searched alone (``candidates[d]``: grid indices of axis d; None: all).
     """
-    stick = check_stick(space, stick)
+    stick = finite_stick(space, stick)
     multi = np.empty(space.ndim, dtype=np.intp)
     for d, grid in enumerate(space.grids):
         if candidates is None or candidates[d] is None:

@@ -16,14 +16,16 @@ lemniscate False      ``rolling``  0.5        26.2 (13.11 m)    52.4 (2 × nomin
 from __future__ import annotations
 
 import dataclasses
+import numbers
 from dataclasses import dataclass
-from functools import cache, lru_cache
+from functools import cache
 from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
 from mpteleop.scenarios.path import Path
 from mpteleop.scenarios.tracks import lemniscate, racetrack
+from mpteleop.validators import real_array, real_scalar
 
 if TYPE_CHECKING:  # pragma: no cover
     from mpteleop.operators import SimulatedOperator
@@ -81,18 +83,23 @@ class Scenario:
     description: str = ""
 
     def __post_init__(self) -> None:
-        pos = np.array(self.start_position, dtype=float).reshape(3)
+        pos = real_array("start_position", self.start_position)
+        if pos.shape != (3,) or not np.all(np.isfinite(pos)):
+            raise ValueError(f"start_position must be 3 finite numbers (m), got {pos}")
         pos.setflags(write=False)
         object.__setattr__(self, "start_position", pos)
+        real_scalar("start_yaw", self.start_yaw)
+        real_scalar("start_s", self.start_s)
         if self.intent_mode not in ("global", "rolling"):
             raise ValueError(f"intent_mode must be 'global' or 'rolling', got {self.intent_mode!r}")
-        if not (np.isfinite(self.forward_speed) and self.forward_speed > 0):
+        if not real_scalar("forward_speed", self.forward_speed) > 0:
             raise ValueError(f"forward_speed must be > 0 m/s, got {self.forward_speed}")
-        if int(self.laps) != self.laps or self.laps < 1:
-            raise ValueError(f"laps must be a positive integer, got {self.laps}")
+        laps = self.laps
+        if isinstance(laps, bool) or not isinstance(laps, numbers.Integral) or laps < 1:
+            raise ValueError(f"laps must be a positive integer, got {laps!r}")
         if self.max_duration is None:
             object.__setattr__(self, "max_duration", 2.0 * self.nominal_duration)
-        elif not (np.isfinite(self.max_duration) and self.max_duration > 0):
+        elif not real_scalar("max_duration", self.max_duration) > 0:
             raise ValueError(f"max_duration must be > 0 s, got {self.max_duration}")
 
     @property
@@ -168,8 +175,12 @@ class LapTracker:
 
     def update(self, t: float, position: np.ndarray) -> tuple[bool, bool]:
         """Feed the vehicle position (3,) m at time ``t`` s; returns ``(terminated, truncated)``."""
+        t = real_scalar("t", t)
+        p = real_array("position", position)
+        if p.shape != (3,) or not np.all(np.isfinite(p)):
+            raise ValueError(f"position must be 3 finite numbers (m), got {p}")
+        p = p.reshape(1, 3)
         path = self.scenario.path
-        p = np.asarray(position, dtype=float).reshape(1, 3)
         s, d = path.project(p, s_hint=self.progress, window=self.window)
         self.progress = path.unwrap(float(s[0]), self.progress)
         self.distance = float(d[0])
