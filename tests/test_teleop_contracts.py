@@ -222,6 +222,21 @@ def test_a_far_time_that_cannot_be_evaluated_raises_and_changes_nothing():
     assert public_state(loop) == before
 
 
+def test_a_reading_deferred_when_the_input_goes_stale_is_dropped():
+    """Found by the fuzzer: a rate-limited reading was accepted as an input at the stale
+    tick (counted, never given to the policy), and the next valid reading was then
+    rate-limited, so the loop stayed stopped while valid readings arrived."""
+    loop = make_loop()
+    loop.step(0.0, np.array([0.5]))
+    r = loop.step(0.05, np.array([-0.5]))  # deferred by the 10 Hz rate bound
+    assert r.rate_limited
+    r = loop.step(0.6, None)  # 0.6 s after the last valid reading: stale
+    assert r.stale and r.index == STOP_INDEX and not r.new_input
+    assert loop.counts["inputs"] == 1
+    r = loop.step(0.62, np.array([0.2]))  # a valid reading resumes at once
+    assert r.new_input and not r.stale and r.index == 60
+
+
 # ------------------------------------------------------------------ random streams
 reading_st = st.one_of(
     st.none(),

@@ -17,7 +17,8 @@ the raw reading. Semantics, in order:
 5. **Stale input**: when ``t − t_valid > stale_timeout_s + tol`` (``t_valid``: time of the
    last valid reading, or the start), the loop commands the stop primitive
    (zero speed and yaw rate; hover for a quadrotor) once, and waits for a valid reading to
-   resume. With ticks at ``k/10`` s and the default 0.5 s timeout the stop therefore comes
+   resume; a reading still deferred by the rate bound at that moment is dropped (it is
+   older than the timeout). With ticks at ``k/10`` s and the default 0.5 s timeout the stop therefore comes
    exactly at the sixth tick (0.6 s) after the last valid reading, whatever the rounding
    of the tick times.
 6. No new input ⇒ ``a_{t+1} = a_t``: the policy is still asked (a filter may run on the held
@@ -288,13 +289,15 @@ class TeleopLoop:
             ):
                 stick, deferred = clipped, True
         tol = time_tolerance(t)
-        if deferred:
+        stale = t - last_valid > cfg.stale_timeout_s + tol
+        if stale:
+            deferred = False  # a reading still deferred when the input goes stale is dropped
+        elif deferred:
             if t - last_accept_time >= 1.0 / cfg.input_rate_hz - tol:
                 new_input, deferred = True, False
                 last_accepted, last_accept_time = stick.copy(), t
             elif valid:
                 rate_limited = True
-        stale = t - last_valid > cfg.stale_timeout_s + tol
         selection = None
         if stale:
             if not stopped:

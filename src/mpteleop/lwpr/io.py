@@ -234,11 +234,18 @@ class _Reader:
         single = bool(self.scalar("single_output", "b"))
         if single and n_out != 1:
             self.fail("single_output", f"true, but n_outputs is {n_out}")
+        # Sizes first, against the arrays present, so a bad count cannot allocate much.
+        stats = self.get("stats")
+        if stats.shape != (2 * d + 1,):
+            self.fail("n_features_in", f"{d} does not match stats of shape {stats.shape}")
+        n_subs = len({k.split(".")[0] for k in self.z if k.startswith("sub") and "." in k})
+        if n_out != n_subs:
+            self.fail("n_outputs", f"{n_out}, but the file holds {n_subs} sub-models")
+        stats = self.array("stats", (2 * d + 1,), "f")
         try:
             model._validate_params(d, n_out)
         except ValueError as exc:
             self.fail("params", str(exc))
-        stats = self.array("stats", (2 * d + 1,), "f")
         self.check(stats[d:] >= 0, "stats", "variances and the sample count must be >= 0")
         used = {"n_features_in", "n_outputs", "single_output", "stats"}
         subs = [self.sub_model(o, d) for o in range(n_out)]

@@ -1,0 +1,359 @@
+"""The long fuzz run: random streams, random corruptions and random command lines.
+
+The default test suite runs the same properties briefly (hypothesis, tens of examples);
+this script runs them for a time budget from a seeded generator and prints, per target,
+how many cases ran and how many broke a contract (with the seed that reproduces each).
+
+Targets and the property each checks:
+
+``loop``      random readings (None, NaN/inf, out of range, real), random time steps,
+              interleaved bad calls (bad shape/type, time going back, non-finite or far
+              times): every bad call raises ValueError and changes nothing (the loop then
+              matches a twin that never saw it); the stale-input rule holds exactly.
+``lwpr``      a saved model damaged at random (byte flips, truncation, array edits of
+              value, dtype, shape, removal, extra keys; with and without checksum): load
+              raises ValueError naming the file, or the model predicts finitely.
+``run``       a saved run damaged the same way: ``load_run`` raises ValueError naming the
+              file, or the run loads and both figures draw (``mpteleop plot`` exit 0/1).
+``cli``       random command lines from a vocabulary of commands, options and values: the
+              exit status is 0/1/2/130 and stderr never holds a traceback or an internal
+              error (``probe`` and ``study`` run as stubs that check their arguments).
+
+Run::
+
+    python benchmarks/fuzz.py --minutes 5
+    python benchmarks/fuzz.py --minutes 1 --targets loop,lwpr --seed 7
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import io
+import math
+import os
+import sys
+import tempfile
+import time
+import traceback
+from pathlib import Path
+
+import numpy as np
+
+from mpteleop.assist import DirectPolicy, LowPassPolicy
+from mpteleop.primitives import MotionState, ground_library
+from mpteleop.teleop import STOP_INDEX, LoopConfig, TeleopLoop, time_tolerance
+
+LIB = ground_library()
+
+
+class Broken(AssertionError):
+    """A contract did not hold."""
+
+
+def check(ok: bool, what: str) -> None:
+    if not ok:
+        raise Broken(what)
+
+
+# ------------------------------------------------------------------ loop
+BAD_READINGS = [
+    np.array([0.1, 0.2]),
+    np.zeros((1, 1)),
+    [],
+    np.array([0.5 + 0.5j]),
+    "0.5",
+    np.array(["0.5"]),
+    np.array([True]),
+    [None],
+    object(),
+]
+
+
+def _state(loop):
+    return (
+        dict(loop.counts),
+        loop.index,
+        [(s.state.t, s.index) for s in loop.trajectory.segments],
+        [(r.t, r.index, r.new_input, r.stale) for r in loop.records],
+    )
+
+
+def _reading(rng):
+    u = rng.random()
+    if u < 0.1:
+        return None
+    if u < 0.15:
+        return np.array([rng.choice([np.nan, np.inf, -np.inf])])
+    return np.array([rng.uniform(-2.5, 2.5)])
+
+
+def fuzz_loop(rng: np.random.Generator, _tmp: Path) -> None:
+    def make():
+        policy = DirectPolicy() if rng_policy < 0.5 else LowPassPolicy()
+        loop = TeleopLoop(LIB, policy, LoopConfig(max_records=int(max_records)))
+        loop.reset(MotionState.steady(LIB.commands(50)[0]), seed=0)
+        return loop
+
+    rng_policy, max_records = rng.random(), rng.integers(1, 200)
+    loop, twin = make(), make()
+    t, t_valid = 0.0, 0.0
+    tick = rng.choice([0.1, 0.05, 0.02, 1 / 3])
+    for _ in range(int(rng.integers(1, 400))):
+        t += tick * rng.choice([0, 1, 1, 1, 2, 7]) if rng.random() < 0.9 else rng.uniform(0, 2)
+        reading = _reading(rng)
+        if rng.random() < 0.15:
+            before = _state(loop)
+            kind = rng.integers(4)
+            try:
+                if kind == 0:
+                    loop.step(t, BAD_READINGS[rng.integers(len(BAD_READINGS))])
+                elif kind == 1:
+                    last = loop.records[-1].t if loop.records else 0.0
+                    loop.step(last - rng.uniform(1e-6, 5.0), reading)
+                elif kind == 2:
+                    loop.step(float(rng.choice([np.nan, np.inf, -np.inf, 1e300, 2e10])), reading)
+                else:
+                    loop.step(rng.choice(["1.0", 1j, None, True]), reading)
+            except ValueError:
+                pass
+            else:
+                raise Broken(f"bad call of kind {kind} was accepted")
+            check(_state(loop) == before, "a call that raised changed the loop")
+        rec = loop.step(t, reading)
+        ref = twin.step(t, reading)
+        check(
+            (rec.index, rec.new_input, rec.stale) == (ref.index, ref.new_input, ref.stale),
+            "the loop diverged from its twin after refused calls",
+        )
+        if reading is not None and np.all(np.isfinite(reading)):
+            t_valid = t
+        stale = t - t_valid > 0.5 + time_tolerance(t)
+        check(rec.stale == stale, f"stale rule at t={t} (last valid {t_valid})")
+        check((rec.index == STOP_INDEX) == stale, "stop primitive without stale input")
+        check(len(loop.records) <= max_records, "records exceed max_records")
+    check(loop.counts == twin.counts, "counters differ from the twin")
+
+
+# ------------------------------------------------------------------ file damage
+def _damage_bytes(rng, data: bytes) -> bytes:
+    if rng.random() < 0.5:
+        return data[: int(rng.integers(0, len(data)))]
+    out = bytearray(data)
+    for _ in range(int(rng.integers(1, 6))):
+        out[int(rng.integers(len(out)))] ^= int(rng.integers(1, 256))
+    return bytes(out)
+
+
+def _damage_arrays(rng, arrays: dict) -> dict:
+    a = dict(arrays)
+    for _ in range(int(rng.integers(1, 4))):
+        keys = sorted(a)
+        if not keys:
+            break
+        k = keys[int(rng.integers(len(keys)))]
+        v = a[k]
+        op = int(rng.integers(7))
+        if op == 0:
+            del a[k]
+        elif op == 1 and v.dtype.kind == "f" and v.size:
+            v = v.copy()
+            v.flat[int(rng.integers(v.size))] = rng.choice(
+                [np.nan, np.inf, -1.0, 0.0, 1e300, rng.normal() * 10]
+            )
+            a[k] = v
+        elif op == 2:
+            a[k] = v.reshape(-1)[: max(v.size - 1, 0)]
+        elif op == 3:
+            with contextlib.suppress(ValueError, TypeError), np.errstate(invalid="ignore"):
+                a[k] = v.astype(rng.choice(["f4", "i4", "?", "U4"]))
+        elif op == 4:
+            a[f"extra{int(rng.integers(3))}"] = np.zeros(int(rng.integers(0, 3)))
+        elif op == 5 and v.dtype.kind in "iu" and v.size:
+            v = v.copy()
+            v.flat[int(rng.integers(v.size))] = int(rng.choice([-1, 0, 2**40]))
+            a[k] = v
+        elif op == 6:
+            a[k] = np.array(rng.choice(["", "{}", "[1]", "mpteleop.lwpr"]))
+    return a
+
+
+def _write_npz(path: Path, arrays: dict) -> None:
+    with open(path, "wb") as fh:
+        np.savez(fh, **arrays)
+
+
+def _arrays(path: Path) -> dict:
+    with np.load(path, allow_pickle=False) as z:
+        return {k: z[k] for k in z.files}
+
+
+_LWPR_CACHE: dict = {}
+
+
+def fuzz_lwpr(rng: np.random.Generator, tmp: Path) -> None:
+    from mpteleop.lwpr import LWPR, load, save
+
+    if not _LWPR_CACHE:
+        g = np.random.default_rng(0)
+        X = g.uniform(-1, 1, (300, 2))
+        m = LWPR(init_D=10.0).partial_fit(X, np.stack([np.sin(X.sum(1)), X[:, 0]], 1))
+        save(m, tmp / "good-lwpr.npz")
+        _LWPR_CACHE["bytes"] = (tmp / "good-lwpr.npz").read_bytes()
+        _LWPR_CACHE["arrays"] = _arrays(tmp / "good-lwpr.npz")
+        _LWPR_CACHE["probe"] = g.uniform(-2, 2, (32, 2))
+    path = tmp / "fuzz-lwpr.npz"
+    if rng.random() < 0.4:
+        path.write_bytes(_damage_bytes(rng, _LWPR_CACHE["bytes"]))
+    else:
+        arrays = _damage_arrays(rng, _LWPR_CACHE["arrays"])
+        if rng.random() < 0.5:
+            arrays.pop("checksum", None)
+        _write_npz(path, arrays)
+    try:
+        model = load(path)
+    except ValueError as exc:
+        check(str(path) in str(exc), f"message does not name the file: {exc}")
+        return
+    if model._is_fitted():
+        y, conf = model.predict(_LWPR_CACHE["probe"], return_conf=True)
+        check(bool(np.all(np.isfinite(y))), "a loaded model predicts NaN/inf")
+        check(not np.any(np.isnan(conf)), "a loaded model gives NaN confidence")
+
+
+_RUN_CACHE: dict = {}
+
+
+def _cli(argv: list[str]) -> tuple[int, str]:
+    from mpteleop.cli import main
+
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
+        try:
+            code = main(argv)
+        except SystemExit as exc:
+            code = exc.code if isinstance(exc.code, int) else 2
+    return code, err.getvalue()
+
+
+def fuzz_run(rng: np.random.Generator, tmp: Path) -> None:
+    from mpteleop.assist import AdaptivePolicy
+    from mpteleop.recording import load_run, save_run
+
+    if not _RUN_CACHE:
+        loop = TeleopLoop(LIB, AdaptivePolicy(), LoopConfig(change_threshold=0.0))
+        loop.reset(MotionState.steady(LIB.commands(50)[0]), seed=0)
+        g = np.random.default_rng(1)
+        for k in range(40):
+            loop.step(0.1 * k, np.array([0.3 + 0.1 * g.normal()]) if k % 9 else None)
+        save_run(loop.records, LIB.space, tmp / "good-run.npz")
+        _RUN_CACHE["bytes"] = (tmp / "good-run.npz").read_bytes()
+        _RUN_CACHE["arrays"] = _arrays(tmp / "good-run.npz")
+    path = tmp / "fuzz-run.npz"
+    if rng.random() < 0.3:
+        path.write_bytes(_damage_bytes(rng, _RUN_CACHE["bytes"]))
+    else:
+        _write_npz(path, _damage_arrays(rng, _RUN_CACHE["arrays"]))
+    try:
+        load_run(path)
+    except ValueError as exc:
+        check(str(path) in str(exc), f"message does not name the file: {exc}")
+        return
+    for what in ("belief", "subsample"):  # it loaded: the figures must draw or fail clearly
+        code, err = _cli(["plot", what, str(path), "--out", str(tmp / "fuzz.png")])
+        check(code in (0, 1), f"plot exit status {code}")
+        check("Traceback" not in err and "internal error" not in err, err)
+
+
+VOCAB = [
+    "primitives", "probe", "plot", "study", "belief", "subsample", "quadrotor", "--n",
+    "--steps", "--seed", "--noise", "--omega", "--set", "--bases", "--lwpr", "--times", "--dim",
+    "--trials", "--workers", "--max-duration", "--operators", "--conditions", "--scenarios",
+    "--config", "--json", "--out", "--record", "--debug", "0", "-1", "2", "1e400", "nan", "x",
+    "A,Q", "B", "none,magic", "mode=global", "window=-3", "n_samples=None", "", "é", "--",
+    "out.png", "outdir/", "run.npz", "cfg.toml",
+]  # fmt: skip
+
+
+def fuzz_cli(rng: np.random.Generator, tmp: Path) -> None:
+    from mpteleop import probe
+    from mpteleop.study import runner
+
+    argv = [str(rng.choice(VOCAB)) for _ in range(int(rng.integers(0, 8)))]
+    if rng.random() < 0.3 and "primitives" in argv:
+        argv = [*argv, "--n", "3", "--steps", "1"]  # keep a real drawing cheap
+    saved = (probe.run_probe, runner.run_study)
+
+    def fake_probe(cfg, intent, record=None):
+        check(cfg.noise >= 0 and math.isfinite(cfg.omega), f"probe got {cfg}")
+        return {"config": {}, "constant": {}, "steps": {}, "ramp": {}, "uniform_agreement": {}}
+
+    def fake_study(cfg, **kw):
+        check(cfg.n_trials >= 1, "study with no trials")
+        raise KeyboardInterrupt
+
+    cwd = os.getcwd()
+    probe.run_probe, runner.run_study = fake_probe, fake_study
+    fmt = probe.format_probe
+    probe.format_probe = lambda res: "table"
+    try:
+        os.chdir(tmp)
+        (tmp / "cfg.toml").write_bytes(rng.choice([b"trials = 2\n", b"\xff\xfe", b"[x"]))
+        (tmp / "run.npz").write_bytes(_RUN_CACHE.get("bytes", b"")[: int(rng.integers(0, 4000))])
+        code, err = _cli(argv)
+    finally:
+        os.chdir(cwd)
+        probe.run_probe, runner.run_study = saved
+        probe.format_probe = fmt
+    check(code in (0, 1, 2, 130), f"exit status {code} for {argv}")
+    check("Traceback" not in err, f"traceback for {argv}: {err}")
+    check("internal error" not in err, f"internal error for {argv}: {err}")
+
+
+TARGETS = {"loop": fuzz_loop, "lwpr": fuzz_lwpr, "run": fuzz_run, "cli": fuzz_cli}
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--minutes", type=float, default=5.0, help="time budget, shared by targets")
+    p.add_argument("--targets", default=",".join(TARGETS), help="comma-separated targets")
+    p.add_argument("--seed", type=int, default=0, help="base seed (case seeds derive from it)")
+    p.add_argument("--show", type=int, default=3, help="failures to print per target")
+    args = p.parse_args(argv)
+    names = [n for n in args.targets.split(",") if n]
+    unknown = [n for n in names if n not in TARGETS]
+    if unknown:
+        p.error(f"unknown targets {unknown}; valid: {', '.join(TARGETS)}")
+    budget = 60.0 * args.minutes / len(names)
+    rows = []
+    with tempfile.TemporaryDirectory() as tmpdir:
+        tmp = Path(tmpdir)
+        if "cli" in names and "run" not in names:
+            fuzz_run(np.random.default_rng(0), tmp)  # the good run file the CLI damages
+        for j, name in enumerate(names):
+            fn = TARGETS[name]
+            n = 0
+            failures = []
+            t_end = time.perf_counter() + budget
+            while time.perf_counter() < t_end:
+                case_seed = [args.seed, j, n]
+                try:
+                    fn(np.random.default_rng(case_seed), tmp)
+                except Broken as exc:
+                    failures.append((case_seed, str(exc)[:300]))
+                except Exception:  # noqa: BLE001 - an unexpected exception is a finding too
+                    failures.append((case_seed, traceback.format_exc(limit=3)[-600:]))
+                n += 1
+            rows.append((name, n, failures))
+    print(f"{'target':8s} {'cases':>8s} {'broken':>7s}")
+    print("-" * 25)
+    for name, n, failures in rows:
+        print(f"{name:8s} {n:8d} {len(failures):7d}")
+    for name, _, failures in rows:
+        for seed, what in failures[: args.show]:
+            print(f"\n{name} case seed {seed}:\n{what}")
+    return 1 if any(f for _, _, f in rows) else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
