@@ -66,7 +66,7 @@ def run(policy_name: str, hours: float, window: int, seed: int) -> dict:
     env = TeleopEnv(lib, policy, KinematicVehicle(), clock="sim")
     env.reset(seed=seed, options={"start": MotionState.steady(lib.commands(50)[0])})
     operator = WanderingOperator(seed)
-    n = int(round(hours * 3600 * env.loop.config.input_rate_hz))
+    n = round(hours * 3600 * env.loop.config.input_rate_hz)
     window = min(window, max(n // 2, 1))
     times = np.empty(n)
     gc.collect()
