@@ -79,6 +79,9 @@ def run(policy_name: str, hours: float, window: int, seed: int) -> dict:
         if k == window - 1:
             gc.collect()
             rss["after_window"] = rss_mib()
+        if k == n // 2:
+            gc.collect()
+            rss["middle"] = rss_mib()
     gc.collect()
     rss["end"] = rss_mib()
     loop = env.loop
@@ -88,6 +91,7 @@ def run(policy_name: str, hours: float, window: int, seed: int) -> dict:
         "ticks": n,
         "sim_hours": n / env.loop.config.input_rate_hz / 3600,
         "rss_start": rss["after_window"],
+        "rss_middle": rss["middle"],
         "rss_end": rss["end"],
         "step_ms_start": 1e3 * float(np.median(times[:window])),
         "step_ms_end": 1e3 * float(np.median(times[-window:])),
@@ -111,7 +115,8 @@ def main(argv: list[str] | None = None) -> None:
     args = p.parse_args(argv)
     rows = [run(name, args.hours, args.window, args.seed) for name in args.policies.split(",")]
     head = (
-        f"{'policy':9s} {'ticks':>7s} {'sim h':>6s} {'RSS start':>10s} {'RSS end':>8s} "
+        f"{'policy':9s} {'ticks':>7s} {'sim h':>6s} {'RSS start':>10s} {'RSS mid':>8s} "
+        f"{'RSS end':>8s} "
         f"{'step start':>11s} {'step end':>9s} {'records':>8s} {'segments':>8s} "
         f"{'stale':>6s} {'RFs':>4s} {'wall s':>7s}"
     )
@@ -120,14 +125,15 @@ def main(argv: list[str] | None = None) -> None:
     for r in rows:
         print(
             f"{r['policy']:9s} {r['ticks']:7d} {r['sim_hours']:6.2f} "
-            f"{r['rss_start']:7.1f} MiB {r['rss_end']:4.1f} MiB "
+            f"{r['rss_start']:7.1f} MiB {r['rss_middle']:4.1f} MiB {r['rss_end']:4.1f} MiB "
             f"{r['step_ms_start']:8.3f} ms {r['step_ms_end']:6.3f} ms {r['records']:8d} "
             f"{r['segments']:8d} {r['stale_stops']:6d} {r['n_rfs']:4d} {r['wall_s']:7.0f}"
         )
         assert r["steps_counted"] == r["ticks"]
     print(
-        "RSS start: after the first window (imports, compilation and warm-up done); "
-        "records = LoopConfig.max_records bound, segments = LoopConfig.history_s window."
+        "RSS start: after the first window (imports, compilation and warm-up done); RSS mid: "
+        "half-way; records = LoopConfig.max_records bound, segments = LoopConfig.history_s "
+        "window."
     )
 
 
