@@ -126,10 +126,12 @@ def main(argv: list[str] | None = None) -> int:
     refs = circle_reference(n)
 
     print(
-        f"# quadrotor benchmark: {sim_s:g} s circle flights, crazyflie, drag on, {RATE:g} Hz controller"
+        f"# quadrotor benchmark: {sim_s:g} s circle flights, crazyflie, drag on, "
+        f"{RATE:g} Hz controller"
     )
     print(
-        f"# {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, Python {platform.python_version()}, "
+        f"# {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, "
+        f"Python {platform.python_version()}, "
         f"best of {args.repeats}"
     )
     t0 = time.perf_counter()

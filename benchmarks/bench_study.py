@@ -1,6 +1,9 @@
 """Wall time of the default study (budget: ≤ 5 min on 2 cores) and sim-s/wall-s per trial.
 
-Run: ``python benchmarks/bench_study.py [--trials 5 | --quick] [--workers N] [--out DIR] [--profile]``
+Run::
+
+    python benchmarks/bench_study.py [--trials 5 | --quick] [--workers N] [--out DIR]
+                                     [--profile]
 
 With the default ``--trials 5`` this runs the whole default study (2 scenarios × 3
 operators × 3 conditions × 5 trials = 90 RotorPy flights) from scratch (no resume) into a

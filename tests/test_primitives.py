@@ -73,12 +73,17 @@ def test_library_state_transition_matches_quadrature():
     cmds = lib.commands(idx)
     for k, (vt, wt, _) in enumerate(cmds):
         dv, dw = vt - 0.4, wt + 0.5
-        vel = lambda t: 0.4 + dv * smoothstep(t / tau)
-        yaw = lambda t: -0.2 - 0.5 * t + dw * tau * smoothstep_integral(t / tau)
+
+        def vel(t, dv=dv):
+            return 0.4 + dv * smoothstep(t / tau)
+
+        def yaw(t, dw=dw):
+            return -0.2 - 0.5 * t + dw * tau * smoothstep_integral(t / tau)
+
         for j, t in enumerate(np.linspace(0, 1, 9)):
             kw = dict(epsabs=1e-15, epsrel=1e-13, limit=200, points=[tau] if t > tau else None)
-            xr = quad(lambda u: vel(u) * np.cos(yaw(u)), 0, t, **kw)[0]
-            yr = quad(lambda u: vel(u) * np.sin(yaw(u)), 0, t, **kw)[0]
+            xr = quad(lambda u, vel=vel, yaw=yaw: vel(u) * np.cos(yaw(u)), 0, t, **kw)[0]
+            yr = quad(lambda u, vel=vel, yaw=yaw: vel(u) * np.sin(yaw(u)), 0, t, **kw)[0]
             assert out["x"][k, j, 0] - 1 == pytest.approx(xr, abs=1e-12)
             assert out["x"][k, j, 1] + 1 == pytest.approx(yr, abs=1e-12)
 

@@ -48,7 +48,7 @@ def test_lemniscate_hides_its_path_and_free_driving_has_no_reward():
     assert "path_ahead" not in obs
     env = _env(None, max_duration=1.0)
     env.reset(seed=0)
-    for k in range(10):
+    for _ in range(10):
         _, reward, terminated, truncated, info = env.step(np.array([0.0]))
         assert reward == 0.0 and math.isnan(info["distance"]) and not terminated
     assert truncated and env.status is TrialStatus.TIMEOUT

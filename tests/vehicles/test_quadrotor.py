@@ -531,7 +531,10 @@ def test_bad_reset_input():
 
 
 def test_vehicles_package_does_not_import_rotorpy():
-    code = "import sys, mpteleop.vehicles, mpteleop.vehicles.quadrotor; assert 'rotorpy' not in sys.modules"
+    code = (
+        "import sys, mpteleop.vehicles, mpteleop.vehicles.quadrotor; "
+        "assert 'rotorpy' not in sys.modules"
+    )
     subprocess.run([sys.executable, "-c", code], check=True)
 
 

@@ -89,7 +89,7 @@ def draw_primitives_figure(out: Path, n: int = 21, steps: int = 4, seed: int = 0
     sticks = np.clip(np.cumsum(rng.normal(0.0, 0.5, size=(steps, 1)), axis=0), -1, 1)
     period = lib.duration
     traj, offered = concatenated_trajectory(lib, sticks, period)
-    for k, paths in enumerate(offered):
+    for paths in offered:
         for path in paths:
             ax.plot(path[:, 0], path[:, 1], color="0.75", lw=0.6)
     times = np.linspace(0.0, steps * period, 400)

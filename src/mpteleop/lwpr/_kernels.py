@@ -241,8 +241,8 @@ def _metric_from_cholesky(mats, k, d):
     for i in range(d):
         for j in range(i, d):
             acc = 0.0
-            for l in range(i + 1):
-                acc += mats[k, M_M, l, i] * mats[k, M_M, l, j]
+            for m in range(i + 1):
+                acc += mats[k, M_M, m, i] * mats[k, M_M, m, j]
             mats[k, M_D, i, j] = acc
             mats[k, M_D, j, i] = acc
             if not math.isfinite(acc):

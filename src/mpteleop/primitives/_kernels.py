@@ -107,8 +107,9 @@ def evaluate_kernel(
     """Fill outputs for K candidates (``deltas`` (K, 3)) at sorted times ``r_sorted`` (M,).
 
     ``breaks`` (B,) relative times where a transition ends, in any order except that the
-    last one must be the largest (the end of all blending); values ≤ 0 are ignored. ``out_d`` (4, K, M, 3) receives velocity … snap,
-    ``out_w`` (K, M, 2) yaw rate and yaw acceleration. Pieces shorter than τ/8 use the
+    last one must be the largest (the end of all blending); values ≤ 0 are ignored.
+    ``out_d`` (4, K, M, 3) receives velocity … snap, ``out_w`` (K, M, 2) yaw rate and yaw
+    acceleration. Pieces shorter than τ/8 use the
     short Gauss–Legendre rule ``gs_*``, longer ones ``gl_*``.
     """
     k_count = deltas.shape[0]

@@ -182,15 +182,15 @@ def se3_command(p, s, ref, out):
     t0 = -kp * e0 - kd * we0
     t1 = -kp * e1 - kd * we1
     t2 = -kp * e2 - kd * we2
-    I = p[_I : _I + 9]
-    Iw0 = I[0] * w0 + I[1] * w1 + I[2] * w2
-    Iw1 = I[3] * w0 + I[4] * w1 + I[5] * w2
-    Iw2 = I[6] * w0 + I[7] * w1 + I[8] * w2
+    inertia = p[_I : _I + 9]
+    Iw0 = inertia[0] * w0 + inertia[1] * w1 + inertia[2] * w2
+    Iw1 = inertia[3] * w0 + inertia[4] * w1 + inertia[5] * w2
+    Iw2 = inertia[6] * w0 + inertia[7] * w1 + inertia[8] * w2
     TM = np.empty(4)
     TM[0] = u1
-    TM[1] = I[0] * t0 + I[1] * t1 + I[2] * t2 + (w1 * Iw2 - w2 * Iw1)
-    TM[2] = I[3] * t0 + I[4] * t1 + I[5] * t2 + (w2 * Iw0 - w0 * Iw2)
-    TM[3] = I[6] * t0 + I[7] * t1 + I[8] * t2 + (w0 * Iw1 - w1 * Iw0)
+    TM[1] = inertia[0] * t0 + inertia[1] * t1 + inertia[2] * t2 + (w1 * Iw2 - w2 * Iw1)
+    TM[2] = inertia[3] * t0 + inertia[4] * t1 + inertia[5] * t2 + (w2 * Iw0 - w0 * Iw2)
+    TM[3] = inertia[6] * t0 + inertia[7] * t1 + inertia[8] * t2 + (w0 * Iw1 - w1 * Iw0)
 
     keta = p[_KETA]
     for r in range(4):
@@ -288,11 +288,11 @@ def state_derivative(p, s, cmd, ds):
     ds[4] = (R[1, 0] * F0 + R[1, 1] * F1 + R[1, 2] * F2) / m
     ds[5] = (-m * p[_G] + R[2, 0] * F0 + R[2, 1] * F1 + R[2, 2] * F2) / m
 
-    I = p[_I : _I + 9]
+    inertia = p[_I : _I + 9]
     Ii = p[_IINV : _IINV + 9]
-    Iw0 = I[0] * w0 + I[1] * w1 + I[2] * w2
-    Iw1 = I[3] * w0 + I[4] * w1 + I[5] * w2
-    Iw2 = I[6] * w0 + I[7] * w1 + I[8] * w2
+    Iw0 = inertia[0] * w0 + inertia[1] * w1 + inertia[2] * w2
+    Iw1 = inertia[3] * w0 + inertia[4] * w1 + inertia[5] * w2
+    Iw2 = inertia[6] * w0 + inertia[7] * w1 + inertia[8] * w2
     r0 = M0 - (w1 * Iw2 - w2 * Iw1)
     r1 = M1 - (w2 * Iw0 - w0 * Iw2)
     r2 = M2 - (w0 * Iw1 - w1 * Iw0)

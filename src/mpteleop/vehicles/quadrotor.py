@@ -583,13 +583,15 @@ class QuadrotorVehicle:
                     if hi - lo == 3:
                         if v.shape != (3,):
                             raise ValueError(
-                                f"reference[{key!r}] must have shape (3,), got {v.shape} at t={t:.3f} s"
+                                f"reference[{key!r}] must have shape (3,), "
+                                f"got {v.shape} at t={t:.3f} s"
                             )
                         vec[lo:hi] = v
                     else:
                         if v.size != 1:
                             raise ValueError(
-                                f"reference[{key!r}] must be a scalar, got shape {v.shape} at t={t:.3f} s"
+                                f"reference[{key!r}] must be a scalar, "
+                                f"got shape {v.shape} at t={t:.3f} s"
                             )
                         vec[lo] = v.reshape(())
                 elif lo < 11:
