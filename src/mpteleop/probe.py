@@ -72,8 +72,9 @@ class ProbeConfig:
 
 
 def _run(policy, sticks: np.ndarray, seed: int):
-    """One episode of the scripted ``sticks`` (one per 0.1 s tick) through the policy on the
-    101-value ω library at 0.5 m/s, a kinematic vehicle and no scenario.
+    """One episode of the scripted ``sticks`` (one per 0.1 s tick) through the policy.
+
+    On the 101-value ω library at 0.5 m/s, with a kinematic vehicle and no scenario.
     """
     lib = ground_library()
     env = TeleopEnv(lib, policy, KinematicVehicle(), loop_config=LoopConfig(change_threshold=0.0))
@@ -176,9 +177,11 @@ def step_stream(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Generator
 
 
 def ramp_stream(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Generator):
-    """A continuously changing intent (a sine of amplitude ``ramp_amplitude`` stick units
-    and period ``ramp_period`` s, like steering through a figure eight) with noise
-    ``step_noise``: RMS error of the executed action to the intent, and its lag, for the
+    """How the adaptive policy and ``direct`` follow a continuously changing intent.
+
+    The intent is a sine of amplitude ``ramp_amplitude`` stick units and period
+    ``ramp_period`` s (like steering through a figure eight), with noise ``step_noise``.
+    Returns the RMS error of the executed action to the intent, and its lag, for the
     adaptive policy and for ``direct``.
     """
     n = int(round(3 * cfg.ramp_period / 0.1))
@@ -215,8 +218,9 @@ def uniform_agreement(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Gen
 def run_probe(
     cfg: ProbeConfig | None = None, intent: IntentConfig | None = None, record: str | None = None
 ) -> dict:
-    """All probe figures as one JSON-serialisable dict (``record``: save the constant
-    stream's run there).
+    """All probe figures as one JSON-serialisable dict.
+
+    ``record``: save the constant stream's run there.
     """
     cfg = cfg or ProbeConfig()
     intent = intent or IntentConfig()

@@ -240,8 +240,10 @@ FLAGS = ("new_input", "no_reading", "invalid", "clamped", "rate_limited", "stale
 
 
 def records_to_arrays(records, q: int) -> dict[str, np.ndarray]:
-    """Step records as arrays: ``t`` (T,), ``raw``/``stick``/``action`` (T, q), the flags
-    (T,) bool, ``index`` (T,), ``n_candidates`` (T,).
+    """Step records as arrays.
+
+    ``t`` (T,), ``raw``/``stick``/``action`` (T, q), the flags (T,) bool, ``index`` (T,),
+    ``n_candidates`` (T,).
     """
     recs = list(records)
     out = {

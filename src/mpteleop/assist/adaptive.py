@@ -175,8 +175,10 @@ class AdaptivePolicy:
         return feature_matrix(names, self.config, hist_a, hist_p, geometry)
 
     def _reference(self, state, times: np.ndarray) -> np.ndarray:
-        """The reference stretch matching the candidates' samples: from the projection of
-        the start point, at the arc lengths the current speed covers at ``times``.
+        """The reference stretch matching the candidates' samples.
+
+        It starts at the projection of the start point and is sampled at the arc lengths the
+        current speed covers at ``times``.
         """
         path = self.reference_path
         if self._s_hint is None:

@@ -10,8 +10,9 @@ from mpteleop.primitives.library import ForwardArcLibrary
 
 
 class DirectPolicy:
-    """Eq. (16) over the whole library; the operator's input passes through unchanged
-    up to the grid resolution.
+    """Eq. (16) over the whole library.
+
+    The operator's input passes through unchanged up to the grid resolution.
     """
 
     name = "direct"

@@ -37,9 +37,10 @@ def select_in_set(space: ActionSpace, stick: np.ndarray, candidates: np.ndarray)
 
 
 def _nearest_on_grid(grid, u: float) -> int:
-    """``argmin |grid − u|`` over the whole grid (lowest index on ties), computed from the
-    arithmetic estimate and its two neighbours: distances along a sorted grid are
-    unimodal, so the minimum is within one index of the estimate.
+    """``argmin |grid − u|`` over the whole grid (lowest index on ties).
+
+    Computed from the arithmetic estimate and its two neighbours: distances along a sorted
+    grid are unimodal, so the minimum is within one index of the estimate.
     """
     vals = grid.normalized_values
     guess = int(grid.nearest_index(u))

@@ -13,7 +13,7 @@ from typing import Protocol
 
 
 class Clock(Protocol):
-    """When may the tick at episode time ``t`` (s) run?"""
+    """Decides when the tick at episode time ``t`` (s) may run."""
 
     def start(self, t0: float) -> None:
         """Episode start at episode time ``t0`` s (now, on the wall)."""

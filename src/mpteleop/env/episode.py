@@ -57,9 +57,11 @@ class EpisodeRecorder:
         return len(self.t)
 
     def arrays(self, q: int) -> dict[str, np.ndarray]:
-        """Per-tick arrays: ``t`` (T,), ``position`` (T, 3) and ``yaw`` (T,) observed,
-        ``reference`` (T, 3), and the step records' arrays
-        (:func:`~mpteleop.teleop.records_to_arrays`, ``q`` input dimensions).
+        """Per-tick arrays of the recorded episode.
+
+        ``t`` (T,), ``position`` (T, 3) and ``yaw`` (T,) observed, ``reference`` (T, 3), and
+        the step records' arrays (:func:`~mpteleop.teleop.records_to_arrays`, ``q`` input
+        dimensions).
         """
         out = records_to_arrays(self.records, q)
         out["t"] = np.array(self.t, dtype=float)
@@ -108,8 +110,10 @@ def run_episode(
     max_ticks: int | None = None,
     recorder: EpisodeRecorder | None = None,
 ) -> EpisodeRecorder:
-    """Reset ``env`` and ``operator`` (with ``env.seeds["operator"]``) and run until the
-    episode terminates, is truncated or ``max_ticks`` ticks have run.
+    """Reset ``env`` and ``operator`` and run one episode.
+
+    The operator is reset with ``env.seeds["operator"]``; the episode runs until it
+    terminates, is truncated or ``max_ticks`` ticks have run.
     """
     if max_ticks is not None and max_ticks < 1:
         raise ValueError(f"max_ticks must be >= 1, got {max_ticks}")

@@ -64,8 +64,10 @@ def make_policy(
 
 
 def make_vehicle(kind: str = "kinematic", *, control_rate_hz: float = 100.0) -> Vehicle:
-    """``"kinematic"`` (state = reference) or ``"quadrotor"`` (RotorPy Crazyflie, SE(3)
-    controller at ``control_rate_hz``; needs the ``quadrotor`` extra).
+    """The vehicle of ``kind``: ``"kinematic"`` or ``"quadrotor"``.
+
+    ``"kinematic"``: state = reference. ``"quadrotor"``: RotorPy Crazyflie, SE(3) controller
+    at ``control_rate_hz``; needs the ``quadrotor`` extra.
     """
     if kind == "kinematic":
         return KinematicVehicle()

@@ -110,7 +110,8 @@ class TeleopGymEnv(gymnasium.Env):
 
 
 def _plain_info(info: dict[str, Any]) -> dict[str, Any]:
-    """The step info as plain numbers (Gymnasium compares infos for determinism):
+    """The step info as plain numbers (Gymnasium compares infos for determinism).
+
     ``t`` s, ``distance`` m, ``status`` (None or the ``TrialStatus`` value), ``index``
     executed, ``new_input``, ``n_candidates``, ``stick`` (q,), ``belief_mean``/``belief_var``
     (q,) when the policy has a belief. (No wall-clock timings: they are not

@@ -57,8 +57,10 @@ def concatenated_trajectory(
 
 
 def draw_primitives_figure(out: Path, n: int = 21, steps: int = 4, seed: int = 0) -> Path:
-    """Write Fig. 3 (a) ground ω-library, (b) air (v_z, ω) library, (c) a trajectory over
-    ``steps`` switches with the selected primitives in red, to the PNG ``out``.
+    """Write Fig. 3 to the PNG ``out``.
+
+    Panels: (a) ground ω-library, (b) air (v_z, ω) library, (c) a trajectory over ``steps``
+    switches with the selected primitives in red.
     """
     plt = _pyplot()
     rng = np.random.default_rng(seed)

@@ -231,8 +231,10 @@ def _examples(outcomes, n: int = 3):
 
 
 def draw_prediction(outcomes, path, out: Path, title: str = "") -> Path | None:
-    """Odometry (left) and raw input vs predicted mean ± 2 std (right) of up to three
-    adaptive trials (Fig. 13). None if there is no adaptive trial.
+    """Fig. 13: odometry and input prediction of up to three adaptive trials.
+
+    Odometry (left) and raw input vs predicted mean ± 2 std (right). None if there is no
+    adaptive trial.
     """
     plt = _pyplot()
     ex = _examples(outcomes)
@@ -276,8 +278,9 @@ def draw_prediction(outcomes, path, out: Path, title: str = "") -> Path | None:
 
 
 def draw_subsample(outcomes, library_size: int, out: Path, title: str = "") -> Path | None:
-    """Size of the available set offered at each input over time, up to three adaptive
-    trials (Fig. 17a, b). None if there is no adaptive trial.
+    """Fig. 17a, b: size of the available set offered at each input over time.
+
+    Shown for up to three adaptive trials. None if there is no adaptive trial.
     """
     plt = _pyplot()
     ex = _examples(outcomes)

@@ -42,8 +42,9 @@ def smoothness(history_actions: np.ndarray, candidate_actions: np.ndarray) -> np
 
 
 def orthogonality(p_old: np.ndarray, p_now: np.ndarray, p_next: np.ndarray) -> np.ndarray:
-    """Eq. (12) with the corrected sign: ``(‖p_t − p_{t−m}‖ + ‖p_{t+1} − p_t‖) /
-    ‖p_{t+1} − p_{t−m}‖ − 1``.
+    """Eq. (12), the orthogonality of candidate end points, with the corrected sign.
+
+    ``(‖p_t − p_{t−m}‖ + ‖p_{t+1} − p_t‖) / ‖p_{t+1} − p_{t−m}‖ − 1``.
 
     0 for a straight continuation, growing with turning (triangle inequality: ≥ 0). The
     paper prints a minus sign in the numerator, which does not vanish on a straight line;
@@ -85,8 +86,10 @@ def bounded(ratio_minus_one: np.ndarray) -> np.ndarray:
 
 
 def time_cost(v_x: np.ndarray, v_min: float = 0.05) -> np.ndarray:
-    """Eq. (13): ``1 / v_x``, guarded: ``1 / max(|v_x|, v_min)`` (s/m), so a stop or a
-    reversal does not divide by zero.
+    """Eq. (13): ``1 / v_x``, guarded against division by zero.
+
+    Computed as ``1 / max(|v_x|, v_min)`` (s/m), so a stop or a reversal does not divide by
+    zero.
     """
     if not v_min > 0:
         raise ValueError(f"v_min must be > 0, got {v_min}")

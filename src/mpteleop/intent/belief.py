@@ -8,8 +8,10 @@ from mpteleop.intent.config import IntentConfig
 
 
 def prior(n: int, center: int | None, config: IntentConfig) -> np.ndarray:
-    """``p(γ^n_{t+1} | γ_{t−m:t})``: Gaussian (``prior_std`` grid steps) around the last
-    executed index mixed with a uniform share; uniform when nothing was executed yet.
+    """The prior ``p(γ^n_{t+1} | γ_{t−m:t})`` over the ``n`` library indices.
+
+    Gaussian (``prior_std`` grid steps) around the last executed index mixed with a uniform
+    share; uniform when nothing was executed yet.
     """
     if center is None:
         return np.full(n, 1.0 / n)
@@ -44,8 +46,10 @@ def moments(w: np.ndarray, values: np.ndarray) -> tuple[float, float]:
 
 
 def draw(w: np.ndarray, k: int, rng: np.random.Generator) -> np.ndarray:
-    """Algorithm 1: K indices i.i.d. with replacement from ``w``; returns the distinct
-    indices, sorted (the available set).
+    """Algorithm 1: draw the available set from the weights ``w``.
+
+    K indices are drawn i.i.d. with replacement from ``w``; returns the distinct indices,
+    sorted (the available set).
     """
     cdf = np.cumsum(w)
     cdf /= cdf[-1]

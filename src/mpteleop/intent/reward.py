@@ -64,8 +64,9 @@ class RewardModel:
         return ([self.global_model] if self.global_model is not None else []) + list(self.queue)
 
     def update(self, features: np.ndarray, targets: np.ndarray) -> None:
-        """Score the pool on the new evidence, then train every model (features (N, Q),
-        targets (N,) in [0, 1], peaked at the raw input).
+        """Score the pool on the new evidence, then train every model.
+
+        ``features`` (N, Q), ``targets`` (N,) in [0, 1], peaked at the raw input.
         """
         if self._last_pred is not None and self.config.mode == "selective":
             self.scores = self.config.score_discount * self.scores + np.array(
@@ -82,8 +83,10 @@ class RewardModel:
         return float(np.log(np.dot(lik / lik.sum(), targets / targets.sum())))
 
     def predict(self, features: np.ndarray) -> np.ndarray:
-        """R̂ (N,) from the predicting model (untrained models predict 0); NaN if that
-        model failed (it is then replaced by a fresh one, counted in :attr:`resets`).
+        """R̂ (N,) from the predicting model (untrained models predict 0).
+
+        NaN if that model failed (it is then replaced by a fresh one, counted in
+        :attr:`resets`).
 
         Afterwards the queue rolls (rolling and selective modes): its oldest model retires
         and a fresh one joins (scores and stored predictions roll with it).

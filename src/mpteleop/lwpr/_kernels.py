@@ -153,8 +153,10 @@ def copy_rf(dst, src, mats, proj, pvec, xvec, scal, nreg):
 
 @njit(cache=True)
 def _update_regression(k, ymz, w, d, proj, pvec, scal, nreg, wv, wm):
-    """Incremental PLS update of RF ``k`` with the centred input ``wv[WV_XMZ]`` and target
-    ``ymz``; returns (local prediction without beta0, e_cv, e).
+    """Incremental PLS update of RF ``k``.
+
+    Uses the centred input ``wv[WV_XMZ]`` and target ``ymz``; returns (local prediction
+    without beta0, e_cv, e).
     """
     R = nreg[k]
     # projections with residuals (old U, P)
@@ -622,8 +624,10 @@ def predict_batch(
     conf,
     wmax,
 ):
-    """Predict output ``o`` at the rows of raw ``X``; writes ``yp[t, o]``, ``wmax[t, o]`` and
-    (if ``want_conf``) ``conf[t, o]`` in output units (``nout`` = norm_out[o]).
+    """Predict output ``o`` at the rows of raw ``X``.
+
+    Writes ``yp[t, o]``, ``wmax[t, o]`` and (if ``want_conf``) ``conf[t, o]`` in output units
+    (``nout`` = norm_out[o]).
 
     Points where no trustworthy RF is active above ``cutoff`` get ``yp = 0`` and
     ``conf = inf``.  Returns False (and writes nothing) if ``X`` is not all finite.
@@ -695,8 +699,10 @@ def predict_batch(
 def predict_jac_batch(
     X, norm_in, o, nout, cutoff, kind, nrf, mats, proj, pvec, xvec, scal, nreg, yp, jac
 ):
-    """Prediction ``yp[t, o]`` and its gradient ``jac[t, o, :]`` = ∂y/∂x (raw units) at the
-    rows of raw ``X``.  Returns False (and writes nothing) if ``X`` is not all finite.
+    """Prediction ``yp[t, o]`` and its gradient ``jac[t, o, :]`` at the rows of raw ``X``.
+
+    The gradient is ∂y/∂x (raw units).  Returns False (and writes nothing) if ``X`` is not
+    all finite.
     """
     if not _all_finite(X):
         return False

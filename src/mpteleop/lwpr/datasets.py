@@ -1,5 +1,6 @@
-"""The reference LWPR test problem ("cross", Vijayakumar et al. 2005), for tests,
-benchmarks and users who want to reproduce the reference accuracy.
+"""The reference LWPR test problem ("cross", Vijayakumar et al. 2005).
+
+For tests, benchmarks and users who want to reproduce the reference accuracy.
 """
 
 from __future__ import annotations

@@ -662,8 +662,10 @@ class LWPR:
         return Xa, single, cfg, c
 
     def _shape_out(self, A: np.ndarray, single: bool):
-        """(n, n_out[, …]) → user shape: drop the output axis for 1-D targets, the sample
-        axis for a single point (a Python float for a scalar).
+        """Reshape (n, n_out[, …]) to the user's shape.
+
+        Drops the output axis for 1-D targets and the sample axis for a single point (a
+        Python float for a scalar).
         """
         if self._single_output:
             A = A[:, 0]

@@ -1,5 +1,7 @@
-"""Numba kernels for primitive evaluation (profiling: the NumPy version spent ~0.5 ms per
-call in small-array overhead; these fuse the K × M loops).
+"""Numba kernels for primitive evaluation.
+
+Profiling: the NumPy version spent ~0.5 ms per call in small-array overhead; these fuse the
+K × M loops.
 
 All arrays are float64; see :mod:`mpteleop.primitives.kinematics` for the mathematics.
 """

@@ -82,8 +82,10 @@ class MotionState:
 
     @classmethod
     def _trusted(cls, t, position, yaw, command, pending) -> MotionState:
-        """Construct without validation (inputs already float arrays of the right shape,
-        finite: produced by :func:`advance` from a validated state).
+        """Construct without validation.
+
+        The inputs are already float arrays of the right shape, finite: produced by
+        :func:`advance` from a validated state.
         """
         obj = object.__new__(cls)
         object.__setattr__(obj, "t", t)
@@ -223,8 +225,9 @@ def evaluate_reference(
     tau: float,
     order: int = 4,
 ) -> dict[str, np.ndarray]:
-    """Pure-NumPy reference of :func:`evaluate` (same contract; slower: it is the
-    independent check of the numba kernel in the tests).
+    """Pure-NumPy reference of :func:`evaluate`.
+
+    Same contract; slower: it is the independent check of the numba kernel in the tests.
     """
     deltas, r = _validate(state, deltas, r, tau)
     if not 0 <= order <= 4:

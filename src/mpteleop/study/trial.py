@@ -137,8 +137,10 @@ class TrialSpec:
         return f"{self.scenario}-{op}-{self.condition}-{self.trial:02d}"
 
     def child_seeds(self) -> dict[str, int]:
-        """Seeds of the operator, the vehicle and the policy, spawned from ``seed``
-        (:func:`mpteleop.env.child_seeds`, as :meth:`~mpteleop.env.TeleopEnv.reset` does).
+        """Seeds of the operator, the vehicle and the policy, spawned from ``seed``.
+
+        Spawned with :func:`mpteleop.env.child_seeds`, as :meth:`~mpteleop.env.TeleopEnv.reset`
+        does.
         """
         from mpteleop.env import child_seeds
 
@@ -152,9 +154,11 @@ class TrialSpec:
         return cls(**data)
 
     def hash_payload(self) -> dict[str, Any]:
-        """What the spec hash covers: the spec (the low-pass settings only in the lowpass
-        condition), the record version and, for the adaptive condition, the resolved intent
-        configuration (so a re-tuned intent model is re-run on resume).
+        """What the spec hash covers.
+
+        The spec (the low-pass settings only in the lowpass condition), the record version
+        and, for the adaptive condition, the resolved intent configuration (so a re-tuned
+        intent model is re-run on resume).
         """
         spec = self.to_dict()
         if self.condition != "lowpass":  # the filter's settings do not touch other trials
@@ -342,9 +346,11 @@ def run_trial(spec: TrialSpec) -> TrialOutcome:
 
 
 def _input_events(records, space) -> dict[str, np.ndarray]:
-    """Per new input (E,): the stick, the belief predicted *for* it (mean, std; NaN before
-    the first and outside the adaptive condition), the grid index nearest to it, the one
-    executed and the one executing just before (−1: initial state or stop).
+    """Per new input (E,): the stick, the belief predicted for it and three indices.
+
+    The belief is the one predicted *for* the input (mean, std; NaN before the first and
+    outside the adaptive condition); the indices are the grid index nearest to the stick,
+    the one executed and the one executing just before (−1: initial state or stop).
     """
     grid = space.grids[0]
     stick, mean, std, direct, executed, previous = [], [], [], [], [], []

@@ -507,8 +507,10 @@ class QuadrotorVehicle:
         )
 
     def diagnostics(self) -> dict[str, float]:
-        """``tracking_rms_m``, ``tracking_max_m`` (position error, m) and ``saturated_steps``
-        (controller samples with a clipped motor command) since the reset.
+        """Tracking and saturation figures since the reset.
+
+        ``tracking_rms_m``, ``tracking_max_m`` (position error, m) and ``saturated_steps``
+        (controller samples with a clipped motor command).
         """
         tr = self.tracking_summary()
         return {
