@@ -142,6 +142,7 @@ class ActionSpace:
 
     @property
     def names(self) -> tuple[str, ...]:
+        """Grid names, one per input dimension, in stick-axis order."""
         return self._names
 
     @property
@@ -151,6 +152,7 @@ class ActionSpace:
 
     @cached_property
     def shape(self) -> tuple[int, ...]:
+        """Grid sizes, one per input dimension (the shape of the multi-index space)."""
         return tuple(g.n for g in self.grids)
 
     @cached_property

@@ -168,6 +168,19 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run the ``mpteleop`` command line.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        Arguments without the program name (None: ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        Exit status: the sub-command's (0 if it returns None), or 2 after printing a
+        ``ValueError`` or ``OSError`` to stderr.
+    """
     parser = build_parser()
     args = parser.parse_args(argv)
     try:

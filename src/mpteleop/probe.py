@@ -93,6 +93,21 @@ def _step_index(lib, u: float) -> int:
 def constant_stream(
     cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Generator, record: str | None = None
 ):
+    """The constant stream: noisy inputs around the intent ω* through the adaptive policy.
+
+    ``n_inputs`` inputs ``u = ω*/ω_max + N(0, σ²)`` (clipped to [-1, 1]); the same inputs go
+    through ``direct`` for the agreement. ``record``: save the adaptive run there
+    (:func:`mpteleop.recording.save_run`).
+
+    Returns
+    -------
+    dict
+        Belief mass within ±5 grid steps of the intent per input (and at the 50th input),
+        distinct subsample sizes (and their first/last-10 means), the last belief std (grid
+        steps), raw and executed std over the second half (stick units) and their ratio,
+        agreement with ``direct``, median and 99th-percentile policy step time and median
+        per-stage timing (ms), and the last number of receptive fields.
+    """
     lib = ground_library()
     target = cfg.omega / lib.space.grids[0].high
     sticks = np.clip(target + rng.normal(0.0, cfg.noise, cfg.n_inputs), -1, 1)
@@ -138,6 +153,20 @@ def constant_stream(
 
 
 def step_stream(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Generator):
+    """The step stream: the intent jumps between every ordered pair of ``levels``.
+
+    Each level is held ``hold`` inputs with noise ``step_noise``, through the adaptive
+    policy.
+
+    Returns
+    -------
+    dict
+        ``steps``: per step, the levels ``from`` and ``to``, ``retention_s`` (time until the
+        executed action is first within one grid step of the new level, inputs counted from
+        the first input of the level; None if never) and ``mean_error_after_s`` (mean error
+        in grid steps from 1 s on); ``worst_retention_s`` (None if a step never got
+        there), ``n_never`` (steps that never did) and ``grid_step`` (stick units).
+    """
     lib = ground_library()
     grid = lib.space.grids[0]
     seq = [cfg.levels[0]]
@@ -203,6 +232,17 @@ def ramp_stream(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Generator
 
 
 def uniform_agreement(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Generator):
+    """Agreement of the adaptive policy with ``direct`` when the belief is forced uniform.
+
+    1000 uniform random inputs, with a flat belief (``prior_uniform = belief_floor = 1``)
+    and K = N or K = 20 N draws.
+
+    Returns
+    -------
+    dict
+        Fraction of steps where both execute the same index, keyed ``"K=N"`` and
+        ``"K=20N"``.
+    """
     sticks = rng.uniform(-1, 1, 1000)
     res = {}
     for label, k in (("K=N", None), ("K=20N", 20 * 101)):

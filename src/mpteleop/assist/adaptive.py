@@ -65,6 +65,11 @@ class AdaptivePolicy:
         self.library: ForwardArcLibrary | None = None
 
     def reset(self, library: ForwardArcLibrary, *, seed: int | None = None) -> None:
+        """Start an episode on ``library``: fresh intent models, no history.
+
+        ``seed`` seeds the subsampling draws. Before the first input the whole library is
+        available.
+        """
         cfg = self.config
         self.library = library
         self.rng = np.random.default_rng(seed)
@@ -95,6 +100,22 @@ class AdaptivePolicy:
         return bool(np.any(np.abs(stick - executed) / steps > limit))
 
     def select(self, t: float, stick: np.ndarray, new_input: bool, context: PolicyContext):
+        """Select the primitive for ``stick`` (q,) and subsample the next available set.
+
+        Runs Algorithm 1 (select, learn, record, predict, subsample) on a new input, or on a
+        held stick more than ``held_input_steps`` grid steps away from the executed action;
+        otherwise returns None (keep the current primitive).
+
+        Returns
+        -------
+        Selection or None
+            The available primitive nearest to ``stick`` (flat index), the set offered (flat
+            indices for a 1-D space, else None) and its size. ``info`` holds the belief
+            mean and variance per dimension (stick units), the sizes of the next available
+            set, the receptive fields of the predicting models, the number of fallbacks
+            (non-finite predictions), the timing of each stage (s) and, with
+            ``record_belief``, the belief and the predicted reward (N,) of each dimension.
+        """
         lib = context.library
         space = lib.space
         if not new_input and not self._overriding(stick, context.current_index, space):

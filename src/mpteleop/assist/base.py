@@ -37,6 +37,7 @@ class PolicyContext:
 
     @property
     def state(self) -> MotionState:
+        """The reference trajectory's anchor at the decision time (computed on first access)."""
         if callable(self._state):
             self._state = self._state()
         return self._state
@@ -75,8 +76,37 @@ class AssistPolicy(Protocol):
 
     name: str
 
-    def reset(self, library: ForwardArcLibrary, *, seed: int | None = None) -> None: ...
+    def reset(self, library: ForwardArcLibrary, *, seed: int | None = None) -> None:
+        """Prepare a new episode.
+
+        Parameters
+        ----------
+        library : ForwardArcLibrary
+            The primitives to select from.
+        seed : int, optional
+            Seed of the policy's random draws, if it makes any.
+        """
+        ...
 
     def select(
         self, t: float, stick: np.ndarray, new_input: bool, context: PolicyContext
-    ) -> Selection | None: ...
+    ) -> Selection | None:
+        """Decide the primitive to execute from the input at time ``t``.
+
+        Parameters
+        ----------
+        t : float
+            Episode time, s.
+        stick : ndarray of shape (q,)
+            Latest valid, clamped stick reading, stick units.
+        new_input : bool
+            Whether ``stick`` is a new input event.
+        context : PolicyContext
+            The library, the reference state and the index being executed.
+
+        Returns
+        -------
+        Selection or None
+            The selected primitive, or None to keep the current one.
+        """
+        ...

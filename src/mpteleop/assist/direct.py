@@ -21,9 +21,18 @@ class DirectPolicy:
         self.library: ForwardArcLibrary | None = None
 
     def reset(self, library: ForwardArcLibrary, *, seed: int | None = None) -> None:
+        """Start an episode on ``library`` (``seed`` is unused: nothing is random)."""
         self.library = library
 
     def select(self, t: float, stick: np.ndarray, new_input: bool, context: PolicyContext):
+        """The primitive of the whole library nearest to ``stick`` (q,), on new inputs.
+
+        Returns
+        -------
+        Selection or None
+            The nearest flat index, with all ``library.size`` primitives available; None
+            when ``new_input`` is false (keep the current primitive).
+        """
         if not new_input:
             return None
         lib = context.library

@@ -38,9 +38,21 @@ class LowPassPolicy:
         self.filtered: np.ndarray | None = None
 
     def reset(self, library: ForwardArcLibrary, *, seed: int | None = None) -> None:
+        """Clear the filter: the episode's first input initialises it (``seed`` is unused)."""
         self.filtered = None
 
     def select(self, t: float, stick: np.ndarray, new_input: bool, context: PolicyContext):
+        """Filter ``stick`` (q,), then select the primitive nearest to the filtered input.
+
+        With ``rate="input"`` only new inputs update the filter (otherwise None: keep the
+        current primitive); with ``rate="tick"`` every call does.
+
+        Returns
+        -------
+        Selection or None
+            The nearest flat index, with the whole library available;
+            ``info["filtered"]`` is the filter output (q,), stick units.
+        """
         if not new_input and self.rate == "input":
             return None
         if self.filtered is None:

@@ -181,4 +181,5 @@ class IntentConfig:
 
     @classmethod
     def field_names(cls) -> tuple[str, ...]:
+        """Names of the configuration fields, in declaration order."""
         return tuple(f.name for f in fields(cls))

@@ -61,6 +61,7 @@ class RewardModel:
 
     @property
     def models(self) -> list[LWPR]:
+        """The pool: ``[global]``, the queue (oldest first), or ``[global, *queue]``."""
         return ([self.global_model] if self.global_model is not None else []) + list(self.queue)
 
     def update(self, features: np.ndarray, targets: np.ndarray) -> None:

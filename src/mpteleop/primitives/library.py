@@ -102,10 +102,12 @@ class ForwardArcLibrary:
 
     @property
     def duration(self) -> float:
+        """Primitive length T, s."""
         return self.config.duration
 
     @property
     def transition_time(self) -> float:
+        """Blend time τ of a switch, s."""
         return self.config.transition_time
 
     #: Libraries up to this size keep a table of all commands (fast lookups in the loop).
@@ -139,6 +141,7 @@ class ForwardArcLibrary:
         return np.zeros(3)
 
     def default_times(self) -> np.ndarray:
+        """``config.n_samples`` evenly spaced times (M,) over [0, T], s."""
         return np.linspace(0.0, self.duration, self.config.n_samples)
 
     def _times(self, times) -> np.ndarray:

@@ -222,6 +222,7 @@ class StudyConfig:
 
     @property
     def out_dir(self) -> Path:
+        """The output folder ``out`` as a :class:`~pathlib.Path`."""
         return Path(self.out)
 
     # ------------------------------------------------------------------ building

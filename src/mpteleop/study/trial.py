@@ -147,10 +147,12 @@ class TrialSpec:
         return child_seeds(self.seed)
 
     def to_dict(self) -> dict[str, Any]:
+        """The fields as a JSON-serialisable dict (inverse of :meth:`from_dict`)."""
         return dataclasses.asdict(self)
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> TrialSpec:
+        """Rebuild a spec from :meth:`to_dict` output."""
         return cls(**data)
 
     def hash_payload(self) -> dict[str, Any]:
@@ -205,6 +207,11 @@ class TrialOutcome:
     metrics: dict[str, Any]
 
     def to_dict(self) -> dict[str, Any]:
+        """A JSON-serialisable record of the outcome (inverse of :meth:`from_dict`).
+
+        Holds ``ok`` (True), the spec, its hash and hashed payload, the seeds, the metrics
+        (non-finite values as None) and the result (:meth:`TrialResult.to_dict`).
+        """
         return {
             "ok": True,
             "spec": self.spec.to_dict(),
@@ -217,6 +224,7 @@ class TrialOutcome:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> TrialOutcome:
+        """Rebuild an outcome from :meth:`to_dict` output (metrics' None back to NaN)."""
         metrics = {k: (math.nan if v is None else v) for k, v in data["metrics"].items()}
         return cls(
             TrialSpec.from_dict(data["spec"]), TrialResult.from_dict(data["result"]), metrics

@@ -21,11 +21,16 @@ class KinematicVehicle:
 
     @property
     def state(self) -> VehicleState:
+        """The current state (RuntimeError before :meth:`reset`)."""
         if self._state is None:
             raise RuntimeError("call reset() before using the vehicle")
         return self._state
 
     def reset(self, position: np.ndarray, yaw: float, *, seed: int | None = None) -> VehicleState:
+        """Place the vehicle at rest at ``position`` (3,) m with heading ``yaw`` rad, t = 0.
+
+        Returns the initial state; ``seed`` is unused (nothing is random).
+        """
         position = np.asarray(position, dtype=float).reshape(3)
         if not np.all(np.isfinite(position)) or not np.isfinite(yaw):
             raise ValueError("start position and yaw must be finite")
