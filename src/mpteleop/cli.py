@@ -245,9 +245,18 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run the command line; return the exit status (see the module docstring).
+    """Run the ``mpteleop`` command line.
 
-    ``argparse`` usage errors (and ``--help``) raise ``SystemExit`` as usual (status 2 and 0).
+    Parameters
+    ----------
+    argv : list of str, optional
+        Arguments without the program name (None: ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        Exit status (see the module docstring). ``argparse`` usage errors (and ``--help``)
+        raise ``SystemExit`` as usual (status 2 and 0).
     """
     parser = build_parser()
     args = parser.parse_args(argv)

@@ -72,8 +72,9 @@ class ProbeConfig:
 
 
 def _run(policy, sticks: np.ndarray, seed: int):
-    """One episode of the scripted ``sticks`` (one per 0.1 s tick) through the policy on the
-    101-value ω library at 0.5 m/s, a kinematic vehicle and no scenario.
+    """One episode of the scripted ``sticks`` (one per 0.1 s tick) through the policy.
+
+    On the 101-value ω library at 0.5 m/s, with a kinematic vehicle and no scenario.
     """
     lib = ground_library()
     env = TeleopEnv(lib, policy, KinematicVehicle(), loop_config=LoopConfig(change_threshold=0.0))
@@ -92,6 +93,21 @@ def _step_index(lib, u: float) -> int:
 def constant_stream(
     cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Generator, record: str | None = None
 ):
+    """The constant stream: noisy inputs around the intent ω* through the adaptive policy.
+
+    ``n_inputs`` inputs ``u = ω*/ω_max + N(0, σ²)`` (clipped to [-1, 1]); the same inputs go
+    through ``direct`` for the agreement. ``record``: save the adaptive run there
+    (:func:`mpteleop.recording.save_run`).
+
+    Returns
+    -------
+    dict
+        Belief mass within ±5 grid steps of the intent per input (and at the 50th input),
+        distinct subsample sizes (and their first/last-10 means), the last belief std (grid
+        steps), raw and executed std over the second half (stick units) and their ratio,
+        agreement with ``direct``, median and 99th-percentile policy step time and median
+        per-stage timing (ms), and the last number of receptive fields.
+    """
     lib = ground_library()
     target = cfg.omega / lib.space.grids[0].high
     sticks = np.clip(target + rng.normal(0.0, cfg.noise, cfg.n_inputs), -1, 1)
@@ -140,6 +156,20 @@ def constant_stream(
 
 
 def step_stream(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Generator):
+    """The step stream: the intent jumps between every ordered pair of ``levels``.
+
+    Each level is held ``hold`` inputs with noise ``step_noise``, through the adaptive
+    policy.
+
+    Returns
+    -------
+    dict
+        ``steps``: per step, the levels ``from`` and ``to``, ``retention_s`` (time until the
+        executed action is first within one grid step of the new level, inputs counted from
+        the first input of the level; None if never) and ``mean_error_after_s`` (mean error
+        in grid steps from 1 s on); ``worst_retention_s`` (None if a step never got
+        there), ``n_never`` (steps that never did) and ``grid_step`` (stick units).
+    """
     lib = ground_library()
     grid = lib.space.grids[0]
     seq = [cfg.levels[0]]
@@ -179,9 +209,11 @@ def step_stream(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Generator
 
 
 def ramp_stream(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Generator):
-    """A continuously changing intent (a sine of amplitude ``ramp_amplitude`` stick units
-    and period ``ramp_period`` s, like steering through a figure eight) with noise
-    ``step_noise``: RMS error of the executed action to the intent, and its lag, for the
+    """How the adaptive policy and ``direct`` follow a continuously changing intent.
+
+    The intent is a sine of amplitude ``ramp_amplitude`` stick units and period
+    ``ramp_period`` s (like steering through a figure eight), with noise ``step_noise``.
+    Returns the RMS error of the executed action to the intent, and its lag, for the
     adaptive policy and for ``direct``.
     """
     n = int(round(3 * cfg.ramp_period / 0.1))
@@ -203,6 +235,17 @@ def ramp_stream(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Generator
 
 
 def uniform_agreement(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Generator):
+    """Agreement of the adaptive policy with ``direct`` when the belief is forced uniform.
+
+    1000 uniform random inputs, with a flat belief (``prior_uniform = belief_floor = 1``)
+    and K = N or K = 20 N draws.
+
+    Returns
+    -------
+    dict
+        Fraction of steps where both execute the same index, keyed ``"K=N"`` and
+        ``"K=20N"``.
+    """
     sticks = rng.uniform(-1, 1, 1000)
     res = {}
     for label, k in (("K=N", None), ("K=20N", 20 * 101)):
@@ -218,8 +261,9 @@ def uniform_agreement(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Gen
 def run_probe(
     cfg: ProbeConfig | None = None, intent: IntentConfig | None = None, record: str | None = None
 ) -> dict:
-    """All probe figures as one JSON-serialisable dict (``record``: save the constant
-    stream's run there).
+    """All probe figures as one JSON-serialisable dict.
+
+    ``record``: save the constant stream's run there.
     """
     cfg = cfg or ProbeConfig()
     intent = intent or IntentConfig()

@@ -18,9 +18,9 @@ the raw reading. Semantics, in order:
    last valid reading, or the start), the loop commands the stop primitive
    (zero speed and yaw rate; hover for a quadrotor) once, and waits for a valid reading to
    resume; a reading still deferred by the rate bound at that moment is dropped (it is
-   older than the timeout). With ticks at ``k/10`` s and the default 0.5 s timeout the stop therefore comes
-   exactly at the sixth tick (0.6 s) after the last valid reading, whatever the rounding
-   of the tick times.
+   older than the timeout). With ticks at ``k/10`` s and the default 0.5 s timeout the stop
+   therefore comes exactly at the sixth tick (0.6 s) after the last valid reading, whatever
+   the rounding of the tick times.
 6. No new input ⇒ ``a_{t+1} = a_t``: the policy is still asked (a filter may run on the held
    input) but the primitive only changes when the policy selects a different index.
 
@@ -165,8 +165,10 @@ class StepRecord:
 
 
 class RecordBuffer(deque):
-    """The latest step records: a :class:`collections.deque` with a length bound that
-    also accepts slices (``records[-20:]`` gives a list)."""
+    """The latest step records: a length-bounded :class:`collections.deque`.
+
+    It also accepts slices (``records[-20:]`` gives a list).
+    """
 
     def __getitem__(self, key):
         if isinstance(key, slice):
@@ -353,9 +355,11 @@ class TeleopLoop:
         return record
 
     def log(self) -> dict[str, np.ndarray]:
-        """The kept records as arrays, see :func:`records_to_arrays` (the latest
-        ``max_records`` steps: T is less than ``counts["steps"]`` once older records were
-        dropped)."""
+        """The kept records as arrays, see :func:`records_to_arrays`.
+
+        These are the latest ``max_records`` steps: T is less than ``counts["steps"]`` once
+        older records were dropped.
+        """
         return records_to_arrays(self.records, self.library.space.ndim)
 
 
@@ -363,8 +367,10 @@ FLAGS = ("new_input", "no_reading", "invalid", "clamped", "rate_limited", "stale
 
 
 def records_to_arrays(records, q: int) -> dict[str, np.ndarray]:
-    """Step records as arrays: ``t`` (T,), ``raw``/``stick``/``action`` (T, q), the flags
-    (T,) bool, ``index`` (T,), ``n_candidates`` (T,).
+    """Step records as arrays.
+
+    ``t`` (T,), ``raw``/``stick``/``action`` (T, q), the flags (T,) bool, ``index`` (T,),
+    ``n_candidates`` (T,).
     """
     recs = list(records)
     out = {

@@ -180,9 +180,12 @@ def _outcome_of(record: dict) -> TrialOutcome | str:
 
 
 def _resume_check(path: Path, spec: TrialSpec, spec_hash: str) -> bool:
-    """Whether the trial at ``path`` is done. A record that exists but cannot be read back
-    (not JSON, truncated, fields missing or malformed) is treated as not done, with a
-    :class:`DamagedRecordWarning`; failed trials and records of another spec are re-run."""
+    """Whether the trial at ``path`` is done.
+
+    A record that exists but cannot be read back (not JSON, truncated, fields missing or
+    malformed) is treated as not done, with a :class:`DamagedRecordWarning`; failed trials
+    and records of another spec are re-run.
+    """
     if not path.exists():
         return False
     record = load_record(path)
