@@ -1,0 +1,48 @@
+"""Choosing the input device: a gamepad if one is plugged in, else the keyboard."""
+
+from __future__ import annotations
+
+from mpteleop.devices._sdl import init_joystick
+from mpteleop.devices.gamepad import GamepadOperator
+from mpteleop.devices.keyboard import KeyboardOperator
+from mpteleop.devices.mapping import JoyMapping
+
+__all__ = ["open_device"]
+
+
+def open_device(
+    actions: tuple[str, ...], device: str = "auto", mapping: JoyMapping | None = None
+) -> tuple[GamepadOperator | KeyboardOperator, str]:
+    """Open the input device.
+
+    Parameters
+    ----------
+    actions : tuple of str
+        Action dimension names in library order.
+    device : {"auto", "gamepad", "keyboard"}, default="auto"
+        ``auto``: a gamepad when one is plugged in (hot-plug then works), the keyboard
+        otherwise; ``gamepad``: the gamepad even if none is plugged in yet (the vehicle stays
+        stopped until one is); ``keyboard``: the keyboard.
+    mapping : JoyMapping, optional
+        Gamepad mapping.
+
+    Returns
+    -------
+    operator, message
+        The device and one line saying what was chosen and why.
+    """
+    if device not in ("auto", "gamepad", "keyboard"):
+        raise ValueError(f"unknown device {device!r}; valid: auto, gamepad, keyboard")
+    pg = init_joystick()
+    if device == "keyboard":
+        return KeyboardOperator(actions), "keyboard (arrow keys steer)"
+    if device == "auto" and pg.joystick.get_count() == 0:
+        return KeyboardOperator(actions), (
+            "no gamepad found: using the keyboard (arrow keys steer); "
+            "pass --device gamepad to wait for one"
+        )
+    pad = GamepadOperator(actions, mapping)
+    if not pad.connected and pad.status.message and device == "auto":
+        message = pad.status.message
+        return KeyboardOperator(actions), f"{message}; using the keyboard"
+    return pad, f"gamepad: {pad.status.message}"
