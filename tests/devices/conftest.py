@@ -16,4 +16,5 @@ def sdl():
     pygame.joystick.init()
     pygame.event.clear()
     yield pygame
-    pygame.event.clear()
+    if pygame.display.get_init():
+        pygame.event.clear()

@@ -47,7 +47,7 @@ from typing import Any, Self
 
 import numpy as np
 
-from mpteleop.logs.msgdefs import CHANNELS, schema_text
+from mpteleop.logs.msgdefs import CHANNELS
 
 __all__ = ["FORMAT", "SessionLogWriter"]
 
@@ -82,6 +82,9 @@ class SessionLogWriter:
         Maximum wall time between flushes to the file, s.
     chunk_size : int, default=262144
         Chunk size in bytes before a chunk is written regardless of time.
+    sinks : sequence of callable, optional
+        Also receive every message as ``sink(topic, log_time_ns, cdr_bytes)`` (the
+        Foxglove live view is one).
     """
 
     def __init__(
@@ -92,9 +95,11 @@ class SessionLogWriter:
         start_ns: int | None = None,
         flush_interval_s: float = 1.0,
         chunk_size: int = 256 * 1024,
+        sinks: tuple = (),
     ) -> None:
-        from mcap.writer import CompressionType
-        from mcap_ros2.writer import Writer
+        from mcap.writer import CompressionType, Writer
+
+        from mpteleop.logs.encode import ChannelEncoder
 
         if not (math.isfinite(flush_interval_s) and flush_interval_s > 0):
             raise ValueError(f"flush_interval_s must be > 0, got {flush_interval_s}")
@@ -102,13 +107,18 @@ class SessionLogWriter:
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.start_ns = time.time_ns() if start_ns is None else int(start_ns)
         self.flush_interval_s = float(flush_interval_s)
+        self.sinks = list(sinks)
+        self._encoder = ChannelEncoder()
         self._file = open(self.path, "wb")  # noqa: SIM115 - closed in close()
         self._w = Writer(self._file, chunk_size=chunk_size, compression=CompressionType.ZSTD)
-        self._mcap = getattr(self._w, "_writer", None)
-        if self._mcap is None or not hasattr(self._mcap, "flush"):  # pragma: no cover
-            raise RuntimeError("mcap-ros2-support changed: cannot flush chunks (need mcap>=1.2)")
-        self._schemas = {
-            t: self._w.register_msgdef(t, schema_text(t)) for t in set(CHANNELS.values())
+        self._w.start(profile="ros2", library=f"mpteleop {_version()}")
+        schema_ids = {
+            t: self._w.register_schema(t, "ros2msg", text.encode())
+            for t, text in self._encoder.schemas.items()
+        }
+        self._channel_ids = {
+            topic: self._w.register_channel(topic, "cdr", schema_ids[datatype])
+            for topic, datatype in CHANNELS.items()
         }
         meta = {"format": FORMAT, "start_ns": self.start_ns, **session}
         self._w.add_metadata("mpteleop.session", {"json": json.dumps(meta, default=_json_default)})
@@ -126,25 +136,24 @@ class SessionLogWriter:
         return {"stamp": _stamp(ns), "frame_id": frame}
 
     def write(self, topic: str, t: float, message: dict) -> None:
-        """Write ``message`` (a dict of the channel's type) on ``topic`` at session time ``t``."""
+        """Write ``message`` (a dict of the channel's type) on ``topic`` at session time ``t``.
+
+        The CDR bytes also go to every sink: ``sink(topic, log_time_ns, data)``.
+        """
         if self._closed:
             raise RuntimeError(f"{self.path}: the log is closed")
         ns = self._ns(t)
-        self._w.write_message(
-            topic,
-            self._schemas[CHANNELS[topic]],
-            message,
-            log_time=ns,
-            publish_time=ns,
-            sequence=self.n_messages,
-        )
+        data = self._encoder.encode(topic, message)
+        self._w.add_message(self._channel_ids[topic], ns, data, ns, sequence=self.n_messages)
         self.n_messages += 1
+        for sink in self.sinks:
+            sink(topic, ns, data)
         if time.monotonic() - self._last_flush >= self.flush_interval_s:
             self.flush()
 
     def flush(self) -> None:
         """Write the chunk in progress and flush the file."""
-        self._mcap.flush()
+        self._w.flush()
         self._file.flush()
         self._last_flush = time.monotonic()
         self.n_flushes += 1
@@ -325,6 +334,15 @@ class SessionLogWriter:
 
     def __exit__(self, *exc) -> None:
         self.close()
+
+
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("mpteleop")
+    except PackageNotFoundError:  # pragma: no cover - running from a source tree
+        return "dev"
 
 
 def _json_default(obj):

@@ -1,0 +1,374 @@
+"""One driving session: a device drives :class:`~mpteleop.env.TeleopEnv`, logged and shown.
+
+:class:`Session` is a thin driver of the env (the same closed loop as the simulated study):
+at every input tick it waits for the tick's deadline (wall clock), reads the device,
+steps the env, writes the tick to the session log and publishes an immutable
+:class:`~mpteleop.app.snapshot.Snapshot` for the window. It runs in the control thread;
+the window only reads :attr:`Session.latest`.
+
+The environment of a session is built from a :class:`SessionConfig` by :func:`build_env`,
+with the study's library (101 ω primitives at the scenario's forward speed), the study's
+policies and the study's vehicles, so a session of a person is a trial of the study with a
+person as the operator. :func:`mpteleop.app.replay.replay_log` builds the same env from a
+log and re-runs it.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from mpteleop.app.hud import RunningMetrics
+from mpteleop.app.snapshot import Scene, Snapshot, take_snapshot
+
+__all__ = ["CONDITIONS", "VEHICLES", "Session", "SessionConfig", "build_env", "build_policy"]
+
+CONDITIONS = ("none", "lowpass", "adaptive")
+VEHICLES = ("quadrotor", "kinematic")
+#: Input rate of sessions, Hz (the study's).
+INPUT_RATE_HZ = 10.0
+#: Quadrotor controller rate, Hz (the study's).
+CONTROL_RATE_HZ = 100.0
+
+
+@dataclass(frozen=True)
+class SessionConfig:
+    """What a session drives.
+
+    Parameters
+    ----------
+    scenario : str, default="racetrack"
+        Scenario name (``mpteleop.scenarios.SCENARIOS``).
+    vehicle : {"quadrotor", "kinematic"}, default="quadrotor"
+    condition : {"none", "lowpass", "adaptive"}, default="adaptive"
+        Assistance: none (direct), EMA low-pass (α = 0.5), adaptive.
+    seed : int, default=0
+        Episode seed (the env spawns the vehicle's and the policy's seeds from it).
+    max_duration : float or None, default=None
+        Time limit, s (None: the scenario's).
+    participant : str, default=""
+        Participant ID (study mode).
+    trial : int, default=-1
+        Trial number within scenario × condition (study mode; −1 outside it).
+    """
+
+    scenario: str = "racetrack"
+    vehicle: str = "quadrotor"
+    condition: str = "adaptive"
+    seed: int = 0
+    max_duration: float | None = None
+    participant: str = ""
+    trial: int = -1
+
+    def __post_init__(self) -> None:
+        from mpteleop.scenarios import SCENARIOS
+
+        if self.scenario not in SCENARIOS:
+            raise ValueError(
+                f"unknown scenario {self.scenario!r}; valid: {', '.join(sorted(SCENARIOS))}"
+            )
+        if self.vehicle not in VEHICLES:
+            raise ValueError(f"unknown vehicle {self.vehicle!r}; valid: {', '.join(VEHICLES)}")
+        if self.condition not in CONDITIONS:
+            raise ValueError(
+                f"unknown condition {self.condition!r}; valid: {', '.join(CONDITIONS)}"
+            )
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise ValueError(f"seed must be an integer >= 0, got {self.seed!r}")
+        m = self.max_duration
+        if m is not None and not (isinstance(m, (int, float)) and math.isfinite(m) and m > 0):
+            raise ValueError(f"max_duration must be > 0 s or None, got {m!r}")
+
+    def to_dict(self) -> dict[str, Any]:
+        """As a JSON-ready dict."""
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> SessionConfig:
+        """From :meth:`to_dict` (unknown keys are ignored)."""
+        keys = cls.__dataclass_fields__
+        return cls(**{k: v for k, v in data.items() if k in keys})
+
+
+def build_policy(condition: str, scenario, *, record_belief: bool = True):
+    """The policy of ``condition`` as the study builds it (belief kept for the window)."""
+    from mpteleop.assist import AdaptivePolicy, DirectPolicy, LowPassPolicy
+    from mpteleop.study.trial import intent_config_for
+
+    if condition == "none":
+        return DirectPolicy()
+    if condition == "lowpass":
+        return LowPassPolicy(alpha=0.5, rate="tick")
+    path = scenario.path if scenario.path_known else None
+    return AdaptivePolicy(
+        intent_config_for(scenario), reference_path=path, record_belief=record_belief
+    )
+
+
+def build_env(config: SessionConfig, clock="wall"):
+    """The :class:`~mpteleop.env.TeleopEnv` of a session (clock ``"wall"`` or ``"sim"``)."""
+    from mpteleop.env import TeleopEnv
+    from mpteleop.scenarios import get_scenario
+    from mpteleop.study.trial import build_library
+    from mpteleop.teleop import LoopConfig
+    from mpteleop.vehicles import KinematicVehicle
+
+    scenario = get_scenario(config.scenario)
+    if config.max_duration is not None:
+        scenario = scenario.replace(max_duration=float(config.max_duration))
+    library = build_library(scenario)
+    if config.vehicle == "quadrotor":
+        from mpteleop.vehicles import QuadrotorVehicle
+
+        vehicle = QuadrotorVehicle(control_rate_hz=CONTROL_RATE_HZ)
+    else:
+        vehicle = KinematicVehicle()
+    return TeleopEnv(
+        library,
+        build_policy(config.condition, scenario),
+        vehicle,
+        scenario,
+        loop_config=LoopConfig(input_rate_hz=INPUT_RATE_HZ),
+        clock=clock,
+        record_candidates=True,
+    )
+
+
+def scene_of(env, vehicle: str) -> Scene:
+    """The static view of an env's scenario."""
+    sc = env.scenario
+    return Scene(
+        path=np.asarray(sc.path.vertices, dtype=float),
+        closed=bool(sc.path.closed),
+        target_height=float(sc.start_position[2]),
+        vehicle=vehicle,
+        title=sc.name,
+    )
+
+
+class Session:
+    """A device drives the env; ticks are logged and published as snapshots.
+
+    Parameters
+    ----------
+    config : SessionConfig
+    device : Operator
+        ``act(t, state)`` → reading (q,) or None; optional ``status`` (a
+        :class:`~mpteleop.devices.DeviceStatus`) and ``raw`` (axes, buttons) for the log.
+    clock : {"wall", "sim"}, default="wall"
+    log_path : path-like, optional
+        Session log (MCAP); None: no log.
+    show_condition : bool, default=True
+        Put the condition's name in the HUD (False in study mode).
+    sinks : sequence of callable, optional
+        Extra receivers of every logged message (the Foxglove live view).
+    label : str, optional
+        What the HUD shows instead of the condition when it is hidden (e.g. "trial 3/15").
+
+    Attributes
+    ----------
+    latest : Snapshot or None
+        The latest snapshot (replaced atomically after every tick).
+    overruns : list of float
+        How late each tick ran on the wall clock, s.
+    """
+
+    def __init__(
+        self,
+        config: SessionConfig,
+        device,
+        *,
+        clock: str = "wall",
+        log_path: str | Path | None = None,
+        show_condition: bool = True,
+        sinks: tuple = (),
+        label: str = "",
+    ) -> None:
+        self.config = config
+        self.device = device
+        self.env = build_env(config, clock)
+        self.scene = scene_of(self.env, config.vehicle)
+        self.log_path = None if log_path is None else Path(log_path)
+        self.show_condition = show_condition
+        self.label = label
+        self.sinks = tuple(sinks)
+        self.latest: Snapshot | None = None
+        self.overruns: list[float] = []
+        self.tick_wall: list[float] = []
+        self.done = ""
+        self._writer = None
+        self._started = False
+        self._closed = False
+        self._weights: np.ndarray | None = None
+        self._trail: list[np.ndarray] = []
+        self.error: BaseException | None = None
+
+    # ------------------------------------------------------------------ lifecycle
+    def warm_up(self) -> None:
+        """Run a few ticks of a simulated-clock copy of the env (loads the compiled kernels
+        and fills caches), so the first wall-clock tick is on time."""
+        env = build_env(self.config, clock="sim")
+        env.reset(seed=self.config.seed)
+        q = env.library.space.ndim
+        for k in range(3):
+            _, _, _, _, info = env.step(np.full(q, 0.1 * k))
+            take_snapshot(
+                env.library,
+                env.trajectory,
+                env.time,
+                info["state"].position,
+                info["state"].yaw,
+                info["record"],
+            )
+
+    def start(self) -> None:
+        """Warm up, reset the env (the wall clock starts) and the device, open the log."""
+        env = self.env
+        if env.clock.__class__.__name__ == "WallClock":
+            self.warm_up()
+        env.reset(seed=self.config.seed)
+        self.device.reset(seed=env.seeds["operator"])
+        self.metrics = RunningMetrics(env.scenario, env.tick)
+        if self.log_path is not None:
+            from mpteleop.logs import SessionLogWriter
+
+            space = env.library.space
+            meta = {
+                "config": self.config.to_dict(),
+                "n_actions": space.ndim,
+                "actions": list(space.names),
+                "library_size": int(env.library.size),
+                "input_rate_hz": INPUT_RATE_HZ,
+                "seeds": dict(env.seeds),
+                "device": getattr(getattr(self.device, "status", None), "name", "")
+                or type(self.device).__name__,
+                "clock": "wall" if env.clock.__class__.__name__ == "WallClock" else "sim",
+            }
+            self._writer = SessionLogWriter(self.log_path, meta, sinks=self.sinks)
+        self._started = True
+
+    def step(self) -> bool:
+        """Run one tick; returns True when the session has ended."""
+        if not self._started:
+            self.start()
+        env = self.env
+        overrun = env.wait_for_tick()
+        self.tick_wall.append(time.perf_counter())
+        k = env.n_ticks
+        t = env.time
+        reading = self.device.act(t, env.state)
+        if reading is not None:
+            reading = np.array(reading, dtype=float).reshape(-1)
+        _, _, terminated, truncated, info = env.step(reading)
+        self.overruns.append(overrun)
+        record = info["record"]
+        state = info["observed"]
+        self.metrics.update(t, record, state.position, env)
+        if self._writer is not None:
+            self._log(k, t, reading, record, state, overrun)
+        if "belief" in record.info:
+            self._weights = np.asarray(record.info["belief"][0], dtype=float)
+        if terminated or truncated:
+            self.done = info["status"].value if info["status"] is not None else "ended"
+        self._publish(info, record)
+        return bool(terminated or truncated)
+
+    def _log(self, k, t, reading, record, state, overrun) -> None:
+        w = self._writer
+        raw = getattr(self.device, "raw", None)
+        axes, buttons = raw if raw is not None else (None, None)
+        lib = self.env.library
+        command = lib.commands(record.index)[0] if record.index >= 0 else np.zeros(3)
+        w.write_tick(
+            k,
+            t,
+            reading,
+            record,
+            raw_axes=axes,
+            raw_buttons=buttons,
+            command=command,
+            position=state.position,
+            yaw=state.yaw,
+            overrun_s=overrun,
+        )
+        if record.switched:
+            times = t + np.linspace(0.0, lib.duration, 11)
+            out = self.env.trajectory.sample(times, order=0)
+            w.write_primitive(t, out["x"], out["yaw"], times)
+        if k % round(INPUT_RATE_HZ) == 0:
+            w.write_metrics(t, self.metrics.values())
+
+    def _publish(self, info, record) -> None:
+        env = self.env
+        state = info["state"]
+        self._trail.append(np.asarray(state.position, dtype=float))
+        del self._trail[:-300]
+        status = getattr(self.device, "status", None)
+        hud = self.metrics.values()
+        hud["condition"] = self.config.condition if self.show_condition else self.label
+        available = getattr(env.policy, "available", None)
+        avail = (
+            np.asarray(available[0], dtype=int)
+            if available is not None and env.library.space.ndim == 1
+            else None
+        )
+        t_next = env.time
+        self.latest = take_snapshot(
+            env.library,
+            env.trajectory,
+            t_next,
+            state.position,
+            state.yaw,
+            record,
+            available=avail,
+            weights=self._weights,
+            trail=np.array(self._trail),
+            hud=hud,
+            device=status.message if status is not None else "",
+            device_ok=status.connected if status is not None else True,
+            done=self.done,
+        )
+
+    def run(self, stop: threading.Event | None = None) -> None:
+        """Tick until the session ends or ``stop`` is set, then close (control thread)."""
+        try:
+            if not self._started:
+                self.start()
+            while not (stop is not None and stop.is_set()):
+                if self.step():
+                    break
+        except BaseException as exc:  # noqa: BLE001 - reported by the window, log kept
+            self.error = exc
+            self.done = f"error: {exc}"
+        finally:
+            self.close()
+
+    def outcome(self) -> dict[str, Any]:
+        """How the session ended, for the log."""
+        env = self.env
+        ov = np.array(self.overruns) if self.overruns else np.zeros(1)
+        return {
+            "status": self.done or "stopped",
+            "ticks": int(env.n_ticks),
+            "duration_s": float(env.n_ticks * env.tick),
+            "failure": env.failure,
+            "overrun_p99_s": float(np.percentile(ov, 99)),
+            "overrun_max_s": float(ov.max()),
+            "error": "" if self.error is None else repr(self.error),
+        }
+
+    def close(self) -> None:
+        """Close the log with the outcome; safe to call twice."""
+        if self._closed:
+            return
+        self._closed = True
+        if self._writer is not None:
+            if self._started:
+                self._writer.write_metrics(self.env.time, self.metrics.values())
+            self._writer.close(self.outcome())

@@ -1,0 +1,61 @@
+"""The window headless: frames render while the control thread drives the session on the
+wall clock; a virtual gamepad drives it, unplugging stops the vehicle and says so."""
+
+import time
+
+import numpy as np
+import pytest
+
+pytest.importorskip("mcap_ros2", reason="needs the live extra")
+
+from mpteleop.app.session import Session, SessionConfig
+from mpteleop.app.window import DriveWindow
+from mpteleop.devices import AxisMap, GamepadOperator, JoyMapping, VirtualJoystick
+from mpteleop.logs import read_session
+
+
+def _frames_until(win, cond, timeout=10.0):
+    t0 = time.perf_counter()
+    while time.perf_counter() - t0 < timeout:
+        assert win.frame()
+        if cond():
+            return True
+        time.sleep(0.01)
+    return False
+
+
+def test_gamepad_drives_the_window_and_hot_plug_stops_and_resumes(sdl, tmp_path):
+    vj = VirtualJoystick(4, 4).plug()
+    pad = GamepadOperator(("omega",), JoyMapping({"omega": AxisMap(0, 1.0, True, 0.05)}))
+    cfg = SessionConfig("racetrack", "kinematic", "none", seed=0, max_duration=30.0)
+    log = tmp_path / "drive.mcap"
+    session = Session(cfg, pad, clock="wall", log_path=log)
+    win = DriveWindow(session, size=(480, 270), fps=60)
+    try:
+        win.open()
+        vj.set_axis(0, -0.5)  # stick left → turn left (inverted axis)
+        omega = session.env.library.space.values
+
+        def turning_left():
+            snap = session.latest
+            return snap is not None and snap.selected >= 0 and omega(snap.selected)[0][0] > 1.0
+
+        assert _frames_until(win, turning_left)  # ω ≈ +1.5 rad/s: turning left
+        assert session.latest.device_ok
+        vj.unplug()
+        assert _frames_until(win, lambda: session.latest.stopped, timeout=5.0)
+        assert "no device" in session.latest.device and not session.latest.device_ok
+        vj.plug()
+        vj.set_axis(0, 0.3)
+        assert _frames_until(win, lambda: session.latest.selected >= 0 and session.latest.device_ok)
+        shot = win.save_screenshot(tmp_path / "shot.png")
+        assert shot.read_bytes()[:4] == b"\x89PNG"
+    finally:
+        win.close()
+        win.close()
+        vj.close()
+    assert session.error is None
+    data = read_session(log)
+    assert data.outcome["status"] == "stopped"
+    assert (data.ticks["index"] == -1).any() and not data.ticks["has_reading"].all()
+    assert np.max(data.ticks["overrun_s"]) < 0.1
