@@ -164,6 +164,10 @@ def build_parser() -> argparse.ArgumentParser:
     from mpteleop.study.cli import add_study_parser
 
     add_study_parser(sub)
+
+    from mpteleop.app.cli import add_live_parsers
+
+    add_live_parsers(sub)
     return parser
 
 

@@ -232,10 +232,10 @@ class Session:
         env = self.env
         if env.clock.__class__.__name__ == "WallClock":
             self.warm_up()
-        env.reset(seed=self.config.seed)
-        self.device.reset(seed=env.seeds["operator"])
+        from mpteleop.env import child_seeds
+
         self.metrics = RunningMetrics(env.scenario, env.tick)
-        if self.log_path is not None:
+        if self.log_path is not None:  # before the reset: the wall clock starts there
             from mpteleop.logs import SessionLogWriter
 
             space = env.library.space
@@ -245,12 +245,14 @@ class Session:
                 "actions": list(space.names),
                 "library_size": int(env.library.size),
                 "input_rate_hz": INPUT_RATE_HZ,
-                "seeds": dict(env.seeds),
+                "seeds": child_seeds(self.config.seed),
                 "device": getattr(getattr(self.device, "status", None), "name", "")
                 or type(self.device).__name__,
                 "clock": "wall" if env.clock.__class__.__name__ == "WallClock" else "sim",
             }
             self._writer = SessionLogWriter(self.log_path, meta, sinks=self.sinks)
+        self.device.reset(seed=child_seeds(self.config.seed)["operator"])
+        env.reset(seed=self.config.seed)
         self._started = True
 
     def step(self) -> bool:

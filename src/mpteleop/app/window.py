@@ -6,11 +6,13 @@ thread pumps SDL events (window keys, the devices' events), draws the latest pub
 snapshot and flips the display, at most ``fps`` times a second. A slow frame only delays
 the next frame; the control loop never waits for the window. Python's thread switch
 interval is lowered to 1 ms while the window runs so a tick that wakes up gets the
-interpreter promptly.
+interpreter promptly, and the objects alive at start are frozen out of the garbage
+collector (``gc.freeze``) so that a full collection stays short.
 """
 
 from __future__ import annotations
 
+import gc
 import sys
 import threading
 import time
@@ -36,9 +38,24 @@ class DriveWindow:
         Frame-rate cap.
     screenshot : path-like, optional
         Where F12 (and :meth:`save_screenshot`) saves a PNG.
+    screenshot_on_close : bool, default=False
+        Save the last frame to ``screenshot`` when the window closes.
+    quit_display : bool, default=True
+        Close pygame's display on :meth:`close` (False: keep it for the next screen).
     """
 
-    def __init__(self, session, size=(1280, 720), fps: float = 60.0, screenshot=None) -> None:
+    def __init__(
+        self,
+        session,
+        size=(1280, 720),
+        fps: float = 60.0,
+        screenshot=None,
+        *,
+        screenshot_on_close: bool = False,
+        quit_display: bool = True,
+    ) -> None:
+        self.screenshot_on_close = screenshot_on_close and screenshot is not None
+        self.quit_display = quit_display
         self.session = session
         self.size = (int(size[0]), int(size[1]))
         self.fps = float(fps)
@@ -49,6 +66,8 @@ class DriveWindow:
         self._screen = None
         self._closed = False
         self.frame_times: list[float] = []
+        if not self.pg.get_init():
+            self.pg.init()
         keys = {}
         for name, action in KEYMAP.items():
             keys[self.pg.key.key_code(name)] = action
@@ -64,7 +83,11 @@ class DriveWindow:
         self.renderer = Renderer(self.session.scene, self.size)
         self._old_switch = sys.getswitchinterval()
         sys.setswitchinterval(0.001)
-        self.session.start()
+        # objects alive now (modules, kernels, the library) never become garbage: keep
+        # them out of the collector so a full collection cannot hold the interpreter long
+        gc.collect()
+        gc.freeze()
+        # the control thread warms up, resets the env (the wall clock starts) and ticks
         self._thread = threading.Thread(
             target=self.session.run, args=(self._stop,), name="mpteleop-control", daemon=True
         )
@@ -135,4 +158,46 @@ class DriveWindow:
         self.session.close()
         if hasattr(self, "_old_switch"):
             sys.setswitchinterval(self._old_switch)
-        self.pg.display.quit()
+        if self.screenshot_on_close and self._screen is not None:
+            self.save_screenshot()
+        gc.unfreeze()
+        if self.quit_display:
+            self.pg.display.quit()
+
+
+def message_screen(lines: list[str], device=None, size=(1280, 720), timeout: float | None = None):
+    """Show ``lines`` and wait for Space / Enter / any gamepad button (True) or Esc / Q /
+    window close (False); ``timeout`` s (None: wait forever) returns False.
+
+    Used between the trials of an experiment (breaks).
+    """
+    pg = require_pygame()
+    if not pg.display.get_init():
+        pg.display.init()
+    if not pg.font.get_init():
+        pg.font.init()
+    screen = pg.display.get_surface() or pg.display.set_mode(size)
+    font = pg.font.Font(None, 36)
+    clock = pg.time.Clock()
+    t0 = time.perf_counter()
+    go_keys = {pg.K_SPACE, pg.K_RETURN, pg.K_KP_ENTER}
+    stop_keys = {pg.K_ESCAPE, pg.K_q}
+    while timeout is None or time.perf_counter() - t0 < timeout:
+        events = pg.event.get()
+        handle = getattr(device, "handle_events", None)
+        if handle is not None:
+            handle(events)
+        for ev in events:
+            if ev.type == pg.QUIT or (ev.type == pg.KEYDOWN and ev.key in stop_keys):
+                return False
+            if (ev.type == pg.KEYDOWN and ev.key in go_keys) or ev.type == pg.JOYBUTTONDOWN:
+                return True
+        screen.fill((24, 26, 30))
+        y = screen.get_height() // 3
+        for line in lines:
+            img = font.render(line, True, (225, 228, 235))
+            screen.blit(img, ((screen.get_width() - img.get_width()) // 2, y))
+            y += 46
+        pg.display.flip()
+        clock.tick(30)
+    return False

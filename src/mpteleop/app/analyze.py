@@ -1,0 +1,236 @@
+"""Study metrics and the study report from session logs (people's trials).
+
+Each log becomes a study :class:`~mpteleop.study.trial.TrialOutcome` — the same per-tick
+signals (:class:`~mpteleop.metrics.TrialResult`) and metric row
+(:func:`~mpteleop.study.trial.trial_metrics`) as a simulated trial, with the participant as
+the operator — and the logs together go through the study's own steering-entropy scale
+(per participant and scenario, over their unassisted trials) and report
+(:func:`mpteleop.study.report.write_report`).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import types
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = ["AnalysisResult", "analyze_logs", "outcome_from_log"]
+
+_STATUS = {"completed": "completed", "timeout": "timeout", "failed": "failed"}
+
+
+def outcome_from_log(log):
+    """The study outcome of one session log.
+
+    Parameters
+    ----------
+    log : mpteleop.logs.SessionLog
+
+    Returns
+    -------
+    mpteleop.study.trial.TrialOutcome
+    """
+    from mpteleop.app.session import SessionConfig, build_env
+    from mpteleop.metrics import TrialResult, TrialStatus
+    from mpteleop.study.trial import TrialSpec, _input_events, trial_metrics
+
+    config = SessionConfig.from_dict(log.session.get("config", {}))
+    env = build_env(config, clock="sim")  # library and scenario exactly as the session had
+    space = env.library.space
+    scenario = env.scenario
+    ticks = log.ticks
+    n = len(ticks["t"])
+    if n == 0:
+        raise ValueError(f"{log.path}: the log has no ticks")
+    # the belief logged at a new input, keyed by tick time
+    belief = {
+        round(float(t), 6): (m, s)
+        for t, m, s in zip(log.belief["t"], log.belief["mean"], log.belief["std"], strict=False)
+    }
+    records = []
+    for k in range(n):
+        info = {}
+        key = round(float(ticks["t"][k]), 6)
+        if ticks["new_input"][k] and key in belief:
+            m, s = belief[key]
+            info = {"belief_mean": np.asarray(m), "belief_var": np.asarray(s) ** 2}
+        records.append(
+            types.SimpleNamespace(
+                new_input=bool(ticks["new_input"][k]),
+                stick=ticks["stick"][k],
+                index=int(ticks["index"][k]),
+                info=info,
+            )
+        )
+    events = _input_events(records, space)
+    index = ticks["index"]
+    action = np.zeros((n, space.ndim))
+    ok = index >= 0
+    if ok.any():
+        action[ok] = space.values(index[ok])
+    stick = np.where(np.isfinite(ticks["stick"]), ticks["stick"], 0.0)
+    new_input = ticks["new_input"]
+    status_name = (log.outcome or {}).get("status", "aborted")
+    status = TrialStatus(_STATUS.get(status_name, "aborted"))
+    t = ticks["t"]
+    tick = 1.0 / float(log.session.get("input_rate_hz", 10.0))
+    duration = float(t[-1] - t[0] + tick)
+    participant = config.participant or "drive"
+    trial = max(int(config.trial), 0)
+    spec = TrialSpec(
+        config.scenario, participant, config.condition, trial, int(config.seed), config.vehicle
+    )
+    position = log.pose["position"][:n]
+    result = TrialResult(
+        time=t,
+        stick=stick,
+        action=action,
+        position=position,
+        event_times=t[new_input],
+        subsample_size=ticks["n_candidates"][new_input],
+        status=status,
+        duration=duration,
+        metadata={
+            "scenario": spec.scenario,
+            "operator": spec.operator,
+            "condition": spec.condition,
+            "trial": spec.trial,
+            "seed": spec.seed,
+        },
+        signals={
+            "yaw": log.pose["yaw"][:n],
+            "new_input": new_input.astype(float),
+            "n_candidates": ticks["n_candidates"].astype(float),
+            **events,
+        },
+    )
+    metrics = trial_metrics(
+        spec, result, scenario, env.library.size, space.grids[0].normalized_step
+    )
+    metrics["log"] = str(log.path)
+    metrics["failure"] = (log.outcome or {}).get("failure", "")
+    metrics["task_completed"] = status is TrialStatus.COMPLETED
+    metrics["completion_time_s"] = duration if status is TrialStatus.COMPLETED else math.nan
+    metrics["n_switches"] = int(np.sum(ticks["switched"]))
+    metrics["overrun_p99_s"] = float(np.percentile(ticks["overrun_s"], 99))
+    metrics["sim_time_s"] = duration
+    metrics["wall_time_s"] = duration if log.session.get("clock") == "wall" else math.nan
+    metrics["sim_per_wall"] = 1.0 if log.session.get("clock") == "wall" else math.nan
+    return _Outcome(spec, result, metrics)
+
+
+def _Outcome(spec, result, metrics):
+    from mpteleop.study.trial import TrialOutcome
+
+    return TrialOutcome(spec, result, metrics)
+
+
+@dataclass(frozen=True)
+class _LogStudy:
+    """What the study report reads of a study configuration, for logged trials."""
+
+    scenarios: tuple[str, ...]
+    operators: tuple[str, ...]
+    conditions: tuple[str, ...]
+    trials: int
+    seed: int
+    vehicle: str
+    out: str
+    lowpass_alpha: float = 0.5
+    lowpass_rate: str = "tick"
+    max_duration: float | None = None
+    n_workers: int = 1
+
+    @property
+    def out_dir(self) -> Path:
+        return Path(self.out)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {k: getattr(self, k) for k in self.__dataclass_fields__}
+
+
+@dataclass
+class AnalysisResult:
+    """What :func:`analyze_logs` produced.
+
+    Attributes
+    ----------
+    outcomes : list of TrialOutcome
+    rows : list of dict
+        ``trials.csv`` rows (with the steering entropy).
+    skipped : list of (str, str)
+        Logs that could not be used: (path, reason).
+    paths : dict
+        Written files (``csv``, ``report``).
+    """
+
+    outcomes: list = field(default_factory=list)
+    rows: list = field(default_factory=list)
+    skipped: list = field(default_factory=list)
+    paths: dict = field(default_factory=dict)
+
+
+def analyze_logs(
+    paths: list[str | os.PathLike], out: str | os.PathLike, *, report: bool = True
+) -> AnalysisResult:
+    """Metrics (``trials.csv``) and the study report of session logs.
+
+    Parameters
+    ----------
+    paths : list of path-like
+        Log files or folders (searched for ``*.mcap``).
+    out : path-like
+        Output folder.
+    report : bool, default=True
+        Also write ``report.md`` and figures.
+
+    Returns
+    -------
+    AnalysisResult
+        Unreadable logs are listed in ``skipped`` (with the reason), not raised.
+    """
+    from mpteleop.logs import LogError, TruncatedLogWarning, read_session
+    from mpteleop.study.runner import StudyRun, _write_csv, collect_rows
+
+    files: list[Path] = []
+    for p in map(Path, paths):
+        files += sorted(p.rglob("*.mcap")) if p.is_dir() else [p]
+    res = AnalysisResult()
+    for f in files:
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", TruncatedLogWarning)
+                log = read_session(f)
+            res.outcomes.append(outcome_from_log(log))
+        except (LogError, ValueError) as exc:
+            res.skipped.append((str(f), str(exc)))
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    res.rows, alphas = collect_rows(res.outcomes, [])
+    res.paths["csv"] = out / "trials.csv"
+    _write_csv(res.paths["csv"], res.rows)
+    if report and res.outcomes:
+        from mpteleop.study.report import write_report
+
+        specs = [o.spec for o in res.outcomes]
+        cfg = _LogStudy(
+            scenarios=tuple(dict.fromkeys(s.scenario for s in specs)),
+            operators=tuple(dict.fromkeys(s.operator for s in specs)),
+            conditions=tuple(
+                c for c in ("none", "lowpass", "adaptive") if any(s.condition == c for s in specs)
+            ),
+            trials=max(s.trial for s in specs) + 1,
+            seed=0,
+            vehicle=specs[0].vehicle,
+            out=str(out),
+        )
+        run = StudyRun(cfg, specs, outcomes=res.outcomes, n_run=len(specs))
+        run.rows, run.alphas = res.rows, alphas
+        res.paths["report"] = write_report(run)
+    return res
