@@ -1,0 +1,72 @@
+"""The live commands end to end, headless; users' mistakes give one line and exit 2."""
+
+import pytest
+
+pytest.importorskip("mcap_ros2", reason="needs the live extra")
+
+from mpteleop.cli import main
+
+
+def test_drive_replay_analyze(tmp_path, sdl, capsys):
+    log = tmp_path / "d.mcap"
+    shot = tmp_path / "d.png"
+    rc = main(
+        [
+            "drive",
+            "--vehicle",
+            "kinematic",
+            "--device",
+            "keyboard",
+            "--frames",
+            "40",
+            "--size",
+            "480x270",
+            "--log",
+            str(log),
+            "--screenshot",
+            str(shot),
+        ]
+    )
+    assert rc == 0
+    assert shot.read_bytes()[:4] == b"\x89PNG"
+    assert main(["replay", str(log)]) == 0
+    assert "every logged selection was reproduced" in capsys.readouterr().out
+    assert main(["analyze", str(log), "--out", str(tmp_path / "an")]) == 0
+    assert (tmp_path / "an" / "trials.csv").exists()
+
+
+def test_users_mistakes(tmp_path, sdl, capsys):
+    junk = tmp_path / "junk.mcap"
+    junk.write_text("not a log")
+    assert main(["replay", str(junk)]) == 2
+    err = capsys.readouterr().err
+    assert "junk.mcap" in err and "not an MCAP file" in err and "Traceback" not in err
+    assert main(["analyze", str(junk), "--out", str(tmp_path / "a")]) == 2
+    assert "no usable session logs" in capsys.readouterr().err
+    bad = tmp_path / "pad.toml"
+    bad.write_text("[axes.omega]\naxis = 0\ndeadzone = 3\n")
+    assert main(["drive", "--mapping", str(bad), "--frames", "1"]) == 2
+    assert "deadzone" in capsys.readouterr().err
+    assert main(["experiment", "--participant", "no good", "--out", str(tmp_path)]) == 2
+    assert "participant ID" in capsys.readouterr().err
+    assert main(["drive", "--scenario", "moon", "--frames", "1"]) == 2
+    assert "unknown scenario" in capsys.readouterr().err
+
+
+def test_experiment_report_only(tmp_path, capsys):
+    rc = main(
+        [
+            "experiment",
+            "--participant",
+            "P9",
+            "--out",
+            str(tmp_path),
+            "--report-only",
+            "--scenarios",
+            "racetrack",
+            "--trials",
+            "1",
+        ]
+    )
+    assert rc == 0
+    assert "0 of 3 trials done" in capsys.readouterr().out
