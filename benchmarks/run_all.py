@@ -13,7 +13,7 @@ import sys
 import time
 from pathlib import Path
 
-BENCHMARKS = ("primitives", "lwpr", "intent", "quadrotor", "study")
+BENCHMARKS = ("primitives", "lwpr", "intent", "quadrotor", "study", "app")
 
 
 def main() -> int:
