@@ -253,7 +253,15 @@ class Session:
             self._writer = SessionLogWriter(self.log_path, meta, sinks=self.sinks)
         self.device.reset(seed=child_seeds(self.config.seed)["operator"])
         env.reset(seed=self.config.seed)
+        self._origin = time.perf_counter()  # the wall clock started in the reset
+        self._t_start = env.time
         self._started = True
+
+    def next_deadline(self) -> float | None:
+        """``time.perf_counter()`` value at which the next tick is due (None before start)."""
+        if not self._started or self.done:
+            return None
+        return self._origin + (self.env.time - self._t_start)
 
     def step(self) -> bool:
         """Run one tick; returns True when the session has ended."""

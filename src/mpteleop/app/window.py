@@ -4,7 +4,9 @@ Threads: the control thread runs :meth:`Session.run` (the env's wall clock sleep
 10 Hz tick; the adaptive step, the vehicle and the log writing happen there). The window's
 thread pumps SDL events (window keys, the devices' events), draws the latest published
 snapshot and flips the display, at most ``fps`` times a second. A slow frame only delays
-the next frame; the control loop never waits for the window. Python's thread switch
+the next frame; the control loop never waits for the window, and the window does not start
+a frame in the last 8 ms before a tick is due (drawing holds Python's interpreter lock for a
+few milliseconds). Python's thread switch
 interval is lowered to 1 ms while the window runs so a tick that wakes up gets the
 interpreter promptly, and the objects alive at start are frozen out of the garbage
 collector (``gc.freeze``) so that a full collection stays short.
@@ -22,6 +24,9 @@ from mpteleop.app.render import Renderer
 from mpteleop.devices._sdl import require_pygame
 
 __all__ = ["KEYMAP", "DriveWindow"]
+
+#: A frame does not start within this time before a tick is due, s.
+TICK_GUARD_S = 0.008
 
 #: Window keys → actions (data; the devices read their own keys).
 KEYMAP: dict[str, str] = {"escape": "quit", "q": "quit", "f12": "screenshot"}
@@ -110,12 +115,23 @@ class DriveWindow:
         handle = getattr(self.session.device, "handle_events", None)
         if handle is not None:
             handle(events)
+        self._keep_clear_of_tick()
         fps = self._measured_fps()
         self.renderer.draw(self._screen, self.session.latest, fps)
         pg.display.flip()
         self.frame_times.append(time.perf_counter())
         del self.frame_times[:-120]
         return keep
+
+    def _keep_clear_of_tick(self) -> None:
+        """Do not start a frame just before a tick is due: drawing holds the interpreter
+        for a few milliseconds, which would make the tick late. Wait until just after."""
+        deadline = self.session.next_deadline()
+        if deadline is None:
+            return
+        ahead = deadline - time.perf_counter()
+        if 0.0 <= ahead < TICK_GUARD_S:
+            time.sleep(ahead + 0.001)
 
     def _measured_fps(self) -> float:
         ft = self.frame_times
