@@ -53,6 +53,30 @@ def test_users_mistakes(tmp_path, sdl, capsys):
     assert "unknown scenario" in capsys.readouterr().err
 
 
+def test_drive_with_the_foxglove_server(tmp_path, sdl, capsys):
+    pytest.importorskip("foxglove")
+    rc = main(
+        [
+            "drive",
+            "--vehicle",
+            "kinematic",
+            "--device",
+            "keyboard",
+            "--frames",
+            "5",
+            "--size",
+            "320x200",
+            "--log",
+            str(tmp_path / "f.mcap"),
+            "--foxglove",
+            "--foxglove-port",
+            "0",
+        ]
+    )
+    assert rc == 0
+    assert "ws://127.0.0.1:" in capsys.readouterr().out
+
+
 def test_experiment_report_only(tmp_path, capsys):
     rc = main(
         [
