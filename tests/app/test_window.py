@@ -3,7 +3,6 @@ wall clock; a virtual gamepad drives it, unplugging stops the vehicle and says s
 
 import time
 
-import numpy as np
 import pytest
 
 pytest.importorskip("mcap_ros2", reason="needs the live extra")
@@ -58,4 +57,8 @@ def test_gamepad_drives_the_window_and_hot_plug_stops_and_resumes(sdl, tmp_path)
     data = read_session(log)
     assert data.outcome["status"] == "stopped"
     assert (data.ticks["index"] == -1).any() and not data.ticks["has_reading"].all()
-    assert np.max(data.ticks["overrun_s"]) < 0.1
+    # the live (wall-clock) session replays to identical selections
+    from mpteleop.app.replay import replay_log
+
+    result = replay_log(data)
+    assert result.ok, result.mismatches[:5]

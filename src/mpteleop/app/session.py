@@ -306,6 +306,7 @@ class Session:
             position=state.position,
             yaw=state.yaw,
             overrun_s=overrun,
+            weights=self._weights,  # the belief the offered set was drawn from
         )
         if record.switched:
             times = t + np.linspace(0.0, lib.duration, 11)

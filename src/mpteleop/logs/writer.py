@@ -172,6 +172,7 @@ class SessionLogWriter:
         position: np.ndarray | None = None,
         yaw: float = 0.0,
         overrun_s: float = 0.0,
+        weights: np.ndarray | None = None,
     ) -> None:
         """Log one input tick.
 
@@ -193,6 +194,8 @@ class SessionLogWriter:
             Vehicle position observed at ``t`` (``/vehicle/pose``), m; ``yaw`` in rad.
         overrun_s : float
             How late the tick ran on the wall clock, s.
+        weights : ndarray (K,), optional
+            The belief over the library the offered set was drawn from (``/teleop/available``).
         """
         ns = self._ns(t)
         head = self._header(ns)
@@ -248,17 +251,18 @@ class SessionLogWriter:
                 },
             )
         if record.new_input and record.n_candidates:
-            self.write_available(t, record)
+            self.write_available(t, record, weights)
 
-    def write_available(self, t: float, record) -> None:
-        """The available set of a new input and, with a belief, its summary."""
+    def write_available(self, t: float, record, belief: np.ndarray | None = None) -> None:
+        """The set offered at a new input (with the weights of ``belief`` (K,), the belief
+        it was drawn from) and, with an intent model, the summary of the belief predicted
+        for the next input."""
         ns = self._ns(t)
         cand = record.candidates
         indices = [] if cand is None else [int(i) for i in np.ravel(cand)]
         weights: list[float] = []
-        belief = record.info.get("belief")
-        if belief is not None and cand is not None and len(belief) == 1:
-            w = np.asarray(belief[0], float)
+        if belief is not None and cand is not None:
+            w = np.asarray(belief, float).ravel()
             weights = [float(w[i]) for i in indices if 0 <= i < w.size]
         self.write(
             "/teleop/available",
