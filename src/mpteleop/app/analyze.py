@@ -22,6 +22,9 @@ import numpy as np
 
 __all__ = ["AnalysisResult", "analyze_logs", "outcome_from_log"]
 
+#: How a session ended (its log's outcome) → the study's trial status. A session closed
+#: before its end ("stopped") or a log without an outcome (crash) counts as truncated
+#: (timeout); the row's ``session_end`` keeps what happened.
 _STATUS = {"completed": "completed", "timeout": "timeout", "failed": "failed"}
 
 
@@ -76,8 +79,8 @@ def outcome_from_log(log):
         action[ok] = space.values(index[ok])
     stick = np.where(np.isfinite(ticks["stick"]), ticks["stick"], 0.0)
     new_input = ticks["new_input"]
-    status_name = (log.outcome or {}).get("status", "aborted")
-    status = TrialStatus(_STATUS.get(status_name, "aborted"))
+    status_name = (log.outcome or {}).get("status", "truncated")
+    status = TrialStatus(_STATUS.get(status_name, "timeout"))
     t = ticks["t"]
     tick = 1.0 / float(log.session.get("input_rate_hz", 10.0))
     duration = float(t[-1] - t[0] + tick)
@@ -114,6 +117,7 @@ def outcome_from_log(log):
         spec, result, scenario, env.library.size, space.grids[0].normalized_step
     )
     metrics["log"] = str(log.path)
+    metrics["session_end"] = status_name
     metrics["failure"] = (log.outcome or {}).get("failure", "")
     metrics["task_completed"] = status is TrialStatus.COMPLETED
     metrics["completion_time_s"] = duration if status is TrialStatus.COMPLETED else math.nan

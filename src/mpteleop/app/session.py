@@ -97,42 +97,29 @@ class SessionConfig:
 
 
 def build_policy(condition: str, scenario, *, record_belief: bool = True):
-    """The policy of ``condition`` as the study builds it (belief kept for the window)."""
-    from mpteleop.assist import AdaptivePolicy, DirectPolicy, LowPassPolicy
+    """The policy of ``condition`` as the study builds it (the study's intent model for
+    the adaptive condition), keeping the belief for the window."""
+    from mpteleop.env.factory import make_policy
     from mpteleop.study.trial import intent_config_for
 
-    if condition == "none":
-        return DirectPolicy()
-    if condition == "lowpass":
-        return LowPassPolicy(alpha=0.5, rate="tick")
-    path = scenario.path if scenario.path_known else None
-    return AdaptivePolicy(
-        intent_config_for(scenario), reference_path=path, record_belief=record_belief
-    )
+    intent = intent_config_for(scenario) if condition == "adaptive" else None
+    return make_policy(condition, scenario, intent=intent, record_belief=record_belief)
 
 
 def build_env(config: SessionConfig, clock="wall"):
     """The :class:`~mpteleop.env.TeleopEnv` of a session (clock ``"wall"`` or ``"sim"``)."""
     from mpteleop.env import TeleopEnv
+    from mpteleop.env.factory import make_vehicle, scenario_library
     from mpteleop.scenarios import get_scenario
-    from mpteleop.study.trial import build_library
     from mpteleop.teleop import LoopConfig
-    from mpteleop.vehicles import KinematicVehicle
 
     scenario = get_scenario(config.scenario)
     if config.max_duration is not None:
         scenario = scenario.replace(max_duration=float(config.max_duration))
-    library = build_library(scenario)
-    if config.vehicle == "quadrotor":
-        from mpteleop.vehicles import QuadrotorVehicle
-
-        vehicle = QuadrotorVehicle(control_rate_hz=CONTROL_RATE_HZ)
-    else:
-        vehicle = KinematicVehicle()
     return TeleopEnv(
-        library,
+        scenario_library(scenario),
         build_policy(config.condition, scenario),
-        vehicle,
+        make_vehicle(config.vehicle, control_rate_hz=CONTROL_RATE_HZ),
         scenario,
         loop_config=LoopConfig(input_rate_hz=INPUT_RATE_HZ),
         clock=clock,
