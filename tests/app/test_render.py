@@ -74,3 +74,20 @@ def test_belief_colors_scale_by_max():
     assert c.shape == (4, 3) and c.dtype == np.uint8
     assert tuple(c[0]) == (68, 1, 84) and tuple(c[-1]) == (253, 231, 37)
     assert tuple(belief_colors(np.zeros(2))[0]) == (68, 1, 84)
+
+
+def test_only_the_visible_track_is_drawn(snap, sdl):
+    sc, s = snap
+    r = Renderer(_scene(sc), (640, 360))
+    r._set_view(s.position)
+    px = r._track_px()
+    runs = r._visible_runs(px, 10)
+    n = sum(len(run) for run in runs)
+    assert 2 <= n < len(px) // 4  # a few metres of a 71 m lap at 300 px/m
+    for run in runs:
+        run = np.array(run)
+        # every drawn segment has an end inside the view (plus margin)
+        inside = (run[:, 0] > -10) & (run[:, 0] < 650) & (run[:, 1] > -10) & (run[:, 1] < 370)
+        assert (inside[:-1] | inside[1:]).all()
+    r._set_view(np.array([500.0, 500.0]))
+    assert r._visible_runs(r._track_px(), 10) == []

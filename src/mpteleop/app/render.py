@@ -95,6 +95,40 @@ class Renderer:
         out[..., 1] = self.origin[1] - self.scale * xy[..., 1]
         return out
 
+    def _track_px(self) -> np.ndarray:
+        """The track in screen px of the current view, (N, 2), closed tracks closed."""
+        path = self.scene.path[:, :2]
+        if self.scene.closed:
+            path = np.vstack([path, path[:1]])
+        return self.to_screen(path)
+
+    def _visible_runs(self, px: np.ndarray, margin: float) -> list[list]:
+        """Consecutive stretches of the polyline ``px`` (N, 2) that touch the view.
+
+        Drawing only these keeps each drawing call short (pygame holds Python's
+        interpreter lock while it draws, and the control thread must not wait long).
+        """
+        w, h = self.map_w, self.size[1]
+        inside = (
+            (px[:, 0] > -margin)
+            & (px[:, 0] < w + margin)
+            & (px[:, 1] > -margin)
+            & (px[:, 1] < h + margin)
+        )
+        # keep a segment if either end is inside
+        keep = inside.copy()
+        keep[1:] |= inside[:-1]
+        keep[:-1] |= inside[1:]
+        runs: list[list] = []
+        idx = np.flatnonzero(keep)
+        if idx.size == 0:
+            return runs
+        breaks = np.flatnonzero(np.diff(idx) > 1)
+        for a, b in zip(np.r_[0, breaks + 1], np.r_[breaks, idx.size - 1], strict=True):
+            if b > a:
+                runs.append(px[idx[a] : idx[b] + 1].tolist())
+        return runs
+
     def _draw_minimap(self):
         """The whole track, small, for the corner: (surface, (x0, y0, scale, height))."""
         pg = self.pg
@@ -116,8 +150,9 @@ class Renderer:
         surface.fill(BACKGROUND)
         if snap is not None and self.follow:
             self._set_view(snap.position)
-        track = self.to_screen(self.scene.path[:, :2]).tolist()
-        pg.draw.lines(surface, TRACK, self.scene.closed, track, max(3, int(0.08 * self.scale)))
+        width = max(3, int(0.08 * self.scale))
+        for run in self._visible_runs(self._track_px(), width):
+            pg.draw.lines(surface, TRACK, False, run, width)
         if snap is None:
             self._text(surface, "starting…", (20, 20), TEXT, self.big)
             return
