@@ -94,3 +94,14 @@ def test_experiment_report_only(tmp_path, capsys):
     )
     assert rc == 0
     assert "0 of 3 trials done" in capsys.readouterr().out
+
+
+def test_mapping_that_does_not_fit_the_gamepad(tmp_path, sdl, capsys):
+    from mpteleop.devices import VirtualJoystick
+
+    f = tmp_path / "pad.toml"
+    f.write_text("[axes.omega]\naxis = 5\n")
+    with VirtualJoystick(n_axes=2, n_buttons=2):
+        rc = main(["drive", "--device", "gamepad", "--mapping", str(f), "--frames", "1"])
+    err = capsys.readouterr().err
+    assert rc == 2 and "axis 5" in err and "2 axes" in err and "Traceback" not in err

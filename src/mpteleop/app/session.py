@@ -177,8 +177,11 @@ class Session:
         sinks: tuple = (),
         label: str = "",
     ) -> None:
+        if clock not in ("wall", "sim"):
+            raise ValueError(f"clock must be 'wall' or 'sim', got {clock!r}")
         self.config = config
         self.device = device
+        self.clock = clock
         self.env = build_env(config, clock)
         self.scene = scene_of(self.env, config.vehicle)
         self.log_path = None if log_path is None else Path(log_path)
@@ -217,7 +220,7 @@ class Session:
     def start(self) -> None:
         """Warm up, reset the env (the wall clock starts) and the device, open the log."""
         env = self.env
-        if env.clock.__class__.__name__ == "WallClock":
+        if self.clock == "wall":
             self.warm_up()
         from mpteleop.env import child_seeds
 
@@ -235,7 +238,7 @@ class Session:
                 "seeds": child_seeds(self.config.seed),
                 "device": getattr(getattr(self.device, "status", None), "name", "")
                 or type(self.device).__name__,
-                "clock": "wall" if env.clock.__class__.__name__ == "WallClock" else "sim",
+                "clock": self.clock,
             }
             self._writer = SessionLogWriter(self.log_path, meta, sinks=self.sinks)
         self.device.reset(seed=child_seeds(self.config.seed)["operator"])

@@ -9,6 +9,7 @@ These need pygame-ce (``pip install 'mpteleop[live]'``); it is imported when use
 """
 
 from mpteleop.devices._sdl import DeviceError, VirtualJoystick, require_pygame
+from mpteleop.devices.choose import open_device
 from mpteleop.devices.gamepad import DeviceStatus, GamepadOperator
 from mpteleop.devices.keyboard import DEFAULT_KEYMAP, KeyboardOperator
 from mpteleop.devices.mapping import (
@@ -18,7 +19,6 @@ from mpteleop.devices.mapping import (
     default_mapping,
     load_mapping,
 )
-from mpteleop.devices.select import open_device
 
 __all__ = [
     "DEFAULT_KEYMAP",

@@ -188,6 +188,11 @@ class GamepadOperator:
             self._axes, self._buttons = axes, buttons
 
     @property
+    def mapping_error(self) -> str:
+        """Why the last device plugged in was not used ("" if none was refused)."""
+        return self._error
+
+    @property
     def connected(self) -> bool:
         """Whether a joystick is open."""
         return self._joy is not None

@@ -5,7 +5,7 @@ from __future__ import annotations
 from mpteleop.devices._sdl import init_joystick
 from mpteleop.devices.gamepad import GamepadOperator
 from mpteleop.devices.keyboard import KeyboardOperator
-from mpteleop.devices.mapping import JoyMapping
+from mpteleop.devices.mapping import JoyMapping, MappingError
 
 __all__ = ["open_device"]
 
@@ -30,6 +30,12 @@ def open_device(
     -------
     operator, message
         The device and one line saying what was chosen and why.
+
+    Raises
+    ------
+    MappingError
+        If a gamepad is plugged in but lacks an axis or button the mapping uses (the
+        message names the axis and the device's axis count).
     """
     if device not in ("auto", "gamepad", "keyboard"):
         raise ValueError(f"unknown device {device!r}; valid: auto, gamepad, keyboard")
@@ -42,7 +48,6 @@ def open_device(
             "pass --device gamepad to wait for one"
         )
     pad = GamepadOperator(actions, mapping)
-    if not pad.connected and pad.status.message and device == "auto":
-        message = pad.status.message
-        return KeyboardOperator(actions), f"{message}; using the keyboard"
+    if not pad.connected and pg.joystick.get_count() > 0 and pad.mapping_error:
+        raise MappingError(pad.mapping_error)  # a gamepad is there but the mapping does not fit
     return pad, f"gamepad: {pad.status.message}"
