@@ -299,6 +299,8 @@ def _experiment(args) -> int:
                 if session.done not in ("completed", "timeout", "failed"):
                     print("trial stopped before its end; it will be run again on resume")
                     break
+            else:
+                message_screen(["All trials are done. Thank you!"], device, args.size, 5.0)
         finally:
             device.close()
             from mpteleop.devices import require_pygame
