@@ -105,3 +105,50 @@ def test_mapping_that_does_not_fit_the_gamepad(tmp_path, sdl, capsys):
         rc = main(["drive", "--device", "gamepad", "--mapping", str(f), "--frames", "1"])
     err = capsys.readouterr().err
     assert rc == 2 and "axis 5" in err and "2 axes" in err and "Traceback" not in err
+
+
+def test_experiment_runs_trials_in_windows_and_resumes(tmp_path, sdl, capsys, monkeypatch):
+    import mpteleop.app.cli as live_cli
+    from mpteleop.app import window
+
+    starts = []
+
+    def press_start(lines, device=None, size=None, timeout=None):
+        starts.append(lines[0])
+        return len(starts) <= 2 or "All trials" in lines[0]  # Esc at the third break
+
+    monkeypatch.setattr(window, "message_screen", press_start)
+    monkeypatch.setattr(live_cli, "END_PAUSE_S", 0.0)
+    args = [
+        "experiment",
+        "--participant",
+        "P1",
+        "--out",
+        str(tmp_path),
+        "--scenarios",
+        "racetrack",
+        "--trials",
+        "1",
+        "--vehicle",
+        "kinematic",
+        "--max-duration",
+        "0.3",
+        "--device",
+        "keyboard",
+        "--size",
+        "320x200",
+    ]
+    assert main(args) == 0
+    out = capsys.readouterr().out
+    assert "stopped; run the same command again to resume" in out
+    assert starts[:3] == [
+        "trial 1 of 3 - racetrack",
+        "trial 2 of 3 - racetrack",
+        "trial 3 of 3 - racetrack",
+    ]
+    assert len(list((tmp_path / "participants" / "P1").glob("*.mcap"))) == 2
+    starts.clear()
+    assert main(args) == 0  # resume: only the third trial is left
+    out = capsys.readouterr().out
+    assert "2 of 3 trials done" in out and "pooled report over 3 trials" in out
+    assert starts == ["trial 3 of 3 - racetrack", "All trials are done. Thank you!"]

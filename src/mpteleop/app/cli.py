@@ -15,6 +15,8 @@ from pathlib import Path
 __all__ = ["add_live_parsers"]
 
 _OUT = "mpteleop-out"
+#: Seconds an experiment trial's window stays open after the trial ended.
+END_PAUSE_S = 2.0
 
 
 def _size(text: str) -> tuple[int, int]:
@@ -293,7 +295,7 @@ def _experiment(args) -> int:
                     break
                 session = exp.new_session(trial, device)
                 window = DriveWindow(session, args.size, args.fps, quit_display=False)
-                window.run()
+                window.run(close_after_end=END_PAUSE_S)
                 if session.error is not None:
                     return _fail(f"the trial stopped: {session.error}")
                 if session.done not in ("completed", "timeout", "failed"):

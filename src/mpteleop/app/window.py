@@ -139,9 +139,11 @@ class DriveWindow:
             return float("nan")
         return (len(ft) - 1) / (ft[-1] - ft[0])
 
-    def run(self, max_frames: int | None = None) -> None:
-        """Open, show frames until closed (Esc, Q, window close) or ``max_frames``, close."""
+    def run(self, max_frames: int | None = None, close_after_end: float | None = None) -> None:
+        """Open, show frames until closed (Esc, Q, window close), ``max_frames`` frames, or
+        ``close_after_end`` s after the session ended (None: stay open); close."""
         clock = None
+        ended_at = None
         try:
             self.open()
             clock = self.pg.time.Clock()
@@ -152,6 +154,10 @@ class DriveWindow:
                     break
                 if self.session.error is not None:
                     break
+                if close_after_end is not None and self.session.done:
+                    ended_at = ended_at or time.perf_counter()
+                    if time.perf_counter() - ended_at >= close_after_end:
+                        break
                 clock.tick(self.fps)
         finally:
             self.close()
