@@ -46,6 +46,22 @@ def belief_colors(weights: np.ndarray) -> np.ndarray:
     return ((1 - f) * _VIRIDIS[i] + f * _VIRIDIS[i + 1]).astype(np.uint8)
 
 
+def _ribbons(px: np.ndarray, half_width: float, chunk: int = 40) -> list[list]:
+    """Polygons of a wide polyline ``px`` (N, 2): its left and right offsets joined, in
+    chunks of ``chunk`` vertices (short polygons cannot overlap themselves)."""
+    if len(px) < 2:
+        return []
+    d = np.gradient(px, axis=0)
+    n = np.column_stack([-d[:, 1], d[:, 0]])
+    n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-9)
+    left, right = px + half_width * n, px - half_width * n
+    out = []
+    for a in range(0, len(px) - 1, chunk):
+        b = min(a + chunk + 1, len(px))
+        out.append(np.vstack([left[a:b], right[a:b][::-1]]).tolist())
+    return out
+
+
 class Renderer:
     """Draws snapshots of one scene onto a pygame surface.
 
@@ -96,11 +112,25 @@ class Renderer:
         return out
 
     def _track_px(self) -> np.ndarray:
-        """The track in screen px of the current view, (N, 2), closed tracks closed."""
-        path = self.scene.path[:, :2]
-        if self.scene.closed:
-            path = np.vstack([path, path[:1]])
+        """The track in screen px of the current view, (N, 2), closed tracks closed, thinned
+        to vertices about a quarter of the track width apart."""
+        path = self._track_thinned()
         return self.to_screen(path)
+
+    def _track_thinned(self) -> np.ndarray:
+        if getattr(self, "_thin", None) is None:
+            path = self.scene.path[:, :2]
+            seg = np.linalg.norm(np.diff(path, axis=0), axis=1)
+            spacing = float(np.median(seg)) if seg.size else 1.0
+            width_m = max(3, int(0.08 * self.scale)) / self.scale
+            step = max(1, int(0.25 * width_m / max(spacing, 1e-9)))
+            thin = path[::step]
+            if len(path) and not np.array_equal(thin[-1], path[-1]):
+                thin = np.vstack([thin, path[-1:]])
+            if self.scene.closed:
+                thin = np.vstack([thin, thin[:1]])
+            self._thin = thin
+        return self._thin
 
     def _visible_runs(self, px: np.ndarray, margin: float) -> list[list]:
         """Consecutive stretches of the polyline ``px`` (N, 2) that touch the view.
@@ -152,7 +182,8 @@ class Renderer:
             self._set_view(snap.position)
         width = max(3, int(0.08 * self.scale))
         for run in self._visible_runs(self._track_px(), width):
-            pg.draw.lines(surface, TRACK, False, run, width)
+            for ribbon in _ribbons(np.asarray(run), 0.5 * width):
+                pg.draw.polygon(surface, TRACK, ribbon)
         if snap is None:
             self._text(surface, "starting…", (20, 20), TEXT, self.big)
             return
@@ -236,6 +267,8 @@ class Renderer:
         lines = []
         if hud.get("condition"):
             lines.append(f"condition  {hud['condition']}")
+        if hud.get("label"):
+            lines.append(str(hud["label"]))
         lines += [
             f"time       {snap.t:6.1f} s",
             f"input rate {fmt(hud.get('input_rate_hz', math.nan), ' /s', 1)}",
@@ -247,6 +280,9 @@ class Renderer:
             ),
             f"frame rate {fmt(fps, ' /s', 0)}",
         ]
+        panel = self.pg.Surface((250, 22 * len(lines) + 12), self.pg.SRCALPHA)
+        panel.fill((24, 26, 30, 190))
+        surface.blit(panel, (4, 4))
         y = 10
         for line in lines:
             self._text(surface, line, (12, y), TEXT)

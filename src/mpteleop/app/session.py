@@ -312,7 +312,8 @@ class Session:
         del self._trail[:-300]
         status = getattr(self.device, "status", None)
         hud = self.metrics.values()
-        hud["condition"] = self.config.condition if self.show_condition else self.label
+        hud["condition"] = self.config.condition if self.show_condition else ""
+        hud["label"] = self.label
         available = getattr(env.policy, "available", None)
         avail = (
             np.asarray(available[0], dtype=int)
