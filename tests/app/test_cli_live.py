@@ -1,5 +1,6 @@
 """The live commands end to end, headless; users' mistakes give one line and exit 2."""
 
+import numpy as np
 import pytest
 
 pytest.importorskip("mcap_ros2", reason="needs the live extra")
@@ -152,3 +153,31 @@ def test_experiment_runs_trials_in_windows_and_resumes(tmp_path, sdl, capsys, mo
     out = capsys.readouterr().out
     assert "2 of 3 trials done" in out and "pooled report over 3 trials" in out
     assert starts == ["trial 3 of 3 - racetrack", "All trials are done. Thank you!"]
+
+
+def test_replay_of_a_truncated_log_warns_in_one_line(tmp_path, capsys):
+    from mpteleop.app.session import Session, SessionConfig
+
+    class Hold:
+        def reset(self, *, seed=None):
+            pass
+
+        def act(self, t, state):
+            return np.array([0.1])
+
+    path = tmp_path / "crash.mcap"
+    s = Session(
+        SessionConfig("racetrack", "kinematic", "none", max_duration=3.0),
+        Hold(),
+        clock="sim",
+        log_path=path,
+    )
+    s.start()
+    for _ in range(12):
+        s.step()
+    s._writer.flush()
+    s._writer._file.close()  # a crash: no summary, no outcome
+    assert main(["replay", str(path)]) == 0
+    captured = capsys.readouterr()
+    assert "mpteleop: warning:" in captured.err and "ends early" in captured.err
+    assert "12 ticks" in captured.out

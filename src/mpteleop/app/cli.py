@@ -224,10 +224,16 @@ def _drive(args) -> int:
 
 
 def _cmd_replay(args) -> int:
+    import warnings
+
     from mpteleop.app.replay import replay_log
     from mpteleop.logs import read_session
 
-    log = read_session(args.log)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        log = read_session(args.log)
+    for w in caught:
+        print(f"mpteleop: warning: {w.message}", file=sys.stderr)
     result = replay_log(log)
     print(f"{args.log}: {result.n_ticks} ticks, {result.n_inputs} inputs replayed")
     if result.ok:
