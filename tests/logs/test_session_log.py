@@ -145,3 +145,25 @@ def test_damaged_complete_file(tmp_path):
     (tmp_path / "bad.mcap").write_bytes(bytes(data))
     with pytest.raises(LogError, match=r"bad\.mcap: damaged MCAP log"):
         read_session(tmp_path / "bad.mcap")
+
+
+def test_standard_ros2_reader_decodes_every_channel(tmp_path):
+    """The file is a plain ROS 2 MCAP: mcap-ros2-support's own reader decodes it."""
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    path = tmp_path / "s.mcap"
+    _session(path, n=12)
+    seen = {}
+    with open(path, "rb") as fh:
+        reader = make_reader(fh, decoder_factories=[DecoderFactory()])
+        assert reader.get_header().profile == "ros2"
+        for schema, channel, _message, decoded in reader.iter_decoded_messages():
+            seen.setdefault(channel.topic, (schema.name, decoded))
+    assert seen["/joy"][0] == "sensor_msgs/msg/Joy"
+    assert list(seen["/joy"][1].buttons) == [0, 1]
+    assert seen["/cmd_vel"][0] == "geometry_msgs/msg/Twist"
+    assert seen["/vehicle/pose"][1].header.frame_id == "world"
+    assert seen["/teleop/primitive"][0] == "nav_msgs/msg/Path"
+    assert len(seen["/teleop/primitive"][1].poses) == 5
+    assert seen["/teleop/tick"][1].tick == 0
