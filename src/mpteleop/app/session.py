@@ -366,11 +366,11 @@ class Session:
         }
 
     def close(self) -> None:
-        """Close the log with the outcome; safe to call twice."""
-        if self._closed:
-            return
+        """Close the log with the outcome; safe to call twice (call it from the thread that
+        runs the session, or after that thread has finished)."""
         self._closed = True
-        if self._writer is not None:
+        writer, self._writer = self._writer, None
+        if writer is not None:
             if self._started:
-                self._writer.write_metrics(self.env.time, self.metrics.values())
-            self._writer.close(self.outcome())
+                writer.write_metrics(self.env.time, self.metrics.values())
+            writer.close(self.outcome())

@@ -176,8 +176,9 @@ class DriveWindow:
         self._closed = True
         self._stop.set()
         if self._thread is not None:
-            self._thread.join(timeout=5.0)
-        self.session.close()
+            self._thread.join(timeout=10.0)
+        if self._thread is None or not self._thread.is_alive():
+            self.session.close()  # else the control thread closes the log when it ends
         if hasattr(self, "_old_switch"):
             sys.setswitchinterval(self._old_switch)
         if self.screenshot_on_close and self._screen is not None:
