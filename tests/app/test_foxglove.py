@@ -10,9 +10,9 @@ import pytest
 pytest.importorskip("foxglove", reason="needs the live extra (foxglove-sdk)")
 websockets = pytest.importorskip("websockets")
 
-from mpteleop.app.live import FoxgloveLive
-from mpteleop.app.session import Session, SessionConfig
-from mpteleop.logs.msgdefs import CHANNELS
+from mpteleop.app.live import FoxgloveLive  # noqa: E402
+from mpteleop.app.session import Session, SessionConfig  # noqa: E402
+from mpteleop.logs.msgdefs import CHANNELS  # noqa: E402
 
 
 class Hold:

@@ -59,7 +59,7 @@ def test_round_trip(tmp_path):
     assert log.session["vehicle"] == "kinematic"
     got = log.readings()
     assert len(got) == len(readings)
-    for a, b in zip(got, readings):
+    for a, b in zip(got, readings, strict=True):
         assert (a is None) == (b is None)
         if a is not None:
             np.testing.assert_array_equal(a, b)  # float64, exact

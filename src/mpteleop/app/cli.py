@@ -101,7 +101,7 @@ def add_live_parsers(sub) -> None:
         "--frames",
         type=_nonneg_int,
         default=None,
-        help="close after this many frames (for scripted or headless runs)",
+        help="close after this many frames of the running session (scripted or headless runs)",
     )
     p.add_argument(
         "--screenshot", default=None, help="save the last frame to this PNG when the window closes"
@@ -249,7 +249,7 @@ def _cmd_analyze(args) -> int:
     from mpteleop.app.analyze import analyze_logs
 
     result = analyze_logs(args.logs, args.out)
-    for path, reason in result.skipped:
+    for _path, reason in result.skipped:
         print(f"skipped {reason}", file=sys.stderr)
     if not result.outcomes:
         return _fail("no usable session logs")

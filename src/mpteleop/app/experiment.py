@@ -208,8 +208,10 @@ class Experiment:
         return f"trial {trial.number} of {len(self.plan)}"
 
     def new_session(self, trial: PlannedTrial, device, *, clock: str = "wall", sinks=()):
-        """The trial's :class:`~mpteleop.app.session.Session` (condition hidden); a stale
-        log of an earlier, unfinished attempt is moved to ``aborted/``."""
+        """The trial's :class:`~mpteleop.app.session.Session`, the condition hidden.
+
+        A log of an earlier, unfinished attempt is moved to ``aborted/``.
+        """
         from mpteleop.app.session import Session
 
         path = self.log_path(trial)

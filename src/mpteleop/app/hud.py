@@ -68,8 +68,11 @@ class RunningMetrics:
             self._progress = float(tracker.covered / self.scenario.task_length)
 
     def values(self) -> dict[str, float]:
-        """``input_rate_hz``, ``steering_entropy``, ``distance_m`` / ``distance_to_path_m``,
-        ``progress``, ``lap_time_s``."""
+        """The running numbers.
+
+        Keys ``input_rate_hz``, ``steering_entropy``, ``distance_m`` (and the same as
+        ``distance_to_path_m``), ``progress``, ``lap_time_s``.
+        """
         span = min(RATE_WINDOW_S, self._t - (self._t0 or 0.0) + self.tick)
         rate = len(self._inputs) / span if span > 0 else math.nan
         lap = self._t - self._t0 + self.tick if self._t0 is not None else math.nan

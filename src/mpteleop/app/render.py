@@ -47,8 +47,10 @@ def belief_colors(weights: np.ndarray) -> np.ndarray:
 
 
 def _ribbons(px: np.ndarray, half_width: float, chunk: int = 40) -> list[list]:
-    """Polygons of a wide polyline ``px`` (N, 2): its left and right offsets joined, in
-    chunks of ``chunk`` vertices (short polygons cannot overlap themselves)."""
+    """Polygons of a wide polyline ``px`` (N, 2): its left and right offsets joined.
+
+    In chunks of ``chunk`` vertices, so that a polygon cannot overlap itself.
+    """
     if len(px) < 2:
         return []
     d = np.gradient(px, axis=0)
@@ -112,8 +114,10 @@ class Renderer:
         return out
 
     def _track_px(self) -> np.ndarray:
-        """The track in screen px of the current view, (N, 2), closed tracks closed, thinned
-        to vertices about a quarter of the track width apart."""
+        """The track in screen px of the current view, (N, 2).
+
+        Closed tracks closed, thinned to vertices about a quarter of the track width apart.
+        """
         path = self._track_thinned()
         return self.to_screen(path)
 

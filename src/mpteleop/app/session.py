@@ -97,8 +97,10 @@ class SessionConfig:
 
 
 def build_policy(condition: str, scenario, *, record_belief: bool = True):
-    """The policy of ``condition`` as the study builds it (the study's intent model for
-    the adaptive condition), keeping the belief for the window."""
+    """The policy of ``condition`` as the study builds it, keeping the belief.
+
+    The adaptive condition gets the study's intent model for the scenario.
+    """
     from mpteleop.env.factory import make_policy
     from mpteleop.study.trial import intent_config_for
 
@@ -201,8 +203,11 @@ class Session:
 
     # ------------------------------------------------------------------ lifecycle
     def warm_up(self) -> None:
-        """Run a few ticks of a simulated-clock copy of the env (loads the compiled kernels
-        and fills caches), so the first wall-clock tick is on time."""
+        """Run a few ticks of a simulated-clock copy of the env.
+
+        This loads the compiled kernels and fills caches, so the first wall-clock tick is
+        on time.
+        """
         env = build_env(self.config, clock="sim")
         env.reset(seed=self.config.seed)
         q = env.library.space.ndim
@@ -366,8 +371,10 @@ class Session:
         }
 
     def close(self) -> None:
-        """Close the log with the outcome; safe to call twice (call it from the thread that
-        runs the session, or after that thread has finished)."""
+        """Close the log with the outcome; safe to call twice.
+
+        Call it from the thread that runs the session, or after that thread has finished.
+        """
         self._closed = True
         writer, self._writer = self._writer, None
         if writer is not None:

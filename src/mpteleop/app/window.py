@@ -124,8 +124,10 @@ class DriveWindow:
         return keep
 
     def _keep_clear_of_tick(self) -> None:
-        """Do not start a frame just before a tick is due: drawing holds the interpreter
-        for a few milliseconds, which would make the tick late. Wait until just after."""
+        """Do not start a frame just before a tick is due; wait until just after.
+
+        Drawing holds the interpreter for a few milliseconds, which would make the tick late.
+        """
         deadline = self.session.next_deadline()
         if deadline is None:
             return
@@ -140,8 +142,12 @@ class DriveWindow:
         return (len(ft) - 1) / (ft[-1] - ft[0])
 
     def run(self, max_frames: int | None = None, close_after_end: float | None = None) -> None:
-        """Open, show frames until closed (Esc, Q, window close), ``max_frames`` frames, or
-        ``close_after_end`` s after the session ended (None: stay open); close."""
+        """Open, show frames until closed, then close.
+
+        Closed by Esc, Q or the window's close button, after ``max_frames`` frames of the
+        running session (the warm-up screen not counted), or
+        ``close_after_end`` s after the session ended (None: stay open).
+        """
         clock = None
         ended_at = None
         try:
@@ -149,7 +155,7 @@ class DriveWindow:
             clock = self.pg.time.Clock()
             n = 0
             while self.frame():
-                n += 1
+                n += self.session.latest is not None  # frames of the running session
                 if max_frames is not None and n >= max_frames:
                     break
                 if self.session.error is not None:
@@ -189,10 +195,11 @@ class DriveWindow:
 
 
 def message_screen(lines: list[str], device=None, size=(1280, 720), timeout: float | None = None):
-    """Show ``lines`` and wait for Space / Enter / any gamepad button (True) or Esc / Q /
-    window close (False); ``timeout`` s (None: wait forever) returns False.
+    """Show ``lines`` and wait for the person to go on (True) or stop (False).
 
-    Used between the trials of an experiment (breaks).
+    Space, Enter or any gamepad button go on; Esc, Q or closing the window stop; after
+    ``timeout`` s (None: wait forever) it returns False. Used between the trials of an
+    experiment (breaks).
     """
     pg = require_pygame()
     if not pg.display.get_init():

@@ -213,8 +213,11 @@ def load_mapping(path: str | os.PathLike) -> JoyMapping:
 
 
 def default_mapping() -> JoyMapping:
-    """Left stick: x → ω (right turns right), y → v_z (up climbs); right stick y → v_x;
-    right stick x → gait heading ψ; no enable button (SDL game-controller axis order)."""
+    """The built-in mapping (SDL game-controller axis order), no enable button.
+
+    Left stick: x → ω (right turns right), y → v_z (up climbs); right stick: y → v_x,
+    x → gait heading ψ.
+    """
     return JoyMapping(
         {
             "omega": AxisMap(0, 1.0, True, 0.08),

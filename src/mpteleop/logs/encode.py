@@ -36,5 +36,5 @@ class ChannelEncoder:
             self._enc[datatype] = serialize_dynamic(datatype, text)[datatype]
 
     def encode(self, topic: str, message: dict) -> bytes:
-        """CDR bytes of ``message`` on ``topic`` (a key of :data:`~mpteleop.logs.msgdefs.CHANNELS`)."""
+        """CDR bytes of ``message`` on ``topic`` (a key of ``msgdefs.CHANNELS``)."""
         return self._enc[CHANNELS[topic]](message)

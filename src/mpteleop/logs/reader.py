@@ -83,7 +83,7 @@ class SessionLog:
     def readings(self) -> list[np.ndarray | None]:
         """The readings given to the loop, one per tick (None where there was none)."""
         out: list[np.ndarray | None] = []
-        for has, r in zip(self.ticks["has_reading"], self.ticks["reading"]):
+        for has, r in zip(self.ticks["has_reading"], self.ticks["reading"], strict=True):
             out.append(r.copy() if has else None)
         return out
 

@@ -254,9 +254,11 @@ class SessionLogWriter:
             self.write_available(t, record, weights)
 
     def write_available(self, t: float, record, belief: np.ndarray | None = None) -> None:
-        """The set offered at a new input (with the weights of ``belief`` (K,), the belief
-        it was drawn from) and, with an intent model, the summary of the belief predicted
-        for the next input."""
+        """The set offered at a new input and, with an intent model, the belief summary.
+
+        The set carries the weights of ``belief`` (K,), the belief it was drawn from; the
+        summary is of the belief predicted for the next input.
+        """
         ns = self._ns(t)
         cand = record.candidates
         indices = [] if cand is None else [int(i) for i in np.ravel(cand)]
@@ -291,7 +293,9 @@ class SessionLogWriter:
         """The selected primitive ahead: positions (M, 3) m, yaws (M,) rad at times (M,) s."""
         ns = self._ns(t)
         poses = []
-        for p, y, tt in zip(np.asarray(positions, float), np.asarray(yaws, float), times):
+        for p, y, tt in zip(
+            np.asarray(positions, float), np.asarray(yaws, float), times, strict=True
+        ):
             poses.append(
                 {
                     "header": self._header(self._ns(tt)),
@@ -304,8 +308,11 @@ class SessionLogWriter:
         self.write("/teleop/primitive", t, {"header": self._header(ns), "poses": poses})
 
     def write_metrics(self, t: float, metrics: dict[str, float]) -> None:
-        """Running metrics (``input_rate_hz``, ``steering_entropy``, ``distance_to_path_m``,
-        ``progress``, ``lap_time_s``, ``overrun_max_s``; missing ones are NaN)."""
+        """Running metrics; missing ones are NaN.
+
+        Keys ``input_rate_hz``, ``steering_entropy``, ``distance_to_path_m``, ``progress``,
+        ``lap_time_s``, ``overrun_max_s``.
+        """
         keys = (
             "input_rate_hz",
             "steering_entropy",
