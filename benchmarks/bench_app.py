@@ -84,6 +84,7 @@ def _lateness(session) -> dict[str, float]:
         "p99": float(np.percentile(ov, 99)),
         "max": float(ov.max()),
         "interval_std": float(iv.std()),
+        "interval_p99": float(np.percentile(np.abs(iv - 100.0), 99)),
     }
 
 
@@ -160,16 +161,19 @@ def main() -> int:
     lat_alone = session_alone(args.vehicle, args.seconds)
     rows.append(("session alone (no window)", None, lat_alone))
     print()
-    print("| run | frames/s | ticks | lateness p50 ms | p99 ms | max ms | interval std ms |")
-    print("|---|---:|---:|---:|---:|---:|---:|")
+    print(
+        "| run | frames/s | ticks | lateness p50 ms | p99 ms | max ms "
+        "| interval std ms | \\|interval − 100 ms\\| p99 |"
+    )
+    print("|---|---:|---:|---:|---:|---:|---:|---:|")
     for name, fps, lat in rows:
         f = f"{fps:.0f}" if fps is not None else "–"
         if lat is None:
-            print(f"| {name} | {f} | – | – | – | – | – |")
+            print(f"| {name} | {f} | – | – | – | – | – | – |")
         else:
             print(
                 f"| {name} | {f} | {lat['ticks']} | {lat['p50']:.2f} | {lat['p99']:.2f} | "
-                f"{lat['max']:.2f} | {lat['interval_std']:.2f} |"
+                f"{lat['max']:.2f} | {lat['interval_std']:.2f} | {lat['interval_p99']:.2f} |"
             )
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(f"\nload average after the runs: {load:.1f} on {os.cpu_count()} cores")
