@@ -181,3 +181,13 @@ def test_replay_of_a_truncated_log_warns_in_one_line(tmp_path, capsys):
     captured = capsys.readouterr()
     assert "mpteleop: warning:" in captured.err and "ends early" in captured.err
     assert "12 ticks" in captured.out
+
+
+def test_list_devices(sdl, capsys):
+    from mpteleop.devices import VirtualJoystick
+
+    assert main(["drive", "--list-devices"]) == 0
+    assert "no gamepad found" in capsys.readouterr().out
+    with VirtualJoystick(n_axes=3, n_buttons=5):
+        assert main(["drive", "--list-devices"]) == 0
+    assert "0: Virtual Controller (3 axes, 5 buttons)" in capsys.readouterr().out

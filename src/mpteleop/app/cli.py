@@ -98,6 +98,11 @@ def add_live_parsers(sub) -> None:
         help="port of the Foxglove server (loopback only)",
     )
     p.add_argument(
+        "--list-devices",
+        action="store_true",
+        help="list the gamepads SDL sees (axis and button counts) and exit",
+    )
+    p.add_argument(
         "--frames",
         type=_nonneg_int,
         default=None,
@@ -178,6 +183,16 @@ def _cmd_drive(args) -> int:
 def _drive(args) -> int:
     from mpteleop.app.session import Session, SessionConfig
     from mpteleop.app.window import DriveWindow
+
+    if args.list_devices:
+        from mpteleop.devices import list_gamepads
+
+        pads = list_gamepads()
+        for p in pads:
+            print(f"{p['index']}: {p['name']} ({p['axes']} axes, {p['buttons']} buttons)")
+        if not pads:
+            print("no gamepad found")
+        return 0
 
     config = SessionConfig(
         scenario=args.scenario,

@@ -9,7 +9,7 @@ These need pygame-ce (``pip install 'mpteleop[live]'``); it is imported when use
 """
 
 from mpteleop.devices._sdl import DeviceError, VirtualJoystick, require_pygame
-from mpteleop.devices.choose import open_device
+from mpteleop.devices.choose import list_gamepads, open_device
 from mpteleop.devices.gamepad import DeviceStatus, GamepadOperator
 from mpteleop.devices.keyboard import DEFAULT_KEYMAP, KeyboardOperator
 from mpteleop.devices.mapping import (
@@ -31,6 +31,7 @@ __all__ = [
     "MappingError",
     "VirtualJoystick",
     "default_mapping",
+    "list_gamepads",
     "load_mapping",
     "open_device",
     "require_pygame",

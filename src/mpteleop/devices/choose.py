@@ -7,7 +7,25 @@ from mpteleop.devices.gamepad import GamepadOperator
 from mpteleop.devices.keyboard import KeyboardOperator
 from mpteleop.devices.mapping import JoyMapping, MappingError
 
-__all__ = ["open_device"]
+__all__ = ["list_gamepads", "open_device"]
+
+
+def list_gamepads() -> list[dict]:
+    """The joysticks SDL sees now: ``index``, ``name``, ``axes``, ``buttons``, ``guid``."""
+    pg = init_joystick()
+    out = []
+    for i in range(pg.joystick.get_count()):
+        joy = pg.joystick.Joystick(i)
+        out.append(
+            {
+                "index": i,
+                "name": joy.get_name(),
+                "axes": joy.get_numaxes(),
+                "buttons": joy.get_numbuttons(),
+                "guid": joy.get_guid(),
+            }
+        )
+    return out
 
 
 def open_device(
