@@ -5,11 +5,11 @@ Threads: the control thread runs :meth:`Session.run` (the env's wall clock sleep
 thread pumps SDL events (window keys, the devices' events), draws the latest published
 snapshot and flips the display, at most ``fps`` times a second. A slow frame only delays
 the next frame; the control loop never waits for the window, and the window does not start
-a frame in the last 8 ms before a tick is due (drawing holds Python's interpreter lock for a
-few milliseconds). Python's thread switch
-interval is lowered to 1 ms while the window runs so a tick that wakes up gets the
-interpreter promptly, and the objects alive at start are frozen out of the garbage
-collector (``gc.freeze``) so that a full collection stays short.
+a frame in the last 8 ms before a tick is due (drawing holds Python's interpreter lock for
+a few milliseconds). Python's thread switch interval is lowered to 1 ms while the window
+runs so a tick that wakes up gets the interpreter promptly, and the objects alive at start
+are frozen out of the garbage collector (``gc.freeze``) so that a full collection stays
+short.
 """
 
 from __future__ import annotations
@@ -71,8 +71,8 @@ class DriveWindow:
         self._screen = None
         self._closed = False
         self.frame_times: list[float] = []
-        if not self.pg.get_init():
-            self.pg.init()
+        if not self.pg.display.get_init():
+            self.pg.display.init()  # key names need the video subsystem
         keys = {}
         for name, action in KEYMAP.items():
             keys[self.pg.key.key_code(name)] = action
