@@ -92,6 +92,7 @@ class GamepadOperator:
         self._axes = np.zeros(0)
         self._buttons = np.zeros(0, dtype=bool)
         self._error = ""
+        self._name = ""
         self.events = {"added": 0, "removed": 0, "axis": 0, "button": 0}
         self._open(self.device_index)
         self._snapshot()
@@ -105,7 +106,7 @@ class GamepadOperator:
         if threading.get_ident() == self._owner:
             self.poll()
         with self._lock:
-            if self._joy is None:
+            if self._joy is None or self._axes.size == 0:  # none, or not read yet
                 return None
             return self.mapping.reading(self._axes, self._buttons)
 
@@ -169,6 +170,7 @@ class GamepadOperator:
         except MappingError as exc:
             self._error = str(exc)
             return False
+        self._name = joy.get_name()  # read here: other threads never call into SDL
         self._joy, self._instance, self._error = joy, joy.get_instance_id(), ""
         return True
 
@@ -204,10 +206,11 @@ class GamepadOperator:
         if joy is None:
             message = self._error or "no device: plug a gamepad in (the vehicle stops)"
             return DeviceStatus(self.kind, False, "", message)
-        name = joy.get_name()
+        name = self._name
         eb = self.mapping.enable_button
         with self._lock:
-            held = eb is None or bool(self._buttons[eb])
+            buttons = self._buttons
+        held = eb is None or (eb < buttons.size and bool(buttons[eb]))
         message = f"{name}" if held else f"{name}: hold button {eb} to drive (the vehicle stops)"
         return DeviceStatus(self.kind, held, name, message)
 
