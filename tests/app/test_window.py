@@ -62,3 +62,31 @@ def test_gamepad_drives_the_window_and_hot_plug_stops_and_resumes(sdl, tmp_path)
 
     result = replay_log(data)
     assert result.ok, result.mismatches[:5]
+
+
+def test_no_frame_starts_until_a_due_tick_has_started(sdl):
+    import threading
+
+    class FakeSession:
+        device = None
+        tick_wall: list = []
+
+        def __init__(self):
+            self.deadline = time.perf_counter() + 0.004
+
+        def next_deadline(self):
+            return self.deadline
+
+    s = FakeSession()
+    win = DriveWindow(s, size=(320, 200))
+    started_at = s.deadline + 0.010  # the control thread wakes up 10 ms late
+    th = threading.Timer(started_at - time.perf_counter(), lambda: s.tick_wall.append(1))
+    th.start()
+    win._keep_clear_of_tick()
+    assert time.perf_counter() >= started_at and s.tick_wall == [1]
+    th.join()
+    # far from a deadline: no waiting
+    s.deadline = time.perf_counter() + 0.5
+    t0 = time.perf_counter()
+    win._keep_clear_of_tick()
+    assert time.perf_counter() - t0 < 0.004

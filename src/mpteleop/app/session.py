@@ -165,7 +165,8 @@ class Session:
     latest : Snapshot or None
         The latest snapshot (replaced atomically after every tick).
     overruns : list of float
-        How late each tick ran on the wall clock, s.
+        How late each tick started on the wall clock, s (after its deadline; waking up
+        late included).
     """
 
     def __init__(
@@ -263,8 +264,13 @@ class Session:
         if not self._started:
             self.start()
         env = self.env
+        deadline = self.next_deadline()
         overrun = env.wait_for_tick()
-        self.tick_wall.append(time.perf_counter())
+        now = time.perf_counter()
+        self.tick_wall.append(now)
+        if self.clock == "wall" and deadline is not None:
+            # the clock reports lateness found before it sleeps; add waking up late
+            overrun = max(overrun, now - deadline)
         k = env.n_ticks
         t = env.time
         reading = self.device.act(t, env.state)

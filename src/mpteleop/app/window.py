@@ -5,11 +5,12 @@ Threads: the control thread runs :meth:`Session.run` (the env's wall clock sleep
 thread pumps SDL events (window keys, the devices' events), draws the latest published
 snapshot and flips the display, at most ``fps`` times a second. A slow frame only delays
 the next frame; the control loop never waits for the window, and the window does not start
-a frame in the last 8 ms before a tick is due (drawing holds Python's interpreter lock for
-a few milliseconds). Python's thread switch interval is lowered to 1 ms while the window
-runs so a tick that wakes up gets the interpreter promptly, and the objects alive at start
-are frozen out of the garbage collector (``gc.freeze``) so that a full collection stays
-short.
+a frame shortly before a tick is due (8 ms, or the 90th percentile of recent drawing times
+plus 2 ms) until the control thread has started the tick (drawing holds Python's
+interpreter lock for a few milliseconds). Python's thread switch interval is lowered to
+1 ms while the window runs so a tick that wakes up gets the interpreter promptly, and the
+objects alive at start are frozen out of the garbage collector (``gc.freeze``) so that a
+full collection stays short.
 """
 
 from __future__ import annotations
@@ -20,12 +21,15 @@ import threading
 import time
 from pathlib import Path
 
+import numpy as np
+
 from mpteleop.app.render import Renderer
 from mpteleop.devices._sdl import require_pygame
 
 __all__ = ["KEYMAP", "DriveWindow"]
 
-#: A frame does not start within this time before a tick is due, s.
+#: A frame does not start within this time before a tick is due (at least), s; the guard
+#: grows to the 90th percentile of recent drawing times plus 2 ms, at most 30 ms.
 TICK_GUARD_S = 0.008
 
 #: Window keys → actions (data; the devices read their own keys).
@@ -71,6 +75,7 @@ class DriveWindow:
         self._screen = None
         self._closed = False
         self.frame_times: list[float] = []
+        self.draw_times: list[float] = []
         if not self.pg.display.get_init():
             self.pg.display.init()  # key names need the video subsystem
         keys = {}
@@ -117,9 +122,12 @@ class DriveWindow:
             handle(events)
         self._keep_clear_of_tick()
         fps = self._measured_fps()
+        t0 = time.perf_counter()
         self.renderer.draw(self._screen, self.session.latest, fps)
         pg.display.flip()
         self.frame_times.append(time.perf_counter())
+        self.draw_times.append(self.frame_times[-1] - t0)
+        del self.draw_times[:-60]
         del self.frame_times[:-120]
         return keep
 
@@ -131,9 +139,18 @@ class DriveWindow:
         deadline = self.session.next_deadline()
         if deadline is None:
             return
+        guard = TICK_GUARD_S
+        if len(self.draw_times) >= 10:
+            guard = min(max(guard, float(np.percentile(self.draw_times, 90)) + 0.002), 0.03)
         ahead = deadline - time.perf_counter()
-        if 0.0 <= ahead < TICK_GUARD_S:
-            time.sleep(ahead + 0.001)
+        if not 0.0 <= ahead < guard:
+            return
+        started = len(self.session.tick_wall)
+        time.sleep(ahead)
+        # then let the control thread take the tick first (it may wake up late)
+        give_up = deadline + 0.02
+        while len(self.session.tick_wall) == started and time.perf_counter() < give_up:
+            time.sleep(0.0005)
 
     def _measured_fps(self) -> float:
         ft = self.frame_times
