@@ -34,6 +34,8 @@ def test_drive_replay_analyze(tmp_path, sdl, capsys):
     assert "every logged selection was reproduced" in capsys.readouterr().out
     assert main(["analyze", str(log), "--out", str(tmp_path / "an")]) == 0
     assert (tmp_path / "an" / "trials.csv").exists()
+    assert (tmp_path / "an" / "report.md").exists()
+    assert list((tmp_path / "an" / "figures").glob("*.png"))
 
 
 def test_users_mistakes(tmp_path, sdl, capsys):
@@ -191,3 +193,19 @@ def test_list_devices(sdl, capsys):
     with VirtualJoystick(n_axes=3, n_buttons=5):
         assert main(["drive", "--list-devices"]) == 0
     assert "0: Virtual Controller (3 axes, 5 buttons)" in capsys.readouterr().out
+
+
+def test_missing_extra_is_one_line(tmp_path, capsys, monkeypatch):
+    import builtins
+
+    real_import = builtins.__import__
+
+    def no_mcap(name, *args, **kwargs):
+        if name.startswith("mcap"):
+            raise ImportError(f"No module named {name!r}")
+        return real_import(name, *args, **kwargs)
+
+    monkeypatch.setattr(builtins, "__import__", no_mcap)
+    assert main(["replay", str(tmp_path / "x.mcap")]) == 2
+    err = capsys.readouterr().err
+    assert "mpteleop[live]" in err and "Traceback" not in err

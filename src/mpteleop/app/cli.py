@@ -120,7 +120,7 @@ def add_live_parsers(sub) -> None:
         "readings and compare every tick's selected primitive with the log.",
     )
     p.add_argument("log", help="session log (.mcap)")
-    p.set_defaults(func=_cmd_replay)
+    p.set_defaults(func=_needs_extra(_cmd_replay))
 
     p = sub.add_parser(
         "analyze",
@@ -130,7 +130,7 @@ def add_live_parsers(sub) -> None:
     )
     p.add_argument("logs", nargs="+", help="session logs (.mcap) or folders of them")
     p.add_argument("--out", default=f"{_OUT}/analysis", help="output folder")
-    p.set_defaults(func=_cmd_analyze)
+    p.set_defaults(func=_needs_extra(_cmd_analyze))
 
     p = sub.add_parser(
         "experiment",
@@ -155,6 +155,18 @@ def add_live_parsers(sub) -> None:
     )
     _device_args(p)
     p.set_defaults(func=_cmd_experiment)
+
+
+def _needs_extra(command):
+    """``command`` with a missing optional dependency reported in one line."""
+
+    def run(args) -> int:
+        try:
+            return command(args)
+        except ImportError as exc:
+            return _fail(f"{exc}; the live commands need: pip install 'mpteleop[live]'")
+
+    return run
 
 
 def _fail(message: str) -> int:
