@@ -1,4 +1,4 @@
-"""The live commands end to end, headless; users' mistakes give one line and exit 2."""
+"""The live commands end to end, headless; users' mistakes give one line (exit 2 or 1)."""
 
 import numpy as np
 import pytest
@@ -41,14 +41,14 @@ def test_drive_replay_analyze(tmp_path, sdl, capsys):
 def test_users_mistakes(tmp_path, sdl, capsys):
     junk = tmp_path / "junk.mcap"
     junk.write_text("not a log")
-    assert main(["replay", str(junk)]) == 2
+    assert main(["replay", str(junk)]) == 1
     err = capsys.readouterr().err
     assert "junk.mcap" in err and "not an MCAP file" in err and "Traceback" not in err
-    assert main(["analyze", str(junk), "--out", str(tmp_path / "a")]) == 2
+    assert main(["analyze", str(junk), "--out", str(tmp_path / "a")]) == 1
     assert "no usable session logs" in capsys.readouterr().err
     bad = tmp_path / "pad.toml"
     bad.write_text("[axes.omega]\naxis = 0\ndeadzone = 3\n")
-    assert main(["drive", "--mapping", str(bad), "--frames", "1"]) == 2
+    assert main(["drive", "--mapping", str(bad), "--frames", "1"]) == 1
     assert "deadzone" in capsys.readouterr().err
     assert main(["experiment", "--participant", "no good", "--out", str(tmp_path)]) == 2
     assert "participant ID" in capsys.readouterr().err
@@ -107,7 +107,7 @@ def test_mapping_that_does_not_fit_the_gamepad(tmp_path, sdl, capsys):
     with VirtualJoystick(n_axes=2, n_buttons=2):
         rc = main(["drive", "--device", "gamepad", "--mapping", str(f), "--frames", "1"])
     err = capsys.readouterr().err
-    assert rc == 2 and "axis 5" in err and "2 axes" in err and "Traceback" not in err
+    assert rc == 1 and "axis 5" in err and "2 axes" in err and "Traceback" not in err
 
 
 def test_experiment_runs_trials_in_windows_and_resumes(tmp_path, sdl, capsys, monkeypatch):
@@ -206,6 +206,6 @@ def test_missing_extra_is_one_line(tmp_path, capsys, monkeypatch):
         return real_import(name, *args, **kwargs)
 
     monkeypatch.setattr(builtins, "__import__", no_mcap)
-    assert main(["replay", str(tmp_path / "x.mcap")]) == 2
+    assert main(["replay", str(tmp_path / "x.mcap")]) == 1
     err = capsys.readouterr().err
     assert "mpteleop[live]" in err and "Traceback" not in err

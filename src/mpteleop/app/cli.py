@@ -1,8 +1,10 @@
 """``mpteleop drive | replay | analyze | experiment``: thin wrappers over :mod:`mpteleop.app`.
 
-Registered into the main parser by :func:`add_live_parsers`. A user's mistake (no such
-file, a bad mapping, a foreign log, a missing extra) ends with one line on stderr and
-exit status 2, never a traceback.
+Registered into the main parser by :func:`add_live_parsers`. A user's mistake ends with
+one line on stderr, never a traceback, with the exit status of the main command line: 2
+for an invalid name or value (unknown scenario, a bad participant ID), 1 for a file that
+cannot be used (a missing or invalid mapping, a foreign or damaged log, no usable logs),
+a gamepad the mapping does not fit, a missing extra, a replay that differs.
 """
 
 from __future__ import annotations
@@ -171,7 +173,19 @@ def _needs_extra(command):
 
 def _fail(message: str) -> int:
     print(f"mpteleop: error: {message}", file=sys.stderr)
-    return 2
+    return 1
+
+
+def _usage(make):
+    """``make()``; a ``ValueError`` of the settings becomes a usage error (exit 2)."""
+    from mpteleop.validators import UsageError
+
+    try:
+        return make()
+    except UsageError:
+        raise
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
 
 
 def _open_device(args, actions):
@@ -206,12 +220,14 @@ def _drive(args) -> int:
             print("no gamepad found")
         return 0
 
-    config = SessionConfig(
-        scenario=args.scenario,
-        vehicle=args.vehicle,
-        condition=args.assist,
-        seed=args.seed,
-        max_duration=args.max_duration,
+    config = _usage(
+        lambda: SessionConfig(
+            scenario=args.scenario,
+            vehicle=args.vehicle,
+            condition=args.assist,
+            seed=args.seed,
+            max_duration=args.max_duration,
+        )
     )
     stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
     log = Path(args.log or f"{_OUT}/sessions/{args.scenario}-{args.assist}-{stamp}.mcap")
@@ -299,14 +315,16 @@ def _experiment(args) -> int:
     from mpteleop.app.experiment import Experiment, ExperimentConfig, pooled_report
     from mpteleop.app.window import DriveWindow, message_screen
 
-    cfg = ExperimentConfig(
-        participant=args.participant,
-        scenarios=tuple(s.strip() for s in args.scenarios.split(",") if s.strip()),
-        trials=args.trials,
-        seed=args.seed,
-        vehicle=args.vehicle,
-        max_duration=args.max_duration,
-        out=args.out,
+    cfg = _usage(
+        lambda: ExperimentConfig(
+            participant=args.participant,
+            scenarios=tuple(s.strip() for s in args.scenarios.split(",") if s.strip()),
+            trials=args.trials,
+            seed=args.seed,
+            vehicle=args.vehicle,
+            max_duration=args.max_duration,
+            out=args.out,
+        )
     )
     exp = Experiment(cfg)
     pending = exp.pending()
