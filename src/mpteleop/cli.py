@@ -67,6 +67,15 @@ def _cmd_plot(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_ros2(args: argparse.Namespace) -> int:
+    from mpteleop.ros2.main import defaults_yaml, run
+
+    if args.print_params:
+        print(defaults_yaml(), end="")
+        return 0
+    return run(args.ros_args, sim=args.sim)
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser (every option has a help text; see tests/test_cli.py)."""
     parser = argparse.ArgumentParser(
@@ -161,6 +170,26 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="mpteleop-out/plot.png", help="output PNG path")
     p.set_defaults(func=_cmd_plot)
 
+    p = sub.add_parser(
+        "ros2",
+        help="run the assistance as a ROS 2 node between a joystick and a robot",
+        description="Subscribe to sensor_msgs/Joy (or geometry_msgs/Twist), run the chosen "
+        "assistance and publish velocity commands on cmd_vel, the selected primitive, the "
+        "available set and diagnostics. ROS arguments follow --ros-args (e.g. "
+        "--ros-args --params-file params.yaml). Needs the ros2 extra.",
+    )
+    p.add_argument(
+        "--sim",
+        action="store_true",
+        help="also run a kinematic robot that follows cmd_vel and publishes odom (a demo)",
+    )
+    p.add_argument(
+        "--print-params",
+        action="store_true",
+        help="print every node parameter with its default as a --params-file YAML and exit",
+    )
+    p.set_defaults(func=_cmd_ros2, ros_args=[])
+
     from mpteleop.study.cli import add_study_parser
 
     add_study_parser(sub)
@@ -169,7 +198,16 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
+    argv = list(sys.argv[1:] if argv is None else argv)
+    ros_args = []
+    if "--ros-args" in argv:  # ROS arguments go to rclpy untouched
+        cut = argv.index("--ros-args")
+        argv, ros_args = argv[:cut], argv[cut:]
     args = parser.parse_args(argv)
+    if ros_args:
+        if args.command != "ros2":
+            parser.error("--ros-args is only for the ros2 command")
+        args.ros_args = ros_args
     try:
         return int(args.func(args) or 0)
     except (ValueError, OSError) as exc:

@@ -1,0 +1,92 @@
+"""``mpteleop ros2``: start the assistance node (and, with ``--sim``, a kinematic robot).
+
+SIGINT and SIGTERM end the spin loop; the node then publishes a zero command if it was
+commanding the robot, and the nodes and the ROS context are shut down in order (exit
+status 0).
+"""
+
+from __future__ import annotations
+
+import signal
+import sys
+
+
+def defaults_yaml(node_name: str = "mpteleop") -> str:
+    """Every parameter with its default, as a ``--params-file`` YAML (with descriptions)."""
+    import json
+
+    from mpteleop.ros2.params import NODE_PARAMETERS
+
+    lines = [f"{node_name}:", "  ros__parameters:"]
+    for spec in NODE_PARAMETERS:
+        value = json.dumps(spec.default)
+        rng = ""
+        if spec.low is not None or spec.high is not None:
+            rng = f" [{spec.low}, {spec.high}]"
+        if spec.choices:
+            rng = f" (one of {', '.join(spec.choices)})"
+        lines.append(f"    # {spec.description}{rng}")
+        lines.append(f"    {spec.name}: {value}")
+    return "\n".join(lines) + "\n"
+
+
+def run(ros_args: list[str] | None = None, *, sim: bool = False) -> int:
+    """Spin the assistance node (and the simulated robot) until SIGINT/SIGTERM.
+
+    Parameters
+    ----------
+    ros_args : list of str, optional
+        ``["--ros-args", ...]`` (parameters, remappings, ``--params-file``).
+    sim : bool, default=False
+        Also run :class:`~mpteleop.ros2.sim.SimRobotNode` in this process.
+
+    Returns
+    -------
+    int
+        0 after a clean shutdown.
+    """
+    try:
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
+        from rclpy.signals import SignalHandlerOptions
+    except ImportError as exc:  # pragma: no cover - depends on the environment
+        raise OSError(
+            f"ROS 2 is not installed ({exc}); install the extra: pip install 'mpteleop[ros2]'"
+        ) from None
+    from mpteleop.ros2.node import AssistNode
+    from mpteleop.ros2.sim import SimRobotNode
+
+    args = ["mpteleop", *(ros_args or [])]
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    stop = []
+
+    def request_stop(signum, frame):
+        stop.append(signum)
+
+    previous = {s: signal.signal(s, request_stop) for s in (signal.SIGINT, signal.SIGTERM)}
+    nodes = []
+    executor = SingleThreadedExecutor()
+    try:
+        nodes.append(AssistNode())
+        if sim:
+            stamped = nodes[0].config["publish_stamped_twist"]
+            nodes.append(SimRobotNode(stamped=stamped))
+        for node in nodes:
+            executor.add_node(node)
+        while not stop:
+            executor.spin_once(timeout_sec=0.05)
+        nodes[0].stop()
+        nodes[0].get_logger().info("shutting down")
+        executor.spin_once(timeout_sec=0.05)  # let the zero command go out
+        return 0
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+        executor.shutdown()
+        for node in nodes:
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(run(sys.argv[1:]))

@@ -1,0 +1,217 @@
+"""The ROS 2 assistance node: Joy (or Twist) in, assisted velocity commands out.
+
+Topics (relative names, so ``--ros-args -r`` remaps them and a namespace applies):
+
+============================ ===================================== ===============================
+topic                        type                                  QoS
+============================ ===================================== ===============================
+``joy`` (in)                 sensor_msgs/Joy                       best effort, keep last 1
+``cmd_vel_in`` (in)          geometry_msgs/Twist                   best effort, keep last 1
+``odom`` (in)                nav_msgs/Odometry                     best effort, keep last 1
+``cmd_vel`` (out)            geometry_msgs/Twist or TwistStamped   reliable, volatile, keep last 10
+``~/primitive`` (out)        nav_msgs/Path                         reliable, volatile, keep last 1
+``~/available`` (out)        visualization_msgs/MarkerArray        reliable, volatile, keep last 1
+``/diagnostics`` (out)       diagnostic_msgs/DiagnosticArray       reliable, volatile, keep last 10
+============================ ===================================== ===============================
+
+Best-effort subscriptions match both reliable and best-effort publishers and keep only
+the latest message: an old stick position is never worth delivering late.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import Twist, TwistStamped
+from nav_msgs.msg import Odometry
+from nav_msgs.msg import Path as PathMsg
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import Joy
+from visualization_msgs.msg import MarkerArray
+
+from mpteleop.ros2 import convert
+from mpteleop.ros2.inputs import map_joy, map_twist
+from mpteleop.ros2.params import NODE_PARAMETERS, ParamSpec, build_config
+from mpteleop.ros2.session import AssistSession
+from mpteleop.ros2.vehicle import OdometryVehicle
+
+NODE_NAME = "mpteleop"
+
+#: Subscriptions: the latest message only, from reliable or best-effort publishers.
+INPUT_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=1,
+    reliability=ReliabilityPolicy.BEST_EFFORT,
+    durability=DurabilityPolicy.VOLATILE,
+)
+#: Velocity commands: reliable (as teleop_twist_joy, depth 10).
+COMMAND_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=10,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.VOLATILE,
+)
+#: Visualisation: reliable, latest only.
+VIZ_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=1,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.VOLATILE,
+)
+DIAGNOSTICS_QOS = COMMAND_QOS
+
+
+def descriptor(spec: ParamSpec) -> ParameterDescriptor:
+    """The ROS descriptor of a parameter: description, range or choices, read-only."""
+    d = ParameterDescriptor(description=spec.description, read_only=True)
+    if isinstance(spec.default, float) and (spec.low is not None or spec.high is not None):
+        d.floating_point_range = [
+            FloatingPointRange(
+                from_value=float(spec.low if spec.low is not None else -1e308),
+                to_value=float(spec.high if spec.high is not None else 1e308),
+                step=0.0,
+            )
+        ]
+    elif (
+        isinstance(spec.default, int)
+        and not isinstance(spec.default, bool)
+        and (spec.low is not None or spec.high is not None)
+    ):
+        d.integer_range = [
+            IntegerRange(
+                from_value=int(spec.low if spec.low is not None else -(2**63)),
+                to_value=int(spec.high if spec.high is not None else 2**63 - 1),
+                step=1,
+            )
+        ]
+    if spec.choices:
+        d.additional_constraints = "one of: " + ", ".join(spec.choices)
+    return d
+
+
+class AssistNode(Node):
+    """Joystick → assistance (through :class:`mpteleop.env.TeleopEnv`) → ``cmd_vel``.
+
+    Parameters
+    ----------
+    cli_args : list of str, optional
+        ROS arguments for this node (``--ros-args ...``).
+
+    Raises
+    ------
+    ValueError
+        A parameter is out of range, of the wrong type, or inconsistent.
+    """
+
+    def __init__(self, cli_args: list[str] | None = None) -> None:
+        super().__init__(NODE_NAME, cli_args=cli_args)
+        values = {}
+        for spec in NODE_PARAMETERS:
+            try:
+                values[spec.name] = self.declare_parameter(
+                    spec.name, spec.default, descriptor(spec)
+                ).value
+            except Exception as exc:  # rclpy's InvalidParameter*Exception: say which one
+                raise ValueError(f"parameter {spec.name!r}: {exc}") from None
+        self.config = cfg = build_config(values)
+        self.vehicle = OdometryVehicle(self.now, cfg["odom_timeout_s"])
+        self.session = AssistSession(cfg, self.vehicle)
+        self.session.warm_up()
+
+        stamped = cfg["publish_stamped_twist"]
+        self._stamped = stamped
+        self.cmd_pub = self.create_publisher(
+            TwistStamped if stamped else Twist, "cmd_vel", COMMAND_QOS
+        )
+        self.path_pub = self.create_publisher(PathMsg, "~/primitive", VIZ_QOS)
+        self.marker_pub = self.create_publisher(MarkerArray, "~/available", VIZ_QOS)
+        self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", DIAGNOSTICS_QOS)
+        if cfg["input_source"] == "joy":
+            self.create_subscription(Joy, "joy", self._on_joy, INPUT_QOS)
+        else:
+            self.create_subscription(Twist, "cmd_vel_in", self._on_twist, INPUT_QOS)
+        self.create_subscription(Odometry, "odom", self._on_odom, INPUT_QOS)
+
+        self._period = 1.0 / cfg["control_rate_hz"]
+        viz = cfg["viz_rate_hz"]
+        self._viz_every = max(1, round(cfg["control_rate_hz"] / viz)) if viz > 0 else 0
+        self._ticks = 0
+        self._last_reason = None
+        self.create_timer(self._period, self._on_timer)
+        self.create_timer(cfg["diagnostics_period_s"], self._publish_diagnostics)
+        self.get_logger().info(
+            f"assistance {cfg['policy']!r} over {self.session.library.size} primitives "
+            f"({', '.join(cfg.channels)}); input {cfg['input_source']}, "
+            f"commands at {cfg['control_rate_hz']:g} Hz"
+        )
+
+    def now(self) -> float:
+        """The node clock, s."""
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    # -------------------------------------------------------------- callbacks
+    def _on_joy(self, msg: Joy) -> None:
+        self.session.on_input(map_joy(msg.axes, msg.buttons, self.config.joy), self.now())
+
+    def _on_twist(self, msg: Twist) -> None:
+        sample = map_twist(msg.linear.x, msg.angular.z, msg.linear.z)
+        self.session.on_input(sample, self.now())
+
+    def _on_odom(self, msg: Odometry) -> None:
+        try:
+            position, yaw, velocity, yaw_rate = convert.odometry_pose(msg)
+        except ValueError as exc:
+            self.get_logger().warning(f"odometry ignored: {exc}", throttle_duration_sec=5.0)
+            return
+        self.vehicle.observe(position, yaw, velocity, yaw_rate)
+
+    def _on_timer(self) -> None:
+        now = self.now()
+        out = self.session.tick(now)
+        if out.command is not None:
+            self.publish_command(out.command, now)
+        if out.reason != self._last_reason:
+            self._last_reason = out.reason
+            if out.reason:
+                self.get_logger().info(out.reason)
+            self._publish_diagnostics()
+        self._ticks += 1
+        if self._viz_every and self._ticks % self._viz_every == 0:
+            self._publish_visual(now)
+
+    # ------------------------------------------------------------- publishing
+    def publish_command(self, command: np.ndarray, now: float) -> None:
+        """Publish one body-frame command ``(v_x, omega, v_z)`` on ``cmd_vel``."""
+        self.cmd_pub.publish(
+            convert.twist_msg(command, stamped=self._stamped, stamp=now, frame=self.config["frame"])
+        )
+
+    def stop(self) -> None:
+        """Publish a zero command if the session is engaged (called before shutdown)."""
+        if self.session.status.engaged:
+            self.publish_command(np.zeros(3), self.now())
+
+    def _publish_visual(self, now: float) -> None:
+        visual = self.session.visual(now, self.config["max_markers"])
+        if visual is None:
+            return
+        positions, yaws, paths = visual
+        frame = self.config["world_frame"]
+        self.path_pub.publish(convert.path_msg(positions, yaws, stamp=now, frame=frame))
+        self.marker_pub.publish(convert.available_markers(paths, stamp=now, frame=frame))
+
+    def _publish_diagnostics(self) -> None:
+        now = self.now()
+        level, message, values = self.session.diagnostics(now)
+        self.diag_pub.publish(
+            convert.diagnostics_msg(
+                f"{self.get_name()}: assistance",
+                level,
+                message,
+                values,
+                stamp=now,
+                hardware_id=self.config["input_source"],
+            )
+        )

@@ -1,0 +1,345 @@
+"""Parameters of the assistance node: a declarative table and the configs built from it.
+
+Pure Python (no ROS import): :data:`NODE_PARAMETERS` lists every ROS parameter the node
+declares (name, default, description, range or choices), and :func:`build_config` turns a
+``{name: value}`` mapping (what the node read from ROS, e.g. from a YAML file given with
+``--ros-args --params-file``) into validated frozen configs. The joystick parameters
+follow ``teleop_twist_joy``'s names (``enable_button``, ``axis_linear.x``,
+``scale_angular_turbo.yaw``, …); the defaults are this node's own (sized to the Table 4
+grids of the library).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, fields, replace
+
+from mpteleop.actions import CHANNELS
+from mpteleop.assist import POLICIES
+from mpteleop.intent import IntentConfig
+from mpteleop.intent.config import MODES
+
+INPUT_SOURCES = ("joy", "twist")
+LOWPASS_RATES = ("input", "tick")
+
+
+@dataclass(frozen=True)
+class ParamSpec:
+    """One ROS parameter.
+
+    Parameters
+    ----------
+    name : str
+        Dotted ROS parameter name.
+    default : bool, int, float, str or list of str
+        Default value; its Python type is the parameter's ROS type.
+    description : str
+        What the parameter does, with its unit.
+    low, high : float or None
+        Inclusive range for numbers (None: unbounded on that side).
+    choices : tuple of str, optional
+        Allowed values of a string parameter (or of each item of a string array).
+    """
+
+    name: str
+    default: bool | int | float | str | list
+    description: str
+    low: float | None = None
+    high: float | None = None
+    choices: tuple[str, ...] = ()
+
+    def check(self, value) -> None:
+        """Raise ValueError if ``value`` breaks the type, range or choices."""
+        kind = type(self.default)
+        if kind is float and isinstance(value, int) and not isinstance(value, bool):
+            value = float(value)
+        if kind is list:
+            if not isinstance(value, (list, tuple)) or not all(isinstance(v, str) for v in value):
+                raise ValueError(
+                    f"parameter {self.name!r} must be a list of strings, got {value!r}"
+                )
+            items = value
+        elif type(value) is not kind:
+            raise ValueError(
+                f"parameter {self.name!r} must be of type {kind.__name__}, got {value!r}"
+            )
+        else:
+            items = [value]
+        if kind in (int, float):
+            if kind is float and not math.isfinite(value):
+                raise ValueError(f"parameter {self.name!r} must be finite, got {value}")
+            if (self.low is not None and value < self.low) or (
+                self.high is not None and value > self.high
+            ):
+                raise ValueError(
+                    f"parameter {self.name!r} must be in [{self.low}, {self.high}], got {value}"
+                )
+        if self.choices:
+            bad = [v for v in items if v not in self.choices]
+            if bad:
+                raise ValueError(
+                    f"parameter {self.name!r}: {bad} not among the choices {self.choices}"
+                )
+
+
+def _intent_specs() -> list[ParamSpec]:
+    """``intent.<field>`` for the scalar fields of :class:`IntentConfig` (its defaults)."""
+    d = IntentConfig()
+    text = {
+        "mode": "intent model: selective (global model + queue), rolling queue, or global",
+        "score_discount": "discount of the predictive log score per input (selective mode)",
+        "switch_margin": "nats a shorter-memory model must win by before it predicts",
+        "queue_length": "LWPR models in the rolling queue (inputs of memory)",
+        "window": "executed primitives in the history of the bases",
+        "sigma_r": "width of the training reward around the raw input, grid steps",
+        "likelihood_power": "exponent sharpening the predicted reward into a likelihood",
+        "likelihood_floor": "added to the clipped reward before the power",
+        "prior_std": "std of the prior around the last executed action, grid steps",
+        "prior_uniform": "uniform share mixed into the prior",
+        "belief_floor": "uniform share mixed into the posterior",
+        "n_samples": "draws per dimension for the available set; 0 = the grid size",
+        "held_input_steps": "a held stick this many grid steps from the executed action "
+        "counts as a repeated input; 0 = never",
+        "decision_period": "s between decisions assumed for the next candidates",
+        "max_rfs": "upper bound on receptive fields per LWPR model",
+        "bases": "bases of the reward features (time, distance, action, smoothness, "
+        "orthogonality, change)",
+    }
+    specs = []
+    for name, desc in text.items():
+        value = getattr(d, name)
+        if name == "mode":
+            specs.append(ParamSpec(f"intent.{name}", value, desc, choices=MODES))
+        elif name == "bases":
+            known = ("smoothness", "orthogonality", "time", "distance", "action", "change")
+            specs.append(ParamSpec(f"intent.{name}", list(value), desc, choices=known))
+        elif name == "n_samples":
+            specs.append(ParamSpec(f"intent.{name}", value or 0, desc, 0, 100_000))
+        elif name == "held_input_steps":
+            specs.append(ParamSpec(f"intent.{name}", float(value or 0.0), desc, 0.0, 1000.0))
+        elif isinstance(value, int):
+            specs.append(ParamSpec(f"intent.{name}", value, desc, 1, 100_000))
+        elif name in ("prior_uniform", "belief_floor", "score_discount"):
+            specs.append(ParamSpec(f"intent.{name}", float(value), desc, 0.0, 1.0))
+        else:
+            specs.append(ParamSpec(f"intent.{name}", float(value), desc, 0.0, 1e6))
+    return specs
+
+
+#: Every parameter the node declares, in the order of the documentation's table.
+NODE_PARAMETERS: tuple[ParamSpec, ...] = (
+    # --- joystick (teleop_twist_joy names) ---
+    ParamSpec("require_enable_button", True, "move only while the enable button is held"),
+    ParamSpec("enable_button", 0, "Joy button index enabling regular-speed motion", 0, 127),
+    ParamSpec(
+        "enable_turbo_button", -1, "Joy button index enabling turbo scales (-1: none)", -1, 127
+    ),
+    ParamSpec("axis_linear.x", 1, "Joy axis of forward speed v_x (-1: none, 0 m/s)", -1, 127),
+    ParamSpec("axis_linear.z", -1, "Joy axis of vertical speed v_z (-1: none, 0 m/s)", -1, 127),
+    ParamSpec("axis_angular.yaw", 0, "Joy axis of yaw rate omega (-1: none, 0 rad/s)", -1, 127),
+    ParamSpec("scale_linear.x", 0.25, "m/s of v_x at full deflection", -100.0, 100.0),
+    ParamSpec("scale_linear.z", 0.25, "m/s of v_z at full deflection", -100.0, 100.0),
+    ParamSpec("scale_angular.yaw", 1.5, "rad/s of omega at full deflection", -100.0, 100.0),
+    ParamSpec("scale_linear_turbo.x", 0.5, "m/s of v_x at full deflection, turbo", -100.0, 100.0),
+    ParamSpec("scale_linear_turbo.z", 0.5, "m/s of v_z at full deflection, turbo", -100.0, 100.0),
+    ParamSpec(
+        "scale_angular_turbo.yaw", 3.0, "rad/s of omega at full deflection, turbo", -100.0, 100.0
+    ),
+    ParamSpec("inverted_reverse", False, "invert the yaw axis while driving backwards"),
+    ParamSpec("publish_stamped_twist", False, "publish TwistStamped instead of Twist"),
+    ParamSpec("frame", "base_link", "frame_id of TwistStamped commands"),
+    # --- node ---
+    ParamSpec(
+        "input_source",
+        "joy",
+        "operator input: joy (sensor_msgs/Joy on joy) or twist (geometry_msgs/Twist on "
+        "cmd_vel_in, e.g. from teleop_twist_joy or a keyboard)",
+        choices=INPUT_SOURCES,
+    ),
+    ParamSpec("control_rate_hz", 50.0, "rate of cmd_vel commands, Hz", 1.0, 1000.0),
+    ParamSpec("input_rate_hz", 10.0, "rate of input ticks (assistance decisions), Hz", 1.0, 200.0),
+    ParamSpec(
+        "joy_timeout_s",
+        0.5,
+        "s without a valid input before a zero command is sent (stale input)",
+        0.01,
+        60.0,
+    ),
+    ParamSpec(
+        "change_threshold", 0.01, "stick change (stick units) that counts as a new input", 0.0, 2.0
+    ),
+    ParamSpec(
+        "odom_timeout_s",
+        0.5,
+        "s after which odometry is too old to use; dead reckoning then",
+        0.01,
+        60.0,
+    ),
+    ParamSpec("world_frame", "odom", "frame_id of the primitive path and markers"),
+    ParamSpec(
+        "viz_rate_hz", 5.0, "rate of primitive path and marker messages, Hz (0: off)", 0.0, 100.0
+    ),
+    ParamSpec("max_markers", 101, "most primitives drawn in the available set", 1, 100_000),
+    ParamSpec("diagnostics_period_s", 1.0, "s between diagnostics messages", 0.05, 60.0),
+    # --- assistance ---
+    ParamSpec("policy", "adaptive", "assistance: direct, lowpass or adaptive", choices=POLICIES),
+    ParamSpec("seed", 0, "seed of the adaptive policy's draws", 0, 2**31 - 1),
+    ParamSpec("lowpass.alpha", 0.5, "weight of the newest input in the low-pass filter", 1e-6, 1.0),
+    ParamSpec(
+        "lowpass.rate",
+        "input",
+        "low-pass update: per input event or per input tick",
+        choices=LOWPASS_RATES,
+    ),
+    # --- library ---
+    ParamSpec(
+        "library.channels",
+        ["v_x", "omega"],
+        "command channels the stick chooses (v_x m/s, omega rad/s, v_z m/s); with v_z the "
+        "library is an air (quadrotor) one",
+        choices=CHANNELS,
+    ),
+    ParamSpec("library.n", 101, "grid values per channel (Table 4: 101)", 2, 1001),
+    ParamSpec("library.v_x", 0.5, "forward speed when v_x is not a channel, m/s", -5.0, 5.0),
+    ParamSpec("library.duration_s", 1.0, "primitive length T, s", 0.05, 60.0),
+    ParamSpec("library.transition_time_s", 0.3, "blend time of a switch, s", 0.01, 10.0),
+    *_intent_specs(),
+)
+
+SPECS: dict[str, ParamSpec] = {s.name: s for s in NODE_PARAMETERS}
+
+
+@dataclass(frozen=True)
+class JoyMapping:
+    """Joystick axes and buttons → physical command channels (teleop_twist_joy style).
+
+    Parameters
+    ----------
+    require_enable_button : bool
+        Move only while ``enable_button`` (or the turbo button) is held.
+    enable_button, enable_turbo_button : int
+        Button indices (turbo −1: none).
+    axes : dict of str to int
+        Joy axis index per channel ``v_x``, ``v_z``, ``omega`` (−1: channel held at 0).
+    scales, turbo_scales : dict of str to float
+        Physical value per unit deflection (m/s or rad/s) per channel.
+    inverted_reverse : bool
+        Negate ``omega`` while ``v_x < 0`` (steer like a car backing up).
+    """
+
+    require_enable_button: bool = True
+    enable_button: int = 0
+    enable_turbo_button: int = -1
+    axes: Mapping[str, int] = None  # type: ignore[assignment]
+    scales: Mapping[str, float] = None  # type: ignore[assignment]
+    turbo_scales: Mapping[str, float] = None  # type: ignore[assignment]
+    inverted_reverse: bool = False
+
+    def __post_init__(self) -> None:
+        defaults = {
+            "axes": {"v_x": 1, "omega": 0, "v_z": -1},
+            "scales": {"v_x": 0.25, "omega": 1.5, "v_z": 0.25},
+            "turbo_scales": {"v_x": 0.5, "omega": 3.0, "v_z": 0.5},
+        }
+        for name, default in defaults.items():
+            value = dict(default if getattr(self, name) is None else getattr(self, name))
+            if set(value) != set(CHANNELS):
+                raise ValueError(f"{name} must give every channel {CHANNELS}, got {sorted(value)}")
+            object.__setattr__(self, name, value)
+        if self.enable_button < 0 or self.enable_turbo_button < -1:
+            raise ValueError("enable_button must be >= 0 and enable_turbo_button >= -1")
+        if any(a < -1 for a in self.axes.values()):
+            raise ValueError(f"axis indices must be >= -1, got {self.axes}")
+        for name in ("scales", "turbo_scales"):
+            if not all(math.isfinite(v) for v in getattr(self, name).values()):
+                raise ValueError(f"{name} must be finite")
+
+
+@dataclass(frozen=True)
+class NodeConfig:
+    """Everything the node reads from its parameters, validated.
+
+    Attributes
+    ----------
+    joy : JoyMapping
+    values : dict
+        Every parameter of :data:`NODE_PARAMETERS` by name (defaults filled in).
+    intent : IntentConfig
+        The adaptive policy's configuration.
+    """
+
+    joy: JoyMapping
+    values: Mapping[str, object]
+    intent: IntentConfig
+
+    def __getitem__(self, name: str):
+        return self.values[name]
+
+    @property
+    def channels(self) -> tuple[str, ...]:
+        return tuple(self.values["library.channels"])
+
+
+def build_config(values: Mapping[str, object] | None = None) -> NodeConfig:
+    """Validate parameter values (missing ones take their defaults) into a NodeConfig.
+
+    Raises
+    ------
+    ValueError
+        Unknown name, wrong type, out-of-range value, or inconsistent combination
+        (e.g. duplicate channels, a period longer than the input timeout).
+    """
+    values = dict(values or {})
+    unknown = sorted(set(values) - set(SPECS))
+    if unknown:
+        raise ValueError(f"unknown parameter(s) {unknown}")
+    full = {}
+    for spec in NODE_PARAMETERS:
+        value = values.get(spec.name, spec.default)
+        spec.check(value)
+        if isinstance(spec.default, float):
+            value = float(value)
+        full[spec.name] = list(value) if isinstance(spec.default, list) else value
+    channels = full["library.channels"]
+    if not channels or len(set(channels)) != len(channels):
+        raise ValueError(f"library.channels must be distinct and non-empty, got {channels}")
+    if full["control_rate_hz"] < full["input_rate_hz"]:
+        raise ValueError("control_rate_hz must be >= input_rate_hz")
+    if full["joy_timeout_s"] <= 1.0 / full["input_rate_hz"]:
+        raise ValueError("joy_timeout_s must exceed one input period (1 / input_rate_hz)")
+    joy = JoyMapping(
+        require_enable_button=full["require_enable_button"],
+        enable_button=full["enable_button"],
+        enable_turbo_button=full["enable_turbo_button"],
+        axes={
+            "v_x": full["axis_linear.x"],
+            "v_z": full["axis_linear.z"],
+            "omega": full["axis_angular.yaw"],
+        },
+        scales={
+            "v_x": full["scale_linear.x"],
+            "v_z": full["scale_linear.z"],
+            "omega": full["scale_angular.yaw"],
+        },
+        turbo_scales={
+            "v_x": full["scale_linear_turbo.x"],
+            "v_z": full["scale_linear_turbo.z"],
+            "omega": full["scale_angular_turbo.yaw"],
+        },
+        inverted_reverse=full["inverted_reverse"],
+    )
+    intent_fields = {f.name for f in fields(IntentConfig)}
+    overrides = {}
+    for name, value in full.items():
+        if not name.startswith("intent."):
+            continue
+        key = name.removeprefix("intent.")
+        assert key in intent_fields
+        if key == "n_samples" or key == "held_input_steps":
+            value = value or None
+        elif key == "bases":
+            value = tuple(value)
+        overrides[key] = value
+    intent = replace(IntentConfig(), **overrides)
+    return NodeConfig(joy, full, intent)

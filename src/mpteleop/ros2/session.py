@@ -1,0 +1,316 @@
+"""The assistance session the node runs: input gating, the environment, the command out.
+
+No ROS import: the node calls :meth:`AssistSession.on_input` for each operator message and
+:meth:`AssistSession.tick` from its control timer with its clock's time (s). The closed
+loop itself is :class:`mpteleop.env.TeleopEnv`, stepped once per input tick; the node's
+clock drives it (episode time = node time − engagement time).
+
+Engagement
+----------
+The session is *engaged* while the operator's input is fresh and enabled. It engages at
+the first fresh, valid, enabled input: the environment is reset with the robot's
+odometry pose (at rest) as the start, so primitives start from the robot's real state.
+It disengages when
+
+* the enable button is released (``reason = "enable button released"``), or
+* no valid input arrived for more than ``joy_timeout_s`` (``reason = "stale input ..."``),
+
+and the tick that disengages returns a zero command to publish once; no command is
+published until the next engagement (which starts a new episode: the adaptive belief
+is learned per engagement).
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from mpteleop.actions import table4_space
+from mpteleop.assist import AdaptivePolicy, DirectPolicy, LowPassPolicy
+from mpteleop.primitives.kinematics import MotionState
+from mpteleop.primitives.library import ForwardArcLibrary, LibraryConfig
+from mpteleop.ros2.inputs import InputSample, to_stick
+from mpteleop.ros2.params import NodeConfig
+from mpteleop.ros2.vehicle import OdometryVehicle
+from mpteleop.teleop import LoopConfig
+
+
+def build_library(config: NodeConfig) -> ForwardArcLibrary:
+    """The library of ``library.*`` parameters (air if ``v_z`` is a channel, else ground)."""
+    channels = config.channels
+    kind = "air" if "v_z" in channels else "ground"
+    fixed = {} if "v_x" in channels else {"v_x": config["library.v_x"]}
+    lib_cfg = LibraryConfig(
+        duration=config["library.duration_s"], transition_time=config["library.transition_time_s"]
+    )
+    return ForwardArcLibrary(table4_space(*channels, n=config["library.n"]), kind, fixed, lib_cfg)
+
+
+def build_policy(config: NodeConfig):
+    """The assistance policy of the ``policy`` parameter."""
+    name = config["policy"]
+    if name == "direct":
+        return DirectPolicy()
+    if name == "lowpass":
+        return LowPassPolicy(config["lowpass.alpha"], config["lowpass.rate"])
+    return AdaptivePolicy(config.intent, record_belief=False)
+
+
+@dataclass(frozen=True)
+class TickOutput:
+    """What the node publishes after a control tick.
+
+    Attributes
+    ----------
+    command : ndarray of shape (3,) or None
+        Body-frame ``(v_x, omega, v_z)`` (m/s, rad/s, m/s) to publish; None: publish nothing.
+    stepped : int
+        Input ticks (environment steps) taken during this control tick.
+    reason : str
+        Why the session is not engaged ("" while engaged).
+    """
+
+    command: np.ndarray | None
+    stepped: int = 0
+    reason: str = ""
+
+
+@dataclass
+class _Status:
+    engaged: bool = False
+    reason: str = "no input yet"
+    level: str = "warn"
+    problem: str = ""
+    engagements: int = 0
+    zero_commands: int = 0
+    invalid_inputs: int = 0
+    last_record: object = None
+    belief_std: np.ndarray | None = None
+    received: deque = field(default_factory=lambda: deque(maxlen=1000))
+
+
+class AssistSession:
+    """Runs the assistance for one node.
+
+    Parameters
+    ----------
+    config : NodeConfig
+    vehicle : OdometryVehicle
+        Reports the robot's odometry (or dead-reckons).
+
+    Attributes
+    ----------
+    library : ForwardArcLibrary
+    env : mpteleop.env.TeleopEnv
+        The closed loop; ``env.loop.trajectory`` is the executed trajectory of the
+        current episode.
+    """
+
+    def __init__(self, config: NodeConfig, vehicle: OdometryVehicle) -> None:
+        from mpteleop.env import TeleopEnv
+
+        self.config = config
+        self.vehicle = vehicle
+        self.library = build_library(config)
+        self.policy = build_policy(config)
+        loop_config = LoopConfig(
+            input_rate_hz=config["input_rate_hz"],
+            stale_timeout_s=config["joy_timeout_s"],
+            change_threshold=config["change_threshold"],
+        )
+        self.env = TeleopEnv(self.library, self.policy, vehicle, loop_config=loop_config)
+        self.status = _Status()
+        self._sample: InputSample | None = None
+        self._sample_time = -math.inf
+        self._valid_time = -math.inf
+        self._fresh = False
+        self._t0 = 0.0
+        self._last_pose: tuple[np.ndarray, float] = (np.zeros(3), 0.0)
+
+    def warm_up(self) -> None:
+        """Run one throwaway episode so JIT compilation happens before the first input
+        (a cold cache costs seconds); the session state is left as new."""
+        self.env.reset(seed=self.config["seed"], options={"start": MotionState.at_rest()})
+        q = self.library.space.ndim
+        for reading in (np.zeros(q), np.full(q, 0.5), None):
+            self.env.step(reading)
+        self.status.engaged = True
+        self.visual(self.env.time, 10)
+        self.status = _Status()
+        self.env.reset(seed=self.config["seed"], options={"start": MotionState.at_rest()})
+
+    # ------------------------------------------------------------------ input
+    def on_input(self, sample: InputSample, now: float) -> None:
+        """Record an operator input received at ``now`` (s)."""
+        self._sample, self._sample_time, self._fresh = sample, now, True
+        self.status.received.append(now)
+        if sample.valid:
+            self._valid_time = now
+            self.status.problem = ""
+        else:
+            self.status.invalid_inputs += 1
+            self.status.problem = sample.problem
+
+    def input_rate(self, now: float, window: float = 1.0) -> float:
+        """Operator messages per second over the last ``window`` s."""
+        return sum(1 for t in self.status.received if now - t <= window) / window
+
+    def input_age(self, now: float) -> float:
+        """Seconds since the last valid input (inf before any)."""
+        return now - self._valid_time
+
+    # ------------------------------------------------------------------ ticks
+    def tick(self, now: float) -> TickOutput:
+        """One control tick at node time ``now`` (s, non-decreasing)."""
+        st = self.status
+        age = self.input_age(now)
+        stale = age > self.config["joy_timeout_s"]
+        enabled = self._sample is not None and self._sample.enabled
+        if not st.engaged:
+            if self._sample is None:
+                return TickOutput(None, reason=st.reason)
+            if stale:
+                st.reason, st.level = self._stale_reason(age), "warn"
+            elif not enabled:
+                st.reason, st.level = "enable button not pressed", "ok"
+            else:
+                self._engage(now)
+        if st.engaged and (stale or not enabled):
+            reason = self._stale_reason(age) if stale else "enable button released"
+            return self._disengage(now, reason, "warn" if stale else "ok")
+        if not st.engaged:
+            return TickOutput(None, reason=st.reason)
+        stepped = 0
+        t_rel = now - self._t0
+        while self.env.time <= t_rel + 1e-9:
+            reading = None
+            if self._fresh:
+                self._fresh = False
+                reading = to_stick(self._sample.command, self.library)
+            _, _, terminated, truncated, info = self.env.step(reading)
+            self._note(info)
+            stepped += 1
+        return TickOutput(self.command_at(t_rel), stepped)
+
+    def _stale_reason(self, age: float) -> str:
+        if math.isinf(age):
+            return "no valid input yet"
+        return (
+            f"stale input: none for {age:.2f} s (> joy_timeout_s {self.config['joy_timeout_s']} s)"
+        )
+
+    def _engage(self, now: float) -> None:
+        pose = self.vehicle.latest_pose()
+        if pose is not None:
+            self._last_pose = pose
+        position, yaw = self._last_pose
+        start = MotionState.at_rest(position, yaw, t=0.0)
+        self.env.reset(seed=self.config["seed"], options={"start": start})
+        self._t0 = now
+        self._fresh = self._sample is not None and self._sample.valid
+        st = self.status
+        st.engaged, st.reason, st.level = True, "", "ok"
+        st.engagements += 1
+
+    def _disengage(self, now: float, reason: str, level: str) -> TickOutput:
+        st = self.status
+        traj = self.env.loop.trajectory
+        t_rel = max(now - self._t0, traj.state.t)
+        ref = traj.flat_output(t_rel)  # where the episode left the robot: the next start
+        self._last_pose = (np.array(ref["x"], dtype=float), float(ref["yaw"]))
+        st.engaged, st.reason, st.level = False, reason, level
+        st.zero_commands += 1
+        return TickOutput(np.zeros(3), reason=reason)
+
+    def _note(self, info: dict) -> None:
+        record = info.get("record")
+        if record is None:
+            return
+        self.status.last_record = record
+        var = record.info.get("belief_var") if record.info else None
+        if var is not None:
+            half = np.array([(g.high - g.low) / 2 for g in self.library.space.grids])
+            self.status.belief_std = np.sqrt(np.asarray(var, dtype=float)) * half
+
+    # ---------------------------------------------------------------- outputs
+    def command_at(self, t_rel: float) -> np.ndarray:
+        """Body-frame ``(v_x, omega, v_z)`` of the executed trajectory at episode time t_rel."""
+        ref = self.env.loop.trajectory.flat_output(t_rel)
+        yaw = float(ref["yaw"])
+        v = np.asarray(ref["x_dot"], dtype=float)
+        return np.array([math.cos(yaw) * v[0] + math.sin(yaw) * v[1], float(ref["yaw_dot"]), v[2]])
+
+    def visual(self, now: float, max_primitives: int, n_times: int = 20):
+        """The selected primitive and the available set, drawn from the robot's pose.
+
+        Returns
+        -------
+        tuple or None
+            ``(positions (M, 3), yaws (M,), candidate paths (K, M', 3))`` in the world
+            frame, or None when not engaged or nothing is selected yet.
+        """
+        if not self.status.engaged or self.env.loop.index < 0:
+            return None
+        state = self.env.loop.trajectory.state_at(
+            max(now - self._t0, self.env.loop.trajectory.state.t)
+        )
+        pose = self.vehicle.latest_pose()
+        if pose is not None:  # the same command state, anchored at the robot's real pose
+            state = MotionState(state.t, pose[0], pose[1], state.command, state.pending)
+        lib = self.library
+        times = np.linspace(0.0, lib.duration, n_times)
+        sel = lib.evaluate(state, np.array([self.env.loop.index]), times, order=0)
+        cand = self.available_set()
+        if cand.size > max_primitives:
+            cand = cand[np.linspace(0, cand.size - 1, max_primitives).round().astype(int)]
+        paths = lib.evaluate(state, cand, times[:: max(1, n_times // 10)], order=0)["x"]
+        return sel["x"][0], sel["yaw"][0], paths
+
+    def available_set(self) -> np.ndarray:
+        """Flat indices of the primitives the policy offers next (the whole library for
+        policies without an available set)."""
+        available = getattr(self.policy, "available", None)
+        space = self.library.space
+        if not available:
+            return np.arange(space.size)
+        grids = np.meshgrid(*available, indexing="ij")
+        return np.unique(space.ravel(np.stack([g.ravel() for g in grids], axis=-1)))
+
+    def diagnostics(self, now: float) -> tuple[str, str, dict[str, object]]:
+        """``(level, message, values)`` for the node's DiagnosticStatus."""
+        st = self.status
+        record = st.last_record
+        level = "error" if st.problem else st.level
+        if st.engaged:
+            message = f"assisting ({self.config['policy']})"
+        else:
+            message = st.reason + (" (zero command sent)" if st.zero_commands else "")
+        if st.problem:
+            message = f"{message}; invalid input: {st.problem}"
+        loop_counts = (
+            self.env.loop.counts if st.engaged and hasattr(self.env.loop, "counts") else {}
+        )
+        values: dict[str, object] = {
+            "engaged": st.engaged,
+            "reason": st.reason,
+            "input_rate_hz": self.input_rate(now),
+            "input_age_s": float(min(self.input_age(now), 1e9)),
+            "stale": self.input_age(now) > self.config["joy_timeout_s"],
+            "policy": self.config["policy"],
+            "selected_index": record.index if record is not None else -2,
+            "n_available": int(self.available_set().size),
+            "invalid_inputs": st.invalid_inputs,
+            "zero_commands": st.zero_commands,
+            "engagements": st.engagements,
+            "odometry": self.vehicle.source,
+            "odometry_age_s": float(min(self.vehicle.odometry_age(), 1e9)),
+        }
+        for d, g in enumerate(self.library.space.grids):
+            width = st.belief_std[d] if st.belief_std is not None else float("nan")
+            values[f"belief_std.{g.name}"] = float(width)
+        for k, v in loop_counts.items():
+            values[f"loop.{k}"] = v
+        return level, message, values

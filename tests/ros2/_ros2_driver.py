@@ -1,0 +1,214 @@
+"""Scenario driver, run inside a loopback-only network namespace (see _ros2_harness).
+
+``python _ros2_driver.py NAME OPTIONS_JSON TMPDIR`` starts ``mpteleop ros2`` as a child
+process, plays a scripted operator on ``joy`` (or ``cmd_vel_in``), records what the node
+publishes and prints one line ``RESULT {json}``. The assertions are in the tests.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import Twist, TwistStamped
+from nav_msgs.msg import Odometry
+from nav_msgs.msg import Path as PathMsg
+from rclpy.node import Node
+from sensor_msgs.msg import Joy
+from visualization_msgs.msg import MarkerArray
+
+NODE_CMD = [sys.executable, "-c", "import sys; from mpteleop.cli import main; sys.exit(main())"]
+
+
+def start_node(args: list[str], tmp: Path, tag: str = "node") -> subprocess.Popen:
+    out = open(tmp / f"{tag}.log", "w")
+    return subprocess.Popen([*NODE_CMD, "ros2", *args], stdout=out, stderr=subprocess.STDOUT)
+
+
+def node_log(tmp: Path, tag: str = "node") -> str:
+    path = tmp / f"{tag}.log"
+    return path.read_text()[-3000:] if path.exists() else ""
+
+
+class Probe(Node):
+    """Publishes operator input; records commands, diagnostics, odometry and visuals."""
+
+    def __init__(self, stamped: bool = False) -> None:
+        super().__init__("mpteleop_test_probe")
+        self.t0 = time.monotonic()
+        self.joy_pub = self.create_publisher(Joy, "joy", 10)
+        self.twist_pub = self.create_publisher(Twist, "cmd_vel_in", 10)
+        self.twists: list[list[float]] = []
+        self.diags: list[dict] = []
+        self.odom: list[list[float]] = []
+        self.paths: list[list[float]] = []
+        self.markers: list[int] = []
+        self.stamped = stamped
+        self.create_subscription(TwistStamped if stamped else Twist, "cmd_vel", self._on_cmd, 100)
+        self.create_subscription(DiagnosticArray, "/diagnostics", self._on_diag, 100)
+        self.create_subscription(Odometry, "odom", self._on_odom, 100)
+        self.create_subscription(PathMsg, "/mpteleop/primitive", self._on_path, 10)
+        self.create_subscription(MarkerArray, "/mpteleop/available", self._on_markers, 10)
+
+    def now(self) -> float:
+        return time.monotonic() - self.t0
+
+    def _on_cmd(self, msg) -> None:
+        twist = msg.twist if self.stamped else msg
+        frame = msg.header.frame_id if self.stamped else ""
+        self.twists.append([self.now(), twist.linear.x, twist.angular.z, twist.linear.z, frame])
+
+    def _on_diag(self, msg: DiagnosticArray) -> None:
+        for st in msg.status:
+            if "assistance" in st.name:
+                values = {kv.key: kv.value for kv in st.values}
+                self.diags.append(
+                    {"t": self.now(), "level": st.level[0], "message": st.message, "values": values}
+                )
+
+    def _on_odom(self, msg: Odometry) -> None:
+        p = msg.pose.pose.position
+        self.odom.append([self.now(), p.x, p.y, msg.child_frame_id])
+
+    def _on_path(self, msg: PathMsg) -> None:
+        if msg.poses:
+            p = msg.poses[0].pose.position
+            q = msg.poses[-1].pose.position
+            self.paths.append([self.now(), p.x, p.y, q.x, q.y, len(msg.poses), msg.header.frame_id])
+
+    def _on_markers(self, msg: MarkerArray) -> None:
+        self.markers.append(sum(len(m.points) for m in msg.markers))
+
+    def joy(self, axes, buttons) -> None:
+        msg = Joy(axes=[float(a) for a in axes], buttons=[int(b) for b in buttons])
+        msg.header.stamp = self.get_clock().now().to_msg()
+        self.joy_pub.publish(msg)
+
+    def play(self, seconds: float, axes=None, buttons=None, twist=None, rate: float = 20.0):
+        """Spin ``seconds`` s, publishing Joy (or Twist) at ``rate`` Hz if given."""
+        end = self.now() + seconds
+        next_pub = self.now()
+        while self.now() < end:
+            if self.now() >= next_pub:
+                if axes is not None:
+                    self.joy(axes, buttons)
+                if twist is not None:
+                    msg = Twist()
+                    msg.linear.x, msg.angular.z = twist
+                    self.twist_pub.publish(msg)
+                next_pub += 1.0 / rate
+            rclpy.spin_once(self, timeout_sec=0.002)
+
+    def wait_ready(self, timeout: float = 120.0) -> float:
+        """Wait for the node's first diagnostics (it warms up before publishing)."""
+        end = self.now() + timeout
+        while not self.diags and self.now() < end:
+            rclpy.spin_once(self, timeout_sec=0.05)
+        if not self.diags:
+            raise RuntimeError("the node published no diagnostics")
+        return self.now()
+
+    def result(self) -> dict:
+        return {
+            "twists": self.twists,
+            "diags": self.diags,
+            "odom": self.odom[-5:],
+            "n_odom": len(self.odom),
+            "paths": self.paths[-3:],
+            "markers": self.markers[-3:],
+        }
+
+
+def stop_node(proc: subprocess.Popen) -> int:
+    proc.send_signal(signal.SIGINT)
+    try:
+        return proc.wait(timeout=20)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        return -999
+
+
+def scenario_joy(opts: dict, tmp: Path) -> dict:
+    """Enable button, values, rate, release → zero once, stale → zero once, SIGINT."""
+    params = tmp / "params.yaml"
+    params.write_text(opts["yaml"])
+    proc = start_node(["--ros-args", "--params-file", str(params)], tmp)
+    probe = Probe(stamped=opts.get("stamped", False))
+    try:
+        probe.wait_ready()
+        axes, on, off = opts["axes"], opts["buttons_on"], opts["buttons_off"]
+        marks = {"start": probe.now()}
+        probe.play(1.0, axes, off)  # wrong (default) button only: no motion
+        marks["enable"] = probe.now()
+        probe.play(2.0, axes, on)
+        marks["release"] = probe.now()
+        probe.play(0.6, axes, off)
+        marks["re_enable"] = probe.now()
+        probe.play(1.0, axes, on)
+        marks["silence"] = probe.now()
+        probe.play(1.2)  # no Joy at all: stale
+        marks["end"] = probe.now()
+        code = stop_node(proc)
+        probe.play(0.3)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    return {**probe.result(), "marks": marks, "exit_code": code, "log": node_log(tmp)}
+
+
+def scenario_sim(opts: dict, tmp: Path) -> dict:
+    """``--sim``: the robot follows the assisted commands; odometry, path and markers."""
+    args = ["--sim", "--ros-args", *opts.get("ros_args", [])]
+    proc = start_node(args, tmp)
+    probe = Probe()
+    try:
+        probe.wait_ready()
+        marks = {"start": probe.now()}
+        if opts.get("twist"):
+            probe.play(opts.get("seconds", 2.0), twist=opts["twist"])
+        else:
+            probe.play(opts.get("seconds", 2.0), opts["axes"], opts["buttons"])
+        marks["end"] = probe.now()
+        probe.play(0.3, opts.get("axes"), opts.get("buttons"), twist=opts.get("twist"))
+        code = stop_node(proc)
+        probe.play(0.3)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    return {**probe.result(), "marks": marks, "exit_code": code, "log": node_log(tmp)}
+
+
+def scenario_bad_param(opts: dict, tmp: Path) -> dict:
+    """A parameter out of its declared range: the node must refuse to start."""
+    proc = start_node(["--ros-args", *opts["ros_args"]], tmp)
+    try:
+        code = proc.wait(timeout=60)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        code = -999
+    return {"exit_code": code, "log": node_log(tmp)}
+
+
+SCENARIOS = {"joy": scenario_joy, "sim": scenario_sim, "bad_param": scenario_bad_param}
+
+
+def main() -> None:
+    name, opts, tmp = sys.argv[1], json.loads(sys.argv[2]), Path(sys.argv[3])
+    rclpy.init()
+    try:
+        result = SCENARIOS[name](opts, tmp)
+    finally:
+        rclpy.try_shutdown()
+    print("RESULT " + json.dumps(result), flush=True)
+    os._exit(0)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,133 @@
+"""Node parameters and input mapping (plain Python: no ROS needed)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from mpteleop.assist.selector import select_per_axis
+from mpteleop.ros2.inputs import map_joy, map_twist, to_stick
+from mpteleop.ros2.params import NODE_PARAMETERS, SPECS, JoyMapping, build_config
+from mpteleop.ros2.session import build_library, build_policy
+
+
+def test_every_parameter_is_described_and_its_default_valid():
+    names = [s.name for s in NODE_PARAMETERS]
+    assert len(names) == len(set(names))
+    for spec in NODE_PARAMETERS:
+        assert spec.description.strip(), spec.name
+        spec.check(spec.default)
+    cfg = build_config()
+    assert cfg["policy"] == "adaptive" and cfg.channels == ("v_x", "omega")
+
+
+def test_teleop_twist_joy_names_are_present():
+    for name in (
+        "require_enable_button",
+        "enable_button",
+        "enable_turbo_button",
+        "axis_linear.x",
+        "axis_angular.yaw",
+        "scale_linear.x",
+        "scale_angular.yaw",
+        "scale_linear_turbo.x",
+        "scale_angular_turbo.yaw",
+        "inverted_reverse",
+        "publish_stamped_twist",
+        "frame",
+    ):
+        assert name in SPECS
+
+
+@pytest.mark.parametrize(
+    "values, match",
+    [
+        ({"library.n": 5000}, r"library.n.*\[2, 1001\]"),
+        ({"policy": "magic"}, "choices"),
+        ({"enable_button": 1.5}, "type int"),
+        ({"scale_angular.yaw": math.nan}, "finite"),
+        ({"nonsense": 1}, "unknown"),
+        ({"library.channels": ["omega", "omega"]}, "distinct"),
+        ({"library.channels": ["psi"]}, "choices"),
+        ({"control_rate_hz": 5.0, "input_rate_hz": 10.0}, "control_rate_hz"),
+        ({"joy_timeout_s": 0.05}, "joy_timeout_s"),
+        ({"intent.mode": "psychic"}, "choices"),
+        ({"intent.sigma_r": 0.0}, "sigma_r"),
+    ],
+)
+def test_bad_parameters_are_refused_with_the_name(values, match):
+    with pytest.raises(ValueError, match=match):
+        build_config(values)
+
+
+def test_intent_and_library_parameters_reach_their_configs():
+    cfg = build_config(
+        {
+            "intent.mode": "global",
+            "intent.n_samples": 0,
+            "intent.held_input_steps": 0.0,
+            "intent.queue_length": 4,
+            "intent.bases": ["action"],
+            "library.channels": ["omega"],
+            "library.n": 21,
+            "library.v_x": 0.3,
+            "library.transition_time_s": 0.2,
+            "policy": "lowpass",
+            "lowpass.alpha": 0.25,
+            "enable_button": 4,
+            "scale_angular.yaw": 2,  # an int where a float is declared is accepted
+        }
+    )
+    assert cfg.intent.mode == "global" and cfg.intent.n_samples is None
+    assert cfg.intent.held_input_steps is None and cfg.intent.queue_length == 4
+    assert cfg.intent.bases == ("action",)
+    lib = build_library(cfg)
+    assert lib.size == 21 and lib.kind == "ground" and lib.fixed["v_x"] == 0.3
+    assert lib.transition_time == 0.2
+    policy = build_policy(cfg)
+    assert policy.name == "lowpass" and policy.alpha == 0.25
+    assert cfg.joy.enable_button == 4 and cfg.joy.scales["omega"] == 2.0
+    air = build_library(build_config({"library.channels": ["v_x", "v_z", "omega"]}))
+    assert air.kind == "air" and air.space.ndim == 3
+
+
+def test_joy_mapping_scales_enable_and_turbo():
+    m = JoyMapping(enable_button=0, enable_turbo_button=1)
+    axes = [0.5, -0.4, 0.0]
+    s = map_joy(axes, [0, 0], m)
+    assert not s.enabled and s.valid
+    s = map_joy(axes, [1, 0], m)
+    assert s.enabled and not s.turbo
+    np.testing.assert_allclose(s.command, [-0.4 * 0.25, 0.5 * 1.5, 0.0])
+    s = map_joy(axes, [0, 1], m)
+    assert s.enabled and s.turbo
+    np.testing.assert_allclose(s.command, [-0.4 * 0.5, 0.5 * 3.0, 0.0])
+    # no enable button required: always enabled
+    assert map_joy(axes, [], JoyMapping(require_enable_button=False)).enabled
+    # inverted_reverse negates the yaw rate while backing up
+    s = map_joy(axes, [1], JoyMapping(inverted_reverse=True))
+    assert s.command[1] == pytest.approx(-0.75)
+
+
+def test_bad_joy_messages_are_invalid_with_a_reason():
+    m = JoyMapping(axes={"v_x": 1, "omega": 5, "v_z": -1})
+    s = map_joy([0.1, 0.2], [1], m)
+    assert not s.valid and "axis 5" in s.problem and "2 axes" in s.problem
+    assert np.all(np.isnan(s.command))
+    s = map_joy([0.1, math.nan], [1], JoyMapping())
+    assert not s.valid and "not finite" in s.problem
+    assert not map_twist(0.1, math.inf, 0.0).valid
+    # a missing button counts as released
+    assert not map_joy([0.0, 0.0], [], JoyMapping(enable_button=3)).enabled
+
+
+def test_to_stick_reaches_the_library_selection():
+    lib = build_library(build_config())
+    s = map_joy([0.6, 0.8], [1], JoyMapping())  # omega 0.9 rad/s, v_x 0.2 m/s
+    stick = to_stick(s.command, lib)
+    assert stick.shape == (2,)
+    index = select_per_axis(lib.space, stick)
+    np.testing.assert_allclose(lib.commands(index)[0], [0.2, 0.9, 0.0], atol=1e-12)
+    # a fixed-v_x library ignores the linear axis
+    omega_only = build_library(build_config({"library.channels": ["omega"]}))
+    assert to_stick(s.command, omega_only).shape == (1,)
