@@ -28,7 +28,7 @@ NODE_CMD = [sys.executable, "-c", "import sys; from mpteleop.cli import main; sy
 
 
 def start_node(args: list[str], tmp: Path, tag: str = "node") -> subprocess.Popen:
-    out = open(tmp / f"{tag}.log", "w")
+    out = open(tmp / f"{tag}.log", "w")  # noqa: SIM115 (the child writes it)
     return subprocess.Popen([*NODE_CMD, "ros2", *args], stdout=out, stderr=subprocess.STDOUT)
 
 

@@ -43,7 +43,7 @@ def netns_prefix() -> tuple[str, ...] | None:
     for flags in (("-n",), ("-rn",)):
         prefix = ("unshare", *flags, "sh", "-c", _LO_UP)
         probe = subprocess.run(
-            [*prefix, "ip", "-o", "link", "show", "up"], capture_output=True, text=True
+            [*prefix, "ip", "-o", "link", "show", "up"], capture_output=True, text=True, check=False
         )
         links = [line.split(":")[1].strip() for line in probe.stdout.splitlines() if ":" in line]
         if probe.returncode == 0 and links == ["lo"]:
@@ -75,7 +75,9 @@ def run_scenario(name: str, tmp_path: Path, timeout: float = 120.0, **options) -
         "PYTHONUNBUFFERED": "1",
     }
     cmd = [*prefix, sys.executable, str(DRIVER), name, json.dumps(options), str(tmp_path)]
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=env)
+    proc = subprocess.run(
+        cmd, capture_output=True, text=True, timeout=timeout, env=env, check=False
+    )
     lines = [line for line in proc.stdout.splitlines() if line.startswith("RESULT ")]
     if proc.returncode != 0 or not lines:
         raise AssertionError(

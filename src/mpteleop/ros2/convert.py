@@ -33,7 +33,7 @@ LEVELS = {"ok": DiagnosticStatus.OK, "warn": DiagnosticStatus.WARN, "error": Dia
 def time_msg(t: float) -> Time:
     """Seconds (float, ≥ 0) → ``builtin_interfaces/Time``."""
     sec = math.floor(t)
-    return Time(sec=int(sec), nanosec=min(int(round((t - sec) * 1e9)), 999_999_999))
+    return Time(sec=int(sec), nanosec=min(round((t - sec) * 1e9), 999_999_999))
 
 
 def seconds(stamp: Time) -> float:

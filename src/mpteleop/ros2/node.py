@@ -26,6 +26,7 @@ from geometry_msgs.msg import Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from nav_msgs.msg import Path as PathMsg
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.exceptions import ParameterException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Joy
@@ -113,7 +114,7 @@ class AssistNode(Node):
                 values[spec.name] = self.declare_parameter(
                     spec.name, spec.default, descriptor(spec)
                 ).value
-            except Exception as exc:  # rclpy's InvalidParameter*Exception: say which one
+            except ParameterException as exc:  # wrong type or out of range
                 raise ValueError(f"parameter {spec.name!r}: {exc}") from None
         self.config = cfg = build_config(values)
         self.vehicle = OdometryVehicle(self.now, cfg["odom_timeout_s"])

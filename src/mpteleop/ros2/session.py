@@ -190,7 +190,7 @@ class AssistSession:
             if self._fresh:
                 self._fresh = False
                 reading = to_stick(self._sample.command, self.library)
-            _, _, terminated, truncated, info = self.env.step(reading)
+            *_, info = self.env.step(reading)
             self._note(info)
             stepped += 1
         return TickOutput(self.command_at(t_rel), stepped)
