@@ -86,6 +86,7 @@ class _Status:
     problem: str = ""
     engagements: int = 0
     zero_commands: int = 0
+    zero_sent: bool = False
     invalid_inputs: int = 0
     last_record: object = None
     belief_std: np.ndarray | None = None
@@ -175,7 +176,9 @@ class AssistSession:
             if stale:
                 st.reason, st.level = self._stale_reason(age), "warn"
             elif not enabled:
-                st.reason, st.level = "enable button not pressed", "ok"
+                if not st.reason.startswith("enable button released"):
+                    st.reason = "enable button not pressed"
+                st.level = "ok"
             else:
                 self._engage(now)
         if st.engaged and (stale or not enabled):
@@ -212,7 +215,7 @@ class AssistSession:
         self._t0 = now
         self._fresh = self._sample is not None and self._sample.valid
         st = self.status
-        st.engaged, st.reason, st.level = True, "", "ok"
+        st.engaged, st.reason, st.level, st.zero_sent = True, "", "ok", False
         st.engagements += 1
 
     def _disengage(self, now: float, reason: str, level: str) -> TickOutput:
@@ -221,7 +224,7 @@ class AssistSession:
         t_rel = max(now - self._t0, traj.state.t)
         ref = traj.flat_output(t_rel)  # where the episode left the robot: the next start
         self._last_pose = (np.array(ref["x"], dtype=float), float(ref["yaw"]))
-        st.engaged, st.reason, st.level = False, reason, level
+        st.engaged, st.reason, st.level, st.zero_sent = False, reason, level, True
         st.zero_commands += 1
         return TickOutput(np.zeros(3), reason=reason)
 
@@ -287,7 +290,7 @@ class AssistSession:
         if st.engaged:
             message = f"assisting ({self.config['policy']})"
         else:
-            message = st.reason + (" (zero command sent)" if st.zero_commands else "")
+            message = st.reason + (" (zero command sent)" if st.zero_sent else "")
         if st.problem:
             message = f"{message}; invalid input: {st.problem}"
         loop_counts = (

@@ -14,7 +14,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from mpteleop.vehicles.base import VehicleState
+from mpteleop.vehicles.base import Reference, VehicleState, sample_reference
 
 
 class OdometryVehicle:
@@ -82,13 +82,13 @@ class OdometryVehicle:
         )
         return self._state
 
-    def step(self, t: float, dt: float, trajectory) -> VehicleState:
-        """State at ``t + dt``: the odometry if fresh, else the trajectory's reference there."""
+    def step(self, t: float, dt: float, reference: Reference) -> VehicleState:
+        """State at ``t + dt``: the odometry if fresh, else the reference there."""
         if self._state is None:
             raise RuntimeError("call reset() before step()")
         state = self._odometry_state(t + dt)
         if state is None:
-            ref = trajectory.flat_output(t + dt)
+            (ref,) = sample_reference(reference, [t + dt])
             state = VehicleState(
                 t + dt,
                 np.array(ref["x"], dtype=float),

@@ -1,0 +1,129 @@
+"""The node's session logic on the real TeleopEnv, driven by a fake clock (no ROS)."""
+
+import numpy as np
+import pytest
+
+from mpteleop.assist.selector import select_per_axis
+from mpteleop.ros2.inputs import InputSample, map_joy, to_stick
+from mpteleop.ros2.params import build_config
+from mpteleop.ros2.session import AssistSession
+from mpteleop.ros2.vehicle import OdometryVehicle
+
+
+class FakeClock:
+    def __init__(self):
+        self.t = 100.0
+
+    def __call__(self):
+        return self.t
+
+
+def _session(**values):
+    clock = FakeClock()
+    cfg = build_config({"policy": "direct", "control_rate_hz": 50.0, **values})
+    vehicle = OdometryVehicle(clock, cfg["odom_timeout_s"])
+    return AssistSession(cfg, vehicle), vehicle, clock, cfg
+
+
+def _run(session, clock, seconds, sample=None, joy_rate=25.0, control_rate=50.0):
+    """Advance the fake clock, feeding ``sample`` at joy_rate; returns the outputs."""
+    outs = []
+    n = int(round(seconds * control_rate))
+    every = int(round(control_rate / joy_rate))
+    for k in range(n):
+        clock.t += 1.0 / control_rate
+        if sample is not None and k % every == 0:
+            session.on_input(sample, clock.t)
+        outs.append((clock.t, session.tick(clock.t)))
+    return outs
+
+
+def _enabled(axes, cfg):
+    return map_joy(axes, [1], cfg.joy)
+
+
+def test_nothing_is_published_before_input_and_without_enable():
+    s, _, clock, cfg = _session()
+    assert all(o.command is None for _, o in _run(s, clock, 0.5))
+    assert s.diagnostics(clock.t)[1] == "no input yet"
+    outs = _run(s, clock, 0.5, map_joy([0.5, 0.5], [0], cfg.joy))
+    assert all(o.command is None for _, o in outs)
+    assert "enable button not pressed" in s.diagnostics(clock.t)[1]
+
+
+def test_commands_converge_to_the_library_selection_through_the_env():
+    s, _, clock, cfg = _session()
+    sample = _enabled([0.6, 0.8], cfg)
+    outs = _run(s, clock, 1.5, sample)
+    cmds = np.array([o.command for _, o in outs])
+    lib = s.library
+    expected = lib.commands(select_per_axis(lib.space, to_stick(sample.command, lib)))[0]
+    np.testing.assert_allclose(cmds[-10:], np.broadcast_to(expected, (10, 3)), atol=1e-12)
+    # the env is stepped once per input tick (10 Hz), from the control ticks (50 Hz)
+    assert sum(o.stepped for _, o in outs) == pytest.approx(15, abs=1)
+    assert s.env.loop.counts["inputs"] == 1  # a held stick is one input
+    level, message, values = s.diagnostics(clock.t)
+    assert level == "ok" and message == "assisting (direct)"
+    assert values["input_rate_hz"] == pytest.approx(25.0, abs=1.0)
+    assert values["selected_index"] == s.env.loop.index
+
+
+def test_release_and_stale_each_send_one_zero_then_silence():
+    s, _, clock, cfg = _session(joy_timeout_s=0.3)
+    _run(s, clock, 0.5, _enabled([0.6, 0.8], cfg))
+    outs = _run(s, clock, 0.5, map_joy([0.6, 0.8], [0], cfg.joy))
+    published = [o.command for _, o in outs if o.command is not None]
+    assert len(published) == 1 and np.all(published[0] == 0.0)
+    assert "enable button released" in s.diagnostics(clock.t)[1]
+    _run(s, clock, 0.5, _enabled([0.6, 0.8], cfg))
+    assert s.status.engaged and s.status.engagements == 2
+    outs = _run(s, clock, 1.0)  # no more Joy
+    published = [(t, o.command) for t, o in outs if o.command is not None]
+    zeros = [(t, c) for t, c in published if np.all(c == 0.0)]
+    assert len(zeros) == 1
+    t_zero = zeros[0][0]
+    assert all(t < t_zero for t, c in published if np.any(c != 0.0))
+    message = s.diagnostics(clock.t)[1]
+    assert "stale input" in message and "zero command sent" in message
+
+
+def test_invalid_input_is_reported_and_does_not_keep_the_robot_moving():
+    s, _, clock, cfg = _session(joy_timeout_s=0.3)
+    _run(s, clock, 0.5, _enabled([0.6, 0.8], cfg))
+    bad = map_joy([0.6], [1], cfg.joy)  # axis 1 missing
+    assert not bad.valid
+    outs = _run(s, clock, 0.6, bad)
+    assert s.status.invalid_inputs > 0
+    level, message, _ = s.diagnostics(clock.t)
+    assert level == "error" and "axis 1" in message
+    zeros = [o for _, o in outs if o.command is not None and np.all(o.command == 0.0)]
+    assert len(zeros) == 1 and not s.status.engaged  # invalid readings do not refresh
+
+
+def test_episode_starts_at_the_odometry_pose_and_vehicle_reports_it():
+    s, vehicle, clock, cfg = _session()
+    vehicle.observe(np.array([2.0, -1.0, 0.0]), 0.5, np.array([0.0, 0.0, 0.0]), 0.0)
+    _run(s, clock, 0.3, _enabled([0.0, 0.8], cfg))
+    start = s.env.trajectory.segments[0].state
+    np.testing.assert_allclose(start.position, [2.0, -1.0, 0.0])
+    assert start.yaw == 0.5
+    assert vehicle.source == "odometry"
+    # the visuals are anchored at the robot
+    positions, yaws, paths = s.visual(clock.t, max_primitives=7)
+    np.testing.assert_allclose(positions[0], [2.0, -1.0, 0.0], atol=1e-9)
+    assert paths.shape[0] == 7 and positions.shape == (20, 3) and yaws.shape == (20,)
+    # odometry goes old: dead reckoning on the executed trajectory
+    clock.t += 1.0
+    outs = _run(s, clock, 0.3, _enabled([0.0, 0.8], cfg))
+    assert outs[-1][1].command is not None
+    assert vehicle.source == "dead reckoning" and vehicle.n_dead_reckoning > 0
+
+
+def test_adaptive_session_reports_belief_width():
+    s, _, clock, cfg = _session(policy="adaptive", **{"library.channels": ["omega"], "library.n": 51})
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        _run(s, clock, 0.1, InputSample(np.array([0.5, 1.0 + 0.2 * rng.normal(), 0.0]), True, False))
+    values = s.diagnostics(clock.t)[2]
+    assert 0.0 < values["belief_std.omega"] < 3.0
+    assert 1 <= values["n_available"] <= 51
