@@ -100,9 +100,9 @@ def test_releasing_the_enable_button_sends_one_zero(joy_run):
 def test_stale_joy_sends_one_zero_and_says_why(joy_run):
     m, twists = joy_run["marks"], joy_run["twists"]
     after = _between(twists, m["silence"], m["end"] + 1.0)
-    assert len(after) == 1, after
-    assert after[0][1:4] == [0.0, 0.0, 0.0]
-    delay = after[0][0] - m["silence"]
+    zeros = [tw for tw in after if tw[1:4] == [0.0, 0.0, 0.0]]
+    assert len(zeros) == 1 and after[-1] is zeros[0], after  # commands until the timeout
+    delay = zeros[0][0] - m["silence"]
     assert 0.3 < delay < 0.6, delay  # joy_timeout_s 0.4 after the last Joy (one period earlier)
     last = [d for d in joy_run["diags"] if d["t"] > m["silence"] + 0.4]
     assert last and "stale input" in last[-1]["message"], last[-1:]
