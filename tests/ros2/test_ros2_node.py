@@ -22,7 +22,7 @@ YAML_PARAMS = {
     "enable_button": 3,
     "axis_angular.yaw": 2,
     "axis_linear.x": 4,
-    "scale_angular.yaw": 2.0,
+    "scale_angular.yaw": 2,  # an integer for a float parameter is accepted
     "scale_linear.x": 0.4,
     "control_rate_hz": 40.0,
     "joy_timeout_s": 0.4,
@@ -78,7 +78,9 @@ def test_twist_stream_rate_and_values_equal_the_library_selection(joy_run):
     held = _between(twists, m["enable"] + 0.5, m["release"])
     rate = (len(held) - 1) / (held[-1][0] - held[0][0])
     assert 34.0 < rate < 46.0, rate  # control_rate_hz: 40 from the YAML file
-    expected = _expected(map_joy(AXES, [0, 0, 0, 1], build_config(YAML_PARAMS).joy).command, YAML_PARAMS)
+    expected = _expected(
+        map_joy(AXES, [0, 0, 0, 1], build_config(YAML_PARAMS).joy).command, YAML_PARAMS
+    )
     np.testing.assert_allclose(expected, [0.2, 0.9, 0.0], atol=1e-12)
     got = np.array([tw[1:4] for tw in held], dtype=float)
     np.testing.assert_allclose(got, np.broadcast_to(expected, got.shape), atol=1e-9)

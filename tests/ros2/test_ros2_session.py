@@ -120,10 +120,14 @@ def test_episode_starts_at_the_odometry_pose_and_vehicle_reports_it():
 
 
 def test_adaptive_session_reports_belief_width():
-    s, _, clock, cfg = _session(policy="adaptive", **{"library.channels": ["omega"], "library.n": 51})
+    s, _, clock, cfg = _session(
+        policy="adaptive", **{"library.channels": ["omega"], "library.n": 51}
+    )
     rng = np.random.default_rng(0)
     for _ in range(20):
-        _run(s, clock, 0.1, InputSample(np.array([0.5, 1.0 + 0.2 * rng.normal(), 0.0]), True, False))
+        _run(
+            s, clock, 0.1, InputSample(np.array([0.5, 1.0 + 0.2 * rng.normal(), 0.0]), True, False)
+        )
     values = s.diagnostics(clock.t)[2]
     assert 0.0 < values["belief_std.omega"] < 3.0
     assert 1 <= values["n_available"] <= 51

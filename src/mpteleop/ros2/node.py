@@ -66,7 +66,13 @@ DIAGNOSTICS_QOS = COMMAND_QOS
 
 def descriptor(spec: ParamSpec) -> ParameterDescriptor:
     """The ROS descriptor of a parameter: description, range or choices, read-only."""
-    d = ParameterDescriptor(description=spec.description, read_only=True)
+    # a float parameter also takes an integer (``scale_angular.yaw: 2`` in YAML); the
+    # value is range-checked again by build_config, whatever its type
+    d = ParameterDescriptor(
+        description=spec.description,
+        read_only=True,
+        dynamic_typing=isinstance(spec.default, float),
+    )
     if isinstance(spec.default, float) and (spec.low is not None or spec.high is not None):
         d.floating_point_range = [
             FloatingPointRange(
