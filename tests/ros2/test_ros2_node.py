@@ -124,7 +124,7 @@ def sim_run(tmp_path_factory):
 
 def test_sim_robot_follows_the_adaptive_assistance(sim_run):
     assert sim_run["n_odom"] > 60  # 50 Hz odometry
-    t, x, y, child = sim_run["odom"][-1]
+    _t, x, y, child = sim_run["odom"][-1]
     assert child == "base_link"
     assert x > 0.25, sim_run["odom"]  # v_x 0.2 m/s for ≈2 s
     held = _between(sim_run["twists"], sim_run["marks"]["start"] + 1.0, sim_run["marks"]["end"])

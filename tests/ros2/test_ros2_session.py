@@ -28,8 +28,8 @@ def _session(**values):
 def _run(session, clock, seconds, sample=None, joy_rate=25.0, control_rate=50.0):
     """Advance the fake clock, feeding ``sample`` at joy_rate; returns the outputs."""
     outs = []
-    n = int(round(seconds * control_rate))
-    every = int(round(control_rate / joy_rate))
+    n = round(seconds * control_rate)
+    every = round(control_rate / joy_rate)
     for k in range(n):
         clock.t += 1.0 / control_rate
         if sample is not None and k % every == 0:
@@ -120,7 +120,7 @@ def test_episode_starts_at_the_odometry_pose_and_vehicle_reports_it():
 
 
 def test_adaptive_session_reports_belief_width():
-    s, _, clock, cfg = _session(
+    s, _, clock, _cfg = _session(
         policy="adaptive", **{"library.channels": ["omega"], "library.n": 51}
     )
     rng = np.random.default_rng(0)
