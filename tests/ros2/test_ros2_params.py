@@ -131,3 +131,33 @@ def test_to_stick_reaches_the_library_selection():
     # a fixed-v_x library ignores the linear axis
     omega_only = build_library(build_config({"library.channels": ["omega"]}))
     assert to_stick(s.command, omega_only).shape == (1,)
+
+
+def test_docs_table_lists_every_parameter_with_its_default():
+    import json
+    from pathlib import Path
+
+    doc = (Path(__file__).parents[2] / "docs" / "ros2.md").read_text()
+    for spec in NODE_PARAMETERS:
+        assert f"| `{spec.name}` |" in doc, spec.name
+        row = next(line for line in doc.splitlines() if line.startswith(f"| `{spec.name}` |"))
+        assert f"`{json.dumps(spec.default)}`" in row, row
+
+
+def test_printed_defaults_are_a_params_file_of_the_defaults():
+    yaml = pytest.importorskip("yaml")
+    from mpteleop.cli import main
+    from mpteleop.ros2.main import defaults_yaml
+
+    loaded = yaml.safe_load(defaults_yaml())
+    values = loaded["mpteleop"]["ros__parameters"]
+    assert values == {s.name: s.default for s in NODE_PARAMETERS}
+    assert build_config(values).values == build_config().values
+    assert main(["ros2", "--print-params"]) == 0
+
+
+def test_ros_args_only_for_the_ros2_command():
+    from mpteleop.cli import main
+
+    with pytest.raises(SystemExit):
+        main(["primitives", "--ros-args", "-p", "x:=1"])

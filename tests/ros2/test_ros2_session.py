@@ -64,7 +64,7 @@ def test_commands_converge_to_the_library_selection_through_the_env():
     assert s.env.loop.counts["inputs"] == 1  # a held stick is one input
     level, message, values = s.diagnostics(clock.t)
     assert level == "ok" and message == "assisting (direct)"
-    assert values["input_rate_hz"] == pytest.approx(25.0, abs=1.0)
+    assert values["message_rate_hz"] == pytest.approx(25.0, abs=1.0)
     assert values["selected_index"] == s.env.loop.index
 
 

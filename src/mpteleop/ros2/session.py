@@ -299,7 +299,7 @@ class AssistSession:
         values: dict[str, object] = {
             "engaged": st.engaged,
             "reason": st.reason,
-            "input_rate_hz": self.input_rate(now),
+            "message_rate_hz": self.input_rate(now),
             "input_age_s": float(min(self.input_age(now), 1e9)),
             "stale": self.input_age(now) > self.config["joy_timeout_s"],
             "policy": self.config["policy"],
