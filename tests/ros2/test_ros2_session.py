@@ -111,7 +111,7 @@ def test_episode_starts_at_the_odometry_pose_and_vehicle_reports_it():
     # the visuals are anchored at the robot
     positions, yaws, paths = s.visual(clock.t, max_primitives=7)
     np.testing.assert_allclose(positions[0], [2.0, -1.0, 0.0], atol=1e-9)
-    assert paths.shape[0] == 7 and positions.shape == (20, 3) and yaws.shape == (20,)
+    assert paths.shape[0] == 4 and positions.shape == (20, 3) and yaws.shape == (20,)  # 2 × 2
     # odometry goes old: dead reckoning on the executed trajectory
     clock.t += 1.0
     outs = _run(s, clock, 0.3, _enabled([0.0, 0.8], cfg))
@@ -131,3 +131,13 @@ def test_adaptive_session_reports_belief_width():
     values = s.diagnostics(clock.t)[2]
     assert 0.0 < values["belief_std.omega"] < 3.0
     assert 1 <= values["n_available"] <= 51
+
+
+def test_available_set_is_sampled_over_every_axis_without_enumerating_it():
+    s, _, _, _ = _session()
+    sample = s.available_sample(101)  # 101 × 101 library: 10 values per axis
+    multi = s.library.space.unravel(sample)
+    assert sample.size == 100 and len(set(multi[:, 0])) == 10 and len(set(multi[:, 1])) == 10
+    air, _, _, _ = _session(**{"library.channels": ["v_x", "v_z", "omega"]})
+    assert air.n_available() == 101**3
+    assert air.available_sample(101).size == 4**3

@@ -266,21 +266,34 @@ class AssistSession:
         lib = self.library
         times = np.linspace(0.0, lib.duration, n_times)
         sel = lib.evaluate(state, np.array([self.env.loop.index]), times, order=0)
-        cand = self.available_set()
-        if cand.size > max_primitives:
-            cand = cand[np.linspace(0, cand.size - 1, max_primitives).round().astype(int)]
+        cand = self.available_sample(max_primitives)
         paths = lib.evaluate(state, cand, times[:: max(1, n_times // 10)], order=0)["x"]
         return sel["x"][0], sel["yaw"][0], paths
 
-    def available_set(self) -> np.ndarray:
-        """Flat indices of the primitives the policy offers next (the whole library for
-        policies without an available set)."""
+    def available_axes(self) -> list[np.ndarray]:
+        """Per-axis grid indices of the set the policy offers next (the available set is
+        their product; every grid index for policies without an available set)."""
         available = getattr(self.policy, "available", None)
-        space = self.library.space
+        grids = self.library.space.grids
         if not available:
-            return np.arange(space.size)
-        grids = np.meshgrid(*available, indexing="ij")
-        return np.unique(space.ravel(np.stack([g.ravel() for g in grids], axis=-1)))
+            return [np.arange(g.n) for g in grids]
+        return [np.unique(np.asarray(a, dtype=np.intp)) for a in available]
+
+    def n_available(self) -> int:
+        """Size of the available set (not enumerated: a 101³ product stays cheap)."""
+        return int(np.prod([a.size for a in self.available_axes()]))
+
+    def available_sample(self, max_primitives: int) -> np.ndarray:
+        """At most ``max_primitives`` flat indices spread over the available set: per axis,
+        evenly spaced members of its index set, and their product."""
+        axes = self.available_axes()
+        per_axis = max(1, math.floor(max_primitives ** (1.0 / len(axes)) + 1e-9))
+        picked = [
+            a if a.size <= per_axis else a[np.linspace(0, a.size - 1, per_axis).round().astype(int)]
+            for a in axes
+        ]
+        mesh = np.meshgrid(*picked, indexing="ij")
+        return self.library.space.ravel(np.stack([m.ravel() for m in mesh], axis=-1)).reshape(-1)
 
     def diagnostics(self, now: float) -> tuple[str, str, dict[str, object]]:
         """``(level, message, values)`` for the node's DiagnosticStatus."""
@@ -304,7 +317,7 @@ class AssistSession:
             "stale": self.input_age(now) > self.config["joy_timeout_s"],
             "policy": self.config["policy"],
             "selected_index": record.index if record is not None else -2,
-            "n_available": int(self.available_set().size),
+            "n_available": self.n_available(),
             "invalid_inputs": st.invalid_inputs,
             "zero_commands": st.zero_commands,
             "engagements": st.engagements,
