@@ -7,6 +7,7 @@ status 0).
 
 from __future__ import annotations
 
+import contextlib
 import signal
 import sys
 
@@ -75,11 +76,13 @@ def run(ros_args: list[str] | None = None, *, sim: bool = False) -> int:
             executor.add_node(node)
         while not stop:
             executor.spin_once(timeout_sec=0.05)
-        nodes[0].stop()
         nodes[0].get_logger().info("shutting down")
-        executor.spin_once(timeout_sec=0.05)  # let the zero command go out
         return 0
     finally:
+        if nodes:  # also when a callback raised: the robot must not keep the last command
+            with contextlib.suppress(Exception):  # best effort: we are already failing
+                nodes[0].stop()
+                executor.spin_once(timeout_sec=0.05)  # let the zero command go out
         for s, handler in previous.items():
             signal.signal(s, handler)
         executor.shutdown()

@@ -187,7 +187,7 @@ class AssistSession:
         if not st.engaged:
             return TickOutput(None, reason=st.reason)
         stepped = 0
-        t_rel = now - self._t0
+        t_rel = max(now - self._t0, self.env.trajectory.state.t)  # a clock set back waits
         while self.env.time <= t_rel + 1e-9:
             reading = None
             if self._fresh:
