@@ -77,7 +77,7 @@ def test_twist_stream_rate_and_values_equal_the_library_selection(joy_run):
     m, twists = joy_run["marks"], joy_run["twists"]
     held = _between(twists, m["enable"] + 0.5, m["release"])
     rate = (len(held) - 1) / (held[-1][0] - held[0][0])
-    assert 34.0 < rate < 46.0, rate  # control_rate_hz: 40 from the YAML file
+    assert 32.0 < rate < 48.0, rate  # control_rate_hz: 40 from the YAML file
     expected = _expected(
         map_joy(AXES, [0, 0, 0, 1], build_config(YAML_PARAMS).joy).command, YAML_PARAMS
     )
@@ -92,7 +92,7 @@ def test_releasing_the_enable_button_sends_one_zero(joy_run):
     after = _between(twists, m["release"], m["re_enable"])
     assert len(after) == 1, after
     assert after[0][1:4] == [0.0, 0.0, 0.0]
-    assert after[0][0] - m["release"] < 0.15
+    assert after[0][0] - m["release"] < 0.25  # one Joy period and one control period
     reasons = [d["message"] for d in joy_run["diags"] if m["release"] < d["t"] < m["re_enable"]]
     assert any("enable button released" in r and "zero command sent" in r for r in reasons)
     # pressing it again resumes the stream

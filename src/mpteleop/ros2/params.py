@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, fields, replace
+from types import MappingProxyType
 
 from mpteleop.actions import CHANNELS
 from mpteleop.assist import POLICIES
@@ -246,7 +247,7 @@ class JoyMapping:
             value = dict(default if getattr(self, name) is None else getattr(self, name))
             if set(value) != set(CHANNELS):
                 raise ValueError(f"{name} must give every channel {CHANNELS}, got {sorted(value)}")
-            object.__setattr__(self, name, value)
+            object.__setattr__(self, name, MappingProxyType(value))
         if self.enable_button < 0 or self.enable_turbo_button < -1:
             raise ValueError("enable_button must be >= 0 and enable_turbo_button >= -1")
         if any(a < -1 for a in self.axes.values()):
@@ -342,4 +343,4 @@ def build_config(values: Mapping[str, object] | None = None) -> NodeConfig:
             value = tuple(value)
         overrides[key] = value
     intent = replace(IntentConfig(), **overrides)
-    return NodeConfig(joy, full, intent)
+    return NodeConfig(joy, MappingProxyType(full), intent)
