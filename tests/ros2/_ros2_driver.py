@@ -51,6 +51,7 @@ class Probe(Node):
         self.paths: list[list[float]] = []
         self.markers: list[int] = []
         self.stamped = stamped
+        self.last_joy = -1.0
         self.create_subscription(TwistStamped if stamped else Twist, "cmd_vel", self._on_cmd, 100)
         self.create_subscription(DiagnosticArray, "/diagnostics", self._on_diag, 100)
         self.create_subscription(Odometry, "odom", self._on_odom, 100)
@@ -63,7 +64,10 @@ class Probe(Node):
     def _on_cmd(self, msg) -> None:
         twist = msg.twist if self.stamped else msg
         frame = msg.header.frame_id if self.stamped else ""
-        self.twists.append([self.now(), twist.linear.x, twist.angular.z, twist.linear.z, frame])
+        stamp = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec if self.stamped else 0.0
+        self.twists.append(
+            [self.now(), twist.linear.x, twist.angular.z, twist.linear.z, frame, stamp]
+        )
 
     def _on_diag(self, msg: DiagnosticArray) -> None:
         for st in msg.status:
@@ -90,6 +94,7 @@ class Probe(Node):
         msg = Joy(axes=[float(a) for a in axes], buttons=[int(b) for b in buttons])
         msg.header.stamp = self.get_clock().now().to_msg()
         self.joy_pub.publish(msg)
+        self.last_joy = self.now()
 
     def play(self, seconds: float, axes=None, buttons=None, twist=None, rate: float = 20.0):
         """Spin ``seconds`` s, publishing Joy (or Twist) at ``rate`` Hz if given."""
@@ -153,6 +158,7 @@ def scenario_joy(opts: dict, tmp: Path) -> dict:
         marks["re_enable"] = probe.now()
         probe.play(1.0, axes, on)
         marks["silence"] = probe.now()
+        marks["last_joy"] = probe.last_joy
         probe.play(1.2)  # no Joy at all: stale
         marks["end"] = probe.now()
         code = stop_node(proc)

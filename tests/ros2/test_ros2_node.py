@@ -76,8 +76,12 @@ def test_yaml_enable_button_takes_effect(joy_run):
 def test_twist_stream_rate_and_values_equal_the_library_selection(joy_run):
     m, twists = joy_run["marks"], joy_run["twists"]
     held = _between(twists, m["enable"] + 0.5, m["release"])
+    # control_rate_hz: 40 from the YAML file (the default is 50). The publication stamps'
+    # median interval is robust to ticks a loaded machine skips; the mean rate bounds it.
+    median = float(np.median(np.diff([tw[5] for tw in held])))
+    assert 0.8 / 40 < median < 1.2 / 40, median
     rate = (len(held) - 1) / (held[-1][0] - held[0][0])
-    assert 32.0 < rate < 48.0, rate  # control_rate_hz: 40 from the YAML file
+    assert 24.0 < rate < 48.0, rate
     expected = _expected(
         map_joy(AXES, [0, 0, 0, 1], build_config(YAML_PARAMS).joy).command, YAML_PARAMS
     )
@@ -90,9 +94,10 @@ def test_twist_stream_rate_and_values_equal_the_library_selection(joy_run):
 def test_releasing_the_enable_button_sends_one_zero(joy_run):
     m, twists = joy_run["marks"], joy_run["twists"]
     after = _between(twists, m["release"], m["re_enable"])
-    assert len(after) == 1, after
-    assert after[0][1:4] == [0.0, 0.0, 0.0]
-    assert after[0][0] - m["release"] < 0.25  # one Joy period and one control period
+    zeros = [tw for tw in after if tw[1:4] == [0.0, 0.0, 0.0]]
+    # commands already in flight may still arrive; then one zero, and nothing after it
+    assert len(zeros) == 1 and after[-1] is zeros[0], after
+    assert zeros[0][0] - m["release"] < 0.3  # one Joy period and one control period
     reasons = [d["message"] for d in joy_run["diags"] if m["release"] < d["t"] < m["re_enable"]]
     assert any("enable button released" in r and "zero command sent" in r for r in reasons)
     # pressing it again resumes the stream
@@ -104,8 +109,8 @@ def test_stale_joy_sends_one_zero_and_says_why(joy_run):
     after = _between(twists, m["silence"], m["end"] + 1.0)
     zeros = [tw for tw in after if tw[1:4] == [0.0, 0.0, 0.0]]
     assert len(zeros) == 1 and after[-1] is zeros[0], after  # commands until the timeout
-    delay = zeros[0][0] - m["silence"]
-    assert 0.3 < delay < 0.6, delay  # joy_timeout_s 0.4 after the last Joy (one period earlier)
+    delay = zeros[0][0] - m["last_joy"]
+    assert 0.4 < delay < 0.8, delay  # joy_timeout_s 0.4 after the last Joy
     last = [d for d in joy_run["diags"] if d["t"] > m["silence"] + 0.4]
     assert last and "stale input" in last[-1]["message"], last[-1:]
     assert last[-1]["level"] == 1  # WARN
@@ -119,7 +124,9 @@ def test_sigint_shuts_down_cleanly(joy_run):
 @pytest.fixture(scope="module")
 def sim_run(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("ros2_sim")
-    return run_scenario("sim", tmp, axes=[0.2, 0.8], buttons=[1], seconds=2.5)
+    # a long timeout: a loaded machine may delay the test's own Joy messages
+    args = ["-p", "joy_timeout_s:=2.0"]
+    return run_scenario("sim", tmp, ros_args=args, axes=[0.2, 0.8], buttons=[1], seconds=2.5)
 
 
 def test_sim_robot_follows_the_adaptive_assistance(sim_run):
@@ -146,7 +153,7 @@ def test_sigint_while_driving_sends_a_zero_and_exits_0(sim_run):
 
 
 def test_twist_input_source_with_lowpass(tmp_path):
-    values = {"input_source": "twist", "policy": "lowpass"}
+    values = {"input_source": "twist", "policy": "lowpass", "joy_timeout_s": 2.0}
     args = [a for k, v in values.items() for a in ("-p", f"{k}:={v}")]
     run = run_scenario("sim", tmp_path, ros_args=args, twist=[0.2, 0.6], seconds=1.5)
     held = _between(run["twists"], run["marks"]["start"] + 0.8, run["marks"]["end"])

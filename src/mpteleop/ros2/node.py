@@ -26,6 +26,7 @@ from geometry_msgs.msg import Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from nav_msgs.msg import Path as PathMsg
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.duration import Duration
 from rclpy.exceptions import ParameterException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -145,6 +146,7 @@ class AssistNode(Node):
         viz = cfg["viz_rate_hz"]
         self._viz_every = max(1, round(cfg["control_rate_hz"] / viz)) if viz > 0 else 0
         self._ticks = 0
+        self._stopped = False
         self._last_reason = None
         self.create_timer(self._period, self._on_timer)
         self.create_timer(cfg["diagnostics_period_s"], self._publish_diagnostics)
@@ -175,6 +177,8 @@ class AssistNode(Node):
         self.vehicle.observe(position, yaw, velocity, yaw_rate)
 
     def _on_timer(self) -> None:
+        if self._stopped:
+            return
         now = self.now()
         out = self.session.tick(now)
         if out.command is not None:
@@ -195,10 +199,16 @@ class AssistNode(Node):
             convert.twist_msg(command, stamped=self._stamped, stamp=now, frame=self.config["frame"])
         )
 
-    def stop(self) -> None:
-        """Publish a zero command if the session is engaged (called before shutdown)."""
+    def stop(self, ack_timeout_s: float = 0.5) -> None:
+        """Stop commanding (called before shutdown): no more timer callbacks; a zero
+        command if the session was engaged, waiting up to ``ack_timeout_s`` for reliable
+        subscribers to acknowledge it."""
+        self._stopped = True
+        for timer in self.timers:
+            timer.cancel()
         if self.session.status.engaged:
             self.publish_command(np.zeros(3), self.now())
+            self.cmd_pub.wait_for_all_acked(Duration(seconds=ack_timeout_s))
 
     def _publish_visual(self, now: float) -> None:
         visual = self.session.visual(now, self.config["max_markers"])
