@@ -173,7 +173,7 @@ def scenario_sim(opts: dict, tmp: Path) -> dict:
     """``--sim``: the robot follows the assisted commands; odometry, path and markers."""
     args = ["--sim", "--ros-args", *opts.get("ros_args", [])]
     proc = start_node(args, tmp)
-    probe = Probe()
+    probe = Probe(stamped=opts.get("stamped", False))
     try:
         probe.wait_ready()
         marks = {"start": probe.now()}

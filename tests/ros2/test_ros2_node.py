@@ -152,10 +152,12 @@ def test_sigint_while_driving_sends_a_zero_and_exits_0(sim_run):
     assert sim_run["twists"][-1][1:4] == [0.0, 0.0, 0.0]
 
 
-def test_twist_input_source_with_lowpass(tmp_path):
+def test_twist_input_source_with_lowpass_and_stamped_commands_to_the_sim(tmp_path):
     values = {"input_source": "twist", "policy": "lowpass", "joy_timeout_s": 2.0}
     args = [a for k, v in values.items() for a in ("-p", f"{k}:={v}")]
-    run = run_scenario("sim", tmp_path, ros_args=args, twist=[0.2, 0.6], seconds=1.5)
+    args += ["-p", "publish_stamped_twist:=true"]
+    run = run_scenario("sim", tmp_path, ros_args=args, twist=[0.2, 0.6], seconds=1.5, stamped=True)
+    assert run["odom"][-1][1] > 0.1  # the sim robot follows TwistStamped commands too
     held = _between(run["twists"], run["marks"]["start"] + 0.8, run["marks"]["end"])
     assert len(held) > 20
     expected = _expected(map_twist(0.2, 0.6, 0.0).command, values)

@@ -161,3 +161,14 @@ def test_ros_args_only_for_the_ros2_command():
 
     with pytest.raises(SystemExit):
         main(["primitives", "--ros-args", "-p", "x:=1"])
+
+
+def test_ros2_without_ros_installed_is_a_clear_error(monkeypatch, capsys):
+    import sys
+
+    from mpteleop.cli import main
+
+    monkeypatch.setitem(sys.modules, "rclpy", None)  # import rclpy → ImportError
+    assert main(["ros2"]) == 2
+    err = capsys.readouterr().err
+    assert "ROS 2 is not installed" in err and "mpteleop[ros2]" in err
