@@ -18,6 +18,10 @@ It disengages when
 and the tick that disengages returns a zero command to publish once; no command is
 published until the next engagement (which starts a new episode: the adaptive belief
 is learned per engagement).
+
+An engagement longer than ``max_episode_s`` goes on in a new episode that starts from the
+current motion (the command does not change; the policy starts afresh), so the loop's
+per-tick records stay bounded on a node that runs for hours.
 """
 
 from __future__ import annotations
@@ -85,6 +89,7 @@ class _Status:
     level: str = "warn"
     problem: str = ""
     engagements: int = 0
+    episodes: int = 0
     zero_commands: int = 0
     zero_sent: bool = False
     invalid_inputs: int = 0
@@ -125,10 +130,10 @@ class AssistSession:
         self.env = TeleopEnv(self.library, self.policy, vehicle, loop_config=loop_config)
         self.status = _Status()
         self._sample: InputSample | None = None
-        self._sample_time = -math.inf
         self._valid_time = -math.inf
         self._fresh = False
         self._t0 = 0.0
+        self._episode_start = 0.0
         self._last_pose: tuple[np.ndarray, float] = (np.zeros(3), 0.0)
 
     def warm_up(self) -> None:
@@ -146,7 +151,7 @@ class AssistSession:
     # ------------------------------------------------------------------ input
     def on_input(self, sample: InputSample, now: float) -> None:
         """Record an operator input received at ``now`` (s)."""
-        self._sample, self._sample_time, self._fresh = sample, now, True
+        self._sample, self._fresh = sample, True
         self.status.received.append(now)
         if sample.valid:
             self._valid_time = now
@@ -188,6 +193,8 @@ class AssistSession:
             return TickOutput(None, reason=st.reason)
         stepped = 0
         t_rel = max(now - self._t0, self.env.trajectory.state.t)  # a clock set back waits
+        if t_rel - self._episode_start > self.config["max_episode_s"]:
+            self._continue_episode(t_rel)
         while self.env.time <= t_rel + 1e-9:
             reading = None
             if self._fresh:
@@ -197,6 +204,16 @@ class AssistSession:
             self._note(info)
             stepped += 1
         return TickOutput(self.command_at(t_rel), stepped)
+
+    def _continue_episode(self, t_rel: float) -> None:
+        """Start a new episode from the current motion (position, heading, command and
+        blends in progress), so the command goes on unchanged; the policy starts afresh
+        and the held stick is its first input."""
+        start = self.env.trajectory.state_at(t_rel)
+        self.env.reset(seed=self.config["seed"], options={"start": start})
+        self._episode_start = start.t
+        self._fresh = self._sample is not None and self._sample.valid
+        self.status.episodes += 1
 
     def _stale_reason(self, age: float) -> str:
         if math.isinf(age):
@@ -213,8 +230,10 @@ class AssistSession:
         start = MotionState.at_rest(position, yaw, t=0.0)
         self.env.reset(seed=self.config["seed"], options={"start": start})
         self._t0 = now
+        self._episode_start = 0.0
         self._fresh = self._sample is not None and self._sample.valid
         st = self.status
+        st.episodes += 1
         st.engaged, st.reason, st.level, st.zero_sent = True, "", "ok", False
         st.engagements += 1
 
@@ -321,6 +340,7 @@ class AssistSession:
             "invalid_inputs": st.invalid_inputs,
             "zero_commands": st.zero_commands,
             "engagements": st.engagements,
+            "episodes": st.episodes,
             "odometry": self.vehicle.source,
             "odometry_age_s": float(min(self.vehicle.odometry_age(), 1e9)),
         }
