@@ -197,6 +197,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run the command line; returns the exit status (2 on a reported error)."""
     parser = build_parser()
     argv = list(sys.argv[1:] if argv is None else argv)
     ros_args = []

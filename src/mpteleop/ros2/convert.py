@@ -79,7 +79,7 @@ def path_msg(positions: np.ndarray, yaws: np.ndarray, *, stamp: float, frame: st
         raise ValueError(f"need one yaw per position, got {yaws.shape} and {positions.shape}")
     header = Header(stamp=time_msg(stamp), frame_id=frame)
     msg = PathMsg(header=header)
-    for p, yaw in zip(positions, yaws):
+    for p, yaw in zip(positions, yaws, strict=True):
         pose = PoseStamped(header=header)
         pose.pose.position = Point(x=float(p[0]), y=float(p[1]), z=float(p[2]))
         pose.pose.orientation = yaw_to_quaternion(float(yaw))

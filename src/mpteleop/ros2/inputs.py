@@ -47,6 +47,7 @@ class InputSample:
 
     @property
     def valid(self) -> bool:
+        """Whether the sample is an input (no problem)."""
         return not self.problem
 
 

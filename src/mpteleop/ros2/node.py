@@ -200,9 +200,12 @@ class AssistNode(Node):
         )
 
     def stop(self, ack_timeout_s: float = 0.5) -> None:
-        """Stop commanding (called before shutdown): no more timer callbacks; a zero
-        command if the session was engaged, waiting up to ``ack_timeout_s`` for reliable
-        subscribers to acknowledge it."""
+        """Stop commanding (called before shutdown).
+
+        No timer callback runs after it. If the session was engaged, a zero command is
+        published and reliable subscribers are given up to ``ack_timeout_s`` s to
+        acknowledge it.
+        """
         self._stopped = True
         for timer in self.timers:
             timer.cancel()

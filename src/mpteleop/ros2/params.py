@@ -287,6 +287,7 @@ class NodeConfig:
 
     @property
     def channels(self) -> tuple[str, ...]:
+        """The library's command channels, in stick-axis order."""
         return tuple(self.values["library.channels"])
 
 

@@ -137,8 +137,10 @@ class AssistSession:
         self._last_pose: tuple[np.ndarray, float] = (np.zeros(3), 0.0)
 
     def warm_up(self) -> None:
-        """Run one throwaway episode so JIT compilation happens before the first input
-        (a cold cache costs seconds); the session state is left as new."""
+        """Run one throwaway episode, so JIT compilation happens before the first input.
+
+        A cold compilation cache costs seconds. The session state is left as new.
+        """
         self.env.reset(seed=self.config["seed"], options={"start": MotionState.at_rest()})
         q = self.library.space.ndim
         for reading in (np.zeros(q), np.full(q, 0.5), None):
@@ -206,9 +208,12 @@ class AssistSession:
         return TickOutput(self.command_at(t_rel), stepped)
 
     def _continue_episode(self, t_rel: float) -> None:
-        """Start a new episode from the current motion (position, heading, command and
-        blends in progress), so the command goes on unchanged; the policy starts afresh
-        and the held stick is its first input."""
+        """Start a new episode from the current motion.
+
+        The start carries position, heading, command and the blends in progress, so the
+        command goes on unchanged. The policy starts afresh and the held stick is its
+        first input.
+        """
         start = self.env.trajectory.state_at(t_rel)
         self.env.reset(seed=self.config["seed"], options={"start": start})
         self._episode_start = start.t
@@ -290,8 +295,11 @@ class AssistSession:
         return sel["x"][0], sel["yaw"][0], paths
 
     def available_axes(self) -> list[np.ndarray]:
-        """Per-axis grid indices of the set the policy offers next (the available set is
-        their product; every grid index for policies without an available set)."""
+        """Per-axis grid indices of the set the policy offers next.
+
+        The available set is their product. Policies without an available set offer
+        every grid index.
+        """
         available = getattr(self.policy, "available", None)
         grids = self.library.space.grids
         if not available:
@@ -303,8 +311,11 @@ class AssistSession:
         return int(np.prod([a.size for a in self.available_axes()]))
 
     def available_sample(self, max_primitives: int) -> np.ndarray:
-        """At most ``max_primitives`` flat indices spread over the available set: per axis,
-        evenly spaced members of its index set, and their product."""
+        """At most ``max_primitives`` flat indices spread over the available set.
+
+        Each axis contributes evenly spaced members of its index set; the result is
+        their product.
+        """
         axes = self.available_axes()
         per_axis = max(1, math.floor(max_primitives ** (1.0 / len(axes)) + 1e-9))
         picked = [

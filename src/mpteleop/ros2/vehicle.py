@@ -43,8 +43,19 @@ class OdometryVehicle:
     def observe(
         self, position: np.ndarray, yaw: float, velocity_body: np.ndarray, yaw_rate: float
     ) -> None:
-        """Record one odometry message: position (3,) m, yaw rad, body velocity (3,) m/s,
-        yaw rate rad/s; received now."""
+        """Record one odometry message, received now.
+
+        Parameters
+        ----------
+        position : ndarray of shape (3,)
+            World position, m.
+        yaw : float
+            Heading, rad.
+        velocity_body : ndarray of shape (3,)
+            Body-frame linear velocity, m/s.
+        yaw_rate : float
+            rad/s.
+        """
         self._odom = (
             self.clock(),
             np.asarray(position, dtype=float).reshape(3).copy(),
@@ -74,6 +85,7 @@ class OdometryVehicle:
         return VehicleState(t, position.copy(), velocity, yaw, yaw_rate, {"source": 1.0})
 
     def reset(self, position: np.ndarray, yaw: float, *, seed: int | None = None) -> VehicleState:
+        """Start at ``position`` (3,) m and ``yaw`` rad (the odometry's state if fresh)."""
         position = np.asarray(position, dtype=float).reshape(3)
         if not (np.all(np.isfinite(position)) and np.isfinite(yaw)):
             raise ValueError("start position and yaw must be finite")
