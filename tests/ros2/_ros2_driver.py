@@ -161,6 +161,11 @@ def scenario_joy(opts: dict, tmp: Path) -> dict:
         marks["last_joy"] = probe.last_joy
         probe.play(1.2)  # no Joy at all: stale
         marks["end"] = probe.now()
+        probe.play(0.5, axes, on)
+        marks["bad"] = probe.now()
+        marks["last_valid"] = probe.last_joy
+        probe.play(1.0, opts["bad_axes"], on)  # too few axes: invalid readings
+        marks["bad_end"] = probe.now()
         code = stop_node(proc)
         probe.play(0.3)
     finally:

@@ -62,6 +62,7 @@ def joy_run(tmp_path_factory):
         buttons_on=[0, 0, 0, 1],
         buttons_off=[1, 0, 0, 0],
         stamped=True,
+        bad_axes=[0.0, 0.0, 0.45],  # the v_x axis (4) is missing
     )
 
 
@@ -106,15 +107,26 @@ def test_releasing_the_enable_button_sends_one_zero(joy_run):
 
 def test_stale_joy_sends_one_zero_and_says_why(joy_run):
     m, twists = joy_run["marks"], joy_run["twists"]
-    after = _between(twists, m["silence"], m["end"] + 1.0)
+    after = _between(twists, m["silence"], m["end"])
     zeros = [tw for tw in after if tw[1:4] == [0.0, 0.0, 0.0]]
     assert len(zeros) == 1 and after[-1] is zeros[0], after  # commands until the timeout
     delay = zeros[0][0] - m["last_joy"]
     assert 0.4 < delay < 0.8, delay  # joy_timeout_s 0.4 after the last Joy
-    last = [d for d in joy_run["diags"] if d["t"] > m["silence"] + 0.4]
+    last = [d for d in joy_run["diags"] if m["silence"] + 0.4 < d["t"] < m["end"]]
     assert last and "stale input" in last[-1]["message"], last[-1:]
     assert last[-1]["level"] == 1  # WARN
     assert last[-1]["values"]["stale"] == "True"
+
+
+def test_joy_with_too_few_axes_stops_the_robot_and_says_why(joy_run):
+    m, twists = joy_run["marks"], joy_run["twists"]
+    after = _between(twists, m["bad"], m["bad_end"] + 0.3)
+    zeros = [tw for tw in after if tw[1:4] == [0.0, 0.0, 0.0]]
+    assert len(zeros) == 1 and after[-1] is zeros[0], after
+    # invalid readings do not refresh the timeout: the stop comes after the last valid Joy
+    assert 0.4 < zeros[0][0] - m["last_valid"] < 0.8
+    errors = [d for d in joy_run["diags"] if m["bad"] < d["t"] < m["bad_end"] + 0.3]
+    assert any(d["level"] == 2 and "axis 4 (v_x) missing" in d["message"] for d in errors)
 
 
 def test_sigint_shuts_down_cleanly(joy_run):
