@@ -179,5 +179,8 @@ def test_twist_input_source_with_lowpass_and_stamped_commands_to_the_sim(tmp_pat
 
 def test_out_of_range_parameter_refuses_to_start(tmp_path):
     run = run_scenario("bad_param", tmp_path, ros_args=["-p", "library.n:=5000"])
-    assert run["exit_code"] != 0
+    assert run["exit_code"] == 2  # a usage error
     assert "library.n" in run["log"], run["log"]
+    assert "Traceback" not in run["log"]
+    run = run_scenario("bad_param", tmp_path, ros_args=["-p", "policy:=magic"])
+    assert run["exit_code"] == 2 and "policy" in run["log"] and "choices" in run["log"]

@@ -169,6 +169,6 @@ def test_ros2_without_ros_installed_is_a_clear_error(monkeypatch, capsys):
     from mpteleop.cli import main
 
     monkeypatch.setitem(sys.modules, "rclpy", None)  # import rclpy → ImportError
-    assert main(["ros2"]) == 2
+    assert main(["ros2"]) == 1  # a failure of the environment, not of the usage
     err = capsys.readouterr().err
     assert "ROS 2 is not installed" in err and "mpteleop[ros2]" in err

@@ -38,6 +38,7 @@ from mpteleop.ros2.inputs import map_joy, map_twist
 from mpteleop.ros2.params import NODE_PARAMETERS, ParamSpec, build_config
 from mpteleop.ros2.session import AssistSession
 from mpteleop.ros2.vehicle import OdometryVehicle
+from mpteleop.validators import UsageError
 
 NODE_NAME = "mpteleop"
 
@@ -109,8 +110,9 @@ class AssistNode(Node):
 
     Raises
     ------
-    ValueError
-        A parameter is out of range, of the wrong type, or inconsistent.
+    UsageError
+        A parameter is out of range, of the wrong type, or inconsistent (the command
+        line exits with status 2).
     """
 
     def __init__(self, cli_args: list[str] | None = None) -> None:
@@ -122,8 +124,11 @@ class AssistNode(Node):
                     spec.name, spec.default, descriptor(spec)
                 ).value
             except ParameterException as exc:  # wrong type or out of range
-                raise ValueError(f"parameter {spec.name!r}: {exc}") from None
-        self.config = cfg = build_config(values)
+                raise UsageError(f"parameter {spec.name!r}: {exc}") from None
+        try:
+            self.config = cfg = build_config(values)
+        except ValueError as exc:  # inconsistent values, or not among the choices
+            raise UsageError(str(exc)) from None
         self.vehicle = OdometryVehicle(self.now, cfg["odom_timeout_s"])
         self.session = AssistSession(cfg, self.vehicle)
         self.session.warm_up()
