@@ -143,19 +143,12 @@ def test_available_set_is_sampled_over_every_axis_without_enumerating_it():
     assert air.available_sample(101).size == 4**3
 
 
-def test_long_engagement_continues_in_a_new_episode_without_a_jump():
-    s, _, clock, cfg = _session(max_episode_s=10.0, **{"library.transition_time_s": 0.3})
-    sample = _enabled([0.6, 0.8], cfg)
-    outs = _run(s, clock, 9.95, sample)
-    # a new stick value just before the episode ends: the blend is in progress at the cut
-    outs += _run(s, clock, 0.5, _enabled([-0.4, 0.5], cfg))
-    outs += _run(s, clock, 5.0, _enabled([-0.4, 0.5], cfg))
-    assert s.status.episodes == 2 and s.status.engagements == 1
-    assert len(s.env.loop.records) < 60  # the new episode's records only
-    cmds = np.array([o.command for _, o in outs])
-    # the command stays continuous across the cut (50 Hz samples of a 0.3 s blend)
-    assert np.max(np.abs(np.diff(cmds, axis=0))) < 0.25
-    lib = s.library
-    target = _enabled([-0.4, 0.5], cfg).command
-    expected = lib.commands(select_per_axis(lib.space, to_stick(target, lib)))[0]
-    np.testing.assert_allclose(cmds[-1], expected, atol=1e-12)
+def test_a_long_engagement_keeps_bounded_memory():
+    s, _, clock, cfg = _session()
+    for k in range(140):  # 70 s, a new stick value every 0.5 s
+        _run(s, clock, 0.5, _enabled([0.6 if k % 2 else -0.6, 0.8], cfg))
+    assert s.status.engagements == 1
+    traj = s.env.trajectory
+    assert traj.n_forgotten > 0 and len(traj.segments) < 140
+    assert len(s.env.loop.records) <= s.env.loop.config.max_records
+    assert s.tick(clock.t + 0.02).command is not None  # still commanding

@@ -177,14 +177,6 @@ NODE_PARAMETERS: tuple[ParamSpec, ...] = (
         0.01,
         60.0,
     ),
-    ParamSpec(
-        "max_episode_s",
-        600.0,
-        "s after which a long engagement continues in a new episode from the current "
-        "motion (bounds the memory of the loop's records)",
-        10.0,
-        86400.0,
-    ),
     ParamSpec("world_frame", "odom", "frame_id of the primitive path and markers"),
     ParamSpec(
         "viz_rate_hz", 5.0, "rate of primitive path and marker messages, Hz (0: off)", 0.0, 100.0

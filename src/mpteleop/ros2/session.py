@@ -19,9 +19,8 @@ and the tick that disengages returns a zero command to publish once; no command 
 published until the next engagement (which starts a new episode: the adaptive belief
 is learned per engagement).
 
-An engagement longer than ``max_episode_s`` goes on in a new episode that starts from the
-current motion (the command does not change; the policy starts afresh), so the loop's
-per-tick records stay bounded on a node that runs for hours.
+The loop bounds its own memory (``LoopConfig.max_records``, ``history_s``), so one
+engagement may last for hours.
 """
 
 from __future__ import annotations
@@ -89,7 +88,6 @@ class _Status:
     level: str = "warn"
     problem: str = ""
     engagements: int = 0
-    episodes: int = 0
     zero_commands: int = 0
     zero_sent: bool = False
     invalid_inputs: int = 0
@@ -133,7 +131,6 @@ class AssistSession:
         self._valid_time = -math.inf
         self._fresh = False
         self._t0 = 0.0
-        self._episode_start = 0.0
         self._last_pose: tuple[np.ndarray, float] = (np.zeros(3), 0.0)
 
     def warm_up(self) -> None:
@@ -195,8 +192,6 @@ class AssistSession:
             return TickOutput(None, reason=st.reason)
         stepped = 0
         t_rel = max(now - self._t0, self.env.trajectory.state.t)  # a clock set back waits
-        if t_rel - self._episode_start > self.config["max_episode_s"]:
-            self._continue_episode(t_rel)
         while self.env.time <= t_rel + 1e-9:
             reading = None
             if self._fresh:
@@ -206,19 +201,6 @@ class AssistSession:
             self._note(info)
             stepped += 1
         return TickOutput(self.command_at(t_rel), stepped)
-
-    def _continue_episode(self, t_rel: float) -> None:
-        """Start a new episode from the current motion.
-
-        The start carries position, heading, command and the blends in progress, so the
-        command goes on unchanged. The policy starts afresh and the held stick is its
-        first input.
-        """
-        start = self.env.trajectory.state_at(t_rel)
-        self.env.reset(seed=self.config["seed"], options={"start": start})
-        self._episode_start = start.t
-        self._fresh = self._sample is not None and self._sample.valid
-        self.status.episodes += 1
 
     def _stale_reason(self, age: float) -> str:
         if math.isinf(age):
@@ -235,10 +217,8 @@ class AssistSession:
         start = MotionState.at_rest(position, yaw, t=0.0)
         self.env.reset(seed=self.config["seed"], options={"start": start})
         self._t0 = now
-        self._episode_start = 0.0
         self._fresh = self._sample is not None and self._sample.valid
         st = self.status
-        st.episodes += 1
         st.engaged, st.reason, st.level, st.zero_sent = True, "", "ok", False
         st.engagements += 1
 
@@ -351,7 +331,6 @@ class AssistSession:
             "invalid_inputs": st.invalid_inputs,
             "zero_commands": st.zero_commands,
             "engagements": st.engagements,
-            "episodes": st.episodes,
             "odometry": self.vehicle.source,
             "odometry_age_s": float(min(self.vehicle.odometry_age(), 1e9)),
         }
