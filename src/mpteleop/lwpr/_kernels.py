@@ -26,10 +26,13 @@ heuristics of the reference C library (Klanke & Vijayakumar); see ``docs/lwpr.md
 
 from __future__ import annotations
 
+import ctypes
 import math
 
 import numpy as np
-from numba import njit
+from numba import carray, njit, types
+from numba.core import config as _numba_config
+from numba.extending import intrinsic
 
 # -- layout constants (module globals are compile-time constants for numba) --------------
 M_M, M_D, M_ALPHA, M_B, M_H = 0, 1, 2, 3, 4
@@ -431,7 +434,7 @@ def _check_add_projection(k, d, fp, proj, pvec, scal, nreg):
 
 
 @njit(cache=True)
-def update_batch(
+def _update_sub(
     X,
     Y,
     o,
@@ -451,6 +454,8 @@ def update_batch(
     counters,
     stats,
     out,
+    wv,
+    wm,
 ):
     """Update the sub-model of output ``o`` with samples ``X[start:], Y[start:, o]`` in order.
 
@@ -474,8 +479,6 @@ def update_batch(
     meta = ip[I_META] != 0
     penalty = fp[F_PENALTY] / d
     rate = fp[F_META_RATE]
-    wv = np.zeros((N_WV + 1, d))
-    wm = np.zeros((N_WM, d, d))
     xc = wv[WV_XC]
     xmz = wv[WV_XMZ]
     x = wv[N_WV]
@@ -770,3 +773,279 @@ def predict_jac_batch(
             for i in range(d):
                 jac[t, o, i] = 0.0
     return True
+
+
+# -- packed state: one int64 "handle" array per model ------------------------------------
+# Python calls into compiled code cost ~0.1 µs per array argument (unboxing), so the
+# per-sample entry points take the input, the target and the *address* of an int64 array
+# ``H`` that holds the addresses and sizes of all state arrays (built and kept alive by
+# ``model.LWPR``; rebuilt whenever an array is replaced).  The arrays are rebuilt here as
+# views without reference counts, which also makes passing them to the helpers free.
+H_D, H_NOUT, H_FP, H_IP, H_INIT, H_NORM_IN, H_NORM_OUT, H_STATS, H_WV, H_WM, H_FS = range(11)
+N_HDR = 11
+#: per output ``o``, at ``N_HDR + o * N_HSUB``: capacity and the addresses of its arrays
+HS_K, HS_MATS, HS_PROJ, HS_PVEC, HS_XVEC, HS_SCAL, HS_NREG, HS_INTS = range(8)
+N_HSUB = 8
+#: ``ints`` of a sub-model: number of RFs in use, pruned RFs, RFs refused by max_rfs
+INT_NRF, INT_PRUNED, INT_REFUSED = 0, 1, 2
+N_INTS = 3
+#: float scratch ``fs`` (``fs_size(n_out)`` values): cutoff, then y (n_out), yp (n_out),
+#: conf (n_out), max_w (n_out), the update's (prediction, max_w) pair
+FS_CUTOFF = 0
+
+
+@njit(cache=True)
+def fs_size(n_out):
+    """Length of the float scratch array of a model with ``n_out`` outputs."""
+    return 1 + 4 * n_out + 2
+
+
+# return codes of the per-sample entry points (the training-value errors are ERR_*)
+CODE_OK, CODE_NO_HANDLE, CODE_GROW, CODE_MULTI, CODE_BAD_SHAPE = 0, 1, 2, 3, -5
+
+if _numba_config.DISABLE_JIT:  # interpreted kernels (tests, benchmark): views via ctypes
+
+    def _view(addr, shape, ctype, dtype):
+        n = 1
+        for s in shape:
+            n *= s
+        buf = (ctype * max(n, 1)).from_address(addr)
+        return np.frombuffer(buf, dtype=dtype, count=n).reshape(shape)
+
+    def _f64(addr, shape):
+        return _view(int(addr), shape, ctypes.c_double, np.float64)
+
+    def _i64(addr, shape):
+        return _view(int(addr), shape, ctypes.c_int64, np.int64)
+
+else:
+
+    @intrinsic
+    def _f64_ptr(typingctx, addr):
+        sig = types.CPointer(types.float64)(types.int64)
+
+        def codegen(context, builder, sig, args):
+            return builder.inttoptr(args[0], context.get_value_type(sig.return_type))
+
+        return sig, codegen
+
+    @intrinsic
+    def _i64_ptr(typingctx, addr):
+        sig = types.CPointer(types.int64)(types.int64)
+
+        def codegen(context, builder, sig, args):
+            return builder.inttoptr(args[0], context.get_value_type(sig.return_type))
+
+        return sig, codegen
+
+    @njit(cache=True)
+    def _f64(addr, shape):
+        return carray(_f64_ptr(addr), shape)
+
+    @njit(cache=True)
+    def _i64(addr, shape):
+        return carray(_i64_ptr(addr), shape)
+
+
+@njit(cache=True)
+def _handle(h):
+    """The handle array at address ``h``."""
+    n_out = _i64(h, (N_HDR,))[H_NOUT]
+    return _i64(h, (N_HDR + n_out * N_HSUB,))
+
+
+@njit(cache=True)
+def _sub_arrays(H, o):
+    """(mats, proj, pvec, xvec, scal, nreg, ints) of output ``o``."""
+    d = H[H_D]
+    b = N_HDR + o * N_HSUB
+    cap = H[b + HS_K]
+    return (
+        _f64(H[b + HS_MATS], (cap, N_MATS, d, d)),
+        _f64(H[b + HS_PROJ], (cap, N_PROJ, d, d)),
+        _f64(H[b + HS_PVEC], (cap, N_PVEC, d)),
+        _f64(H[b + HS_XVEC], (cap, N_XVEC, d)),
+        _f64(H[b + HS_SCAL], (cap, N_SCAL)),
+        _i64(H[b + HS_NREG], (cap,)),
+        _i64(H[b + HS_INTS], (N_INTS,)),
+    )
+
+
+@njit(cache=True)
+def _update_packed(X, Y, o, start, H, out):
+    d = H[H_D]
+    n_out = H[H_NOUT]
+    fp = _f64(H[H_FP], (N_FP,))
+    ip = _i64(H[H_IP], (N_IP,))
+    init = _f64(H[H_INIT], (3, d, d))
+    norm_in = _f64(H[H_NORM_IN], (d,))
+    norm_out = _f64(H[H_NORM_OUT], (n_out,))
+    stats = _f64(H[H_STATS], (2 * d + 1,))
+    wv = _f64(H[H_WV], (N_WV + 1, d))
+    wm = _f64(H[H_WM], (N_WM, d, d))
+    wv[:, :] = 0.0
+    wm[:, :, :] = 0.0
+    mats, proj, pvec, xvec, scal, nreg, ints = _sub_arrays(H, o)
+    t, nrf = _update_sub(
+        X,
+        Y,
+        o,
+        start,
+        ints[INT_NRF],
+        fp,
+        ip,
+        init,
+        norm_in,
+        norm_out,
+        mats,
+        proj,
+        pvec,
+        xvec,
+        scal,
+        nreg,
+        ints[INT_PRUNED:],
+        stats,
+        out,
+        wv,
+        wm,
+    )
+    ints[INT_NRF] = nrf
+    return t
+
+
+@njit(cache=True)
+def update_batch(X, Y, o, start, h, out):
+    """Update output ``o`` of the model with handle address ``h`` with the rows
+    ``start:`` of raw ``X`` (n, d), ``Y`` (n, n_out) (validated by the caller); ``out``
+    (n, 2) is scratch.  Returns the first row not processed (< n when the RF arrays of
+    output ``o`` are full: grow them, rebuild the handle and call again from there)."""
+    return _update_packed(X, Y, o, start, _handle(h), out)
+
+
+@njit(cache=True)
+def _check_one(x, H, Yrow):
+    """CODE_OK if ``x`` (d,) and ``Yrow`` (n_out,) are valid training values and every
+    output has a free RF slot; else an error code (nothing is changed)."""
+    d = H[H_D]
+    n_out = H[H_NOUT]
+    if x.shape[0] != d:
+        return CODE_BAD_SHAPE
+    norm_in = _f64(H[H_NORM_IN], (d,))
+    norm_out = _f64(H[H_NORM_OUT], (n_out,))
+    for i in range(d):
+        v = x[i]
+        if not math.isfinite(v):
+            return ERR_X_NONFINITE
+        if abs(v) > MAX_ABS * norm_in[i]:
+            return ERR_X_RANGE
+    for i in range(n_out):
+        v = Yrow[i]
+        if not math.isfinite(v):
+            return ERR_Y_NONFINITE
+        if abs(v) > MAX_ABS * norm_out[i]:
+            return ERR_Y_RANGE
+    max_rfs = _i64(H[H_IP], (N_IP,))[I_MAX_RFS]
+    for o in range(n_out):
+        b = N_HDR + o * N_HSUB
+        nrf = _i64(H[b + HS_INTS], (N_INTS,))[INT_NRF]
+        if nrf >= H[b + HS_K] and (max_rfs < 0 or nrf < max_rfs):
+            return CODE_GROW
+    return CODE_OK
+
+
+@njit(cache=True)
+def _update_one_rows(x, H, fs, n_out):
+    Y = fs[1 : 1 + n_out].reshape((1, n_out))
+    out = fs[1 + 4 * n_out : 3 + 4 * n_out].reshape((1, 2))
+    code = _check_one(x, H, fs[1 : 1 + n_out])
+    if code != CODE_OK:
+        return code
+    X = x.reshape((1, x.shape[0]))
+    for o in range(n_out):
+        _update_packed(X, Y, o, 0, H, out)
+    return CODE_OK
+
+
+@njit(cache=True)
+def update_one(x, y, h):
+    """One update of a single-output model with ``x`` (d,) float64 and the scalar ``y``;
+    returns CODE_OK or an error code (then nothing has changed)."""
+    if h == 0:
+        return CODE_NO_HANDLE
+    H = _handle(h)
+    if H[H_NOUT] != 1:
+        return CODE_MULTI
+    fs = _f64(H[H_FS], (fs_size(1),))
+    fs[1] = y
+    return _update_one_rows(x, H, fs, 1)
+
+
+@njit(cache=True)
+def update_one_multi(x, y, h):
+    """As :func:`update_one` for any number of outputs, ``y`` (n_out,) float64."""
+    if h == 0:
+        return CODE_NO_HANDLE
+    H = _handle(h)
+    n_out = H[H_NOUT]
+    if y.shape[0] != n_out:
+        return CODE_BAD_SHAPE
+    fs = _f64(H[H_FS], (fs_size(n_out),))
+    for i in range(n_out):
+        fs[1 + i] = y[i]
+    return _update_one_rows(x, H, fs, n_out)
+
+
+@njit(cache=True)
+def _predict_packed(X, H, cutoff, want_conf, yp, conf, wmax):
+    d = H[H_D]
+    n_out = H[H_NOUT]
+    norm_in = _f64(H[H_NORM_IN], (d,))
+    norm_out = _f64(H[H_NORM_OUT], (n_out,))
+    kind = _i64(H[H_IP], (N_IP,))[I_KERNEL]
+    for o in range(n_out):
+        mats, proj, pvec, xvec, scal, nreg, ints = _sub_arrays(H, o)
+        if not predict_batch(
+            X,
+            norm_in,
+            o,
+            norm_out[o],
+            cutoff,
+            kind,
+            ints[INT_NRF],
+            mats,
+            proj,
+            pvec,
+            xvec,
+            scal,
+            nreg,
+            want_conf,
+            yp,
+            conf,
+            wmax,
+        ):
+            return False
+    return True
+
+
+@njit(cache=True)
+def predict_packed(X, h, cutoff, want_conf, yp, conf, wmax):
+    """:func:`predict_batch` for all outputs of the model with handle address ``h``."""
+    return _predict_packed(X, _handle(h), cutoff, want_conf, yp, conf, wmax)
+
+
+@njit(cache=True)
+def predict_one(x, h):
+    """Prediction of a single-output model at ``x`` (d,) float64 (output units); NaN if
+    there is no handle, the model has several outputs, or ``x`` is not finite or has the
+    wrong length."""
+    if h == 0:
+        return np.nan
+    H = _handle(h)
+    if H[H_NOUT] != 1 or x.shape[0] != H[H_D]:
+        return np.nan
+    fs = _f64(H[H_FS], (fs_size(1),))
+    yp = fs[2:3].reshape((1, 1))
+    wmax = fs[4:5].reshape((1, 1))
+    if not _predict_packed(x.reshape((1, x.shape[0])), H, fs[FS_CUTOFF], False, yp, yp, wmax):
+        return np.nan
+    return yp[0, 0]

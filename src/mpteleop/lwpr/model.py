@@ -46,6 +46,8 @@ _PARAM_SET = frozenset(_DEFAULTS)
 _KERNELS = {"gaussian": K.KERNEL_GAUSSIAN, "bisquare": K.KERNEL_BISQUARE}
 _PRUNE = {"wider": K.PRUNE_WIDER, "narrower": K.PRUNE_NARROWER}
 _INITIAL_CAPACITY = 16
+#: Attributes whose assignment replaces state arrays (and so invalidates the handle).
+_STATE_NAMES = frozenset({"_subs", "_stats", "n_features_in_", "n_outputs_"})
 #: Largest accepted |x / norm_in| and |y / norm_out| in training (squares must not overflow).
 _MAX_ABS = K.MAX_ABS
 _TRAINING_ERRORS = {
@@ -75,7 +77,7 @@ class _Config:
 class _SubModel:
     """Receptive fields of one output dimension (arrays described in ``_kernels``)."""
 
-    __slots__ = ("mats", "proj", "pvec", "xvec", "scal", "nreg", "nrf", "counters")
+    __slots__ = ("ints", "mats", "nreg", "proj", "pvec", "scal", "xvec")
 
     def __init__(self, d: int, capacity: int = _INITIAL_CAPACITY):
         self.mats = np.zeros((capacity, K.N_MATS, d, d))
@@ -84,24 +86,50 @@ class _SubModel:
         self.xvec = np.zeros((capacity, K.N_XVEC, d))
         self.scal = np.zeros((capacity, K.N_SCAL))
         self.nreg = np.zeros(capacity, dtype=np.int64)
-        self.nrf = 0
-        self.counters = np.zeros(2, dtype=np.int64)  # [n_pruned, n_refused_by_max_rfs]
+        self.ints = np.zeros(K.N_INTS, dtype=np.int64)  # [nrf, n_pruned, n_refused_by_max_rfs]
 
     ARRAYS = ("mats", "proj", "pvec", "xvec", "scal", "nreg")
+
+    @property
+    def nrf(self) -> int:
+        """Number of receptive fields in use (the first ``nrf`` slots)."""
+        return int(self.ints[K.INT_NRF])
+
+    @nrf.setter
+    def nrf(self, value: int) -> None:
+        self.ints[K.INT_NRF] = value
+
+    @property
+    def counters(self) -> np.ndarray:
+        """View ``[n_pruned, n_refused_by_max_rfs]``; assigning copies the values in."""
+        return self.ints[K.INT_PRUNED :]
+
+    @counters.setter
+    def counters(self, value) -> None:
+        self.ints[K.INT_PRUNED :] = value
 
     @property
     def capacity(self) -> int:
         return self.mats.shape[0]
 
     def grow(self, capacity: int) -> None:
+        """Reallocate with ``capacity`` slots (the model must rebuild its handle)."""
+        nrf = self.nrf
         for name in self.ARRAYS:
             old = getattr(self, name)
             new = np.zeros((capacity,) + old.shape[1:], dtype=old.dtype)
-            new[: self.nrf] = old[: self.nrf]
+            new[:nrf] = old[:nrf]
             setattr(self, name, new)
 
     def args(self):
         return self.mats, self.proj, self.pvec, self.xvec, self.scal, self.nreg
+
+
+def _address(a: np.ndarray) -> int:
+    """Data address of a C-contiguous, aligned, writable float64/int64 array."""
+    if not (a.flags.c_contiguous and a.flags.aligned and a.flags.writeable):
+        raise AssertionError("state arrays must be C-contiguous, aligned and writable")
+    return a.ctypes.data
 
 
 def _is_bool(v) -> bool:
@@ -389,7 +417,70 @@ class LWPR:
     def __setattr__(self, name, value):
         if name in _PARAM_SET:  # any parameter change invalidates the validated config
             self.__dict__.pop("_cfg_cache", None)
+            self._drop_handle()
+        elif name in _STATE_NAMES:  # the handle points into the state arrays
+            self._drop_handle()
         object.__setattr__(self, name, value)
+
+    # ------------------------------------------------------------------ packed state
+    #: Address of the int64 handle array (see ``_kernels``) of the fitted model, or 0 when
+    #: it must be (re)built.  The per-sample entry points read all state through it.
+    _h = 0
+
+    def _drop_handle(self) -> None:
+        d = self.__dict__
+        d.pop("_h", None)
+        d.pop("_fast", None)
+
+    def _build_handle(self) -> int:
+        """Build (if needed) and return the handle address of the fitted model.
+
+        The handle holds the addresses of the state and configuration arrays; the arrays
+        are kept alive in ``self._fast`` with it.  It is dropped whenever an array could be
+        replaced (parameter or state assignment, growth, copy, pickling, ``fit``).
+        """
+        h = self.__dict__.get("_h")
+        if h:
+            return h
+        d, n_out = self.n_features_in_, self.n_outputs_
+        cfg = self._config(d, n_out)
+        fs = np.zeros(K.fs_size(n_out))
+        fs[K.FS_CUTOFF] = cfg.cutoff
+        wv = np.zeros((K.N_WV + 1, d))
+        wm = np.zeros((K.N_WM, d, d))
+        H = np.zeros(K.N_HDR + n_out * K.N_HSUB, dtype=np.int64)
+        H[K.H_D] = d
+        H[K.H_NOUT] = n_out
+        keep = [H, fs, wv, wm, cfg, self._stats, self._subs]
+        for slot, arr in (
+            (K.H_FP, cfg.fp),
+            (K.H_IP, cfg.ip),
+            (K.H_INIT, cfg.init),
+            (K.H_NORM_IN, cfg.norm_in),
+            (K.H_NORM_OUT, cfg.norm_out),
+            (K.H_STATS, self._stats),
+            (K.H_WV, wv),
+            (K.H_WM, wm),
+            (K.H_FS, fs),
+        ):
+            H[slot] = _address(arr)
+        for o, sub in enumerate(self._subs):
+            b = K.N_HDR + o * K.N_HSUB
+            H[b + K.HS_K] = sub.capacity
+            for slot, arr in (
+                (K.HS_MATS, sub.mats),
+                (K.HS_PROJ, sub.proj),
+                (K.HS_PVEC, sub.pvec),
+                (K.HS_XVEC, sub.xvec),
+                (K.HS_SCAL, sub.scal),
+                (K.HS_NREG, sub.nreg),
+                (K.HS_INTS, sub.ints),
+            ):
+                H[b + slot] = _address(arr)
+                keep.append(arr)
+        self.__dict__["_fast"] = tuple(keep)
+        h = self.__dict__["_h"] = _address(H)
+        return h
 
     def _config(self, d: int, n_out: int) -> _Config:
         """Validated parameters, cached until a parameter is assigned again.
@@ -590,34 +681,16 @@ class LWPR:
         out = self.__dict__.get("_ws_out")
         if out is None or out.shape[0] < n:
             out = self.__dict__["_ws_out"] = np.empty((max(n, 16), 2))
-        stats = self._stats
+        h = self._build_handle()
         for o, sub in enumerate(self._subs):
             t = 0
             while True:
-                t, sub.nrf = K.update_batch(
-                    Xa,
-                    Y,
-                    o,
-                    t,
-                    sub.nrf,
-                    cfg.fp,
-                    cfg.ip,
-                    cfg.init,
-                    cfg.norm_in,
-                    cfg.norm_out,
-                    sub.mats,
-                    sub.proj,
-                    sub.pvec,
-                    sub.xvec,
-                    sub.scal,
-                    sub.nreg,
-                    sub.counters,
-                    stats,
-                    out,
-                )
+                t = K.update_batch(Xa, Y, o, t, h, out)
                 if t >= n:
                     break
                 sub.grow(2 * sub.capacity)
+                self._drop_handle()
+                h = self._build_handle()
         return self
 
     @property
@@ -643,6 +716,8 @@ class LWPR:
         """Forget any previous training, then ``partial_fit(X, y)`` (one pass, in order)."""
         new = self.clone()
         new.partial_fit(X, y)  # validation errors leave ``self`` untouched
+        self._drop_handle()
+        new._drop_handle()
         self.__dict__.update({k: v for k, v in new.__dict__.items() if k not in _PARAM_NAMES})
         return self
 
@@ -692,35 +767,15 @@ class LWPR:
         conf : same shape as ``y``, only if ``return_conf``.
         max_w : same shape as ``y``, only if ``return_max_w``.
         """
-        Xa, single, cfg, c = self._prepare_predict(X, cutoff)
+        Xa, single, _, c = self._prepare_predict(X, cutoff)
         return_conf = bool(return_conf)
         n = Xa.shape[0]
         n_out = self.n_outputs_
         yp = np.empty((n, n_out))
         wm = np.empty((n, n_out))
         conf = np.empty((n, n_out)) if return_conf else wm
-        norm_out = cfg.norm_out
-        for o, sub in enumerate(self._subs):
-            if not K.predict_batch(
-                Xa,
-                cfg.norm_in,
-                o,
-                norm_out[o],
-                c,
-                cfg.kind,
-                sub.nrf,
-                sub.mats,
-                sub.proj,
-                sub.pvec,
-                sub.xvec,
-                sub.scal,
-                sub.nreg,
-                return_conf,
-                yp,
-                conf,
-                wm,
-            ):
-                raise ValueError("X contains NaN or infinity")
+        if not K.predict_packed(Xa, self._build_handle(), c, return_conf, yp, conf, wm):
+            raise ValueError("X contains NaN or infinity")
         if not (return_conf or return_max_w):
             return self._shape_out(yp, single)
         out = [self._shape_out(yp, single)]
@@ -765,6 +820,67 @@ class LWPR:
             ):
                 raise ValueError("X contains NaN or infinity")
         return self._shape_out(yp, single), self._shape_out(jac, single)
+
+    # ------------------------------------------------------------------ one sample
+    def update_one(self, x, y) -> None:
+        """Fast single-sample update: the same as ``partial_fit(x, y)``, bit for bit.
+
+        For the hot loop of an online learner.  ``x`` should be a C-contiguous float64
+        array of shape (n_features,) and ``y`` a float (a float64 array of shape
+        (n_outputs,) for a multi-output model).  The length of ``x``, finiteness and the
+        ±1e50 range of ``x`` and ``y`` are checked in compiled code at no measurable
+        cost, and any failing case is handed to :meth:`partial_fit`, which raises its usual
+        ``ValueError`` (the model is then unchanged).  The dtype and memory layout of
+        ``x`` are *not* checked: another dtype or a strided view gives wrong results
+        without an error.  An unfitted model is fitted by :meth:`partial_fit` on the
+        first call.
+        """
+        try:
+            code = _UPDATE_ONE(x, y, self._h)
+        except TypeError:  # y is not a float: several outputs, or bad input
+            code = K.CODE_MULTI
+        if code:
+            self._update_one_slow(code, x, y)
+
+    def _update_one_slow(self, code, x, y) -> None:
+        if not self._is_fitted() or code == K.CODE_BAD_SHAPE or code < 0:
+            self.partial_fit(x, y)  # fits, or raises the checked path's error
+            return
+        if code == K.CODE_GROW:
+            for sub in self._subs:
+                if sub.nrf >= sub.capacity:
+                    sub.grow(2 * sub.capacity)
+            self._drop_handle()
+        h = self._build_handle()
+        try:
+            if self.n_outputs_ == 1:
+                code = _UPDATE_ONE(x, y, h)
+            else:
+                code = _UPDATE_ONE_MULTI(x, y, h)
+        except TypeError:  # not a float / float64 array: let the checked path decide
+            code = K.CODE_BAD_SHAPE
+        if code:
+            self._update_one_slow(code, x, y)
+
+    def predict_one(self, x):
+        """Fast single-point prediction: the same as ``predict(x)``, bit for bit.
+
+        ``x`` should be a C-contiguous float64 array of shape (n_features,); returns a
+        float (an array of shape (n_outputs,) for a multi-output model).  As for
+        :meth:`update_one`, the dtype and layout of ``x`` are not checked; a wrong length,
+        NaN/inf or an unfitted model are handed to :meth:`predict`, which raises.
+        """
+        r = _PREDICT_ONE(x, self._h)
+        if r == r:  # noqa: PLR0124 - not NaN, the cheapest test
+            return r
+        return self._predict_one_slow(x)
+
+    def _predict_one_slow(self, x):
+        if self._is_fitted() and self.n_outputs_ == 1 and not self.__dict__.get("_h"):
+            r = _PREDICT_ONE(x, self._build_handle())
+            if r == r:  # noqa: PLR0124
+                return r
+        return self.predict(x)
 
     def score(self, X, y) -> float:
         """Coefficient of determination R² of the prediction (averaged over outputs)."""
@@ -877,6 +993,29 @@ class LWPR:
 
     def __getstate__(self):
         state = self.__dict__.copy()
-        for k in ("_cfg_cache", "_ws_out"):
+        for k in ("_cfg_cache", "_ws_out", "_h", "_fast"):
             state.pop(k, None)
         return state
+
+
+# ---------------------------------------------------------------------- entry points
+# The per-sample methods call the compiled functions' entry points for one fixed
+# signature directly: this skips numba's argument-type dispatch (~0.2 µs per call).
+# Each global starts as a stub that compiles (or loads from numba's cache) on first use
+# and replaces itself.
+def _lazy_entry(global_name: str, dispatcher, signature: str):
+    def first_call(*args):
+        from numba.core import config
+
+        fn = dispatcher if config.DISABLE_JIT else dispatcher.compile(signature)
+        globals()[global_name] = fn
+        return fn(*args)
+
+    return first_call
+
+
+_UPDATE_ONE = _lazy_entry("_UPDATE_ONE", K.update_one, "int64(float64[::1], float64, int64)")
+_UPDATE_ONE_MULTI = _lazy_entry(
+    "_UPDATE_ONE_MULTI", K.update_one_multi, "int64(float64[::1], float64[::1], int64)"
+)
+_PREDICT_ONE = _lazy_entry("_PREDICT_ONE", K.predict_one, "float64(float64[::1], int64)")
