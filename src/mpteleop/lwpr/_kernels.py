@@ -105,6 +105,41 @@ def _kernel(kind, q):
 
 
 @njit(cache=True)
+def _q_skip(kind, theta):
+    """A q above which the activation is certainly below ``theta`` (inf if theta <= 0).
+
+    The margin (1e-6 in q) is many orders of magnitude above the rounding errors of the
+    threshold and of the kernel, so skipping the kernel for ``q > _q_skip`` changes no
+    result; it saves the exp() of the many far-away fields.
+    """
+    if not theta > 0.0:
+        return np.inf
+    if kind == KERNEL_GAUSSIAN:
+        return -2.0 * math.log(theta) + 1e-6
+    return 4.0 * (1.0 - math.sqrt(theta)) + 1e-6
+
+
+@njit(cache=True)
+def _distances(x, nrf, mats, xvec, xc, qs):
+    """``qs[k] = (x - c_k)ᵀ D_k (x - c_k)`` for the first ``nrf`` RFs (``xc`` is scratch).
+
+    One tight loop before the per-field updates: a field's update never changes another
+    field's centre or metric, so this equals computing each distance just before use.
+    """
+    d = x.shape[0]
+    for k in range(nrf):
+        q = 0.0
+        for i in range(d):
+            xc[i] = x[i] - xvec[k, X_C, i]
+        for i in range(d):
+            acc = 0.0
+            for j in range(d):
+                acc += mats[k, M_D, i, j] * xc[j]
+            q += xc[i] * acc
+        qs[k] = q
+
+
+@njit(cache=True)
 def init_rf(k, x, y, tmpl, init, mats, proj, pvec, xvec, scal, nreg, fp):
     """Initialise slot ``k`` as a new RF centred at ``x``; copy metric from ``tmpl`` ≥ 0."""
     d = x.shape[0]
@@ -456,6 +491,7 @@ def _update_sub(
     out,
     wv,
     wm,
+    qs,
 ):
     """Update the sub-model of output ``o`` with samples ``X[start:], Y[start:, o]`` in order.
 
@@ -464,9 +500,10 @@ def _update_sub(
     smaller when a new RF is needed but all ``K`` slots are in use, in which case the caller
     grows the arrays and calls again from ``t``).  ``out[t, 0]`` receives the prediction
     for sample ``t`` made during the update (normalised units), ``out[t, 1]`` the largest
-    activation.  ``counters[0]`` counts pruned RFs, ``counters[1]`` RFs not created because
+    activation (0 if all fields are below the update threshold: see ``q_skip``).  ``counters[0]`` counts pruned RFs, ``counters[1]`` RFs not created because
     ``max_rfs`` was reached.  For ``o == 0`` the running input statistics ``stats``
-    (mean (d), variance (d), count) are updated as well.
+    (mean (d), variance (d), count) are updated as well.  ``wv`` (N_WV + 1, d), ``wm``
+    (N_WM, d, d) and ``qs`` (K,) are scratch.
     """
     n, d = X.shape
     K = mats.shape[0]
@@ -483,6 +520,10 @@ def _update_sub(
     xmz = wv[WV_XMZ]
     x = wv[N_WV]
     nout = norm_out[o]
+    # A field with activation below theta is not updated (W_UPDATE_MIN) and cannot decide
+    # anything: the new-field test needs max w <= w_gen, a template max w > 0.1 w_gen and
+    # pruning the second largest w > w_prune.  So its activation need not be computed.
+    q_skip = _q_skip(kind, min(W_UPDATE_MIN, 0.1 * fp[F_W_GEN], fp[F_W_PRUNE]))
     for t in range(start, n):
         if nrf >= K and (max_rfs < 0 or nrf < max_rfs):
             return t, nrf
@@ -504,15 +545,11 @@ def _update_sub(
         i_sec = -1
         yp = 0.0
         sum_w = 0.0
+        _distances(x, nrf, mats, xvec, xc, qs)
         for k in range(nrf):
-            q = 0.0
-            for i in range(d):
-                xc[i] = x[i] - xvec[k, X_C, i]
-            for i in range(d):
-                acc = 0.0
-                for j in range(d):
-                    acc += mats[k, M_D, i, j] * xc[j]
-                q += xc[i] * acc
+            q = qs[k]
+            if q > q_skip:
+                continue
             w, dwdq, ddwdqdq = _kernel(kind, q)
             if w > w_sec:
                 if w > w_max:
@@ -620,22 +657,28 @@ def predict_batch(
     scal,
     nreg,
     want_conf,
+    want_wmax,
     yp,
     conf,
     wmax,
+    ws,
+    qs,
 ):
-    """Predict output ``o`` at the rows of raw ``X``; writes ``yp[t, o]``, ``wmax[t, o]`` and
-    (if ``want_conf``) ``conf[t, o]`` in output units (``nout`` = norm_out[o]).
+    """Predict output ``o`` at the rows of raw ``X``; writes ``yp[t, o]``, (if
+    ``want_conf``) ``conf[t, o]`` in output units (``nout`` = norm_out[o]) and ``wmax[t, o]``
+    (the largest activation if ``want_wmax``, else only of the fields above ``cutoff``).
 
     Points where no trustworthy RF is active above ``cutoff`` get ``yp = 0`` and
     ``conf = inf``.  Returns False (and writes nothing) if ``X`` is not all finite.
+    ``ws`` (>= 3, d) and ``qs`` (>= nrf,) are scratch.
     """
     if not _all_finite(X):
         return False
     n, d = X.shape
-    xc = np.empty(d)
-    xm = np.empty(d)
-    x = np.empty(d)
+    x = ws[0]
+    xc = ws[1]
+    xm = ws[2]
+    q_skip = np.inf if want_wmax else _q_skip(kind, cutoff)
     for t in range(n):
         for i in range(d):
             x[i] = X[t, i] / norm_in[i]
@@ -644,15 +687,11 @@ def predict_batch(
         sum_wyy = 0.0
         sum_conf = 0.0
         w_max = 0.0
+        _distances(x, nrf, mats, xvec, xc, qs)
         for k in range(nrf):
-            q = 0.0
-            for i in range(d):
-                xc[i] = x[i] - xvec[k, X_C, i]
-            for i in range(d):
-                acc = 0.0
-                for j in range(d):
-                    acc += mats[k, M_D, i, j] * xc[j]
-                q += xc[i] * acc
+            q = qs[k]
+            if q > q_skip:
+                continue
             w, _, _ = _kernel(kind, q)
             if w > w_max:
                 w_max = w
@@ -782,7 +821,9 @@ def predict_jac_batch(
 # ``model.LWPR``; rebuilt whenever an array is replaced).  The arrays are rebuilt here as
 # views without reference counts, which also makes passing them to the helpers free.
 H_D, H_NOUT, H_FP, H_IP, H_INIT, H_NORM_IN, H_NORM_OUT, H_STATS, H_WV, H_WM, H_FS = range(11)
-N_HDR = 11
+#: scratch of one value per RF slot (length: the largest capacity of the sub-models)
+H_QS = 11
+N_HDR = 12
 #: per output ``o``, at ``N_HDR + o * N_HSUB``: capacity and the addresses of its arrays
 HS_K, HS_MATS, HS_PROJ, HS_PVEC, HS_XVEC, HS_SCAL, HS_NREG, HS_INTS = range(8)
 N_HSUB = 8
@@ -886,6 +927,7 @@ def _update_packed(X, Y, o, start, H, out):
     wv[:, :] = 0.0
     wm[:, :, :] = 0.0
     mats, proj, pvec, xvec, scal, nreg, ints = _sub_arrays(H, o)
+    qs = _f64(H[H_QS], (mats.shape[0],))
     t, nrf = _update_sub(
         X,
         Y,
@@ -908,6 +950,7 @@ def _update_packed(X, Y, o, start, H, out):
         out,
         wv,
         wm,
+        qs,
     )
     ints[INT_NRF] = nrf
     return t
@@ -996,14 +1039,16 @@ def update_one_multi(x, y, h):
 
 
 @njit(cache=True)
-def _predict_packed(X, H, cutoff, want_conf, yp, conf, wmax):
+def _predict_packed(X, H, cutoff, want_conf, want_wmax, yp, conf, wmax):
     d = H[H_D]
     n_out = H[H_NOUT]
     norm_in = _f64(H[H_NORM_IN], (d,))
     norm_out = _f64(H[H_NORM_OUT], (n_out,))
     kind = _i64(H[H_IP], (N_IP,))[I_KERNEL]
+    ws = _f64(H[H_WV], (N_WV + 1, d))
     for o in range(n_out):
         mats, proj, pvec, xvec, scal, nreg, ints = _sub_arrays(H, o)
+        qs = _f64(H[H_QS], (mats.shape[0],))
         if not predict_batch(
             X,
             norm_in,
@@ -1019,18 +1064,21 @@ def _predict_packed(X, H, cutoff, want_conf, yp, conf, wmax):
             scal,
             nreg,
             want_conf,
+            want_wmax,
             yp,
             conf,
             wmax,
+            ws,
+            qs,
         ):
             return False
     return True
 
 
 @njit(cache=True)
-def predict_packed(X, h, cutoff, want_conf, yp, conf, wmax):
+def predict_packed(X, h, cutoff, want_conf, want_wmax, yp, conf, wmax):
     """:func:`predict_batch` for all outputs of the model with handle address ``h``."""
-    return _predict_packed(X, _handle(h), cutoff, want_conf, yp, conf, wmax)
+    return _predict_packed(X, _handle(h), cutoff, want_conf, want_wmax, yp, conf, wmax)
 
 
 @njit(cache=True)
@@ -1046,6 +1094,7 @@ def predict_one(x, h):
     fs = _f64(H[H_FS], (fs_size(1),))
     yp = fs[2:3].reshape((1, 1))
     wmax = fs[4:5].reshape((1, 1))
-    if not _predict_packed(x.reshape((1, x.shape[0])), H, fs[FS_CUTOFF], False, yp, yp, wmax):
+    X = x.reshape((1, x.shape[0]))
+    if not _predict_packed(X, H, fs[FS_CUTOFF], False, False, yp, yp, wmax):
         return np.nan
     return yp[0, 0]

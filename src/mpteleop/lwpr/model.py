@@ -448,10 +448,11 @@ class LWPR:
         fs[K.FS_CUTOFF] = cfg.cutoff
         wv = np.zeros((K.N_WV + 1, d))
         wm = np.zeros((K.N_WM, d, d))
+        qs = np.zeros(max(sub.capacity for sub in self._subs))
         H = np.zeros(K.N_HDR + n_out * K.N_HSUB, dtype=np.int64)
         H[K.H_D] = d
         H[K.H_NOUT] = n_out
-        keep = [H, fs, wv, wm, cfg, self._stats, self._subs]
+        keep = [H, fs, wv, wm, qs, cfg, self._stats, self._subs]
         for slot, arr in (
             (K.H_FP, cfg.fp),
             (K.H_IP, cfg.ip),
@@ -462,6 +463,7 @@ class LWPR:
             (K.H_WV, wv),
             (K.H_WM, wm),
             (K.H_FS, fs),
+            (K.H_QS, qs),
         ):
             H[slot] = _address(arr)
         for o, sub in enumerate(self._subs):
@@ -774,7 +776,8 @@ class LWPR:
         yp = np.empty((n, n_out))
         wm = np.empty((n, n_out))
         conf = np.empty((n, n_out)) if return_conf else wm
-        if not K.predict_packed(Xa, self._build_handle(), c, return_conf, yp, conf, wm):
+        h = self._build_handle()
+        if not K.predict_packed(Xa, h, c, return_conf, bool(return_max_w), yp, conf, wm):
             raise ValueError("X contains NaN or infinity")
         if not (return_conf or return_max_w):
             return self._shape_out(yp, single)
