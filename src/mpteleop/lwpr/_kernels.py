@@ -120,13 +120,26 @@ def _q_skip(kind, theta):
 
 
 @njit(cache=True)
-def _distances(x, nrf, mats, xvec, xc, qs):
+def _distances(x, nrf, mats, xvec, xc, qs, diag):
     """``qs[k] = (x - c_k)ᵀ D_k (x - c_k)`` for the first ``nrf`` RFs (``xc`` is scratch).
 
     One tight loop before the per-field updates: a field's update never changes another
     field's centre or metric, so this equals computing each distance just before use.
+    With ``diag`` (diagonal metrics: the off-diagonal entries are exactly zero) only the
+    diagonal is read; adding the zero products would change at most the sign of a zero
+    ``q``, which no activation sees.
     """
     d = x.shape[0]
+    if diag:
+        for k in range(nrf):
+            q = 0.0
+            for i in range(d):
+                v = x[i] - xvec[k, X_C, i]
+                acc = 0.0
+                acc += mats[k, M_D, i, i] * v
+                q += v * acc
+            qs[k] = q
+        return
     for k in range(nrf):
         q = 0.0
         for i in range(d):
@@ -545,7 +558,7 @@ def _update_sub(
         i_sec = -1
         yp = 0.0
         sum_w = 0.0
-        _distances(x, nrf, mats, xvec, xc, qs)
+        _distances(x, nrf, mats, xvec, xc, qs, diag)
         for k in range(nrf):
             q = qs[k]
             if q > q_skip:
@@ -663,6 +676,7 @@ def predict_batch(
     wmax,
     ws,
     qs,
+    diag,
 ):
     """Predict output ``o`` at the rows of raw ``X``; writes ``yp[t, o]``, (if
     ``want_conf``) ``conf[t, o]`` in output units (``nout`` = norm_out[o]) and ``wmax[t, o]``
@@ -670,7 +684,7 @@ def predict_batch(
 
     Points where no trustworthy RF is active above ``cutoff`` get ``yp = 0`` and
     ``conf = inf``.  Returns False (and writes nothing) if ``X`` is not all finite.
-    ``ws`` (>= 3, d) and ``qs`` (>= nrf,) are scratch.
+    ``ws`` (>= 3, d) and ``qs`` (>= nrf,) are scratch; ``diag``: the metrics are diagonal.
     """
     if not _all_finite(X):
         return False
@@ -687,7 +701,7 @@ def predict_batch(
         sum_wyy = 0.0
         sum_conf = 0.0
         w_max = 0.0
-        _distances(x, nrf, mats, xvec, xc, qs)
+        _distances(x, nrf, mats, xvec, xc, qs, diag)
         for k in range(nrf):
             q = qs[k]
             if q > q_skip:
@@ -1044,7 +1058,9 @@ def _predict_packed(X, H, cutoff, want_conf, want_wmax, yp, conf, wmax):
     n_out = H[H_NOUT]
     norm_in = _f64(H[H_NORM_IN], (d,))
     norm_out = _f64(H[H_NORM_OUT], (n_out,))
-    kind = _i64(H[H_IP], (N_IP,))[I_KERNEL]
+    ip = _i64(H[H_IP], (N_IP,))
+    kind = ip[I_KERNEL]
+    diag = ip[I_DIAG] != 0
     ws = _f64(H[H_WV], (N_WV + 1, d))
     for o in range(n_out):
         mats, proj, pvec, xvec, scal, nreg, ints = _sub_arrays(H, o)
@@ -1070,6 +1086,7 @@ def _predict_packed(X, H, cutoff, want_conf, want_wmax, yp, conf, wmax):
             wmax,
             ws,
             qs,
+            diag,
         ):
             return False
     return True
