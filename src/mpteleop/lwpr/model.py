@@ -46,6 +46,8 @@ _PARAM_SET = frozenset(_DEFAULTS)
 _KERNELS = {"gaussian": K.KERNEL_GAUSSIAN, "bisquare": K.KERNEL_BISQUARE}
 _PRUNE = {"wider": K.PRUNE_WIDER, "narrower": K.PRUNE_NARROWER}
 _INITIAL_CAPACITY = 16
+_F64 = np.dtype(np.float64)
+_STRIDE1 = (8,)  # strides of a contiguous 1-D float64 array
 #: Attributes whose assignment replaces state arrays (and so invalidates the handle).
 _STATE_NAMES = frozenset({"_subs", "_stats", "n_features_in_", "n_outputs_"})
 #: Largest accepted |x / norm_in| and |y / norm_out| in training (squares must not overflow).
@@ -632,6 +634,11 @@ class LWPR:
             On wrong shapes, NaN/inf, normalised values beyond ±1e50, or invalid
             parameters; the model is then unchanged.
         """
+        h = self._h
+        if h and isinstance(y, float) and type(X) is np.ndarray and X.dtype is _F64:
+            # one float64 sample of a fitted model: the compiled checks suffice
+            if X.ndim == 1 and X.strides == _STRIDE1 and _UPDATE_ONE(X, y, h) == 0:
+                return self
         fitted = self._is_fitted()
         d = self.n_features_in_ if fitted else None
         Xa, single = self._check_X(X, d)
@@ -769,6 +776,13 @@ class LWPR:
         conf : same shape as ``y``, only if ``return_conf``.
         max_w : same shape as ``y``, only if ``return_max_w``.
         """
+        h = self._h
+        if h and type(X) is np.ndarray and X.dtype is _F64 and X.ndim == 1:
+            if not (return_conf or return_max_w) and cutoff is None and self._single_output:
+                if X.strides == _STRIDE1:  # one float64 point: the compiled checks suffice
+                    r = _PREDICT_ONE(X, h)
+                    if r == r:  # noqa: PLR0124 - not NaN (NaN: let the checked path decide)
+                        return r
         Xa, single, _, c = self._prepare_predict(X, cutoff)
         return_conf = bool(return_conf)
         n = Xa.shape[0]
