@@ -835,9 +835,10 @@ def predict_jac_batch(
 # ``model.LWPR``; rebuilt whenever an array is replaced).  The arrays are rebuilt here as
 # views without reference counts, which also makes passing them to the helpers free.
 H_D, H_NOUT, H_FP, H_IP, H_INIT, H_NORM_IN, H_NORM_OUT, H_STATS, H_WV, H_WM, H_FS = range(11)
-#: scratch of one value per RF slot (length: the largest capacity of the sub-models)
-H_QS = 11
-N_HDR = 12
+#: scratch of one value per RF slot (length: the largest capacity of the sub-models), and
+#: a contiguous (1, d) copy of the input of the per-sample entry points
+H_QS, H_XB = 11, 12
+N_HDR = 13
 #: per output ``o``, at ``N_HDR + o * N_HSUB``: capacity and the addresses of its arrays
 HS_K, HS_MATS, HS_PROJ, HS_PVEC, HS_XVEC, HS_SCAL, HS_NREG, HS_INTS = range(8)
 N_HSUB = 8
@@ -857,6 +858,8 @@ def fs_size(n_out):
 
 # return codes of the per-sample entry points (the training-value errors are ERR_*)
 CODE_OK, CODE_NO_HANDLE, CODE_GROW, CODE_MULTI, CODE_BAD_SHAPE = 0, 1, 2, 3, -5
+#: (Python side) the input is for the checked path: not float64, a list, several outputs
+CODE_CHECKED = 4
 
 if _numba_config.DISABLE_JIT:  # interpreted kernels (tests, benchmark): views via ctypes
 
@@ -1017,7 +1020,9 @@ def _update_one_rows(x, H, fs, n_out):
     code = _check_one(x, H, fs[1 : 1 + n_out])
     if code != CODE_OK:
         return code
-    X = x.reshape((1, x.shape[0]))
+    X = _f64(H[H_XB], (1, x.shape[0]))
+    for i in range(x.shape[0]):
+        X[0, i] = x[i]
     for o in range(n_out):
         _update_packed(X, Y, o, 0, H, out)
     return CODE_OK
@@ -1025,8 +1030,8 @@ def _update_one_rows(x, H, fs, n_out):
 
 @njit(cache=True)
 def update_one(x, y, h):
-    """One update of a single-output model with ``x`` (d,) float64 and the scalar ``y``;
-    returns CODE_OK or an error code (then nothing has changed)."""
+    """One update of a single-output model with ``x`` (d,) float64 (any strides) and the
+    scalar ``y``; returns CODE_OK or an error code (then nothing has changed)."""
     if h == 0:
         return CODE_NO_HANDLE
     H = _handle(h)
@@ -1111,7 +1116,9 @@ def predict_one(x, h):
     fs = _f64(H[H_FS], (fs_size(1),))
     yp = fs[2:3].reshape((1, 1))
     wmax = fs[4:5].reshape((1, 1))
-    X = x.reshape((1, x.shape[0]))
+    X = _f64(H[H_XB], (1, x.shape[0]))
+    for i in range(x.shape[0]):
+        X[0, i] = x[i]
     if not _predict_packed(X, H, fs[FS_CUTOFF], False, False, yp, yp, wmax):
         return np.nan
     return yp[0, 0]

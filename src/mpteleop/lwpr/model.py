@@ -47,7 +47,6 @@ _KERNELS = {"gaussian": K.KERNEL_GAUSSIAN, "bisquare": K.KERNEL_BISQUARE}
 _PRUNE = {"wider": K.PRUNE_WIDER, "narrower": K.PRUNE_NARROWER}
 _INITIAL_CAPACITY = 16
 _F64 = np.dtype(np.float64)
-_STRIDE1 = (8,)  # strides of a contiguous 1-D float64 array
 #: Attributes whose assignment replaces state arrays (and so invalidates the handle).
 _STATE_NAMES = frozenset({"_subs", "_stats", "n_features_in_", "n_outputs_"})
 #: Largest accepted |x / norm_in| and |y / norm_out| in training (squares must not overflow).
@@ -451,10 +450,11 @@ class LWPR:
         wv = np.zeros((K.N_WV + 1, d))
         wm = np.zeros((K.N_WM, d, d))
         qs = np.zeros(max(sub.capacity for sub in self._subs))
+        xb = np.zeros((1, d))
         H = np.zeros(K.N_HDR + n_out * K.N_HSUB, dtype=np.int64)
         H[K.H_D] = d
         H[K.H_NOUT] = n_out
-        keep = [H, fs, wv, wm, qs, cfg, self._stats, self._subs]
+        keep = [H, fs, wv, wm, qs, xb, cfg, self._stats, self._subs]
         for slot, arr in (
             (K.H_FP, cfg.fp),
             (K.H_IP, cfg.ip),
@@ -466,6 +466,7 @@ class LWPR:
             (K.H_WM, wm),
             (K.H_FS, fs),
             (K.H_QS, qs),
+            (K.H_XB, xb),
         ):
             H[slot] = _address(arr)
         for o, sub in enumerate(self._subs):
@@ -637,7 +638,7 @@ class LWPR:
         h = self._h
         if h and isinstance(y, float) and type(X) is np.ndarray and X.dtype is _F64:
             # one float64 sample of a fitted model: the compiled checks suffice
-            if X.ndim == 1 and X.strides == _STRIDE1 and _UPDATE_ONE(X, y, h) == 0:
+            if X.ndim == 1 and _UPDATE_ONE(X, y, h) == 0:
                 return self
         fitted = self._is_fitted()
         d = self.n_features_in_ if fitted else None
@@ -779,10 +780,9 @@ class LWPR:
         h = self._h
         if h and type(X) is np.ndarray and X.dtype is _F64 and X.ndim == 1:
             if not (return_conf or return_max_w) and cutoff is None and self._single_output:
-                if X.strides == _STRIDE1:  # one float64 point: the compiled checks suffice
-                    r = _PREDICT_ONE(X, h)
-                    if r == r:  # noqa: PLR0124 - not NaN (NaN: let the checked path decide)
-                        return r
+                r = _PREDICT_ONE(X, h)  # one float64 point: the compiled checks suffice
+                if r == r:  # noqa: PLR0124 - not NaN (NaN: let the checked path decide)
+                    return r
         Xa, single, _, c = self._prepare_predict(X, cutoff)
         return_conf = bool(return_conf)
         n = Xa.shape[0]
@@ -842,61 +842,81 @@ class LWPR:
     def update_one(self, x, y) -> None:
         """Fast single-sample update: the same as ``partial_fit(x, y)``, bit for bit.
 
-        For the hot loop of an online learner.  ``x`` should be a C-contiguous float64
-        array of shape (n_features,) and ``y`` a float (a float64 array of shape
-        (n_outputs,) for a multi-output model).  The length of ``x``, finiteness and the
-        ±1e50 range of ``x`` and ``y`` are checked in compiled code at no measurable
-        cost, and any failing case is handed to :meth:`partial_fit`, which raises its usual
-        ``ValueError`` (the model is then unchanged).  The dtype and memory layout of
-        ``x`` are *not* checked: another dtype or a strided view gives wrong results
-        without an error.  An unfitted model is fitted by :meth:`partial_fit` on the
-        first call.
+        For the hot loop of an online learner: ``x`` is a float64 array of shape
+        (n_features,) and ``y`` a float (a float64 array of shape (n_outputs,) for a
+        multi-output model).  The length of ``x``, finiteness and the ±1e50 range of ``x``
+        and ``y`` are checked in compiled code at no measurable cost.  Anything else (other
+        dtypes, lists, bad values, an unfitted model) is handed to :meth:`partial_fit`,
+        which converts, fits or raises its usual ``ValueError`` (the model is then
+        unchanged).
         """
         try:
-            code = _UPDATE_ONE(x, y, self._h)
-        except TypeError:  # y is not a float: several outputs, or bad input
-            code = K.CODE_MULTI
+            # (the entry point trusts dtype and ndim: it must only see 1-D float64 arrays)
+            if x.dtype is _F64 and x.ndim == 1:
+                code = _UPDATE_ONE(x, y, self._h)
+            else:
+                code = K.CODE_CHECKED
+        except (AttributeError, TypeError):  # not an array, or y not a float
+            code = K.CODE_CHECKED
         if code:
             self._update_one_slow(code, x, y)
 
     def _update_one_slow(self, code, x, y) -> None:
-        if not self._is_fitted() or code == K.CODE_BAD_SHAPE or code < 0:
-            self.partial_fit(x, y)  # fits, or raises the checked path's error
-            return
-        if code == K.CODE_GROW:
+        if np.ndim(x) != 1:
+            raise ValueError(f"update_one takes one sample x of shape (n_features,), got {x!r}")
+        fitted = self._is_fitted()
+        if fitted and code == K.CODE_GROW:  # some output has no free RF slot
             for sub in self._subs:
                 if sub.nrf >= sub.capacity:
                     sub.grow(2 * sub.capacity)
             self._drop_handle()
-        h = self._build_handle()
-        try:
-            if self.n_outputs_ == 1:
-                code = _UPDATE_ONE(x, y, h)
-            else:
-                code = _UPDATE_ONE_MULTI(x, y, h)
-        except TypeError:  # not a float / float64 array: let the checked path decide
-            code = K.CODE_BAD_SHAPE
-        if code:
-            self._update_one_slow(code, x, y)
+            code = K.CODE_NO_HANDLE
+        if fitted and code == K.CODE_NO_HANDLE:
+            self._build_handle()
+            self.update_one(x, y)
+            return
+        if (
+            fitted
+            and code == K.CODE_CHECKED
+            and self.n_outputs_ > 1
+            and getattr(x, "dtype", None) is _F64
+            and getattr(y, "dtype", None) is _F64
+            and np.ndim(y) == 1
+        ):
+            code = _UPDATE_ONE_MULTI(x, y, self._build_handle())
+            if code in (K.CODE_OK, K.CODE_GROW):
+                if code:
+                    self._update_one_slow(code, x, y)
+                return
+        # another dtype or a list, bad values, an unfitted model: the checked path
+        # converts, fits, or raises its usual error
+        self.partial_fit(x, y)
 
     def predict_one(self, x):
         """Fast single-point prediction: the same as ``predict(x)``, bit for bit.
 
-        ``x`` should be a C-contiguous float64 array of shape (n_features,); returns a
-        float (an array of shape (n_outputs,) for a multi-output model).  As for
-        :meth:`update_one`, the dtype and layout of ``x`` are not checked; a wrong length,
-        NaN/inf or an unfitted model are handed to :meth:`predict`, which raises.
+        ``x`` is a float64 array of shape (n_features,); returns a float for a model with
+        one output (an array of shape (n_outputs,) otherwise).  As for :meth:`update_one`,
+        anything the compiled checks do not accept is handed to :meth:`predict`.
         """
-        r = _PREDICT_ONE(x, self._h)
-        if r == r:  # noqa: PLR0124 - not NaN, the cheapest test
-            return r
+        try:
+            if x.dtype is _F64 and x.ndim == 1:
+                r = _PREDICT_ONE(x, self._h)
+                if r == r:  # noqa: PLR0124 - not NaN, the cheapest test
+                    return r
+        except (AttributeError, TypeError):
+            pass
         return self._predict_one_slow(x)
 
     def _predict_one_slow(self, x):
-        if self._is_fitted() and self.n_outputs_ == 1 and not self.__dict__.get("_h"):
-            r = _PREDICT_ONE(x, self._build_handle())
-            if r == r:  # noqa: PLR0124
-                return r
+        if np.ndim(x) != 1:
+            raise ValueError(f"predict_one takes one point x of shape (n_features,), got {x!r}")
+        if self._is_fitted() and self.n_outputs_ == 1:
+            if not self.__dict__.get("_h") and getattr(x, "dtype", None) is _F64:
+                r = _PREDICT_ONE(x, self._build_handle())  # x is 1-D (checked above)
+                if r == r:  # noqa: PLR0124
+                    return r
+            return float(np.reshape(self.predict(x), -1)[0])
         return self.predict(x)
 
     def score(self, X, y) -> float:
@@ -1031,8 +1051,8 @@ def _lazy_entry(global_name: str, dispatcher, signature: str):
     return first_call
 
 
-_UPDATE_ONE = _lazy_entry("_UPDATE_ONE", K.update_one, "int64(float64[::1], float64, int64)")
+_UPDATE_ONE = _lazy_entry("_UPDATE_ONE", K.update_one, "int64(float64[:], float64, int64)")
 _UPDATE_ONE_MULTI = _lazy_entry(
-    "_UPDATE_ONE_MULTI", K.update_one_multi, "int64(float64[::1], float64[::1], int64)"
+    "_UPDATE_ONE_MULTI", K.update_one_multi, "int64(float64[:], float64[:], int64)"
 )
-_PREDICT_ONE = _lazy_entry("_PREDICT_ONE", K.predict_one, "float64(float64[::1], int64)")
+_PREDICT_ONE = _lazy_entry("_PREDICT_ONE", K.predict_one, "float64(float64[:], int64)")
