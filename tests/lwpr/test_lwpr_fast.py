@@ -65,7 +65,7 @@ def test_update_one_equals_partial_fit(kw):
 
 
 def test_multi_output_update_one_and_predict_one():
-    rng, X, y, G, _ = cross_problem(2, n=200)
+    _, X, y, G, _ = cross_problem(2, n=200)
     Y = np.column_stack([y, np.sin(2 * X[:, 0])])
     batch = LWPR(init_D=50.0, init_alpha=250.0, norm_out=[1.0, 2.0])
     one = batch.clone()
@@ -149,7 +149,7 @@ def test_numerics_equal_the_recorded_values(name):
 
 @pytest.fixture()
 def model():
-    rng, X, y, _, _ = cross_problem(4, n=200)
+    _, X, y, _, _ = cross_problem(4, n=200)
     return LWPR(init_D=50.0, init_alpha=250.0).partial_fit(X, y)
 
 

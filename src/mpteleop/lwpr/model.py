@@ -636,10 +636,15 @@ class LWPR:
             parameters; the model is then unchanged.
         """
         h = self._h
-        if h and isinstance(y, float) and type(X) is np.ndarray and X.dtype is _F64:
-            # one float64 sample of a fitted model: the compiled checks suffice
-            if X.ndim == 1 and _UPDATE_ONE(X, y, h) == 0:
-                return self
+        if (  # one float64 sample of a fitted model: the compiled checks suffice
+            h
+            and isinstance(y, float)
+            and type(X) is np.ndarray
+            and X.dtype is _F64
+            and X.ndim == 1
+            and _UPDATE_ONE(X, y, h) == 0
+        ):
+            return self
         fitted = self._is_fitted()
         d = self.n_features_in_ if fitted else None
         Xa, single = self._check_X(X, d)
@@ -778,11 +783,18 @@ class LWPR:
         max_w : same shape as ``y``, only if ``return_max_w``.
         """
         h = self._h
-        if h and type(X) is np.ndarray and X.dtype is _F64 and X.ndim == 1:
-            if not (return_conf or return_max_w) and cutoff is None and self._single_output:
-                r = _PREDICT_ONE(X, h)  # one float64 point: the compiled checks suffice
-                if r == r:  # noqa: PLR0124 - not NaN (NaN: let the checked path decide)
-                    return r
+        if (  # one float64 point, defaults: the compiled checks suffice
+            h
+            and type(X) is np.ndarray
+            and X.dtype is _F64
+            and X.ndim == 1
+            and not (return_conf or return_max_w)
+            and cutoff is None
+            and self._single_output
+        ):
+            r = _PREDICT_ONE(X, h)
+            if r == r:  # noqa: PLR0124 - not NaN (NaN: let the checked path decide)
+                return r
         Xa, single, _, c = self._prepare_predict(X, cutoff)
         return_conf = bool(return_conf)
         n = Xa.shape[0]
