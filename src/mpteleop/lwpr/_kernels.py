@@ -120,7 +120,7 @@ def _q_skip(kind, theta):
 
 
 @njit(cache=True)
-def _distances(x, nrf, mats, xvec, xc, qs, diag):
+def _distances(x, nrf, mats, xvec, xc, qs, diag, d):
     """``qs[k] = (x - c_k)ᵀ D_k (x - c_k)`` for the first ``nrf`` RFs (``xc`` is scratch).
 
     One tight loop before the per-field updates: a field's update never changes another
@@ -129,7 +129,6 @@ def _distances(x, nrf, mats, xvec, xc, qs, diag):
     diagonal is read; adding the zero products would change at most the sign of a zero
     ``q``, which no activation sees.
     """
-    d = x.shape[0]
     if diag:
         for k in range(nrf):
             q = 0.0
@@ -153,9 +152,8 @@ def _distances(x, nrf, mats, xvec, xc, qs, diag):
 
 
 @njit(cache=True)
-def init_rf(k, x, y, tmpl, init, mats, proj, pvec, xvec, scal, nreg, fp):
-    """Initialise slot ``k`` as a new RF centred at ``x``; copy metric from ``tmpl`` ≥ 0."""
-    d = x.shape[0]
+def init_rf(k, x, y, tmpl, init, mats, proj, pvec, xvec, scal, nreg, fp, d):
+    """Initialise slot ``k`` as a new RF centred at ``x`` (d,); copy metric from ``tmpl`` ≥ 0."""
     mats[k, :, :, :] = 0.0
     proj[k, :, :, :] = 0.0
     pvec[k, :, :] = 0.0
@@ -505,6 +503,7 @@ def _update_sub(
     wv,
     wm,
     qs,
+    d,
 ):
     """Update the sub-model of output ``o`` with samples ``X[start:], Y[start:, o]`` in order.
 
@@ -516,9 +515,10 @@ def _update_sub(
     activation (0 if all fields are below the update threshold: see ``q_skip``).  ``counters[0]`` counts pruned RFs, ``counters[1]`` RFs not created because
     ``max_rfs`` was reached.  For ``o == 0`` the running input statistics ``stats``
     (mean (d), variance (d), count) are updated as well.  ``wv`` (N_WV + 1, d), ``wm``
-    (N_WM, d, d) and ``qs`` (K,) are scratch.
+    (N_WM, d, d) and ``qs`` (K,) are scratch.  ``d`` = X.shape[1], passed as an argument
+    so that the entry points can make it a compile-time constant (see ``model``).
     """
-    n, d = X.shape
+    n = X.shape[0]
     K = mats.shape[0]
     max_rfs = ip[I_MAX_RFS]
     kind = ip[I_KERNEL]
@@ -558,7 +558,7 @@ def _update_sub(
         i_sec = -1
         yp = 0.0
         sum_w = 0.0
-        _distances(x, nrf, mats, xvec, xc, qs, diag)
+        _distances(x, nrf, mats, xvec, xc, qs, diag, d)
         for k in range(nrf):
             q = qs[k]
             if q > q_skip:
@@ -623,7 +623,7 @@ def _update_sub(
                 tmpl = -1
                 if i_max >= 0 and w_max > 0.1 * fp[F_W_GEN] and scal[i_max, S_TRUST] != 0.0:
                     tmpl = i_max
-                init_rf(nrf, x, y, tmpl, init, mats, proj, pvec, xvec, scal, nreg, fp)
+                init_rf(nrf, x, y, tmpl, init, mats, proj, pvec, xvec, scal, nreg, fp, d)
                 nrf += 1
             else:
                 counters[1] += 1
@@ -677,6 +677,7 @@ def predict_batch(
     ws,
     qs,
     diag,
+    d,
 ):
     """Predict output ``o`` at the rows of raw ``X``; writes ``yp[t, o]``, (if
     ``want_conf``) ``conf[t, o]`` in output units (``nout`` = norm_out[o]) and ``wmax[t, o]``
@@ -688,7 +689,7 @@ def predict_batch(
     """
     if not _all_finite(X):
         return False
-    n, d = X.shape
+    n = X.shape[0]
     x = ws[0]
     xc = ws[1]
     xm = ws[2]
@@ -701,7 +702,7 @@ def predict_batch(
         sum_wyy = 0.0
         sum_conf = 0.0
         w_max = 0.0
-        _distances(x, nrf, mats, xvec, xc, qs, diag)
+        _distances(x, nrf, mats, xvec, xc, qs, diag, d)
         for k in range(nrf):
             q = qs[k]
             if q > q_skip:
@@ -913,9 +914,8 @@ def _handle(h):
 
 
 @njit(cache=True)
-def _sub_arrays(H, o):
+def _sub_arrays(H, o, d):
     """(mats, proj, pvec, xvec, scal, nreg, ints) of output ``o``."""
-    d = H[H_D]
     b = N_HDR + o * N_HSUB
     cap = H[b + HS_K]
     return (
@@ -930,8 +930,7 @@ def _sub_arrays(H, o):
 
 
 @njit(cache=True)
-def _update_packed(X, Y, o, start, H, out):
-    d = H[H_D]
+def _update_packed(X, Y, o, start, H, out, d):
     n_out = H[H_NOUT]
     fp = _f64(H[H_FP], (N_FP,))
     ip = _i64(H[H_IP], (N_IP,))
@@ -943,7 +942,7 @@ def _update_packed(X, Y, o, start, H, out):
     wm = _f64(H[H_WM], (N_WM, d, d))
     wv[:, :] = 0.0
     wm[:, :, :] = 0.0
-    mats, proj, pvec, xvec, scal, nreg, ints = _sub_arrays(H, o)
+    mats, proj, pvec, xvec, scal, nreg, ints = _sub_arrays(H, o, d)
     qs = _f64(H[H_QS], (mats.shape[0],))
     t, nrf = _update_sub(
         X,
@@ -968,18 +967,19 @@ def _update_packed(X, Y, o, start, H, out):
         wv,
         wm,
         qs,
+        d,
     )
     ints[INT_NRF] = nrf
     return t
 
 
 @njit(cache=True)
-def update_batch(X, Y, o, start, h, out):
+def update_batch(X, Y, o, start, h, out, d):
     """Update output ``o`` of the model with handle address ``h`` with the rows
     ``start:`` of raw ``X`` (n, d), ``Y`` (n, n_out) (validated by the caller); ``out``
     (n, 2) is scratch.  Returns the first row not processed (< n when the RF arrays of
     output ``o`` are full: grow them, rebuild the handle and call again from there)."""
-    return _update_packed(X, Y, o, start, _handle(h), out)
+    return _update_packed(X, Y, o, start, _handle(h), out, d)
 
 
 @njit(cache=True)
@@ -1014,52 +1014,53 @@ def _check_one(x, H, Yrow):
 
 
 @njit(cache=True)
-def _update_one_rows(x, H, fs, n_out):
+def _update_one_rows(x, H, fs, n_out, d):
     Y = fs[1 : 1 + n_out].reshape((1, n_out))
     out = fs[1 + 4 * n_out : 3 + 4 * n_out].reshape((1, 2))
     code = _check_one(x, H, fs[1 : 1 + n_out])
     if code != CODE_OK:
         return code
-    X = _f64(H[H_XB], (1, x.shape[0]))
-    for i in range(x.shape[0]):
+    X = _f64(H[H_XB], (1, d))
+    for i in range(d):
         X[0, i] = x[i]
     for o in range(n_out):
-        _update_packed(X, Y, o, 0, H, out)
+        _update_packed(X, Y, o, 0, H, out, d)
     return CODE_OK
 
 
 @njit(cache=True)
-def update_one(x, y, h):
+def update_one(x, y, h, d):
     """One update of a single-output model with ``x`` (d,) float64 (any strides) and the
     scalar ``y``; returns CODE_OK or an error code (then nothing has changed)."""
     if h == 0:
         return CODE_NO_HANDLE
     H = _handle(h)
+    if H[H_D] != d:
+        return CODE_BAD_SHAPE
     if H[H_NOUT] != 1:
         return CODE_MULTI
     fs = _f64(H[H_FS], (fs_size(1),))
     fs[1] = y
-    return _update_one_rows(x, H, fs, 1)
+    return _update_one_rows(x, H, fs, 1, d)
 
 
 @njit(cache=True)
-def update_one_multi(x, y, h):
+def update_one_multi(x, y, h, d):
     """As :func:`update_one` for any number of outputs, ``y`` (n_out,) float64."""
     if h == 0:
         return CODE_NO_HANDLE
     H = _handle(h)
     n_out = H[H_NOUT]
-    if y.shape[0] != n_out:
+    if y.shape[0] != n_out or H[H_D] != d:
         return CODE_BAD_SHAPE
     fs = _f64(H[H_FS], (fs_size(n_out),))
     for i in range(n_out):
         fs[1 + i] = y[i]
-    return _update_one_rows(x, H, fs, n_out)
+    return _update_one_rows(x, H, fs, n_out, d)
 
 
 @njit(cache=True)
-def _predict_packed(X, H, cutoff, want_conf, want_wmax, yp, conf, wmax):
-    d = H[H_D]
+def _predict_packed(X, H, cutoff, want_conf, want_wmax, yp, conf, wmax, d):
     n_out = H[H_NOUT]
     norm_in = _f64(H[H_NORM_IN], (d,))
     norm_out = _f64(H[H_NORM_OUT], (n_out,))
@@ -1068,7 +1069,7 @@ def _predict_packed(X, H, cutoff, want_conf, want_wmax, yp, conf, wmax):
     diag = ip[I_DIAG] != 0
     ws = _f64(H[H_WV], (N_WV + 1, d))
     for o in range(n_out):
-        mats, proj, pvec, xvec, scal, nreg, ints = _sub_arrays(H, o)
+        mats, proj, pvec, xvec, scal, nreg, ints = _sub_arrays(H, o, d)
         qs = _f64(H[H_QS], (mats.shape[0],))
         if not predict_batch(
             X,
@@ -1092,33 +1093,34 @@ def _predict_packed(X, H, cutoff, want_conf, want_wmax, yp, conf, wmax):
             ws,
             qs,
             diag,
+            d,
         ):
             return False
     return True
 
 
 @njit(cache=True)
-def predict_packed(X, h, cutoff, want_conf, want_wmax, yp, conf, wmax):
+def predict_packed(X, h, cutoff, want_conf, want_wmax, yp, conf, wmax, d):
     """:func:`predict_batch` for all outputs of the model with handle address ``h``."""
-    return _predict_packed(X, _handle(h), cutoff, want_conf, want_wmax, yp, conf, wmax)
+    return _predict_packed(X, _handle(h), cutoff, want_conf, want_wmax, yp, conf, wmax, d)
 
 
 @njit(cache=True)
-def predict_one(x, h):
+def predict_one(x, h, d):
     """Prediction of a single-output model at ``x`` (d,) float64 (output units); NaN if
     there is no handle, the model has several outputs, or ``x`` is not finite or has the
     wrong length."""
     if h == 0:
         return np.nan
     H = _handle(h)
-    if H[H_NOUT] != 1 or x.shape[0] != H[H_D]:
+    if H[H_NOUT] != 1 or x.shape[0] != d or H[H_D] != d:
         return np.nan
     fs = _f64(H[H_FS], (fs_size(1),))
     yp = fs[2:3].reshape((1, 1))
     wmax = fs[4:5].reshape((1, 1))
-    X = _f64(H[H_XB], (1, x.shape[0]))
-    for i in range(x.shape[0]):
+    X = _f64(H[H_XB], (1, d))
+    for i in range(d):
         X[0, i] = x[i]
-    if not _predict_packed(X, H, fs[FS_CUTOFF], False, False, yp, yp, wmax):
+    if not _predict_packed(X, H, fs[FS_CUTOFF], False, False, yp, yp, wmax, d):
         return np.nan
     return yp[0, 0]

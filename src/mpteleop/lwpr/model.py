@@ -8,6 +8,7 @@ import numbers
 from typing import Any
 
 import numpy as np
+from numba.core import types
 
 from . import _kernels as K
 
@@ -49,6 +50,8 @@ _INITIAL_CAPACITY = 16
 _F64 = np.dtype(np.float64)
 #: Attributes whose assignment replaces state arrays (and so invalidates the handle).
 _STATE_NAMES = frozenset({"_subs", "_stats", "n_features_in_", "n_outputs_"})
+#: Instance attributes that belong to the handle (dropped and rebuilt together).
+_HANDLE_KEYS = ("_h", "_fast", "_ent", "update_one", "predict_one")
 #: Largest accepted |x / norm_in| and |y / norm_out| in training (squares must not overflow).
 _MAX_ABS = K.MAX_ABS
 _TRAINING_ERRORS = {
@@ -430,8 +433,8 @@ class LWPR:
 
     def _drop_handle(self) -> None:
         d = self.__dict__
-        d.pop("_h", None)
-        d.pop("_fast", None)
+        for k in _HANDLE_KEYS:
+            d.pop(k, None)
 
     def _build_handle(self) -> int:
         """Build (if needed) and return the handle address of the fitted model.
@@ -483,8 +486,14 @@ class LWPR:
             ):
                 H[b + slot] = _address(arr)
                 keep.append(arr)
-        self.__dict__["_fast"] = tuple(keep)
-        h = self.__dict__["_h"] = _address(H)
+        h = _address(H)
+        ent = _entries(d)
+        dd = self.__dict__
+        dd["_fast"] = tuple(keep)
+        dd["_ent"] = ent
+        dd["update_one"] = _bound_update_one(self, ent, h, d)
+        dd["predict_one"] = _bound_predict_one(self, ent, h, d)
+        dd["_h"] = h
         return h
 
     def _config(self, d: int, n_out: int) -> _Config:
@@ -642,7 +651,7 @@ class LWPR:
             and type(X) is np.ndarray
             and X.dtype is _F64
             and X.ndim == 1
-            and _UPDATE_ONE(X, y, h) == 0
+            and self._ent[0](X, y, h, self.n_features_in_) == 0
         ):
             return self
         fitted = self._is_fitted()
@@ -700,7 +709,7 @@ class LWPR:
         for o, sub in enumerate(self._subs):
             t = 0
             while True:
-                t = K.update_batch(Xa, Y, o, t, h, out)
+                t = self._ent[3](Xa, Y, o, t, h, out, d)
                 if t >= n:
                     break
                 sub.grow(2 * sub.capacity)
@@ -792,7 +801,7 @@ class LWPR:
             and cutoff is None
             and self._single_output
         ):
-            r = _PREDICT_ONE(X, h)
+            r = self._ent[2](X, h, self.n_features_in_)
             if r == r:  # noqa: PLR0124 - not NaN (NaN: let the checked path decide)
                 return r
         Xa, single, _, c = self._prepare_predict(X, cutoff)
@@ -803,7 +812,8 @@ class LWPR:
         wm = np.empty((n, n_out))
         conf = np.empty((n, n_out)) if return_conf else wm
         h = self._build_handle()
-        if not K.predict_packed(Xa, h, c, return_conf, bool(return_max_w), yp, conf, wm):
+        ok = self._ent[4](Xa, h, c, return_conf, bool(return_max_w), yp, conf, wm, Xa.shape[1])
+        if not ok:
             raise ValueError("X contains NaN or infinity")
         if not (return_conf or return_max_w):
             return self._shape_out(yp, single)
@@ -864,10 +874,10 @@ class LWPR:
         """
         try:
             # (the entry point trusts dtype and ndim: it must only see 1-D float64 arrays)
-            if x.dtype is _F64 and x.ndim == 1:
-                code = _UPDATE_ONE(x, y, self._h)
+            if self._h and x.dtype is _F64 and x.ndim == 1:
+                code = self._ent[0](x, y, self._h, self.n_features_in_)
             else:
-                code = K.CODE_CHECKED
+                code = K.CODE_NO_HANDLE if x.dtype is _F64 and x.ndim == 1 else K.CODE_CHECKED
         except (AttributeError, TypeError):  # not an array, or y not a float
             code = K.CODE_CHECKED
         if code:
@@ -895,7 +905,8 @@ class LWPR:
             and getattr(y, "dtype", None) is _F64
             and np.ndim(y) == 1
         ):
-            code = _UPDATE_ONE_MULTI(x, y, self._build_handle())
+            h = self._build_handle()
+            code = self._ent[1](x, y, h, self.n_features_in_)
             if code in (K.CODE_OK, K.CODE_GROW):
                 if code:
                     self._update_one_slow(code, x, y)
@@ -912,8 +923,8 @@ class LWPR:
         anything the compiled checks do not accept is handed to :meth:`predict`.
         """
         try:
-            if x.dtype is _F64 and x.ndim == 1:
-                r = _PREDICT_ONE(x, self._h)
+            if self._h and x.dtype is _F64 and x.ndim == 1:
+                r = self._ent[2](x, self._h, self.n_features_in_)
                 if r == r:  # noqa: PLR0124 - not NaN, the cheapest test
                     return r
         except (AttributeError, TypeError):
@@ -925,7 +936,8 @@ class LWPR:
             raise ValueError(f"predict_one takes one point x of shape (n_features,), got {x!r}")
         if self._is_fitted() and self.n_outputs_ == 1:
             if not self.__dict__.get("_h") and getattr(x, "dtype", None) is _F64:
-                r = _PREDICT_ONE(x, self._build_handle())  # x is 1-D (checked above)
+                h = self._build_handle()
+                r = self._ent[2](x, h, self.n_features_in_)  # x is 1-D (checked above)
                 if r == r:  # noqa: PLR0124
                     return r
             return float(np.reshape(self.predict(x), -1)[0])
@@ -1042,29 +1054,79 @@ class LWPR:
 
     def __getstate__(self):
         state = self.__dict__.copy()
-        for k in ("_cfg_cache", "_ws_out", "_h", "_fast"):
+        for k in ("_cfg_cache", "_ws_out", *_HANDLE_KEYS):
             state.pop(k, None)
         return state
 
 
 # ---------------------------------------------------------------------- entry points
-# The per-sample methods call the compiled functions' entry points for one fixed
-# signature directly: this skips numba's argument-type dispatch (~0.2 µs per call).
-# Each global starts as a stub that compiles (or loads from numba's cache) on first use
-# and replaces itself.
-def _lazy_entry(global_name: str, dispatcher, signature: str):
-    def first_call(*args):
+# Python calls the compiled functions through their entry points for one fixed signature:
+# that skips numba's argument-type dispatch (~0.2 µs a call).  The signature makes the
+# input dimension d a compile-time constant (an integer literal type), so that every loop
+# over d has a known trip count; each d used is compiled once (and cached by numba).
+_F64_1D = types.Array(types.float64, 1, "A")
+_F64_2D = types.Array(types.float64, 2, "C")
+_SIGNATURES = (
+    ("update_one", (_F64_1D, types.float64, types.int64)),
+    ("update_one_multi", (_F64_1D, _F64_1D, types.int64)),
+    ("predict_one", (_F64_1D, types.int64)),
+    ("update_batch", (_F64_2D, _F64_2D, types.int64, types.int64, types.int64, _F64_2D)),
+    (
+        "predict_packed",
+        (_F64_2D, types.int64, types.float64, types.boolean, types.boolean)
+        + (_F64_2D, _F64_2D, _F64_2D),
+    ),
+)
+_ENTRIES: dict[int, tuple] = {}
+
+
+def _entries(d: int) -> tuple:
+    """(update_one, update_one_multi, predict_one, update_batch, predict_packed) for d."""
+    ent = _ENTRIES.get(d)
+    if ent is None:
         from numba.core import config
 
-        fn = dispatcher if config.DISABLE_JIT else dispatcher.compile(signature)
-        globals()[global_name] = fn
-        return fn(*args)
+        if config.DISABLE_JIT:  # interpreted: the plain functions
+            ent = tuple(getattr(K, name) for name, _ in _SIGNATURES)
+        else:
+            lit = types.literal(d)
+            ent = tuple(getattr(K, name).compile(sig + (lit,)) for name, sig in _SIGNATURES)
+        _ENTRIES[d] = ent
+    return ent
 
-    return first_call
+
+def _bound_update_one(model: LWPR, ent: tuple, h: int, d: int):
+    """``model.update_one`` while the handle ``h`` is valid (no attribute look-ups)."""
+    update = ent[0]
+    slow = model._update_one_slow
+
+    def update_one(x, y):
+        try:
+            # the entry point trusts dtype and ndim: it must only see 1-D float64 arrays
+            code = update(x, y, h, d) if x.dtype is _F64 and x.ndim == 1 else K.CODE_CHECKED
+        except (AttributeError, TypeError):  # not an array, or y not a float
+            code = K.CODE_CHECKED
+        if code:
+            slow(code, x, y)
+
+    update_one.__doc__ = LWPR.update_one.__doc__
+    return update_one
 
 
-_UPDATE_ONE = _lazy_entry("_UPDATE_ONE", K.update_one, "int64(float64[:], float64, int64)")
-_UPDATE_ONE_MULTI = _lazy_entry(
-    "_UPDATE_ONE_MULTI", K.update_one_multi, "int64(float64[:], float64[:], int64)"
-)
-_PREDICT_ONE = _lazy_entry("_PREDICT_ONE", K.predict_one, "float64(float64[:], int64)")
+def _bound_predict_one(model: LWPR, ent: tuple, h: int, d: int):
+    """``model.predict_one`` while the handle ``h`` is valid (no attribute look-ups)."""
+    predict = ent[2]
+    slow = model._predict_one_slow
+
+    def predict_one(x):
+        try:
+            if x.dtype is _F64 and x.ndim == 1:
+                r = predict(x, h, d)
+                if r == r:  # noqa: PLR0124 - not NaN, the cheapest test
+                    return r
+        except (AttributeError, TypeError):
+            pass
+        return slow(x)
+
+    predict_one.__doc__ = LWPR.predict_one.__doc__
+    return predict_one
