@@ -17,7 +17,7 @@ def make_rf(d, M):
     fp = np.zeros(K.N_FP)
     fp[K.F_INIT_S2] = 1e-10
     fp[K.F_INIT_LAMBDA] = 0.999
-    K.init_rf(0, np.zeros(d), 0.0, -1, init, mats, proj, pvec, xvec, scal, nreg, fp)
+    K.init_rf(0, np.zeros(d), 0.0, -1, init, mats, proj, pvec, xvec, scal, nreg, fp, d)
     # enough data for the derivative, no error statistics: dJ1/dw = 0 and no step (tm = 0)
     pvec[0, K.V_NDATA, :] = 1000.0
     pvec[0, K.V_SUMW, :] = 50.0
