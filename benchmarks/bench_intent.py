@@ -1,4 +1,4 @@
-"""Adaptive-step benchmark (issue 4): one step = bases for all candidates, LWPR updates of
+"""Adaptive-step benchmark: one step = bases for all candidates, LWPR updates of
 every model, prediction, belief, subsampling and selection.
 
 Run: ``python benchmarks/bench_intent.py``. N = 101 ω-library, all N training pairs per

@@ -203,7 +203,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--lwpr",
         default="library",
         choices=("library", "table3", "table3-noprune", "table3-noprune-lowpenalty"),
-        help="LWPR parameters: library defaults (DESIGN §8, the default), the "
+        help="LWPR parameters: the reference library defaults (the default), the "
         "paper's Table 3 with w_cutoff read as w_prune, without pruning, or "
         "without pruning and with the library penalty 1e-6",
     )

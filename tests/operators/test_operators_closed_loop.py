@@ -17,7 +17,7 @@ def test_operator_completes_lap_close_to_path(scenario, name):
     assert trial.terminated and not trial.truncated
     # one lap in about the nominal time (the unicycle runs at the scenario speed)
     assert trial.duration == pytest.approx(sc.nominal_duration, rel=0.05)
-    # the brief's plausibility bounds: a few tens of cm on average, never more than ~1.5 m
+    # plausibility bounds: a few tens of cm on average, never more than ~1.5 m
     assert trial.mean_distance < 0.3
     assert trial.max_distance < 1.5
     # regression bounds, ~3x the figures measured in docs/operators.md

@@ -1,8 +1,8 @@
 """Feature matrix for the reward regression: the bases, scaled to fixed units and clipped.
 
 Fixed scales (not statistics of the data) keep the LWPR inputs stationary and bounded
-(DESIGN §10: normalising by the first step's statistics made the inputs drift and LWPR
-grew a receptive field per sample).
+(normalising by the first step's statistics instead made the inputs drift, and LWPR grew
+a receptive field per sample).
 """
 
 from __future__ import annotations

@@ -986,14 +986,16 @@ def update_batch(X, Y, o, start, h, out, d):
     """Update output ``o`` of the model with handle address ``h`` with the rows
     ``start:`` of raw ``X`` (n, d), ``Y`` (n, n_out) (validated by the caller); ``out``
     (n, 2) is scratch.  Returns the first row not processed (< n when the RF arrays of
-    output ``o`` are full: grow them, rebuild the handle and call again from there)."""
+    output ``o`` are full: grow them, rebuild the handle and call again from there).
+    """
     return _update_packed(X, Y, o, start, _handle(h), out, d)
 
 
 @njit(cache=True)
 def _check_one(x, H, Yrow):
     """CODE_OK if ``x`` (d,) and ``Yrow`` (n_out,) are valid training values and every
-    output has a free RF slot; else an error code (nothing is changed)."""
+    output has a free RF slot; else an error code (nothing is changed).
+    """
     d = H[H_D]
     n_out = H[H_NOUT]
     if x.shape[0] != d:
@@ -1039,7 +1041,8 @@ def _update_one_rows(x, H, fs, n_out, d):
 @njit(cache=True)
 def update_one(x, y, h, d):
     """One update of a single-output model with ``x`` (d,) float64 (any strides) and the
-    scalar ``y``; returns CODE_OK or an error code (then nothing has changed)."""
+    scalar ``y``; returns CODE_OK or an error code (then nothing has changed).
+    """
     if h == 0:
         return CODE_NO_HANDLE
     H = _handle(h)
@@ -1117,7 +1120,8 @@ def predict_packed(X, h, cutoff, want_conf, want_wmax, yp, conf, wmax, d):
 def predict_one(x, h, d):
     """Prediction of a single-output model at ``x`` (d,) float64 (output units); NaN if
     there is no handle, the model has several outputs, or ``x`` is not finite or has the
-    wrong length."""
+    wrong length.
+    """
     if h == 0:
         return np.nan
     H = _handle(h)

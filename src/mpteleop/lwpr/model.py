@@ -19,7 +19,8 @@ class NotFittedError(ValueError, AttributeError):
     """Raised when a method that needs a trained model is called before ``partial_fit``."""
 
 
-# Parameter names in constructor order, with defaults (DESIGN.md §8 + documented extras).
+# Parameter names in constructor order, with defaults (the reference library's, plus the
+# documented extras).
 _DEFAULTS: dict[str, Any] = {
     "init_D": 25.0,
     "init_alpha": 50.0,
@@ -215,7 +216,7 @@ class LWPR:
     receptive fields, each with an incremental partial-least-squares linear model and an
     incrementally learned distance metric ``D = MᵀM``.  Each output dimension is an
     independent sub-model with its own receptive fields, exactly as in the reference C
-    library.  Parameters follow the reference names and defaults (DESIGN.md §8).
+    library.  Parameters follow the reference names and defaults (docs/lwpr.md).
 
     Parameters
     ----------

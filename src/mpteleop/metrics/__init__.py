@@ -1,4 +1,4 @@
-"""Evaluation metrics for teleoperation trials (DESIGN.md §6; paper Sect. 4.1).
+"""Evaluation metrics for teleoperation trials (paper Sect. 4.1; docs/metrics.md).
 
 Pure NumPy functions over plain arrays or a :class:`TrialResult`; definitions and
 conventions are in ``docs/metrics.md``.

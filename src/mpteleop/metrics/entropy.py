@@ -1,4 +1,4 @@
-"""Joystick steering entropy (Sect. 4.1, Eq. 17–18 of the paper; DESIGN.md §6).
+"""Joystick steering entropy (Sect. 4.1, Eq. 17–18 of the paper).
 
 The raw stick signal ``u`` is taken at the input rate (one sample per input period). The
 second-order Taylor predictor

@@ -1,4 +1,4 @@
-"""Scenario definitions (DESIGN §6) and the lap / termination rule.
+"""Scenario definitions (the paper's Sect. 4.3) and the lap / termination rule.
 
 A :class:`Scenario` is data: the track, what the assistance may know about it, where the
 vehicle starts, the constant forward speed, and when a trial ends. Ending follows the

@@ -125,8 +125,9 @@ def sinusoid(
 ) -> Path:
     """Open sinusoid ``y = amplitude · sin(wavenumber · x)``, x ∈ [0, x_end] (humanoid track).
 
-    The paper's "frequency 1 m⁻¹, amplitude 1.5 m" is read as y = 1.5 sin(x) (DESIGN §9):
-    curvature up to amplitude·wavenumber² = 1.5 m⁻¹.
+    The paper's "frequency 1 m⁻¹, amplitude 1.5 m" is read as y = 1.5 sin(x):
+    curvature up to amplitude·wavenumber² = 1.5 m⁻¹ (one cycle per metre would reach
+    ≈59 m⁻¹, which no walker follows).
     """
     amplitude = float(amplitude)
     wavenumber, x_end = _check_pos("wavenumber", wavenumber), _check_pos("x_end", x_end)

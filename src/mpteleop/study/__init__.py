@@ -1,4 +1,4 @@
-"""The study (issue 5): protocol, runner, report and command line.
+"""The study: protocol, runner, report and command line.
 
 - :mod:`~mpteleop.study.config`: :class:`StudyConfig` (validated; JSON/TOML files).
 - :mod:`~mpteleop.study.trial`: :class:`TrialSpec`, :func:`run_trial` (one seeded trial),

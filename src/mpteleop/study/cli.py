@@ -41,7 +41,7 @@ def add_study_parser(subparsers) -> argparse.ArgumentParser:
     """
     p = subparsers.add_parser(
         "study",
-        help="run the simulated-operator study and write a report (issue 5)",
+        help="run the simulated-operator study and write a report (docs/study.md)",
         description="Run scenarios x operators x conditions x trials of simulated "
         "teleoperation in randomised order on all cores, write one JSON record per trial, "
         "trials.csv, study.json and report.md with figures. Interrupted studies resume.",

@@ -1,4 +1,4 @@
-"""Configuration of a study (issue 5): which trials, how many, where the results go.
+"""Configuration of a study: which trials, how many, where the results go.
 
 A :class:`StudyConfig` is frozen data. It is built from keyword arguments, from a JSON or
 TOML file (:meth:`StudyConfig.from_file`) or from a mapping (:meth:`StudyConfig.from_mapping`),

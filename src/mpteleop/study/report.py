@@ -252,7 +252,7 @@ def _findings(
                         f"the belief ({_fmt(bstd, 1)} steps std) was wider than the "
                         f"operators' own input variation ({_fmt(a_steps, 1)} steps): a belief "
                         "wider than the stick noise leaves the available set dense around "
-                        "the input and cannot filter that noise (DESIGN §10)"
+                        "the input and cannot filter that noise"
                     )
                 if few and math.isfinite(bstd) and math.isfinite(a_steps) and bstd <= a_steps:
                     why.append(

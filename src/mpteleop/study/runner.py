@@ -370,7 +370,7 @@ def collect_rows(outcomes: list[TrialOutcome], failures: list[dict]) -> tuple[li
     """``trials.csv`` rows and α per (scenario, operator).
 
     α is the 90th percentile of the prediction error over that operator's ``none`` trials of
-    the same scenario (DESIGN §6). Without any ``none`` trial the operator's trials of all
+    the same scenario (docs/metrics.md). Without any ``none`` trial the operator's trials of all
     conditions are pooled instead (``alpha_basis = "all"``). Failed trials get a row with
     ``status = "error"`` and their seed.
     """
