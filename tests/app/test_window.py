@@ -64,29 +64,36 @@ def test_gamepad_drives_the_window_and_hot_plug_stops_and_resumes(sdl, tmp_path)
     assert result.ok, result.mismatches[:5]
 
 
-def test_no_frame_starts_until_a_due_tick_has_started(sdl):
+def test_no_frame_starts_until_a_due_tick_has_started(sdl, monkeypatch):
     import threading
+
+    import mpteleop.app.window as window
+
+    # wide margins so that a loaded machine cannot make the test miss its moments
+    monkeypatch.setattr(window, "TICK_GUARD_S", 0.3)
+    monkeypatch.setattr(window, "TICK_GIVE_UP_S", 0.3)
 
     class FakeSession:
         device = None
-        tick_wall: list = []
 
         def __init__(self):
-            self.deadline = time.perf_counter() + 0.004
+            self.tick_wall = []
+            self.deadline = 0.0
 
         def next_deadline(self):
             return self.deadline
 
     s = FakeSession()
     win = DriveWindow(s, size=(320, 200))
-    started_at = s.deadline + 0.010  # the control thread wakes up 10 ms late
+    s.deadline = time.perf_counter() + 0.15  # a tick due in 150 ms
+    started_at = s.deadline + 0.05  # the control thread wakes up 50 ms late
     th = threading.Timer(started_at - time.perf_counter(), lambda: s.tick_wall.append(1))
     th.start()
     win._keep_clear_of_tick()
-    assert time.perf_counter() >= started_at and s.tick_wall == [1]
+    assert s.tick_wall == [1] and time.perf_counter() >= started_at
     th.join()
     # far from a deadline: no waiting
-    s.deadline = time.perf_counter() + 0.5
+    s.deadline = time.perf_counter() + 5.0
     t0 = time.perf_counter()
     win._keep_clear_of_tick()
-    assert time.perf_counter() - t0 < 0.004
+    assert time.perf_counter() - t0 < 0.05

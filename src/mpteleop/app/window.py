@@ -31,6 +31,8 @@ __all__ = ["KEYMAP", "DriveWindow"]
 #: A frame does not start within this time before a tick is due (at least), s; the guard
 #: grows to the 90th percentile of recent drawing times plus 2 ms, at most 30 ms.
 TICK_GUARD_S = 0.008
+#: How long after a tick's deadline the window waits at most for the tick to start, s.
+TICK_GIVE_UP_S = 0.02
 
 #: Window keys → actions (data; the devices read their own keys).
 KEYMAP: dict[str, str] = {"escape": "quit", "q": "quit", "f12": "screenshot"}
@@ -148,7 +150,7 @@ class DriveWindow:
         started = len(self.session.tick_wall)
         time.sleep(ahead)
         # then let the control thread take the tick first (it may wake up late)
-        give_up = deadline + 0.02
+        give_up = deadline + TICK_GIVE_UP_S
         while len(self.session.tick_wall) == started and time.perf_counter() < give_up:
             time.sleep(0.0005)
 
