@@ -65,9 +65,11 @@ def concatenated_trajectory(
 
 
 def draw_primitives_figure(out: Path, n: int = 21, steps: int = 4, seed: int = 0) -> Path:
-    """Write Fig. 3 (a) ground ω-library, (b) air (v_z, ω) library, (c) a trajectory over
-    ``steps`` switches with the selected primitives in red, to the PNG ``out`` (a file
-    name or a folder, see :func:`save_figure`); returns the path written.
+    """Write Fig. 3 to the PNG ``out`` and return the path written.
+
+    Panels: (a) ground ω-library, (b) air (v_z, ω) library, (c) a trajectory over ``steps``
+    switches with the selected primitives in red. ``out`` is a file name or a folder (see
+    :func:`save_figure`).
     """
     out = figure_path(out, "primitives")  # refuse a bad path before drawing
     plt = _pyplot()
@@ -99,7 +101,7 @@ def draw_primitives_figure(out: Path, n: int = 21, steps: int = 4, seed: int = 0
     sticks = np.clip(np.cumsum(rng.normal(0.0, 0.5, size=(steps, 1)), axis=0), -1, 1)
     period = lib.duration
     traj, offered = concatenated_trajectory(lib, sticks, period)
-    for k, paths in enumerate(offered):
+    for paths in offered:
         for path in paths:
             ax.plot(path[:, 0], path[:, 1], color="0.75", lw=0.6)
     times = np.linspace(0.0, steps * period, 400)
