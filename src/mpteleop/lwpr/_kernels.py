@@ -200,7 +200,7 @@ def copy_rf(dst, src, mats, proj, pvec, xvec, scal, nreg):
     nreg[dst] = nreg[src]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _update_regression(k, ymz, w, d, proj, pvec, scal, nreg, wv, wm):
     """Incremental PLS update of RF ``k`` with the centred input ``wv[WV_XMZ]`` and target
     ``ymz``; returns (local prediction without beta0, e_cv, e)."""
@@ -298,7 +298,7 @@ def _metric_from_cholesky(mats, k, d):
     return finite
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _update_metric(
     k,
     x,
