@@ -17,15 +17,16 @@ with ``direct``, and per-step timing.
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass, replace
 
 import numpy as np
 
 from mpteleop.assist import AdaptivePolicy, DirectPolicy
+from mpteleop.env import ScriptedOperator, TeleopEnv, run_episode
 from mpteleop.intent.config import IntentConfig
 from mpteleop.primitives import MotionState, ground_library
-from mpteleop.teleop import LoopConfig, TeleopLoop
+from mpteleop.teleop import LoopConfig
+from mpteleop.vehicles.kinematic import KinematicVehicle
 
 
 @dataclass(frozen=True)
@@ -71,15 +72,18 @@ class ProbeConfig:
 
 
 def _run(policy, sticks: np.ndarray, seed: int):
+    """One episode of the scripted ``sticks`` (one per 0.1 s tick) through the policy.
+
+    On the 101-value ω library at 0.5 m/s, with a kinematic vehicle and no scenario.
+    """
     lib = ground_library()
-    loop = TeleopLoop(lib, policy, LoopConfig(change_threshold=0.0))
-    loop.reset(MotionState.steady(lib.commands(50)[0], [0, 0, 1]), seed=seed)
-    times = []
-    for k, u in enumerate(sticks):
-        t0 = time.perf_counter()
-        loop.step(0.1 * k, np.array([u]))
-        times.append(time.perf_counter() - t0)
-    return lib, loop, np.array(times)
+    env = TeleopEnv(lib, policy, KinematicVehicle(), loop_config=LoopConfig(change_threshold=0.0))
+    start = MotionState.steady(lib.commands(50)[0], [0, 0, 1])
+    episode = run_episode(
+        env, ScriptedOperator(sticks), seed=seed, options={"start": start}, max_ticks=len(sticks)
+    )
+    times = np.array([tm["policy_s"] for tm in episode.timing])
+    return lib, episode, times
 
 
 def _step_index(lib, u: float) -> int:
@@ -89,6 +93,21 @@ def _step_index(lib, u: float) -> int:
 def constant_stream(
     cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Generator, record: str | None = None
 ):
+    """The constant stream: noisy inputs around the intent ω* through the adaptive policy.
+
+    ``n_inputs`` inputs ``u = ω*/ω_max + N(0, σ²)`` (clipped to [-1, 1]); the same inputs go
+    through ``direct`` for the agreement. ``record``: save the adaptive run there
+    (:func:`mpteleop.recording.save_run`).
+
+    Returns
+    -------
+    dict
+        Belief mass within ±5 grid steps of the intent per input (and at the 50th input),
+        distinct subsample sizes (and their first/last-10 means), the last belief std (grid
+        steps), raw and executed std over the second half (stick units) and their ratio,
+        agreement with ``direct``, median and 99th-percentile policy step time and median
+        per-stage timing (ms), and the last number of receptive fields.
+    """
     lib = ground_library()
     target = cfg.omega / lib.space.grids[0].high
     sticks = np.clip(target + rng.normal(0.0, cfg.noise, cfg.n_inputs), -1, 1)
@@ -97,10 +116,13 @@ def constant_stream(
     if record is not None:
         from mpteleop.recording import save_run
 
-        save_run(loop, record)
+        save_run(loop.records, lib.space, record)
     centre = _step_index(lib, target)
     mass, distinct, var = [], [], []
-    for r in loop.records:
+    # The policy reports a belief at input events only: a stream that repeats one value
+    # (no noise, or an intent beyond the range that saturates the stick) has one event.
+    asked = [r for r in loop.records if "belief" in r.info]
+    for r in asked:
         w = r.info["belief"][0]
         mass.append(float(w[max(centre - 5, 0) : centre + 6].sum()))
         distinct.append(r.n_candidates)
@@ -109,10 +131,9 @@ def constant_stream(
     half = cfg.n_inputs // 2
     direct = DirectPolicy()
     _, dloop, _ = _run(direct, sticks, cfg.seed)
-    agree = np.mean([a.index == b.index for a, b in zip(loop.records, dloop.records)])
+    agree = np.mean([a.index == b.index for a, b in zip(loop.records, dloop.records, strict=False)])
     timing = {
-        k: float(np.median([r.info["timing"][k] for r in loop.records]))
-        for k in loop.records[0].info["timing"]
+        k: float(np.median([r.info["timing"][k] for r in asked])) for k in asked[0].info["timing"]
     }
     return {
         "target_index": centre,
@@ -129,11 +150,26 @@ def constant_stream(
         "step_time_median_ms": float(np.median(times) * 1e3),
         "step_time_p99_ms": float(np.percentile(times, 99) * 1e3),
         "timing_median_ms": {k: v * 1e3 for k, v in timing.items()},
-        "n_rfs_last": int(loop.records[-1].info["n_rfs"][0]),
+        "n_rfs_last": int(asked[-1].info["n_rfs"][0]),
+        "n_input_events": len(asked),
     }
 
 
 def step_stream(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Generator):
+    """The step stream: the intent jumps between every ordered pair of ``levels``.
+
+    Each level is held ``hold`` inputs with noise ``step_noise``, through the adaptive
+    policy.
+
+    Returns
+    -------
+    dict
+        ``steps``: per step, the levels ``from`` and ``to``, ``retention_s`` (time until the
+        executed action is first within one grid step of the new level, inputs counted from
+        the first input of the level; None if never) and ``mean_error_after_s`` (mean error
+        in grid steps from 1 s on); ``worst_retention_s`` (None if a step never got
+        there), ``n_never`` (steps that never did) and ``grid_step`` (stick units).
+    """
     lib = ground_library()
     grid = lib.space.grids[0]
     seq = [cfg.levels[0]]
@@ -142,7 +178,7 @@ def step_stream(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Generator
             if a != b:
                 seq += [a, b]
     # compress repeats so each element is a new level
-    levels = [seq[0]] + [b for a, b in zip(seq, seq[1:]) if a != b]
+    levels = [seq[0]] + [b for a, b in zip(seq, seq[1:], strict=False) if a != b]
     sticks = np.concatenate(
         [np.clip(v + rng.normal(0, cfg.step_noise, cfg.hold), -1, 1) for v in levels]
     )
@@ -173,10 +209,13 @@ def step_stream(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Generator
 
 
 def ramp_stream(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Generator):
-    """A continuously changing intent (a sine of amplitude ``ramp_amplitude`` stick units
-    and period ``ramp_period`` s, like steering through a figure eight) with noise
-    ``step_noise``: RMS error of the executed action to the intent, and its lag, for the
-    adaptive policy and for ``direct``."""
+    """How the adaptive policy and ``direct`` follow a continuously changing intent.
+
+    The intent is a sine of amplitude ``ramp_amplitude`` stick units and period
+    ``ramp_period`` s (like steering through a figure eight), with noise ``step_noise``.
+    Returns the RMS error of the executed action to the intent, and its lag, for the
+    adaptive policy and for ``direct``.
+    """
     n = int(round(3 * cfg.ramp_period / 0.1))
     k = np.arange(n)
     intent_u = cfg.ramp_amplitude * np.sin(2 * np.pi * 0.1 * k / cfg.ramp_period)
@@ -196,21 +235,36 @@ def ramp_stream(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Generator
 
 
 def uniform_agreement(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Generator):
+    """Agreement of the adaptive policy with ``direct`` when the belief is forced uniform.
+
+    1000 uniform random inputs, with a flat belief (``prior_uniform = belief_floor = 1``)
+    and K = N or K = 20 N draws.
+
+    Returns
+    -------
+    dict
+        Fraction of steps where both execute the same index, keyed ``"K=N"`` and
+        ``"K=20N"``.
+    """
     sticks = rng.uniform(-1, 1, 1000)
     res = {}
     for label, k in (("K=N", None), ("K=20N", 20 * 101)):
         flat = replace(intent, prior_uniform=1.0, belief_floor=1.0, n_samples=k)
         _, a, _ = _run(AdaptivePolicy(flat), sticks, cfg.seed)
         _, b, _ = _run(DirectPolicy(), sticks, cfg.seed)
-        res[label] = float(np.mean([x.index == y.index for x, y in zip(a.records, b.records)]))
+        res[label] = float(
+            np.mean([x.index == y.index for x, y in zip(a.records, b.records, strict=False)])
+        )
     return res
 
 
 def run_probe(
     cfg: ProbeConfig | None = None, intent: IntentConfig | None = None, record: str | None = None
 ) -> dict:
-    """All probe figures as one JSON-serialisable dict (``record``: save the constant
-    stream's run there)."""
+    """All probe figures as one JSON-serialisable dict.
+
+    ``record``: save the constant stream's run there.
+    """
     cfg = cfg or ProbeConfig()
     intent = intent or IntentConfig()
     rng = np.random.default_rng(cfg.seed)

@@ -1,18 +1,15 @@
-"""The policy interface: (time, raw input, vehicle state) → selected primitive."""
+"""The policy interface: (time, raw input, executed trajectory) → selected primitive."""
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Protocol, runtime_checkable
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 
 from mpteleop.primitives.kinematics import MotionState
 from mpteleop.primitives.library import ForwardArcLibrary
-
-if TYPE_CHECKING:  # vehicles sit above assist in the layering; type only
-    from mpteleop.vehicles.base import VehicleState
 
 
 class PolicyContext:
@@ -26,8 +23,6 @@ class PolicyContext:
         access, so policies that do not look at it cost nothing).
     current_index : int
         Library index being executed (−1: stop command, −2: initial state).
-    vehicle : VehicleState or None
-        The observed vehicle state, if the caller has one.
     """
 
     def __init__(
@@ -35,15 +30,14 @@ class PolicyContext:
         library: ForwardArcLibrary,
         state: MotionState | Callable[[], MotionState],
         current_index: int,
-        vehicle: VehicleState | None = None,
     ) -> None:
         self.library = library
         self._state = state
         self.current_index = current_index
-        self.vehicle = vehicle
 
     @property
     def state(self) -> MotionState:
+        """The reference trajectory's anchor at the decision time (computed on first access)."""
         if callable(self._state):
             self._state = self._state()
         return self._state
@@ -82,8 +76,37 @@ class AssistPolicy(Protocol):
 
     name: str
 
-    def reset(self, library: ForwardArcLibrary, *, seed: int | None = None) -> None: ...
+    def reset(self, library: ForwardArcLibrary, *, seed: int | None = None) -> None:
+        """Prepare a new episode.
+
+        Parameters
+        ----------
+        library : ForwardArcLibrary
+            The primitives to select from.
+        seed : int, optional
+            Seed of the policy's random draws, if it makes any.
+        """
+        ...
 
     def select(
         self, t: float, stick: np.ndarray, new_input: bool, context: PolicyContext
-    ) -> Selection | None: ...
+    ) -> Selection | None:
+        """Decide the primitive to execute from the input at time ``t``.
+
+        Parameters
+        ----------
+        t : float
+            Episode time, s.
+        stick : ndarray of shape (q,)
+            Latest valid, clamped stick reading, stick units.
+        new_input : bool
+            Whether ``stick`` is a new input event.
+        context : PolicyContext
+            The library, the reference state and the index being executed.
+
+        Returns
+        -------
+        Selection or None
+            The selected primitive, or None to keep the current one.
+        """
+        ...

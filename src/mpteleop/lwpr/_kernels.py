@@ -202,8 +202,11 @@ def copy_rf(dst, src, mats, proj, pvec, xvec, scal, nreg):
 
 @njit(cache=True, inline="always")
 def _update_regression(k, ymz, w, d, proj, pvec, scal, nreg, wv, wm):
-    """Incremental PLS update of RF ``k`` with the centred input ``wv[WV_XMZ]`` and target
-    ``ymz``; returns (local prediction without beta0, e_cv, e)."""
+    """Incremental PLS update of RF ``k``.
+
+    Uses the centred input ``wv[WV_XMZ]`` and target ``ymz``; returns (local prediction
+    without beta0, e_cv, e).
+    """
     R = nreg[k]
     # projections with residuals (old U, P)
     for i in range(d):
@@ -289,8 +292,8 @@ def _metric_from_cholesky(mats, k, d):
     for i in range(d):
         for j in range(i, d):
             acc = 0.0
-            for l in range(i + 1):
-                acc += mats[k, M_M, l, i] * mats[k, M_M, l, j]
+            for m in range(i + 1):
+                acc += mats[k, M_M, m, i] * mats[k, M_M, m, j]
             mats[k, M_D, i, j] = acc
             mats[k, M_D, j, i] = acc
             if not math.isfinite(acc):
@@ -679,9 +682,11 @@ def predict_batch(
     diag,
     d,
 ):
-    """Predict output ``o`` at the rows of raw ``X``; writes ``yp[t, o]``, (if
-    ``want_conf``) ``conf[t, o]`` in output units (``nout`` = norm_out[o]) and ``wmax[t, o]``
-    (the largest activation if ``want_wmax``, else only of the fields above ``cutoff``).
+    """Predict output ``o`` at the rows of raw ``X``.
+
+    Writes ``yp[t, o]``, (if ``want_conf``) ``conf[t, o]`` in output units (``nout`` =
+    norm_out[o]) and ``wmax[t, o]`` (the largest activation if ``want_wmax``, else only of
+    the fields above ``cutoff``).
 
     Points where no trustworthy RF is active above ``cutoff`` get ``yp = 0`` and
     ``conf = inf``.  Returns False (and writes nothing) if ``X`` is not all finite.
@@ -751,8 +756,11 @@ def predict_batch(
 def predict_jac_batch(
     X, norm_in, o, nout, cutoff, kind, nrf, mats, proj, pvec, xvec, scal, nreg, yp, jac
 ):
-    """Prediction ``yp[t, o]`` and its gradient ``jac[t, o, :]`` = ∂y/∂x (raw units) at the
-    rows of raw ``X``.  Returns False (and writes nothing) if ``X`` is not all finite."""
+    """Prediction ``yp[t, o]`` and its gradient ``jac[t, o, :]`` at the rows of raw ``X``.
+
+    The gradient is ∂y/∂x (raw units).  Returns False (and writes nothing) if ``X`` is not
+    all finite.
+    """
     if not _all_finite(X):
         return False
     n, d = X.shape
@@ -978,14 +986,16 @@ def update_batch(X, Y, o, start, h, out, d):
     """Update output ``o`` of the model with handle address ``h`` with the rows
     ``start:`` of raw ``X`` (n, d), ``Y`` (n, n_out) (validated by the caller); ``out``
     (n, 2) is scratch.  Returns the first row not processed (< n when the RF arrays of
-    output ``o`` are full: grow them, rebuild the handle and call again from there)."""
+    output ``o`` are full: grow them, rebuild the handle and call again from there).
+    """
     return _update_packed(X, Y, o, start, _handle(h), out, d)
 
 
 @njit(cache=True)
 def _check_one(x, H, Yrow):
     """CODE_OK if ``x`` (d,) and ``Yrow`` (n_out,) are valid training values and every
-    output has a free RF slot; else an error code (nothing is changed)."""
+    output has a free RF slot; else an error code (nothing is changed).
+    """
     d = H[H_D]
     n_out = H[H_NOUT]
     if x.shape[0] != d:
@@ -1031,7 +1041,8 @@ def _update_one_rows(x, H, fs, n_out, d):
 @njit(cache=True)
 def update_one(x, y, h, d):
     """One update of a single-output model with ``x`` (d,) float64 (any strides) and the
-    scalar ``y``; returns CODE_OK or an error code (then nothing has changed)."""
+    scalar ``y``; returns CODE_OK or an error code (then nothing has changed).
+    """
     if h == 0:
         return CODE_NO_HANDLE
     H = _handle(h)
@@ -1109,7 +1120,8 @@ def predict_packed(X, h, cutoff, want_conf, want_wmax, yp, conf, wmax, d):
 def predict_one(x, h, d):
     """Prediction of a single-output model at ``x`` (d,) float64 (output units); NaN if
     there is no handle, the model has several outputs, or ``x`` is not finite or has the
-    wrong length."""
+    wrong length.
+    """
     if h == 0:
         return np.nan
     H = _handle(h)

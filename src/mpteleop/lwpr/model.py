@@ -19,7 +19,8 @@ class NotFittedError(ValueError, AttributeError):
     """Raised when a method that needs a trained model is called before ``partial_fit``."""
 
 
-# Parameter names in constructor order, with defaults (DESIGN.md §8 + documented extras).
+# Parameter names in constructor order, with defaults (the reference library's, plus the
+# documented extras).
 _DEFAULTS: dict[str, Any] = {
     "init_D": 25.0,
     "init_alpha": 50.0,
@@ -153,14 +154,26 @@ def _real(name, v, lo=None, hi=None, lo_open=False, hi_open=False) -> float:
     return f
 
 
+def _real_array(name: str, v, what: str) -> np.ndarray:
+    """Return ``v`` as a float array if it holds real numbers only.
+
+    Strings, bools, complex numbers and objects are refused (``np.asarray(v, dtype=float)``
+    would convert or truncate them).
+    """
+    try:
+        raw = np.asarray(v)
+    except (TypeError, ValueError):
+        raw = None
+    if raw is None or raw.dtype.kind not in "iuf":
+        raise ValueError(f"{name} must be {what}, got {v!r}")
+    return raw.astype(np.float64, copy=False)
+
+
 def _as_matrix_param(name: str, v, d: int, allow_vector: bool) -> np.ndarray:
     """Scalar → scalar·I (init_D) or filled matrix (init_alpha); vector → diagonal."""
     if _is_bool(v):
         raise ValueError(f"{name} must be a number or an array, got {v!r}")
-    try:
-        a = np.asarray(v, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a number or an array of numbers, got {v!r}") from None
+    a = _real_array(name, v, "a number or an array of numbers")
     if not np.all(np.isfinite(a)):
         raise ValueError(f"{name} must be finite")
     if a.ndim == 0:
@@ -184,10 +197,7 @@ def _as_matrix_param(name: str, v, d: int, allow_vector: bool) -> np.ndarray:
 def _vector_param(name: str, v, n: int, what: str) -> np.ndarray:
     if _is_bool(v):
         raise ValueError(f"{name} must be a positive number or vector, got {v!r}")
-    try:
-        a = np.asarray(v, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a positive number or vector, got {v!r}") from None
+    a = _real_array(name, v, "a positive number or vector")
     if a.ndim == 0:
         a = np.full(n, float(a))
     elif a.ndim != 1 or a.shape[0] != n:
@@ -206,7 +216,7 @@ class LWPR:
     receptive fields, each with an incremental partial-least-squares linear model and an
     incrementally learned distance metric ``D = MᵀM``.  Each output dimension is an
     independent sub-model with its own receptive fields, exactly as in the reference C
-    library.  Parameters follow the reference names and defaults (DESIGN.md §8).
+    library.  Parameters follow the reference names and defaults (docs/lwpr.md).
 
     Parameters
     ----------
@@ -298,6 +308,10 @@ class LWPR:
     >>> float(yhat[1]), float(conf[1])  # no receptive field covers x = 5
     (0.0, inf)
     """
+
+    # Learned state (set by the first partial_fit; see Attributes).
+    n_features_in_: int
+    n_outputs_: int
 
     #: Declared constraints of the scalar parameters: ("real", low, high, low_open,
     #: high_open) with None for no bound, or ("bool",).  The array-valued and string
@@ -599,10 +613,7 @@ class LWPR:
 
         Values are checked for NaN/inf by the (compiled) callers.
         """
-        try:
-            A = np.asarray(X, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise ValueError(f"{what} must be a numeric array") from None
+        A = _real_array(what, X, "a numeric array")
         single = A.ndim == 1
         if single:
             A = A.reshape(1, -1)
@@ -658,10 +669,7 @@ class LWPR:
         d = self.n_features_in_ if fitted else None
         Xa, single = self._check_X(X, d)
         n, d = Xa.shape
-        try:
-            Y = np.asarray(y, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise ValueError("y must be a numeric array") from None
+        Y = _real_array("y", y, "a numeric array")
         if single:
             if Y.ndim > 1:
                 raise ValueError(
@@ -757,8 +765,11 @@ class LWPR:
         return Xa, single, cfg, c
 
     def _shape_out(self, A: np.ndarray, single: bool):
-        """(n, n_out[, …]) → user shape: drop the output axis for 1-D targets, the sample
-        axis for a single point (a Python float for a scalar)."""
+        """Reshape (n, n_out[, …]) to the user's shape.
+
+        Drops the output axis for 1-D targets and the sample axis for a single point (a
+        Python float for a scalar).
+        """
         if self._single_output:
             A = A[:, 0]
         if single:

@@ -1,5 +1,7 @@
-"""Numba kernels for primitive evaluation (profiling: the NumPy version spent ~0.5 ms per
-call in small-array overhead; these fuse the K × M loops).
+"""Numba kernels for primitive evaluation.
+
+Profiling: the NumPy version spent ~0.5 ms per call in small-array overhead; these fuse the
+K × M loops.
 
 All arrays are float64; see :mod:`mpteleop.primitives.kinematics` for the mathematics.
 """
@@ -10,6 +12,8 @@ import math
 
 import numpy as np
 from numba import njit
+
+from mpteleop.primitives.reference import DERIVATIVE_KEYS
 
 
 @njit(cache=True, inline="always")
@@ -105,8 +109,9 @@ def evaluate_kernel(
     """Fill outputs for K candidates (``deltas`` (K, 3)) at sorted times ``r_sorted`` (M,).
 
     ``breaks`` (B,) relative times where a transition ends, in any order except that the
-    last one must be the largest (the end of all blending); values ≤ 0 are ignored. ``out_d`` (4, K, M, 3) receives velocity … snap,
-    ``out_w`` (K, M, 2) yaw rate and yaw acceleration. Pieces shorter than τ/8 use the
+    last one must be the largest (the end of all blending); values ≤ 0 are ignored.
+    ``out_d`` (4, K, M, 3) receives velocity … snap, ``out_w`` (K, M, 2) yaw rate and yaw
+    acceleration. Pieces shorter than τ/8 use the
     short Gauss–Legendre rule ``gs_*``, longer ones ``gl_*``.
     """
     k_count = deltas.shape[0]
@@ -240,7 +245,7 @@ def arcs_kernel(pos0, yaw0, commands, times, order, out_x, out_d, out_yaw, out_w
 def flat_dict(x, d, yaw, w, command, order: int) -> dict:
     """Kernel outputs → the flat-output dict (RotorPy key names) up to derivative ``order``."""
     out = {"x": x, "yaw": yaw, "command": command}
-    for j, key in enumerate(("x_dot", "x_ddot", "x_dddot", "x_ddddot")[:order]):
+    for j, key in enumerate(DERIVATIVE_KEYS[:order]):
         out[key] = d[j]
     if order >= 1:
         out["yaw_dot"] = w[..., 0]

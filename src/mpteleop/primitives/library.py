@@ -102,10 +102,12 @@ class ForwardArcLibrary:
 
     @property
     def duration(self) -> float:
+        """Primitive length T, s."""
         return self.config.duration
 
     @property
     def transition_time(self) -> float:
+        """Blend time τ of a switch, s."""
         return self.config.transition_time
 
     #: Libraries up to this size keep a table of all commands (fast lookups in the loop).
@@ -133,20 +135,13 @@ class ForwardArcLibrary:
             out[:, c] = actions[:, d]
         return out
 
-    def command_of_action(self, action: np.ndarray) -> np.ndarray:
-        """Command (3,) of a physical action (q,) (need not be on the grid)."""
-        action = np.asarray(action, dtype=float).reshape(self.space.ndim)
-        out = np.array([self.fixed[n] for n in CHANNELS])
-        for d, c in enumerate(self._channel_of_dim):
-            out[c] = action[d]
-        return out
-
     @property
     def stop_command(self) -> np.ndarray:
         """The stop command: zero speed and yaw rate (hover for a quadrotor)."""
         return np.zeros(3)
 
     def default_times(self) -> np.ndarray:
+        """``config.n_samples`` evenly spaced times (M,) over [0, T], s."""
         return np.linspace(0.0, self.duration, self.config.n_samples)
 
     def _times(self, times) -> np.ndarray:

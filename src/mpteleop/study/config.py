@@ -1,4 +1,4 @@
-"""Configuration of a study (issue 5): which trials, how many, where the results go.
+"""Configuration of a study: which trials, how many, where the results go.
 
 A :class:`StudyConfig` is frozen data. It is built from keyword arguments, from a JSON or
 TOML file (:meth:`StudyConfig.from_file`) or from a mapping (:meth:`StudyConfig.from_mapping`),
@@ -222,6 +222,7 @@ class StudyConfig:
 
     @property
     def out_dir(self) -> Path:
+        """The output folder ``out`` as a :class:`~pathlib.Path`."""
         return Path(self.out)
 
     # ------------------------------------------------------------------ building
@@ -277,6 +278,10 @@ class StudyConfig:
         except OSError as exc:
             raise StudyConfigError(
                 f"config file {p}: cannot read it: {exc.strerror or exc}"
+            ) from None
+        except UnicodeDecodeError as exc:
+            raise StudyConfigError(
+                f"config file {p} is not UTF-8 text (byte {exc.start}: {exc.reason})"
             ) from None
         try:
             if suffix == ".json":
