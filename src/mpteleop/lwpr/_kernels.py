@@ -515,7 +515,8 @@ def _update_sub(
     smaller when a new RF is needed but all ``K`` slots are in use, in which case the caller
     grows the arrays and calls again from ``t``).  ``out[t, 0]`` receives the prediction
     for sample ``t`` made during the update (normalised units), ``out[t, 1]`` the largest
-    activation (0 if all fields are below the update threshold: see ``q_skip``).  ``counters[0]`` counts pruned RFs, ``counters[1]`` RFs not created because
+    activation (0 if all fields are below the update threshold: see ``q_skip``).
+    ``counters[0]`` counts pruned RFs, ``counters[1]`` RFs not created because
     ``max_rfs`` was reached.  For ``o == 0`` the running input statistics ``stats``
     (mean (d), variance (d), count) are updated as well.  ``wv`` (N_WV + 1, d), ``wm``
     (N_WM, d, d) and ``qs`` (K,) are scratch.  ``d`` = X.shape[1], passed as an argument
@@ -983,18 +984,21 @@ def _update_packed(X, Y, o, start, H, out, d):
 
 @njit(cache=True)
 def update_batch(X, Y, o, start, h, out, d):
-    """Update output ``o`` of the model with handle address ``h`` with the rows
-    ``start:`` of raw ``X`` (n, d), ``Y`` (n, n_out) (validated by the caller); ``out``
-    (n, 2) is scratch.  Returns the first row not processed (< n when the RF arrays of
-    output ``o`` are full: grow them, rebuild the handle and call again from there).
+    """Update output ``o`` of the model with handle address ``h``.
+
+    Uses the rows ``start:`` of raw ``X`` (n, d) and ``Y`` (n, n_out) (validated by the
+    caller); ``out`` (n, 2) is scratch.  Returns the first row not processed (< n when the
+    RF arrays of output ``o`` are full: grow them, rebuild the handle and call again).
     """
     return _update_packed(X, Y, o, start, _handle(h), out, d)
 
 
 @njit(cache=True)
 def _check_one(x, H, Yrow):
-    """CODE_OK if ``x`` (d,) and ``Yrow`` (n_out,) are valid training values and every
-    output has a free RF slot; else an error code (nothing is changed).
+    """Return CODE_OK if the sample is valid and every output has a free RF slot.
+
+    ``x`` (d,) and ``Yrow`` (n_out,) are checked as training values; otherwise an error
+    code is returned (nothing is changed).
     """
     d = H[H_D]
     n_out = H[H_NOUT]
@@ -1040,8 +1044,10 @@ def _update_one_rows(x, H, fs, n_out, d):
 
 @njit(cache=True)
 def update_one(x, y, h, d):
-    """One update of a single-output model with ``x`` (d,) float64 (any strides) and the
-    scalar ``y``; returns CODE_OK or an error code (then nothing has changed).
+    """Update a single-output model with one sample.
+
+    ``x`` (d,) float64 (any strides), ``y`` a scalar; returns CODE_OK or an error code
+    (then nothing has changed).
     """
     if h == 0:
         return CODE_NO_HANDLE
@@ -1118,9 +1124,10 @@ def predict_packed(X, h, cutoff, want_conf, want_wmax, yp, conf, wmax, d):
 
 @njit(cache=True)
 def predict_one(x, h, d):
-    """Prediction of a single-output model at ``x`` (d,) float64 (output units); NaN if
-    there is no handle, the model has several outputs, or ``x`` is not finite or has the
-    wrong length.
+    """Predict a single-output model at one point ``x`` (d,) float64 (output units).
+
+    Returns NaN if there is no handle, the model has several outputs, or ``x`` is not
+    finite or has the wrong length.
     """
     if h == 0:
         return np.nan
