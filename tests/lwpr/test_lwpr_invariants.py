@@ -45,7 +45,9 @@ def test_predictions_are_finite_for_any_finite_input(data, d, diag):
     X = data.draw(hnp.arrays(np.float64, (data.draw(st.integers(1, 8)), d), elements=finite_floats))
     y, conf, w = model.predict(X, return_conf=True, return_max_w=True)
     assert np.all(np.isfinite(y))
-    assert np.all(conf > 0) and not np.any(np.isnan(conf))
+    # conf is 0 (not > 0) where the only active fields have not accumulated a
+    # cross-validation error yet (sum_e_cv2 = 0): the reference formula gives 0 there too
+    assert np.all(conf >= 0) and not np.any(np.isnan(conf))
     assert np.all((w >= 0) & (w <= 1))
     yj, J = model.predict_jacobian(X)
     assert np.all(np.isfinite(yj)) and np.all(np.isfinite(J))
