@@ -312,6 +312,8 @@ class LWPR:
     # Learned state (set by the first partial_fit; see Attributes).
     n_features_in_: int
     n_outputs_: int
+    # Compiled entry points for this model's d (set with the packed-state handle).
+    _ent: tuple[Any, ...]
 
     #: Declared constraints of the scalar parameters: ("real", low, high, low_open,
     #: high_open) with None for no bound, or ("bool",).  The array-valued and string
@@ -1097,7 +1099,7 @@ def _entries(d: int) -> tuple:
     if ent is None:
         from numba.core import config
 
-        if config.DISABLE_JIT:  # interpreted: the plain functions
+        if getattr(config, "DISABLE_JIT", False):  # interpreted: the plain functions
             ent = tuple(getattr(K, name) for name, _ in _SIGNATURES)
         else:
             lit = types.literal(d)
