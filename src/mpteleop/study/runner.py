@@ -38,6 +38,7 @@ from mpteleop.study.config import StudyConfig, StudyConfigError
 from mpteleop.study.trial import TrialOutcome, TrialSpec, _json_scalars, run_trial, trial_seed
 
 __all__ = [
+    "DamagedRecordWarning",
     "StudyRun",
     "check_output_dir",
     "collect_rows",
