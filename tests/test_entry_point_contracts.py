@@ -47,7 +47,7 @@ def test_env_step_with_a_bad_reading_raises_and_changes_nothing(bad):
     with pytest.raises(ValueError, match="stick reading"):
         env.step(bad)
     assert (env.time, env.n_ticks, env.state) == (t, n, state)
-    for k in range(5):
+    for _ in range(5):
         a = env.step(np.array([-0.3]))
         b = ref.step(np.array([-0.3]))
         np.testing.assert_array_equal(a[0]["position"], b[0]["position"])
@@ -93,7 +93,7 @@ def test_adaptive_policy_on_random_streams_selects_valid_indices(sticks, news):
     policy = AdaptivePolicy()
     policy.reset(LIB, seed=0)
     index = -2
-    for k, (u, new) in enumerate(zip(sticks, news)):
+    for k, (u, new) in enumerate(zip(sticks, news, strict=False)):
         sel = policy.select(0.1 * k, np.array([u]), new or k == 0, _context(index))
         if sel is not None:
             assert 0 <= sel.index < LIB.size

@@ -299,7 +299,7 @@ def test_random_streams_keep_every_invariant(events, policy):
             t_valid = t
         stopped_needed.append(t - t_valid > 0.5 + time_tolerance(t))
     assert c["stale"] == sum(stopped_needed)
-    for rec, need in zip(loop.records, stopped_needed[-len(loop.records) :]):
+    for rec, need in zip(loop.records, stopped_needed[-len(loop.records) :], strict=True):
         assert rec.stale == need
         assert (rec.index == STOP_INDEX) == need
         assert -2 <= rec.index < LIB.size

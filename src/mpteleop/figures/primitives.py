@@ -66,8 +66,10 @@ def concatenated_trajectory(
 
 def draw_primitives_figure(out: Path, n: int = 21, steps: int = 4, seed: int = 0) -> Path:
     """Write Fig. 3 (a) ground ω-library, (b) air (v_z, ω) library, (c) a trajectory over
-    ``steps`` switches with the selected primitives in red, to the PNG ``out`` (a file
-    name or a folder, see :func:`save_figure`); returns the path written."""
+    ``steps`` switches with the selected primitives in red, to a PNG.
+
+    ``out`` is a file name or a folder (see :func:`save_figure`); returns the path written.
+    """
     out = figure_path(out, "primitives")  # refuse a bad path before drawing
     plt = _pyplot()
     rng = np.random.default_rng(seed)

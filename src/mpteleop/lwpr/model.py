@@ -122,8 +122,11 @@ def _real(name, v, lo=None, hi=None, lo_open=False, hi_open=False) -> float:
 
 
 def _real_array(name: str, v, what: str) -> np.ndarray:
-    """``v`` as a float array if it holds real numbers only (no strings, bools, complex
-    numbers or objects, which ``np.asarray(v, dtype=float)`` would convert or truncate)."""
+    """``v`` as a float array if it holds real numbers only.
+
+    Strings, bools, complex numbers and objects are refused: ``np.asarray(v, dtype=float)``
+    would convert or truncate them.
+    """
     try:
         raw = np.asarray(v)
     except (TypeError, ValueError):
@@ -272,6 +275,10 @@ class LWPR:
     >>> float(yhat[1]), float(conf[1])  # no receptive field covers x = 5
     (0.0, inf)
     """
+
+    # Learned state (set by the first partial_fit; see Attributes).
+    n_features_in_: int
+    n_outputs_: int
 
     #: Declared constraints of the scalar parameters: ("real", low, high, low_open,
     #: high_open) with None for no bound, or ("bool",).  The array-valued and string
@@ -659,7 +666,8 @@ class LWPR:
 
     def _shape_out(self, A: np.ndarray, single: bool):
         """(n, n_out[, …]) → user shape: drop the output axis for 1-D targets, the sample
-        axis for a single point (a Python float for a scalar)."""
+        axis for a single point (a Python float for a scalar).
+        """
         if self._single_output:
             A = A[:, 0]
         if single:
