@@ -68,7 +68,7 @@ def run(policy_name: str, hours: float, window: int, seed: int) -> dict:
     operator = WanderingOperator(seed)
     n = round(hours * 3600 * env.loop.config.input_rate_hz)
     window = min(window, max(n // 2, 1))
-    times = np.empty(n)
+    times = np.full(n, np.nan)  # written now: its pages do not show up as growth later
     gc.collect()
     rss = {"start": rss_mib()}
     for k in range(n):
