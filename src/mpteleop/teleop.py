@@ -18,9 +18,9 @@ the raw reading. Semantics, in order:
    last valid reading, or the start), the loop commands the stop primitive
    (zero speed and yaw rate; hover for a quadrotor) once, and waits for a valid reading to
    resume; a reading still deferred by the rate bound at that moment is dropped (it is
-   older than the timeout). With ticks at ``k/10`` s and the default 0.5 s timeout the
-   stop therefore comes exactly at the sixth tick (0.6 s) after the last valid reading,
-   whatever the rounding of the tick times.
+   older than the timeout). With ticks at ``k/10`` s and the default 0.5 s timeout the stop
+   therefore comes exactly at the sixth tick (0.6 s) after the last valid reading, whatever
+   the rounding of the tick times.
 6. No new input ⇒ ``a_{t+1} = a_t``: the policy is still asked (a filter may run on the held
    input) but the primitive only changes when the policy selects a different index.
 
@@ -165,10 +165,9 @@ class StepRecord:
 
 
 class RecordBuffer(deque):
-    """The latest step records.
+    """The latest step records: a length-bounded :class:`collections.deque`.
 
-    A :class:`collections.deque` with a length bound that also accepts slices
-    (``records[-20:]`` gives a list).
+    It also accepts slices (``records[-20:]`` gives a list).
     """
 
     def __getitem__(self, key):
@@ -358,8 +357,8 @@ class TeleopLoop:
     def log(self) -> dict[str, np.ndarray]:
         """The kept records as arrays, see :func:`records_to_arrays`.
 
-        These are the latest ``max_records`` steps: T is less than ``counts["steps"]``
-        once older records were dropped.
+        These are the latest ``max_records`` steps: T is less than ``counts["steps"]`` once
+        older records were dropped.
         """
         return records_to_arrays(self.records, self.library.space.ndim)
 
@@ -368,8 +367,10 @@ FLAGS = ("new_input", "no_reading", "invalid", "clamped", "rate_limited", "stale
 
 
 def records_to_arrays(records, q: int) -> dict[str, np.ndarray]:
-    """Step records as arrays: ``t`` (T,), ``raw``/``stick``/``action`` (T, q), the flags
-    (T,) bool, ``index`` (T,), ``n_candidates`` (T,).
+    """Step records as arrays.
+
+    ``t`` (T,), ``raw``/``stick``/``action`` (T, q), the flags (T,) bool, ``index`` (T,),
+    ``n_candidates`` (T,).
     """
     recs = list(records)
     out = {

@@ -50,10 +50,9 @@ def draw_belief(run: dict, times: list[float], out: Path, dim: int = 0) -> Path:
 
 
 def draw_subsample(run: dict, out: Path) -> Path:
-    """Distinct primitives offered at each input over time.
+    """Draw the distinct primitives offered at each input over time; return the path.
 
-    ``out`` is a ``.png`` file name or a folder (then ``out/subsample.png``); returns the
-    path written.
+    ``out`` is a ``.png`` file name or a folder (then ``out/subsample.png``).
     """
     out = figure_path(out, "subsample")
     plt = _pyplot()

@@ -122,10 +122,10 @@ def _real(name, v, lo=None, hi=None, lo_open=False, hi_open=False) -> float:
 
 
 def _real_array(name: str, v, what: str) -> np.ndarray:
-    """``v`` as a float array if it holds real numbers only.
+    """Return ``v`` as a float array if it holds real numbers only.
 
-    Strings, bools, complex numbers and objects are refused: ``np.asarray(v, dtype=float)``
-    would convert or truncate them.
+    Strings, bools, complex numbers and objects are refused (``np.asarray(v, dtype=float)``
+    would convert or truncate them).
     """
     try:
         raw = np.asarray(v)
@@ -665,8 +665,10 @@ class LWPR:
         return Xa, single, cfg, c
 
     def _shape_out(self, A: np.ndarray, single: bool):
-        """(n, n_out[, …]) → user shape: drop the output axis for 1-D targets, the sample
-        axis for a single point (a Python float for a scalar).
+        """Reshape (n, n_out[, …]) to the user's shape.
+
+        Drops the output axis for 1-D targets and the sample axis for a single point (a
+        Python float for a scalar).
         """
         if self._single_output:
             A = A[:, 0]
