@@ -237,6 +237,18 @@ def test_a_reading_deferred_when_the_input_goes_stale_is_dropped():
     assert r.new_input and not r.stale and r.index == 60
 
 
+def test_repeated_time_after_a_switch_whose_anchor_time_rounded_up():
+    """Found by the fuzzer: the anchor of a switch at t is computed as prev + (t − prev),
+    which can be one ulp after t; a repeated t then looked like time going backwards."""
+    loop = make_loop(input_rate_hz=1e12)
+    t = 1.7864967946015364  # 0.35 + (t - 0.35) == t + 1 ulp
+    loop.step(0.35, np.array([0.5]))
+    loop.step(t, np.array([-0.5]))
+    anchor = loop.trajectory.state.t
+    loop.step(t, np.array([0.9]))  # must not raise, whatever the rounding of the anchor
+    assert loop.trajectory.state.t in (anchor, t) and loop.index == 95
+
+
 # ------------------------------------------------------------------ random streams
 reading_st = st.one_of(
     st.none(),

@@ -256,6 +256,15 @@ def test_corrupted_arrays_never_escape_as_other_errors(tmp_path, case):
         assert m is None  # any change of content is caught by the checksum
 
 
+def _zero_sss2(pvec):
+    """A projection variance of 0 in a projection prediction uses (it divides by it)."""
+    from mpteleop.lwpr import _kernels as K
+
+    out = pvec.copy()
+    out[:, K.V_SSS2, 0] = 0.0
+    return out
+
+
 @pytest.mark.parametrize(
     "edit, field",
     [
@@ -271,6 +280,7 @@ def test_corrupted_arrays_never_escape_as_other_errors(tmp_path, case):
         (lambda a: a.__setitem__("sub0.mats", a["sub0.mats"].astype(np.float32)), "sub0.mats"),
         (lambda a: a.__setitem__("params", np.array("{")), "params"),
         (lambda a: a.__setitem__("version", np.array(2)), "version"),
+        (lambda a: a.__setitem__("sub0.pvec", _zero_sss2(a["sub0.pvec"])), "sub0.pvec"),
     ],
 )
 def test_messages_name_the_file_and_the_field(tmp_path, edit, field):

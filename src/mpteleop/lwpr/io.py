@@ -298,6 +298,18 @@ class _Reader:
             self.check(scal[:, idx] >= 0, p + "scal", f"{label} must be >= 0")
         trust = scal[:, K.S_TRUST]
         self.check((trust == 0) | (trust == 1), p + "scal", "trust flags must be 0 or 1")
+        # What prediction divides by, for the fields it uses (trusted; the last projection
+        # only once it has seen more than 2d samples): must not be zero.
+        rows = np.arange(n)
+        last = nreg - 1
+        r_used = np.where(pvec[rows, K.V_NDATA, last] <= 2.0 * d, last, nreg)
+        used = (np.arange(d)[None, :] < r_used[:, None]) & (trust == 1)[:, None]
+        self.check(
+            pvec[:, K.V_SSS2][used] > 0, p + "pvec", "projection variances in use must be > 0"
+        )
+        r_last = np.maximum(r_used - 1, 0)
+        den = pvec[rows, K.V_SUMW, r_last] - scal[:, K.S_SSP]
+        self.check(den[(trust == 1) & (r_used >= 1)] != 0, p + "pvec", "sum_w - SSp must not be 0")
         sub = _SubModel(d, capacity=max(16, n))
         for name in _SubModel.ARRAYS:
             src = nreg if name == "nreg" else a[name]

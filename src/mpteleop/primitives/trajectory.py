@@ -7,6 +7,7 @@ evaluating the trajectory before the earliest kept segment then raises ``ValueEr
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -49,15 +50,28 @@ class Trajectory:
         """The latest anchor."""
         return self.segments[-1].state
 
+    def _since_anchor(self, t: float) -> float:
+        """``t`` minus the latest anchor's time, s.
+
+        An anchor's time is computed as ``previous + (t − previous)``, which can round to
+        one ulp after ``t``; a ``t`` that close before the anchor (within 1 ns or 8 ulp)
+        counts as at the anchor.
+        """
+        dt = t - self.state.t
+        if dt < 0 and -dt <= max(1e-9, 8.0 * math.ulp(t)):
+            return 0.0
+        return dt
+
     def state_at(self, t: float) -> MotionState:
         """Anchor moved forward to ``t`` (≥ latest switch), without switching."""
-        return advance(self.state, t - self.state.t, self.tau)
+        return advance(self.state, self._since_anchor(t), self.tau)
 
     def switch(self, t: float, command: np.ndarray, index: int) -> MotionState:
         """Start the primitive of ``command`` (3,) at time ``t`` ≥ the last switch."""
-        if t < self.state.t:
+        dt = self._since_anchor(t)
+        if dt < 0:
             raise ValueError(f"switch at t={t} s precedes the last switch at {self.state.t} s")
-        new = advance(self.state, t - self.state.t, self.tau, command)
+        new = advance(self.state, dt, self.tau, command)
         self.segments.append(Segment(new, int(index)))
         return new
 
