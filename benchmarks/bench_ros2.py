@@ -13,7 +13,9 @@ phase against the node's ticks. For each step it records
 * **settle**: to the first Twist within 1 % of the new primitive's yaw rate (adds the
   primitive transition time τ, 0.3 s by default).
 
-Prints one table row per configuration: p50, p99 and max in ms.
+Prints one table row per configuration: p50, p99 and max in ms; then the cost of one
+environment step on a new input (the policy's share of the latency) for the node's
+default library, measured on the environment alone.
 """
 
 from __future__ import annotations
@@ -138,6 +140,29 @@ def measure(config: dict, steps: int, tmp: Path) -> dict:
     return {"config": config, "n": len(latencies), "latency": latencies, "settle": settles}
 
 
+def policy_cost(policy: str, n_inputs: int = 60) -> tuple[float, float]:
+    """p50 and p99 (s) of the loop's policy time on new inputs, node-default library."""
+    import numpy as np
+
+    from mpteleop.env import TeleopEnv
+    from mpteleop.ros2.params import build_config
+    from mpteleop.ros2.session import build_library, build_policy
+    from mpteleop.vehicles.kinematic import KinematicVehicle
+
+    cfg = build_config({"policy": policy})
+    env = TeleopEnv(build_library(cfg), build_policy(cfg), KinematicVehicle())
+    env.reset(seed=0)
+    times = []
+    k = 0
+    while len(times) < n_inputs + 5:
+        reading = np.array([0.3, 0.3 if (k // 6) % 2 else -0.3])
+        *_, info = env.step(reading)
+        if info["record"].new_input:
+            times.append(info["timing"]["policy_s"])
+        k += 1
+    return float(np.percentile(times[5:], 50)), float(np.percentile(times[5:], 99))
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=40, help="Joy steps per configuration")
@@ -169,6 +194,11 @@ def main() -> int:
             f"{1e3 * _percentile(st, 99):11.1f}"
         )
         assert r["n"] >= 0.9 * args.steps, f"too few steps measured: {r['n']}"
+    print()
+    print("environment step on a new input, default library (101 × 101), ms")
+    for policy in ("direct", "adaptive"):
+        p50, p99 = policy_cost(policy)
+        print(f"{policy:9} p50 {1e3 * p50:6.2f}   p99 {1e3 * p99:6.2f}")
     if args.json:
         Path(args.json).write_text(json.dumps(results))
     return 0
