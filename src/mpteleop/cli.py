@@ -270,13 +270,26 @@ def build_parser() -> argparse.ArgumentParser:
     from mpteleop.study.cli import add_study_parser
 
     add_study_parser(sub)
+
+    from mpteleop.app.cli import add_live_parsers
+
+    add_live_parsers(sub)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run the command line; return the exit status (see the module docstring).
+    """Run the ``mpteleop`` command line.
 
-    ``argparse`` usage errors (and ``--help``) raise ``SystemExit`` as usual (status 2 and 0).
+    Parameters
+    ----------
+    argv : list of str, optional
+        Arguments without the program name (None: ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        Exit status (see the module docstring). ``argparse`` usage errors (and ``--help``)
+        raise ``SystemExit`` as usual (status 2 and 0).
     """
     parser = build_parser()
     argv = list(sys.argv[1:] if argv is None else argv)

@@ -50,8 +50,10 @@ def draw_belief(run: dict, times: list[float], out: Path, dim: int = 0) -> Path:
 
 
 def draw_subsample(run: dict, out: Path) -> Path:
-    """Distinct primitives offered at each input over time (``out``: a ``.png`` file name
-    or a folder, then ``out/subsample.png``); returns the path written."""
+    """Draw the distinct primitives offered at each input over time; return the path.
+
+    ``out`` is a ``.png`` file name or a folder (then ``out/subsample.png``).
+    """
     out = figure_path(out, "subsample")
     plt = _pyplot()
     t, n = run["t"], run["n_candidates"]
