@@ -111,8 +111,9 @@ class Probe(Node):
                 next_pub += 1.0 / rate
             rclpy.spin_once(self, timeout_sec=0.002)
 
-    def wait_ready(self, timeout: float = 120.0) -> float:
-        """Wait for the node's first diagnostics (it warms up before publishing)."""
+    def wait_ready(self, timeout: float = 600.0) -> float:
+        """Wait for the node's first diagnostics (it warms up before publishing: compiling
+        on a cold cache can take minutes on a loaded machine)."""
         end = self.now() + timeout
         while not self.diags and self.now() < end:
             rclpy.spin_once(self, timeout_sec=0.05)

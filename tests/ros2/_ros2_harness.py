@@ -64,7 +64,7 @@ def skip_reason() -> str | None:
     return None
 
 
-def run_scenario(name: str, tmp_path: Path, timeout: float = 120.0, **options) -> dict:
+def run_scenario(name: str, tmp_path: Path, timeout: float = 900.0, **options) -> dict:
     """Run the driver's scenario ``name`` in a new namespace; returns its JSON result."""
     prefix = netns_prefix()
     assert prefix is not None

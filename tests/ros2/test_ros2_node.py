@@ -52,7 +52,7 @@ def _between(twists, t0, t1):
 
 
 @pytest.fixture(scope="module")
-def joy_run(tmp_path_factory):
+def joy_run(tmp_path_factory, warm_jit):
     tmp = tmp_path_factory.mktemp("ros2_joy")
     return run_scenario(
         "joy",
@@ -134,7 +134,7 @@ def test_sigint_shuts_down_cleanly(joy_run):
 
 
 @pytest.fixture(scope="module")
-def sim_run(tmp_path_factory):
+def sim_run(tmp_path_factory, warm_jit):
     tmp = tmp_path_factory.mktemp("ros2_sim")
     # a long timeout: a loaded machine may delay the test's own Joy messages
     args = ["-p", "joy_timeout_s:=2.0"]
@@ -164,7 +164,7 @@ def test_sigint_while_driving_sends_a_zero_and_exits_0(sim_run):
     assert sim_run["twists"][-1][1:4] == [0.0, 0.0, 0.0]
 
 
-def test_twist_input_source_with_lowpass_and_stamped_commands_to_the_sim(tmp_path):
+def test_twist_input_source_with_lowpass_and_stamped_commands_to_the_sim(tmp_path, warm_jit):
     values = {"input_source": "twist", "policy": "lowpass", "joy_timeout_s": 2.0}
     args = [a for k, v in values.items() for a in ("-p", f"{k}:={v}")]
     args += ["-p", "publish_stamped_twist:=true"]
