@@ -1,12 +1,12 @@
 """Behaviour of the adaptive policy on scripted operator streams (fixed seeds)."""
 
-from dataclasses import replace
 
 import numpy as np
 import pytest
 
 from mpteleop.assist import AdaptivePolicy, PolicyContext
 from mpteleop.intent import IntentConfig
+from mpteleop.intent.config import intent_preset
 from mpteleop.primitives import MotionState, air_library, ground_library
 from mpteleop.probe import ProbeConfig, constant_stream, step_stream, uniform_agreement
 from mpteleop.scenarios import Path
@@ -53,9 +53,10 @@ def test_uniform_belief_matches_direct_up_to_grid_coverage():
     assert res["K=20N"] == 1.0
 
 
-def test_nan_input_never_reaches_models():
+@pytest.mark.parametrize("refresh", [False, True])
+def test_nan_input_never_reaches_models(refresh):
     lib = ground_library()
-    pol = AdaptivePolicy()
+    pol = AdaptivePolicy(IntentConfig(refresh_on_hold=refresh))
     loop = TeleopLoop(lib, pol, LoopConfig(change_threshold=0.0))
     loop.reset(MotionState.steady(lib.commands(50)[0]), seed=0)
     rng = np.random.default_rng(1)
@@ -66,7 +67,11 @@ def test_nan_input_never_reaches_models():
     for k in range(20, 25):
         r = loop.step(0.1 * k, np.array([np.nan]))
         assert r.invalid and r.n_candidates == 0
-    assert np.array_equal(pol.dims[0].w, before[0])
+    if not refresh:  # nothing changes between inputs
+        assert np.array_equal(pol.dims[0].w, before[0])
+    else:  # the held (last valid) reading refreshes the tracker; NaN never gets there
+        assert np.all(np.isfinite(pol.dims[0].w))
+        assert np.all(np.isfinite(pol.dims[0].tracker.history))
     n_after = [m.n_data_ for m in pol.dims[0].reward.models if hasattr(m, "n_features_in_")]
     assert n_after == before[1]
 
@@ -113,7 +118,9 @@ def test_distance_basis_moves_belief_to_path_follower():
     circle = Path(
         np.stack([radius * np.sin(th), radius * (1 - np.cos(th)), 0 * th + 1], 1), closed=True
     )
-    cfg = replace(IntentConfig(), bases=("distance",))
+    # the belief of the previous default (prior at the executed action, β = 30) is the
+    # reward estimate's: the distance basis alone must locate the path follower
+    cfg = intent_preset("selective", bases=("distance",))
     rng = np.random.default_rng(0)
     sticks = np.clip(0.3 + rng.normal(0, 0.15, 60), -1, 1)
     pol = AdaptivePolicy(cfg, reference_path=circle)

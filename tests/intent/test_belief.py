@@ -55,14 +55,14 @@ def test_moments():
 @pytest.mark.parametrize(
     "kwargs, msg",
     [
-        (dict(mode="sometimes"), "mode"),
-        (dict(queue_length=0), "queue_length"),
-        (dict(sigma_r=-1.0), "sigma_r"),
-        (dict(belief_floor=1.5), "belief_floor"),
-        (dict(bases=("smoothness", "charm")), "bases"),
-        (dict(lwpr={"w_gen": 2.0}), "w_gen"),
-        (dict(lwpr={"bogus": 1}), "LWPR parameter"),
-        (dict(n_samples=0), "n_samples"),
+        ({"mode": "sometimes"}, "mode"),
+        ({"queue_length": 0}, "queue_length"),
+        ({"sigma_r": -1.0}, "sigma_r"),
+        ({"belief_floor": 1.5}, "belief_floor"),
+        ({"bases": ("smoothness", "charm")}, "bases"),
+        ({"lwpr": {"w_gen": 2.0}}, "w_gen"),
+        ({"lwpr": {"bogus": 1}}, "LWPR parameter"),
+        ({"n_samples": 0}, "n_samples"),
     ],
 )
 def test_config_validation(kwargs, msg):

@@ -13,9 +13,12 @@ At each new input u_t:
 
 Before the first input there is no evidence, so Γ̄_1 is the whole library.
 
-No new input: nothing changes (a_{t+1} = a_t, Γ̄_{t+1} = Γ̄_t) — unless the operator holds
-the stick more than ``held_input_steps`` grid steps away from the executed action, which
-counts as a repeated input at each tick (see :class:`~mpteleop.intent.IntentConfig`).
+No new input: the executed action is kept (a_{t+1} = a_t) — unless the operator holds the
+stick more than ``held_input_steps`` grid steps away from the executed action, which counts
+as a repeated input at each tick (see :class:`~mpteleop.intent.IntentConfig`). With
+``refresh_on_hold`` (default) the held reading still goes to each dimension's tracker and
+Γ̄_{t+1} is rebuilt from the tick's state (steps 4–5, no training), so the set offered at
+the next input is forecast from the latest reading, not from the last input event.
 """
 
 from __future__ import annotations
@@ -83,7 +86,7 @@ class AdaptivePolicy:
 
     def _draw(self, w: np.ndarray) -> np.ndarray:
         k = self.config.n_samples or w.shape[0]
-        return draw(w, k, self.rng)
+        return draw(w, k, self.rng, self.config.sampling)
 
     def _overriding(self, stick: np.ndarray, current: int, space) -> bool:
         """Whether a held stick is far enough from the executed action to count as input."""
@@ -98,6 +101,8 @@ class AdaptivePolicy:
         lib = context.library
         space = lib.space
         if not new_input and not self._overriding(stick, context.current_index, space):
+            if self.config.refresh_on_hold and self._last_multi is not None:
+                self._refresh(t, stick, context)
             return None
         timing = {}
         t0 = time.perf_counter()
@@ -107,7 +112,7 @@ class AdaptivePolicy:
         timing["select"] = t1 - t0
 
         for d, dim in enumerate(self.dims):
-            dim.update(float(stick[d]))
+            dim.update(float(stick[d]), t)
         t2 = time.perf_counter()
         timing["lwpr_update"] = t2 - t1
 
@@ -115,15 +120,17 @@ class AdaptivePolicy:
         now = advance(context.state, 0.0, tau, lib.commands(index)[0])
         end = evaluate(now, None, np.array([lib.duration]), tau, order=0)["x"][0, 0]
         multi = space.unravel(index)[0]
+        self._last_multi = multi
         self._actions.append(space.normalized(index)[0])
         self._points.append(end)
         nxt = advance(now, self.config.decision_period, tau)
-        features = [self._features(lib, nxt, multi, d) for d in range(space.ndim)]
+        forecasts = [dim.next_forecast(self.config.decision_period) for dim in self.dims]
+        features = [self._features(lib, nxt, multi, d, forecasts[d]) for d in range(space.ndim)]
         t3 = time.perf_counter()
         timing["bases"] = t3 - t2
 
         for d, dim in enumerate(self.dims):
-            dim.predict(features[d], int(multi[d]))
+            dim.predict(features[d], int(multi[d]), forecasts[d])
         t4 = time.perf_counter()
         timing["predict_belief"] = t4 - t3
 
@@ -141,13 +148,32 @@ class AdaptivePolicy:
             "fallbacks": int(sum(dim.fallbacks for dim in self.dims)),
             "timing": timing,
         }
+        if forecasts[0] is not None:
+            info["forecast_mean"] = np.array([f.mean for f in forecasts])
+            info["forecast_std"] = np.array([np.sqrt(f.intent_var) for f in forecasts])
+            info["changes"] = int(sum(dim.tracker.changes for dim in self.dims))
         if self.record_belief:
             info["belief"] = [dim.w.copy() for dim in self.dims]
             info["predicted_reward"] = [dim.predicted_reward.copy() for dim in self.dims]
         candidates = space.ravel(offered[0][:, None]) if space.ndim == 1 else None
         return Selection(index, candidates, n_offered, info)
 
-    def _features(self, lib: ForwardArcLibrary, state, multi: np.ndarray, d: int) -> np.ndarray:
+    def _refresh(self, t: float, stick: np.ndarray, context: PolicyContext) -> None:
+        """A tick without a new input: the held reading goes to the trackers, and the
+        available set for the next input is rebuilt from this tick's state."""
+        lib = context.library
+        for d, dim in enumerate(self.dims):
+            dim.observe(t, float(stick[d]))
+        multi = self._last_multi
+        nxt = advance(context.state, self.config.decision_period, lib.transition_time)
+        for d, dim in enumerate(self.dims):
+            fc = dim.next_forecast(self.config.decision_period)
+            dim.predict(self._features(lib, nxt, multi, d, fc), int(multi[d]), fc)
+        self.available = [self._draw(dim.w) for dim in self.dims]
+
+    def _features(
+        self, lib: ForwardArcLibrary, state, multi: np.ndarray, d: int, forecast=None
+    ) -> np.ndarray:
         """Features (N_d, Q) of the candidates varying dimension d, others at ``multi``."""
         space = lib.space
         grid = space.grids[d]
@@ -169,6 +195,9 @@ class AdaptivePolicy:
             v_x=lib.commands(flat)[:, 0],
             paths=out["x"] if use_path else None,
             reference=reference,
+            forecast=None
+            if forecast is None
+            else (forecast.mean, float(np.sqrt(forecast.predictive_var))),
         )
         hist_a = np.array([a[d] for a in self._actions])
         hist_p = np.array(self._points)

@@ -18,6 +18,32 @@ def prior(n: int, center: int | None, config: IntentConfig) -> np.ndarray:
     return (1.0 - config.prior_uniform) * g + config.prior_uniform / n
 
 
+def tracked_prior(values: np.ndarray, mean: float, std: float) -> np.ndarray:
+    """Gaussian prior (N,) around the forecast ``mean`` with standard deviation ``std``
+    (both in the units of ``values``, std > 0), normalised."""
+    if not (np.isfinite(mean) and np.isfinite(std) and std > 0):
+        raise ValueError(f"mean must be finite and std > 0, got {mean}, {std}")
+    g = np.exp(-0.5 * ((np.asarray(values, dtype=float) - mean) / std) ** 2)
+    total = g.sum()
+    if not total > 0:  # the forecast is far outside the grid: nearest value
+        g = np.zeros(len(values))
+        g[int(np.argmin(np.abs(np.asarray(values) - mean)))] = 1.0
+        return g
+    return g / total
+
+
+def change_component(values: np.ndarray, mean: float, radius: float) -> np.ndarray | None:
+    """Belief for a change of intent (N,): density ∝ 1/|a − mean| on the candidates
+    farther than ``radius`` from the forecast (as many draws per octave of distance),
+    normalised; None when no candidate is that far."""
+    d = np.abs(np.asarray(values, dtype=float) - mean)
+    far = d > radius
+    if not np.any(far):
+        return None
+    c = np.where(far, 1.0 / np.maximum(d, 1e-12), 0.0)
+    return c / c.sum()
+
+
 def likelihood(predicted_reward: np.ndarray, config: IntentConfig) -> np.ndarray:
     """``ℓ_n = (max(R̂_n, 0) + floor)^β`` (non-finite predictions must be handled before)."""
     r = np.maximum(np.asarray(predicted_reward, dtype=float), 0.0)
@@ -42,10 +68,21 @@ def moments(w: np.ndarray, values: np.ndarray) -> tuple[float, float]:
     return mean, float(np.dot(w, (values - mean) ** 2))
 
 
-def draw(w: np.ndarray, k: int, rng: np.random.Generator) -> np.ndarray:
-    """Algorithm 1: K indices i.i.d. with replacement from ``w``; returns the distinct
-    indices, sorted (the available set)."""
+def draw(w: np.ndarray, k: int, rng: np.random.Generator, method: str = "iid") -> np.ndarray:
+    """Algorithm 1: K indices from ``w``; returns the distinct indices, sorted (the
+    available set).
+
+    ``method="iid"``: K draws with replacement (the paper). ``"systematic"``: one uniform
+    offset ``u₀ ~ U[0, 1/K)`` and the K quantiles ``u₀ + j/K`` of the belief (low-variance
+    resampling: each index is drawn ⌊K w_n⌋ or ⌈K w_n⌉ times, the same expectation K w_n).
+    """
     cdf = np.cumsum(w)
     cdf /= cdf[-1]
-    picks = np.searchsorted(cdf, rng.random(k), side="right")
+    if method == "iid":
+        u = rng.random(k)
+    elif method == "systematic":
+        u = (rng.random() + np.arange(k)) / k
+    else:
+        raise ValueError(f"method must be 'iid' or 'systematic', got {method!r}")
+    picks = np.searchsorted(cdf, u, side="right")
     return np.unique(np.minimum(picks, w.shape[0] - 1))

@@ -10,6 +10,9 @@ from mpteleop.lwpr import PAPER_TABLE3
 
 MODES = ("selective", "rolling", "global")
 PENALTIES = {"paper": 1.0, "library": 1e-6}
+PRIORS = ("tracked", "executed")
+SAMPLINGS = ("systematic", "iid")
+BASES = ("smoothness", "orthogonality", "time", "distance", "action", "change", "forecast")
 
 
 def table3_lwpr(penalty: float = 1.0) -> dict:
@@ -30,7 +33,52 @@ class IntentConfig:
 
     Parameters
     ----------
-    mode : {"selective", "rolling", "global"}, default="selective"
+    prior : {"tracked", "executed"}, default="tracked"
+        ``p(γ_{t+1} | γ_{t−m:t})`` of Eq. (10). ``tracked``: a Gaussian around the
+        :class:`~mpteleop.intent.tracker.TrendTracker` forecast of the raw input one
+        decision period ahead, with the forecast's own standard deviation (at least
+        ``prior_min_steps``): the belief moves with the estimated rate of change of the
+        intent instead of trailing it. ``executed``: a Gaussian of ``prior_std`` grid steps
+        around the last executed action mixed with ``prior_uniform`` (the previous default).
+    change_mass : float, default=0.12
+        Share of the belief (``tracked`` prior) put on the candidates farther than
+        ``change_threshold`` predictive standard deviations from the forecast, with density
+        ∝ 1/distance (as many draws per octave of distance): a jump of intent finds an
+        available primitive near it at its first input. Keeps ≥ 0.88 of the mass at the
+        forecast (probe: mass within ±5 steps of a steady intent ≥ 0.8).
+    process_noise : tuple of float, default=(0.1, 1e-5)
+        Spectral densities (stick units²/s³) of the tracker's filters: 0.1 follows the
+        probe's sine intent (acceleration amplitude 0.55 stick units/s²), 1e-5 averages a
+        steady one; the better recent predictor forecasts.
+    change_threshold : float, default=4.0
+        Predictive standard deviations beyond which an input restarts the tracker (a change
+        of intent; 6e-5 false alarms per input for Gaussian noise).
+    noise_window : int, default=40
+        Raw inputs of the tracker's noise estimate (second differences).
+    noise_floor_steps : float, default=0.5
+        Lower bound of the tracker's noise standard deviation, grid steps.
+    tracker_discount : float, default=0.9
+        Discount per input of the tracker filters' predictive log scores.
+    tracker_margin : float, default=3.0
+        Nats by which a tracker filter with more process noise must beat the steadiest
+        one before it forecasts.
+    prior_scale : float, default=0.3
+        Standard deviation of the ``tracked`` prior as a multiple of the forecast's intent
+        standard deviation. With systematic draws every candidate whose belief exceeds 1/K
+        is offered, so the offered band around a Gaussian of std s is about ±2.4 s at
+        K = N = 101; a band narrower than the forecast's own uncertainty clips more noise
+        than it adds forecast error (measured on the probe's streams, docs/intent.md).
+    prior_min_steps : float, default=0.5
+        Lower bound of the ``tracked`` prior's standard deviation, grid steps.
+    sampling : {"systematic", "iid"}, default="systematic"
+        Algorithm 1's K draws: ``iid`` with replacement (the paper), or systematic
+        (one uniform offset, K evenly spaced quantiles of the belief: the same expected
+        counts, lower variance, so a region of mass m always gets ⌊mK⌋ or ⌈mK⌉ draws).
+    refresh_on_hold : bool, default=True
+        At a tick without a new input, feed the held reading to the tracker and rebuild the
+        available set for the next input from the state of that tick (no LWPR training).
+        False: nothing changes between inputs (the previous default).
+    mode : {"selective", "rolling", "global"}, default="global"
         ``rolling``: the queue of ``queue_length`` LWPR models of Sect. 3.2.2, the oldest
         predicts (time-varying intent); ``global``: one persistent model (single intent);
         ``selective`` (ours): global model + queue, the best recent predictor predicts.
@@ -48,12 +96,14 @@ class IntentConfig:
     sigma_r : float, default=3.0
         Width (grid steps) of the training reward ``r_n = exp(−(a_n − u)²/(2σ_r²))``
         around the raw input u.
-    likelihood_power : float, default=30.0
-        β in ``ℓ_n = (max(R̂_n, 0) + likelihood_floor)^β``: sharpens the predicted reward.
-        The belief changes behaviour only when narrower than the operator's stick noise
-        (DESIGN §10): R̂ is about as wide as the noise plus σ_r, and β = 30 narrows a
-        Gaussian-shaped R̂ ≈5.5×, to ≈1.5 grid steps for σ = 0.15 stick noise (probe:
-        executed/raw std ≈ 0.45; β = 4 gave 0.8).
+    likelihood_power : float, default=1.0
+        β in ``ℓ_n = (max(R̂_n, 0) + likelihood_floor)^β``. With the ``tracked`` prior the
+        width of the belief comes from the forecast, and β = 1 lets R̂ reweight it without
+        overruling it: β = 30 made a wide, noisy R̂ bump over the forecast basis decide
+        alone (probe: steady-intent belief mass near the intent 0.0 in some seeds). The
+        ``selective`` and ``paper`` presets keep β = 30: with the prior at the executed
+        action the belief changes behaviour only when narrower than the stick noise
+        (R̂ ≈ noise + σ_r wide; β = 30 narrows it ≈5.5×; β = 4 gave executed/raw std 0.8).
     likelihood_floor : float, default=1e-3
         Added to the clipped reward before the power: candidates no field covers keep a
         small likelihood instead of zero.
@@ -65,10 +115,11 @@ class IntentConfig:
     belief_floor : float, default=0.002
         Share of uniform mass mixed into the posterior (every primitive stays drawable;
         ≈0.2 uniform draws per input at K = N, so outliers rarely undo the smoothing).
-    bases : tuple of str, default=("time", "distance", "action")
+    bases : tuple of str, default=("forecast", "time", "distance")
         Bases to use where they apply (``time`` only on a v_x dimension, ``distance`` only
-        with a reference path). ``action`` (the candidate's own action value) is our
-        addition to Sect. 3.2.1. The hindsight bases ``smoothness`` and ``orthogonality``
+        with a reference path). ``forecast`` (the candidate's signed distance from the
+        tracker's forecast, in predictive standard deviations) and ``action`` (the
+        candidate's own action value) are our additions to Sect. 3.2.1. The hindsight bases ``smoothness`` and ``orthogonality``
         are implemented but off by default: measured with them the belief was wider and
         wandered, and LWPR hit ``max_rfs`` (their values move with the executed action, so
         the same candidate rarely maps to the same input twice); see docs/intent.md.
@@ -106,18 +157,30 @@ class IntentConfig:
         fields and the belief (executed/raw std ≈ 0.8 instead of 0.45).
     """
 
-    mode: str = "selective"
+    prior: str = "tracked"
+    change_mass: float = 0.12
+    process_noise: tuple[float, ...] = (0.1, 1e-5)
+    change_threshold: float = 4.0
+    noise_window: int = 40
+    noise_floor_steps: float = 0.5
+    tracker_discount: float = 0.9
+    tracker_margin: float = 3.0
+    prior_scale: float = 0.3
+    prior_min_steps: float = 0.5
+    sampling: str = "systematic"
+    refresh_on_hold: bool = True
+    mode: str = "global"
     score_discount: float = 0.7
     switch_margin: float = 2.0
     queue_length: int = 10
     window: int = 5
     sigma_r: float = 3.0
-    likelihood_power: float = 30.0
+    likelihood_power: float = 1.0
     likelihood_floor: float = 1e-3
     prior_std: float = 10.0
     prior_uniform: float = 0.05
     belief_floor: float = 0.002
-    bases: tuple[str, ...] = ("time", "distance", "action")
+    bases: tuple[str, ...] = ("forecast", "time", "distance")
     n_samples: int | None = None
     smoothness_scale: float = 0.2
     orthogonality_scale: float = 0.02
@@ -133,7 +196,30 @@ class IntentConfig:
     def __post_init__(self) -> None:
         if self.mode not in MODES:
             raise ValueError(f"mode must be one of {MODES}, got {self.mode!r}")
-        ints = {"queue_length": 1, "window": 1, "path_samples": 2, "max_rfs": 1}
+        if self.prior not in PRIORS:
+            raise ValueError(f"prior must be one of {PRIORS}, got {self.prior!r}")
+        if self.sampling not in SAMPLINGS:
+            raise ValueError(f"sampling must be one of {SAMPLINGS}, got {self.sampling!r}")
+        if not isinstance(self.refresh_on_hold, bool):
+            raise ValueError(f"refresh_on_hold must be a bool, got {self.refresh_on_hold!r}")
+        pn = tuple(self.process_noise) if isinstance(self.process_noise, (list, tuple)) else ()
+        if not pn or any(
+            isinstance(q, bool)
+            or not isinstance(q, (int, float))
+            or not (np.isfinite(q) and q >= 0)
+            for q in pn
+        ):
+            raise ValueError(
+                f"process_noise must be a non-empty tuple of numbers >= 0, got {self.process_noise!r}"
+            )
+        object.__setattr__(self, "process_noise", tuple(float(q) for q in pn))
+        ints = {
+            "queue_length": 1,
+            "window": 1,
+            "path_samples": 2,
+            "max_rfs": 1,
+            "noise_window": 4,
+        }
         for name, low in ints.items():
             v = getattr(self, name)
             if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or v < low:
@@ -154,18 +240,30 @@ class IntentConfig:
             "feature_clip",
             "decision_period",
             "switch_margin",
+            "change_threshold",
+            "noise_floor_steps",
+            "prior_min_steps",
+            "prior_scale",
         )
+        if not (isinstance(self.tracker_margin, (int, float)) and self.tracker_margin >= 0):
+            raise ValueError(f"tracker_margin must be >= 0, got {self.tracker_margin!r}")
         for name in positive:
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and np.isfinite(v) and v > 0):
                 raise ValueError(f"{name} must be a finite number > 0, got {v!r}")
         if self.held_input_steps is not None and not self.held_input_steps > 0:
             raise ValueError(f"held_input_steps must be None or > 0, got {self.held_input_steps}")
-        for name in ("prior_uniform", "belief_floor", "score_discount"):
+        for name in (
+            "prior_uniform",
+            "belief_floor",
+            "score_discount",
+            "change_mass",
+            "tracker_discount",
+        ):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and 0.0 <= v <= 1.0):
                 raise ValueError(f"{name} must be in [0, 1], got {v!r}")
-        known = ("smoothness", "orthogonality", "time", "distance", "action", "change")
+        known = BASES
         bad = [b for b in self.bases if b not in known]
         if bad or not self.bases:
             raise ValueError(f"bases must be a non-empty subset of {known}, got {self.bases!r}")
@@ -182,3 +280,53 @@ class IntentConfig:
     @classmethod
     def field_names(cls) -> tuple[str, ...]:
         return tuple(f.name for f in fields(cls))
+
+
+#: The previous default (selective LWPR pool, action basis, prior at the executed action,
+#: i.i.d. draws): steady intents are smoothed, a moving intent is trailed.
+SELECTIVE = {
+    "likelihood_power": 30.0,
+    "prior": "executed",
+    "change_mass": 0.0,
+    "sampling": "iid",
+    "refresh_on_hold": False,
+    "mode": "selective",
+    "bases": ("time", "distance", "action"),
+}
+
+#: The paper's configuration: its bases (Sect. 3.2.1), Table 3 as printed, the rolling
+#: queue of Sect. 3.2.2, i.i.d. draws (Algorithm 1). Not stated in the paper and kept from
+#: ours: β, σ_r, the prior around the executed action, the queue length l = 10, m = 5.
+PAPER = {
+    "likelihood_power": 30.0,
+    "prior": "executed",
+    "change_mass": 0.0,
+    "sampling": "iid",
+    "refresh_on_hold": False,
+    "mode": "rolling",
+    "bases": ("smoothness", "orthogonality", "time", "distance"),
+}
+
+#: Named configurations (``intent_preset``).
+PRESET_NAMES = ("anticipating", "selective", "paper")
+
+
+def intent_preset(name: str, **changes) -> IntentConfig:
+    """A named configuration: ``anticipating`` (the default), ``selective`` (the previous
+    default) or ``paper`` (its bases, Table 3 LWPR as printed, rolling queue).
+
+    Raises
+    ------
+    ValueError
+        For an unknown name (the message lists the valid ones).
+    """
+    if name == "anticipating":
+        base: dict = {}
+    elif name == "selective":
+        base = dict(SELECTIVE)
+    elif name == "paper":
+        base = dict(PAPER, lwpr=table3_lwpr())
+    else:
+        raise ValueError(f"unknown intent preset {name!r}; valid: {', '.join(PRESET_NAMES)}")
+    base.update(changes)
+    return IntentConfig(**base)

@@ -14,7 +14,10 @@ import numpy as np
 from mpteleop.intent import bases
 from mpteleop.intent.config import IntentConfig
 
-BASIS_NAMES = ("smoothness", "orthogonality", "time", "distance", "action", "change")
+BASIS_NAMES = ("smoothness", "orthogonality", "time", "distance", "action", "change", "forecast")
+
+#: The forecast basis is the signed z-score plus this offset, clipped to [0, feature_clip].
+FORECAST_OFFSET = 5.0
 
 
 @dataclass(frozen=True)
@@ -33,6 +36,9 @@ class CandidateGeometry:
         Sampled candidate paths over [0, T] (distance basis only).
     reference : ndarray (S, 3) or None
         Matching stretch of the reference path (distance basis only).
+    forecast : tuple of float or None
+        (mean, predictive std) of the raw input at the next decision, stick units
+        (forecast basis only).
     """
 
     actions: np.ndarray
@@ -40,6 +46,7 @@ class CandidateGeometry:
     v_x: np.ndarray
     paths: np.ndarray | None = None
     reference: np.ndarray | None = None
+    forecast: tuple[float, float] | None = None
 
 
 def active_bases(wanted: tuple[str, ...], varies_v_x: bool, has_reference: bool) -> tuple[str, ...]:
@@ -101,6 +108,12 @@ def feature_matrix(
             col = bases.bounded(raw) / config.orthogonality_scale
         elif name == "change":
             col = (np.asarray(geometry.actions, dtype=float) - last + 2.0) / config.smoothness_scale
+        elif name == "forecast":
+            if geometry.forecast is None:
+                raise ValueError("the forecast basis needs the tracker's forecast")
+            mean, std = geometry.forecast
+            z = (np.asarray(geometry.actions, dtype=float) - mean) / max(std, 1e-12)
+            col = z + FORECAST_OFFSET
         elif name == "action":
             col = (np.asarray(geometry.actions, dtype=float) + 1.0) / config.smoothness_scale
         elif name == "time":

@@ -13,6 +13,7 @@ from mpteleop.actions import ActionGrid
 from mpteleop.intent import belief as B
 from mpteleop.intent.config import IntentConfig
 from mpteleop.intent.reward import RewardModel, training_targets
+from mpteleop.intent.tracker import Forecast, TrendTracker
 
 
 class DimensionIntent:
@@ -26,6 +27,10 @@ class DimensionIntent:
         Last R̂ (NaN where the model failed).
     fallbacks : int
         Steps whose prediction was not finite (model reset, previous belief kept).
+    tracker : TrendTracker
+        Forecast of the raw input (used by the ``tracked`` prior and the forecast basis).
+    forecast : Forecast or None
+        The forecast the last belief was built from (stick units).
     """
 
     def __init__(self, grid: ActionGrid, config: IntentConfig) -> None:
@@ -37,21 +42,57 @@ class DimensionIntent:
         self.fallbacks = 0
         self._features: np.ndarray | None = None
         self._sigma = config.sigma_r * grid.normalized_step if grid.n > 1 else 1.0
+        step = grid.normalized_step if grid.n > 1 else 1.0
+        self._step = step
+        self.tracker = TrendTracker(
+            process_noise=config.process_noise,
+            change_threshold=config.change_threshold,
+            noise_window=config.noise_window,
+            noise_floor=config.noise_floor_steps * step,
+            score_discount=config.tracker_discount,
+            switch_margin=config.tracker_margin,
+        )
+        self.forecast: Forecast | None = None
+        self.changed = False
 
-    def update(self, raw_input: float) -> bool:
-        """Train on (features of the last candidates, reward targets around ``raw_input``).
+    def observe(self, t: float, raw_input: float) -> None:
+        """Feed a reading to the tracker only (a held stick between input events)."""
+        if np.isfinite(raw_input):
+            self.changed = self.tracker.update(t, raw_input)
 
-        Returns False (and learns nothing) when there are no pending features or the
-        input is not finite.
+    def update(self, raw_input: float, t: float | None = None) -> bool:
+        """Train on (features of the last candidates, reward targets around ``raw_input``);
+        with ``t`` (s) the tracker takes the input too.
+
+        Returns False (and the reward model learns nothing) when there are no pending
+        features or the input is not finite.
         """
-        if self._features is None or not np.isfinite(raw_input):
+        if not np.isfinite(raw_input):
+            return False
+        if t is not None:
+            self.changed = self.tracker.update(t, raw_input)
+        if self._features is None:
             return False
         targets = training_targets(self.grid.normalized_values, float(raw_input), self._sigma)
         self.reward.update(self._features, targets)
         return True
 
-    def predict(self, features: np.ndarray, last_index: int | None) -> np.ndarray:
-        """Belief over the next candidates given their features (N, Q)."""
+    def next_forecast(self, horizon: float) -> Forecast | None:
+        """The tracker's forecast ``horizon`` s after its last input (None before any)."""
+        if not self.tracker.started:
+            return None
+        return self.tracker.forecast(horizon)
+
+    def predict(
+        self, features: np.ndarray, last_index: int | None, forecast: Forecast | None = None
+    ) -> np.ndarray:
+        """Belief over the next candidates given their features (N, Q).
+
+        With the ``tracked`` prior and a ``forecast``: prior = Gaussian at the forecast
+        (its intent standard deviation, at least ``prior_min_steps``), posterior mixed with
+        ``change_mass`` of :func:`~mpteleop.intent.belief.change_component` beyond
+        ``change_threshold`` predictive standard deviations.
+        """
         if features.shape[0] != self.grid.n:
             raise ValueError(
                 f"expected features for {self.grid.n} candidates, got {features.shape}"
@@ -62,9 +103,30 @@ class DimensionIntent:
         if not np.all(np.isfinite(r_hat)):
             self.fallbacks += 1
             return self.w
-        lik = B.likelihood(r_hat, self.config)
-        pri = B.prior(self.grid.n, last_index, self.config)
-        self.w = B.posterior(lik, pri, self.config)
+        cfg = self.config
+        lik = B.likelihood(r_hat, cfg)
+        values = self.grid.normalized_values
+        self.forecast = forecast
+        if cfg.prior == "tracked" and forecast is not None:
+            std = max(
+                cfg.prior_scale * np.sqrt(forecast.intent_var), cfg.prior_min_steps * self._step
+            )
+            pri = B.tracked_prior(values, forecast.mean, std)
+            w = lik * pri
+            total = w.sum()
+            w = w / total if np.isfinite(total) and total > 0 else pri
+            # Eq. (16) picks the nearest offered primitive: an input midway between the band
+            # at the forecast and the first change draw goes to the draw, so the change
+            # region starts at 2k predictive std (inputs within k std stay with the band)
+            radius = 2.0 * cfg.change_threshold * np.sqrt(forecast.predictive_var)
+            far = B.change_component(values, forecast.mean, radius)
+            if far is not None and cfg.change_mass > 0:
+                w = (1.0 - cfg.change_mass) * w + cfg.change_mass * far
+            n = w.shape[0]
+            self.w = (1.0 - cfg.belief_floor) * w + cfg.belief_floor / n
+            return self.w
+        pri = B.prior(self.grid.n, last_index, cfg)
+        self.w = B.posterior(lik, pri, cfg)
         return self.w
 
     def moments(self) -> tuple[float, float]:
