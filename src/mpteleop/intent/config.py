@@ -201,7 +201,7 @@ class IntentConfig:
         if self.sampling not in SAMPLINGS:
             raise ValueError(f"sampling must be one of {SAMPLINGS}, got {self.sampling!r}")
         if not isinstance(self.refresh_on_hold, bool):
-            raise ValueError(f"refresh_on_hold must be a bool, got {self.refresh_on_hold!r}")
+            raise ValueError(f"refresh_on_hold must be a bool, got {self.refresh_on_hold!r}")  # noqa: TRY004
         pn = tuple(self.process_noise) if isinstance(self.process_noise, (list, tuple)) else ()
         if not pn or any(
             isinstance(q, bool)
