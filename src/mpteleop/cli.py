@@ -27,6 +27,7 @@ def _cmd_probe(args: argparse.Namespace) -> int:
     from dataclasses import replace
 
     from mpteleop.intent import IntentConfig, table3_lwpr
+    from mpteleop.intent.config import intent_preset
     from mpteleop.probe import ProbeConfig, format_probe, run_probe
 
     overrides = {}
@@ -34,17 +35,25 @@ def _cmd_probe(args: argparse.Namespace) -> int:
         key, _, value = item.partition("=")
         if key not in IntentConfig.field_names() or key in ("lwpr", "bases"):
             raise ValueError(f"--set: unknown or unsupported intent parameter {key!r}")
-        overrides[key] = (
-            None if value == "None" else type(getattr(IntentConfig(), key) or 0.0)(value)
-        )
+        current = getattr(IntentConfig(), key)
+        if value == "None":
+            overrides[key] = None
+        elif isinstance(current, bool):
+            overrides[key] = value.lower() in ("1", "true", "yes")
+        elif isinstance(current, tuple):
+            overrides[key] = tuple(float(v) for v in value.split(","))
+        else:
+            overrides[key] = type(current or 0.0)(value)
+    base = intent_preset(args.preset)
     lwpr = {
+        None: base.lwpr,
         "library": {},
         "table3": table3_lwpr(1.0),
         "table3-noprune": {**table3_lwpr(1.0), "w_prune": 1.0},
         "table3-noprune-lowpenalty": {**table3_lwpr(1.0), "w_prune": 1.0, "penalty": 1e-6},
     }[args.lwpr]
-    bases = tuple(args.bases.split(",")) if args.bases else IntentConfig().bases
-    intent = replace(IntentConfig(), lwpr=lwpr, bases=bases, **overrides)
+    bases = tuple(args.bases.split(",")) if args.bases else base.bases
+    intent = replace(base, lwpr=lwpr, bases=bases, **overrides)
     cfg = ProbeConfig(seed=args.seed, noise=args.noise, omega=args.omega)
     result = run_probe(cfg, intent, record=args.record)
     if args.json:
@@ -121,10 +130,18 @@ def build_parser() -> argparse.ArgumentParser:
         help="override an IntentConfig parameter, e.g. --set mode=global (repeatable)",
     )
     p.add_argument(
+        "--preset",
+        default="anticipating",
+        choices=("anticipating", "selective", "paper"),
+        help="named intent configuration: anticipating (the default: trend tracker, belief "
+        "at the forecast), selective (the previous default) or paper (its bases, Table 3 "
+        "as printed, rolling queue)",
+    )
+    p.add_argument(
         "--lwpr",
-        default="library",
+        default=None,
         choices=("library", "table3", "table3-noprune", "table3-noprune-lowpenalty"),
-        help="LWPR parameters: library defaults (DESIGN §8, the default), the "
+        help="LWPR parameters (default: the preset's): library defaults, the "
         "paper's Table 3 with w_cutoff read as w_prune, without pruning, or "
         "without pruning and with the library penalty 1e-6",
     )
@@ -132,7 +149,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--bases",
         default=None,
         help="comma-separated bases, e.g. smoothness,orthogonality (the paper's "
-        "hindsight bases) or action (default: time,distance,action where they apply)",
+        "hindsight bases) or action (default: the preset's, where they apply)",
     )
     p.add_argument(
         "--record",

@@ -6,7 +6,12 @@ Streams (stick units, one input per 0.1 s, on the 101-value ω library at v = 0.
 * **steps**: the intent jumps across the range (every ordered pair of ``levels``), each
   level held ``hold`` inputs with noise ``step_noise``;
 * **ramp**: the intent follows a sine (continuous change, as on a figure eight);
+* **linear**: the intent ramps linearly from −0.6 to 0.6 stick units in 10 s, then holds;
 * **uniform**: the belief forced uniform (K = N, and K large) to compare with ``direct``.
+
+**Intent error** (every stream): RMS over the stream of executed − intent and of raw −
+intent, in grid steps, for the adaptive policy and for ``direct`` (the raw stick up to the
+grid): what the assistance exists to lower.
 
 Figures: belief mass within ±5 grid steps of the intent over time, distinct subsample
 size over time, executed vs raw standard deviation, retention time per step (time until the
@@ -85,6 +90,28 @@ def _run(policy, sticks: np.ndarray, seed: int):
     return lib, episode, times
 
 
+def intent_error(executed: np.ndarray, intent: np.ndarray, step: float) -> float:
+    """RMS of ``executed − intent`` (stick units, (T,)) in grid steps of size ``step``."""
+    return float(np.sqrt(np.mean(((np.asarray(executed) - np.asarray(intent)) / step) ** 2)))
+
+
+def _executed(lib, episode) -> np.ndarray:
+    return lib.space.normalized(np.array([r.index for r in episode.records]))[:, 0]
+
+
+def _errors(lib, adaptive_episode, direct_episode, sticks, intent_u) -> dict:
+    """Intent errors of one stream: adaptive executed, direct executed, raw stick."""
+    step = lib.space.grids[0].normalized_step
+    a = intent_error(_executed(lib, adaptive_episode), intent_u, step)
+    d = intent_error(_executed(lib, direct_episode), intent_u, step)
+    return {
+        "adaptive": a,
+        "direct": d,
+        "raw": intent_error(sticks, intent_u, step),
+        "ratio": a / max(d, 1e-12),
+    }
+
+
 def _step_index(lib, u: float) -> int:
     return int(lib.space.grids[0].nearest_index(u))
 
@@ -113,6 +140,7 @@ def constant_stream(
     direct = DirectPolicy()
     _, dloop, _ = _run(direct, sticks, cfg.seed)
     agree = np.mean([a.index == b.index for a, b in zip(loop.records, dloop.records)])
+    errors = _errors(lib, loop, dloop, sticks, np.full(len(sticks), target))
     timing = {
         k: float(np.median([r.info["timing"][k] for r in loop.records]))
         for k in loop.records[0].info["timing"]
@@ -133,6 +161,7 @@ def constant_stream(
         "step_time_p99_ms": float(np.percentile(times, 99) * 1e3),
         "timing_median_ms": {k: v * 1e3 for k, v in timing.items()},
         "n_rfs_last": int(loop.records[-1].info["n_rfs"][0]),
+        "intent_error": errors,
     }
 
 
@@ -150,6 +179,9 @@ def step_stream(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Generator
         [np.clip(v + rng.normal(0, cfg.step_noise, cfg.hold), -1, 1) for v in levels]
     )
     _, loop, _ = _run(AdaptivePolicy(intent), sticks, cfg.seed)
+    _, dloop, _ = _run(DirectPolicy(), sticks, cfg.seed)
+    intent_u = np.repeat(np.asarray(levels, dtype=float), cfg.hold)
+    errors = _errors(lib, loop, dloop, sticks, intent_u)
     idx = np.array([r.index for r in loop.records])
     out = []
     for j in range(1, len(levels)):
@@ -172,6 +204,7 @@ def step_stream(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Generator
         "worst_retention_s": worst,
         "n_never": sum(r is None for r in ret),
         "grid_step": grid.normalized_step,
+        "intent_error": errors,
     }
 
 
@@ -185,8 +218,10 @@ def ramp_stream(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Generator
     intent_u = cfg.ramp_amplitude * np.sin(2 * np.pi * 0.1 * k / cfg.ramp_period)
     sticks = np.clip(intent_u + rng.normal(0, cfg.step_noise, n), -1, 1)
     out = {}
+    episodes = {}
     for label, policy in (("adaptive", AdaptivePolicy(intent)), ("direct", DirectPolicy())):
         lib, loop, _ = _run(policy, sticks, cfg.seed)
+        episodes[label] = loop
         executed = lib.space.normalized(np.array([r.index for r in loop.records]))[:, 0]
         err = (executed - intent_u) / lib.space.grids[0].normalized_step
         lags = range(0, 11)
@@ -195,7 +230,19 @@ def ramp_stream(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Generator
             "rms_error_steps": float(np.sqrt(np.mean(err**2))),
             "lag_s": 0.1 * int(np.argmax(corr)),
         }
+    out["intent_error"] = _errors(lib, episodes["adaptive"], episodes["direct"], sticks, intent_u)
     return out
+
+
+def linear_stream(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Generator):
+    """The intent ramps linearly from −0.6 to 0.6 stick units over 10 s, then holds 5 s,
+    with noise ``step_noise``: intent errors of the adaptive policy and of ``direct``."""
+    k = np.arange(150)
+    intent_u = np.clip(-0.6 + 1.2 * k / 100, -0.6, 0.6)
+    sticks = np.clip(intent_u + rng.normal(0, cfg.step_noise, k.size), -1, 1)
+    lib, loop, _ = _run(AdaptivePolicy(intent), sticks, cfg.seed)
+    _, dloop, _ = _run(DirectPolicy(), sticks, cfg.seed)
+    return {"intent_error": _errors(lib, loop, dloop, sticks, intent_u)}
 
 
 def uniform_agreement(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Generator):
@@ -222,6 +269,7 @@ def run_probe(
         "constant": constant_stream(cfg, intent, rng, record),
         "steps": step_stream(cfg, intent, rng),
         "ramp": ramp_stream(cfg, intent, rng),
+        "linear": linear_stream(cfg, intent, rng),
         "uniform_agreement": uniform_agreement(cfg, intent, rng),
     }
 
@@ -262,6 +310,19 @@ def format_probe(res: dict) -> str:
             f"  {label:9s} RMS error to intent (steps) / lag : "
             f"{r[label]['rms_error_steps']:.2f} / {r[label]['lag_s']:.1f} s"
         )
+    lines.append("intent error, RMS in grid steps: adaptive / direct / raw  (adaptive ÷ direct)")
+    for name, part in (
+        ("constant", c),
+        ("steps", s),
+        ("sine", res["ramp"]),
+        ("linear ramp", res.get("linear", {})),
+    ):
+        e = part.get("intent_error")
+        if e is not None:
+            lines.append(
+                f"  {name:12s} {e['adaptive']:6.2f} / {e['direct']:6.2f} / {e['raw']:6.2f}"
+                f"  ({e['ratio']:.2f})"
+            )
     lines.append(
         "uniform belief, agreement with direct        : "
         + ", ".join(f"{k} {v:.2f}" for k, v in u.items())

@@ -4,9 +4,10 @@ from mpteleop.assist.adaptive import AdaptivePolicy
 from mpteleop.assist.base import AssistPolicy, PolicyContext, Selection
 from mpteleop.assist.direct import DirectPolicy
 from mpteleop.assist.lowpass import LowPassPolicy
+from mpteleop.assist.oracle import OraclePolicy
 from mpteleop.assist.selector import check_stick, select_in_set, select_per_axis
 
-POLICIES = ("direct", "lowpass", "adaptive")
+POLICIES = ("direct", "lowpass", "adaptive", "oracle")
 
 __all__ = [
     "POLICIES",
@@ -14,6 +15,7 @@ __all__ = [
     "AssistPolicy",
     "DirectPolicy",
     "LowPassPolicy",
+    "OraclePolicy",
     "PolicyContext",
     "Selection",
     "check_stick",

@@ -8,17 +8,19 @@ from __future__ import annotations
 
 from typing import Any
 
-from mpteleop.assist import AdaptivePolicy, DirectPolicy, LowPassPolicy
+from mpteleop.assist import AdaptivePolicy, DirectPolicy, LowPassPolicy, OraclePolicy
 from mpteleop.assist.base import AssistPolicy
 from mpteleop.env.core import TeleopEnv
-from mpteleop.intent.config import IntentConfig
+from mpteleop.intent.config import IntentConfig, intent_preset
 from mpteleop.primitives import ForwardArcLibrary, air_library
 from mpteleop.scenarios.scenario import Scenario, get_scenario
 from mpteleop.vehicles.base import Vehicle
 from mpteleop.vehicles.kinematic import KinematicVehicle
 
-#: Assistance conditions by name: no assistance, the EMA low-pass filter, adaptive subsampling.
-ASSISTANCE = ("none", "lowpass", "adaptive")
+#: Assistance conditions by name: no assistance, the EMA low-pass filter, adaptive subsampling
+#: (the default intent model, and the paper's configuration), and the ``oracle`` ruler (told
+#: the simulated operator's intent; a diagnostic).
+ASSISTANCE = ("none", "lowpass", "adaptive", "adaptive-paper", "oracle")
 #: Vehicles by name.
 VEHICLE_KINDS = ("kinematic", "quadrotor")
 
@@ -36,6 +38,7 @@ def make_policy(
     lowpass_rate: str = "tick",
     intent: IntentConfig | None = None,
     record_belief: bool = False,
+    intent_source=None,
 ) -> AssistPolicy:
     """The policy of an assistance condition.
 
@@ -50,16 +53,27 @@ def make_policy(
         Intent model of the adaptive policy (default: :class:`IntentConfig` defaults).
     record_belief : bool, default=False
         Keep the full belief in each step record (for figures; memory N floats per step).
+    intent_source : callable, optional
+        The ``oracle`` ruler's view of the true intent (a simulated operator's
+        ``last_intent``); required for ``oracle``.
     """
     if assistance == "none":
         return DirectPolicy()
     if assistance == "lowpass":
         return LowPassPolicy(alpha=lowpass_alpha, rate=lowpass_rate)
+    path = scenario.path if scenario is not None and scenario.path_known else None
     if assistance == "adaptive":
-        path = scenario.path if scenario is not None and scenario.path_known else None
         return AdaptivePolicy(
             intent or IntentConfig(), reference_path=path, record_belief=record_belief
         )
+    if assistance == "adaptive-paper":
+        return AdaptivePolicy(
+            intent or intent_preset("paper"), reference_path=path, record_belief=record_belief
+        )
+    if assistance == "oracle":
+        if intent_source is None:
+            raise ValueError("the oracle condition needs intent_source (the operator's intent)")
+        return OraclePolicy(intent_source)
     raise ValueError(f"unknown assistance {assistance!r}; valid: {', '.join(ASSISTANCE)}")
 
 

@@ -191,6 +191,14 @@ class SimulatedOperator:
     np_random_motor, np_random_tremor : numpy.random.Generator
         The two generators (decision noise, tremor), created in :meth:`reset`.
 
+    Notes
+    -----
+    :meth:`last_intent` is a diagnostic for the experimenter (intent error, the ``oracle``
+    ruler): the pursuit's wanted reading u* at the last read, from the operator's own
+    (delayed) perception. It is what the operator means at that moment, before the
+    satisficing threshold, the refractory period, motor noise, the neuromuscular lag and
+    the device. An assistance must never be given it, except the oracle ruler.
+
     Examples
     --------
     >>> from mpteleop.scenarios import racetrack
@@ -268,13 +276,21 @@ class SimulatedOperator:
         x, _ = self._propagate(self._x, self._v, self._cmd, dt) if dt > 0 else (self._x, self._v)
         tremor = p.tremor * self.np_random_tremor.standard_normal() if p.tremor > 0 else 0.0
         reading = np.array([self._device(x + tremor)])
+        self._intent = self._pursuit(t, self._s_est)[0]
         self._t_last_read = t
         self._last_reading = reading
         self._prune(t)
         return reading.copy()
 
+    def last_intent(self) -> np.ndarray | None:
+        """What the operator means at the last read: the pure-pursuit reading u* (1,) in
+        stick units from its perception at that time (None before the first read). A
+        diagnostic; it has no effect on the readings."""
+        return None if self._intent is None else np.array([self._intent])
+
     # ------------------------------------------------------------------ internals
     def _clear(self) -> None:
+        self._intent: float | None = None
         self._t0: float | None = None
         self._k = 0
         self._x = 0.0  # physical stick position [stick units]
@@ -324,26 +340,31 @@ class SimulatedOperator:
         return p, yaw
 
     def _wanted_reading(self, tau: float) -> float:
+        u, self._s_est = self._pursuit(tau, self._s_est)
+        return u
+
+    def _pursuit(self, tau: float, s_est: float | None) -> tuple[float, float]:
+        """Wanted reading u* at internal time ``tau`` and the projected arc length, from
+        the projection hint ``s_est`` (no state is changed)."""
         p = self.params
         pos, yaw = self._perceive(tau - p.delay)
         path = self.path
-        if self._s_est is None:
-            self._s_est = self._initial_s(pos, yaw)
-        s, _ = path.project(pos.reshape(1, 3), s_hint=self._s_est, window=p.search_window)
+        if s_est is None:
+            s_est = self._initial_s(pos, yaw)
+        s, _ = path.project(pos.reshape(1, 3), s_hint=s_est, window=p.search_window)
         s = float(s[0])
-        if self._s_est is not None and path.closed and path.length > 0:
+        if path.closed and path.length > 0:
             L = path.length
-            s = self._s_est + ((s - self._s_est + 0.5 * L) % L - 0.5 * L)  # unwrapped
-        self._s_est = s
+            s = s_est + ((s - s_est + 0.5 * L) % L - 0.5 * L)  # unwrapped
         goal = np.asarray(path.point_at(s + p.lookahead), dtype=float)
         dx, dy = goal[0] - pos[0], goal[1] - pos[1]
         ell = math.hypot(dx, dy)
         if ell < 1e-9:
-            return 0.0
+            return 0.0, s
         alpha = _wrap_angle(math.atan2(dy, dx) - yaw)
         alpha = min(max(alpha, -0.5 * math.pi), 0.5 * math.pi)
         omega = p.speed * 2.0 * math.sin(alpha) / max(ell, 1e-3)
-        return min(max(omega / p.omega_max, -1.0), 1.0)
+        return min(max(omega / p.omega_max, -1.0), 1.0), s
 
     def _initial_s(self, pos: np.ndarray, yaw: float) -> float:
         """Where on the path the operator thinks it starts, without a ``start_s``.

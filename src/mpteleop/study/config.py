@@ -40,8 +40,10 @@ __all__ = [
     "resolve_operator_factory",
 ]
 
-#: Conditions of the protocol: no assistance, EMA low-pass on the raw input, adaptive.
-CONDITIONS = ("none", "lowpass", "adaptive")
+#: Conditions of the protocol: no assistance, EMA low-pass on the raw input, adaptive (the
+#: default intent model), adaptive-paper (the paper's configuration) and the oracle ruler
+#: (told the simulated operator's intent; a diagnostic bound, not an assistance).
+CONDITIONS = ("none", "lowpass", "adaptive", "adaptive-paper", "oracle")
 #: Scenarios of the quadrotor experiment family (``mpteleop.scenarios``).
 SCENARIO_NAMES = ("racetrack", "lemniscate")
 #: What executes the selected primitives.
@@ -233,7 +235,13 @@ class StudyConfig:
         (the racetrack lap is not finished: those trials end as ``timeout``), quadrotor.
         ``changes`` override fields.
         """
-        base = dict(operators=("B",), trials=2, max_duration=45.0, out="mpteleop-out/study-quick")
+        base = dict(
+            operators=("B",),
+            conditions=("none", "lowpass", "adaptive"),
+            trials=2,
+            max_duration=45.0,
+            out="mpteleop-out/study-quick",
+        )
         base.update(changes)
         return cls(**base)
 

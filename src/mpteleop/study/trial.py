@@ -56,7 +56,7 @@ INPUT_RATE_HZ = 10.0
 #: Controller rate of the quadrotor, Hz.
 CONTROL_RATE_HZ = 100.0
 #: Version of the per-trial record format (part of the spec hash).
-RECORD_VERSION = 4
+RECORD_VERSION = 5
 
 
 def intent_config_for(scenario):
@@ -76,6 +76,45 @@ def intent_config_for(scenario):
     from mpteleop.intent.config import IntentConfig
 
     return IntentConfig()
+
+
+def condition_intent_config(condition: str, scenario):
+    """The intent configuration a condition runs (None for conditions without one):
+    ``adaptive`` → :func:`intent_config_for`, ``adaptive-paper`` → the ``paper`` preset."""
+    from mpteleop.intent.config import intent_preset
+
+    if condition == "adaptive":
+        return intent_config_for(scenario)
+    if condition == "adaptive-paper":
+        return intent_preset("paper")
+    return None
+
+
+class IntentRecordingOperator:
+    """Wraps an operator and records its ``last_intent()`` after every read (NaN when it
+    has none or does not expose one): the diagnostic the intent error is measured against.
+    The assistance never sees it (except the ``oracle`` ruler, through :attr:`current`)."""
+
+    def __init__(self, operator) -> None:
+        self.operator = operator
+        self.intents: list[np.ndarray] = []
+        self._q = getattr(operator, "n_axes", 1)
+
+    def reset(self, *, seed: int | None = None) -> None:
+        self.operator.reset(seed=seed)
+        self.intents = []
+
+    def current(self) -> np.ndarray | None:
+        getter = getattr(self.operator, "last_intent", None)
+        return None if getter is None else getter()
+
+    def act(self, t: float, state):
+        reading = self.operator.act(t, state)
+        intent = self.current()
+        self.intents.append(
+            np.full(self._q, np.nan) if intent is None else np.asarray(intent, dtype=float)
+        )
+        return reading
 
 
 def trial_seed(base_seed: int, scenario: str, operator: str, trial: int) -> int:
@@ -158,10 +197,15 @@ class TrialSpec:
         if self.condition != "lowpass":  # the filter's settings do not touch other trials
             del spec["lowpass_rate"], spec["lowpass_alpha"]
         payload: dict[str, Any] = {"spec": spec, "record_version": RECORD_VERSION}
-        if self.condition == "adaptive":
+        if self.condition in ("adaptive", "adaptive-paper"):
             from mpteleop.scenarios import get_scenario
 
-            payload["intent"] = dataclasses.asdict(intent_config_for(get_scenario(self.scenario)))
+            cfg = condition_intent_config(self.condition, get_scenario(self.scenario))
+            payload["intent"] = dataclasses.asdict(cfg)
+        if self.condition == "oracle":
+            from mpteleop.assist.oracle import ORACLE_HALF_WIDTH
+
+            payload["oracle_half_width"] = ORACLE_HALF_WIDTH
         return payload
 
     def spec_hash(self) -> str:
@@ -235,16 +279,16 @@ def build_library(scenario):
     return scenario_library(scenario)
 
 
-def _build_policy(spec: TrialSpec, scenario):
+def _build_policy(spec: TrialSpec, scenario, intent_source=None):
     from mpteleop.env.factory import make_policy
 
-    intent = intent_config_for(scenario) if spec.condition == "adaptive" else None
     return make_policy(
         spec.condition,
         scenario,
         lowpass_alpha=spec.lowpass_alpha,
         lowpass_rate=spec.lowpass_rate,
-        intent=intent,
+        intent=condition_intent_config(spec.condition, scenario),
+        intent_source=intent_source,
     )
 
 
@@ -285,14 +329,15 @@ def run_trial(spec: TrialSpec) -> TrialOutcome:
     library = build_library(scenario)
     space = library.space
     vehicle = make_vehicle(spec.vehicle, control_rate_hz=CONTROL_RATE_HZ)
+    operator = IntentRecordingOperator(_build_operator(spec, scenario))
     env = TeleopEnv(
         library,
-        _build_policy(spec, scenario),
+        _build_policy(spec, scenario, intent_source=operator.current),
         vehicle,
         scenario,
         loop_config=LoopConfig(input_rate_hz=INPUT_RATE_HZ),
     )
-    episode = run_episode(env, _build_operator(spec, scenario), seed=spec.seed)
+    episode = run_episode(env, operator, seed=spec.seed)
     wall = time.perf_counter() - wall0
 
     log = episode.arrays(space.ndim)
@@ -322,6 +367,7 @@ def run_trial(spec: TrialSpec) -> TrialOutcome:
             "yaw": log["yaw"],
             "new_input": new_input.astype(float),
             "n_candidates": log["n_candidates"].astype(float),
+            "intent": np.array(operator.intents, dtype=float).reshape(len(ts), -1)[:, 0],
             **events,
         },
     )
@@ -407,7 +453,36 @@ def trial_metrics(
     altered = (off != 0) & (prev >= 0)
     toward = np.sign(off) == np.sign(prev - d)
     row["assist_holdback_fraction"] = float(np.mean(toward[altered])) if altered.any() else math.nan
+    row.update(intent_errors(result, grid_step))
     bstd = result.signals["belief_std"]
     bstd = bstd[np.isfinite(bstd)]
     row["belief_std_mean_steps"] = float(np.mean(bstd) / grid_step) if bstd.size else math.nan
     return row
+
+
+def intent_errors(result: TrialResult, grid_step: float) -> dict[str, float]:
+    """RMS of executed − intent and of raw − intent, in grid steps, over the ticks from the
+    first new input on where the operator's intent is known (NaN without an intent signal).
+
+    The executed action is ``action`` / ω_max (``action`` is in rad/s on the ±3 rad/s ω
+    grid; stick units = normalised), the raw input the clamped stick held between reads.
+    """
+    intent = result.signals.get("intent")
+    nan = {"intent_error_executed_steps": math.nan, "intent_error_raw_steps": math.nan}
+    if intent is None or result.event_times.size == 0:
+        return nan
+    t0 = float(result.event_times[0])
+    ok = (result.time >= t0) & np.isfinite(intent)
+    if not ok.any():
+        return nan
+    from mpteleop.env.factory import scenario_library  # ω_max of the study's grid
+    from mpteleop.scenarios import get_scenario
+
+    omega_max = scenario_library(get_scenario(result.metadata["scenario"])).space.grids[0].high
+    executed = result.action[ok, 0] / omega_max
+    raw = result.stick[ok, 0]
+    it = intent[ok]
+    return {
+        "intent_error_executed_steps": float(np.sqrt(np.mean((executed - it) ** 2)) / grid_step),
+        "intent_error_raw_steps": float(np.sqrt(np.mean((raw - it) ** 2)) / grid_step),
+    }
