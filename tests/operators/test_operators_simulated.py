@@ -14,6 +14,8 @@ from mpteleop.vehicles import VehicleState
 
 STRAIGHT = Path([[-10.0, 0.0, 1.0], [200.0, 0.0, 1.0]])
 QUIET = dict(deadband=0.0, resolution=0.0, tremor=0.0)  # make every stick movement visible
+# … and no perception error (it makes the reference operator steer at random times)
+CLEAN = dict(QUIET, position_noise=0.0, heading_noise=0.0)
 
 
 def straight_state(t, y=0.0, yaw=0.0):
@@ -107,8 +109,8 @@ def test_step_reaches_stick_not_before_delay(name, read_dt, perception):
     """
     t_s = 2.0
     times = np.round(np.arange(0.0, 4.0, read_dt), 10)
-    op_ref = get_operator(name, STRAIGHT, perception=perception, **QUIET)
-    op_step = get_operator(name, STRAIGHT, perception=perception, **QUIET)
+    op_ref = get_operator(name, STRAIGHT, perception=perception, **CLEAN)
+    op_step = get_operator(name, STRAIGHT, perception=perception, **CLEAN)
     op_ref.reset(seed=5)
     op_step.reset(seed=5)
     u_ref = run_open_loop(op_ref, times, lambda t: 0.0)
@@ -206,8 +208,8 @@ def test_params_validation_and_registry():
         OperatorParams(perception="cubic")
     with pytest.raises(ValueError, match="A, B, C"):
         get_operator("D", STRAIGHT)
-    with pytest.raises(TypeError, match="gain"):
-        get_operator("A", STRAIGHT, gain=2.0)
+    with pytest.raises(TypeError, match="bogus"):
+        get_operator("A", STRAIGHT, bogus=2.0)
     with pytest.raises(TypeError):
         SimulatedOperator([[0, 0, 0], [1, 0, 0]])
     op = get_operator("A", STRAIGHT, delay=0.15)
@@ -224,7 +226,43 @@ def test_presets_inside_literature_ranges():
         assert 0.2 <= p.zeta <= 0.3
         assert 0.05 <= p.deadband <= 0.1
         assert p.omega_max == 3.0
-    assert len({dataclasses.astuple(p) for p in OPERATORS.values()}) == 3
+    assert len({dataclasses.astuple(p) for p in OPERATORS.values()}) == len(OPERATORS) == 6
+    for name in ("A", "B", "C"):  # the practised presets have no novice behaviour
+        p = OPERATORS[name]
+        assert p.gain == 1.0 and p.pulse_hold == 0.0
+        assert p.position_noise == 0.0 and p.heading_noise == 0.0
+
+
+def test_novice_behaviours():
+    # over-correction: the wanted reading scales with the gain
+    base = get_operator("B", STRAIGHT)
+    hot = get_operator("B", STRAIGHT, gain=1.5)
+    state = VehicleState(0.0, np.array([0.0, 0.3, 1.0]), np.array([0.5, 0.0, 0.0]), 0.0, 0.0)
+    for op in (base, hot):
+        op.reset(seed=0)
+        op.act(0.0, state)
+    assert hot.last_intent()[0] == pytest.approx(1.5 * base.last_intent()[0])
+    assert base.last_intent()[0] < 0  # the path is to the right (y = 0 below y = 0.3)
+    # pulsive: after pulse_hold the command is released to the centre
+    op = get_operator("B", STRAIGHT, pulse_hold=0.2, refractory=0.5)
+    op.reset(seed=0)
+    sticks = [op.act(0.1 * k, state)[0] for k in range(5)]
+    assert op.decisions_ and max(abs(v) for v in sticks) > 0.05  # pushed
+    assert op._cmd == 0.0  # released by t = 0.4 s
+    # perception error: deterministic per seed, absent in the intent when off
+    a = get_operator("B", STRAIGHT, position_noise=0.2, heading_noise=0.1)
+    b = get_operator("B", STRAIGHT, position_noise=0.2, heading_noise=0.1)
+    ia, ib = [], []
+    for op, out in ((a, ia), (b, ib)):
+        op.reset(seed=3)
+        for k in range(20):
+            op.act(0.1 * k, state)
+            out.append(op.last_intent()[0])
+    assert ia == ib and np.std(ia) > 0  # the perceived position wanders
+    with pytest.raises(ValueError, match="gain"):
+        OperatorParams(gain=0.0)
+    with pytest.raises(ValueError, match="perception_tau"):
+        OperatorParams(perception_tau=0.0)
 
 
 def test_start_on_crossing_without_start_s_picks_heading_branch():

@@ -112,9 +112,12 @@ class IntentConfig:
         ("drift" of the intent between inputs).
     prior_uniform : float, default=0.05
         Uniform share ρ mixed into the prior, so a jump of intent is never impossible.
-    belief_floor : float, default=0.002
-        Share of uniform mass mixed into the posterior (every primitive stays drawable;
-        ≈0.2 uniform draws per input at K = N, so outliers rarely undo the smoothing).
+    belief_floor : float, default=0.0
+        Share of uniform mass mixed into the posterior (``selective``/``paper`` presets:
+        0.002, so every primitive stays drawable). 0 with the ``tracked`` prior: a stray
+        uniform draw between the band and the change region caught inputs 30 grid steps
+        from a steady intent (probe: executed/raw std up to 0.67 with 0.002); a held or
+        repeated input there moves the tracker, and the band with it, within a few ticks.
     bases : tuple of str, default=("forecast", "time", "distance")
         Bases to use where they apply (``time`` only on a v_x dimension, ``distance`` only
         with a reference path). ``forecast`` (the candidate's signed distance from the
@@ -179,7 +182,7 @@ class IntentConfig:
     likelihood_floor: float = 1e-3
     prior_std: float = 10.0
     prior_uniform: float = 0.05
-    belief_floor: float = 0.002
+    belief_floor: float = 0.0
     bases: tuple[str, ...] = ("forecast", "time", "distance")
     n_samples: int | None = None
     smoothness_scale: float = 0.2
@@ -286,6 +289,7 @@ class IntentConfig:
 #: i.i.d. draws): steady intents are smoothed, a moving intent is trailed.
 SELECTIVE = {
     "likelihood_power": 30.0,
+    "belief_floor": 0.002,
     "prior": "executed",
     "change_mass": 0.0,
     "sampling": "iid",
@@ -299,6 +303,7 @@ SELECTIVE = {
 #: ours: β, σ_r, the prior around the executed action, the queue length l = 10, m = 5.
 PAPER = {
     "likelihood_power": 30.0,
+    "belief_floor": 0.002,
     "prior": "executed",
     "change_mass": 0.0,
     "sampling": "iid",

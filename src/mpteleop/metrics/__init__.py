@@ -10,6 +10,8 @@ conventions are in ``docs/metrics.md``.
 - :mod:`~mpteleop.metrics.result`: :class:`TrialResult`, :class:`TrialStatus`,
   :func:`summarize`.
 - :mod:`~mpteleop.metrics.aggregate`: mean ± std and relative change for report tables.
+- :mod:`~mpteleop.metrics.stats`: paired comparisons (bootstrap intervals, Wilcoxon
+  signed-rank test) and linear trends with confidence intervals.
 """
 
 from mpteleop.metrics.aggregate import (
@@ -51,9 +53,14 @@ from mpteleop.metrics.path import (
     project_to_polyline,
 )
 from mpteleop.metrics.result import TrialResult, TrialStatus, summarize
+from mpteleop.metrics.stats import PairedComparison, Trend, linear_trend, paired_comparison
 from mpteleop.metrics.subsample import SubsampleStats, subsample_sizes, subsample_stats
 
 __all__ = [
+    "PairedComparison",
+    "Trend",
+    "linear_trend",
+    "paired_comparison",
     "BIN_LABELS",
     "InputFrequency",
     "InputsPerStep",

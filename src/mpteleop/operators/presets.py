@@ -1,4 +1,5 @@
-"""Three simulated-operator presets (A careful, B average, C aggressive) and their sources.
+"""Simulated-operator presets and their sources: three practised operators (A careful,
+B average, C aggressive) and three novices (N1 pulsive, N2 over-correcting, N3 misperceiving).
 
 Every value lies in the range reported for human operators; the presets differ the way
 people differ (reaction speed, how often they re-plan, how much error they accept, how
@@ -23,6 +24,17 @@ tremor [stick]      0.001  0.0015 0.0025 physiological tremor, small at the thum
 deadband [stick]    0.05   0.05   0.05   device dead zone 0.05–0.1 (same gamepad)
 resolution [stick]  1/127  1/127  1/127  8-bit axis (same gamepad)
 =================== ====== ====== ====== ==============================================
+
+The novices start from B and change only what defines them (see ``docs/operators.md`` for
+the sources and the plausibility figures):
+
+* **N1 pulsive**: bang-and-release on the spring-centred thumbstick — each correction is a
+  pulse held ``pulse_hold`` = 0.25 s, then the stick is let go; coarser threshold (0.08),
+  noisier movements (motor_noise 0.2), slower reactions (delay 0.25 s).
+* **N2 over-correcting**: gain 1.3 on the pursuit command with a shorter lookahead (0.5 m)
+  and delay 0.25 s: less lead, higher gain, smaller phase margin.
+* **N3 misperceiving**: position error 0.15 m and heading error 0.08 rad (≈ 4.6°) in what
+  it perceives, correlated over 1.5 s, delay 0.25 s.
 
 Steering entropy (Nakayama et al. 1999, SAE 1999-01-0892) grows with the size and
 irregularity of corrections; C's larger threshold, faster re-planning and noisier movements
@@ -72,12 +84,23 @@ OPERATORS: dict[str, OperatorParams] = {
         tremor=0.0025,
     ),
 }
+_B = OPERATORS["B"]
+OPERATORS["N1"] = dataclasses.replace(
+    _B, delay=0.25, pulse_hold=0.25, threshold=0.08, motor_noise=0.2, motor_noise_floor=0.01
+)
+OPERATORS["N2"] = dataclasses.replace(_B, delay=0.25, gain=1.3, lookahead=0.5, refractory=0.3)
+OPERATORS["N3"] = dataclasses.replace(
+    _B, delay=0.25, position_noise=0.15, heading_noise=0.08, perception_tau=1.5
+)
 
 #: One-line descriptions for reports.
 DESCRIPTIONS = {
     "A": "careful/slow: long delay and refractory period, small tolerance, low noise",
     "B": "average: mid-range values throughout",
     "C": "aggressive/noisy: fast, frequent, coarse and noisy corrections",
+    "N1": "novice, pulsive: bang-and-release pulses on the spring-centred stick",
+    "N2": "novice, over-correcting: gain 1.3, short lookahead (small phase margin)",
+    "N3": "novice, misperceiving: correlated position and heading errors (third-person view)",
 }
 
 

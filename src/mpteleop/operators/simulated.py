@@ -34,8 +34,19 @@ The model, in the order a signal goes through it (units in brackets):
    ``resolution`` [stick units per count] (0 = continuous). The operator knows the device
    (it aims for the physical position whose reading is u*).
 
-Only the decision noise and the tremor are random. They are drawn from two generators
-spawned from one ``SeedSequence(seed)`` in :meth:`SimulatedOperator.reset`: the k-th decision
+Three optional novice behaviours (off by default, so the precise presets are unchanged):
+
+* ``gain`` [-]: the operator commands ``gain × u*`` (over-correction: a higher gain with
+  the same delay leaves a smaller phase margin);
+* ``pulse_hold`` [s]: pulsive, bang-and-release use of a spring-centred stick — after
+  ``pulse_hold`` s the operator lets go and the spring re-centres the stick (command 0),
+  until the next decision (0 = the command is held);
+* ``position_noise`` [m] and ``heading_noise`` [rad]: error in perceiving the vehicle's
+  position and heading (third-person view), Ornstein–Uhlenbeck processes with correlation
+  time ``perception_tau`` [s] added to the delayed state the pursuit uses.
+
+Only the decision noise, the tremor and the perception error are random. They are drawn from generators
+spawned from one ``SeedSequence(seed)`` (child 0: decisions, 1: tremor, 2: perception) in :meth:`SimulatedOperator.reset`: the k-th decision
 and the k-th read get the same random numbers in every condition (common random numbers),
 so condition differences are not drowned in sampling noise.
 """
@@ -89,6 +100,17 @@ class OperatorParams:
         Decision-check and integration grid [s], > 0.
     search_window : float, default=1.0
         Half-width of the path-projection window around the previous estimate [m], > 0.
+    gain : float, default=1.0
+        Multiplier on the wanted reading [-], > 0 (> 1: over-correction).
+    pulse_hold : float, default=0.0
+        Time a decision's command is held before the stick is released to the centre [s],
+        ≥ 0; 0 = held until the next decision.
+    position_noise : float, default=0.0
+        Standard deviation of the perceived-position error (x and y) [m], ≥ 0.
+    heading_noise : float, default=0.0
+        Standard deviation of the perceived-heading error [rad], ≥ 0.
+    perception_tau : float, default=1.0
+        Correlation time of the perception errors [s], > 0.
     perception : {"linear", "hold"}, default="linear"
         Reconstruction of the delayed state between observations: linear interpolation
         (effective delay exactly ``delay`` on smooth motion; a jump between observations
@@ -112,6 +134,11 @@ class OperatorParams:
     speed: float = 0.5
     substep: float = 0.01
     search_window: float = 1.0
+    gain: float = 1.0
+    pulse_hold: float = 0.0
+    position_noise: float = 0.0
+    heading_noise: float = 0.0
+    perception_tau: float = 1.0
     perception: str = "linear"
 
     _RULES = {
@@ -130,6 +157,11 @@ class OperatorParams:
         "speed": (0.0, None, False),
         "substep": (0.0, None, False),
         "search_window": (0.0, None, False),
+        "gain": (0.0, None, False),
+        "pulse_hold": (0.0, None, True),
+        "position_noise": (0.0, None, True),
+        "heading_noise": (0.0, None, True),
+        "perception_tau": (0.0, None, False),
     }
 
     def __post_init__(self) -> None:
@@ -225,6 +257,7 @@ class SimulatedOperator:
         self.start_s = None if start_s is None else float(start_s)
         self.np_random_motor: np.random.Generator | None = None
         self.np_random_tremor: np.random.Generator | None = None
+        self.np_random_perception: np.random.Generator | None = None
         self._seeded = False
         self._clear()
 
@@ -239,9 +272,10 @@ class SimulatedOperator:
         first reset), as in Gymnasium.
         """
         if seed is not None or not self._seeded:
-            motor, tremor = np.random.SeedSequence(seed).spawn(2)
+            motor, tremor, percept = np.random.SeedSequence(seed).spawn(3)
             self.np_random_motor = np.random.Generator(np.random.PCG64(motor))
             self.np_random_tremor = np.random.Generator(np.random.PCG64(tremor))
+            self.np_random_perception = np.random.Generator(np.random.PCG64(percept))
             self._seeded = True
         self._clear()
 
@@ -261,6 +295,7 @@ class SimulatedOperator:
             if t <= self._t_last_read + _EPS_T:
                 return self._last_reading.copy()
         self._observe(t, state)
+        self._advance_perception_error(t)
         p = self.params
         if self._t0 is None:
             self._t0 = t
@@ -291,6 +326,8 @@ class SimulatedOperator:
     # ------------------------------------------------------------------ internals
     def _clear(self) -> None:
         self._intent: float | None = None
+        self._err = np.zeros(3)  # perceived − true: x [m], y [m], heading [rad]
+        self._t_percept: float | None = None
         self._t0: float | None = None
         self._k = 0
         self._x = 0.0  # physical stick position [stick units]
@@ -304,6 +341,23 @@ class SimulatedOperator:
         self._t_last_read: float | None = None
         self._last_reading = np.zeros(1)
         self.decisions_: list[tuple[float, float, float]] = []
+
+    def _advance_perception_error(self, t: float) -> None:
+        """Step the Ornstein–Uhlenbeck perception errors to time ``t`` (exact update)."""
+        p = self.params
+        if p.position_noise == 0.0 and p.heading_noise == 0.0:
+            return
+        rng = self.np_random_perception
+        if self._t_percept is None:
+            self._err = np.array([p.position_noise, p.position_noise, p.heading_noise]) * (
+                rng.standard_normal(3)
+            )
+        else:
+            dt = max(t - self._t_percept, 0.0)
+            a = math.exp(-dt / p.perception_tau)
+            sd = np.array([p.position_noise, p.position_noise, p.heading_noise])
+            self._err = a * self._err + sd * math.sqrt(1.0 - a * a) * rng.standard_normal(3)
+        self._t_percept = t
 
     def _observe(self, t: float, state: VehicleState) -> None:
         pos = np.asarray(state.position, dtype=float).reshape(3)
@@ -348,6 +402,9 @@ class SimulatedOperator:
         the projection hint ``s_est`` (no state is changed)."""
         p = self.params
         pos, yaw = self._perceive(tau - p.delay)
+        if self._err.any():
+            pos = pos + np.array([self._err[0], self._err[1], 0.0])
+            yaw = yaw + float(self._err[2])
         path = self.path
         if s_est is None:
             s_est = self._initial_s(pos, yaw)
@@ -363,7 +420,7 @@ class SimulatedOperator:
             return 0.0, s
         alpha = _wrap_angle(math.atan2(dy, dx) - yaw)
         alpha = min(max(alpha, -0.5 * math.pi), 0.5 * math.pi)
-        omega = p.speed * 2.0 * math.sin(alpha) / max(ell, 1e-3)
+        omega = p.gain * p.speed * 2.0 * math.sin(alpha) / max(ell, 1e-3)
         return min(max(omega / p.omega_max, -1.0), 1.0), s
 
     def _initial_s(self, pos: np.ndarray, yaw: float) -> float:
@@ -394,6 +451,12 @@ class SimulatedOperator:
 
     def _decide(self, tau: float) -> None:
         p = self.params
+        if (
+            p.pulse_hold > 0
+            and self._cmd != 0.0
+            and tau - self._t_decision >= p.pulse_hold - _EPS_T
+        ):
+            self._cmd = 0.0  # released: the spring re-centres the stick
         if tau - self._t_decision < p.refractory - _EPS_T:
             return
         wanted = self._wanted_reading(tau)

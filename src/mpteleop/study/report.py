@@ -21,11 +21,20 @@ from typing import Any
 import numpy as np
 
 from mpteleop.metrics import condition_table
+from mpteleop.metrics.stats import linear_trend, paired_comparison
 
 __all__ = ["METRICS", "paired_difference", "write_report"]
 
 #: Metrics tabulated per scenario: key, label, unit, decimals, omit NaN.
 METRICS = (
+    (
+        "intent_error_executed_steps",
+        "Intent error of the executed action (RMS)",
+        "grid steps",
+        2,
+        False,
+    ),
+    ("intent_error_raw_steps", "Intent error of the raw stick (RMS)", "grid steps", 2, False),
     ("steering_entropy", "Steering entropy H", "-", 3, False),
     ("input_rate_hz", "Input frequency", "1/s", 2, False),
     ("path_distance_mean_m", "Mean distance to path", "m", 3, False),
@@ -273,6 +282,127 @@ def _findings(
     return out
 
 
+#: Metrics of the paired comparisons: key, label, decimals.
+PAIRED_METRICS = (
+    ("intent_error_executed_steps", "intent error of the executed action [grid steps]", 2),
+    ("steering_entropy", "steering entropy", 3),
+    ("input_rate_hz", "input frequency [1/s]", 2),
+    ("path_distance_mean_m", "mean distance to path [m]", 3),
+)
+
+
+def _pairs(rows: list[dict], metric: str, treatment: str, operator: str | None):
+    """(reference, treatment) values of the (operator, trial) pairs with both present."""
+    by = {}
+    for r in rows:
+        v = r.get(metric)
+        if r.get("status") == "error" or not isinstance(v, (int, float)):
+            continue
+        if operator is not None and r["operator"] != operator:
+            continue
+        by[(r["operator"], r["trial"], r["condition"])] = float(v)
+    keys = sorted((o, k) for (o, k, c) in by if c == treatment and (o, k, "none") in by)
+    return (
+        np.array([by[(o, k, "none")] for o, k in keys]),
+        np.array([by[(o, k, treatment)] for o, k in keys]),
+    )
+
+
+def _paired_section(rows: list[dict], conditions: list[str], operators) -> list[str]:
+    """Paired comparisons of every condition with ``none`` per operator and pooled:
+    bootstrap 95 % intervals (10,000 resamples of the pairs, seed 0) and the Wilcoxon
+    signed-rank test."""
+    treats = [c for c in conditions if c != "none"]
+    if "none" not in conditions or not treats:
+        return []
+    L = [
+        "### Paired comparisons with `none` (common seeds)",
+        "",
+        (
+            "Pairs are (operator, trial number), which share every seed. Difference = "
+            "condition − none; intervals: 95 % percentile bootstrap over the pairs (10,000 "
+            "resamples); p: two-sided Wilcoxon signed-rank test of the differences (zeros "
+            "dropped). A difference is called lower/higher when its interval excludes 0."
+        ),
+        "",
+    ]
+    for key, label, prec in PAIRED_METRICS:
+        if not any(key in r for r in rows):
+            continue
+        L += [
+            f"**{label}**",
+            "",
+            (
+                "| condition | operator | n | none | condition | difference [95 % CI] | "
+                "relative [95 % CI] | p (Wilcoxon) | lower / higher | call |"
+            ),
+            "|---|---|---|---|---|---|---|---|---|---|",
+        ]
+        for c in treats:
+            for op in [*operators, None]:
+                a, b = _pairs(rows, key, c, op)
+                if a.size == 0:
+                    continue
+                pc = paired_comparison(a, b, seed=0)
+                L.append(
+                    f"| {c} | {op or 'all'} | {pc.n} | {_fmt(pc.reference_mean, prec)} | "
+                    f"{_fmt(pc.treatment_mean, prec)} | {_fmt(pc.mean_diff, prec)} "
+                    f"[{_fmt(pc.ci_low, prec)}, {_fmt(pc.ci_high, prec)}] | "
+                    f"{_pct(pc.rel_change)} [{_pct(pc.rel_ci_low)}, {_pct(pc.rel_ci_high)}] | "
+                    f"{_fmt(pc.p_value, 3)} | {pc.n_lower} / {pc.n_higher} | {pc.verdict} |"
+                )
+        L.append("")
+    return L
+
+
+#: Window of the input-frequency trend, s (non-overlapping).
+TREND_WINDOW_S = 5.0
+
+
+def _frequency_trend_section(outs, conditions: list[str]) -> list[str]:
+    """Does the input frequency fall over a trial? Per trial, a least-squares line through
+    the input frequency in non-overlapping 5 s windows; per condition, the mean of the
+    per-trial slopes with a bootstrap interval and a signed-rank test against 0."""
+    L = [
+        "### Input frequency over time: fitted trend",
+        "",
+        (
+            f"Per trial: input events per second in non-overlapping {TREND_WINDOW_S:g} s "
+            "windows, a least-squares line through them; below, the mean slope over the "
+            "trials (1/s per minute) with a 95 % bootstrap interval over the trials and a "
+            "Wilcoxon signed-rank test of the slopes against 0. Negative: the operators give "
+            "fewer inputs as the trial goes on."
+        ),
+        "",
+        "| condition | trials | mean slope [1/s per min] [95 % CI] | p | falling / rising |",
+        "|---|---|---|---|---|",
+    ]
+    for c in conditions:
+        slopes = []
+        for o in outs:
+            if o.spec.condition != c:
+                continue
+            res = o.result
+            t0, t1 = float(res.time[0]), float(res.time[-1])
+            edges = np.arange(t0, t1 + 1e-9, TREND_WINDOW_S)
+            if edges.size < 4:
+                continue
+            counts, _ = np.histogram(res.event_times, bins=edges)
+            mid = 0.5 * (edges[:-1] + edges[1:])
+            tr = linear_trend(mid, counts / TREND_WINDOW_S)
+            if math.isfinite(tr.slope):
+                slopes.append(60.0 * tr.slope)
+        if not slopes:
+            continue
+        s = np.array(slopes)
+        pc = paired_comparison(np.zeros_like(s), s, seed=0)
+        L.append(
+            f"| {c} | {s.size} | {_fmt(pc.mean_diff, 3)} [{_fmt(pc.ci_low, 3)}, "
+            f"{_fmt(pc.ci_high, 3)}] | {_fmt(pc.p_value, 3)} | {pc.n_lower} / {pc.n_higher} |"
+        )
+    return [*L, ""]
+
+
 def _summary_table(rows: list[dict], scenarios: Sequence[str], conditions: list[str]) -> list[str]:
     """Pooled mean ± std per scenario, metric and condition, with the change against none."""
     head = ["scenario", "metric"] + [
@@ -289,6 +419,8 @@ def _summary_table(rows: list[dict], scenarios: Sequence[str], conditions: list[
         if not good:
             continue
         for key, label, prec in (
+            ("intent_error_executed_steps", "intent error, executed [grid steps]", 2),
+            ("intent_error_raw_steps", "intent error, raw stick [grid steps]", 2),
             ("steering_entropy", "steering entropy", 3),
             ("input_rate_hz", "input frequency [1/s]", 2),
             ("path_distance_mean_m", "mean distance to path [m]", 3),
@@ -329,7 +461,9 @@ def write_report(run) -> Path:
     out = Path(cfg.out_dir)
     fig_dir = out / "figures"
     fig_dir.mkdir(parents=True, exist_ok=True)
-    conditions = [c for c in ("none", "lowpass", "adaptive") if c in cfg.conditions]
+    from mpteleop.study.config import CONDITIONS
+
+    conditions = [c for c in CONDITIONS if c in cfg.conditions]
     L: list[str] = []
     now = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M UTC")
     L += [
@@ -455,6 +589,8 @@ def write_report(run) -> Path:
             if not any(key in r for r in rows):
                 continue
             L += [f"**{label}** [{unit}]", ""] + _table(rows, key, prec, omit, conditions) + [""]
+        L += _paired_section(rows, conditions, cfg.operators)
+        L += _frequency_trend_section(outs, conditions)
         L += (
             ["### Findings", ""]
             + _findings(sc_name, rows, run.alphas, grid_step, conditions)
