@@ -15,6 +15,7 @@ import numpy as np
 
 from mpteleop.assist import AdaptivePolicy
 from mpteleop.intent import IntentConfig
+from mpteleop.intent.config import intent_preset
 from mpteleop.primitives import MotionState, air_library, ground_library
 from mpteleop.teleop import LoopConfig, TeleopLoop
 
@@ -48,20 +49,19 @@ def run(lib, cfg: IntentConfig, n_steps: int = 300, warmup: int = 30, seed: int 
 def main() -> None:
     lib1 = ground_library()
     lib3 = air_library(("v_x", "v_z", "omega"))
-    base = IntentConfig()
+    base = IntentConfig()  # the anticipating default
     cases = [
+        ("anticipating (default), 1-D", lib1, base, 1e-3, 5e-3),
+        ("anticipating (default), 101³ library", lib3, base, None, None),
+        ("paper (rolling l=10, Table 3), 1-D", lib1, intent_preset("paper"), None, None),
+        ("selective l=10 (previous default), 1-D", lib1, intent_preset("selective"), None, None),
         (
-            "rolling queue l=20 (paper), 1-D",
-            lib1,
-            replace(base, mode="rolling", queue_length=20),
-            10e-3,
-            20e-3,
+            "selective l=10 (previous default), 101³",
+            lib3,
+            intent_preset("selective"),
+            None,
+            None,
         ),
-        ("selective l=20, 1-D", lib1, replace(base, queue_length=20), 10e-3, 20e-3),
-        ("selective l=10 (default), 1-D", lib1, base, None, None),
-        ("global, 1-D", lib1, replace(base, mode="global"), 3e-3, None),
-        ("selective l=10 (default), 101³ library", lib3, base, None, None),
-        ("global, 101³ library", lib3, replace(base, mode="global"), None, None),
     ]
     results = {}
     print(f"{'case':42s} {'median':>9s} {'p99':>9s} {'target':>14s}  breakdown (median ms)")
@@ -80,9 +80,12 @@ def main() -> None:
         )
         parts = ", ".join(f"{k} {v * 1e3:.2f}" for k, v in br.items())
         print(f"{name:42s} {med * 1e3:7.2f}ms {p99 * 1e3:7.2f}ms {tgt + ' ms':>14s}{ok}  {parts}")
-    r = results["selective l=10 (default), 101³ library"] / results["selective l=10 (default), 1-D"]
-    g = results["global, 101³ library"] / results["global, 1-D"]
-    print(f"101³ / 1-D cost ratio: selective {r:.2f}×, global {g:.2f}× (target ≤ 3×)")
+    a = results["anticipating (default), 101³ library"] / results["anticipating (default), 1-D"]
+    r = (
+        results["selective l=10 (previous default), 101³"]
+        / results["selective l=10 (previous default), 1-D"]
+    )
+    print(f"101³ / 1-D cost ratio: anticipating {a:.2f}× (target ≤ 3×), selective {r:.2f}×")
 
 
 if __name__ == "__main__":

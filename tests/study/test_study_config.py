@@ -10,9 +10,9 @@ from mpteleop.study import StudyConfig, StudyConfigError
 def test_defaults_are_the_protocol():
     cfg = StudyConfig()
     assert cfg.scenarios == ("racetrack", "lemniscate")
-    assert cfg.operators == ("A", "B", "C")
-    assert cfg.conditions == ("none", "lowpass", "adaptive")
-    assert cfg.trials == 5 and cfg.n_trials == 90
+    assert cfg.operators == ("A", "B", "C", "N1", "N2", "N3")
+    assert cfg.conditions == ("none", "lowpass", "adaptive", "adaptive-paper", "oracle")
+    assert cfg.trials == 5 and cfg.n_trials == 300
     assert cfg.vehicle == "quadrotor" and cfg.lowpass_alpha == 0.5
     assert cfg.max_duration is None
 

@@ -187,13 +187,16 @@ class AdaptivePolicy:
             if use_path
             else np.array([lib.duration])
         )
-        out = lib.evaluate(state, flat, times, order=0)
+        # candidate geometry only for the bases that use it (orthogonality: end points;
+        # distance: sampled paths); the forecast, action and time bases need none
+        need_geometry = use_path or "orthogonality" in names
+        out = lib.evaluate(state, flat, times, order=0) if need_geometry else None
         reference = self._reference(state, times) if use_path else None
         geometry = CandidateGeometry(
             actions=grid.normalized_values,
-            end_points=out["x"][:, -1],
+            end_points=out["x"][:, -1] if out is not None else None,
             v_x=lib.commands(flat)[:, 0],
-            paths=out["x"] if use_path else None,
+            paths=out["x"] if use_path and out is not None else None,
             reference=reference,
             forecast=None
             if forecast is None

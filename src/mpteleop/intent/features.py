@@ -28,8 +28,8 @@ class CandidateGeometry:
     ----------
     actions : ndarray (N,)
         Candidate values of this dimension, stick units.
-    end_points : ndarray (N, 3)
-        Candidate positions at T, m.
+    end_points : ndarray (N, 3) or None
+        Candidate positions at T, m (orthogonality basis only).
     v_x : ndarray (N,)
         Candidate forward speeds, m/s.
     paths : ndarray (N, S, 3) or None
@@ -42,7 +42,7 @@ class CandidateGeometry:
     """
 
     actions: np.ndarray
-    end_points: np.ndarray
+    end_points: np.ndarray | None
     v_x: np.ndarray
     paths: np.ndarray | None = None
     reference: np.ndarray | None = None
@@ -104,6 +104,8 @@ def feature_matrix(
         if name == "smoothness":
             col = bases.smoothness(np.array([last]), geometry.actions) / config.smoothness_scale
         elif name == "orthogonality":
+            if geometry.end_points is None:
+                raise ValueError("the orthogonality basis needs the candidates' end points")
             raw = bases.orthogonality(history_points[0], history_points[-1], geometry.end_points)
             col = bases.bounded(raw) / config.orthogonality_scale
         elif name == "change":

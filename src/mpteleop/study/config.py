@@ -10,8 +10,8 @@ File format (JSON or TOML, the keys of :class:`StudyConfig`)::
 
     # study.toml
     scenarios = ["racetrack", "lemniscate"]
-    operators = ["A", "B", "C"]
-    conditions = ["none", "lowpass", "adaptive"]
+    operators = ["A", "B", "C", "N1", "N2", "N3"]
+    conditions = ["none", "lowpass", "adaptive", "adaptive-paper", "oracle"]
     trials = 5
     seed = 0
     vehicle = "quadrotor"
@@ -124,10 +124,10 @@ class StudyConfig:
     ----------
     scenarios : tuple of str, default=("racetrack", "lemniscate")
         Scenario names (:data:`SCENARIO_NAMES`).
-    operators : tuple of str, default=("A", "B", "C")
-        Simulated-operator presets, or plug-ins ``"package.module:factory"`` where
+    operators : tuple of str, default=("A", "B", "C", "N1", "N2", "N3")
+        Simulated-operator presets (three practised, three novices), or plug-ins ``"package.module:factory"`` where
         ``factory(scenario)`` returns an :class:`~mpteleop.operators.Operator`.
-    conditions : tuple of str, default=("none", "lowpass", "adaptive")
+    conditions : tuple of str, default=("none", "lowpass", "adaptive", "adaptive-paper", "oracle")
         Conditions (:data:`CONDITIONS`).
     trials : int, default=5
         Trials per scenario × operator × condition, ≥ 1.
@@ -155,7 +155,7 @@ class StudyConfig:
     """
 
     scenarios: tuple[str, ...] = SCENARIO_NAMES
-    operators: tuple[str, ...] = ("A", "B", "C")
+    operators: tuple[str, ...] = ("A", "B", "C", "N1", "N2", "N3")
     conditions: tuple[str, ...] = CONDITIONS
     trials: int = 5
     seed: int = 0
@@ -231,7 +231,7 @@ class StudyConfig:
     def quick(cls, **changes: Any) -> StudyConfig:
         """The ``--quick`` smoke configuration (≤ 30 s with the report on 2 cores).
 
-        Both scenarios, operator B, all three conditions, 2 trials each, 45 s per trial
+        Both scenarios, operator B, conditions none, lowpass and adaptive, 2 trials each, 45 s per trial
         (the racetrack lap is not finished: those trials end as ``timeout``), quadrotor.
         ``changes`` override fields.
         """

@@ -491,9 +491,15 @@ def write_report(run) -> Path:
         f"- Low-pass: EMA α = {cfg.lowpass_alpha:g} on the raw input, run at every "
         + ("10 Hz loop tick" if cfg.lowpass_rate == "tick" else "input event")
         + " (see docs/study.md for why).",
-        "- Adaptive: `mpteleop.study.intent_config_for(scenario)`; racetrack with the "
-        "known path (distance basis), lemniscate with hindsight bases only.",
-        "- Every trial's seed is in its record and in `trials.csv`; the three conditions "
+        "- Adaptive: `mpteleop.study.intent_config_for(scenario)` (the anticipating "
+        "intent model); adaptive-paper: the paper's configuration (its bases, Table 3 as "
+        "printed, rolling queue); both with the known path on the racetrack (distance "
+        "basis). Oracle: a ruler told the simulated operator's intent, offering the "
+        "primitives within ±2 grid steps of it (a diagnostic bound, not an assistance).",
+        "- Intent error: RMS over the ticks of executed − intent and of raw stick − intent, "
+        "in grid steps; the intent is the operator's pure-pursuit wanted reading from its "
+        "own perception, which no assistance but the oracle sees.",
+        "- Every trial's seed is in its record and in `trials.csv`; all conditions "
         "of one (operator, trial number) share the seed, hence the operator's noise.",
         "- Steering entropy α per operator and scenario: 90th percentile of the prediction "
         "error over that operator's `none` trials.",

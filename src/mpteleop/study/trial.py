@@ -137,7 +137,7 @@ class TrialSpec:
         Scenario name.
     operator : str
         Operator preset, or plug-in ``"package.module:factory"``.
-    condition : {"none", "lowpass", "adaptive"}
+    condition : {"none", "lowpass", "adaptive", "adaptive-paper", "oracle"}
     trial : int
         Trial number within scenario × operator × condition, from 0.
     seed : int
