@@ -140,11 +140,15 @@ class IntentConfig:
         S, samples of each candidate path for the distance basis.
     feature_clip : float, default=10.0
         Features are clipped to [0, feature_clip] after scaling (bounded inputs for LWPR).
-    held_input_steps : float or None, default=1.5
+    held_input_steps : float or None, default=0.5
+        (``selective``/``paper`` presets: 1.5.)
         A held stick (no new input event) farther than this many grid steps from the
         executed action, in any dimension, is treated as a repeated input at each tick:
         an operator holding the stick away from what executes is overriding the assistance
         (retention of control). None: held input never counts (strict ``a_{t+1} = a_t``).
+        0.5 (half a step: the stick is on another grid value): with 1.5 a perfectly held
+        stick after a jump could stay 1–1.5 steps from what executes for good (probe,
+        held-stick steps: 2 of 38 never within one step).
     decision_period : float, default=0.1
         s between decisions assumed when the next candidates are evaluated (the input
         period at 10 Hz): candidates start from the reference state this much later.
@@ -191,7 +195,7 @@ class IntentConfig:
     distance_scale: float = 0.05
     path_samples: int = 10
     feature_clip: float = 10.0
-    held_input_steps: float | None = 1.5
+    held_input_steps: float | None = 0.5
     decision_period: float = 0.1
     max_rfs: int = 200
     lwpr: dict = field(default_factory=dict)
@@ -289,6 +293,7 @@ class IntentConfig:
 #: i.i.d. draws): steady intents are smoothed, a moving intent is trailed.
 SELECTIVE = {
     "likelihood_power": 30.0,
+    "held_input_steps": 1.5,
     "belief_floor": 0.002,
     "prior": "executed",
     "change_mass": 0.0,
@@ -303,6 +308,7 @@ SELECTIVE = {
 #: ours: β, σ_r, the prior around the executed action, the queue length l = 10, m = 5.
 PAPER = {
     "likelihood_power": 30.0,
+    "held_input_steps": 1.5,
     "belief_floor": 0.002,
     "prior": "executed",
     "change_mass": 0.0,
