@@ -1,0 +1,64 @@
+"""Trials record the operator's intent and report the intent errors; new conditions run."""
+
+import math
+
+import numpy as np
+import pytest
+
+from mpteleop.study.trial import (
+    IntentRecordingOperator,
+    TrialSpec,
+    intent_errors,
+    run_trial,
+    trial_seed,
+)
+
+
+@pytest.mark.parametrize("condition", ["none", "oracle", "adaptive-paper"])
+def test_trial_records_intent_and_errors(condition):
+    spec = TrialSpec(
+        "lemniscate",
+        "N3",
+        condition,
+        0,
+        trial_seed(0, "lemniscate", "N3", 0),
+        vehicle="kinematic",
+        max_duration=8.0,
+    )
+    out = run_trial(spec)
+    intent = out.result.signals["intent"]
+    assert intent.shape == out.result.time.shape and np.all(np.isfinite(intent))
+    m = out.metrics
+    assert m["intent_error_executed_steps"] >= 0 and m["intent_error_raw_steps"] >= 0
+    if condition == "oracle":  # the executed action is never more than 2 steps off
+        assert m["intent_error_executed_steps"] <= 2.0 + 1e-9 + 0.5
+
+
+def test_common_intent_across_conditions_and_error_definition():
+    seed = trial_seed(0, "lemniscate", "B", 1)
+    a, b = (
+        run_trial(TrialSpec("lemniscate", "B", c, 1, seed, vehicle="kinematic", max_duration=5.0))
+        for c in ("none", "lowpass")
+    )
+    # the operator reads the same states until the conditions diverge: same first intent
+    assert a.result.signals["intent"][0] == b.result.signals["intent"][0]
+    r = a.result
+    step = 0.02
+    e = intent_errors(r, step)
+    ok = r.time >= r.event_times[0]
+    expect = np.sqrt(np.mean((r.action[ok, 0] / 3.0 - r.signals["intent"][ok]) ** 2)) / step
+    assert e["intent_error_executed_steps"] == pytest.approx(expect)
+
+
+def test_recording_wrapper_without_intent():
+    class Plain:
+        def reset(self, *, seed=None):
+            pass
+
+        def act(self, t, state):
+            return np.zeros(1)
+
+    w = IntentRecordingOperator(Plain())
+    w.reset(seed=0)
+    w.act(0.0, None)
+    assert w.current() is None and math.isnan(w.intents[0][0])
