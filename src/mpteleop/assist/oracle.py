@@ -50,6 +50,7 @@ class OraclePolicy:
         self.library: ForwardArcLibrary | None = None
 
     def reset(self, library: ForwardArcLibrary, *, seed: int | None = None) -> None:
+        """Start a trial on ``library`` (nothing is random here)."""
         self.library = library
 
     def band(self, space, intent: np.ndarray) -> list[np.ndarray]:
@@ -63,6 +64,7 @@ class OraclePolicy:
         return out
 
     def select(self, t: float, stick: np.ndarray, new_input: bool, context: PolicyContext):
+        """The primitive of the intent band nearest to ``stick`` (None without a new input)."""
         if not new_input:
             return None
         lib = context.library

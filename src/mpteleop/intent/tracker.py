@@ -159,6 +159,7 @@ class TrendTracker:
 
     @property
     def started(self) -> bool:
+        """Whether an input has been seen since the last reset."""
         return self.t is not None
 
     def _restart(self, u: float) -> None:
@@ -214,8 +215,10 @@ class TrendTracker:
         return False
 
     def best(self) -> int:
-        """Index of the forecasting filter: the steadiest one whose score is within
-        ``switch_margin`` of the best."""
+        """Index of the forecasting filter.
+
+        The steadiest filter whose score is within ``switch_margin`` of the best.
+        """
         ok = self.scores[self._order] >= self.scores.max() - self.margin
         return int(self._order[int(np.argmax(ok))])
 

@@ -63,12 +63,16 @@ class PairedComparison:
     confidence: float
 
     def as_dict(self) -> dict:
+        """The fields as a plain dict."""
         return asdict(self)
 
     @property
     def verdict(self) -> str:
-        """ "lower"/"higher" when the interval of the mean difference excludes 0, else
-        "no clear difference" ("too few pairs" below 2)."""
+        """Call of the difference.
+
+        "lower"/"higher" when the interval of the mean difference excludes 0, else "no
+        clear difference" ("too few pairs" below 2).
+        """
         if self.n < 2 or not math.isfinite(self.ci_low):
             return "too few pairs"
         if self.ci_high < 0:
@@ -182,6 +186,7 @@ class Trend:
     confidence: float
 
     def as_dict(self) -> dict:
+        """The fields as a plain dict."""
         return asdict(self)
 
 
