@@ -9,7 +9,6 @@ warm-up, with the policy's own timing breakdown. Ratios are measured in the same
 from __future__ import annotations
 
 import time
-from dataclasses import replace
 
 import numpy as np
 

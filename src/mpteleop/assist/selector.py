@@ -11,11 +11,17 @@ from collections.abc import Sequence
 import numpy as np
 
 from mpteleop.actions import ActionSpace
+from mpteleop.validators import real_array
 
 
 def check_stick(space: ActionSpace, stick) -> np.ndarray:
-    """Validate a stick reading: shape (q,) → float array; ValueError otherwise."""
-    arr = np.asarray(stick, dtype=float)
+    """Validate a stick reading: shape (q,) of real numbers → a new float array.
+
+    A scalar is accepted for a one-axis space. Raises ``ValueError`` for another shape and
+    for values that are not real numbers (bool, complex, strings, objects); NaN and
+    infinity pass (the loop counts them as invalid readings).
+    """
+    arr = real_array("stick reading", stick)
     if arr.shape == () and space.ndim == 1:
         arr = arr.reshape(1)
     if arr.shape != (space.ndim,):
@@ -26,9 +32,17 @@ def check_stick(space: ActionSpace, stick) -> np.ndarray:
     return arr
 
 
+def finite_stick(space: ActionSpace, stick) -> np.ndarray:
+    """:func:`check_stick`, and every value finite (what a policy may be given)."""
+    arr = check_stick(space, stick)
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"stick reading must be finite, got {arr}")
+    return arr
+
+
 def select_in_set(space: ActionSpace, stick: np.ndarray, candidates: np.ndarray) -> int:
     """Flat index in ``candidates`` (any flat indices) nearest to ``stick`` (q,)."""
-    stick = check_stick(space, stick)
+    stick = finite_stick(space, stick)
     cand = np.unique(np.asarray(candidates, dtype=np.intp))  # sorted: ties → lowest
     if cand.size == 0:
         raise ValueError("the candidate set is empty")
@@ -37,9 +51,11 @@ def select_in_set(space: ActionSpace, stick: np.ndarray, candidates: np.ndarray)
 
 
 def _nearest_on_grid(grid, u: float) -> int:
-    """``argmin |grid − u|`` over the whole grid (lowest index on ties), computed from the
-    arithmetic estimate and its two neighbours: distances along a sorted grid are
-    unimodal, so the minimum is within one index of the estimate."""
+    """``argmin |grid − u|`` over the whole grid (lowest index on ties).
+
+    Computed from the arithmetic estimate and its two neighbours: distances along a sorted
+    grid are unimodal, so the minimum is within one index of the estimate.
+    """
     vals = grid.normalized_values
     guess = int(grid.nearest_index(u))
     best, best_d = guess, abs(vals[guess] - u)
@@ -59,7 +75,7 @@ def select_per_axis(
     For a product set, the Euclidean nearest point is the per-axis nearest value, so
     each axis is searched alone (``candidates[d]``: grid indices of axis d; None: all).
     """
-    stick = check_stick(space, stick)
+    stick = finite_stick(space, stick)
     multi = np.empty(space.ndim, dtype=np.intp)
     for d, grid in enumerate(space.grids):
         if candidates is None or candidates[d] is None:

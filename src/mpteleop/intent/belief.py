@@ -8,8 +8,11 @@ from mpteleop.intent.config import IntentConfig
 
 
 def prior(n: int, center: int | None, config: IntentConfig) -> np.ndarray:
-    """``p(γ^n_{t+1} | γ_{t−m:t})``: Gaussian (``prior_std`` grid steps) around the last
-    executed index mixed with a uniform share; uniform when nothing was executed yet."""
+    """The prior ``p(γ^n_{t+1} | γ_{t−m:t})`` over the ``n`` library indices.
+
+    Gaussian (``prior_std`` grid steps) around the last executed index mixed with a uniform
+    share; uniform when nothing was executed yet.
+    """
     if center is None:
         return np.full(n, 1.0 / n)
     idx = np.arange(n)
@@ -19,8 +22,10 @@ def prior(n: int, center: int | None, config: IntentConfig) -> np.ndarray:
 
 
 def tracked_prior(values: np.ndarray, mean: float, std: float) -> np.ndarray:
-    """Gaussian prior (N,) around the forecast ``mean`` with standard deviation ``std``
-    (both in the units of ``values``, std > 0), normalised."""
+    """Gaussian prior (N,) around the forecast, normalised.
+
+    ``mean`` and the standard deviation ``std`` (> 0) are in the units of ``values``.
+    """
     if not (np.isfinite(mean) and np.isfinite(std) and std > 0):
         raise ValueError(f"mean must be finite and std > 0, got {mean}, {std}")
     g = np.exp(-0.5 * ((np.asarray(values, dtype=float) - mean) / std) ** 2)
@@ -33,9 +38,11 @@ def tracked_prior(values: np.ndarray, mean: float, std: float) -> np.ndarray:
 
 
 def change_component(values: np.ndarray, mean: float, radius: float) -> np.ndarray | None:
-    """Belief for a change of intent (N,): density ∝ 1/|a − mean| on the candidates
-    farther than ``radius`` from the forecast (as many draws per octave of distance),
-    normalised; None when no candidate is that far."""
+    """Belief for a change of intent (N,), normalised.
+
+    Density ∝ 1/|a − mean| on the candidates farther than ``radius`` from the forecast (as
+    many draws per octave of distance); None when no candidate is that far.
+    """
     d = np.abs(np.asarray(values, dtype=float) - mean)
     far = d > radius
     if not np.any(far):
@@ -69,12 +76,12 @@ def moments(w: np.ndarray, values: np.ndarray) -> tuple[float, float]:
 
 
 def draw(w: np.ndarray, k: int, rng: np.random.Generator, method: str = "iid") -> np.ndarray:
-    """Algorithm 1: K indices from ``w``; returns the distinct indices, sorted (the
-    available set).
+    """Algorithm 1: draw the available set from the weights ``w``.
 
-    ``method="iid"``: K draws with replacement (the paper). ``"systematic"``: one uniform
-    offset ``u₀ ~ U[0, 1/K)`` and the K quantiles ``u₀ + j/K`` of the belief (low-variance
-    resampling: each index is drawn ⌊K w_n⌋ or ⌈K w_n⌉ times, the same expectation K w_n).
+    Returns the distinct drawn indices, sorted. ``method="iid"``: K draws with replacement
+    (the paper). ``"systematic"``: one uniform offset ``u₀ ~ U[0, 1/K)`` and the K quantiles
+    ``u₀ + j/K`` of the belief (low-variance resampling: each index is drawn ⌊K w_n⌋ or
+    ⌈K w_n⌉ times, the same expectation K w_n).
     """
     cdf = np.cumsum(w)
     cdf /= cdf[-1]

@@ -122,10 +122,11 @@ class IntentConfig:
         Bases to use where they apply (``time`` only on a v_x dimension, ``distance`` only
         with a reference path). ``forecast`` (the candidate's signed distance from the
         tracker's forecast, in predictive standard deviations) and ``action`` (the
-        candidate's own action value) are our additions to Sect. 3.2.1. The hindsight bases ``smoothness`` and ``orthogonality``
-        are implemented but off by default: measured with them the belief was wider and
-        wandered, and LWPR hit ``max_rfs`` (their values move with the executed action, so
-        the same candidate rarely maps to the same input twice); see docs/intent.md.
+        candidate's own action value) are our additions to Sect. 3.2.1. The hindsight
+        bases ``smoothness`` and ``orthogonality`` are implemented but off by default:
+        measured with them the belief was wider and wandered, and LWPR hit ``max_rfs``
+        (their values move with the executed action, so the same candidate rarely maps to
+        the same input twice); see docs/intent.md.
     n_samples : int or None, default=None
         K, draws with replacement in Algorithm 1; None means K = N (the paper's choice).
     smoothness_scale : float, default=0.2
@@ -217,7 +218,8 @@ class IntentConfig:
             for q in pn
         ):
             raise ValueError(
-                f"process_noise must be a non-empty tuple of numbers >= 0, got {self.process_noise!r}"
+                "process_noise must be a non-empty tuple of numbers >= 0, "
+                f"got {self.process_noise!r}"
             )
         object.__setattr__(self, "process_noise", tuple(float(q) for q in pn))
         ints = {
@@ -286,6 +288,7 @@ class IntentConfig:
 
     @classmethod
     def field_names(cls) -> tuple[str, ...]:
+        """Names of the configuration fields, in declaration order."""
         return tuple(f.name for f in fields(cls))
 
 
@@ -323,8 +326,10 @@ PRESET_NAMES = ("anticipating", "selective", "paper")
 
 
 def intent_preset(name: str, **changes) -> IntentConfig:
-    """A named configuration: ``anticipating`` (the default), ``selective`` (the previous
-    default) or ``paper`` (its bases, Table 3 LWPR as printed, rolling queue).
+    """A named intent configuration.
+
+    ``anticipating`` (the default), ``selective`` (the previous default) or ``paper`` (its
+    bases, Table 3 LWPR as printed, rolling queue); ``changes`` override fields.
 
     Raises
     ------

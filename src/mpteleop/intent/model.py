@@ -61,7 +61,9 @@ class DimensionIntent:
             self.changed = self.tracker.update(t, raw_input)
 
     def update(self, raw_input: float, t: float | None = None) -> bool:
-        """Train on (features of the last candidates, reward targets around ``raw_input``);
+        """Learn from the raw input.
+
+        Trains on (features of the last candidates, reward targets around ``raw_input``);
         with ``t`` (s) the tracker takes the input too.
 
         Returns False (and the reward model learns nothing) when there are no pending

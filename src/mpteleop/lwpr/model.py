@@ -8,6 +8,7 @@ import numbers
 from typing import Any
 
 import numpy as np
+from numba.core import types
 
 from . import _kernels as K
 
@@ -46,6 +47,11 @@ _PARAM_SET = frozenset(_DEFAULTS)
 _KERNELS = {"gaussian": K.KERNEL_GAUSSIAN, "bisquare": K.KERNEL_BISQUARE}
 _PRUNE = {"wider": K.PRUNE_WIDER, "narrower": K.PRUNE_NARROWER}
 _INITIAL_CAPACITY = 16
+_F64 = np.dtype(np.float64)
+#: Attributes whose assignment replaces state arrays (and so invalidates the handle).
+_STATE_NAMES = frozenset({"_subs", "_stats", "n_features_in_", "n_outputs_"})
+#: Instance attributes that belong to the handle (dropped and rebuilt together).
+_HANDLE_KEYS = ("_h", "_fast", "_ent", "update_one", "predict_one")
 #: Largest accepted |x / norm_in| and |y / norm_out| in training (squares must not overflow).
 _MAX_ABS = K.MAX_ABS
 _TRAINING_ERRORS = {
@@ -75,7 +81,7 @@ class _Config:
 class _SubModel:
     """Receptive fields of one output dimension (arrays described in ``_kernels``)."""
 
-    __slots__ = ("mats", "proj", "pvec", "xvec", "scal", "nreg", "nrf", "counters")
+    __slots__ = ("ints", "mats", "nreg", "proj", "pvec", "scal", "xvec")
 
     def __init__(self, d: int, capacity: int = _INITIAL_CAPACITY):
         self.mats = np.zeros((capacity, K.N_MATS, d, d))
@@ -84,24 +90,50 @@ class _SubModel:
         self.xvec = np.zeros((capacity, K.N_XVEC, d))
         self.scal = np.zeros((capacity, K.N_SCAL))
         self.nreg = np.zeros(capacity, dtype=np.int64)
-        self.nrf = 0
-        self.counters = np.zeros(2, dtype=np.int64)  # [n_pruned, n_refused_by_max_rfs]
+        self.ints = np.zeros(K.N_INTS, dtype=np.int64)  # [nrf, n_pruned, n_refused_by_max_rfs]
 
     ARRAYS = ("mats", "proj", "pvec", "xvec", "scal", "nreg")
+
+    @property
+    def nrf(self) -> int:
+        """Number of receptive fields in use (the first ``nrf`` slots)."""
+        return int(self.ints[K.INT_NRF])
+
+    @nrf.setter
+    def nrf(self, value: int) -> None:
+        self.ints[K.INT_NRF] = value
+
+    @property
+    def counters(self) -> np.ndarray:
+        """View ``[n_pruned, n_refused_by_max_rfs]``; assigning copies the values in."""
+        return self.ints[K.INT_PRUNED :]
+
+    @counters.setter
+    def counters(self, value) -> None:
+        self.ints[K.INT_PRUNED :] = value
 
     @property
     def capacity(self) -> int:
         return self.mats.shape[0]
 
     def grow(self, capacity: int) -> None:
+        """Reallocate with ``capacity`` slots (the model must rebuild its handle)."""
+        nrf = self.nrf
         for name in self.ARRAYS:
             old = getattr(self, name)
             new = np.zeros((capacity,) + old.shape[1:], dtype=old.dtype)
-            new[: self.nrf] = old[: self.nrf]
+            new[:nrf] = old[:nrf]
             setattr(self, name, new)
 
     def args(self):
         return self.mats, self.proj, self.pvec, self.xvec, self.scal, self.nreg
+
+
+def _address(a: np.ndarray) -> int:
+    """Data address of a C-contiguous, aligned, writable float64/int64 array."""
+    if not (a.flags.c_contiguous and a.flags.aligned and a.flags.writeable):
+        raise AssertionError("state arrays must be C-contiguous, aligned and writable")
+    return a.ctypes.data
 
 
 def _is_bool(v) -> bool:
@@ -121,14 +153,26 @@ def _real(name, v, lo=None, hi=None, lo_open=False, hi_open=False) -> float:
     return f
 
 
+def _real_array(name: str, v, what: str) -> np.ndarray:
+    """Return ``v`` as a float array if it holds real numbers only.
+
+    Strings, bools, complex numbers and objects are refused (``np.asarray(v, dtype=float)``
+    would convert or truncate them).
+    """
+    try:
+        raw = np.asarray(v)
+    except (TypeError, ValueError):
+        raw = None
+    if raw is None or raw.dtype.kind not in "iuf":
+        raise ValueError(f"{name} must be {what}, got {v!r}")
+    return raw.astype(np.float64, copy=False)
+
+
 def _as_matrix_param(name: str, v, d: int, allow_vector: bool) -> np.ndarray:
     """Scalar → scalar·I (init_D) or filled matrix (init_alpha); vector → diagonal."""
     if _is_bool(v):
         raise ValueError(f"{name} must be a number or an array, got {v!r}")
-    try:
-        a = np.asarray(v, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a number or an array of numbers, got {v!r}") from None
+    a = _real_array(name, v, "a number or an array of numbers")
     if not np.all(np.isfinite(a)):
         raise ValueError(f"{name} must be finite")
     if a.ndim == 0:
@@ -152,10 +196,7 @@ def _as_matrix_param(name: str, v, d: int, allow_vector: bool) -> np.ndarray:
 def _vector_param(name: str, v, n: int, what: str) -> np.ndarray:
     if _is_bool(v):
         raise ValueError(f"{name} must be a positive number or vector, got {v!r}")
-    try:
-        a = np.asarray(v, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a positive number or vector, got {v!r}") from None
+    a = _real_array(name, v, "a positive number or vector")
     if a.ndim == 0:
         a = np.full(n, float(a))
     elif a.ndim != 1 or a.shape[0] != n:
@@ -266,6 +307,10 @@ class LWPR:
     >>> float(yhat[1]), float(conf[1])  # no receptive field covers x = 5
     (0.0, inf)
     """
+
+    # Learned state (set by the first partial_fit; see Attributes).
+    n_features_in_: int
+    n_outputs_: int
 
     #: Declared constraints of the scalar parameters: ("real", low, high, low_open,
     #: high_open) with None for no bound, or ("bool",).  The array-valued and string
@@ -389,7 +434,80 @@ class LWPR:
     def __setattr__(self, name, value):
         if name in _PARAM_SET:  # any parameter change invalidates the validated config
             self.__dict__.pop("_cfg_cache", None)
+            self._drop_handle()
+        elif name in _STATE_NAMES:  # the handle points into the state arrays
+            self._drop_handle()
         object.__setattr__(self, name, value)
+
+    # ------------------------------------------------------------------ packed state
+    #: Address of the int64 handle array (see ``_kernels``) of the fitted model, or 0 when
+    #: it must be (re)built.  The per-sample entry points read all state through it.
+    _h = 0
+
+    def _drop_handle(self) -> None:
+        d = self.__dict__
+        for k in _HANDLE_KEYS:
+            d.pop(k, None)
+
+    def _build_handle(self) -> int:
+        """Build (if needed) and return the handle address of the fitted model.
+
+        The handle holds the addresses of the state and configuration arrays; the arrays
+        are kept alive in ``self._fast`` with it.  It is dropped whenever an array could be
+        replaced (parameter or state assignment, growth, copy, pickling, ``fit``).
+        """
+        h = self.__dict__.get("_h")
+        if h:
+            return h
+        d, n_out = self.n_features_in_, self.n_outputs_
+        cfg = self._config(d, n_out)
+        fs = np.zeros(K.fs_size(n_out))
+        fs[K.FS_CUTOFF] = cfg.cutoff
+        wv = np.zeros((K.N_WV + 1, d))
+        wm = np.zeros((K.N_WM, d, d))
+        qs = np.zeros(max(sub.capacity for sub in self._subs))
+        xb = np.zeros((1, d))
+        H = np.zeros(K.N_HDR + n_out * K.N_HSUB, dtype=np.int64)
+        H[K.H_D] = d
+        H[K.H_NOUT] = n_out
+        keep = [H, fs, wv, wm, qs, xb, cfg, self._stats, self._subs]
+        for slot, arr in (
+            (K.H_FP, cfg.fp),
+            (K.H_IP, cfg.ip),
+            (K.H_INIT, cfg.init),
+            (K.H_NORM_IN, cfg.norm_in),
+            (K.H_NORM_OUT, cfg.norm_out),
+            (K.H_STATS, self._stats),
+            (K.H_WV, wv),
+            (K.H_WM, wm),
+            (K.H_FS, fs),
+            (K.H_QS, qs),
+            (K.H_XB, xb),
+        ):
+            H[slot] = _address(arr)
+        for o, sub in enumerate(self._subs):
+            b = K.N_HDR + o * K.N_HSUB
+            H[b + K.HS_K] = sub.capacity
+            for slot, arr in (
+                (K.HS_MATS, sub.mats),
+                (K.HS_PROJ, sub.proj),
+                (K.HS_PVEC, sub.pvec),
+                (K.HS_XVEC, sub.xvec),
+                (K.HS_SCAL, sub.scal),
+                (K.HS_NREG, sub.nreg),
+                (K.HS_INTS, sub.ints),
+            ):
+                H[b + slot] = _address(arr)
+                keep.append(arr)
+        h = _address(H)
+        ent = _entries(d)
+        dd = self.__dict__
+        dd["_fast"] = tuple(keep)
+        dd["_ent"] = ent
+        dd["update_one"] = _bound_update_one(self, ent, h, d)
+        dd["predict_one"] = _bound_predict_one(self, ent, h, d)
+        dd["_h"] = h
+        return h
 
     def _config(self, d: int, n_out: int) -> _Config:
         """Validated parameters, cached until a parameter is assigned again.
@@ -494,10 +612,7 @@ class LWPR:
 
         Values are checked for NaN/inf by the (compiled) callers.
         """
-        try:
-            A = np.asarray(X, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise ValueError(f"{what} must be a numeric array") from None
+        A = _real_array(what, X, "a numeric array")
         single = A.ndim == 1
         if single:
             A = A.reshape(1, -1)
@@ -539,14 +654,21 @@ class LWPR:
             On wrong shapes, NaN/inf, normalised values beyond ±1e50, or invalid
             parameters; the model is then unchanged.
         """
+        h = self._h
+        if (  # one float64 sample of a fitted model: the compiled checks suffice
+            h
+            and isinstance(y, float)
+            and type(X) is np.ndarray
+            and X.dtype is _F64
+            and X.ndim == 1
+            and self._ent[0](X, y, h, self.n_features_in_) == 0
+        ):
+            return self
         fitted = self._is_fitted()
         d = self.n_features_in_ if fitted else None
         Xa, single = self._check_X(X, d)
         n, d = Xa.shape
-        try:
-            Y = np.asarray(y, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise ValueError("y must be a numeric array") from None
+        Y = _real_array("y", y, "a numeric array")
         if single:
             if Y.ndim > 1:
                 raise ValueError(
@@ -590,34 +712,16 @@ class LWPR:
         out = self.__dict__.get("_ws_out")
         if out is None or out.shape[0] < n:
             out = self.__dict__["_ws_out"] = np.empty((max(n, 16), 2))
-        stats = self._stats
+        h = self._build_handle()
         for o, sub in enumerate(self._subs):
             t = 0
             while True:
-                t, sub.nrf = K.update_batch(
-                    Xa,
-                    Y,
-                    o,
-                    t,
-                    sub.nrf,
-                    cfg.fp,
-                    cfg.ip,
-                    cfg.init,
-                    cfg.norm_in,
-                    cfg.norm_out,
-                    sub.mats,
-                    sub.proj,
-                    sub.pvec,
-                    sub.xvec,
-                    sub.scal,
-                    sub.nreg,
-                    sub.counters,
-                    stats,
-                    out,
-                )
+                t = self._ent[3](Xa, Y, o, t, h, out, d)
                 if t >= n:
                     break
                 sub.grow(2 * sub.capacity)
+                self._drop_handle()
+                h = self._build_handle()
         return self
 
     @property
@@ -643,6 +747,8 @@ class LWPR:
         """Forget any previous training, then ``partial_fit(X, y)`` (one pass, in order)."""
         new = self.clone()
         new.partial_fit(X, y)  # validation errors leave ``self`` untouched
+        self._drop_handle()
+        new._drop_handle()
         self.__dict__.update({k: v for k, v in new.__dict__.items() if k not in _PARAM_NAMES})
         return self
 
@@ -658,8 +764,11 @@ class LWPR:
         return Xa, single, cfg, c
 
     def _shape_out(self, A: np.ndarray, single: bool):
-        """(n, n_out[, …]) → user shape: drop the output axis for 1-D targets, the sample
-        axis for a single point (a Python float for a scalar)."""
+        """Reshape (n, n_out[, …]) to the user's shape.
+
+        Drops the output axis for 1-D targets and the sample axis for a single point (a
+        Python float for a scalar).
+        """
         if self._single_output:
             A = A[:, 0]
         if single:
@@ -692,35 +801,30 @@ class LWPR:
         conf : same shape as ``y``, only if ``return_conf``.
         max_w : same shape as ``y``, only if ``return_max_w``.
         """
-        Xa, single, cfg, c = self._prepare_predict(X, cutoff)
+        h = self._h
+        if (  # one float64 point, defaults: the compiled checks suffice
+            h
+            and type(X) is np.ndarray
+            and X.dtype is _F64
+            and X.ndim == 1
+            and not (return_conf or return_max_w)
+            and cutoff is None
+            and self._single_output
+        ):
+            r = self._ent[2](X, h, self.n_features_in_)
+            if r == r:  # noqa: PLR0124 - not NaN (NaN: let the checked path decide)
+                return r
+        Xa, single, _, c = self._prepare_predict(X, cutoff)
         return_conf = bool(return_conf)
         n = Xa.shape[0]
         n_out = self.n_outputs_
         yp = np.empty((n, n_out))
         wm = np.empty((n, n_out))
         conf = np.empty((n, n_out)) if return_conf else wm
-        norm_out = cfg.norm_out
-        for o, sub in enumerate(self._subs):
-            if not K.predict_batch(
-                Xa,
-                cfg.norm_in,
-                o,
-                norm_out[o],
-                c,
-                cfg.kind,
-                sub.nrf,
-                sub.mats,
-                sub.proj,
-                sub.pvec,
-                sub.xvec,
-                sub.scal,
-                sub.nreg,
-                return_conf,
-                yp,
-                conf,
-                wm,
-            ):
-                raise ValueError("X contains NaN or infinity")
+        h = self._build_handle()
+        ok = self._ent[4](Xa, h, c, return_conf, bool(return_max_w), yp, conf, wm, Xa.shape[1])
+        if not ok:
+            raise ValueError("X contains NaN or infinity")
         if not (return_conf or return_max_w):
             return self._shape_out(yp, single)
         out = [self._shape_out(yp, single)]
@@ -765,6 +869,89 @@ class LWPR:
             ):
                 raise ValueError("X contains NaN or infinity")
         return self._shape_out(yp, single), self._shape_out(jac, single)
+
+    # ------------------------------------------------------------------ one sample
+    def update_one(self, x, y) -> None:
+        """Fast single-sample update: the same as ``partial_fit(x, y)``, bit for bit.
+
+        For the hot loop of an online learner: ``x`` is a float64 array of shape
+        (n_features,) and ``y`` a float (a float64 array of shape (n_outputs,) for a
+        multi-output model).  The length of ``x``, finiteness and the ±1e50 range of ``x``
+        and ``y`` are checked in compiled code at no measurable cost.  Anything else (other
+        dtypes, lists, bad values, an unfitted model) is handed to :meth:`partial_fit`,
+        which converts, fits or raises its usual ``ValueError`` (the model is then
+        unchanged).
+        """
+        try:
+            # (the entry point trusts dtype and ndim: it must only see 1-D float64 arrays)
+            if self._h and x.dtype is _F64 and x.ndim == 1:
+                code = self._ent[0](x, y, self._h, self.n_features_in_)
+            else:
+                code = K.CODE_NO_HANDLE if x.dtype is _F64 and x.ndim == 1 else K.CODE_CHECKED
+        except (AttributeError, TypeError):  # not an array, or y not a float
+            code = K.CODE_CHECKED
+        if code:
+            self._update_one_slow(code, x, y)
+
+    def _update_one_slow(self, code, x, y) -> None:
+        if np.ndim(x) != 1:
+            raise ValueError(f"update_one takes one sample x of shape (n_features,), got {x!r}")
+        fitted = self._is_fitted()
+        if fitted and code == K.CODE_GROW:  # some output has no free RF slot
+            for sub in self._subs:
+                if sub.nrf >= sub.capacity:
+                    sub.grow(2 * sub.capacity)
+            self._drop_handle()
+            code = K.CODE_NO_HANDLE
+        if fitted and code == K.CODE_NO_HANDLE:
+            self._build_handle()
+            self.update_one(x, y)
+            return
+        if (
+            fitted
+            and code == K.CODE_CHECKED
+            and self.n_outputs_ > 1
+            and getattr(x, "dtype", None) is _F64
+            and getattr(y, "dtype", None) is _F64
+            and np.ndim(y) == 1
+        ):
+            h = self._build_handle()
+            code = self._ent[1](x, y, h, self.n_features_in_)
+            if code in (K.CODE_OK, K.CODE_GROW):
+                if code:
+                    self._update_one_slow(code, x, y)
+                return
+        # another dtype or a list, bad values, an unfitted model: the checked path
+        # converts, fits, or raises its usual error
+        self.partial_fit(x, y)
+
+    def predict_one(self, x):
+        """Fast single-point prediction: the same as ``predict(x)``, bit for bit.
+
+        ``x`` is a float64 array of shape (n_features,); returns a float for a model with
+        one output (an array of shape (n_outputs,) otherwise).  As for :meth:`update_one`,
+        anything the compiled checks do not accept is handed to :meth:`predict`.
+        """
+        try:
+            if self._h and x.dtype is _F64 and x.ndim == 1:
+                r = self._ent[2](x, self._h, self.n_features_in_)
+                if r == r:  # noqa: PLR0124 - not NaN, the cheapest test
+                    return r
+        except (AttributeError, TypeError):
+            pass
+        return self._predict_one_slow(x)
+
+    def _predict_one_slow(self, x):
+        if np.ndim(x) != 1:
+            raise ValueError(f"predict_one takes one point x of shape (n_features,), got {x!r}")
+        if self._is_fitted() and self.n_outputs_ == 1:
+            if not self.__dict__.get("_h") and getattr(x, "dtype", None) is _F64:
+                h = self._build_handle()
+                r = self._ent[2](x, h, self.n_features_in_)  # x is 1-D (checked above)
+                if r == r:  # noqa: PLR0124
+                    return r
+            return float(np.reshape(self.predict(x), -1)[0])
+        return self.predict(x)
 
     def score(self, X, y) -> float:
         """Coefficient of determination R² of the prediction (averaged over outputs)."""
@@ -877,6 +1064,79 @@ class LWPR:
 
     def __getstate__(self):
         state = self.__dict__.copy()
-        for k in ("_cfg_cache", "_ws_out"):
+        for k in ("_cfg_cache", "_ws_out", *_HANDLE_KEYS):
             state.pop(k, None)
         return state
+
+
+# ---------------------------------------------------------------------- entry points
+# Python calls the compiled functions through their entry points for one fixed signature:
+# that skips numba's argument-type dispatch (~0.2 µs a call).  The signature makes the
+# input dimension d a compile-time constant (an integer literal type), so that every loop
+# over d has a known trip count; each d used is compiled once (and cached by numba).
+_F64_1D = types.Array(types.float64, 1, "A")
+_F64_2D = types.Array(types.float64, 2, "C")
+_SIGNATURES = (
+    ("update_one", (_F64_1D, types.float64, types.int64)),
+    ("update_one_multi", (_F64_1D, _F64_1D, types.int64)),
+    ("predict_one", (_F64_1D, types.int64)),
+    ("update_batch", (_F64_2D, _F64_2D, types.int64, types.int64, types.int64, _F64_2D)),
+    (
+        "predict_packed",
+        (_F64_2D, types.int64, types.float64, types.boolean, types.boolean)
+        + (_F64_2D, _F64_2D, _F64_2D),
+    ),
+)
+_ENTRIES: dict[int, tuple] = {}
+
+
+def _entries(d: int) -> tuple:
+    """(update_one, update_one_multi, predict_one, update_batch, predict_packed) for d."""
+    ent = _ENTRIES.get(d)
+    if ent is None:
+        from numba.core import config
+
+        if config.DISABLE_JIT:  # interpreted: the plain functions
+            ent = tuple(getattr(K, name) for name, _ in _SIGNATURES)
+        else:
+            lit = types.literal(d)
+            ent = tuple(getattr(K, name).compile(sig + (lit,)) for name, sig in _SIGNATURES)
+        _ENTRIES[d] = ent
+    return ent
+
+
+def _bound_update_one(model: LWPR, ent: tuple, h: int, d: int):
+    """``model.update_one`` while the handle ``h`` is valid (no attribute look-ups)."""
+    update = ent[0]
+    slow = model._update_one_slow
+
+    def update_one(x, y):
+        try:
+            # the entry point trusts dtype and ndim: it must only see 1-D float64 arrays
+            code = update(x, y, h, d) if x.dtype is _F64 and x.ndim == 1 else K.CODE_CHECKED
+        except (AttributeError, TypeError):  # not an array, or y not a float
+            code = K.CODE_CHECKED
+        if code:
+            slow(code, x, y)
+
+    update_one.__doc__ = LWPR.update_one.__doc__
+    return update_one
+
+
+def _bound_predict_one(model: LWPR, ent: tuple, h: int, d: int):
+    """``model.predict_one`` while the handle ``h`` is valid (no attribute look-ups)."""
+    predict = ent[2]
+    slow = model._predict_one_slow
+
+    def predict_one(x):
+        try:
+            if x.dtype is _F64 and x.ndim == 1:
+                r = predict(x, h, d)
+                if r == r:  # noqa: PLR0124 - not NaN, the cheapest test
+                    return r
+        except (AttributeError, TypeError):
+            pass
+        return slow(x)
+
+    predict_one.__doc__ = LWPR.predict_one.__doc__
+    return predict_one

@@ -1,5 +1,7 @@
-"""Simulated-operator presets and their sources: three practised operators (A careful,
-B average, C aggressive) and three novices (N1 pulsive, N2 over-correcting, N3 misperceiving).
+"""Simulated-operator presets and their sources.
+
+Three practised operators (A careful, B average, C aggressive) and three novices (N1
+pulsive, N2 over-correcting, N3 misperceiving).
 
 Every value lies in the range reported for human operators; the presets differ the way
 people differ (reaction speed, how often they re-plan, how much error they accept, how

@@ -45,8 +45,9 @@ Three optional novice behaviours (off by default, so the precise presets are unc
   position and heading (third-person view), Ornstein–Uhlenbeck processes with correlation
   time ``perception_tau`` [s] added to the delayed state the pursuit uses.
 
-Only the decision noise, the tremor and the perception error are random. They are drawn from generators
-spawned from one ``SeedSequence(seed)`` (child 0: decisions, 1: tremor, 2: perception) in :meth:`SimulatedOperator.reset`: the k-th decision
+Only the decision noise, the tremor and the perception error are random. They are drawn
+from generators spawned from one ``SeedSequence(seed)`` (child 0: decisions, 1: tremor,
+2: perception) in :meth:`SimulatedOperator.reset`: the k-th decision
 and the k-th read get the same random numbers in every condition (common random numbers),
 so condition differences are not drowned in sampling noise.
 """
@@ -54,7 +55,7 @@ so condition differences are not drowned in sampling noise.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, fields
+from dataclasses import dataclass, fields
 
 import numpy as np
 
@@ -188,10 +189,6 @@ class OperatorParams:
                 f"substep must be <= 0.1 s (finer than 10 Hz reads), got {self.substep}"
             )
 
-    def as_dict(self) -> dict[str, float | str]:
-        """The parameters as a plain dict (for logs and reports)."""
-        return asdict(self)
-
 
 def _wrap_angle(a: float) -> float:
     return (a + math.pi) % (2.0 * math.pi) - math.pi
@@ -318,9 +315,11 @@ class SimulatedOperator:
         return reading.copy()
 
     def last_intent(self) -> np.ndarray | None:
-        """What the operator means at the last read: the pure-pursuit reading u* (1,) in
-        stick units from its perception at that time (None before the first read). A
-        diagnostic; it has no effect on the readings."""
+        """What the operator means at the last read (a diagnostic).
+
+        The pure-pursuit reading u* (1,) in stick units from its perception at that time
+        (None before the first read). It has no effect on the readings.
+        """
         return None if self._intent is None else np.array([self._intent])
 
     # ------------------------------------------------------------------ internals
@@ -398,8 +397,10 @@ class SimulatedOperator:
         return u
 
     def _pursuit(self, tau: float, s_est: float | None) -> tuple[float, float]:
-        """Wanted reading u* at internal time ``tau`` and the projected arc length, from
-        the projection hint ``s_est`` (no state is changed)."""
+        """Wanted reading u* at internal time ``tau`` and the projected arc length.
+
+        Projects from the hint ``s_est``; no state is changed.
+        """
         p = self.params
         pos, yaw = self._perceive(tau - p.delay)
         if self._err.any():

@@ -125,8 +125,9 @@ class StudyConfig:
     scenarios : tuple of str, default=("racetrack", "lemniscate")
         Scenario names (:data:`SCENARIO_NAMES`).
     operators : tuple of str, default=("A", "B", "C", "N1", "N2", "N3")
-        Simulated-operator presets (three practised, three novices), or plug-ins ``"package.module:factory"`` where
-        ``factory(scenario)`` returns an :class:`~mpteleop.operators.Operator`.
+        Simulated-operator presets (three practised, three novices), or plug-ins
+        ``"package.module:factory"`` where ``factory(scenario)`` returns an
+        :class:`~mpteleop.operators.Operator`.
     conditions : tuple of str, default=("none", "lowpass", "adaptive", "adaptive-paper", "oracle")
         Conditions (:data:`CONDITIONS`).
     trials : int, default=5
@@ -224,6 +225,7 @@ class StudyConfig:
 
     @property
     def out_dir(self) -> Path:
+        """The output folder ``out`` as a :class:`~pathlib.Path`."""
         return Path(self.out)
 
     # ------------------------------------------------------------------ building
@@ -231,8 +233,9 @@ class StudyConfig:
     def quick(cls, **changes: Any) -> StudyConfig:
         """The ``--quick`` smoke configuration (≤ 30 s with the report on 2 cores).
 
-        Both scenarios, operator B, conditions none, lowpass and adaptive, 2 trials each, 45 s per trial
-        (the racetrack lap is not finished: those trials end as ``timeout``), quadrotor.
+        Both scenarios, operator B, conditions none, lowpass and adaptive, 2 trials each,
+        45 s per trial (the racetrack lap is not finished: those trials end as
+        ``timeout``), quadrotor.
         ``changes`` override fields.
         """
         base = dict(
@@ -285,6 +288,10 @@ class StudyConfig:
         except OSError as exc:
             raise StudyConfigError(
                 f"config file {p}: cannot read it: {exc.strerror or exc}"
+            ) from None
+        except UnicodeDecodeError as exc:
+            raise StudyConfigError(
+                f"config file {p} is not UTF-8 text (byte {exc.start}: {exc.reason})"
             ) from None
         try:
             if suffix == ".json":

@@ -309,9 +309,11 @@ def _pairs(rows: list[dict], metric: str, treatment: str, operator: str | None):
 
 
 def _paired_section(rows: list[dict], conditions: list[str], operators) -> list[str]:
-    """Paired comparisons of every condition with ``none`` per operator and pooled:
-    bootstrap 95 % intervals (10,000 resamples of the pairs, seed 0) and the Wilcoxon
-    signed-rank test."""
+    """Paired comparisons of every condition with ``none``, per operator and pooled.
+
+    Bootstrap 95 % intervals (10,000 resamples of the pairs, seed 0) and the Wilcoxon
+    signed-rank test.
+    """
     treats = [c for c in conditions if c != "none"]
     if "none" not in conditions or not treats:
         return []
@@ -360,9 +362,12 @@ TREND_WINDOW_S = 5.0
 
 
 def _frequency_trend_section(outs, conditions: list[str]) -> list[str]:
-    """Does the input frequency fall over a trial? Per trial, a least-squares line through
-    the input frequency in non-overlapping 5 s windows; per condition, the mean of the
-    per-trial slopes with a bootstrap interval and a signed-rank test against 0."""
+    """Does the input frequency fall over a trial.
+
+    Per trial, a least-squares line through the input frequency in non-overlapping 5 s
+    windows; per condition, the mean of the per-trial slopes with a bootstrap interval and
+    a signed-rank test against 0.
+    """
     L = [
         "### Input frequency over time: fitted trend",
         "",

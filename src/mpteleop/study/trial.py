@@ -79,8 +79,10 @@ def intent_config_for(scenario):
 
 
 def condition_intent_config(condition: str, scenario):
-    """The intent configuration a condition runs (None for conditions without one):
-    ``adaptive`` → :func:`intent_config_for`, ``adaptive-paper`` → the ``paper`` preset."""
+    """The intent configuration a condition runs (None for conditions without one).
+
+    ``adaptive`` → :func:`intent_config_for`, ``adaptive-paper`` → the ``paper`` preset.
+    """
     from mpteleop.intent.config import intent_preset
 
     if condition == "adaptive":
@@ -91,9 +93,12 @@ def condition_intent_config(condition: str, scenario):
 
 
 class IntentRecordingOperator:
-    """Wraps an operator and records its ``last_intent()`` after every read (NaN when it
-    has none or does not expose one): the diagnostic the intent error is measured against.
-    The assistance never sees it (except the ``oracle`` ruler, through :attr:`current`)."""
+    """An operator wrapper that records the operator's intent.
+
+    ``last_intent()`` is recorded after every read (NaN when the operator has none or does
+    not expose one): the diagnostic the intent error is measured against. The assistance
+    never sees it (except the ``oracle`` ruler, through :attr:`current`).
+    """
 
     def __init__(self, operator) -> None:
         self.operator = operator
@@ -176,23 +181,31 @@ class TrialSpec:
         return f"{self.scenario}-{op}-{self.condition}-{self.trial:02d}"
 
     def child_seeds(self) -> dict[str, int]:
-        """Seeds of the operator, the vehicle and the policy, spawned from ``seed``
-        (:func:`mpteleop.env.child_seeds`, as :meth:`~mpteleop.env.TeleopEnv.reset` does)."""
+        """Seeds of the operator, the vehicle and the policy, spawned from ``seed``.
+
+        Spawned with :func:`mpteleop.env.child_seeds`, as :meth:`~mpteleop.env.TeleopEnv.reset`
+        does.
+        """
         from mpteleop.env import child_seeds
 
         return child_seeds(self.seed)
 
     def to_dict(self) -> dict[str, Any]:
+        """The fields as a JSON-serialisable dict (inverse of :meth:`from_dict`)."""
         return dataclasses.asdict(self)
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> TrialSpec:
+        """Rebuild a spec from :meth:`to_dict` output."""
         return cls(**data)
 
     def hash_payload(self) -> dict[str, Any]:
-        """What the spec hash covers: the spec (the low-pass settings only in the lowpass
-        condition), the record version and, for the adaptive condition, the resolved intent
-        configuration (so a re-tuned intent model is re-run on resume)."""
+        """What the spec hash covers.
+
+        The spec (the low-pass settings only in the lowpass condition), the record version
+        and, for the adaptive condition, the resolved intent configuration (so a re-tuned
+        intent model is re-run on resume).
+        """
         spec = self.to_dict()
         if self.condition != "lowpass":  # the filter's settings do not touch other trials
             del spec["lowpass_rate"], spec["lowpass_alpha"]
@@ -243,6 +256,11 @@ class TrialOutcome:
     metrics: dict[str, Any]
 
     def to_dict(self) -> dict[str, Any]:
+        """A JSON-serialisable record of the outcome (inverse of :meth:`from_dict`).
+
+        Holds ``ok`` (True), the spec, its hash and hashed payload, the seeds, the metrics
+        (non-finite values as None) and the result (:meth:`TrialResult.to_dict`).
+        """
         return {
             "ok": True,
             "spec": self.spec.to_dict(),
@@ -255,6 +273,7 @@ class TrialOutcome:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> TrialOutcome:
+        """Rebuild an outcome from :meth:`to_dict` output (metrics' None back to NaN)."""
         metrics = {k: (math.nan if v is None else v) for k, v in data["metrics"].items()}
         return cls(
             TrialSpec.from_dict(data["spec"]), TrialResult.from_dict(data["result"]), metrics
@@ -386,9 +405,12 @@ def run_trial(spec: TrialSpec) -> TrialOutcome:
 
 
 def _input_events(records, space) -> dict[str, np.ndarray]:
-    """Per new input (E,): the stick, the belief predicted *for* it (mean, std; NaN before
-    the first and outside the adaptive condition), the grid index nearest to it, the one
-    executed and the one executing just before (−1: initial state or stop)."""
+    """Per new input (E,): the stick, the belief predicted for it and three indices.
+
+    The belief is the one predicted *for* the input (mean, std; NaN before the first and
+    outside the adaptive condition); the indices are the grid index nearest to the stick,
+    the one executed and the one executing just before (−1: initial state or stop).
+    """
     grid = space.grids[0]
     stick, mean, std, direct, executed, previous = [], [], [], [], [], []
     last_mean = last_std = math.nan
@@ -461,8 +483,10 @@ def trial_metrics(
 
 
 def intent_errors(result: TrialResult, grid_step: float) -> dict[str, float]:
-    """RMS of executed − intent and of raw − intent, in grid steps, over the ticks from the
-    first new input on where the operator's intent is known (NaN without an intent signal).
+    """Intent errors of a trial, in grid steps.
+
+    RMS of executed − intent and of raw − intent over the ticks from the first new input on
+    where the operator's intent is known (NaN without an intent signal).
 
     The executed action is ``action`` / ω_max (``action`` is in rad/s on the ±3 rad/s ω
     grid; stick units = normalised), the raw input the clamped stick held between reads.

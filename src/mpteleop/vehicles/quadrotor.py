@@ -45,7 +45,7 @@ import copy
 import functools
 import importlib
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -507,8 +507,11 @@ class QuadrotorVehicle:
         )
 
     def diagnostics(self) -> dict[str, float]:
-        """``tracking_rms_m``, ``tracking_max_m`` (position error, m) and ``saturated_steps``
-        (controller samples with a clipped motor command) since the reset."""
+        """Tracking and saturation figures since the reset.
+
+        ``tracking_rms_m``, ``tracking_max_m`` (position error, m) and ``saturated_steps``
+        (controller samples with a clipped motor command).
+        """
         tr = self.tracking_summary()
         return {
             "tracking_rms_m": float(tr.rms),
@@ -582,13 +585,15 @@ class QuadrotorVehicle:
                     if hi - lo == 3:
                         if v.shape != (3,):
                             raise ValueError(
-                                f"reference[{key!r}] must have shape (3,), got {v.shape} at t={t:.3f} s"
+                                f"reference[{key!r}] must have shape (3,), "
+                                f"got {v.shape} at t={t:.3f} s"
                             )
                         vec[lo:hi] = v
                     else:
                         if v.size != 1:
                             raise ValueError(
-                                f"reference[{key!r}] must be a scalar, got shape {v.shape} at t={t:.3f} s"
+                                f"reference[{key!r}] must be a scalar, "
+                                f"got shape {v.shape} at t={t:.3f} s"
                             )
                         vec[lo] = v.reshape(())
                 elif lo < 11:
