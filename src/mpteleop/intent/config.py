@@ -16,7 +16,7 @@ BASES = ("smoothness", "orthogonality", "time", "distance", "action", "change", 
 
 
 def table3_lwpr(penalty: float = 1.0) -> dict:
-    """LWPR parameters of the paper's Table 3 (others: the library defaults, DESIGN §8).
+    """LWPR parameters of the paper's Table 3 (others: the reference library defaults).
 
     ``init_D = 7``, ``init_alpha = 250``, ``w_gen = 0.3``, ``w_prune`` (w_cutoff) ``= 0.5``,
     ``meta = False``, ``penalty = 1.0``.
@@ -154,10 +154,10 @@ class IntentConfig:
         s between decisions assumed when the next candidates are evaluated (the input
         period at 10 Hz): candidates start from the reference state this much later.
     max_rfs : int, default=200
-        Upper bound on receptive fields per LWPR model (DESIGN §10: a drifting input once
+        Upper bound on receptive fields per LWPR model (a drifting input once
         created one field per sample).
     lwpr : dict
-        LWPR parameters; default ``{}``: the library defaults of DESIGN §8. The paper's
+        LWPR parameters; default ``{}``: the reference library defaults. The paper's
         Table 3 (:func:`table3_lwpr`) is available but measured worse here: with
         ``w_gen = 0.3`` and ``w_prune = 0.5`` two neighbouring fields overlap above 0.5 at
         their midpoint, so fields are pruned and re-created every step (≈460 prunings in 30
