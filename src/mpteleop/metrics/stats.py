@@ -63,7 +63,13 @@ class PairedComparison:
     confidence: float
 
     def as_dict(self) -> dict:
-        """The fields as a plain dict."""
+        """The fields as a plain dict.
+
+        Returns
+        -------
+        dict
+            Field name → value.
+        """
         return asdict(self)
 
     @property
@@ -186,14 +192,31 @@ class Trend:
     confidence: float
 
     def as_dict(self) -> dict:
-        """The fields as a plain dict."""
+        """The fields as a plain dict.
+
+        Returns
+        -------
+        dict
+            Field name → value.
+        """
         return asdict(self)
 
 
 def linear_trend(t, y, *, confidence: float = 0.95) -> Trend:
-    """Fit a line through the finite points of (t, y) (same shape (n,)).
+    """Fit a line through the finite points of (t, y).
 
     Fewer than 3 points, or a constant ``t``, give NaN slope interval and p-value.
+
+    Parameters
+    ----------
+    t, y : array_like of shape (n,)
+        Abscissae and values (pairs with a non-finite value are dropped).
+    confidence : float, default=0.95
+        Level of the slope interval, in (0, 1).
+
+    Returns
+    -------
+    Trend
     """
     from scipy import stats
 
