@@ -21,6 +21,16 @@ from mpteleop.teleop import LoopConfig, TeleopLoop
 
 def run(lib, cfg: IntentConfig, n_steps: int = 300, warmup: int = 30, seed: int = 0):
     pol = AdaptivePolicy(cfg, record_belief=False)
+    inner: list[float] = []
+    select = pol.select
+
+    def timed(*args, **kwargs):
+        t = time.perf_counter()
+        out = select(*args, **kwargs)
+        inner.append(time.perf_counter() - t)
+        return out
+
+    pol.select = timed
     loop = TeleopLoop(lib, pol, LoopConfig(change_threshold=0.0), record_candidates=False)
     start = np.zeros(3)
     start[0] = 0.3
@@ -42,6 +52,8 @@ def run(lib, cfg: IntentConfig, n_steps: int = 300, warmup: int = 30, seed: int 
             parts.append(rec.info["timing"])
     times = np.array(times)
     breakdown = {key: float(np.median([p[key] for p in parts])) for key in parts[0]}
+    policy = np.array(inner[-n_steps:])
+    breakdown["policy_select"] = float(np.median(policy))
     return float(np.median(times)), float(np.percentile(times, 99)), breakdown
 
 
@@ -63,10 +75,12 @@ def main() -> None:
         ),
     ]
     results = {}
+    breakdowns: dict[str, dict] = {}
     print(f"{'case':42s} {'median':>9s} {'p99':>9s} {'target':>14s}  breakdown (median ms)")
     for name, lib, cfg, t_med, t_p99 in cases:
         med, p99, br = run(lib, cfg)
         results[name] = med
+        breakdowns[name] = br
         tgt = (
             "-"
             if t_med is None
@@ -84,7 +98,12 @@ def main() -> None:
         results["selective l=10 (previous default), 101³"]
         / results["selective l=10 (previous default), 1-D"]
     )
-    print(f"101³ / 1-D cost ratio: anticipating {a:.2f}× (target ≤ 3×), selective {r:.2f}×")
+    print(f"101³ / 1-D loop-step ratio: anticipating {a:.2f}× (target ≤ 3×), selective {r:.2f}×")
+    pa = (
+        breakdowns["anticipating (default), 101³ library"]["policy_select"]
+        / breakdowns["anticipating (default), 1-D"]["policy_select"]
+    )
+    print(f"101³ / 1-D policy-step ratio (select alone): anticipating {pa:.2f}×")
 
 
 if __name__ == "__main__":

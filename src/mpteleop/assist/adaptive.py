@@ -219,7 +219,8 @@ class AdaptivePolicy:
         geometry = CandidateGeometry(
             actions=grid.normalized_values,
             end_points=out["x"][:, -1] if out is not None else None,
-            v_x=lib.commands(flat)[:, 0],
+            # forward speeds only for the time basis (a command lookup per candidate set)
+            v_x=lib.commands(flat)[:, 0] if "time" in names else np.zeros(grid.n),
             paths=out["x"] if use_path and out is not None else None,
             reference=reference,
             forecast=None
