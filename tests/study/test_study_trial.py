@@ -10,12 +10,12 @@ from mpteleop.study.runner import outcomes_equal
 def test_plan_seeds_shared_across_conditions_and_order_randomised():
     cfg = StudyConfig()
     plan = plan_trials(cfg)
-    assert len(plan) == 90 and len({s.trial_id for s in plan}) == 90
+    assert len(plan) == 300 and len({s.trial_id for s in plan}) == 300
     seeds = {}
     for s in plan:
         seeds.setdefault((s.scenario, s.operator, s.trial), set()).add(s.seed)
     assert all(len(v) == 1 for v in seeds.values())
-    assert len({next(iter(v)) for v in seeds.values()}) == 30  # distinct per trial number
+    assert len({next(iter(v)) for v in seeds.values()}) == 60  # distinct per trial number
     again = plan_trials(cfg)
     assert [s.trial_id for s in again] == [s.trial_id for s in plan]
     other = plan_trials(cfg.replace(seed=1))
@@ -91,7 +91,7 @@ def test_trial_is_a_pure_function_of_its_spec(condition):
     assert not outcomes_equal(a, c)
 
 
-def test_trial_reproduces_the_pre_env_study_records():
+def test_trial_reproduces_the_pre_env_study_records(monkeypatch):
     """The env-based trial reproduces trials recorded with the loop it replaced, bit for bit:
     every metric, and every per-tick signal (hashes in tests/env/data/pre_env_trials.json).
 
@@ -108,6 +108,12 @@ def test_trial_reproduces_the_pre_env_study_records():
         x = np.ascontiguousarray(np.asarray(x, dtype=float))
         return hashlib.sha256(x.tobytes()).hexdigest() + f":{x.shape}"
 
+    # the adaptive records were made with the previous default intent model, which is
+    # the ``selective`` preset now
+    import mpteleop.study.trial as trial_module
+    from mpteleop.intent.config import intent_preset
+
+    monkeypatch.setattr(trial_module, "intent_config_for", lambda sc: intent_preset("selective"))
     data = Path(__file__).parents[1] / "env" / "data" / "pre_env_trials.json"
     cases = json.loads(data.read_text())
     assert len(cases) == 7

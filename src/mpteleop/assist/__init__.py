@@ -7,7 +7,7 @@ from mpteleop.assist.lowpass import LowPassPolicy
 from mpteleop.assist.oracle import OraclePolicy
 from mpteleop.assist.selector import check_stick, select_in_set, select_per_axis
 
-POLICIES = ("direct", "lowpass", "adaptive", "oracle")
+POLICIES = ("direct", "lowpass", "adaptive")  # the oracle ruler is a diagnostic, not listed
 
 __all__ = [
     "POLICIES",

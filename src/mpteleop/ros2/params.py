@@ -19,7 +19,7 @@ from types import MappingProxyType
 from mpteleop.actions import CHANNELS
 from mpteleop.assist import POLICIES
 from mpteleop.intent import IntentConfig
-from mpteleop.intent.config import MODES
+from mpteleop.intent.config import BASES, MODES
 
 INPUT_SOURCES = ("joy", "twist")
 LOWPASS_RATES = ("input", "tick")
@@ -113,7 +113,7 @@ def _intent_specs() -> list[ParamSpec]:
         if name == "mode":
             specs.append(ParamSpec(f"intent.{name}", value, desc, choices=MODES))
         elif name == "bases":
-            known = ("smoothness", "orthogonality", "time", "distance", "action", "change")
+            known = BASES
             specs.append(ParamSpec(f"intent.{name}", list(value), desc, choices=known))
         elif name == "n_samples":
             specs.append(ParamSpec(f"intent.{name}", value or 0, desc, 0, 100_000))
