@@ -7,8 +7,8 @@ and shows what was given.
   ``names``) are ``type=`` callables for :mod:`argparse`: they raise
   :class:`argparse.ArgumentTypeError`, which ``argparse`` turns into a usage error (exit
   status 2) naming the option.
-* **Value checks** (``real_scalar``, ``real_array``, ``figure_path``) are for library
-  entry points: they raise :class:`ValueError` (``figure_path`` the subclass
+* **Value checks** (``real_scalar``, ``real_array``, ``figure_path``, ``read_npz``) are
+  for library entry points: they raise :class:`ValueError` (``figure_path`` the subclass
   :class:`UsageError`, which the command line reports as a usage error). Only real
   numbers pass: ``bool``, complex numbers, strings and other objects are refused even
   where NumPy would silently convert them (NumPy turns ``"0.5"`` into ``0.5`` and drops

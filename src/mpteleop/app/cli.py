@@ -14,6 +14,8 @@ import datetime as _dt
 import sys
 from pathlib import Path
 
+from mpteleop.validators import nonnegative_int, positive_float, positive_int
+
 __all__ = ["add_live_parsers"]
 
 _OUT = "mpteleop-out"
@@ -29,13 +31,6 @@ def _size(text: str) -> tuple[int, int]:
     if w < 320 or h < 200:
         raise argparse.ArgumentTypeError(f"window too small: {w}x{h} (at least 320x200)")
     return w, h
-
-
-def _nonneg_int(text: str) -> int:
-    v = int(text)
-    if v < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0, got {v}")
-    return v
 
 
 def _device_args(p: argparse.ArgumentParser) -> None:
@@ -57,12 +52,12 @@ def _device_args(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--max-duration",
-        type=float,
+        type=positive_float,
         default=None,
         help="time limit per session, s (default: the scenario's)",
     )
     p.add_argument("--size", type=_size, default=(1280, 720), help="window size WIDTHxHEIGHT")
-    p.add_argument("--fps", type=float, default=60.0, help="frame-rate cap of the window")
+    p.add_argument("--fps", type=positive_float, default=60.0, help="frame-rate cap of the window")
 
 
 def add_live_parsers(sub) -> None:
@@ -81,7 +76,7 @@ def add_live_parsers(sub) -> None:
         default="adaptive",
         help="assistance: none, EMA low-pass, adaptive",
     )
-    p.add_argument("--seed", type=_nonneg_int, default=0, help="episode seed")
+    p.add_argument("--seed", type=nonnegative_int, default=0, help="episode seed")
     _device_args(p)
     p.add_argument(
         "--log",
@@ -95,7 +90,7 @@ def add_live_parsers(sub) -> None:
     )
     p.add_argument(
         "--foxglove-port",
-        type=_nonneg_int,
+        type=nonnegative_int,
         default=8765,
         help="port of the Foxglove server (loopback only)",
     )
@@ -106,7 +101,7 @@ def add_live_parsers(sub) -> None:
     )
     p.add_argument(
         "--frames",
-        type=_nonneg_int,
+        type=nonnegative_int,
         default=None,
         help="close after this many frames of the running session (scripted or headless runs)",
     )
@@ -147,8 +142,10 @@ def add_live_parsers(sub) -> None:
         default="racetrack,lemniscate",
         help="comma-separated scenarios, run in this order",
     )
-    p.add_argument("--trials", type=int, default=5, help="trials per scenario and condition")
-    p.add_argument("--seed", type=_nonneg_int, default=0, help="base seed (order and trials)")
+    p.add_argument(
+        "--trials", type=positive_int, default=5, help="trials per scenario and condition"
+    )
+    p.add_argument("--seed", type=nonnegative_int, default=0, help="base seed (order and trials)")
     p.add_argument("--out", default=f"{_OUT}/experiment", help="experiment folder")
     p.add_argument(
         "--report-only",
