@@ -9,18 +9,28 @@ warm-up, with the policy's own timing breakdown. Ratios are measured in the same
 from __future__ import annotations
 
 import time
-from dataclasses import replace
 
 import numpy as np
 
 from mpteleop.assist import AdaptivePolicy
 from mpteleop.intent import IntentConfig
+from mpteleop.intent.config import intent_preset
 from mpteleop.primitives import MotionState, air_library, ground_library
 from mpteleop.teleop import LoopConfig, TeleopLoop
 
 
 def run(lib, cfg: IntentConfig, n_steps: int = 300, warmup: int = 30, seed: int = 0):
     pol = AdaptivePolicy(cfg, record_belief=False)
+    inner: list[float] = []
+    select = pol.select
+
+    def timed(*args, **kwargs):
+        t = time.perf_counter()
+        out = select(*args, **kwargs)
+        inner.append(time.perf_counter() - t)
+        return out
+
+    pol.select = timed
     loop = TeleopLoop(lib, pol, LoopConfig(change_threshold=0.0), record_candidates=False)
     start = np.zeros(3)
     start[0] = 0.3
@@ -42,32 +52,35 @@ def run(lib, cfg: IntentConfig, n_steps: int = 300, warmup: int = 30, seed: int 
             parts.append(rec.info["timing"])
     times = np.array(times)
     breakdown = {key: float(np.median([p[key] for p in parts])) for key in parts[0]}
+    policy = np.array(inner[-n_steps:])
+    breakdown["policy_select"] = float(np.median(policy))
     return float(np.median(times)), float(np.percentile(times, 99)), breakdown
 
 
 def main() -> None:
     lib1 = ground_library()
     lib3 = air_library(("v_x", "v_z", "omega"))
-    base = IntentConfig()
+    base = IntentConfig()  # the anticipating default
     cases = [
+        ("anticipating (default), 1-D", lib1, base, 1e-3, 5e-3),
+        ("anticipating (default), 101³ library", lib3, base, None, None),
+        ("paper (rolling l=10, Table 3), 1-D", lib1, intent_preset("paper"), None, None),
+        ("selective l=10 (previous default), 1-D", lib1, intent_preset("selective"), None, None),
         (
-            "rolling queue l=20 (paper), 1-D",
-            lib1,
-            replace(base, mode="rolling", queue_length=20),
-            10e-3,
-            20e-3,
+            "selective l=10 (previous default), 101³",
+            lib3,
+            intent_preset("selective"),
+            None,
+            None,
         ),
-        ("selective l=20, 1-D", lib1, replace(base, queue_length=20), 10e-3, 20e-3),
-        ("selective l=10 (default), 1-D", lib1, base, None, None),
-        ("global, 1-D", lib1, replace(base, mode="global"), 3e-3, None),
-        ("selective l=10 (default), 101³ library", lib3, base, None, None),
-        ("global, 101³ library", lib3, replace(base, mode="global"), None, None),
     ]
     results = {}
+    breakdowns: dict[str, dict] = {}
     print(f"{'case':42s} {'median':>9s} {'p99':>9s} {'target':>14s}  breakdown (median ms)")
     for name, lib, cfg, t_med, t_p99 in cases:
         med, p99, br = run(lib, cfg)
         results[name] = med
+        breakdowns[name] = br
         tgt = (
             "-"
             if t_med is None
@@ -80,9 +93,17 @@ def main() -> None:
         )
         parts = ", ".join(f"{k} {v * 1e3:.2f}" for k, v in br.items())
         print(f"{name:42s} {med * 1e3:7.2f}ms {p99 * 1e3:7.2f}ms {tgt + ' ms':>14s}{ok}  {parts}")
-    r = results["selective l=10 (default), 101³ library"] / results["selective l=10 (default), 1-D"]
-    g = results["global, 101³ library"] / results["global, 1-D"]
-    print(f"101³ / 1-D cost ratio: selective {r:.2f}×, global {g:.2f}× (target ≤ 3×)")
+    a = results["anticipating (default), 101³ library"] / results["anticipating (default), 1-D"]
+    r = (
+        results["selective l=10 (previous default), 101³"]
+        / results["selective l=10 (previous default), 1-D"]
+    )
+    print(f"101³ / 1-D loop-step ratio: anticipating {a:.2f}× (target ≤ 3×), selective {r:.2f}×")
+    pa = (
+        breakdowns["anticipating (default), 101³ library"]["policy_select"]
+        / breakdowns["anticipating (default), 1-D"]["policy_select"]
+    )
+    print(f"101³ / 1-D policy-step ratio (select alone): anticipating {pa:.2f}×")
 
 
 if __name__ == "__main__":

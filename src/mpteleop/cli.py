@@ -46,19 +46,22 @@ def _cmd_probe(args: argparse.Namespace) -> int:
     import json
     from dataclasses import replace
 
-    from mpteleop.intent import IntentConfig, table3_lwpr
+    from mpteleop.intent import table3_lwpr
+    from mpteleop.intent.config import intent_preset
     from mpteleop.probe import ProbeConfig, format_probe, run_probe
 
     overrides = dict(_intent_override(item) for item in args.set or [])
+    base = intent_preset(args.preset)
     lwpr = {
+        None: base.lwpr,
         "library": {},
         "table3": table3_lwpr(1.0),
         "table3-noprune": {**table3_lwpr(1.0), "w_prune": 1.0},
         "table3-noprune-lowpenalty": {**table3_lwpr(1.0), "w_prune": 1.0, "penalty": 1e-6},
     }[args.lwpr]
-    bases = tuple(args.bases) if args.bases else IntentConfig().bases
+    bases = tuple(args.bases) if args.bases else base.bases
     try:
-        intent = replace(IntentConfig(), lwpr=lwpr, bases=bases, **overrides)
+        intent = replace(base, lwpr=lwpr, bases=bases, **overrides)
         cfg = ProbeConfig(seed=args.seed, noise=args.noise, omega=args.omega)
     except ValueError as exc:
         raise UsageError(str(exc)) from None
@@ -94,6 +97,12 @@ def _intent_override(item: str) -> tuple[str, object]:
             return key, int(value)
         if kind.startswith("float"):
             return key, finite_float(value)
+        if kind == "bool":
+            if value.lower() not in ("true", "false", "1", "0"):
+                raise ValueError("expected true or false")
+            return key, value.lower() in ("true", "1")
+        if kind.startswith("tuple[float"):
+            return key, tuple(finite_float(v) for v in value.split(","))
     except (ValueError, argparse.ArgumentTypeError) as exc:
         raise UsageError(f"--set {key}={value!r}: expected {kind} ({exc})") from None
     return key, value
@@ -200,10 +209,18 @@ def build_parser() -> argparse.ArgumentParser:
         help="override an IntentConfig parameter, e.g. --set mode=global (repeatable)",
     )
     p.add_argument(
+        "--preset",
+        default="anticipating",
+        choices=("anticipating", "selective", "paper"),
+        help="named intent configuration: anticipating (the default: trend tracker, belief "
+        "at the forecast), selective (the previous default) or paper (its bases, Table 3 "
+        "as printed, rolling queue)",
+    )
+    p.add_argument(
         "--lwpr",
-        default="library",
+        default=None,
         choices=("library", "table3", "table3-noprune", "table3-noprune-lowpenalty"),
-        help="LWPR parameters: the reference library defaults (the default), the "
+        help="LWPR parameters (default: the preset's): library defaults, the "
         "paper's Table 3 with w_cutoff read as w_prune, without pruning, or "
         "without pruning and with the library penalty 1e-6",
     )
@@ -212,7 +229,7 @@ def build_parser() -> argparse.ArgumentParser:
         type=names,
         default=None,
         help="comma-separated bases, e.g. smoothness,orthogonality (the paper's "
-        "hindsight bases) or action (default: time,distance,action where they apply)",
+        "hindsight bases) or action (default: the preset's, where they apply)",
     )
     p.add_argument(
         "--record",

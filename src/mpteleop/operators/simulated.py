@@ -34,8 +34,20 @@ The model, in the order a signal goes through it (units in brackets):
    ``resolution`` [stick units per count] (0 = continuous). The operator knows the device
    (it aims for the physical position whose reading is u*).
 
-Only the decision noise and the tremor are random. They are drawn from two generators
-spawned from one ``SeedSequence(seed)`` in :meth:`SimulatedOperator.reset`: the k-th decision
+Three optional novice behaviours (off by default, so the precise presets are unchanged):
+
+* ``gain`` [-]: the operator commands ``gain × u*`` (over-correction: a higher gain with
+  the same delay leaves a smaller phase margin);
+* ``pulse_hold`` [s]: pulsive, bang-and-release use of a spring-centred stick — after
+  ``pulse_hold`` s the operator lets go and the spring re-centres the stick (command 0),
+  until the next decision (0 = the command is held);
+* ``position_noise`` [m] and ``heading_noise`` [rad]: error in perceiving the vehicle's
+  position and heading (third-person view), Ornstein–Uhlenbeck processes with correlation
+  time ``perception_tau`` [s] added to the delayed state the pursuit uses.
+
+Only the decision noise, the tremor and the perception error are random. They are drawn
+from generators spawned from one ``SeedSequence(seed)`` (child 0: decisions, 1: tremor,
+2: perception) in :meth:`SimulatedOperator.reset`: the k-th decision
 and the k-th read get the same random numbers in every condition (common random numbers),
 so condition differences are not drowned in sampling noise.
 """
@@ -89,6 +101,17 @@ class OperatorParams:
         Decision-check and integration grid [s], > 0.
     search_window : float, default=1.0
         Half-width of the path-projection window around the previous estimate [m], > 0.
+    gain : float, default=1.0
+        Multiplier on the wanted reading [-], > 0 (> 1: over-correction).
+    pulse_hold : float, default=0.0
+        Time a decision's command is held before the stick is released to the centre [s],
+        ≥ 0; 0 = held until the next decision.
+    position_noise : float, default=0.0
+        Standard deviation of the perceived-position error (x and y) [m], ≥ 0.
+    heading_noise : float, default=0.0
+        Standard deviation of the perceived-heading error [rad], ≥ 0.
+    perception_tau : float, default=1.0
+        Correlation time of the perception errors [s], > 0.
     perception : {"linear", "hold"}, default="linear"
         Reconstruction of the delayed state between observations: linear interpolation
         (effective delay exactly ``delay`` on smooth motion; a jump between observations
@@ -112,6 +135,11 @@ class OperatorParams:
     speed: float = 0.5
     substep: float = 0.01
     search_window: float = 1.0
+    gain: float = 1.0
+    pulse_hold: float = 0.0
+    position_noise: float = 0.0
+    heading_noise: float = 0.0
+    perception_tau: float = 1.0
     perception: str = "linear"
 
     _RULES = {
@@ -130,6 +158,11 @@ class OperatorParams:
         "speed": (0.0, None, False),
         "substep": (0.0, None, False),
         "search_window": (0.0, None, False),
+        "gain": (0.0, None, False),
+        "pulse_hold": (0.0, None, True),
+        "position_noise": (0.0, None, True),
+        "heading_noise": (0.0, None, True),
+        "perception_tau": (0.0, None, False),
     }
 
     def __post_init__(self) -> None:
@@ -187,6 +220,14 @@ class SimulatedOperator:
     np_random_motor, np_random_tremor : numpy.random.Generator
         The two generators (decision noise, tremor), created in :meth:`reset`.
 
+    Notes
+    -----
+    :meth:`last_intent` is a diagnostic for the experimenter (intent error, the ``oracle``
+    ruler): the pursuit's wanted reading u* at the last read, from the operator's own
+    (delayed) perception. It is what the operator means at that moment, before the
+    satisficing threshold, the refractory period, motor noise, the neuromuscular lag and
+    the device. An assistance must never be given it, except the oracle ruler.
+
     Examples
     --------
     >>> from mpteleop.scenarios import racetrack
@@ -213,6 +254,7 @@ class SimulatedOperator:
         self.start_s = None if start_s is None else float(start_s)
         self.np_random_motor: np.random.Generator | None = None
         self.np_random_tremor: np.random.Generator | None = None
+        self.np_random_perception: np.random.Generator | None = None
         self._seeded = False
         self._clear()
 
@@ -227,9 +269,10 @@ class SimulatedOperator:
         first reset), as in Gymnasium.
         """
         if seed is not None or not self._seeded:
-            motor, tremor = np.random.SeedSequence(seed).spawn(2)
+            motor, tremor, percept = np.random.SeedSequence(seed).spawn(3)
             self.np_random_motor = np.random.Generator(np.random.PCG64(motor))
             self.np_random_tremor = np.random.Generator(np.random.PCG64(tremor))
+            self.np_random_perception = np.random.Generator(np.random.PCG64(percept))
             self._seeded = True
         self._clear()
 
@@ -249,6 +292,7 @@ class SimulatedOperator:
             if t <= self._t_last_read + _EPS_T:
                 return self._last_reading.copy()
         self._observe(t, state)
+        self._advance_perception_error(t)
         p = self.params
         if self._t0 is None:
             self._t0 = t
@@ -264,13 +308,25 @@ class SimulatedOperator:
         x, _ = self._propagate(self._x, self._v, self._cmd, dt) if dt > 0 else (self._x, self._v)
         tremor = p.tremor * self.np_random_tremor.standard_normal() if p.tremor > 0 else 0.0
         reading = np.array([self._device(x + tremor)])
+        self._intent = self._pursuit(t, self._s_est)[0]
         self._t_last_read = t
         self._last_reading = reading
         self._prune(t)
         return reading.copy()
 
+    def last_intent(self) -> np.ndarray | None:
+        """What the operator means at the last read (a diagnostic).
+
+        The pure-pursuit reading u* (1,) in stick units from its perception at that time
+        (None before the first read). It has no effect on the readings.
+        """
+        return None if self._intent is None else np.array([self._intent])
+
     # ------------------------------------------------------------------ internals
     def _clear(self) -> None:
+        self._intent: float | None = None
+        self._err = np.zeros(3)  # perceived − true: x [m], y [m], heading [rad]
+        self._t_percept: float | None = None
         self._t0: float | None = None
         self._k = 0
         self._x = 0.0  # physical stick position [stick units]
@@ -284,6 +340,23 @@ class SimulatedOperator:
         self._t_last_read: float | None = None
         self._last_reading = np.zeros(1)
         self.decisions_: list[tuple[float, float, float]] = []
+
+    def _advance_perception_error(self, t: float) -> None:
+        """Step the Ornstein–Uhlenbeck perception errors to time ``t`` (exact update)."""
+        p = self.params
+        if p.position_noise == 0.0 and p.heading_noise == 0.0:
+            return
+        rng = self.np_random_perception
+        if self._t_percept is None:
+            self._err = np.array([p.position_noise, p.position_noise, p.heading_noise]) * (
+                rng.standard_normal(3)
+            )
+        else:
+            dt = max(t - self._t_percept, 0.0)
+            a = math.exp(-dt / p.perception_tau)
+            sd = np.array([p.position_noise, p.position_noise, p.heading_noise])
+            self._err = a * self._err + sd * math.sqrt(1.0 - a * a) * rng.standard_normal(3)
+        self._t_percept = t
 
     def _observe(self, t: float, state: VehicleState) -> None:
         pos = np.asarray(state.position, dtype=float).reshape(3)
@@ -320,26 +393,36 @@ class SimulatedOperator:
         return p, yaw
 
     def _wanted_reading(self, tau: float) -> float:
+        u, self._s_est = self._pursuit(tau, self._s_est)
+        return u
+
+    def _pursuit(self, tau: float, s_est: float | None) -> tuple[float, float]:
+        """Wanted reading u* at internal time ``tau`` and the projected arc length.
+
+        Projects from the hint ``s_est``; no state is changed.
+        """
         p = self.params
         pos, yaw = self._perceive(tau - p.delay)
+        if self._err.any():
+            pos = pos + np.array([self._err[0], self._err[1], 0.0])
+            yaw = yaw + float(self._err[2])
         path = self.path
-        if self._s_est is None:
-            self._s_est = self._initial_s(pos, yaw)
-        s, _ = path.project(pos.reshape(1, 3), s_hint=self._s_est, window=p.search_window)
+        if s_est is None:
+            s_est = self._initial_s(pos, yaw)
+        s, _ = path.project(pos.reshape(1, 3), s_hint=s_est, window=p.search_window)
         s = float(s[0])
-        if self._s_est is not None and path.closed and path.length > 0:
+        if path.closed and path.length > 0:
             L = path.length
-            s = self._s_est + ((s - self._s_est + 0.5 * L) % L - 0.5 * L)  # unwrapped
-        self._s_est = s
+            s = s_est + ((s - s_est + 0.5 * L) % L - 0.5 * L)  # unwrapped
         goal = np.asarray(path.point_at(s + p.lookahead), dtype=float)
         dx, dy = goal[0] - pos[0], goal[1] - pos[1]
         ell = math.hypot(dx, dy)
         if ell < 1e-9:
-            return 0.0
+            return 0.0, s
         alpha = _wrap_angle(math.atan2(dy, dx) - yaw)
         alpha = min(max(alpha, -0.5 * math.pi), 0.5 * math.pi)
-        omega = p.speed * 2.0 * math.sin(alpha) / max(ell, 1e-3)
-        return min(max(omega / p.omega_max, -1.0), 1.0)
+        omega = p.gain * p.speed * 2.0 * math.sin(alpha) / max(ell, 1e-3)
+        return min(max(omega / p.omega_max, -1.0), 1.0), s
 
     def _initial_s(self, pos: np.ndarray, yaw: float) -> float:
         """Where on the path the operator thinks it starts, without a ``start_s``.
@@ -369,6 +452,12 @@ class SimulatedOperator:
 
     def _decide(self, tau: float) -> None:
         p = self.params
+        if (
+            p.pulse_hold > 0
+            and self._cmd != 0.0
+            and tau - self._t_decision >= p.pulse_hold - _EPS_T
+        ):
+            self._cmd = 0.0  # released: the spring re-centres the stick
         if tau - self._t_decision < p.refractory - _EPS_T:
             return
         wanted = self._wanted_reading(tau)
