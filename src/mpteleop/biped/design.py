@@ -1,0 +1,167 @@
+"""The nominal straight gait: task-space keyframes (linear inverted pendulum centre of
+mass, flat swing foot on a lifted path, level pelvis) solved to joint angles by inverse
+kinematics, then fitted with Bézier polynomials in the phase variable.
+
+The keyframes are a starting point only: the gait's periodic orbit is then found on the
+full multi-body model by the simulated step map (:mod:`mpteleop.biped.gait`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from mpteleop.biped.bezier import fit_bezier
+from mpteleop.biped.dynamics import GRAVITY, LOCAL
+from mpteleop.biped.hzd import OUTPUT_JOINTS, StepGait
+from mpteleop.biped.model import FOOT_X, FOOT_Y, BipedModel, other
+
+
+@dataclass(frozen=True)
+class GaitDesign:
+    """Parameters of the nominal gait (left stance; the right-stance step is its mirror).
+
+    Parameters
+    ----------
+    step_length : float, default=0.2
+        Forward distance between consecutive stance soles, m.
+    step_width : float, default=0.22
+        Lateral distance between the soles, m.
+    com_height : float, default=0.66
+        Centre-of-mass height above the ground, m (0.70 m with straight legs).
+    step_time : float, default=0.45
+        Duration of the pendulum keyframes, s.
+    clearance : float, default=0.04
+        Peak swing sole height, m.
+    cop_x : float, default=0.035
+        Forward position of the pendulum's pivot in the sole frame, m (foot centre).
+    cop_y : float, default=0.0
+        Lateral position of the pivot in the left sole frame, m (negative: inner edge).
+    degree : int, default=6
+        Degree of the joint Bézier polynomials.
+    n_samples : int, default=25
+        Keyframes per step.
+    """
+
+    step_length: float = 0.2
+    step_width: float = 0.22
+    com_height: float = 0.66
+    step_time: float = 0.45
+    clearance: float = 0.04
+    cop_x: float = 0.035
+    cop_y: float = 0.0
+    degree: int = 6
+    n_samples: int = 25
+
+    def __post_init__(self) -> None:
+        checks = {
+            "step_length": 0.0 < self.step_length < 0.5,
+            "step_width": 0.12 < self.step_width < 0.4,
+            "com_height": 0.45 < self.com_height < 0.70,
+            "step_time": 0.2 < self.step_time < 1.5,
+            "clearance": 0.0 < self.clearance < 0.2,
+            "cop_x": FOOT_X[0] < self.cop_x < FOOT_X[1],
+            "cop_y": FOOT_Y[0] < self.cop_y < FOOT_Y[1],
+            "degree": isinstance(self.degree, int) and 3 <= self.degree <= 12,
+            "n_samples": isinstance(self.n_samples, int) and self.n_samples > self.degree,
+        }
+        bad = [k for k, ok in checks.items() if not ok]
+        if bad:
+            raise ValueError(f"GaitDesign out of range: {bad} ({self})")
+
+
+def keyframes(design: GaitDesign, t: float) -> dict[str, np.ndarray]:
+    """Task targets at time ``t`` s of the left-stance step (stance sole at the origin)."""
+    w = np.sqrt(GRAVITY / design.com_height)
+    big_t, half_l, half_w = design.step_time, 0.5 * design.step_length, 0.5 * design.step_width
+    a = half_l / np.sinh(w * big_t / 2)
+    b = (half_w + design.cop_y) / np.cosh(w * big_t / 2)
+    tau = t / big_t
+    com = np.array(
+        [
+            design.cop_x + a * np.sinh(w * (t - big_t / 2)),
+            design.cop_y - b * np.cosh(w * (t - big_t / 2)),
+            0.0,
+        ]
+    )
+    com[2] = design.com_height
+    com_dot_x = a * w * np.cosh(w * (t - big_t / 2))
+    smooth = tau**3 * (10 - 15 * tau + 6 * tau**2)
+    swing = np.array(
+        [
+            -design.step_length + 2 * design.step_length * smooth,
+            -design.step_width,
+            4 * design.clearance * tau * (1 - tau),
+        ]
+    )
+    return {"com": com, "com_dot_x": np.array(com_dot_x), "swing": swing}
+
+
+def solve_ik(
+    bm: BipedModel,
+    data,
+    com: np.ndarray,
+    swing: np.ndarray,
+    stance: str = "left",
+    q0: np.ndarray | None = None,
+    iters: int = 60,
+    tol: float = 1e-10,
+) -> np.ndarray:
+    """Configuration (nq,) with the stance sole at the origin (flat), the swing sole flat at
+    ``swing`` (3,) m, the centre of mass at ``com`` (3,) m and a level, forward pelvis.
+
+    Damped Gauss–Newton on the 18 task residuals; RuntimeError if it does not converge.
+    """
+    model = bm.model
+    q = pin.neutral(model) if q0 is None else q0.copy()
+    if q0 is None:
+        q[2] = 0.78
+        for s in ("left", "right"):
+            qi = bm.joint_q[s]
+            q[qi[0]], q[qi[3]], q[qi[4]] = -0.3, 0.6, -0.3
+    target_c = pin.SE3.Identity()
+    target_s = pin.SE3(np.eye(3), np.asarray(swing, dtype=float))
+    fc, fs = bm.sole[stance], bm.sole[other(stance)]
+    for _ in range(iters):
+        pin.computeJointJacobians(model, data, q)
+        pin.updateFramePlacements(model, data)
+        com_now = pin.centerOfMass(model, data, q)
+        jcom = pin.jacobianCenterOfMass(model, data, q)
+        rows, errs = [], []
+        errs.append(pin.log6(target_c.actInv(data.oMf[fc])).vector)
+        rows.append(pin.getFrameJacobian(model, data, fc, LOCAL))
+        errs.append(pin.log6(target_s.actInv(data.oMf[fs])).vector)
+        rows.append(pin.getFrameJacobian(model, data, fs, LOCAL))
+        errs.append(com_now - com)
+        rows.append(jcom)
+        errs.append(pin.log3(data.oMi[1].rotation))
+        rows.append(pin.getJointJacobian(model, data, 1, LOCAL)[3:])
+        e = np.concatenate(errs)
+        if np.linalg.norm(e) < tol:
+            return q
+        jac = np.vstack(rows)
+        dq = np.linalg.solve(jac.T @ jac + 1e-10 * np.eye(model.nv), jac.T @ e)
+        q = pin.integrate(model, q, -dq)
+    raise RuntimeError(f"inverse kinematics did not converge (residual {np.linalg.norm(e):.2e})")
+
+
+def design_gait(bm: BipedModel, design: GaitDesign | None = None) -> StepGait:
+    """The nominal :class:`StepGait` of the left-stance step (mirrored coordinates)."""
+    design = design or GaitDesign()
+    data = bm.data()
+    times = np.linspace(0.0, design.step_time, design.n_samples)
+    q = None
+    thetas, joints, speeds = [], [], []
+    for t in times:
+        k = keyframes(design, float(t))
+        q = solve_ik(bm, data, k["com"], k["swing"], "left", q)
+        thetas.append(k["com"][0])
+        speeds.append(float(k["com_dot_x"]))
+        joints.append(bm.mirrored(q, "left", velocity=False))
+    thetas = np.array(thetas)
+    s = (thetas - thetas[0]) / (thetas[-1] - thetas[0])
+    alpha = fit_bezier(s, np.array(joints)[:, OUTPUT_JOINTS], design.degree)
+    alpha_v = fit_bezier(s, np.array(speeds)[:, None], 4)[0]
+    return StepGait(alpha, alpha_v, float(thetas[0]), float(thetas[-1]))

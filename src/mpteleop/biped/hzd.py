@@ -1,0 +1,185 @@
+"""Hybrid-zero-dynamics gait controller: Bézier virtual constraints enforced by
+input–output linearisation.
+
+Phase variable: ``θ = e_x · (c − p_st)``, the forward position (m) of the centre of mass
+relative to the stance sole along the stance foot's heading, normalised to
+``s = (θ − θ⁺)/(θ⁻ − θ⁺) ∈ [0, 1]`` over a step. Outputs (12 = number of actuators):
+
+* 11 of relative degree 2: ``y_i = q_i − h_i(s)``, the stance/swing-ordered leg joints
+  except the stance ankle pitch (which the phase variable replaces), ``h`` Bézier
+  polynomials of degree M;
+* 1 of relative degree 1: ``y_v = θ̇ − v_d(s)``, the forward speed of the centre of mass.
+
+The controller picks the joint accelerations that give ``ÿ = −K_p y − K_d ẏ`` and
+``ẏ_v = −k_v y_v`` under the stance-foot constraint (an 18 × 18 linear system: 6 contact
+rows, 1 phase row, 11 output rows: the decoupling matrix), then the torques by inverse
+dynamics with the contact wrench (exact feedback linearisation of the constrained model).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from mpteleop.biped.bezier import bezier
+from mpteleop.biped.dynamics import Terms
+from mpteleop.biped.model import BipedModel
+
+#: Stance/swing-ordered joint indices used as relative-degree-2 outputs (all but stance
+#: ankle pitch, index 4).
+OUTPUT_JOINTS = np.array([0, 1, 2, 3, 5, 6, 7, 8, 9, 10, 11])
+STANCE_YAW, SWING_YAW = 2, 8  # positions in the 12 stance/swing joints
+YAW_ROWS = (
+    int(np.flatnonzero(OUTPUT_JOINTS == STANCE_YAW)[0]),
+    int(np.flatnonzero(OUTPUT_JOINTS == SWING_YAW)[0]),
+)
+
+
+@dataclass(frozen=True)
+class Gains:
+    """Output feedback gains.
+
+    Parameters
+    ----------
+    omega : float, default=20.0
+        Natural frequency of the relative-degree-2 output error dynamics, rad/s
+        (``K_p = ω²``, ``K_d = 2ζω``).
+    zeta : float, default=1.0
+        Damping ratio.
+    k_v : float, default=10.0
+        Rate of the velocity output, 1/s.
+    """
+
+    omega: float = 20.0
+    zeta: float = 1.0
+    k_v: float = 10.0
+
+    def __post_init__(self) -> None:
+        for name in ("omega", "zeta", "k_v"):
+            val = getattr(self, name)
+            if not (np.isfinite(val) and val > 0):
+                raise ValueError(f"{name} must be > 0, got {val}")
+
+
+@dataclass(frozen=True)
+class StepGait:
+    """The virtual constraints of one step.
+
+    Attributes
+    ----------
+    alpha : ndarray (11, M + 1)
+        Bézier coefficients of the joint outputs, rad (rows follow ``OUTPUT_JOINTS``).
+    alpha_v : ndarray (Mv + 1,)
+        Bézier coefficients of the desired forward speed ``v_d(s)``, m/s.
+    theta0, theta1 : float
+        Phase variable at the start and end of the step, m.
+    """
+
+    alpha: np.ndarray
+    alpha_v: np.ndarray
+    theta0: float
+    theta1: float
+
+    @property
+    def span(self) -> float:
+        return self.theta1 - self.theta0
+
+    def steered(self, beta_m: float) -> StepGait:
+        """The constraints with the swing foot turned by ``beta_m`` rad (stance/swing
+        coordinates) at the end of the step: the swing hip yaw ends ``+β/2`` and the stance
+        hip yaw ``−β/2`` (pelvis halfway), blended in over the coefficients 2..M."""
+        if beta_m == 0.0:
+            return self
+        m = self.alpha.shape[1] - 1
+        ramp = np.clip((np.arange(m + 1) - 1.0) / max(m - 2, 1), 0.0, 1.0)
+        alpha = self.alpha.copy()
+        alpha[YAW_ROWS[0]] -= 0.5 * beta_m * ramp
+        alpha[YAW_ROWS[1]] += 0.5 * beta_m * ramp
+        return replace(self, alpha=alpha)
+
+    def started_at(self, qm: np.ndarray, qdm: np.ndarray, theta: float, theta_dot: float):
+        """The constraints re-anchored at the actual start of a step.
+
+        The first two coefficients of every output are set so that the outputs and their
+        derivatives are zero at the post-impact state (stance/swing joints ``qm``, rates
+        ``qdm``, phase ``theta`` m and rate ``theta_dot`` m/s); ``v_d`` starts at
+        ``theta_dot``. The later coefficients (the gait) are kept.
+        """
+        if not theta_dot > 0:
+            raise ValueError(
+                f"the phase variable must increase at the start of a step, θ̇={theta_dot}"
+            )
+        m = self.alpha.shape[1] - 1
+        span = self.theta1 - theta
+        alpha = self.alpha.copy()
+        alpha[:, 0] = qm[OUTPUT_JOINTS]
+        alpha[:, 1] = alpha[:, 0] + span * qdm[OUTPUT_JOINTS] / (m * theta_dot)
+        alpha_v = self.alpha_v.copy()
+        alpha_v[0] = theta_dot
+        return StepGait(alpha, alpha_v, float(theta), self.theta1)
+
+
+@dataclass
+class ControlOutput:
+    """What the controller computed at one instant."""
+
+    u: np.ndarray  # (12,) N·m, pinocchio joint order
+    qdd: np.ndarray  # (nv,) designed acceleration
+    wrench: np.ndarray  # (6,) predicted stance wrench
+    s: float
+    theta: float
+    theta_dot: float
+    y: np.ndarray  # (11,) rad
+    dy: np.ndarray  # (11,) rad/s
+    y_v: float  # m/s
+
+
+def phase(terms: Terms) -> tuple[float, float, np.ndarray, float, np.ndarray]:
+    """Phase variable θ (m), θ̇ (m/s), its Jacobian (nv,), drift (m/s²) and the heading (3,)."""
+    rot = terms.oMc.rotation
+    fwd = np.array([rot[0, 0], rot[1, 0], 0.0])
+    fwd /= np.linalg.norm(fwd)
+    theta = float(fwd @ (terms.com - terms.oMc.translation))
+    return theta, float(fwd @ terms.vcom), fwd @ terms.Jcom, float(fwd @ terms.acom0), fwd
+
+
+def control(
+    bm: BipedModel,
+    terms: Terms,
+    q: np.ndarray,
+    stance: str,
+    gait: StepGait,
+    gains: Gains,
+    mirror: np.ndarray,
+) -> ControlOutput:
+    """Input–output linearising torques at one state (``mirror``: ``bm.mirror_matrix``)."""
+    v = terms.v
+    theta, theta_dot, j_theta, d_theta, _ = phase(terms)
+    span = gait.span
+    s = (theta - gait.theta0) / span
+    sd = theta_dot / span
+    vd, dvd, _ = bezier(gait.alpha_v, s)
+    y_v = theta_dot - vd[0]
+    theta_dd = dvd[0] * sd - gains.k_v * y_v
+    h, dh, ddh = bezier(gait.alpha, s)
+    qm = bm.mirrored(q, stance, velocity=False)
+    qdm = mirror @ v
+    y = qm[OUTPUT_JOINTS] - h
+    dy = qdm[OUTPUT_JOINTS] - dh * sd
+    kp, kd = gains.omega**2, 2.0 * gains.zeta * gains.omega
+    out_dd = ddh * sd**2 + dh * theta_dd / span - kp * y - kd * dy
+    nv = bm.nv
+    a = np.empty((nv, nv))
+    b = np.empty(nv)
+    a[:6] = terms.Jc
+    b[:6] = -terms.dc
+    a[6] = j_theta
+    b[6] = theta_dd - d_theta
+    a[7:] = mirror[OUTPUT_JOINTS]
+    b[7:] = out_dd
+    qdd = np.linalg.solve(a, b)
+    tau = terms.M @ qdd + terms.h
+    wrench = np.linalg.solve(terms.Jc[:, :6].T, tau[:6])
+    u = tau[6:] - terms.Jc[:, 6:].T @ wrench
+    return ControlOutput(u, qdd, wrench, float(s), theta, theta_dot, y, dy, float(y_v))
