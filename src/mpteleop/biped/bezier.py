@@ -2,15 +2,21 @@
 
 from __future__ import annotations
 
+from functools import cache
 from math import comb
 
 import numpy as np
 
 
+@cache
+def _binomials(degree: int) -> tuple[np.ndarray, np.ndarray]:
+    k = np.arange(degree + 1)
+    return np.array([comb(degree, int(i)) for i in k], dtype=float), k.astype(float)
+
+
 def bernstein(s: float, degree: int) -> np.ndarray:
     """Bernstein basis b_k(s) = C(M, k) s^k (1 − s)^(M − k), shape (M + 1,)."""
-    k = np.arange(degree + 1)
-    binom = np.array([comb(degree, int(i)) for i in k], dtype=float)
+    binom, k = _binomials(degree)
     return binom * s**k * (1.0 - s) ** (degree - k)
 
 

@@ -8,7 +8,7 @@ full multi-body model by the simulated step map (:mod:`mpteleop.biped.gait`).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pinocchio as pin
@@ -72,8 +72,12 @@ class GaitDesign:
             raise ValueError(f"GaitDesign out of range: {bad} ({self})")
 
 
-def keyframes(design: GaitDesign, t: float) -> dict[str, np.ndarray]:
-    """Task targets at time ``t`` s of the left-stance step (stance sole at the origin)."""
+def keyframes(design: GaitDesign, t: float, beta: float = 0.0) -> dict[str, np.ndarray]:
+    """Task targets at time ``t`` s of the left-stance step (stance sole at the origin).
+
+    ``beta`` (rad) turns the swing sole by ``beta`` and the pelvis by ``beta/2`` over the
+    step (smooth ramps); the centre-of-mass path is the same.
+    """
     w = np.sqrt(GRAVITY / design.com_height)
     big_t, half_l, half_w = design.step_time, 0.5 * design.step_length, 0.5 * design.step_width
     a = half_l / np.sinh(w * big_t / 2)
@@ -96,7 +100,18 @@ def keyframes(design: GaitDesign, t: float) -> dict[str, np.ndarray]:
             4 * design.clearance * tau * (1 - tau),
         ]
     )
-    return {"com": com, "com_dot_x": np.array(com_dot_x), "swing": swing}
+    return {
+        "com": com,
+        "com_dot_x": np.array(com_dot_x),
+        "swing": swing,
+        "swing_yaw": np.array(beta * smooth),
+        "pelvis_yaw": np.array(0.5 * beta * smooth),
+    }
+
+
+def _yaw(angle: float) -> np.ndarray:
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 def solve_ik(
@@ -108,9 +123,12 @@ def solve_ik(
     q0: np.ndarray | None = None,
     iters: int = 60,
     tol: float = 1e-10,
+    swing_yaw: float = 0.0,
+    pelvis_yaw: float = 0.0,
 ) -> np.ndarray:
     """Configuration (nq,) with the stance sole at the origin (flat), the swing sole flat at
-    ``swing`` (3,) m, the centre of mass at ``com`` (3,) m and a level, forward pelvis.
+    ``swing`` (3,) m turned by ``swing_yaw`` rad, the centre of mass at ``com`` (3,) m and
+    a level pelvis turned by ``pelvis_yaw`` rad.
 
     Damped Gauss–Newton on the 18 task residuals; RuntimeError if it does not converge.
     """
@@ -122,7 +140,8 @@ def solve_ik(
             qi = bm.joint_q[s]
             q[qi[0]], q[qi[3]], q[qi[4]] = -0.3, 0.6, -0.3
     target_c = pin.SE3.Identity()
-    target_s = pin.SE3(np.eye(3), np.asarray(swing, dtype=float))
+    target_s = pin.SE3(_yaw(swing_yaw), np.asarray(swing, dtype=float))
+    pelvis_target = _yaw(pelvis_yaw)
     fc, fs = bm.sole[stance], bm.sole[other(stance)]
     for _ in range(iters):
         pin.computeJointJacobians(model, data, q)
@@ -136,7 +155,7 @@ def solve_ik(
         rows.append(pin.getFrameJacobian(model, data, fs, LOCAL))
         errs.append(com_now - com)
         rows.append(jcom)
-        errs.append(pin.log3(data.oMi[1].rotation))
+        errs.append(pin.log3(pelvis_target.T @ data.oMi[1].rotation))
         rows.append(pin.getJointJacobian(model, data, 1, LOCAL)[3:])
         e = np.concatenate(errs)
         if np.linalg.norm(e) < tol:
@@ -147,16 +166,40 @@ def solve_ik(
     raise RuntimeError(f"inverse kinematics did not converge (residual {np.linalg.norm(e):.2e})")
 
 
-def design_gait(bm: BipedModel, design: GaitDesign | None = None) -> StepGait:
-    """The nominal :class:`StepGait` of the left-stance step (mirrored coordinates)."""
+def design_gait(
+    bm: BipedModel, design: GaitDesign | None = None, beta_step: float = 0.05
+) -> StepGait:
+    """The nominal :class:`StepGait` of the left-stance step (mirrored coordinates).
+
+    The steering sensitivity ``dalpha`` is the central difference of the designs turned by
+    ``±beta_step`` rad (so the constraints of a step steered by β are α + β·dα/dβ).
+    """
     design = design or GaitDesign()
+    base = _design(bm, design, 0.0)
+    plus = _design(bm, design, beta_step)
+    minus = _design(bm, design, -beta_step)
+    dalpha = (plus.alpha - minus.alpha) / (2 * beta_step)
+    dalpha[:, 0] = 0.0  # the start of a step is anchored at the post-impact state
+    return replace(base, dalpha=dalpha)
+
+
+def _design(bm: BipedModel, design: GaitDesign, beta: float) -> StepGait:
     data = bm.data()
     times = np.linspace(0.0, design.step_time, design.n_samples)
     q = None
     thetas, joints, speeds = [], [], []
     for t in times:
-        k = keyframes(design, float(t))
-        q = solve_ik(bm, data, k["com"], k["swing"], "left", q)
+        k = keyframes(design, float(t), beta)
+        q = solve_ik(
+            bm,
+            data,
+            k["com"],
+            k["swing"],
+            "left",
+            q,
+            swing_yaw=float(k["swing_yaw"]),
+            pelvis_yaw=float(k["pelvis_yaw"]),
+        )
         thetas.append(k["com"][0])
         speeds.append(float(k["com_dot_x"]))
         joints.append(bm.mirrored(q, "left", velocity=False))

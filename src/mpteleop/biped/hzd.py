@@ -29,11 +29,6 @@ from mpteleop.biped.model import BipedModel
 #: Stance/swing-ordered joint indices used as relative-degree-2 outputs (all but stance
 #: ankle pitch, index 4).
 OUTPUT_JOINTS = np.array([0, 1, 2, 3, 5, 6, 7, 8, 9, 10, 11])
-STANCE_YAW, SWING_YAW = 2, 8  # positions in the 12 stance/swing joints
-YAW_ROWS = (
-    int(np.flatnonzero(OUTPUT_JOINTS == STANCE_YAW)[0]),
-    int(np.flatnonzero(OUTPUT_JOINTS == SWING_YAW)[0]),
-)
 
 
 @dataclass(frozen=True)
@@ -74,29 +69,28 @@ class StepGait:
         Bézier coefficients of the desired forward speed ``v_d(s)``, m/s.
     theta0, theta1 : float
         Phase variable at the start and end of the step, m.
+    dalpha : ndarray (11, M + 1) or None
+        Sensitivity of ``alpha`` to the steering parameter β, rad/rad (None: no steering).
     """
 
     alpha: np.ndarray
     alpha_v: np.ndarray
     theta0: float
     theta1: float
+    dalpha: np.ndarray | None = None
 
     @property
     def span(self) -> float:
         return self.theta1 - self.theta0
 
     def steered(self, beta_m: float) -> StepGait:
-        """The constraints with the swing foot turned by ``beta_m`` rad (stance/swing
-        coordinates) at the end of the step: the swing hip yaw ends ``+β/2`` and the stance
-        hip yaw ``−β/2`` (pelvis halfway), blended in over the coefficients 2..M."""
+        """The constraints of a step steered by ``beta_m`` rad (stance/swing coordinates):
+        ``α + β·dα/dβ``, the swing foot landing turned by about β."""
         if beta_m == 0.0:
             return self
-        m = self.alpha.shape[1] - 1
-        ramp = np.clip((np.arange(m + 1) - 1.0) / max(m - 2, 1), 0.0, 1.0)
-        alpha = self.alpha.copy()
-        alpha[YAW_ROWS[0]] -= 0.5 * beta_m * ramp
-        alpha[YAW_ROWS[1]] += 0.5 * beta_m * ramp
-        return replace(self, alpha=alpha)
+        if self.dalpha is None:
+            raise ValueError("this gait has no steering sensitivity (dalpha)")
+        return replace(self, alpha=self.alpha + beta_m * self.dalpha)
 
     def started_at(self, qm: np.ndarray, qdm: np.ndarray, theta: float, theta_dot: float):
         """The constraints re-anchored at the actual start of a step.
@@ -117,7 +111,7 @@ class StepGait:
         alpha[:, 1] = alpha[:, 0] + span * qdm[OUTPUT_JOINTS] / (m * theta_dot)
         alpha_v = self.alpha_v.copy()
         alpha_v[0] = theta_dot
-        return StepGait(alpha, alpha_v, float(theta), self.theta1)
+        return StepGait(alpha, alpha_v, float(theta), self.theta1, self.dalpha)
 
 
 @dataclass

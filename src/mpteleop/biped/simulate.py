@@ -49,8 +49,8 @@ class SimConfig:
 
     Parameters
     ----------
-    dt : float, default=0.002
-        RK4 step, s.
+    dt : float, default=0.004
+        RK4 step, s (halving it changes a step's end state by < 1e-6).
     gains : Gains
         Output feedback gains.
     record_every : int, default=5
@@ -58,12 +58,17 @@ class SimConfig:
     check_falls : bool, default=True
         Stop a step when it leaves the controller's region of validity (False: only for
         diagnostics and for the gait search, which measures the margins instead).
+    anchor : bool, default=True
+        Re-anchor the first two Bézier coefficients at each post-impact state (outputs and
+        their rates start at zero). False keeps the nominal coefficients: the outputs then
+        start off the zero-dynamics surface and converge to it under the PD feedback.
     """
 
-    dt: float = 0.002
+    dt: float = 0.004
     gains: Gains = field(default_factory=Gains)
     record_every: int = 5
     check_falls: bool = True
+    anchor: bool = True
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.dt) and 0 < self.dt <= 0.01):
@@ -100,6 +105,8 @@ class StepResult:
         Integration steps with a saturated torque.
     energy_before, energy_after : float
         Kinetic energy at strike before and after the impact, J.
+    y_norm : ndarray (n,)
+        ``max_i |y_i|`` (rad) at the recorded times.
     """
 
     status: str
@@ -121,6 +128,7 @@ class StepResult:
     saturated: int
     energy_before: float
     energy_after: float
+    y_norm: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
 
 class Walker:
@@ -172,13 +180,16 @@ class Walker:
             pin.framesForwardKinematics(model, self.data, q0)
             oMc = self.data.oMf[bm.sole[stance]].copy()
         try:
-            g = self.start_gait(q0, v0, stance, gait, beta_m)
+            if cfg.anchor:
+                g = self.start_gait(q0, v0, stance, gait, beta_m)
+            else:
+                g = gait.steered(beta_m)
         except ValueError:
             return self._fell("stall", stance, q0, v0, oMc)
         weight = bm.mass * GRAVITY
         q, v, t = q0.copy(), v0.copy(), 0.0
         dt = cfg.dt
-        ts, coms, bases = [], [], []
+        ts, coms, bases, ys = [], [], [], []
         min_n, min_margin, max_y, sat = np.inf, np.inf, 0.0, 0
         k = 0
         reason = ""
@@ -216,6 +227,7 @@ class Walker:
                 ts.append(t)
                 coms.append(terms.com.copy())
                 bases.append(q[:7].copy())
+                ys.append(float(np.max(np.abs(ctl.y))))
             if reason and not cfg.check_falls:
                 reason = (
                     "" if reason in ("lift_off", "foot_tilt", "slip", "joint_limit") else reason
@@ -274,6 +286,7 @@ class Walker:
             sat,
             e_b,
             e_a,
+            np.array(ys),
         )
 
     def _rk4(self, q, v, a1, h, stance, g, oMc):
