@@ -45,13 +45,13 @@ class GaitDesign:
         Keyframes per step.
     """
 
-    step_length: float = 0.2
-    step_width: float = 0.22
-    com_height: float = 0.66
-    step_time: float = 0.45
-    clearance: float = 0.04
-    cop_x: float = 0.035
-    cop_y: float = 0.0
+    step_length: float = 0.15
+    step_width: float = 0.167
+    com_height: float = 0.647
+    step_time: float = 0.504
+    clearance: float = 0.0455
+    cop_x: float = 0.0235
+    cop_y: float = -0.0163
     degree: int = 6
     n_samples: int = 25
 
@@ -72,11 +72,15 @@ class GaitDesign:
             raise ValueError(f"GaitDesign out of range: {bad} ({self})")
 
 
-def keyframes(design: GaitDesign, t: float, beta: float = 0.0) -> dict[str, np.ndarray]:
+def keyframes(
+    design: GaitDesign, t: float, beta: float = 0.0, start_yaw: float = 0.0
+) -> dict[str, np.ndarray]:
     """Task targets at time ``t`` s of the left-stance step (stance sole at the origin).
 
-    ``beta`` (rad) turns the swing sole by ``beta`` and the pelvis by ``beta/2`` over the
-    step (smooth ramps); the centre-of-mass path is the same.
+    ``beta`` (rad) turns the swing sole to ``beta`` and the pelvis to ``beta/2`` by the end
+    of the step; ``start_yaw`` (rad) is the swing sole's yaw relative to the stance sole
+    at the start (the pelvis starts halfway). Both are blended with smooth ramps; the
+    centre-of-mass path is the same.
     """
     w = np.sqrt(GRAVITY / design.com_height)
     big_t, half_l, half_w = design.step_time, 0.5 * design.step_length, 0.5 * design.step_width
@@ -104,8 +108,8 @@ def keyframes(design: GaitDesign, t: float, beta: float = 0.0) -> dict[str, np.n
         "com": com,
         "com_dot_x": np.array(com_dot_x),
         "swing": swing,
-        "swing_yaw": np.array(beta * smooth),
-        "pelvis_yaw": np.array(0.5 * beta * smooth),
+        "swing_yaw": np.array(start_yaw * (1 - smooth) + beta * smooth),
+        "pelvis_yaw": np.array(0.5 * (start_yaw * (1 - smooth) + beta * smooth)),
     }
 
 
@@ -171,25 +175,27 @@ def design_gait(
 ) -> StepGait:
     """The nominal :class:`StepGait` of the left-stance step (mirrored coordinates).
 
-    The steering sensitivity ``dalpha`` is the central difference of the designs turned by
-    ``±beta_step`` rad (so the constraints of a step steered by β are α + β·dα/dβ).
+    The steering sensitivities are central differences of designs turned by ``±beta_step``
+    rad: ``dalpha`` to the end yaw β and ``dalpha_start`` to the start yaw γ of the swing
+    sole (so a step's constraints are ``α + β·dα/dβ + γ·dα/dγ``).
     """
     design = design or GaitDesign()
-    base = _design(bm, design, 0.0)
-    plus = _design(bm, design, beta_step)
-    minus = _design(bm, design, -beta_step)
-    dalpha = (plus.alpha - minus.alpha) / (2 * beta_step)
-    dalpha[:, 0] = 0.0  # the start of a step is anchored at the post-impact state
-    return replace(base, dalpha=dalpha)
+    base = _design(bm, design, 0.0, 0.0)
+    d_end = _design(bm, design, beta_step, 0.0).alpha - _design(bm, design, -beta_step, 0.0).alpha
+    d_start = _design(bm, design, 0.0, beta_step).alpha - _design(bm, design, 0.0, -beta_step).alpha
+    d_end /= 2 * beta_step
+    d_start /= 2 * beta_step
+    d_end[:, :2] = d_start[:, :2] = 0.0  # the start of a step is anchored at the state
+    return replace(base, dalpha=d_end, dalpha_start=d_start)
 
 
-def _design(bm: BipedModel, design: GaitDesign, beta: float) -> StepGait:
+def _design(bm: BipedModel, design: GaitDesign, beta: float, start_yaw: float) -> StepGait:
     data = bm.data()
     times = np.linspace(0.0, design.step_time, design.n_samples)
     q = None
     thetas, joints, speeds = [], [], []
     for t in times:
-        k = keyframes(design, float(t), beta)
+        k = keyframes(design, float(t), beta, start_yaw)
         q = solve_ik(
             bm,
             data,
@@ -208,3 +214,23 @@ def _design(bm: BipedModel, design: GaitDesign, beta: float) -> StepGait:
     alpha = fit_bezier(s, np.array(joints)[:, OUTPUT_JOINTS], design.degree)
     alpha_v = fit_bezier(s, np.array(speeds)[:, None], 4)[0]
     return StepGait(alpha, alpha_v, float(thetas[0]), float(thetas[-1]))
+
+
+def initial_state(
+    bm: BipedModel, design: GaitDesign | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """A start state (q, v) on the designed keyframes at t = 0 (velocity by a 0.1 ms
+    finite difference of the inverse kinematics); the walker converges from it onto the
+    periodic orbit."""
+    design = design or GaitDesign()
+    data = bm.data()
+    h = 1e-4
+    k0, k1 = keyframes(design, 0.0), keyframes(design, h)
+    q0 = solve_ik(bm, data, k0["com"], k0["swing"])
+    q1 = solve_ik(bm, data, k1["com"], k1["swing"], q0=q0)
+    v = pin.difference(bm.model, q0, q1) / h
+    from mpteleop.biped.simulate import state_on_foot
+
+    return state_on_foot(
+        bm, data, bm.mirrored(q0, "left", velocity=False), bm.mirror_matrix("left") @ v, "left"
+    )

@@ -71,6 +71,9 @@ class StepGait:
         Phase variable at the start and end of the step, m.
     dalpha : ndarray (11, M + 1) or None
         Sensitivity of ``alpha`` to the steering parameter β, rad/rad (None: no steering).
+    dalpha_start : ndarray (11, M + 1) or None
+        Sensitivity of ``alpha`` to the swing sole's yaw relative to the stance sole at
+        the start of the step, rad/rad.
     """
 
     alpha: np.ndarray
@@ -78,19 +81,24 @@ class StepGait:
     theta0: float
     theta1: float
     dalpha: np.ndarray | None = None
+    dalpha_start: np.ndarray | None = None
 
     @property
     def span(self) -> float:
         return self.theta1 - self.theta0
 
-    def steered(self, beta_m: float) -> StepGait:
-        """The constraints of a step steered by ``beta_m`` rad (stance/swing coordinates):
-        ``α + β·dα/dβ``, the swing foot landing turned by about β."""
-        if beta_m == 0.0:
-            return self
-        if self.dalpha is None:
-            raise ValueError("this gait has no steering sensitivity (dalpha)")
-        return replace(self, alpha=self.alpha + beta_m * self.dalpha)
+    def steered(self, beta_m: float, start_yaw: float = 0.0) -> StepGait:
+        """The constraints of a step steered by ``beta_m`` rad (stance/swing coordinates)
+        that starts with the swing sole at yaw ``start_yaw`` rad relative to the stance
+        sole: ``α + β·dα/dβ + γ·dα/dγ``."""
+        alpha = self.alpha
+        if beta_m != 0.0:
+            if self.dalpha is None:
+                raise ValueError("this gait has no steering sensitivity (dalpha)")
+            alpha = alpha + beta_m * self.dalpha
+        if start_yaw != 0.0 and self.dalpha_start is not None:
+            alpha = alpha + start_yaw * self.dalpha_start
+        return replace(self, alpha=alpha)
 
     def started_at(self, qm: np.ndarray, qdm: np.ndarray, theta: float, theta_dot: float):
         """The constraints re-anchored at the actual start of a step.
@@ -111,7 +119,7 @@ class StepGait:
         alpha[:, 1] = alpha[:, 0] + span * qdm[OUTPUT_JOINTS] / (m * theta_dot)
         alpha_v = self.alpha_v.copy()
         alpha_v[0] = theta_dot
-        return StepGait(alpha, alpha_v, float(theta), self.theta1, self.dalpha)
+        return StepGait(alpha, alpha_v, float(theta), self.theta1, self.dalpha, self.dalpha_start)
 
 
 @dataclass

@@ -21,7 +21,7 @@ controller's model; the saturation count is reported).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import pinocchio as pin
@@ -62,6 +62,10 @@ class SimConfig:
         Re-anchor the first two Bézier coefficients at each post-impact state (outputs and
         their rates start at zero). False keeps the nominal coefficients: the outputs then
         start off the zero-dynamics surface and converge to it under the PD feedback.
+    cop_shaping : bool, default=True
+        At each step start, change the third Bézier coefficients (least norm) so that the
+        initial centre of pressure is at the foot's centre (the impact leaves the
+        velocities, and with them the initial accelerations, off the nominal ones).
     """
 
     dt: float = 0.004
@@ -69,6 +73,7 @@ class SimConfig:
     record_every: int = 5
     check_falls: bool = True
     anchor: bool = True
+    cop_shaping: bool = True
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.dt) and 0 < self.dt <= 0.01):
@@ -157,7 +162,36 @@ class Walker:
         theta, theta_dot, *_ = phase(terms)
         qm = self.bm.mirrored(q, stance, velocity=False)
         qdm = self._mirror[stance] @ v
-        return gait.steered(beta_m).started_at(qm, qdm, theta, theta_dot)
+        rel = terms.oMc.rotation.T @ terms.oMs.rotation
+        start_yaw = float(np.arctan2(rel[1, 0], rel[0, 0]))
+        if stance == "right":
+            start_yaw = -start_yaw  # stance/swing (mirrored) sign
+        g = gait.steered(beta_m, start_yaw).started_at(qm, qdm, theta, theta_dot)
+        if self.config.cop_shaping:
+            g = self._shape_start(terms, q, stance, g)
+        return g
+
+    def _cop(self, terms, q, stance, g) -> np.ndarray:
+        ctl = control(self.bm, terms, q, stance, g, self.config.gains, self._mirror[stance])
+        w = ctl.wrench
+        return np.array([-w[4] / w[2], w[3] / w[2]])
+
+    def _shape_start(self, terms, q, stance, g: StepGait) -> StepGait:
+        """Least-norm change of the third Bézier coefficients (the outputs' curvature at
+        s = 0) that puts the initial centre of pressure at the support's centre."""
+        target = np.array([0.5 * (FOOT_X[0] + FOOT_X[1]), 0.5 * (FOOT_Y[0] + FOOT_Y[1])])
+        c0 = self._cop(terms, q, stance, g)
+        h = 1e-3
+        cols = []
+        for i in range(g.alpha.shape[0]):
+            a = g.alpha.copy()
+            a[i, 2] += h
+            cols.append((self._cop(terms, q, stance, replace(g, alpha=a)) - c0) / h)
+        jac = np.stack(cols, axis=1)  # (2, 11)
+        step = np.linalg.lstsq(jac, target - c0, rcond=None)[0]
+        a = g.alpha.copy()
+        a[:, 2] += step
+        return replace(g, alpha=a)
 
     def step(
         self,

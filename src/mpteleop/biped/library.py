@@ -1,0 +1,330 @@
+"""The gait library Γ(ψ): the pipeline of walking-step primitives over heading commands.
+
+Pipeline (the paper's Table 2), all on the full hybrid simulation:
+
+1. the straight periodic gait: the designed virtual constraints
+   (:mod:`~mpteleop.biped.design`) and the fixed point ξ* of the simulated step map;
+2. the linearised Poincaré map ``δz[k+1] = A δz[k] + B β[k]`` by finite differences of
+   simulated steps (:func:`~mpteleop.biped.gait.linearise`);
+3. the DLQR gain K (``scipy.linalg.solve_discrete_are``);
+4. per heading command ψ, each step uses ``β[k] = −K (z[k] − z(ψ))`` with the desired
+   heading ``φ_d = φ[k] + ψ`` (ψ is relative to the heading at the start of the step, so
+   the operator steers by heading); a constant ψ gives a periodic turning gait, the
+   fixed point of the two-step map (left then right stance), found by iteration and one
+   Newton step with a finite-difference Jacobian;
+5. the continuous-time HZD controller tracks the steered outputs within each step.
+
+For each ψ the library keeps the fixed-point residual, the eigenvalues of the two-step
+closed-loop map, the heading change per step, the step length and duration, the centre of
+mass path of the step taken with command ψ from the straight gait (a *primitive*, paper
+Fig. 4a) and of the two steps of the turning gait, and the stance sole positions.
+
+Negative headings are the mirror images of positive ones (the model is left/right
+symmetric; tested on single steps), so only ψ ≥ 0 is simulated.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from mpteleop.biped.design import GaitDesign, design_gait
+from mpteleop.biped.gait import (
+    NX,
+    HeadingController,
+    StepMap,
+    dlqr,
+    fixed_point,
+    linearise,
+    reduced_state,
+)
+from mpteleop.biped.model import load_g1
+from mpteleop.biped.simulate import SimConfig, Walker
+
+#: Bump when the simulation, controller or pipeline changes results (invalidates caches).
+GAIT_CODE_VERSION = "1"
+
+
+@dataclass(frozen=True)
+class LibrarySpec:
+    """What a gait library is built from.
+
+    Parameters
+    ----------
+    psi_max : float, default=0.4
+        Heading commands ψ ∈ [−psi_max, psi_max], rad.
+    n_psi : int, default=101
+        Number of headings (odd, so ψ = 0 is included).
+    design : GaitDesign
+        The straight gait's design.
+    dt : float, default=0.004
+        Integration step, s.
+    q_heading, q_state, r_beta : float, defaults 1, 1e-3, 40
+        DLQR weights: heading error (1/rad²), each reduced-state coordinate, steering.
+        With ``r_beta = 40`` the heading gain is ≈ 0.15, so ψ = ±0.4 rad asks β ≈ ±0.06.
+    beta_max : float, default=0.06
+        Saturation of the steering parameter, rad per step.
+    """
+
+    psi_max: float = 0.4
+    n_psi: int = 101
+    design: GaitDesign = field(default_factory=GaitDesign)
+    dt: float = 0.004
+    q_heading: float = 1.0
+    q_state: float = 1e-3
+    r_beta: float = 40.0
+    beta_max: float = 0.06
+
+    def __post_init__(self) -> None:
+        if not (0 < self.psi_max <= 1.0):
+            raise ValueError(f"psi_max must be in (0, 1] rad, got {self.psi_max}")
+        if not (isinstance(self.n_psi, int) and self.n_psi >= 1 and self.n_psi % 2 == 1):
+            raise ValueError(f"n_psi must be an odd positive integer, got {self.n_psi}")
+        for name in ("q_heading", "q_state", "r_beta", "beta_max"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name} must be > 0")
+
+    @property
+    def psi(self) -> np.ndarray:
+        """The heading grid, rad, shape (n_psi,)."""
+        if self.n_psi == 1:
+            return np.zeros(1)
+        return np.linspace(-self.psi_max, self.psi_max, self.n_psi)
+
+    def key(self) -> str:
+        """Cache key: code version, spec and the pinocchio version."""
+        import pinocchio as pin
+
+        payload = {"code": GAIT_CODE_VERSION, "spec": asdict(self), "pin": pin.__version__}
+        return hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()[:16]
+
+
+@dataclass
+class Controller:
+    """The straight gait and its DLQR heading controller, as built."""
+
+    xi_star: np.ndarray
+    A: np.ndarray
+    B: np.ndarray
+    K: np.ndarray
+    residual: float
+    open_loop_eigenvalues: np.ndarray
+
+
+def _walker(spec: LibrarySpec) -> tuple[StepMap, object]:
+    bm = load_g1()
+    gait = design_gait(bm, spec.design)
+    return StepMap(Walker(bm, SimConfig(dt=spec.dt)), gait), bm
+
+
+def build_controller(spec: LibrarySpec) -> Controller:
+    """Steps 1–3 of the pipeline: straight fixed point, linearisation, DLQR gain."""
+    step, bm = _walker(spec)
+    from mpteleop.biped.design import initial_state
+
+    q0, v0 = initial_state(bm, spec.design)
+    xi0 = reduced_state(bm, q0, v0, "left")
+    # the keyframe start is not on the orbit: let its transient die out without the
+    # validity checks, then find the fixed point with them
+    warm = StepMap(Walker(bm, SimConfig(dt=spec.dt, check_falls=False)), step.gait)
+    for _ in range(3):
+        xi0 = warm(xi0).xi
+    xi_star, jac, res = fixed_point(step, xi0, n_iter=1, newton=1)
+    a, b = linearise(step, xi_star)
+    q = np.diag([spec.q_heading] + [spec.q_state] * NX)
+    k = dlqr(a, b, q, np.array([[spec.r_beta]]))
+    return Controller(xi_star, a, b, k, res, np.linalg.eigvals(jac))
+
+
+def heading_controller(spec: LibrarySpec, ctl: Controller) -> HeadingController:
+    return HeadingController(ctl.xi_star, ctl.A, ctl.B, ctl.K, spec.beta_max)
+
+
+def relative_policy(hc: HeadingController, psi: float):
+    """``policy(k, ξ)`` of the two-step map under the relative heading command ψ: step 0
+    is a left-stance step (σ = +1), step 1 right (σ = −1); heading error ``e = −ψ``."""
+
+    def policy(k: int, xi: np.ndarray) -> float:
+        sigma = 1.0 if k % 2 == 0 else -1.0
+        return hc.beta_m(-sigma * psi, xi)
+
+    return policy
+
+
+def gait_entry(spec: LibrarySpec, ctl: Controller, psi: float) -> dict[str, np.ndarray]:
+    """Steps 4–5 for one ψ ≥ 0: the turning gait and the primitive (arrays by name)."""
+    step, _ = _walker(spec)
+    hc = heading_controller(spec, ctl)
+    policy = relative_policy(hc, psi)
+    xi, jac, res = fixed_point(step, ctl.xi_star, policy, period=2, n_iter=2, newton=1)
+    # the two steps of the turning gait, in the first stance sole's frame (the second
+    # step was simulated in stance/swing coordinates: mirror it, then move it to sole 1)
+    o1 = step(xi, policy(0, xi))
+    o2 = step(o1.xi, policy(1, o1.xi))
+    foot1 = np.array([o1.offset[0], o1.offset[1], o1.dyaw])
+    com1 = o1.result.com
+    com2 = _in_frame(_mirror_xy(o2.result.com), foot1)
+    foot2 = _in_frame(np.array([[o2.offset[0], -o2.offset[1], 0.0]]), foot1)[0]
+    feet = np.array([[0.0, 0.0, 0.0], foot1, [foot2[0], foot2[1], o1.dyaw - o2.dyaw]])
+    # the primitive: one step with command ψ from the straight gait
+    prim = step(ctl.xi_star, policy(0, ctl.xi_star))
+    heading = 0.5 * (o1.dyaw - o2.dyaw)  # the right-stance step's yaw is mirrored
+    return {
+        "psi": np.array(psi),
+        "xi_left": xi,
+        "xi_right": o1.xi,
+        "residual": np.array(res),
+        "eigenvalues": np.linalg.eigvals(jac),
+        "heading_change": np.array(heading),
+        "step_length": np.array(0.5 * (np.linalg.norm(o1.offset) + np.linalg.norm(o2.offset))),
+        "duration": np.array(0.5 * (o1.result.duration + o2.result.duration)),
+        "beta": np.array([policy(0, xi), policy(1, o1.xi)]),
+        "min_cop_margin": np.array(min(o1.result.min_cop_margin, o2.result.min_cop_margin)),
+        "orbit_com": np.stack([_resample(com1), _resample(com2)]),
+        "orbit_feet": feet,
+        "step_com": _resample(prim.result.com),
+        "step_foot": np.array([prim.offset[0], prim.offset[1], prim.dyaw]),
+        "step_duration": np.array(prim.result.duration),
+    }
+
+
+N_PATH = 30
+
+
+def _resample(com: np.ndarray, n: int = N_PATH) -> np.ndarray:
+    """A recorded path (m, 3) resampled to ``n`` points evenly in sample index."""
+    com = np.asarray(com, dtype=float)
+    u = np.linspace(0.0, len(com) - 1.0, n)
+    return np.stack([np.interp(u, np.arange(len(com)), com[:, k]) for k in range(3)], axis=1)
+
+
+def _mirror_xy(points: np.ndarray) -> np.ndarray:
+    out = np.array(points, dtype=float)
+    out[:, 1] *= -1.0
+    return out
+
+
+def _in_frame(points: np.ndarray, pose: np.ndarray) -> np.ndarray:
+    """Points (m, 3) given in the frame of a planar pose (x, y, yaw) → the parent frame."""
+    c, s = np.cos(pose[2]), np.sin(pose[2])
+    out = np.array(points, dtype=float)
+    x, y = out[:, 0].copy(), out[:, 1].copy()
+    out[:, 0] = pose[0] + c * x - s * y
+    out[:, 1] = pose[1] + s * x + c * y
+    return out
+
+
+def mirror_entry(entry: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """The entry of −ψ from that of ψ (left/right mirror image)."""
+    out = dict(entry)
+    out["psi"] = -entry["psi"]
+    out["xi_left"], out["xi_right"] = entry["xi_right"].copy(), entry["xi_left"].copy()
+    out["heading_change"] = -entry["heading_change"]
+    out["beta"] = entry["beta"][::-1].copy()
+    for key in ("orbit_com", "step_com"):
+        arr = entry[key].copy()
+        arr[..., 1] *= -1.0
+        out[key] = arr
+    for key in ("orbit_feet", "step_foot"):
+        arr = entry[key].copy()
+        arr[..., 1] *= -1.0
+        arr[..., 2] *= -1.0
+        out[key] = arr
+    return out
+
+
+ENTRY_KEYS = (
+    "psi",
+    "xi_left",
+    "xi_right",
+    "residual",
+    "eigenvalues",
+    "heading_change",
+    "step_length",
+    "duration",
+    "beta",
+    "min_cop_margin",
+    "orbit_com",
+    "orbit_feet",
+    "step_com",
+    "step_foot",
+    "step_duration",
+)
+
+
+def _entry_job(args):
+    spec, ctl, psi = args
+    return gait_entry(spec, ctl, psi)
+
+
+def build_tables(spec: LibrarySpec, workers: int = 1, progress=None) -> dict[str, np.ndarray]:
+    """Run the whole pipeline; returns stacked arrays (one row per ψ) plus the controller.
+
+    ``workers`` > 1 spreads the headings over processes; ``progress(done, total)`` is
+    called after each heading.
+    """
+    ctl = build_controller(spec)
+    psis = spec.psi
+    positive = [float(p) for p in psis if p >= 0]
+    jobs = [(spec, ctl, p) for p in positive]
+    entries = {}
+    if workers > 1:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            for k, e in enumerate(pool.map(_entry_job, jobs)):
+                entries[positive[k]] = e
+                if progress:
+                    progress(k + 1, len(jobs))
+    else:
+        for k, job in enumerate(jobs):
+            entries[positive[k]] = _entry_job(job)
+            if progress:
+                progress(k + 1, len(jobs))
+    rows = []
+    for p in psis:
+        p = float(p)
+        rows.append(entries[p] if p >= 0 else mirror_entry(entries[-p]))
+    tables = {k: np.stack([r[k] for r in rows]) for k in ENTRY_KEYS}
+    tables.update(
+        xi_star=ctl.xi_star,
+        A=ctl.A,
+        B=ctl.B,
+        K=ctl.K,
+        straight_residual=np.array(ctl.residual),
+        open_loop_eigenvalues=ctl.open_loop_eigenvalues,
+    )
+    return tables
+
+
+def default_cache_dir() -> Path:
+    """``$MPTELEOP_CACHE`` or ``~/.cache/mpteleop``, subfolder ``humanoid``."""
+    root = os.environ.get("MPTELEOP_CACHE") or os.path.join(Path.home(), ".cache", "mpteleop")
+    return Path(root) / "humanoid"
+
+
+def cache_path(spec: LibrarySpec, cache_dir: Path | None = None) -> Path:
+    return Path(cache_dir or default_cache_dir()) / f"gait_library_{spec.key()}.npz"
+
+
+def save_tables(path: Path, spec: LibrarySpec, tables: dict[str, np.ndarray]) -> None:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".tmp.npz")
+    np.savez_compressed(tmp, key=np.array(spec.key()), **tables)
+    os.replace(tmp, path)
+
+
+def load_tables(path: Path, spec: LibrarySpec) -> dict[str, np.ndarray]:
+    """Tables of a cache file; ValueError if it was built by other code or another spec."""
+    with np.load(path) as f:
+        key = str(f["key"])
+        if key != spec.key():
+            raise ValueError(
+                f"gait library cache {path} has key {key}, the code wants {spec.key()}"
+            )
+        return {k: f[k] for k in f.files if k != "key"}
