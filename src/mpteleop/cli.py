@@ -164,6 +164,9 @@ def build_parser() -> argparse.ArgumentParser:
     from mpteleop.study.cli import add_study_parser
 
     add_study_parser(sub)
+    from mpteleop.biped.cli import add_humanoid_parser
+
+    add_humanoid_parser(sub)
     return parser
 
 

@@ -4,14 +4,14 @@ import numpy as np
 import pytest
 
 pin = pytest.importorskip("pinocchio")
-from mpteleop.biped.dynamics import (  # noqa: E402
+from mpteleop.biped.dynamics import (
     angular_momentum_about,
     compute_terms,
     forward_dynamics,
     impact_map,
     kinetic_energy,
 )
-from mpteleop.biped.model import load_g1  # noqa: E402
+from mpteleop.biped.model import load_g1
 
 
 @pytest.fixture(scope="module")

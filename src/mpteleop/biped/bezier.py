@@ -36,6 +36,22 @@ def bezier(alpha: np.ndarray, s: float) -> tuple[np.ndarray, np.ndarray, np.ndar
     return alpha @ bernstein(s, m), d1 @ bernstein(s, m - 1), d2 @ bernstein(s, m - 2)
 
 
+def derivative_coefficients(alpha: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Coefficients of the first and second derivative curves of ``alpha`` (n, M + 1)."""
+    alpha = np.atleast_2d(np.asarray(alpha, dtype=float))
+    m = alpha.shape[1] - 1
+    d1 = m * np.diff(alpha, axis=1)
+    return d1, (m - 1) * np.diff(d1, axis=1)
+
+
+def bezier_with(
+    alpha: np.ndarray, d1: np.ndarray, d2: np.ndarray, s: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`bezier` with precomputed derivative coefficients (the fast path)."""
+    m = alpha.shape[1] - 1
+    return alpha @ bernstein(s, m), d1 @ bernstein(s, m - 1), d2 @ bernstein(s, m - 2)
+
+
 def fit_bezier(s: np.ndarray, values: np.ndarray, degree: int) -> np.ndarray:
     """Least-squares Bézier coefficients (n, degree + 1) through samples ``values`` (K, n)
     at ``s`` (K,), with the end coefficients pinned to the first and last samples."""

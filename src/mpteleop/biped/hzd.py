@@ -19,10 +19,11 @@ dynamics with the contact wrench (exact feedback linearisation of the constraine
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from functools import cached_property
 
 import numpy as np
 
-from mpteleop.biped.bezier import bezier
+from mpteleop.biped.bezier import bezier_with, derivative_coefficients
 from mpteleop.biped.dynamics import Terms
 from mpteleop.biped.model import BipedModel
 
@@ -82,6 +83,17 @@ class StepGait:
     theta1: float
     dalpha: np.ndarray | None = None
     dalpha_start: np.ndarray | None = None
+
+    @cached_property
+    def _derivatives(self):
+        return derivative_coefficients(self.alpha), derivative_coefficients(self.alpha_v)
+
+    def outputs_at(self, s: float):
+        """Desired joint outputs and v_d at phase s: ``(h, h', h'', v_d, v_d')``."""
+        (d1, d2), (v1, v2) = self._derivatives
+        h, dh, ddh = bezier_with(self.alpha, d1, d2, s)
+        vd, dvd, _ = bezier_with(self.alpha_v[None, :], v1, v2, s)
+        return h, dh, ddh, vd[0], dvd[0]
 
     @property
     def span(self) -> float:
@@ -161,10 +173,9 @@ def control(
     span = gait.span
     s = (theta - gait.theta0) / span
     sd = theta_dot / span
-    vd, dvd, _ = bezier(gait.alpha_v, s)
-    y_v = theta_dot - vd[0]
-    theta_dd = dvd[0] * sd - gains.k_v * y_v
-    h, dh, ddh = bezier(gait.alpha, s)
+    h, dh, ddh, vd, dvd = gait.outputs_at(s)
+    y_v = theta_dot - vd
+    theta_dd = dvd * sd - gains.k_v * y_v
     qm = bm.mirrored(q, stance, velocity=False)
     qdm = mirror @ v
     y = qm[OUTPUT_JOINTS] - h

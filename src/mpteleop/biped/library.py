@@ -35,6 +35,7 @@ from pathlib import Path
 import numpy as np
 
 from mpteleop.biped.design import GaitDesign, design_gait
+from mpteleop.biped.fastpath import build_step_table
 from mpteleop.biped.gait import (
     NX,
     HeadingController,
@@ -63,29 +64,35 @@ class LibrarySpec:
         Number of headings (odd, so ψ = 0 is included).
     design : GaitDesign
         The straight gait's design.
-    dt : float, default=0.004
+    dt : float, default=0.005
         Integration step, s.
-    q_heading, q_state, r_beta : float, defaults 1, 1e-3, 40
+    q_heading, q_state, r_beta : float, defaults 1, 1e-3, 60
         DLQR weights: heading error (1/rad²), each reduced-state coordinate, steering.
-        With ``r_beta = 40`` the heading gain is ≈ 0.15, so ψ = ±0.4 rad asks β ≈ ±0.06.
-    beta_max : float, default=0.06
-        Saturation of the steering parameter, rad per step.
+        With ``r_beta = 60`` the heading gain is ≈ 0.12, so ψ = ±0.4 rad asks β ≈ ±0.048.
+    beta_max : float, default=0.05
+        Saturation of the steering parameter, rad per step (the steady-turning limit of
+        the gait's centre-of-pressure margin).
+    n_table : int, default=7
+        Grid size per axis of the fast path's step table.
     """
 
     psi_max: float = 0.4
     n_psi: int = 101
     design: GaitDesign = field(default_factory=GaitDesign)
-    dt: float = 0.004
+    dt: float = 0.005
     q_heading: float = 1.0
     q_state: float = 1e-3
-    r_beta: float = 40.0
-    beta_max: float = 0.06
+    r_beta: float = 60.0
+    beta_max: float = 0.05
+    n_table: int = 7
 
     def __post_init__(self) -> None:
         if not (0 < self.psi_max <= 1.0):
             raise ValueError(f"psi_max must be in (0, 1] rad, got {self.psi_max}")
         if not (isinstance(self.n_psi, int) and self.n_psi >= 1 and self.n_psi % 2 == 1):
             raise ValueError(f"n_psi must be an odd positive integer, got {self.n_psi}")
+        if not (isinstance(self.n_table, int) and self.n_table >= 2):
+            raise ValueError(f"n_table must be an integer >= 2, got {self.n_table}")
         for name in ("q_heading", "q_state", "r_beta", "beta_max"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name} must be > 0")
@@ -182,7 +189,8 @@ def gait_entry(spec: LibrarySpec, ctl: Controller, psi: float) -> dict[str, np.n
         "residual": np.array(res),
         "eigenvalues": np.linalg.eigvals(jac),
         "heading_change": np.array(heading),
-        "step_length": np.array(0.5 * (np.linalg.norm(o1.offset) + np.linalg.norm(o2.offset))),
+        # forward progress per step: half the stride (sole 0 to sole 2)
+        "step_length": np.array(0.5 * float(np.hypot(*feet[2, :2]))),
         "duration": np.array(0.5 * (o1.result.duration + o2.result.duration)),
         "beta": np.array([policy(0, xi), policy(1, o1.xi)]),
         "min_cop_margin": np.array(min(o1.result.min_cop_margin, o2.result.min_cop_margin)),
@@ -290,6 +298,12 @@ def build_tables(spec: LibrarySpec, workers: int = 1, progress=None) -> dict[str
         p = float(p)
         rows.append(entries[p] if p >= 0 else mirror_entry(entries[-p]))
     tables = {k: np.stack([r[k] for r in rows]) for k in ENTRY_KEYS}
+    # the fast path's step table, from steps that measure (not stop at) the margins
+    bm = load_g1()
+    free = StepMap(
+        Walker(bm, SimConfig(dt=spec.dt, check_falls=False)), design_gait(bm, spec.design)
+    )
+    tables.update(build_step_table(free, ctl.xi_star, spec.beta_max, spec.n_table))
     tables.update(
         xi_star=ctl.xi_star,
         A=ctl.A,
@@ -315,7 +329,8 @@ def save_tables(path: Path, spec: LibrarySpec, tables: dict[str, np.ndarray]) ->
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(".tmp.npz")
-    np.savez_compressed(tmp, key=np.array(spec.key()), **tables)
+    spec_json = json.dumps(asdict(spec), sort_keys=True)
+    np.savez_compressed(tmp, key=np.array(spec.key()), spec_json=np.array(spec_json), **tables)
     os.replace(tmp, path)
 
 
@@ -327,4 +342,18 @@ def load_tables(path: Path, spec: LibrarySpec) -> dict[str, np.ndarray]:
             raise ValueError(
                 f"gait library cache {path} has key {key}, the code wants {spec.key()}"
             )
-        return {k: f[k] for k in f.files if k != "key"}
+        return {k: f[k] for k in f.files if k not in ("key", "spec_json")}
+
+
+def spec_of_file(path: Path) -> LibrarySpec:
+    """The :class:`LibrarySpec` a cache file was built from."""
+    with np.load(path) as f:
+        data = json.loads(str(f["spec_json"]))
+    data["design"] = GaitDesign(**data["design"])
+    return LibrarySpec(**data)
+
+
+def stored_key(path: Path) -> str:
+    """The cache key recorded in a cache file."""
+    with np.load(path) as f:
+        return str(f["key"])

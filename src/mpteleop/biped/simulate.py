@@ -49,8 +49,8 @@ class SimConfig:
 
     Parameters
     ----------
-    dt : float, default=0.004
-        RK4 step, s (halving it changes a step's end state by < 1e-6).
+    dt : float, default=0.005
+        RK4 step, s (0.002 s changes a step's end state by < 1e-6).
     gains : Gains
         Output feedback gains.
     record_every : int, default=5
@@ -68,7 +68,7 @@ class SimConfig:
         velocities, and with them the initial accelerations, off the nominal ones).
     """
 
-    dt: float = 0.004
+    dt: float = 0.005
     gains: Gains = field(default_factory=Gains)
     record_every: int = 5
     check_falls: bool = True
@@ -112,6 +112,8 @@ class StepResult:
         Kinetic energy at strike before and after the impact, J.
     y_norm : ndarray (n,)
         ``max_i |y_i|`` (rad) at the recorded times.
+    q_path : ndarray (n, nq)
+        Configurations at the recorded times (the last one is pre-impact).
     """
 
     status: str
@@ -134,6 +136,7 @@ class StepResult:
     energy_before: float
     energy_after: float
     y_norm: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    q_path: np.ndarray = field(default_factory=lambda: np.zeros((0, 19)))
 
 
 class Walker:
@@ -223,7 +226,7 @@ class Walker:
         weight = bm.mass * GRAVITY
         q, v, t = q0.copy(), v0.copy(), 0.0
         dt = cfg.dt
-        ts, coms, bases, ys = [], [], [], []
+        ts, coms, bases, ys, qs = [], [], [], [], []
         min_n, min_margin, max_y, sat = np.inf, np.inf, 0.0, 0
         k = 0
         reason = ""
@@ -262,6 +265,7 @@ class Walker:
                 coms.append(terms.com.copy())
                 bases.append(q[:7].copy())
                 ys.append(float(np.max(np.abs(ctl.y))))
+                qs.append(q.copy())
             if reason and not cfg.check_falls:
                 reason = (
                     "" if reason in ("lift_off", "foot_tilt", "slip", "joint_limit") else reason
@@ -289,6 +293,8 @@ class Walker:
         pin.centerOfMass(model, self.data, q)
         coms.append(self.data.com[0].copy())
         bases.append(q[:7].copy())
+        ys.append(ys[-1] if ys else 0.0)
+        qs.append(q.copy())
         pin.framesForwardKinematics(model, self.data, q)
         oMs = self.data.oMf[bm.sole[swing]].copy()
         tilt = np.arccos(np.clip(oMs.rotation[2, 2], -1.0, 1.0))
@@ -321,6 +327,7 @@ class Walker:
             e_b,
             e_a,
             np.array(ys),
+            np.array(qs),
         )
 
     def _rk4(self, q, v, a1, h, stance, g, oMc):

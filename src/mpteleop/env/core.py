@@ -7,7 +7,9 @@ One :meth:`TeleopEnv.step` is one input tick (``1 / input_rate_hz``, 0.1 s by de
    switch, bad-input rules, stale-input stop);
 3. the vehicle is stepped over ``[t, t + tick)`` on the executed trajectory;
 4. the scenario's lap rule decides *terminated* (task done) and its time limit
-   *truncated*; a diverging vehicle terminates the episode with status ``failed``.
+   *truncated*; a diverging vehicle (``FloatingPointError``) or one that raises
+   :class:`~mpteleop.vehicles.base.VehicleFailure` (a walker that fell) terminates the
+   episode with status ``failed`` and the message in ``info["failure"]``.
 
 Every driver is a few lines over this object: the study trial, the probe, the operator
 plausibility check, the live window and the ROS 2 node::
@@ -62,7 +64,7 @@ from mpteleop.primitives.library import ForwardArcLibrary
 from mpteleop.primitives.trajectory import Trajectory
 from mpteleop.scenarios.scenario import LapTracker, Scenario
 from mpteleop.teleop import LoopConfig, StepRecord, TeleopLoop
-from mpteleop.vehicles.base import Vehicle, VehicleState
+from mpteleop.vehicles.base import Vehicle, VehicleFailure, VehicleState
 
 #: Names of the child seeds spawned by :meth:`TeleopEnv.reset`, in spawn order.
 SEED_NAMES = ("operator", "vehicle", "policy")
@@ -274,7 +276,7 @@ class TeleopEnv:
         terminated = truncated = False
         try:
             self._state = self.vehicle.step(t, self.tick, trajectory)
-        except FloatingPointError as exc:
+        except (FloatingPointError, VehicleFailure) as exc:
             self.status, self.failure = TrialStatus.FAILED, str(exc)
             terminated = True
         c2 = time.perf_counter()

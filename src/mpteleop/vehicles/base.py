@@ -19,7 +19,28 @@ import numpy as np
 
 from mpteleop.primitives.reference import FLAT_OUTPUT_KEYS, ReferenceTrajectory
 
-__all__ = ["FLAT_OUTPUT_KEYS", "Reference", "Vehicle", "VehicleState", "sample_reference"]
+__all__ = [
+    "FLAT_OUTPUT_KEYS",
+    "Reference",
+    "Vehicle",
+    "VehicleFailure",
+    "VehicleState",
+    "sample_reference",
+]
+
+
+class VehicleFailure(RuntimeError):
+    """A vehicle left the region where it can go on (e.g. a walking robot fell).
+
+    :class:`~mpteleop.env.TeleopEnv` ends the episode with status ``failed`` and
+    ``failure = str(exc)``; ``kind`` names the failure (e.g. ``"fell"``) and ``reason``
+    details it.
+    """
+
+    def __init__(self, kind: str, reason: str = "") -> None:
+        super().__init__(f"{kind}: {reason}" if reason else kind)
+        self.kind = kind
+        self.reason = reason
 
 #: What a vehicle's ``step`` accepts as its reference.
 Reference = ReferenceTrajectory | Callable[[float], Mapping[str, Any]] | Mapping[str, Any]

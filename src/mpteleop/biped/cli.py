@@ -1,0 +1,173 @@
+"""``mpteleop humanoid …``: build and inspect the gait library, check the fast path,
+draw the walker."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+
+def _positive_int(text: str) -> int:
+    value = int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
+    return value
+
+
+def _spec(args):
+    from mpteleop.biped.library import LibrarySpec
+
+    return LibrarySpec(n_psi=args.n_psi, psi_max=args.psi_max, n_table=args.n_table)
+
+
+def _add_spec_options(p) -> None:
+    p.add_argument("--n-psi", type=_positive_int, default=101, help="headings (odd, default 101)")
+    p.add_argument(
+        "--psi-max", type=float, default=0.4, help="heading range ±psi_max, rad (default 0.4)"
+    )
+    p.add_argument(
+        "--n-table", type=_positive_int, default=7, help="fast-path table grid per axis (7)"
+    )
+    p.add_argument(
+        "--cache-dir",
+        default=None,
+        help="cache folder (default $MPTELEOP_CACHE/humanoid or ~/.cache/mpteleop/humanoid)",
+    )
+
+
+def _cmd_build(args) -> int:
+    from mpteleop.biped.gait_library import GaitLibrary
+    from mpteleop.biped.library import cache_path, load_tables, save_tables
+
+    spec = _spec(args)
+    path = cache_path(spec, args.cache_dir)
+    if path.exists() and not args.force:
+        t0 = time.perf_counter()
+        GaitLibrary(spec, load_tables(path, spec))
+        print(f"cache hit: {path} (loaded in {time.perf_counter() - t0:.2f} s)")
+        return 0
+    if path.exists():
+        path.unlink()
+    t0 = time.perf_counter()
+
+    def progress(done, total):
+        print(f"  heading {done}/{total}  {time.perf_counter() - t0:7.1f} s", file=sys.stderr)
+
+    lib = GaitLibrary.load(
+        spec, args.cache_dir, build=True, workers=args.workers, progress=progress
+    )
+    print(f"built {spec.n_psi} headings in {time.perf_counter() - t0:.1f} s -> {path}")
+    if args.out:
+        save_tables(Path(args.out), spec, lib.tables)
+        print(f"copy: {args.out}")
+    _print_summary(lib)
+    return 0
+
+
+def _print_summary(lib, every: int = 10) -> None:
+    s = lib.summary()
+    print("   psi   residual  |eig|max  dheading  length  duration  cop_margin")
+    n = len(s["psi"])
+    for i in sorted(set(range(0, n, max(1, n // every))) | {n - 1}):
+        print(
+            f"{s['psi'][i]:+6.3f}  {s['residual'][i]:.1e}  {s['spectral_radius'][i]:8.2e}"
+            f"  {s['heading_change'][i]:+.4f}  {s['step_length'][i]:.4f}"
+            f"  {s['duration'][i]:.4f}    {s['min_cop_margin'][i] * 1000:6.2f} mm"
+        )
+    t = lib.tables
+    print(
+        f"straight gait residual {float(t['straight_residual']):.1e}; DLQR heading gain "
+        f"{float(t['K'][0, 0]):.4f}; all closed-loop eigenvalues inside the unit circle: "
+        f"{bool((s['spectral_radius'] < 1).all())}"
+    )
+
+
+def _cmd_summary(args) -> int:
+    from mpteleop.biped.gait_library import GaitLibrary
+
+    _print_summary(GaitLibrary.load(_spec(args), args.cache_dir), every=args.rows)
+    return 0
+
+
+def _cmd_verify(args) -> int:
+    from mpteleop.biped.gait_library import GaitLibrary
+    from mpteleop.biped.verify import compare_models
+
+    lib = GaitLibrary.load(_spec(args), args.cache_dir)
+    rep = compare_models(lib, n_steps=args.steps, radius=args.radius)
+    for k, v in rep.items():
+        print(f"{k:>28s}: {v:.6g}" if isinstance(v, float) else f"{k:>28s}: {v}")
+    return 0
+
+
+def _cmd_animate(args) -> int:
+    from mpteleop.biped.gait_library import GaitLibrary
+    from mpteleop.figures.biped import draw_walker_frames
+
+    lib = GaitLibrary.load(_spec(args), args.cache_dir)
+    out = draw_walker_frames(lib, Path(args.out), n_steps=args.steps, psi=args.psi)
+    print(f"wrote {out}")
+    return 0
+
+
+def _cmd_figures(args) -> int:
+    from mpteleop.biped.gait_library import GaitLibrary
+    from mpteleop.figures.biped import draw_library
+
+    lib = GaitLibrary.load(_spec(args), args.cache_dir)
+    for out in draw_library(lib, Path(args.out)):
+        print(f"wrote {out}")
+    return 0
+
+
+def add_humanoid_parser(subparsers) -> argparse.ArgumentParser:
+    """Register ``humanoid`` and its sub-commands."""
+    p = subparsers.add_parser(
+        "humanoid",
+        help="the walking biped: build the gait library, check the fast path, draw it",
+        description="Gait library of the 3-D walking biped (G1 legs, HZD, DLQR heading).",
+    )
+    sub = p.add_subparsers(dest="humanoid_command", metavar="ACTION", required=True)
+
+    b = sub.add_parser(
+        "build-library",
+        help="compute (or load) the gait library and cache it",
+        description="Run the whole pipeline on the full simulation and cache it on disk; "
+        "a cached library of the same code version and spec is only loaded.",
+    )
+    _add_spec_options(b)
+    b.add_argument("--workers", type=_positive_int, default=2, help="processes (default 2)")
+    b.add_argument("--force", action="store_true", help="rebuild even if cached")
+    b.add_argument("--out", default=None, help="also write the tables to this .npz")
+    b.set_defaults(func=_cmd_build)
+
+    s = sub.add_parser("summary", help="print the per-heading table of a cached library")
+    _add_spec_options(s)
+    s.add_argument("--rows", type=_positive_int, default=10, help="rows to print (about)")
+    s.set_defaults(func=_cmd_summary)
+
+    v = sub.add_parser(
+        "verify-fast-path",
+        help="walk a circle with the full simulation and with the step map; compare",
+        description="Walk n steps of a circle (pursuit on the heading) with both models "
+        "and print the largest differences of the stance-foot positions and headings.",
+    )
+    _add_spec_options(v)
+    v.add_argument("--steps", type=_positive_int, default=840, help="steps (840 ≈ one lap)")
+    v.add_argument("--radius", type=float, default=20.0, help="circle radius, m")
+    v.set_defaults(func=_cmd_verify)
+
+    a = sub.add_parser("animate", help="stick-figure frames of the walker (PNG)")
+    _add_spec_options(a)
+    a.add_argument("--out", default="docs/figures/humanoid_walker.png", help="output PNG")
+    a.add_argument("--steps", type=_positive_int, default=4, help="steps to draw")
+    a.add_argument("--psi", type=float, default=0.0, help="heading command, rad")
+    a.set_defaults(func=_cmd_animate)
+
+    f = sub.add_parser("figures", help="library figures (paper Fig. 4)")
+    _add_spec_options(f)
+    f.add_argument("--out", default="docs/figures", help="output folder")
+    f.set_defaults(func=_cmd_figures)
+    return p

@@ -1,0 +1,69 @@
+"""Fast path versus full simulation: the same heading commands through both models."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from mpteleop.biped.gait_library import GaitLibrary
+from mpteleop.vehicles.biped import BipedVehicle
+
+
+def circle_command(sole: np.ndarray, radius: float, lookahead: float, psi_max: float) -> float:
+    """Heading command (rad) that steers a walker at sole pose (x, y, yaw) onto the
+    counter-clockwise circle of ``radius`` about the origin: the bearing of the point
+    ``lookahead`` m ahead on the circle, relative to the heading, clipped to ±psi_max."""
+    x, y, yaw = sole
+    ang = np.arctan2(y, x) + lookahead / radius
+    gx, gy = radius * np.cos(ang), radius * np.sin(ang)
+    bearing = np.arctan2(gy - y, gx - x) - yaw
+    bearing = (bearing + np.pi) % (2 * np.pi) - np.pi
+    return float(np.clip(bearing, -psi_max, psi_max))
+
+
+def compare_models(
+    library: GaitLibrary, n_steps: int = 840, radius: float = 20.0, lookahead: float = 1.0
+) -> dict[str, float]:
+    """Walk ``n_steps`` on a circle with the full model (closed-loop heading commands),
+    replay the same commands through the step map, and compare the stance-sole poses.
+
+    Returns the largest position difference (m), heading difference (rad) and duration
+    difference (s) over the walk, the final ones, and the wall time of each model.
+    """
+    psi_max = float(library.psi[-1])
+    full, fast = BipedVehicle(library, "full"), BipedVehicle(library, "map")
+    start = np.array([0.0, -radius, 0.0])
+    full.reset(start, 0.0)
+    fast.reset(start, 0.0)
+    cmds = []
+    t0 = time.perf_counter()
+    for _ in range(n_steps):
+        psi = circle_command(full.sole, radius, lookahead, psi_max)
+        cmds.append(psi)
+        full._take_step(psi)
+    t_full = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    for psi in cmds:
+        fast._take_step(psi)
+    t_fast = time.perf_counter() - t0
+    a = np.array([s["sole"] for s in full.steps])
+    b = np.array([s["sole"] for s in fast.steps])
+    dpos = np.hypot(a[:, 0] - b[:, 0], a[:, 1] - b[:, 1])
+    dyaw = np.abs((a[:, 2] - b[:, 2] + np.pi) % (2 * np.pi) - np.pi)
+    dur = np.abs(
+        np.array([s["duration"] for s in full.steps])
+        - np.array([s["duration"] for s in fast.steps])
+    )
+    walked = float(np.sum(np.hypot(np.diff(a[:, 0]), np.diff(a[:, 1]))))
+    return {
+        "steps": n_steps,
+        "distance_walked_m": walked,
+        "max_position_difference_m": float(dpos.max()),
+        "final_position_difference_m": float(dpos[-1]),
+        "max_heading_difference_rad": float(dyaw.max()),
+        "max_duration_difference_s": float(dur.max()),
+        "full_wall_s": t_full,
+        "map_wall_s": t_fast,
+        "full_s_per_step": t_full / n_steps,
+    }

@@ -1,0 +1,111 @@
+"""HZD controller, hybrid steps, leg swap and the straight periodic orbit."""
+
+import numpy as np
+import pinocchio as pin
+
+from mpteleop.biped.bezier import bezier, fit_bezier
+from mpteleop.biped.dynamics import compute_terms, forward_dynamics
+from mpteleop.biped.gait import StepMap, reduced_state
+from mpteleop.biped.hzd import control
+from mpteleop.biped.simulate import SimConfig, Walker, state_on_foot
+
+
+def test_bezier_derivatives_and_fit():
+    rng = np.random.default_rng(0)
+    alpha = rng.normal(size=(3, 6))
+    s, h = 0.37, 1e-6
+    _, d1, d2 = bezier(alpha, s)
+    vp, d1p, _ = bezier(alpha, s + h)
+    vm, d1m, _ = bezier(alpha, s - h)
+    np.testing.assert_allclose(d1, (vp - vm) / (2 * h), atol=1e-7)
+    np.testing.assert_allclose(d2, (d1p - d1m) / (2 * h), atol=1e-6)
+    np.testing.assert_allclose(bezier(alpha, 0.0)[0], alpha[:, 0])
+    np.testing.assert_allclose(bezier(alpha, 1.0)[0], alpha[:, -1])
+    ss = np.linspace(0, 1, 30)
+    samples = np.stack([bezier(alpha, x)[0] for x in ss])
+    np.testing.assert_allclose(fit_bezier(ss, samples, 5), alpha, atol=1e-9)  # exact family
+
+
+def test_io_linearisation_is_exact_on_the_constrained_model(bm, gait, orbit_state):
+    """The plant's acceleration under the controller's torque is the designed one, so the
+    outputs obey ÿ = −Kp y − Kd ẏ."""
+    d = bm.data()
+    xi = orbit_state.copy()
+    xi[12:] += np.random.default_rng(1).normal(0, 0.2, 12)  # off the surface
+    q, v = state_on_foot(bm, d, xi[:12], xi[12:], "left")
+    walker = Walker(bm)
+    t = compute_terms(bm, d, q, v, "left")
+    ctl = control(bm, t, q, "left", gait, walker.config.gains, bm.mirror_matrix("left"))
+    qdd, wrench = forward_dynamics(t, ctl.u)
+    np.testing.assert_allclose(qdd, ctl.qdd, atol=1e-7)
+    np.testing.assert_allclose(wrench, ctl.wrench, atol=1e-6)
+
+
+def test_outputs_converge_to_the_zero_dynamics_surface(bm, gait, orbit_state):
+    """Started off the surface with the nominal (not re-anchored) constraints, every output
+    follows the closed form of ÿ = −ω² y − 2ω ẏ: y(t) = (y₀ + (ẏ₀ + ω y₀) t) e^{−ωt}."""
+    d = bm.data()
+    xi = orbit_state.copy()
+    rng = np.random.default_rng(2)
+    xi[[1, 2, 6, 8, 9]] += rng.uniform(-0.03, 0.03, 5)  # hip roll/yaw, swing leg joints
+    xi[12:] += rng.normal(0, 0.05, 12)
+    q, v = state_on_foot(bm, d, xi[:12], xi[12:], "left")
+    walker = Walker(bm, SimConfig(check_falls=False, anchor=False, record_every=1))
+    t0 = compute_terms(bm, d, q, v, "left")
+    c0 = control(bm, t0, q, "left", gait, walker.config.gains, bm.mirror_matrix("left"))
+    res = walker.step(q, v, "left", gait)
+    assert res.saturated == 0
+    w = walker.config.gains.omega
+    t = res.t[: len(res.y_norm) - 1]
+    pred = np.abs(
+        (c0.y[None, :] + (c0.dy[None, :] + w * c0.y[None, :]) * t[:, None])
+        * np.exp(-w * t)[:, None]
+    ).max(axis=1)
+    assert pred[0] > 0.01  # really off the surface
+    np.testing.assert_allclose(res.y_norm[:-1], pred, atol=1e-6)
+    assert res.y_norm[-2] < 0.01 * pred[0]  # on the surface by the end of the step
+
+
+def test_step_impact_and_leg_swap(bm, gait, orbit_state):
+    d = bm.data()
+    q, v = state_on_foot(bm, d, orbit_state[:12], orbit_state[12:], "left")
+    res = Walker(bm).step(q, v, "left", gait)
+    assert res.status == "ok", res.reason
+    assert res.energy_after < res.energy_before  # plastic impact dissipates
+    assert res.impulse[2] > 0  # the ground pushes up
+    pin.computeJointJacobians(bm.model, d, res.q)
+    pin.updateFramePlacements(bm.model, d)
+    jr = pin.getFrameJacobian(bm.model, d, bm.sole["right"], pin.ReferenceFrame.LOCAL)
+    np.testing.assert_allclose(jr @ res.v, 0, atol=1e-9)  # the new stance foot is at rest
+    pin.forwardKinematics(bm.model, d, res.q, res.v)
+    pin.updateFramePlacements(bm.model, d)
+    vl = pin.getFrameVelocity(bm.model, d, bm.sole["left"], pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+    assert vl.linear[2] > 0  # the old stance foot lifts off
+    assert abs(d.oMf[bm.sole["right"]].translation[2]) < 1e-6  # strike on the ground
+    assert res.min_cop_margin > 0 and res.min_normal > 0.5 * bm.mass * 9.81
+
+
+def test_straight_gait_is_a_fixed_point_of_the_simulated_map(bm, gait, orbit_state):
+    step = StepMap(Walker(bm), gait)
+    out = step(orbit_state)
+    np.testing.assert_allclose(out.xi, orbit_state, atol=1e-7)
+    assert abs(out.dyaw) < 1e-7 and abs(out.offset[1] + 0.167) < 1e-3
+    assert 0.14 < out.offset[0] < 0.16  # the designed step length, 0.15 m
+
+
+def test_right_stance_step_is_the_mirror_of_the_left(bm, gait, orbit_state):
+    d = bm.data()
+    walker = Walker(bm)
+    out = {}
+    for stance in ("left", "right"):
+        q, v = state_on_foot(bm, d, orbit_state[:12], orbit_state[12:], stance)
+        res = walker.step(q, v, stance, gait, 0.03)
+        nxt = "right" if stance == "left" else "left"
+        out[stance] = (reduced_state(bm, res.q, res.v, nxt), res.next_stance_pose, res.duration)
+    # the G1's legs are mirror images up to small differences of the URDF's inertias:
+    # angles agree to 1e-5 rad, rates to 1e-3 rad/s, placements to 1e-5 m
+    np.testing.assert_allclose(out["left"][0][:12], out["right"][0][:12], atol=1e-5)
+    np.testing.assert_allclose(out["left"][0][12:], out["right"][0][12:], atol=1e-3)
+    pl, pr = out["left"][1].translation, out["right"][1].translation
+    np.testing.assert_allclose([pl[0], pl[1]], [pr[0], -pr[1]], atol=1e-5)
+    assert abs(out["left"][2] - out["right"][2]) < 1e-4
