@@ -4,6 +4,7 @@ import numpy as np
 import pinocchio as pin
 
 from mpteleop.biped.bezier import bezier, fit_bezier
+from mpteleop.biped.design import GaitDesign
 from mpteleop.biped.dynamics import compute_terms, forward_dynamics
 from mpteleop.biped.gait import StepMap, reduced_state
 from mpteleop.biped.hzd import control
@@ -89,8 +90,9 @@ def test_straight_gait_is_a_fixed_point_of_the_simulated_map(bm, gait, orbit_sta
     step = StepMap(Walker(bm), gait)
     out = step(orbit_state)
     np.testing.assert_allclose(out.xi, orbit_state, atol=1e-7)
-    assert abs(out.dyaw) < 1e-7 and abs(out.offset[1] + 0.167) < 1e-3
-    assert 0.14 < out.offset[0] < 0.16  # the designed step length, 0.15 m
+    design = GaitDesign()
+    assert abs(out.dyaw) < 1e-7
+    np.testing.assert_allclose(out.offset, [design.step_length, -design.step_width], atol=2e-3)
 
 
 def test_right_stance_step_is_the_mirror_of_the_left(bm, gait, orbit_state):

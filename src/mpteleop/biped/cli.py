@@ -122,6 +122,15 @@ def _cmd_figures(args) -> int:
     return 0
 
 
+def _cmd_optimise(args) -> int:
+    from mpteleop.biped.optimise import optimise
+
+    best, margin, res = optimise(turn=args.turn, max_evals=args.evals)
+    print(f"best margin {margin * 1000:.2f} mm after {res.nfev} evaluations")
+    print(best)
+    return 0
+
+
 def add_humanoid_parser(subparsers) -> argparse.ArgumentParser:
     """Register ``humanoid`` and its sub-commands."""
     p = subparsers.add_parser(
@@ -165,6 +174,16 @@ def add_humanoid_parser(subparsers) -> argparse.ArgumentParser:
     a.add_argument("--steps", type=_positive_int, default=4, help="steps to draw")
     a.add_argument("--psi", type=float, default=0.0, help="heading command, rad")
     a.set_defaults(func=_cmd_animate)
+
+    o = sub.add_parser(
+        "optimise-gait",
+        help="search the gait design for the largest centre-of-pressure margin",
+        description="Nelder-Mead over the GaitDesign numbers on the simulated orbit and "
+        "steady turns; prints the best design (the defaults come from this search).",
+    )
+    o.add_argument("--turn", type=float, default=0.05, help="steady turn, rad/step (0.05)")
+    o.add_argument("--evals", type=_positive_int, default=120, help="evaluations (120)")
+    o.set_defaults(func=_cmd_optimise)
 
     f = sub.add_parser("figures", help="library figures (paper Fig. 4)")
     _add_spec_options(f)

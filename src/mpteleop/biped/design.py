@@ -23,21 +23,24 @@ from mpteleop.biped.model import FOOT_X, FOOT_Y, BipedModel, other
 class GaitDesign:
     """Parameters of the nominal gait (left stance; the right-stance step is its mirror).
 
+    The defaults are the result of :func:`mpteleop.biped.optimise.optimise` (the largest
+    centre-of-pressure margin over the straight orbit and ±0.05 rad/step turns: 2.8 mm).
+
     Parameters
     ----------
-    step_length : float, default=0.2
+    step_length : float, default=0.1532
         Forward distance between consecutive stance soles, m.
-    step_width : float, default=0.22
+    step_width : float, default=0.1605
         Lateral distance between the soles, m.
-    com_height : float, default=0.66
+    com_height : float, default=0.6356
         Centre-of-mass height above the ground, m (0.70 m with straight legs).
-    step_time : float, default=0.45
+    step_time : float, default=0.4999
         Duration of the pendulum keyframes, s.
-    clearance : float, default=0.04
+    clearance : float, default=0.0464
         Peak swing sole height, m.
-    cop_x : float, default=0.035
+    cop_x : float, default=0.0241
         Forward position of the pendulum's pivot in the sole frame, m (foot centre).
-    cop_y : float, default=0.0
+    cop_y : float, default=-0.0168
         Lateral position of the pivot in the left sole frame, m (negative: inner edge).
     degree : int, default=6
         Degree of the joint Bézier polynomials.
@@ -45,13 +48,13 @@ class GaitDesign:
         Keyframes per step.
     """
 
-    step_length: float = 0.15
-    step_width: float = 0.167
-    com_height: float = 0.647
-    step_time: float = 0.504
-    clearance: float = 0.0455
-    cop_x: float = 0.0235
-    cop_y: float = -0.0163
+    step_length: float = 0.1532
+    step_width: float = 0.1605
+    com_height: float = 0.6356
+    step_time: float = 0.4999
+    clearance: float = 0.0464
+    cop_x: float = 0.0241
+    cop_y: float = -0.0168
     degree: int = 6
     n_samples: int = 25
 

@@ -23,7 +23,11 @@ from mpteleop.biped.library import (
     cache_path,
     load_tables,
     save_tables,
+    stored_key,
 )
+
+#: The library shipped with the package (the default spec), used when not in the cache.
+PACKAGED = Path(__file__).parent / "data" / "gait_library.npz"
 from mpteleop.primitives.library import ForwardArcLibrary, LibraryConfig
 
 
@@ -102,7 +106,8 @@ class GaitLibrary(ForwardArcLibrary):
         workers: int = 1,
         progress=None,
     ) -> GaitLibrary:
-        """The library of ``spec`` from the cache; built (and cached) if ``build``.
+        """The library of ``spec``: from the cache, else the packaged copy (default cache
+        folder and the spec it was built for only), else built (and cached) if ``build``.
 
         FileNotFoundError if it is not cached and ``build`` is False (build it with
         ``mpteleop humanoid build-library``).
@@ -111,6 +116,9 @@ class GaitLibrary(ForwardArcLibrary):
         path = cache_path(spec, cache_dir)
         if path.exists():
             return cls(spec, load_tables(path, spec))
+        packaged = PACKAGED
+        if cache_dir is None and packaged.exists() and stored_key(packaged) == spec.key():
+            return cls(spec, load_tables(packaged, spec))
         if not build:
             raise FileNotFoundError(
                 f"no gait library cached at {path}; run `mpteleop humanoid build-library`"

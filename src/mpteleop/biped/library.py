@@ -38,6 +38,7 @@ from mpteleop.biped.design import GaitDesign, design_gait
 from mpteleop.biped.fastpath import build_step_table
 from mpteleop.biped.gait import (
     NX,
+    GaitFell,
     HeadingController,
     StepMap,
     dlqr,
@@ -169,7 +170,10 @@ def gait_entry(spec: LibrarySpec, ctl: Controller, psi: float) -> dict[str, np.n
     step, _ = _walker(spec)
     hc = heading_controller(spec, ctl)
     policy = relative_policy(hc, psi)
-    xi, jac, res = fixed_point(step, ctl.xi_star, policy, period=2, n_iter=2, newton=1)
+    try:
+        xi, jac, res = fixed_point(step, ctl.xi_star, policy, period=2, n_iter=2, newton=1)
+    except GaitFell as exc:
+        raise RuntimeError(f"the turning gait of psi = {psi} rad falls ({exc.reason})") from exc
     # the two steps of the turning gait, in the first stance sole's frame (the second
     # step was simulated in stance/swing coordinates: mirror it, then move it to sole 1)
     o1 = step(xi, policy(0, xi))
