@@ -8,7 +8,7 @@ from mpteleop.scenarios import PATHS, SCENARIOS, LapTracker, Scenario, get_path,
 
 
 def test_registry_names_and_errors():
-    assert set(SCENARIOS) == {"racetrack", "lemniscate"}
+    assert set(SCENARIOS) == {"racetrack", "lemniscate", "circle", "sinusoid"}
     with pytest.raises(ValueError, match="lemniscate.*racetrack"):
         get_scenario("figure8")
     with pytest.raises(ValueError, match="circle"):

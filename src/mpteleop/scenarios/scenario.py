@@ -10,6 +10,8 @@ name       path known intent mode  v_x (m/s)  nominal lap (s)   max duration (s)
 ========== ========== ============ ========== ================= =======================
 racetrack  True       ``global``   0.5        142.8 (71.42 m)   285.7 (2 × nominal)
 lemniscate False      ``rolling``  0.5        26.2 (13.11 m)    52.4 (2 × nominal)
+circle     True       ``global``   0.30       418.9 (125.66 m)  837.8 (2 × nominal)
+sinusoid   True       ``global``   0.30       59.9 (17.97 m)    119.8 (2 × nominal)
 ========== ========== ============ ========== ================= =======================
 """
 
@@ -23,7 +25,7 @@ from typing import TYPE_CHECKING, Literal
 import numpy as np
 
 from mpteleop.scenarios.path import Path
-from mpteleop.scenarios.tracks import lemniscate, racetrack
+from mpteleop.scenarios.tracks import circle, lemniscate, racetrack, sinusoid
 
 if TYPE_CHECKING:  # pragma: no cover
     from mpteleop.operators import SimulatedOperator
@@ -208,8 +210,50 @@ def _lemniscate() -> Scenario:
     )
 
 
-#: Scenario factories by name.
-SCENARIOS = {"racetrack": _racetrack, "lemniscate": _lemniscate}
+#: Forward speed of the humanoid's gait, m/s (step length / duration of the gait library's
+#: straight gait: 0.153 m / 0.50 s; checked against the library by a test).
+WALKING_SPEED = 0.30
+
+
+@cache
+def _circle() -> Scenario:
+    path = circle()
+    return Scenario(
+        name="circle",
+        path=path,
+        path_known=True,
+        intent_mode="global",
+        start_position=path.point_at(0.0),
+        start_yaw=path.yaw_at(0.0),
+        operator_plan=path,
+        forward_speed=WALKING_SPEED,
+        description="Humanoid circle R = 20 m, one lap, known path",
+    )
+
+
+@cache
+def _sinusoid() -> Scenario:
+    path = sinusoid()
+    return Scenario(
+        name="sinusoid",
+        path=path,
+        path_known=True,
+        intent_mode="global",
+        start_position=path.point_at(0.0),
+        start_yaw=path.yaw_at(0.0),
+        operator_plan=path,
+        forward_speed=WALKING_SPEED,
+        description="Humanoid sinusoid y = 1.5 sin(x), x in [0, 4 pi], to its end, known path",
+    )
+
+
+#: Scenario factories by name (quadrotor: racetrack, lemniscate; humanoid: circle, sinusoid).
+SCENARIOS = {
+    "racetrack": _racetrack,
+    "lemniscate": _lemniscate,
+    "circle": _circle,
+    "sinusoid": _sinusoid,
+}
 
 
 def get_scenario(name: str) -> Scenario:

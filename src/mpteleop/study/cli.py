@@ -17,12 +17,19 @@ import sys
 import time
 from typing import Any
 
-from mpteleop.study.config import CONDITIONS, LOWPASS_RATES, SCENARIO_NAMES, VEHICLES, StudyConfig
+from mpteleop.study.config import (
+    CONDITIONS,
+    HUMANOID_SCENARIO_NAMES,
+    LOWPASS_RATES,
+    SCENARIO_NAMES,
+    VEHICLES,
+    StudyConfig,
+)
 
 __all__ = ["FAMILIES", "add_study_parser", "config_from_args", "study_command"]
 
 #: Experiment families: name → scenarios.
-FAMILIES = {"quadrotor": SCENARIO_NAMES}
+FAMILIES = {"quadrotor": SCENARIO_NAMES, "humanoid": HUMANOID_SCENARIO_NAMES}
 
 
 def _names(text: str) -> list[str]:
@@ -72,7 +79,8 @@ def add_study_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument(
         "family",
         choices=sorted(FAMILIES),
-        help="experiment family: 'quadrotor' = racetrack and lemniscate",
+        help="experiment family: 'quadrotor' = racetrack and lemniscate; 'humanoid' = "
+        "circle and sinusoid with the walking biped",
     )
     p.add_argument(
         "--out",
@@ -114,7 +122,15 @@ def add_study_parser(subparsers) -> argparse.ArgumentParser:
         "--vehicle",
         choices=VEHICLES,
         default=None,
-        help="quadrotor (RotorPy, default) or kinematic (state = reference, fast)",
+        help="quadrotor (RotorPy, default) or kinematic (state = reference, fast); "
+        "humanoid: biped (step-to-step map, default) or biped-full",
+    )
+    p.add_argument(
+        "--model",
+        choices=("map", "full"),
+        default=None,
+        help="humanoid only: walk on the tabulated step-to-step map (default) or run "
+        "every step through the full hybrid simulation (slow)",
     )
     p.add_argument(
         "--workers",
@@ -171,7 +187,11 @@ def config_from_args(args: argparse.Namespace) -> StudyConfig:
     StudyConfigError
         For invalid names or values, or a malformed config file.
     """
-    base = StudyConfig.quick() if args.quick else StudyConfig()
+    humanoid = args.family == "humanoid"
+    family = {"vehicle": "biped", "scenarios": FAMILIES["humanoid"]} if humanoid else {}
+    if humanoid:
+        family["out"] = "mpteleop-out/study-humanoid" + ("-quick" if args.quick else "")
+    base = StudyConfig.quick(**family) if args.quick else StudyConfig(**family)
     if args.config:
         base = StudyConfig.from_file(args.config, base=base)
     changes: dict[str, Any] = {}
@@ -189,6 +209,12 @@ def config_from_args(args: argparse.Namespace) -> StudyConfig:
         v = getattr(args, key)
         if v is not None:
             changes[key] = v
+    if getattr(args, "model", None) is not None:
+        if not humanoid:
+            from mpteleop.study.config import StudyConfigError
+
+            raise StudyConfigError("--model applies to the humanoid family only")
+        changes["vehicle"] = "biped-full" if args.model == "full" else "biped"
     if args.lowpass_rate is not None:
         changes["lowpass_rate"] = args.lowpass_rate
     if args.scenarios is None and not args.config:

@@ -31,7 +31,9 @@ from pathlib import Path
 from typing import Any
 
 __all__ = [
+    "BIPED_VEHICLES",
     "CONDITIONS",
+    "HUMANOID_SCENARIO_NAMES",
     "LOWPASS_RATES",
     "SCENARIO_NAMES",
     "VEHICLES",
@@ -44,8 +46,12 @@ __all__ = [
 CONDITIONS = ("none", "lowpass", "adaptive")
 #: Scenarios of the quadrotor experiment family (``mpteleop.scenarios``).
 SCENARIO_NAMES = ("racetrack", "lemniscate")
-#: What executes the selected primitives.
-VEHICLES = ("quadrotor", "kinematic")
+#: Scenarios of the humanoid experiment family (walking biped, gait library).
+HUMANOID_SCENARIO_NAMES = ("circle", "sinusoid")
+#: What executes the selected primitives (``biped``: the walker's step-to-step map,
+#: ``biped-full``: every step through the full hybrid simulation).
+VEHICLES = ("quadrotor", "kinematic", "biped", "biped-full")
+BIPED_VEHICLES = ("biped", "biped-full")
 #: Rate at which the low-pass filter runs: every 10 Hz loop tick, or each input event.
 LOWPASS_RATES = ("tick", "input")
 
@@ -131,9 +137,10 @@ class StudyConfig:
         Trials per scenario × operator × condition, ≥ 1.
     seed : int, default=0
         Base seed, ≥ 0: every trial seed and the randomised order derive from it.
-    vehicle : {"quadrotor", "kinematic"}, default="quadrotor"
+    vehicle : {"quadrotor", "kinematic", "biped", "biped-full"}, default="quadrotor"
         RotorPy Crazyflie with the SE(3) controller, or the kinematic vehicle (state =
-        reference; fast, for smoke runs).
+        reference; fast, for smoke runs); for the humanoid scenarios the walking biped on
+        its step-to-step map or on the full hybrid simulation.
     lowpass_rate : {"tick", "input"}, default="tick"
         Rate of the low-pass filter: every 10 Hz loop tick (a proper EMA with unit DC gain
         and time constant ≈ 0.14 s) or each input event only (see ``docs/study.md``).
@@ -166,7 +173,10 @@ class StudyConfig:
 
     def __post_init__(self) -> None:
         set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
-        set_("scenarios", _names("scenarios", self.scenarios, SCENARIO_NAMES))
+        set_(
+            "scenarios",
+            _names("scenarios", self.scenarios, SCENARIO_NAMES + HUMANOID_SCENARIO_NAMES),
+        )
         set_("conditions", _names("conditions", self.conditions, CONDITIONS))
         ops = _names("operators", self.operators, None)
         presets = _preset_operators()
@@ -184,6 +194,14 @@ class StudyConfig:
         if self.vehicle not in VEHICLES:
             raise StudyConfigError(
                 f"unknown vehicle {self.vehicle!r}; valid: {', '.join(VEHICLES)}"
+            )
+        walking = [sc in HUMANOID_SCENARIO_NAMES for sc in self.scenarios]
+        if any(walking) and not all(walking):
+            raise StudyConfigError("humanoid and quadrotor scenarios cannot share a study")
+        if all(walking) != (self.vehicle in BIPED_VEHICLES):
+            raise StudyConfigError(
+                f"vehicle {self.vehicle!r} does not go with scenarios {', '.join(self.scenarios)}"
+                f" (humanoid scenarios need one of {', '.join(BIPED_VEHICLES)})"
             )
         if self.lowpass_rate not in LOWPASS_RATES:
             raise StudyConfigError(

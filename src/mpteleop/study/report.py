@@ -326,6 +326,9 @@ def write_report(run) -> Path:
     from mpteleop.study.trial import build_library
 
     cfg = run.config
+    walking = cfg.vehicle.startswith("biped")
+    # a walker that fell gives no numbers: its trials are counted, not averaged
+    used_rows = [r for r in run.rows if not r.get("fell")]
     out = Path(cfg.out_dir)
     fig_dir = out / "figures"
     fig_dir.mkdir(parents=True, exist_ok=True)
@@ -333,7 +336,9 @@ def write_report(run) -> Path:
     L: list[str] = []
     now = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M UTC")
     L += [
-        "# mpteleop study: quadrotor teleoperation with motion primitives",
+        "# mpteleop study: "
+        + ("humanoid (walking biped)" if walking else "quadrotor")
+        + " teleoperation with motion primitives",
         "",
         f"Generated {now} on {platform.node() or 'this machine'} "
         f"({os.cpu_count()} cores, {cfg.n_workers} workers, Python {platform.python_version()}).",
@@ -349,11 +354,23 @@ def write_report(run) -> Path:
         f"{cfg.seed}; the order is in `study.json`).",
         f"- Vehicle: {cfg.vehicle}"
         + (
-            " (RotorPy Crazyflie, drag on, SE(3) controller at 100 Hz)"
-            if cfg.vehicle == "quadrotor"
-            else " (state = reference)"
-        )
-        + "; v_x fixed at 0.5 m/s, 101 ω primitives in [−3, 3] rad/s; inputs at ≤ 10 Hz.",
+            (
+                " (G1-legged walker, HZD gait, DLQR heading; "
+                + (
+                    "full hybrid simulation of every step"
+                    if cfg.vehicle == "biped-full"
+                    else "tabulated step-to-step map of the full simulation"
+                )
+                + "); 101 walking-step primitives ψ ∈ [−0.4, 0.4] rad; 2 inputs per step."
+            )
+            if walking
+            else (
+                " (RotorPy Crazyflie, drag on, SE(3) controller at 100 Hz)"
+                if cfg.vehicle == "quadrotor"
+                else " (state = reference)"
+            )
+            + "; v_x fixed at 0.5 m/s, 101 ω primitives in [−3, 3] rad/s; inputs at ≤ 10 Hz."
+        ),
         f"- Low-pass: EMA α = {cfg.lowpass_alpha:g} on the raw input, run at every "
         + ("10 Hz loop tick" if cfg.lowpass_rate == "tick" else "input event")
         + " (see docs/study.md for why).",
@@ -377,7 +394,7 @@ def write_report(run) -> Path:
             "",
         ]
 
-    L += _summary_table(run.rows, cfg.scenarios, conditions)
+    L += _summary_table(used_rows, cfg.scenarios, conditions)
     for sc_name in cfg.scenarios:
         sc = get_scenario(sc_name)
         lib = build_library(sc)
@@ -388,8 +405,21 @@ def write_report(run) -> Path:
             (o for o in run.outcomes if o.spec.scenario == sc_name),
             key=lambda o: (op_rank.get(o.spec.operator, 99), o.spec.trial),
         )
+        if walking:
+            falls = {}
+            for r in run.rows:
+                if r.get("scenario") == sc_name:
+                    falls.setdefault(r["condition"], [0, 0])
+                    falls[r["condition"]][0] += int(bool(r.get("fell")))
+                    falls[r["condition"]][1] += 1
+            L += [
+                "Falls per condition (fallen trials are left out of every number): "
+                + "; ".join(f"{c}: {f} of {n}" for c, (f, n) in sorted(falls.items()))
+                + ".",
+                "",
+            ]
         rows = sorted(
-            (r for r in run.rows if r.get("scenario") == sc_name),
+            (r for r in used_rows if r.get("scenario") == sc_name),
             key=lambda r: (
                 op_rank.get(r["operator"], 99),
                 c_rank.get(r["condition"], 99),

@@ -39,7 +39,13 @@ from typing import Any
 import numpy as np
 
 from mpteleop.metrics import TrialResult, TrialStatus, summarize
-from mpteleop.study.config import CONDITIONS, LOWPASS_RATES, VEHICLES, resolve_operator_factory
+from mpteleop.study.config import (
+    BIPED_VEHICLES,
+    CONDITIONS,
+    LOWPASS_RATES,
+    VEHICLES,
+    resolve_operator_factory,
+)
 
 __all__ = [
     "INPUT_RATE_HZ",
@@ -229,8 +235,15 @@ def _json_scalars(row: dict[str, Any]) -> dict[str, Any]:
 
 
 def build_library(scenario):
-    """The study's library: 101 ω primitives (Table 4) at the scenario's fixed v_x, v_z = 0."""
+    """The study's library: 101 ω primitives (Table 4) at the scenario's fixed v_x, v_z = 0;
+    for the humanoid scenarios the gait library (101 walking steps over ψ)."""
     from mpteleop.primitives import air_library
+    from mpteleop.study.config import HUMANOID_SCENARIO_NAMES
+
+    if scenario.name in HUMANOID_SCENARIO_NAMES:
+        from mpteleop.biped.gait_library import GaitLibrary
+
+        return GaitLibrary.load()
 
     return air_library(channels=("omega",), fixed={"v_x": scenario.forward_speed, "v_z": 0.0})
 
@@ -280,21 +293,27 @@ def run_trial(spec: TrialSpec) -> TrialOutcome:
     scenario = get_scenario(spec.scenario)
     if spec.max_duration is not None:
         scenario = scenario.replace(max_duration=spec.max_duration)
-    library = build_library(scenario)
+    if spec.vehicle in BIPED_VEHICLES:
+        from mpteleop.vehicles.biped import walking_setup
+
+        library, vehicle, input_rate, operator = walking_setup(spec, scenario)
+    else:
+        library = build_library(scenario)
+        vehicle = (
+            QuadrotorVehicle(control_rate_hz=CONTROL_RATE_HZ)
+            if spec.vehicle == "quadrotor"
+            else KinematicVehicle()
+        )
+        input_rate, operator = INPUT_RATE_HZ, _build_operator(spec, scenario)
     space = library.space
-    vehicle = (
-        QuadrotorVehicle(control_rate_hz=CONTROL_RATE_HZ)
-        if spec.vehicle == "quadrotor"
-        else KinematicVehicle()
-    )
     env = TeleopEnv(
         library,
         _build_policy(spec, scenario),
         vehicle,
         scenario,
-        loop_config=LoopConfig(input_rate_hz=INPUT_RATE_HZ),
+        loop_config=LoopConfig(input_rate_hz=input_rate),
     )
-    episode = run_episode(env, _build_operator(spec, scenario), seed=spec.seed)
+    episode = run_episode(env, operator, seed=spec.seed)
     wall = time.perf_counter() - wall0
 
     log = episode.arrays(space.ndim)
@@ -335,6 +354,10 @@ def run_trial(spec: TrialSpec) -> TrialOutcome:
     metrics["completion_time_s"] = result.duration if status is TrialStatus.COMPLETED else math.nan
     metrics["n_switches"] = int(np.sum(log["switched"]))
     metrics.update(vehicle.diagnostics())
+    if spec.vehicle in BIPED_VEHICLES:  # inputs per walking step (the humanoid's frequency)
+        steps = metrics.get("steps", 0.0)
+        metrics["inputs_per_step"] = float(np.sum(new_input)) / steps if steps else math.nan
+        metrics["fell"] = env.failure.startswith("fell")
     metrics["sim_time_s"] = result.duration
     metrics["wall_time_s"] = wall
     metrics["sim_per_wall"] = result.duration / wall if wall > 0 else math.nan

@@ -132,7 +132,7 @@ class BipedVehicle:
 
     def _take_step(self, psi: float) -> None:
         sigma = 1.0 if self.stance == "left" else -1.0
-        raw = -float(self.hc.K @ np.concatenate([[-sigma * psi], self.xi - self.hc.xi_star]))
+        raw = -float((self.hc.K @ np.concatenate([[-sigma * psi], self.xi - self.hc.xi_star]))[0])
         beta_m = float(np.clip(raw, -self.hc.beta_max, self.hc.beta_max))
         self.counts["beta_saturated"] += int(beta_m != raw)
         t0 = self.t_next
@@ -159,6 +159,7 @@ class BipedVehicle:
 
     def _full_step(self, beta_m: float):
         res = self.walker.step(self.q, self.v, self.stance, self.gait, beta_m)
+        self.last_result = res
         if res.status != "ok":
             raise BipedFell(res.reason)
         self.min_margin = min(self.min_margin, res.min_cop_margin)
@@ -198,3 +199,31 @@ class BipedVehicle:
         yaw = float(np.interp(tau, t, p[:, 3]))
         rate = float(np.interp(tau, t, grad[:, 3]))
         return VehicleState(tau, pos, vel, yaw, rate, {"stance": self.stance})
+
+
+#: Inputs per walking step (the paper: at most 2 per step).
+INPUTS_PER_STEP = 2
+
+
+def walking_setup(spec, scenario):
+    """What a study trial of the humanoid needs: ``(library, vehicle, input_rate_hz,
+    operator)``.
+
+    The library is the default gait library (cache, else the packaged copy); the input
+    rate is ``INPUTS_PER_STEP`` per step of the straight gait; the simulated operator
+    steers by heading: its wanted turn rate ω* is mapped linearly onto the ψ axis, full
+    stick = the library's turn rate at ψ_max (``omega_max``).
+    """
+    from mpteleop.study.trial import resolve_operator_factory
+
+    library = GaitLibrary.load()
+    model = "full" if spec.vehicle == "biped-full" else "map"
+    vehicle = BipedVehicle(library, model)
+    rate = INPUTS_PER_STEP / library.duration
+    factory = resolve_operator_factory(spec.operator)
+    if factory is not None:
+        operator = factory(scenario)
+    else:
+        omega_max = float(abs(library.commands()[-1, 1]))
+        operator = scenario.make_operator(spec.operator, omega_max=omega_max)
+    return library, vehicle, rate, operator

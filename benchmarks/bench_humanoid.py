@@ -1,0 +1,85 @@
+"""Speed of the walking biped: one full hybrid step, one step-map step, the library cache.
+
+Run: ``python benchmarks/bench_humanoid.py [--repeats 5] [--lap]``
+
+Rows (best and median of ``--repeats``):
+
+* ``full hybrid step``: one walking step of the full simulation (RK4 at 5 ms, HZD
+  controller, KKT dynamics, strike detection, impact map) from the straight gait;
+* ``step-map step``: one step of the tabulated step-to-step map (``--model map``);
+* ``cache hit``: loading the default 101-heading library from disk;
+* ``library build``: the build time recorded in the library (measured when it was built,
+  with the workers and machine load of that run).
+
+``--lap`` also walks one lap of the R = 20 m circle with both models and prints the
+largest differences (the fast path's tolerance, docs/humanoid.md). The machine's load is
+printed: on a shared machine the numbers scale with the CPU share this process gets.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import statistics
+import time
+
+import numpy as np
+
+
+def _time(fn, repeats: int) -> tuple[float, float]:
+    runs = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        runs.append(time.perf_counter() - t0)
+    return min(runs), statistics.median(runs)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--lap", action="store_true", help="also compare the models over a lap")
+    args = ap.parse_args()
+
+    from mpteleop.biped.gait_library import GaitLibrary
+    from mpteleop.biped.verify import compare_models
+    from mpteleop.vehicles.biped import BipedVehicle
+
+    t0 = time.perf_counter()
+    lib = GaitLibrary.load()
+    first_load = time.perf_counter() - t0
+    load_best, load_med = _time(lambda: GaitLibrary.load(), args.repeats)
+
+    full = BipedVehicle(lib, "full")
+    fast = BipedVehicle(lib, "map")
+
+    def one(veh):
+        veh.reset(np.zeros(3), 0.0)
+        veh._take_step(0.1)
+
+    full_best, full_med = _time(lambda: one(full), args.repeats)
+    fast_best, fast_med = _time(lambda: one(fast), args.repeats * 20)
+    print(
+        f"# {platform.node()} {platform.processor() or platform.machine()}, "
+        f"{os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f}"
+    )
+    print(f"{'row':<22s} {'best':>10s} {'median':>10s}")
+    print(f"{'full hybrid step':<22s} {full_best:9.3f}s {full_med:9.3f}s")
+    print(f"{'step-map step':<22s} {fast_best * 1e3:8.3f}ms {fast_med * 1e3:8.3f}ms")
+    print(f"{'cache hit':<22s} {load_best:9.3f}s {load_med:9.3f}s   (first: {first_load:.3f}s)")
+    build = float(lib.tables.get("build_seconds", np.nan))
+    print(f"{'library build':<22s} {build:9.1f}s   (recorded at build time)")
+    step_time = float(np.mean(lib.tables["duration"]))
+    print(
+        f"simulated step duration {step_time:.3f} s -> full model {step_time / full_med:.2f}x "
+        "real time"
+    )
+    if args.lap:
+        rep = compare_models(lib, n_steps=840, radius=20.0)
+        for k, v in rep.items():
+            print(f"{k:>28s}: {v:.6g}" if isinstance(v, float) else f"{k:>28s}: {v}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,163 @@
+"""Figures of the walking biped: gait-library primitives (paper Fig. 4), the per-heading
+table, and stick-figure frames of the walker."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from mpteleop.figures.primitives import _pyplot, save_figure
+
+#: Chains of frames drawn as the stick figure (the locked arms hang at their neutral pose).
+CHAINS = (
+    ("left_sole", "left_ankle_roll_link", "left_knee_link", "left_hip_pitch_link", "pelvis"),
+    ("right_sole", "right_ankle_roll_link", "right_knee_link", "right_hip_pitch_link", "pelvis"),
+    ("pelvis", "torso_link", "head_link"),
+    ("left_wrist_yaw_link", "left_elbow_link", "left_shoulder_pitch_link", "torso_link"),
+    ("right_wrist_yaw_link", "right_elbow_link", "right_shoulder_pitch_link", "torso_link"),
+)
+
+
+def _in_frame(points: np.ndarray, pose: np.ndarray) -> np.ndarray:
+    c, s = np.cos(pose[2]), np.sin(pose[2])
+    out = np.array(points, dtype=float)
+    x, y = out[..., 0].copy(), out[..., 1].copy()
+    out[..., 0] = pose[0] + c * x - s * y
+    out[..., 1] = pose[1] + s * x + c * y
+    return out
+
+
+def _foot(ax, pose, color, sigma=1.0):
+    from mpteleop.biped.model import FOOT_X, FOOT_Y
+
+    corners = np.array(
+        [
+            [FOOT_X[0], FOOT_Y[0]],
+            [FOOT_X[1], FOOT_Y[0]],
+            [FOOT_X[1], FOOT_Y[1]],
+            [FOOT_X[0], FOOT_Y[1]],
+            [FOOT_X[0], FOOT_Y[0]],
+        ]
+    )
+    pts = _in_frame(np.column_stack([corners, np.zeros(5)]), pose)
+    ax.plot(pts[:, 0], pts[:, 1], color=color, lw=0.8)
+
+
+def draw_library(library, out_dir: Path, n_show: int = 9, n_walk: int = 50, seed: int = 0):
+    """Write three PNGs: primitives from the straight gait (Fig. 4a), a 50-step walk made of
+    selected primitives (Fig. 4b, map model, random headings) and the per-heading table.
+    Returns their paths."""
+    from mpteleop.vehicles.biped import BipedVehicle
+
+    plt = _pyplot()
+    out_dir = Path(out_dir)
+    t = library.tables
+    idx = np.unique(np.linspace(0, library.size - 1, n_show).round().astype(int))
+    cmap = plt.get_cmap("coolwarm")
+
+    fig, ax = plt.subplots(figsize=(6.0, 5.0))
+    for k, i in enumerate(idx):
+        col = cmap(k / max(len(idx) - 1, 1))
+        feet, com = t["orbit_feet"][i], t["orbit_com"][i]
+        ax.plot(com[0, :, 0], com[0, :, 1], color="tab:green", lw=1.0)  # left stance
+        ax.plot(com[1, :, 0], com[1, :, 1], color="0.5", lw=1.0)  # right stance
+        prim = t["step_com"][i]
+        ax.plot(prim[:, 0], prim[:, 1], color=col, lw=1.8, label=f"ψ = {library.psi[i]:+.2f}")
+        for j, f in enumerate(feet):
+            _foot(ax, f, "tab:green" if j % 2 == 0 else "0.5")
+        _foot(ax, t["step_foot"][i], col)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_title(
+        "Walking-step primitives from the straight gait (coloured: CoM of the step\n"
+        "with command ψ; green/grey: CoM of the turning gait, left/right stance)",
+        fontsize=8,
+    )
+    ax.legend(fontsize=6, loc="upper left")
+    p1 = save_figure(fig, out_dir / "humanoid_primitives.png")
+
+    veh = BipedVehicle(library, "map")
+    veh.reset(np.zeros(3), 0.0)
+    rng = np.random.default_rng(seed)
+    psi = np.clip(np.cumsum(rng.normal(0, 0.12, n_walk)), -0.4, 0.4)
+    fig, ax = plt.subplots(figsize=(7.0, 4.0))
+    paths = []
+    for p in psi:
+        i = int(np.argmin(np.abs(library.psi - p)))
+        veh._take_step(float(library.psi[i]))
+        paths.append(veh._path.copy())
+        st = veh.steps[-1]
+        sigma = 1.0 if st["stance"] == "left" else -1.0
+        prim = t["step_com"][i][:, :2].copy()
+        prim[:, 1] *= sigma
+        pr = _in_frame(np.column_stack([prim, np.zeros(len(prim))]), st["sole"])
+        ax.plot(pr[:, 0], pr[:, 1], color="tab:red", lw=1.0)
+        _foot(ax, st["sole"], "tab:green" if sigma > 0 else "0.5")
+    allp = np.vstack(paths)
+    ax.plot(allp[:, 0], allp[:, 1], color="k", lw=0.6, label="pelvis (executed)")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_title(f"{n_walk} steps; red: the selected primitive's CoM path at each step", fontsize=8)
+    ax.legend(fontsize=7)
+    p2 = save_figure(fig, out_dir / "humanoid_walk50.png")
+
+    s = library.summary()
+    fig, axs = plt.subplots(2, 2, figsize=(8.0, 5.0), sharex=True)
+    axs[0, 0].plot(s["psi"], s["heading_change"], ".-")
+    axs[0, 0].set_ylabel("heading change / step [rad]")
+    axs[0, 1].plot(s["psi"], s["step_length"], ".-", label="length [m]")
+    axs[0, 1].plot(s["psi"], s["duration"], ".-", label="duration [s]")
+    axs[0, 1].legend(fontsize=7)
+    axs[1, 0].semilogy(s["psi"], np.maximum(s["spectral_radius"], 1e-16), ".-")
+    axs[1, 0].set_ylabel("max |eig| (two-step map)")
+    axs[1, 1].plot(s["psi"], 1000 * s["min_cop_margin"], ".-")
+    axs[1, 1].set_ylabel("CoP margin [mm]")
+    for a in axs[1]:
+        a.set_xlabel("ψ [rad]")
+    p3 = save_figure(fig, out_dir / "humanoid_library.png")
+    return [p1, p2, p3]
+
+
+def draw_walker_frames(library, out: Path, n_steps: int = 4, psi: float = 0.0, frames: int = 6):
+    """Stick-figure frames of the walker (full simulation from the straight gait), side and
+    top views, ``frames`` per step. Returns the PNG path."""
+    import pinocchio as pin
+
+    from mpteleop.vehicles.biped import BipedVehicle
+
+    plt = _pyplot()
+    veh = BipedVehicle(library, "full")
+    veh.reset(np.zeros(3), 0.0)
+    bm = veh.bm
+    data = bm.data()
+    fids = {n: bm.model.getFrameId(n) for chain in CHAINS for n in chain}
+    configs = []
+    for _ in range(n_steps):
+        veh._take_step(psi)
+        res = veh.last_result
+        pick = np.linspace(0, len(res.q_path) - 1, frames, endpoint=False).round().astype(int)
+        configs.extend(res.q_path[pick])
+    fig, (ax_s, ax_t) = plt.subplots(2, 1, figsize=(9.0, 5.5), height_ratios=(2, 1))
+    cmap = plt.get_cmap("viridis")
+    for k, q in enumerate(configs):
+        pin.framesForwardKinematics(bm.model, data, q)
+        col = cmap(k / max(len(configs) - 1, 1))
+        for chain in CHAINS:
+            pts = np.array([data.oMf[fids[n]].translation for n in chain])
+            ax_s.plot(pts[:, 0], pts[:, 2], color=col, lw=1.2)
+            ax_t.plot(pts[:, 0], pts[:, 1], color=col, lw=0.8)
+    for ax in (ax_s, ax_t):
+        ax.set_aspect("equal")
+        ax.set_xlabel("x [m]")
+    ax_s.set_ylabel("z [m]")
+    ax_t.set_ylabel("y [m]")
+    ax_s.axhline(0.0, color="k", lw=0.8)
+    ax_s.set_title(
+        f"G1-legged walker, {n_steps} steps of the straight gait (full hybrid "
+        f"simulation), {frames} frames per step; colour = time",
+        fontsize=9,
+    )
+    return save_figure(fig, Path(out))

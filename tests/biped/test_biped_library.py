@@ -1,0 +1,130 @@
+"""Gait library (a small one shipped for the tests), cache keys, the DLQR closed loop and
+the biped vehicle, against the full hybrid simulation."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from mpteleop.biped.gait_library import PACKAGED, GaitLibrary
+from mpteleop.biped.library import (
+    LibrarySpec,
+    load_tables,
+    save_tables,
+    spec_of_file,
+    stored_key,
+)
+
+SMALL = Path(__file__).parent / "data" / "small_library.npz"
+
+
+@pytest.fixture(scope="module")
+def lib(bm):
+    spec = spec_of_file(SMALL)
+    return GaitLibrary(spec, load_tables(SMALL, spec))
+
+
+def test_small_library_matches_the_code_version(bm):
+    """The test library (and so its numbers) was built by the current code and spec; if
+    this fails, rebuild it: ``mpteleop humanoid build-library --n-psi 3 --n-table 3
+    --out tests/biped/data/small_library.npz``."""
+    spec = spec_of_file(SMALL)
+    assert stored_key(SMALL) == spec.key()
+
+
+def test_packaged_library_matches_the_code_version(bm):
+    """The shipped 101-heading library is the default spec's, built by this code."""
+    assert PACKAGED.exists()
+    assert stored_key(PACKAGED) == LibrarySpec().key()
+    spec = spec_of_file(PACKAGED)
+    assert spec == LibrarySpec()
+
+
+def test_cache_rejects_other_specs_and_round_trips(lib, tmp_path):
+    path = tmp_path / "lib.npz"
+    save_tables(path, lib.spec, lib.tables)
+    again = load_tables(path, lib.spec)
+    np.testing.assert_array_equal(again["K"], lib.tables["K"])
+    other = LibrarySpec(n_psi=lib.spec.n_psi, psi_max=0.3, n_table=lib.spec.n_table)
+    with pytest.raises(ValueError, match="key"):
+        load_tables(path, other)
+    with pytest.raises(FileNotFoundError, match="build-library"):
+        GaitLibrary.load(other, cache_dir=tmp_path)
+
+
+def test_library_numbers(lib):
+    s = lib.summary()
+    assert np.all(s["residual"] < 1e-8)  # fixed points of the simulated two-step map
+    assert np.all(s["spectral_radius"] < 1.0)  # closed-loop eigenvalues in the unit circle
+    assert np.all(s["min_cop_margin"] > 0)  # feet stay flat
+    i0 = int(np.argmin(np.abs(lib.psi)))
+    assert abs(s["heading_change"][i0]) < 1e-6
+    turning = np.abs(lib.psi) > 1e-9
+    assert np.all(np.sign(s["heading_change"][turning]) == np.sign(lib.psi[turning]))
+    # mirror symmetry of ±ψ
+    np.testing.assert_allclose(s["heading_change"], -s["heading_change"][::-1], atol=1e-12)
+    # DLQR heading loop: |eig(A − BK)| < 1 and the heading gain as designed
+    t = lib.tables
+    eig = np.linalg.eigvals(t["A"] - t["B"] @ t["K"])
+    assert np.max(np.abs(eig)) < 1.0
+    assert 0.1 < t["K"][0, 0] < 0.14
+    # the space and the unicycle commands the loop sees
+    assert lib.space.names == ("psi",) and lib.size == lib.spec.n_psi
+    cmd = lib.commands()
+    np.testing.assert_allclose(cmd[:, 1] * s["duration"], s["heading_change"])
+
+
+def test_walking_speed_matches_the_scenarios(lib):
+    from mpteleop.scenarios.scenario import WALKING_SPEED
+
+    s = lib.summary()
+    i0 = int(np.argmin(np.abs(lib.psi)))
+    assert s["step_length"][i0] / s["duration"][i0] == pytest.approx(WALKING_SPEED, rel=0.05)
+
+
+def test_dlqr_closed_loop_converges_in_the_full_simulation(bm, lib):
+    """An absolute heading target 0.15 rad away: the full simulation's heading error decays
+    like the linearised closed loop's heading eigenvalue."""
+    from mpteleop.biped.design import design_gait
+    from mpteleop.biped.gait import HeadingController, StepMap
+    from mpteleop.biped.simulate import Walker
+
+    t = lib.tables
+    hc = HeadingController(t["xi_star"], t["A"], t["B"], t["K"], lib.spec.beta_max)
+    step = StepMap(Walker(bm), design_gait(bm, lib.spec.design))
+    xi, heading, target = t["xi_star"].copy(), 0.0, 0.15
+    errors = []
+    for k in range(8):
+        sigma = 1.0 if k % 2 == 0 else -1.0
+        out = step(xi, hc.beta_m(sigma * (heading - target), xi))
+        heading += sigma * out.dyaw
+        xi = out.xi
+        errors.append(heading - target)
+    errors = np.abs(errors)
+    rho = np.max(np.abs(np.linalg.eigvals(t["A"] - t["B"] @ t["K"])))
+    assert np.all(np.diff(errors) < 0)
+    assert errors[-1] == pytest.approx(0.15 * rho**8, rel=0.05)
+
+
+def test_heading_command_turns_by_the_library_amount(bm, lib):
+    from mpteleop.vehicles.biped import BipedVehicle
+
+    i = lib.size - 1  # the largest left turn
+    veh = BipedVehicle(lib, "full")
+    veh.reset(np.zeros(3), 0.0)
+    for _ in range(6):
+        veh._take_step(float(lib.psi[i]))
+    yaws = np.array([s["sole"][2] for s in veh.steps])
+    per_step = np.diff(yaws)[-2:].mean()  # steady turning
+    assert per_step == pytest.approx(lib.tables["heading_change"][i], rel=0.02)
+
+
+def test_fast_path_matches_the_full_simulation(bm, lib):
+    """Step map versus full simulation over 16 steps of a circle (the whole-lap numbers are
+    in docs/humanoid.md, from ``mpteleop humanoid verify-fast-path``)."""
+    from mpteleop.biped.verify import compare_models
+
+    rep = compare_models(lib, n_steps=16, radius=5.0)
+    assert rep["max_position_difference_m"] < 0.005
+    assert rep["max_heading_difference_rad"] < 0.005
+    assert rep["max_duration_difference_s"] < 0.002
