@@ -104,10 +104,13 @@ def _cmd_verify(args) -> int:
 
 def _cmd_animate(args) -> int:
     from mpteleop.biped.gait_library import GaitLibrary
-    from mpteleop.figures.biped import draw_walker_frames
+    from mpteleop.figures.biped import draw_walker_animation, draw_walker_frames
 
     lib = GaitLibrary.load(_spec(args), args.cache_dir)
-    out = draw_walker_frames(lib, Path(args.out), n_steps=args.steps, psi=args.psi)
+    if str(args.out).endswith(".gif"):
+        out = draw_walker_animation(lib, Path(args.out), n_steps=args.steps, psi=args.psi)
+    else:
+        out = draw_walker_frames(lib, Path(args.out), n_steps=args.steps, psi=args.psi)
     print(f"wrote {out}")
     return 0
 
@@ -168,10 +171,12 @@ def add_humanoid_parser(subparsers) -> argparse.ArgumentParser:
     v.add_argument("--radius", type=float, default=20.0, help="circle radius, m")
     v.set_defaults(func=_cmd_verify)
 
-    a = sub.add_parser("animate", help="stick-figure frames of the walker (PNG)")
+    a = sub.add_parser(
+        "animate", help="stick-figure film strip (.png) or animation (.gif) of the walker"
+    )
     _add_spec_options(a)
     a.add_argument("--out", default="docs/figures/humanoid_walker.png", help="output PNG")
-    a.add_argument("--steps", type=_positive_int, default=4, help="steps to draw")
+    a.add_argument("--steps", type=_positive_int, default=2, help="steps to draw")
     a.add_argument("--psi", type=float, default=0.0, help="heading command, rad")
     a.set_defaults(func=_cmd_animate)
 

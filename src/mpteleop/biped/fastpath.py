@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.interpolate import RegularGridInterpolator
 
-from mpteleop.biped.gait import StepMap
+from mpteleop.biped.gait import GaitFell, StepMap
 from mpteleop.biped.model import BipedModel
 
 N_BASE = 25
@@ -61,13 +61,26 @@ def build_step_table(
     for i, gamma in enumerate(grid):
         start = step(xi_star, float(gamma)).xi  # a state whose swing sole starts at yaw γ
         for j, beta in enumerate(grid):
-            out = step(start, float(beta))
+            try:
+                out = step(start, float(beta))
+            except GaitFell:  # fell for a reason other than the CoP: no outcome
+                offset[i, j], dyaw[i, j], duration[i, j] = np.nan, np.nan, np.nan
+                xi[i, j], base[i, j], margin[i, j] = np.nan, np.nan, -1.0
+                continue
             offset[i, j] = out.offset
             dyaw[i, j] = out.dyaw
             duration[i, j] = out.result.duration
             xi[i, j] = out.xi
             base[i, j] = base_path(step.bm, out.result)
             margin[i, j] = out.result.min_cop_margin
+    # cells without an outcome take their β-neighbour's (their margin marks the fall)
+    for arr in (offset, dyaw, duration, xi, base):
+        for i in range(g):
+            for j in range(g):
+                if np.isnan(arr[i, j]).any():
+                    ok = [jj for jj in range(g) if not np.isnan(arr[i, jj]).any()]
+                    if ok:
+                        arr[i, j] = arr[i, min(ok, key=lambda jj: abs(jj - j))]
     return {
         "table_grid": grid,
         "table_offset": offset,

@@ -283,9 +283,11 @@ def build_tables(spec: LibrarySpec, workers: int = 1, progress=None) -> dict[str
     """
     ctl = build_controller(spec)
     psis = spec.psi
-    positive = [float(p) for p in psis if p >= 0]
-    jobs = [(spec, ctl, p) for p in positive]
-    entries = {}
+    n = len(psis)
+    # ψ ≥ 0 by index; ψ_i < 0 is the mirror of ψ_{n−1−i} (the grid is symmetric)
+    positive = [i for i in range(n) if i >= n // 2]
+    jobs = [(spec, ctl, float(abs(psis[i]))) for i in positive]
+    entries: dict[int, dict] = {}
     if workers > 1:
         with ProcessPoolExecutor(max_workers=workers) as pool:
             for k, e in enumerate(pool.map(_entry_job, jobs)):
@@ -297,10 +299,9 @@ def build_tables(spec: LibrarySpec, workers: int = 1, progress=None) -> dict[str
             entries[positive[k]] = _entry_job(job)
             if progress:
                 progress(k + 1, len(jobs))
-    rows = []
-    for p in psis:
-        p = float(p)
-        rows.append(entries[p] if p >= 0 else mirror_entry(entries[-p]))
+    rows = [entries[i] if i >= n // 2 else mirror_entry(entries[n - 1 - i]) for i in range(n)]
+    for i, r in enumerate(rows):
+        r["psi"] = np.array(psis[i])
     tables = {k: np.stack([r[k] for r in rows]) for k in ENTRY_KEYS}
     # the fast path's step table, from steps that measure (not stop at) the margins
     bm = load_g1()

@@ -121,43 +121,95 @@ def draw_library(library, out_dir: Path, n_show: int = 9, n_walk: int = 50, seed
     return [p1, p2, p3]
 
 
-def draw_walker_frames(library, out: Path, n_steps: int = 4, psi: float = 0.0, frames: int = 6):
-    """Stick-figure frames of the walker (full simulation from the straight gait), side and
-    top views, ``frames`` per step. Returns the PNG path."""
-    import pinocchio as pin
-
+def walker_configs(library, n_steps: int, psi: float, frames: int):
+    """Configurations (list of (nq,)) of ``n_steps`` full-simulation steps with command
+    ``psi`` from the straight gait, ``frames`` per step, and the model."""
     from mpteleop.vehicles.biped import BipedVehicle
 
-    plt = _pyplot()
     veh = BipedVehicle(library, "full")
     veh.reset(np.zeros(3), 0.0)
-    bm = veh.bm
-    data = bm.data()
-    fids = {n: bm.model.getFrameId(n) for chain in CHAINS for n in chain}
     configs = []
     for _ in range(n_steps):
         veh._take_step(psi)
         res = veh.last_result
         pick = np.linspace(0, len(res.q_path) - 1, frames, endpoint=False).round().astype(int)
         configs.extend(res.q_path[pick])
-    fig, (ax_s, ax_t) = plt.subplots(2, 1, figsize=(9.0, 5.5), height_ratios=(2, 1))
+    return configs, veh.bm
+
+
+def _segments(bm, data, q):
+    import pinocchio as pin
+
+    pin.framesForwardKinematics(bm.model, data, q)
+    return [
+        np.array([data.oMf[bm.model.getFrameId(n)].translation for n in chain]) for chain in CHAINS
+    ]
+
+
+def draw_walker_frames(
+    library, out: Path, n_steps: int = 2, psi: float = 0.0, frames: int = 6, spacing: float = 0.45
+):
+    """A film strip of the stick-figure walker (full hybrid simulation from the straight
+    gait): side views of ``frames`` instants per step, spread ``spacing`` m apart, with the
+    feet's ground contacts, and a top view of the whole walk. Returns the PNG path."""
+    plt = _pyplot()
+    configs, bm = walker_configs(library, n_steps, psi, frames)
+    data = bm.data()
+    fig, (ax_s, ax_t) = plt.subplots(2, 1, figsize=(11.0, 5.5), height_ratios=(2.2, 1))
     cmap = plt.get_cmap("viridis")
     for k, q in enumerate(configs):
-        pin.framesForwardKinematics(bm.model, data, q)
         col = cmap(k / max(len(configs) - 1, 1))
-        for chain in CHAINS:
-            pts = np.array([data.oMf[fids[n]].translation for n in chain])
-            ax_s.plot(pts[:, 0], pts[:, 2], color=col, lw=1.2)
-            ax_t.plot(pts[:, 0], pts[:, 1], color=col, lw=0.8)
-    for ax in (ax_s, ax_t):
-        ax.set_aspect("equal")
-        ax.set_xlabel("x [m]")
-    ax_s.set_ylabel("z [m]")
-    ax_t.set_ylabel("y [m]")
+        segs = _segments(bm, data, q)
+        x0 = q[0]
+        for j, pts in enumerate(segs):
+            lw = 2.0 if j < 2 else 1.4
+            c = ("tab:green" if j == 0 else "0.4") if j < 2 else col
+            ax_s.plot(pts[:, 0] - x0 + k * spacing, pts[:, 2], color=c, lw=lw)
+            ax_t.plot(pts[:, 0], pts[:, 1], color=col, lw=0.6)
+        ax_s.text(k * spacing, -0.08, f"{k}", ha="center", fontsize=6)
     ax_s.axhline(0.0, color="k", lw=0.8)
+    ax_s.set_aspect("equal")
+    ax_s.set_xticks([])
+    ax_s.set_ylabel("z [m]")
     ax_s.set_title(
-        f"G1-legged walker, {n_steps} steps of the straight gait (full hybrid "
-        f"simulation), {frames} frames per step; colour = time",
-        fontsize=9,
+        f"G1-legged walker, {n_steps} steps with heading command ψ = {psi:+.2f} rad (full "
+        f"hybrid simulation), {frames} frames per step (side view, frames spread "
+        f"{spacing} m apart; green: left leg)",
+        fontsize=8,
     )
+    ax_t.set_aspect("equal")
+    ax_t.set_xlabel("x [m]")
+    ax_t.set_ylabel("y [m]")
     return save_figure(fig, Path(out))
+
+
+def draw_walker_animation(library, out: Path, n_steps: int = 4, psi: float = 0.0, fps: int = 20):
+    """An animated GIF of the stick-figure walker (perspective-free 3-D view)."""
+    from matplotlib.animation import FuncAnimation, PillowWriter
+
+    plt = _pyplot()
+    configs, bm = walker_configs(library, n_steps, psi, 10)
+    data = bm.data()
+    fig = plt.figure(figsize=(5.0, 5.0))
+    ax = fig.add_subplot(projection="3d")
+    lines = [ax.plot([], [], [], lw=2.0)[0] for _ in CHAINS]
+    xs = np.array([q[0] for q in configs])
+    ax.set_xlim(xs.min() - 0.3, xs.max() + 0.3)
+    ax.set_ylim(-0.5, 0.5)
+    ax.set_zlim(0.0, 1.1)
+    ax.set_box_aspect((max(xs.max() - xs.min() + 0.6, 0.6), 1.0, 1.1))
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+
+    def frame(k):
+        for line, pts in zip(lines, _segments(bm, data, configs[k]), strict=True):
+            line.set_data(pts[:, 0], pts[:, 1])
+            line.set_3d_properties(pts[:, 2])
+        return lines
+
+    anim = FuncAnimation(fig, frame, frames=len(configs), blit=False)
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    anim.save(out, writer=PillowWriter(fps=fps))
+    plt.close(fig)
+    return out
