@@ -91,7 +91,7 @@ def add_study_parser(subparsers) -> argparse.ArgumentParser:
         "--quick",
         action="store_true",
         help="smoke configuration: operator B, 2 trials, 45 s per trial "
-        "(about 10-20 s with the report on 2 cores)",
+        "(about 10-20 s with the report on 2 cores); humanoid: 1 trial, 30 s",
     )
     p.add_argument(
         "--trials",
@@ -191,6 +191,8 @@ def config_from_args(args: argparse.Namespace) -> StudyConfig:
     family = {"vehicle": "biped", "scenarios": FAMILIES["humanoid"]} if humanoid else {}
     if humanoid:
         family["out"] = "mpteleop-out/study-humanoid" + ("-quick" if args.quick else "")
+        if args.quick:  # 6 trials of 30 s: a smoke run of the whole pipeline
+            family.update(trials=1, max_duration=30.0)
     base = StudyConfig.quick(**family) if args.quick else StudyConfig(**family)
     if args.config:
         base = StudyConfig.from_file(args.config, base=base)
