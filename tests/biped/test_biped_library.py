@@ -128,3 +128,26 @@ def test_fast_path_matches_the_full_simulation(bm, lib):
     assert rep["max_position_difference_m"] < 0.005
     assert rep["max_heading_difference_rad"] < 0.005
     assert rep["max_duration_difference_s"] < 0.002
+
+
+def test_mirrored_primitives_match_a_direct_simulation(bm, lib):
+    """ψ < 0 entries are mirror images of ψ > 0 ones: check the left-stance primitive of
+    the most negative heading against a direct full simulation of that step."""
+    from mpteleop.biped.design import design_gait
+    from mpteleop.biped.gait import HeadingController, StepMap
+    from mpteleop.biped.library import N_PATH, relative_policy
+    from mpteleop.biped.simulate import Walker
+
+    t = lib.tables
+    i = 0
+    assert lib.psi[i] < 0
+    hc = HeadingController(t["xi_star"], t["A"], t["B"], t["K"], lib.spec.beta_max)
+    step = StepMap(Walker(bm), design_gait(bm, lib.spec.design))
+    policy = relative_policy(hc, float(lib.psi[i]))
+    out = step(t["xi_star"], policy(0, t["xi_star"]))
+    np.testing.assert_allclose(out.offset, t["step_foot"][i, 0, :2], atol=1e-5)
+    assert out.dyaw == pytest.approx(t["step_foot"][i, 0, 2], abs=1e-5)
+    com = out.result.com
+    u = np.linspace(0.0, len(com) - 1.0, N_PATH)
+    direct = np.stack([np.interp(u, np.arange(len(com)), com[:, k]) for k in range(3)], axis=1)
+    np.testing.assert_allclose(direct, t["step_com"][i, 0], atol=1e-4)

@@ -16,8 +16,11 @@ Pipeline (the paper's Table 2), all on the full hybrid simulation:
 
 For each ψ the library keeps the fixed-point residual, the eigenvalues of the two-step
 closed-loop map, the heading change per step, the step length and duration, the centre of
-mass path of the step taken with command ψ from the straight gait (a *primitive*, paper
-Fig. 4a) and of the two steps of the turning gait, and the stance sole positions.
+mass path of the step taken with command ψ from the straight gait with either foot down
+(the *primitive*, paper Fig. 4a; ``step_com[i, 0]`` left stance, ``[i, 1]`` right stance,
+each in its stance sole's frame, with the next sole's pose ``step_foot``) and of the two
+steps of the turning gait (``orbit_com``, ``orbit_offsets``), and the stance soles of the
+turning gait (``orbit_feet``).
 
 Negative headings are the mirror images of positive ones (the model is left/right
 symmetric; tested on single steps), so only ψ ≥ 0 is simulated.
@@ -50,7 +53,7 @@ from mpteleop.biped.model import load_g1
 from mpteleop.biped.simulate import SimConfig, Walker
 
 #: Bump when the simulation, controller or pipeline changes results (invalidates caches).
-GAIT_CODE_VERSION = "1"
+GAIT_CODE_VERSION = "2"
 
 
 @dataclass(frozen=True)
@@ -178,14 +181,14 @@ def gait_entry(spec: LibrarySpec, ctl: Controller, psi: float) -> dict[str, np.n
     # step was simulated in stance/swing coordinates: mirror it, then move it to sole 1)
     o1 = step(xi, policy(0, xi))
     o2 = step(o1.xi, policy(1, o1.xi))
-    foot1 = np.array([o1.offset[0], o1.offset[1], o1.dyaw])
-    com1 = o1.result.com
-    com2 = _in_frame(_mirror_xy(o2.result.com), foot1)
-    foot2 = _in_frame(np.array([[o2.offset[0], -o2.offset[1], 0.0]]), foot1)[0]
-    feet = np.array([[0.0, 0.0, 0.0], foot1, [foot2[0], foot2[1], o1.dyaw - o2.dyaw]])
-    # the primitive: one step with command ψ from the straight gait
-    prim = step(ctl.xi_star, policy(0, ctl.xi_star))
-    heading = 0.5 * (o1.dyaw - o2.dyaw)  # the right-stance step's yaw is mirrored
+    # offsets (x, y, yaw) of the next sole in the current sole's frame, physical signs
+    off1 = np.array([o1.offset[0], o1.offset[1], o1.dyaw])
+    off2 = _mirror_pose(np.array([o2.offset[0], o2.offset[1], o2.dyaw]))
+    feet = np.array([[0.0, 0.0, 0.0], off1, _compose(off1, off2)])
+    # the primitives: one step with command ψ from the straight gait, each stance leg
+    prim_l = step(ctl.xi_star, policy(0, ctl.xi_star))
+    prim_r = step(ctl.xi_star, policy(1, ctl.xi_star))
+    heading = 0.5 * (off1[2] + off2[2])
     return {
         "psi": np.array(psi),
         "xi_left": xi,
@@ -198,12 +201,33 @@ def gait_entry(spec: LibrarySpec, ctl: Controller, psi: float) -> dict[str, np.n
         "duration": np.array(0.5 * (o1.result.duration + o2.result.duration)),
         "beta": np.array([policy(0, xi), policy(1, o1.xi)]),
         "min_cop_margin": np.array(min(o1.result.min_cop_margin, o2.result.min_cop_margin)),
-        "orbit_com": np.stack([_resample(com1), _resample(com2)]),
+        # each step's CoM in its own stance sole's frame: [0] left stance, [1] right stance
+        "orbit_com": np.stack([_resample(o1.result.com), _mirror_xy(_resample(o2.result.com))]),
+        "orbit_offsets": np.stack([off1, off2]),
         "orbit_feet": feet,
-        "step_com": _resample(prim.result.com),
-        "step_foot": np.array([prim.offset[0], prim.offset[1], prim.dyaw]),
-        "step_duration": np.array(prim.result.duration),
+        # the primitive of each stance leg, in its stance sole's frame: [0] left, [1] right
+        "step_com": np.stack(
+            [_resample(prim_l.result.com), _mirror_xy(_resample(prim_r.result.com))]
+        ),
+        "step_foot": np.stack(
+            [
+                np.array([prim_l.offset[0], prim_l.offset[1], prim_l.dyaw]),
+                _mirror_pose(np.array([prim_r.offset[0], prim_r.offset[1], prim_r.dyaw])),
+            ]
+        ),
+        "step_duration": np.array([prim_l.result.duration, prim_r.result.duration]),
     }
+
+
+def _mirror_pose(pose: np.ndarray) -> np.ndarray:
+    """Left/right mirror of a planar pose (x, y, yaw) → (x, −y, −yaw)."""
+    return np.array([pose[0], -pose[1], -pose[2]])
+
+
+def _compose(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Planar pose ``b`` given in the frame of pose ``a`` → the parent frame."""
+    c, s = np.cos(a[2]), np.sin(a[2])
+    return np.array([a[0] + c * b[0] - s * b[1], a[1] + s * b[0] + c * b[1], a[2] + b[2]])
 
 
 N_PATH = 30
@@ -222,32 +246,26 @@ def _mirror_xy(points: np.ndarray) -> np.ndarray:
     return out
 
 
-def _in_frame(points: np.ndarray, pose: np.ndarray) -> np.ndarray:
-    """Points (m, 3) given in the frame of a planar pose (x, y, yaw) → the parent frame."""
-    c, s = np.cos(pose[2]), np.sin(pose[2])
-    out = np.array(points, dtype=float)
-    x, y = out[:, 0].copy(), out[:, 1].copy()
-    out[:, 0] = pose[0] + c * x - s * y
-    out[:, 1] = pose[1] + s * x + c * y
-    return out
-
-
 def mirror_entry(entry: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
-    """The entry of −ψ from that of ψ (left/right mirror image)."""
+    """The entry of −ψ from that of ψ (left/right mirror image: the left-stance step of −ψ
+    is the mirror of the right-stance step of ψ, and vice versa)."""
     out = dict(entry)
     out["psi"] = -entry["psi"]
     out["xi_left"], out["xi_right"] = entry["xi_right"].copy(), entry["xi_left"].copy()
     out["heading_change"] = -entry["heading_change"]
     out["beta"] = entry["beta"][::-1].copy()
     for key in ("orbit_com", "step_com"):
-        arr = entry[key].copy()
+        arr = entry[key][::-1].copy()
         arr[..., 1] *= -1.0
         out[key] = arr
-    for key in ("orbit_feet", "step_foot"):
-        arr = entry[key].copy()
+    for key in ("orbit_offsets", "step_foot"):
+        arr = entry[key][::-1].copy()
         arr[..., 1] *= -1.0
         arr[..., 2] *= -1.0
         out[key] = arr
+    off = out["orbit_offsets"]
+    out["orbit_feet"] = np.array([[0.0, 0.0, 0.0], off[0], _compose(off[0], off[1])])
+    out["step_duration"] = entry["step_duration"][::-1].copy()
     return out
 
 
@@ -263,6 +281,7 @@ ENTRY_KEYS = (
     "beta",
     "min_cop_margin",
     "orbit_com",
+    "orbit_offsets",
     "orbit_feet",
     "step_com",
     "step_foot",

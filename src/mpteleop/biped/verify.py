@@ -47,8 +47,8 @@ def compare_models(
     for psi in cmds:
         fast._take_step(psi)
     t_fast = time.perf_counter() - t0
-    a = np.array([s["sole"] for s in full.steps])
-    b = np.array([s["sole"] for s in fast.steps])
+    a = np.array([s["next_sole"] for s in full.steps])
+    b = np.array([s["next_sole"] for s in fast.steps])
     dpos = np.hypot(a[:, 0] - b[:, 0], a[:, 1] - b[:, 1])
     dyaw = np.abs((a[:, 2] - b[:, 2] + np.pi) % (2 * np.pi) - np.pi)
     dur = np.abs(

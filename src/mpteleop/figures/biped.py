@@ -44,7 +44,7 @@ def _foot(ax, pose, color, sigma=1.0):
     ax.plot(pts[:, 0], pts[:, 1], color=color, lw=0.8)
 
 
-def draw_library(library, out_dir: Path, n_show: int = 9, n_walk: int = 50, seed: int = 0):
+def draw_library(library, out_dir: Path, n_show: int = 9, n_walk: int = 50, seed: int = 1):
     """Write three PNGs: primitives from the straight gait (Fig. 4a), a 50-step walk made of
     selected primitives (Fig. 4b, map model, random headings) and the per-heading table.
     Returns their paths."""
@@ -56,32 +56,44 @@ def draw_library(library, out_dir: Path, n_show: int = 9, n_walk: int = 50, seed
     idx = np.unique(np.linspace(0, library.size - 1, n_show).round().astype(int))
     cmap = plt.get_cmap("coolwarm")
 
-    fig, ax = plt.subplots(figsize=(6.0, 5.0))
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11.0, 5.0), width_ratios=(1, 1.3))
     for k, i in enumerate(idx):
         col = cmap(k / max(len(idx) - 1, 1))
         feet, com = t["orbit_feet"][i], t["orbit_com"][i]
-        ax.plot(com[0, :, 0], com[0, :, 1], color="tab:green", lw=1.0)  # left stance
-        ax.plot(com[1, :, 0], com[1, :, 1], color="0.5", lw=1.0)  # right stance
-        prim = t["step_com"][i]
+        c0, c1 = _in_frame(com[0], feet[0]), _in_frame(com[1], feet[1])
+        ax.plot(c0[:, 0], c0[:, 1], color="tab:green", lw=0.8)  # left stance
+        ax.plot(c1[:, 0], c1[:, 1], color="0.5", lw=0.8)  # right stance
+        prim = t["step_com"][i, 0]  # left foot down, from the straight gait
         ax.plot(prim[:, 0], prim[:, 1], color=col, lw=1.8, label=f"ψ = {library.psi[i]:+.2f}")
         for j, f in enumerate(feet):
             _foot(ax, f, "tab:green" if j % 2 == 0 else "0.5")
-        _foot(ax, t["step_foot"][i], col)
+        _foot(ax, t["step_foot"][i, 0], col)
+        walk = BipedVehicle(library, "map")
+        walk.reset(np.zeros(3), 0.0)
+        pts = []
+        for _ in range(24):
+            walk._take_step(float(library.psi[i]))
+            pts.append(walk._path[:, :2])
+        pts = np.vstack(pts)
+        ax2.plot(pts[:, 0], pts[:, 1], color=col, lw=1.2, label=f"ψ = {library.psi[i]:+.2f}")
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_title(
-        "Walking-step primitives from the straight gait (coloured: CoM of the step\n"
-        "with command ψ; green/grey: CoM of the turning gait, left/right stance)",
+        "one step from the straight gait (coloured: CoM with command ψ;\n"
+        "green/grey: CoM of the turning gait, left/right stance; soles)",
         fontsize=8,
     )
-    ax.legend(fontsize=6, loc="upper left")
+    ax2.set_aspect("equal")
+    ax2.set_xlabel("x [m]")
+    ax2.set_title("pelvis over 24 steps at constant ψ (step map)", fontsize=8)
+    ax2.legend(fontsize=6, loc="upper left")
     p1 = save_figure(fig, out_dir / "humanoid_primitives.png")
 
     veh = BipedVehicle(library, "map")
     veh.reset(np.zeros(3), 0.0)
     rng = np.random.default_rng(seed)
-    psi = np.clip(np.cumsum(rng.normal(0, 0.12, n_walk)), -0.4, 0.4)
+    psi = np.clip(np.cumsum(rng.normal(0, 0.05, n_walk)), -0.4, 0.4)  # a smooth stick
     fig, ax = plt.subplots(figsize=(7.0, 4.0))
     paths = []
     for p in psi:
@@ -90,9 +102,7 @@ def draw_library(library, out_dir: Path, n_show: int = 9, n_walk: int = 50, seed
         paths.append(veh._path.copy())
         st = veh.steps[-1]
         sigma = 1.0 if st["stance"] == "left" else -1.0
-        prim = t["step_com"][i][:, :2].copy()
-        prim[:, 1] *= sigma
-        pr = _in_frame(np.column_stack([prim, np.zeros(len(prim))]), st["sole"])
+        pr = _in_frame(t["step_com"][i, 0 if sigma > 0 else 1], st["sole"])
         ax.plot(pr[:, 0], pr[:, 1], color="tab:red", lw=1.0)
         _foot(ax, st["sole"], "tab:green" if sigma > 0 else "0.5")
     allp = np.vstack(paths)

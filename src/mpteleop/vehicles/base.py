@@ -42,6 +42,7 @@ class VehicleFailure(RuntimeError):
         self.kind = kind
         self.reason = reason
 
+
 #: What a vehicle's ``step`` accepts as its reference.
 Reference = ReferenceTrajectory | Callable[[float], Mapping[str, Any]] | Mapping[str, Any]
 

@@ -136,6 +136,7 @@ class BipedVehicle:
         beta_m = float(np.clip(raw, -self.hc.beta_max, self.hc.beta_max))
         self.counts["beta_saturated"] += int(beta_m != raw)
         t0 = self.t_next
+        start_sole = self.sole.copy()
         if self.model == "full":
             duration, times, path = self._full_step(beta_m)
         else:
@@ -148,7 +149,8 @@ class BipedVehicle:
                 "psi": psi,
                 "beta_m": beta_m,
                 "stance": self.stance,
-                "sole": self.sole.copy(),
+                "sole": start_sole,  # stance sole of the step (x, y, yaw)
+                "next_sole": self.sole.copy(),  # the sole it struck with
             }
         )
         self._path_t = t0 + times
