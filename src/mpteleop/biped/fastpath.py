@@ -131,3 +131,22 @@ class StepTable:
             "xi": v[5 : 5 + n],
             "base": v[5 + n :].reshape(N_BASE, 4),
         }
+
+    def margins(self, gamma: float, betas: np.ndarray) -> np.ndarray:
+        """Predicted CoP margins (m) of steps with start yaw ``gamma`` and steerings
+        ``betas`` (clamped to the table's range)."""
+        lo, hi = -self.beta_max, self.beta_max
+        b = np.clip(np.asarray(betas, dtype=float), lo, hi)
+        pts = np.column_stack([np.full(len(b), np.clip(gamma, lo, hi)), b])
+        return self._interp(pts)[:, 4]
+
+    def safe_beta(self, gamma: float, beta: float, margin: float, n: int = 41) -> float:
+        """``beta`` if its predicted margin is ≥ ``margin`` m, else the nearest of ``n``
+        values in the range that is; ``beta`` if none is."""
+        if self.margins(gamma, np.array([beta]))[0] >= margin:
+            return float(beta)
+        cand = np.linspace(-self.beta_max, self.beta_max, n)
+        ok = cand[self.margins(gamma, cand) >= margin]
+        if ok.size == 0:
+            return float(beta)
+        return float(ok[np.argmin(np.abs(ok - beta))])

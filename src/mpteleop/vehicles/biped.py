@@ -12,7 +12,10 @@ trajectory at τ (its library index → heading command ψ; the stop and initial
 A step that falls raises :class:`BipedFell` (a
 :class:`~mpteleop.vehicles.base.VehicleFailure`): the episode ends as failed with
 ``failure = "fell: <reason>"``. The observed state is the pelvis (base): position,
-heading (unwrapped yaw), and their rates, interpolated along the step being walked.
+heading (unwrapped yaw), and their rates, interpolated along the step being walked; the
+position is its ground projection (z = 0, the pelvis height is in ``extra["pelvis_z"]``).
+A safety filter keeps each step's steering where the full simulation's step table
+predicts a centre-of-pressure margin of at least 1 mm (see ``safety_margin``).
 """
 
 from __future__ import annotations
@@ -52,9 +55,15 @@ class BipedVehicle:
         The gait library (its controller and, for ``model="map"``, its step table).
     model : {"map", "full"}, default="map"
         Step-to-step map (fast) or full hybrid simulation of every step.
+    safety_margin : float or None, default=0.001
+        Step safety filter, m: the DLQR steering β is replaced by the nearest β (of 41 in
+        ``[−β_max, β_max]``) whose centre-of-pressure margin, predicted by the step table
+        from the full simulation, is at least this; if none is, β is kept. None: off.
     """
 
-    def __init__(self, library: GaitLibrary, model: str = "map") -> None:
+    def __init__(
+        self, library: GaitLibrary, model: str = "map", safety_margin: float | None = 0.001
+    ) -> None:
         if model not in MODELS:
             raise ValueError(f"model must be one of {MODELS}, got {model!r}")
         if not isinstance(library, GaitLibrary):
@@ -67,8 +76,10 @@ class BipedVehicle:
         if model == "full":
             self.walker = Walker(self.bm, SimConfig(dt=library.spec.dt))
             self.gait = design_gait(self.bm, library.spec.design)
-        else:
-            self.table = StepTable(t)
+        self.table = StepTable(t)
+        if safety_margin is not None and not (np.isfinite(safety_margin) and safety_margin >= 0):
+            raise ValueError(f"safety_margin must be >= 0 m or None, got {safety_margin}")
+        self.safety_margin = safety_margin
         self._data = self.bm.data()
         self._ready = False
 
@@ -92,7 +103,7 @@ class BipedVehicle:
         self.q, self.v = state_on_foot(self.bm, self._data, xi[:12], xi[12:], "left", oMc)
         self.t_next = 0.0
         self.steps: list[dict] = []
-        self.counts = {"steps": 0, "beta_saturated": 0}
+        self.counts = {"steps": 0, "beta_saturated": 0, "beta_filtered": 0}
         self.min_margin = np.inf
         self._ready = True
         base = np.array([[*self.q[:3], quat_yaw(self.q[3:7])]])
@@ -117,6 +128,7 @@ class BipedVehicle:
         return {
             "steps": float(self.counts["steps"]),
             "beta_saturated": float(self.counts["beta_saturated"]),
+            "beta_filtered": float(self.counts["beta_filtered"]),
             "mean_step_duration_s": float(np.mean(d)) if d else float("nan"),
             "min_cop_margin_m": float(self.min_margin) if self.model == "full" else float("nan"),
         }
@@ -135,6 +147,10 @@ class BipedVehicle:
         raw = -float((self.hc.K @ np.concatenate([[-sigma * psi], self.xi - self.hc.xi_star]))[0])
         beta_m = float(np.clip(raw, -self.hc.beta_max, self.hc.beta_max))
         self.counts["beta_saturated"] += int(beta_m != raw)
+        if self.safety_margin is not None:
+            safe = self.table.safe_beta(self.gamma, beta_m, self.safety_margin)
+            self.counts["beta_filtered"] += int(safe != beta_m)
+            beta_m = safe
         t0 = self.t_next
         start_sole = self.sole.copy()
         if self.model == "full":
@@ -194,13 +210,16 @@ class BipedVehicle:
     def _state_at(self, tau: float) -> VehicleState:
         t, p = self._path_t, self._path
         if len(t) == 1:
-            return VehicleState(tau, p[0, :3].copy(), np.zeros(3), float(p[0, 3]), 0.0)
-        pos = np.array([np.interp(tau, t, p[:, k]) for k in range(3)])
-        grad = np.gradient(p, t, axis=0)
-        vel = np.array([np.interp(tau, t, grad[:, k]) for k in range(3)])
-        yaw = float(np.interp(tau, t, p[:, 3]))
-        rate = float(np.interp(tau, t, grad[:, 3]))
-        return VehicleState(tau, pos, vel, yaw, rate, {"stance": self.stance})
+            pos, vel, yaw, rate = p[0, :3].copy(), np.zeros(3), float(p[0, 3]), 0.0
+        else:
+            pos = np.array([np.interp(tau, t, p[:, k]) for k in range(3)])
+            grad = np.gradient(p, t, axis=0)
+            vel = np.array([np.interp(tau, t, grad[:, k]) for k in range(3)])
+            yaw = float(np.interp(tau, t, p[:, 3]))
+            rate = float(np.interp(tau, t, grad[:, 3]))
+        height = float(pos[2])
+        pos[2], vel[2] = 0.0, 0.0  # the walker's position is the pelvis's ground projection
+        return VehicleState(tau, pos, vel, yaw, rate, {"stance": self.stance, "pelvis_z": height})
 
 
 #: Inputs per walking step (the paper: at most 2 per step).
