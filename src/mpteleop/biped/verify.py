@@ -7,14 +7,14 @@ import time
 import numpy as np
 
 from mpteleop.biped.gait_library import GaitLibrary
-from mpteleop.vehicles.biped import BipedVehicle
+from mpteleop.vehicles.biped import BipedFell, BipedVehicle
 
 
-def circle_command(sole: np.ndarray, radius: float, lookahead: float, psi_max: float) -> float:
-    """Heading command (rad) that steers a walker at sole pose (x, y, yaw) onto the
+def circle_command(pose: np.ndarray, radius: float, lookahead: float, psi_max: float) -> float:
+    """Heading command (rad) that steers a walker at pose (x, y, yaw) onto the
     counter-clockwise circle of ``radius`` about the origin: the bearing of the point
     ``lookahead`` m ahead on the circle, relative to the heading, clipped to ±psi_max."""
-    x, y, yaw = sole
+    x, y, yaw = pose
     ang = np.arctan2(y, x) + lookahead / radius
     gx, gy = radius * np.cos(ang), radius * np.sin(ang)
     bearing = np.arctan2(gy - y, gx - x) - yaw
@@ -25,8 +25,10 @@ def circle_command(sole: np.ndarray, radius: float, lookahead: float, psi_max: f
 def compare_models(
     library: GaitLibrary, n_steps: int = 840, radius: float = 20.0, lookahead: float = 1.0
 ) -> dict[str, float]:
-    """Walk ``n_steps`` on a circle with the full model (closed-loop heading commands),
-    replay the same commands through the step map, and compare the stance-sole poses.
+    """Walk ``n_steps`` on a circle with the full model (pure pursuit of the pelvis on the
+    circle gives the heading commands), replay the same commands through the step map, and
+    compare the stance-sole poses. If the full model falls, the comparison covers the steps
+    before the fall (``fell_at_step``, −1: no fall).
 
     Returns the largest position difference (m), heading difference (rad) and duration
     difference (s) over the walk, the final ones, and the wall time of each model.
@@ -37,11 +39,17 @@ def compare_models(
     full.reset(start, 0.0)
     fast.reset(start, 0.0)
     cmds = []
+    fell_at = -1
     t0 = time.perf_counter()
-    for _ in range(n_steps):
-        psi = circle_command(full.sole, radius, lookahead, psi_max)
+    for k in range(n_steps):
+        pelvis = full._path[-1]  # (x, y, z, yaw) at the end of the last step
+        psi = circle_command(pelvis[[0, 1, 3]], radius, lookahead, psi_max)
+        try:
+            full._take_step(psi)
+        except BipedFell:
+            fell_at = k
+            break
         cmds.append(psi)
-        full._take_step(psi)
     t_full = time.perf_counter() - t0
     t0 = time.perf_counter()
     for psi in cmds:
@@ -57,7 +65,8 @@ def compare_models(
     )
     walked = float(np.sum(np.hypot(np.diff(a[:, 0]), np.diff(a[:, 1]))))
     return {
-        "steps": n_steps,
+        "steps": len(cmds),
+        "fell_at_step": fell_at,
         "distance_walked_m": walked,
         "max_position_difference_m": float(dpos.max()),
         "final_position_difference_m": float(dpos[-1]),
@@ -65,5 +74,5 @@ def compare_models(
         "max_duration_difference_s": float(dur.max()),
         "full_wall_s": t_full,
         "map_wall_s": t_fast,
-        "full_s_per_step": t_full / n_steps,
+        "full_s_per_step": t_full / max(len(cmds), 1),
     }
