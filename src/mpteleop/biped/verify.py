@@ -67,7 +67,7 @@ def compare_models(
     return {
         "steps": len(cmds),
         "fell_at_step": fell_at,
-        "distance_walked_m": walked,
+        "sole_path_length_m": walked,  # sole to sole, including the step width
         "max_position_difference_m": float(dpos.max()),
         "final_position_difference_m": float(dpos[-1]),
         "max_heading_difference_rad": float(dyaw.max()),

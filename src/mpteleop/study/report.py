@@ -405,6 +405,15 @@ def write_report(run) -> Path:
             (o for o in run.outcomes if o.spec.scenario == sc_name),
             key=lambda o: (op_rank.get(o.spec.operator, 99), o.spec.trial),
         )
+        rows = sorted(
+            (r for r in used_rows if r.get("scenario") == sc_name),
+            key=lambda r: (
+                op_rank.get(r["operator"], 99),
+                c_rank.get(r["condition"], 99),
+                r["trial"],
+            ),
+        )
+        L += [f"## Scenario: {sc_name}", "", sc.description + ".", ""]
         if walking:
             falls = {}
             for r in run.rows:
@@ -418,15 +427,6 @@ def write_report(run) -> Path:
                 + ".",
                 "",
             ]
-        rows = sorted(
-            (r for r in used_rows if r.get("scenario") == sc_name),
-            key=lambda r: (
-                op_rank.get(r["operator"], 99),
-                c_rank.get(r["condition"], 99),
-                r["trial"],
-            ),
-        )
-        L += [f"## Scenario: {sc_name}", "", sc.description + ".", ""]
         if not outs:
             L += ["No finished trials.", ""]
             continue
