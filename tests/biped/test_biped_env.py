@@ -5,6 +5,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+pytest.importorskip("pinocchio")
+
 from mpteleop.assist import DirectPolicy
 from mpteleop.biped.gait_library import GaitLibrary
 from mpteleop.biped.library import load_tables, spec_of_file

@@ -1,7 +1,9 @@
 """HZD controller, hybrid steps, leg swap and the straight periodic orbit."""
 
 import numpy as np
-import pinocchio as pin
+import pytest
+
+pin = pytest.importorskip("pinocchio")
 
 from mpteleop.biped.bezier import bezier, fit_bezier
 from mpteleop.biped.design import GaitDesign

@@ -6,6 +6,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+pytest.importorskip("pinocchio")
+
 from mpteleop.biped.gait_library import PACKAGED, GaitLibrary
 from mpteleop.biped.library import (
     LibrarySpec,

@@ -5,6 +5,8 @@ import time
 
 import pytest
 
+pytest.importorskip("pinocchio")
+
 from mpteleop.biped.gait_library import PACKAGED
 from mpteleop.cli import main
 

@@ -187,7 +187,7 @@ def test_errors_before_any_trial(tmp_path, monkeypatch):
         with pytest.raises(SystemExit):
             _parser().parse_args(["study", "quadrotor"] + extra)
     with pytest.raises(SystemExit):
-        _parser().parse_args(["study", "humanoid"])
+        _parser().parse_args(["study", "hexapod"])
     assert calls == []
     assert not (tmp_path / "never").exists()
 
