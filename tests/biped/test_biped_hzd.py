@@ -5,12 +5,12 @@ import pytest
 
 pin = pytest.importorskip("pinocchio")
 
-from mpteleop.biped.bezier import bezier, fit_bezier
-from mpteleop.biped.design import GaitDesign
-from mpteleop.biped.dynamics import compute_terms, forward_dynamics
-from mpteleop.biped.gait import StepMap, reduced_state
-from mpteleop.biped.hzd import control
-from mpteleop.biped.simulate import SimConfig, Walker, state_on_foot
+from mpteleop.biped.bezier import bezier, fit_bezier  # noqa: E402
+from mpteleop.biped.design import GaitDesign  # noqa: E402
+from mpteleop.biped.dynamics import compute_terms, forward_dynamics  # noqa: E402
+from mpteleop.biped.gait import StepMap, reduced_state  # noqa: E402
+from mpteleop.biped.hzd import control  # noqa: E402
+from mpteleop.biped.simulate import SimConfig, Walker, state_on_foot  # noqa: E402
 
 
 def test_bezier_derivatives_and_fit():

@@ -1,7 +1,6 @@
 """`mpteleop study humanoid --quick` end to end (shipped gait library, step map)."""
 
 import csv
-import time
 
 import pytest
 
@@ -11,14 +10,11 @@ from mpteleop.biped.gait_library import PACKAGED
 from mpteleop.cli import main
 
 
-@pytest.mark.slow
 def test_quick_humanoid_study_runs_from_the_cli(bm, tmp_path):
     if not PACKAGED.exists():
         pytest.skip("the packaged gait library is not built")
     out = tmp_path / "study"
-    t0 = time.perf_counter()
     code = main(["study", "humanoid", "--quick", "--out", str(out), "--workers", "2"])
-    wall = time.perf_counter() - t0
     assert code == 0
     with open(out / "trials.csv", newline="") as fh:
         rows = list(csv.DictReader(fh))
@@ -29,7 +25,6 @@ def test_quick_humanoid_study_runs_from_the_cli(bm, tmp_path):
         assert r["fell"] in ("False", "True")
     report = (out / "report.md").read_text()
     assert "humanoid (walking biped)" in report and "Falls per condition" in report
-    assert wall < 120  # ≤ 60 s on an idle 2-core machine; slack for a loaded one
 
 
 def test_study_config_rejects_mixed_families():

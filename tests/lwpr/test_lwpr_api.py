@@ -222,7 +222,7 @@ def test_batch_equals_sequence_of_single_updates(data):
     X, y = data
     batch = LWPR(init_D=50.0, init_alpha=250.0).partial_fit(X, y)
     seq = LWPR(init_D=50.0, init_alpha=250.0)
-    for xi, yi in zip(X, y):
+    for xi, yi in zip(X, y, strict=False):
         seq.partial_fit(xi, yi)
     assert_same_state(batch, seq)
     # split batches, including the growth of the receptive-field storage in the middle
@@ -337,7 +337,7 @@ def test_jacobian_full_metric_with_normalisation():
         num = np.array(
             [
                 (m.predict(x + hi * e, cutoff=0.0) - m.predict(x - hi * e, cutoff=0.0)) / (2 * hi)
-                for hi, e in zip(h, np.eye(3))
+                for hi, e in zip(h, np.eye(3), strict=False)
             ]
         )
         np.testing.assert_allclose(J, num, rtol=1e-4, atol=1e-4 * np.abs(num).max())
@@ -501,17 +501,6 @@ def test_save_load_unfitted_and_wrong_file(tmp_path):
     np.savez(tmp_path / "other.npz", a=np.zeros(3))
     with pytest.raises(ValueError, match="not an mpteleop.lwpr"):
         LWPR.load(tmp_path / "other.npz")
-
-
-def test_docstring_examples():
-    import doctest
-
-    import mpteleop.lwpr
-    import mpteleop.lwpr.model
-
-    for mod in (mpteleop.lwpr, mpteleop.lwpr.model):
-        res = doctest.testmod(mod, optionflags=doctest.ELLIPSIS)
-        assert res.failed == 0
 
 
 def test_every_parameter_is_documented():

@@ -45,7 +45,9 @@ def test_predictions_are_finite_for_any_finite_input(data, d, diag):
     X = data.draw(hnp.arrays(np.float64, (data.draw(st.integers(1, 8)), d), elements=finite_floats))
     y, conf, w = model.predict(X, return_conf=True, return_max_w=True)
     assert np.all(np.isfinite(y))
-    assert np.all(conf > 0) and not np.any(np.isnan(conf))
+    # conf is 0 (not > 0) where the only active fields have not accumulated a
+    # cross-validation error yet (sum_e_cv2 = 0): the reference formula gives 0 there too
+    assert np.all(conf >= 0) and not np.any(np.isnan(conf))
     assert np.all((w >= 0) & (w <= 1))
     yj, J = model.predict_jacobian(X)
     assert np.all(np.isfinite(yj)) and np.all(np.isfinite(J))
@@ -85,8 +87,14 @@ def test_repeated_identical_sample(x, y, n, meta, diag):
     assert state_is_finite(m)
     p = m.predict(x)
     assert np.isfinite(p)
-    if n > 4:
+    # The field's n_data excludes the sample that created it and decays with lambda, and
+    # the trust flag is set on the update after n_data passes 2·d = 4: from sample 7 on.
+    trusted = bool(m.rf_info(0)["trustworthy"][0])
+    assert trusted == (n >= 7)
+    if trusted:
         assert p == pytest.approx(y, rel=1e-6, abs=1e-6)
+    else:
+        assert p == 0.0  # no trustworthy field: the documented 0 prediction
 
 
 @SETTINGS
@@ -129,7 +137,7 @@ def test_batch_equals_sequential_property(seed, n):
     y = rng.normal(size=n)
     a = LWPR(w_gen=0.3, w_prune=0.5, penalty=1.0).partial_fit(X, y)
     b = LWPR(w_gen=0.3, w_prune=0.5, penalty=1.0)
-    for xi, yi in zip(X, y):
+    for xi, yi in zip(X, y, strict=False):
         b.partial_fit(xi, yi)
     np.testing.assert_array_equal(a.predict(X), b.predict(X))
     assert a.n_rfs == b.n_rfs

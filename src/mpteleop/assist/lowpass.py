@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from mpteleop.assist.base import PolicyContext, Selection
-from mpteleop.assist.selector import select_per_axis
+from mpteleop.assist.selector import finite_stick, select_per_axis
 from mpteleop.primitives.library import ForwardArcLibrary
 
 RATES = ("input", "tick")
@@ -38,11 +38,24 @@ class LowPassPolicy:
         self.filtered: np.ndarray | None = None
 
     def reset(self, library: ForwardArcLibrary, *, seed: int | None = None) -> None:
+        """Clear the filter: the episode's first input initialises it (``seed`` is unused)."""
         self.filtered = None
 
     def select(self, t: float, stick: np.ndarray, new_input: bool, context: PolicyContext):
+        """Filter ``stick`` (q,), then select the primitive nearest to the filtered input.
+
+        With ``rate="input"`` only new inputs update the filter (otherwise None: keep the
+        current primitive); with ``rate="tick"`` every call does.
+
+        Returns
+        -------
+        Selection or None
+            The nearest flat index, with the whole library available;
+            ``info["filtered"]`` is the filter output (q,), stick units.
+        """
         if not new_input and self.rate == "input":
             return None
+        stick = finite_stick(context.library.space, stick)  # before the filter state changes
         if self.filtered is None:
             self.filtered = np.array(stick, dtype=float)
         else:

@@ -53,8 +53,11 @@ def bezier_with(
 
 
 def fit_bezier(s: np.ndarray, values: np.ndarray, degree: int) -> np.ndarray:
-    """Least-squares Bézier coefficients (n, degree + 1) through samples ``values`` (K, n)
-    at ``s`` (K,), with the end coefficients pinned to the first and last samples."""
+    """Least-squares Bézier fit with pinned end coefficients.
+
+    Least-squares Bézier coefficients (n, degree + 1) through samples ``values`` (K, n)
+    at ``s`` (K,), with the end coefficients pinned to the first and last samples.
+    """
     s = np.asarray(s, dtype=float)
     values = np.asarray(values, dtype=float).reshape(len(s), -1)
     basis = np.stack([bernstein(float(x), degree) for x in s])  # (K, M+1)

@@ -1,5 +1,7 @@
-"""``mpteleop humanoid …``: build and inspect the gait library, check the fast path,
-draw the walker."""
+"""``mpteleop humanoid …``.
+
+build and inspect the gait library, check the fast path, draw the walker.
+"""
 
 from __future__ import annotations
 

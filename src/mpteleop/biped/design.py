@@ -1,6 +1,8 @@
-"""The nominal straight gait: task-space keyframes (linear inverted pendulum centre of
-mass, flat swing foot on a lifted path, level pelvis) solved to joint angles by inverse
-kinematics, then fitted with Bézier polynomials in the phase variable.
+"""The nominal straight gait.
+
+task-space keyframes (linear inverted pendulum centre of mass, flat swing foot on a lifted path,
+level pelvis) solved to joint angles by inverse kinematics, then fitted with Bézier polynomials in
+the phase variable.
 
 The keyframes are a starting point only: the gait's periodic orbit is then found on the
 full multi-body model by the simulated step map (:mod:`mpteleop.biped.gait`).
@@ -133,7 +135,9 @@ def solve_ik(
     swing_yaw: float = 0.0,
     pelvis_yaw: float = 0.0,
 ) -> np.ndarray:
-    """Configuration (nq,) with the stance sole at the origin (flat), the swing sole flat at
+    """Inverse kinematics of one keyframe.
+
+    Configuration (nq,) with the stance sole at the origin (flat), the swing sole flat at
     ``swing`` (3,) m turned by ``swing_yaw`` rad, the centre of mass at ``com`` (3,) m and
     a level pelvis turned by ``pelvis_yaw`` rad.
 
@@ -222,9 +226,12 @@ def _design(bm: BipedModel, design: GaitDesign, beta: float, start_yaw: float) -
 def initial_state(
     bm: BipedModel, design: GaitDesign | None = None
 ) -> tuple[np.ndarray, np.ndarray]:
-    """A start state (q, v) on the designed keyframes at t = 0 (velocity by a 0.1 ms
+    """A start state on the designed keyframes.
+
+    A start state (q, v) on the designed keyframes at t = 0 (velocity by a 0.1 ms
     finite difference of the inverse kinematics); the walker converges from it onto the
-    periodic orbit."""
+    periodic orbit.
+    """
     design = design or GaitDesign()
     data = bm.data()
     h = 1e-4

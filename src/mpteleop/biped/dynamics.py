@@ -1,4 +1,6 @@
-"""Single-support dynamics with the stance foot as a 6-D holonomic constraint, and the
+"""Constrained single-support dynamics and the foot-strike impact map.
+
+Single-support dynamics with the stance foot as a 6-D holonomic constraint, and the
 impact map at foot strike from the impulse equations.
 
 Single support (stance sole frame ``c`` fixed to the ground, wrench ``λ`` in its local frame)::

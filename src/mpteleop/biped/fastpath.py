@@ -116,10 +116,13 @@ class StepTable:
         self._interp = RegularGridInterpolator(pts, flat, method=method)
 
     def __call__(self, gamma: float, beta: float) -> dict[str, np.ndarray]:
-        """Outcome of a step with start yaw ``gamma`` and steering ``beta`` (clamped to the
+        """Interpolated outcome of one step.
+
+        Outcome of a step with start yaw ``gamma`` and steering ``beta`` (clamped to the
         table's range): ``offset`` (2,), ``dyaw``, ``duration``, ``margin`` (the
         centre-of-pressure margin, m; < 0: the step falls), ``xi`` (24,), ``base``
-        (N_BASE, 4)."""
+        (N_BASE, 4).
+        """
         lo, hi = -self.beta_max, self.beta_max
         v = self._interp([[np.clip(gamma, lo, hi), np.clip(beta, lo, hi)]])[0]
         n = self._nxi
@@ -133,16 +136,22 @@ class StepTable:
         }
 
     def margins(self, gamma: float, betas: np.ndarray) -> np.ndarray:
-        """Predicted CoP margins (m) of steps with start yaw ``gamma`` and steerings
-        ``betas`` (clamped to the table's range)."""
+        """Predicted centre-of-pressure margins of steps.
+
+        Predicted CoP margins (m) of steps with start yaw ``gamma`` and steerings
+        ``betas`` (clamped to the table's range).
+        """
         lo, hi = -self.beta_max, self.beta_max
         b = np.clip(np.asarray(betas, dtype=float), lo, hi)
         pts = np.column_stack([np.full(len(b), np.clip(gamma, lo, hi)), b])
         return self._interp(pts)[:, 4]
 
     def safe_beta(self, gamma: float, beta: float, margin: float, n: int = 41) -> float:
-        """``beta`` if its predicted margin is ≥ ``margin`` m, else the nearest of ``n``
-        values in the range that is; ``beta`` if none is."""
+        """The nearest steering predicted to keep the CoP margin.
+
+        ``beta`` if its predicted margin is ≥ ``margin`` m, else the nearest of ``n``
+        values in the range that is; ``beta`` if none is.
+        """
         if self.margins(gamma, np.array([beta]))[0] >= margin:
             return float(beta)
         cand = np.linspace(-self.beta_max, self.beta_max, n)

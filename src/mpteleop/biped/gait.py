@@ -1,4 +1,6 @@
-"""Step-to-step (Poincaré) maps of the simulated walker, their fixed points, numerical
+"""Poincaré maps of the simulated walker and the DLQR heading controller.
+
+Step-to-step (Poincaré) maps of the simulated walker, their fixed points, numerical
 linearisation and the DLQR heading controller.
 
 The Poincaré section is the instant just after foot strike. Its reduced state is
@@ -73,6 +75,7 @@ class StepMap:
         self.n_steps = 0
 
     def __call__(self, xi: np.ndarray, beta_m: float = 0.0) -> MapOutput:
+        """One step from ξ (24,) with steering ``beta_m`` rad; GaitFell if it falls."""
         bm = self.bm
         xi = np.asarray(xi, dtype=float)
         if xi.shape != (NX,):
@@ -171,12 +174,16 @@ class HeadingController:
 
     @property
     def closed_loop_eigenvalues(self) -> np.ndarray:
+        """Eigenvalues of A − BK (the linearised closed loop)."""
         return np.linalg.eigvals(self.A - self.B @ self.K)
 
 
 def linearise(step: StepMap, xi_star: np.ndarray, h: float = 1e-6, h_beta: float = 1e-4):
-    """``(A, B)`` of the heading-augmented map at the straight fixed point (finite
-    differences of the simulated step; the heading row follows the module docstring)."""
+    """Numerical linearisation of the heading-augmented step map.
+
+    ``(A, B)`` of the heading-augmented map at the straight fixed point (finite
+    differences of the simulated step; the heading row follows the module docstring).
+    """
     base = step(xi_star, 0.0)
 
     def f(x):

@@ -25,10 +25,10 @@ from mpteleop.biped.library import (
     save_tables,
     stored_key,
 )
+from mpteleop.primitives.library import ForwardArcLibrary, LibraryConfig
 
 #: The library shipped with the package (the default spec), used when not in the cache.
 PACKAGED = Path(__file__).parent / "data" / "gait_library.npz"
-from mpteleop.primitives.library import ForwardArcLibrary, LibraryConfig
 
 
 class GaitLibrary(ForwardArcLibrary):
@@ -106,8 +106,10 @@ class GaitLibrary(ForwardArcLibrary):
         workers: int = 1,
         progress=None,
     ) -> GaitLibrary:
-        """The library of ``spec``: from the cache, else the packaged copy (default cache
-        folder and the spec it was built for only), else built (and cached) if ``build``.
+        """The library of ``spec``.
+
+        from the cache, else the packaged copy (default cache folder and the spec it was built for
+        only), else built (and cached) if ``build``.
 
         FileNotFoundError if it is not cached and ``build`` is False (build it with
         ``mpteleop humanoid build-library``).

@@ -1,5 +1,6 @@
-"""Hybrid-zero-dynamics gait controller: Bézier virtual constraints enforced by
-input–output linearisation.
+"""Hybrid-zero-dynamics gait controller.
+
+Bézier virtual constraints enforced by input–output linearisation.
 
 Phase variable: ``θ = e_x · (c − p_st)``, the forward position (m) of the centre of mass
 relative to the stance sole along the stance foot's heading, normalised to
@@ -97,12 +98,16 @@ class StepGait:
 
     @property
     def span(self) -> float:
+        """θ⁻ − θ⁺, m."""
         return self.theta1 - self.theta0
 
     def steered(self, beta_m: float, start_yaw: float = 0.0) -> StepGait:
-        """The constraints of a step steered by ``beta_m`` rad (stance/swing coordinates)
+        """The constraints of a steered step.
+
+        The constraints of a step steered by ``beta_m`` rad (stance/swing coordinates)
         that starts with the swing sole at yaw ``start_yaw`` rad relative to the stance
-        sole: ``α + β·dα/dβ + γ·dα/dγ``."""
+        sole: ``α + β·dα/dβ + γ·dα/dγ``.
+        """
         alpha = self.alpha
         if beta_m != 0.0:
             if self.dalpha is None:

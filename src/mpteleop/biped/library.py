@@ -154,12 +154,15 @@ def build_controller(spec: LibrarySpec) -> Controller:
 
 
 def heading_controller(spec: LibrarySpec, ctl: Controller) -> HeadingController:
+    """The step controller of a built :class:`Controller`."""
     return HeadingController(ctl.xi_star, ctl.A, ctl.B, ctl.K, spec.beta_max)
 
 
 def relative_policy(hc: HeadingController, psi: float):
-    """``policy(k, ξ)`` of the two-step map under the relative heading command ψ: step 0
-    is a left-stance step (σ = +1), step 1 right (σ = −1); heading error ``e = −ψ``."""
+    """``policy(k, ξ)`` of the two-step map under the relative heading command ψ.
+
+    step 0 is a left-stance step (σ = +1), step 1 right (σ = −1); heading error ``e = −ψ``.
+    """
 
     def policy(k: int, xi: np.ndarray) -> float:
         sigma = 1.0 if k % 2 == 0 else -1.0
@@ -247,8 +250,10 @@ def _mirror_xy(points: np.ndarray) -> np.ndarray:
 
 
 def mirror_entry(entry: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
-    """The entry of −ψ from that of ψ (left/right mirror image: the left-stance step of −ψ
-    is the mirror of the right-stance step of ψ, and vice versa)."""
+    """The entry of −ψ from that of ψ (left/right mirror image.
+
+    the left-stance step of −ψ is the mirror of the right-stance step of ψ, and vice versa).
+    """
     out = dict(entry)
     out["psi"] = -entry["psi"]
     out["xi_left"], out["xi_right"] = entry["xi_right"].copy(), entry["xi_left"].copy()
@@ -346,10 +351,12 @@ def default_cache_dir() -> Path:
 
 
 def cache_path(spec: LibrarySpec, cache_dir: Path | None = None) -> Path:
+    """Cache file of ``spec`` in ``cache_dir`` (default: :func:`default_cache_dir`)."""
     return Path(cache_dir or default_cache_dir()) / f"gait_library_{spec.key()}.npz"
 
 
 def save_tables(path: Path, spec: LibrarySpec, tables: dict[str, np.ndarray]) -> None:
+    """Write ``tables`` with the spec and its key to ``path`` (atomic replace)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(".tmp.npz")

@@ -85,10 +85,12 @@ class BipedModel:
 
     @property
     def nq(self) -> int:
+        """Configuration size (19)."""
         return self.model.nq
 
     @property
     def nv(self) -> int:
+        """Velocity size (18)."""
         return self.model.nv
 
     def data(self):

@@ -60,6 +60,7 @@ def evaluate_design(design: GaitDesign, turn: float = 0.05) -> tuple[float, int]
 
 
 def objective(x: np.ndarray, turn: float) -> float:
+    """Negative smallest CoP margin of design numbers ``x`` plus penalties (1 if invalid)."""
     try:
         design = GaitDesign(**dict(zip(NAMES, (float(v) for v in x), strict=True)))
         margin, sat = evaluate_design(design, turn)

@@ -1,5 +1,7 @@
-"""The full hybrid simulation of walking steps: single support integrated with RK4 under
-the HZD controller, foot-strike detection, the impact map and the leg swap.
+"""The full hybrid simulation of walking steps.
+
+single support integrated with RK4 under the HZD controller, foot-strike detection, the impact map
+and the leg swap.
 
 A step *falls* (status ``"fell"``) when it leaves the region where the gait controller is
 valid; the reasons are checked at every integration step:
@@ -180,8 +182,11 @@ class Walker:
         return np.array([-w[4] / w[2], w[3] / w[2]])
 
     def _shape_start(self, terms, q, stance, g: StepGait) -> StepGait:
-        """Least-norm change of the third Bézier coefficients (the outputs' curvature at
-        s = 0) that puts the initial centre of pressure at the support's centre."""
+        """Shape the start of a step so its initial CoP is centred.
+
+        Least-norm change of the third Bézier coefficients (the outputs' curvature at
+        s = 0) that puts the initial centre of pressure at the support's centre.
+        """
         target = np.array([0.5 * (FOOT_X[0] + FOOT_X[1]), 0.5 * (FOOT_Y[0] + FOOT_Y[1])])
         c0 = self._cop(terms, q, stance, g)
         h = 1e-3
@@ -373,8 +378,11 @@ class Walker:
 def state_on_foot(
     bm: BipedModel, data, qm: np.ndarray, qdm: np.ndarray, stance: str, oMc=None
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Full state (q, v) from stance/swing joints ``qm``, rates ``qdm`` (12,) with the stance
-    sole at ``oMc`` (default: flat at the origin) and at rest on the ground."""
+    """Full state from stance/swing joint coordinates.
+
+    Full state (q, v) from stance/swing joints ``qm``, rates ``qdm`` (12,) with the stance
+    sole at ``oMc`` (default: flat at the origin) and at rest on the ground.
+    """
     model = bm.model
     oMc = pin.SE3.Identity() if oMc is None else oMc
     q = pin.neutral(model)

@@ -11,9 +11,12 @@ from mpteleop.vehicles.biped import BipedFell, BipedVehicle
 
 
 def circle_command(pose: np.ndarray, radius: float, lookahead: float, psi_max: float) -> float:
-    """Heading command (rad) that steers a walker at pose (x, y, yaw) onto the
+    """Pure-pursuit heading command onto a circle.
+
+    Heading command (rad) that steers a walker at pose (x, y, yaw) onto the
     counter-clockwise circle of ``radius`` about the origin: the bearing of the point
-    ``lookahead`` m ahead on the circle, relative to the heading, clipped to ±psi_max."""
+    ``lookahead`` m ahead on the circle, relative to the heading, clipped to ±psi_max.
+    """
     x, y, yaw = pose
     ang = np.arctan2(y, x) + lookahead / radius
     gx, gy = radius * np.cos(ang), radius * np.sin(ang)
@@ -25,7 +28,9 @@ def circle_command(pose: np.ndarray, radius: float, lookahead: float, psi_max: f
 def compare_models(
     library: GaitLibrary, n_steps: int = 840, radius: float = 20.0, lookahead: float = 1.0
 ) -> dict[str, float]:
-    """Walk ``n_steps`` on a circle with the full model (pure pursuit of the pelvis on the
+    """Compare the step map with the full simulation on a circle.
+
+    Walk ``n_steps`` on a circle with the full model (pure pursuit of the pelvis on the
     circle gives the heading commands), replay the same commands through the step map, and
     compare the stance-sole poses. If the full model falls, the comparison covers the steps
     before the fall (``fell_at_step``, −1: no fall).

@@ -1,5 +1,8 @@
-"""Figures of the walking biped: gait-library primitives (paper Fig. 4), the per-heading
-table, and stick-figure frames of the walker."""
+"""Figures of the walking biped.
+
+gait-library primitives (paper Fig. 4), the per-heading table, and stick-figure frames of the
+walker.
+"""
 
 from __future__ import annotations
 
@@ -45,9 +48,11 @@ def _foot(ax, pose, color, sigma=1.0):
 
 
 def draw_library(library, out_dir: Path, n_show: int = 9, n_walk: int = 50, seed: int = 1):
-    """Write three PNGs: primitives from the straight gait (Fig. 4a), a 50-step walk made of
-    selected primitives (Fig. 4b, map model, random headings) and the per-heading table.
-    Returns their paths."""
+    """Write three PNGs.
+
+    primitives from the straight gait (Fig. 4a), a 50-step walk made of selected primitives (Fig.
+    4b, map model, random headings) and the per-heading table. Returns their paths.
+    """
     from mpteleop.vehicles.biped import BipedVehicle
 
     plt = _pyplot()
@@ -132,8 +137,11 @@ def draw_library(library, out_dir: Path, n_show: int = 9, n_walk: int = 50, seed
 
 
 def walker_configs(library, n_steps: int, psi: float, frames: int):
-    """Configurations (list of (nq,)) of ``n_steps`` full-simulation steps with command
-    ``psi`` from the straight gait, ``frames`` per step, and the model."""
+    """Configurations of the walker over some steps.
+
+    Configurations (list of (nq,)) of ``n_steps`` full-simulation steps with command
+    ``psi`` from the straight gait, ``frames`` per step, and the model.
+    """
     from mpteleop.vehicles.biped import BipedVehicle
 
     veh = BipedVehicle(library, "full")
@@ -159,9 +167,11 @@ def _segments(bm, data, q):
 def draw_walker_frames(
     library, out: Path, n_steps: int = 2, psi: float = 0.0, frames: int = 6, spacing: float = 0.45
 ):
-    """A film strip of the stick-figure walker (full hybrid simulation from the straight
-    gait): side views of ``frames`` instants per step, spread ``spacing`` m apart, with the
-    feet's ground contacts, and a top view of the whole walk. Returns the PNG path."""
+    """A film strip of the stick-figure walker (full hybrid simulation from the straight gait).
+
+    side views of ``frames`` instants per step, spread ``spacing`` m apart, with the feet's ground
+    contacts, and a top view of the whole walk. Returns the PNG path.
+    """
     plt = _pyplot()
     configs, bm = walker_configs(library, n_steps, psi, frames)
     data = bm.data()

@@ -61,11 +61,14 @@ class RewardModel:
 
     @property
     def models(self) -> list[LWPR]:
+        """The pool: ``[global]``, the queue (oldest first), or ``[global, *queue]``."""
         return ([self.global_model] if self.global_model is not None else []) + list(self.queue)
 
     def update(self, features: np.ndarray, targets: np.ndarray) -> None:
-        """Score the pool on the new evidence, then train every model (features (N, Q),
-        targets (N,) in [0, 1], peaked at the raw input)."""
+        """Score the pool on the new evidence, then train every model.
+
+        ``features`` (N, Q), ``targets`` (N,) in [0, 1], peaked at the raw input.
+        """
         if self._last_pred is not None and self.config.mode == "selective":
             self.scores = self.config.score_discount * self.scores + np.array(
                 [self._log_score(p, targets) for p in self._last_pred]
@@ -74,15 +77,17 @@ class RewardModel:
             model.partial_fit(features, targets)
 
     def _log_score(self, pred: np.ndarray, targets: np.ndarray) -> float:
-        """log of the (normalised, floored) predicted reward mass where the targets are."""
+        """Log of the (normalised, floored) predicted reward mass where the targets are."""
         lik = np.maximum(pred, 0.0) + self.config.likelihood_floor
         if not np.all(np.isfinite(lik)):
             return float(np.log(self.config.likelihood_floor))
         return float(np.log(np.dot(lik / lik.sum(), targets / targets.sum())))
 
     def predict(self, features: np.ndarray) -> np.ndarray:
-        """R̂ (N,) from the predicting model (untrained models predict 0); NaN if that
-        model failed (it is then replaced by a fresh one, counted in :attr:`resets`).
+        """R̂ (N,) from the predicting model (untrained models predict 0).
+
+        NaN if that model failed (it is then replaced by a fresh one, counted in
+        :attr:`resets`).
 
         Afterwards the queue rolls (rolling and selective modes): its oldest model retires
         and a fresh one joins (scores and stored predictions roll with it).

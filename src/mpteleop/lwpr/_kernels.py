@@ -26,10 +26,13 @@ heuristics of the reference C library (Klanke & Vijayakumar); see ``docs/lwpr.md
 
 from __future__ import annotations
 
+import ctypes
 import math
 
 import numpy as np
-from numba import njit
+from numba import carray, njit, types
+from numba.core import config as _numba_config
+from numba.extending import intrinsic
 
 # -- layout constants (module globals are compile-time constants for numba) --------------
 M_M, M_D, M_ALPHA, M_B, M_H = 0, 1, 2, 3, 4
@@ -102,9 +105,55 @@ def _kernel(kind, q):
 
 
 @njit(cache=True)
-def init_rf(k, x, y, tmpl, init, mats, proj, pvec, xvec, scal, nreg, fp):
-    """Initialise slot ``k`` as a new RF centred at ``x``; copy metric from ``tmpl`` ≥ 0."""
-    d = x.shape[0]
+def _q_skip(kind, theta):
+    """A q above which the activation is certainly below ``theta`` (inf if theta <= 0).
+
+    The margin (1e-6 in q) is many orders of magnitude above the rounding errors of the
+    threshold and of the kernel, so skipping the kernel for ``q > _q_skip`` changes no
+    result; it saves the exp() of the many far-away fields.
+    """
+    if not theta > 0.0:
+        return np.inf
+    if kind == KERNEL_GAUSSIAN:
+        return -2.0 * math.log(theta) + 1e-6
+    return 4.0 * (1.0 - math.sqrt(theta)) + 1e-6
+
+
+@njit(cache=True)
+def _distances(x, nrf, mats, xvec, xc, qs, diag, d):
+    """``qs[k] = (x - c_k)ᵀ D_k (x - c_k)`` for the first ``nrf`` RFs (``xc`` is scratch).
+
+    One tight loop before the per-field updates: a field's update never changes another
+    field's centre or metric, so this equals computing each distance just before use.
+    With ``diag`` (diagonal metrics: the off-diagonal entries are exactly zero) only the
+    diagonal is read; adding the zero products would change at most the sign of a zero
+    ``q``, which no activation sees.
+    """
+    if diag:
+        for k in range(nrf):
+            q = 0.0
+            for i in range(d):
+                v = x[i] - xvec[k, X_C, i]
+                acc = 0.0
+                acc += mats[k, M_D, i, i] * v
+                q += v * acc
+            qs[k] = q
+        return
+    for k in range(nrf):
+        q = 0.0
+        for i in range(d):
+            xc[i] = x[i] - xvec[k, X_C, i]
+        for i in range(d):
+            acc = 0.0
+            for j in range(d):
+                acc += mats[k, M_D, i, j] * xc[j]
+            q += xc[i] * acc
+        qs[k] = q
+
+
+@njit(cache=True)
+def init_rf(k, x, y, tmpl, init, mats, proj, pvec, xvec, scal, nreg, fp, d):
+    """Initialise slot ``k`` as a new RF centred at ``x`` (d,); copy metric from ``tmpl`` ≥ 0."""
     mats[k, :, :, :] = 0.0
     proj[k, :, :, :] = 0.0
     pvec[k, :, :] = 0.0
@@ -151,10 +200,13 @@ def copy_rf(dst, src, mats, proj, pvec, xvec, scal, nreg):
     nreg[dst] = nreg[src]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _update_regression(k, ymz, w, d, proj, pvec, scal, nreg, wv, wm):
-    """Incremental PLS update of RF ``k`` with the centred input ``wv[WV_XMZ]`` and target
-    ``ymz``; returns (local prediction without beta0, e_cv, e)."""
+    """Incremental PLS update of RF ``k``.
+
+    Uses the centred input ``wv[WV_XMZ]`` and target ``ymz``; returns (local prediction
+    without beta0, e_cv, e).
+    """
     R = nreg[k]
     # projections with residuals (old U, P)
     for i in range(d):
@@ -240,8 +292,8 @@ def _metric_from_cholesky(mats, k, d):
     for i in range(d):
         for j in range(i, d):
             acc = 0.0
-            for l in range(i + 1):
-                acc += mats[k, M_M, l, i] * mats[k, M_M, l, j]
+            for m in range(i + 1):
+                acc += mats[k, M_M, m, i] * mats[k, M_M, m, j]
             mats[k, M_D, i, j] = acc
             mats[k, M_D, j, i] = acc
             if not math.isfinite(acc):
@@ -249,7 +301,7 @@ def _metric_from_cholesky(mats, k, d):
     return finite
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _update_metric(
     k,
     x,
@@ -431,7 +483,7 @@ def _check_add_projection(k, d, fp, proj, pvec, scal, nreg):
 
 
 @njit(cache=True)
-def update_batch(
+def _update_sub(
     X,
     Y,
     o,
@@ -451,6 +503,10 @@ def update_batch(
     counters,
     stats,
     out,
+    wv,
+    wm,
+    qs,
+    d,
 ):
     """Update the sub-model of output ``o`` with samples ``X[start:], Y[start:, o]`` in order.
 
@@ -459,11 +515,14 @@ def update_batch(
     smaller when a new RF is needed but all ``K`` slots are in use, in which case the caller
     grows the arrays and calls again from ``t``).  ``out[t, 0]`` receives the prediction
     for sample ``t`` made during the update (normalised units), ``out[t, 1]`` the largest
-    activation.  ``counters[0]`` counts pruned RFs, ``counters[1]`` RFs not created because
+    activation (0 if all fields are below the update threshold: see ``q_skip``).
+    ``counters[0]`` counts pruned RFs, ``counters[1]`` RFs not created because
     ``max_rfs`` was reached.  For ``o == 0`` the running input statistics ``stats``
-    (mean (d), variance (d), count) are updated as well.
+    (mean (d), variance (d), count) are updated as well.  ``wv`` (N_WV + 1, d), ``wm``
+    (N_WM, d, d) and ``qs`` (K,) are scratch.  ``d`` = X.shape[1], passed as an argument
+    so that the entry points can make it a compile-time constant (see ``model``).
     """
-    n, d = X.shape
+    n = X.shape[0]
     K = mats.shape[0]
     max_rfs = ip[I_MAX_RFS]
     kind = ip[I_KERNEL]
@@ -474,12 +533,14 @@ def update_batch(
     meta = ip[I_META] != 0
     penalty = fp[F_PENALTY] / d
     rate = fp[F_META_RATE]
-    wv = np.zeros((N_WV + 1, d))
-    wm = np.zeros((N_WM, d, d))
     xc = wv[WV_XC]
     xmz = wv[WV_XMZ]
     x = wv[N_WV]
     nout = norm_out[o]
+    # A field with activation below theta is not updated (W_UPDATE_MIN) and cannot decide
+    # anything: the new-field test needs max w <= w_gen, a template max w > 0.1 w_gen and
+    # pruning the second largest w > w_prune.  So its activation need not be computed.
+    q_skip = _q_skip(kind, min(W_UPDATE_MIN, 0.1 * fp[F_W_GEN], fp[F_W_PRUNE]))
     for t in range(start, n):
         if nrf >= K and (max_rfs < 0 or nrf < max_rfs):
             return t, nrf
@@ -501,15 +562,11 @@ def update_batch(
         i_sec = -1
         yp = 0.0
         sum_w = 0.0
+        _distances(x, nrf, mats, xvec, xc, qs, diag, d)
         for k in range(nrf):
-            q = 0.0
-            for i in range(d):
-                xc[i] = x[i] - xvec[k, X_C, i]
-            for i in range(d):
-                acc = 0.0
-                for j in range(d):
-                    acc += mats[k, M_D, i, j] * xc[j]
-                q += xc[i] * acc
+            q = qs[k]
+            if q > q_skip:
+                continue
             w, dwdq, ddwdqdq = _kernel(kind, q)
             if w > w_sec:
                 if w > w_max:
@@ -570,7 +627,7 @@ def update_batch(
                 tmpl = -1
                 if i_max >= 0 and w_max > 0.1 * fp[F_W_GEN] and scal[i_max, S_TRUST] != 0.0:
                     tmpl = i_max
-                init_rf(nrf, x, y, tmpl, init, mats, proj, pvec, xvec, scal, nreg, fp)
+                init_rf(nrf, x, y, tmpl, init, mats, proj, pvec, xvec, scal, nreg, fp, d)
                 nrf += 1
             else:
                 counters[1] += 1
@@ -617,22 +674,32 @@ def predict_batch(
     scal,
     nreg,
     want_conf,
+    want_wmax,
     yp,
     conf,
     wmax,
+    ws,
+    qs,
+    diag,
+    d,
 ):
-    """Predict output ``o`` at the rows of raw ``X``; writes ``yp[t, o]``, ``wmax[t, o]`` and
-    (if ``want_conf``) ``conf[t, o]`` in output units (``nout`` = norm_out[o]).
+    """Predict output ``o`` at the rows of raw ``X``.
+
+    Writes ``yp[t, o]``, (if ``want_conf``) ``conf[t, o]`` in output units (``nout`` =
+    norm_out[o]) and ``wmax[t, o]`` (the largest activation if ``want_wmax``, else only of
+    the fields above ``cutoff``).
 
     Points where no trustworthy RF is active above ``cutoff`` get ``yp = 0`` and
     ``conf = inf``.  Returns False (and writes nothing) if ``X`` is not all finite.
+    ``ws`` (>= 3, d) and ``qs`` (>= nrf,) are scratch; ``diag``: the metrics are diagonal.
     """
     if not _all_finite(X):
         return False
-    n, d = X.shape
-    xc = np.empty(d)
-    xm = np.empty(d)
-    x = np.empty(d)
+    n = X.shape[0]
+    x = ws[0]
+    xc = ws[1]
+    xm = ws[2]
+    q_skip = np.inf if want_wmax else _q_skip(kind, cutoff)
     for t in range(n):
         for i in range(d):
             x[i] = X[t, i] / norm_in[i]
@@ -641,15 +708,11 @@ def predict_batch(
         sum_wyy = 0.0
         sum_conf = 0.0
         w_max = 0.0
+        _distances(x, nrf, mats, xvec, xc, qs, diag, d)
         for k in range(nrf):
-            q = 0.0
-            for i in range(d):
-                xc[i] = x[i] - xvec[k, X_C, i]
-            for i in range(d):
-                acc = 0.0
-                for j in range(d):
-                    acc += mats[k, M_D, i, j] * xc[j]
-                q += xc[i] * acc
+            q = qs[k]
+            if q > q_skip:
+                continue
             w, _, _ = _kernel(kind, q)
             if w > w_max:
                 w_max = w
@@ -694,8 +757,11 @@ def predict_batch(
 def predict_jac_batch(
     X, norm_in, o, nout, cutoff, kind, nrf, mats, proj, pvec, xvec, scal, nreg, yp, jac
 ):
-    """Prediction ``yp[t, o]`` and its gradient ``jac[t, o, :]`` = ∂y/∂x (raw units) at the
-    rows of raw ``X``.  Returns False (and writes nothing) if ``X`` is not all finite."""
+    """Prediction ``yp[t, o]`` and its gradient ``jac[t, o, :]`` at the rows of raw ``X``.
+
+    The gradient is ∂y/∂x (raw units).  Returns False (and writes nothing) if ``X`` is not
+    all finite.
+    """
     if not _all_finite(X):
         return False
     n, d = X.shape
@@ -770,3 +836,310 @@ def predict_jac_batch(
             for i in range(d):
                 jac[t, o, i] = 0.0
     return True
+
+
+# -- packed state: one int64 "handle" array per model ------------------------------------
+# Python calls into compiled code cost ~0.1 µs per array argument (unboxing), so the
+# per-sample entry points take the input, the target and the *address* of an int64 array
+# ``H`` that holds the addresses and sizes of all state arrays (built and kept alive by
+# ``model.LWPR``; rebuilt whenever an array is replaced).  The arrays are rebuilt here as
+# views without reference counts, which also makes passing them to the helpers free.
+H_D, H_NOUT, H_FP, H_IP, H_INIT, H_NORM_IN, H_NORM_OUT, H_STATS, H_WV, H_WM, H_FS = range(11)
+#: scratch of one value per RF slot (length: the largest capacity of the sub-models), and
+#: a contiguous (1, d) copy of the input of the per-sample entry points
+H_QS, H_XB = 11, 12
+N_HDR = 13
+#: per output ``o``, at ``N_HDR + o * N_HSUB``: capacity and the addresses of its arrays
+HS_K, HS_MATS, HS_PROJ, HS_PVEC, HS_XVEC, HS_SCAL, HS_NREG, HS_INTS = range(8)
+N_HSUB = 8
+#: ``ints`` of a sub-model: number of RFs in use, pruned RFs, RFs refused by max_rfs
+INT_NRF, INT_PRUNED, INT_REFUSED = 0, 1, 2
+N_INTS = 3
+#: float scratch ``fs`` (``fs_size(n_out)`` values): cutoff, then y (n_out), yp (n_out),
+#: conf (n_out), max_w (n_out), the update's (prediction, max_w) pair
+FS_CUTOFF = 0
+
+
+@njit(cache=True)
+def fs_size(n_out):
+    """Length of the float scratch array of a model with ``n_out`` outputs."""
+    return 1 + 4 * n_out + 2
+
+
+# return codes of the per-sample entry points (the training-value errors are ERR_*)
+CODE_OK, CODE_NO_HANDLE, CODE_GROW, CODE_MULTI, CODE_BAD_SHAPE = 0, 1, 2, 3, -5
+#: (Python side) the input is for the checked path: not float64, a list, several outputs
+CODE_CHECKED = 4
+
+if _numba_config.DISABLE_JIT:  # interpreted kernels (tests, benchmark): views via ctypes
+
+    def _view(addr, shape, ctype, dtype):
+        n = 1
+        for s in shape:
+            n *= s
+        buf = (ctype * max(n, 1)).from_address(addr)
+        return np.frombuffer(buf, dtype=dtype, count=n).reshape(shape)
+
+    def _f64(addr, shape):
+        return _view(int(addr), shape, ctypes.c_double, np.float64)
+
+    def _i64(addr, shape):
+        return _view(int(addr), shape, ctypes.c_int64, np.int64)
+
+else:
+
+    @intrinsic
+    def _f64_ptr(typingctx, addr):
+        sig = types.CPointer(types.float64)(types.int64)
+
+        def codegen(context, builder, sig, args):
+            return builder.inttoptr(args[0], context.get_value_type(sig.return_type))
+
+        return sig, codegen
+
+    @intrinsic
+    def _i64_ptr(typingctx, addr):
+        sig = types.CPointer(types.int64)(types.int64)
+
+        def codegen(context, builder, sig, args):
+            return builder.inttoptr(args[0], context.get_value_type(sig.return_type))
+
+        return sig, codegen
+
+    @njit(cache=True)
+    def _f64(addr, shape):
+        return carray(_f64_ptr(addr), shape)
+
+    @njit(cache=True)
+    def _i64(addr, shape):
+        return carray(_i64_ptr(addr), shape)
+
+
+@njit(cache=True)
+def _handle(h):
+    """The handle array at address ``h``."""
+    n_out = _i64(h, (N_HDR,))[H_NOUT]
+    return _i64(h, (N_HDR + n_out * N_HSUB,))
+
+
+@njit(cache=True)
+def _sub_arrays(H, o, d):
+    """(mats, proj, pvec, xvec, scal, nreg, ints) of output ``o``."""
+    b = N_HDR + o * N_HSUB
+    cap = H[b + HS_K]
+    return (
+        _f64(H[b + HS_MATS], (cap, N_MATS, d, d)),
+        _f64(H[b + HS_PROJ], (cap, N_PROJ, d, d)),
+        _f64(H[b + HS_PVEC], (cap, N_PVEC, d)),
+        _f64(H[b + HS_XVEC], (cap, N_XVEC, d)),
+        _f64(H[b + HS_SCAL], (cap, N_SCAL)),
+        _i64(H[b + HS_NREG], (cap,)),
+        _i64(H[b + HS_INTS], (N_INTS,)),
+    )
+
+
+@njit(cache=True)
+def _update_packed(X, Y, o, start, H, out, d):
+    n_out = H[H_NOUT]
+    fp = _f64(H[H_FP], (N_FP,))
+    ip = _i64(H[H_IP], (N_IP,))
+    init = _f64(H[H_INIT], (3, d, d))
+    norm_in = _f64(H[H_NORM_IN], (d,))
+    norm_out = _f64(H[H_NORM_OUT], (n_out,))
+    stats = _f64(H[H_STATS], (2 * d + 1,))
+    wv = _f64(H[H_WV], (N_WV + 1, d))
+    wm = _f64(H[H_WM], (N_WM, d, d))
+    wv[:, :] = 0.0
+    wm[:, :, :] = 0.0
+    mats, proj, pvec, xvec, scal, nreg, ints = _sub_arrays(H, o, d)
+    qs = _f64(H[H_QS], (mats.shape[0],))
+    t, nrf = _update_sub(
+        X,
+        Y,
+        o,
+        start,
+        ints[INT_NRF],
+        fp,
+        ip,
+        init,
+        norm_in,
+        norm_out,
+        mats,
+        proj,
+        pvec,
+        xvec,
+        scal,
+        nreg,
+        ints[INT_PRUNED:],
+        stats,
+        out,
+        wv,
+        wm,
+        qs,
+        d,
+    )
+    ints[INT_NRF] = nrf
+    return t
+
+
+@njit(cache=True)
+def update_batch(X, Y, o, start, h, out, d):
+    """Update output ``o`` of the model with handle address ``h``.
+
+    Uses the rows ``start:`` of raw ``X`` (n, d) and ``Y`` (n, n_out) (validated by the
+    caller); ``out`` (n, 2) is scratch.  Returns the first row not processed (< n when the
+    RF arrays of output ``o`` are full: grow them, rebuild the handle and call again).
+    """
+    return _update_packed(X, Y, o, start, _handle(h), out, d)
+
+
+@njit(cache=True)
+def _check_one(x, H, Yrow):
+    """Return CODE_OK if the sample is valid and every output has a free RF slot.
+
+    ``x`` (d,) and ``Yrow`` (n_out,) are checked as training values; otherwise an error
+    code is returned (nothing is changed).
+    """
+    d = H[H_D]
+    n_out = H[H_NOUT]
+    if x.shape[0] != d:
+        return CODE_BAD_SHAPE
+    norm_in = _f64(H[H_NORM_IN], (d,))
+    norm_out = _f64(H[H_NORM_OUT], (n_out,))
+    for i in range(d):
+        v = x[i]
+        if not math.isfinite(v):
+            return ERR_X_NONFINITE
+        if abs(v) > MAX_ABS * norm_in[i]:
+            return ERR_X_RANGE
+    for i in range(n_out):
+        v = Yrow[i]
+        if not math.isfinite(v):
+            return ERR_Y_NONFINITE
+        if abs(v) > MAX_ABS * norm_out[i]:
+            return ERR_Y_RANGE
+    max_rfs = _i64(H[H_IP], (N_IP,))[I_MAX_RFS]
+    for o in range(n_out):
+        b = N_HDR + o * N_HSUB
+        nrf = _i64(H[b + HS_INTS], (N_INTS,))[INT_NRF]
+        if nrf >= H[b + HS_K] and (max_rfs < 0 or nrf < max_rfs):
+            return CODE_GROW
+    return CODE_OK
+
+
+@njit(cache=True)
+def _update_one_rows(x, H, fs, n_out, d):
+    Y = fs[1 : 1 + n_out].reshape((1, n_out))
+    out = fs[1 + 4 * n_out : 3 + 4 * n_out].reshape((1, 2))
+    code = _check_one(x, H, fs[1 : 1 + n_out])
+    if code != CODE_OK:
+        return code
+    X = _f64(H[H_XB], (1, d))
+    for i in range(d):
+        X[0, i] = x[i]
+    for o in range(n_out):
+        _update_packed(X, Y, o, 0, H, out, d)
+    return CODE_OK
+
+
+@njit(cache=True)
+def update_one(x, y, h, d):
+    """Update a single-output model with one sample.
+
+    ``x`` (d,) float64 (any strides), ``y`` a scalar; returns CODE_OK or an error code
+    (then nothing has changed).
+    """
+    if h == 0:
+        return CODE_NO_HANDLE
+    H = _handle(h)
+    if H[H_D] != d:
+        return CODE_BAD_SHAPE
+    if H[H_NOUT] != 1:
+        return CODE_MULTI
+    fs = _f64(H[H_FS], (fs_size(1),))
+    fs[1] = y
+    return _update_one_rows(x, H, fs, 1, d)
+
+
+@njit(cache=True)
+def update_one_multi(x, y, h, d):
+    """As :func:`update_one` for any number of outputs, ``y`` (n_out,) float64."""
+    if h == 0:
+        return CODE_NO_HANDLE
+    H = _handle(h)
+    n_out = H[H_NOUT]
+    if y.shape[0] != n_out or H[H_D] != d:
+        return CODE_BAD_SHAPE
+    fs = _f64(H[H_FS], (fs_size(n_out),))
+    for i in range(n_out):
+        fs[1 + i] = y[i]
+    return _update_one_rows(x, H, fs, n_out, d)
+
+
+@njit(cache=True)
+def _predict_packed(X, H, cutoff, want_conf, want_wmax, yp, conf, wmax, d):
+    n_out = H[H_NOUT]
+    norm_in = _f64(H[H_NORM_IN], (d,))
+    norm_out = _f64(H[H_NORM_OUT], (n_out,))
+    ip = _i64(H[H_IP], (N_IP,))
+    kind = ip[I_KERNEL]
+    diag = ip[I_DIAG] != 0
+    ws = _f64(H[H_WV], (N_WV + 1, d))
+    for o in range(n_out):
+        mats, proj, pvec, xvec, scal, nreg, ints = _sub_arrays(H, o, d)
+        qs = _f64(H[H_QS], (mats.shape[0],))
+        if not predict_batch(
+            X,
+            norm_in,
+            o,
+            norm_out[o],
+            cutoff,
+            kind,
+            ints[INT_NRF],
+            mats,
+            proj,
+            pvec,
+            xvec,
+            scal,
+            nreg,
+            want_conf,
+            want_wmax,
+            yp,
+            conf,
+            wmax,
+            ws,
+            qs,
+            diag,
+            d,
+        ):
+            return False
+    return True
+
+
+@njit(cache=True)
+def predict_packed(X, h, cutoff, want_conf, want_wmax, yp, conf, wmax, d):
+    """:func:`predict_batch` for all outputs of the model with handle address ``h``."""
+    return _predict_packed(X, _handle(h), cutoff, want_conf, want_wmax, yp, conf, wmax, d)
+
+
+@njit(cache=True)
+def predict_one(x, h, d):
+    """Predict a single-output model at one point ``x`` (d,) float64 (output units).
+
+    Returns NaN if there is no handle, the model has several outputs, or ``x`` is not
+    finite or has the wrong length.
+    """
+    if h == 0:
+        return np.nan
+    H = _handle(h)
+    if H[H_NOUT] != 1 or x.shape[0] != d or H[H_D] != d:
+        return np.nan
+    fs = _f64(H[H_FS], (fs_size(1),))
+    yp = fs[2:3].reshape((1, 1))
+    wmax = fs[4:5].reshape((1, 1))
+    X = _f64(H[H_XB], (1, d))
+    for i in range(d):
+        X[0, i] = x[i]
+    if not _predict_packed(X, H, fs[FS_CUTOFF], False, False, yp, yp, wmax, d):
+        return np.nan
+    return yp[0, 0]

@@ -1,5 +1,7 @@
-"""Numba kernels for primitive evaluation (profiling: the NumPy version spent ~0.5 ms per
-call in small-array overhead; these fuse the K × M loops).
+"""Numba kernels for primitive evaluation.
+
+Profiling: the NumPy version spent ~0.5 ms per call in small-array overhead; these fuse the
+K × M loops.
 
 All arrays are float64; see :mod:`mpteleop.primitives.kinematics` for the mathematics.
 """
@@ -107,8 +109,9 @@ def evaluate_kernel(
     """Fill outputs for K candidates (``deltas`` (K, 3)) at sorted times ``r_sorted`` (M,).
 
     ``breaks`` (B,) relative times where a transition ends, in any order except that the
-    last one must be the largest (the end of all blending); values ≤ 0 are ignored. ``out_d`` (4, K, M, 3) receives velocity … snap,
-    ``out_w`` (K, M, 2) yaw rate and yaw acceleration. Pieces shorter than τ/8 use the
+    last one must be the largest (the end of all blending); values ≤ 0 are ignored.
+    ``out_d`` (4, K, M, 3) receives velocity … snap, ``out_w`` (K, M, 2) yaw rate and yaw
+    acceleration. Pieces shorter than τ/8 use the
     short Gauss–Legendre rule ``gs_*``, longer ones ``gl_*``.
     """
     k_count = deltas.shape[0]

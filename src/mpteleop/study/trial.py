@@ -143,23 +143,31 @@ class TrialSpec:
         return f"{self.scenario}-{op}-{self.condition}-{self.trial:02d}"
 
     def child_seeds(self) -> dict[str, int]:
-        """Seeds of the operator, the vehicle and the policy, spawned from ``seed``
-        (:func:`mpteleop.env.child_seeds`, as :meth:`~mpteleop.env.TeleopEnv.reset` does)."""
+        """Seeds of the operator, the vehicle and the policy, spawned from ``seed``.
+
+        Spawned with :func:`mpteleop.env.child_seeds`, as :meth:`~mpteleop.env.TeleopEnv.reset`
+        does.
+        """
         from mpteleop.env import child_seeds
 
         return child_seeds(self.seed)
 
     def to_dict(self) -> dict[str, Any]:
+        """The fields as a JSON-serialisable dict (inverse of :meth:`from_dict`)."""
         return dataclasses.asdict(self)
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> TrialSpec:
+        """Rebuild a spec from :meth:`to_dict` output."""
         return cls(**data)
 
     def hash_payload(self) -> dict[str, Any]:
-        """What the spec hash covers: the spec (the low-pass settings only in the lowpass
-        condition), the record version and, for the adaptive condition, the resolved intent
-        configuration (so a re-tuned intent model is re-run on resume)."""
+        """What the spec hash covers.
+
+        The spec (the low-pass settings only in the lowpass condition), the record version
+        and, for the adaptive condition, the resolved intent configuration (so a re-tuned
+        intent model is re-run on resume).
+        """
         spec = self.to_dict()
         if self.condition != "lowpass":  # the filter's settings do not touch other trials
             del spec["lowpass_rate"], spec["lowpass_alpha"]
@@ -205,6 +213,11 @@ class TrialOutcome:
     metrics: dict[str, Any]
 
     def to_dict(self) -> dict[str, Any]:
+        """A JSON-serialisable record of the outcome (inverse of :meth:`from_dict`).
+
+        Holds ``ok`` (True), the spec, its hash and hashed payload, the seeds, the metrics
+        (non-finite values as None) and the result (:meth:`TrialResult.to_dict`).
+        """
         return {
             "ok": True,
             "spec": self.spec.to_dict(),
@@ -217,6 +230,7 @@ class TrialOutcome:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> TrialOutcome:
+        """Rebuild an outcome from :meth:`to_dict` output (metrics' None back to NaN)."""
         metrics = {k: (math.nan if v is None else v) for k, v in data["metrics"].items()}
         return cls(
             TrialSpec.from_dict(data["spec"]), TrialResult.from_dict(data["result"]), metrics
@@ -235,9 +249,11 @@ def _json_scalars(row: dict[str, Any]) -> dict[str, Any]:
 
 
 def build_library(scenario):
-    """The study's library: 101 ω primitives (Table 4) at the scenario's fixed v_x, v_z = 0;
-    for the humanoid scenarios the gait library (101 walking steps over ψ)."""
-    from mpteleop.primitives import air_library
+    """The study's library (:func:`mpteleop.env.factory.scenario_library`).
+
+    For the humanoid scenarios it is the gait library (101 walking steps over ψ).
+    """
+    from mpteleop.env.factory import scenario_library
     from mpteleop.study.config import HUMANOID_SCENARIO_NAMES
 
     if scenario.name in HUMANOID_SCENARIO_NAMES:
@@ -245,18 +261,20 @@ def build_library(scenario):
 
         return GaitLibrary.load()
 
-    return air_library(channels=("omega",), fixed={"v_x": scenario.forward_speed, "v_z": 0.0})
+    return scenario_library(scenario)
 
 
 def _build_policy(spec: TrialSpec, scenario):
-    from mpteleop.assist import AdaptivePolicy, DirectPolicy, LowPassPolicy
+    from mpteleop.env.factory import make_policy
 
-    if spec.condition == "none":
-        return DirectPolicy()
-    if spec.condition == "lowpass":
-        return LowPassPolicy(alpha=spec.lowpass_alpha, rate=spec.lowpass_rate)
-    path = scenario.path if scenario.path_known else None
-    return AdaptivePolicy(intent_config_for(scenario), reference_path=path, record_belief=False)
+    intent = intent_config_for(scenario) if spec.condition == "adaptive" else None
+    return make_policy(
+        spec.condition,
+        scenario,
+        lowpass_alpha=spec.lowpass_alpha,
+        lowpass_rate=spec.lowpass_rate,
+        intent=intent,
+    )
 
 
 def _build_operator(spec: TrialSpec, scenario):
@@ -285,9 +303,9 @@ def run_trial(spec: TrialSpec) -> TrialOutcome:
         ``failed`` with the signals up to then.
     """
     from mpteleop.env import TeleopEnv, run_episode
+    from mpteleop.env.factory import make_vehicle
     from mpteleop.scenarios import get_scenario
     from mpteleop.teleop import LoopConfig
-    from mpteleop.vehicles import KinematicVehicle, QuadrotorVehicle
 
     wall0 = time.perf_counter()
     scenario = get_scenario(spec.scenario)
@@ -299,11 +317,7 @@ def run_trial(spec: TrialSpec) -> TrialOutcome:
         library, vehicle, input_rate, operator = walking_setup(spec, scenario)
     else:
         library = build_library(scenario)
-        vehicle = (
-            QuadrotorVehicle(control_rate_hz=CONTROL_RATE_HZ)
-            if spec.vehicle == "quadrotor"
-            else KinematicVehicle()
-        )
+        vehicle = make_vehicle(spec.vehicle, control_rate_hz=CONTROL_RATE_HZ)
         input_rate, operator = INPUT_RATE_HZ, _build_operator(spec, scenario)
     space = library.space
     env = TeleopEnv(
@@ -365,9 +379,12 @@ def run_trial(spec: TrialSpec) -> TrialOutcome:
 
 
 def _input_events(records, space) -> dict[str, np.ndarray]:
-    """Per new input (E,): the stick, the belief predicted *for* it (mean, std; NaN before
-    the first and outside the adaptive condition), the grid index nearest to it, the one
-    executed and the one executing just before (−1: initial state or stop)."""
+    """Per new input (E,): the stick, the belief predicted for it and three indices.
+
+    The belief is the one predicted *for* the input (mean, std; NaN before the first and
+    outside the adaptive condition); the indices are the grid index nearest to the stick,
+    the one executed and the one executing just before (−1: initial state or stop).
+    """
     grid = space.grids[0]
     stick, mean, std, direct, executed, previous = [], [], [], [], [], []
     last_mean = last_std = math.nan

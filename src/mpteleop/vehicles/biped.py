@@ -85,8 +85,11 @@ class BipedVehicle:
 
     # -- protocol -----------------------------------------------------------------------
     def reset(self, position: np.ndarray, yaw: float, *, seed: int | None = None) -> VehicleState:
-        """Start on the straight gait (left foot down, just after a foot strike) with the
-        pelvis at ``position`` (x, y used; m) heading ``yaw`` rad."""
+        """Place the walker on the straight gait.
+
+        Start on the straight gait (left foot down, just after a foot strike) with the
+        pelvis at ``position`` (x, y used; m) heading ``yaw`` rad.
+        """
         position = np.asarray(position, dtype=float).reshape(3)
         if not np.all(np.isfinite(position)) or not np.isfinite(yaw):
             raise ValueError("start position and yaw must be finite")
@@ -112,8 +115,11 @@ class BipedVehicle:
         return self._state_at(0.0)
 
     def step(self, t: float, dt: float, reference) -> VehicleState:
-        """Walk until ``t + dt`` (s); steps starting in between read the command at their
-        start time from ``reference`` (the executed trajectory, with primitive indices)."""
+        """Walk until ``t + dt`` (s).
+
+        steps starting in between read the command at their start time from ``reference`` (the
+        executed trajectory, with primitive indices).
+        """
         if not self._ready:
             raise RuntimeError("call reset() before step()")
         if not hasattr(reference, "segments"):
@@ -124,6 +130,7 @@ class BipedVehicle:
         return self._state_at(end)
 
     def diagnostics(self) -> dict[str, float]:
+        """Steps walked, β saturations and safety-filter changes, step duration, margin."""
         d = [s["duration"] for s in self.steps]
         return {
             "steps": float(self.counts["steps"]),
@@ -227,8 +234,9 @@ INPUTS_PER_STEP = 2
 
 
 def walking_setup(spec, scenario):
-    """What a study trial of the humanoid needs: ``(library, vehicle, input_rate_hz,
-    operator)``.
+    """What a study trial of the humanoid needs.
+
+    ``(library, vehicle, input_rate_hz, operator)``.
 
     The library is the default gait library (cache, else the packaged copy); the input
     rate is ``INPUTS_PER_STEP`` per step of the straight gait; the simulated operator
