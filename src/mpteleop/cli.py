@@ -287,6 +287,9 @@ def build_parser() -> argparse.ArgumentParser:
     from mpteleop.study.cli import add_study_parser
 
     add_study_parser(sub)
+    from mpteleop.humanoid_cli import add_humanoid_parser
+
+    add_humanoid_parser(sub)
 
     from mpteleop.app.cli import add_live_parsers
 

@@ -17,13 +17,20 @@ import sys
 import time
 from typing import Any
 
-from mpteleop.study.config import CONDITIONS, LOWPASS_RATES, SCENARIO_NAMES, VEHICLES, StudyConfig
+from mpteleop.study.config import (
+    CONDITIONS,
+    HUMANOID_SCENARIO_NAMES,
+    LOWPASS_RATES,
+    SCENARIO_NAMES,
+    VEHICLES,
+    StudyConfig,
+)
 from mpteleop.validators import names, positive_float, positive_int, seed
 
 __all__ = ["FAMILIES", "add_study_parser", "config_from_args", "study_command"]
 
 #: Experiment families: name → scenarios.
-FAMILIES = {"quadrotor": SCENARIO_NAMES}
+FAMILIES = {"quadrotor": SCENARIO_NAMES, "humanoid": HUMANOID_SCENARIO_NAMES}
 
 
 def add_study_parser(subparsers) -> argparse.ArgumentParser:
@@ -49,7 +56,8 @@ def add_study_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument(
         "family",
         choices=sorted(FAMILIES),
-        help="experiment family: 'quadrotor' = racetrack and lemniscate",
+        help="experiment family: 'quadrotor' = racetrack and lemniscate; 'humanoid' = "
+        "circle and sinusoid with the walking biped",
     )
     p.add_argument(
         "--out",
@@ -60,7 +68,7 @@ def add_study_parser(subparsers) -> argparse.ArgumentParser:
         "--quick",
         action="store_true",
         help="smoke configuration: operator B, 2 trials, 45 s per trial "
-        "(about 10-20 s with the report on 2 cores)",
+        "(about 10-20 s with the report on 2 cores); humanoid: 1 trial, 30 s",
     )
     p.add_argument(
         "--trials",
@@ -91,7 +99,15 @@ def add_study_parser(subparsers) -> argparse.ArgumentParser:
         "--vehicle",
         choices=VEHICLES,
         default=None,
-        help="quadrotor (RotorPy, default) or kinematic (state = reference, fast)",
+        help="quadrotor (RotorPy, default) or kinematic (state = reference, fast); "
+        "humanoid: biped (step-to-step map, default) or biped-full",
+    )
+    p.add_argument(
+        "--model",
+        choices=("map", "full"),
+        default=None,
+        help="humanoid only: walk on the tabulated step-to-step map (default) or run "
+        "every step through the full hybrid simulation (slow)",
     )
     p.add_argument(
         "--workers",
@@ -148,7 +164,13 @@ def config_from_args(args: argparse.Namespace) -> StudyConfig:
     StudyConfigError
         For invalid names or values, or a malformed config file.
     """
-    base = StudyConfig.quick() if args.quick else StudyConfig()
+    humanoid = args.family == "humanoid"
+    family = {"vehicle": "biped", "scenarios": FAMILIES["humanoid"]} if humanoid else {}
+    if humanoid:
+        family["out"] = "mpteleop-out/study-humanoid" + ("-quick" if args.quick else "")
+        if args.quick:  # 6 trials of 30 s: a smoke run of the whole pipeline
+            family.update(trials=1, max_duration=30.0)
+    base = StudyConfig.quick(**family) if args.quick else StudyConfig(**family)
     if args.config:
         base = StudyConfig.from_file(args.config, base=base)
     changes: dict[str, Any] = {}
@@ -166,6 +188,12 @@ def config_from_args(args: argparse.Namespace) -> StudyConfig:
         v = getattr(args, key)
         if v is not None:
             changes[key] = v
+    if getattr(args, "model", None) is not None:
+        if not humanoid:
+            from mpteleop.study.config import StudyConfigError
+
+            raise StudyConfigError("--model applies to the humanoid family only")
+        changes["vehicle"] = "biped-full" if args.model == "full" else "biped"
     if args.lowpass_rate is not None:
         changes["lowpass_rate"] = args.lowpass_rate
     if args.scenarios is None and not args.config:

@@ -39,7 +39,13 @@ from typing import Any
 import numpy as np
 
 from mpteleop.metrics import TrialResult, TrialStatus, summarize
-from mpteleop.study.config import CONDITIONS, LOWPASS_RATES, VEHICLES, resolve_operator_factory
+from mpteleop.study.config import (
+    BIPED_VEHICLES,
+    CONDITIONS,
+    LOWPASS_RATES,
+    VEHICLES,
+    resolve_operator_factory,
+)
 
 __all__ = [
     "INPUT_RATE_HZ",
@@ -292,8 +298,17 @@ def _json_scalars(row: dict[str, Any]) -> dict[str, Any]:
 
 
 def build_library(scenario):
-    """The study's library: :func:`mpteleop.env.factory.scenario_library`."""
+    """The study's library (:func:`mpteleop.env.factory.scenario_library`).
+
+    For the humanoid scenarios it is the gait library (101 walking steps over ψ).
+    """
     from mpteleop.env.factory import scenario_library
+    from mpteleop.study.config import HUMANOID_SCENARIO_NAMES
+
+    if scenario.name in HUMANOID_SCENARIO_NAMES:
+        from mpteleop.biped.gait_library import GaitLibrary
+
+        return GaitLibrary.load()
 
     return scenario_library(scenario)
 
@@ -311,11 +326,28 @@ def _build_policy(spec: TrialSpec, scenario, intent_source=None):
     )
 
 
-def _build_operator(spec: TrialSpec, scenario):
+def _build_operator(spec: TrialSpec, scenario, **overrides):
     factory = resolve_operator_factory(spec.operator)
     if factory is not None:
         return factory(scenario)
-    return scenario.make_operator(spec.operator)
+    return scenario.make_operator(spec.operator, **overrides)
+
+
+def _walking_setup(spec: TrialSpec, scenario):
+    """What a study trial of the humanoid needs: ``(library, vehicle, input_rate_hz, operator)``.
+
+    The library is the default gait library (cache, else the packaged copy); the input
+    rate is ``INPUTS_PER_STEP`` per step of the straight gait; the simulated operator
+    steers by heading: its wanted turn rate ω* is mapped linearly onto the ψ axis, full
+    stick = the library's turn rate at ψ_max (``omega_max``).
+    """
+    from mpteleop.vehicles.biped import INPUTS_PER_STEP, BipedVehicle, GaitLibrary
+
+    library = GaitLibrary.load()
+    vehicle = BipedVehicle(library, "full" if spec.vehicle == "biped-full" else "map")
+    omega_max = float(abs(library.commands()[-1, 1]))
+    operator = _build_operator(spec, scenario, omega_max=omega_max)
+    return library, vehicle, INPUTS_PER_STEP / library.duration, operator
 
 
 def run_trial(spec: TrialSpec) -> TrialOutcome:
@@ -345,16 +377,20 @@ def run_trial(spec: TrialSpec) -> TrialOutcome:
     scenario = get_scenario(spec.scenario)
     if spec.max_duration is not None:
         scenario = scenario.replace(max_duration=spec.max_duration)
-    library = build_library(scenario)
+    if spec.vehicle in BIPED_VEHICLES:
+        library, vehicle, input_rate, operator = _walking_setup(spec, scenario)
+    else:
+        library = build_library(scenario)
+        vehicle = make_vehicle(spec.vehicle, control_rate_hz=CONTROL_RATE_HZ)
+        input_rate, operator = INPUT_RATE_HZ, _build_operator(spec, scenario)
     space = library.space
-    vehicle = make_vehicle(spec.vehicle, control_rate_hz=CONTROL_RATE_HZ)
-    operator = IntentRecordingOperator(_build_operator(spec, scenario))
+    operator = IntentRecordingOperator(operator)
     env = TeleopEnv(
         library,
         _build_policy(spec, scenario, intent_source=operator.current),
         vehicle,
         scenario,
-        loop_config=LoopConfig(input_rate_hz=INPUT_RATE_HZ),
+        loop_config=LoopConfig(input_rate_hz=input_rate),
     )
     episode = run_episode(env, operator, seed=spec.seed)
     wall = time.perf_counter() - wall0
@@ -398,6 +434,10 @@ def run_trial(spec: TrialSpec) -> TrialOutcome:
     metrics["completion_time_s"] = result.duration if status is TrialStatus.COMPLETED else math.nan
     metrics["n_switches"] = int(np.sum(log["switched"]))
     metrics.update(vehicle.diagnostics())
+    if spec.vehicle in BIPED_VEHICLES:  # inputs per walking step (the humanoid's frequency)
+        steps = metrics.get("steps", 0.0)
+        metrics["inputs_per_step"] = float(np.sum(new_input)) / steps if steps else math.nan
+        metrics["fell"] = env.failure.startswith("fell")
     metrics["sim_time_s"] = result.duration
     metrics["wall_time_s"] = wall
     metrics["sim_per_wall"] = result.duration / wall if wall > 0 else math.nan
