@@ -190,7 +190,6 @@ def test_operator_params_are_checked(kwargs):
         ({"laps": True}, "laps"),
         ({"max_duration": -1.0}, "max_duration"),
         ({"max_duration": "60"}, "max_duration"),
-        ({"intent_mode": "psychic"}, "intent_mode"),
         ({"start_position": [0.0, 1.0]}, "start_position"),
         ({"start_position": [0.0, math.nan, 1.0]}, "start_position"),
         ({"start_yaw": math.inf}, "start_yaw"),

@@ -19,7 +19,7 @@ def test_registry_names_and_errors():
 def test_racetrack_scenario():
     sc = get_scenario("racetrack")
     assert isinstance(sc, Scenario)
-    assert sc.path_known and sc.distance_basis and sc.intent_mode == "global"
+    assert sc.path_known and sc.distance_basis
     assert sc.forward_speed == 0.5 and sc.laps == 1
     assert sc.operator_plan is sc.path
     np.testing.assert_allclose(sc.start_position, sc.path.point_at(0.0))
@@ -33,7 +33,7 @@ def test_racetrack_scenario():
 
 def test_lemniscate_scenario():
     sc = get_scenario("lemniscate")
-    assert not sc.path_known and not sc.distance_basis and sc.intent_mode == "rolling"
+    assert not sc.path_known and not sc.distance_basis
     assert sc.operator_plan.closed
     # start on the path, aligned with its tangent
     _, d = sc.path.project(sc.start_position[None], s_hint=sc.start_s)
@@ -83,7 +83,6 @@ def test_lap_tracker_open_path():
         name="sine",
         path=s_path,
         path_known=True,
-        intent_mode="global",
         start_position=s_path.point_at(0.0),
         start_yaw=s_path.yaw_at(0.0),
         operator_plan=s_path,
@@ -100,7 +99,7 @@ def test_lap_tracker_open_path():
 
 def test_scenario_validation():
     sc = get_scenario("racetrack")
-    with pytest.raises(ValueError):
+    with pytest.raises(TypeError):  # the scenario no longer has an intent mode
         sc.replace(intent_mode="local")
     with pytest.raises(ValueError):
         sc.replace(forward_speed=0.0)

@@ -5,14 +5,17 @@ vehicle starts, the constant forward speed, and when a trial ends. Ending follow
 Gymnasium split: *terminated* (the task is done: one lap, or the end of an open path) versus
 *truncated* (the time limit, ``max_duration``). :class:`LapTracker` applies the rule online.
 
-========== ========== ============ ========== ================= =======================
-name       path known intent mode  v_x (m/s)  nominal lap (s)   max duration (s)
-========== ========== ============ ========== ================= =======================
-racetrack  True       ``global``   0.5        142.8 (71.42 m)   285.7 (2 × nominal)
-lemniscate False      ``rolling``  0.5        26.2 (13.11 m)    52.4 (2 × nominal)
-circle     True       ``global``   0.30       418.9 (125.66 m)  837.8 (2 × nominal)
-sinusoid   True       ``global``   0.30       59.9 (17.97 m)    119.8 (2 × nominal)
-========== ========== ============ ========== ================= =======================
+========== ========== ========== ================= =======================
+name       path known v_x (m/s)  nominal lap (s)   max duration (s)
+========== ========== ========== ================= =======================
+racetrack  True       0.5        142.8 (71.42 m)   285.7 (2 × nominal)
+lemniscate False      0.5        26.2 (13.11 m)    52.4 (2 × nominal)
+circle     True       0.30       418.9 (125.66 m)  837.8 (2 × nominal)
+sinusoid   True       0.30       59.9 (17.97 m)    119.8 (2 × nominal)
+========== ========== ========== ================= =======================
+
+Which intent model runs is the assistance condition's choice (docs/study.md), not the
+scenario's.
 """
 
 from __future__ import annotations
@@ -21,7 +24,7 @@ import dataclasses
 import numbers
 from dataclasses import dataclass
 from functools import cache
-from typing import TYPE_CHECKING, Literal
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -31,8 +34,6 @@ from mpteleop.validators import real_array, real_scalar
 
 if TYPE_CHECKING:  # pragma: no cover
     from mpteleop.operators import SimulatedOperator
-
-IntentMode = Literal["global", "rolling"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -49,8 +50,6 @@ class Scenario:
     path_known : bool
         Whether the assistance may use ``path`` (racetrack: distance-error basis on;
         lemniscate: False, hindsight bases only).
-    intent_mode : {"global", "rolling"}
-        Intent-model mode: one persistent LWPR model (single intent) or the rolling queue.
     start_position : ndarray of shape (3,)
         Start position, m; on the path at arc length ``start_s``.
     start_yaw : float
@@ -74,7 +73,6 @@ class Scenario:
     name: str
     path: Path
     path_known: bool
-    intent_mode: IntentMode
     start_position: np.ndarray
     start_yaw: float
     operator_plan: Path
@@ -92,8 +90,6 @@ class Scenario:
         object.__setattr__(self, "start_position", pos)
         real_scalar("start_yaw", self.start_yaw)
         real_scalar("start_s", self.start_s)
-        if self.intent_mode not in ("global", "rolling"):
-            raise ValueError(f"intent_mode must be 'global' or 'rolling', got {self.intent_mode!r}")
         if not real_scalar("forward_speed", self.forward_speed) > 0:
             raise ValueError(f"forward_speed must be > 0 m/s, got {self.forward_speed}")
         laps = self.laps
@@ -198,7 +194,6 @@ def _racetrack() -> Scenario:
         name="racetrack",
         path=path,
         path_known=True,
-        intent_mode="global",
         start_position=path.point_at(0.0),
         start_yaw=path.yaw_at(0.0),
         operator_plan=path,
@@ -213,7 +208,6 @@ def _lemniscate() -> Scenario:
         name="lemniscate",
         path=path,
         path_known=False,
-        intent_mode="rolling",
         start_position=path.point_at(0.0),
         start_yaw=path.yaw_at(0.0),
         operator_plan=path,
@@ -233,7 +227,6 @@ def _circle() -> Scenario:
         name="circle",
         path=path,
         path_known=True,
-        intent_mode="global",
         start_position=path.point_at(0.0),
         start_yaw=path.yaw_at(0.0),
         operator_plan=path,
@@ -249,7 +242,6 @@ def _sinusoid() -> Scenario:
         name="sinusoid",
         path=path,
         path_known=True,
-        intent_mode="global",
         start_position=path.point_at(0.0),
         start_yaw=path.yaw_at(0.0),
         operator_plan=path,

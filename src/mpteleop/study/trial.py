@@ -68,8 +68,7 @@ RECORD_VERSION = 5
 def intent_config_for(scenario):
     """The intent-model configuration of the adaptive condition in ``scenario``.
 
-    ``scenario.intent_mode`` (racetrack: ``"global"``, lemniscate: ``"rolling"``) is a
-    hint only; the intent model's owner sets the values here. Currently the defaults.
+    The same in every scenario: the defaults (the anticipating model, docs/intent.md).
 
     Parameters
     ----------
