@@ -219,3 +219,19 @@ def test_config_file_and_options_precedence(tmp_path):
     assert (cfg.trials, cfg.operators, cfg.seed, cfg.out) == (2, ("A", "C"), 4, str(tmp_path / "o"))
     quick = config_from_args(_parser().parse_args(["study", "quadrotor", "--quick"]))
     assert quick == StudyConfig.quick()
+
+
+def test_preflight_names_the_missing_extra(monkeypatch):
+    """Without pinocchio a humanoid study stops before any trial, naming the extra."""
+    import importlib.util
+
+    from mpteleop.study.config import HUMANOID_SCENARIO_NAMES, StudyConfig, StudyConfigError
+    from mpteleop.study.runner import preflight
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(
+        importlib.util, "find_spec", lambda name, *a: None if name == "pinocchio" else real(name)
+    )
+    cfg = StudyConfig(scenarios=HUMANOID_SCENARIO_NAMES, vehicle="biped", operators=("B",))
+    with pytest.raises(StudyConfigError, match=r"mpteleop\[humanoid\]"):
+        preflight(cfg)

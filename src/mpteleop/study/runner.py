@@ -34,7 +34,7 @@ from typing import Any
 
 import numpy as np
 
-from mpteleop.study.config import StudyConfig, StudyConfigError
+from mpteleop.study.config import BIPED_VEHICLES, StudyConfig, StudyConfigError
 from mpteleop.study.trial import TrialOutcome, TrialSpec, _json_scalars, run_trial, trial_seed
 
 __all__ = [
@@ -105,7 +105,7 @@ def check_output_dir(path: str | os.PathLike) -> Path:
 def preflight(config: StudyConfig) -> None:
     """Checks that need more than the config's own values, run before any trial.
 
-    The quadrotor vehicle needs RotorPy; every operator must be constructible for every
+    The quadrotor vehicle needs RotorPy, the biped pinocchio; every operator must be constructible for every
     scenario (a plug-in factory that raises is reported here, not once per trial).
 
     Raises
@@ -121,6 +121,11 @@ def preflight(config: StudyConfig) -> None:
         raise StudyConfigError(
             "vehicle 'quadrotor' needs RotorPy (pip install "
             "'mpteleop[quadrotor]'), or use vehicle 'kinematic'"
+        )
+    if config.vehicle in BIPED_VEHICLES and importlib.util.find_spec("pinocchio") is None:
+        raise StudyConfigError(
+            f"vehicle {config.vehicle!r} needs pinocchio and the G1 model "
+            "(pip install 'mpteleop[humanoid]')"
         )
     for sc in config.scenarios:
         for op in config.operators:
