@@ -105,8 +105,9 @@ def check_output_dir(path: str | os.PathLike) -> Path:
 def preflight(config: StudyConfig) -> None:
     """Checks that need more than the config's own values, run before any trial.
 
-    The quadrotor vehicle needs RotorPy, the biped pinocchio; every operator must be constructible for every
-    scenario (a plug-in factory that raises is reported here, not once per trial).
+    The quadrotor vehicle needs RotorPy, the biped pinocchio; every operator must be
+    constructible for every scenario (a plug-in factory that raises is reported here, not
+    once per trial).
 
     Raises
     ------
