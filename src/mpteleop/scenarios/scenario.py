@@ -187,31 +187,40 @@ class LapTracker:
         return terminated, truncated
 
 
-@cache
-def _racetrack() -> Scenario:
-    path = racetrack()
+def _on_track(name: str, path: Path, path_known: bool, description: str, **extra) -> Scenario:
+    """A scenario that starts at the beginning of its track, heading along it.
+
+    Its simulated operator follows the track itself.
+    """
     return Scenario(
-        name="racetrack",
+        name=name,
         path=path,
-        path_known=True,
+        path_known=path_known,
         start_position=path.point_at(0.0),
         start_yaw=path.yaw_at(0.0),
         operator_plan=path,
-        description="Quadrotor racetrack 30 m x 10 m at 1 m, one lap, known path",
+        description=description,
+        **extra,
+    )
+
+
+@cache
+def _racetrack() -> Scenario:
+    return _on_track(
+        "racetrack",
+        racetrack(),
+        True,
+        "Quadrotor racetrack 30 m x 10 m at 1 m, one lap, known path",
     )
 
 
 @cache
 def _lemniscate() -> Scenario:
-    path = lemniscate()
-    return Scenario(
-        name="lemniscate",
-        path=path,
-        path_known=False,
-        start_position=path.point_at(0.0),
-        start_yaw=path.yaw_at(0.0),
-        operator_plan=path,
-        description="Free-form lemniscate 5 m long at 1 m, one figure-eight, path not known",
+    return _on_track(
+        "lemniscate",
+        lemniscate(),
+        False,
+        "Free-form lemniscate 5 m long at 1 m, one figure-eight, path not known",
     )
 
 
@@ -222,31 +231,23 @@ WALKING_SPEED = 0.30
 
 @cache
 def _circle() -> Scenario:
-    path = circle()
-    return Scenario(
-        name="circle",
-        path=path,
-        path_known=True,
-        start_position=path.point_at(0.0),
-        start_yaw=path.yaw_at(0.0),
-        operator_plan=path,
+    return _on_track(
+        "circle",
+        circle(),
+        True,
+        "Humanoid circle R = 20 m, one lap, known path",
         forward_speed=WALKING_SPEED,
-        description="Humanoid circle R = 20 m, one lap, known path",
     )
 
 
 @cache
 def _sinusoid() -> Scenario:
-    path = sinusoid()
-    return Scenario(
-        name="sinusoid",
-        path=path,
-        path_known=True,
-        start_position=path.point_at(0.0),
-        start_yaw=path.yaw_at(0.0),
-        operator_plan=path,
+    return _on_track(
+        "sinusoid",
+        sinusoid(),
+        True,
+        "Humanoid sinusoid y = 1.5 sin(x), x in [0, 4 pi], to its end, known path",
         forward_speed=WALKING_SPEED,
-        description="Humanoid sinusoid y = 1.5 sin(x), x in [0, 4 pi], to its end, known path",
     )
 
 
