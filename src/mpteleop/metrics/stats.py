@@ -24,6 +24,21 @@ import numpy as np
 __all__ = ["PairedComparison", "Trend", "linear_trend", "paired_comparison"]
 
 
+def _finite_pairs(x, y, names: tuple[str, str], confidence: float):
+    """``x``, ``y`` as flat float arrays of equal length with non-finite pairs dropped.
+
+    Raises ``ValueError`` when they do not pair up or ``confidence`` is not in (0, 1).
+    """
+    x = np.asarray(x, dtype=float).reshape(-1)
+    y = np.asarray(y, dtype=float).reshape(-1)
+    if x.shape != y.shape:
+        raise ValueError(f"{names[0]} and {names[1]} must pair up, got {x.shape} and {y.shape}")
+    if not 0.0 < confidence < 1.0:
+        raise ValueError(f"confidence must be in (0, 1), got {confidence}")
+    ok = np.isfinite(x) & np.isfinite(y)
+    return x[ok], y[ok]
+
+
 @dataclass(frozen=True)
 class PairedComparison:
     """Result of :func:`paired_comparison` (NaN where undefined).
@@ -117,16 +132,9 @@ def paired_comparison(
     """
     from scipy import stats
 
-    a = np.asarray(reference, dtype=float).reshape(-1)
-    b = np.asarray(treatment, dtype=float).reshape(-1)
-    if a.shape != b.shape:
-        raise ValueError(f"reference and treatment must pair up, got {a.shape} and {b.shape}")
-    if not 0.0 < confidence < 1.0:
-        raise ValueError(f"confidence must be in (0, 1), got {confidence}")
     if n_boot < 100:
         raise ValueError(f"n_boot must be >= 100, got {n_boot}")
-    ok = np.isfinite(a) & np.isfinite(b)
-    a, b = a[ok], b[ok]
+    a, b = _finite_pairs(reference, treatment, ("reference", "treatment"), confidence)
     n = int(a.size)
     nan = math.nan
     if n == 0:
@@ -220,14 +228,7 @@ def linear_trend(t, y, *, confidence: float = 0.95) -> Trend:
     """
     from scipy import stats
 
-    t = np.asarray(t, dtype=float).reshape(-1)
-    y = np.asarray(y, dtype=float).reshape(-1)
-    if t.shape != y.shape:
-        raise ValueError(f"t and y must have the same shape, got {t.shape}, {y.shape}")
-    if not 0.0 < confidence < 1.0:
-        raise ValueError(f"confidence must be in (0, 1), got {confidence}")
-    ok = np.isfinite(t) & np.isfinite(y)
-    t, y = t[ok], y[ok]
+    t, y = _finite_pairs(t, y, ("t", "y"), confidence)
     n = int(t.size)
     nan = math.nan
     if n < 3 or np.ptp(t) == 0:
