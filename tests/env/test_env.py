@@ -82,6 +82,8 @@ def test_step_before_reset_and_bad_options():
     env = _env()
     with pytest.raises(RuntimeError, match="reset"):
         env.step(np.array([0.0]))
+    with pytest.raises(RuntimeError, match="reset"):
+        _ = env.time
     with pytest.raises(ValueError, match="unknown reset options"):
         env.reset(options={"begin": 1})
     with pytest.raises(ValueError, match="MotionState"):

@@ -176,6 +176,8 @@ class TeleopEnv:
     @property
     def time(self) -> float:
         """Time of the next tick, s: ``start.t + k · tick``."""
+        if self._state is None:
+            raise RuntimeError("call reset() before using the env")
         return self._start.t + self._k * self.tick
 
     @property
