@@ -7,7 +7,14 @@ Streams (stick units, one input per 0.1 s, on the 101-value ω library at v = 0.
   level held ``hold`` inputs with noise ``step_noise``;
 * **ramp**: the intent follows a sine (continuous change, as on a figure eight);
 * **linear**: the intent ramps linearly from −0.6 to 0.6 stick units in 10 s, then holds;
-* **uniform**: the belief forced uniform (K = N, and K large) to compare with ``direct``.
+* **uniform**: the belief forced uniform (K = N, and K large) to compare with ``direct``;
+* **hand**: the simulated operators' hand and device (intermittent decisions, motor noise,
+  neuromuscular lag with overshoot, dead zone, 8-bit resolution; presets ``hand_operators``)
+  driven by three scripted intents — the sine above, steps between levels held 3 s, and a
+  triangle wave (steady turns, sharp corners) — for ``hand_duration`` s. Unlike the streams
+  above (intent + white noise per input), the stick moves in steps at decisions and rings,
+  and it trails the intent by the hand's response: the stick signal of the study's
+  closed loop, with a known intent.
 
 **Intent error** (every stream): RMS over the stream of executed − intent and of raw −
 intent, in grid steps, for the adaptive policy and for ``direct`` (the raw stick up to the
@@ -54,6 +61,10 @@ class ProbeConfig:
         Stick noise while holding a level (and on the ramp), stick units.
     ramp_amplitude, ramp_period : float, default=0.5, 6.0
         Sine intent of the ramp stream: stick units, s.
+    hand_operators : tuple of str, default=("A", "B", "C", "N1", "N2")
+        Operator presets whose hand and device drive the hand streams (N3 has B's hand).
+    hand_duration : float, default=30.0
+        Length of each hand stream, s.
     seed : int, default=0
     """
 
@@ -65,6 +76,8 @@ class ProbeConfig:
     step_noise: float = 0.05
     ramp_amplitude: float = 0.5
     ramp_period: float = 6.0
+    hand_operators: tuple[str, ...] = ("A", "B", "C", "N1", "N2")
+    hand_duration: float = 30.0
     seed: int = 0
 
     def __post_init__(self) -> None:
@@ -74,18 +87,30 @@ class ProbeConfig:
             raise ValueError("noise levels must be >= 0")
         if any(abs(v) > 1 for v in self.levels) or len(self.levels) < 2:
             raise ValueError("levels must be at least two values in [-1, 1]")
+        from mpteleop.operators import OPERATORS
+
+        unknown = [o for o in self.hand_operators if o not in OPERATORS]
+        if unknown:
+            raise ValueError(f"unknown hand operators {unknown}; valid: {', '.join(OPERATORS)}")
+        if not (np.isfinite(self.hand_duration) and self.hand_duration >= 1.0):
+            raise ValueError(f"hand_duration must be >= 1 s, got {self.hand_duration}")
 
 
-def _run(policy, sticks: np.ndarray, seed: int):
-    """One episode of the scripted ``sticks`` (one per 0.1 s tick) through the policy.
+def _run(policy, sticks, seed: int, n_ticks: int | None = None):
+    """One episode of scripted input (one read per 0.1 s tick) through the policy.
 
-    On the 101-value ω library at 0.5 m/s, with a kinematic vehicle and no scenario.
+    ``sticks``: the readings (T,), or an operator (then ``n_ticks`` reads). On the 101-value
+    ω library at 0.5 m/s, with a kinematic vehicle and no scenario.
     """
     lib = ground_library()
     env = TeleopEnv(lib, policy, KinematicVehicle(), loop_config=LoopConfig(change_threshold=0.0))
     start = MotionState.steady(lib.commands(50)[0], [0, 0, 1])
+    if isinstance(sticks, np.ndarray):
+        operator, n_ticks = ScriptedOperator(sticks), len(sticks)
+    else:
+        operator = sticks
     episode = run_episode(
-        env, ScriptedOperator(sticks), seed=seed, options={"start": start}, max_ticks=len(sticks)
+        env, operator, seed=seed, options={"start": start}, max_ticks=n_ticks
     )
     times = np.array([tm["policy_s"] for tm in episode.timing])
     return lib, episode, times
@@ -308,6 +333,48 @@ def uniform_agreement(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Gen
     return res
 
 
+def hand_streams(cfg: ProbeConfig, intent: IntentConfig) -> dict:
+    """Intent errors on the hand streams, per intent shape and operator preset.
+
+    Each stream is driven through the adaptive policy and through ``direct`` by the same
+    :class:`~mpteleop.operators.ScriptedIntentOperator` (seeded from ``cfg.seed``), so both
+    see identical readings.
+
+    Returns
+    -------
+    dict
+        ``{shape: {operator: {"adaptive", "direct", "raw", "ratio"}}}`` (grid steps; shapes
+        ``sine``, ``steps``, ``corners``) and ``"mean_ratio"`` per shape over the operators.
+    """
+    from mpteleop.operators import OPERATORS, ScriptedIntentOperator
+    from mpteleop.operators.scripted_intent import corner_intent, sine_intent, step_intent
+
+    shapes = {
+        "sine": sine_intent(cfg.ramp_amplitude, cfg.ramp_period),
+        "steps": step_intent((-0.9, -0.45, 0.0, 0.45, 0.9, 0.0, -0.45, 0.9, -0.9, 0.45), 3.0),
+        "corners": corner_intent(0.6, 8.0),
+    }
+    n = int(round(cfg.hand_duration / 0.1))
+    out: dict = {}
+    for shape, fn in shapes.items():
+        rows = {}
+        for name in cfg.hand_operators:
+            runs = {}
+            for label, policy in (("adaptive", AdaptivePolicy(intent)), ("direct", DirectPolicy())):
+                operator = ScriptedIntentOperator(fn, OPERATORS[name])
+                lib, episode, _ = _run(policy, operator, cfg.seed, n)
+                runs[label] = episode
+            sticks = np.array([r.stick[0] for r in runs["direct"].records])
+            intent_u = np.array([fn(0.1 * k) for k in range(n)])
+            rows[name] = _errors(lib, runs["adaptive"], runs["direct"], sticks, intent_u)
+        out[shape] = rows
+    out["mean_ratio"] = {
+        shape: float(np.mean([out[shape][o]["ratio"] for o in cfg.hand_operators]))
+        for shape in shapes
+    }
+    return out
+
+
 def run_probe(
     cfg: ProbeConfig | None = None, intent: IntentConfig | None = None, record: str | None = None
 ) -> dict:
@@ -325,6 +392,7 @@ def run_probe(
         "ramp": ramp_stream(cfg, intent, rng),
         "linear": linear_stream(cfg, intent, rng),
         "uniform_agreement": uniform_agreement(cfg, intent, rng),
+        "hand": hand_streams(cfg, intent),
     }
 
 
@@ -377,6 +445,14 @@ def format_probe(res: dict) -> str:
                 f"  {name:12s} {e['adaptive']:6.2f} / {e['direct']:6.2f} / {e['raw']:6.2f}"
                 f"  ({e['ratio']:.2f})"
             )
+    hand = res.get("hand")
+    if hand is not None:
+        lines.append("hand streams (simulated hand and device), intent error adaptive / direct")
+        for shape, ratio in hand["mean_ratio"].items():
+            cells = ", ".join(
+                f"{o} {e['adaptive']:.2f}/{e['direct']:.2f}" for o, e in hand[shape].items()
+            )
+            lines.append(f"  {shape:8s} mean ratio {ratio:.2f}: {cells}")
     lines.append(
         "uniform belief, agreement with direct        : "
         + ", ".join(f"{k} {v:.2f}" for k, v in u.items())

@@ -145,7 +145,7 @@ class AdaptivePolicy:
         self._actions.append(space.normalized(index)[0])
         self._points.append(end)
         nxt = advance(now, self.config.decision_period, tau)
-        forecasts = [dim.next_forecast(self.config.decision_period) for dim in self.dims]
+        forecasts = [dim.next_forecast(self.config.horizon) for dim in self.dims]
         features = [self._features(lib, nxt, multi, d, forecasts[d]) for d in range(space.ndim)]
         t3 = time.perf_counter()
         timing["bases"] = t3 - t2
@@ -172,6 +172,9 @@ class AdaptivePolicy:
         if forecasts[0] is not None:
             info["forecast_mean"] = np.array([f.mean for f in forecasts])
             info["forecast_std"] = np.array([np.sqrt(f.intent_var) for f in forecasts])
+            info["forecast_predictive_std"] = np.array(
+                [np.sqrt(f.predictive_var) for f in forecasts]
+            )
             info["changes"] = int(sum(dim.tracker.changes for dim in self.dims))
         if self.record_belief:
             info["belief"] = [dim.w.copy() for dim in self.dims]
@@ -191,7 +194,7 @@ class AdaptivePolicy:
         multi = self._last_multi
         nxt = advance(context.state, self.config.decision_period, lib.transition_time)
         for d, dim in enumerate(self.dims):
-            fc = dim.next_forecast(self.config.decision_period)
+            fc = dim.next_forecast(self.config.horizon)
             dim.predict(self._features(lib, nxt, multi, d, fc), int(multi[d]), fc)
         self.available = [self._draw(dim.w) for dim in self.dims]
 

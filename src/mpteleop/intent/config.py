@@ -153,6 +153,11 @@ class IntentConfig:
     decision_period : float, default=0.1
         s between decisions assumed when the next candidates are evaluated (the input
         period at 10 Hz): candidates start from the reference state this much later.
+    forecast_horizon : float or None, default=None
+        s ahead of the last input at which the tracker forecasts the intent for the belief
+        (None: ``decision_period``). Longer horizons compensate part of the operator's
+        response lag on a smoothly turning intent and cost at corners and jumps (probe,
+        hand-model streams, docs/intent.md): a trade, not a default.
     max_rfs : int, default=200
         Upper bound on receptive fields per LWPR model (a drifting input once
         created one field per sample).
@@ -198,6 +203,7 @@ class IntentConfig:
     feature_clip: float = 10.0
     held_input_steps: float | None = 0.5
     decision_period: float = 0.1
+    forecast_horizon: float | None = None
     max_rfs: int = 200
     lwpr: dict = field(default_factory=dict)
 
@@ -260,6 +266,11 @@ class IntentConfig:
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and np.isfinite(v) and v > 0):
                 raise ValueError(f"{name} must be a finite number > 0, got {v!r}")
+        fh = self.forecast_horizon
+        if fh is not None and not (
+            isinstance(fh, (int, float)) and not isinstance(fh, bool) and np.isfinite(fh) and fh > 0
+        ):
+            raise ValueError(f"forecast_horizon must be None or a finite number > 0, got {fh!r}")
         if self.held_input_steps is not None and not self.held_input_steps > 0:
             raise ValueError(f"held_input_steps must be None or > 0, got {self.held_input_steps}")
         for name in (
@@ -290,6 +301,11 @@ class IntentConfig:
     def field_names(cls) -> tuple[str, ...]:
         """Names of the configuration fields, in declaration order."""
         return tuple(f.name for f in fields(cls))
+
+    @property
+    def horizon(self) -> float:
+        """Forecast horizon of the belief, s (``forecast_horizon`` or ``decision_period``)."""
+        return self.decision_period if self.forecast_horizon is None else self.forecast_horizon
 
 
 #: The previous default (selective LWPR pool, action basis, prior at the executed action,

@@ -248,10 +248,14 @@ class SimulatedOperator:
         if not isinstance(path, PathLike):
             raise TypeError("path must provide closed, length, point_at(), project() (PathLike)")
         self.path = path
+        self.start_s = None if start_s is None else float(start_s)
+        self._init_model(params)
+
+    def _init_model(self, params: OperatorParams | None) -> None:
+        """Check ``params`` and create the (unseeded) generators and the internal state."""
         self.params = OperatorParams() if params is None else params
         if not isinstance(self.params, OperatorParams):
             raise TypeError("params must be an OperatorParams")
-        self.start_s = None if start_s is None else float(start_s)
         self.np_random_motor: np.random.Generator | None = None
         self.np_random_tremor: np.random.Generator | None = None
         self.np_random_perception: np.random.Generator | None = None
