@@ -109,9 +109,7 @@ def _run(policy, sticks, seed: int, n_ticks: int | None = None):
         operator, n_ticks = ScriptedOperator(sticks), len(sticks)
     else:
         operator = sticks
-    episode = run_episode(
-        env, operator, seed=seed, options={"start": start}, max_ticks=n_ticks
-    )
+    episode = run_episode(env, operator, seed=seed, options={"start": start}, max_ticks=n_ticks)
     times = np.array([tm["policy_s"] for tm in episode.timing])
     return lib, episode, times
 

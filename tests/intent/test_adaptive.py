@@ -177,3 +177,44 @@ def test_multidimensional_library_samples_per_dimension():
     prev = loop.records[-2]
     assert r.n_candidates == int(np.prod(prev.info["n_available_next"]))
     assert r.n_candidates < lib.size // 100  # the product of per-dimension subsamples
+
+
+def test_hand_streams_report_both_policies_on_identical_readings():
+    """The hand streams: adaptive and direct see the same readings; direct's executed
+    error is the raw error up to the grid; the figures are finite."""
+    from mpteleop import probe
+    from mpteleop.assist import DirectPolicy
+    from mpteleop.operators import OPERATORS, ScriptedIntentOperator
+    from mpteleop.operators.scripted_intent import sine_intent
+
+    cfg = ProbeConfig(seed=0, hand_operators=("B",), hand_duration=6.0)
+    res = probe.hand_streams(cfg, IntentConfig())
+    assert set(res) == {"sine", "steps", "corners", "mean_ratio"}
+    for shape in ("sine", "steps", "corners"):
+        e = res[shape]["B"]
+        assert all(np.isfinite(v) and v >= 0 for v in e.values())
+        assert abs(e["direct"] - e["raw"]) <= 0.5  # quantisation to the grid only
+        assert res["mean_ratio"][shape] == e["ratio"]
+    fn = sine_intent(0.5, 6.0)
+    runs = [
+        probe._run(p, ScriptedIntentOperator(fn, OPERATORS["B"]), 0, 60)[1]
+        for p in (AdaptivePolicy(IntentConfig()), DirectPolicy())
+    ]
+    np.testing.assert_array_equal(
+        [r.stick for r in runs[0].records], [r.stick for r in runs[1].records]
+    )
+
+
+def test_probe_config_rejects_unknown_hand_operator():
+    with pytest.raises(ValueError, match="hand operators"):
+        ProbeConfig(hand_operators=("Z",))
+    with pytest.raises(ValueError, match="hand_duration"):
+        ProbeConfig(hand_duration=0.0)
+
+
+def test_forecast_horizon_defaults_to_the_decision_period_and_is_validated():
+    assert IntentConfig().horizon == IntentConfig().decision_period
+    assert IntentConfig(forecast_horizon=0.25).horizon == 0.25
+    for bad in (0.0, -1.0, float("nan"), True):
+        with pytest.raises(ValueError, match="forecast_horizon"):
+            IntentConfig(forecast_horizon=bad)
