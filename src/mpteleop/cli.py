@@ -182,9 +182,10 @@ def build_parser() -> argparse.ArgumentParser:
         "probe",
         help="diagnose the adaptive policy on scripted operator streams",
         description="Drive the adaptive policy with a constant noisy intent, intent steps "
-        "across the range and a forced uniform belief; print belief concentration, "
-        "subsample size, executed vs raw std, retention time, agreement with direct and "
-        "per-step timing.",
+        "across the range, a sine and a linear ramp, a forced uniform belief, and the "
+        "simulated operators' hand and device driven by scripted intents (hand streams); "
+        "print belief concentration, subsample size, executed vs raw std, retention time, "
+        "intent errors against direct, agreement with direct and per-step timing.",
     )
     p.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
     p.add_argument(

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from mpteleop.assist.selector import select_per_axis
+from mpteleop.intent import IntentConfig
 from mpteleop.ros2.inputs import map_joy, map_twist, to_stick
 from mpteleop.ros2.params import NODE_PARAMETERS, SPECS, JoyMapping, build_config
 from mpteleop.ros2.session import build_library, build_policy
@@ -172,3 +173,40 @@ def test_ros2_without_ros_installed_is_a_clear_error(monkeypatch, capsys):
     assert main(["ros2"]) == 1  # a failure of the environment, not of the usage
     err = capsys.readouterr().err
     assert "ROS 2 is not installed" in err and "mpteleop[ros2]" in err
+
+
+def test_trend_tracker_parameters_reach_the_intent_config():
+    cfg = build_config(
+        {
+            "intent.process_noise": [0.2, 1e-4, 1e-6],
+            "intent.forecast_horizon": 0.25,
+            "intent.prior": "executed",
+            "intent.sampling": "iid",
+            "intent.refresh_on_hold": False,
+            "intent.change_mass": 0.2,
+            "intent.noise_window": 20,
+        }
+    )
+    i = cfg.intent
+    assert i.process_noise == (0.2, 1e-4, 1e-6) and i.forecast_horizon == 0.25
+    assert i.prior == "executed" and i.sampling == "iid" and i.refresh_on_hold is False
+    assert i.change_mass == 0.2 and i.noise_window == 20
+    assert build_config().intent == IntentConfig()  # 0 = the decision period, as the default
+
+
+@pytest.mark.parametrize(
+    "values, message",
+    [
+        ({"intent.process_noise": []}, "non-empty list"),
+        ({"intent.process_noise": [0.1, float("nan")]}, "finite"),
+        ({"intent.process_noise": [0.1, -1.0]}, "every value"),
+        ({"intent.process_noise": ["a"]}, "numbers"),
+        ({"intent.change_mass": 1.5}, "change_mass"),
+        ({"intent.noise_window": 2}, "noise_window"),
+        ({"intent.sampling": "lucky"}, "choices"),
+        ({"intent.refresh_on_hold": 1}, "bool"),
+    ],
+)
+def test_bad_trend_tracker_parameters_are_refused(values, message):
+    with pytest.raises(ValueError, match=message):
+        build_config(values)

@@ -18,9 +18,19 @@ def defaults_yaml(node_name: str = "mpteleop") -> str:
 
     from mpteleop.ros2.params import NODE_PARAMETERS
 
+    def literal(v) -> str:
+        # YAML 1.1 (ROS, PyYAML) reads 1e-05 as a string: floats need a point in the mantissa
+        if isinstance(v, float):
+            text = repr(v)
+            mantissa, e, exponent = text.partition("e")
+            return f"{mantissa}.0e{exponent}" if e and "." not in mantissa else text
+        if isinstance(v, list):
+            return "[" + ", ".join(literal(x) for x in v) + "]"
+        return json.dumps(v)
+
     lines = [f"{node_name}:", "  ros__parameters:"]
     for spec in NODE_PARAMETERS:
-        value = json.dumps(spec.default)
+        value = literal(spec.default)
         rng = ""
         if spec.low is not None or spec.high is not None:
             rng = f" [{spec.low}, {spec.high}]"

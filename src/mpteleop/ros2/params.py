@@ -19,7 +19,7 @@ from types import MappingProxyType
 from mpteleop.actions import CHANNELS
 from mpteleop.assist import POLICIES
 from mpteleop.intent import IntentConfig
-from mpteleop.intent.config import BASES, MODES
+from mpteleop.intent.config import BASES, MODES, PRIORS, SAMPLINGS
 
 INPUT_SOURCES = ("joy", "twist")
 LOWPASS_RATES = ("input", "tick")
@@ -55,6 +55,26 @@ class ParamSpec:
         kind = type(self.default)
         if kind is float and isinstance(value, int) and not isinstance(value, bool):
             value = float(value)
+        if kind is list and self.default and isinstance(self.default[0], float):
+            ok = isinstance(value, (list, tuple)) and len(value) > 0
+            ok = ok and all(
+                isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+                for v in value
+            )
+            if not ok:
+                raise ValueError(
+                    f"parameter {self.name!r} must be a non-empty list of finite numbers, "
+                    f"got {value!r}"
+                )
+            for v in value:
+                if (self.low is not None and v < self.low) or (
+                    self.high is not None and v > self.high
+                ):
+                    raise ValueError(
+                        f"parameter {self.name!r}: every value must be in "
+                        f"[{self.low}, {self.high}], got {v}"
+                    )
+            return
         if kind is list:
             if not isinstance(value, (list, tuple)) or not all(isinstance(v, str) for v in value):
                 raise ValueError(
@@ -105,7 +125,23 @@ def _intent_specs() -> list[ParamSpec]:
         "decision_period": "s between decisions assumed for the next candidates",
         "max_rfs": "upper bound on receptive fields per LWPR model",
         "bases": "bases of the reward features (time, distance, action, smoothness, "
-        "orthogonality, change)",
+        "orthogonality, change, forecast)",
+        "prior": "prior of the belief: tracked (Gaussian at the trend forecast) or executed "
+        "(around the last executed action)",
+        "change_mass": "share of the belief for a change of intent, beyond 2k predictive std",
+        "process_noise": "spectral densities of the trend filters' white-noise acceleration, "
+        "stick units^2/s^3",
+        "change_threshold": "k: predictive std beyond which an input restarts the trend filters",
+        "noise_window": "raw inputs in the trend tracker's noise estimate",
+        "noise_floor_steps": "lower bound of the estimated stick noise, grid steps",
+        "tracker_discount": "discount per input of the trend filters' predictive log scores",
+        "tracker_margin": "nats a more agile trend filter must win by before it forecasts",
+        "prior_scale": "prior std at the forecast, as a fraction of the forecast's std",
+        "prior_min_steps": "lower bound of that prior std, grid steps",
+        "sampling": "draws of the available set: systematic or iid (Algorithm 1)",
+        "refresh_on_hold": "rebuild the available set from held readings between input events",
+        "forecast_horizon": "s ahead of the last input the belief is forecast; 0 = the "
+        "decision period",
     }
     specs = []
     for name, desc in text.items():
@@ -115,13 +151,31 @@ def _intent_specs() -> list[ParamSpec]:
         elif name == "bases":
             known = BASES
             specs.append(ParamSpec(f"intent.{name}", list(value), desc, choices=known))
+        elif name == "prior":
+            specs.append(ParamSpec(f"intent.{name}", value, desc, choices=PRIORS))
+        elif name == "sampling":
+            specs.append(ParamSpec(f"intent.{name}", value, desc, choices=SAMPLINGS))
+        elif name == "process_noise":
+            specs.append(ParamSpec(f"intent.{name}", [float(q) for q in value], desc, 0.0, 1e6))
+        elif name == "refresh_on_hold":
+            specs.append(ParamSpec(f"intent.{name}", bool(value), desc))
+        elif name == "forecast_horizon":
+            specs.append(ParamSpec(f"intent.{name}", float(value or 0.0), desc, 0.0, 10.0))
+        elif name == "noise_window":
+            specs.append(ParamSpec(f"intent.{name}", value, desc, 4, 100_000))
         elif name == "n_samples":
             specs.append(ParamSpec(f"intent.{name}", value or 0, desc, 0, 100_000))
         elif name == "held_input_steps":
             specs.append(ParamSpec(f"intent.{name}", float(value or 0.0), desc, 0.0, 1000.0))
         elif isinstance(value, int):
             specs.append(ParamSpec(f"intent.{name}", value, desc, 1, 100_000))
-        elif name in ("prior_uniform", "belief_floor", "score_discount"):
+        elif name in (
+            "prior_uniform",
+            "belief_floor",
+            "score_discount",
+            "change_mass",
+            "tracker_discount",
+        ):
             specs.append(ParamSpec(f"intent.{name}", float(value), desc, 0.0, 1.0))
         else:
             specs.append(ParamSpec(f"intent.{name}", float(value), desc, 0.0, 1e6))
@@ -338,10 +392,12 @@ def build_config(values: Mapping[str, object] | None = None) -> NodeConfig:
             continue
         key = name.removeprefix("intent.")
         assert key in intent_fields
-        if key == "n_samples" or key == "held_input_steps":
+        if key in ("n_samples", "held_input_steps", "forecast_horizon"):
             value = value or None
         elif key == "bases":
             value = tuple(value)
+        elif key == "process_noise":
+            value = tuple(float(q) for q in value)
         overrides[key] = value
     intent = replace(IntentConfig(), **overrides)
     return NodeConfig(joy, MappingProxyType(full), intent)
