@@ -68,3 +68,34 @@ def test_moments():
 def test_config_validation(kwargs, msg):
     with pytest.raises(ValueError, match=msg):
         IntentConfig(**kwargs)
+
+
+@pytest.mark.parametrize("width", ["scaled", "gain"])
+@pytest.mark.parametrize("intent_var, noise_var", [(4e-4, 1e-4), (1e-4, 4e-3), (2e-3, 1e-6)])
+def test_tracked_prior_width_closed_form(width, intent_var, noise_var):
+    """Inside the change radius the belief is the Gaussian prior of the stated std:
+    ``prior_scale`` √P (scaled) or P / √(P + r) (gain, the spread of the Kalman update),
+    floored at ``prior_min_steps``."""
+    from mpteleop.actions import ActionGrid
+    from mpteleop.intent.model import DimensionIntent
+    from mpteleop.intent.tracker import Forecast
+
+    grid = ActionGrid("omega", -3.0, 3.0, 101)
+    cfg = IntentConfig(prior_width=width, change_mass=0.0)
+    dim = DimensionIntent(grid, cfg)
+    dim.reward.predict = lambda features: np.ones(features.shape[0])  # flat likelihood
+    fc = Forecast(0.1, intent_var, intent_var + noise_var, 0)
+    w = dim.predict(np.zeros((grid.n, 1)), 50, fc)
+    step = grid.normalized_step
+    if width == "gain":
+        spread = intent_var / np.sqrt(intent_var + noise_var)
+    else:
+        spread = cfg.prior_scale * np.sqrt(intent_var)
+    std = max(spread, cfg.prior_min_steps * step)
+    expected = np.exp(-0.5 * ((grid.normalized_values - 0.1) / std) ** 2)
+    np.testing.assert_allclose(w, expected / expected.sum(), rtol=1e-9, atol=1e-15)
+
+
+def test_unknown_prior_width_is_refused():
+    with pytest.raises(ValueError, match="prior_width"):
+        IntentConfig(prior_width="wide")

@@ -185,12 +185,13 @@ def test_trend_tracker_parameters_reach_the_intent_config():
             "intent.refresh_on_hold": False,
             "intent.change_mass": 0.2,
             "intent.noise_window": 20,
+            "intent.prior_width": "gain",
         }
     )
     i = cfg.intent
     assert i.process_noise == (0.2, 1e-4, 1e-6) and i.forecast_horizon == 0.25
     assert i.prior == "executed" and i.sampling == "iid" and i.refresh_on_hold is False
-    assert i.change_mass == 0.2 and i.noise_window == 20
+    assert i.change_mass == 0.2 and i.noise_window == 20 and i.prior_width == "gain"
     assert build_config().intent == IntentConfig()  # 0 = the decision period, as the default
 
 

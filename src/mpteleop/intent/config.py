@@ -11,6 +11,7 @@ from mpteleop.lwpr import PAPER_TABLE3
 MODES = ("selective", "rolling", "global")
 PENALTIES = {"paper": 1.0, "library": 1e-6}
 PRIORS = ("tracked", "executed")
+PRIOR_WIDTHS = ("scaled", "gain")
 SAMPLINGS = ("systematic", "iid")
 BASES = ("smoothness", "orthogonality", "time", "distance", "action", "change", "forecast")
 
@@ -68,6 +69,14 @@ class IntentConfig:
         is offered, so the offered band around a Gaussian of std s is about ±2.4 s at
         K = N = 101; a band narrower than the forecast's own uncertainty clips more noise
         than it adds forecast error (measured on the probe's streams, docs/intent.md).
+    prior_width : {"scaled", "gain"}, default="scaled"
+        ``scaled``: the prior's std is ``prior_scale`` × the forecast's intent std.
+        ``gain``: it is the spread of the tracker's own update of the intent by the next
+        input, P / √(P + r) (P: intent variance, r: stick-noise variance), so the band
+        narrows when the stick is noisy and opens when it is clean (the input then carries
+        the intent). On the probe's hand streams (the simulated operators' stick) it moves
+        the executed ÷ direct intent error from 0.97–1.11 to about 1.0, and costs on the
+        white-noise streams (sine 0.86–0.94 instead of 0.79–0.83; docs/intent.md).
     prior_min_steps : float, default=0.5
         Lower bound of the ``tracked`` prior's standard deviation, grid steps.
     sampling : {"systematic", "iid"}, default="systematic"
@@ -179,6 +188,7 @@ class IntentConfig:
     tracker_discount: float = 0.9
     tracker_margin: float = 3.0
     prior_scale: float = 0.3
+    prior_width: str = "scaled"
     prior_min_steps: float = 0.5
     sampling: str = "systematic"
     refresh_on_hold: bool = True
@@ -210,6 +220,8 @@ class IntentConfig:
     def __post_init__(self) -> None:
         if self.mode not in MODES:
             raise ValueError(f"mode must be one of {MODES}, got {self.mode!r}")
+        if self.prior_width not in PRIOR_WIDTHS:
+            raise ValueError(f"prior_width must be one of {PRIOR_WIDTHS}, got {self.prior_width!r}")
         if self.prior not in PRIORS:
             raise ValueError(f"prior must be one of {PRIORS}, got {self.prior!r}")
         if self.sampling not in SAMPLINGS:

@@ -110,9 +110,11 @@ class DimensionIntent:
         values = self.grid.normalized_values
         self.forecast = forecast
         if cfg.prior == "tracked" and forecast is not None:
-            std = max(
-                cfg.prior_scale * np.sqrt(forecast.intent_var), cfg.prior_min_steps * self._step
-            )
+            if cfg.prior_width == "gain":  # spread of the Kalman update f + K (u − f)
+                spread = forecast.intent_var / np.sqrt(forecast.predictive_var)
+            else:
+                spread = cfg.prior_scale * np.sqrt(forecast.intent_var)
+            std = max(spread, cfg.prior_min_steps * self._step)
             pri = B.tracked_prior(values, forecast.mean, std)
             w = lik * pri
             total = w.sum()

@@ -19,7 +19,7 @@ from types import MappingProxyType
 from mpteleop.actions import CHANNELS
 from mpteleop.assist import POLICIES
 from mpteleop.intent import IntentConfig
-from mpteleop.intent.config import BASES, MODES, PRIORS, SAMPLINGS
+from mpteleop.intent.config import BASES, MODES, PRIOR_WIDTHS, PRIORS, SAMPLINGS
 
 INPUT_SOURCES = ("joy", "twist")
 LOWPASS_RATES = ("input", "tick")
@@ -137,6 +137,8 @@ def _intent_specs() -> list[ParamSpec]:
         "tracker_discount": "discount per input of the trend filters' predictive log scores",
         "tracker_margin": "nats a more agile trend filter must win by before it forecasts",
         "prior_scale": "prior std at the forecast, as a fraction of the forecast's std",
+        "prior_width": "prior std: scaled (prior_scale x the forecast's std) or gain (the "
+        "spread of the tracker's update by the next input)",
         "prior_min_steps": "lower bound of that prior std, grid steps",
         "sampling": "draws of the available set: systematic or iid (Algorithm 1)",
         "refresh_on_hold": "rebuild the available set from held readings between input events",
@@ -153,6 +155,8 @@ def _intent_specs() -> list[ParamSpec]:
             specs.append(ParamSpec(f"intent.{name}", list(value), desc, choices=known))
         elif name == "prior":
             specs.append(ParamSpec(f"intent.{name}", value, desc, choices=PRIORS))
+        elif name == "prior_width":
+            specs.append(ParamSpec(f"intent.{name}", value, desc, choices=PRIOR_WIDTHS))
         elif name == "sampling":
             specs.append(ParamSpec(f"intent.{name}", value, desc, choices=SAMPLINGS))
         elif name == "process_noise":
