@@ -80,8 +80,8 @@ def add_study_parser(subparsers) -> argparse.ArgumentParser:
         "--operators",
         type=names,
         default=None,
-        help="comma-separated operator presets (A,B,C) or plug-ins "
-        "'package.module:factory' (default A,B,C)",
+        help="comma-separated operator presets (A,B,C practised; N1,N2,N3 novices) or "
+        "plug-ins 'package.module:factory' (default: all six presets)",
     )
     p.add_argument(
         "--conditions",
