@@ -47,7 +47,7 @@ class ScriptedIntentOperator(SimulatedOperator):
     >>> op.reset(seed=0)
     >>> state = VehicleState(0.0, np.zeros(3), np.zeros(3), 0.0, 0.0)
     >>> readings = [op.act(0.1 * k, state)[0] for k in range(40)]
-    >>> abs(readings[-1] - 0.5) < 0.01
+    >>> bool(abs(readings[-1] - 0.5) < 0.01)
     True
     """
 
