@@ -10,8 +10,10 @@ Streams (stick units, one input per 0.1 s, on the 101-value ω library at v = 0.
 * **uniform**: the belief forced uniform (K = N, and K large) to compare with ``direct``;
 * **hand**: the simulated operators' hand and device (intermittent decisions, motor noise,
   neuromuscular lag with overshoot, dead zone, 8-bit resolution; presets ``hand_operators``)
-  driven by three scripted intents — the sine above, steps between levels held 3 s, and a
-  triangle wave (steady turns, sharp corners) — for ``hand_duration`` s. Unlike the streams
+  driven by four scripted intents — the sine above, steps between levels held 3 s, a
+  triangle wave (steady turns, sharp corners) and a small, slow sine (amplitude 0.06
+  stick units = 3 grid steps, period 8 s: the corrections that keep a straight line) —
+  for ``hand_duration`` s. Unlike the streams
   above (intent + white noise per input), the stick moves in steps at decisions and rings,
   and it trails the intent by the hand's response: the stick signal of the study's
   closed loop, with a known intent.
@@ -342,7 +344,8 @@ def hand_streams(cfg: ProbeConfig, intent: IntentConfig) -> dict:
     -------
     dict
         ``{shape: {operator: {"adaptive", "direct", "raw", "ratio"}}}`` (grid steps; shapes
-        ``sine``, ``steps``, ``corners``) and ``"mean_ratio"`` per shape over the operators.
+        ``sine``, ``steps``, ``corners``, ``small``) and ``"mean_ratio"`` per shape over the
+        operators.
     """
     from mpteleop.operators import OPERATORS, ScriptedIntentOperator
     from mpteleop.operators.scripted_intent import corner_intent, sine_intent, step_intent
@@ -351,6 +354,7 @@ def hand_streams(cfg: ProbeConfig, intent: IntentConfig) -> dict:
         "sine": sine_intent(cfg.ramp_amplitude, cfg.ramp_period),
         "steps": step_intent((-0.9, -0.45, 0.0, 0.45, 0.9, 0.0, -0.45, 0.9, -0.9, 0.45), 3.0),
         "corners": corner_intent(0.6, 8.0),
+        "small": sine_intent(0.06, 8.0),
     }
     n = int(round(cfg.hand_duration / 0.1))
     out: dict = {}

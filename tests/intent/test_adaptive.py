@@ -189,8 +189,8 @@ def test_hand_streams_report_both_policies_on_identical_readings():
 
     cfg = ProbeConfig(seed=0, hand_operators=("B",), hand_duration=6.0)
     res = probe.hand_streams(cfg, IntentConfig())
-    assert set(res) == {"sine", "steps", "corners", "mean_ratio"}
-    for shape in ("sine", "steps", "corners"):
+    assert set(res) == {"sine", "steps", "corners", "small", "mean_ratio"}
+    for shape in ("sine", "steps", "corners", "small"):
         e = res[shape]["B"]
         assert all(np.isfinite(v) and v >= 0 for v in e.values())
         assert abs(e["direct"] - e["raw"]) <= 0.5  # quantisation to the grid only
