@@ -103,6 +103,21 @@ def test_clone_and_get_params_construct_fresh_models(trained):
     arr.partial_fit(np.zeros((1, 2)), [0.0])
 
 
+def test_copy_shares_validated_parameters_until_its_own_change(data):
+    X, y = data
+    m = LWPR(init_D=50.0, init_alpha=250.0).partial_fit(X[:50], y[:50])
+    c = m.copy()
+    assert c._cfg_cache is m._cfg_cache  # no validation on the copy's first call
+    c.partial_fit(X[50:], y[50:])
+    m.partial_fit(X[50:], y[50:])
+    assert_same_state(m, c)
+    c.set_params(w_gen=-1.0)  # the copy's own change is validated again; m is unaffected
+    with pytest.raises(ValueError, match="w_gen"):
+        c.partial_fit(X[:1], y[:1])
+    assert "_cfg_cache" in m.__dict__
+    m.partial_fit(X[:1], y[:1])
+
+
 @pytest.mark.parametrize("init_D", [50.0, [50.0, 50.0], 50.0 * np.eye(2)])
 def test_init_D_forms_are_equivalent(data, init_D):
     X, y = data

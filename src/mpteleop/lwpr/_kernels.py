@@ -30,9 +30,11 @@ import ctypes
 import math
 
 import numpy as np
-from numba import carray, njit, types
+from numba import njit, types
+from numba.core import cgutils
 from numba.core import config as _numba_config
 from numba.extending import intrinsic
+from numba.np.arrayobj import populate_array
 
 # -- layout constants (module globals are compile-time constants for numba) --------------
 M_M, M_D, M_ALPHA, M_B, M_H = 0, 1, 2, 3, 4
@@ -48,7 +50,9 @@ N_SCAL = 4
 
 F_W_GEN, F_W_PRUNE, F_PENALTY, F_META_RATE = 0, 1, 2, 3
 F_INIT_LAMBDA, F_TAU_LAMBDA, F_FINAL_LAMBDA, F_INIT_S2, F_ADD_THRESHOLD = 4, 5, 6, 7, 8
-N_FP = 9
+#: derived, not a parameter: the ``update_q_skip`` of the other entries (set with them)
+F_Q_SKIP = 9
+N_FP = 10
 I_KERNEL, I_DIAG, I_META, I_UPDATE_D, I_PRUNE, I_MAX_RFS = 0, 1, 2, 3, 4, 5
 N_IP = 6
 
@@ -65,6 +69,13 @@ N_WM = 6
 W_UPDATE_MIN = 0.001
 #: Largest accepted |x / norm_in| and |y / norm_out| for training (squares must not overflow).
 MAX_ABS = 1e50
+#: Options of the kernels that allocate nothing.  Every array they see is a view without a
+#: reference count (rebuilt from the handle, see below) or an argument that the caller
+#: keeps alive, so numba's reference counting (NRT) would only add calls: ~40 calls of
+#: NRT_incref/decref on every call of ``_update_sub`` and ~10 per sample for
+#: ``_distances``, and a heap-allocated record per array argument from Python.  A kernel
+#: that allocates does not compile with these options.
+_NO_RC = {"cache": True, "_nrt": False}
 # error codes returned (as negative sample indices) by the validating kernels
 ERR_X_NONFINITE, ERR_X_RANGE, ERR_Y_NONFINITE, ERR_Y_RANGE = -1, -2, -3, -4
 
@@ -90,7 +101,7 @@ def validate_training(X, Y, norm_in, norm_out):
     return 0
 
 
-@njit(cache=True, inline="always")
+@njit(**_NO_RC, inline="always")
 def _kernel(kind, q):
     """Activation w(q) and its first two derivatives with respect to q = xcᵀ D xc."""
     if not (q < 1e300):  # also catches NaN
@@ -104,7 +115,7 @@ def _kernel(kind, q):
     return e * e, -0.5 * e, 0.125
 
 
-@njit(cache=True)
+@njit(**_NO_RC)
 def _q_skip(kind, theta):
     """A q above which the activation is certainly below ``theta`` (inf if theta <= 0).
 
@@ -119,7 +130,18 @@ def _q_skip(kind, theta):
     return 4.0 * (1.0 - math.sqrt(theta)) + 1e-6
 
 
-@njit(cache=True)
+def update_q_skip(kind, w_gen, w_prune):
+    """The q above which the update may skip a field (see :func:`_update_sub`).
+
+    A field with activation below theta is not updated (``W_UPDATE_MIN``) and cannot decide
+    anything: the new-field test needs max w <= w_gen, a template max w > 0.1 w_gen and
+    pruning the second largest w > w_prune.  So its activation need not be computed.
+    """
+    q_skip = getattr(_q_skip, "py_func", _q_skip)  # (the plain function without numba)
+    return q_skip(kind, min(W_UPDATE_MIN, 0.1 * w_gen, w_prune))
+
+
+@njit(**_NO_RC)
 def _distances(x, nrf, mats, xvec, xc, qs, diag, d):
     """``qs[k] = (x - c_k)ᵀ D_k (x - c_k)`` for the first ``nrf`` RFs (``xc`` is scratch).
 
@@ -151,7 +173,7 @@ def _distances(x, nrf, mats, xvec, xc, qs, diag, d):
         qs[k] = q
 
 
-@njit(cache=True)
+@njit(**_NO_RC)
 def init_rf(k, x, y, tmpl, init, mats, proj, pvec, xvec, scal, nreg, fp, d):
     """Initialise slot ``k`` as a new RF centred at ``x`` (d,); copy metric from ``tmpl`` ≥ 0."""
     mats[k, :, :, :] = 0.0
@@ -190,17 +212,30 @@ def init_rf(k, x, y, tmpl, init, mats, proj, pvec, xvec, scal, nreg, fp, d):
             mats[k, M_B, i, j] = math.log(mats[k, M_ALPHA, i, j] + 1e-10)
 
 
-@njit(cache=True)
+@njit(**_NO_RC)
 def copy_rf(dst, src, mats, proj, pvec, xvec, scal, nreg):
-    mats[dst] = mats[src]
-    proj[dst] = proj[src]
-    pvec[dst] = pvec[src]
-    xvec[dst] = xvec[src]
-    scal[dst] = scal[src]
+    """Copy RF slot ``src`` to slot ``dst`` (element by element: no temporary array)."""
+    d = mats.shape[2]
+    for a in range(N_MATS):
+        for i in range(d):
+            for j in range(d):
+                mats[dst, a, i, j] = mats[src, a, i, j]
+    for a in range(N_PROJ):
+        for i in range(d):
+            for j in range(d):
+                proj[dst, a, i, j] = proj[src, a, i, j]
+    for a in range(N_PVEC):
+        for i in range(d):
+            pvec[dst, a, i] = pvec[src, a, i]
+    for a in range(N_XVEC):
+        for i in range(d):
+            xvec[dst, a, i] = xvec[src, a, i]
+    for a in range(N_SCAL):
+        scal[dst, a] = scal[src, a]
     nreg[dst] = nreg[src]
 
 
-@njit(cache=True, inline="always")
+@njit(**_NO_RC, inline="always")
 def _update_regression(k, ymz, w, d, proj, pvec, scal, nreg, wv, wm):
     """Incremental PLS update of RF ``k``.
 
@@ -285,7 +320,7 @@ def _update_regression(k, ymz, w, d, proj, pvec, scal, nreg, wv, wm):
     return yp, e_cv, e
 
 
-@njit(cache=True)
+@njit(**_NO_RC)
 def _metric_from_cholesky(mats, k, d):
     """D = MᵀM for the upper-triangular M of RF ``k``; returns whether D is all finite."""
     finite = True
@@ -301,7 +336,7 @@ def _metric_from_cholesky(mats, k, d):
     return finite
 
 
-@njit(cache=True, inline="always")
+@njit(**_NO_RC, inline="always")
 def _update_metric(
     k,
     x,
@@ -456,7 +491,7 @@ def _update_metric(
                     pvec[k, V_R, j] = rn
 
 
-@njit(cache=True)
+@njit(**_NO_RC)
 def _check_add_projection(k, d, fp, proj, pvec, scal, nreg):
     R = nreg[k]
     if R >= d:
@@ -482,7 +517,7 @@ def _check_add_projection(k, d, fp, proj, pvec, scal, nreg):
         scal[k, S_SSP] = 0.0
 
 
-@njit(cache=True)
+@njit(**_NO_RC)
 def _update_sub(
     X,
     Y,
@@ -537,10 +572,7 @@ def _update_sub(
     xmz = wv[WV_XMZ]
     x = wv[N_WV]
     nout = norm_out[o]
-    # A field with activation below theta is not updated (W_UPDATE_MIN) and cannot decide
-    # anything: the new-field test needs max w <= w_gen, a template max w > 0.1 w_gen and
-    # pruning the second largest w > w_prune.  So its activation need not be computed.
-    q_skip = _q_skip(kind, min(W_UPDATE_MIN, 0.1 * fp[F_W_GEN], fp[F_W_PRUNE]))
+    q_skip = fp[F_Q_SKIP]  # fields with q > q_skip need no activation (update_q_skip)
     for t in range(start, n):
         if nrf >= K and (max_rfs < 0 or nrf < max_rfs):
             return t, nrf
@@ -648,7 +680,7 @@ def _update_sub(
     return n, nrf
 
 
-@njit(cache=True)
+@njit(**_NO_RC)
 def _all_finite(X):
     n, d = X.shape
     for t in range(n):
@@ -658,7 +690,7 @@ def _all_finite(X):
     return True
 
 
-@njit(cache=True)
+@njit(**_NO_RC)
 def predict_batch(
     X,
     norm_in,
@@ -860,7 +892,7 @@ N_INTS = 3
 FS_CUTOFF = 0
 
 
-@njit(cache=True)
+@njit(**_NO_RC)
 def fs_size(n_out):
     """Length of the float scratch array of a model with ``n_out`` outputs."""
     return 1 + 4 * n_out + 2
@@ -888,41 +920,62 @@ if _numba_config.DISABLE_JIT:  # interpreted kernels (tests, benchmark): views v
 
 else:
 
-    @intrinsic
-    def _f64_ptr(typingctx, addr):
-        sig = types.CPointer(types.float64)(types.int64)
+    def _view_intrinsic(dtype):
+        """An intrinsic ``(addr, shape) -> C-contiguous array view`` of ``dtype``.
 
-        def codegen(context, builder, sig, args):
-            return builder.inttoptr(args[0], context.get_value_type(sig.return_type))
+        The view has no reference count (no NRT meminfo): the memory belongs to arrays
+        that ``model.LWPR`` keeps alive with the handle.  (numba's ``carray`` would do the
+        same, but it is compiled as a function returning an array, which numba refuses
+        without NRT.)
+        """
 
-        return sig, codegen
+        @intrinsic
+        def view(typingctx, addr, shape):
+            if not isinstance(addr, types.Integer) or not isinstance(shape, types.BaseTuple):
+                return None
+            ndim = len(shape)
+            arrty = types.Array(dtype, ndim, "C")
 
-    @intrinsic
-    def _i64_ptr(typingctx, addr):
-        sig = types.CPointer(types.int64)(types.int64)
+            def codegen(context, builder, sig, args):
+                intp = context.get_value_type(types.intp)
+                dims = [
+                    context.cast(builder, v, t, types.intp)
+                    for v, t in zip(cgutils.unpack_tuple(builder, args[1], ndim), shape)
+                ]
+                itemsize = context.get_abi_sizeof(context.get_data_type(dtype))
+                strides = []
+                stride = intp(itemsize)
+                for dim in reversed(dims):
+                    strides.append(stride)
+                    stride = builder.mul(stride, dim)
+                ptr = builder.inttoptr(args[0], context.get_data_type(dtype).as_pointer())
+                ary = context.make_array(arrty)(context, builder)
+                populate_array(
+                    ary,
+                    data=ptr,
+                    shape=dims,
+                    strides=strides[::-1],
+                    itemsize=intp(itemsize),
+                    meminfo=None,
+                )
+                return ary._getvalue()
 
-        def codegen(context, builder, sig, args):
-            return builder.inttoptr(args[0], context.get_value_type(sig.return_type))
+            return arrty(addr, shape), codegen
 
-        return sig, codegen
+        return view
 
-    @njit(cache=True)
-    def _f64(addr, shape):
-        return carray(_f64_ptr(addr), shape)
-
-    @njit(cache=True)
-    def _i64(addr, shape):
-        return carray(_i64_ptr(addr), shape)
+    _f64 = _view_intrinsic(types.float64)
+    _i64 = _view_intrinsic(types.int64)
 
 
-@njit(cache=True)
+@njit(**_NO_RC, inline="always")  # (returns an array: inlined)
 def _handle(h):
     """The handle array at address ``h``."""
     n_out = _i64(h, (N_HDR,))[H_NOUT]
     return _i64(h, (N_HDR + n_out * N_HSUB,))
 
 
-@njit(cache=True)
+@njit(**_NO_RC)
 def _sub_arrays(H, o, d):
     """(mats, proj, pvec, xvec, scal, nreg, ints) of output ``o``."""
     b = N_HDR + o * N_HSUB
@@ -938,7 +991,7 @@ def _sub_arrays(H, o, d):
     )
 
 
-@njit(cache=True)
+@njit(**_NO_RC)
 def _update_packed(X, Y, o, start, H, out, d):
     n_out = H[H_NOUT]
     fp = _f64(H[H_FP], (N_FP,))
@@ -949,8 +1002,6 @@ def _update_packed(X, Y, o, start, H, out, d):
     stats = _f64(H[H_STATS], (2 * d + 1,))
     wv = _f64(H[H_WV], (N_WV + 1, d))
     wm = _f64(H[H_WM], (N_WM, d, d))
-    wv[:, :] = 0.0
-    wm[:, :, :] = 0.0
     mats, proj, pvec, xvec, scal, nreg, ints = _sub_arrays(H, o, d)
     qs = _f64(H[H_QS], (mats.shape[0],))
     t, nrf = _update_sub(
@@ -982,7 +1033,7 @@ def _update_packed(X, Y, o, start, H, out, d):
     return t
 
 
-@njit(cache=True)
+@njit(**_NO_RC)
 def update_batch(X, Y, o, start, h, out, d):
     """Update output ``o`` of the model with handle address ``h``.
 
@@ -993,7 +1044,7 @@ def update_batch(X, Y, o, start, h, out, d):
     return _update_packed(X, Y, o, start, _handle(h), out, d)
 
 
-@njit(cache=True)
+@njit(**_NO_RC)
 def _check_one(x, H, Yrow):
     """Return CODE_OK if the sample is valid and every output has a free RF slot.
 
@@ -1027,7 +1078,7 @@ def _check_one(x, H, Yrow):
     return CODE_OK
 
 
-@njit(cache=True)
+@njit(**_NO_RC)
 def _update_one_rows(x, H, fs, n_out, d):
     Y = fs[1 : 1 + n_out].reshape((1, n_out))
     out = fs[1 + 4 * n_out : 3 + 4 * n_out].reshape((1, 2))
@@ -1042,7 +1093,7 @@ def _update_one_rows(x, H, fs, n_out, d):
     return CODE_OK
 
 
-@njit(cache=True)
+@njit(**_NO_RC)
 def update_one(x, y, h, d):
     """Update a single-output model with one sample.
 
@@ -1061,7 +1112,7 @@ def update_one(x, y, h, d):
     return _update_one_rows(x, H, fs, 1, d)
 
 
-@njit(cache=True)
+@njit(**_NO_RC)
 def update_one_multi(x, y, h, d):
     """As :func:`update_one` for any number of outputs, ``y`` (n_out,) float64."""
     if h == 0:
@@ -1076,7 +1127,7 @@ def update_one_multi(x, y, h, d):
     return _update_one_rows(x, H, fs, n_out, d)
 
 
-@njit(cache=True)
+@njit(**_NO_RC)
 def _predict_packed(X, H, cutoff, want_conf, want_wmax, yp, conf, wmax, d):
     n_out = H[H_NOUT]
     norm_in = _f64(H[H_NORM_IN], (d,))
@@ -1116,13 +1167,13 @@ def _predict_packed(X, H, cutoff, want_conf, want_wmax, yp, conf, wmax, d):
     return True
 
 
-@njit(cache=True)
+@njit(**_NO_RC)
 def predict_packed(X, h, cutoff, want_conf, want_wmax, yp, conf, wmax, d):
     """:func:`predict_batch` for all outputs of the model with handle address ``h``."""
     return _predict_packed(X, _handle(h), cutoff, want_conf, want_wmax, yp, conf, wmax, d)
 
 
-@njit(cache=True)
+@njit(**_NO_RC)
 def predict_one(x, h, d):
     """Predict a single-output model at one point ``x`` (d,) float64 (output units).
 

@@ -414,8 +414,15 @@ class LWPR:
         return new
 
     def copy(self) -> LWPR:
-        """A deep copy, including all receptive fields."""
-        return _copy.deepcopy(self)
+        """A deep copy, including all receptive fields.
+
+        Cheap to start using: like :meth:`clone` it shares the validated parameters.
+        """
+        new = _copy.deepcopy(self)
+        cache = self.__dict__.get("_cfg_cache")
+        if cache is not None:  # read-only arrays; invalidated on the copy's own assignments
+            new.__dict__["_cfg_cache"] = cache
+        return new
 
     def __repr__(self) -> str:
         items = []
@@ -589,6 +596,7 @@ class LWPR:
         fp[K.F_FINAL_LAMBDA] = final_lambda
         fp[K.F_INIT_S2] = init_S2
         fp[K.F_ADD_THRESHOLD] = add_threshold
+        fp[K.F_Q_SKIP] = K.update_q_skip(_KERNELS[kernel.lower()], w_gen, w_prune)
         ip = np.empty(K.N_IP, dtype=np.int64)
         ip[K.I_KERNEL] = _KERNELS[kernel.lower()]
         ip[K.I_DIAG] = int(p["diag_only"])
