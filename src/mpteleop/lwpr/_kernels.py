@@ -938,9 +938,10 @@ else:
 
             def codegen(context, builder, sig, args):
                 intp = context.get_value_type(types.intp)
+                values = cgutils.unpack_tuple(builder, args[1], ndim)
                 dims = [
                     context.cast(builder, v, t, types.intp)
-                    for v, t in zip(cgutils.unpack_tuple(builder, args[1], ndim), shape)
+                    for v, t in zip(values, shape, strict=True)
                 ]
                 itemsize = context.get_abi_sizeof(context.get_data_type(dtype))
                 strides = []
