@@ -15,8 +15,10 @@ library with gcc, gives it the same data, epoch orders and parameters, and print
 C figures, the ratios ours / C and how far the two models' predictions are apart.
 
 Timings are the minimum over repeats of the CPU time of the timing thread (``--clock
-wall`` for wall-clock time), in both Python and C, because the machine may be shared; the
-accuracy asserts make the script fail if the model is wrong.
+wall`` for wall-clock time), in both Python and C, because the machine may be shared.  The
+repeats are split into rounds in which our timings and the C driver alternate, so that a
+busy phase of the machine slows both sides alike.  The accuracy asserts make the script
+fail if the model is wrong.
 """
 
 from __future__ import annotations
@@ -40,6 +42,8 @@ PARAMS = dict(init_D=50.0, init_alpha=250.0)
 EPOCHS = 20
 #: Timer of the Python measurements (set from --clock).
 CLOCK = time.thread_time
+#: The repeats are split into this many rounds (with --reference: ours, C, ours, C, …).
+ROUNDS = 5
 
 
 def best_of(fn, repeats):
@@ -430,12 +434,28 @@ def main(argv=None):
     n_rfs = model.n_rfs
     assert nmse <= 0.06 and 20 <= n_rfs <= 60, (nmse, n_rfs)
     order = perms[EPOCHS]  # the 21st epoch is what the partial_fit rows time
-    fast = timings(model, X[order], y[order], G, repeats)
-
-    ref = None
+    exe = None
     if args.reference:
         exe, cc = build_driver(os.path.abspath(args.reference))
-        ref, (c_pred, c_conf, c_jac) = run_reference(exe, X, y, perms, G, repeats, args.clock)
+    # The repeats are split into rounds that alternate between ours and C, so that both
+    # see the same phases of a shared machine; each figure is the minimum over all rounds.
+    rounds = min(ROUNDS, repeats)
+    per_round: list[dict[str, float]] = []  # ours per round
+    ref_round: list[dict] = []  # C per round
+    for r in range(rounds):
+        reps = repeats // rounds + (r < repeats % rounds)
+        per_round.append(timings(model, X[order], y[order], G, reps))
+        if exe is not None:
+            figs, (c_pred, c_conf, c_jac) = run_reference(exe, X, y, perms, G, reps, args.clock)
+            ref_round.append(figs)
+    fast = {name: min(f[name] for f in per_round) for name in per_round[0]}
+    ref = None
+    if ref_round:
+        ref = dict(ref_round[0])
+        for key in set(REFERENCE_ROWS.values()):
+            ref[key] = min(f[key] for f in ref_round)
+
+    if ref is not None:
         yp, conf = model.predict(G, return_conf=True)
         _, jac = model.predict_jacobian(G)
         covered = np.isfinite(conf)  # the C library reports 1e20 where no field is active
@@ -493,7 +513,8 @@ def main(argv=None):
     )
     print(
         f"timer: {'CPU time of the timing thread' if args.clock == 'cpu' else 'wall clock'}, "
-        f"minimum over {repeats} repeats"
+        f"minimum over {repeats} repeats in {rounds} rounds"
+        + (" (ours and C alternate)" if ref else "")
     )
     if ref:
         print(
@@ -505,7 +526,7 @@ def main(argv=None):
     print()
     hdr = f"{'operation':<26}{'numba µs':>11}"
     if ref:
-        hdr += f"{'C µs':>9}{'ours/C':>9}{'goal':>7}"
+        hdr += f"{'C µs':>9}{'ours/C':>9}{'goal':>7}{'ours/C per round':>19}"
     else:
         hdr += f"{'target µs':>11}"
     if pure:
@@ -525,6 +546,10 @@ def main(argv=None):
             goal = REFERENCE_GOALS.get(name)
             row += f"{c_us:>9.2f}{us / c_us:>8.2f}×"
             row += f"{'≤ ' + format(goal, '.1f') if goal else '-':>7}"
+            rr = [
+                f[name] / c[REFERENCE_ROWS[name]] for f, c in zip(per_round, ref_round, strict=True)
+            ]
+            row += f"{min(rr):>12.2f}–{max(rr):.2f}×"
         else:
             t = targets.get(name)
             row += f"{t:>11.1f}" if t else f"{'-':>11}"

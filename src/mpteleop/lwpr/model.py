@@ -134,7 +134,7 @@ def _address(a: np.ndarray) -> int:
     """Data address of a C-contiguous, aligned, writable float64/int64 array."""
     if not (a.flags.c_contiguous and a.flags.aligned and a.flags.writeable):
         raise AssertionError("state arrays must be C-contiguous, aligned and writable")
-    return a.ctypes.data
+    return K.data_address(a)
 
 
 def _is_bool(v) -> bool:
