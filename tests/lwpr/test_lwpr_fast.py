@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from mpteleop.lwpr import LWPR, NotFittedError
+from mpteleop.lwpr import _kernels as K
 from mpteleop.lwpr.datasets import cross_problem
 
 
@@ -293,3 +294,29 @@ def test_agrees_with_the_reference_c_library(tmp_path):
     np.testing.assert_allclose(c_pred, yp, rtol=0, atol=1e-13)
     np.testing.assert_allclose(c_conf[covered], conf[covered], rtol=0, atol=1e-13)
     np.testing.assert_allclose(c_jac, J, rtol=0, atol=1e-12)
+
+
+def test_copy_rf_moves_one_slot_and_nothing_else():
+    rng = np.random.default_rng(3)
+    d, cap = 3, 5
+    arrays = [
+        rng.normal(size=(cap, K.N_MATS, d, d)),
+        rng.normal(size=(cap, K.N_PROJ, d, d)),
+        rng.normal(size=(cap, K.N_PVEC, d)),
+        rng.normal(size=(cap, K.N_XVEC, d)),
+        rng.normal(size=(cap, K.N_SCAL)),
+        rng.integers(1, d + 1, size=cap),
+    ]
+    expected = [a.copy() for a in arrays]
+    for a in expected:
+        a[1] = a[4]
+    K.copy_rf(1, 4, *arrays)
+    for a, b in zip(arrays, expected, strict=True):
+        np.testing.assert_array_equal(a, b)
+
+
+@pytest.mark.parametrize(
+    "a", [np.zeros(3), np.zeros((4, 2)), np.zeros((2, 5, 2, 2)), np.zeros(7, dtype=np.int64)]
+)
+def test_data_address_is_the_arrays_data_pointer(a):
+    assert K.data_address(a) == a.ctypes.data

@@ -871,7 +871,7 @@ def predict_jac_batch(
 
 
 # -- packed state: one int64 "handle" array per model ------------------------------------
-# Python calls into compiled code cost ~0.1 µs per array argument (unboxing), so the
+# Every array argument of a call from Python costs time to unbox, so the
 # per-sample entry points take the input, the target and the *address* of an int64 array
 # ``H`` that holds the addresses and sizes of all state arrays (built and kept alive by
 # ``model.LWPR``; rebuilt whenever an array is replaced).  The arrays are rebuilt here as
