@@ -785,27 +785,26 @@ def predict_batch(
     return True
 
 
-@njit(cache=True)
+@njit(**_NO_RC)
 def predict_jac_batch(
-    X, norm_in, o, nout, cutoff, kind, nrf, mats, proj, pvec, xvec, scal, nreg, yp, jac
+    X, norm_in, o, nout, cutoff, kind, nrf, mats, proj, pvec, xvec, scal, nreg, yp, jac, ws, Z, d
 ):
     """Prediction ``yp[t, o]`` and its gradient ``jac[t, o, :]`` at the rows of raw ``X``.
 
     The gradient is ∂y/∂x (raw units).  Returns False (and writes nothing) if ``X`` is not
-    all finite.
+    all finite.  ``ws`` (>= 8, d) and ``Z`` (d, d) are scratch.
     """
     if not _all_finite(X):
         return False
-    n, d = X.shape
-    x = np.empty(d)
-    xc = np.empty(d)
-    xm = np.empty(d)
-    Dx = np.empty(d)
-    Z = np.empty((d, d))
-    dsdx = np.empty(d)
-    slope = np.empty(d)
-    sum_dw = np.empty(d)
-    sum_num = np.empty(d)
+    n = X.shape[0]
+    x = ws[0]
+    xc = ws[1]
+    xm = ws[2]
+    Dx = ws[3]
+    dsdx = ws[4]
+    slope = ws[5]
+    sum_dw = ws[6]
+    sum_num = ws[7]
     for t in range(n):
         for i in range(d):
             x[i] = X[t, i] / norm_in[i]
@@ -1192,6 +1191,42 @@ def _predict_packed(X, H, cutoff, want_conf, want_wmax, yp, conf, wmax, d):
 def predict_packed(X, h, cutoff, want_conf, want_wmax, yp, conf, wmax, d):
     """:func:`predict_batch` for all outputs of the model with handle address ``h``."""
     return _predict_packed(X, _handle(h), cutoff, want_conf, want_wmax, yp, conf, wmax, d)
+
+
+@njit(**_NO_RC)
+def predict_jac_packed(X, h, cutoff, yp, jac, d):
+    """:func:`predict_jac_batch` for all outputs of the model with handle address ``h``."""
+    H = _handle(h)
+    n_out = H[H_NOUT]
+    norm_in = _f64(H[H_NORM_IN], (d,))
+    norm_out = _f64(H[H_NORM_OUT], (n_out,))
+    kind = _i64(H[H_IP], (N_IP,))[I_KERNEL]
+    ws = _f64(H[H_WV], (N_WV + 1, d))
+    Z = _f64(H[H_WM], (N_WM, d, d))[0]
+    for o in range(n_out):
+        mats, proj, pvec, xvec, scal, nreg, ints = _sub_arrays(H, o, d)
+        if not predict_jac_batch(
+            X,
+            norm_in,
+            o,
+            norm_out[o],
+            cutoff,
+            kind,
+            ints[INT_NRF],
+            mats,
+            proj,
+            pvec,
+            xvec,
+            scal,
+            nreg,
+            yp,
+            jac,
+            ws,
+            Z,
+            d,
+        ):
+            return False
+    return True
 
 
 @njit(**_NO_RC)

@@ -855,30 +855,14 @@ class LWPR:
             (n_samples, n_outputs, n_features); the sample axis is dropped for a single
             point.  ``0`` where no trustworthy field is active.
         """
-        Xa, single, cfg, c = self._prepare_predict(X, cutoff)
+        Xa, single, _, c = self._prepare_predict(X, cutoff)
         n, d = Xa.shape
         n_out = self.n_outputs_
         yp = np.empty((n, n_out))
         jac = np.empty((n, n_out, d))
-        for o, sub in enumerate(self._subs):
-            if not K.predict_jac_batch(
-                Xa,
-                cfg.norm_in,
-                o,
-                cfg.norm_out[o],
-                c,
-                cfg.kind,
-                sub.nrf,
-                sub.mats,
-                sub.proj,
-                sub.pvec,
-                sub.xvec,
-                sub.scal,
-                sub.nreg,
-                yp,
-                jac,
-            ):
-                raise ValueError("X contains NaN or infinity")
+        h = self._build_handle()
+        if not self._ent[5](Xa, h, c, yp, jac, d):
+            raise ValueError("X contains NaN or infinity")
         return self._shape_out(yp, single), self._shape_out(jac, single)
 
     # ------------------------------------------------------------------ one sample
@@ -1087,6 +1071,7 @@ class LWPR:
 # over d has a known trip count; each d used is compiled once (and cached by numba).
 _F64_1D = types.Array(types.float64, 1, "A")
 _F64_2D = types.Array(types.float64, 2, "C")
+_F64_3D = types.Array(types.float64, 3, "C")
 _SIGNATURES = (
     ("update_one", (_F64_1D, types.float64, types.int64)),
     ("update_one_multi", (_F64_1D, _F64_1D, types.int64)),
@@ -1097,12 +1082,13 @@ _SIGNATURES = (
         (_F64_2D, types.int64, types.float64, types.boolean, types.boolean)
         + (_F64_2D, _F64_2D, _F64_2D),
     ),
+    ("predict_jac_packed", (_F64_2D, types.int64, types.float64, _F64_2D, _F64_3D)),
 )
 _ENTRIES: dict[int, tuple] = {}
 
 
 def _entries(d: int) -> tuple:
-    """(update_one, update_one_multi, predict_one, update_batch, predict_packed) for d."""
+    """The entry points of ``_SIGNATURES`` (in that order) for input dimension d."""
     ent = _ENTRIES.get(d)
     if ent is None:
         from numba.core import config
