@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import ctypes
 import math
+import os
 
 import numpy as np
 from numba import njit, types
@@ -69,13 +70,30 @@ N_WM = 6
 W_UPDATE_MIN = 0.001
 #: Largest accepted |x / norm_in| and |y / norm_out| for training (squares must not overflow).
 MAX_ABS = 1e50
+
+
+def nrt_option_available() -> bool:
+    """Whether this numba accepts the private ``_nrt`` compile option."""
+    try:
+        from numba.core.cpu import CPUTargetOptions
+    except ImportError:  # pragma: no cover - numba reorganised
+        return False
+    return hasattr(CPUTargetOptions, "_nrt")
+
+
 #: Options of the kernels that allocate nothing.  Every array they see is a view without a
 #: reference count (rebuilt from the handle, see below) or an argument that the caller
 #: keeps alive, so numba's reference counting (NRT) would only add calls: ~40 calls of
 #: NRT_incref/decref on every call of ``_update_sub`` and ~10 per sample for
 #: ``_distances``, and a heap-allocated record per array argument from Python.  A kernel
-#: that allocates does not compile with these options.
-_NO_RC = {"cache": True, "_nrt": False}
+#: that allocates does not compile with these options.  ``_nrt`` is a private numba option
+#: (present in 0.59–0.68); a numba without it compiles the same kernels with reference
+#: counting: the same numbers, somewhat slower.
+_NO_RC = (
+    {"cache": True, "_nrt": False}
+    if nrt_option_available() and os.environ.get("MPTELEOP_LWPR_NRT") != "1"
+    else {"cache": True}
+)
 # error codes returned (as negative sample indices) by the validating kernels
 ERR_X_NONFINITE, ERR_X_RANGE, ERR_Y_NONFINITE, ERR_Y_RANGE = -1, -2, -3, -4
 
