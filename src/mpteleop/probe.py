@@ -13,10 +13,9 @@ Streams (stick units, one input per 0.1 s, on the 101-value ω library at v = 0.
   driven by four scripted intents — the sine above, steps between levels held 3 s, a
   triangle wave (steady turns, sharp corners) and a small, slow sine (amplitude 0.06
   stick units = 3 grid steps, period 8 s: the corrections that keep a straight line) —
-  for ``hand_duration`` s. Unlike the streams
-  above (intent + white noise per input), the stick moves in steps at decisions and rings,
-  and it trails the intent by the hand's response: the stick signal of the study's
-  closed loop, with a known intent.
+  for ``hand_duration`` s. Unlike the streams above (intent + white noise per input),
+  the stick moves in steps at decisions and rings, and it trails the intent by the hand's
+  response: the stick signal of the study's closed loop, with a known intent.
 
 **Intent error** (every stream): RMS over the stream of executed − intent and of raw −
 intent, in grid steps, for the adaptive policy and for ``direct`` (the raw stick up to the
@@ -92,6 +91,8 @@ class ProbeConfig:
         from mpteleop.operators import OPERATORS
 
         unknown = [o for o in self.hand_operators if o not in OPERATORS]
+        if not self.hand_operators:
+            raise ValueError("hand_operators must name at least one operator preset")
         if unknown:
             raise ValueError(f"unknown hand operators {unknown}; valid: {', '.join(OPERATORS)}")
         if not (np.isfinite(self.hand_duration) and self.hand_duration >= 1.0):

@@ -208,6 +208,8 @@ def test_hand_streams_report_both_policies_on_identical_readings():
 def test_probe_config_rejects_unknown_hand_operator():
     with pytest.raises(ValueError, match="hand operators"):
         ProbeConfig(hand_operators=("Z",))
+    with pytest.raises(ValueError, match="at least one"):
+        ProbeConfig(hand_operators=())
     with pytest.raises(ValueError, match="hand_duration"):
         ProbeConfig(hand_duration=0.0)
 
