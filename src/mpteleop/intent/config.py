@@ -75,8 +75,9 @@ class IntentConfig:
         input, P / √(P + r) (P: intent variance, r: stick-noise variance), so the band
         narrows when the stick is noisy and opens when it is clean (the input then carries
         the intent). On the probe's hand streams (the simulated operators' stick) it moves
-        the executed ÷ direct intent error from 0.97–1.11 to about 1.0, and costs on the
-        white-noise streams (sine 0.86–0.94 instead of 0.79–0.83; docs/intent.md).
+        the executed ÷ direct intent error of the sine, steps and corners from 0.97–1.11 to
+        0.95–1.02 (small corrections unchanged, 1.06–1.16), and costs on the white-noise
+        streams (sine 0.84–0.94 instead of 0.79–0.83; docs/intent.md).
     prior_min_steps : float, default=0.5
         Lower bound of the ``tracked`` prior's standard deviation, grid steps.
     sampling : {"systematic", "iid"}, default="systematic"
