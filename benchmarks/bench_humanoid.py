@@ -1,6 +1,6 @@
 """Speed of the walking biped: one full hybrid step, one step-map step, the library cache.
 
-Run: ``python benchmarks/bench_humanoid.py [--repeats 5] [--lap]``
+Run: ``python benchmarks/bench_humanoid.py [--repeats 5] [--lap] [--study quick|default]``
 
 Rows (best and median of ``--repeats``):
 
@@ -10,6 +10,9 @@ Rows (best and median of ``--repeats``):
 * ``cache hit``: loading the default 101-heading library from disk;
 * ``library build``: the build time recorded in the library (measured when it was built,
   with the workers and machine load of that run).
+
+``--study quick`` (or ``default``) also times ``mpteleop study humanoid [--quick]`` in a
+subprocess (goals: 60 s and 10 min on 2 cores), into a temporary output folder.
 
 ``--lap`` also walks one lap of the R = 20 m circle with both models and prints the
 largest differences (the fast path's tolerance, docs/humanoid.md). The machine's load is
@@ -36,10 +39,28 @@ def _time(fn, repeats: int) -> tuple[float, float]:
     return min(runs), statistics.median(runs)
 
 
+def _time_study(which: str) -> float:
+    import subprocess
+    import sys
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as out:
+        exe = os.path.join(os.path.dirname(sys.executable), "mpteleop")
+        cmd = [exe, "study", "humanoid", "--out", out, "--no-progress"]
+        if which == "quick":
+            cmd.append("--quick")
+        t0 = time.perf_counter()
+        subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+        return time.perf_counter() - t0
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--lap", action="store_true", help="also compare the models over a lap")
+    ap.add_argument(
+        "--study", choices=("quick", "default"), default=None, help="also time the study"
+    )
     args = ap.parse_args()
 
     from mpteleop.biped.gait_library import GaitLibrary
@@ -75,6 +96,8 @@ def main() -> None:
         f"simulated step duration {step_time:.3f} s -> full model {step_time / full_med:.2f}x "
         "real time"
     )
+    if args.study:
+        print(f"{'study ' + args.study:<22s} {_time_study(args.study):9.1f}s")
     if args.lap:
         rep = compare_models(lib, n_steps=840, radius=20.0)
         for k, v in rep.items():

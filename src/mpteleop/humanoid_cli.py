@@ -27,10 +27,13 @@ def _spec(args):
 def _add_spec_options(p) -> None:
     p.add_argument("--n-psi", type=_positive_int, default=101, help="headings (odd, default 101)")
     p.add_argument(
-        "--psi-max", type=float, default=0.4, help="heading range ±psi_max, rad (default 0.4)"
+        "--psi-max",
+        type=float,
+        default=0.1,
+        help="heading range ±psi_max, rad per step (default 0.1)",
     )
     p.add_argument(
-        "--n-table", type=_positive_int, default=7, help="fast-path table grid per axis (7)"
+        "--n-table", type=_positive_int, default=9, help="fast-path table grid per axis (9)"
     )
     p.add_argument(
         "--cache-dir",
@@ -127,7 +130,45 @@ def _cmd_figures(args) -> int:
     return 0
 
 
-def _cmd_optimise(args) -> int:
+def _cmd_optimise_gait(args) -> int:
+    import hashlib
+    import json
+    from dataclasses import asdict
+
+    from mpteleop.biped.design import GaitDesign
+    from mpteleop.biped.library import GAIT_CODE_VERSION, default_cache_dir
+    from mpteleop.biped.optimise import optimise_gait
+    from mpteleop.biped.trajopt import TrajOptConfig, gait_digest, load_gait, save_gait
+
+    cfg = TrajOptConfig(
+        min_margin=args.min_margin, max_iter=args.iterations, cost_phase=not args.no_cost_phase
+    )
+    start = load_gait(Path(args.start))[0] if args.start else None
+    payload = {"code": GAIT_CODE_VERSION, "cfg": asdict(cfg), "turn": args.turn}
+    if start is not None:
+        payload["start"] = gait_digest(start)
+    payload["design"] = asdict(GaitDesign())
+    key = hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()[:16]
+    cache = Path(args.cache_dir or default_cache_dir()) / f"optimised_gait_{key}.npz"
+    t0 = time.perf_counter()
+    if cache.exists() and not args.force:
+        gait, meta = load_gait(cache)
+        print(f"cache hit: {cache} (loaded in {time.perf_counter() - t0:.2f} s)")
+    else:
+        gait, meta = optimise_gait(GaitDesign(), args.turn, cfg, log=print, start=start)
+        if start is not None:
+            meta["start"] = {"file": str(args.start), "digest": gait_digest(start)}
+        meta["seconds"] = time.perf_counter() - t0
+        save_gait(cache, gait, meta)
+        print(f"optimised in {meta['seconds']:.0f} s -> {cache}")
+    if args.out:
+        save_gait(Path(args.out), gait, meta)
+        print(f"copy: {args.out}")
+    print(json.dumps({k: meta[k] for k in ("straight", "turning") if k in meta}, indent=1))
+    return 0
+
+
+def _cmd_search_design(args) -> int:
     from mpteleop.biped.optimise import optimise
 
     best, margin, res = optimise(turn=args.turn, max_evals=args.evals)
@@ -184,13 +225,33 @@ def add_humanoid_parser(subparsers) -> argparse.ArgumentParser:
 
     o = sub.add_parser(
         "optimise-gait",
-        help="search the gait design for the largest centre-of-pressure margin",
+        help="trajectory optimisation (SLSQP) of the gait's Bezier coefficients",
+        description="SLSQP on the full simulation: the straight gait's coefficients "
+        "(periodic orbit, CoP, friction, torque, clearance and step constraints; least "
+        "torque squared per metre), then the steering direction for a steady turn. "
+        "Cached; --out writes the copy the library uses.",
+    )
+    o.add_argument("--turn", type=float, default=0.0, help="steady turn, rad/step (0: none)")
+    o.add_argument("--min-margin", type=float, default=0.015, help="CoP margin, m (0.015)")
+    o.add_argument(
+        "--iterations", type=_positive_int, default=15, help="SLSQP iterations per phase (15)"
+    )
+    o.add_argument("--cache-dir", default=None, help="cache folder (as build-library)")
+    o.add_argument("--force", action="store_true", help="recompute even if cached")
+    o.add_argument("--start", default=None, help="first iterate: a gait .npz (default: design)")
+    o.add_argument("--no-cost-phase", action="store_true", help="run the margin phase only")
+    o.add_argument("--out", default=None, help="also write the gait to this .npz")
+    o.set_defaults(func=_cmd_optimise_gait)
+
+    sd = sub.add_parser(
+        "search-design",
+        help="search the keyframe design for the largest centre-of-pressure margin",
         description="Nelder-Mead over the GaitDesign numbers on the simulated orbit and "
         "steady turns; prints the best design (the defaults come from this search).",
     )
-    o.add_argument("--turn", type=float, default=0.05, help="steady turn, rad/step (0.05)")
-    o.add_argument("--evals", type=_positive_int, default=120, help="evaluations (120)")
-    o.set_defaults(func=_cmd_optimise)
+    sd.add_argument("--turn", type=float, default=0.05, help="steady turn, rad/step (0.05)")
+    sd.add_argument("--evals", type=_positive_int, default=120, help="evaluations (120)")
+    sd.set_defaults(func=_cmd_search_design)
 
     f = sub.add_parser("figures", help="library figures (paper Fig. 4)")
     _add_spec_options(f)

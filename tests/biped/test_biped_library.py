@@ -69,7 +69,9 @@ def test_library_numbers(lib):
     t = lib.tables
     eig = np.linalg.eigvals(t["A"] - t["B"] @ t["K"])
     assert np.max(np.abs(eig)) < 1.0
-    assert 0.1 < t["K"][0, 0] < 0.14
+    # deadbeat: heading gain ≈ 1, heading eigenvalue ≈ 0
+    assert 0.98 < t["K"][0, 0] < 1.0
+    assert np.max(np.abs(eig)) < 0.02
     # the space and the unicycle commands the loop sees
     assert lib.space.names == ("psi",) and lib.size == lib.spec.n_psi
     cmd = lib.commands()
@@ -85,18 +87,18 @@ def test_walking_speed_matches_the_scenarios(lib):
 
 
 def test_dlqr_closed_loop_converges_in_the_full_simulation(bm, lib):
-    """An absolute heading target 0.15 rad away: the full simulation's heading error decays
-    like the linearised closed loop's heading eigenvalue."""
-    from mpteleop.biped.design import design_gait
+    """An absolute heading target 0.04 rad away: the full simulation reaches it in one
+    step (the DLQR heading loop is deadbeat) and stays there."""
     from mpteleop.biped.gait import HeadingController, StepMap
+    from mpteleop.biped.library import spec_gait
     from mpteleop.biped.simulate import Walker
 
     t = lib.tables
     hc = HeadingController(t["xi_star"], t["A"], t["B"], t["K"], lib.spec.beta_max)
-    step = StepMap(Walker(bm), design_gait(bm, lib.spec.design))
-    xi, heading, target = t["xi_star"].copy(), 0.0, 0.15
+    step = StepMap(Walker(bm), spec_gait(lib.spec, bm))
+    xi, heading, target = t["xi_star"].copy(), 0.0, 0.04
     errors = []
-    for k in range(8):
+    for k in range(6):
         sigma = 1.0 if k % 2 == 0 else -1.0
         out = step(xi, hc.beta_m(sigma * (heading - target), xi))
         heading += sigma * out.dyaw
@@ -104,21 +106,33 @@ def test_dlqr_closed_loop_converges_in_the_full_simulation(bm, lib):
         errors.append(heading - target)
     errors = np.abs(errors)
     rho = np.max(np.abs(np.linalg.eigvals(t["A"] - t["B"] @ t["K"])))
-    assert np.all(np.diff(errors) < 0)
-    assert errors[-1] == pytest.approx(0.15 * rho**8, rel=0.05)
+    assert rho < 0.02
+    # one step removes 95 % of the error; what is left (≈ 1 mrad) is the straight gait's
+    # own yaw per step on the real, not quite symmetric legs, which the loop holds
+    assert errors[0] < 0.05 * 0.04
+    assert np.all(errors < 2e-3)
 
 
-def test_heading_command_turns_by_the_library_amount(bm, lib):
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_heading_command_turns_by_its_own_amount_in_the_full_simulation(bm, lib, sign):
+    """A primitive ψ changes the walking direction by ψ: the full hybrid simulation,
+    from the straight gait, the stance sole's yaw after each step of command ψ (the
+    largest turn, both directions), and the pelvis's heading after the turn settles."""
     from mpteleop.vehicles.biped import BipedVehicle
 
-    i = lib.size - 1  # the largest left turn
+    i = lib.size - 1 if sign > 0 else 0
+    psi = float(lib.psi[i])
+    assert abs(psi) == pytest.approx(lib.spec.psi_max)
     veh = BipedVehicle(lib, "full")
     veh.reset(np.zeros(3), 0.0)
     for _ in range(6):
-        veh._take_step(float(lib.psi[i]))
-    yaws = np.array([s["sole"][2] for s in veh.steps])
-    per_step = np.diff(yaws)[-2:].mean()  # steady turning
-    assert per_step == pytest.approx(lib.tables["heading_change"][i], rel=0.02)
+        veh._take_step(psi)
+    yaws = np.array([veh.steps[0]["sole"][2]] + [s["next_sole"][2] for s in veh.steps])
+    # every step, the first too, within 2.5 % of ψ (left and right steps differ by ≈ 2
+    # mrad: the straight gait's own yaw per step on the not quite symmetric legs)
+    np.testing.assert_allclose(np.diff(yaws), psi, atol=0.025 * abs(psi))
+    assert np.diff(yaws)[-2:].mean() == pytest.approx(lib.tables["heading_change"][i], rel=0.01)
+    assert veh.diagnostics()["min_cop_margin_m"] > 0  # the feet stayed flat
 
 
 def test_fast_path_matches_the_full_simulation(bm, lib):
@@ -135,16 +149,15 @@ def test_fast_path_matches_the_full_simulation(bm, lib):
 def test_mirrored_primitives_match_a_direct_simulation(bm, lib):
     """ψ < 0 entries are mirror images of ψ > 0 ones: check the left-stance primitive of
     the most negative heading against a direct full simulation of that step."""
-    from mpteleop.biped.design import design_gait
     from mpteleop.biped.gait import HeadingController, StepMap
-    from mpteleop.biped.library import N_PATH, relative_policy
+    from mpteleop.biped.library import N_PATH, relative_policy, spec_gait
     from mpteleop.biped.simulate import Walker
 
     t = lib.tables
     i = 0
     assert lib.psi[i] < 0
     hc = HeadingController(t["xi_star"], t["A"], t["B"], t["K"], lib.spec.beta_max)
-    step = StepMap(Walker(bm), design_gait(bm, lib.spec.design))
+    step = StepMap(Walker(bm), spec_gait(lib.spec, bm))
     policy = relative_policy(hc, float(lib.psi[i]))
     out = step(t["xi_star"], policy(0, t["xi_star"]))
     np.testing.assert_allclose(out.offset, t["step_foot"][i, 0, :2], atol=1e-5)

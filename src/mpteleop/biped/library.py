@@ -49,11 +49,15 @@ from mpteleop.biped.gait import (
     linearise,
     reduced_state,
 )
+from mpteleop.biped.hzd import StepGait
 from mpteleop.biped.model import load_g1
 from mpteleop.biped.simulate import SimConfig, Walker
+from mpteleop.biped.trajopt import PACKAGED_GAIT, gait_digest, load_gait
+
+GAITS = ("optimised", "designed")
 
 #: Bump when the simulation, controller or pipeline changes results (invalidates caches).
-GAIT_CODE_VERSION = "2"
+GAIT_CODE_VERSION = "4"
 
 
 @dataclass(frozen=True)
@@ -62,35 +66,45 @@ class LibrarySpec:
 
     Parameters
     ----------
-    psi_max : float, default=0.4
-        Heading commands ψ ∈ [−psi_max, psi_max], rad.
+    psi_max : float, default=0.1
+        Heading commands ψ ∈ [−psi_max, psi_max], rad: the heading change of one step.
+        0.1 rad is within the optimised gait's turning limit: from the straight gait, a
+        steady turn keeps ≥ 3.4 mm of centre-of-pressure margin in its first steps and
+        ≥ 7.5 mm once steady; at 0.12 rad 0.3 mm, at 0.15 rad it tips the foot.
     n_psi : int, default=101
         Number of headings (odd, so ψ = 0 is included).
     design : GaitDesign
         The straight gait's design.
     dt : float, default=0.005
         Integration step, s.
-    q_heading, q_state, r_beta : float, defaults 1, 1e-3, 60
+    q_heading, q_state, r_beta : float, defaults 1, 1e-3, 1e-3
         DLQR weights: heading error (1/rad²), each reduced-state coordinate, steering.
-        With ``r_beta = 60`` the heading gain is ≈ 0.12, so ψ = ±0.4 rad asks β ≈ ±0.048.
-    beta_max : float, default=0.05
-        Saturation of the steering parameter, rad per step (the steady-turning limit of
-        the gait's centre-of-pressure margin).
-    n_table : int, default=7
+        With ``r_beta = 1e-3`` the heading gain is ≈ 1 (the heading loop is deadbeat), so
+        one step with command ψ turns the walker by ψ.
+    beta_max : float, default=0.1
+        Saturation of the steering parameter, rad per step (the turning limit above).
+    n_table : int, default=9
         Grid size per axis of the fast path's step table.
+    gait : {"optimised", "designed"}, default="optimised"
+        The virtual constraints: the trajectory-optimised gait shipped with the package
+        (:mod:`mpteleop.biped.trajopt`, made for this ``design`` and ``dt``) or the
+        keyframe design itself.
     """
 
-    psi_max: float = 0.4
+    psi_max: float = 0.1
     n_psi: int = 101
     design: GaitDesign = field(default_factory=GaitDesign)
     dt: float = 0.005
     q_heading: float = 1.0
     q_state: float = 1e-3
-    r_beta: float = 60.0
-    beta_max: float = 0.05
-    n_table: int = 7
+    r_beta: float = 1e-3
+    beta_max: float = 0.1
+    n_table: int = 9
+    gait: str = "optimised"
 
     def __post_init__(self) -> None:
+        if self.gait not in GAITS:
+            raise ValueError(f"gait must be one of {GAITS}, got {self.gait!r}")
         if not (0 < self.psi_max <= 1.0):
             raise ValueError(f"psi_max must be in (0, 1] rad, got {self.psi_max}")
         if not (isinstance(self.n_psi, int) and self.n_psi >= 1 and self.n_psi % 2 == 1):
@@ -113,6 +127,8 @@ class LibrarySpec:
         import pinocchio as pin
 
         payload = {"code": GAIT_CODE_VERSION, "spec": asdict(self), "pin": pin.__version__}
+        if self.gait == "optimised":
+            payload["coefficients"] = gait_digest(load_gait(PACKAGED_GAIT)[0])
         return hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()[:16]
 
 
@@ -128,10 +144,25 @@ class Controller:
     open_loop_eigenvalues: np.ndarray
 
 
+def spec_gait(spec: LibrarySpec, bm=None) -> StepGait:
+    """The virtual constraints of ``spec`` (see :attr:`LibrarySpec.gait`).
+
+    ValueError if the shipped optimised gait was made for another design or step.
+    """
+    if spec.gait == "designed":
+        return design_gait(bm or load_g1(), spec.design)
+    gait, meta = load_gait(PACKAGED_GAIT)
+    if GaitDesign(**meta["design"]) != spec.design or float(meta["dt"]) != spec.dt:
+        raise ValueError(
+            "the shipped optimised gait was made for another design or step; run "
+            "`mpteleop humanoid optimise-gait --out src/mpteleop/biped/data/optimised_gait.npz`"
+        )
+    return gait
+
+
 def _walker(spec: LibrarySpec) -> tuple[StepMap, object]:
     bm = load_g1()
-    gait = design_gait(bm, spec.design)
-    return StepMap(Walker(bm, SimConfig(dt=spec.dt)), gait), bm
+    return StepMap(Walker(bm, SimConfig(dt=spec.dt)), spec_gait(spec, bm)), bm
 
 
 def build_controller(spec: LibrarySpec) -> Controller:
@@ -329,9 +360,7 @@ def build_tables(spec: LibrarySpec, workers: int = 1, progress=None) -> dict[str
     tables = {k: np.stack([r[k] for r in rows]) for k in ENTRY_KEYS}
     # the fast path's step table, from steps that measure (not stop at) the margins
     bm = load_g1()
-    free = StepMap(
-        Walker(bm, SimConfig(dt=spec.dt, check_falls=False)), design_gait(bm, spec.design)
-    )
+    free = StepMap(Walker(bm, SimConfig(dt=spec.dt, check_falls=False)), spec_gait(spec, bm))
     tables.update(build_step_table(free, ctl.xi_star, spec.beta_max, spec.n_table))
     tables.update(
         xi_star=ctl.xi_star,
@@ -381,6 +410,7 @@ def spec_of_file(path: Path) -> LibrarySpec:
     with np.load(path) as f:
         data = json.loads(str(f["spec_json"]))
     data["design"] = GaitDesign(**data["design"])
+    data.setdefault("gait", "designed")  # files from before the optimised gait
     return LibrarySpec(**data)
 
 

@@ -1,4 +1,10 @@
-"""Trajectory optimisation of the gait's design parameters on the simulated periodic orbit.
+"""The gait's design: a search over its keyframe numbers and the trajectory optimisation.
+
+:func:`optimise_gait` runs the trajectory optimisation of the Bézier coefficients
+(:mod:`mpteleop.biped.trajopt`) from the keyframe design; it makes the gait the library
+uses (``mpteleop humanoid optimise-gait``). :func:`optimise` is the earlier search over
+the seven keyframe numbers (``mpteleop humanoid search-design``), whose result are the
+defaults of :class:`~mpteleop.biped.design.GaitDesign`:
 
 Decision variables: the seven numbers of :class:`~mpteleop.biped.design.GaitDesign`
 (step length and width, centre-of-mass height, step time, pendulum pivot x/y, swing
@@ -23,9 +29,10 @@ import numpy as np
 from scipy.optimize import minimize
 
 from mpteleop.biped.design import GaitDesign, design_gait, initial_state
-from mpteleop.biped.gait import GaitFell, StepMap, reduced_state
+from mpteleop.biped.gait import GaitFell, StepMap, fixed_point, reduced_state
 from mpteleop.biped.model import load_g1
 from mpteleop.biped.simulate import SimConfig, Walker
+from mpteleop.biped.trajopt import TrajOptConfig, optimise_straight, optimise_turning
 
 NAMES = (
     "step_length",
@@ -76,3 +83,68 @@ def optimise(start: GaitDesign | None = None, turn: float = 0.05, max_evals: int
     res = minimize(objective, x0, args=(turn,), method="Nelder-Mead", options={"maxfev": max_evals})
     best = GaitDesign(**{**asdict(start), **dict(zip(NAMES, map(float, res.x), strict=True))})
     return best, -float(res.fun), res
+
+
+def orbit_of(gait, bm, design: GaitDesign, dt: float = 0.005):
+    """Straight fixed point of ``gait`` from the design's keyframe start.
+
+    ``(ξ*, residual, (step length m, lateral offset m, duration s))``: three steps
+    without the validity checks, one iteration and one Newton step (as the library).
+    """
+    q, v = initial_state(bm, design)
+    xi = reduced_state(bm, q, v, "left")
+    warm = StepMap(Walker(bm, SimConfig(dt=dt, check_falls=False)), gait)
+    for _ in range(3):
+        xi = warm(xi).xi
+    step = StepMap(Walker(bm, SimConfig(dt=dt)), gait)
+    xi_star, _, res = fixed_point(step, xi, n_iter=1, newton=1)
+    out = step(xi_star)
+    target = (float(out.offset[0]), float(out.offset[1]), float(out.result.duration))
+    return xi_star, res, target
+
+
+def optimise_gait(
+    design: GaitDesign | None = None,
+    turn: float = 0.0,
+    cfg: TrajOptConfig | None = None,
+    dt: float = 0.005,
+    log=None,
+    start=None,
+):
+    """Trajectory optimisation of the straight gait, then of its steering for ``turn``.
+
+    The keyframe design (:func:`~mpteleop.biped.design.design_gait`) is the start; the
+    straight gait's coefficients are optimised on its simulated orbit
+    (:func:`~mpteleop.biped.trajopt.optimise_straight`), then (``turn`` > 0 rad per
+    step) the steering direction for a steady turn of ``turn``
+    (:func:`~mpteleop.biped.trajopt.optimise_turning`). Returns ``(gait, meta)``; the
+    metadata records the design, the settings and both optimisations' numbers.
+    ``start`` (a :class:`~mpteleop.biped.hzd.StepGait`) is the straight phase's first
+    iterate instead of the design.
+    """
+    design = design or GaitDesign()
+    cfg = cfg or TrajOptConfig()
+    log = log or (lambda text: None)
+    bm = load_g1()
+    base = design_gait(bm, design)
+    xi0, res0, target = orbit_of(base, bm, design, dt)
+    log(f"designed gait: orbit residual {res0:.1e}; target {target}")
+    straight = optimise_straight(bm, base, xi0, target, cfg, dt, log, start)
+    log(f"straight: {straight.numbers}")
+    gait = straight.gait
+    xi_star, res, _ = orbit_of(gait, bm, design, dt)
+    log(f"optimised straight orbit: fixed-point residual {res:.1e}")
+    meta = {
+        "design": asdict(design),
+        "dt": dt,
+        "config": asdict(cfg),
+        "turn": turn,
+        "straight": straight.numbers,
+        "straight_residual": res,
+    }
+    if turn > 0:
+        turning = optimise_turning(bm, gait, xi_star, turn, target, cfg, dt, log)
+        log(f"turning {turn} rad/step: {turning.numbers}")
+        gait = turning.gait
+        meta["turning"] = turning.numbers
+    return gait, meta

@@ -68,6 +68,13 @@ class SimConfig:
         At each step start, change the third Bézier coefficients (least norm) so that the
         initial centre of pressure is at the foot's centre (the impact leaves the
         velocities, and with them the initial accelerations, off the nominal ones).
+    settle : bool, default=True
+        The landed flat foot settles flat: the post-impact state is re-seated with the new
+        stance sole flat on the ground at its landed position and yaw (same joint angles
+        and rates; the step falls with ``"impact"`` if the sole lands tilted > 0.1 rad).
+        This is the reduced step map's state (:func:`state_on_foot`), so the full
+        simulation and the map agree; without it a landing tilt would be carried into the
+        next step and accumulate.
     """
 
     dt: float = 0.005
@@ -76,6 +83,7 @@ class SimConfig:
     check_falls: bool = True
     anchor: bool = True
     cop_shaping: bool = True
+    settle: bool = True
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.dt) and 0 < self.dt <= 0.01):
@@ -116,6 +124,16 @@ class StepResult:
         ``max_i |y_i|`` (rad) at the recorded times.
     q_path : ndarray (n, nq)
         Configurations at the recorded times (the last one is pre-impact).
+    wrench_path : ndarray (n − 1, 6)
+        Stance wrench in the sole frame (N, N·m) at the recorded times before strike.
+    torque_path : ndarray (n − 1, 12)
+        Applied (saturated) joint torques, N·m, pinocchio order, same times.
+    swing_z : ndarray (n − 1,)
+        Height of the swing sole, m, same times.
+    phase_path : ndarray (n − 1,)
+        Normalised phase s at the same times.
+    landing_tilt : float
+        Tilt of the swing sole at strike, rad (before it settles flat).
     """
 
     status: str
@@ -139,6 +157,11 @@ class StepResult:
     energy_after: float
     y_norm: np.ndarray = field(default_factory=lambda: np.zeros(0))
     q_path: np.ndarray = field(default_factory=lambda: np.zeros((0, 19)))
+    wrench_path: np.ndarray = field(default_factory=lambda: np.zeros((0, 6)))
+    torque_path: np.ndarray = field(default_factory=lambda: np.zeros((0, 12)))
+    swing_z: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    phase_path: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    landing_tilt: float = float("nan")
 
 
 class Walker:
@@ -159,6 +182,7 @@ class Walker:
         u = np.clip(ctl.u, -bm.effort, bm.effort)
         qdd, wrench = forward_dynamics(terms, u, oMc)
         self.n_evaluations += 1
+        self._u = u
         return qdd, wrench, terms, ctl, bool(np.any(u != ctl.u))
 
     def start_gait(self, q, v, stance, gait: StepGait, beta_m: float) -> StepGait:
@@ -232,6 +256,7 @@ class Walker:
         q, v, t = q0.copy(), v0.copy(), 0.0
         dt = cfg.dt
         ts, coms, bases, ys, qs = [], [], [], [], []
+        wrenches, torques, swing_zs, phases = [], [], [], []
         min_n, min_margin, max_y, sat = np.inf, np.inf, 0.0, 0
         k = 0
         reason = ""
@@ -271,6 +296,10 @@ class Walker:
                 bases.append(q[:7].copy())
                 ys.append(float(np.max(np.abs(ctl.y))))
                 qs.append(q.copy())
+                wrenches.append(wrench.copy())
+                torques.append(self._u.copy())
+                swing_zs.append(float(z_sw))
+                phases.append(float(ctl.s))
             if reason and not cfg.check_falls:
                 reason = (
                     "" if reason in ("lift_off", "foot_tilt", "slip", "joint_limit") else reason
@@ -311,13 +340,16 @@ class Walker:
         status, reason = "ok", ""
         if cfg.check_falls and (impulse[2] <= 0.0 or tilt > 0.1):
             status, reason = "fell", "impact"
+        q_next, v_next = q, v_plus
+        if cfg.settle and tilt <= 0.1:
+            q_next, v_next, oMs = self._settle(q, v_plus, swing, oMs)
         return StepResult(
             status,
             reason,
             stance,
             t,
-            q,
-            v_plus,
+            q_next,
+            v_next,
             v,
             np.array(ts),
             np.array(coms),
@@ -333,7 +365,30 @@ class Walker:
             e_a,
             np.array(ys),
             np.array(qs),
+            np.array(wrenches).reshape(-1, 6),
+            np.array(torques).reshape(-1, 12),
+            np.array(swing_zs),
+            np.array(phases),
+            float(tilt),
         )
+
+    def _settle(self, q, v, new_stance: str, oMs):
+        """The post-impact state with the new stance sole flat on the ground.
+
+        Same joint angles and rates, the sole at its landed position and yaw with zero
+        roll and pitch, the base pose and velocity from the stance constraint.
+        """
+        bm = self.bm
+        yaw = float(np.arctan2(oMs.rotation[1, 0], oMs.rotation[0, 0]))
+        c, s = np.cos(yaw), np.sin(yaw)
+        flat = pin.SE3(
+            np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]),
+            np.array([oMs.translation[0], oMs.translation[1], 0.0]),
+        )
+        qm = bm.mirrored(q, new_stance, velocity=False)
+        qdm = self._mirror[new_stance] @ v
+        q2, v2 = state_on_foot(bm, self.data, qm, qdm, new_stance, flat)
+        return q2, v2, flat
 
     def _rk4(self, q, v, a1, h, stance, g, oMc):
         model = self.bm.model

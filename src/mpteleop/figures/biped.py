@@ -98,7 +98,8 @@ def draw_library(library, out_dir: Path, n_show: int = 9, n_walk: int = 50, seed
     veh = BipedVehicle(library, "map")
     veh.reset(np.zeros(3), 0.0)
     rng = np.random.default_rng(seed)
-    psi = np.clip(np.cumsum(rng.normal(0, 0.05, n_walk)), -0.4, 0.4)  # a smooth stick
+    pm = float(library.psi[-1])
+    psi = np.clip(np.cumsum(rng.normal(0, 0.125 * pm, n_walk)), -pm, pm)  # a smooth stick
     fig, ax = plt.subplots(figsize=(7.0, 4.0))
     paths = []
     for p in psi:

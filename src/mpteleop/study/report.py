@@ -500,7 +500,8 @@ def write_report(run) -> Path:
                     if cfg.vehicle == "biped-full"
                     else "tabulated step-to-step map of the full simulation"
                 )
-                + "); 101 walking-step primitives ψ ∈ [−0.4, 0.4] rad; 2 inputs per step."
+                + "); walking-step primitives ψ = the heading change of one step (the default "
+                "gait library's range); 2 inputs per step."
             )
             if walking
             else (

@@ -23,10 +23,10 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from mpteleop.biped.design import design_gait
 from mpteleop.biped.fastpath import N_BASE, StepTable, base_path, quat_yaw
 from mpteleop.biped.gait import HeadingController, reduced_state, sole_yaw
 from mpteleop.biped.gait_library import GaitLibrary
+from mpteleop.biped.library import spec_gait
 from mpteleop.biped.model import load_g1, other
 from mpteleop.biped.simulate import SimConfig, Walker, state_on_foot
 from mpteleop.vehicles.base import VehicleFailure, VehicleState
@@ -75,7 +75,7 @@ class BipedVehicle:
         self.bm = load_g1()
         if model == "full":
             self.walker = Walker(self.bm, SimConfig(dt=library.spec.dt))
-            self.gait = design_gait(self.bm, library.spec.design)
+            self.gait = spec_gait(library.spec, self.bm)
         self.table = StepTable(t)
         if safety_margin is not None and not (np.isfinite(safety_margin) and safety_margin >= 0):
             raise ValueError(f"safety_margin must be >= 0 m or None, got {safety_margin}")

@@ -1,0 +1,501 @@
+"""Trajectory optimisation of the virtual constraints on the simulated step (SLSQP).
+
+The decision variables are Bézier coefficients of the HZD outputs; every candidate is
+evaluated by the full hybrid simulation (:class:`~mpteleop.biped.simulate.Walker`, every
+integration step recorded), and ``scipy.optimize.minimize(method="SLSQP")`` gets the
+objective and all constraints with forward-difference Jacobians of the simulation.
+
+* **Straight gait** (:func:`optimise_straight`): the coefficients 2…M of the 11 joint
+  outputs and 1…4 of the speed output (the first ones are re-anchored at every step's
+  post-impact state). Because the controller re-anchors, the step map is deadbeat in the
+  joints (nearly: its Jacobian's eigenvalues are ≈ 1e-3 or less), so the constraints are
+  imposed on the *third* simulated step from a state near the orbit, which is the
+  candidate's periodic orbit to ≈ 1e-6 (its fixed-point residual is checked after the
+  optimisation, not assumed).
+* **Turning** (:func:`optimise_turning`): the steering direction ``D = ∂α/∂β − ∂α/∂γ``
+  (coefficients 2…M) for the steady turn at ``turn`` rad per step; in stance/swing
+  coordinates a steady turn alternates ``α + turn·D`` and ``α − turn·D``. The constraints
+  are imposed on the entry step from the straight gait and on both steps of the turn.
+
+Constraints (each a vector of ``≥ 0`` rows): the centre of pressure at least
+``min_margin`` inside the support rectangle at every integration step; the friction cone
+``μ f_z ≥ |f_t|``; the normal force ``≥ 20 %`` of the weight; ``|u_j| ≤ torque_fraction ×``
+the URDF limit for every joint; the swing sole above the ground before 70 % of the step
+and at least ``min_clearance`` high at mid-step; the step length, width and duration
+within a tolerance of the design's (so the gait still walks at 0.3 m/s) and, for a turn,
+the heading change per step within 1 mrad of ``turn``.
+
+Two SLSQP phases from the keyframe design: (1) the *margin phase* maximises the smallest
+CoP margin t (an epigraph variable: every CoP row ≥ t) with every other row ≥ 0 — the
+design itself violates the torque rows, so this also makes it feasible; (2) the *cost
+phase* minimises the integral of the squared joint torques per metre walked,
+``∫‖u‖² dt / L`` (N²·m·s), with every CoP row ≥ min(``min_margin``, t − ``margin_slack``)
+and every other row ≥ 0, from the first phase's point; its result is kept only if all
+rows hold there.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+from scipy.optimize import minimize
+
+from mpteleop.biped.dynamics import GRAVITY
+from mpteleop.biped.gait import StepMap
+from mpteleop.biped.hzd import StepGait
+from mpteleop.biped.model import FOOT_X, FOOT_Y, BipedModel
+from mpteleop.biped.simulate import S_SCUFF, SimConfig, Walker
+
+#: What a diverging candidate's simulation raises (its objective and rows are then a
+#: penalty: objective 1e3, every row −1).
+SIMULATION_ERRORS = (ValueError, RuntimeError, ArithmeticError, np.linalg.LinAlgError)
+PENALTY = 1e3
+
+#: Samples per step of the time-series constraints (every ≈ 5 ms).
+N_SAMPLES = 100
+
+
+@dataclass(frozen=True)
+class TrajOptConfig:
+    """Settings of the gait optimisation.
+
+    Parameters
+    ----------
+    min_margin : float, default=0.015
+        Centre of pressure to the support rectangle's edge that the cost phase asks for
+        (at most the margin phase's result less ``margin_slack``), m.
+    mu : float, default=0.6
+        Friction coefficient of the constraint (the simulation's slip check uses 0.8).
+    torque_fraction : float, default=1.0
+        Allowed fraction of the URDF torque limits (the simulation saturates at them).
+    min_clearance : float, default=0.03
+        Swing sole height at mid-step, m.
+    length_tol, width_tol : float, default=0.003
+        Step length and width (new sole in the old sole's frame) within this of the
+        design's, m.
+    duration_tol : float, default=0.03
+        Step duration within this of the design's, s.
+    max_tilt : float, default=0.001
+        Largest tilt of the landing sole at strike, rad (the landed sole then settles
+        flat; a flat-footed gait should land flat).
+    max_iter : int, default=15
+        SLSQP iterations of each phase.
+    cost_phase : bool, default=True
+        Run the second (cost) phase.
+    margin_slack : float, default=0.001
+        The cost phase keeps the CoP margin within this of the margin phase's, m.
+    fd_step : float, default=1e-4
+        Forward-difference step in the coefficients (rad, m/s).
+    """
+
+    min_margin: float = 0.015
+    mu: float = 0.6
+    torque_fraction: float = 1.0
+    min_clearance: float = 0.03
+    length_tol: float = 0.003
+    width_tol: float = 0.003
+    duration_tol: float = 0.03
+    max_tilt: float = 0.001
+    max_iter: int = 15
+    cost_phase: bool = True
+    fd_step: float = 1e-4
+    margin_slack: float = 0.001
+
+    def __post_init__(self) -> None:
+        for name in ("mu", "torque_fraction", "min_clearance", "fd_step", "max_tilt"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name} must be > 0")
+        for name in ("min_margin", "margin_slack"):
+            if not getattr(self, name) >= 0:
+                raise ValueError(f"{name} must be > 0")
+        if not (isinstance(self.max_iter, int) and self.max_iter >= 1):
+            raise ValueError("max_iter must be an integer >= 1")
+
+
+def step_constraints(
+    bm: BipedModel,
+    result,
+    offset: np.ndarray,
+    dyaw: float,
+    cfg: TrajOptConfig,
+    target: tuple[float, float, float, float],
+) -> tuple[float, np.ndarray]:
+    """Torque-squared cost (N²·m²·s) and the constraint rows (``≥ 0``) of one step.
+
+    ``target`` is ``(step length m, lateral offset m, duration s, heading change rad)``
+    of the step, in stance/swing coordinates.
+    """
+    n = len(result.wrench_path)
+    if n < 3:
+        raise ValueError("the step was too short to evaluate")
+    t = result.t[:n]
+    cost = float(np.sum(np.sum(result.torque_path**2, axis=1) * np.diff(result.t[: n + 1])))
+    # a fixed number of rows whatever the step's duration: resampled evenly in time
+    grid = np.linspace(t[0], t[-1], N_SAMPLES)
+
+    def resample(a):
+        a = np.asarray(a, dtype=float).reshape(n, -1)
+        return np.stack([np.interp(grid, t, a[:, k]) for k in range(a.shape[1])], axis=1)
+
+    w = resample(result.wrench_path)
+    z, s = resample(result.swing_z)[:, 0], resample(result.phase_path)[:, 0]
+    u = result.torque_path
+    fz = w[:, 2]
+    cop_x, cop_y = -w[:, 4] / fz, w[:, 3] / fz
+    m = cfg.min_margin
+    rows: list = [
+        cop_x - FOOT_X[0] - m,
+        FOOT_X[1] - cop_x - m,
+        cop_y - FOOT_Y[0] - m,
+        FOOT_Y[1] - cop_y - m,
+        (cfg.mu * fz - np.hypot(w[:, 0], w[:, 1])) / (bm.mass * GRAVITY),
+        [np.min(fz) / (bm.mass * GRAVITY) - 0.2],
+        cfg.torque_fraction - np.max(np.abs(u), axis=0) / bm.effort,
+        [np.min(np.where(s < S_SCUFF, z, np.inf)) + 0.001],
+        [np.max(np.where(np.abs(s - 0.5) < 0.1, z, -np.inf)) - cfg.min_clearance],
+    ]
+    length, lateral, duration, turn = target
+    geo = [
+        cfg.max_tilt - result.landing_tilt,
+        cfg.length_tol - abs(offset[0] - length),
+        cfg.width_tol - abs(offset[1] - lateral),
+        cfg.duration_tol - abs(result.duration - duration),
+        1e-3 - abs(dyaw - turn),
+    ]
+    return cost, np.concatenate([np.ravel(r) for r in rows] + [geo])
+
+
+class _Simulated:
+    """Raw ``(cost, rows)`` of a coefficient vector, cached, and its Jacobian.
+
+    The Jacobian is a forward difference (one simulation per coefficient), also cached.
+    """
+
+    def __init__(self, evaluate, h: float, log=None) -> None:
+        self.evaluate = evaluate
+        self.h = h
+        self.log = log
+        self._point = None
+        self._jac = None
+        self.n_evaluations = 0
+
+    def at(self, x: np.ndarray) -> tuple[float, np.ndarray]:
+        if self._point is None or not np.array_equal(self._point[0], x):
+            f, g = self.evaluate(x)
+            self.n_evaluations += 1
+            self._point = (x.copy(), f, g)
+        return self._point[1], self._point[2]
+
+    def jac(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        if self._jac is None or not np.array_equal(self._jac[0], x):
+            f0, g0 = self.at(x)
+            jf, jg = np.empty(len(x)), np.empty((len(g0), len(x)))
+            for i in range(len(x)):
+                xp = x.copy()
+                xp[i] += self.h
+                f, g = self.evaluate(xp)
+                self.n_evaluations += 1
+                jf[i], jg[:, i] = (f - f0) / self.h, (g - g0) / self.h
+            self._jac = (x.copy(), jf, jg)
+            if self.log:
+                self.log(f"  SLSQP iterate: cost {f0:.5g}, smallest row {np.min(g0):.4g}")
+        return self._jac[1], self._jac[2]
+
+
+def _margin_phase(sim: _Simulated, x0: np.ndarray, cop: np.ndarray, cfg: TrajOptConfig):
+    """Phase 1: maximise the smallest CoP margin t (m), every other row ≥ 0.
+
+    t is an epigraph variable appended to the coefficients; returns ``(x, t, result)``.
+    """
+
+    def split(z):
+        return z[:-1], z[-1]
+
+    def fun(z):
+        return -100.0 * z[-1]
+
+    def grad(z):
+        out = np.zeros(len(z))
+        out[-1] = -100.0
+        return out
+
+    def cons(z):
+        x, t = split(z)
+        g = sim.at(x)[1].copy()
+        g[cop] -= t
+        return g
+
+    def cons_jac(z):
+        x, _ = split(z)
+        jg = sim.jac(x)[1]
+        col = np.where(cop, -1.0, 0.0)[:, None]
+        return np.hstack([jg, col])
+
+    g0 = sim.at(x0)[1]
+    z0 = np.append(x0, np.min(g0[cop]))
+    res = minimize(
+        fun,
+        z0,
+        jac=grad,
+        constraints=[{"type": "ineq", "fun": cons, "jac": cons_jac}],
+        method="SLSQP",
+        options={"maxiter": cfg.max_iter, "ftol": 1e-6},
+    )
+    return res.x[:-1], float(res.x[-1]), res
+
+
+def _cost_phase(sim: _Simulated, x0: np.ndarray, cop: np.ndarray, margin: float, cfg):
+    """Phase 2: least cost with every CoP row ≥ ``margin`` m and every other row ≥ 0."""
+    scale = sim.at(x0)[0]
+
+    def cons(x):
+        g = sim.at(x)[1].copy()
+        g[cop] -= margin
+        return g
+
+    res = minimize(
+        lambda x: sim.at(x)[0] / scale,
+        x0,
+        jac=lambda x: sim.jac(x)[0] / scale,
+        constraints=[{"type": "ineq", "fun": cons, "jac": lambda x: sim.jac(x)[1]}],
+        method="SLSQP",
+        options={"maxiter": cfg.max_iter, "ftol": 1e-4},
+    )
+    return res.x, res
+
+
+def _optimise(evaluate, x0: np.ndarray, cop: np.ndarray, cfg: TrajOptConfig, log):
+    """Both phases; ``(x, result numbers)``.
+
+    The cost phase asks for ``min(cfg.min_margin, t* − margin_slack)`` of CoP margin, t*
+    the first phase's margin, and its result is kept only if every row holds there
+    (otherwise the first phase's point is the result).
+    """
+    sim = _Simulated(evaluate, cfg.fd_step, log)
+    cost0, rows0 = sim.at(x0)
+    x1, _, r1 = _margin_phase(sim, x0, cop, cfg)
+    t1 = float(np.min(sim.at(x1)[1][cop]))  # the margin reached (not SLSQP's epigraph value)
+    if log:
+        log(f"margin phase: smallest CoP margin {t1 * 1000:.2f} mm ({r1.message})")
+    req = min(cfg.min_margin, t1 - cfg.margin_slack)
+    if cfg.cost_phase:
+        x2, r2 = _cost_phase(sim, x1, cop, req, cfg)
+        message2 = str(r2.message)
+    else:
+        x2, message2 = x1, "not run"
+    cost2, rows2 = sim.at(x2)
+    ok = cfg.cost_phase and np.min(np.where(cop, rows2 - req, rows2)) > -1e-5
+    x = x2 if ok else x1
+    cost, rows = sim.at(x)
+    if log:
+        log(f"cost phase: cost {cost0:.5g} -> {cost2:.5g} ({message2}); kept: {bool(ok)}")
+    return x, {
+        "cost0": float(cost0),
+        "cost": float(cost),
+        "min_cop_margin0": float(np.min(rows0[cop])),
+        "min_cop_margin": float(np.min(rows[cop])),
+        "required_margin": float(req),
+        "min_other_row0": float(np.min(rows0[~cop])),
+        "min_other_row": float(np.min(rows[~cop])),
+        "margin_phase": str(r1.message),
+        "cost_phase": message2,
+        "cost_phase_kept": bool(ok),
+        "n_evaluations": sim.n_evaluations,
+    }
+
+
+def _free_walker(bm: BipedModel, dt: float) -> Walker:
+    return Walker(bm, SimConfig(dt=dt, record_every=1, check_falls=False))
+
+
+@dataclass
+class OptimisedGait:
+    """Result of an optimisation.
+
+    Attributes
+    ----------
+    gait : StepGait
+        The optimised constraints.
+    numbers : dict
+        Cost (``∫‖u‖² dt`` per metre, N²·m·s) and smallest CoP margin (m) and smallest
+        other constraint row before and after, the margin the cost phase required,
+        SLSQP's messages, and the number of simulated candidates.
+    """
+
+    gait: StepGait
+    numbers: dict
+
+
+def _straight_gait(base: StepGait, x: np.ndarray) -> StepGait:
+    n, m1 = base.alpha.shape
+    alpha = base.alpha.copy()
+    alpha[:, 2:] += x[: n * (m1 - 2)].reshape(n, m1 - 2)
+    alpha_v = base.alpha_v.copy()
+    alpha_v[1:] += x[n * (m1 - 2) :]
+    return replace(base, alpha=alpha, alpha_v=alpha_v)
+
+
+def _cop_mask(n_rows_per_step: list[int]) -> np.ndarray:
+    """Which rows of the concatenated steps are CoP rows (the first 4·N of each step)."""
+    parts = []
+    for n in n_rows_per_step:
+        m = np.zeros(n, dtype=bool)
+        m[: 4 * N_SAMPLES] = True
+        parts.append(m)
+    return np.concatenate(parts)
+
+
+def optimise_straight(
+    bm: BipedModel,
+    base: StepGait,
+    xi_start: np.ndarray,
+    target: tuple[float, float, float],
+    cfg: TrajOptConfig | None = None,
+    dt: float = 0.005,
+    log=None,
+    start: StepGait | None = None,
+) -> OptimisedGait:
+    """Optimise the straight gait (see the module docstring).
+
+    ``xi_start`` is a post-impact state near the orbit (24,), ``target`` the design's
+    ``(step length m, lateral offset m, duration s)``; ``start`` (default ``base``) is
+    the first iterate (a gait with ``base``'s shape, e.g. an earlier optimum).
+    """
+    cfg = cfg or TrajOptConfig()
+    free = replace(cfg, min_margin=0.0)  # the CoP rows are the raw margins here
+    walker = _free_walker(bm, dt)
+    n_rows = [0]
+
+    def evaluate(x):
+        step = StepMap(walker, _straight_gait(base, x))
+        try:
+            out = step(step(step(xi_start).xi).xi)
+            cost, rows = step_constraints(
+                bm, out.result, out.offset, out.dyaw, free, (*target, 0.0)
+            )
+        except SIMULATION_ERRORS:
+            return PENALTY, np.full(n_rows[0], -1.0)
+        if not (np.isfinite(cost) and np.all(np.isfinite(rows))):
+            return PENALTY, np.full(n_rows[0], -1.0)
+        return cost / target[0], rows
+
+    x0 = np.zeros(base.alpha.shape[0] * (base.alpha.shape[1] - 2) + len(base.alpha_v) - 1)
+    if start is not None:
+        x0 = np.concatenate(
+            [(start.alpha - base.alpha)[:, 2:].ravel(), (start.alpha_v - base.alpha_v)[1:]]
+        )
+    n_rows[0] = len(evaluate(x0)[1])
+    x, numbers = _optimise(evaluate, x0, _cop_mask(n_rows), cfg, log)
+    return OptimisedGait(_straight_gait(base, x), numbers)
+
+
+def _turning_gait(base: StepGait, d_start: np.ndarray, x: np.ndarray) -> StepGait:
+    """``base`` whose steering direction D (coefficients 2…M) is ``x``; dα = D + dα/dγ."""
+    n, m1 = base.alpha.shape
+    d = np.zeros((n, m1))
+    d[:, 2:] = x.reshape(n, m1 - 2)
+    return replace(base, dalpha=d + d_start, dalpha_start=d_start)
+
+
+def optimise_turning(
+    bm: BipedModel,
+    base: StepGait,
+    xi_star: np.ndarray,
+    turn: float,
+    target: tuple[float, float, float],
+    cfg: TrajOptConfig | None = None,
+    dt: float = 0.005,
+    log=None,
+) -> OptimisedGait:
+    """Optimise the steering direction for a steady turn of ``turn`` rad per step.
+
+    ``base`` must carry the designed sensitivities (its ``dalpha_start`` is kept);
+    ``xi_star`` is its straight fixed point and ``target`` the design's
+    ``(step length, lateral offset, duration)``. The entry step from the straight gait is
+    held to the CoP, force, torque and clearance rows; the two steady steps also to the
+    duration and to a heading change of ``±turn`` within 1 mrad.
+    """
+    if not 0 < turn < 0.6:
+        raise ValueError(f"turn must be in (0, 0.6) rad per step, got {turn}")
+    if base.dalpha is None or base.dalpha_start is None:
+        raise ValueError("the base gait needs its designed steering sensitivities")
+    cfg = cfg or TrajOptConfig()
+    free = replace(cfg, min_margin=0.0)
+    walker = _free_walker(bm, dt)
+    d_start = base.dalpha_start
+    n_geo = 5
+    sizes: list[int] = []
+
+    def evaluate(x):
+        step = StepMap(walker, _turning_gait(base, d_start, x))
+        try:
+            entry = step(xi_star, turn)
+            away = step(entry.xi, -turn)
+            toward = step(away.xi, turn)
+            rows, cost = [], 0.0
+            for out, sign in ((entry, 1.0), (away, -1.0), (toward, 1.0)):
+                c, r = step_constraints(
+                    bm, out.result, out.offset, out.dyaw, free, (0.0, 0.0, target[2], sign * turn)
+                )
+                if out is entry:
+                    r = r[: 1 - n_geo]  # the entry step: of the geometry rows the tilt
+                else:
+                    cost += c
+                    r = np.concatenate([r[: 1 - n_geo], r[-2:]])  # tilt, duration, heading
+                rows.append(r)
+            if not sizes:
+                sizes.extend(len(r) for r in rows)
+            flat = np.concatenate(rows)
+        except SIMULATION_ERRORS:
+            return PENALTY, np.full(sum(sizes), -1.0)
+        if not (np.isfinite(cost) and np.all(np.isfinite(flat))):
+            return PENALTY, np.full(sum(sizes), -1.0)
+        return cost / (2 * target[0]), flat
+
+    x0 = (base.dalpha - d_start)[:, 2:].ravel().copy()
+    evaluate(x0)
+    x, numbers = _optimise(evaluate, x0, _cop_mask(sizes), cfg, log)
+    return OptimisedGait(_turning_gait(base, d_start, x), numbers)
+
+
+#: The optimised gait shipped with the package (made by ``mpteleop humanoid optimise-gait``).
+PACKAGED_GAIT = Path(__file__).parent / "data" / "optimised_gait.npz"
+GAIT_FIELDS = ("alpha", "alpha_v", "theta0", "theta1", "dalpha", "dalpha_start")
+
+
+def save_gait(path: Path, gait: StepGait, meta: dict) -> None:
+    """Write a gait's coefficients and ``meta`` (JSON-serialisable) to ``path``."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    arrays = {k: np.asarray(getattr(gait, k), dtype=float) for k in GAIT_FIELDS}
+    tmp = path.with_suffix(".tmp.npz")
+    np.savez_compressed(tmp, meta_json=np.array(json.dumps(meta, sort_keys=True)), **arrays)
+    os.replace(tmp, path)
+
+
+def load_gait(path: Path) -> tuple[StepGait, dict]:
+    """The gait and the metadata of a file written by :func:`save_gait`."""
+    with np.load(path) as f:
+        meta = json.loads(str(f["meta_json"]))
+        gait = StepGait(
+            f["alpha"].copy(),
+            f["alpha_v"].copy(),
+            float(f["theta0"]),
+            float(f["theta1"]),
+            f["dalpha"].copy(),
+            f["dalpha_start"].copy(),
+        )
+    return gait, meta
+
+
+def gait_digest(gait: StepGait) -> str:
+    """A short hash of a gait's coefficients (part of the gait library's cache key)."""
+    h = hashlib.sha256()
+    for k in GAIT_FIELDS:
+        h.update(np.ascontiguousarray(np.asarray(getattr(gait, k), dtype=float)).tobytes())
+    return h.hexdigest()[:16]

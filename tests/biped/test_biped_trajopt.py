@@ -1,0 +1,139 @@
+"""Trajectory optimisation of the gait: its constraint rows, the gait file, and the shipped
+optimised gait (a fixed point of the simulated step map whose constraints hold)."""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pinocchio")
+
+from mpteleop.biped.gait import StepMap
+from mpteleop.biped.simulate import SimConfig, Walker
+from mpteleop.biped.trajopt import (
+    N_SAMPLES,
+    PACKAGED_GAIT,
+    TrajOptConfig,
+    gait_digest,
+    load_gait,
+    save_gait,
+    step_constraints,
+)
+
+
+def _orbit_step(bm, gait, xi, beta=0.0, n=1):
+    step = StepMap(Walker(bm, SimConfig(record_every=1, check_falls=False)), gait)
+    out = step(xi, beta)
+    for _ in range(n - 1):
+        out = step(out.xi, beta)
+    return out
+
+
+def _blocks(rows):
+    """CoP (4 × N), friction (N), normal force, torques (12), scuff, clearance, geometry."""
+    n = N_SAMPLES
+    return {
+        "cop": rows[: 4 * n],
+        "friction": rows[4 * n : 5 * n],
+        "normal": rows[5 * n],
+        "torque": rows[5 * n + 1 : 5 * n + 13],
+        "scuff": rows[5 * n + 13],
+        "clearance": rows[5 * n + 14],
+        "geometry": rows[5 * n + 15 :],
+    }
+
+
+def test_constraint_rows_measure_the_step(bm, gait, orbit_state):
+    out = _orbit_step(bm, gait, orbit_state)
+    res = out.result
+    target = (float(out.offset[0]), float(out.offset[1]), float(res.duration), 0.0)
+    cost, rows = step_constraints(
+        bm, res, out.offset, out.dyaw, TrajOptConfig(min_margin=1e-3), target
+    )
+    b = _blocks(rows)
+    assert len(rows) == 5 * N_SAMPLES + 20
+    # the CoP rows are the margin (resampled) minus the required one
+    assert np.min(b["cop"]) + 1e-3 == pytest.approx(res.min_cop_margin, abs=1e-3)
+    assert np.all(b["geometry"] >= 0) and b["clearance"] > 0 and b["scuff"] > 0
+    # the cost is ∫‖u‖² dt: positive, and the same from the recorded torques
+    dt = np.diff(res.t[: len(res.torque_path) + 1])
+    assert cost == pytest.approx(np.sum(np.sum(res.torque_path**2, axis=1) * dt))
+    # a larger required margin and a lower torque limit are violated
+    _, tight = step_constraints(
+        bm, res, out.offset, out.dyaw, TrajOptConfig(min_margin=0.03, torque_fraction=0.5), target
+    )
+    tb = _blocks(tight)
+    assert np.min(tb["cop"]) < 0 and np.min(tb["torque"]) < 0
+    # a step that is not the target's length is flagged
+    _, far = step_constraints(
+        bm, res, out.offset, out.dyaw, TrajOptConfig(), (target[0] + 0.01, *target[1:])
+    )
+    assert _blocks(far)["geometry"][1] < 0  # rows: tilt, length, width, duration, heading
+
+
+def test_gait_file_round_trip_and_digest(gait, tmp_path):
+    path = tmp_path / "g.npz"
+    save_gait(path, gait, {"note": "test"})
+    again, meta = load_gait(path)
+    assert meta == {"note": "test"}
+    for k in ("alpha", "alpha_v", "dalpha", "dalpha_start"):
+        np.testing.assert_array_equal(getattr(again, k), getattr(gait, k))
+    assert gait_digest(again) == gait_digest(gait)
+    other = replace(gait, alpha=gait.alpha + 1e-9)
+    assert gait_digest(other) != gait_digest(gait)
+
+
+@pytest.fixture(scope="module")
+def optimised():
+    if not PACKAGED_GAIT.exists():
+        pytest.fail("the optimised gait is not shipped; run `mpteleop humanoid optimise-gait`")
+    return load_gait(PACKAGED_GAIT)
+
+
+def test_optimised_gait_is_a_periodic_orbit_whose_constraints_hold(bm, optimised):
+    from mpteleop.biped.design import GaitDesign
+    from mpteleop.biped.optimise import orbit_of
+
+    gait, meta = optimised
+    design = GaitDesign(**meta["design"])
+    cfg = TrajOptConfig(**meta["config"])
+    xi_star, residual, target = orbit_of(gait, bm, design, meta["dt"])
+    assert residual < 1e-8  # a fixed point of the simulated step map
+    out = _orbit_step(bm, gait, xi_star)
+    np.testing.assert_allclose(out.xi, xi_star, atol=1e-7)
+    cost, rows = step_constraints(bm, out.result, out.offset, out.dyaw, cfg, (*target, 0.0))
+    # every constraint of the optimisation holds on the orbit (resampled rows, 0.2 mm slack)
+    assert np.min(rows) > -2e-4, np.argmin(rows)
+    assert out.result.min_cop_margin > cfg.min_margin - 5e-4
+    # a larger CoP margin and less torque than the keyframe design
+    from mpteleop.biped.design import design_gait
+
+    designed = design_gait(bm, design)
+    xi_d, _, target_d = orbit_of(designed, bm, design, meta["dt"])
+    out_d = _orbit_step(bm, designed, xi_d)
+    cost_d, _ = step_constraints(bm, out_d.result, out_d.offset, out_d.dyaw, cfg, (*target_d, 0.0))
+    assert out.result.min_cop_margin > out_d.result.min_cop_margin + 0.01
+    assert cost / target[0] < cost_d / target_d[0]
+
+
+def test_two_phase_slsqp_on_a_closed_form_problem():
+    """The margin phase maximises the smallest "CoP" row, the cost phase then minimises
+    the cost keeping the required margin: a problem with a known answer. CoP-like rows
+    ``1 − x₀`` and ``1 + x₀ − x₁``, another row ``x₁ + 1 ≥ 0``, cost ``(x₀ − 3)² + x₁²``."""
+    from mpteleop.biped.trajopt import _optimise
+
+    def evaluate(x):
+        cost = (x[0] - 3.0) ** 2 + x[1] ** 2
+        return cost, np.array([1.0 - x[0], 1.0 + x[0] - x[1], x[1] + 1.0])
+
+    cop = np.array([True, True, False])
+    cfg = TrajOptConfig(min_margin=0.5, margin_slack=0.1, max_iter=50, fd_step=1e-7)
+    x, numbers = _optimise(evaluate, np.zeros(2), cop, cfg, None)
+    # margin phase: max over x of min(1 − x0, 1 + x0 − x1) s.t. x1 ≥ −1 → x0 = −0.5, x1 = −1
+    # gives 1.5; the cost phase keeps both rows ≥ min(0.5, 1.5 − 0.1) = 0.5: the nearest
+    # feasible point to (3, 0) is x0 = 0.5 (row 1 binding), x1 = 0
+    assert numbers["required_margin"] == pytest.approx(0.5)
+    assert numbers["cost_phase_kept"]
+    np.testing.assert_allclose(x, [0.5, 0.0], atol=1e-4)
+    assert numbers["cost"] == pytest.approx(6.25, abs=1e-3)
+    assert numbers["min_cop_margin"] == pytest.approx(0.5, abs=1e-4)
