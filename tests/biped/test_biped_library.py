@@ -141,8 +141,9 @@ def test_fast_path_matches_the_full_simulation(bm, lib):
     from mpteleop.vehicles.biped_verify import compare_models
 
     rep = compare_models(lib, n_steps=16, radius=5.0)
-    assert rep["max_position_difference_m"] < 0.005
-    assert rep["max_heading_difference_rad"] < 0.005
+    assert rep["fell_at_step"] == -1
+    assert rep["max_position_difference_m"] < 0.002
+    assert rep["max_heading_difference_rad"] < 0.001
     assert rep["max_duration_difference_s"] < 0.002
 
 
