@@ -29,8 +29,8 @@ def _add_spec_options(p) -> None:
     p.add_argument(
         "--psi-max",
         type=float,
-        default=0.1,
-        help="heading range ±psi_max, rad per step (default 0.1)",
+        default=0.15,
+        help="heading range ±psi_max, rad per step (default 0.15)",
     )
     p.add_argument(
         "--n-table", type=_positive_int, default=9, help="fast-path table grid per axis (9)"

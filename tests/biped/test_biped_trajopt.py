@@ -137,3 +137,31 @@ def test_two_phase_slsqp_on_a_closed_form_problem():
     np.testing.assert_allclose(x, [0.5, 0.0], atol=1e-4)
     assert numbers["cost"] == pytest.approx(6.25, abs=1e-3)
     assert numbers["min_cop_margin"] == pytest.approx(0.5, abs=1e-4)
+
+
+def test_optimised_turn_holds_its_constraints(bm, optimised):
+    """The steady turn the steering was optimised for (the shipped gait's ``turn``): the
+    entry step from the straight gait and both steps of the turn keep the CoP, force,
+    torque and clearance rows of that optimisation and turn by the stated amount."""
+    from mpteleop.biped.design import GaitDesign
+    from mpteleop.biped.optimise import orbit_of
+
+    gait, meta = optimised
+    turn = float(meta["turn"])
+    assert turn > 0
+    cfg = TrajOptConfig(**meta["turning_config"])
+    xi_star, _, target = orbit_of(gait, bm, GaitDesign(**meta["design"]), meta["dt"])
+    step = StepMap(Walker(bm, SimConfig(record_every=1, check_falls=False)), gait)
+    entry = step(xi_star, turn)
+    away = step(entry.xi, -turn)
+    toward = step(away.xi, turn)
+    for out, sign in ((entry, 1.0), (away, -1.0), (toward, 1.0)):
+        _, rows = step_constraints(
+            bm, out.result, out.offset, out.dyaw, cfg, (0.0, 0.0, target[2], sign * turn)
+        )
+        b = _blocks(rows)
+        assert np.min(b["cop"]) > 0.02 - cfg.min_margin  # the 24 mm the optimum reached
+        assert np.min(b["friction"]) > 0 and b["normal"] > 0 and b["scuff"] > 0
+        assert np.min(b["torque"]) > -1e-3 and b["clearance"] > -2e-4
+        if out is not entry:
+            assert out.dyaw == pytest.approx(sign * turn, abs=cfg.heading_tol + 2e-4)

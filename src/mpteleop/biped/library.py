@@ -66,11 +66,12 @@ class LibrarySpec:
 
     Parameters
     ----------
-    psi_max : float, default=0.1
+    psi_max : float, default=0.15
         Heading commands ψ ∈ [−psi_max, psi_max], rad: the heading change of one step.
-        0.1 rad is within the optimised gait's turning limit: from the straight gait, a
-        steady turn keeps ≥ 3.4 mm of centre-of-pressure margin in its first steps and
-        ≥ 7.5 mm once steady; at 0.12 rad 0.3 mm, at 0.15 rad it tips the foot.
+        0.15 rad is the turn the optimised steering was made for: from the straight gait a
+        steady turn either way keeps ≥ 3.5 mm of centre-of-pressure margin in its first
+        step and ≥ 22 mm once steady; at 0.2 rad the first step of a right turn from left
+        stance tips the foot.
     n_psi : int, default=101
         Number of headings (odd, so ψ = 0 is included).
     design : GaitDesign
@@ -81,7 +82,7 @@ class LibrarySpec:
         DLQR weights: heading error (1/rad²), each reduced-state coordinate, steering.
         With ``r_beta = 1e-3`` the heading gain is ≈ 1 (the heading loop is deadbeat), so
         one step with command ψ turns the walker by ψ.
-    beta_max : float, default=0.1
+    beta_max : float, default=0.15
         Saturation of the steering parameter, rad per step (the turning limit above).
     n_table : int, default=9
         Grid size per axis of the fast path's step table.
@@ -91,14 +92,14 @@ class LibrarySpec:
         keyframe design itself.
     """
 
-    psi_max: float = 0.1
+    psi_max: float = 0.15
     n_psi: int = 101
     design: GaitDesign = field(default_factory=GaitDesign)
     dt: float = 0.005
     q_heading: float = 1.0
     q_state: float = 1e-3
     r_beta: float = 1e-3
-    beta_max: float = 0.1
+    beta_max: float = 0.15
     n_table: int = 9
     gait: str = "optimised"
 

@@ -23,7 +23,7 @@ Constraints (each a vector of ``≥ 0`` rows): the centre of pressure at least
 the URDF limit for every joint; the swing sole above the ground before 70 % of the step
 and at least ``min_clearance`` high at mid-step; the step length, width and duration
 within a tolerance of the design's (so the gait still walks at 0.3 m/s) and, for a turn,
-the heading change per step within 1 mrad of ``turn``.
+the heading change per step within ``heading_tol`` of ``turn``.
 
 Two SLSQP phases from the keyframe design: (1) the *margin phase* maximises the smallest
 CoP margin t (an epigraph variable: every CoP row ≥ t) with every other row ≥ 0 — the
@@ -80,6 +80,8 @@ class TrajOptConfig:
         design's, m.
     duration_tol : float, default=0.03
         Step duration within this of the design's, s.
+    heading_tol : float, default=0.003
+        Heading change per step within this of the target's, rad.
     max_tilt : float, default=0.001
         Largest tilt of the landing sole at strike, rad (the landed sole then settles
         flat; a flat-footed gait should land flat).
@@ -100,6 +102,7 @@ class TrajOptConfig:
     length_tol: float = 0.003
     width_tol: float = 0.003
     duration_tol: float = 0.03
+    heading_tol: float = 0.003
     max_tilt: float = 0.001
     max_iter: int = 15
     cost_phase: bool = True
@@ -165,7 +168,7 @@ def step_constraints(
         cfg.length_tol - abs(offset[0] - length),
         cfg.width_tol - abs(offset[1] - lateral),
         cfg.duration_tol - abs(result.duration - duration),
-        1e-3 - abs(dyaw - turn),
+        cfg.heading_tol - abs(dyaw - turn),
     ]
     return cost, np.concatenate([np.ravel(r) for r in rows] + [geo])
 
@@ -418,7 +421,7 @@ def optimise_turning(
     ``xi_star`` is its straight fixed point and ``target`` the design's
     ``(step length, lateral offset, duration)``. The entry step from the straight gait is
     held to the CoP, force, torque and clearance rows; the two steady steps also to the
-    duration and to a heading change of ``±turn`` within 1 mrad.
+    duration and to a heading change of ``±turn`` within ``heading_tol``.
     """
     if not 0 < turn < 0.6:
         raise ValueError(f"turn must be in (0, 0.6) rad per step, got {turn}")
