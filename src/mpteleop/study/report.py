@@ -484,6 +484,7 @@ def write_report(run) -> Path:
         "",
     ]
     n_fail = len(run.failures)
+    known_paths = [name for name in cfg.scenarios if get_scenario(name).path_known]
     L += [
         "## Protocol",
         "",
@@ -512,12 +513,17 @@ def write_report(run) -> Path:
             + "; v_x fixed at 0.5 m/s, 101 ω primitives in [−3, 3] rad/s; inputs at ≤ 10 Hz."
         ),
         f"- Low-pass: EMA α = {cfg.lowpass_alpha:g} on the raw input, run at every "
-        + ("10 Hz loop tick" if cfg.lowpass_rate == "tick" else "input event")
+        + ("input tick of the loop" if cfg.lowpass_rate == "tick" else "input event")
         + " (see docs/study.md for why).",
         "- Adaptive: `mpteleop.study.intent_config_for(scenario)` (the anticipating "
         "intent model); adaptive-paper: the paper's configuration (its bases, Table 3 as "
-        "printed, rolling queue); both with the known path on the racetrack (distance "
-        "basis). Oracle: a ruler told the simulated operator's intent, offering the "
+        "printed, rolling queue); "
+        + (
+            f"both with the known path (distance basis) on {', '.join(known_paths)}. "
+            if known_paths
+            else "no scenario shows its path to the policy (no distance basis). "
+        )
+        + "Oracle: a ruler told the simulated operator's intent, offering the "
         "primitives within ±2 grid steps of it (a diagnostic bound, not an assistance).",
         "- Intent error: RMS over the ticks of executed − intent and of raw stick − intent, "
         "in grid steps; the intent is the operator's pure-pursuit wanted reading from its "
