@@ -99,13 +99,7 @@ def outcome_from_log(log):
         subsample_size=ticks["n_candidates"][new_input],
         status=status,
         duration=duration,
-        metadata={
-            "scenario": spec.scenario,
-            "operator": spec.operator,
-            "condition": spec.condition,
-            "trial": spec.trial,
-            "seed": spec.seed,
-        },
+        metadata=spec.result_metadata(),
         signals={
             "yaw": log.pose["yaw"][:n],
             "new_input": new_input.astype(float),

@@ -185,6 +185,16 @@ class TrialSpec:
         op = "".join(c if c.isalnum() else "_" for c in self.operator)
         return f"{self.scenario}-{op}-{self.condition}-{self.trial:02d}"
 
+    def result_metadata(self) -> dict[str, Any]:
+        """The ``metadata`` of this trial's :class:`TrialResult` (scenario … seed)."""
+        return {
+            "scenario": self.scenario,
+            "operator": self.operator,
+            "condition": self.condition,
+            "trial": self.trial,
+            "seed": self.seed,
+        }
+
     def child_seeds(self) -> dict[str, int]:
         """Seeds of the operator, the vehicle and the policy, spawned from ``seed``.
 
@@ -409,13 +419,7 @@ def run_trial(spec: TrialSpec) -> TrialOutcome:
         subsample_size=log["n_candidates"][new_input],
         status=status,
         duration=t_end - ts[0],
-        metadata={
-            "scenario": spec.scenario,
-            "operator": spec.operator,
-            "condition": spec.condition,
-            "trial": spec.trial,
-            "seed": spec.seed,
-        },
+        metadata=spec.result_metadata(),
         signals={
             "reference": log["reference"],
             "yaw": log["yaw"],
