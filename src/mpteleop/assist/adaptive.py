@@ -13,6 +13,12 @@ At each new input u_t:
 
 Before the first input there is no evidence, so Γ̄_1 is the whole library.
 
+Where the path is known (``reference_path``) and ``IntentConfig.preview`` is on, every
+reading of the yaw-rate axis also goes to a
+:class:`~mpteleop.intent.preview.PreviewForecaster`, and once it has learnt how this
+operator's stick answers the path ahead, its forecast replaces the trend tracker's on that
+axis (the belief's centre, spread and change region; the forecast basis).
+
 No new input: the executed action is kept (a_{t+1} = a_t) — unless the operator holds the
 stick more than ``held_input_steps`` grid steps away from the executed action, which counts
 as a repeated input at each tick (see :class:`~mpteleop.intent.IntentConfig`). With
@@ -34,6 +40,7 @@ from mpteleop.intent.belief import draw
 from mpteleop.intent.config import IntentConfig
 from mpteleop.intent.features import CandidateGeometry, active_bases, feature_matrix
 from mpteleop.intent.model import DimensionIntent
+from mpteleop.intent.preview import PreviewForecaster, preview_features
 from mpteleop.primitives.kinematics import advance, evaluate
 from mpteleop.primitives.library import ForwardArcLibrary
 
@@ -88,6 +95,19 @@ class AdaptivePolicy:
         self._points: deque[np.ndarray] = deque(maxlen=cfg.window + 1)
         self._last_multi: np.ndarray | None = None
         self._s_hint: float | None = None
+        self._preview_hint: float | None = None
+        names = library.space.names
+        self._preview_axis = names.index("omega") if "omega" in names else None
+        self.preview: PreviewForecaster | None = None
+        if cfg.preview and self.reference_path is not None and self._preview_axis is not None:
+            grid = library.space.grids[self._preview_axis]
+            self.preview = PreviewForecaster(
+                len(cfg.preview_lookaheads),
+                lags=cfg.preview_lags,
+                forgetting=cfg.preview_forgetting,
+                min_readings=cfg.preview_min_readings,
+                floor=cfg.prior_min_steps * grid.normalized_step,
+            )
 
     def _draw(self, w: np.ndarray) -> np.ndarray:
         k = self.config.n_samples or w.shape[0]
@@ -121,6 +141,8 @@ class AdaptivePolicy:
         """
         lib = context.library
         space = lib.space
+        if self.preview is not None:
+            self._observe_preview(t, stick, context)
         if not new_input and not self._overriding(stick, context.current_index, space):
             if self.config.refresh_on_hold and self._last_multi is not None:
                 self._refresh(t, stick, context)
@@ -145,7 +167,7 @@ class AdaptivePolicy:
         self._actions.append(space.normalized(index)[0])
         self._points.append(end)
         nxt = advance(now, self.config.decision_period, tau)
-        forecasts = [dim.next_forecast(self.config.horizon) for dim in self.dims]
+        forecasts = self._forecasts(nxt, stick)
         features = [self._features(lib, nxt, multi, d, forecasts[d]) for d in range(space.ndim)]
         t3 = time.perf_counter()
         timing["bases"] = t3 - t2
@@ -162,6 +184,7 @@ class AdaptivePolicy:
         moments = [dim.moments() for dim in self.dims]
         n_offered = int(np.prod([a.size for a in offered]))
         info = {
+            "preview_lag": None if self.preview is None else self.preview.lag,
             "belief_mean": np.array([m[0] for m in moments]),
             "belief_var": np.array([m[1] for m in moments]),
             "n_available_next": np.array([a.size for a in self.available]),
@@ -193,10 +216,49 @@ class AdaptivePolicy:
             dim.observe(t, float(stick[d]))
         multi = self._last_multi
         nxt = advance(context.state, self.config.decision_period, lib.transition_time)
+        forecasts = self._forecasts(nxt, stick)
         for d, dim in enumerate(self.dims):
-            fc = dim.next_forecast(self.config.horizon)
+            fc = forecasts[d]
             dim.predict(self._features(lib, nxt, multi, d, fc), int(multi[d]), fc)
         self.available = [self._draw(dim.w) for dim in self.dims]
+
+    def _preview_features(self, state, track: bool) -> np.ndarray:
+        """Preview features of ``state`` (see :func:`preview_features`).
+
+        ``track``: keep its projection as the hint of the next one.
+        """
+        grid = self.library.space.grids[self._preview_axis]
+        f, s = preview_features(
+            self.reference_path,
+            state.position,
+            float(state.yaw),
+            float(state.command[0]),
+            self.config.preview_lookaheads,
+            float(np.max(np.abs(grid.values))),
+            self._preview_hint,
+        )
+        if track:
+            self._preview_hint = s
+        return f
+
+    def _observe_preview(self, t: float, stick: np.ndarray, context: PolicyContext) -> None:
+        """Feed every reading of the yaw-rate axis to the preview forecaster."""
+        d = self._preview_axis
+        if np.isfinite(stick[d]):
+            self.preview.observe(t, float(stick[d]), self._preview_features(context.state, True))
+
+    def _forecasts(self, nxt, stick: np.ndarray) -> list:
+        """Each dimension's forecast for the next input.
+
+        The preview's on its axis once it forecasts; the trend tracker's elsewhere and before.
+        """
+        out = [dim.next_forecast(self.config.horizon) for dim in self.dims]
+        d = self._preview_axis
+        if self.preview is not None and out[d] is not None:
+            fc = self.preview.forecast(self._preview_features(nxt, False), float(stick[d]))
+            if fc is not None:
+                out[d] = fc
+        return out
 
     def _features(
         self, lib: ForwardArcLibrary, state, multi: np.ndarray, d: int, forecast=None

@@ -168,6 +168,23 @@ class IntentConfig:
         (None: ``decision_period``). Longer horizons compensate part of the operator's
         response lag on a smoothly turning intent and cost at corners and jumps (probe,
         hand-model streams, docs/intent.md): a trade, not a default.
+    preview : bool, default=True
+        Where the policy knows the path, forecast the yaw-rate input from the path ahead
+        (:class:`~mpteleop.intent.preview.PreviewForecaster`: a least-squares fit, per
+        operator and online, of the stick on the turn rates towards path points ahead and
+        on the stick itself, at the delay that explains the stick best) instead of from the
+        stick's own trend. No effect without a known path.
+    preview_lookaheads : tuple of float, default=(0.4, 0.8, 1.2, 1.6, 2.0)
+        Look-ahead distances of the preview features, m (> 0): 0.8–4 s of preview at
+        0.5 m/s, the range of human steering preview (pure-pursuit and two-point models).
+    preview_lags : tuple of float, default=(0.1, 0.2, 0.3, 0.4, 0.5)
+        Candidate delays of the stick behind the path, s (> 0): visual-motor delay
+        0.14–0.25 s plus intermittent correction.
+    preview_forgetting : float, default=0.995
+        Forgetting factor per reading of the preview fits, in (0, 1] (half-life ≈ 14 s at
+        10 Hz).
+    preview_min_readings : int, default=50
+        Readings (5 s at 10 Hz) before the preview forecasts; the trend tracker until then.
     max_rfs : int, default=200
         Upper bound on receptive fields per LWPR model (a drifting input once
         created one field per sample).
@@ -215,6 +232,11 @@ class IntentConfig:
     held_input_steps: float | None = 0.5
     decision_period: float = 0.1
     forecast_horizon: float | None = None
+    preview: bool = True
+    preview_lookaheads: tuple[float, ...] = (0.4, 0.8, 1.2, 1.6, 2.0)
+    preview_lags: tuple[float, ...] = (0.1, 0.2, 0.3, 0.4, 0.5)
+    preview_forgetting: float = 0.995
+    preview_min_readings: int = 50
     max_rfs: int = 200
     lwpr: dict = field(default_factory=dict)
 
@@ -241,12 +263,29 @@ class IntentConfig:
                 f"got {self.process_noise!r}"
             )
         object.__setattr__(self, "process_noise", tuple(float(q) for q in pn))
+        if not isinstance(self.preview, bool):
+            raise ValueError(f"preview must be a bool, got {self.preview!r}")  # noqa: TRY004
+        for name in ("preview_lookaheads", "preview_lags"):
+            v = getattr(self, name)
+            vals = tuple(v) if isinstance(v, (list, tuple)) else ()
+            if not vals or any(
+                isinstance(x, bool)
+                or not isinstance(x, (int, float))
+                or not (np.isfinite(x) and x > 0)
+                for x in vals
+            ):
+                raise ValueError(f"{name} must be a non-empty tuple of numbers > 0, got {v!r}")
+            object.__setattr__(self, name, tuple(float(x) for x in vals))
+        pf = self.preview_forgetting
+        if not (isinstance(pf, (int, float)) and 0.0 < pf <= 1.0):
+            raise ValueError(f"preview_forgetting must be in (0, 1], got {pf!r}")
         ints = {
             "queue_length": 1,
             "window": 1,
             "path_samples": 2,
             "max_rfs": 1,
             "noise_window": 4,
+            "preview_min_readings": 1,
         }
         for name, low in ints.items():
             v = getattr(self, name)
@@ -324,6 +363,7 @@ class IntentConfig:
 #: The previous default (selective LWPR pool, action basis, prior at the executed action,
 #: i.i.d. draws): steady intents are smoothed, a moving intent is trailed.
 SELECTIVE = {
+    "preview": False,
     "likelihood_power": 30.0,
     "held_input_steps": 1.5,
     "belief_floor": 0.002,
@@ -339,6 +379,7 @@ SELECTIVE = {
 #: queue of Sect. 3.2.2, i.i.d. draws (Algorithm 1). Not stated in the paper and kept from
 #: ours: β, σ_r, the prior around the executed action, the queue length l = 10, m = 5.
 PAPER = {
+    "preview": False,
     "likelihood_power": 30.0,
     "held_input_steps": 1.5,
     "belief_floor": 0.002,

@@ -1,0 +1,207 @@
+"""The path-preview forecaster: least squares against its closed form, preview geometry,
+lag recovery, bad input, and its use by the adaptive policy."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from mpteleop.intent import IntentConfig
+from mpteleop.intent.preview import ForgettingLeastSquares, PreviewForecaster, preview_features
+from mpteleop.scenarios.path import Path
+
+
+def test_forgetting_least_squares_matches_the_weighted_ridge_closed_form():
+    rng = np.random.default_rng(0)
+    n, p, lam, delta = 60, 4, 0.97, 50.0
+    x = rng.normal(size=(n, p))
+    y = x @ np.array([0.5, -1.0, 2.0, 0.1]) + 0.1 * rng.normal(size=n)
+    fit = ForgettingLeastSquares(2, p, lam, delta)
+    for i in range(n):
+        fit.update(np.stack([x[i], x[i]]), y[i], np.array([True, i % 2 == 0]))
+    weights = lam ** (n - 1 - np.arange(n))
+    a = (x * weights[:, None]).T @ x + lam**n / delta * np.eye(p)
+    b = (x * weights[:, None]).T @ y
+    np.testing.assert_allclose(fit.w[0], np.linalg.solve(a, b), rtol=1e-8, atol=1e-10)
+    # the masked fit learnt only the even samples
+    even = np.arange(0, n, 2)
+    w_even = lam ** (len(even) - 1 - np.arange(len(even)))
+    a2 = (x[even] * w_even[:, None]).T @ x[even] + lam ** len(even) / delta * np.eye(p)
+    b2 = (x[even] * w_even[:, None]).T @ y[even]
+    np.testing.assert_allclose(fit.w[1], np.linalg.solve(a2, b2), rtol=1e-8, atol=1e-10)
+
+
+def test_forgetting_least_squares_returns_prequential_errors_and_validates():
+    fit = ForgettingLeastSquares(1, 1, 1.0)
+    e = fit.update(np.array([[1.0]]), 2.0)
+    assert e[0] == 2.0  # predicted 0 before learning
+    assert np.isnan(fit.update(np.array([[1.0]]), 2.0, np.array([False]))[0])
+    with pytest.raises(ValueError, match="forgetting"):
+        ForgettingLeastSquares(1, 1, 0.0)
+    with pytest.raises(ValueError, match="initial_scale"):
+        ForgettingLeastSquares(1, 1, 0.9, -1.0)
+
+
+def _circle(radius: float, n: int = 2000) -> Path:
+    a = np.linspace(0.0, 2 * np.pi, n, endpoint=False)
+    return Path(np.c_[radius * np.cos(a), radius * np.sin(a), np.zeros(n)], closed=True)
+
+
+def test_preview_on_a_circle_is_the_circle_turn_rate_at_every_lookahead():
+    # a point at arc length L on a circle of radius R: bearing L/2R, chord 2R sin(L/2R),
+    # so 2 v sin(α)/d = v/R whatever L
+    radius, speed, omega_max = 5.0, 0.5, 3.0
+    path = _circle(radius)
+    f, s = preview_features(
+        path, np.array([radius, 0.0, 0.0]), np.pi / 2, speed, (0.4, 1.0, 2.0), omega_max, None
+    )
+    np.testing.assert_allclose(f, speed / radius / omega_max, rtol=2e-3)
+    assert s == pytest.approx(0.0, abs=1e-9)
+
+
+def test_preview_straight_path_signs_and_degenerate_cases():
+    path = Path(np.array([[0.0, 0, 0], [10.0, 0, 0]]))
+    on = preview_features(path, np.array([1.0, 0, 0]), 0.0, 0.5, (1.0,), 3.0, None)[0]
+    assert on[0] == pytest.approx(0.0, abs=1e-12)
+    right = preview_features(path, np.array([1.0, -0.5, 0]), 0.0, 0.5, (1.0,), 3.0, None)[0]
+    # the point (2, 0) seen from (1, -0.5): body (1, 0.5), d² = 1.25 → 2·0.5·0.5/1.25/3
+    assert right[0] == pytest.approx(2 * 0.5 * 0.5 / 1.25 / 3.0)
+    assert preview_features(path, np.array([1.0, -0.5, 0]), 0.0, 0.0, (1.0,), 3.0, None)[0][0] == 0
+    # at the end of an open path the look-ahead point is the vehicle's own position
+    end = preview_features(path, np.array([10.0, 0, 0]), 0.0, 0.5, (1.0,), 3.0, None)[0]
+    assert end[0] == 0.0
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    x=st.floats(-20, 20),
+    y=st.floats(-20, 20),
+    yaw=st.floats(-10, 10),
+    speed=st.floats(-2, 2),
+)
+def test_preview_features_are_finite_and_bounded(x, y, yaw, speed):
+    path = _circle(3.0, 200)
+    f, s = preview_features(path, np.array([x, y, 0.0]), yaw, speed, (0.4, 2.0), 3.0, None)
+    assert np.all(np.isfinite(f)) and np.isfinite(s)
+
+
+def _operator_stream(lag_ticks: int, gain: float, noise: float, n: int, seed: int):
+    """A stick that answers a preview feature ``lag_ticks`` ticks late."""
+    rng = np.random.default_rng(seed)
+    t = 0.1 * np.arange(n)
+    feature = 0.6 * np.sin(2 * np.pi * t / 7.0) + 0.2 * np.sin(2 * np.pi * t / 2.3)
+    stick = np.zeros(n)
+    stick[lag_ticks:] = gain * feature[:-lag_ticks]
+    stick += noise * rng.normal(size=n)
+    return t, feature, stick
+
+
+def test_forecaster_finds_the_delay_and_forecasts_what_is_meant_now():
+    t, feature, stick = _operator_stream(3, 0.8, 0.005, 400, 0)
+    fc = PreviewForecaster(1, lags=(0.1, 0.2, 0.3, 0.4, 0.5), min_readings=50)
+    errors_stick, errors_fc = [], []
+    for k in range(len(t)):
+        if k > 100:
+            out = fc.forecast(np.array([feature[k]]), stick[k])
+            assert out is not None and out.model == -1
+            meant = 0.8 * feature[k]  # the stick 0.3 s from now
+            errors_fc.append(out.mean - meant)
+            errors_stick.append(stick[k] - meant)
+        fc.observe(t[k], stick[k], np.array([feature[k]]))
+    assert fc.lag == pytest.approx(0.3)
+    rms_fc = np.sqrt(np.mean(np.square(errors_fc)))
+    rms_stick = np.sqrt(np.mean(np.square(errors_stick)))
+    assert rms_fc < 0.2 * rms_stick
+    assert out.intent_var == out.predictive_var >= fc.floor**2
+
+
+def test_forecaster_leans_on_the_stick_when_the_path_says_nothing():
+    rng = np.random.default_rng(1)
+    n = 400
+    t = 0.1 * np.arange(n)
+    stick = np.cumsum(0.02 * rng.normal(size=n))  # a random walk the path does not explain
+    unrelated = rng.normal(size=n)
+    fc = PreviewForecaster(1, min_readings=50)
+    errs = []
+    for k in range(n):
+        if k > 150:
+            out = fc.forecast(np.array([unrelated[k]]), stick[k])
+            errs.append(out.mean - stick[k])
+        fc.observe(t[k], stick[k], np.array([unrelated[k]]))
+    # close to persistence of the stick (its step is 0.02 per tick)
+    assert np.sqrt(np.mean(np.square(errs))) < 0.06
+
+
+def test_forecaster_bad_input_is_ignored_or_refused():
+    fc = PreviewForecaster(2, min_readings=1)
+    assert fc.forecast(np.zeros(2), 0.0) is None
+    fc.observe(0.0, 0.1, np.array([0.1, 0.2]))
+    fc.observe(0.1, np.nan, np.array([0.1, 0.2]))
+    fc.observe(0.1, 0.1, np.array([np.inf, 0.2]))
+    assert fc.counts.sum() == 0 and len(fc._history) == 1
+    with pytest.raises(ValueError, match="features"):
+        fc.observe(0.2, 0.1, np.zeros(3))
+    fc.observe(0.2, 0.1, np.zeros(2))
+    with pytest.raises(ValueError, match="backwards"):
+        fc.observe(0.1, 0.1, np.zeros(2))
+    assert fc.forecast(np.zeros(2), np.nan) is None
+    for kwargs in ({"lags": ()}, {"lags": (0.0,)}, {"min_readings": 0}, {"floor": 0.0}):
+        with pytest.raises(ValueError):
+            PreviewForecaster(1, **kwargs)
+
+
+def _racetrack_run(assistance: str, intent=None, seconds: float = 40.0, seed: int = 0):
+    from mpteleop.env import TeleopEnv, run_episode
+    from mpteleop.env.factory import make_policy, make_vehicle, scenario_library
+    from mpteleop.scenarios import get_scenario
+    from mpteleop.study.trial import IntentRecordingOperator
+    from mpteleop.teleop import LoopConfig
+
+    scenario = get_scenario("racetrack").replace(max_duration=seconds)
+    lib = scenario_library(scenario)
+    policy = make_policy(assistance, scenario, intent=intent)
+    operator = IntentRecordingOperator(scenario.make_operator("B"))
+    env = TeleopEnv(
+        lib, policy, make_vehicle("kinematic"), scenario, loop_config=LoopConfig(input_rate_hz=10)
+    )
+    episode = run_episode(env, operator, seed=seed)
+    index = np.array([r.index for r in episode.records])
+    executed = lib.space.normalized(np.maximum(index, 0))[:, 0]
+    intent = np.array([u[0] for u in operator.intents])
+    ok = np.isfinite(intent) & (index >= 0)
+    error = np.sqrt(np.mean(((executed - intent)[ok] / lib.space.grids[0].normalized_step) ** 2))
+    return policy, episode, float(error)
+
+
+def test_policy_uses_the_preview_only_where_the_path_is_known():
+    from mpteleop.assist import AdaptivePolicy
+    from mpteleop.primitives import air_library, ground_library
+
+    path = Path(np.array([[0.0, 0, 0], [10.0, 0, 0]]))
+    lib = ground_library()
+    for policy, expect in (
+        (AdaptivePolicy(IntentConfig(), reference_path=path), True),
+        (AdaptivePolicy(IntentConfig(preview=False), reference_path=path), False),
+        (AdaptivePolicy(IntentConfig()), False),
+    ):
+        policy.reset(lib, seed=0)
+        assert (policy.preview is not None) is expect
+    no_omega = air_library(channels=("v_x",), fixed={"omega": 0.0, "v_z": 0.0})
+    policy = AdaptivePolicy(IntentConfig(), reference_path=path)
+    policy.reset(no_omega, seed=0)
+    assert policy.preview is None
+
+
+def test_preview_forecasts_in_the_closed_loop_and_executes_closer_to_the_intent():
+    """Simulated operator B on the racetrack for 40 s (kinematic vehicle, seed 0): after its
+    warm-up the belief is centred on the preview forecast, and the executed actions are
+    closer to B's intent than B's own stick (``none``) and than without the preview."""
+    policy, episode, err_preview = _racetrack_run("adaptive")
+    lags = [r.info.get("preview_lag") for r in episode.records if r.info]
+    assert policy.preview is not None and policy.preview.lag is not None
+    assert any(lag is not None for lag in lags)
+    _, _, err_none = _racetrack_run("none")
+    _, _, err_trend = _racetrack_run("adaptive", IntentConfig(preview=False))
+    assert err_preview < err_none < err_trend
