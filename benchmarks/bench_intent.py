@@ -2,7 +2,8 @@
 every model, prediction, belief, subsampling and selection.
 
 Run: ``python benchmarks/bench_intent.py``. N = 101 ω-library, all N training pairs per
-step, a noisy constant-intent stream; medians and p99 over 300 steps after a 30-step
+step, a noisy constant-intent stream (one case with the racetrack's path known: the preview
+forecaster and the distance basis on); medians and p99 over 300 steps after a 30-step
 warm-up, with the policy's own timing breakdown. Ratios are measured in the same run.
 """
 
@@ -16,11 +17,12 @@ from mpteleop.assist import AdaptivePolicy
 from mpteleop.intent import IntentConfig
 from mpteleop.intent.config import intent_preset
 from mpteleop.primitives import MotionState, air_library, ground_library
+from mpteleop.scenarios import get_scenario
 from mpteleop.teleop import LoopConfig, TeleopLoop
 
 
-def run(lib, cfg: IntentConfig, n_steps: int = 300, warmup: int = 30, seed: int = 0):
-    pol = AdaptivePolicy(cfg, record_belief=False)
+def run(lib, cfg: IntentConfig, n_steps: int = 300, warmup: int = 30, seed: int = 0, path=None):
+    pol = AdaptivePolicy(cfg, reference_path=path, record_belief=False)
     inner: list[float] = []
     select = pol.select
 
@@ -61,8 +63,10 @@ def main() -> None:
     lib1 = ground_library()
     lib3 = air_library(("v_x", "v_z", "omega"))
     base = IntentConfig()  # the anticipating default
+    track = get_scenario("racetrack").path
     cases = [
         ("anticipating (default), 1-D", lib1, base, 1e-3, 5e-3),
+        ("default, known path (preview, distance), 1-D", lib1, base, 1e-3, 5e-3, track),
         ("anticipating (default), 101³ library", lib3, base, None, None),
         ("paper (rolling l=10, Table 3), 1-D", lib1, intent_preset("paper"), None, None),
         ("selective l=10 (previous default), 1-D", lib1, intent_preset("selective"), None, None),
@@ -76,9 +80,9 @@ def main() -> None:
     ]
     results = {}
     breakdowns: dict[str, dict] = {}
-    print(f"{'case':42s} {'median':>9s} {'p99':>9s} {'target':>14s}  breakdown (median ms)")
-    for name, lib, cfg, t_med, t_p99 in cases:
-        med, p99, br = run(lib, cfg)
+    print(f"{'case':46s} {'median':>9s} {'p99':>9s} {'target':>14s}  breakdown (median ms)")
+    for name, lib, cfg, t_med, t_p99, *path in cases:
+        med, p99, br = run(lib, cfg, path=path[0] if path else None)
         results[name] = med
         breakdowns[name] = br
         tgt = (
@@ -92,7 +96,7 @@ def main() -> None:
             else ("  ok" if med <= t_med and (t_p99 is None or p99 <= t_p99) else "  MISSED")
         )
         parts = ", ".join(f"{k} {v * 1e3:.2f}" for k, v in br.items())
-        print(f"{name:42s} {med * 1e3:7.2f}ms {p99 * 1e3:7.2f}ms {tgt + ' ms':>14s}{ok}  {parts}")
+        print(f"{name:46s} {med * 1e3:7.2f}ms {p99 * 1e3:7.2f}ms {tgt + ' ms':>14s}{ok}  {parts}")
     a = results["anticipating (default), 101³ library"] / results["anticipating (default), 1-D"]
     r = (
         results["selective l=10 (previous default), 101³"]

@@ -35,7 +35,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from mpteleop.assist import AdaptivePolicy, DirectPolicy
-from mpteleop.env import ScriptedOperator, TeleopEnv, run_episode
+from mpteleop.env import IntentRecordingOperator, ScriptedOperator, TeleopEnv, run_episode
 from mpteleop.intent.config import IntentConfig
 from mpteleop.primitives import MotionState, ground_library
 from mpteleop.teleop import LoopConfig
@@ -66,6 +66,8 @@ class ProbeConfig:
         Operator presets whose hand and device drive the hand streams (N3 has B's hand).
     hand_duration : float, default=30.0
         Length of each hand stream, s.
+    preview_operators : tuple of str, default=("A", "B", "C", "N1", "N2", "N3")
+        Operator presets of the preview streams (one racetrack lap each; () skips them).
     seed : int, default=0
     """
 
@@ -79,6 +81,7 @@ class ProbeConfig:
     ramp_period: float = 6.0
     hand_operators: tuple[str, ...] = ("A", "B", "C", "N1", "N2")
     hand_duration: float = 30.0
+    preview_operators: tuple[str, ...] = ("A", "B", "C", "N1", "N2", "N3")
     seed: int = 0
 
     def __post_init__(self) -> None:
@@ -95,6 +98,9 @@ class ProbeConfig:
             raise ValueError("hand_operators must name at least one operator preset")
         if unknown:
             raise ValueError(f"unknown hand operators {unknown}; valid: {', '.join(OPERATORS)}")
+        unknown = [o for o in self.preview_operators if o not in OPERATORS]
+        if unknown:
+            raise ValueError(f"unknown preview operators {unknown}; valid: {', '.join(OPERATORS)}")
         if not (np.isfinite(self.hand_duration) and self.hand_duration >= 1.0):
             raise ValueError(f"hand_duration must be >= 1 s, got {self.hand_duration}")
 
@@ -378,6 +384,91 @@ def hand_streams(cfg: ProbeConfig, intent: IntentConfig) -> dict:
     return out
 
 
+def preview_streams(cfg: ProbeConfig, intent: IntentConfig) -> dict:
+    """Open-loop intent error of the path-preview forecast, per operator preset.
+
+    Each operator of ``cfg.preview_operators`` flies one racetrack lap with ``none``
+    (kinematic vehicle, seed ``cfg.seed``). Every reading goes to a
+    :class:`~mpteleop.intent.preview.PreviewForecaster` built from ``intent`` (its preview
+    settings), with the preview features of the state it was made on; after each reading
+    the forecast is made from the features of that state and the reading, as the adaptive
+    policy does (the policy evaluates the features 0.1 s ahead instead).
+
+    Returns
+    -------
+    dict
+        ``{operator: {"preview", "raw", "ratio", "lag_s", "forecast_share"}}``: RMS of
+        forecast − intent and of raw − intent over the ticks with a forecast (grid steps),
+        their ratio, the chosen delay at the end (s), and the share of ticks with a
+        forecast; ``"mean_ratio"`` over the operators.
+    """
+    from mpteleop.env.factory import make_policy, scenario_library
+    from mpteleop.intent.preview import PreviewForecaster, preview_features
+    from mpteleop.scenarios import get_scenario
+
+    scenario = get_scenario("racetrack")
+    lib = scenario_library(scenario)
+    grid = lib.space.grids[0]
+    omega_max = float(np.max(np.abs(grid.values)))
+    out: dict = {}
+    for name in cfg.preview_operators:
+        operator = IntentRecordingOperator(scenario.make_operator(name))
+        env = TeleopEnv(
+            lib,
+            make_policy("none", scenario),
+            KinematicVehicle(),
+            scenario,
+            loop_config=LoopConfig(input_rate_hz=10.0),
+        )
+        episode = run_episode(env, operator, seed=cfg.seed)
+        forecaster = PreviewForecaster(
+            len(intent.preview_lookaheads),
+            lags=intent.preview_lags,
+            forgetting=intent.preview_forgetting,
+            min_readings=intent.preview_min_readings,
+            floor=intent.prior_min_steps * grid.normalized_step,
+        )
+        hint = None
+        pred, raw, meant = [], [], []
+        for t, state, rec, u_star in zip(
+            episode.t, episode.observed, episode.records, operator.intents, strict=True
+        ):
+            stick = float(rec.stick[0])
+            f, hint = preview_features(
+                scenario.path,
+                state.position,
+                float(state.yaw),
+                scenario.forward_speed,
+                intent.preview_lookaheads,
+                omega_max,
+                hint,
+            )
+            forecaster.observe(t, stick, f)
+            fc = forecaster.forecast(f, stick)
+            if fc is not None and np.isfinite(u_star[0]) and np.isfinite(stick):
+                pred.append(fc.mean)
+                raw.append(stick)
+                meant.append(float(u_star[0]))
+        step = grid.normalized_step
+        n_ticks = len(episode.records)
+        if pred:
+            e_p = intent_error(np.array(pred), np.array(meant), step)
+            e_r = intent_error(np.array(raw), np.array(meant), step)
+            ratio = e_p / max(e_r, 1e-12)
+        else:
+            e_p = e_r = ratio = float("nan")
+        out[name] = {
+            "preview": e_p,
+            "raw": e_r,
+            "ratio": ratio,
+            "lag_s": forecaster.lag,
+            "forecast_share": len(pred) / max(n_ticks, 1),
+        }
+    ratios = [out[o]["ratio"] for o in cfg.preview_operators]
+    out["mean_ratio"] = float(np.mean(ratios)) if ratios else float("nan")
+    return out
+
+
 def run_probe(
     cfg: ProbeConfig | None = None, intent: IntentConfig | None = None, record: str | None = None
 ) -> dict:
@@ -396,7 +487,24 @@ def run_probe(
         "linear": linear_stream(cfg, intent, rng),
         "uniform_agreement": uniform_agreement(cfg, intent, rng),
         "hand": hand_streams(cfg, intent),
+        "preview": preview_streams(cfg, intent),
     }
+
+
+def format_preview(prev: dict) -> list[str]:
+    """Lines of the preview figures (:func:`preview_streams`)."""
+    lines = [
+        "preview (racetrack lap, no assistance), intent error forecast / raw stick,"
+        f" open loop: mean ratio {prev['mean_ratio']:.2f}"
+    ]
+    for o, e in prev.items():
+        if o != "mean_ratio":
+            lag = "-" if e["lag_s"] is None else f"{e['lag_s']:.1f} s"
+            lines.append(
+                f"  {o:3s} {e['preview']:6.2f} / {e['raw']:6.2f}  ({e['ratio']:.2f}),"
+                f" delay {lag}, forecast on {e['forecast_share']:.0%} of ticks"
+            )
+    return lines
 
 
 def format_probe(res: dict) -> str:
@@ -456,6 +564,9 @@ def format_probe(res: dict) -> str:
                 f"{o} {e['adaptive']:.2f}/{e['direct']:.2f}" for o, e in hand[shape].items()
             )
             lines.append(f"  {shape:8s} mean ratio {ratio:.2f}: {cells}")
+    prev = res.get("preview")
+    if prev is not None and len(prev) > 1:
+        lines.extend(format_preview(prev))
     lines.append(
         "uniform belief, agreement with direct        : "
         + ", ".join(f"{k} {v:.2f}" for k, v in u.items())

@@ -9,6 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from mpteleop.intent import IntentConfig
+from mpteleop.intent.config import intent_preset
 from mpteleop.intent.preview import ForgettingLeastSquares, PreviewForecaster, preview_features
 from mpteleop.scenarios.path import Path
 
@@ -153,10 +154,9 @@ def test_forecaster_bad_input_is_ignored_or_refused():
 
 
 def _racetrack_run(assistance: str, intent=None, seconds: float = 40.0, seed: int = 0):
-    from mpteleop.env import TeleopEnv, run_episode
+    from mpteleop.env import IntentRecordingOperator, TeleopEnv, run_episode
     from mpteleop.env.factory import make_policy, make_vehicle, scenario_library
     from mpteleop.scenarios import get_scenario
-    from mpteleop.study.trial import IntentRecordingOperator
     from mpteleop.teleop import LoopConfig
 
     scenario = get_scenario("racetrack").replace(max_duration=seconds)
@@ -205,3 +205,42 @@ def test_preview_forecasts_in_the_closed_loop_and_executes_closer_to_the_intent(
     _, _, err_none = _racetrack_run("none")
     _, _, err_trend = _racetrack_run("adaptive", IntentConfig(preview=False))
     assert err_preview < err_none < err_trend
+
+
+def test_probe_preview_streams_report_the_forecast_against_the_raw_stick():
+    """One racetrack lap of B without assistance: the forecast covers the lap after its
+    warm-up, its figures are finite, and it is closer to B's intent than B's stick
+    (open loop, seed 0: 0.55×; docs/intent.md)."""
+    from mpteleop import probe
+
+    res = probe.preview_streams(probe.ProbeConfig(seed=0, preview_operators=("B",)), IntentConfig())
+    b = res["B"]
+    assert res["mean_ratio"] == b["ratio"]
+    assert 0.9 < b["forecast_share"] < 1.0  # 5 s of warm-up in a 143 s lap
+    assert b["lag_s"] in IntentConfig().preview_lags
+    assert np.isfinite(b["preview"]) and np.isfinite(b["raw"])
+    assert b["ratio"] < 0.8
+    lines = probe.format_preview(res)
+    assert "mean ratio" in lines[0] and lines[1].split()[0] == "B"
+    assert f"delay {b['lag_s']:.1f} s" in lines[1]
+    with pytest.raises(ValueError, match="preview operators"):
+        probe.ProbeConfig(preview_operators=("Z",))
+    empty = probe.preview_streams(probe.ProbeConfig(preview_operators=()), IntentConfig())
+    assert np.isnan(empty["mean_ratio"])
+
+
+def test_preview_config_is_validated():
+    for bad in (
+        {"preview": 1},
+        {"preview_lookaheads": ()},
+        {"preview_lookaheads": (0.0,)},
+        {"preview_lags": (-0.1,)},
+        {"preview_lags": (True,)},
+        {"preview_forgetting": 0.0},
+        {"preview_forgetting": 1.5},
+        {"preview_min_readings": 0},
+    ):
+        with pytest.raises(ValueError, match="preview"):
+            IntentConfig(**bad)
+    assert IntentConfig(preview_lags=[0.2, 0.3]).preview_lags == (0.2, 0.3)
+    assert not intent_preset("paper").preview and not intent_preset("selective").preview

@@ -2,12 +2,18 @@
 
 from mpteleop.env.clock import Clock, SimClock, WallClock, make_clock
 from mpteleop.env.core import SEED_NAMES, TeleopEnv, child_seeds
-from mpteleop.env.episode import EpisodeRecorder, ScriptedOperator, run_episode
+from mpteleop.env.episode import (
+    EpisodeRecorder,
+    IntentRecordingOperator,
+    ScriptedOperator,
+    run_episode,
+)
 
 __all__ = [
     "SEED_NAMES",
     "Clock",
     "EpisodeRecorder",
+    "IntentRecordingOperator",
     "ScriptedOperator",
     "SimClock",
     "TeleopEnv",

@@ -71,6 +71,39 @@ class EpisodeRecorder:
         return out
 
 
+class IntentRecordingOperator:
+    """An operator wrapper that records the operator's intent.
+
+    ``last_intent()`` is recorded after every read (NaN when the operator has none or does
+    not expose one): the diagnostic the intent error is measured against. The assistance
+    never sees it (except the ``oracle`` ruler, through :attr:`current`).
+    """
+
+    def __init__(self, operator) -> None:
+        self.operator = operator
+        self.intents: list[np.ndarray] = []
+        self._q = getattr(operator, "n_axes", 1)
+
+    def reset(self, *, seed: int | None = None) -> None:
+        """Reset the wrapped operator and forget the recorded intents."""
+        self.operator.reset(seed=seed)
+        self.intents = []
+
+    def current(self) -> np.ndarray | None:
+        """The wrapped operator's ``last_intent()`` (None if it has none)."""
+        getter = getattr(self.operator, "last_intent", None)
+        return None if getter is None else getter()
+
+    def act(self, t: float, state):
+        """The wrapped operator's reading; its intent is recorded after the read."""
+        reading = self.operator.act(t, state)
+        intent = self.current()
+        self.intents.append(
+            np.full(self._q, np.nan) if intent is None else np.asarray(intent, dtype=float)
+        )
+        return reading
+
+
 class ScriptedOperator:
     """Replays a fixed stream of readings, one per tick (None past its end).
 

@@ -38,6 +38,7 @@ from typing import Any
 
 import numpy as np
 
+from mpteleop.env.episode import IntentRecordingOperator
 from mpteleop.metrics import TrialResult, TrialStatus, summarize
 from mpteleop.study.config import (
     BIPED_VEHICLES,
@@ -95,36 +96,6 @@ def condition_intent_config(condition: str, scenario):
     if condition == "adaptive-paper":
         return intent_preset("paper")
     return None
-
-
-class IntentRecordingOperator:
-    """An operator wrapper that records the operator's intent.
-
-    ``last_intent()`` is recorded after every read (NaN when the operator has none or does
-    not expose one): the diagnostic the intent error is measured against. The assistance
-    never sees it (except the ``oracle`` ruler, through :attr:`current`).
-    """
-
-    def __init__(self, operator) -> None:
-        self.operator = operator
-        self.intents: list[np.ndarray] = []
-        self._q = getattr(operator, "n_axes", 1)
-
-    def reset(self, *, seed: int | None = None) -> None:
-        self.operator.reset(seed=seed)
-        self.intents = []
-
-    def current(self) -> np.ndarray | None:
-        getter = getattr(self.operator, "last_intent", None)
-        return None if getter is None else getter()
-
-    def act(self, t: float, state):
-        reading = self.operator.act(t, state)
-        intent = self.current()
-        self.intents.append(
-            np.full(self._q, np.nan) if intent is None else np.asarray(intent, dtype=float)
-        )
-        return reading
 
 
 def trial_seed(base_seed: int, scenario: str, operator: str, trial: int) -> int:
