@@ -244,3 +244,38 @@ def test_preview_config_is_validated():
             IntentConfig(**bad)
     assert IntentConfig(preview_lags=[0.2, 0.3]).preview_lags == (0.2, 0.3)
     assert not intent_preset("paper").preview and not intent_preset("selective").preview
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    sticks=st.lists(st.floats(-1, 1), min_size=5, max_size=80),
+    scale=st.floats(1e-6, 1e3),
+    dt=st.floats(0.01, 0.3),
+)
+def test_forecaster_never_produces_nan_or_leaves_the_stick_range(sticks, scale, dt):
+    fc = PreviewForecaster(2, min_readings=3)
+    rng = np.random.default_rng(len(sticks))
+    for k, u in enumerate(sticks):
+        f = scale * rng.normal(size=2)
+        fc.observe(k * dt, u, f)
+        out = fc.forecast(f, u)
+        if out is not None:
+            assert -1.0 <= out.mean <= 1.0
+            assert np.isfinite(out.intent_var) and out.intent_var >= fc.floor**2
+    assert np.all(np.isfinite(fc.full_fit.w)) and np.all(np.isfinite(fc.path_fit.P))
+
+
+def test_least_squares_covariance_stays_bounded_without_excitation():
+    # a straight stretch with a held stick: only the constant is excited; without the cap
+    # the other directions would grow by 1/λ per sample and overflow (0.9^-7000 = inf)
+    fit = ForgettingLeastSquares(1, 3, 0.9, 10.0)
+    x = np.array([[0.0, 0.0, 1.0]])
+    for _ in range(10_000):
+        fit.update(x, 0.2)
+    assert np.all(np.isfinite(fit.P)) and np.trace(fit.P[0]) <= 3 * 10.0 + 1e-9
+    assert fit.w[0, 2] == pytest.approx(0.2, abs=1e-4)
+    # it still learns once the inputs move again
+    for k in range(200):
+        u = np.sin(0.3 * k)
+        fit.update(np.array([[u, 0.0, 1.0]]), 0.5 * u + 0.2)
+    np.testing.assert_allclose(fit.w[0, [0, 2]], [0.5, 0.2], atol=1e-3)

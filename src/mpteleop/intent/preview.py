@@ -81,6 +81,9 @@ class ForgettingLeastSquares:
     After n updates with forgetting λ, the weights of fit j minimise
     ``Σ_i λ^(n−i) (y_i − x_i·w)² + λ^n w·w / δ`` (δ = ``initial_scale``): ridge-regularised
     weighted least squares, updated in O(p²) per sample (tested against the closed form).
+    Forgetting inflates the covariance by 1/λ per sample in directions the inputs do not
+    excite (a straight stretch, a held stick), so its trace is capped at p δ, the initial
+    one: a long unexcited stretch cannot overflow it, and the fit still learns afterwards.
 
     Parameters
     ----------
@@ -102,6 +105,7 @@ class ForgettingLeastSquares:
         if not (np.isfinite(initial_scale) and initial_scale > 0):
             raise ValueError(f"initial_scale must be > 0, got {initial_scale}")
         self.lam = float(forgetting)
+        self.cap = n_weights * float(initial_scale)
         self.w = np.zeros((n_fits, n_weights))
         self.P = np.broadcast_to(np.eye(n_weights) * initial_scale, (n_fits, n_weights, n_weights))
         self.P = self.P.copy()
@@ -122,6 +126,10 @@ class ForgettingLeastSquares:
         new_w = self.w + k * e[:, None]
         new_p = (self.P - k[:, :, None] * px[:, None, :]) / self.lam
         new_p = 0.5 * (new_p + np.swapaxes(new_p, 1, 2))  # keep it symmetric
+        trace = np.trace(new_p, axis1=1, axis2=2)
+        over = trace > self.cap
+        if np.any(over):
+            new_p[over] *= (self.cap / trace[over])[:, None, None]
         use = np.ones(len(e), dtype=bool) if mask is None else np.asarray(mask, dtype=bool)
         self.w[use] = new_w[use]
         self.P[use] = new_p[use]
