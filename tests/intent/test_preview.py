@@ -43,6 +43,8 @@ def test_forgetting_least_squares_returns_prequential_errors_and_validates():
         ForgettingLeastSquares(1, 1, 0.0)
     with pytest.raises(ValueError, match="initial_scale"):
         ForgettingLeastSquares(1, 1, 0.9, -1.0)
+    with pytest.raises(ValueError, match="trace_cap"):
+        ForgettingLeastSquares(1, 1, 0.9, trace_cap=0.5)
 
 
 def _circle(radius: float, n: int = 2000) -> Path:
@@ -268,11 +270,11 @@ def test_forecaster_never_produces_nan_or_leaves_the_stick_range(sticks, scale, 
 def test_least_squares_covariance_stays_bounded_without_excitation():
     # a straight stretch with a held stick: only the constant is excited; without the cap
     # the other directions would grow by 1/λ per sample and overflow (0.9^-7000 = inf)
-    fit = ForgettingLeastSquares(1, 3, 0.9, 10.0)
+    fit = ForgettingLeastSquares(1, 3, 0.9, 10.0, trace_cap=1e6)
     x = np.array([[0.0, 0.0, 1.0]])
     for _ in range(10_000):
         fit.update(x, 0.2)
-    assert np.all(np.isfinite(fit.P)) and np.trace(fit.P[0]) <= 3 * 10.0 + 1e-9
+    assert np.all(np.isfinite(fit.P)) and np.trace(fit.P[0]) <= 1e6 * 3 * 10.0 * (1 + 1e-9)
     assert fit.w[0, 2] == pytest.approx(0.2, abs=1e-4)
     # it still learns once the inputs move again
     for k in range(200):

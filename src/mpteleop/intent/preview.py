@@ -82,8 +82,11 @@ class ForgettingLeastSquares:
     ``Σ_i λ^(n−i) (y_i − x_i·w)² + λ^n w·w / δ`` (δ = ``initial_scale``): ridge-regularised
     weighted least squares, updated in O(p²) per sample (tested against the closed form).
     Forgetting inflates the covariance by 1/λ per sample in directions the inputs do not
-    excite (a straight stretch, a held stick), so its trace is capped at p δ, the initial
-    one: a long unexcited stretch cannot overflow it, and the fit still learns afterwards.
+    excite (a straight stretch, a held stick; the preview features are strongly collinear,
+    and over a racetrack lap the trace grows from 700 to 1e5–2e6), so its trace is capped
+    at ``trace_cap`` × p δ: a guard against overflow on a long unexcited stretch (at 0.995
+    it would overflow after ≈ 4 h at 10 Hz), not a regulariser; the fit still learns
+    afterwards.
 
     Parameters
     ----------
@@ -95,17 +98,26 @@ class ForgettingLeastSquares:
         λ in (0, 1].
     initial_scale : float
         δ > 0: initial covariance δ I (large = weak prior towards 0).
+    trace_cap : float
+        Upper bound of the covariance trace, in units of the initial trace p δ (≥ 1).
     """
 
     def __init__(
-        self, n_fits: int, n_weights: int, forgetting: float, initial_scale: float = 100.0
+        self,
+        n_fits: int,
+        n_weights: int,
+        forgetting: float,
+        initial_scale: float = 100.0,
+        trace_cap: float = 1e6,
     ) -> None:
         if not 0.0 < forgetting <= 1.0:
             raise ValueError(f"forgetting must be in (0, 1], got {forgetting}")
         if not (np.isfinite(initial_scale) and initial_scale > 0):
             raise ValueError(f"initial_scale must be > 0, got {initial_scale}")
         self.lam = float(forgetting)
-        self.cap = n_weights * float(initial_scale)
+        if not (np.isfinite(trace_cap) and trace_cap >= 1.0):
+            raise ValueError(f"trace_cap must be >= 1, got {trace_cap}")
+        self.cap = float(trace_cap) * n_weights * float(initial_scale)
         self.w = np.zeros((n_fits, n_weights))
         self.P = np.broadcast_to(np.eye(n_weights) * initial_scale, (n_fits, n_weights, n_weights))
         self.P = self.P.copy()
