@@ -62,3 +62,40 @@ def test_recording_wrapper_without_intent():
     w.reset(seed=0)
     w.act(0.0, None)
     assert w.current() is None and math.isnan(w.intents[0][0])
+
+
+@pytest.mark.parametrize(
+    ("adaptive_error", "says"),
+    [(2.0, "further from the operators' intent"), (0.5, "closer to the operators' intent")],
+)
+def test_findings_say_lag_only_when_the_intent_error_rose(adaptive_error, says):
+    """'The available set lagged' is claimed only when the executed action was further
+    from the intent than with `none`; the share moved towards the previous action alone
+    does not show it."""
+    from mpteleop.study.report import _findings
+
+    rows = []
+    for trial in range(4):
+        for cond, err in (("none", 1.0 + 0.01 * trial), ("adaptive", adaptive_error + 0.01)):
+            rows.append(
+                {
+                    "operator": "B",
+                    "trial": trial,
+                    "condition": cond,
+                    "status": "completed",
+                    "steering_entropy": 0.4 + 0.01 * trial + (0.05 if cond == "adaptive" else 0),
+                    "input_rate_hz": 2.0,
+                    "path_distance_mean_m": 0.03,
+                    "intent_error_executed_steps": err + 0.02 * trial,
+                    "assist_altered_fraction": 0.4 if cond == "adaptive" else 0.0,
+                    "assist_offset_mean_steps": 1.2,
+                    "assist_holdback_fraction": 0.9,
+                    "belief_std_mean_steps": 10.0,
+                    "subsample_fraction_mean": 0.2,
+                    "first_input_altered": False,
+                }
+            )
+    text = "\n".join(_findings("racetrack", rows, {}, 0.06, ["none", "adaptive"]))
+    assert says in text
+    assert ("lagged the commanded one" in text) == (adaptive_error > 1.5)
+    assert ("the available set lagged" in text) == (adaptive_error > 1.5)

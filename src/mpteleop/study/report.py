@@ -208,10 +208,16 @@ def _findings(
             )
             hold = _mean(r.get("assist_holdback_fraction") for r in ad)
             first = [bool(r["first_input_altered"]) for r in ad if "first_input_altered" in r]
+            lag = paired_difference(good, "intent_error_executed_steps", "adaptive")
+            lag_text = {
+                "higher": " and the executed action was further from the operators' intent "
+                "than without assistance (the available set lagged their change of command)",
+                "lower": ", yet the executed action was closer to the operators' intent "
+                "than without assistance",
+            }.get(lag["verdict"], "")
             out.append(
                 f"- Of the inputs the policy overrode, {_fmt(100 * hold, 1)} % were moved "
-                "towards the previously executed primitive (the available set lagged the "
-                "operator's change of command)."
+                f"towards the previously executed primitive{lag_text}."
                 + (
                     f" The very first input (no evidence yet) "
                     f"was overridden in {sum(first)} of {len(first)} adaptive trials."
@@ -239,10 +245,9 @@ def _findings(
                         f"(mean offset {_fmt(offset, 2)} grid steps)"
                     )
                     if math.isfinite(hold) and hold > 0.5:
-                        part += (
-                            f", mostly ({_fmt(100 * hold, 1)} %) towards the previous "
-                            "action, so the executed yaw rate lagged the commanded one"
-                        )
+                        part += f", mostly ({_fmt(100 * hold, 1)} %) towards the previous action"
+                        if lag["verdict"] == "higher":
+                            part += ", so the executed yaw rate lagged the commanded one"
                     d_rel, f_rel = rel["path_distance_mean_m"], rel["input_rate_hz"]
                     if math.isfinite(d_rel) and d_rel > 0:
                         part += (
