@@ -17,10 +17,11 @@ from pathlib import Path
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import Twist, TwistStamped
+from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from nav_msgs.msg import Path as PathMsg
 from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Joy
 from visualization_msgs.msg import MarkerArray
 
@@ -180,6 +181,22 @@ def scenario_sim(opts: dict, tmp: Path) -> dict:
     args = ["--sim", "--ros-args", *opts.get("ros_args", [])]
     proc = start_node(args, tmp)
     probe = Probe(stamped=opts.get("stamped", False))
+    latched = QoSProfile(
+        history=HistoryPolicy.KEEP_LAST,
+        depth=1,
+        reliability=ReliabilityPolicy.RELIABLE,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL,
+    )
+    path_pub = probe.create_publisher(PathMsg, "reference_path", latched)
+    if opts.get("reference_path"):
+        msg = PathMsg()
+        msg.header.frame_id = "odom"
+        for x, y in opts["reference_path"]:
+            pose = PoseStamped()
+            pose.header.frame_id = "odom"
+            pose.pose.position.x, pose.pose.position.y, pose.pose.position.z = x, y, 0.0
+            msg.poses.append(pose)
+        path_pub.publish(msg)  # latched: delivered to the node whenever it subscribes
     try:
         probe.wait_ready()
         marks = {"start": probe.now()}

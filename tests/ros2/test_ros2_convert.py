@@ -79,3 +79,15 @@ def test_sim_integration_is_exact_on_an_arc():
     assert yaw == pytest.approx(yaw1) == pytest.approx(1.0)
     straight, _ = integrate(np.zeros(3), 0.0, np.array([0.5, 0.0, 0.0]), 2.0)
     np.testing.assert_allclose(straight, [1.0, 0.0, 0.0])
+
+
+def test_path_points_reads_back_a_path_message():
+    pts = np.array([[0.0, 1.0, 0.5], [2.0, -1.0, 0.0], [3.0, 0.0, 1.0]])
+    msg = convert.path_msg(pts, np.zeros(3), stamp=1.0, frame="map")
+    back, frame = convert.path_points(msg)
+    np.testing.assert_array_equal(back, pts)
+    assert frame == "map"
+    empty, _ = convert.path_points(
+        convert.path_msg(np.zeros((0, 3)), np.zeros(0), stamp=0.0, frame="")
+    )
+    assert empty.shape == (0, 3)

@@ -138,7 +138,17 @@ def sim_run(tmp_path_factory, warm_jit):
     tmp = tmp_path_factory.mktemp("ros2_sim")
     # a long timeout: a loaded machine may delay the test's own Joy messages
     args = ["-p", "joy_timeout_s:=2.0"]
-    return run_scenario("sim", tmp, ros_args=args, axes=[0.2, 0.8], buttons=[1], seconds=2.5)
+    # a reference path (a 4 m line ahead, latched) reaches the adaptive policy
+    line = [[0.1 * k, 0.0] for k in range(41)]
+    return run_scenario(
+        "sim",
+        tmp,
+        ros_args=args,
+        axes=[0.2, 0.8],
+        buttons=[1],
+        seconds=2.5,
+        reference_path=line,
+    )
 
 
 def test_sim_robot_follows_the_adaptive_assistance(sim_run):
@@ -152,6 +162,9 @@ def test_sim_robot_follows_the_adaptive_assistance(sim_run):
     last = sim_run["diags"][-1]["values"]
     assert last["odometry"] == "odometry" and last["policy"] == "adaptive"
     assert float(last["belief_std.omega"]) >= 0.0
+    # the latched reference path was taken and used from the engagement on
+    assert last["reference_path_points"] == "41" and last["reference_path_problem"] == ""
+    assert last["preview"] == "True"
     # the selected primitive starts at the robot (odometry) and the available set is drawn
     _, px, py, _, _, n_poses, frame = sim_run["paths"][-1]
     assert frame == "odom" and n_poses == 20

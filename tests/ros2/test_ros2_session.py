@@ -152,3 +152,45 @@ def test_a_long_engagement_keeps_bounded_memory():
     assert traj.n_forgotten > 0 and len(traj.segments) < 140
     assert len(s.env.loop.records) <= s.env.loop.config.max_records
     assert s.tick(clock.t + 0.02).command is not None  # still commanding
+
+
+def test_reference_path_reaches_the_adaptive_policy_at_the_next_engagement():
+    s, _, clock, cfg = _session(policy="adaptive")
+    line = np.c_[np.linspace(0.0, 5.0, 51), np.zeros(51), np.zeros(51)]
+    assert s.set_reference_path(line) == ""
+    assert s.policy.reference_path is not None and not s.policy.reference_path.closed
+    _run(s, clock, 0.5, _enabled([0.5, 0.5], cfg))  # engages: the policy's episode starts
+    assert s.status.engaged and s.policy.preview is not None
+    values = s.diagnostics(clock.t)[2]
+    assert values["reference_path_points"] == 51 and values["preview"] is True
+    assert values["reference_path_problem"] == ""
+    # a loop (end on the start) is a closed path without the repeated point
+    a = np.linspace(0.0, 2 * np.pi, 41)
+    loop = np.c_[np.cos(a), np.sin(a), np.zeros(41)]
+    assert s.set_reference_path(loop) == ""
+    closed = s.policy.reference_path
+    assert closed.closed and closed.n_segments == 40  # no zero-length closing segment
+
+
+@pytest.mark.parametrize(
+    ("points", "problem"),
+    [
+        (np.zeros((1, 3)), "at least 2 points"),
+        (np.zeros((5, 2)), "at least 2 points"),
+        (np.array([[0.0, 0, 0], [np.nan, 0, 0]]), "non-finite"),
+        (np.zeros((4, 3)), "zero length"),
+    ],
+)
+def test_bad_reference_path_is_refused_and_keeps_the_previous_one(points, problem):
+    s, _, _, _ = _session(policy="adaptive")
+    good = np.array([[0.0, 0, 0], [1.0, 0, 0]])
+    assert s.set_reference_path(good) == ""
+    before = s.policy.reference_path
+    assert problem in s.set_reference_path(points)
+    assert s.policy.reference_path is before
+    assert problem in s.diagnostics(0.0)[2]["reference_path_problem"]
+
+
+def test_reference_path_with_a_policy_that_has_none_is_refused():
+    s, _, _, _ = _session(policy="direct")
+    assert "does not use a path" in s.set_reference_path(np.array([[0.0, 0, 0], [1.0, 0, 0]]))

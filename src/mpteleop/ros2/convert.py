@@ -30,6 +30,15 @@ from visualization_msgs.msg import Marker, MarkerArray
 LEVELS = {"ok": DiagnosticStatus.OK, "warn": DiagnosticStatus.WARN, "error": DiagnosticStatus.ERROR}
 
 
+def path_points(msg: PathMsg) -> tuple[np.ndarray, str]:
+    """``nav_msgs/Path`` → its positions (N, 3), m, and its frame (header.frame_id)."""
+    pts = np.array(
+        [[ps.pose.position.x, ps.pose.position.y, ps.pose.position.z] for ps in msg.poses],
+        dtype=float,
+    ).reshape(-1, 3)
+    return pts, msg.header.frame_id
+
+
 def time_msg(t: float) -> Time:
     """Seconds (float, ≥ 0) → ``builtin_interfaces/Time``."""
     sec = math.floor(t)

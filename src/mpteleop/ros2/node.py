@@ -64,6 +64,13 @@ VIZ_QOS = QoSProfile(
     durability=DurabilityPolicy.VOLATILE,
 )
 DIAGNOSTICS_QOS = COMMAND_QOS
+#: The reference path: latched (a planner publishes it once), latest only.
+PATH_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=1,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+)
 
 
 def descriptor(spec: ParamSpec) -> ParameterDescriptor:
@@ -146,6 +153,7 @@ class AssistNode(Node):
         else:
             self.create_subscription(Twist, "cmd_vel_in", self._on_twist, INPUT_QOS)
         self.create_subscription(Odometry, "odom", self._on_odom, INPUT_QOS)
+        self.create_subscription(PathMsg, "reference_path", self._on_reference_path, PATH_QOS)
 
         self._period = 1.0 / cfg["control_rate_hz"]
         viz = cfg["viz_rate_hz"]
@@ -180,6 +188,21 @@ class AssistNode(Node):
             self.get_logger().warning(f"odometry ignored: {exc}", throttle_duration_sec=5.0)
             return
         self.vehicle.observe(position, yaw, velocity, yaw_rate)
+
+    def _on_reference_path(self, msg: PathMsg) -> None:
+        points, frame = convert.path_points(msg)
+        world = self.config["world_frame"]
+        if frame and frame != world:
+            problem = f"frame {frame!r} is not world_frame {world!r}"
+            self.session.status.path_problem = problem
+        else:
+            problem = self.session.set_reference_path(points)
+        if problem:
+            self.get_logger().warning(f"reference path ignored: {problem}")
+        else:
+            self.get_logger().info(
+                f"reference path of {len(points)} poses; used from the next engagement"
+            )
 
     def _on_timer(self) -> None:
         if self._stopped:

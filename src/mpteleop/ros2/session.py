@@ -21,6 +21,14 @@ is learned per engagement).
 
 The loop bounds its own memory (``LoopConfig.max_records``, ``history_s``), so one
 engagement may last for hours.
+
+Reference path
+--------------
+:meth:`AssistSession.set_reference_path` gives the adaptive policy the path the robot is
+meant to follow (world frame); it takes effect at the next engagement (the policy's
+episode starts there), and turns on the distance basis and the path-preview forecast
+(``IntentConfig.preview``). A path whose last point is within ``CLOSE_TOLERANCE`` of its
+first is a loop.
 """
 
 from __future__ import annotations
@@ -39,6 +47,9 @@ from mpteleop.ros2.inputs import InputSample, to_stick
 from mpteleop.ros2.params import NodeConfig
 from mpteleop.ros2.vehicle import OdometryVehicle
 from mpteleop.teleop import LoopConfig
+
+#: A reference path whose end is this close to its start (m) is closed (a loop).
+CLOSE_TOLERANCE = 0.05
 
 
 def build_library(config: NodeConfig) -> ForwardArcLibrary:
@@ -91,6 +102,8 @@ class _Status:
     zero_commands: int = 0
     zero_sent: bool = False
     invalid_inputs: int = 0
+    path_points: int = 0
+    path_problem: str = ""
     last_record: object = None
     belief_std: np.ndarray | None = None
     received: deque = field(default_factory=lambda: deque(maxlen=1000))
@@ -146,6 +159,35 @@ class AssistSession:
         self.visual(self.env.time, 10)
         self.status = _Status()
         self.env.reset(seed=self.config["seed"], options={"start": MotionState.at_rest()})
+
+    # ------------------------------------------------------------------ path
+    def set_reference_path(self, points) -> str:
+        """Give the policy the reference path ``points`` (N, 3), m, world frame.
+
+        Takes effect at the next engagement. Returns "" when the path was taken, else why
+        it was refused (non-finite values, fewer than 2 points, zero length, or a policy
+        without a path); a refused path leaves the previous one in place.
+        """
+        from mpteleop.scenarios.path import Path
+
+        problem = ""
+        pts = np.asarray(points, dtype=float)
+        if not hasattr(self.policy, "reference_path"):
+            problem = f"policy {self.config['policy']!r} does not use a path"
+        elif pts.ndim != 2 or pts.shape[1] != 3 or len(pts) < 2:
+            problem = f"a path needs at least 2 points (N, 3), got shape {pts.shape}"
+        elif not np.all(np.isfinite(pts)):
+            problem = "the path has non-finite coordinates"
+        elif float(np.sum(np.linalg.norm(np.diff(pts, axis=0), axis=1))) <= 0.0:
+            problem = "the path has zero length"
+        self.status.path_problem = problem
+        if problem:
+            return problem
+        closed = len(pts) > 2 and float(np.linalg.norm(pts[-1] - pts[0])) <= CLOSE_TOLERANCE
+        path = Path(pts[:-1] if closed else pts, closed=closed)
+        self.policy.reference_path = path
+        self.status.path_points = len(pts)
+        return ""
 
     # ------------------------------------------------------------------ input
     def on_input(self, sample: InputSample, now: float) -> None:
@@ -333,6 +375,9 @@ class AssistSession:
             "engagements": st.engagements,
             "odometry": self.vehicle.source,
             "odometry_age_s": float(min(self.vehicle.odometry_age(), 1e9)),
+            "reference_path_points": st.path_points,
+            "reference_path_problem": st.path_problem,
+            "preview": getattr(self.policy, "preview", None) is not None,
         }
         for d, g in enumerate(self.library.space.grids):
             width = st.belief_std[d] if st.belief_std is not None else float("nan")
