@@ -391,8 +391,11 @@ def preview_streams(cfg: ProbeConfig, intent: IntentConfig) -> dict:
     (kinematic vehicle, seed ``cfg.seed``). Every reading goes to a
     :class:`~mpteleop.intent.preview.PreviewForecaster` built from ``intent`` (its preview
     settings), with the preview features of the state it was made on; after each reading
-    the forecast is made from the features of that state and the reading, as the adaptive
-    policy does (the policy evaluates the features 0.1 s ahead instead).
+    the forecast is made as the adaptive policy makes it — from the features of the state
+    one tick (0.1 s) later, which on the kinematic vehicle is the reference the policy
+    advances to, and the reading now — and compared with the next tick's intent, beside
+    the next tick's raw stick (what ``direct`` executes then). Empty (only
+    ``"mean_ratio"``: NaN) when ``intent.preview`` is off.
 
     Returns
     -------
@@ -409,6 +412,8 @@ def preview_streams(cfg: ProbeConfig, intent: IntentConfig) -> dict:
     scenario = get_scenario("racetrack")
     lib = scenario_library(scenario)
     grid = lib.space.grids[0]
+    if not intent.preview:
+        return {"mean_ratio": float("nan")}
     omega_max = float(np.max(np.abs(grid.values)))
     out: dict = {}
     for name in cfg.preview_operators:
@@ -429,11 +434,8 @@ def preview_streams(cfg: ProbeConfig, intent: IntentConfig) -> dict:
             floor=intent.prior_min_steps * grid.normalized_step,
         )
         hint = None
-        pred, raw, meant = [], [], []
-        for t, state, rec, u_star in zip(
-            episode.t, episode.observed, episode.records, operator.intents, strict=True
-        ):
-            stick = float(rec.stick[0])
+        feats = []
+        for state in episode.observed:
             f, hint = preview_features(
                 scenario.path,
                 state.position,
@@ -443,12 +445,21 @@ def preview_streams(cfg: ProbeConfig, intent: IntentConfig) -> dict:
                 omega_max,
                 hint,
             )
-            forecaster.observe(t, stick, f)
-            fc = forecaster.forecast(f, stick)
-            if fc is not None and np.isfinite(u_star[0]) and np.isfinite(stick):
+            feats.append(f)
+        sticks = [float(rec.stick[0]) for rec in episode.records]
+        intents = [float(u[0]) for u in operator.intents]
+        pred, raw, meant = [], [], []
+        for k, t in enumerate(episode.t):
+            forecaster.observe(t, sticks[k], feats[k])
+            if k + 1 >= len(feats):
+                break
+            # as the policy: the features 0.1 s ahead (on the kinematic vehicle, the next
+            # tick's state) with the reading now, for the input of the next tick
+            fc = forecaster.forecast(feats[k + 1], sticks[k])
+            if fc is not None and np.isfinite(intents[k + 1]) and np.isfinite(sticks[k + 1]):
                 pred.append(fc.mean)
-                raw.append(stick)
-                meant.append(float(u_star[0]))
+                raw.append(sticks[k + 1])
+                meant.append(intents[k + 1])
         step = grid.normalized_step
         n_ticks = len(episode.records)
         if pred:

@@ -75,6 +75,11 @@ def test_preview_straight_path_signs_and_degenerate_cases():
     # at the end of an open path the look-ahead point is the vehicle's own position
     end = preview_features(path, np.array([10.0, 0, 0]), 0.0, 0.5, (1.0,), 3.0, None)[0]
     assert end[0] == 0.0
+    # 5 cm before the end and 5 cm to its side: the point is 7 cm away, counted as 0.5 m
+    near = preview_features(path, np.array([9.95, -0.05, 0]), 0.0, 0.5, (1.0,), 3.0, None)[0]
+    d = np.hypot(0.05, 0.05)
+    assert near[0] == pytest.approx(2 * 0.5 * 0.05 / (d * 0.5) / 3.0)
+    assert abs(near[0]) <= 4 * 0.5 / 3.0
 
 
 @settings(max_examples=60, deadline=None)
@@ -86,8 +91,10 @@ def test_preview_straight_path_signs_and_degenerate_cases():
 )
 def test_preview_features_are_finite_and_bounded(x, y, yaw, speed):
     path = _circle(3.0, 200)
-    f, s = preview_features(path, np.array([x, y, 0.0]), yaw, speed, (0.4, 2.0), 3.0, None)
+    looks = np.array([0.4, 2.0])
+    f, s = preview_features(path, np.array([x, y, 0.0]), yaw, speed, looks, 3.0, None)
     assert np.all(np.isfinite(f)) and np.isfinite(s)
+    assert np.all(np.abs(f) <= 4 * abs(speed) / (looks * 3.0) + 1e-12)
 
 
 def _operator_stream(lag_ticks: int, gain: float, noise: float, n: int, seed: int):
@@ -281,3 +288,40 @@ def test_least_squares_covariance_stays_bounded_without_excitation():
         u = np.sin(0.3 * k)
         fit.update(np.array([[u, 0.0, 1.0]]), 0.5 * u + 0.2)
     np.testing.assert_allclose(fit.w[0, [0, 2]], [0.5, 0.2], atol=1e-3)
+
+
+def test_forecaster_never_pairs_readings_across_a_gap():
+    fc = PreviewForecaster(1, lags=(0.1, 0.2), min_readings=1)
+    for k in range(20):
+        fc.observe(0.1 * k, 0.1, np.array([0.2]))
+    counts = fc.counts.copy()
+    fc.observe(20.0, 0.5, np.array([0.2]))  # 18 s of silence: no row is τ old
+    np.testing.assert_array_equal(fc.counts, counts)
+    fc.observe(20.1, 0.5, np.array([0.2]))  # 0.1 s after: the 0.1 s lag pairs again
+    np.testing.assert_array_equal(fc.counts, counts + np.array([1, 0]))
+
+
+def test_policy_feeds_every_tick_and_starts_afresh_each_episode():
+    """Held ticks (no new input) reach the preview too; reset forgets it."""
+    from mpteleop.env import ScriptedOperator, TeleopEnv, run_episode
+    from mpteleop.env.factory import make_policy, make_vehicle, scenario_library
+    from mpteleop.scenarios import get_scenario
+    from mpteleop.teleop import LoopConfig
+
+    scenario = get_scenario("racetrack").replace(max_duration=8.0)
+    lib = scenario_library(scenario)
+    policy = make_policy("adaptive", scenario)
+    readings = np.repeat([0.0, 0.1, 0.1, 0.1, 0.2], 16)[:80]  # mostly held values
+    env = TeleopEnv(
+        lib, policy, make_vehicle("kinematic"), scenario, loop_config=LoopConfig(input_rate_hz=10)
+    )
+    episode = run_episode(env, ScriptedOperator(readings), seed=0)
+    n = len(episode.records)
+    held = sum(not r.new_input for r in episode.records)
+    assert held > n // 2
+    # every tick was observed: the longest lag (0.5 s = 5 ticks) pairs all but the first 5
+    assert policy.preview.counts[-1] == n - 5
+    sources = [r.info.get("forecast_source") for r in episode.records if r.info]
+    assert sources[0] == "trend" and "preview" in sources  # after the 5 s warm-up
+    policy.reset(lib, seed=1)
+    assert policy.preview.counts.sum() == 0 and policy.preview.lag is None

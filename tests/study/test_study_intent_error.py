@@ -66,7 +66,11 @@ def test_recording_wrapper_without_intent():
 
 @pytest.mark.parametrize(
     ("adaptive_error", "says"),
-    [(2.0, "further from the operators' intent"), (0.5, "closer to the operators' intent")],
+    [
+        (2.0, "further from the operators' intent"),
+        (0.5, "closer to the operators' intent"),
+        (1.0, "towards the previously executed primitive."),  # no clear difference
+    ],
 )
 def test_findings_say_lag_only_when_the_intent_error_rose(adaptive_error, says):
     """'The available set lagged' is claimed only when the executed action was further
@@ -76,7 +80,10 @@ def test_findings_say_lag_only_when_the_intent_error_rose(adaptive_error, says):
 
     rows = []
     for trial in range(4):
-        for cond, err in (("none", 1.0 + 0.01 * trial), ("adaptive", adaptive_error + 0.01)):
+        for cond, err in (
+            ("none", 1.0 + 0.01 * trial),
+            ("adaptive", adaptive_error + 0.01 * (-1) ** trial),
+        ):
             rows.append(
                 {
                     "operator": "B",
@@ -97,5 +104,7 @@ def test_findings_say_lag_only_when_the_intent_error_rose(adaptive_error, says):
             )
     text = "\n".join(_findings("racetrack", rows, {}, 0.06, ["none", "adaptive"]))
     assert says in text
+    if adaptive_error == 1.0:
+        assert "intent" not in text.split("towards the previously executed primitive")[1][:3]
     assert ("lagged the commanded one" in text) == (adaptive_error > 1.5)
     assert ("the available set lagged" in text) == (adaptive_error > 1.5)

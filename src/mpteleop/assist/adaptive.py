@@ -96,6 +96,7 @@ class AdaptivePolicy:
         self._last_multi: np.ndarray | None = None
         self._s_hint: float | None = None
         self._preview_hint: float | None = None
+        self._forecast_source = "trend"
         names = library.space.names
         self._preview_axis = names.index("omega") if "omega" in names else None
         self.preview: PreviewForecaster | None = None
@@ -183,8 +184,9 @@ class AdaptivePolicy:
 
         moments = [dim.moments() for dim in self.dims]
         n_offered = int(np.prod([a.size for a in offered]))
-        info = {
+        info: dict[str, object] = {
             "preview_lag": None if self.preview is None else self.preview.lag,
+            "forecast_source": self._forecast_source,
             "belief_mean": np.array([m[0] for m in moments]),
             "belief_var": np.array([m[1] for m in moments]),
             "n_available_next": np.array([a.size for a in self.available]),
@@ -215,6 +217,7 @@ class AdaptivePolicy:
         for d, dim in enumerate(self.dims):
             dim.observe(t, float(stick[d]))
         multi = self._last_multi
+        assert multi is not None  # refreshed only after a first input
         nxt = advance(context.state, self.config.decision_period, lib.transition_time)
         forecasts = self._forecasts(nxt, stick)
         for d, dim in enumerate(self.dims):
@@ -227,6 +230,7 @@ class AdaptivePolicy:
 
         ``track``: keep its projection as the hint of the next one.
         """
+        assert self.library is not None and self._preview_axis is not None
         grid = self.library.space.grids[self._preview_axis]
         f, s = preview_features(
             self.reference_path,
@@ -243,9 +247,10 @@ class AdaptivePolicy:
 
     def _observe_preview(self, t: float, stick: np.ndarray, context: PolicyContext) -> None:
         """Feed every reading of the yaw-rate axis to the preview forecaster."""
-        d = self._preview_axis
+        d, preview = self._preview_axis, self.preview
+        assert d is not None and preview is not None
         if np.isfinite(stick[d]):
-            self.preview.observe(t, float(stick[d]), self._preview_features(context.state, True))
+            preview.observe(t, float(stick[d]), self._preview_features(context.state, True))
 
     def _forecasts(self, nxt, stick: np.ndarray) -> list:
         """Each dimension's forecast for the next input.
@@ -253,11 +258,13 @@ class AdaptivePolicy:
         The preview's on its axis once it forecasts; the trend tracker's elsewhere and before.
         """
         out = [dim.next_forecast(self.config.horizon) for dim in self.dims]
-        d = self._preview_axis
-        if self.preview is not None and out[d] is not None:
-            fc = self.preview.forecast(self._preview_features(nxt, False), float(stick[d]))
+        d, preview = self._preview_axis, self.preview
+        self._forecast_source = "trend"
+        if preview is not None and d is not None and out[d] is not None:
+            fc = preview.forecast(self._preview_features(nxt, False), float(stick[d]))
             if fc is not None:
                 out[d] = fc
+                self._forecast_source = "preview"
         return out
 
     def _features(

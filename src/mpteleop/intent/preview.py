@@ -56,7 +56,9 @@ def preview_features(
         path).
 
     The turn rate to a point at distance d and bearing α on a circular arc is
-    ``2 |v| sin α / d``; a point closer than 1 mm counts as straight ahead (0).
+    ``2 |v| sin α / d``, with d floored at L/2 (a point closer than that, as at the end of
+    an open path, would make it unbounded); a point closer than 1 mm counts as straight
+    ahead (0). Each feature therefore lies within ±4 |v| / (L ω_max).
     """
     pos = np.asarray(position, dtype=float).reshape(3)
     if s_hint is None:
@@ -71,7 +73,10 @@ def preview_features(
     yb = -si * rel[:, 0] + c * rel[:, 1]
     d = np.hypot(xb, yb)
     safe = d > 1e-3
-    rate = np.where(safe, 2.0 * abs(speed) * yb / np.where(safe, d, 1.0) ** 2, 0.0)
+    # a look-ahead point nearer than half its distance (the end of an open path) counts
+    # as half that far: the feature stays within 4 |v| / (L ω_max)
+    d_floor = np.maximum(d, 0.5 * np.asarray(lookaheads, dtype=float))
+    rate = np.where(safe, 2.0 * abs(speed) * yb / (np.where(safe, d, 1.0) * d_floor), 0.0)
     return rate / omega_max, s0
 
 
@@ -110,6 +115,8 @@ class ForgettingLeastSquares:
         initial_scale: float = 100.0,
         trace_cap: float = 1e6,
     ) -> None:
+        if int(n_fits) < 1 or int(n_weights) < 1:
+            raise ValueError(f"n_fits and n_weights must be >= 1, got {n_fits}, {n_weights}")
         if not 0.0 < forgetting <= 1.0:
             raise ValueError(f"forgetting must be in (0, 1], got {forgetting}")
         if not (np.isfinite(initial_scale) and initial_scale > 0):
@@ -153,6 +160,8 @@ class PreviewForecaster:
 
     Feed every reading with :meth:`observe` (its time and the preview features of the
     state it was made on); :meth:`forecast` then predicts the input the operator means.
+    A reading is paired with the one τ earlier only if that one is at most τ + min(lags)
+    old, so a gap in the readings (a stopped loop, stale input) is never bridged.
 
     Parameters
     ----------
@@ -196,6 +205,7 @@ class PreviewForecaster:
         if not (np.isfinite(floor) and floor > 0):
             raise ValueError(f"floor must be > 0, got {floor}")
         self.lags = np.array(lags)
+        self._max_gap = float(self.lags.min()) + 1e-9
         self.p = int(n_features)
         self.forgetting = float(forgetting)
         self.min_readings = int(min_readings)
@@ -240,7 +250,9 @@ class PreviewForecaster:
         if times.size:
             idx = np.searchsorted(times, t - self.lags + 1e-9, side="right") - 1
             for j, i in enumerate(idx):
-                if i >= 0:
+                # a row older than τ + the shortest lag lies across a gap in the readings
+                # (the loop was stopped, the input went stale): not a pair
+                if i >= 0 and t - times[i] <= self.lags[j] + self._max_gap:
                     rows[j] = self._history[i][1]
                     have[j] = True
         if have.any():

@@ -144,6 +144,8 @@ def _intent_specs() -> list[ParamSpec]:
         "refresh_on_hold": "rebuild the available set from held readings between input events",
         "forecast_horizon": "s ahead of the last input the belief is forecast; 0 = the "
         "decision period",
+        "preview": "forecast the yaw rate from the reference path ahead when one is given "
+        "(topic reference_path)",
     }
     specs = []
     for name, desc in text.items():
@@ -161,7 +163,7 @@ def _intent_specs() -> list[ParamSpec]:
             specs.append(ParamSpec(f"intent.{name}", value, desc, choices=SAMPLINGS))
         elif name == "process_noise":
             specs.append(ParamSpec(f"intent.{name}", [float(q) for q in value], desc, 0.0, 1e6))
-        elif name == "refresh_on_hold":
+        elif name in ("refresh_on_hold", "preview"):
             specs.append(ParamSpec(f"intent.{name}", bool(value), desc))
         elif name == "forecast_horizon":
             specs.append(ParamSpec(f"intent.{name}", float(value or 0.0), desc, 0.0, 10.0))
