@@ -130,41 +130,127 @@ def _cmd_figures(args) -> int:
     return 0
 
 
-def _cmd_optimise_gait(args) -> int:
+def gait_recipe(args):
+    """The :class:`~mpteleop.biped.optimise.GaitRecipe` of ``optimise-gait`` options."""
+    from dataclasses import replace
+
+    from mpteleop.biped.optimise import GaitRecipe
+
+    recipe = GaitRecipe()
+    straight = replace(
+        recipe.straight,
+        min_margin=args.min_margin,
+        max_iter=args.iterations,
+        cost_iter=args.cost_iterations,
+        cost_phase=not args.no_cost_phase,
+    )
+    turning = replace(recipe.turning, max_iter=args.turn_iterations)
+    return replace(recipe, straight=straight, turn=args.turn, turning=turning, dt=args.dt)
+
+
+def gait_command(args) -> str:
+    """The ``optimise-gait`` command with every setting of ``args`` spelled out."""
+    words = [
+        "mpteleop humanoid optimise-gait",
+        f"--turn {args.turn!r}",
+        f"--min-margin {args.min_margin!r}",
+        f"--iterations {args.iterations}",
+        f"--cost-iterations {args.cost_iterations}",
+        f"--turn-iterations {args.turn_iterations}",
+        f"--dt {args.dt!r}",
+    ]
+    if args.no_cost_phase:
+        words.append("--no-cost-phase")
+    if args.start:
+        words.append(f"--start {args.start}")
+    return " ".join(words)
+
+
+def gait_cache_key(recipe, start_digest: str | None = None) -> str:
+    """Cache key of an optimised gait: code version, recipe and the first iterate's digest."""
     import hashlib
     import json
-    from dataclasses import asdict
 
-    from mpteleop.biped.design import GaitDesign
-    from mpteleop.biped.library import GAIT_CODE_VERSION, default_cache_dir
+    from mpteleop.biped.library import GAIT_CODE_VERSION
+
+    payload = {"code": GAIT_CODE_VERSION, "recipe": recipe.settings()}
+    if start_digest is not None:
+        payload["start"] = start_digest
+    return hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()[:16]
+
+
+def _code_version() -> dict:
+    """Versions the optimisation ran with: the package, the git commit, the libraries."""
+    import platform
+    import subprocess
+
+    import numpy
+    import pinocchio
+    import scipy
+
+    import mpteleop
+    from mpteleop.biped.library import GAIT_CODE_VERSION
+
+    here = Path(mpteleop.__file__).parent
+    commit = "unknown"
+    try:
+        head = subprocess.run(
+            ["git", "-C", str(here), "rev-parse", "HEAD"], capture_output=True, text=True
+        )
+        dirty = subprocess.run(
+            ["git", "-C", str(here), "status", "--porcelain", "--", "."],
+            capture_output=True,
+            text=True,
+        )
+        if head.returncode == 0:
+            commit = head.stdout.strip() + ("+modified" if dirty.stdout.strip() else "")
+    except OSError:
+        pass
+    return {
+        "gait_code_version": GAIT_CODE_VERSION,
+        "mpteleop": mpteleop.__version__,
+        "git_commit": commit,
+        "python": platform.python_version(),
+        "numpy": numpy.__version__,
+        "scipy": scipy.__version__,
+        "pinocchio": pinocchio.__version__,
+    }
+
+
+def _cmd_optimise_gait(args) -> int:
+    import json
+
+    from mpteleop.biped.library import default_cache_dir
     from mpteleop.biped.optimise import optimise_gait
-    from mpteleop.biped.trajopt import TrajOptConfig, gait_digest, load_gait, save_gait
+    from mpteleop.biped.trajopt import PACKAGED_GAIT, gait_digest, load_gait, save_gait
 
-    cfg = TrajOptConfig(
-        min_margin=args.min_margin, max_iter=args.iterations, cost_phase=not args.no_cost_phase
-    )
+    recipe = gait_recipe(args)
     start = load_gait(Path(args.start))[0] if args.start else None
-    payload = {"code": GAIT_CODE_VERSION, "cfg": asdict(cfg), "turn": args.turn}
-    if start is not None:
-        payload["start"] = gait_digest(start)
-    payload["design"] = asdict(GaitDesign())
-    key = hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()[:16]
+    key = gait_cache_key(recipe, None if start is None else gait_digest(start))
     cache = Path(args.cache_dir or default_cache_dir()) / f"optimised_gait_{key}.npz"
     t0 = time.perf_counter()
     if cache.exists() and not args.force:
         gait, meta = load_gait(cache)
         print(f"cache hit: {cache} (loaded in {time.perf_counter() - t0:.2f} s)")
     else:
-        gait, meta = optimise_gait(GaitDesign(), args.turn, cfg, log=print, start=start)
+        command, code = gait_command(args), _code_version()
+        print(f"{command}\n{code}", flush=True)
+
+        def log(text: str) -> None:
+            print(f"[{time.perf_counter() - t0:7.1f} s] {text}", flush=True)
+
+        gait, meta = optimise_gait(recipe, log=log, start=start)
         if start is not None:
             meta["start"] = {"file": str(args.start), "digest": gait_digest(start)}
         meta["seconds"] = time.perf_counter() - t0
+        meta.update(command=command, code=code, key=key, digest=gait_digest(gait))
         save_gait(cache, gait, meta)
         print(f"optimised in {meta['seconds']:.0f} s -> {cache}")
-    if args.out:
-        save_gait(Path(args.out), gait, meta)
-        print(f"copy: {args.out}")
-    print(json.dumps({k: meta[k] for k in ("straight", "turning") if k in meta}, indent=1))
+    for out in ([Path(args.out)] if args.out else []) + ([PACKAGED_GAIT] if args.package else []):
+        save_gait(out, gait, meta)
+        print(f"copy: {out}")
+    shown = ("straight", "orbit", "turning", "digest")
+    print(json.dumps({k: meta[k] for k in shown if k in meta}, indent=1))
     return 0
 
 
@@ -223,24 +309,58 @@ def add_humanoid_parser(subparsers) -> argparse.ArgumentParser:
     a.add_argument("--psi", type=float, default=0.0, help="heading command, rad")
     a.set_defaults(func=_cmd_animate)
 
+    # the defaults are GaitRecipe()'s (tested; not imported here: it needs pinocchio)
     o = sub.add_parser(
         "optimise-gait",
         help="trajectory optimisation (SLSQP) of the gait's Bezier coefficients",
         description="SLSQP on the full simulation: the straight gait's coefficients "
-        "(periodic orbit, CoP, friction, torque, clearance and step constraints; least "
-        "torque squared per metre), then the steering direction for a steady turn. "
-        "Cached; --out writes the copy the library uses.",
+        "(periodic orbit, CoP, friction, torque, clearance, landing-tilt and step "
+        "constraints; largest CoP margin, then least torque squared per metre, kept if "
+        "feasible), then the steering direction for a steady turn. The defaults make the "
+        "gait the library uses (--package writes it there). Cached.",
     )
-    o.add_argument("--turn", type=float, default=0.0, help="steady turn, rad/step (0: none)")
-    o.add_argument("--min-margin", type=float, default=0.015, help="CoP margin, m (0.015)")
     o.add_argument(
-        "--iterations", type=_positive_int, default=15, help="SLSQP iterations per phase (15)"
+        "--turn",
+        type=float,
+        default=0.15,
+        help="steady turn of the steering optimisation, rad/step (0: none; 0.15)",
     )
+    o.add_argument(
+        "--min-margin",
+        type=float,
+        default=0.024,
+        help="CoP margin the cost phase keeps at least (or the margin phase's less 1 mm), "
+        "m (0.024)",
+    )
+    o.add_argument(
+        "--iterations",
+        type=_positive_int,
+        default=40,
+        help="SLSQP iterations of the straight gait's margin phase (40)",
+    )
+    o.add_argument(
+        "--cost-iterations",
+        type=_positive_int,
+        default=15,
+        help="SLSQP iterations of the straight gait's cost phase (15)",
+    )
+    o.add_argument(
+        "--turn-iterations",
+        type=_positive_int,
+        default=12,
+        help="SLSQP iterations of the steering optimisation (12)",
+    )
+    o.add_argument("--dt", type=float, default=0.005, help="integration step, s (0.005)")
     o.add_argument("--cache-dir", default=None, help="cache folder (as build-library)")
     o.add_argument("--force", action="store_true", help="recompute even if cached")
     o.add_argument("--start", default=None, help="first iterate: a gait .npz (default: design)")
-    o.add_argument("--no-cost-phase", action="store_true", help="run the margin phase only")
+    o.add_argument("--no-cost-phase", action="store_true", help="straight: margin phase only")
     o.add_argument("--out", default=None, help="also write the gait to this .npz")
+    o.add_argument(
+        "--package",
+        action="store_true",
+        help="also write the gait the library uses (mpteleop/biped/data/optimised_gait.npz)",
+    )
     o.set_defaults(func=_cmd_optimise_gait)
 
     sd = sub.add_parser(

@@ -156,7 +156,7 @@ def spec_gait(spec: LibrarySpec, bm=None) -> StepGait:
     if GaitDesign(**meta["design"]) != spec.design or float(meta["dt"]) != spec.dt:
         raise ValueError(
             "the shipped optimised gait was made for another design or step; run "
-            "`mpteleop humanoid optimise-gait --out src/mpteleop/biped/data/optimised_gait.npz`"
+            "`mpteleop humanoid optimise-gait --package`"
         )
     return gait
 

@@ -1,8 +1,9 @@
 """The gait's design: a search over its keyframe numbers and the trajectory optimisation.
 
 :func:`optimise_gait` runs the trajectory optimisation of the Bézier coefficients
-(:mod:`mpteleop.biped.trajopt`) from the keyframe design; it makes the gait the library
-uses (``mpteleop humanoid optimise-gait``). :func:`optimise` is the earlier search over
+(:mod:`mpteleop.biped.trajopt`) from the keyframe design, straight gait then steering;
+:class:`GaitRecipe` holds its settings, whose defaults make the gait the library uses
+(``mpteleop humanoid optimise-gait``). :func:`optimise` is the earlier search over
 the seven keyframe numbers (``mpteleop humanoid search-design``), whose result are the
 defaults of :class:`~mpteleop.biped.design.GaitDesign`:
 
@@ -23,7 +24,7 @@ result of shorter searches from hand-made LIP keyframes, with ``turn = 0.05``.
 
 from __future__ import annotations
 
-from dataclasses import asdict
+from dataclasses import asdict, dataclass, field
 
 import numpy as np
 from scipy.optimize import minimize
@@ -103,27 +104,96 @@ def orbit_of(gait, bm, design: GaitDesign, dt: float = 0.005):
     return xi_star, res, target
 
 
-def optimise_gait(
-    design: GaitDesign | None = None,
-    turn: float = 0.0,
-    cfg: TrajOptConfig | None = None,
-    dt: float = 0.005,
-    log=None,
-    start=None,
-):
-    """Trajectory optimisation of the straight gait, then of its steering for ``turn``.
+def _straight_config() -> TrajOptConfig:
+    return TrajOptConfig(min_margin=0.024, max_iter=40, cost_iter=15)
+
+
+def _turning_config() -> TrajOptConfig:
+    return TrajOptConfig(max_iter=12, cost_phase=False)
+
+
+@dataclass(frozen=True)
+class GaitRecipe:
+    """How the optimised gait is made: the settings of :func:`optimise_gait`.
+
+    The defaults are those of ``mpteleop humanoid optimise-gait``, which made the gait
+    shipped with the package.
+
+    Parameters
+    ----------
+    straight : TrajOptConfig, default ``TrajOptConfig(min_margin=0.024, max_iter=40, cost_iter=15)``
+        The straight gait's optimisation from the keyframe design: 40 SLSQP iterations of
+        the margin phase, then 15 of the cost phase, which may lower the CoP margin to
+        24 mm (or to the margin phase's less 1 mm) and is kept only if feasible.
+    turn : float, default=0.15
+        Steady turn the steering direction is optimised for, rad per step (the gait
+        library's range; 0: no steering optimisation).
+    turning : TrajOptConfig, default ``TrajOptConfig(max_iter=12, cost_phase=False)``
+        The steering optimisation's: 12 iterations of the margin phase only.
+    design : GaitDesign
+        The keyframe design (the start and the step length, width and duration kept).
+    dt : float, default=0.005
+        Integration step, s.
+    """
+
+    straight: TrajOptConfig = field(default_factory=_straight_config)
+    turn: float = 0.15
+    turning: TrajOptConfig = field(default_factory=_turning_config)
+    design: GaitDesign = field(default_factory=GaitDesign)
+    dt: float = 0.005
+
+    def __post_init__(self) -> None:
+        if not 0 <= self.turn < 0.6:
+            raise ValueError(f"turn must be in [0, 0.6) rad per step, got {self.turn}")
+        if not self.dt > 0:
+            raise ValueError("dt must be > 0")
+
+    def settings(self) -> dict:
+        """The recipe as the gait file's metadata records it (JSON-serialisable)."""
+        return {
+            "design": asdict(self.design),
+            "dt": self.dt,
+            "config": asdict(self.straight),
+            "turn": self.turn,
+            "turning_config": asdict(self.turning),
+        }
+
+
+def orbit_numbers(bm, gait, xi_star: np.ndarray, dt: float = 0.005) -> dict:
+    """The straight orbit's step from ``xi_star``: what the gait file records of it.
+
+    Smallest CoP margin (m), ``∫‖u‖² dt`` per metre (N²·m·s), landing tilt (rad), step
+    length and lateral offset (m, the new sole in the old sole's frame), duration (s).
+    """
+    step = StepMap(Walker(bm, SimConfig(dt=dt, record_every=1, check_falls=False)), gait)
+    out = step(xi_star)
+    r = out.result
+    n = len(r.torque_path)
+    cost = float(np.sum(np.sum(r.torque_path**2, axis=1) * np.diff(r.t[: n + 1])))
+    return {
+        "min_cop_margin": float(r.min_cop_margin),
+        "cost_per_metre": cost / float(out.offset[0]),
+        "landing_tilt": float(r.landing_tilt),
+        "step_length": float(out.offset[0]),
+        "lateral_offset": float(out.offset[1]),
+        "duration": float(r.duration),
+    }
+
+
+def optimise_gait(recipe: GaitRecipe | None = None, log=None, start=None):
+    """Trajectory optimisation of the straight gait, then of its steering (``recipe``).
 
     The keyframe design (:func:`~mpteleop.biped.design.design_gait`) is the start; the
     straight gait's coefficients are optimised on its simulated orbit
-    (:func:`~mpteleop.biped.trajopt.optimise_straight`), then (``turn`` > 0 rad per
-    step) the steering direction for a steady turn of ``turn``
-    (:func:`~mpteleop.biped.trajopt.optimise_turning`). Returns ``(gait, meta)``; the
-    metadata records the design, the settings and both optimisations' numbers.
-    ``start`` (a :class:`~mpteleop.biped.hzd.StepGait`) is the straight phase's first
-    iterate instead of the design.
+    (:func:`~mpteleop.biped.trajopt.optimise_straight`, ``recipe.straight``), then
+    (``recipe.turn`` > 0 rad per step) the steering direction for a steady turn of
+    ``turn`` (:func:`~mpteleop.biped.trajopt.optimise_turning`, ``recipe.turning``).
+    Returns ``(gait, meta)``; the metadata holds :meth:`GaitRecipe.settings` and both
+    optimisations' numbers. ``start`` (a :class:`~mpteleop.biped.hzd.StepGait`) is the
+    straight phase's first iterate instead of the design.
     """
-    design = design or GaitDesign()
-    cfg = cfg or TrajOptConfig()
+    recipe = recipe or GaitRecipe()
+    design, cfg, dt, turn = recipe.design, recipe.straight, recipe.dt, recipe.turn
     log = log or (lambda text: None)
     bm = load_g1()
     base = design_gait(bm, design)
@@ -134,16 +204,11 @@ def optimise_gait(
     gait = straight.gait
     xi_star, res, _ = orbit_of(gait, bm, design, dt)
     log(f"optimised straight orbit: fixed-point residual {res:.1e}")
-    meta = {
-        "design": asdict(design),
-        "dt": dt,
-        "config": asdict(cfg),
-        "turn": turn,
-        "straight": straight.numbers,
-        "straight_residual": res,
-    }
+    meta = {**recipe.settings(), "straight": straight.numbers, "straight_residual": res}
+    meta["orbit"] = orbit_numbers(bm, gait, xi_star, dt)
+    log(f"optimised straight orbit: {meta['orbit']}")
     if turn > 0:
-        turning = optimise_turning(bm, gait, xi_star, turn, target, cfg, dt, log)
+        turning = optimise_turning(bm, gait, xi_star, turn, target, recipe.turning, dt, log)
         log(f"turning {turn} rad/step: {turning.numbers}")
         gait = turning.gait
         meta["turning"] = turning.numbers

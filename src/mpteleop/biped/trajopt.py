@@ -86,9 +86,12 @@ class TrajOptConfig:
         Largest tilt of the landing sole at strike, rad (the landed sole then settles
         flat; a flat-footed gait should land flat).
     max_iter : int, default=15
-        SLSQP iterations of each phase.
+        SLSQP iterations of the margin phase (and of the cost phase if ``cost_iter`` is
+        None).
     cost_phase : bool, default=True
         Run the second (cost) phase.
+    cost_iter : int or None, default=None
+        SLSQP iterations of the cost phase (None: ``max_iter``).
     margin_slack : float, default=0.001
         The cost phase keeps the CoP margin within this of the margin phase's, m.
     fd_step : float, default=1e-4
@@ -108,6 +111,7 @@ class TrajOptConfig:
     cost_phase: bool = True
     fd_step: float = 1e-4
     margin_slack: float = 0.001
+    cost_iter: int | None = None
 
     def __post_init__(self) -> None:
         for name in ("mu", "torque_fraction", "min_clearance", "fd_step", "max_tilt"):
@@ -118,6 +122,10 @@ class TrajOptConfig:
                 raise ValueError(f"{name} must be > 0")
         if not (isinstance(self.max_iter, int) and self.max_iter >= 1):
             raise ValueError("max_iter must be an integer >= 1")
+        if self.cost_iter is not None and not (
+            isinstance(self.cost_iter, int) and self.cost_iter >= 1
+        ):
+            raise ValueError("cost_iter must be None or an integer >= 1")
 
 
 def step_constraints(
@@ -179,13 +187,15 @@ class _Simulated:
     The Jacobian is a forward difference (one simulation per coefficient), also cached.
     """
 
-    def __init__(self, evaluate, h: float, log=None) -> None:
+    def __init__(self, evaluate, h: float, log=None, cop: np.ndarray | None = None) -> None:
         self.evaluate = evaluate
         self.h = h
         self.log = log
+        self.cop = cop
         self._point = None
         self._jac = None
         self.n_evaluations = 0
+        self.n_jacobians = 0
 
     def at(self, x: np.ndarray) -> tuple[float, np.ndarray]:
         if self._point is None or not np.array_equal(self._point[0], x):
@@ -205,8 +215,19 @@ class _Simulated:
                 self.n_evaluations += 1
                 jf[i], jg[:, i] = (f - f0) / self.h, (g - g0) / self.h
             self._jac = (x.copy(), jf, jg)
+            self.n_jacobians += 1
             if self.log:
-                self.log(f"  SLSQP iterate: cost {f0:.5g}, smallest row {np.min(g0):.4g}")
+                if self.cop is None:
+                    self.log(
+                        f"  Jacobian {self.n_jacobians}: cost {f0:.5g}, smallest row "
+                        f"{np.min(g0):.4g}"
+                    )
+                else:
+                    self.log(
+                        f"  Jacobian {self.n_jacobians}: cost {f0:.5g}, smallest CoP margin "
+                        f"{np.min(g0[self.cop]) * 1000:.2f} mm, smallest other row "
+                        f"{np.min(g0[~self.cop]):.4g}"
+                    )
         return self._jac[1], self._jac[2]
 
 
@@ -267,7 +288,7 @@ def _cost_phase(sim: _Simulated, x0: np.ndarray, cop: np.ndarray, margin: float,
         jac=lambda x: sim.jac(x)[0] / scale,
         constraints=[{"type": "ineq", "fun": cons, "jac": lambda x: sim.jac(x)[1]}],
         method="SLSQP",
-        options={"maxiter": cfg.max_iter, "ftol": 1e-4},
+        options={"maxiter": cfg.max_iter if cfg.cost_iter is None else cfg.cost_iter, "ftol": 1e-4},
     )
     return res.x, res
 
@@ -279,7 +300,7 @@ def _optimise(evaluate, x0: np.ndarray, cop: np.ndarray, cfg: TrajOptConfig, log
     the first phase's margin, and its result is kept only if every row holds there
     (otherwise the first phase's point is the result).
     """
-    sim = _Simulated(evaluate, cfg.fd_step, log)
+    sim = _Simulated(evaluate, cfg.fd_step, log, cop)
     cost0, rows0 = sim.at(x0)
     x1, _, r1 = _margin_phase(sim, x0, cop, cfg)
     t1 = float(np.min(sim.at(x1)[1][cop]))  # the margin reached (not SLSQP's epigraph value)
