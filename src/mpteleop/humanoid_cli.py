@@ -219,6 +219,7 @@ def _code_version() -> dict:
 
 def _cmd_optimise_gait(args) -> int:
     import json
+    from dataclasses import replace
 
     from mpteleop.biped.library import default_cache_dir
     from mpteleop.biped.optimise import optimise_gait
@@ -226,7 +227,8 @@ def _cmd_optimise_gait(args) -> int:
 
     recipe = gait_recipe(args)
     start = load_gait(Path(args.start))[0] if args.start else None
-    key = gait_cache_key(recipe, None if start is None else gait_digest(start))
+    start_digest = None if start is None else gait_digest(start)
+    key = gait_cache_key(recipe, start_digest)
     cache = Path(args.cache_dir or default_cache_dir()) / f"optimised_gait_{key}.npz"
     t0 = time.perf_counter()
     if cache.exists() and not args.force:
@@ -239,7 +241,9 @@ def _cmd_optimise_gait(args) -> int:
         def log(text: str) -> None:
             print(f"[{time.perf_counter() - t0:7.1f} s] {text}", flush=True)
 
-        gait, meta = optimise_gait(recipe, log=log, start=start)
+        straight_key = gait_cache_key(replace(recipe, turn=0.0), start_digest)
+        straight_file = cache.parent / f"optimised_straight_{straight_key}.npz"
+        gait, meta = optimise_gait(recipe, log=log, start=start, straight_file=straight_file)
         if start is not None:
             meta["start"] = {"file": str(args.start), "digest": gait_digest(start)}
         meta["seconds"] = time.perf_counter() - t0
@@ -335,8 +339,8 @@ def add_humanoid_parser(subparsers) -> argparse.ArgumentParser:
     o.add_argument(
         "--iterations",
         type=_positive_int,
-        default=40,
-        help="SLSQP iterations of the straight gait's margin phase (40)",
+        default=20,
+        help="SLSQP iterations of the straight gait's margin phase (20)",
     )
     o.add_argument(
         "--cost-iterations",

@@ -25,6 +25,7 @@ result of shorter searches from hand-made LIP keyframes, with ``turn = 0.05``.
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field
+from pathlib import Path
 
 import numpy as np
 from scipy.optimize import minimize
@@ -33,7 +34,13 @@ from mpteleop.biped.design import GaitDesign, design_gait, initial_state
 from mpteleop.biped.gait import GaitFell, StepMap, fixed_point, reduced_state
 from mpteleop.biped.model import load_g1
 from mpteleop.biped.simulate import SimConfig, Walker
-from mpteleop.biped.trajopt import TrajOptConfig, optimise_straight, optimise_turning
+from mpteleop.biped.trajopt import (
+    TrajOptConfig,
+    load_gait,
+    optimise_straight,
+    optimise_turning,
+    save_gait,
+)
 
 NAMES = (
     "step_length",
@@ -105,7 +112,7 @@ def orbit_of(gait, bm, design: GaitDesign, dt: float = 0.005):
 
 
 def _straight_config() -> TrajOptConfig:
-    return TrajOptConfig(min_margin=0.024, max_iter=40, cost_iter=15)
+    return TrajOptConfig(min_margin=0.024, max_iter=20, cost_iter=15)
 
 
 def _turning_config() -> TrajOptConfig:
@@ -121,8 +128,8 @@ class GaitRecipe:
 
     Parameters
     ----------
-    straight : TrajOptConfig, default ``TrajOptConfig(min_margin=0.024, max_iter=40, cost_iter=15)``
-        The straight gait's optimisation from the keyframe design: 40 SLSQP iterations of
+    straight : TrajOptConfig, default ``TrajOptConfig(min_margin=0.024, max_iter=20, cost_iter=15)``
+        The straight gait's optimisation from the keyframe design: 20 SLSQP iterations of
         the margin phase, then 15 of the cost phase, which may lower the CoP margin to
         24 mm (or to the margin phase's less 1 mm) and is kept only if feasible.
     turn : float, default=0.15
@@ -180,7 +187,9 @@ def orbit_numbers(bm, gait, xi_star: np.ndarray, dt: float = 0.005) -> dict:
     }
 
 
-def optimise_gait(recipe: GaitRecipe | None = None, log=None, start=None):
+def optimise_gait(
+    recipe: GaitRecipe | None = None, log=None, start=None, straight_file: Path | None = None
+):
     """Trajectory optimisation of the straight gait, then of its steering (``recipe``).
 
     The keyframe design (:func:`~mpteleop.biped.design.design_gait`) is the start; the
@@ -190,7 +199,9 @@ def optimise_gait(recipe: GaitRecipe | None = None, log=None, start=None):
     ``turn`` (:func:`~mpteleop.biped.trajopt.optimise_turning`, ``recipe.turning``).
     Returns ``(gait, meta)``; the metadata holds :meth:`GaitRecipe.settings` and both
     optimisations' numbers. ``start`` (a :class:`~mpteleop.biped.hzd.StepGait`) is the
-    straight phase's first iterate instead of the design.
+    straight phase's first iterate instead of the design. ``straight_file``: where the
+    optimised straight gait is kept between the two optimisations (if it exists, the
+    straight optimisation is not run again; the caller keys its name by the settings).
     """
     recipe = recipe or GaitRecipe()
     design, cfg, dt, turn = recipe.design, recipe.straight, recipe.dt, recipe.turn
@@ -199,12 +210,26 @@ def optimise_gait(recipe: GaitRecipe | None = None, log=None, start=None):
     base = design_gait(bm, design)
     xi0, res0, target = orbit_of(base, bm, design, dt)
     log(f"designed gait: orbit residual {res0:.1e}; target {target}")
-    straight = optimise_straight(bm, base, xi0, target, cfg, dt, log, start)
-    log(f"straight: {straight.numbers}")
-    gait = straight.gait
-    xi_star, res, _ = orbit_of(gait, bm, design, dt)
+    if straight_file is not None and Path(straight_file).exists():
+        gait, numbers = load_gait(Path(straight_file))
+        log(f"straight gait from {straight_file}")
+    else:
+        straight = optimise_straight(bm, base, xi0, target, cfg, dt, log, start)
+        gait, numbers = straight.gait, straight.numbers
+        if straight_file is not None:
+            save_gait(Path(straight_file), gait, numbers)
+    log(f"straight: {numbers}")
+    try:
+        xi_star, res, _ = orbit_of(gait, bm, design, dt)
+    except GaitFell as e:
+        r = e.result
+        log(
+            f"the optimised straight gait fell ({e.reason}): impulse {r.impulse}, landing "
+            f"tilt {r.landing_tilt:.3g} rad, smallest CoP margin {r.min_cop_margin:.4g} m"
+        )
+        raise
     log(f"optimised straight orbit: fixed-point residual {res:.1e}")
-    meta = {**recipe.settings(), "straight": straight.numbers, "straight_residual": res}
+    meta = {**recipe.settings(), "straight": numbers, "straight_residual": res}
     meta["orbit"] = orbit_numbers(bm, gait, xi_star, dt)
     log(f"optimised straight orbit: {meta['orbit']}")
     if turn > 0:
