@@ -11,6 +11,7 @@ pytest.importorskip("pinocchio")
 from mpteleop.biped.gait import StepMap
 from mpteleop.biped.simulate import SimConfig, Walker
 from mpteleop.biped.trajopt import (
+    MIN_STRIKE_SPEED,
     N_SAMPLES,
     PACKAGED_GAIT,
     TrajOptConfig,
@@ -30,7 +31,8 @@ def _orbit_step(bm, gait, xi, beta=0.0, n=1):
 
 
 def _blocks(rows):
-    """CoP (4 × N), friction (N), normal force, torques (12), scuff, clearance, geometry."""
+    """CoP (4 × N), friction (N), normal force, torques (12), scuff, clearance, strike
+    impulse, geometry."""
     n = N_SAMPLES
     return {
         "cop": rows[: 4 * n],
@@ -39,7 +41,8 @@ def _blocks(rows):
         "torque": rows[5 * n + 1 : 5 * n + 13],
         "scuff": rows[5 * n + 13],
         "clearance": rows[5 * n + 14],
-        "geometry": rows[5 * n + 15 :],
+        "impulse": rows[5 * n + 15],
+        "geometry": rows[5 * n + 16 :],
     }
 
 
@@ -51,7 +54,9 @@ def test_constraint_rows_measure_the_step(bm, gait, orbit_state):
         bm, res, out.offset, out.dyaw, TrajOptConfig(min_margin=1e-3), target
     )
     b = _blocks(rows)
-    assert len(rows) == 5 * N_SAMPLES + 20
+    assert len(rows) == 5 * N_SAMPLES + 21
+    # the strike impulse row: vertical impulse per mass less the required speed
+    assert b["impulse"] == pytest.approx(res.impulse[2] / bm.mass - MIN_STRIKE_SPEED)
     # the CoP rows are the margin (resampled) minus the required one
     assert np.min(b["cop"]) + 1e-3 == pytest.approx(res.min_cop_margin, abs=1e-3)
     assert np.all(b["geometry"] >= 0) and b["clearance"] > 0 and b["scuff"] > 0
@@ -162,6 +167,7 @@ def test_optimised_turn_holds_its_constraints(bm, optimised):
         b = _blocks(rows)
         assert np.min(b["cop"]) > 0.02 - cfg.min_margin  # the 24 mm the optimum reached
         assert np.min(b["friction"]) > 0 and b["normal"] > 0 and b["scuff"] > 0
+        assert b["impulse"] > -1e-4  # the strike pushes up
         assert np.min(b["torque"]) > -1e-3 and b["clearance"] > -2e-4
         if out is not entry:
             assert out.dyaw == pytest.approx(sign * turn, abs=cfg.heading_tol + 2e-4)

@@ -21,9 +21,10 @@ Constraints (each a vector of ``≥ 0`` rows): the centre of pressure at least
 ``min_margin`` inside the support rectangle at every integration step; the friction cone
 ``μ f_z ≥ |f_t|``; the normal force ``≥ 20 %`` of the weight; ``|u_j| ≤ torque_fraction ×``
 the URDF limit for every joint; the swing sole above the ground before 70 % of the step
-and at least ``min_clearance`` high at mid-step; the step length, width and duration
-within a tolerance of the design's (so the gait still walks at 0.3 m/s) and, for a turn,
-the heading change per step within ``heading_tol`` of ``turn``.
+and at least ``min_clearance`` high at mid-step; the ground's vertical impulse at
+strike pushing up (at least ``MIN_STRIKE_SPEED`` times the mass); the step length, width
+and duration within a tolerance of the design's (so the gait still walks at 0.3 m/s)
+and, for a turn, the heading change per step within ``heading_tol`` of ``turn``.
 
 Two SLSQP phases from the keyframe design: (1) the *margin phase* maximises the smallest
 CoP margin t (an epigraph variable: every CoP row ≥ t) with every other row ≥ 0 — the
@@ -58,6 +59,10 @@ PENALTY = 1e3
 
 #: Samples per step of the time-series constraints (every ≈ 5 ms).
 N_SAMPLES = 100
+
+#: The ground's vertical impulse at foot strike per unit mass at least this, m/s (the
+#: simulation counts a strike whose impulse does not push up as a fall).
+MIN_STRIKE_SPEED = 0.001
 
 
 @dataclass(frozen=True)
@@ -169,6 +174,7 @@ def step_constraints(
         cfg.torque_fraction - np.max(np.abs(u), axis=0) / bm.effort,
         [np.min(np.where(s < S_SCUFF, z, np.inf)) + 0.001],
         [np.max(np.where(np.abs(s - 0.5) < 0.1, z, -np.inf)) - cfg.min_clearance],
+        [result.impulse[2] / bm.mass - MIN_STRIKE_SPEED],
     ]
     length, lateral, duration, turn = target
     geo = [
