@@ -1,0 +1,101 @@
+"""The shipped optimised gait is what ``mpteleop humanoid optimise-gait`` makes with its
+defaults: the recorded recipe, command, cache key and digest are the current code's, and
+the one-command pipeline (straight gait, then steering) runs and writes such a file."""
+
+import shlex
+import time
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pinocchio")
+
+from mpteleop.biped.optimise import GaitRecipe
+from mpteleop.biped.trajopt import PACKAGED_GAIT, gait_digest, load_gait
+from mpteleop.cli import build_parser, main
+from mpteleop.humanoid_cli import gait_cache_key, gait_command, gait_recipe
+
+SETTINGS = ("design", "dt", "config", "turn", "turning_config")
+
+
+def _args(*options: str):
+    return build_parser().parse_args(["humanoid", "optimise-gait", *options])
+
+
+def _args_of_command(command: str):
+    words = shlex.split(command)
+    assert words[:3] == ["mpteleop", "humanoid", "optimise-gait"]
+    return build_parser().parse_args(words[1:])
+
+
+def test_cli_defaults_are_the_recipe():
+    args = _args()
+    assert gait_recipe(args) == GaitRecipe()
+    # the recorded command spells out every setting and parses back to them
+    again = _args_of_command(gait_command(args))
+    assert gait_recipe(again) == GaitRecipe()
+    assert gait_command(again) == gait_command(args)
+    # an option changes the recipe, its command and its cache key
+    other = _args("--iterations", "3", "--turn", "0.1")
+    assert gait_recipe(other).straight.max_iter == 3 and gait_recipe(other).turn == 0.1
+    assert gait_recipe(_args_of_command(gait_command(other))) == gait_recipe(other)
+    assert gait_cache_key(gait_recipe(other)) != gait_cache_key(GaitRecipe())
+
+
+def test_shipped_gait_is_made_by_the_default_command():
+    """If this fails, the defaults or the code changed since the shipped gait was made:
+    rerun ``mpteleop humanoid optimise-gait --package`` and rebuild the libraries."""
+    from mpteleop.biped.library import GAIT_CODE_VERSION
+
+    gait, meta = load_gait(PACKAGED_GAIT)
+    recipe = GaitRecipe()
+    assert {k: meta[k] for k in SETTINGS} == recipe.settings()
+    assert meta["key"] == gait_cache_key(recipe)
+    assert gait_recipe(_args_of_command(meta["command"])) == recipe
+    assert meta["digest"] == gait_digest(gait)
+    assert meta["code"]["gait_code_version"] == GAIT_CODE_VERSION
+    assert "start" not in meta  # from the keyframe design, not from an earlier gait
+    assert "turning" in meta and meta["turn"] > 0
+
+
+def test_one_command_runs_straight_and_turning(tmp_path, capsys):
+    """The pipeline with one SLSQP iteration per phase (10 ms steps, no cost phase), from
+    the shipped gait (one iteration from the design does not give a gait that walks)."""
+    from mpteleop.biped.design import design_gait
+    from mpteleop.biped.model import load_g1
+
+    out = tmp_path / "gait.npz"
+    options = [
+        *("--iterations", "1", "--turn-iterations", "1", "--no-cost-phase", "--dt", "0.01"),
+        *("--start", str(PACKAGED_GAIT), "--cache-dir", str(tmp_path / "cache")),
+        *("--out", str(out)),
+    ]
+    t0 = time.perf_counter()
+    assert main(["humanoid", "optimise-gait", *options]) == 0
+    seconds = time.perf_counter() - t0
+    gait, meta = load_gait(out)
+    start = load_gait(PACKAGED_GAIT)[0]
+    recipe = gait_recipe(_args(*options))
+    assert recipe.turn == 0.15 and recipe.dt == 0.01 and not recipe.straight.cost_phase
+    assert {k: meta[k] for k in SETTINGS} == recipe.settings()
+    assert meta["start"]["digest"] == gait_digest(start)
+    assert meta["key"] == gait_cache_key(recipe, gait_digest(start))
+    assert meta["key"] != gait_cache_key(recipe)
+    assert meta["digest"] == gait_digest(gait)
+    assert gait_recipe(_args_of_command(meta["command"])) == recipe
+    assert meta["code"]["gait_code_version"] and meta["code"]["pinocchio"]
+    assert meta["seconds"] == pytest.approx(seconds, rel=0.2)
+    # both optimisations ran: one iteration, its Jacobian and its line search
+    for phase, n in (("straight", 59), ("turning", 55)):
+        assert meta[phase]["margin_phase"] == "Iteration limit reached"
+        assert meta[phase]["n_evaluations"] > n
+        assert meta[phase]["cost_phase"] == "not run"
+    assert not np.array_equal(gait.alpha, start.alpha)  # the straight coefficients moved
+    designed = design_gait(load_g1(), recipe.design)
+    assert not np.allclose(gait.dalpha, designed.dalpha)  # and the steering direction
+    assert meta["orbit"]["step_length"] > 0.1 and meta["orbit"]["min_cop_margin"] > 0
+    # the same options again: the cached file, not a new run
+    capsys.readouterr()
+    assert main(["humanoid", "optimise-gait", *options]) == 0
+    assert "cache hit" in capsys.readouterr().out
+    assert gait_digest(load_gait(out)[0]) == meta["digest"]
