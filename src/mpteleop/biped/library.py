@@ -69,9 +69,9 @@ class LibrarySpec:
     psi_max : float, default=0.15
         Heading commands ψ ∈ [−psi_max, psi_max], rad: the heading change of one step.
         0.15 rad is the turn the optimised steering was made for: from the straight gait a
-        steady turn either way keeps ≥ 3.5 mm of centre-of-pressure margin in its first
-        step and ≥ 22 mm once steady; at 0.2 rad the first step of a right turn from left
-        stance tips the foot.
+        steady turn either way keeps ≥ 20 mm of centre-of-pressure margin in its first
+        steps and ≥ 22 mm once steady (≥ 12.6 mm at 0.25 rad, outside the range the
+        steering was optimised for).
     n_psi : int, default=101
         Number of headings (odd, so ψ = 0 is included).
     design : GaitDesign
