@@ -55,7 +55,7 @@ def test_quick_study_end_to_end(tmp_path):
         "### Findings",
         "sim-s/wall-s",
         "adaptive vs none",
-        "known path (distance basis) on racetrack.",  # the lemniscate does not show it
+        "known path (distance basis) on racetrack, where adaptive also forecasts",  # not lemniscate
     ):
         assert needle in report
     figures = sorted(p.name for p in (out / "figures").glob("*.png"))

@@ -524,7 +524,13 @@ def write_report(run) -> Path:
         "intent model); adaptive-paper: the paper's configuration (its bases, Table 3 as "
         "printed, rolling queue); "
         + (
-            f"both with the known path (distance basis) on {', '.join(known_paths)}. "
+            f"both with the known path (distance basis) on {', '.join(known_paths)}"
+            + (
+                ". "
+                if walking
+                else ", where adaptive also forecasts the yaw rate from the path ahead "
+                "(the path preview). "
+            )
             if known_paths
             else "no scenario shows its path to the policy (no distance basis). "
         )
