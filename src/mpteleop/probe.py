@@ -406,7 +406,7 @@ def preview_streams(cfg: ProbeConfig, intent: IntentConfig) -> dict:
         forecast; ``"mean_ratio"`` over the operators.
     """
     from mpteleop.env.factory import make_policy, scenario_library
-    from mpteleop.intent.preview import PreviewForecaster, preview_features
+    from mpteleop.intent.preview import forecaster_for, preview_features
     from mpteleop.scenarios import get_scenario
 
     scenario = get_scenario("racetrack")
@@ -426,13 +426,7 @@ def preview_streams(cfg: ProbeConfig, intent: IntentConfig) -> dict:
             loop_config=LoopConfig(input_rate_hz=10.0),
         )
         episode = run_episode(env, operator, seed=cfg.seed)
-        forecaster = PreviewForecaster(
-            len(intent.preview_lookaheads),
-            lags=intent.preview_lags,
-            forgetting=intent.preview_forgetting,
-            min_readings=intent.preview_min_readings,
-            floor=intent.prior_min_steps * grid.normalized_step,
-        )
+        forecaster = forecaster_for(intent, grid.normalized_step)
         hint = None
         feats = []
         for state in episode.observed:

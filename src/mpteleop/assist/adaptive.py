@@ -40,7 +40,7 @@ from mpteleop.intent.belief import draw
 from mpteleop.intent.config import IntentConfig
 from mpteleop.intent.features import CandidateGeometry, active_bases, feature_matrix
 from mpteleop.intent.model import DimensionIntent
-from mpteleop.intent.preview import PreviewForecaster, preview_features
+from mpteleop.intent.preview import PreviewForecaster, forecaster_for, preview_features
 from mpteleop.primitives.kinematics import advance, evaluate
 from mpteleop.primitives.library import ForwardArcLibrary
 
@@ -100,15 +100,11 @@ class AdaptivePolicy:
         names = library.space.names
         self._preview_axis = names.index("omega") if "omega" in names else None
         self.preview: PreviewForecaster | None = None
+        self._omega_max = 1.0  # turn rate of full stick on the preview axis, rad/s
         if cfg.preview and self.reference_path is not None and self._preview_axis is not None:
             grid = library.space.grids[self._preview_axis]
-            self.preview = PreviewForecaster(
-                len(cfg.preview_lookaheads),
-                lags=cfg.preview_lags,
-                forgetting=cfg.preview_forgetting,
-                min_readings=cfg.preview_min_readings,
-                floor=cfg.prior_min_steps * grid.normalized_step,
-            )
+            self.preview = forecaster_for(cfg, grid.normalized_step)
+            self._omega_max = float(np.max(np.abs(grid.values)))
 
     def _draw(self, w: np.ndarray) -> np.ndarray:
         k = self.config.n_samples or w.shape[0]
@@ -230,15 +226,13 @@ class AdaptivePolicy:
 
         ``track``: keep its projection as the hint of the next one.
         """
-        assert self.library is not None and self._preview_axis is not None
-        grid = self.library.space.grids[self._preview_axis]
         f, s = preview_features(
             self.reference_path,
             state.position,
             float(state.yaw),
             float(state.command[0]),
             self.config.preview_lookaheads,
-            float(np.max(np.abs(grid.values))),
+            self._omega_max,
             self._preview_hint,
         )
         if track:

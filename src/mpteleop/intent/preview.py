@@ -290,3 +290,18 @@ class PreviewForecaster:
         mean = float(np.clip(self.full_fit.w[j] @ x, -1.0, 1.0))
         var = max(float(self._sse[1, j] / self._weight[j]), self.floor**2)
         return Forecast(mean, var, var, -1)
+
+
+def forecaster_for(config, step: float) -> PreviewForecaster:
+    """The forecaster of an :class:`~mpteleop.intent.IntentConfig`'s preview settings.
+
+    ``step``: the yaw-rate grid step in stick units (the floor of the forecast's standard
+    deviation is ``config.prior_min_steps`` of them).
+    """
+    return PreviewForecaster(
+        len(config.preview_lookaheads),
+        lags=config.preview_lags,
+        forgetting=config.preview_forgetting,
+        min_readings=config.preview_min_readings,
+        floor=config.prior_min_steps * step,
+    )
