@@ -191,6 +191,14 @@ def test_bad_reference_path_is_refused_and_keeps_the_previous_one(points, proble
     assert problem in s.diagnostics(0.0)[2]["reference_path_problem"]
 
 
+def test_reference_path_in_another_frame_is_refused():
+    s, _, _, cfg = _session(policy="adaptive")
+    line = np.array([[0.0, 0, 0], [1.0, 0, 0]])
+    assert "is not world_frame" in s.set_reference_path(line, "map" + cfg["world_frame"])
+    assert s.policy.reference_path is None
+    assert s.set_reference_path(line, cfg["world_frame"]) == ""
+
+
 def test_reference_path_with_a_policy_that_has_none_is_refused():
     s, _, _, _ = _session(policy="direct")
     assert "does not use a path" in s.set_reference_path(np.array([[0.0, 0, 0], [1.0, 0, 0]]))

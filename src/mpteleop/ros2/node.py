@@ -191,12 +191,7 @@ class AssistNode(Node):
 
     def _on_reference_path(self, msg: PathMsg) -> None:
         points, frame = convert.path_points(msg)
-        world = self.config["world_frame"]
-        if frame and frame != world:
-            problem = f"frame {frame!r} is not world_frame {world!r}"
-            self.session.status.path_problem = problem
-        else:
-            problem = self.session.set_reference_path(points)
+        problem = self.session.set_reference_path(points, frame)
         if problem:
             self.get_logger().warning(f"reference path ignored: {problem}")
         else:

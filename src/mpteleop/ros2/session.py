@@ -161,18 +161,22 @@ class AssistSession:
         self.env.reset(seed=self.config["seed"], options={"start": MotionState.at_rest()})
 
     # ------------------------------------------------------------------ path
-    def set_reference_path(self, points) -> str:
-        """Give the policy the reference path ``points`` (N, 3), m, world frame.
+    def set_reference_path(self, points, frame: str = "") -> str:
+        """Give the policy the reference path ``points`` (N, 3), m, in ``frame``.
 
-        Takes effect at the next engagement. Returns "" when the path was taken, else why
-        it was refused (non-finite values, fewer than 2 points, zero length, or a policy
-        without a path); a refused path leaves the previous one in place.
+        ``frame`` must be ``world_frame`` ("" is taken as that). Takes effect at the next
+        engagement. Returns "" when the path was taken, else why it was refused (another
+        frame, non-finite values, fewer than 2 points, zero length, or a policy without a
+        path); a refused path leaves the previous one in place.
         """
         from mpteleop.scenarios.path import Path
 
         problem = ""
         pts = np.asarray(points, dtype=float)
-        if not hasattr(self.policy, "reference_path"):
+        world = self.config["world_frame"]
+        if frame and frame != world:
+            problem = f"frame {frame!r} is not world_frame {world!r}"
+        elif not hasattr(self.policy, "reference_path"):
             problem = f"policy {self.config['policy']!r} does not use a path"
         elif pts.ndim != 2 or pts.shape[1] != 3 or len(pts) < 2:
             problem = f"a path needs at least 2 points (N, 3), got shape {pts.shape}"
