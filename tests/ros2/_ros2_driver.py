@@ -122,6 +122,16 @@ class Probe(Node):
             raise RuntimeError("the node published no diagnostics")
         return self.now()
 
+    def wait_for_path(self, n_points: int, timeout: float = 60.0) -> None:
+        """Wait until the node's diagnostics report a reference path of ``n_points`` poses:
+        a path takes effect at the next engagement, so the operator must not engage first."""
+        end = self.now() + timeout
+        while self.now() < end:
+            if any(d["values"].get("reference_path_points") == str(n_points) for d in self.diags):
+                return
+            rclpy.spin_once(self, timeout_sec=0.05)
+        raise RuntimeError(f"the node did not report the {n_points}-pose reference path")
+
     def result(self) -> dict:
         return {
             "twists": self.twists,
@@ -199,6 +209,8 @@ def scenario_sim(opts: dict, tmp: Path) -> dict:
         path_pub.publish(msg)  # latched: delivered to the node whenever it subscribes
     try:
         probe.wait_ready()
+        if opts.get("reference_path"):
+            probe.wait_for_path(len(opts["reference_path"]))
         marks = {"start": probe.now()}
         if opts.get("twist"):
             probe.play(opts.get("seconds", 2.0), twist=opts["twist"])
