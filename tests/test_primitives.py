@@ -219,3 +219,26 @@ def test_kernel_matches_numpy_reference(switches, times):
     b = evaluate_reference(s, deltas, r, tau)
     for key in b:
         assert np.allclose(a[key], b[key], atol=1e-11, rtol=1e-11), key
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    st.lists(st.tuples(st.floats(0.0, 0.4), st.integers(0, 124)), min_size=0, max_size=4),
+    st.lists(st.floats(0.0, 1.0), min_size=1, max_size=12),
+    st.integers(0, 4),
+)
+def test_candidates_evaluated_together_equal_one_by_one(switches, times, order):
+    """The kernel shares the candidate-independent terms; the result must not depend on
+    which other candidates are evaluated with a candidate (to the bit)."""
+    lib = ForwardArcLibrary(table4_space("v_x", "v_z", "omega", n=5), "air")
+    tau = lib.transition_time
+    s = MotionState.steady([0.1, 0.5, 0.0], [1, 2, 3], 0.2)
+    for gap, idx in switches:
+        s = advance(s, gap, tau, lib.commands(idx)[0])
+    deltas = lib.commands(np.arange(0, 125, 11)) - s.command
+    r = np.array(times)
+    together = evaluate(s, deltas, r, tau, order=order)
+    for k in range(len(deltas)):
+        alone = evaluate(s, deltas[k : k + 1], r, tau, order=order)
+        for key, value in alone.items():
+            np.testing.assert_array_equal(together[key][k : k + 1], value, err_msg=key)

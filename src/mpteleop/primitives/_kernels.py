@@ -47,41 +47,85 @@ def _ssi(s: float) -> float:
 
 
 @njit(cache=True, inline="always")
-def _chan(c, r, base, ages, pdel, dk, tau, order):
-    """Channel c, derivative ``order``, at relative time r."""
+def _shared_chan(c, r, base, ages, pdel, tau, order):
+    """Channel c, derivative ``order``, at relative time r, without the candidate's switch.
+
+    The candidate's own term ``Δ_k S(r/τ)`` is added last (:func:`_chan`), so evaluating
+    this once for all candidates gives the same floating-point result as per candidate.
+    """
     scale = 1.0 / tau**order
     val = base[c] if order == 0 else 0.0
     for p in range(ages.shape[0]):
         val += pdel[p, c] * _ss((r + ages[p]) / tau, order) * scale
-    val += dk[c] * _ss(r / tau, order) * scale
     return val
+
+
+@njit(cache=True, inline="always")
+def _shared_integ(c, r, base, ages, pdel, tau):
+    """∫_0^r channel c without the candidate's switch (see :func:`_shared_chan`)."""
+    val = base[c] * r
+    for p in range(ages.shape[0]):
+        val += pdel[p, c] * tau * (_ssi((r + ages[p]) / tau) - _ssi(ages[p] / tau))
+    return val
+
+
+@njit(cache=True, inline="always")
+def _chan(c, r, base, ages, pdel, dk, tau, order):
+    """Channel c, derivative ``order``, at relative time r."""
+    scale = 1.0 / tau**order
+    return _shared_chan(c, r, base, ages, pdel, tau, order) + dk[c] * _ss(r / tau, order) * scale
 
 
 @njit(cache=True, inline="always")
 def _integ(c, r, base, ages, pdel, dk, tau):
     """∫_0^r channel c."""
-    val = base[c] * r
-    for p in range(ages.shape[0]):
-        val += pdel[p, c] * tau * (_ssi((r + ages[p]) / tau) - _ssi(ages[p] / tau))
-    val += dk[c] * tau * _ssi(r / tau)
-    return val
+    return _shared_integ(c, r, base, ages, pdel, tau) + dk[c] * tau * _ssi(r / tau)
 
 
 @njit(cache=True)
-def _quad_planar(a, b, yaw0, base, ages, pdel, dk, tau, gl_x, gl_w):
-    """∫_a^b v e^{iθ} dt on a smooth piece, returned as (x, y)."""
-    half = 0.5 * (b - a)
-    mid = 0.5 * (b + a)
-    sx = 0.0
-    sy = 0.0
-    for g in range(gl_x.shape[0]):
-        u = mid + half * gl_x[g]
-        v = _chan(0, u, base, ages, pdel, dk, tau, 0)
-        th = yaw0 + _integ(1, u, base, ages, pdel, dk, tau)
-        w = gl_w[g] * half * v
-        sx += w * math.cos(th)
-        sy += w * math.sin(th)
-    return sx, sy
+def _quadrature_pieces(r_sorted, breaks, tau, gl_x, gl_w, gs_x, gs_w):
+    """The transition pieces of the planar integral and their Gauss–Legendre nodes.
+
+    The pieces run from 0 to the sample times (sorted) and the breakpoints, up to the last
+    break (the end of all blending); they are the same for every candidate. Returns the
+    nodes ``u`` (n,), their weights × half-length (n,), each piece's first node (pieces + 1,)
+    and, per sample time, how many pieces precede it (M,).
+    """
+    m_count = r_sorted.shape[0]
+    r_end = breaks[breaks.shape[0] - 1]
+    max_pieces = m_count + breaks.shape[0] + 1
+    first = np.empty(max_pieces + 1, dtype=np.int64)
+    nodes = np.empty(max_pieces * max(gl_x.shape[0], gs_x.shape[0]))
+    weights = np.empty_like(nodes)
+    done = np.empty(m_count, dtype=np.int64)
+    n_pieces = 0
+    n_nodes = 0
+    r_prev = 0.0
+    end_done = False
+    for m in range(m_count):
+        r = r_sorted[m]
+        target = r if r < r_end else r_end
+        if not end_done:
+            while r_prev < target:
+                nxt = target
+                for b in range(breaks.shape[0]):
+                    if breaks[b] > r_prev and breaks[b] < nxt:
+                        nxt = breaks[b]
+                xs, ws = (gs_x, gs_w) if nxt - r_prev <= 0.125 * tau else (gl_x, gl_w)
+                half = 0.5 * (nxt - r_prev)
+                mid = 0.5 * (nxt + r_prev)
+                first[n_pieces] = n_nodes
+                for g in range(xs.shape[0]):
+                    nodes[n_nodes] = mid + half * xs[g]
+                    weights[n_nodes] = ws[g] * half
+                    n_nodes += 1
+                n_pieces += 1
+                r_prev = nxt
+            if r >= r_end:
+                end_done = True
+        done[m] = n_pieces
+    first[n_pieces] = n_nodes
+    return nodes[:n_nodes], weights[:n_nodes], first[: n_pieces + 1], done
 
 
 @njit(cache=True)
@@ -111,49 +155,85 @@ def evaluate_kernel(
     ``breaks`` (B,) relative times where a transition ends, in any order except that the
     last one must be the largest (the end of all blending); values ≤ 0 are ignored.
     ``out_d`` (4, K, M, 3) receives velocity … snap, ``out_w`` (K, M, 2) yaw rate and yaw
-    acceleration. Pieces shorter than τ/8 use the
-    short Gauss–Legendre rule ``gs_*``, longer ones ``gl_*``.
+    acceleration. Pieces shorter than τ/8 use the short Gauss–Legendre rule ``gs_*``,
+    longer ones ``gl_*``.
+
+    Everything that does not depend on the candidate (the pieces, their nodes, the pending
+    transitions' share of each channel) is computed once; each candidate adds its own
+    switch term last, so the result is the same as evaluating the candidates one by one.
     """
     k_count = deltas.shape[0]
     m_count = r_sorted.shape[0]
     r_end = breaks[breaks.shape[0] - 1]
+    n_der = 4 if order >= 1 else 1
+    nodes, weights, first, done = _quadrature_pieces(r_sorted, breaks, tau, gl_x, gl_w, gs_x, gs_w)
+    n_nodes = nodes.shape[0]
+    end_piece = first.shape[0] - 1  # the end position is the sum of all pieces
+    # shared terms at the quadrature nodes: speed, heading integral, switch profiles
+    node_v = np.empty(n_nodes)
+    node_ss = np.empty(n_nodes)
+    node_th = np.empty(n_nodes)
+    node_ssi = np.empty(n_nodes)
+    for n in range(n_nodes):
+        u = nodes[n]
+        node_v[n] = _shared_chan(0, u, base, ages, pdel, tau, 0)
+        node_ss[n] = _ss(u / tau, 0)
+        node_th[n] = _shared_integ(1, u, base, ages, pdel, tau)
+        node_ssi[n] = _ssi(u / tau)
+    # shared terms at the sample times and at the end of blending
+    scales = np.empty(4)
+    for j in range(4):
+        scales[j] = 1.0 / tau**j
+    chan = np.empty((m_count, 3, 4))
+    ss = np.empty((m_count, 4))
+    integ = np.empty((m_count, 3))
+    ssi = np.empty(m_count)
+    for m in range(m_count):
+        r = r_sorted[m]
+        for j in range(n_der):
+            ss[m, j] = _ss(r / tau, j)
+            for c in range(3):
+                chan[m, c, j] = _shared_chan(c, r, base, ages, pdel, tau, j)
+        for c in range(3):
+            integ[m, c] = _shared_integ(c, r, base, ages, pdel, tau)
+        ssi[m] = _ssi(r / tau)
+    v_end_shared = _shared_chan(0, r_end, base, ages, pdel, tau, 0)
+    w_end_shared = _shared_chan(1, r_end, base, ages, pdel, tau, 0)
+    th_end_shared = _shared_integ(1, r_end, base, ages, pdel, tau)
+    ss_end = _ss(r_end / tau, 0)
+    ssi_end = _ssi(r_end / tau)
     for k in range(k_count):
         dk = deltas[k]
-        # cumulative planar integral along sorted times, split at breakpoints
+        dv_node = dk[0]
+        dth_node = dk[1] * tau
+        # cumulative planar integral along the pieces
         cx = pos0[0]
         cy = pos0[1]
-        r_prev = 0.0
-        end_x = 0.0
-        end_y = 0.0
-        end_done = False
+        end_x = cx
+        end_y = cy
+        piece = 0
         for m in range(m_count):
             r = r_sorted[m]
-            target = r if r < r_end else r_end
-            if not end_done:
-                while r_prev < target:
-                    nxt = target
-                    for b in range(breaks.shape[0]):
-                        if breaks[b] > r_prev and breaks[b] < nxt:
-                            nxt = breaks[b]
-                    if nxt - r_prev <= 0.125 * tau:
-                        dx, dy = _quad_planar(
-                            r_prev, nxt, yaw0, base, ages, pdel, dk, tau, gs_x, gs_w
-                        )
-                    else:
-                        dx, dy = _quad_planar(
-                            r_prev, nxt, yaw0, base, ages, pdel, dk, tau, gl_x, gl_w
-                        )
-                    cx += dx
-                    cy += dy
-                    r_prev = nxt
-                if r >= r_end:
-                    end_x, end_y, end_done = cx, cy, True
+            while piece < done[m]:
+                sx = 0.0
+                sy = 0.0
+                for n in range(first[piece], first[piece + 1]):
+                    v = node_v[n] + dv_node * node_ss[n] * scales[0]
+                    th = yaw0 + (node_th[n] + dth_node * node_ssi[n])
+                    w = weights[n] * v
+                    sx += w * math.cos(th)
+                    sy += w * math.sin(th)
+                cx += sx
+                cy += sy
+                piece += 1
+                if piece == end_piece:
+                    end_x, end_y = cx, cy
             if r <= r_end:
                 px, py = cx, cy
             else:
-                v_end = _chan(0, r_end, base, ages, pdel, dk, tau, 0)
-                w_end = _chan(1, r_end, base, ages, pdel, dk, tau, 0)
-                th_end = yaw0 + _integ(1, r_end, base, ages, pdel, dk, tau)
+                v_end = v_end_shared + dk[0] * ss_end * scales[0]
+                w_end = w_end_shared + dk[1] * ss_end * scales[0]
+                th_end = yaw0 + (th_end_shared + dk[1] * tau * ssi_end)
                 d = r - r_end
                 half = 0.5 * w_end * d
                 sinc = 1.0 if half == 0.0 else math.sin(half) / half
@@ -162,20 +242,20 @@ def evaluate_kernel(
                 py = end_y + amp * math.sin(th_end + half)
             out_x[k, m, 0] = px
             out_x[k, m, 1] = py
-            out_x[k, m, 2] = pos0[2] + _integ(2, r, base, ages, pdel, dk, tau)
-            th = yaw0 + _integ(1, r, base, ages, pdel, dk, tau)
+            out_x[k, m, 2] = pos0[2] + (integ[m, 2] + dk[2] * tau * ssi[m])
+            th = yaw0 + (integ[m, 1] + dk[1] * tau * ssi[m])
             out_yaw[k, m] = th
-            v0 = _chan(0, r, base, ages, pdel, dk, tau, 0)
-            w0 = _chan(1, r, base, ages, pdel, dk, tau, 0)
+            v0 = chan[m, 0, 0] + dk[0] * ss[m, 0] * scales[0]
+            w0 = chan[m, 1, 0] + dk[1] * ss[m, 0] * scales[0]
             out_cmd[k, m, 0] = v0
             out_cmd[k, m, 1] = w0
-            out_cmd[k, m, 2] = _chan(2, r, base, ages, pdel, dk, tau, 0)
+            out_cmd[k, m, 2] = chan[m, 2, 0] + dk[2] * ss[m, 0] * scales[0]
             if order >= 1:
-                v1 = _chan(0, r, base, ages, pdel, dk, tau, 1)
-                v2 = _chan(0, r, base, ages, pdel, dk, tau, 2)
-                v3 = _chan(0, r, base, ages, pdel, dk, tau, 3)
-                w1 = _chan(1, r, base, ages, pdel, dk, tau, 1)
-                w2 = _chan(1, r, base, ages, pdel, dk, tau, 2)
+                v1 = chan[m, 0, 1] + dk[0] * ss[m, 1] * scales[1]
+                v2 = chan[m, 0, 2] + dk[0] * ss[m, 2] * scales[2]
+                v3 = chan[m, 0, 3] + dk[0] * ss[m, 3] * scales[3]
+                w1 = chan[m, 1, 1] + dk[1] * ss[m, 1] * scales[1]
+                w2 = chan[m, 1, 2] + dk[1] * ss[m, 2] * scales[2]
                 c = math.cos(th)
                 s = math.sin(th)
                 amps_re = (v0, v1, v2 - v0 * w0 * w0, v3 - 3.0 * v1 * w0 * w0 - 3.0 * v0 * w0 * w1)
@@ -190,7 +270,7 @@ def evaluate_kernel(
                     im = amps_im[j]
                     out_d[j, k, m, 0] = re * c - im * s
                     out_d[j, k, m, 1] = re * s + im * c
-                    out_d[j, k, m, 2] = _chan(2, r, base, ages, pdel, dk, tau, j)
+                    out_d[j, k, m, 2] = chan[m, 2, j] + dk[2] * ss[m, j] * scales[j]
                 out_w[k, m, 0] = w0
                 out_w[k, m, 1] = w1
 
