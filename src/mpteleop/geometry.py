@@ -13,11 +13,19 @@ Rules
 * A zero-length segment — shorter than floating-point rounding at the coordinates' scale,
   or subnormal — is a point: ``t = 0``. No NaN appears for finite input.
 * Ties (several segments equally near) go to the lowest segment index.
+
+:func:`nearest_in_window` is the one-point case over a run of consecutive segments (the
+hinted projection of a vehicle every control tick), compiled: the same arithmetic per
+segment as :func:`nearest_on_segments`, without its array set-up, which dominated the
+cost of a single point.
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+from numba import njit
 
 # Bound on the (points × segments) block evaluated at once, to bound memory (~50 MB).
 _BLOCK = 1 << 18
@@ -80,3 +88,44 @@ def nearest_on_segments(
         frac[i : i + chunk] = t[rows, j]
         dist[i : i + chunk] = np.sqrt(d2[rows, j])
     return seg, frac, dist
+
+
+def segment_lengths_squared(deltas: np.ndarray) -> np.ndarray:
+    """``d_j · d_j`` (M,) for segment vectors (M, D), as :func:`nearest_on_segments` sums it."""
+    return np.einsum("md,md->m", deltas, deltas)
+
+
+@njit(cache=True)
+def nearest_in_window(point, starts, deltas, dd, first, count):
+    """Nearest of the segments ``first, first + 1, …, first + count − 1`` (modulo M).
+
+    ``point`` (3,), ``starts`` and ``deltas`` (M, 3), ``dd`` (M,) from
+    :func:`segment_lengths_squared` (> 0: no zero-length segment). Returns (segment index,
+    clamped fraction t in [0, 1], distance); ties go to the first segment of the run. The
+    products are summed in the order NumPy's ``einsum`` uses for these shapes (x, z, y), so
+    the result equals :func:`nearest_on_segments` on the same segments (tested). Returns
+    index −1 if every distance is NaN (non-finite point).
+    """
+    m_count = starts.shape[0]
+    best_j = -1
+    best_t = 0.0
+    best_d2 = math.inf
+    for i in range(count):
+        j = (first + i) % m_count
+        w0 = point[0] - starts[j, 0]
+        w1 = point[1] - starts[j, 1]
+        w2 = point[2] - starts[j, 2]
+        d0 = deltas[j, 0]
+        d1 = deltas[j, 1]
+        d2 = deltas[j, 2]
+        t = ((w0 * d0 + w2 * d2) + w1 * d1) / dd[j]
+        t = min(max(t, 0.0), 1.0)
+        r0 = w0 - t * d0
+        r1 = w1 - t * d1
+        r2 = w2 - t * d2
+        dist2 = (r0 * r0 + r2 * r2) + r1 * r1
+        if dist2 < best_d2:
+            best_j = j
+            best_t = t
+            best_d2 = dist2
+    return best_j, best_t, math.sqrt(best_d2)

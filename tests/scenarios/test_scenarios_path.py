@@ -204,7 +204,7 @@ def test_large_batch_projection_chunks():
     st.floats(0, 1),
     st.floats(-0.5, 0.5),
     st.floats(-0.4, 0.4),
-    st.floats(0.05, 3.0),
+    st.floats(0.0, 3.0),
     st.sampled_from(["racetrack", "lemniscate", "open"]),
 )
 def test_hinted_projection_scalar_fast_path_matches_batched(frac, offset, lateral, window, which):
@@ -218,6 +218,20 @@ def test_hinted_projection_scalar_fast_path_matches_batched(frac, offset, latera
     assert d1[0] == pytest.approx(d2[0], abs=1e-9)
     np.testing.assert_allclose(path.point_at(s1[0]), path.point_at(s2[0]), atol=1e-6)
     assert d1[0] >= path.project(p[None])[1][0] - 1e-12
+
+
+def test_hint_at_the_end_of_an_open_path_searches_the_last_segment():
+    path = Path([[0.0, 0, 0], [1.0, 0, 0], [2.0, 0, 0]])
+    for window in (0.0, 1e-9, 0.5):
+        s, d = path.project([[2.5, 0.0, 0.0]], s_hint=path.length, window=window)
+        assert s[0] == 2.0 and d[0] == 0.5
+    s, d = path.project([[-0.5, 0.0, 0.0]], s_hint=0.0, window=0.0)
+    assert s[0] == 0.0 and d[0] == 0.5
+
+
+def test_hinted_projection_of_a_non_finite_point_is_nan_not_an_error():
+    s, d = RACETRACK.project([[np.nan, 0.0, 0.0]], s_hint=1.0)
+    assert np.isnan(s[0]) and np.isnan(d[0])
 
 
 def test_empty_query():

@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from mpteleop.geometry import nearest_on_segments
+from mpteleop.geometry import nearest_in_window, nearest_on_segments, segment_lengths_squared
 
 _DEFAULT_WINDOW = 1.0  # m, half-width of the local search window when a hint is given
 _CHUNK = 1_000_000  # max (points × segments) per vectorised block, bounds memory to ~100 MB
@@ -120,6 +120,7 @@ class Path:
         object.__setattr__(self, "_a", v[:-1])
         object.__setattr__(self, "_d", d)
         object.__setattr__(self, "_len", seg)
+        object.__setattr__(self, "_dd", segment_lengths_squared(d))
 
     def __repr__(self) -> str:
         kind = "closed" if self.closed else "open"
@@ -286,24 +287,29 @@ class Path:
         """Fast path for one point with a hint: only the segments of the window."""
         L, M = self.length, self.n_segments
         if self.closed and w >= 0.5 * L:
-            idx = np.arange(M)
+            first, last = 0, M - 1
         elif self.closed:
             lo = hint - w
             hi = hint + w
             # unwrapped index range, then modulo: segments overlapping [lo, hi]
             k_lo = int(np.floor(lo / L))
-            j_lo = int(np.searchsorted(self.arclength, lo - k_lo * L, side="right")) - 1 + k_lo * M
+            first = int(np.searchsorted(self.arclength, lo - k_lo * L, side="right")) - 1 + k_lo * M
             k_hi = int(np.floor(hi / L))
-            j_hi = int(np.searchsorted(self.arclength, hi - k_hi * L, side="left")) - 1 + k_hi * M
-            idx = np.mod(np.arange(j_lo, max(j_hi, j_lo) + 1), M)
+            last = int(np.searchsorted(self.arclength, hi - k_hi * L, side="left")) - 1 + k_hi * M
         else:
-            j_lo = max(int(np.searchsorted(self.arclength, hint - w, side="right")) - 1, 0)
-            j_hi = min(int(np.searchsorted(self.arclength, hint + w, side="left")) - 1, M - 1)
-            idx = np.arange(j_lo, max(j_hi, j_lo) + 1)
-        seg, frac, dist = nearest_on_segments(p[None, :], self._a[idx], self._d[idx])
-        j = idx[seg[0]]
-        s = min(self.arclength[j] + frac[0] * self._len[j], L)
-        return np.array([s]), dist
+            # a hint at the very end (hint − w = length) still searches the last segment
+            first = min(
+                max(int(np.searchsorted(self.arclength, hint - w, side="right")) - 1, 0), M - 1
+            )
+            last = min(int(np.searchsorted(self.arclength, hint + w, side="left")) - 1, M - 1)
+        count = max(last, first) - first + 1
+        j, frac, dist = nearest_in_window(p, self._a, self._d, self._dd, first % M, count)
+        if j < 0:  # a non-finite point: the vectorised search gives the NaN answer
+            idx = np.mod(np.arange(first, first + count), M)
+            seg, fr, d = nearest_on_segments(p[None, :], self._a[idx], self._d[idx])
+            j, frac, dist = int(idx[seg[0]]), float(fr[0]), float(d[0])
+        s = min(self.arclength[j] + frac * self._len[j], L)
+        return np.array([s]), np.array([dist])
 
     def _project_block(
         self, p: np.ndarray, mask: np.ndarray | None
