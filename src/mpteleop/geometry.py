@@ -129,3 +129,40 @@ def nearest_in_window(point, starts, deltas, dd, first, count):
             best_t = t
             best_d2 = dist2
     return best_j, best_t, math.sqrt(best_d2)
+
+
+@njit(cache=True)
+def points_on_polyline(starts, deltas, seg_len, arclength, closed, length, s, out):
+    """Points (n, 3) into ``out`` at arc lengths ``s`` (n,) of a polyline of length > 0.
+
+    ``starts``/``deltas`` (M, 3) the segments, ``seg_len`` (M,) their lengths (> 0),
+    ``arclength`` (M + 1,) at the vertices. ``s`` is wrapped (modulo ``length``) on a closed
+    polyline and clamped to [0, length] on an open one; a NaN arc length gives NaN.
+    """
+    m = starts.shape[0]
+    n_vertices = arclength.shape[0]
+    for i in range(s.shape[0]):
+        si = s[i]
+        if closed:
+            si = si % length
+        elif si < 0.0:
+            si = 0.0
+        elif si > length:
+            si = length
+        if si != si:  # NaN (also an infinite arc length on a closed path)
+            for c in range(3):
+                out[i, c] = math.nan
+            continue
+        lo = 0
+        hi = n_vertices  # the last vertex with arclength ≤ s starts the segment
+        while lo < hi:
+            mid = (lo + hi) // 2
+            if arclength[mid] <= si:
+                lo = mid + 1
+            else:
+                hi = mid
+        j = min(max(lo - 1, 0), m - 1)
+        f = (si - arclength[j]) / seg_len[j]
+        f = min(max(f, 0.0), 1.0)
+        for c in range(3):
+            out[i, c] = starts[j, c] + f * deltas[j, c]

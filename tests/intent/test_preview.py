@@ -150,7 +150,7 @@ def test_forecaster_bad_input_is_ignored_or_refused():
     fc.observe(0.0, 0.1, np.array([0.1, 0.2]))
     fc.observe(0.1, np.nan, np.array([0.1, 0.2]))
     fc.observe(0.1, 0.1, np.array([np.inf, 0.2]))
-    assert fc.counts.sum() == 0 and len(fc._history) == 1
+    assert fc.counts.sum() == 0 and fc.n_history == 1
     with pytest.raises(ValueError, match="features"):
         fc.observe(0.2, 0.1, np.zeros(3))
     fc.observe(0.2, 0.1, np.zeros(2))

@@ -25,10 +25,9 @@ operator who misperceives where the vehicle is), the fit leans on the stick.
 
 from __future__ import annotations
 
-from collections import deque
-
 import numpy as np
 
+from mpteleop.intent._preview_kernels import pair_rows, rls_update, turn_rates
 from mpteleop.intent.tracker import Forecast
 
 
@@ -66,18 +65,11 @@ def preview_features(
     else:
         s, _ = path.project(pos[None], s_hint=s_hint, window=2.0)
     s0 = float(s[0])
-    ahead = np.asarray(path.point_at(s0 + np.asarray(lookaheads, dtype=float))).reshape(-1, 3)
-    rel = ahead[:, :2] - pos[:2]
-    c, si = np.cos(yaw), np.sin(yaw)
-    xb = c * rel[:, 0] + si * rel[:, 1]
-    yb = -si * rel[:, 0] + c * rel[:, 1]
-    d = np.hypot(xb, yb)
-    safe = d > 1e-3
-    # a look-ahead point nearer than half its distance (the end of an open path) counts
-    # as half that far: the feature stays within 4 |v| / (L ω_max)
-    d_floor = np.maximum(d, 0.5 * np.asarray(lookaheads, dtype=float))
-    rate = np.where(safe, 2.0 * abs(speed) * yb / (np.where(safe, d, 1.0) * d_floor), 0.0)
-    return rate / omega_max, s0
+    dist = np.ascontiguousarray(lookaheads, dtype=float)
+    ahead = np.asarray(path.point_at(s0 + dist), dtype=float).reshape(-1, 3)
+    rates = np.empty(dist.shape[0])
+    turn_rates(ahead, pos, np.cos(yaw), np.sin(yaw), float(speed), dist, float(omega_max), rates)
+    return rates, s0
 
 
 class ForgettingLeastSquares:
@@ -138,21 +130,13 @@ class ForgettingLeastSquares:
 
         Returns y − prediction before the update (m,); NaN where masked out.
         """
-        e = y - self.predict(x)
-        px = np.einsum("mpq,mq->mp", self.P, x)
-        denom = self.lam + np.einsum("mp,mp->m", x, px)
-        k = px / denom[:, None]
-        new_w = self.w + k * e[:, None]
-        new_p = (self.P - k[:, :, None] * px[:, None, :]) / self.lam
-        new_p = 0.5 * (new_p + np.swapaxes(new_p, 1, 2))  # keep it symmetric
-        trace = np.trace(new_p, axis1=1, axis2=2)
-        over = trace > self.cap
-        if np.any(over):
-            new_p[over] *= (self.cap / trace[over])[:, None, None]
-        use = np.ones(len(e), dtype=bool) if mask is None else np.asarray(mask, dtype=bool)
-        self.w[use] = new_w[use]
-        self.P[use] = new_p[use]
-        return np.where(use, e, np.nan)
+        x = np.ascontiguousarray(x, dtype=float)
+        if x.shape != self.w.shape:
+            raise ValueError(f"x must have shape {self.w.shape}, got {x.shape}")
+        use = np.ones(len(x), dtype=bool) if mask is None else np.asarray(mask, dtype=bool)
+        errors = np.empty(len(x))
+        rls_update(self.w, self.P, x, float(y), self.lam, self.cap, use, errors)
+        return errors
 
 
 class PreviewForecaster:
@@ -221,10 +205,36 @@ class PreviewForecaster:
         self._sse = np.zeros((2, m))  # discounted squared errors: path-only, full
         self._weight = np.zeros(m)  # discounted count
         self.counts = np.zeros(m, dtype=int)
-        horizon = float(self.lags.max()) + 1.0
-        self._history: deque[tuple[float, np.ndarray]] = deque()
-        self._horizon = horizon
+        self._horizon = float(self.lags.max()) + 1.0
+        # readings of the last ``_horizon`` s: times and rows, oldest first, kept in
+        # ``[_first, _end)`` of buffers that are compacted when full
+        self._times = np.empty(64)
+        self._rows = np.empty((64, self.p + 2))
+        self._first = 0
+        self._end = 0
+        self._paired = np.zeros((m, self.p + 2))
+        self._have = np.zeros(m, dtype=bool)
         self.lag: float | None = None
+
+    @property
+    def n_history(self) -> int:
+        """Readings kept for pairing (those of the last max(lags) + 1 s)."""
+        return self._end - self._first
+
+    def _append(self, t: float, row: np.ndarray) -> None:
+        if self._end == len(self._times):
+            n = self._end - self._first
+            if 2 * n > len(self._times):  # more than half full: grow
+                self._times = np.concatenate([self._times, np.empty(len(self._times))])
+                self._rows = np.concatenate([self._rows, np.empty_like(self._rows)])
+            self._times[:n] = self._times[self._first : self._end]
+            self._rows[:n] = self._rows[self._first : self._end]
+            self._first, self._end = 0, n
+        self._times[self._end] = t
+        self._rows[self._end] = row
+        self._end += 1
+        while self._times[self._first] < t - self._horizon:
+            self._first += 1
 
     def _row(self, features: np.ndarray, stick: float) -> np.ndarray:
         return np.concatenate([features, [stick, 1.0]])
@@ -241,20 +251,14 @@ class PreviewForecaster:
         t, stick = float(t), float(stick)
         if not (np.isfinite(t) and np.isfinite(stick) and np.all(np.isfinite(f))):
             return
-        if self._history and t < self._history[-1][0]:
-            raise ValueError(f"time went backwards: {t} < {self._history[-1][0]}")
-        # the row made at the newest time ≤ t − τ, for each lag τ
-        rows = np.zeros((len(self.lags), self.p + 2))
-        have = np.zeros(len(self.lags), dtype=bool)
-        times = np.array([h[0] for h in self._history])
-        if times.size:
-            idx = np.searchsorted(times, t - self.lags + 1e-9, side="right") - 1
-            for j, i in enumerate(idx):
-                # a row older than τ + the shortest lag lies across a gap in the readings
-                # (the loop was stopped, the input went stale): not a pair
-                if i >= 0 and t - times[i] <= self.lags[j] + self._max_gap:
-                    rows[j] = self._history[i][1]
-                    have[j] = True
+        if self._end > self._first and t < self._times[self._end - 1]:
+            raise ValueError(f"time went backwards: {t} < {self._times[self._end - 1]}")
+        # the row made at the newest time ≤ t − τ, for each lag τ; a row older than τ +
+        # the shortest lag lies across a gap in the readings (the loop was stopped, the
+        # input went stale): not a pair
+        rows, have = self._paired, self._have
+        live = slice(self._first, self._end)
+        pair_rows(self._times[live], self._rows[live], t, self.lags, self._max_gap, rows, have)
         if have.any():
             path_rows = np.concatenate([rows[:, : self.p], rows[:, -1:]], axis=1)
             e_path = self.path_fit.update(path_rows, stick, have)
@@ -267,9 +271,7 @@ class PreviewForecaster:
             scored = self._weight > 0
             mse = np.where(scored, self._sse[0] / np.where(scored, self._weight, 1.0), np.inf)
             self.lag = float(self.lags[int(np.argmin(mse))])
-        self._history.append((t, self._row(f, stick)))
-        while self._history and self._history[0][0] < t - self._horizon:
-            self._history.popleft()
+        self._append(t, self._row(f, stick))
 
     def forecast(self, features: np.ndarray, stick: float) -> Forecast | None:
         """The input the operator means, from the preview ``features`` and the ``stick`` now.

@@ -23,7 +23,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from mpteleop.geometry import nearest_in_window, nearest_on_segments, segment_lengths_squared
+from mpteleop.geometry import (
+    nearest_in_window,
+    nearest_on_segments,
+    points_on_polyline,
+    segment_lengths_squared,
+)
 
 _DEFAULT_WINDOW = 1.0  # m, half-width of the local search window when a hint is given
 _CHUNK = 1_000_000  # max (points × segments) per vectorised block, bounds memory to ~100 MB
@@ -154,11 +159,15 @@ class Path:
 
     def point_at(self, s: np.ndarray | float) -> np.ndarray:
         """Point(s) at arc length ``s`` (m): shape ``s.shape + (3,)``."""
-        s_w = np.asarray(self.wrap(s), dtype=float)
+        s_arr = np.asarray(s, dtype=float)
         if self.n_segments == 0:
-            return np.broadcast_to(self.vertices[0], s_w.shape + (3,)).copy()
-        j, f = self._locate(s_w)
-        return self._a[j] + f[..., None] * self._d[j]
+            return np.broadcast_to(self.vertices[0], s_arr.shape + (3,)).copy()
+        flat = np.ascontiguousarray(s_arr.reshape(-1))
+        out = np.empty((flat.shape[0], 3))
+        points_on_polyline(
+            self._a, self._d, self._len, self.arclength, self.closed, self.length, flat, out
+        )
+        return out.reshape(s_arr.shape + (3,))
 
     def tangent_at(self, s: np.ndarray | float) -> np.ndarray:
         """Unit tangent(s) at arc length ``s``: shape ``s.shape + (3,)``."""
