@@ -82,3 +82,17 @@ def test_feature_matrix_scales_and_clips():
     assert np.allclose(x[:, 1], np.clip((acts - 0.5 + 2) / cfg.smoothness_scale, 0, 10))
     assert np.allclose(x[:, 2], np.abs(acts - 0.5) / cfg.smoothness_scale)
     assert x.max() <= cfg.feature_clip and x.min() >= 0
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(2, 300), st.integers(0, 40), st.integers(0, 2**32 - 1))
+def test_distance_error_kernel_equals_the_numpy_formula(samples, n, seed):
+    """The compiled Eq. (14) (up to 129 samples; NumPy beyond) against the array formula."""
+    rng = np.random.default_rng(seed)
+    paths = np.cumsum(rng.normal(0, 0.1, (n, samples, 3)), axis=1) + rng.normal(0, 5, 3)
+    ref = np.cumsum(rng.normal(0, 0.1, (samples, 3)), axis=0)
+    dp = np.linalg.norm(np.diff(paths, axis=1), axis=2)
+    dq = np.linalg.norm(np.diff(ref, axis=0), axis=1)
+    gap = np.linalg.norm(paths[:, 1:] - ref[None, 1:], axis=2)
+    expected = np.sum(0.5 * (dp + dq[None]) * gap, axis=1)
+    np.testing.assert_allclose(bases.distance_error(paths, ref), expected, rtol=1e-12, atol=0)

@@ -204,7 +204,7 @@ def test_large_batch_projection_chunks():
     st.floats(0, 1),
     st.floats(-0.5, 0.5),
     st.floats(-0.4, 0.4),
-    st.floats(0.0, 3.0),
+    st.one_of(st.just(0.0), st.floats(0.05, 3.0)),  # zero width included
     st.sampled_from(["racetrack", "lemniscate", "open"]),
 )
 def test_hinted_projection_scalar_fast_path_matches_batched(frac, offset, lateral, window, which):

@@ -2,9 +2,10 @@
 
 Profiling: 101 candidates × 10 samples cost ≈ 75 µs in NumPy, nearly all temporaries. The
 kernel sums as NumPy does (each 3-vector norm term by term; the sum over samples by
-NumPy's pairwise summation: sequential below 8 terms, blocks of 8 partial sums up to 128,
-halves above), so its results equal the NumPy formulation (tested with a tolerance; equal
-to the bit on the NumPy this was written with).
+NumPy's pairwise summation: sequential below 8 terms, 8 partial sums up to 128 terms), so
+its results equal the NumPy formulation (tested with a tolerance; equal to the bit on the
+NumPy this was written with). It takes at most :data:`MAX_SAMPLES` samples per path
+(NumPy splits longer sums in halves; the caller uses NumPy there).
 """
 
 from __future__ import annotations
@@ -14,32 +15,36 @@ import math
 import numpy as np
 from numba import njit
 
+#: Longest sampled path the kernel takes (129 samples: 128 terms).
+MAX_SAMPLES = 129
+
 
 @njit(cache=True)
 def _pairwise_sum(a, lo, n):
-    """Σ a[lo : lo + n] in NumPy's pairwise order."""
+    """Σ a[lo : lo + n] in NumPy's pairwise order, n ≤ 128.
+
+    No recursion for longer sums: numba's on-disk cache cannot hold recursive functions.
+    """
     if n < 8:
         res = 0.0
         for i in range(n):
             res += a[lo + i]
         return res
-    if n <= 128:
-        r = np.empty(8)
+    if n > 128:
+        raise ValueError("at most 128 terms")
+    r = np.empty(8)
+    for j in range(8):
+        r[j] = a[lo + j]
+    i = 8
+    while i < n - (n % 8):
         for j in range(8):
-            r[j] = a[lo + j]
-        i = 8
-        while i < n - (n % 8):
-            for j in range(8):
-                r[j] += a[lo + i + j]
-            i += 8
-        res = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]))
-        while i < n:
-            res += a[lo + i]
-            i += 1
-        return res
-    half = n // 2
-    half -= half % 8
-    return _pairwise_sum(a, lo, half) + _pairwise_sum(a, lo + half, n - half)
+            r[j] += a[lo + i + j]
+        i += 8
+    res = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]))
+    while i < n:
+        res += a[lo + i]
+        i += 1
+    return res
 
 
 @njit(cache=True, inline="always")

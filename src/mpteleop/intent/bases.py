@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from mpteleop.intent._distance_kernel import distance_error_kernel
+from mpteleop.intent._distance_kernel import MAX_SAMPLES, distance_error_kernel
 
 #: Below this chord length (m) the orthogonality ratio is undefined; the basis is 0 there.
 MIN_CHORD = 1e-9
@@ -121,6 +121,11 @@ def distance_error(paths: np.ndarray, reference: np.ndarray) -> np.ndarray:
         )
     if paths.shape[1] < 2:
         return np.zeros(paths.shape[0])
-    out = np.empty(paths.shape[0])
-    distance_error_kernel(np.ascontiguousarray(paths), np.ascontiguousarray(ref), out)
-    return out
+    if paths.shape[1] <= MAX_SAMPLES:
+        out = np.empty(paths.shape[0])
+        distance_error_kernel(np.ascontiguousarray(paths), np.ascontiguousarray(ref), out)
+        return out
+    dp = np.linalg.norm(np.diff(paths, axis=1), axis=2)  # (N, S-1)
+    dq = np.linalg.norm(np.diff(ref, axis=0), axis=1)  # (S-1,)
+    gap = np.linalg.norm(paths[:, 1:] - ref[None, 1:], axis=2)  # (N, S-1)
+    return np.sum(0.5 * (dp + dq[None]) * gap, axis=1)

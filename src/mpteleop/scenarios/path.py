@@ -310,8 +310,12 @@ class Path:
             first = min(
                 max(int(np.searchsorted(self.arclength, hint - w, side="right")) - 1, 0), M - 1
             )
-            last = min(int(np.searchsorted(self.arclength, hint + w, side="left")) - 1, M - 1)
-        count = max(last, first) - first + 1
+            last = min(
+                max(int(np.searchsorted(self.arclength, hint + w, side="left")) - 1, 0), M - 1
+            )
+        # a window of zero width at a vertex touches the segments on both sides of it
+        # (last = first − 1), as in the batched search
+        first, count = min(first, last), abs(last - first) + 1
         j, frac, dist = nearest_in_window(p, self._a, self._d, self._dd, first % M, count)
         if j < 0:  # a non-finite point: the vectorised search gives the NaN answer
             idx = np.mod(np.arange(first, first + count), M)
