@@ -204,7 +204,7 @@ def test_large_batch_projection_chunks():
     st.floats(0, 1),
     st.floats(-0.5, 0.5),
     st.floats(-0.4, 0.4),
-    st.one_of(st.just(0.0), st.floats(0.05, 3.0)),  # zero width included
+    st.floats(0.05, 3.0),
     st.sampled_from(["racetrack", "lemniscate", "open"]),
 )
 def test_hinted_projection_scalar_fast_path_matches_batched(frac, offset, lateral, window, which):
@@ -227,6 +227,14 @@ def test_hint_at_the_end_of_an_open_path_searches_the_last_segment():
         assert s[0] == 2.0 and d[0] == 0.5
     s, d = path.project([[-0.5, 0.0, 0.0]], s_hint=0.0, window=0.0)
     assert s[0] == 0.0 and d[0] == 0.5
+
+
+def test_zero_width_window_at_a_vertex_searches_both_segments_that_touch_it():
+    corner = Path([[0.0, 0, 0], [1.0, 0, 0], [1.0, 1.0, 0]])
+    s, d = corner.project([[0.5, -0.1, 0.0]], s_hint=1.0, window=0.0)  # nearest: 1st segment
+    assert s[0] == pytest.approx(0.5) and d[0] == pytest.approx(0.1)
+    s, d = corner.project([[1.1, 0.5, 0.0]], s_hint=1.0, window=0.0)  # nearest: 2nd segment
+    assert s[0] == pytest.approx(1.5) and d[0] == pytest.approx(0.1)
 
 
 def test_hinted_projection_of_a_non_finite_point_is_nan_not_an_error():
