@@ -251,14 +251,17 @@ class AdaptivePolicy:
 
         The preview's on its axis once it forecasts; the trend tracker's elsewhere and before.
         """
-        out = [dim.next_forecast(self.config.horizon) for dim in self.dims]
         d, preview = self._preview_axis, self.preview
         self._forecast_source = "trend"
-        if preview is not None and d is not None and out[d] is not None:
-            fc = preview.forecast(self._preview_features(nxt, False), float(stick[d]))
-            if fc is not None:
-                out[d] = fc
+        out: list = [None] * len(self.dims)
+        if preview is not None and d is not None and self.dims[d].tracker.started:
+            out[d] = preview.forecast(self._preview_features(nxt, False), float(stick[d]))
+            if out[d] is not None:
                 self._forecast_source = "preview"
+        # the trend tracker's forecast (pure) only where the preview gives none
+        for i, dim in enumerate(self.dims):
+            if out[i] is None:
+                out[i] = dim.next_forecast(self.config.horizon)
         return out
 
     def _features(

@@ -116,3 +116,26 @@ def turn_rates(ahead, pos, cos_yaw, sin_yaw, speed, lookaheads, omega_max, out):
         else:
             rate = 0.0
         out[i] = rate / omega_max
+
+
+@njit(cache=True)
+def score_lags(sse, weight, counts, e_path, e_full, have, discount):
+    """Discounted squared prequential errors of the paired lags; the best lag's index.
+
+    ``sse`` (2, m): path-only and full fits, ``weight`` (m,) the discounted counts,
+    ``counts`` (m,) the readings per lag, updated in place where ``have`` (m,) is True.
+    The best lag has the smallest discounted mean path-only error (the first on ties).
+    """
+    best = -1
+    best_mse = math.inf
+    for j in range(have.shape[0]):
+        if have[j]:
+            sse[0, j] = discount * sse[0, j] + e_path[j] ** 2
+            sse[1, j] = discount * sse[1, j] + e_full[j] ** 2
+            weight[j] = discount * weight[j] + 1.0
+            counts[j] += 1
+        mse = sse[0, j] / weight[j] if weight[j] > 0 else math.inf
+        if best < 0 or mse < best_mse:
+            best = j
+            best_mse = mse
+    return best

@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from mpteleop.intent._preview_kernels import pair_rows, rls_update, turn_rates
+from mpteleop.intent._preview_kernels import pair_rows, rls_update, score_lags, turn_rates
 from mpteleop.intent.tracker import Forecast
 
 
@@ -263,14 +263,10 @@ class PreviewForecaster:
             path_rows = np.concatenate([rows[:, : self.p], rows[:, -1:]], axis=1)
             e_path = self.path_fit.update(path_rows, stick, have)
             e_full = self.full_fit.update(rows, stick, have)
-            d = self.discount
-            self._sse[0] = np.where(have, d * self._sse[0] + e_path**2, self._sse[0])
-            self._sse[1] = np.where(have, d * self._sse[1] + e_full**2, self._sse[1])
-            self._weight = np.where(have, d * self._weight + 1.0, self._weight)
-            self.counts += have
-            scored = self._weight > 0
-            mse = np.where(scored, self._sse[0] / np.where(scored, self._weight, 1.0), np.inf)
-            self.lag = float(self.lags[int(np.argmin(mse))])
+            best = score_lags(
+                self._sse, self._weight, self.counts, e_path, e_full, have, self.discount
+            )
+            self.lag = float(self.lags[best])
         self._append(t, self._row(f, stick))
 
     def forecast(self, features: np.ndarray, stick: float) -> Forecast | None:
