@@ -200,6 +200,15 @@ def test_zero_velocity_and_zero_duration_no_nan():
     assert np.allclose(out["x"], 0.0)
 
 
+def _air_state_after(switches):
+    """A 5³ air library and the state after ``switches`` ((gap s, flat index), …)."""
+    lib = ForwardArcLibrary(table4_space("v_x", "v_z", "omega", n=5), "air")
+    s = MotionState.steady([0.1, 0.5, 0.0], [1, 2, 3], 0.2)
+    for gap, idx in switches:
+        s = advance(s, gap, lib.transition_time, lib.commands(idx)[0])
+    return lib, s
+
+
 @settings(max_examples=30, deadline=None)
 @given(
     st.lists(st.tuples(st.floats(0.0, 0.4), st.integers(0, 124)), min_size=0, max_size=4),
@@ -208,11 +217,8 @@ def test_zero_velocity_and_zero_duration_no_nan():
 def test_kernel_matches_numpy_reference(switches, times):
     from mpteleop.primitives.kinematics import evaluate_reference
 
-    lib = ForwardArcLibrary(table4_space("v_x", "v_z", "omega", n=5), "air")
+    lib, s = _air_state_after(switches)
     tau = lib.transition_time
-    s = MotionState.steady([0.1, 0.5, 0.0], [1, 2, 3], 0.2)
-    for gap, idx in switches:
-        s = advance(s, gap, tau, lib.commands(idx)[0])
     deltas = lib.commands(np.arange(0, 125, 7)) - s.command
     r = np.array(times)
     a = evaluate(s, deltas, r, tau)
@@ -230,11 +236,8 @@ def test_kernel_matches_numpy_reference(switches, times):
 def test_candidates_evaluated_together_equal_one_by_one(switches, times, order):
     """The kernel shares the candidate-independent terms; the result must not depend on
     which other candidates are evaluated with a candidate (to the bit)."""
-    lib = ForwardArcLibrary(table4_space("v_x", "v_z", "omega", n=5), "air")
+    lib, s = _air_state_after(switches)
     tau = lib.transition_time
-    s = MotionState.steady([0.1, 0.5, 0.0], [1, 2, 3], 0.2)
-    for gap, idx in switches:
-        s = advance(s, gap, tau, lib.commands(idx)[0])
     deltas = lib.commands(np.arange(0, 125, 11)) - s.command
     r = np.array(times)
     together = evaluate(s, deltas, r, tau, order=order)

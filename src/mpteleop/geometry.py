@@ -140,7 +140,6 @@ def points_on_polyline(starts, deltas, seg_len, arclength, closed, length, s, ou
     polyline and clamped to [0, length] on an open one; a NaN arc length gives NaN.
     """
     m = starts.shape[0]
-    n_vertices = arclength.shape[0]
     for i in range(s.shape[0]):
         si = s[i]
         if closed:
@@ -153,15 +152,8 @@ def points_on_polyline(starts, deltas, seg_len, arclength, closed, length, s, ou
             for c in range(3):
                 out[i, c] = math.nan
             continue
-        lo = 0
-        hi = n_vertices  # the last vertex with arclength ≤ s starts the segment
-        while lo < hi:
-            mid = (lo + hi) // 2
-            if arclength[mid] <= si:
-                lo = mid + 1
-            else:
-                hi = mid
-        j = min(max(lo - 1, 0), m - 1)
+        # the last vertex with arclength ≤ s starts the segment
+        j = min(max(np.searchsorted(arclength, si, side="right") - 1, 0), m - 1)
         f = (si - arclength[j]) / seg_len[j]
         f = min(max(f, 0.0), 1.0)
         for c in range(3):

@@ -78,18 +78,8 @@ def pair_rows(times, rows, t, lags, max_gap, out, have):
     ``times`` (n,) non-decreasing, ``rows`` (n, r). A row older than τ_j + ``max_gap``
     lies across a gap in the readings and is not paired (``have[j]`` False).
     """
-    n = times.shape[0]
     for j in range(lags.shape[0]):
-        target = t - lags[j] + 1e-9
-        lo = 0
-        hi = n  # first index with times > target
-        while lo < hi:
-            mid = (lo + hi) // 2
-            if times[mid] <= target:
-                lo = mid + 1
-            else:
-                hi = mid
-        i = lo - 1
+        i = np.searchsorted(times, t - lags[j] + 1e-9, side="right") - 1
         have[j] = i >= 0 and t - times[i] <= lags[j] + max_gap
         if have[j]:
             out[j] = rows[i]
