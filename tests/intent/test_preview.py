@@ -45,6 +45,12 @@ def test_forgetting_least_squares_returns_prequential_errors_and_validates():
         ForgettingLeastSquares(1, 1, 0.9, -1.0)
     with pytest.raises(ValueError, match="trace_cap"):
         ForgettingLeastSquares(1, 1, 0.9, trace_cap=0.5)
+    two = ForgettingLeastSquares(2, 3, 0.99)
+    with pytest.raises(ValueError, match="shape"):  # the compiled step checks no bounds
+        two.update(np.ones((1, 3)), 1.0)
+    with pytest.raises(ValueError, match="mask"):
+        two.update(np.ones((2, 3)), 1.0, np.array([True]))
+    assert np.all(two.w == 0.0)  # refused updates leave the fits untouched
 
 
 def _circle(radius: float, n: int = 2000) -> Path:

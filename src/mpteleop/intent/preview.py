@@ -134,6 +134,8 @@ class ForgettingLeastSquares:
         if x.shape != self.w.shape:
             raise ValueError(f"x must have shape {self.w.shape}, got {x.shape}")
         use = np.ones(len(x), dtype=bool) if mask is None else np.asarray(mask, dtype=bool)
+        if use.shape != (len(x),):
+            raise ValueError(f"mask must have shape ({len(x)},), got {use.shape}")
         errors = np.empty(len(x))
         rls_update(self.w, self.P, x, float(y), self.lam, self.cap, use, errors)
         return errors
