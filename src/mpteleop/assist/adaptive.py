@@ -133,7 +133,8 @@ class AdaptivePolicy:
             indices for a 1-D space, else None) and its size. ``info`` holds the belief
             mean and variance per dimension (stick units), the sizes of the next available
             set, the receptive fields of the predicting models, the number of fallbacks
-            (non-finite predictions), the timing of each stage (s) and, with
+            (non-finite predictions), the timing of each stage (s), with ``band_gate`` the
+            gate's opening and reversion estimate per dimension and, with
             ``record_belief``, the belief and the predicted reward (N,) of each dimension.
         """
         lib = context.library
@@ -197,6 +198,11 @@ class AdaptivePolicy:
                 [np.sqrt(f.predictive_var) for f in forecasts]
             )
             info["changes"] = int(sum(dim.tracker.changes for dim in self.dims))
+            if self.config.band_gate != "off":
+                info["gate_opening"] = np.array([dim.gate_opening for dim in self.dims])
+                info["gate_reversion"] = np.array(
+                    [np.nan if dim.gate is None else dim.gate.reversion for dim in self.dims]
+                )
         if self.record_belief:
             info["belief"] = [dim.w.copy() for dim in self.dims]
             info["predicted_reward"] = [dim.predicted_reward.copy() for dim in self.dims]

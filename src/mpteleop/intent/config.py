@@ -12,6 +12,7 @@ MODES = ("selective", "rolling", "global")
 PENALTIES = {"paper": 1.0, "library": 1e-6}
 PRIORS = ("tracked", "executed")
 PRIOR_WIDTHS = ("scaled", "gain")
+BAND_GATES = ("off", "reversion")
 SAMPLINGS = ("systematic", "iid")
 BASES = ("smoothness", "orthogonality", "time", "distance", "action", "change", "forecast")
 
@@ -80,6 +81,42 @@ class IntentConfig:
         streams (sine 0.84–0.94 instead of 0.79–0.83; docs/intent.md).
     prior_min_steps : float, default=0.5
         Lower bound of the ``tracked`` prior's standard deviation, grid steps.
+    band_gate : {"off", "reversion"}, default="off"
+        ``reversion`` (``tracked`` prior only; not the default yet): open the band towards
+        the raw stick when the stick's deviations from the forecast persist instead of
+        reverting (:class:`~mpteleop.intent.gate.ReversionGate`), using the readings and
+        their times only. For each reading the gate keeps the clip the band would have
+        applied and fits, with discounting, the share of it the stick reverts by its reading
+        ``gate_horizon`` s later: β̂ ≈ 1 for white stick noise (the next reading comes
+        back), ≤ 0 for a clean stick trailing a moving intent (the band clipped real
+        movement). The opening ``g = clip((β_hi − β̂)/(β_hi − β_lo), 0, 1)`` mixes into the
+        belief, with weight g, a uniform share on the ⌈g²K⌉ candidates nearest the forecast
+        (the band widens contiguously; g = 1 offers the whole library: the raw stick
+        passes). Probe (seeds 0–5, docs/intent.md): executed ÷ direct on the hand streams
+        (means over the hands) from 0.97–1.15 to 0.94–1.00 (A, B, C, N2 1.00 ± 0.04), on
+        the white-noise sine from 0.79–0.83 to 0.79–0.85; steps, constant and retention
+        unchanged, linear ramp 0.53–0.69 → 0.56–0.70.
+    gate_horizon : float, default=0.1
+        s from a reading to the reading it is scored against (the next input at 10 Hz;
+        pairs more than twice this apart are not scored). Longer horizons score the stick's
+        lag, not its noise (measured: they do not separate a clean late stick from a noisy
+        sine).
+    gate_discount : float, default=0.95
+        Discount per scored pair of the gate's fit, in (0, 1].
+    gate_reversion : tuple of float, default=(0.1, 0.3)
+        (β_lo, β_hi): the gate is fully open at β̂ ≤ β_lo and closed at β̂ ≥ β_hi.
+        Measured β̂ (5th–95th percentiles, probe): white-noise streams 0.31–1.21, the
+        hands of A, B, C, N2 −0.46–0.32, N1's pulses 0.08–0.87 (the band helps them).
+    gate_prior_weight : float, default=4.0
+        Pseudo-evidence (grid steps²) of the gate's prior β₀.
+    gate_cap_steps : float, default=3.0
+        Each scored clip is one vote (the reverted share, bounded to [−1, 2]) weighted by
+        its size squared up to this many grid steps: a jump of intent is one large clip
+        that does not revert and must not outweigh the clips of the noise around it.
+    gate_prior_reversion : float or None, default=None
+        β₀; None: β_lo, the gate starts open (no restriction before the stick has shown
+        that its deviations revert). β_hi starts with the band as it is without the gate
+        (measured: white-noise sine as without the gate, hand steps and corners 1.01–1.03).
     sampling : {"systematic", "iid"}, default="systematic"
         Algorithm 1's K draws: ``iid`` with replacement (the paper), or systematic
         (one uniform offset, K evenly spaced quantiles of the belief: the same expected
@@ -208,6 +245,13 @@ class IntentConfig:
     prior_scale: float = 0.3
     prior_width: str = "scaled"
     prior_min_steps: float = 0.5
+    band_gate: str = "off"
+    gate_horizon: float = 0.1
+    gate_discount: float = 0.95
+    gate_reversion: tuple[float, ...] = (0.1, 0.3)
+    gate_prior_weight: float = 4.0
+    gate_cap_steps: float = 3.0
+    gate_prior_reversion: float | None = None
     sampling: str = "systematic"
     refresh_on_hold: bool = True
     mode: str = "global"
@@ -245,6 +289,29 @@ class IntentConfig:
             raise ValueError(f"mode must be one of {MODES}, got {self.mode!r}")
         if self.prior_width not in PRIOR_WIDTHS:
             raise ValueError(f"prior_width must be one of {PRIOR_WIDTHS}, got {self.prior_width!r}")
+        if self.band_gate not in BAND_GATES:
+            raise ValueError(f"band_gate must be one of {BAND_GATES}, got {self.band_gate!r}")
+        gr = tuple(self.gate_reversion) if isinstance(self.gate_reversion, (list, tuple)) else ()
+        if (
+            len(gr) != 2
+            or any(isinstance(x, bool) or not isinstance(x, (int, float)) for x in gr)
+            or not (np.isfinite(gr[0]) and np.isfinite(gr[1]) and gr[0] < gr[1])
+        ):
+            raise ValueError(
+                f"gate_reversion must be two finite numbers lo < hi, got {self.gate_reversion!r}"
+            )
+        object.__setattr__(self, "gate_reversion", (float(gr[0]), float(gr[1])))
+        gd = self.gate_discount
+        if not (isinstance(gd, (int, float)) and 0.0 < gd <= 1.0):
+            raise ValueError(f"gate_discount must be in (0, 1], got {gd!r}")
+        gp = self.gate_prior_reversion
+        if gp is not None and not (
+            isinstance(gp, (int, float)) and not isinstance(gp, bool) and np.isfinite(gp)
+        ):
+            raise ValueError(f"gate_prior_reversion must be None or finite, got {gp!r}")
+        gw = self.gate_prior_weight
+        if not (isinstance(gw, (int, float)) and np.isfinite(gw) and gw >= 0):
+            raise ValueError(f"gate_prior_weight must be a finite number >= 0, got {gw!r}")
         if self.prior not in PRIORS:
             raise ValueError(f"prior must be one of {PRIORS}, got {self.prior!r}")
         if self.sampling not in SAMPLINGS:
@@ -311,6 +378,8 @@ class IntentConfig:
             "noise_floor_steps",
             "prior_min_steps",
             "prior_scale",
+            "gate_horizon",
+            "gate_cap_steps",
         )
         if not (isinstance(self.tracker_margin, (int, float)) and self.tracker_margin >= 0):
             raise ValueError(f"tracker_margin must be >= 0, got {self.tracker_margin!r}")

@@ -12,6 +12,7 @@ import numpy as np
 from mpteleop.actions import ActionGrid
 from mpteleop.intent import belief as B
 from mpteleop.intent.config import IntentConfig
+from mpteleop.intent.gate import ReversionGate
 from mpteleop.intent.reward import RewardModel, training_targets
 from mpteleop.intent.tracker import Forecast, TrendTracker
 
@@ -31,6 +32,10 @@ class DimensionIntent:
         Forecast of the raw input (used by the ``tracked`` prior and the forecast basis).
     forecast : Forecast or None
         The forecast the last belief was built from (stick units).
+    gate : ReversionGate or None
+        With ``band_gate="reversion"``: how far the band at the forecast is opened.
+    gate_opening : float
+        The opening g mixed into the last belief (0 without the gate).
     """
 
     def __init__(self, grid: ActionGrid, config: IntentConfig) -> None:
@@ -54,10 +59,37 @@ class DimensionIntent:
         )
         self.forecast: Forecast | None = None
         self.changed = False
+        self.gate: ReversionGate | None = None
+        if config.band_gate == "reversion":
+            lo, hi = config.gate_reversion
+            self.gate = ReversionGate(
+                horizon=config.gate_horizon,
+                discount=config.gate_discount,
+                open_below=lo,
+                closed_above=hi,
+                prior_weight=config.gate_prior_weight * step**2,
+                cap=config.gate_cap_steps * step,
+                prior_reversion=config.gate_prior_reversion,
+            )
+        self.gate_opening = 0.0
+        # the narrow band's interval and change radius of the last belief (the gate's clip)
+        self._band: tuple[float, float, float, float] | None = None
+
+    def _gate_observe(self, t: float, raw_input: float) -> None:
+        """Give the gate the reading and the clip the last band would have applied to it."""
+        if self.gate is None:
+            return
+        band = None
+        if self._band is not None:
+            lo, hi, centre, radius = self._band
+            if abs(raw_input - centre) <= radius:  # beyond: a change draw takes it unclipped
+                band = (lo, hi)
+        self.gate.observe(t, raw_input, band)
 
     def observe(self, t: float, raw_input: float) -> None:
         """Feed a reading to the tracker only (a held stick between input events)."""
         if np.isfinite(raw_input):
+            self._gate_observe(t, raw_input)
             self.changed = self.tracker.update(t, raw_input)
 
     def update(self, raw_input: float, t: float | None = None) -> bool:
@@ -72,6 +104,7 @@ class DimensionIntent:
         if not np.isfinite(raw_input):
             return False
         if t is not None:
+            self._gate_observe(t, raw_input)
             self.changed = self.tracker.update(t, raw_input)
         if self._features is None:
             return False
@@ -93,7 +126,8 @@ class DimensionIntent:
         With the ``tracked`` prior and a ``forecast``: prior = Gaussian at the forecast
         (its intent standard deviation, at least ``prior_min_steps``), posterior mixed with
         ``change_mass`` of :func:`~mpteleop.intent.belief.change_component` beyond
-        ``change_threshold`` predictive standard deviations.
+        ``change_threshold`` predictive standard deviations; with ``band_gate="reversion"``
+        then mixed with the gate's opening (:func:`opening_window`).
         """
         if features.shape[0] != self.grid.n:
             raise ValueError(
@@ -127,6 +161,13 @@ class DimensionIntent:
             if far is not None and cfg.change_mass > 0:
                 w = (1.0 - cfg.change_mass) * w + cfg.change_mass * far
             n = w.shape[0]
+            if self.gate is not None:
+                self._band = band_interval(w, values, cfg.n_samples or n, forecast.mean, radius)
+                g = self.gate_opening = self.gate.opening
+                if g > 0.0:
+                    k = cfg.n_samples or n
+                    window = opening_window(values, forecast.mean, g * g, k)
+                    w = (1.0 - g) * w + g * window
             self.w = (1.0 - cfg.belief_floor) * w + cfg.belief_floor / n
             return self.w
         pri = B.prior(self.grid.n, last_index, cfg)
@@ -136,3 +177,37 @@ class DimensionIntent:
     def moments(self) -> tuple[float, float]:
         """Belief mean and variance in stick units."""
         return B.moments(self.w, self.grid.normalized_values)
+
+
+def band_interval(
+    w: np.ndarray, values: np.ndarray, k: int, centre: float, radius: float
+) -> tuple[float, float, float, float] | None:
+    """The band the draws offer around the forecast, as the gate's clip.
+
+    (lo, hi, centre, radius): the extent of the candidates within ``radius`` of ``centre``
+    whose belief is at least 1/K (each is drawn by the K systematic draws); None when no
+    candidate there reaches it.
+    """
+    near = (np.abs(values - centre) <= radius) & (w >= 1.0 / max(k, 1))
+    if not np.any(near):
+        return None
+    v = values[near]
+    return float(v.min()), float(v.max()), float(centre), float(radius)
+
+
+def opening_window(values: np.ndarray, centre: float, share: float, k: int) -> np.ndarray:
+    """The gate's component of the belief (N,): uniform on the candidates nearest ``centre``.
+
+    ⌈share × K⌉ of them (at least one), normalised. The policy mixes it in with the opening
+    g as weight and ``share = g²``: each of those candidates then gets at least
+    g / (g² K) ≥ 1/K of the belief, so the K systematic draws offer all of them. The band
+    around the forecast widens contiguously to about ±g²K/2 grid steps (no isolated draw far
+    from the forecast to catch an input; a uniform mix measured worse), and at g = 1 with
+    K = N the whole library is offered.
+    """
+    n = values.shape[0]
+    m = int(min(max(np.ceil(share * k - 1e-9), 1), n))
+    near = np.argsort(np.abs(values - centre), kind="stable")[:m]
+    out = np.zeros(n)
+    out[near] = 1.0 / m
+    return out
