@@ -55,13 +55,16 @@ def test_retention_of_control_across_range(seed):
 
 def test_moving_intent_executed_closer_than_direct():
     """The sine and the linear ramp: executed intent error below direct's (targets ≤ 0.8;
-    measured over seeds 0–5: sine 0.79–0.83, linear 0.53–0.69)."""
+    measured over seeds 0–5 with the reversion gate: sine 0.79–0.85, linear 0.56–0.70;
+    without it 0.79–0.83 and 0.53–0.69)."""
     cfg = ProbeConfig(seed=0)
     sine = ramp_stream(cfg, IntentConfig(), np.random.default_rng(0))
-    assert sine["intent_error"]["ratio"] <= 0.9  # this realisation: 0.87
+    assert sine["intent_error"]["ratio"] <= 0.95  # this realisation: 0.92
     assert sine["adaptive"]["lag_s"] <= 0.1
     lin = linear_stream(cfg, IntentConfig(), np.random.default_rng(0))
     assert lin["intent_error"]["ratio"] <= 0.75
+    ungated = ramp_stream(cfg, IntentConfig(band_gate="off"), np.random.default_rng(0))
+    assert ungated["intent_error"]["ratio"] <= 0.9  # this realisation: 0.87
 
 
 def test_paper_preset_lags_a_moving_intent():

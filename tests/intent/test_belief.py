@@ -81,7 +81,7 @@ def test_tracked_prior_width_closed_form(width, intent_var, noise_var):
     from mpteleop.intent.tracker import Forecast
 
     grid = ActionGrid("omega", -3.0, 3.0, 101)
-    cfg = IntentConfig(prior_width=width, change_mass=0.0)
+    cfg = IntentConfig(prior_width=width, change_mass=0.0, band_gate="off")
     dim = DimensionIntent(grid, cfg)
     dim.reward.predict = lambda features: np.ones(features.shape[0])  # flat likelihood
     fc = Forecast(0.1, intent_var, intent_var + noise_var, 0)

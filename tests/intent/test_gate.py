@@ -7,6 +7,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from mpteleop.intent import IntentConfig
+from mpteleop.intent.config import intent_preset
 from mpteleop.intent.gate import ReversionGate
 from mpteleop.intent.model import DimensionIntent, opening_window
 from mpteleop.operators import OPERATORS, ScriptedIntentOperator
@@ -75,12 +76,33 @@ def test_open_gate_offers_the_whole_library():
     assert np.all(w * dim.grid.n >= 1.0 - 1e-9)  # each candidate ≥ 1/K: all drawn
 
 
-def test_gate_off_is_the_default_and_changes_nothing():
-    assert IntentConfig().band_gate == "off"
-    dim = DimensionIntent(ground_library().space.grids[0], IntentConfig())
+def test_gate_is_the_default_and_off_changes_nothing():
+    assert IntentConfig().band_gate == "reversion"
+    for preset in ("selective", "paper"):
+        assert intent_preset(preset).band_gate == "off"
+    dim = DimensionIntent(ground_library().space.grids[0], IntentConfig(band_gate="off"))
     assert dim.gate is None
     _drive(dim, _clean_late_sine()[:20])
     assert dim.gate_opening == 0.0
+
+
+def test_gate_leaves_a_preview_forecast_alone():
+    """The path preview's forecast (model −1) is judged by its own fit, not by the gate: the
+    belief is the one without the gate even while the gate is open."""
+    from mpteleop.intent.tracker import Forecast
+
+    grid = ground_library().space.grids[0]
+    gated, plain = _intent(), DimensionIntent(grid, IntentConfig(band_gate="off"))
+    for dim in (gated, plain):
+        dim.reward.predict = lambda features: np.ones(features.shape[0])
+    assert gated.gate is not None and gated.gate.opening == 1.0  # starts open
+    fc = Forecast(0.1, 4e-4, 5e-4, -1)
+    w = gated.predict(np.zeros((grid.n, 1)), 50, fc)
+    np.testing.assert_array_equal(w, plain.predict(np.zeros((grid.n, 1)), 50, fc))
+    assert gated.gate_opening == 0.0
+    trend = Forecast(0.1, 4e-4, 5e-4, 0)
+    assert not np.array_equal(gated.predict(np.zeros((grid.n, 1)), 50, trend), w)
+    assert gated.gate_opening == 1.0
 
 
 def test_gate_parameters_are_validated():

@@ -212,14 +212,18 @@ def test_policy_uses_the_preview_only_where_the_path_is_known():
 def test_preview_forecasts_in_the_closed_loop_and_executes_closer_to_the_intent():
     """Simulated operator B on the racetrack for 40 s (kinematic vehicle, seed 0): after its
     warm-up the belief is centred on the preview forecast, and the executed actions are
-    closer to B's intent than B's own stick (``none``) and than without the preview."""
+    closer to B's intent than B's own stick (``none``) and than without the preview. The
+    trend forecast alone executes further from it; its reversion gate opens for B's clean
+    stick and gives B's own stick back."""
     policy, episode, err_preview = _racetrack_run("adaptive")
     lags = [r.info.get("preview_lag") for r in episode.records if r.info]
     assert policy.preview is not None and policy.preview.lag is not None
     assert any(lag is not None for lag in lags)
     _, _, err_none = _racetrack_run("none")
-    _, _, err_trend = _racetrack_run("adaptive", IntentConfig(preview=False))
+    _, _, err_trend = _racetrack_run("adaptive", IntentConfig(preview=False, band_gate="off"))
+    _, _, err_gated = _racetrack_run("adaptive", IntentConfig(preview=False))
     assert err_preview < err_none < err_trend
+    assert abs(err_gated - err_none) <= 0.05 * err_none
 
 
 def test_probe_preview_streams_report_the_forecast_against_the_raw_stick():

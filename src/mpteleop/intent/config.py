@@ -81,8 +81,9 @@ class IntentConfig:
         streams (sine 0.84–0.94 instead of 0.79–0.83; docs/intent.md).
     prior_min_steps : float, default=0.5
         Lower bound of the ``tracked`` prior's standard deviation, grid steps.
-    band_gate : {"off", "reversion"}, default="off"
-        ``reversion`` (``tracked`` prior only; not the default yet): open the band towards
+    band_gate : {"off", "reversion"}, default="reversion"
+        ``reversion`` (``tracked`` prior only; the trend tracker's forecasts only: the path
+        preview's forecast is judged by its own prequential fit): open the band towards
         the raw stick when the stick's deviations from the forecast persist instead of
         reverting (:class:`~mpteleop.intent.gate.ReversionGate`), using the readings and
         their times only. For each reading the gate keeps the clip the band would have
@@ -245,7 +246,7 @@ class IntentConfig:
     prior_scale: float = 0.3
     prior_width: str = "scaled"
     prior_min_steps: float = 0.5
-    band_gate: str = "off"
+    band_gate: str = "reversion"
     gate_horizon: float = 0.1
     gate_discount: float = 0.95
     gate_reversion: tuple[float, ...] = (0.1, 0.3)
@@ -433,6 +434,7 @@ class IntentConfig:
 #: i.i.d. draws): steady intents are smoothed, a moving intent is trailed.
 SELECTIVE = {
     "preview": False,
+    "band_gate": "off",
     "likelihood_power": 30.0,
     "held_input_steps": 1.5,
     "belief_floor": 0.002,
@@ -449,6 +451,7 @@ SELECTIVE = {
 #: ours: β, σ_r, the prior around the executed action, the queue length l = 10, m = 5.
 PAPER = {
     "preview": False,
+    "band_gate": "off",
     "likelihood_power": 30.0,
     "held_input_steps": 1.5,
     "belief_floor": 0.002,

@@ -161,7 +161,9 @@ class DimensionIntent:
             if far is not None and cfg.change_mass > 0:
                 w = (1.0 - cfg.change_mass) * w + cfg.change_mass * far
             n = w.shape[0]
-            if self.gate is not None:
+            self._band = None
+            self.gate_opening = 0.0
+            if self.gate is not None and forecast.model >= 0:  # a trend forecast
                 self._band = band_interval(w, values, cfg.n_samples or n, forecast.mean, radius)
                 g = self.gate_opening = self.gate.opening
                 if g > 0.0:

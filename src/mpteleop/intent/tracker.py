@@ -43,7 +43,8 @@ class Forecast:
     predictive_var : float
         Variance of the next raw input about ``mean`` (intent + measurement noise).
     model : int
-        Index of the forecasting filter in ``process_noise``.
+        Index of the forecasting filter in ``process_noise``; −1 for a forecast that is not
+        the trend tracker's (the path preview's).
     """
 
     mean: float
