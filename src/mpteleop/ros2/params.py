@@ -19,7 +19,7 @@ from types import MappingProxyType
 from mpteleop.actions import CHANNELS
 from mpteleop.assist import POLICIES
 from mpteleop.intent import IntentConfig
-from mpteleop.intent.config import BASES, MODES, PRIOR_WIDTHS, PRIORS, SAMPLINGS
+from mpteleop.intent.config import BAND_GATES, BASES, MODES, PRIOR_WIDTHS, PRIORS, SAMPLINGS
 
 INPUT_SOURCES = ("joy", "twist")
 LOWPASS_RATES = ("input", "tick")
@@ -146,6 +146,8 @@ def _intent_specs() -> list[ParamSpec]:
         "decision period",
         "preview": "forecast the yaw rate from the reference path ahead when one is given "
         "(topic reference_path)",
+        "band_gate": "reversion: open the band at a trend forecast towards the raw stick "
+        "while the stick's deviations from it persist; off: never",
     }
     specs = []
     for name, desc in text.items():
@@ -161,6 +163,8 @@ def _intent_specs() -> list[ParamSpec]:
             specs.append(ParamSpec(f"intent.{name}", value, desc, choices=PRIOR_WIDTHS))
         elif name == "sampling":
             specs.append(ParamSpec(f"intent.{name}", value, desc, choices=SAMPLINGS))
+        elif name == "band_gate":
+            specs.append(ParamSpec(f"intent.{name}", value, desc, choices=BAND_GATES))
         elif name == "process_noise":
             specs.append(ParamSpec(f"intent.{name}", [float(q) for q in value], desc, 0.0, 1e6))
         elif name in ("refresh_on_hold", "preview"):
