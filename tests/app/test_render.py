@@ -1,3 +1,5 @@
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -14,7 +16,10 @@ from mpteleop.teleop import TeleopLoop
 def snap():
     sc = get_scenario("racetrack")
     lib = build_library(sc)
-    pol = AdaptivePolicy(intent_config_for(sc), reference_path=sc.path, record_belief=True)
+    # the band itself: this clean scripted stick would open the reversion gate, which
+    # offers the whole library until the preview forecasts
+    cfg = dataclasses.replace(intent_config_for(sc), band_gate="off")
+    pol = AdaptivePolicy(cfg, reference_path=sc.path, record_belief=True)
     loop = TeleopLoop(lib, pol)
     loop.reset(MotionState.at_rest(sc.start_position, sc.start_yaw), seed=0)
     w = None
