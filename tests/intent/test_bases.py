@@ -96,3 +96,14 @@ def test_distance_error_kernel_equals_the_numpy_formula(samples, n, seed):
     gap = np.linalg.norm(paths[:, 1:] - ref[None, 1:], axis=2)
     expected = np.sum(0.5 * (dp + dq[None]) * gap, axis=1)
     np.testing.assert_allclose(bases.distance_error(paths, ref), expected, rtol=1e-12, atol=0)
+
+
+def test_distance_error_in_two_dimensions_is_the_formula_too():
+    """Only 3-D points take the compiled path; other dimensions the array formula."""
+    rng = np.random.default_rng(0)
+    paths, ref = rng.normal(size=(3, 6, 2)), rng.normal(size=(6, 2))
+    dp = np.linalg.norm(np.diff(paths, axis=1), axis=2)
+    dq = np.linalg.norm(np.diff(ref, axis=0), axis=1)
+    gap = np.linalg.norm(paths[:, 1:] - ref[None, 1:], axis=2)
+    expected = np.sum(0.5 * (dp + dq[None]) * gap, axis=1)
+    np.testing.assert_allclose(bases.distance_error(paths, ref), expected, rtol=1e-12)

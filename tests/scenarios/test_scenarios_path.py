@@ -208,15 +208,24 @@ def test_large_batch_projection_chunks():
     st.sampled_from(["racetrack", "lemniscate", "open"]),
 )
 def test_hinted_projection_scalar_fast_path_matches_batched(frac, offset, lateral, window, which):
-    """One point with a scalar hint (fast path) agrees with the batched masked search."""
+    """One point with a scalar hint (fast path) agrees with the batched masked search.
+
+    The two decide "a segment touches the window's edge" with different arithmetic, so at
+    an edge within rounding of a vertex they may differ by that segment: the fast path's
+    distance lies between the batched ones for windows a nanometre narrower and wider.
+    """
     path = {"racetrack": RACETRACK, "lemniscate": LEMNISCATE, "open": OPEN_S}[which]
     s = frac * path.length
     p = path.point_at(s) + np.array([0.0, lateral, 0.0])
     hint = s + offset
     s1, d1 = path.project(p[None], s_hint=hint, window=window)
-    s2, d2 = path.project(np.vstack([p, p]), s_hint=np.array([hint, hint]), window=window)
-    assert d1[0] == pytest.approx(d2[0], abs=1e-9)
-    np.testing.assert_allclose(path.point_at(s1[0]), path.point_at(s2[0]), atol=1e-6)
+    both = np.vstack([p, p])
+    hints = np.array([hint, hint])
+    _, d_narrow = path.project(both, s_hint=hints, window=window - 1e-9)
+    _, d_wide = path.project(both, s_hint=hints, window=window + 1e-9)
+    assert d_wide[0] - 1e-12 <= d1[0] <= d_narrow[0] + 1e-12
+    # s is where that distance is
+    assert np.linalg.norm(path.point_at(s1[0]) - p) == pytest.approx(d1[0], abs=1e-9)
     assert d1[0] >= path.project(p[None])[1][0] - 1e-12
 
 

@@ -54,7 +54,10 @@ def _norm3(x0, x1, x2):
 
 @njit(cache=True)
 def distance_error_kernel(paths, ref, out):
-    """``out[k] = Σ_i ½(‖p_i − p_{i−1}‖ + ‖q_i − q_{i−1}‖) ‖p_i − q_i‖`` for paths (N, S, 3)."""
+    """``out[k] = Σ_i ½(‖p_i − p_{i−1}‖ + ‖q_i − q_{i−1}‖) ‖p_i − q_i‖`` for paths (N, S, 3).
+
+    3-D points only, 2 ≤ S ≤ :data:`MAX_SAMPLES` (the caller checks: no bounds checks).
+    """
     n, s, _ = paths.shape
     dq = np.empty(s - 1)
     terms = np.empty(s - 1)

@@ -3,8 +3,10 @@
 Profiling: one reading cost ≈ 0.25 ms in NumPy, nearly all array set-up for arrays of 5–7
 elements. The kernels do the same arithmetic in the same order: dot products are summed in
 two interleaved partial sums (even and odd terms) added at the end, which is how NumPy's
-``einsum`` sums contractions of up to 7 terms, so results equal the NumPy formulation
-(tested with a tolerance; equal to the bit on the NumPy this was written with).
+``einsum`` sums contractions of up to 7 terms (fits of up to 5 look-ahead distances, the
+default), so results equal the NumPy formulation there (tested with a tolerance; equal to
+the bit on the NumPy this was written with). With more weights NumPy sums differently
+and results differ from it in the last bits (relative 1e-16 to 1e-13).
 """
 
 from __future__ import annotations

@@ -121,7 +121,7 @@ def distance_error(paths: np.ndarray, reference: np.ndarray) -> np.ndarray:
         )
     if paths.shape[1] < 2:
         return np.zeros(paths.shape[0])
-    if paths.shape[1] <= MAX_SAMPLES:
+    if paths.shape[1] <= MAX_SAMPLES and paths.shape[2] == 3:
         out = np.empty(paths.shape[0])
         distance_error_kernel(np.ascontiguousarray(paths), np.ascontiguousarray(ref), out)
         return out

@@ -75,10 +75,11 @@ class IntentConfig:
         ``gain``: it is the spread of the tracker's own update of the intent by the next
         input, P / √(P + r) (P: intent variance, r: stick-noise variance), so the band
         narrows when the stick is noisy and opens when it is clean (the input then carries
-        the intent). On the probe's hand streams (the simulated operators' stick) it moves
-        the executed ÷ direct intent error of the sine, steps and corners from 0.97–1.11 to
-        0.95–1.02 (small corrections unchanged, 1.06–1.16), and costs on the white-noise
-        streams (sine 0.84–0.94 instead of 0.79–0.83; docs/intent.md).
+        the intent). Measured without the reversion gate: on the probe's hand streams (the
+        simulated operators' stick) it moves the executed ÷ direct intent error of the
+        sine, steps and corners from 0.97–1.11 to 0.95–1.02 (small corrections unchanged,
+        1.06–1.16), and costs on the white-noise streams (sine 0.84–0.94 instead of
+        0.79–0.83; docs/intent.md).
     prior_min_steps : float, default=0.5
         Lower bound of the ``tracked`` prior's standard deviation, grid steps.
     band_gate : {"off", "reversion"}, default="reversion"
@@ -106,7 +107,8 @@ class IntentConfig:
         Discount per scored pair of the gate's fit, in (0, 1].
     gate_reversion : tuple of float, default=(0.1, 0.3)
         (β_lo, β_hi): the gate is fully open at β̂ ≤ β_lo and closed at β̂ ≥ β_hi.
-        Measured β̂ (5th–95th percentiles, probe): white-noise streams 0.31–1.21, the
+        Measured β̂ (5th–95th percentiles, probe, with (β_lo, β_hi) = (0, 0.4)):
+        white-noise streams 0.31–1.21, the
         hands of A, B, C, N2 −0.46–0.32, N1's pulses 0.08–0.87 (the band helps them).
     gate_prior_weight : float, default=4.0
         Pseudo-evidence (grid steps²) of the gate's prior β₀.
@@ -303,7 +305,7 @@ class IntentConfig:
             )
         object.__setattr__(self, "gate_reversion", (float(gr[0]), float(gr[1])))
         gd = self.gate_discount
-        if not (isinstance(gd, (int, float)) and 0.0 < gd <= 1.0):
+        if isinstance(gd, bool) or not (isinstance(gd, (int, float)) and 0.0 < gd <= 1.0):
             raise ValueError(f"gate_discount must be in (0, 1], got {gd!r}")
         gp = self.gate_prior_reversion
         if gp is not None and not (
@@ -311,7 +313,9 @@ class IntentConfig:
         ):
             raise ValueError(f"gate_prior_reversion must be None or finite, got {gp!r}")
         gw = self.gate_prior_weight
-        if not (isinstance(gw, (int, float)) and np.isfinite(gw) and gw >= 0):
+        if isinstance(gw, bool) or not (
+            isinstance(gw, (int, float)) and np.isfinite(gw) and gw >= 0
+        ):
             raise ValueError(f"gate_prior_weight must be a finite number >= 0, got {gw!r}")
         if self.prior not in PRIORS:
             raise ValueError(f"prior must be one of {PRIORS}, got {self.prior!r}")

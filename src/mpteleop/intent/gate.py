@@ -48,12 +48,17 @@ class ReversionGate:
         β̂ at or below which the gate is fully open (1), at or above which it is closed (0);
         ``open_below < closed_above``.
     prior_weight : float
-        κ, pseudo-evidence of the prior β₀ = ``open_below``, in stick units² (≥ 0).
+        κ, pseudo-evidence of the prior β₀, in stick units² (≥ 0).
+    cap : float
+        Upper bound of a vote's weight: a clip counts with min(c², cap²) (stick units;
+        0: no bound).
+    prior_reversion : float or None
+        β₀; None: ``open_below`` (the gate starts open).
 
     Attributes
     ----------
     sxy, sxx : float
-        Discounted sums of c (u_j − u_i) and c² (stick units²).
+        Discounted sums of weight × vote and of the weights (stick units²).
     pairs : int
         Pairs scored.
     """

@@ -60,7 +60,7 @@ class DimensionIntent:
         self.forecast: Forecast | None = None
         self.changed = False
         self.gate: ReversionGate | None = None
-        if config.band_gate == "reversion":
+        if config.band_gate == "reversion" and config.prior == "tracked":  # gates that prior
             lo, hi = config.gate_reversion
             self.gate = ReversionGate(
                 horizon=config.gate_horizon,
