@@ -100,9 +100,10 @@ class IntentConfig:
         unchanged, linear ramp 0.53–0.69 → 0.56–0.70.
     gate_horizon : float, default=0.1
         s from a reading to the reading it is scored against (the next input at 10 Hz;
-        pairs more than twice this apart are not scored). Longer horizons score the stick's
-        lag, not its noise (measured: they do not separate a clean late stick from a noisy
-        sine).
+        pairs more than twice this apart are not scored: with readings sparser than that,
+        the biped's every 0.26 s for one, the gate stays at its prior, open). Longer
+        horizons score the stick's lag, not its noise (measured: they do not separate a
+        clean late stick from a noisy sine).
     gate_discount : float, default=0.95
         Discount per scored pair of the gate's fit, in (0, 1].
     gate_reversion : tuple of float, default=(0.1, 0.3)
