@@ -300,22 +300,22 @@ class Path:
         elif self.closed:
             lo = hint - w
             hi = hint + w
-            # unwrapped index range, then modulo: segments overlapping [lo, hi], those
-            # touching an end included (as in the batched search)
+            # unwrapped index range, then modulo: segments overlapping [lo, hi]
             k_lo = int(np.floor(lo / L))
-            first = int(np.searchsorted(self.arclength, lo - k_lo * L, side="left")) - 1 + k_lo * M
+            first = int(np.searchsorted(self.arclength, lo - k_lo * L, side="right")) - 1 + k_lo * M
             k_hi = int(np.floor(hi / L))
-            last = int(np.searchsorted(self.arclength, hi - k_hi * L, side="right")) - 1 + k_hi * M
+            last = int(np.searchsorted(self.arclength, hi - k_hi * L, side="left")) - 1 + k_hi * M
         else:
-            # clamped to the path's segments: a hint at the very end (hint − w = length)
-            # still searches the last segment
+            # a hint at the very end (hint − w = length) still searches the last segment
             first = min(
-                max(int(np.searchsorted(self.arclength, hint - w, side="left")) - 1, 0), M - 1
+                max(int(np.searchsorted(self.arclength, hint - w, side="right")) - 1, 0), M - 1
             )
             last = min(
-                max(int(np.searchsorted(self.arclength, hint + w, side="right")) - 1, 0), M - 1
+                max(int(np.searchsorted(self.arclength, hint + w, side="left")) - 1, 0), M - 1
             )
-        count = last - first + 1
+        # a window of zero width at a vertex touches the segments on both sides of it
+        # (last = first − 1), as in the batched search
+        first, count = min(first, last), abs(last - first) + 1
         j, frac, dist = nearest_in_window(p, self._a, self._d, self._dd, first % M, count)
         if j < 0:  # a non-finite point: the vectorised search gives the NaN answer
             idx = np.mod(np.arange(first, first + count), M)
