@@ -164,10 +164,10 @@ class DimensionIntent:
             self._band = None
             self.gate_opening = 0.0
             if self.gate is not None and forecast.model >= 0:  # a trend forecast
-                self._band = band_interval(w, values, cfg.n_samples or n, forecast.mean, radius)
+                k = cfg.n_samples or n  # draws
+                self._band = band_interval(w, values, k, forecast.mean, radius)
                 g = self.gate_opening = self.gate.opening
                 if g > 0.0:
-                    k = cfg.n_samples or n
                     window = opening_window(values, forecast.mean, g * g, k)
                     w = (1.0 - g) * w + g * window
             self.w = (1.0 - cfg.belief_floor) * w + cfg.belief_floor / n

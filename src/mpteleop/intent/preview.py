@@ -217,6 +217,7 @@ class PreviewForecaster:
         self._paired = np.zeros((m, self.p + 2))
         self._have = np.zeros(m, dtype=bool)
         self.lag: float | None = None
+        self._lag_index = -1  # index of ``lag`` in ``lags``
 
     @property
     def n_history(self) -> int:
@@ -268,6 +269,7 @@ class PreviewForecaster:
             best = score_lags(
                 self._sse, self._weight, self.counts, e_path, e_full, have, self.discount
             )
+            self._lag_index = best
             self.lag = float(self.lags[best])
         self._append(t, self._row(f, stick))
 
@@ -281,7 +283,7 @@ class PreviewForecaster:
         """
         if self.lag is None:
             return None
-        j = int(np.flatnonzero(self.lags == self.lag)[0])
+        j = self._lag_index
         if self.counts[j] < self.min_readings or not np.isfinite(stick):
             return None
         x = self._row(np.asarray(features, dtype=float).reshape(-1), float(stick))
