@@ -11,6 +11,15 @@ import time
 from pathlib import Path
 
 
+def _float_list(text: str) -> list[float]:
+    """Comma-separated floats (empty text: none)."""
+    try:
+        return [float(word) for word in text.split(",") if word.strip()]
+    except ValueError:
+        message = f"expected comma-separated numbers, got {text!r}"
+        raise argparse.ArgumentTypeError(message) from None
+
+
 def _positive_int(text: str) -> int:
     value = int(text)
     if value < 1:
@@ -145,7 +154,14 @@ def gait_recipe(args):
         cost_phase=not args.no_cost_phase,
     )
     turning = replace(recipe.turning, max_iter=args.turn_iterations)
-    return replace(recipe, straight=straight, turn=args.turn, turning=turning, dt=args.dt)
+    return replace(
+        recipe,
+        straight=straight,
+        turn=args.turn,
+        warm_turns=tuple(args.warm_turns),
+        turning=turning,
+        dt=args.dt,
+    )
 
 
 def gait_command(args) -> str:
@@ -153,6 +169,7 @@ def gait_command(args) -> str:
     words = [
         "mpteleop humanoid optimise-gait",
         f"--turn {args.turn!r}",
+        f"--warm-turns={','.join(repr(t) for t in args.warm_turns)}",
         f"--min-margin {args.min_margin!r}",
         f"--iterations {args.iterations}",
         f"--cost-iterations {args.cost_iterations}",
@@ -241,7 +258,7 @@ def _cmd_optimise_gait(args) -> int:
         def log(text: str) -> None:
             print(f"[{time.perf_counter() - t0:7.1f} s] {text}", flush=True)
 
-        straight_key = gait_cache_key(replace(recipe, turn=0.0), start_digest)
+        straight_key = gait_cache_key(replace(recipe, turn=0.0, warm_turns=()), start_digest)
         straight_file = cache.parent / f"optimised_straight_{straight_key}.npz"
         gait, meta = optimise_gait(recipe, log=log, start=start, straight_file=straight_file)
         if start is not None:
@@ -326,8 +343,15 @@ def add_humanoid_parser(subparsers) -> argparse.ArgumentParser:
     o.add_argument(
         "--turn",
         type=float,
-        default=0.15,
-        help="steady turn of the steering optimisation, rad/step (0: none; 0.15)",
+        default=0.4,
+        help="steady turn of the steering optimisation, rad/step (0: none; 0.4)",
+    )
+    o.add_argument(
+        "--warm-turns",
+        type=_float_list,
+        default=[0.15, 0.275],
+        help="smaller turns optimised first, each from the previous, comma-separated "
+        "rad/step (0.15,0.275; empty: none)",
     )
     o.add_argument(
         "--min-margin",
@@ -351,8 +375,8 @@ def add_humanoid_parser(subparsers) -> argparse.ArgumentParser:
     o.add_argument(
         "--turn-iterations",
         type=_positive_int,
-        default=12,
-        help="SLSQP iterations of the steering optimisation (12)",
+        default=16,
+        help="SLSQP iterations of each steering optimisation (16)",
     )
     o.add_argument("--dt", type=float, default=0.005, help="integration step, s (0.005)")
     o.add_argument("--cache-dir", default=None, help="cache folder (as build-library)")

@@ -76,6 +76,13 @@ class StepGait:
     dalpha_start : ndarray (11, M + 1) or None
         Sensitivity of ``alpha`` to the swing sole's yaw relative to the stance sole at
         the start of the step, rad/rad.
+    steer_turns : ndarray (k,) or None
+        Steering schedule: increasing turns β_1 < … < β_k > 0, rad, at which the
+        coefficient offsets of a steered step were optimised (None: the offset is
+        ``β·dalpha`` for every β).
+    steer_offsets : ndarray (k, 11, M + 1) or None
+        The offsets ``δα(β_i)`` at those turns, rad; ``steer_offsets[0]`` is
+        ``β_1·dalpha``.
     """
 
     alpha: np.ndarray
@@ -84,6 +91,52 @@ class StepGait:
     theta1: float
     dalpha: np.ndarray | None = None
     dalpha_start: np.ndarray | None = None
+    steer_turns: np.ndarray | None = None
+    steer_offsets: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        if (self.steer_turns is None) != (self.steer_offsets is None):
+            raise ValueError("steer_turns and steer_offsets come together")
+        if self.steer_turns is not None:
+            turns = np.asarray(self.steer_turns, dtype=float)
+            if self.dalpha is None:
+                raise ValueError("a steering schedule needs the sensitivity dalpha")
+            if (
+                turns.ndim != 1
+                or len(turns) == 0
+                or not (np.all(np.isfinite(turns)) and turns[0] > 0 and np.all(np.diff(turns) > 0))
+            ):
+                raise ValueError(f"steer_turns must increase from > 0, got {turns}")
+            if np.shape(self.steer_offsets) != (len(turns), *np.shape(self.dalpha)):
+                raise ValueError(
+                    f"steer_offsets must have shape {(len(turns), *np.shape(self.dalpha))}, "
+                    f"got {np.shape(self.steer_offsets)}"
+                )
+
+    def steering_offset(self, beta_m: float) -> np.ndarray:
+        """``δα(β)`` (11, M + 1), rad, the coefficient offset of a step steered by β rad.
+
+        Without a schedule ``β·dalpha``. With one (a gait library's gait, optimised at
+        several turns) it is odd in β and piecewise linear in |β| through the optimised
+        offsets: ``β·dalpha`` up to ``β_1``, linear interpolation between ``δα(β_i)`` and
+        ``δα(β_{i+1})``, and the last turn's direction scaled beyond ``β_k``. It is
+        continuous in β and equals each optimised offset at its turn.
+        """
+        if self.dalpha is None:
+            raise ValueError("this gait has no steering sensitivity (dalpha)")
+        b = abs(beta_m)
+        turns = self.steer_turns
+        if turns is None or b <= turns[0]:
+            return beta_m * self.dalpha
+        offsets = self.steer_offsets
+        assert offsets is not None
+        if b >= turns[-1]:
+            offset = offsets[-1] * (b / turns[-1])
+        else:
+            k = int(np.searchsorted(turns, b))
+            w = (b - turns[k - 1]) / (turns[k] - turns[k - 1])
+            offset = (1.0 - w) * offsets[k - 1] + w * offsets[k]
+        return offset if beta_m > 0 else -offset
 
     @cached_property
     def _derivatives(self):
@@ -106,13 +159,12 @@ class StepGait:
 
         The constraints of a step steered by ``beta_m`` rad (stance/swing coordinates)
         that starts with the swing sole at yaw ``start_yaw`` rad relative to the stance
-        sole: ``α + β·dα/dβ + γ·dα/dγ``.
+        sole: ``α + δα(β) + γ·dα/dγ`` (:meth:`steering_offset`; ``δα(β) = β·dα/dβ``
+        without a steering schedule).
         """
         alpha = self.alpha
         if beta_m != 0.0:
-            if self.dalpha is None:
-                raise ValueError("this gait has no steering sensitivity (dalpha)")
-            alpha = alpha + beta_m * self.dalpha
+            alpha = alpha + self.steering_offset(beta_m)
         if start_yaw != 0.0 and self.dalpha_start is not None:
             alpha = alpha + start_yaw * self.dalpha_start
         return replace(self, alpha=alpha)
@@ -136,7 +188,7 @@ class StepGait:
         alpha[:, 1] = alpha[:, 0] + span * qdm[OUTPUT_JOINTS] / (m * theta_dot)
         alpha_v = self.alpha_v.copy()
         alpha_v[0] = theta_dot
-        return StepGait(alpha, alpha_v, float(theta), self.theta1, self.dalpha, self.dalpha_start)
+        return replace(self, alpha=alpha, alpha_v=alpha_v, theta0=float(theta))
 
 
 @dataclass

@@ -116,7 +116,7 @@ def _straight_config() -> TrajOptConfig:
 
 
 def _turning_config() -> TrajOptConfig:
-    return TrajOptConfig(max_iter=12, cost_phase=False)
+    return TrajOptConfig(max_iter=16, cost_phase=False)
 
 
 @dataclass(frozen=True)
@@ -132,11 +132,15 @@ class GaitRecipe:
         The straight gait's optimisation from the keyframe design: 20 SLSQP iterations of
         the margin phase, then 15 of the cost phase, which may lower the CoP margin to
         24 mm (or to the margin phase's less 1 mm) and is kept only if feasible.
-    turn : float, default=0.15
+    turn : float, default=0.4
         Steady turn the steering direction is optimised for, rad per step (the gait
         library's range; 0: no steering optimisation).
-    turning : TrajOptConfig, default ``TrajOptConfig(max_iter=12, cost_phase=False)``
-        The steering optimisation's: 12 iterations of the margin phase only.
+    warm_turns : tuple of float, default=(0.15, 0.275)
+        Smaller turns, increasing, whose steering is optimised first, each from the
+        previous one's (continuation: from the keyframe design's steering the largest
+        turn tips the foot); ``turn``'s starts from the last.
+    turning : TrajOptConfig, default ``TrajOptConfig(max_iter=16, cost_phase=False)``
+        Each steering optimisation's: 16 iterations of the margin phase only.
     design : GaitDesign
         The keyframe design (the start and the step length, width and duration kept).
     dt : float, default=0.005
@@ -144,7 +148,8 @@ class GaitRecipe:
     """
 
     straight: TrajOptConfig = field(default_factory=_straight_config)
-    turn: float = 0.15
+    turn: float = 0.4
+    warm_turns: tuple[float, ...] = (0.15, 0.275)
     turning: TrajOptConfig = field(default_factory=_turning_config)
     design: GaitDesign = field(default_factory=GaitDesign)
     dt: float = 0.005
@@ -152,6 +157,15 @@ class GaitRecipe:
     def __post_init__(self) -> None:
         if not 0 <= self.turn < 0.6:
             raise ValueError(f"turn must be in [0, 0.6) rad per step, got {self.turn}")
+        warm = self.warm_turns
+        if not (isinstance(warm, tuple) and all(isinstance(t, float) for t in warm)):
+            raise ValueError(f"warm_turns must be a tuple of floats, got {warm!r}")
+        chain = (*warm, self.turn)
+        increasing = all(a < b for a, b in zip(chain, chain[1:], strict=False))
+        if warm and not (chain[0] > 0 and increasing):
+            raise ValueError(
+                f"warm_turns must increase from > 0 to below turn = {self.turn}, got {warm}"
+            )
         if not self.dt > 0:
             raise ValueError("dt must be > 0")
 
@@ -162,6 +176,7 @@ class GaitRecipe:
             "dt": self.dt,
             "config": asdict(self.straight),
             "turn": self.turn,
+            "warm_turns": list(self.warm_turns),
             "turning_config": asdict(self.turning),
         }
 
@@ -233,8 +248,12 @@ def optimise_gait(
     meta["orbit"] = orbit_numbers(bm, gait, xi_star, dt)
     log(f"optimised straight orbit: {meta['orbit']}")
     if turn > 0:
-        turning = optimise_turning(bm, gait, xi_star, turn, target, recipe.turning, dt, log)
-        log(f"turning {turn} rad/step: {turning.numbers}")
-        gait = turning.gait
+        meta["warm_turning"] = []
+        for t in (*recipe.warm_turns, turn):
+            turning = optimise_turning(bm, gait, xi_star, t, target, recipe.turning, dt, log)
+            log(f"turning {t} rad/step: {turning.numbers}")
+            gait = turning.gait
+            if t != turn:
+                meta["warm_turning"].append({"turn": t, **turning.numbers})
         meta["turning"] = turning.numbers
     return gait, meta

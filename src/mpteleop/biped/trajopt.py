@@ -424,12 +424,54 @@ def optimise_straight(
     return OptimisedGait(_straight_gait(base, x), numbers)
 
 
-def _turning_gait(base: StepGait, d_start: np.ndarray, x: np.ndarray) -> StepGait:
-    """``base`` whose steering direction D (coefficients 2…M) is ``x``; dα = D + dα/dγ."""
+def _turning_gait(base: StepGait, d_start: np.ndarray, x: np.ndarray, turn: float) -> StepGait:
+    """``base`` steered at ``turn`` along the direction D (coefficients 2…M) ``x``.
+
+    The step's offset at ``turn`` is ``turn·(D + dα/dγ)``. Without a steering schedule in
+    ``base`` (the first turn optimised) that is the linear sensitivity ``dalpha`` and the
+    schedule's first node; otherwise ``turn`` is appended to ``base``'s schedule, whose
+    turns below it keep their offsets.
+    """
     n, m1 = base.alpha.shape
     d = np.zeros((n, m1))
     d[:, 2:] = x.reshape(n, m1 - 2)
-    return replace(base, dalpha=d + d_start, dalpha_start=d_start)
+    direction = d + d_start
+    if base.steer_turns is None:
+        return replace(
+            base,
+            dalpha=direction,
+            dalpha_start=d_start,
+            steer_turns=np.array([turn]),
+            steer_offsets=(turn * direction)[None],
+        )
+    return replace(
+        base,
+        steer_turns=np.append(base.steer_turns, turn),
+        steer_offsets=np.concatenate([base.steer_offsets, (turn * direction)[None]]),
+    )
+
+
+def turn_steps(step: StepMap, xi_star: np.ndarray, turn: float) -> list:
+    """The steps a steering direction is held to, from the straight orbit's state ``xi_star``.
+
+    A turn towards the stance side (``+turn`` first: its entry step, then both steps of
+    the steady turn) and one away from it (``−turn`` first: its first two steps, where a
+    turn's margin is least). ``[(MapOutput, sign, steady)]``: ``sign × turn`` is the
+    step's heading change in stance/swing coordinates; ``steady`` marks the steady turn's
+    steps (held also to its heading change and duration).
+    """
+    entry = step(xi_star, turn)
+    away = step(entry.xi, -turn)
+    toward = step(away.xi, turn)
+    entry_away = step(xi_star, -turn)
+    second_away = step(entry_away.xi, turn)
+    return [
+        (entry, 1.0, False),
+        (away, -1.0, True),
+        (toward, 1.0, True),
+        (entry_away, -1.0, False),
+        (second_away, 1.0, False),
+    ]
 
 
 def optimise_turning(
@@ -454,6 +496,10 @@ def optimise_turning(
         raise ValueError(f"turn must be in (0, 0.6) rad per step, got {turn}")
     if base.dalpha is None or base.dalpha_start is None:
         raise ValueError("the base gait needs its designed steering sensitivities")
+    if base.steer_turns is not None and not turn > base.steer_turns[-1]:
+        raise ValueError(
+            f"turn {turn} must exceed the turns already optimised, {base.steer_turns.tolist()}"
+        )
     cfg = cfg or TrajOptConfig()
     free = replace(cfg, min_margin=0.0)
     walker = _free_walker(bm, dt)
@@ -462,21 +508,18 @@ def optimise_turning(
     sizes: list[int] = []
 
     def evaluate(x):
-        step = StepMap(walker, _turning_gait(base, d_start, x))
+        step = StepMap(walker, _turning_gait(base, d_start, x, turn))
         try:
-            entry = step(xi_star, turn)
-            away = step(entry.xi, -turn)
-            toward = step(away.xi, turn)
             rows, cost = [], 0.0
-            for out, sign in ((entry, 1.0), (away, -1.0), (toward, 1.0)):
+            for out, sign, steady in turn_steps(step, xi_star, turn):
                 c, r = step_constraints(
                     bm, out.result, out.offset, out.dyaw, free, (0.0, 0.0, target[2], sign * turn)
                 )
-                if out is entry:
-                    r = r[: 1 - n_geo]  # the entry step: of the geometry rows the tilt
-                else:
+                if steady:
                     cost += c
                     r = np.concatenate([r[: 1 - n_geo], r[-2:]])  # tilt, duration, heading
+                else:
+                    r = r[: 1 - n_geo]  # a step entering the turn: of the geometry rows the tilt
                 rows.append(r)
             if not sizes:
                 sizes.extend(len(r) for r in rows)
@@ -487,22 +530,32 @@ def optimise_turning(
             return PENALTY, np.full(sum(sizes), -1.0)
         return cost / (2 * target[0]), flat
 
-    x0 = (base.dalpha - d_start)[:, 2:].ravel().copy()
+    if base.steer_offsets is None:
+        direction = base.dalpha
+    else:  # continuation: from the largest turn optimised so far
+        direction = base.steer_offsets[-1] / base.steer_turns[-1]
+    x0 = (direction - d_start)[:, 2:].ravel().copy()
     evaluate(x0)
     x, numbers = _optimise(evaluate, x0, _cop_mask(sizes), cfg, log)
-    return OptimisedGait(_turning_gait(base, d_start, x), numbers)
+    return OptimisedGait(_turning_gait(base, d_start, x, turn), numbers)
 
 
 #: The optimised gait shipped with the package (made by ``mpteleop humanoid optimise-gait``).
 PACKAGED_GAIT = Path(__file__).parent / "data" / "optimised_gait.npz"
 GAIT_FIELDS = ("alpha", "alpha_v", "theta0", "theta1", "dalpha", "dalpha_start")
+#: Written and hashed only when present (gaits without a steering schedule).
+SCHEDULE_FIELDS = ("steer_turns", "steer_offsets")
+
+
+def _fields(gait: StepGait) -> tuple[str, ...]:
+    return GAIT_FIELDS + tuple(k for k in SCHEDULE_FIELDS if getattr(gait, k) is not None)
 
 
 def save_gait(path: Path, gait: StepGait, meta: dict) -> None:
     """Write a gait's coefficients and ``meta`` (JSON-serialisable) to ``path``."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    arrays = {k: np.asarray(getattr(gait, k), dtype=float) for k in GAIT_FIELDS}
+    arrays = {k: np.asarray(getattr(gait, k), dtype=float) for k in _fields(gait)}
     tmp = path.with_suffix(".tmp.npz")
     np.savez_compressed(tmp, meta_json=np.array(json.dumps(meta, sort_keys=True)), **arrays)
     os.replace(tmp, path)
@@ -519,6 +572,7 @@ def load_gait(path: Path) -> tuple[StepGait, dict]:
             float(f["theta1"]),
             f["dalpha"].copy(),
             f["dalpha_start"].copy(),
+            *(f[k].copy() if k in f.files else None for k in SCHEDULE_FIELDS),
         )
     return gait, meta
 
@@ -526,6 +580,6 @@ def load_gait(path: Path) -> tuple[StepGait, dict]:
 def gait_digest(gait: StepGait) -> str:
     """A short hash of a gait's coefficients (part of the gait library's cache key)."""
     h = hashlib.sha256()
-    for k in GAIT_FIELDS:
+    for k in _fields(gait):
         h.update(np.ascontiguousarray(np.asarray(getattr(gait, k), dtype=float)).tobytes())
     return h.hexdigest()[:16]
