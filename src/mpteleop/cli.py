@@ -62,7 +62,12 @@ def _cmd_probe(args: argparse.Namespace) -> int:
     bases = tuple(args.bases) if args.bases else base.bases
     try:
         intent = replace(base, lwpr=lwpr, bases=bases, **overrides)
-        cfg = ProbeConfig(seed=args.seed, noise=args.noise, omega=args.omega)
+        cfg = ProbeConfig(
+            seed=args.seed,
+            noise=args.noise,
+            omega=args.omega,
+            input_interval=args.input_interval,
+        )
     except ValueError as exc:
         raise UsageError(str(exc)) from None
     if args.record is not None:
@@ -202,6 +207,13 @@ def build_parser() -> argparse.ArgumentParser:
         type=finite_float,
         default=0.9,
         help="constant intent ω*, rad/s (beyond the library's range the stick saturates)",
+    )
+    p.add_argument(
+        "--input-interval",
+        type=finite_float,
+        default=0.1,
+        help="s between two readings of the scripted and hand streams, in (0, 1] (e.g. 0.26: "
+        "the walking humanoid's); the intents keep their time scales in s",
     )
     p.add_argument(
         "--set",

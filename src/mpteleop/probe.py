@@ -1,6 +1,7 @@
 """``mpteleop probe``: drive the adaptive policy with scripted operator streams.
 
-Streams (stick units, one input per 0.1 s, on the 101-value ω library at v = 0.5 m/s):
+Streams (stick units, one input per ``input_interval`` s, 0.1 s by default, on the 101-value
+ω library at v = 0.5 m/s):
 
 * **constant**: ``u = ω*/ω_max + N(0, σ²)`` for ``n_inputs`` inputs;
 * **steps**: the intent jumps across the range (every ordered pair of ``levels``), each
@@ -16,6 +17,18 @@ Streams (stick units, one input per 0.1 s, on the 101-value ω library at v = 0.
   for ``hand_duration`` s. Unlike the streams above (intent + white noise per input),
   the stick moves in steps at decisions and rings, and it trails the intent by the hand's
   response: the stick signal of the study's closed loop, with a known intent.
+
+**Input interval** (``ProbeConfig.input_interval``, ``mpteleop probe --input-interval``):
+every stream above is read once per ``input_interval`` s (the loop's input rate is its
+inverse), and the intents keep their time scales in seconds: the sine's period, a step
+level's hold (``hold`` inputs at 0.1 s, 3 s), the linear ramp's 10 s and hold of 5 s, the
+hand streams' duration. Only the sampling changes: at 0.26 s (the walking humanoid's two
+readings per step) a level is held 12 inputs and a hand stream is the same simulated hand
+(it moves and decides on its own 0.01 s grid) read every 0.26 s. The constant and uniform
+streams have no time scale and keep their numbers of inputs; retention times and lags are
+in s. The intent configuration is used as given (its forecast horizon and decision period
+are not changed with the interval). The preview streams fly their racetrack lap at 10 Hz
+whatever the interval.
 
 **Intent error** (every stream): RMS over the stream of executed − intent and of raw −
 intent, in grid steps, for the adaptive policy and for ``direct`` (the raw stick up to the
@@ -57,7 +70,9 @@ class ProbeConfig:
     levels : tuple of float, default=(-0.9, -0.45, 0.0, 0.45, 0.9)
         Intent levels (stick units) of the step stream; every ordered pair is a step.
     hold : int, default=30
-        Inputs each level is held.
+        Inputs each level is held at the 0.1 s interval (3 s); at another
+        ``input_interval`` the level is held as long, ``round(0.1 hold / input_interval)``
+        inputs (at least 2).
     step_noise : float, default=0.05
         Stick noise while holding a level (and on the ramp), stick units.
     ramp_amplitude, ramp_period : float, default=0.5, 6.0
@@ -68,6 +83,9 @@ class ProbeConfig:
         Length of each hand stream, s.
     preview_operators : tuple of str, default=("A", "B", "C", "N1", "N2", "N3")
         Operator presets of the preview streams (one racetrack lap each; () skips them).
+    input_interval : float, default=0.1
+        s between two readings of every stream but the preview's (in (0, 1]): the loop's
+        input rate is its inverse; the intents keep their time scales in s.
     seed : int, default=0
     """
 
@@ -82,6 +100,7 @@ class ProbeConfig:
     hand_operators: tuple[str, ...] = ("A", "B", "C", "N1", "N2")
     hand_duration: float = 30.0
     preview_operators: tuple[str, ...] = ("A", "B", "C", "N1", "N2", "N3")
+    input_interval: float = 0.1
     seed: int = 0
 
     def __post_init__(self) -> None:
@@ -103,16 +122,26 @@ class ProbeConfig:
             raise ValueError(f"unknown preview operators {unknown}; valid: {', '.join(OPERATORS)}")
         if not (np.isfinite(self.hand_duration) and self.hand_duration >= 1.0):
             raise ValueError(f"hand_duration must be >= 1 s, got {self.hand_duration}")
+        dt = self.input_interval
+        if isinstance(dt, bool) or not (isinstance(dt, (int, float)) and 0 < dt <= 1.0):
+            raise ValueError(f"input_interval must be a number in (0, 1] s, got {dt!r}")
+
+    @property
+    def hold_inputs(self) -> int:
+        """Inputs a step level is held at ``input_interval`` (``hold`` at 0.1 s)."""
+        return max(2, int(round(0.1 * self.hold / self.input_interval)))
 
 
-def _run(policy, sticks, seed: int, n_ticks: int | None = None):
-    """One episode of scripted input (one read per 0.1 s tick) through the policy.
+def _run(policy, sticks, seed: int, n_ticks: int | None = None, interval: float = 0.1):
+    """One episode of scripted input (one read per ``interval`` s tick) through the policy.
 
     ``sticks``: the readings (T,), or an operator (then ``n_ticks`` reads). On the 101-value
-    ω library at 0.5 m/s, with a kinematic vehicle and no scenario.
+    ω library at 0.5 m/s, with a kinematic vehicle and no scenario; the loop's input rate
+    is ``1 / interval``.
     """
     lib = ground_library()
-    env = TeleopEnv(lib, policy, KinematicVehicle(), loop_config=LoopConfig(change_threshold=0.0))
+    loop = LoopConfig(change_threshold=0.0, input_rate_hz=1.0 / interval)
+    env = TeleopEnv(lib, policy, KinematicVehicle(), loop_config=loop)
     start = MotionState.steady(lib.commands(50)[0], [0, 0, 1])
     if isinstance(sticks, np.ndarray):
         operator, n_ticks = ScriptedOperator(sticks), len(sticks)
@@ -171,7 +200,8 @@ def constant_stream(
     target = cfg.omega / lib.space.grids[0].high
     sticks = np.clip(target + rng.normal(0.0, cfg.noise, cfg.n_inputs), -1, 1)
     pol = AdaptivePolicy(intent)
-    lib, loop, times = _run(pol, sticks, cfg.seed)
+    dt = cfg.input_interval
+    lib, loop, times = _run(pol, sticks, cfg.seed, interval=dt)
     if record is not None:
         from mpteleop.recording import save_run
 
@@ -189,7 +219,7 @@ def constant_stream(
     executed = np.array([r.action[0] for r in loop.records]) / lib.space.grids[0].high
     half = cfg.n_inputs // 2
     direct = DirectPolicy()
-    _, dloop, _ = _run(direct, sticks, cfg.seed)
+    _, dloop, _ = _run(direct, sticks, cfg.seed, interval=dt)
     agree = np.mean([a.index == b.index for a, b in zip(loop.records, dloop.records, strict=False)])
     errors = _errors(lib, loop, dloop, sticks, np.full(len(sticks), target))
     timing = {
@@ -219,8 +249,8 @@ def constant_stream(
 def step_stream(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Generator):
     """The step stream: the intent jumps between every ordered pair of ``levels``.
 
-    Each level is held ``hold`` inputs with noise ``step_noise``, through the adaptive
-    policy.
+    Each level is held ``hold`` inputs at 0.1 s (as long at another ``input_interval``:
+    :attr:`ProbeConfig.hold_inputs`) with noise ``step_noise``, through the adaptive policy.
 
     Returns
     -------
@@ -240,26 +270,28 @@ def step_stream(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Generator
                 seq += [a, b]
     # compress repeats so each element is a new level
     levels = [seq[0]] + [b for a, b in zip(seq, seq[1:], strict=False) if a != b]
+    dt, hold = cfg.input_interval, cfg.hold_inputs
     sticks = np.concatenate(
-        [np.clip(v + rng.normal(0, cfg.step_noise, cfg.hold), -1, 1) for v in levels]
+        [np.clip(v + rng.normal(0, cfg.step_noise, hold), -1, 1) for v in levels]
     )
-    _, loop, _ = _run(AdaptivePolicy(intent), sticks, cfg.seed)
-    _, dloop, _ = _run(DirectPolicy(), sticks, cfg.seed)
-    intent_u = np.repeat(np.asarray(levels, dtype=float), cfg.hold)
+    _, loop, _ = _run(AdaptivePolicy(intent), sticks, cfg.seed, interval=dt)
+    _, dloop, _ = _run(DirectPolicy(), sticks, cfg.seed, interval=dt)
+    intent_u = np.repeat(np.asarray(levels, dtype=float), hold)
+    after = int(np.ceil(1.0 / dt - 1e-9))  # the first input of a level 1 s or more in
     errors = _errors(lib, loop, dloop, sticks, intent_u)
     idx = np.array([r.index for r in loop.records])
     out = []
     for j in range(1, len(levels)):
-        start = j * cfg.hold
+        start = j * hold
         target = _step_index(lib, levels[j])
-        err = np.abs(idx[start : start + cfg.hold] - target)
+        err = np.abs(idx[start : start + hold] - target)
         hit = np.flatnonzero(err <= 1)
         out.append(
             {
                 "from": levels[j - 1],
                 "to": levels[j],
-                "retention_s": None if hit.size == 0 else 0.1 * (int(hit[0]) + 1),
-                "mean_error_after_s": float(err[10:].mean()),  # grid steps, from 1 s on
+                "retention_s": None if hit.size == 0 else dt * (int(hit[0]) + 1),
+                "mean_error_after_s": float(err[after:].mean()),  # grid steps, from 1 s on
             }
         )
     ret = [o["retention_s"] for o in out]
@@ -281,22 +313,23 @@ def ramp_stream(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Generator
     Returns the RMS error of the executed action to the intent, and its lag, for the
     adaptive policy and for ``direct``.
     """
-    n = int(round(3 * cfg.ramp_period / 0.1))
+    dt = cfg.input_interval
+    n = int(round(3 * cfg.ramp_period / dt))
     k = np.arange(n)
-    intent_u = cfg.ramp_amplitude * np.sin(2 * np.pi * 0.1 * k / cfg.ramp_period)
+    intent_u = cfg.ramp_amplitude * np.sin(2 * np.pi * dt * k / cfg.ramp_period)
     sticks = np.clip(intent_u + rng.normal(0, cfg.step_noise, n), -1, 1)
     out = {}
     episodes = {}
     for label, policy in (("adaptive", AdaptivePolicy(intent)), ("direct", DirectPolicy())):
-        lib, loop, _ = _run(policy, sticks, cfg.seed)
+        lib, loop, _ = _run(policy, sticks, cfg.seed, interval=dt)
         episodes[label] = loop
         executed = lib.space.normalized(np.array([r.index for r in loop.records]))[:, 0]
         err = (executed - intent_u) / lib.space.grids[0].normalized_step
-        lags = range(0, 11)
+        lags = range(0, int(round(1.0 / dt)) + 1)  # up to 1 s
         corr = [np.dot(executed[lag:], intent_u[: n - lag]) for lag in lags]
         out[label] = {
             "rms_error_steps": float(np.sqrt(np.mean(err**2))),
-            "lag_s": 0.1 * int(np.argmax(corr)),
+            "lag_s": dt * int(np.argmax(corr)),
         }
     out["intent_error"] = _errors(lib, episodes["adaptive"], episodes["direct"], sticks, intent_u)
     return out
@@ -308,11 +341,12 @@ def linear_stream(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Generat
     The intent ramps from −0.6 to 0.6 stick units over 10 s, then holds 5 s, with noise
     ``step_noise``.
     """
-    k = np.arange(150)
-    intent_u = np.clip(-0.6 + 1.2 * k / 100, -0.6, 0.6)
+    dt = cfg.input_interval
+    k = np.arange(int(round(15.0 / dt)))  # 15 s
+    intent_u = np.clip(-0.6 + 1.2 * k / (10.0 / dt), -0.6, 0.6)  # 1.2 in 10 s
     sticks = np.clip(intent_u + rng.normal(0, cfg.step_noise, k.size), -1, 1)
-    lib, loop, _ = _run(AdaptivePolicy(intent), sticks, cfg.seed)
-    _, dloop, _ = _run(DirectPolicy(), sticks, cfg.seed)
+    lib, loop, _ = _run(AdaptivePolicy(intent), sticks, cfg.seed, interval=dt)
+    _, dloop, _ = _run(DirectPolicy(), sticks, cfg.seed, interval=dt)
     return {"intent_error": _errors(lib, loop, dloop, sticks, intent_u)}
 
 
@@ -332,8 +366,8 @@ def uniform_agreement(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Gen
     res = {}
     for label, k in (("K=N", None), ("K=20N", 20 * 101)):
         flat = replace(intent, prior_uniform=1.0, belief_floor=1.0, n_samples=k)
-        _, a, _ = _run(AdaptivePolicy(flat), sticks, cfg.seed)
-        _, b, _ = _run(DirectPolicy(), sticks, cfg.seed)
+        _, a, _ = _run(AdaptivePolicy(flat), sticks, cfg.seed, interval=cfg.input_interval)
+        _, b, _ = _run(DirectPolicy(), sticks, cfg.seed, interval=cfg.input_interval)
         res[label] = float(
             np.mean([x.index == y.index for x, y in zip(a.records, b.records, strict=False)])
         )
@@ -363,7 +397,8 @@ def hand_streams(cfg: ProbeConfig, intent: IntentConfig) -> dict:
         "corners": corner_intent(0.6, 8.0),
         "small": sine_intent(0.06, 8.0),
     }
-    n = int(round(cfg.hand_duration / 0.1))
+    dt = cfg.input_interval
+    n = int(round(cfg.hand_duration / dt))
     out: dict = {}
     for shape, fn in shapes.items():
         rows = {}
@@ -371,10 +406,10 @@ def hand_streams(cfg: ProbeConfig, intent: IntentConfig) -> dict:
             runs = {}
             for label, policy in (("adaptive", AdaptivePolicy(intent)), ("direct", DirectPolicy())):
                 operator = ScriptedIntentOperator(fn, OPERATORS[name])
-                lib, episode, _ = _run(policy, operator, cfg.seed, n)
+                lib, episode, _ = _run(policy, operator, cfg.seed, n, dt)
                 runs[label] = episode
             sticks = np.array([r.stick[0] for r in runs["direct"].records])
-            intent_u = np.array([fn(0.1 * k) for k in range(n)])
+            intent_u = np.array([fn(dt * k) for k in range(n)])
             rows[name] = _errors(lib, runs["adaptive"], runs["direct"], sticks, intent_u)
         out[shape] = rows
     out["mean_ratio"] = {
@@ -515,7 +550,9 @@ def format_preview(prev: dict) -> list[str]:
 def format_probe(res: dict) -> str:
     """A plain-text table of the probe figures."""
     c, s, u = res["constant"], res["steps"], res["uniform_agreement"]
-    lines = [
+    dt = res.get("config", {}).get("input_interval", 0.1)
+    lines = [] if dt == 0.1 else [f"one input per {dt:g} s (preview streams: 0.1 s)"]
+    lines += [
         "constant intent stream",
         f"  belief mass within ±5 steps after 50 inputs : {c['mass_within_5_steps_at_50']:.3f}",
         f"  distinct subsample, first / last 10 inputs  : {c['distinct_first_10_mean']:.1f}"

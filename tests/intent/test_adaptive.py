@@ -208,6 +208,39 @@ def test_hand_streams_report_both_policies_on_identical_readings():
     )
 
 
+def test_probe_streams_at_another_input_interval():
+    """``input_interval``: the streams are read every 0.26 s, the intents keep their time
+    scales in s (a level held 3 s is 12 inputs), the hand streams are the simulated hand
+    read at those times, and the default is the 0.1 s stream."""
+    from mpteleop import probe
+    from mpteleop.assist import DirectPolicy
+    from mpteleop.operators import OPERATORS, ScriptedIntentOperator
+    from mpteleop.operators.scripted_intent import sine_intent
+
+    assert ProbeConfig().input_interval == 0.1 and ProbeConfig().hold_inputs == 30
+    cfg = ProbeConfig(seed=0, input_interval=0.26)
+    assert cfg.hold_inputs == 12
+    steps = step_stream(cfg, IntentConfig(), np.random.default_rng(0))
+    assert steps["n_never"] == 0
+    for st in steps["steps"]:  # retention counted in inputs of 0.26 s
+        assert st["retention_s"] / 0.26 == pytest.approx(round(st["retention_s"] / 0.26))
+    lin = linear_stream(cfg, IntentConfig(), np.random.default_rng(0))
+    assert np.isfinite(lin["intent_error"]["ratio"])
+    fn = sine_intent(0.5, 6.0)
+    op = ScriptedIntentOperator(fn, OPERATORS["B"])
+    _, episode, _ = probe._run(DirectPolicy(), op, 0, 20, 0.26)
+    np.testing.assert_allclose(np.diff(episode.t), 0.26)
+    assert len({float(r.stick[0]) for r in episode.records}) > 5  # a moving hand
+    res = probe.hand_streams(
+        ProbeConfig(seed=0, hand_operators=("B",), hand_duration=6.0, input_interval=0.26),
+        IntentConfig(),
+    )
+    assert all(np.isfinite(res["mean_ratio"][s]) for s in ("sine", "steps", "corners", "small"))
+    for bad in (0.0, -0.1, 1.5, float("nan"), True):
+        with pytest.raises(ValueError, match="input_interval"):
+            ProbeConfig(input_interval=bad)
+
+
 def test_probe_config_rejects_unknown_hand_operator():
     with pytest.raises(ValueError, match="hand operators"):
         ProbeConfig(hand_operators=("Z",))
