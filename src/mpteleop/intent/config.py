@@ -99,11 +99,13 @@ class IntentConfig:
         the white-noise sine from 0.79–0.83 to 0.79–0.85; steps, constant and retention
         unchanged, linear ramp 0.53–0.69 → 0.56–0.70.
     gate_horizon : float, default=0.1
-        s from a reading to the reading it is scored against (the next input at 10 Hz;
-        pairs more than twice this apart are not scored: with readings sparser than that,
-        the biped's every 0.26 s for one, the gate stays at its prior, open). Longer
-        horizons score the stick's lag, not its noise (measured: they do not separate a
-        clean late stick from a noisy sine).
+        s from a reading to the reading it is scored against: the first reading at least
+        this much later (the next input at 10 Hz), at most twice the larger of this and the
+        typical reading interval later (the median of the last 5 intervals): readings
+        sparser than the horizon, the biped's every 0.26 s for one, are scored against the
+        next reading; a pause longer than twice the typical interval is never bridged. At
+        10 Hz or faster the window is 0.1–0.2 s. Longer horizons score the stick's lag, not
+        its noise (measured: they do not separate a clean late stick from a noisy sine).
     gate_discount : float, default=0.95
         Discount per scored pair of the gate's fit, in (0, 1].
     gate_reversion : tuple of float, default=(0.1, 0.3)

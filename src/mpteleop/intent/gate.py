@@ -10,8 +10,8 @@ comes back towards the forecast), movement *persists*.
 readings and their times only (never the intent). For every reading ``u_i`` it keeps the
 clip the band would have applied, ``c_i = clip(u_i, band_i) − u_i`` (the band built before
 ``u_i`` arrived; the gate's own opening does not enter it), and when the first reading
-``u_j`` at least ``horizon`` s later arrives (at most ``2 × horizon`` s later: a gap is
-never bridged) it scores one vote, the share of the clip the stick reverted,
+``u_j`` at least ``horizon`` s later arrives (at most ``2 × max(horizon, Δ̂)`` s later: a
+gap is never bridged) it scores one vote, the share of the clip the stick reverted,
 
     z_i = clip((u_j − u_i) / c_i, −1, 2),   weight  v_i = min(c_i², cap²),
     β̂ = (Σ λ^k v_i z_i + κ β₀) / (Σ λ^k v_i + κ).
@@ -26,6 +26,16 @@ are dominated by how far the intent moves, and the band's small lag behind a noi
 scores as badly as its clipping of a clean late stick (docs/intent.md). The bounded votes
 keep one jump of intent (a large clip that does not revert) from outweighing the many
 clips of the noise around it.
+
+**Sparse readings.** Δ̂ is the typical interval between readings: the median of the last
+:attr:`ReversionGate.INTERVALS` (5) intervals before the reading being paired (the interval
+ending at it does not count), used once that many are known. At a reading rate of
+``1 / horizon`` or faster (the default horizon 0.1 s: 10 Hz) Δ̂ ≤ ``horizon`` and the
+window is ``2 × horizon``, as without it; readings sparser than the horizon (a walking
+robot read twice per step, every 0.26 s) are paired with the next reading, or the one
+after if one was missed, instead of never. A pause longer than twice the median of the
+intervals before it is not bridged: bridging it would need most of those intervals to be
+at least half as long, which makes it the stream's typical interval, not a pause.
 """
 
 from __future__ import annotations
@@ -41,7 +51,9 @@ class ReversionGate:
     Parameters
     ----------
     horizon : float
-        s between a reading and the later reading it is scored against (> 0).
+        s between a reading and the later reading it is scored against (> 0): the first
+        reading at least ``horizon`` later, at most ``2 × max(horizon, Δ̂)`` later (Δ̂: the
+        median of the last :attr:`INTERVALS` reading intervals).
     discount : float
         Discount per scored pair, in (0, 1].
     open_below, closed_above : float
@@ -61,7 +73,13 @@ class ReversionGate:
         Discounted sums of weight × vote and of the weights (stick units²).
     pairs : int
         Pairs scored.
+    interval : float or None
+        Δ̂, the median of the last :attr:`INTERVALS` intervals between readings (s; None
+        until that many are known).
     """
+
+    #: Reading intervals whose median is the typical interval Δ̂ (a full window is needed).
+    INTERVALS = 5
 
     def __init__(
         self,
@@ -102,6 +120,9 @@ class ReversionGate:
     def reset(self) -> None:
         """Forget every reading and pair."""
         self._pending: deque[tuple[float, float, float]] = deque()
+        self._intervals: deque[float] = deque(maxlen=self.INTERVALS)
+        self._t_last: float | None = None
+        self.interval: float | None = None
         self.sxy = 0.0
         self.sxx = 0.0
         self.pairs = 0
@@ -117,9 +138,14 @@ class ReversionGate:
         if not (np.isfinite(t) and np.isfinite(u)):
             return
         eps = 1e-9
+        # the pairing window: 2 × the horizon, or 2 × the typical reading interval where
+        # readings are sparser than the horizon (within 1 ns of it: the horizon)
+        span = self.horizon
+        if self.interval is not None and self.interval > self.horizon + eps:
+            span = self.interval
         while self._pending and t - self._pending[0][0] >= self.horizon - eps:
             ti, ui, ci = self._pending.popleft()
-            if t - ti <= 2.0 * self.horizon + eps and ci != 0.0:
+            if t - ti <= 2.0 * span + eps and ci != 0.0:
                 # one bounded vote per clip: the share of the clip reverted, in [-1, 2],
                 # weighted by the clip's size up to the cap (a jump is one large clip that
                 # does not revert; it must not outweigh the many clips around it)
@@ -134,6 +160,16 @@ class ReversionGate:
             if np.isfinite(lo) and np.isfinite(hi) and lo <= hi:
                 c = min(max(u, lo), hi) - u
         self._pending.append((t, u, c))
+        # the interval ending at this reading counts for the readings after it only
+        if self._t_last is not None and t - self._t_last > eps:
+            self._intervals.append(t - self._t_last)
+            if len(self._intervals) == self.INTERVALS:
+                ordered = sorted(self._intervals)
+                mid = len(ordered) // 2
+                self.interval = (
+                    ordered[mid] if len(ordered) % 2 else 0.5 * (ordered[mid - 1] + ordered[mid])
+                )
+        self._t_last = t if self._t_last is None else max(self._t_last, t)
 
     @property
     def reversion(self) -> float:
