@@ -231,6 +231,24 @@ def test_probe_streams_at_another_input_interval():
     _, episode, _ = probe._run(DirectPolicy(), op, 0, 20, 0.26)
     np.testing.assert_allclose(np.diff(episode.t), 0.26)
     assert len({float(r.stick[0]) for r in episode.records}) > 5  # a moving hand
+    # the same hand whatever the read interval (it moves and decides on its own grid):
+    # without tremor (one draw per read) the readings at common times are identical
+    import dataclasses
+
+    from mpteleop.vehicles import VehicleState
+
+    still = VehicleState(0.0, np.zeros(3), np.zeros(3), 0.0, 0.0)
+    hand = dataclasses.replace(OPERATORS["B"], tremor=0.0)
+
+    def read(dt, n):
+        op = ScriptedIntentOperator(fn, hand)
+        op.reset(seed=3)
+        return {round(dt * k, 9): op.act(dt * k, still)[0] for k in range(n)}
+
+    fine, sparse = read(0.1, 300), read(0.26, 115)
+    common = sorted(set(fine) & set(sparse))
+    assert len(common) == 23
+    assert all(fine[t] == sparse[t] for t in common)
     res = probe.hand_streams(
         ProbeConfig(seed=0, hand_operators=("B",), hand_duration=6.0, input_interval=0.26),
         IntentConfig(),
