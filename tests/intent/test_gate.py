@@ -174,6 +174,24 @@ def _old_rule(gate: ReversionGate) -> ReversionGate:
     return gate
 
 
+def test_sparse_pairing_is_off_by_default():
+    """By default readings 0.26 s apart are never scored (the gate stays open), and the
+    default gate equals the sparse one at 10 Hz."""
+    rng = np.random.default_rng(0)
+    sticks = 0.3 + rng.normal(0, 0.15, 115)
+    default = _intent()
+    assert default.gate is not None and not default.gate.sparse
+    g = _drive(default, sticks, 0.26)
+    assert default.gate.pairs == 0 and min(g) == 1.0
+    assert default.gate.interval == pytest.approx(0.26)  # estimated, not used
+    a, b = _intent(), _intent(gate_sparse=True)
+    np.testing.assert_array_equal(_drive(a, sticks, 0.1), _drive(b, sticks, 0.1))
+    with pytest.raises(ValueError, match="gate_sparse"):
+        IntentConfig(gate_sparse=1)
+    with pytest.raises(TypeError, match="sparse"):
+        ReversionGate(sparse=1)  # type: ignore[arg-type]
+
+
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_gate_pairs_sparse_readings_and_closes_for_white_stick_noise(seed):
     """Read every 0.26 s (the walking humanoid's two readings per step) the readings are
@@ -185,7 +203,7 @@ def test_gate_pairs_sparse_readings_and_closes_for_white_stick_noise(seed):
         0.3 + rng.normal(0, 0.15, k.size),
         0.06 * np.sin(2 * np.pi * 0.26 * k / 8.0) + rng.normal(0, 0.05, k.size),
     ):
-        dim = _intent()
+        dim = _intent(gate_sparse=True)
         g = _drive(dim, sticks, 0.26)
         assert dim.gate.pairs > 60
         assert dim.gate.interval == pytest.approx(0.26)
@@ -195,7 +213,7 @@ def test_gate_pairs_sparse_readings_and_closes_for_white_stick_noise(seed):
 @pytest.mark.parametrize("operator", ["A", "B", "C", "N2"])
 def test_gate_opens_for_a_clean_late_stick_at_sparse_readings(operator):
     """The hands' sine read every 0.26 s: their movement persists, the gate opens."""
-    dim = _intent()
+    dim = _intent(gate_sparse=True)
     g = _drive(dim, _clean_late_sine(operator, dt=0.26), 0.26)
     assert dim.gate.pairs > 40
     assert np.mean(g[15:]) > 0.8
@@ -204,8 +222,8 @@ def test_gate_opens_for_a_clean_late_stick_at_sparse_readings(operator):
 def test_gate_pairs_sparse_readings_and_opens_for_a_persistent_stick():
     """A stick whose deviations from the band persist (each reading keeps what the band
     would have clipped) opens the gate at 0.26 s, and the old 0.1–0.2 s rule scored none."""
-    gate = ReversionGate(horizon=0.1, prior_weight=4 * STEP**2, cap=3 * STEP)
-    old = _old_rule(ReversionGate(horizon=0.1, prior_weight=4 * STEP**2, cap=3 * STEP))
+    gate = ReversionGate(horizon=0.1, prior_weight=4 * STEP**2, cap=3 * STEP, sparse=True)
+    old = _old_rule(ReversionGate(horizon=0.1, prior_weight=4 * STEP**2, cap=3 * STEP, sparse=True))
     for k in range(40):
         u = 0.02 * k  # a steady drift the band (0.04 behind it) clips every time
         for gt in (gate, old):
@@ -218,7 +236,7 @@ def test_gate_pairs_sparse_readings_and_opens_for_a_persistent_stick():
 def test_gate_does_not_bridge_a_pause_at_sparse_readings():
     """At 0.26 s a missed reading (0.52 s) is scored, a 2 s pause is not; and the pause does
     not widen the window for the reading after it."""
-    gate = ReversionGate(horizon=0.1)
+    gate = ReversionGate(horizon=0.1, sparse=True)
     t = 0.0
     for _ in range(8):
         gate.observe(t, 0.5, (0.0, 0.1))
@@ -238,7 +256,7 @@ def test_gate_needs_most_intervals_long_to_bridge_them():
     """Until five intervals are known the window is 0.1–0.2 s; a pause is bridged only
     when most of the five intervals before it are at least half as long (then it is the
     stream's interval); the interval ending at a reading never widens its own window."""
-    gate = ReversionGate(horizon=0.1)
+    gate = ReversionGate(horizon=0.1, sparse=True)
     for t in (0.0, 3.0, 8.0, 8.3, 8.6, 8.9):  # pauses, then 0.3 s: no full window yet
         gate.observe(t, 0.5, (0.0, 0.1))
     assert gate.pairs == 0 and gate.interval == pytest.approx(0.3)  # median of 3, 5, 0.3 ×3
@@ -246,7 +264,7 @@ def test_gate_needs_most_intervals_long_to_bridge_them():
     assert gate.pairs == 0
     gate.observe(13.3, 0.5, (0.0, 0.1))
     assert gate.pairs == 1
-    sparse = ReversionGate(horizon=0.1)
+    sparse = ReversionGate(horizon=0.1, sparse=True)
     for k in range(7):  # a stream read every 3 s: its readings are paired from the 7th on
         sparse.observe(3.0 * k, 0.5, (0.0, 0.1))
     assert sparse.pairs == 1
@@ -276,8 +294,8 @@ def test_gate_at_10_hz_or_faster_is_the_old_rule(readings):
         recent.append(dt > 0.1)
         t = t + dt  # as the loop's tick times accumulate
         times.append(t)
-    new = ReversionGate(horizon=0.1, cap=3 * STEP, prior_weight=4 * STEP**2)
-    old = _old_rule(ReversionGate(horizon=0.1, cap=3 * STEP, prior_weight=4 * STEP**2))
+    new = ReversionGate(horizon=0.1, cap=3 * STEP, prior_weight=4 * STEP**2, sparse=True)
+    old = _old_rule(ReversionGate(horizon=0.1, cap=3 * STEP, prior_weight=4 * STEP**2, sparse=True))
     for tk, (_, u, lo, width) in zip(times, readings, strict=True):
         for gt in (new, old):
             gt.observe(tk, u, (lo, lo + width))
@@ -286,7 +304,7 @@ def test_gate_at_10_hz_or_faster_is_the_old_rule(readings):
 
 def test_gate_ignores_bad_times_in_the_interval_estimate():
     """Non-finite readings or times are ignored; a time going backwards adds no interval."""
-    gate = ReversionGate(horizon=0.1)
+    gate = ReversionGate(horizon=0.1, sparse=True)
     for k in range(6):
         gate.observe(0.26 * k, 0.5, (0.0, 0.1))
     est = gate.interval

@@ -100,12 +100,20 @@ class IntentConfig:
         unchanged, linear ramp 0.53–0.69 → 0.56–0.70.
     gate_horizon : float, default=0.1
         s from a reading to the reading it is scored against: the first reading at least
-        this much later (the next input at 10 Hz), at most twice the larger of this and the
-        typical reading interval later (the median of the last 5 intervals): readings
-        sparser than the horizon, the biped's every 0.26 s for one, are scored against the
-        next reading; a pause longer than twice the typical interval is never bridged. At
-        10 Hz or faster the window is 0.1–0.2 s. Longer horizons score the stick's lag, not
-        its noise (measured: they do not separate a clean late stick from a noisy sine).
+        this much later (the next input at 10 Hz) and at most twice this later (pairs
+        further apart are not scored: with readings sparser than that, the biped's every
+        0.26 s for one, the gate stays at its prior, open, unless ``gate_sparse``). Longer
+        horizons score the stick's lag, not its noise (measured: they do not separate a
+        clean late stick from a noisy sine).
+    gate_sparse : bool, default=False
+        Pair readings sparser than ``gate_horizon`` with the next one: the window becomes
+        twice the larger of the horizon and the typical reading interval (the median of
+        the last 5 intervals; a pause longer than twice it is never bridged; at 10 Hz or
+        faster nothing changes). Off: measured at 0.26 s on the probe (``--input-interval
+        0.26``), the band at the trend forecast is worse than the raw stick on every moving
+        stream, and the gate, which then scores pairs, partly closes on the simulated
+        hands' steps and small corrections (intent error up to 1.37 × direct), where it
+        stays open without this (1.00).
     gate_discount : float, default=0.95
         Discount per scored pair of the gate's fit, in (0, 1].
     gate_reversion : tuple of float, default=(0.1, 0.3)
@@ -253,6 +261,7 @@ class IntentConfig:
     prior_min_steps: float = 0.5
     band_gate: str = "reversion"
     gate_horizon: float = 0.1
+    gate_sparse: bool = False
     gate_discount: float = 0.95
     gate_reversion: tuple[float, ...] = (0.1, 0.3)
     gate_prior_weight: float = 4.0
@@ -324,6 +333,8 @@ class IntentConfig:
             raise ValueError(f"prior must be one of {PRIORS}, got {self.prior!r}")
         if self.sampling not in SAMPLINGS:
             raise ValueError(f"sampling must be one of {SAMPLINGS}, got {self.sampling!r}")
+        if not isinstance(self.gate_sparse, bool):
+            raise ValueError(f"gate_sparse must be a bool, got {self.gate_sparse!r}")  # noqa: TRY004
         if not isinstance(self.refresh_on_hold, bool):
             raise ValueError(f"refresh_on_hold must be a bool, got {self.refresh_on_hold!r}")  # noqa: TRY004
         pn = tuple(self.process_noise) if isinstance(self.process_noise, (list, tuple)) else ()

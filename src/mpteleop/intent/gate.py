@@ -10,8 +10,9 @@ comes back towards the forecast), movement *persists*.
 readings and their times only (never the intent). For every reading ``u_i`` it keeps the
 clip the band would have applied, ``c_i = clip(u_i, band_i) − u_i`` (the band built before
 ``u_i`` arrived; the gate's own opening does not enter it), and when the first reading
-``u_j`` at least ``horizon`` s later arrives (at most ``2 × max(horizon, Δ̂)`` s later: a
-gap is never bridged) it scores one vote, the share of the clip the stick reverted,
+``u_j`` at least ``horizon`` s later arrives (at most ``2 × horizon`` s later, or ``2 ×
+max(horizon, Δ̂)`` with ``sparse``: a gap is never bridged) it scores one vote, the share
+of the clip the stick reverted,
 
     z_i = clip((u_j − u_i) / c_i, −1, 2),   weight  v_i = min(c_i², cap²),
     β̂ = (Σ λ^k v_i z_i + κ β₀) / (Σ λ^k v_i + κ).
@@ -27,15 +28,16 @@ scores as badly as its clipping of a clean late stick (docs/intent.md). The boun
 keep one jump of intent (a large clip that does not revert) from outweighing the many
 clips of the noise around it.
 
-**Sparse readings.** Δ̂ is the typical interval between readings: the median of the last
-:attr:`ReversionGate.INTERVALS` (5) intervals before the reading being paired (the interval
-ending at it does not count), used once that many are known. At a reading rate of
-``1 / horizon`` or faster (the default horizon 0.1 s: 10 Hz) Δ̂ ≤ ``horizon`` and the
-window is ``2 × horizon``, as without it; readings sparser than the horizon (a walking
-robot read twice per step, every 0.26 s) are paired with the next reading, or the one
-after if one was missed, instead of never. A pause longer than twice the median of the
-intervals before it is not bridged: bridging it would need most of those intervals to be
-at least half as long, which makes it the stream's typical interval, not a pause.
+**Sparse readings** (``sparse=True``, off by default). Δ̂ is the typical interval between
+readings: the median of the last :attr:`ReversionGate.INTERVALS` (5) intervals before the
+reading being paired (the interval ending at it does not count), used once that many are
+known. At a reading rate of ``1 / horizon`` or faster (the default horizon 0.1 s: 10 Hz)
+Δ̂ ≤ ``horizon`` and the window is ``2 × horizon``, as without it; readings sparser than
+the horizon (a walking robot read twice per step, every 0.26 s) are paired with the next
+reading, or the one after if one was missed, instead of never. A pause longer than twice
+the median of the intervals before it is not bridged: bridging it would need most of those
+intervals to be at least half as long, which makes it the stream's typical interval, not a
+pause.
 """
 
 from __future__ import annotations
@@ -66,6 +68,12 @@ class ReversionGate:
         0: no bound).
     prior_reversion : float or None
         β₀; None: ``open_below`` (the gate starts open).
+    sparse : bool, default=False
+        Pair readings sparser than the horizon with the next one (window
+        ``2 × max(horizon, Δ̂)``); False: the window is ``2 × horizon`` whatever the
+        reading rate (readings further apart are never scored and the gate stays at its
+        prior). Measured at 0.26 s, it closes the gate on the simulated hands' corrections
+        and the band it then applies is worse than the raw stick (docs/intent.md).
 
     Attributes
     ----------
@@ -90,7 +98,11 @@ class ReversionGate:
         prior_weight: float = 1.6e-3,
         cap: float = 0.0,
         prior_reversion: float | None = None,
+        sparse: bool = False,
     ) -> None:
+        if not isinstance(sparse, bool):
+            raise TypeError(f"sparse must be a bool, got {sparse!r}")
+        self.sparse = sparse
         if not (np.isfinite(horizon) and horizon > 0):
             raise ValueError(f"horizon must be a finite number > 0, got {horizon}")
         if not (0.0 < discount <= 1.0):
@@ -141,7 +153,7 @@ class ReversionGate:
         # the pairing window: 2 × the horizon, or 2 × the typical reading interval where
         # readings are sparser than the horizon (within 1 ns of it: the horizon)
         span = self.horizon
-        if self.interval is not None and self.interval > self.horizon + eps:
+        if self.sparse and self.interval is not None and self.interval > self.horizon + eps:
             span = self.interval
         while self._pending and t - self._pending[0][0] >= self.horizon - eps:
             ti, ui, ci = self._pending.popleft()

@@ -70,6 +70,7 @@ class DimensionIntent:
                 prior_weight=config.gate_prior_weight * step**2,
                 cap=config.gate_cap_steps * step,
                 prior_reversion=config.gate_prior_reversion,
+                sparse=config.gate_sparse,
             )
         self.gate_opening = 0.0
         # the narrow band's interval and change radius of the last belief (the gate's clip)
