@@ -30,7 +30,9 @@ def _positive_int(text: str) -> int:
 def _spec(args):
     from mpteleop.biped.library import LibrarySpec
 
-    return LibrarySpec(n_psi=args.n_psi, psi_max=args.psi_max, n_table=args.n_table)
+    return LibrarySpec(
+        n_psi=args.n_psi, psi_max=args.psi_max, beta_max=args.psi_max, n_table=args.n_table
+    )
 
 
 def _add_spec_options(p) -> None:
@@ -38,11 +40,11 @@ def _add_spec_options(p) -> None:
     p.add_argument(
         "--psi-max",
         type=float,
-        default=0.15,
-        help="heading range ±psi_max, rad per step (default 0.15)",
+        default=0.4,
+        help="heading range ±psi_max, rad per step, also the steering's saturation (default 0.4)",
     )
     p.add_argument(
-        "--n-table", type=_positive_int, default=9, help="fast-path table grid per axis (9)"
+        "--n-table", type=_positive_int, default=21, help="fast-path table grid per axis (21)"
     )
     p.add_argument(
         "--cache-dir",
@@ -275,6 +277,28 @@ def _cmd_optimise_gait(args) -> int:
     return 0
 
 
+def _cmd_turns(args) -> int:
+    from mpteleop.biped.library import LibrarySpec, spec_gait
+    from mpteleop.biped.optimise import steady_turns
+    from mpteleop.biped.trajopt import load_gait
+
+    spec = LibrarySpec()
+    gait = load_gait(Path(args.gait))[0] if args.gait else spec_gait(spec)
+    rows = steady_turns(gait, args.turns, args.steps, design=spec.design, dt=spec.dt)
+    print(
+        f"steady turns of {args.gait or 'the shipped gait'}, {args.steps} steps from the "
+        "straight orbit (full simulation, falls not stopping it)"
+    )
+    print("turn [rad/step]  direction  first step [mm]  later [mm]  tilt [mrad]  saturated  dyaw")
+    for r in rows:
+        print(
+            f"{r['turn']:15.3f}  {r['direction']:>9}  {r['first_margin'] * 1000:15.1f}  "
+            f"{r['later_margin'] * 1000:10.1f}  {r['max_tilt'] * 1000:11.1f}  "
+            f"{r['saturated']:9d}  {r['heading_change']:+.3f}"
+        )
+    return 0
+
+
 def _cmd_search_design(args) -> int:
     from mpteleop.biped.optimise import optimise
 
@@ -390,6 +414,23 @@ def add_humanoid_parser(subparsers) -> argparse.ArgumentParser:
         help="also write the gait the library uses (mpteleop/biped/data/optimised_gait.npz)",
     )
     o.set_defaults(func=_cmd_optimise_gait)
+
+    tu = sub.add_parser(
+        "turns",
+        help="CoP margins of steady turns of the shipped gait (full simulation)",
+        description="Walk steady turns both ways from the straight orbit and print each "
+        "turn's smallest centre-of-pressure margin (first step, later steps), landing tilt, "
+        "torque saturations and heading change per step.",
+    )
+    tu.add_argument(
+        "--turns",
+        type=_float_list,
+        default=[0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.4],
+        help="turns, rad per step, comma-separated (0.05,...,0.4)",
+    )
+    tu.add_argument("--steps", type=_positive_int, default=8, help="steps per turn (8)")
+    tu.add_argument("--gait", default=None, help="a gait .npz (default: the shipped gait)")
+    tu.set_defaults(func=_cmd_turns)
 
     sd = sub.add_parser(
         "search-design",

@@ -15,7 +15,7 @@ from mpteleop.biped.trajopt import PACKAGED_GAIT, gait_digest, load_gait
 from mpteleop.cli import build_parser, main
 from mpteleop.humanoid_cli import gait_cache_key, gait_command, gait_recipe
 
-SETTINGS = ("design", "dt", "config", "turn", "turning_config")
+SETTINGS = ("design", "dt", "config", "turn", "warm_turns", "turning_config")
 
 
 def _args(*options: str):
@@ -36,8 +36,10 @@ def test_cli_defaults_are_the_recipe():
     assert gait_recipe(again) == GaitRecipe()
     assert gait_command(again) == gait_command(args)
     # an option changes the recipe, its command and its cache key
-    other = _args("--iterations", "3", "--turn", "0.1")
-    assert gait_recipe(other).straight.max_iter == 3 and gait_recipe(other).turn == 0.1
+    other = _args("--iterations", "3", "--turn", "0.3", "--warm-turns=0.1")
+    assert gait_recipe(other).straight.max_iter == 3 and gait_recipe(other).turn == 0.3
+    assert gait_recipe(other).warm_turns == (0.1,)
+    assert gait_recipe(_args("--warm-turns=")).warm_turns == ()
     assert gait_recipe(_args_of_command(gait_command(other))) == gait_recipe(other)
     assert gait_cache_key(gait_recipe(other)) != gait_cache_key(GaitRecipe())
 
@@ -56,6 +58,19 @@ def test_shipped_gait_is_made_by_the_default_command():
     assert meta["code"]["gait_code_version"] == GAIT_CODE_VERSION
     assert "start" not in meta  # from the keyframe design, not from an earlier gait
     assert "turning" in meta and meta["turn"] > 0
+    # the steering schedule: every turn of the continuation, in order
+    assert gait.steer_turns.tolist() == [*recipe.warm_turns, recipe.turn]
+    assert [w["turn"] for w in meta["warm_turning"]] == list(recipe.warm_turns)
+
+
+def test_recipe_refuses_a_continuation_that_does_not_increase():
+    for warm, turn in (((0.2, 0.1), 0.4), ((0.15,), 0.1), ((0.0,), 0.4), ((0.15,), 0.0)):
+        with pytest.raises(ValueError, match="warm_turns"):
+            GaitRecipe(turn=turn, warm_turns=warm)
+    with pytest.raises(ValueError, match="tuple of floats"):
+        GaitRecipe(warm_turns=[0.15])  # type: ignore[arg-type]
+    with pytest.raises(SystemExit):
+        _args("--warm-turns=0.1,x")
 
 
 def test_one_command_runs_straight_and_turning(tmp_path, capsys):
@@ -76,7 +91,8 @@ def test_one_command_runs_straight_and_turning(tmp_path, capsys):
     gait, meta = load_gait(out)
     start = load_gait(PACKAGED_GAIT)[0]
     recipe = gait_recipe(_args(*options))
-    assert recipe.turn == 0.15 and recipe.dt == 0.01 and not recipe.straight.cost_phase
+    assert recipe.turn == 0.4 and recipe.warm_turns == (0.15, 0.275)
+    assert recipe.dt == 0.01 and not recipe.straight.cost_phase
     assert {k: meta[k] for k in SETTINGS} == recipe.settings()
     assert meta["start"]["digest"] == gait_digest(start)
     assert meta["key"] == gait_cache_key(recipe, gait_digest(start))
@@ -86,10 +102,12 @@ def test_one_command_runs_straight_and_turning(tmp_path, capsys):
     assert meta["code"]["gait_code_version"] and meta["code"]["pinocchio"]
     assert meta["seconds"] == pytest.approx(seconds, rel=0.2)
     # both optimisations ran: one iteration, its Jacobian and its line search
-    for phase, n in (("straight", 59), ("turning", 55)):
-        assert meta[phase]["margin_phase"] == "Iteration limit reached"
-        assert meta[phase]["n_evaluations"] > n
-        assert meta[phase]["cost_phase"] == "not run"
+    phases = [meta["straight"], *meta["warm_turning"], meta["turning"]]
+    for numbers, n in zip(phases, (59, 55, 55, 55), strict=True):
+        assert numbers["margin_phase"] == "Iteration limit reached"
+        assert numbers["n_evaluations"] > n
+        assert numbers["cost_phase"] == "not run"
+    assert gait.steer_turns.tolist() == [0.15, 0.275, 0.4]
     assert not np.array_equal(gait.alpha, start.alpha)  # the straight coefficients moved
     designed = design_gait(load_g1(), recipe.design)
     assert not np.allclose(gait.dalpha, designed.dalpha)  # and the steering direction

@@ -28,7 +28,7 @@ def lib(bm):
 
 def test_small_library_matches_the_code_version(bm):
     """The test library (and so its numbers) was built by the current code and spec; if
-    this fails, rebuild it: ``mpteleop humanoid build-library --n-psi 3 --n-table 3
+    this fails, rebuild it: ``mpteleop humanoid build-library --n-psi 3 --n-table 5
     --out tests/biped/data/small_library.npz``."""
     spec = spec_of_file(SMALL)
     assert stored_key(SMALL) == spec.key()

@@ -146,30 +146,51 @@ def test_two_phase_slsqp_on_a_closed_form_problem():
     assert numbers["min_cop_margin"] == pytest.approx(0.5, abs=1e-4)
 
 
-def test_optimised_turn_holds_its_constraints(bm, optimised):
-    """The steady turn the steering was optimised for (the shipped gait's ``turn``): the
-    entry step from the straight gait and both steps of the turn keep the CoP, force,
-    torque and clearance rows of that optimisation and turn by the stated amount."""
+def test_optimised_turns_hold_their_constraints(bm, optimised):
+    """Every turn of the shipped steering schedule, held to what its optimisation was: a
+    turn towards the stance side from the straight gait (its entry step and both steps of
+    the steady turn) and the first two steps of one away from it keep the CoP, force,
+    torque and clearance rows, and the steady steps turn by the stated amount."""
     from mpteleop.biped.design import GaitDesign
     from mpteleop.biped.optimise import orbit_of
+    from mpteleop.biped.trajopt import turn_steps
 
     gait, meta = optimised
-    turn = float(meta["turn"])
-    assert turn > 0
+    turns = [float(t) for t in gait.steer_turns]
+    assert turns == [*meta["warm_turns"], meta["turn"]] and turns[-1] > 0
     cfg = TrajOptConfig(**meta["turning_config"])
     xi_star, _, target = orbit_of(gait, bm, GaitDesign(**meta["design"]), meta["dt"])
     step = StepMap(Walker(bm, SimConfig(record_every=1, check_falls=False)), gait)
-    entry = step(xi_star, turn)
-    away = step(entry.xi, -turn)
-    toward = step(away.xi, turn)
-    for out, sign in ((entry, 1.0), (away, -1.0), (toward, 1.0)):
-        _, rows = step_constraints(
-            bm, out.result, out.offset, out.dyaw, cfg, (0.0, 0.0, target[2], sign * turn)
-        )
-        b = _blocks(rows)
-        assert np.min(b["cop"]) > 0.02 - cfg.min_margin  # the 24 mm the optimum reached
-        assert np.min(b["friction"]) > 0 and b["normal"] > 0 and b["scuff"] > 0
-        assert b["impulse"] > -1e-4  # the strike pushes up
-        assert np.min(b["torque"]) > -1e-3 and b["clearance"] > -2e-4
-        if out is not entry:
-            assert out.dyaw == pytest.approx(sign * turn, abs=cfg.heading_tol + 2e-4)
+    reached = [w["min_cop_margin"] for w in meta["warm_turning"]] + [
+        meta["turning"]["min_cop_margin"]
+    ]
+    for turn, margin in zip(turns, reached, strict=True):
+        for out, sign, steady in turn_steps(step, xi_star, turn):
+            _, rows = step_constraints(
+                bm, out.result, out.offset, out.dyaw, cfg, (0.0, 0.0, target[2], sign * turn)
+            )
+            b = _blocks(rows)
+            assert np.min(b["cop"]) > margin - 5e-4 - cfg.min_margin  # what the optimum reached
+            assert np.min(b["friction"]) > 0 and b["normal"] > 0 and b["scuff"] > 0
+            assert b["impulse"] > -1e-4  # the strike pushes up
+            assert np.min(b["torque"]) > -1e-3 and b["clearance"] > -2e-4
+            if steady:
+                assert out.dyaw == pytest.approx(sign * turn, abs=cfg.heading_tol + 2e-4)
+
+
+def test_steady_turns_report_both_directions(bm, capsys):
+    """``mpteleop humanoid turns``: a turn each way from the straight orbit turns by about
+    the command, with the sign of its direction, and keeps the foot flat at a small turn."""
+    from mpteleop.biped.optimise import steady_turns
+    from mpteleop.cli import main
+
+    gait = load_gait(PACKAGED_GAIT)[0]
+    rows = steady_turns(gait, [0.1], n_steps=3, bm=bm)
+    assert [r["direction"] for r in rows] == ["left", "right"]
+    for r, sign in zip(rows, (1.0, -1.0), strict=True):
+        assert r["heading_change"] == pytest.approx(sign * 0.1, rel=0.1)
+        assert r["first_margin"] > 0.01 and r["later_margin"] > 0.01
+        assert 0 <= r["max_tilt"] < 0.02 and r["saturated"] >= 0
+    assert main(["humanoid", "turns", "--turns", "0.1", "--steps", "2"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert len(lines) == 4 and lines[2].split()[:2] == ["0.100", "left"]

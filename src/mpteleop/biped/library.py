@@ -66,12 +66,11 @@ class LibrarySpec:
 
     Parameters
     ----------
-    psi_max : float, default=0.15
-        Heading commands ψ ∈ [−psi_max, psi_max], rad: the heading change of one step.
-        0.15 rad is the turn the optimised steering was made for: from the straight gait a
-        steady turn either way keeps ≥ 20 mm of centre-of-pressure margin in its first
-        steps and ≥ 22 mm once steady (≥ 12.6 mm at 0.25 rad, outside the range the
-        steering was optimised for).
+    psi_max : float, default=0.4
+        Heading commands ψ ∈ [−psi_max, psi_max], rad: the heading change of one step (the
+        paper's range). The optimised steering schedule reaches 0.4 rad: from the straight
+        gait a steady turn of up to 0.4 rad either way keeps ≥ 11 mm of centre-of-pressure
+        margin over 8 steps (≥ 20 mm up to 0.3 rad; ``mpteleop humanoid turns``).
     n_psi : int, default=101
         Number of headings (odd, so ψ = 0 is included).
     design : GaitDesign
@@ -82,25 +81,25 @@ class LibrarySpec:
         DLQR weights: heading error (1/rad²), each reduced-state coordinate, steering.
         With ``r_beta = 1e-3`` the heading gain is ≈ 1 (the heading loop is deadbeat), so
         one step with command ψ turns the walker by ψ.
-    beta_max : float, default=0.15
+    beta_max : float, default=0.4
         Saturation of the steering parameter, rad per step (the turning limit above).
-    n_table : int, default=9
-        Grid size per axis of the fast path's step table.
+    n_table : int, default=21
+        Grid size per axis of the fast path's step table (0.04 rad apart over ±0.4 rad).
     gait : {"optimised", "designed"}, default="optimised"
         The virtual constraints: the trajectory-optimised gait shipped with the package
         (:mod:`mpteleop.biped.trajopt`, made for this ``design`` and ``dt``) or the
         keyframe design itself.
     """
 
-    psi_max: float = 0.15
+    psi_max: float = 0.4
     n_psi: int = 101
     design: GaitDesign = field(default_factory=GaitDesign)
     dt: float = 0.005
     q_heading: float = 1.0
     q_state: float = 1e-3
     r_beta: float = 1e-3
-    beta_max: float = 0.15
-    n_table: int = 9
+    beta_max: float = 0.4
+    n_table: int = 21
     gait: str = "optimised"
 
     def __post_init__(self) -> None:

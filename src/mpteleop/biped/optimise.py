@@ -202,6 +202,48 @@ def orbit_numbers(bm, gait, xi_star: np.ndarray, dt: float = 0.005) -> dict:
     }
 
 
+def steady_turns(
+    gait, turns, n_steps: int = 8, bm=None, design: GaitDesign | None = None, dt: float = 0.005
+) -> list[dict]:
+    """Steady turns of ``gait`` in the full simulation, from its straight orbit.
+
+    For each turn (rad per step) and direction (``"left"``: towards the first stance
+    foot, the left; ``"right"``: away from it), ``n_steps`` steps with the steering
+    alternating in stance/swing sign, falls not stopping the walk. Each row: ``turn``,
+    ``direction``, the smallest CoP margin of the first step and of the later ones (m,
+    negative: the foot tips), the largest landing tilt (rad), the integration steps with
+    a saturated torque, and the mean heading change per step of the last two steps (rad,
+    world sign).
+    """
+    bm = bm or load_g1()
+    xi_star, _, _ = orbit_of(gait, bm, design or GaitDesign(), dt)
+    step = StepMap(Walker(bm, SimConfig(dt=dt, check_falls=False)), gait)
+    rows = []
+    for turn in turns:
+        for direction, sign in (("left", 1.0), ("right", -1.0)):
+            xi, margins, tilts, saturated, yaws = xi_star, [], [], 0, []
+            for k in range(n_steps):
+                stance = 1.0 if k % 2 == 0 else -1.0
+                out = step(xi, sign * stance * float(turn))
+                margins.append(out.result.min_cop_margin)
+                tilts.append(out.result.landing_tilt)
+                saturated += out.result.saturated
+                yaws.append(stance * out.dyaw)
+                xi = out.xi
+            rows.append(
+                {
+                    "turn": float(turn),
+                    "direction": direction,
+                    "first_margin": float(margins[0]),
+                    "later_margin": float(min(margins[1:], default=np.nan)),
+                    "max_tilt": float(max(tilts)),
+                    "saturated": int(saturated),
+                    "heading_change": float(np.mean(yaws[-2:])),
+                }
+            )
+    return rows
+
+
 def optimise_gait(
     recipe: GaitRecipe | None = None, log=None, start=None, straight_file: Path | None = None
 ):

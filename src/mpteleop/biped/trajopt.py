@@ -13,9 +13,13 @@ objective and all constraints with forward-difference Jacobians of the simulatio
   candidate's periodic orbit to ≈ 1e-6 (its fixed-point residual is checked after the
   optimisation, not assumed).
 * **Turning** (:func:`optimise_turning`): the steering direction ``D = ∂α/∂β − ∂α/∂γ``
-  (coefficients 2…M) for the steady turn at ``turn`` rad per step; in stance/swing
-  coordinates a steady turn alternates ``α + turn·D`` and ``α − turn·D``. The constraints
-  are imposed on the entry step from the straight gait and on both steps of the turn.
+  (coefficients 2…M) for the steady turn at ``turn`` rad per step, the step's offset there
+  being ``turn·(D + ∂α/∂γ)``; in stance/swing coordinates a steady turn alternates the
+  offsets at ``+turn`` and ``−turn``. Optimised at several turns, one after another, the
+  offsets make the gait's steering schedule (:meth:`StepGait.steering_offset
+  <mpteleop.biped.hzd.StepGait.steering_offset>`). The constraints are imposed on the steps
+  of :func:`turn_steps`: a turn towards the stance side (entry from the straight gait and
+  both steps of the steady turn) and the first two steps of one away from it.
 
 Constraints (each a vector of ``≥ 0`` rows): the centre of pressure at least
 ``min_margin`` inside the support rectangle at every integration step; the friction cone
@@ -488,9 +492,12 @@ def optimise_turning(
 
     ``base`` must carry the designed sensitivities (its ``dalpha_start`` is kept);
     ``xi_star`` is its straight fixed point and ``target`` the design's
-    ``(step length, lateral offset, duration)``. The entry step from the straight gait is
-    held to the CoP, force, torque and clearance rows; the two steady steps also to the
-    duration and to a heading change of ``±turn`` within ``heading_tol``.
+    ``(step length, lateral offset, duration)``. Every step of :func:`turn_steps` is held
+    to the CoP, force, torque, clearance and landing-tilt rows; the two steady steps also
+    to the duration and to a heading change of ``±turn`` within ``heading_tol``. Without a
+    steering schedule in ``base`` the result's schedule is this one turn (and its
+    ``dalpha`` the direction found); otherwise ``turn`` (larger than the schedule's turns)
+    is appended, starting from the direction of the schedule's last turn.
     """
     if not 0 < turn < 0.6:
         raise ValueError(f"turn must be in (0, 0.6) rad per step, got {turn}")
