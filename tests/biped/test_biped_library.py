@@ -108,8 +108,8 @@ def test_dlqr_closed_loop_converges_in_the_full_simulation(bm, lib):
     rho = np.max(np.abs(np.linalg.eigvals(t["A"] - t["B"] @ t["K"])))
     assert rho < 0.15
     # one step removes the error but for the linear loop's rate and the linear model's
-    # error (with the shipped gait 4.5 mrad of the 40 mrad are left after the first
-    # step, rho = 0.050: a model error of 6 %, allowed 8 %); what is left later
+    # error (with the shipped gait 5.6 mrad of the 40 mrad are left after the first
+    # step, rho = 0.068: a model error of 7 %, allowed 8 %); what is left later
     # (2.5 mrad with the shipped gait) is the straight gait's own yaw per step on the
     # real, not quite symmetric legs, which the loop holds
     assert errors[0] < 0.04 * (rho + 0.08)
