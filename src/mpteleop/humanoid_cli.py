@@ -20,6 +20,13 @@ def _float_list(text: str) -> list[float]:
         raise argparse.ArgumentTypeError(message) from None
 
 
+def _at_least_two(text: str) -> int:
+    value = int(text)
+    if value < 2:
+        raise argparse.ArgumentTypeError(f"must be >= 2, got {value}")
+    return value
+
+
 def _positive_int(text: str) -> int:
     value = int(text)
     if value < 1:
@@ -155,15 +162,17 @@ def gait_recipe(args):
         cost_iter=args.cost_iterations,
         cost_phase=not args.no_cost_phase,
     )
+    from mpteleop.validators import UsageError
+
     turning = replace(recipe.turning, max_iter=args.turn_iterations)
-    return replace(
-        recipe,
-        straight=straight,
-        turn=args.turn,
-        warm_turns=tuple(args.warm_turns),
-        turning=turning,
-        dt=args.dt,
-    )
+    # --turn 0: no steering optimisation, so no continuation either
+    warm = tuple(args.warm_turns) if args.turn > 0 else ()
+    try:
+        return replace(
+            recipe, straight=straight, turn=args.turn, warm_turns=warm, turning=turning, dt=args.dt
+        )
+    except ValueError as exc:
+        raise UsageError(f"optimise-gait: {exc}") from None
 
 
 def gait_command(args) -> str:
@@ -171,7 +180,7 @@ def gait_command(args) -> str:
     words = [
         "mpteleop humanoid optimise-gait",
         f"--turn {args.turn!r}",
-        f"--warm-turns={','.join(repr(t) for t in args.warm_turns)}",
+        f"--warm-turns={','.join(repr(t) for t in (args.warm_turns if args.turn > 0 else []))}",
         f"--min-margin {args.min_margin!r}",
         f"--iterations {args.iterations}",
         f"--cost-iterations {args.cost_iterations}",
@@ -368,7 +377,8 @@ def add_humanoid_parser(subparsers) -> argparse.ArgumentParser:
         "--turn",
         type=float,
         default=0.4,
-        help="steady turn of the steering optimisation, rad/step (0: none; 0.4)",
+        help="steady turn of the steering optimisation, rad/step (0.4; 0: none; it must "
+        "exceed the --warm-turns)",
     )
     o.add_argument(
         "--warm-turns",
@@ -428,7 +438,7 @@ def add_humanoid_parser(subparsers) -> argparse.ArgumentParser:
         default=[0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.4],
         help="turns, rad per step, comma-separated (0.05,...,0.4)",
     )
-    tu.add_argument("--steps", type=_positive_int, default=8, help="steps per turn (8)")
+    tu.add_argument("--steps", type=_at_least_two, default=8, help="steps per turn (8, >= 2)")
     tu.add_argument("--gait", default=None, help="a gait .npz (default: the shipped gait)")
     tu.set_defaults(func=_cmd_turns)
 

@@ -71,6 +71,15 @@ def test_recipe_refuses_a_continuation_that_does_not_increase():
         GaitRecipe(warm_turns=[0.15])  # type: ignore[arg-type]
     with pytest.raises(SystemExit):
         _args("--warm-turns=0.1,x")
+    # --turn 0: no steering, so no continuation; a turn below the warm turns is a usage error
+    none = gait_recipe(_args("--turn", "0"))
+    assert none.turn == 0.0 and none.warm_turns == ()
+    assert gait_recipe(_args_of_command(gait_command(_args("--turn", "0")))) == none
+    from mpteleop.validators import UsageError
+
+    with pytest.raises(UsageError, match="warm_turns"):
+        gait_recipe(_args("--turn", "0.2"))
+    assert main(["humanoid", "optimise-gait", "--turn", "0.2"]) == 2
 
 
 def test_one_command_runs_straight_and_turning(tmp_path, capsys):

@@ -75,6 +75,8 @@ def test_odd_finite_and_continuous(beta):
         (np.array([0.0, 0.2, 0.4]), OFFSETS, "increase"),
         (np.array([0.1, np.nan, 0.4]), OFFSETS, "increase"),
         (TURNS, OFFSETS[:2], "shape"),
+        (TURNS, np.where(np.arange(3)[:, None, None] == 2, np.nan, OFFSETS), "finite"),
+        (TURNS, np.concatenate([2 * OFFSETS[:1], OFFSETS[1:]]), "dalpha"),
     ],
 )
 def test_malformed_schedule_is_refused(turns, offsets, message):
@@ -94,3 +96,42 @@ def test_schedule_round_trips_through_the_gait_file(tmp_path):
     linear = StepGait(np.zeros(SHAPE), np.ones(5), 0.0, 0.1, DALPHA, np.zeros(SHAPE))
     save_gait(tmp_path / "l.npz", linear, {})
     assert load_gait(tmp_path / "l.npz")[0].steer_turns is None
+
+
+def test_non_finite_steering_is_refused_and_lists_are_arrays():
+    gait = _gait(TURNS.tolist(), OFFSETS.tolist())
+    assert isinstance(gait.steer_turns, np.ndarray) and isinstance(gait.steer_offsets, np.ndarray)
+    np.testing.assert_allclose(gait.steering_offset(0.3), _gait().steering_offset(0.3))
+    for beta in (np.nan, np.inf, -np.inf):
+        with pytest.raises(ValueError, match="finite"):
+            gait.steering_offset(beta)
+        with pytest.raises(ValueError, match="finite"):
+            gait.steered(beta)
+
+
+def test_continuation_appends_a_turn_and_keeps_the_lower_ones():
+    """``_turning_gait`` on a gait with a schedule: the new turn's offset is
+    ``turn·(D + dα/dγ)``, the turns below and ``dalpha`` are kept; ``optimise_turning``
+    refuses a turn that does not exceed the schedule's."""
+    from mpteleop.biped.trajopt import _turning_gait, optimise_turning
+
+    d_start = RNG.normal(size=SHAPE)
+    base = _gait(TURNS[:2], OFFSETS[:2])
+    base = StepGait(base.alpha, base.alpha_v, 0.0, 0.1, DALPHA, d_start, TURNS[:2], OFFSETS[:2])
+    x = RNG.normal(size=SHAPE[0] * (SHAPE[1] - 2))
+    out = _turning_gait(base, d_start, x, 0.4)
+    direction = np.zeros(SHAPE)
+    direction[:, 2:] = x.reshape(SHAPE[0], SHAPE[1] - 2)
+    np.testing.assert_array_equal(out.steer_turns, TURNS)
+    np.testing.assert_array_equal(out.steer_offsets[:2], OFFSETS[:2])
+    np.testing.assert_allclose(out.steering_offset(0.4), 0.4 * (direction + d_start))
+    np.testing.assert_allclose(out.steering_offset(-0.4), -0.4 * (direction + d_start))
+    np.testing.assert_array_equal(out.dalpha, DALPHA)
+    # the first turn of a gait without a schedule becomes its dalpha and first node
+    plain = StepGait(base.alpha, base.alpha_v, 0.0, 0.1, DALPHA, d_start)
+    first = _turning_gait(plain, d_start, x, 0.15)
+    np.testing.assert_allclose(first.dalpha, direction + d_start)
+    np.testing.assert_allclose(first.steer_offsets[0], 0.15 * (direction + d_start))
+    for turn in (0.2, 0.275):
+        with pytest.raises(ValueError, match="exceed"):
+            optimise_turning(None, base, np.zeros(24), turn, (0.15, -0.16, 0.5))

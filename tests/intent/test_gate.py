@@ -314,3 +314,19 @@ def test_gate_ignores_bad_times_in_the_interval_estimate():
     assert gate.interval == est
     gate.reset()
     assert gate.interval is None and gate.pairs == 0
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.tuples(st.floats(0.0, 0.04), st.floats(-1.0, 1.0)), min_size=6, max_size=80))
+def test_sparse_pairing_ignores_timing_jitter_at_10_hz(readings):
+    """Readings 0.1 s apart plus up to 40 ms of jitter (a loaded computer's 10 Hz): the
+    typical interval stays under 1.5 horizons, so ``sparse`` changes no vote."""
+    new = ReversionGate(horizon=0.1, cap=3 * STEP, prior_weight=4 * STEP**2, sparse=True)
+    old = ReversionGate(horizon=0.1, cap=3 * STEP, prior_weight=4 * STEP**2)
+    t = 0.0
+    for jitter, u in readings:
+        t += 0.1 + jitter
+        for gt in (new, old):
+            gt.observe(t, u, (u - 0.05, u - 0.02))
+    assert new.interval is not None and new.interval < 0.15
+    assert (new.sxy, new.sxx, new.pairs) == (old.sxy, old.sxx, old.pairs)

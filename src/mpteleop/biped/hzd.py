@@ -98,20 +98,29 @@ class StepGait:
         if (self.steer_turns is None) != (self.steer_offsets is None):
             raise ValueError("steer_turns and steer_offsets come together")
         if self.steer_turns is not None:
-            turns = np.asarray(self.steer_turns, dtype=float)
             if self.dalpha is None:
                 raise ValueError("a steering schedule needs the sensitivity dalpha")
+            turns = np.array(self.steer_turns, dtype=float)
+            offsets = np.array(self.steer_offsets, dtype=float)
+            dalpha = np.asarray(self.dalpha, dtype=float)
             if (
                 turns.ndim != 1
                 or len(turns) == 0
                 or not (np.all(np.isfinite(turns)) and turns[0] > 0 and np.all(np.diff(turns) > 0))
             ):
                 raise ValueError(f"steer_turns must increase from > 0, got {turns}")
-            if np.shape(self.steer_offsets) != (len(turns), *np.shape(self.dalpha)):
+            if offsets.shape != (len(turns), *dalpha.shape):
                 raise ValueError(
-                    f"steer_offsets must have shape {(len(turns), *np.shape(self.dalpha))}, "
-                    f"got {np.shape(self.steer_offsets)}"
+                    f"steer_offsets must have shape {(len(turns), *dalpha.shape)}, "
+                    f"got {offsets.shape}"
                 )
+            if not np.all(np.isfinite(offsets)):
+                raise ValueError("steer_offsets must be finite")
+            # continuity at the first turn: below it the offset is β·dalpha
+            if not np.allclose(offsets[0], turns[0] * dalpha, rtol=1e-9, atol=1e-12):
+                raise ValueError("steer_offsets[0] must be steer_turns[0] * dalpha")
+            object.__setattr__(self, "steer_turns", turns)
+            object.__setattr__(self, "steer_offsets", offsets)
 
     def steering_offset(self, beta_m: float) -> np.ndarray:
         """``δα(β)`` (11, M + 1), rad, the coefficient offset of a step steered by β rad.
@@ -120,10 +129,13 @@ class StepGait:
         several turns) it is odd in β and piecewise linear in |β| through the optimised
         offsets: ``β·dalpha`` up to ``β_1``, linear interpolation between ``δα(β_i)`` and
         ``δα(β_{i+1})``, and the last turn's direction scaled beyond ``β_k``. It is
-        continuous in β and equals each optimised offset at its turn.
+        continuous in β and equals each optimised offset at its turn. ValueError for a
+        non-finite β (the walker counts that step as a fall).
         """
         if self.dalpha is None:
             raise ValueError("this gait has no steering sensitivity (dalpha)")
+        if not np.isfinite(beta_m):
+            raise ValueError(f"the steering must be finite, got {beta_m}")
         b = abs(beta_m)
         turns = self.steer_turns
         if turns is None or b <= turns[0]:

@@ -70,7 +70,7 @@ class LibrarySpec:
         Heading commands ψ ∈ [−psi_max, psi_max], rad: the heading change of one step (the
         paper's range). The optimised steering schedule reaches 0.4 rad: from the straight
         gait a steady turn of up to 0.4 rad either way keeps ≥ 11 mm of centre-of-pressure
-        margin over 8 steps (≥ 20 mm up to 0.3 rad; ``mpteleop humanoid turns``).
+        margin over 8 steps (≥ 19.9 mm up to 0.3 rad; ``mpteleop humanoid turns``).
     n_psi : int, default=101
         Number of headings (odd, so ψ = 0 is included).
     design : GaitDesign

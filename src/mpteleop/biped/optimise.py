@@ -215,6 +215,8 @@ def steady_turns(
     a saturated torque, and the mean heading change per step of the last two steps (rad,
     world sign).
     """
+    if n_steps < 2:
+        raise ValueError(f"n_steps must be >= 2 (a first and later steps), got {n_steps}")
     bm = bm or load_g1()
     xi_star, _, _ = orbit_of(gait, bm, design or GaitDesign(), dt)
     step = StepMap(Walker(bm, SimConfig(dt=dt, check_falls=False)), gait)

@@ -106,14 +106,14 @@ class IntentConfig:
         horizons score the stick's lag, not its noise (measured: they do not separate a
         clean late stick from a noisy sine).
     gate_sparse : bool, default=False
-        Pair readings sparser than ``gate_horizon`` with the next one: the window becomes
-        twice the larger of the horizon and the typical reading interval (the median of
-        the last 5 intervals; a pause longer than twice it is never bridged; at 10 Hz or
-        faster nothing changes). Off: measured at 0.26 s on the probe (``--input-interval
-        0.26``), the band at the trend forecast is worse than the raw stick on every moving
-        stream, and the gate, which then scores pairs, partly closes on the simulated
-        hands' steps and small corrections (intent error up to 1.37 × direct), where it
-        stays open without this (1.00).
+        Pair readings sparser than ``gate_horizon`` with the next one: the window
+        becomes twice the typical reading interval (the median of the last 5 intervals)
+        once that exceeds 1.5 × the horizon (a pause longer than twice it is never
+        bridged; at 10 Hz, jittered or not, nothing changes). Off: measured at 0.26 s on
+        the probe (``--input-interval 0.26``), the band at the trend forecast is worse
+        than the raw stick on every moving stream, and the gate, which then scores
+        pairs, partly closes on the simulated hands' steps and small corrections (intent
+        error up to 1.37 × direct), where it stays open without this (1.00).
     gate_discount : float, default=0.95
         Discount per scored pair of the gate's fit, in (0, 1].
     gate_reversion : tuple of float, default=(0.1, 0.3)

@@ -31,13 +31,13 @@ clips of the noise around it.
 **Sparse readings** (``sparse=True``, off by default). Δ̂ is the typical interval between
 readings: the median of the last :attr:`ReversionGate.INTERVALS` (5) intervals before the
 reading being paired (the interval ending at it does not count), used once that many are
-known. At a reading rate of ``1 / horizon`` or faster (the default horizon 0.1 s: 10 Hz)
-Δ̂ ≤ ``horizon`` and the window is ``2 × horizon``, as without it; readings sparser than
-the horizon (a walking robot read twice per step, every 0.26 s) are paired with the next
-reading, or the one after if one was missed, instead of never. A pause longer than twice
-the median of the intervals before it is not bridged: bridging it would need most of those
-intervals to be at least half as long, which makes it the stream's typical interval, not a
-pause.
+known. Unless Δ̂ exceeds 1.5 × ``horizon`` (the default horizon 0.1 s: readings slower
+than 6.7 Hz) the window is ``2 × horizon``, as without it, jittered 10 Hz included;
+readings sparser than the horizon (a walking robot read twice per step, every 0.26 s) are
+paired with the next reading, or the one after if one was missed, instead of never. A
+pause longer than twice the median of the intervals before it is not bridged: bridging it
+would need most of those intervals to be at least half as long, which makes it the
+stream's typical interval, not a pause.
 """
 
 from __future__ import annotations
@@ -45,6 +45,10 @@ from __future__ import annotations
 from collections import deque
 
 import numpy as np
+
+#: Readings count as sparse (with ``sparse``) when their typical interval exceeds this
+#: many horizons: timing jitter around one reading per horizon does not widen the window.
+SPARSE = 1.5
 
 
 class ReversionGate:
@@ -54,8 +58,9 @@ class ReversionGate:
     ----------
     horizon : float
         s between a reading and the later reading it is scored against (> 0): the first
-        reading at least ``horizon`` later, at most ``2 × max(horizon, Δ̂)`` later (Δ̂: the
-        median of the last :attr:`INTERVALS` reading intervals).
+        reading at least ``horizon`` later, at most ``2 × horizon`` later (with ``sparse``
+        and Δ̂ > 1.5 × horizon, ``2 × Δ̂``; Δ̂: the median of the last :attr:`INTERVALS`
+        reading intervals).
     discount : float
         Discount per scored pair, in (0, 1].
     open_below, closed_above : float
@@ -70,7 +75,7 @@ class ReversionGate:
         β₀; None: ``open_below`` (the gate starts open).
     sparse : bool, default=False
         Pair readings sparser than the horizon with the next one (window
-        ``2 × max(horizon, Δ̂)``); False: the window is ``2 × horizon`` whatever the
+        ``2 × Δ̂`` once Δ̂ > 1.5 × horizon); False: the window is ``2 × horizon`` whatever the
         reading rate (readings further apart are never scored and the gate stays at its
         prior). Measured at 0.26 s, it closes the gate on the simulated hands' corrections
         and the band it then applies is worse than the raw stick (docs/intent.md).
@@ -151,9 +156,9 @@ class ReversionGate:
             return
         eps = 1e-9
         # the pairing window: 2 × the horizon, or 2 × the typical reading interval where
-        # readings are sparser than the horizon (within 1 ns of it: the horizon)
+        # readings are sparser than 1.5 horizons (jitter around one per horizon: the horizon)
         span = self.horizon
-        if self.sparse and self.interval is not None and self.interval > self.horizon + eps:
+        if self.sparse and self.interval is not None and self.interval > SPARSE * self.horizon:
             span = self.interval
         while self._pending and t - self._pending[0][0] >= self.horizon - eps:
             ti, ui, ci = self._pending.popleft()
