@@ -287,13 +287,20 @@ def _cmd_optimise_gait(args) -> int:
 
 
 def _cmd_turns(args) -> int:
+    from mpteleop.biped.design import GaitDesign
     from mpteleop.biped.library import LibrarySpec, spec_gait
     from mpteleop.biped.optimise import steady_turns
     from mpteleop.biped.trajopt import load_gait
 
     spec = LibrarySpec()
-    gait = load_gait(Path(args.gait))[0] if args.gait else spec_gait(spec)
-    rows = steady_turns(gait, args.turns, args.steps, design=spec.design, dt=spec.dt)
+    design, dt = spec.design, spec.dt
+    if args.gait:  # a gait file of optimise-gait records the design and step it was made for
+        gait, meta = load_gait(Path(args.gait))
+        design = GaitDesign(**meta["design"]) if "design" in meta else design
+        dt = float(meta.get("dt", dt))
+    else:
+        gait = spec_gait(spec)
+    rows = steady_turns(gait, args.turns, args.steps, design=design, dt=dt)
     print(
         f"steady turns of {args.gait or 'the shipped gait'}, {args.steps} steps from the "
         "straight orbit (full simulation, falls not stopping it)"

@@ -194,3 +194,7 @@ def test_steady_turns_report_both_directions(bm, capsys):
     assert main(["humanoid", "turns", "--turns", "0.1", "--steps", "2"]) == 0
     lines = capsys.readouterr().out.splitlines()
     assert len(lines) == 4 and lines[2].split()[:2] == ["0.100", "left"]
+    # a gait file walks with the design and step it records: the shipped one, the same rows
+    options = ["--turns", "0.1", "--steps", "2", "--gait", str(PACKAGED_GAIT)]
+    assert main(["humanoid", "turns", *options]) == 0
+    assert capsys.readouterr().out.splitlines()[2:] == lines[2:]

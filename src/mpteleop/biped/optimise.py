@@ -237,7 +237,7 @@ def steady_turns(
                     "turn": float(turn),
                     "direction": direction,
                     "first_margin": float(margins[0]),
-                    "later_margin": float(min(margins[1:], default=np.nan)),
+                    "later_margin": float(min(margins[1:])),
                     "max_tilt": float(max(tilts)),
                     "saturated": int(saturated),
                     "heading_change": float(np.mean(yaws[-2:])),
