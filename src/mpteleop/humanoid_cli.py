@@ -207,6 +207,20 @@ def gait_cache_key(recipe, start_digest: str | None = None) -> str:
     return hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()[:16]
 
 
+def straight_cache_key(recipe, start_digest: str | None = None) -> str:
+    """Cache key of the straight gait kept between the two optimisations.
+
+    The recipe without its steering part: changing the steering settings does not re-run
+    the straight optimisation.
+    """
+    from dataclasses import replace
+
+    from mpteleop.biped.optimise import GaitRecipe
+
+    straight = replace(recipe, turn=0.0, warm_turns=(), turning=GaitRecipe().turning)
+    return gait_cache_key(straight, start_digest)
+
+
 def _code_version() -> dict:
     """Versions the optimisation ran with: the package, the git commit, the libraries."""
     import platform
@@ -247,7 +261,6 @@ def _code_version() -> dict:
 
 def _cmd_optimise_gait(args) -> int:
     import json
-    from dataclasses import replace
 
     from mpteleop.biped.library import default_cache_dir
     from mpteleop.biped.optimise import optimise_gait
@@ -269,7 +282,7 @@ def _cmd_optimise_gait(args) -> int:
         def log(text: str) -> None:
             print(f"[{time.perf_counter() - t0:7.1f} s] {text}", flush=True)
 
-        straight_key = gait_cache_key(replace(recipe, turn=0.0, warm_turns=()), start_digest)
+        straight_key = straight_cache_key(recipe, start_digest)
         straight_file = cache.parent / f"optimised_straight_{straight_key}.npz"
         gait, meta = optimise_gait(recipe, log=log, start=start, straight_file=straight_file)
         if start is not None:

@@ -13,7 +13,7 @@ pytest.importorskip("pinocchio")
 from mpteleop.biped.optimise import GaitRecipe
 from mpteleop.biped.trajopt import PACKAGED_GAIT, gait_digest, load_gait
 from mpteleop.cli import build_parser, main
-from mpteleop.humanoid_cli import gait_cache_key, gait_command, gait_recipe
+from mpteleop.humanoid_cli import gait_cache_key, gait_command, gait_recipe, straight_cache_key
 
 SETTINGS = ("design", "dt", "config", "turn", "warm_turns", "turning_config")
 
@@ -126,3 +126,20 @@ def test_one_command_runs_straight_and_turning(tmp_path, capsys):
     assert main(["humanoid", "optimise-gait", *options]) == 0
     assert "cache hit" in capsys.readouterr().out
     assert gait_digest(load_gait(out)[0]) == meta["digest"]
+
+
+def test_straight_cache_key_ignores_the_steering_settings():
+    """The straight gait kept between the two optimisations does not depend on the
+    steering's turns or iterations, so changing those does not re-run it."""
+    base = gait_recipe(_args())
+    for options in (
+        ("--turn-iterations", "3"),
+        ("--turn", "0.3", "--warm-turns=0.1"),
+        ("--turn", "0"),
+    ):
+        other = gait_recipe(_args(*options))
+        assert straight_cache_key(other) == straight_cache_key(base)
+        assert gait_cache_key(other) != gait_cache_key(base)
+    for options in (("--iterations", "3"), ("--dt", "0.01"), ("--min-margin", "0.02")):
+        assert straight_cache_key(gait_recipe(_args(*options))) != straight_cache_key(base)
+    assert straight_cache_key(base, "abc") != straight_cache_key(base)
