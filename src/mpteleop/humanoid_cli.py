@@ -12,12 +12,10 @@ from pathlib import Path
 
 
 def _float_list(text: str) -> list[float]:
-    """Comma-separated floats (empty text: none)."""
-    try:
-        return [float(word) for word in text.split(",") if word.strip()]
-    except ValueError:
-        message = f"expected comma-separated numbers, got {text!r}"
-        raise argparse.ArgumentTypeError(message) from None
+    """Comma-separated finite numbers (empty text: none)."""
+    from mpteleop.validators import finite_float
+
+    return [finite_float(word) for word in text.split(",") if word.strip()]
 
 
 def _at_least_two(text: str) -> int:

@@ -69,8 +69,9 @@ def test_recipe_refuses_a_continuation_that_does_not_increase():
             GaitRecipe(turn=turn, warm_turns=warm)
     with pytest.raises(ValueError, match="tuple of floats"):
         GaitRecipe(warm_turns=[0.15])  # type: ignore[arg-type]
-    with pytest.raises(SystemExit):
-        _args("--warm-turns=0.1,x")
+    for bad in ("--warm-turns=0.1,x", "--warm-turns=nan", "--warm-turns=0.1,inf"):
+        with pytest.raises(SystemExit):
+            _args(bad)
     # --turn 0: no steering, so no continuation; a turn below the warm turns is a usage error
     none = gait_recipe(_args("--turn", "0"))
     assert none.turn == 0.0 and none.warm_turns == ()

@@ -10,9 +10,9 @@ comes back towards the forecast), movement *persists*.
 readings and their times only (never the intent). For every reading ``u_i`` it keeps the
 clip the band would have applied, ``c_i = clip(u_i, band_i) − u_i`` (the band built before
 ``u_i`` arrived; the gate's own opening does not enter it), and when the first reading
-``u_j`` at least ``horizon`` s later arrives (at most ``2 × horizon`` s later, or ``2 ×
-max(horizon, Δ̂)`` with ``sparse``: a gap is never bridged) it scores one vote, the share
-of the clip the stick reverted,
+``u_j`` at least ``horizon`` s later arrives (at most ``2 × horizon`` s later, or ``2 × Δ̂``
+with ``sparse`` once Δ̂ > 1.5 × horizon: a gap is never bridged) it scores one vote, the
+share of the clip the stick reverted,
 
     z_i = clip((u_j − u_i) / c_i, −1, 2),   weight  v_i = min(c_i², cap²),
     β̂ = (Σ λ^k v_i z_i + κ β₀) / (Σ λ^k v_i + κ).
@@ -91,7 +91,8 @@ class ReversionGate:
         until that many are known).
     """
 
-    #: Reading intervals whose median is the typical interval Δ̂ (a full window is needed).
+    #: Reading intervals whose median is the typical interval Δ̂ (a full window is needed;
+    #: odd, so the median is one of them).
     INTERVALS = 5
 
     def __init__(
@@ -181,11 +182,7 @@ class ReversionGate:
         if self._t_last is not None and t - self._t_last > eps:
             self._intervals.append(t - self._t_last)
             if len(self._intervals) == self.INTERVALS:
-                ordered = sorted(self._intervals)
-                mid = len(ordered) // 2
-                self.interval = (
-                    ordered[mid] if len(ordered) % 2 else 0.5 * (ordered[mid - 1] + ordered[mid])
-                )
+                self.interval = sorted(self._intervals)[self.INTERVALS // 2]  # odd: the median
         self._t_last = t if self._t_last is None else max(self._t_last, t)
 
     @property
