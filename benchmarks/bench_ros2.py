@@ -34,9 +34,9 @@ from pathlib import Path
 
 NS_FLAG = "MPTELEOP_BENCH_NETNS"
 CONFIGS = [
-    {"policy": "direct", "input_rate_hz": 10.0, "control_rate_hz": 50.0},
-    {"policy": "adaptive", "input_rate_hz": 10.0, "control_rate_hz": 50.0},
-    {"policy": "direct", "input_rate_hz": 50.0, "control_rate_hz": 100.0},
+    {"condition": "none", "input_rate_hz": 10.0, "control_rate_hz": 50.0},
+    {"condition": "adaptive", "input_rate_hz": 10.0, "control_rate_hz": 50.0},
+    {"condition": "none", "input_rate_hz": 50.0, "control_rate_hz": 100.0},
 ]
 #: Yaw axis values stepped between (scale 1.5 rad/s: ω = ±0.9 rad/s, grid values).
 AXIS_VALUES = (0.6, -0.6)
@@ -149,7 +149,7 @@ def policy_cost(policy: str, n_inputs: int = 60) -> tuple[float, float]:
     from mpteleop.ros2.session import build_library, build_policy
     from mpteleop.vehicles.kinematic import KinematicVehicle
 
-    cfg = build_config({"policy": policy})
+    cfg = build_config({"condition": policy})
     env = TeleopEnv(build_library(cfg), build_policy(cfg), KinematicVehicle())
     env.reset(seed=0)
     times = []

@@ -288,7 +288,7 @@ def test_config_file_not_utf8_is_named(capsys, tmp_path):
 def _study_argv(out):
     return [
         "study",
-        "quadrotor",
+        "kinematic",
         "--scenarios",
         "lemniscate",
         "--operators",
@@ -297,8 +297,6 @@ def _study_argv(out):
         "none",
         "--trials",
         "1",
-        "--vehicle",
-        "kinematic",
         "--max-duration",
         "3",
         "--workers",

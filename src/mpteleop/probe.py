@@ -440,12 +440,13 @@ def preview_streams(cfg: ProbeConfig, intent: IntentConfig) -> dict:
         their ratio, the chosen delay at the end (s), and the share of ticks with a
         forecast; ``"mean_ratio"`` over the operators.
     """
-    from mpteleop.env.factory import make_policy, scenario_library
+    from mpteleop.env.factory import build_env
     from mpteleop.intent.preview import forecaster_for, preview_features
+    from mpteleop.platforms import get_platform
     from mpteleop.scenarios import get_scenario
 
     scenario = get_scenario("racetrack")
-    lib = scenario_library(scenario)
+    lib = get_platform("kinematic").build_library(scenario)
     grid = lib.space.grids[0]
     if not intent.preview:
         return {"mean_ratio": float("nan")}
@@ -453,13 +454,7 @@ def preview_streams(cfg: ProbeConfig, intent: IntentConfig) -> dict:
     out: dict = {}
     for name in cfg.preview_operators:
         operator = IntentRecordingOperator(scenario.make_operator(name))
-        env = TeleopEnv(
-            lib,
-            make_policy("none", scenario),
-            KinematicVehicle(),
-            scenario,
-            loop_config=LoopConfig(input_rate_hz=10.0),
-        )
+        env = build_env("kinematic", "none", scenario, library=lib)
         episode = run_episode(env, operator, seed=cfg.seed)
         forecaster = forecaster_for(intent, grid.normalized_step)
         hint = None

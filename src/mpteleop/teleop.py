@@ -56,7 +56,7 @@ import numpy as np
 from mpteleop.assist.base import AssistPolicy, PolicyContext
 from mpteleop.assist.selector import check_stick
 from mpteleop.primitives.kinematics import MotionState
-from mpteleop.primitives.library import ForwardArcLibrary
+from mpteleop.primitives.library import PrimitiveLibrary
 from mpteleop.primitives.trajectory import Trajectory
 from mpteleop.validators import real_scalar
 
@@ -181,7 +181,7 @@ class TeleopLoop:
 
     Parameters
     ----------
-    library : ForwardArcLibrary
+    library : PrimitiveLibrary
     policy : AssistPolicy
     config : LoopConfig, optional
     record_candidates : bool, default=True
@@ -200,7 +200,7 @@ class TeleopLoop:
 
     def __init__(
         self,
-        library: ForwardArcLibrary,
+        library: PrimitiveLibrary,
         policy: AssistPolicy,
         config: LoopConfig | None = None,
         record_candidates: bool = True,

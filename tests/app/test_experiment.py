@@ -21,7 +21,7 @@ class Hand:
 
 
 def _cfg(pid, tmp_path, **kw):
-    base = {"scenarios": ("racetrack",), "trials": 2, "vehicle": "kinematic", "max_duration": 1.0}
+    base = {"scenarios": ("racetrack",), "trials": 2, "platform": "kinematic", "max_duration": 1.0}
     base.update(kw)
     return ExperimentConfig(pid, out=str(tmp_path), **base)
 

@@ -6,19 +6,20 @@ import pytest
 from mpteleop.app.render import Renderer, belief_colors
 from mpteleop.app.snapshot import Scene, take_snapshot
 from mpteleop.assist import AdaptivePolicy
+from mpteleop.intent.config import IntentConfig
+from mpteleop.platforms import get_platform
 from mpteleop.primitives import MotionState
 from mpteleop.scenarios import get_scenario
-from mpteleop.study.trial import build_library, intent_config_for
 from mpteleop.teleop import TeleopLoop
 
 
 @pytest.fixture(scope="module")
 def snap():
     sc = get_scenario("racetrack")
-    lib = build_library(sc)
+    lib = get_platform("quadrotor").build_library(sc)
     # the band itself: this clean scripted stick would open the reversion gate, which
     # offers the whole library until the preview forecasts
-    cfg = dataclasses.replace(intent_config_for(sc), band_gate="off")
+    cfg = dataclasses.replace(IntentConfig(), band_gate="off")
     pol = AdaptivePolicy(cfg, reference_path=sc.path, record_belief=True)
     loop = TeleopLoop(lib, pol)
     loop.reset(MotionState.at_rest(sc.start_position, sc.start_yaw), seed=0)
@@ -43,7 +44,7 @@ def snap():
 
 
 def _scene(sc, vehicle="quadrotor"):
-    return Scene(sc.path.vertices, sc.path.closed, 1.0, vehicle, sc.name)
+    return Scene(sc.path.vertices, sc.path.closed, 1.0, vehicle, vehicle == "quadrotor", sc.name)
 
 
 def test_snapshot_holds_the_whole_fan(snap):

@@ -24,14 +24,17 @@ def test_quick_humanoid_study_runs_from_the_cli(bm, tmp_path):
         assert float(r["inputs_per_step"]) <= 2.05
         assert r["fell"] in ("False", "True")
     report = (out / "report.md").read_text()
-    assert "humanoid (walking biped)" in report and "Falls per condition" in report
+    assert "study: humanoid" in report and "Falls per condition" in report
 
 
-def test_study_config_rejects_mixed_families():
+def test_study_config_takes_only_the_platforms_scenarios():
     from mpteleop.study.config import StudyConfig, StudyConfigError
 
-    with pytest.raises(StudyConfigError, match="vehicle"):
-        StudyConfig(scenarios=("circle",), vehicle="quadrotor")
-    with pytest.raises(StudyConfigError, match="cannot share"):
-        StudyConfig(scenarios=("circle", "racetrack"), vehicle="biped")
-    assert StudyConfig(scenarios=("circle",), vehicle="biped-full").vehicle == "biped-full"
+    with pytest.raises(StudyConfigError, match="unknown scenario 'circle'"):
+        StudyConfig(scenarios=("circle",), platform="quadrotor")
+    with pytest.raises(StudyConfigError, match="unknown scenario 'racetrack'"):
+        StudyConfig(scenarios=("circle", "racetrack"), platform="humanoid")
+    with pytest.raises(StudyConfigError, match="unknown model 'fast'"):
+        StudyConfig(platform="humanoid", model="fast")
+    cfg = StudyConfig(scenarios=("circle",), platform="humanoid", model="full")
+    assert cfg.model == "full" and cfg.out == "mpteleop-out/study-humanoid"

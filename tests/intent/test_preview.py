@@ -169,18 +169,12 @@ def test_forecaster_bad_input_is_ignored_or_refused():
 
 
 def _racetrack_run(assistance: str, intent=None, seconds: float = 40.0, seed: int = 0):
-    from mpteleop.env import IntentRecordingOperator, TeleopEnv, run_episode
-    from mpteleop.env.factory import make_policy, make_vehicle, scenario_library
-    from mpteleop.scenarios import get_scenario
-    from mpteleop.teleop import LoopConfig
+    from mpteleop.env import IntentRecordingOperator, run_episode
+    from mpteleop.env.factory import build_env
 
-    scenario = get_scenario("racetrack").replace(max_duration=seconds)
-    lib = scenario_library(scenario)
-    policy = make_policy(assistance, scenario, intent=intent)
+    env = build_env("kinematic", assistance, "racetrack", max_duration=seconds, intent=intent)
+    scenario, lib, policy = env.scenario, env.library, env.loop.policy
     operator = IntentRecordingOperator(scenario.make_operator("B"))
-    env = TeleopEnv(
-        lib, policy, make_vehicle("kinematic"), scenario, loop_config=LoopConfig(input_rate_hz=10)
-    )
     episode = run_episode(env, operator, seed=seed)
     index = np.array([r.index for r in episode.records])
     executed = lib.space.normalized(np.maximum(index, 0))[:, 0]
@@ -313,18 +307,12 @@ def test_forecaster_never_pairs_readings_across_a_gap():
 
 def test_policy_feeds_every_tick_and_starts_afresh_each_episode():
     """Held ticks (no new input) reach the preview too; reset forgets it."""
-    from mpteleop.env import ScriptedOperator, TeleopEnv, run_episode
-    from mpteleop.env.factory import make_policy, make_vehicle, scenario_library
-    from mpteleop.scenarios import get_scenario
-    from mpteleop.teleop import LoopConfig
+    from mpteleop.env import ScriptedOperator, run_episode
+    from mpteleop.env.factory import build_env
 
-    scenario = get_scenario("racetrack").replace(max_duration=8.0)
-    lib = scenario_library(scenario)
-    policy = make_policy("adaptive", scenario)
+    env = build_env("kinematic", "adaptive", "racetrack", max_duration=8.0)
+    policy = env.loop.policy
     readings = np.repeat([0.0, 0.1, 0.1, 0.1, 0.2], 16)[:80]  # mostly held values
-    env = TeleopEnv(
-        lib, policy, make_vehicle("kinematic"), scenario, loop_config=LoopConfig(input_rate_hz=10)
-    )
     episode = run_episode(env, ScriptedOperator(readings), seed=0)
     n = len(episode.records)
     held = sum(not r.new_input for r in episode.records)
@@ -333,5 +321,5 @@ def test_policy_feeds_every_tick_and_starts_afresh_each_episode():
     assert policy.preview.counts[-1] == n - 5
     sources = [r.info.get("forecast_source") for r in episode.records if r.info]
     assert sources[0] == "trend" and "preview" in sources  # after the 5 s warm-up
-    policy.reset(lib, seed=1)
+    policy.reset(env.library, seed=1)
     assert policy.preview.counts.sum() == 0 and policy.preview.lag is None

@@ -23,6 +23,6 @@ def warm_jit():
     from mpteleop.ros2.session import AssistSession
     from mpteleop.ros2.vehicle import OdometryVehicle
 
-    for policy in ("adaptive", "direct"):
-        cfg = build_config({"policy": policy})
+    for policy in ("adaptive", "none"):
+        cfg = build_config({"condition": policy})
         AssistSession(cfg, OdometryVehicle(time.monotonic)).warm_up()

@@ -18,7 +18,7 @@ from mpteleop.ros2.session import build_library
 pytestmark = pytest.mark.skipif(skip_reason() is not None, reason=str(skip_reason()))
 
 YAML_PARAMS = {
-    "policy": "direct",
+    "condition": "none",
     "enable_button": 3,
     "axis_angular.yaw": 2,
     "axis_linear.x": 4,
@@ -160,7 +160,7 @@ def test_sim_robot_follows_the_adaptive_assistance(sim_run):
     cmd = np.array([tw[1:4] for tw in held], dtype=float)
     assert np.all(np.abs(cmd[:, 0] - 0.2) < 0.05) and np.all(np.abs(cmd[:, 1] - 0.3) < 0.3)
     last = sim_run["diags"][-1]["values"]
-    assert last["odometry"] == "odometry" and last["policy"] == "adaptive"
+    assert last["odometry"] == "odometry" and last["condition"] == "adaptive"
     assert float(last["belief_std.omega"]) >= 0.0
     # the latched reference path was taken and used from the engagement on
     assert last["reference_path_points"] == "41" and last["reference_path_problem"] == ""
@@ -178,7 +178,7 @@ def test_sigint_while_driving_sends_a_zero_and_exits_0(sim_run):
 
 
 def test_twist_input_source_with_lowpass_and_stamped_commands_to_the_sim(tmp_path, warm_jit):
-    values = {"input_source": "twist", "policy": "lowpass", "joy_timeout_s": 2.0}
+    values = {"input_source": "twist", "condition": "lowpass", "joy_timeout_s": 2.0}
     args = [a for k, v in values.items() for a in ("-p", f"{k}:={v}")]
     args += ["-p", "publish_stamped_twist:=true"]
     run = run_scenario("sim", tmp_path, ros_args=args, twist=[0.2, 0.6], seconds=1.5, stamped=True)
@@ -195,5 +195,5 @@ def test_out_of_range_parameter_refuses_to_start(tmp_path):
     assert run["exit_code"] == 2  # a usage error
     assert "library.n" in run["log"], run["log"]
     assert "Traceback" not in run["log"]
-    run = run_scenario("bad_param", tmp_path, ros_args=["-p", "policy:=magic"])
-    assert run["exit_code"] == 2 and "policy" in run["log"] and "choices" in run["log"]
+    run = run_scenario("bad_param", tmp_path, ros_args=["-p", "condition:=magic"])
+    assert run["exit_code"] == 2 and "condition" in run["log"] and "choices" in run["log"]

@@ -19,7 +19,7 @@ def test_every_parameter_is_described_and_its_default_valid():
         assert spec.description.strip(), spec.name
         spec.check(spec.default)
     cfg = build_config()
-    assert cfg["policy"] == "adaptive" and cfg.channels == ("v_x", "omega")
+    assert cfg["condition"] == "adaptive" and cfg.channels == ("v_x", "omega")
 
 
 def test_teleop_twist_joy_names_are_present():
@@ -44,7 +44,7 @@ def test_teleop_twist_joy_names_are_present():
     "values, match",
     [
         ({"library.n": 5000}, r"library.n.*\[2, 1001\]"),
-        ({"policy": "magic"}, "choices"),
+        ({"condition": "magic"}, "choices"),
         ({"enable_button": 1.5}, "type int"),
         ({"scale_angular.yaw": math.nan}, "finite"),
         ({"nonsense": 1}, "unknown"),
@@ -73,7 +73,7 @@ def test_intent_and_library_parameters_reach_their_configs():
             "library.n": 21,
             "library.v_x": 0.3,
             "library.transition_time_s": 0.2,
-            "policy": "lowpass",
+            "condition": "lowpass",
             "lowpass.alpha": 0.25,
             "enable_button": 4,
             "scale_angular.yaw": 2,  # an int where a float is declared is accepted

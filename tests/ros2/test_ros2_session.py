@@ -20,7 +20,7 @@ class FakeClock:
 
 def _session(**values):
     clock = FakeClock()
-    cfg = build_config({"policy": "direct", "control_rate_hz": 50.0, **values})
+    cfg = build_config({"condition": "none", "control_rate_hz": 50.0, **values})
     vehicle = OdometryVehicle(clock, cfg["odom_timeout_s"])
     return AssistSession(cfg, vehicle), vehicle, clock, cfg
 
@@ -63,7 +63,7 @@ def test_commands_converge_to_the_library_selection_through_the_env():
     assert sum(o.stepped for _, o in outs) == pytest.approx(15, abs=1)
     assert s.env.loop.counts["inputs"] == 1  # a held stick is one input
     level, message, values = s.diagnostics(clock.t)
-    assert level == "ok" and message == "assisting (direct)"
+    assert level == "ok" and message == "assisting (none)"
     assert values["message_rate_hz"] == pytest.approx(25.0, abs=1.0)
     assert values["selected_index"] == s.env.loop.index
 
@@ -121,7 +121,7 @@ def test_episode_starts_at_the_odometry_pose_and_vehicle_reports_it():
 
 def test_adaptive_session_reports_belief_width():
     s, _, clock, _cfg = _session(
-        policy="adaptive", **{"library.channels": ["omega"], "library.n": 51}
+        condition="adaptive", **{"library.channels": ["omega"], "library.n": 51}
     )
     rng = np.random.default_rng(0)
     for _ in range(20):
@@ -155,7 +155,7 @@ def test_a_long_engagement_keeps_bounded_memory():
 
 
 def test_reference_path_reaches_the_adaptive_policy_at_the_next_engagement():
-    s, _, clock, cfg = _session(policy="adaptive")
+    s, _, clock, cfg = _session(condition="adaptive")
     line = np.c_[np.linspace(0.0, 5.0, 51), np.zeros(51), np.zeros(51)]
     assert s.set_reference_path(line) == ""
     assert s.policy.reference_path is not None and not s.policy.reference_path.closed
@@ -182,7 +182,7 @@ def test_reference_path_reaches_the_adaptive_policy_at_the_next_engagement():
     ],
 )
 def test_bad_reference_path_is_refused_and_keeps_the_previous_one(points, problem):
-    s, _, _, _ = _session(policy="adaptive")
+    s, _, _, _ = _session(condition="adaptive")
     good = np.array([[0.0, 0, 0], [1.0, 0, 0]])
     assert s.set_reference_path(good) == ""
     before = s.policy.reference_path
@@ -192,7 +192,7 @@ def test_bad_reference_path_is_refused_and_keeps_the_previous_one(points, proble
 
 
 def test_reference_path_in_another_frame_is_refused():
-    s, _, _, cfg = _session(policy="adaptive")
+    s, _, _, cfg = _session(condition="adaptive")
     line = np.array([[0.0, 0, 0], [1.0, 0, 0]])
     assert "is not world_frame" in s.set_reference_path(line, "map" + cfg["world_frame"])
     assert s.policy.reference_path is None
@@ -200,5 +200,5 @@ def test_reference_path_in_another_frame_is_refused():
 
 
 def test_reference_path_with_a_policy_that_has_none_is_refused():
-    s, _, _, _ = _session(policy="direct")
+    s, _, _, _ = _session(condition="none")
     assert "does not use a path" in s.set_reference_path(np.array([[0.0, 0, 0], [1.0, 0, 0]]))

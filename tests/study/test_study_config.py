@@ -13,7 +13,7 @@ def test_defaults_are_the_protocol():
     assert cfg.operators == ("A", "B", "C", "N1", "N2", "N3")
     assert cfg.conditions == ("none", "lowpass", "adaptive", "adaptive-paper", "oracle")
     assert cfg.trials == 5 and cfg.n_trials == 300
-    assert cfg.vehicle == "quadrotor" and cfg.lowpass_alpha == 0.5
+    assert cfg.platform == "quadrotor" and cfg.model == "" and cfg.lowpass_alpha == 0.5
     assert cfg.max_duration is None
 
 
@@ -35,7 +35,7 @@ def test_quick_preset():
         ({"trials": 2.5}, "trials"),
         ({"trials": True}, "trials"),
         ({"seed": -1}, "seed"),
-        ({"vehicle": "boat"}, "boat"),
+        ({"platform": "boat"}, "boat"),
         ({"lowpass_rate": "hourly"}, "hourly"),
         ({"lowpass_alpha": 0.0}, "lowpass_alpha"),
         ({"max_duration": -3}, "max_duration"),
@@ -57,9 +57,10 @@ def test_json_and_toml_files(tmp_path):
     cfg = StudyConfig.from_file(j)
     assert (cfg.trials, cfg.operators, cfg.lowpass_rate) == (2, ("B",), "input")
     t = tmp_path / "s.toml"
-    t.write_text('scenarios = ["lemniscate"]\nseed = 7\nvehicle = "kinematic"\n')
+    t.write_text('scenarios = ["lemniscate"]\nseed = 7\nplatform = "kinematic"\n')
     cfg = StudyConfig.from_file(t, base=StudyConfig.quick())
     assert cfg.scenarios == ("lemniscate",) and cfg.seed == 7 and cfg.trials == 2
+    assert cfg.platform == "kinematic" and cfg.out == "mpteleop-out/study-kinematic-quick"
 
 
 def test_file_errors(tmp_path):

@@ -22,7 +22,7 @@ def test_trial_records_intent_and_errors(condition):
         condition,
         0,
         trial_seed(0, "lemniscate", "N3", 0),
-        vehicle="kinematic",
+        platform="kinematic",
         max_duration=8.0,
     )
     out = run_trial(spec)
@@ -37,7 +37,7 @@ def test_trial_records_intent_and_errors(condition):
 def test_common_intent_across_conditions_and_error_definition():
     seed = trial_seed(0, "lemniscate", "B", 1)
     a, b = (
-        run_trial(TrialSpec("lemniscate", "B", c, 1, seed, vehicle="kinematic", max_duration=5.0))
+        run_trial(TrialSpec("lemniscate", "B", c, 1, seed, platform="kinematic", max_duration=5.0))
         for c in ("none", "lowpass")
     )
     # the operator reads the same states until the conditions diverge: same first intent

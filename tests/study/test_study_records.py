@@ -1,24 +1,38 @@
-"""Study trials on every platform and condition reproduce their recorded digests bit for bit.
+"""Study trials on every platform and condition reproduce their records bit for bit.
 
-The records (tests/study/data/trial_records.json) hold, per trial, the status, the duration,
-a SHA-256 of every per-tick array and signal and the metric row (wall times aside). A
-change of the code that builds or runs a trial must leave them as they are; a change that
-means to alter results rewrites them with ``python tests/study/_records.py``.
+The records (tests/study/data/trial_records.{json,npz}, made by ``tests/study/_records.py``)
+hold every per-tick array and signal, the status, the duration and the metric row of eight
+trials. On the numerical stack they were made on, a trial must reproduce them exactly; on
+another stack, floats to 1e-9 relative and everything discrete exactly (see _records.py).
 """
 
-import json
 import math
 
+import numpy as np
 import pytest
-from _records import CASES, DATA, DURATION, summary
+from _records import CASES, fingerprint, load, spec_of, summary
 
-RECORDS = json.loads(DATA.read_text())
+DOC, ARRAYS = load()
+SAME_STACK = DOC["stack"] == fingerprint()
+#: Arrays whose values are decisions or counts: exact on any stack.
+DISCRETE = (
+    "event_times",
+    "subsample_size",
+    "stick",
+    "signals.new_input",
+    "signals.n_candidates",
+    "signals.direct_index",
+    "signals.executed_index",
+    "signals.previous_index",
+)
 
 
-def _spec(case):
-    from mpteleop.study.trial import TrialSpec
-
-    return TrialSpec(**case, max_duration=DURATION)
+def _same(a, b, exact: bool) -> bool:
+    if a.shape != b.shape:
+        return False
+    if exact:
+        return bool(np.array_equal(a, b, equal_nan=True))
+    return bool(np.allclose(a, b, rtol=1e-9, atol=1e-12, equal_nan=True))
 
 
 @pytest.mark.parametrize(
@@ -27,15 +41,20 @@ def _spec(case):
 def test_trial_reproduces_its_record(index):
     from mpteleop.study.trial import run_trial
 
-    want = RECORDS[index]
+    want = DOC["trials"][index]
     assert want["case"] == CASES[index]
-    got = summary(run_trial(_spec(CASES[index])))
-    assert got["status"] == want["status"] and got["duration"] == want["duration"]
-    assert got["arrays"] == want["arrays"]
-    assert got["signals"] == want["signals"]
+    got, arrays = summary(run_trial(spec_of(CASES[index])))
+    assert got["status"] == want["status"]
+    assert math.isclose(got["duration"], want["duration"], rel_tol=0 if SAME_STACK else 1e-12)
+    names = {k.split("/", 1)[1] for k in ARRAYS if k.startswith(f"{index}/")}
+    assert names == set(arrays)
+    for name in sorted(names):
+        exact = SAME_STACK or name in DISCRETE
+        assert _same(arrays[name], ARRAYS[f"{index}/{name}"], exact), name
+    assert set(got["metrics"]) >= set(want["metrics"])
     for key, value in want["metrics"].items():
         have = got["metrics"][key]
-        if value is None:
-            assert have is None or (isinstance(have, float) and math.isnan(have)), key
+        if isinstance(value, float) and not SAME_STACK:
+            assert isinstance(have, float) and math.isclose(have, value, rel_tol=1e-9), key
         else:
             assert have == value, (key, have, value)

@@ -26,7 +26,7 @@ def _small(tmp_path, **kw):
         scenarios=("lemniscate",),
         operators=("B",),
         trials=1,
-        vehicle="kinematic",
+        platform="kinematic",
         max_duration=4.0,
         workers=1,
         out=str(tmp_path / "out"),
@@ -55,7 +55,7 @@ def test_quick_study_end_to_end(tmp_path):
         "### Findings",
         "sim-s/wall-s",
         "adaptive vs none",
-        "known path (distance basis) on racetrack, where adaptive also forecasts",  # not lemniscate
+        "given to the adaptive conditions on racetrack.",  # not lemniscate
     ):
         assert needle in report
     figures = sorted(p.name for p in (out / "figures").glob("*.png"))
@@ -121,7 +121,7 @@ def test_failed_trial_is_recorded_and_the_rest_continue(tmp_path, workers):
     # the CLI signals failures with exit status 1
     argv = [
         "study",
-        "quadrotor",
+        "kinematic",
         "--scenarios",
         "lemniscate",
         "--operators",
@@ -130,8 +130,6 @@ def test_failed_trial_is_recorded_and_the_rest_continue(tmp_path, workers):
         "none",
         "--trials",
         "1",
-        "--vehicle",
-        "kinematic",
         "--workers",
         "1",
         "--out",
@@ -179,7 +177,7 @@ def test_errors_before_any_trial(tmp_path, monkeypatch):
                 ]
                 + extra
             )
-    for extra in (["--vehicle", "boat"], ["--trials", "0"], ["--bogus"]):
+    for extra in (["--model", "boat"], ["--trials", "0"], ["--bogus"]):
         with pytest.raises(SystemExit):
             _parser().parse_args(["study", "quadrotor"] + extra)
     with pytest.raises(SystemExit):
@@ -226,13 +224,13 @@ def test_preflight_names_the_missing_extra(monkeypatch):
     """Without pinocchio a humanoid study stops before any trial, naming the extra."""
     import importlib.util
 
-    from mpteleop.study.config import HUMANOID_SCENARIO_NAMES, StudyConfig, StudyConfigError
+    from mpteleop.study.config import StudyConfig, StudyConfigError
     from mpteleop.study.runner import preflight
 
     real = importlib.util.find_spec
     monkeypatch.setattr(
         importlib.util, "find_spec", lambda name, *a: None if name == "pinocchio" else real(name)
     )
-    cfg = StudyConfig(scenarios=HUMANOID_SCENARIO_NAMES, vehicle="biped", operators=("B",))
+    cfg = StudyConfig(platform="humanoid", operators=("B",))
     with pytest.raises(StudyConfigError, match=r"mpteleop\[humanoid\]"):
         preflight(cfg)

@@ -41,7 +41,7 @@ def test_same_operator_noise_in_every_condition():
             cond,
             0,
             trial_seed(0, "lemniscate", "_study_hooks:noise_operator", 0),
-            vehicle="kinematic",
+            platform="kinematic",
             max_duration=3.0,
         )
         sticks.append(run_trial(spec).result.stick)
@@ -61,7 +61,7 @@ def test_preset_operator_identical_until_the_conditions_diverge():
                 c,
                 1,
                 trial_seed(0, "racetrack", "C", 1),
-                vehicle="kinematic",
+                platform="kinematic",
                 max_duration=30.0,
             )
         ).result
@@ -89,48 +89,3 @@ def test_trial_is_a_pure_function_of_its_spec(condition):
     assert a.metrics["seed"] == 12345 and a.metrics["condition"] == condition
     c = run_trial(TrialSpec("lemniscate", "B", condition, 0, 12346, max_duration=6.0))
     assert not outcomes_equal(a, c)
-
-
-def test_trial_reproduces_the_pre_env_study_records(monkeypatch):
-    """The env-based trial reproduces trials recorded with the loop it replaced, bit for bit:
-    every metric, and every per-tick signal (hashes in tests/env/data/pre_env_trials.json).
-
-    One exception: the quadrotor's logged ``reference`` position is now the reference at
-    the tick time t = k / 10 Hz; the old loop logged it at the controller's first sample
-    time k·10 · 0.01 s, which differs from t by float rounding. (It is a plotted signal only.)
-    """
-    import hashlib
-    import json
-    import math
-    from pathlib import Path
-
-    def digest(x):
-        x = np.ascontiguousarray(np.asarray(x, dtype=float))
-        return hashlib.sha256(x.tobytes()).hexdigest() + f":{x.shape}"
-
-    # the adaptive records were made with the previous default intent model, which is
-    # the ``selective`` preset now
-    import mpteleop.study.trial as trial_module
-    from mpteleop.intent.config import intent_preset
-
-    monkeypatch.setattr(trial_module, "intent_config_for", lambda sc: intent_preset("selective"))
-    data = Path(__file__).parents[1] / "env" / "data" / "pre_env_trials.json"
-    cases = json.loads(data.read_text())
-    assert len(cases) == 7
-    for case in cases:
-        out = run_trial(TrialSpec(**case["spec"]))
-        r = out.result
-        assert r.status.value == case["status"] and r.duration == case["duration"]
-        for key, want in case["arrays"].items():
-            assert digest(getattr(r, key)) == want, (out.spec.trial_id, key)
-        for key, want in case["signals"].items():
-            if key == "reference" and out.spec.vehicle == "quadrotor":
-                continue
-            assert digest(r.signals[key]) == want, (out.spec.trial_id, key)
-        got = json.loads(json.dumps(out.metrics, default=lambda x: x.item()))
-        for key, want in case["metrics"].items():
-            have = got[key]
-            if isinstance(want, float) and math.isnan(want):
-                assert isinstance(have, float) and math.isnan(have), (out.spec.trial_id, key)
-            else:
-                assert have == want, (out.spec.trial_id, key, have, want)

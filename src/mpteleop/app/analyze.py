@@ -20,6 +20,8 @@ from typing import Any
 
 import numpy as np
 
+from mpteleop.conditions import condition_names
+
 __all__ = ["AnalysisResult", "analyze_logs", "outcome_from_log"]
 
 #: How a session ended (its log's outcome) → the study's trial status. A session closed
@@ -87,7 +89,12 @@ def outcome_from_log(log):
     participant = config.participant or "drive"
     trial = max(int(config.trial), 0)
     spec = TrialSpec(
-        config.scenario, participant, config.condition, trial, int(config.seed), config.vehicle
+        config.scenario,
+        participant,
+        config.condition,
+        trial,
+        int(config.seed),
+        platform=config.platform,
     )
     position = log.pose["position"][:n]
     result = TrialResult(
@@ -138,12 +145,13 @@ class _LogStudy:
     conditions: tuple[str, ...]
     trials: int
     seed: int
-    vehicle: str
+    platform: str
     out: str
     lowpass_alpha: float = 0.5
     lowpass_rate: str = "tick"
     max_duration: float | None = None
     n_workers: int = 1
+    model: str = ""
 
     @property
     def out_dir(self) -> Path:
@@ -220,12 +228,10 @@ def analyze_logs(
         cfg = _LogStudy(
             scenarios=tuple(dict.fromkeys(s.scenario for s in specs)),
             operators=tuple(dict.fromkeys(s.operator for s in specs)),
-            conditions=tuple(
-                c for c in ("none", "lowpass", "adaptive") if any(s.condition == c for s in specs)
-            ),
+            conditions=tuple(c for c in condition_names() if any(s.condition == c for s in specs)),
             trials=max(s.trial for s in specs) + 1,
             seed=0,
-            vehicle=specs[0].vehicle,
+            platform=specs[0].platform,
             out=str(out),
         )
         run = StudyRun(cfg, specs, outcomes=res.outcomes, n_run=len(specs))

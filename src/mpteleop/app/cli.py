@@ -14,6 +14,7 @@ import datetime as _dt
 import sys
 from pathlib import Path
 
+from mpteleop.app.session import session_conditions, session_platforms
 from mpteleop.validators import nonnegative_int, positive_float, positive_int
 
 __all__ = ["add_live_parsers"]
@@ -46,7 +47,7 @@ def _device_args(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--vehicle",
-        choices=("quadrotor", "kinematic"),
+        choices=session_platforms(),
         default="quadrotor",
         help="what executes the primitives",
     )
@@ -72,7 +73,7 @@ def add_live_parsers(sub) -> None:
     p.add_argument("--scenario", default="racetrack", help="scenario (racetrack, lemniscate)")
     p.add_argument(
         "--assist",
-        choices=("none", "lowpass", "adaptive"),
+        choices=session_conditions(),
         default="adaptive",
         help="assistance: none, EMA low-pass, adaptive",
     )
@@ -220,7 +221,7 @@ def _drive(args) -> int:
     config = _usage(
         lambda: SessionConfig(
             scenario=args.scenario,
-            vehicle=args.vehicle,
+            platform=args.vehicle,
             condition=args.assist,
             seed=args.seed,
             max_duration=args.max_duration,
@@ -318,7 +319,7 @@ def _experiment(args) -> int:
             scenarios=tuple(s.strip() for s in args.scenarios.split(",") if s.strip()),
             trials=args.trials,
             seed=args.seed,
-            vehicle=args.vehicle,
+            platform=args.vehicle,
             max_duration=args.max_duration,
             out=args.out,
         )

@@ -27,7 +27,8 @@ from pathlib import Path
 
 import numpy as np
 
-from mpteleop.app.session import CONDITIONS, VEHICLES, SessionConfig
+from mpteleop.app.session import SessionConfig, session_conditions, session_platforms
+from mpteleop.conditions import paper_condition_names
 
 __all__ = ["Experiment", "ExperimentConfig", "ExperimentError", "PlannedTrial"]
 
@@ -48,11 +49,12 @@ class ExperimentConfig:
     participant : str
         ID: letters, digits, ``_`` and ``-`` (at most 64), used in file names.
     scenarios : tuple of str, default=("racetrack", "lemniscate")
-    conditions : tuple of str, default=("none", "lowpass", "adaptive")
+    conditions : tuple of str, default: the paper's three (none, lowpass, adaptive)
     trials : int, default=5
         Trials per scenario and condition.
     seed : int, default=0
-    vehicle : {"quadrotor", "kinematic"}, default="quadrotor"
+    platform : str, default="quadrotor"
+        A platform the live window offers.
     max_duration : float or None, default=None
         Time limit per trial, s (None: the scenario's).
     out : str, default="mpteleop-out/experiment"
@@ -60,10 +62,10 @@ class ExperimentConfig:
 
     participant: str
     scenarios: tuple[str, ...] = ("racetrack", "lemniscate")
-    conditions: tuple[str, ...] = CONDITIONS
+    conditions: tuple[str, ...] = ()
     trials: int = 5
     seed: int = 0
-    vehicle: str = "quadrotor"
+    platform: str = "quadrotor"
     max_duration: float | None = None
     out: str = "mpteleop-out/experiment"
 
@@ -74,7 +76,9 @@ class ExperimentConfig:
             raise ExperimentError(
                 f"participant ID {self.participant!r}: use 1-64 letters, digits, '_' or '-'"
             )
-        for name, valid in (("scenarios", tuple(SCENARIOS)), ("conditions", CONDITIONS)):
+        if not self.conditions:
+            object.__setattr__(self, "conditions", paper_condition_names())
+        for name, valid in (("scenarios", tuple(SCENARIOS)), ("conditions", session_conditions())):
             values = tuple(getattr(self, name))
             bad = [v for v in values if v not in valid]
             if bad or not values or len(set(values)) != len(values):
@@ -87,8 +91,10 @@ class ExperimentConfig:
             raise ExperimentError(f"trials must be an integer >= 1, got {self.trials!r}")
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             raise ExperimentError(f"seed must be an integer >= 0, got {self.seed!r}")
-        if self.vehicle not in VEHICLES:
-            raise ExperimentError(f"unknown vehicle {self.vehicle!r}; valid: {', '.join(VEHICLES)}")
+        if self.platform not in session_platforms():
+            raise ExperimentError(
+                f"unknown platform {self.platform!r}; valid: {', '.join(session_platforms())}"
+            )
         SessionConfig(max_duration=self.max_duration)  # same check as a session's
 
     @property
@@ -195,7 +201,7 @@ class Experiment:
         c = self.config
         return SessionConfig(
             scenario=trial.scenario,
-            vehicle=c.vehicle,
+            platform=c.platform,
             condition=trial.condition,
             seed=trial.seed,
             max_duration=c.max_duration,

@@ -90,7 +90,7 @@ class Renderer:
         self.follow = bool(follow)
         self.font = pg.font.Font(None, 22)
         self.big = pg.font.Font(None, 40)
-        strip = STRIP_W if scene.vehicle == "quadrotor" else 0
+        strip = STRIP_W if scene.altitude else 0
         self.map_w = self.size[0] - strip
         x0, x1, y0, y1 = scene.bounds
         self.fit_scale = min(self.map_w / (x1 - x0), self.size[1] / (y1 - y0))
@@ -215,7 +215,7 @@ class Renderer:
             )
         self._vehicle(surface, snap)
         self._minimap_draw(surface, snap)
-        if self.scene.vehicle == "quadrotor":
+        if self.scene.altitude:
             self._altitude(surface, snap)
         self._hud(surface, snap, fps)
 

@@ -26,15 +26,22 @@ import numpy as np
 
 from mpteleop.app.hud import RunningMetrics
 from mpteleop.app.snapshot import Scene, Snapshot, take_snapshot
+from mpteleop.conditions import condition_names
+from mpteleop.env import factory
+from mpteleop.platforms import get_platform, live_platform_names, platform_of_vehicle
+from mpteleop.scenarios import SCENARIOS
 
-__all__ = ["CONDITIONS", "VEHICLES", "Session", "SessionConfig", "build_env", "build_policy"]
+__all__ = ["Session", "SessionConfig", "build_env", "session_conditions", "session_platforms"]
 
-CONDITIONS = ("none", "lowpass", "adaptive")
-VEHICLES = ("quadrotor", "kinematic")
-#: Input rate of sessions, Hz (the study's).
-INPUT_RATE_HZ = 10.0
-#: Quadrotor controller rate, Hz (the study's).
-CONTROL_RATE_HZ = 100.0
+
+def session_conditions() -> tuple[str, ...]:
+    """Conditions a person can drive (the registered ``product`` conditions)."""
+    return condition_names("product")
+
+
+def session_platforms() -> tuple[str, ...]:
+    """Platforms the live window offers."""
+    return live_platform_names()
 
 
 @dataclass(frozen=True)
@@ -44,10 +51,11 @@ class SessionConfig:
     Parameters
     ----------
     scenario : str, default="racetrack"
-        Scenario name (``mpteleop.scenarios.SCENARIOS``).
-    vehicle : {"quadrotor", "kinematic"}, default="quadrotor"
-    condition : {"none", "lowpass", "adaptive"}, default="adaptive"
-        Assistance: none (direct), EMA low-pass (α = 0.5), adaptive.
+        Scenario name, among the platform's scenarios.
+    platform : str, default="quadrotor"
+        A platform the live window offers (:func:`session_platforms`).
+    condition : str, default="adaptive"
+        A condition a person can drive (:func:`session_conditions`).
     seed : int, default=0
         Episode seed (the env spawns the vehicle's and the policy's seeds from it).
     max_duration : float or None, default=None
@@ -59,7 +67,7 @@ class SessionConfig:
     """
 
     scenario: str = "racetrack"
-    vehicle: str = "quadrotor"
+    platform: str = "quadrotor"
     condition: str = "adaptive"
     seed: int = 0
     max_duration: float | None = None
@@ -67,17 +75,16 @@ class SessionConfig:
     trial: int = -1
 
     def __post_init__(self) -> None:
-        from mpteleop.scenarios import SCENARIOS
-
-        if self.scenario not in SCENARIOS:
+        if self.platform not in session_platforms():
             raise ValueError(
-                f"unknown scenario {self.scenario!r}; valid: {', '.join(sorted(SCENARIOS))}"
+                f"unknown platform {self.platform!r}; valid: {', '.join(session_platforms())}"
             )
-        if self.vehicle not in VEHICLES:
-            raise ValueError(f"unknown vehicle {self.vehicle!r}; valid: {', '.join(VEHICLES)}")
-        if self.condition not in CONDITIONS:
+        valid = [n for n in get_platform(self.platform).scenarios if n in SCENARIOS]
+        if self.scenario not in valid:
+            raise ValueError(f"unknown scenario {self.scenario!r}; valid: {', '.join(valid)}")
+        if self.condition not in session_conditions():
             raise ValueError(
-                f"unknown condition {self.condition!r}; valid: {', '.join(CONDITIONS)}"
+                f"unknown condition {self.condition!r}; valid: {', '.join(session_conditions())}"
             )
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             raise ValueError(f"seed must be an integer >= 0, got {self.seed!r}")
@@ -91,52 +98,40 @@ class SessionConfig:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> SessionConfig:
-        """From :meth:`to_dict` (unknown keys are ignored)."""
+        """From :meth:`to_dict` (unknown keys ignored; a ``vehicle`` label names the platform)."""
         keys = cls.__dataclass_fields__
+        data = dict(data)
+        if "platform" not in data and isinstance(data.get("vehicle"), str):
+            data["platform"] = platform_of_vehicle(data["vehicle"])[0].name
         return cls(**{k: v for k, v in data.items() if k in keys})
 
 
-def build_policy(condition: str, scenario, *, record_belief: bool = True):
-    """The policy of ``condition`` as the study builds it, keeping the belief.
-
-    The adaptive condition gets the study's intent model for the scenario.
-    """
-    from mpteleop.env.factory import make_policy
-    from mpteleop.study.trial import intent_config_for
-
-    intent = intent_config_for(scenario) if condition == "adaptive" else None
-    return make_policy(condition, scenario, intent=intent, record_belief=record_belief)
-
-
 def build_env(config: SessionConfig, clock="wall"):
-    """The :class:`~mpteleop.env.TeleopEnv` of a session (clock ``"wall"`` or ``"sim"``)."""
-    from mpteleop.env import TeleopEnv
-    from mpteleop.env.factory import make_vehicle, scenario_library
-    from mpteleop.scenarios import get_scenario
-    from mpteleop.teleop import LoopConfig
+    """The :class:`~mpteleop.env.TeleopEnv` of a session (clock ``"wall"`` or ``"sim"``).
 
-    scenario = get_scenario(config.scenario)
-    if config.max_duration is not None:
-        scenario = scenario.replace(max_duration=float(config.max_duration))
-    return TeleopEnv(
-        scenario_library(scenario),
-        build_policy(config.condition, scenario),
-        make_vehicle(config.vehicle, control_rate_hz=CONTROL_RATE_HZ),
-        scenario,
-        loop_config=LoopConfig(input_rate_hz=INPUT_RATE_HZ),
+    Built as the study builds a trial's (:func:`mpteleop.env.factory.build_env`), keeping
+    the belief and the offered sets for the window.
+    """
+    return factory.build_env(
+        config.platform,
+        config.condition,
+        config.scenario,
+        max_duration=config.max_duration,
+        record_belief=True,
         clock=clock,
         record_candidates=True,
     )
 
 
-def scene_of(env, vehicle: str) -> Scene:
-    """The static view of an env's scenario."""
+def scene_of(env, platform: str) -> Scene:
+    """The static view of an env's scenario on ``platform``."""
     sc = env.scenario
     return Scene(
         path=np.asarray(sc.path.vertices, dtype=float),
         closed=bool(sc.path.closed),
         target_height=float(sc.start_position[2]),
-        vehicle=vehicle,
+        vehicle=platform,
+        altitude=get_platform(platform).flies,
         title=sc.name,
     )
 
@@ -186,7 +181,7 @@ class Session:
         self.device = device
         self.clock = clock
         self.env = build_env(config, clock)
-        self.scene = scene_of(self.env, config.vehicle)
+        self.scene = scene_of(self.env, config.platform)
         self.log_path = None if log_path is None else Path(log_path)
         self.show_condition = show_condition
         self.label = label
@@ -240,7 +235,7 @@ class Session:
                 "n_actions": space.ndim,
                 "actions": list(space.names),
                 "library_size": int(env.library.size),
-                "input_rate_hz": INPUT_RATE_HZ,
+                "input_rate_hz": env.loop.config.input_rate_hz,
                 "seeds": child_seeds(self.config.seed),
                 "device": getattr(getattr(self.device, "status", None), "name", "")
                 or type(self.device).__name__,
@@ -313,7 +308,7 @@ class Session:
             times = t + np.linspace(0.0, lib.duration, 11)
             out = self.env.trajectory.sample(times, order=0)
             w.write_primitive(t, out["x"], out["yaw"], times)
-        if k % round(INPUT_RATE_HZ) == 0:
+        if k % max(1, round(1.0 / self.env.tick)) == 0:  # once a second
             w.write_metrics(t, self.metrics.values())
 
     def _publish(self, info, record) -> None:

@@ -31,7 +31,9 @@ class Scene:
     target_height : float
         Height the track is flown at, m (the altitude strip's reference).
     vehicle : str
-        ``"quadrotor"`` or ``"kinematic"`` (the quadrotor gets an altitude strip).
+        The platform's name.
+    altitude : bool, default=False
+        Show an altitude strip (a flying platform).
     title : str
         Window title / scenario name.
     """
@@ -40,6 +42,7 @@ class Scene:
     closed: bool
     target_height: float
     vehicle: str
+    altitude: bool = False
     title: str = "mpteleop"
 
     @property
@@ -123,7 +126,7 @@ def take_snapshot(
 
     Parameters
     ----------
-    library : ForwardArcLibrary
+    library : PrimitiveLibrary
     trajectory : Trajectory
         The executed trajectory (the fan starts from its anchor moved to ``t``).
     t : float

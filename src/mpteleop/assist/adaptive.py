@@ -42,7 +42,7 @@ from mpteleop.intent.features import CandidateGeometry, active_bases, feature_ma
 from mpteleop.intent.model import DimensionIntent
 from mpteleop.intent.preview import PreviewForecaster, forecaster_for, preview_features
 from mpteleop.primitives.kinematics import advance, evaluate
-from mpteleop.primitives.library import ForwardArcLibrary
+from mpteleop.primitives.library import PrimitiveLibrary
 
 
 class AdaptivePolicy:
@@ -72,9 +72,9 @@ class AdaptivePolicy:
         self.config = config or IntentConfig()
         self.reference_path = reference_path
         self.record_belief = record_belief
-        self.library: ForwardArcLibrary | None = None
+        self.library: PrimitiveLibrary | None = None
 
-    def reset(self, library: ForwardArcLibrary, *, seed: int | None = None) -> None:
+    def reset(self, library: PrimitiveLibrary, *, seed: int | None = None) -> None:
         """Start an episode on ``library``: fresh intent models, no history.
 
         ``seed`` seeds the subsampling draws. Before the first input the whole library is
@@ -271,7 +271,7 @@ class AdaptivePolicy:
         return out
 
     def _features(
-        self, lib: ForwardArcLibrary, state, multi: np.ndarray, d: int, forecast=None
+        self, lib: PrimitiveLibrary, state, multi: np.ndarray, d: int, forecast=None
     ) -> np.ndarray:
         """Features (N_d, Q) of the candidates varying dimension d, others at ``multi``."""
         space = lib.space

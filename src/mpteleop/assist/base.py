@@ -9,7 +9,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from mpteleop.primitives.kinematics import MotionState
-from mpteleop.primitives.library import ForwardArcLibrary
+from mpteleop.primitives.library import PrimitiveLibrary
 
 
 class PolicyContext:
@@ -17,7 +17,7 @@ class PolicyContext:
 
     Attributes
     ----------
-    library : ForwardArcLibrary
+    library : PrimitiveLibrary
     state : MotionState
         The reference trajectory's anchor moved to the decision time (computed on first
         access, so policies that do not look at it cost nothing).
@@ -27,7 +27,7 @@ class PolicyContext:
 
     def __init__(
         self,
-        library: ForwardArcLibrary,
+        library: PrimitiveLibrary,
         state: MotionState | Callable[[], MotionState],
         current_index: int,
     ) -> None:
@@ -76,12 +76,12 @@ class AssistPolicy(Protocol):
 
     name: str
 
-    def reset(self, library: ForwardArcLibrary, *, seed: int | None = None) -> None:
+    def reset(self, library: PrimitiveLibrary, *, seed: int | None = None) -> None:
         """Prepare a new episode.
 
         Parameters
         ----------
-        library : ForwardArcLibrary
+        library : PrimitiveLibrary
             The primitives to select from.
         seed : int, optional
             Seed of the policy's random draws, if it makes any.

@@ -6,7 +6,7 @@ import numpy as np
 
 from mpteleop.assist.base import PolicyContext, Selection
 from mpteleop.assist.selector import select_per_axis
-from mpteleop.primitives.library import ForwardArcLibrary
+from mpteleop.primitives.library import PrimitiveLibrary
 
 
 class DirectPolicy:
@@ -18,9 +18,9 @@ class DirectPolicy:
     name = "direct"
 
     def __init__(self) -> None:
-        self.library: ForwardArcLibrary | None = None
+        self.library: PrimitiveLibrary | None = None
 
-    def reset(self, library: ForwardArcLibrary, *, seed: int | None = None) -> None:
+    def reset(self, library: PrimitiveLibrary, *, seed: int | None = None) -> None:
         """Start an episode on ``library`` (``seed`` is unused: nothing is random)."""
         self.library = library
 

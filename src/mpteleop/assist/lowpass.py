@@ -6,7 +6,7 @@ import numpy as np
 
 from mpteleop.assist.base import PolicyContext, Selection
 from mpteleop.assist.selector import finite_stick, select_per_axis
-from mpteleop.primitives.library import ForwardArcLibrary
+from mpteleop.primitives.library import PrimitiveLibrary
 
 RATES = ("input", "tick")
 
@@ -37,7 +37,7 @@ class LowPassPolicy:
         self.rate = rate
         self.filtered: np.ndarray | None = None
 
-    def reset(self, library: ForwardArcLibrary, *, seed: int | None = None) -> None:
+    def reset(self, library: PrimitiveLibrary, *, seed: int | None = None) -> None:
         """Clear the filter: the episode's first input initialises it (``seed`` is unused)."""
         self.filtered = None
 

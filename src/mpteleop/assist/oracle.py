@@ -15,7 +15,7 @@ import numpy as np
 
 from mpteleop.assist.base import PolicyContext, Selection
 from mpteleop.assist.selector import select_per_axis
-from mpteleop.primitives.library import ForwardArcLibrary
+from mpteleop.primitives.library import PrimitiveLibrary
 
 #: Default half-width of the offered band, grid steps (≈ the band the default belief offers
 #: around its forecast: ±2.4 prior standard deviations at K = N).
@@ -47,9 +47,9 @@ class OraclePolicy:
             raise ValueError(f"half_width must be >= 0, got {half_width}")
         self.intent_source = intent_source
         self.half_width = int(half_width)
-        self.library: ForwardArcLibrary | None = None
+        self.library: PrimitiveLibrary | None = None
 
-    def reset(self, library: ForwardArcLibrary, *, seed: int | None = None) -> None:
+    def reset(self, library: PrimitiveLibrary, *, seed: int | None = None) -> None:
         """Start a trial on ``library`` (nothing is random here)."""
         self.library = library
 

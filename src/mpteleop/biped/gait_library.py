@@ -1,6 +1,6 @@
 """`GaitLibrary`: walking-step primitives indexed by the heading command ψ.
 
-It has the interface of :class:`~mpteleop.primitives.library.ForwardArcLibrary` that the
+It is a :class:`~mpteleop.primitives.library.PrimitiveLibrary`, the interface the
 selector, the policies and the teleoperation loop use (``space``, ``size``,
 ``commands``, ``duration``, ``transition_time``, ``evaluate``), with one action axis
 ``psi`` (rad). Its ``commands`` are the unicycle equivalents of the steps
@@ -25,13 +25,20 @@ from mpteleop.biped.library import (
     save_tables,
     stored_key,
 )
-from mpteleop.primitives.library import ForwardArcLibrary, LibraryConfig
+from mpteleop.primitives.kinematics import MotionState
+from mpteleop.primitives.library import (
+    LibraryConfig,
+    forward_arcs,
+    sample_times,
+    switched_outputs,
+    table_lookup,
+)
 
 #: The library shipped with the package (the default spec), used when not in the cache.
 PACKAGED = Path(__file__).parent / "data" / "gait_library.npz"
 
 
-class GaitLibrary(ForwardArcLibrary):
+class GaitLibrary:
     """Primitives = walking steps at heading commands ψ (one per grid value).
 
     Parameters
@@ -54,27 +61,58 @@ class GaitLibrary(ForwardArcLibrary):
         self.kind = "ground"
         self.fixed = {"v_x": 0.0, "omega": 0.0, "v_z": 0.0}
         self.config = LibraryConfig(duration=duration, transition_time=0.5 * duration)
-        self._channel_of_dim = ()
-        self._table = None
-        self._v = np.asarray(tables["step_length"]) / np.asarray(tables["duration"])
-        self._w = np.asarray(tables["heading_change"]) / np.asarray(tables["duration"])
+        table = np.zeros((spec.n_psi, 3))
+        table[:, 0] = np.asarray(tables["step_length"]) / np.asarray(tables["duration"])
+        table[:, 1] = np.asarray(tables["heading_change"]) / np.asarray(tables["duration"])
+        self._table = table
+
+    @property
+    def size(self) -> int:
+        """Number of primitives N (heading commands)."""
+        return self.space.size
+
+    @property
+    def duration(self) -> float:
+        """Primitive length T: the mean step duration, s."""
+        return self.config.duration
+
+    @property
+    def transition_time(self) -> float:
+        """Blend time τ of a switch: half a step, s."""
+        return self.config.transition_time
+
+    @property
+    def stop_command(self) -> np.ndarray:
+        """The stop command: zero speed and yaw rate."""
+        return np.zeros(3)
+
+    def commands(self, indices: np.ndarray | int | None = None) -> np.ndarray:
+        """Unicycle equivalents ``(v_x, ω, 0)`` of the steps at flat indices (all if None)."""
+        return table_lookup(self._table, indices)
+
+    def default_times(self) -> np.ndarray:
+        """``config.n_samples`` evenly spaced times (M,) over [0, T], s."""
+        return np.linspace(0.0, self.duration, self.config.n_samples)
+
+    def evaluate(self, state: MotionState, indices=None, times=None, order: int = 4):
+        """Flat outputs (K, M, 3) / (K, M) of the steps' planar equivalents switched to."""
+        times = sample_times(times, self.duration, self.config.n_samples)
+        return switched_outputs(self.commands(indices), state, times, self.transition_time, order)
+
+    def end_points(self, state: MotionState, indices=None) -> tuple[np.ndarray, np.ndarray]:
+        """Positions (K, 3) m and yaws (K,) rad at ``T`` of the primitives."""
+        out = self.evaluate(state, indices, np.array([self.duration]), order=0)
+        return out["x"][:, 0], out["yaw"][:, 0]
+
+    def forward_arcs(self, position, yaw: float, indices=None, times=None, order: int = 4):
+        """Pure arcs of Eq. (1) from a pose, every step's equivalent at constant command."""
+        times = sample_times(times, self.duration, self.config.n_samples)
+        return forward_arcs(position, yaw, self.commands(indices), times, order)
 
     @property
     def psi(self) -> np.ndarray:
         """Heading commands of the primitives, rad (size,)."""
         return self.space.grids[0].values
-
-    def _commands(self, indices) -> np.ndarray:
-        idx = np.arange(self.size) if indices is None else np.atleast_1d(indices)
-        out = np.zeros((len(idx), 3))
-        out[:, 0] = self._v[idx]
-        out[:, 1] = self._w[idx]
-        return out
-
-    def command_of_action(self, action: np.ndarray) -> np.ndarray:
-        """Unicycle command (3,) of a heading ψ (rad; interpolated, clamped to the range)."""
-        psi = float(np.clip(np.asarray(action, dtype=float).reshape(-1)[0], *self.psi[[0, -1]]))
-        return np.array([np.interp(psi, self.psi, self._v), np.interp(psi, self.psi, self._w), 0])
 
     def entry(self, index: int) -> dict[str, np.ndarray]:
         """All the library's arrays of one primitive."""

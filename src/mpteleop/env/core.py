@@ -60,7 +60,7 @@ from mpteleop.assist.base import AssistPolicy
 from mpteleop.env.clock import Clock, make_clock
 from mpteleop.metrics import TrialStatus
 from mpteleop.primitives.kinematics import MotionState
-from mpteleop.primitives.library import ForwardArcLibrary
+from mpteleop.primitives.library import PrimitiveLibrary
 from mpteleop.primitives.trajectory import Trajectory
 from mpteleop.scenarios.scenario import LapTracker, Scenario
 from mpteleop.teleop import LoopConfig, StepRecord, TeleopLoop
@@ -81,7 +81,7 @@ class TeleopEnv:
 
     Parameters
     ----------
-    library : ForwardArcLibrary
+    library : PrimitiveLibrary
         The primitive library the policy selects from.
     policy : AssistPolicy
         ``direct``, ``lowpass``, ``adaptive`` or any policy of the protocol.
@@ -118,7 +118,7 @@ class TeleopEnv:
 
     def __init__(
         self,
-        library: ForwardArcLibrary,
+        library: PrimitiveLibrary,
         policy: AssistPolicy,
         vehicle: Vehicle,
         scenario: Scenario | None = None,

@@ -1,113 +1,125 @@
-"""One place that builds the pieces of an env from names: library, policy, vehicle.
+"""The one place that builds an env: a platform, a condition and a scenario by name.
 
-The study trial, the Gymnasium registration and the interactive drivers build their envs
-here, so a condition name means the same thing everywhere.
+The study trial, the live window, the ROS 2 node and the Gymnasium registration build
+their :class:`TeleopEnv` with :func:`build_env`; :func:`make_env` is its short form for
+library users. The platform (:mod:`mpteleop.platforms`) gives the library, the vehicle and
+the input rate; the condition (:mod:`mpteleop.conditions`) gives the policy.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
-from mpteleop.assist import AdaptivePolicy, DirectPolicy, LowPassPolicy, OraclePolicy
+import numpy as np
+
 from mpteleop.assist.base import AssistPolicy
+from mpteleop.conditions import ConditionContext, get_condition
 from mpteleop.env.core import TeleopEnv
-from mpteleop.intent.config import IntentConfig, intent_preset
-from mpteleop.primitives import ForwardArcLibrary, air_library
+from mpteleop.intent.config import IntentConfig
+from mpteleop.platforms import Platform, get_platform
+from mpteleop.primitives.library import PrimitiveLibrary
 from mpteleop.scenarios.scenario import Scenario, get_scenario
+from mpteleop.teleop import LoopConfig
 from mpteleop.vehicles.base import Vehicle
-from mpteleop.vehicles.kinematic import KinematicVehicle
 
-#: Assistance conditions by name: no assistance, the EMA low-pass filter, adaptive subsampling
-#: (the default intent model, and the paper's configuration), and the ``oracle`` ruler (told
-#: the simulated operator's intent; a diagnostic).
-ASSISTANCE = ("none", "lowpass", "adaptive", "adaptive-paper", "oracle")
-#: Vehicles by name.
-VEHICLE_KINDS = ("kinematic", "quadrotor")
+__all__ = ["build_env", "make_env", "resolve_scenario"]
 
 
-def scenario_library(scenario: Scenario) -> ForwardArcLibrary:
-    """101 ω primitives (Table 4, [−3, 3] rad/s) at the scenario's v_x, with v_z = 0."""
-    return air_library(channels=("omega",), fixed={"v_x": scenario.forward_speed, "v_z": 0.0})
+def resolve_scenario(
+    scenario: str | Scenario | None, max_duration: float | None = None
+) -> Scenario | None:
+    """A scenario by name (or as given), with its time limit replaced if ``max_duration``."""
+    sc = get_scenario(scenario) if isinstance(scenario, str) else scenario
+    if sc is not None and max_duration is not None:
+        sc = sc.replace(max_duration=float(max_duration))
+    return sc
 
 
-def make_policy(
-    assistance: str,
-    scenario: Scenario | None = None,
+def build_env(
+    platform: str | Platform | None,
+    condition: str,
+    scenario: str | Scenario | None = None,
     *,
+    model: str = "",
+    library: PrimitiveLibrary | None = None,
+    vehicle: Vehicle | None = None,
+    max_duration: float | None = None,
     lowpass_alpha: float = 0.5,
     lowpass_rate: str = "tick",
     intent: IntentConfig | None = None,
     record_belief: bool = False,
-    intent_source=None,
-) -> AssistPolicy:
-    """The policy of an assistance condition.
+    intent_source: Callable[[], np.ndarray | None] | None = None,
+    loop_config: LoopConfig | None = None,
+    **env_options: Any,
+) -> TeleopEnv:
+    """A :class:`TeleopEnv` of ``platform`` under ``condition`` in ``scenario``.
 
     Parameters
     ----------
-    assistance : {"none", "lowpass", "adaptive"}
-    scenario : Scenario, optional
-        The adaptive policy uses its path (distance basis) when ``path_known``.
-    lowpass_alpha, lowpass_rate : float, str
-        EMA weight and rate (``"tick"``: every 10 Hz tick; ``"input"``: per input event).
-    intent : IntentConfig, optional
-        Intent model of the adaptive policy (default: :class:`IntentConfig` defaults).
-    record_belief : bool, default=False
-        Keep the full belief in each step record (for figures; memory N floats per step).
-    intent_source : callable, optional
-        The ``oracle`` ruler's view of the true intent (a simulated operator's
-        ``last_intent``); required for ``oracle``.
+    platform : str, Platform or None
+        The platform (its library, vehicle and input rate); None only with both
+        ``library`` and ``vehicle`` given (a robot outside the registry, e.g. the ROS 2
+        node's) and a ``loop_config``.
+    condition : str
+        The condition (:func:`mpteleop.conditions.condition_names`).
+    scenario : str, Scenario or None
+        The task (None: no task, the episode runs until closed).
+    model : str, default=""
+        The platform's vehicle model ("" : its default).
+    library, vehicle : optional
+        Built already (the platform's builders are not called for them).
+    max_duration : float, optional
+        Replaces the scenario's time limit, s.
+    lowpass_alpha, lowpass_rate, intent, record_belief, intent_source
+        The condition's context (:class:`~mpteleop.conditions.ConditionContext`); the
+        known path of the scenario is passed as its ``reference_path``.
+    loop_config : LoopConfig, optional
+        Default: the platform's input rate, other settings at their defaults.
+    **env_options
+        Further :class:`TeleopEnv` options (``clock``, ``record_candidates`` …).
     """
-    if assistance == "none":
-        return DirectPolicy()
-    if assistance == "lowpass":
-        return LowPassPolicy(alpha=lowpass_alpha, rate=lowpass_rate)
-    path = scenario.path if scenario is not None and scenario.path_known else None
-    if assistance == "adaptive":
-        return AdaptivePolicy(
-            intent or IntentConfig(), reference_path=path, record_belief=record_belief
-        )
-    if assistance == "adaptive-paper":
-        return AdaptivePolicy(
-            intent or intent_preset("paper"), reference_path=path, record_belief=record_belief
-        )
-    if assistance == "oracle":
-        if intent_source is None:
-            raise ValueError("the oracle condition needs intent_source (the operator's intent)")
-        return OraclePolicy(intent_source)
-    raise ValueError(f"unknown assistance {assistance!r}; valid: {', '.join(ASSISTANCE)}")
-
-
-def make_vehicle(kind: str = "kinematic", *, control_rate_hz: float = 100.0) -> Vehicle:
-    """The vehicle of ``kind``: ``"kinematic"`` or ``"quadrotor"``.
-
-    ``"kinematic"``: state = reference. ``"quadrotor"``: RotorPy Crazyflie, SE(3) controller
-    at ``control_rate_hz``; needs the ``quadrotor`` extra.
-    """
-    if kind == "kinematic":
-        return KinematicVehicle()
-    if kind == "quadrotor":
-        from mpteleop.vehicles.quadrotor import QuadrotorVehicle
-
-        return QuadrotorVehicle(control_rate_hz=control_rate_hz)
-    raise ValueError(f"unknown vehicle {kind!r}; valid: {', '.join(VEHICLE_KINDS)}")
+    plat = get_platform(platform) if isinstance(platform, str) else platform
+    sc = resolve_scenario(scenario, max_duration)
+    if plat is None and (library is None or vehicle is None or loop_config is None):
+        raise ValueError("without a platform, give the library, the vehicle and loop_config")
+    if library is None:
+        assert plat is not None
+        if sc is None:
+            raise ValueError(f"platform {plat.name!r} builds its library for a scenario")
+        library = plat.build_library(sc)
+    if vehicle is None:
+        assert plat is not None
+        vehicle = plat.build_vehicle(library, plat.model_of(model))
+    if loop_config is None:
+        assert plat is not None
+        loop_config = LoopConfig(input_rate_hz=plat.input_rate_hz(library))
+    context = ConditionContext(
+        reference_path=sc.path if sc is not None and sc.path_known else None,
+        lowpass_alpha=lowpass_alpha,
+        lowpass_rate=lowpass_rate,
+        intent=intent,
+        record_belief=record_belief,
+        intent_source=intent_source,
+    )
+    policy: AssistPolicy = get_condition(condition).build(context)
+    return TeleopEnv(library, policy, vehicle, sc, loop_config=loop_config, **env_options)
 
 
 def make_env(
     scenario: str | Scenario,
-    assistance: str = "none",
-    vehicle: str = "kinematic",
-    *,
-    lowpass_alpha: float = 0.5,
-    lowpass_rate: str = "tick",
-    intent: IntentConfig | None = None,
-    **env_options: Any,
+    condition: str = "none",
+    platform: str = "kinematic",
+    **options: Any,
 ) -> TeleopEnv:
-    """A :class:`TeleopEnv` for a named scenario, assistance condition and vehicle.
+    """A :class:`TeleopEnv` for a named scenario, condition and platform.
 
-    ``env_options`` go to :class:`TeleopEnv` (``loop_config``, ``clock``, ``max_duration`` …).
+    ``options`` are those of :func:`build_env` (``model``, ``intent``, ``max_duration``,
+    ``loop_config``, ``clock`` …).
+
+    Examples
+    --------
+    >>> env = make_env("racetrack", "adaptive")
+    >>> obs, info = env.reset(seed=0)
     """
-    sc = get_scenario(scenario) if isinstance(scenario, str) else scenario
-    policy = make_policy(
-        assistance, sc, lowpass_alpha=lowpass_alpha, lowpass_rate=lowpass_rate, intent=intent
-    )
-    return TeleopEnv(scenario_library(sc), policy, make_vehicle(vehicle), sc, **env_options)
+    return build_env(platform, condition, scenario, **options)

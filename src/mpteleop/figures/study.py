@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from mpteleop.conditions import CONDITIONS, condition_names
 from mpteleop.metrics import input_frequency
 
 __all__ = [
@@ -25,8 +26,9 @@ __all__ = [
     "frequency_curve",
 ]
 
-CONDITION_COLORS = {"none": "tab:gray", "lowpass": "tab:orange", "adaptive": "tab:blue"}
-CONDITION_LABELS = {"none": "no assistance", "lowpass": "low-pass α=0.5", "adaptive": "adaptive"}
+#: Figure colour and label of each registered condition.
+CONDITION_COLORS = {c.name: c.color or None for c in CONDITIONS}
+CONDITION_LABELS = {c.name: c.label or c.name for c in CONDITIONS}
 #: Sliding window of the input-frequency curves, s (1 s steps).
 FREQ_WINDOW = 5.0
 
@@ -46,7 +48,7 @@ def _ordered(values: Sequence[str], preferred: Sequence[str]) -> list[str]:
 
 
 def _axes_of(outcomes):
-    conds = _ordered([o.spec.condition for o in outcomes], ("none", "lowpass", "adaptive"))
+    conds = _ordered([o.spec.condition for o in outcomes], condition_names())
     ops = _ordered([o.spec.operator for o in outcomes], ())
     return conds, ops
 
@@ -105,7 +107,7 @@ def draw_entropy(rows: Sequence[dict], out: Path, title: str = "") -> Path:
     """
     plt = _pyplot()
     rows = [r for r in rows if r.get("status") != "error"]
-    conds = _ordered([r["condition"] for r in rows], ("none", "lowpass", "adaptive"))
+    conds = _ordered([r["condition"] for r in rows], condition_names())
     ops = _ordered([r["operator"] for r in rows], ()) + ["all"]
     fig, ax = plt.subplots(figsize=(1.6 + 1.4 * len(ops), 3.6))
     width = 0.8 / max(len(conds), 1)

@@ -12,6 +12,7 @@ Eq. (1)/(2) (no transition), as drawn in the paper's Fig. 3a–b.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 
@@ -49,6 +50,84 @@ class LibraryConfig:
             raise ValueError(f"transition_time must be > 0 s, got {self.transition_time}")
         if not (isinstance(self.n_samples, int) and self.n_samples >= 2):
             raise ValueError(f"n_samples must be an integer >= 2, got {self.n_samples}")
+
+
+@runtime_checkable
+class PrimitiveLibrary(Protocol):
+    """What the selector, the policies, the loop and the vehicles use of a library.
+
+    :class:`ForwardArcLibrary` is one; the biped's
+    :class:`~mpteleop.biped.gait_library.GaitLibrary` (walking steps over a heading grid)
+    is another. ``commands`` are body-frame ``(v_x, ω, v_z)`` per primitive; ``evaluate``
+    gives the flat outputs of primitives switched to at a state.
+    """
+
+    space: ActionSpace
+    kind: str
+    fixed: dict[str, float]
+
+    @property
+    def size(self) -> int:
+        """Number of primitives N."""
+        ...
+
+    @property
+    def duration(self) -> float:
+        """Primitive length T, s."""
+        ...
+
+    @property
+    def transition_time(self) -> float:
+        """Blend time τ of a switch, s."""
+        ...
+
+    @property
+    def stop_command(self) -> np.ndarray:
+        """The stop command (3,)."""
+        ...
+
+    def commands(self, indices: np.ndarray | int | None = None) -> np.ndarray:
+        """Commands (K, 3) of flat indices (all if None)."""
+        ...
+
+    def default_times(self) -> np.ndarray:
+        """Sample times (M,) over [0, T], s."""
+        ...
+
+    def evaluate(self, state: MotionState, indices=None, times=None, order: int = 4) -> dict:
+        """Flat outputs of primitives switched to at ``state``: arrays (K, M, 3) / (K, M)."""
+        ...
+
+    def end_points(self, state: MotionState, indices=None) -> tuple[np.ndarray, np.ndarray]:
+        """Positions (K, 3) m and yaws (K,) rad at T."""
+        ...
+
+
+def sample_times(times, duration: float, n_samples: int) -> np.ndarray:
+    """``times`` (1-D, s, in [0, T]) checked, or ``n_samples`` evenly spaced over [0, T]."""
+    times = np.linspace(0.0, duration, n_samples) if times is None else np.asarray(times, float)
+    if times.ndim != 1 or np.any(~np.isfinite(times)):
+        raise ValueError("times must be a finite 1-D array")
+    if np.any(times < 0) or np.any(times > duration * (1 + 1e-12)):
+        raise ValueError(f"primitive times must lie in [0, T] = [0, {duration}] s")
+    return times
+
+
+def table_lookup(table: np.ndarray, indices: np.ndarray | int | None) -> np.ndarray:
+    """Rows (K, 3) of a command ``table`` (N, 3) at flat ``indices`` (a copy of all if None)."""
+    if indices is None:
+        return table.copy()
+    idx = np.atleast_1d(np.asarray(indices, dtype=np.intp))
+    if idx.size and (idx.min() < 0 or idx.max() >= table.shape[0]):
+        raise ValueError(f"flat index out of range [0, {table.shape[0]})")
+    return table[idx]
+
+
+def switched_outputs(
+    commands: np.ndarray, state: MotionState, times: np.ndarray, transition: float, order: int
+) -> dict:
+    """Flat outputs (K, M, 3) / (K, M) of the primitives of ``commands`` switched to."""
+    return evaluate(state, commands - state.command, times, transition, order)
 
 
 class ForwardArcLibrary:
@@ -118,12 +197,7 @@ class ForwardArcLibrary:
         if self.size <= self.TABLE_MAX:
             if self._table is None:
                 self._table = self._commands(None)
-            if indices is None:
-                return self._table.copy()
-            idx = np.atleast_1d(np.asarray(indices, dtype=np.intp))
-            if idx.size and (idx.min() < 0 or idx.max() >= self.size):
-                raise ValueError(f"flat index out of range [0, {self.size})")
-            return self._table[idx]
+            return table_lookup(self._table, indices)
         return self._commands(indices)
 
     def _commands(self, indices) -> np.ndarray:
@@ -145,20 +219,15 @@ class ForwardArcLibrary:
         return np.linspace(0.0, self.duration, self.config.n_samples)
 
     def _times(self, times) -> np.ndarray:
-        times = self.default_times() if times is None else np.asarray(times, dtype=float)
-        if times.ndim != 1 or np.any(~np.isfinite(times)):
-            raise ValueError("times must be a finite 1-D array")
-        if np.any(times < 0) or np.any(times > self.duration * (1 + 1e-12)):
-            raise ValueError(f"primitive times must lie in [0, T] = [0, {self.duration}] s")
-        return times
+        return sample_times(times, self.duration, self.config.n_samples)
 
     def evaluate(self, state: MotionState, indices=None, times=None, order: int = 4):
         """Flat outputs of primitives switched to at ``state`` (see kinematics.evaluate).
 
         Returns a dict of arrays (K, M, 3) / (K, M) for K primitives and M times in [0, T].
         """
-        deltas = self.commands(indices) - state.command
-        return evaluate(state, deltas, self._times(times), self.transition_time, order)
+        commands = self.commands(indices)
+        return switched_outputs(commands, state, self._times(times), self.transition_time, order)
 
     def end_points(self, state: MotionState, indices=None) -> tuple[np.ndarray, np.ndarray]:
         """Positions (K, 3) m and yaws (K,) rad at ``T`` of the primitives.

@@ -164,7 +164,7 @@ class AssistNode(Node):
         self.create_timer(self._period, self._on_timer)
         self.create_timer(cfg["diagnostics_period_s"], self._publish_diagnostics)
         self.get_logger().info(
-            f"assistance {cfg['policy']!r} over {self.session.library.size} primitives "
+            f"condition {cfg['condition']!r} over {self.session.library.size} primitives "
             f"({', '.join(cfg.channels)}); input {cfg['input_source']}, "
             f"commands at {cfg['control_rate_hz']:g} Hz"
         )

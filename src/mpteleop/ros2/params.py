@@ -17,7 +17,7 @@ from dataclasses import dataclass, fields, replace
 from types import MappingProxyType
 
 from mpteleop.actions import CHANNELS
-from mpteleop.assist import POLICIES
+from mpteleop.conditions import condition_names
 from mpteleop.intent import IntentConfig
 from mpteleop.intent.config import BAND_GATES, BASES, MODES, PRIOR_WIDTHS, PRIORS, SAMPLINGS
 
@@ -248,7 +248,12 @@ NODE_PARAMETERS: tuple[ParamSpec, ...] = (
     ParamSpec("max_markers", 101, "most primitives drawn in the available set", 1, 100_000),
     ParamSpec("diagnostics_period_s", 1.0, "s between diagnostics messages", 0.05, 60.0),
     # --- assistance ---
-    ParamSpec("policy", "adaptive", "assistance: direct, lowpass or adaptive", choices=POLICIES),
+    ParamSpec(
+        "condition",
+        "adaptive",
+        "condition: " + ", ".join(condition_names("product")),
+        choices=condition_names("product"),
+    ),
     ParamSpec("seed", 0, "seed of the adaptive policy's draws", 0, 2**31 - 1),
     ParamSpec("lowpass.alpha", 0.5, "weight of the newest input in the low-pass filter", 1e-6, 1.0),
     ParamSpec(

@@ -40,7 +40,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from mpteleop.actions import table4_space
-from mpteleop.assist import AdaptivePolicy, DirectPolicy, LowPassPolicy
+from mpteleop.conditions import ConditionContext, make_policy
+from mpteleop.env.factory import build_env
 from mpteleop.primitives.kinematics import MotionState
 from mpteleop.primitives.library import ForwardArcLibrary, LibraryConfig
 from mpteleop.ros2.inputs import InputSample, to_stick
@@ -63,14 +64,18 @@ def build_library(config: NodeConfig) -> ForwardArcLibrary:
     return ForwardArcLibrary(table4_space(*channels, n=config["library.n"]), kind, fixed, lib_cfg)
 
 
+def condition_context(config: NodeConfig) -> ConditionContext:
+    """The context of the ``condition`` parameter's policy (no path until one arrives)."""
+    return ConditionContext(
+        lowpass_alpha=config["lowpass.alpha"],
+        lowpass_rate=config["lowpass.rate"],
+        intent=config.intent,
+    )
+
+
 def build_policy(config: NodeConfig):
-    """The assistance policy of the ``policy`` parameter."""
-    name = config["policy"]
-    if name == "direct":
-        return DirectPolicy()
-    if name == "lowpass":
-        return LowPassPolicy(config["lowpass.alpha"], config["lowpass.rate"])
-    return AdaptivePolicy(config.intent, record_belief=False)
+    """The policy of the ``condition`` parameter (:func:`mpteleop.conditions.make_policy`)."""
+    return make_policy(config["condition"], condition_context(config))
 
 
 @dataclass(frozen=True)
@@ -127,18 +132,27 @@ class AssistSession:
     """
 
     def __init__(self, config: NodeConfig, vehicle: OdometryVehicle) -> None:
-        from mpteleop.env import TeleopEnv
 
         self.config = config
         self.vehicle = vehicle
         self.library = build_library(config)
-        self.policy = build_policy(config)
         loop_config = LoopConfig(
             input_rate_hz=config["input_rate_hz"],
             stale_timeout_s=config["joy_timeout_s"],
             change_threshold=config["change_threshold"],
         )
-        self.env = TeleopEnv(self.library, self.policy, vehicle, loop_config=loop_config)
+        ctx = condition_context(config)
+        self.env = build_env(
+            None,
+            config["condition"],
+            library=self.library,
+            vehicle=vehicle,
+            loop_config=loop_config,
+            lowpass_alpha=ctx.lowpass_alpha,
+            lowpass_rate=ctx.lowpass_rate,
+            intent=ctx.intent,
+        )
+        self.policy = self.env.loop.policy
         self.status = _Status()
         self._sample: InputSample | None = None
         self._valid_time = -math.inf
@@ -177,7 +191,7 @@ class AssistSession:
         if frame and frame != world:
             problem = f"frame {frame!r} is not world_frame {world!r}"
         elif not hasattr(self.policy, "reference_path"):
-            problem = f"policy {self.config['policy']!r} does not use a path"
+            problem = f"policy {self.config['condition']!r} does not use a path"
         elif pts.ndim != 2 or pts.shape[1] != 3 or len(pts) < 2:
             problem = f"a path needs at least 2 points (N, 3), got shape {pts.shape}"
         elif not np.all(np.isfinite(pts)):
@@ -357,7 +371,7 @@ class AssistSession:
         record = st.last_record
         level = "error" if st.problem else st.level
         if st.engaged:
-            message = f"assisting ({self.config['policy']})"
+            message = f"assisting ({self.config['condition']})"
         else:
             message = st.reason + (" (zero command sent)" if st.zero_sent else "")
         if st.problem:
@@ -371,7 +385,7 @@ class AssistSession:
             "message_rate_hz": self.input_rate(now),
             "input_age_s": float(min(self.input_age(now), 1e9)),
             "stale": self.input_age(now) > self.config["joy_timeout_s"],
-            "policy": self.config["policy"],
+            "condition": self.config["condition"],
             "selected_index": record.index if record is not None else -2,
             "n_available": self.n_available(),
             "invalid_inputs": st.invalid_inputs,

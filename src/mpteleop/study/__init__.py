@@ -2,7 +2,7 @@
 
 - :mod:`~mpteleop.study.config`: :class:`StudyConfig` (validated; JSON/TOML files).
 - :mod:`~mpteleop.study.trial`: :class:`TrialSpec`, :func:`run_trial` (one seeded trial),
-  :func:`intent_config_for` (the adaptive condition's intent model).
+  :func:`build_operator`.
 - :mod:`~mpteleop.study.runner`: :func:`plan_trials` (randomised order), :func:`run_study`
   (parallel, resumable, failures recorded), :func:`replay_trial`.
 - :mod:`~mpteleop.study.report`: :func:`write_report` (Markdown + PNG figures).
@@ -10,35 +10,25 @@
 """
 
 from mpteleop.study.cli import add_study_parser, study_command
-from mpteleop.study.config import (
-    CONDITIONS,
-    LOWPASS_RATES,
-    SCENARIO_NAMES,
-    VEHICLES,
-    StudyConfig,
-    StudyConfigError,
-)
+from mpteleop.study.config import LOWPASS_RATES, StudyConfig, StudyConfigError
 from mpteleop.study.runner import StudyRun, plan_trials, replay_trial, run_study
 from mpteleop.study.trial import (
     TrialOutcome,
     TrialSpec,
-    intent_config_for,
+    build_operator,
     run_trial,
     trial_seed,
 )
 
 __all__ = [
-    "CONDITIONS",
     "LOWPASS_RATES",
-    "SCENARIO_NAMES",
-    "VEHICLES",
     "StudyConfig",
     "StudyConfigError",
     "StudyRun",
     "TrialOutcome",
     "TrialSpec",
     "add_study_parser",
-    "intent_config_for",
+    "build_operator",
     "plan_trials",
     "replay_trial",
     "run_study",

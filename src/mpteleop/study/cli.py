@@ -17,20 +17,12 @@ import sys
 import time
 from typing import Any
 
-from mpteleop.study.config import (
-    CONDITIONS,
-    HUMANOID_SCENARIO_NAMES,
-    LOWPASS_RATES,
-    SCENARIO_NAMES,
-    VEHICLES,
-    StudyConfig,
-)
+from mpteleop.conditions import condition_names
+from mpteleop.platforms import PLATFORMS, get_platform, platform_names
+from mpteleop.study.config import LOWPASS_RATES, StudyConfig, StudyConfigError
 from mpteleop.validators import names, positive_float, positive_int, seed
 
-__all__ = ["FAMILIES", "add_study_parser", "config_from_args", "study_command"]
-
-#: Experiment families: name → scenarios.
-FAMILIES = {"quadrotor": SCENARIO_NAMES, "humanoid": HUMANOID_SCENARIO_NAMES}
+__all__ = ["add_study_parser", "config_from_args", "study_command"]
 
 
 def add_study_parser(subparsers) -> argparse.ArgumentParser:
@@ -54,10 +46,9 @@ def add_study_parser(subparsers) -> argparse.ArgumentParser:
         "trials.csv, study.json and report.md with figures. Interrupted studies resume.",
     )
     p.add_argument(
-        "family",
-        choices=sorted(FAMILIES),
-        help="experiment family: 'quadrotor' = racetrack and lemniscate; 'humanoid' = "
-        "circle and sinusoid with the walking biped",
+        "platform",
+        choices=platform_names(),
+        help="; ".join(f"{pl.name}: {pl.summary} ({', '.join(pl.scenarios)})" for pl in PLATFORMS),
     )
     p.add_argument(
         "--out",
@@ -87,27 +78,23 @@ def add_study_parser(subparsers) -> argparse.ArgumentParser:
         "--conditions",
         type=names,
         default=None,
-        help=f"comma-separated conditions from {','.join(CONDITIONS)} (default all)",
+        help=f"comma-separated conditions from {','.join(condition_names())} (default all)",
     )
     p.add_argument(
         "--scenarios",
         type=names,
         default=None,
-        help="comma-separated scenarios of the family (default: all of it)",
-    )
-    p.add_argument(
-        "--vehicle",
-        choices=VEHICLES,
-        default=None,
-        help="quadrotor (RotorPy, default) or kinematic (state = reference, fast); "
-        "humanoid: biped (step-to-step map, default) or biped-full",
+        help="comma-separated scenarios of the platform (default: all of its)",
     )
     p.add_argument(
         "--model",
-        choices=("map", "full"),
+        choices=tuple(dict.fromkeys(m for pl in PLATFORMS for m in pl.models)),
         default=None,
-        help="humanoid only: walk on the tabulated step-to-step map (default) or run "
-        "every step through the full hybrid simulation (slow)",
+        help="; ".join(
+            f"{pl.name}: {' or '.join(pl.models)}" for pl in PLATFORMS if len(pl.models) > 1
+        )
+        + " (default: the first; humanoid full runs every step through the full hybrid "
+        "simulation, slow)",
     )
     p.add_argument(
         "--workers",
@@ -164,15 +151,15 @@ def config_from_args(args: argparse.Namespace) -> StudyConfig:
     StudyConfigError
         For invalid names or values, or a malformed config file.
     """
-    humanoid = args.family == "humanoid"
-    family = {"vehicle": "biped", "scenarios": FAMILIES["humanoid"]} if humanoid else {}
-    if humanoid:
-        family["out"] = "mpteleop-out/study-humanoid" + ("-quick" if args.quick else "")
-        if args.quick:  # 6 trials of 30 s: a smoke run of the whole pipeline
-            family.update(trials=1, max_duration=30.0)
-    base = StudyConfig.quick(**family) if args.quick else StudyConfig(**family)
+    plat = get_platform(args.platform)
+    base = StudyConfig.quick(platform=plat.name) if args.quick else StudyConfig(platform=plat.name)
     if args.config:
         base = StudyConfig.from_file(args.config, base=base)
+        if base.platform != plat.name:
+            raise StudyConfigError(
+                f"config file {args.config} is for platform {base.platform!r}, "
+                f"the command for {plat.name!r}"
+            )
     changes: dict[str, Any] = {}
     for key in (
         "out",
@@ -180,34 +167,16 @@ def config_from_args(args: argparse.Namespace) -> StudyConfig:
         "operators",
         "conditions",
         "scenarios",
-        "vehicle",
+        "model",
         "workers",
         "seed",
         "max_duration",
+        "lowpass_rate",
     ):
         v = getattr(args, key)
         if v is not None:
             changes[key] = v
-    if getattr(args, "model", None) is not None:
-        if not humanoid:
-            from mpteleop.study.config import StudyConfigError
-
-            raise StudyConfigError("--model applies to the humanoid family only")
-        changes["vehicle"] = "biped-full" if args.model == "full" else "biped"
-    if args.lowpass_rate is not None:
-        changes["lowpass_rate"] = args.lowpass_rate
-    if args.scenarios is None and not args.config:
-        changes["scenarios"] = FAMILIES[args.family]
-    cfg = base.replace(**changes)
-    bad = [s for s in cfg.scenarios if s not in FAMILIES[args.family]]
-    if bad:
-        from mpteleop.study.config import StudyConfigError
-
-        raise StudyConfigError(
-            f"scenario(s) {', '.join(bad)} are not in the {args.family!r} "
-            f"family ({', '.join(FAMILIES[args.family])})"
-        )
-    return cfg
+    return base.replace(**changes)
 
 
 def study_command(args: argparse.Namespace) -> int:
@@ -217,7 +186,7 @@ def study_command(args: argparse.Namespace) -> int:
     cfg = config_from_args(args)
     t0 = time.perf_counter()
     print(
-        f"mpteleop study {args.family}: {cfg.n_trials} trials on {cfg.n_workers} worker(s) "
+        f"mpteleop study {args.platform}: {cfg.n_trials} trials on {cfg.n_workers} worker(s) "
         f"-> {cfg.out_dir}",
         file=sys.stderr,
     )

@@ -14,7 +14,7 @@ File format (JSON or TOML, the keys of :class:`StudyConfig`)::
     conditions = ["none", "lowpass", "adaptive", "adaptive-paper", "oracle"]
     trials = 5
     seed = 0
-    vehicle = "quadrotor"
+    platform = "quadrotor"
     lowpass_rate = "tick"
 """
 
@@ -30,30 +30,16 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
+from mpteleop.conditions import condition_names
+from mpteleop.platforms import get_platform, platform_names
+
 __all__ = [
-    "BIPED_VEHICLES",
-    "CONDITIONS",
-    "HUMANOID_SCENARIO_NAMES",
     "LOWPASS_RATES",
-    "SCENARIO_NAMES",
-    "VEHICLES",
     "StudyConfig",
     "StudyConfigError",
     "resolve_operator_factory",
 ]
 
-#: Conditions of the protocol: no assistance, EMA low-pass on the raw input, adaptive (the
-#: default intent model), adaptive-paper (the paper's configuration) and the oracle ruler
-#: (told the simulated operator's intent; a diagnostic bound, not an assistance).
-CONDITIONS = ("none", "lowpass", "adaptive", "adaptive-paper", "oracle")
-#: Scenarios of the quadrotor experiment family (``mpteleop.scenarios``).
-SCENARIO_NAMES = ("racetrack", "lemniscate")
-#: Scenarios of the humanoid experiment family (walking biped, gait library).
-HUMANOID_SCENARIO_NAMES = ("circle", "sinusoid")
-#: What executes the selected primitives (``biped``: the walker's step-to-step map,
-#: ``biped-full``: every step through the full hybrid simulation).
-VEHICLES = ("quadrotor", "kinematic", "biped", "biped-full")
-BIPED_VEHICLES = ("biped", "biped-full")
 #: Rate at which the low-pass filter runs: every 10 Hz loop tick, or each input event.
 LOWPASS_RATES = ("tick", "input")
 
@@ -128,22 +114,25 @@ class StudyConfig:
 
     Parameters
     ----------
-    scenarios : tuple of str, default=("racetrack", "lemniscate")
-        Scenario names (:data:`SCENARIO_NAMES`).
+    scenarios : tuple of str, default: the platform's
+        Scenario names, among the platform's scenarios.
     operators : tuple of str, default=("A", "B", "C", "N1", "N2", "N3")
         Simulated-operator presets (three practised, three novices), or plug-ins
         ``"package.module:factory"`` where ``factory(scenario)`` returns an
         :class:`~mpteleop.operators.Operator`.
-    conditions : tuple of str, default=("none", "lowpass", "adaptive", "adaptive-paper", "oracle")
-        Conditions (:data:`CONDITIONS`).
+    conditions : tuple of str, default: every registered condition
+        Conditions (:func:`mpteleop.conditions.condition_names`).
     trials : int, default=5
         Trials per scenario × operator × condition, ≥ 1.
     seed : int, default=0
         Base seed, ≥ 0: every trial seed and the randomised order derive from it.
-    vehicle : {"quadrotor", "kinematic", "biped", "biped-full"}, default="quadrotor"
-        RotorPy Crazyflie with the SE(3) controller, or the kinematic vehicle (state =
-        reference; fast, for smoke runs); for the humanoid scenarios the walking biped on
-        its step-to-step map or on the full hybrid simulation.
+    platform : str, default="quadrotor"
+        A registered platform (:func:`mpteleop.platforms.platform_names`): ``quadrotor``
+        (RotorPy Crazyflie, SE(3) controller), ``kinematic`` (state = reference; fast, for
+        smoke runs), ``humanoid`` (the walking biped).
+    model : str, default=""
+        The platform's vehicle model ("": its default; the humanoid's ``map`` is the
+        step-to-step map, ``full`` the full hybrid simulation of every step).
     lowpass_rate : {"tick", "input"}, default="tick"
         Rate of the low-pass filter: every 10 Hz loop tick (a proper EMA with unit DC gain
         and time constant ≈ 0.14 s) or each input event only (see ``docs/study.md``).
@@ -151,7 +140,7 @@ class StudyConfig:
         EMA weight of the newest input, in (0, 1].
     max_duration : float or None, default=None
         Time limit per trial, s; None uses each scenario's own (2 × nominal lap time).
-    out : str, default="mpteleop-out/study"
+    out : str, default: the platform's (``mpteleop-out/study`` for the quadrotor)
         Output folder.
     workers : int or None, default=None
         Worker processes; None uses ``os.cpu_count()``. 1 runs the trials in this process.
@@ -162,25 +151,51 @@ class StudyConfig:
         On construction, for any invalid value (the message names it).
     """
 
-    scenarios: tuple[str, ...] = SCENARIO_NAMES
+    scenarios: tuple[str, ...] | None = None
     operators: tuple[str, ...] = ("A", "B", "C", "N1", "N2", "N3")
-    conditions: tuple[str, ...] = CONDITIONS
+    conditions: tuple[str, ...] | None = None
     trials: int = 5
     seed: int = 0
-    vehicle: str = "quadrotor"
+    platform: str = "quadrotor"
+    model: str = ""
     lowpass_rate: str = "tick"
     lowpass_alpha: float = 0.5
     max_duration: float | None = None
-    out: str = "mpteleop-out/study"
+    out: str | None = None
     workers: int | None = None
 
     def __post_init__(self) -> None:
         set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
+        if self.platform not in platform_names():
+            raise StudyConfigError(
+                f"unknown platform {self.platform!r}; valid: {', '.join(platform_names())}"
+            )
+        plat = get_platform(self.platform)
+        try:
+            plat.model_of(self.model)
+        except ValueError as exc:
+            raise StudyConfigError(str(exc)) from None
         set_(
             "scenarios",
-            _names("scenarios", self.scenarios, SCENARIO_NAMES + HUMANOID_SCENARIO_NAMES),
+            _names(
+                "scenarios",
+                plat.scenarios if self.scenarios is None else self.scenarios,
+                plat.scenarios,
+            ),
         )
-        set_("conditions", _names("conditions", self.conditions, CONDITIONS))
+        set_(
+            "conditions",
+            _names(
+                "conditions",
+                condition_names() if self.conditions is None else self.conditions,
+                None,
+            ),
+        )
+        for c in self.conditions:
+            if c not in condition_names():
+                raise StudyConfigError(
+                    f"unknown condition {c!r} in conditions; valid: {', '.join(condition_names())}"
+                )
         ops = _names("operators", self.operators, None)
         presets = _preset_operators()
         for op in ops:
@@ -194,18 +209,6 @@ class StudyConfig:
         set_("operators", ops)
         set_("trials", _int("trials", self.trials, 1))
         set_("seed", _int("seed", self.seed, 0))
-        if self.vehicle not in VEHICLES:
-            raise StudyConfigError(
-                f"unknown vehicle {self.vehicle!r}; valid: {', '.join(VEHICLES)}"
-            )
-        walking = [sc in HUMANOID_SCENARIO_NAMES for sc in self.scenarios]
-        if any(walking) and not all(walking):
-            raise StudyConfigError("humanoid and quadrotor scenarios cannot share a study")
-        if all(walking) != (self.vehicle in BIPED_VEHICLES):
-            raise StudyConfigError(
-                f"vehicle {self.vehicle!r} does not go with scenarios {', '.join(self.scenarios)}"
-                f" (humanoid scenarios need one of {', '.join(BIPED_VEHICLES)})"
-            )
         if self.lowpass_rate not in LOWPASS_RATES:
             raise StudyConfigError(
                 f"unknown lowpass_rate {self.lowpass_rate!r}; valid: {', '.join(LOWPASS_RATES)}"
@@ -223,6 +226,8 @@ class StudyConfig:
             ):
                 raise StudyConfigError(f"max_duration must be a number > 0 s or None, got {m!r}")
             set_("max_duration", float(m))
+        if self.out is None:
+            set_("out", plat.study_out)
         if isinstance(self.out, os.PathLike):
             set_("out", os.fspath(self.out))
         if not isinstance(self.out, str) or not self.out:
@@ -249,22 +254,39 @@ class StudyConfig:
     # ------------------------------------------------------------------ building
     @classmethod
     def quick(cls, **changes: Any) -> StudyConfig:
-        """The ``--quick`` smoke configuration (≤ 30 s with the report on 2 cores).
+        """The ``--quick`` smoke configuration of a platform (``changes["platform"]``).
 
-        Both scenarios, operator B, conditions none, lowpass and adaptive, 2 trials each,
-        45 s per trial (the racetrack lap is not finished: those trials end as
-        ``timeout``), quadrotor.
-        ``changes`` override fields.
+        The platform's scenarios, operator B, conditions none, lowpass and adaptive, 2
+        trials each, then the platform's own ``quick`` settings (quadrotor: 45 s per trial,
+        so the racetrack lap is not finished and those trials end as ``timeout``; humanoid:
+        1 trial of 30 s); output in the platform's folder + ``-quick``. ``changes``
+        override fields.
         """
-        base = dict(
+        plat = get_platform(changes.get("platform", cls.platform))
+        base: dict[str, Any] = dict(
             operators=("B",),
             conditions=("none", "lowpass", "adaptive"),
             trials=2,
-            max_duration=45.0,
-            out="mpteleop-out/study-quick",
+            out=plat.study_out + "-quick",
         )
+        base.update(plat.quick)
         base.update(changes)
         return cls(**base)
+
+    def _rebased(self, changes: Mapping[str, Any]) -> dict[str, Any]:
+        """``changes``, plus the platform defaults to re-derive when the platform changes."""
+        out = dict(changes)
+        new = out.get("platform", self.platform)
+        if new != self.platform and new in platform_names():
+            old = get_platform(self.platform)
+            if "scenarios" not in out and self.scenarios == old.scenarios:
+                out["scenarios"] = None
+            if "model" not in out:
+                out["model"] = ""
+            if "out" not in out and self.out in (old.study_out, old.study_out + "-quick"):
+                quick = self.out.endswith("-quick")
+                out["out"] = get_platform(new).study_out + ("-quick" if quick else "")
+        return out
 
     @classmethod
     def from_mapping(cls, data: Mapping[str, Any], base: StudyConfig | None = None) -> StudyConfig:
@@ -286,7 +308,7 @@ class StudyConfig:
                 f"unknown study config key(s) {', '.join(unknown)}; valid: {', '.join(valid)}"
             )
         base = base or cls()
-        return dataclasses.replace(base, **dict(data))
+        return dataclasses.replace(base, **base._rebased(data))
 
     @classmethod
     def from_file(cls, path: str | os.PathLike, base: StudyConfig | None = None) -> StudyConfig:
@@ -326,8 +348,8 @@ class StudyConfig:
             raise StudyConfigError(f"config file {p}: {exc}") from None
 
     def replace(self, **changes: Any) -> StudyConfig:
-        """A copy with fields replaced (validated again)."""
-        return dataclasses.replace(self, **changes)
+        """A copy with fields replaced (validated again; a new platform brings its defaults)."""
+        return dataclasses.replace(self, **self._rebased(changes))
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-serialisable dict of the fields (tuples as lists)."""

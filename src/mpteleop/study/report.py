@@ -13,15 +13,20 @@ from __future__ import annotations
 import datetime as _dt
 import math
 import os
-import platform
+import platform as _host
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from mpteleop.conditions import condition_names, get_condition
+from mpteleop.figures import study as figs
 from mpteleop.metrics import condition_table
 from mpteleop.metrics.stats import linear_trend, paired_comparison
+from mpteleop.platforms import get_platform
+from mpteleop.scenarios import get_scenario
+from mpteleop.study.trial import TrialSpec
 
 __all__ = ["METRICS", "paired_difference", "write_report"]
 
@@ -463,79 +468,64 @@ def write_report(run) -> Path:
     Path
         The report file.
     """
-    from mpteleop.figures import study as figs
-    from mpteleop.scenarios import get_scenario
-    from mpteleop.study.trial import build_library
-
     cfg = run.config
-    walking = cfg.vehicle.startswith("biped")
-    # a walker that fell gives no numbers: its trials are counted, not averaged
-    used_rows = [r for r in run.rows if not r.get("fell")]
     out = Path(cfg.out_dir)
     fig_dir = out / "figures"
     fig_dir.mkdir(parents=True, exist_ok=True)
-    from mpteleop.study.config import CONDITIONS
+    # a trial whose vehicle fell (a walker) gives no numbers: it is counted, not averaged
+    used_rows = [r for r in run.rows if not r.get("fell")]
+    conditions = [c for c in condition_names() if c in cfg.conditions]
+    lines = _header(run) + _protocol(run)
+    lines += _summary_table(used_rows, cfg.scenarios, conditions)
+    for sc_name in cfg.scenarios:
+        lines += _scenario_section(run, sc_name, used_rows, conditions, fig_dir)
+    lines += _speed_section(run) + _failures_section(run) + _reproduce_section()
+    path = out / "report.md"
+    tmp = out / ".report.md.tmp"
+    tmp.write_text("\n".join(lines), encoding="utf-8")
+    os.replace(tmp, path)
+    return path
 
-    conditions = [c for c in CONDITIONS if c in cfg.conditions]
-    L: list[str] = []
+
+def _header(run) -> list[str]:
+    cfg = run.config
+    plat = get_platform(cfg.platform)
     now = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M UTC")
-    L += [
-        "# mpteleop study: "
-        + ("humanoid (walking biped)" if walking else "quadrotor")
-        + " teleoperation with motion primitives",
+    return [
+        f"# mpteleop study: {plat.name} teleoperation with motion primitives",
         "",
-        f"Generated {now} on {platform.node() or 'this machine'} "
-        f"({os.cpu_count()} cores, {cfg.n_workers} workers, Python {platform.python_version()}).",
+        f"Generated {now} on {_host.node() or 'this machine'} "
+        f"({os.cpu_count()} cores, {cfg.n_workers} workers, Python {_host.python_version()}).",
         "",
     ]
-    n_fail = len(run.failures)
-    known_paths = [name for name in cfg.scenarios if get_scenario(name).path_known]
-    L += [
+
+
+def _protocol(run) -> list[str]:
+    """The protocol as run: from the study config, the platform and the conditions."""
+    cfg = run.config
+    plat = get_platform(cfg.platform)
+    library = plat.build_library(get_scenario(cfg.scenarios[0]))
+    known = [name for name in cfg.scenarios if get_scenario(name).path_known]
+    lines = [
         "## Protocol",
         "",
         f"- Scenarios: {', '.join(cfg.scenarios)}; operators: {', '.join(cfg.operators)}; "
         f"conditions: {', '.join(cfg.conditions)}; {cfg.trials} trial(s) each → "
         f"{len(run.plan)} trials, run in a randomised order (seeded by the base seed "
         f"{cfg.seed}; the order is in `study.json`).",
-        f"- Vehicle: {cfg.vehicle}"
-        + (
-            (
-                " (G1-legged walker, HZD gait, DLQR heading; "
-                + (
-                    "full hybrid simulation of every step"
-                    if cfg.vehicle == "biped-full"
-                    else "tabulated step-to-step map of the full simulation"
-                )
-                + "); walking-step primitives ψ = the heading change of one step (the default "
-                "gait library's range); 2 inputs per step."
-            )
-            if walking
-            else (
-                " (RotorPy Crazyflie, drag on, SE(3) controller at 100 Hz)"
-                if cfg.vehicle == "quadrotor"
-                else " (state = reference)"
-            )
-            + "; v_x fixed at 0.5 m/s, 101 ω primitives in [−3, 3] rad/s; inputs at ≤ 10 Hz."
-        ),
+        f"- Platform: {plat.name} ({plat.vehicle_text(plat.model_of(cfg.model))}); "
+        f"{plat.library_text(library)}; the stick read at "
+        f"{plat.input_rate_hz(library):.3g} Hz.",
         f"- Low-pass: EMA α = {cfg.lowpass_alpha:g} on the raw input, run at every "
         + ("input tick of the loop" if cfg.lowpass_rate == "tick" else "input event")
         + " (see docs/study.md for why).",
-        "- Adaptive: `mpteleop.study.intent_config_for(scenario)` (the anticipating "
-        "intent model); adaptive-paper: the paper's configuration (its bases, Table 3 as "
-        "printed, rolling queue); "
-        + (
-            f"both with the known path (distance basis) on {', '.join(known_paths)}"
-            + (
-                ". "
-                if walking
-                else ", where adaptive also forecasts the yaw rate from the path ahead "
-                "(the path preview). "
-            )
-            if known_paths
-            else "no scenario shows its path to the policy (no distance basis). "
-        )
-        + "Oracle: a ruler told the simulated operator's intent, offering the "
-        "primitives within ±2 grid steps of it (a diagnostic bound, not an assistance).",
+        "- Conditions: "
+        + "; ".join(f"{c}: {get_condition(c).summary}" for c in cfg.conditions)
+        + ".",
+        "- The known path (distance basis, and the path preview where the intent model "
+        "has one) is given to the adaptive conditions on "
+        + (", ".join(known) if known else "no scenario")
+        + ".",
         "- Intent error: RMS over the ticks of executed − intent and of raw stick − intent, "
         "in grid steps; the intent is the operator's pure-pursuit wanted reading from its "
         "own perception, which no assistance but the oracle sees.",
@@ -544,169 +534,179 @@ def write_report(run) -> Path:
         "- Steering entropy α per operator and scenario: 90th percentile of the prediction "
         "error over that operator's `none` trials.",
         f"- Trials: {len(run.outcomes)} finished ({run.n_run} run now, {run.n_skipped} "
-        f"resumed from earlier records), {n_fail} failed; wall time of the trial phase "
-        f"{run.wall_time_s:.1f} s"
+        f"resumed from earlier records), {len(run.failures)} failed; wall time of the trial "
+        f"phase {run.wall_time_s:.1f} s"
         + (f"; max duration {cfg.max_duration:g} s per trial" if cfg.max_duration else "")
         + ".",
         "",
     ]
     if cfg.max_duration:
-        L += [
+        lines += [
             f"> Shortened trials (max duration {cfg.max_duration:g} s): a smoke "
             "configuration, not the study's numbers.",
             "",
         ]
+    return lines
 
-    L += _summary_table(used_rows, cfg.scenarios, conditions)
-    for sc_name in cfg.scenarios:
-        sc = get_scenario(sc_name)
-        lib = build_library(sc)
-        grid_step = lib.space.grids[0].normalized_step
-        op_rank = {op: i for i, op in enumerate(cfg.operators)}
-        c_rank = {c: i for i, c in enumerate(conditions)}
-        outs = sorted(
-            (o for o in run.outcomes if o.spec.scenario == sc_name),
-            key=lambda o: (op_rank.get(o.spec.operator, 99), o.spec.trial),
-        )
-        rows = sorted(
-            (r for r in used_rows if r.get("scenario") == sc_name),
-            key=lambda r: (
-                op_rank.get(r["operator"], 99),
-                c_rank.get(r["condition"], 99),
-                r["trial"],
-            ),
-        )
-        L += [f"## Scenario: {sc_name}", "", sc.description + ".", ""]
-        if walking:
-            falls = {}
-            for r in run.rows:
-                if r.get("scenario") == sc_name:
-                    falls.setdefault(r["condition"], [0, 0])
-                    falls[r["condition"]][0] += int(bool(r.get("fell")))
-                    falls[r["condition"]][1] += 1
-            L += [
-                "Falls per condition (fallen trials are left out of every number): "
-                + "; ".join(f"{c}: {f} of {n}" for c, (f, n) in sorted(falls.items()))
-                + ".",
-                "",
-            ]
-        if not outs:
-            L += ["No finished trials.", ""]
-            continue
-        al = [
-            f"{op}: {_fmt(run.alphas[(sc_name, op)][0], 4)} ({run.alphas[(sc_name, op)][1]})"
-            for op in cfg.operators
-            if (sc_name, op) in run.alphas
-        ]
-        L += ["Entropy α (stick units, basis): " + "; ".join(al) + ".", ""]
-        status = {}
-        for r in rows:
-            status.setdefault(r["condition"], {}).setdefault(r["status"], 0)
-            status[r["condition"]][r["status"]] += 1
-        L += [
-            "Trial endings: "
-            + "; ".join(
-                f"{c}: " + ", ".join(f"{n} {s}" for s, n in sorted(v.items()))
-                for c, v in status.items()
-            )
-            + ".",
-            "",
-        ]
-        figures = [
-            (
-                "Odometry per operator and condition (paper Fig. 8/11)",
-                figs.draw_odometry(outs, sc.path, fig_dir / f"{sc_name}_odometry.png"),
-            ),
-            (
-                "Steering entropy per condition, mean ± std (paper Fig. 9a/10a)",
-                figs.draw_entropy(rows, fig_dir / f"{sc_name}_entropy.png"),
-            ),
-            (
-                "Input frequency over time, mean ± std over trials (paper Fig. 9b/10b)",
-                figs.draw_input_frequency(outs, fig_dir / f"{sc_name}_input_frequency.png"),
-            ),
-            (
-                "Raw input vs predicted mean ± 2 std, adaptive trials (paper Fig. 13)",
-                figs.draw_prediction(outs, sc.path, fig_dir / f"{sc_name}_prediction.png"),
-            ),
-            (
-                "Subsampled set size over time, adaptive trials (paper Fig. 17)",
-                figs.draw_subsample(outs, lib.size, fig_dir / f"{sc_name}_subsample.png"),
-            ),
-        ]
-        for caption, path in figures:
-            if path is not None:
-                L += [f"### {caption}", "", f"![{caption}](figures/{path.name})", ""]
-        L += [
-            "### Mean ± std per operator and condition",
-            "",
-            "Relative change = (mean(treatment) − mean(none)) / |mean(none)|; `all` pools "
-            "the operators.",
-            "",
-        ]
-        for key, label, unit, prec, omit in METRICS:
-            if not any(key in r for r in rows):
-                continue
-            L += [f"**{label}** [{unit}]", ""] + _table(rows, key, prec, omit, conditions) + [""]
-        L += _paired_section(rows, conditions, cfg.operators)
-        L += _frequency_trend_section(outs, conditions)
-        L += (
-            ["### Findings", ""]
-            + _findings(sc_name, rows, run.alphas, grid_step, conditions)
-            + [""]
-        )
 
-    L += ["## Speed: simulated seconds per wall second, per trial", ""]
-    if run.outcomes:
-        ratios = np.array([o.metrics["sim_per_wall"] for o in run.outcomes], float)
-        sim = sum(o.metrics["sim_time_s"] for o in run.outcomes)
-        wall = sum(o.metrics["wall_time_s"] for o in run.outcomes)
-        L += [
-            f"{sim:.0f} simulated s in {wall:.1f} s of trial wall time summed over workers "
-            f"({sim / wall:.0f}× real time overall; per trial median "
-            f"{np.median(ratios):.0f}×, min {ratios.min():.0f}×, max {ratios.max():.0f}×). "
-            f"Study trial phase: {run.wall_time_s:.1f} s wall on {cfg.n_workers} workers"
-            + (
-                f" ({run.n_skipped} trials resumed, their times are from the earlier run)"
-                if run.n_skipped
-                else ""
-            )
-            + ".",
-            "",
-        ]
-        L += [
-            "| trial | status | seed | sim s | wall s | sim-s/wall-s |",
-            "|---|---|---|---|---|---|",
-        ]
-        for o in sorted(run.outcomes, key=lambda o: o.spec.trial_id):
-            m = o.metrics
-            L.append(
-                f"| {o.spec.trial_id} | {m['status']} | {o.spec.seed} | "
-                f"{m['sim_time_s']:.1f} | {m['wall_time_s']:.2f} | {m['sim_per_wall']:.0f} |"
-            )
-        L.append("")
-    L += ["## Failed trials", ""]
-    if run.failures:
-        L += ["| trial | seed | error | record |", "|---|---|---|---|"]
-        for f in run.failures:
-            spec = f["spec"]
-            from mpteleop.study.trial import TrialSpec
+def _falls(run, sc_name: str) -> list[str]:
+    """Falls per condition, for platforms whose trials report ``fell``."""
+    falls: dict[str, list[int]] = {}
+    for r in run.rows:
+        if r.get("scenario") == sc_name and "fell" in r:
+            f = falls.setdefault(r["condition"], [0, 0])
+            f[0] += int(bool(r["fell"]))
+            f[1] += 1
+    if not falls:
+        return []
+    return [
+        "Falls per condition (fallen trials are left out of every number): "
+        + "; ".join(f"{c}: {f} of {n}" for c, (f, n) in sorted(falls.items()))
+        + ".",
+        "",
+    ]
 
-            tid = TrialSpec.from_dict(spec).trial_id
-            err = (
-                str(f.get("error", "")).replace("|", "\\|").splitlines()[0][:160]
-                if f.get("error")
-                else ""
-            )
-            L.append(f"| {tid} | {spec['seed']} | {err} | `trials/{tid}.json` |")
-        L += [
-            "",
-            "Each record holds the full traceback. Failed trials are run again on resume.",
-            "",
-        ]
-    else:
-        L += ["None.", ""]
-    L += [
+
+def _scenario_section(run, sc_name: str, used_rows, conditions, fig_dir: Path) -> list[str]:
+    cfg = run.config
+    sc = get_scenario(sc_name)
+    lib = get_platform(cfg.platform).build_library(sc)
+    grid_step = lib.space.grids[0].normalized_step
+    op_rank = {op: i for i, op in enumerate(cfg.operators)}
+    c_rank = {c: i for i, c in enumerate(conditions)}
+    outs = sorted(
+        (o for o in run.outcomes if o.spec.scenario == sc_name),
+        key=lambda o: (op_rank.get(o.spec.operator, 99), o.spec.trial),
+    )
+    rows = sorted(
+        (r for r in used_rows if r.get("scenario") == sc_name),
+        key=lambda r: (op_rank.get(r["operator"], 99), c_rank.get(r["condition"], 99), r["trial"]),
+    )
+    lines = [f"## Scenario: {sc_name}", "", sc.description + ".", ""] + _falls(run, sc_name)
+    if not outs:
+        return lines + ["No finished trials.", ""]
+    al = [
+        f"{op}: {_fmt(run.alphas[(sc_name, op)][0], 4)} ({run.alphas[(sc_name, op)][1]})"
+        for op in cfg.operators
+        if (sc_name, op) in run.alphas
+    ]
+    lines += ["Entropy α (stick units, basis): " + "; ".join(al) + ".", ""]
+    status: dict[str, dict[str, int]] = {}
+    for r in rows:
+        status.setdefault(r["condition"], {}).setdefault(r["status"], 0)
+        status[r["condition"]][r["status"]] += 1
+    lines += [
+        "Trial endings: "
+        + "; ".join(
+            f"{c}: " + ", ".join(f"{n} {s}" for s, n in sorted(v.items()))
+            for c, v in status.items()
+        )
+        + ".",
+        "",
+    ]
+    lines += _scenario_figures(sc_name, sc, outs, rows, lib.size, fig_dir)
+    lines += [
+        "### Mean ± std per operator and condition",
+        "",
+        "Relative change = (mean(treatment) − mean(none)) / |mean(none)|; `all` pools "
+        "the operators.",
+        "",
+    ]
+    for key, label, unit, prec, omit in METRICS:
+        if any(key in r for r in rows):
+            lines += [f"**{label}** [{unit}]", ""] + _table(rows, key, prec, omit, conditions)
+            lines += [""]
+    lines += _paired_section(rows, conditions, cfg.operators)
+    lines += _frequency_trend_section(outs, conditions)
+    findings = _findings(sc_name, rows, run.alphas, grid_step, conditions)
+    return lines + ["### Findings", ""] + findings + [""]
+
+
+def _scenario_figures(sc_name, sc, outs, rows, library_size: int, fig_dir: Path) -> list[str]:
+    figures = [
+        (
+            "Odometry per operator and condition (paper Fig. 8/11)",
+            figs.draw_odometry(outs, sc.path, fig_dir / f"{sc_name}_odometry.png"),
+        ),
+        (
+            "Steering entropy per condition, mean ± std (paper Fig. 9a/10a)",
+            figs.draw_entropy(rows, fig_dir / f"{sc_name}_entropy.png"),
+        ),
+        (
+            "Input frequency over time, mean ± std over trials (paper Fig. 9b/10b)",
+            figs.draw_input_frequency(outs, fig_dir / f"{sc_name}_input_frequency.png"),
+        ),
+        (
+            "Raw input vs predicted mean ± 2 std, adaptive trials (paper Fig. 13)",
+            figs.draw_prediction(outs, sc.path, fig_dir / f"{sc_name}_prediction.png"),
+        ),
+        (
+            "Subsampled set size over time, adaptive trials (paper Fig. 17)",
+            figs.draw_subsample(outs, library_size, fig_dir / f"{sc_name}_subsample.png"),
+        ),
+    ]
+    lines: list[str] = []
+    for caption, path in figures:
+        if path is not None:
+            lines += [f"### {caption}", "", f"![{caption}](figures/{path.name})", ""]
+    return lines
+
+
+def _speed_section(run) -> list[str]:
+    cfg = run.config
+    lines = ["## Speed: simulated seconds per wall second, per trial", ""]
+    if not run.outcomes:
+        return lines
+    ratios = np.array([o.metrics["sim_per_wall"] for o in run.outcomes], float)
+    sim = sum(o.metrics["sim_time_s"] for o in run.outcomes)
+    wall = sum(o.metrics["wall_time_s"] for o in run.outcomes)
+    lines += [
+        f"{sim:.0f} simulated s in {wall:.1f} s of trial wall time summed over workers "
+        f"({sim / wall:.0f}× real time overall; per trial median "
+        f"{np.median(ratios):.0f}×, min {ratios.min():.0f}×, max {ratios.max():.0f}×). "
+        f"Study trial phase: {run.wall_time_s:.1f} s wall on {cfg.n_workers} workers"
+        + (
+            f" ({run.n_skipped} trials resumed, their times are from the earlier run)"
+            if run.n_skipped
+            else ""
+        )
+        + ".",
+        "",
+        "| trial | status | seed | sim s | wall s | sim-s/wall-s |",
+        "|---|---|---|---|---|---|",
+    ]
+    for o in sorted(run.outcomes, key=lambda o: o.spec.trial_id):
+        m = o.metrics
+        lines.append(
+            f"| {o.spec.trial_id} | {m['status']} | {o.spec.seed} | "
+            f"{m['sim_time_s']:.1f} | {m['wall_time_s']:.2f} | {m['sim_per_wall']:.0f} |"
+        )
+    return lines + [""]
+
+
+def _failures_section(run) -> list[str]:
+    lines = ["## Failed trials", ""]
+    if not run.failures:
+        return lines + ["None.", ""]
+    lines += ["| trial | seed | error | record |", "|---|---|---|---|"]
+    for f in run.failures:
+        spec = f["spec"]
+        tid = TrialSpec.from_dict(spec).trial_id
+        err = (
+            str(f.get("error", "")).replace("|", "\\|").splitlines()[0][:160]
+            if f.get("error")
+            else ""
+        )
+        lines.append(f"| {tid} | {spec['seed']} | {err} | `trials/{tid}.json` |")
+    return lines + [
+        "",
+        "Each record holds the full traceback. Failed trials are run again on resume.",
+        "",
+    ]
+
+
+def _reproduce_section() -> list[str]:
+    return [
         "## Reproduce",
         "",
         "Every trial is a pure function of its record's `spec` (its seed included):",
@@ -720,8 +720,3 @@ def write_report(run) -> Path:
         " `study.json` (config, plan, seeds, α, timings, failures).",
         "",
     ]
-    path = out / "report.md"
-    tmp = out / ".report.md.tmp"
-    tmp.write_text("\n".join(L), encoding="utf-8")
-    os.replace(tmp, path)
-    return path

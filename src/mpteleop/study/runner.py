@@ -34,8 +34,17 @@ from typing import Any
 
 import numpy as np
 
-from mpteleop.study.config import BIPED_VEHICLES, StudyConfig, StudyConfigError
-from mpteleop.study.trial import TrialOutcome, TrialSpec, _json_scalars, run_trial, trial_seed
+from mpteleop.platforms import get_platform
+from mpteleop.scenarios import get_scenario
+from mpteleop.study.config import StudyConfig, StudyConfigError
+from mpteleop.study.trial import (
+    TrialOutcome,
+    TrialSpec,
+    _json_scalars,
+    build_operator,
+    run_trial,
+    trial_seed,
+)
 
 __all__ = [
     "DamagedRecordWarning",
@@ -67,7 +76,8 @@ def plan_trials(config: StudyConfig) -> list[TrialSpec]:
             cond,
             k,
             trial_seed(config.seed, sc, op, k),
-            vehicle=config.vehicle,
+            platform=config.platform,
+            model=config.model,
             lowpass_rate=config.lowpass_rate,
             lowpass_alpha=config.lowpass_alpha,
             max_duration=config.max_duration,
@@ -105,7 +115,7 @@ def check_output_dir(path: str | os.PathLike) -> Path:
 def preflight(config: StudyConfig) -> None:
     """Checks that need more than the config's own values, run before any trial.
 
-    The quadrotor vehicle needs RotorPy, the biped pinocchio; every operator must be
+    The platform's extra must be installed (``Platform.requires``); every operator must be
     constructible for every scenario (a plug-in factory that raises is reported here, not
     once per trial).
 
@@ -113,26 +123,17 @@ def preflight(config: StudyConfig) -> None:
     ------
     StudyConfigError
     """
-    import importlib.util
-
-    from mpteleop.scenarios import get_scenario
-    from mpteleop.study.trial import _build_operator
-
-    if config.vehicle == "quadrotor" and importlib.util.find_spec("rotorpy") is None:
+    plat = get_platform(config.platform)
+    for module, extra in plat.missing():
         raise StudyConfigError(
-            "vehicle 'quadrotor' needs RotorPy (pip install "
-            "'mpteleop[quadrotor]'), or use vehicle 'kinematic'"
-        )
-    if config.vehicle in BIPED_VEHICLES and importlib.util.find_spec("pinocchio") is None:
-        raise StudyConfigError(
-            f"vehicle {config.vehicle!r} needs pinocchio and the G1 model "
-            "(pip install 'mpteleop[humanoid]')"
+            f"platform {plat.name!r} needs {module} (pip install 'mpteleop[{extra}]')"
         )
     for sc in config.scenarios:
         for op in config.operators:
-            spec = TrialSpec(sc, op, "none", 0, 0)
+            spec = TrialSpec(sc, op, "none", 0, 0, platform=plat.name)
             try:
-                _build_operator(spec, get_scenario(sc))
+                scenario = get_scenario(sc)
+                build_operator(spec, scenario, plat.build_library(scenario))
             except Exception as exc:  # noqa: BLE001
                 raise StudyConfigError(
                     f"operator {op!r} cannot be built for scenario "

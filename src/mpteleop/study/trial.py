@@ -38,64 +38,26 @@ from typing import Any
 
 import numpy as np
 
+from mpteleop.conditions import get_condition
+from mpteleop.env import child_seeds, run_episode
 from mpteleop.env.episode import IntentRecordingOperator
+from mpteleop.env.factory import build_env, resolve_scenario
 from mpteleop.metrics import TrialResult, TrialStatus, summarize
-from mpteleop.study.config import (
-    BIPED_VEHICLES,
-    CONDITIONS,
-    LOWPASS_RATES,
-    VEHICLES,
-    resolve_operator_factory,
-)
+from mpteleop.platforms import Platform, TrialSignals, get_platform, platform_of_vehicle
+from mpteleop.primitives.library import PrimitiveLibrary
+from mpteleop.scenarios import get_scenario
+from mpteleop.study.config import LOWPASS_RATES, resolve_operator_factory
 
 __all__ = [
-    "INPUT_RATE_HZ",
     "TrialOutcome",
     "TrialSpec",
-    "build_library",
-    "intent_config_for",
+    "build_operator",
     "run_trial",
     "trial_seed",
 ]
 
-#: Stick read / input rate of the study, Hz (Sect. 4.2: inputs bounded to 10 Hz).
-INPUT_RATE_HZ = 10.0
-#: Controller rate of the quadrotor, Hz.
-CONTROL_RATE_HZ = 100.0
 #: Version of the per-trial record format (part of the spec hash).
 RECORD_VERSION = 5
-
-
-def intent_config_for(scenario):
-    """The intent-model configuration of the adaptive condition in ``scenario``.
-
-    The same in every scenario: the defaults (the anticipating model, docs/intent.md).
-
-    Parameters
-    ----------
-    scenario : mpteleop.scenarios.Scenario
-
-    Returns
-    -------
-    mpteleop.intent.IntentConfig
-    """
-    from mpteleop.intent.config import IntentConfig
-
-    return IntentConfig()
-
-
-def condition_intent_config(condition: str, scenario):
-    """The intent configuration a condition runs (None for conditions without one).
-
-    ``adaptive`` → :func:`intent_config_for`, ``adaptive-paper`` → the ``paper`` preset.
-    """
-    from mpteleop.intent.config import intent_preset
-
-    if condition == "adaptive":
-        return intent_config_for(scenario)
-    if condition == "adaptive-paper":
-        return intent_preset("paper")
-    return None
 
 
 def trial_seed(base_seed: int, scenario: str, operator: str, trial: int) -> int:
@@ -118,12 +80,16 @@ class TrialSpec:
         Scenario name.
     operator : str
         Operator preset, or plug-in ``"package.module:factory"``.
-    condition : {"none", "lowpass", "adaptive", "adaptive-paper", "oracle"}
+    condition : str
+        A registered condition (:func:`mpteleop.conditions.condition_names`).
     trial : int
         Trial number within scenario × operator × condition, from 0.
     seed : int
         Trial seed (:func:`trial_seed`; identical across conditions).
-    vehicle : {"quadrotor", "kinematic"}, default="quadrotor"
+    platform : str, default="quadrotor"
+        A registered platform (:func:`mpteleop.platforms.platform_names`).
+    model : str, default=""
+        The platform's vehicle model ("": its default).
     lowpass_rate : {"tick", "input"}, default="tick"
     lowpass_alpha : float, default=0.5
     max_duration : float or None, default=None
@@ -135,20 +101,27 @@ class TrialSpec:
     condition: str
     trial: int
     seed: int
-    vehicle: str = "quadrotor"
+    platform: str = "quadrotor"
+    model: str = ""
     lowpass_rate: str = "tick"
     lowpass_alpha: float = 0.5
     max_duration: float | None = None
 
     def __post_init__(self) -> None:
-        if self.condition not in CONDITIONS:
-            raise ValueError(
-                f"unknown condition {self.condition!r}; valid: {', '.join(CONDITIONS)}"
-            )
-        if self.vehicle not in VEHICLES:
-            raise ValueError(f"unknown vehicle {self.vehicle!r}; valid: {', '.join(VEHICLES)}")
+        get_condition(self.condition)
+        get_platform(self.platform).model_of(self.model)
         if self.lowpass_rate not in LOWPASS_RATES:
             raise ValueError(f"unknown lowpass_rate {self.lowpass_rate!r}")
+
+    @property
+    def platform_entry(self) -> Platform:
+        """The registered :class:`~mpteleop.platforms.Platform` of ``platform``."""
+        return get_platform(self.platform)
+
+    @property
+    def vehicle(self) -> str:
+        """The vehicle label of the records (e.g. ``"quadrotor"``, ``"biped-full"``)."""
+        return self.platform_entry.vehicle_id(self.model)
 
     @property
     def trial_id(self) -> str:
@@ -172,8 +145,6 @@ class TrialSpec:
         Spawned with :func:`mpteleop.env.child_seeds`, as :meth:`~mpteleop.env.TeleopEnv.reset`
         does.
         """
-        from mpteleop.env import child_seeds
-
         return child_seeds(self.seed)
 
     def to_dict(self) -> dict[str, Any]:
@@ -182,29 +153,32 @@ class TrialSpec:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> TrialSpec:
-        """Rebuild a spec from :meth:`to_dict` output."""
+        """Rebuild a spec from :meth:`to_dict` output.
+
+        A record that names a ``vehicle`` label instead of ``platform`` and ``model`` is
+        read with the platform and model of that label.
+        """
+        data = dict(data)
+        if "vehicle" in data and "platform" not in data:
+            plat, model = platform_of_vehicle(data.pop("vehicle"))
+            data.update(platform=plat.name, model="" if model == plat.models[0] else model)
         return cls(**data)
 
     def hash_payload(self) -> dict[str, Any]:
         """What the spec hash covers.
 
-        The spec (the low-pass settings only in the lowpass condition), the record version
-        and, for the adaptive condition, the resolved intent configuration (so a re-tuned
-        intent model is re-run on resume).
+        The spec (a condition's settings only for the conditions that read them), the
+        record version and the condition's fixed parameters (its intent model, so a
+        re-tuned intent model is re-run on resume).
         """
         spec = self.to_dict()
-        if self.condition != "lowpass":  # the filter's settings do not touch other trials
-            del spec["lowpass_rate"], spec["lowpass_alpha"]
+        cond = get_condition(self.condition)
+        for name in ("lowpass_rate", "lowpass_alpha"):
+            if name not in cond.settings:  # the filter's settings do not touch other trials
+                del spec[name]
         payload: dict[str, Any] = {"spec": spec, "record_version": RECORD_VERSION}
-        if self.condition in ("adaptive", "adaptive-paper"):
-            from mpteleop.scenarios import get_scenario
-
-            cfg = condition_intent_config(self.condition, get_scenario(self.scenario))
-            payload["intent"] = dataclasses.asdict(cfg)
-        if self.condition == "oracle":
-            from mpteleop.assist.oracle import ORACLE_HALF_WIDTH
-
-            payload["oracle_half_width"] = ORACLE_HALF_WIDTH
+        if cond.hashed is not None:
+            payload.update(cond.hashed())
         return payload
 
     def spec_hash(self) -> str:
@@ -277,57 +251,16 @@ def _json_scalars(row: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-def build_library(scenario):
-    """The study's library (:func:`mpteleop.env.factory.scenario_library`).
+def build_operator(spec: TrialSpec, scenario, library: PrimitiveLibrary):
+    """The simulated operator of ``spec`` on its platform's ``library`` in ``scenario``.
 
-    For the humanoid scenarios it is the gait library (101 walking steps over ψ).
+    A plug-in factory is called as ``factory(scenario)``; a preset gets the platform's
+    :attr:`~mpteleop.platforms.Platform.operator_options`.
     """
-    from mpteleop.env.factory import scenario_library
-    from mpteleop.study.config import HUMANOID_SCENARIO_NAMES
-
-    if scenario.name in HUMANOID_SCENARIO_NAMES:
-        from mpteleop.biped.gait_library import GaitLibrary
-
-        return GaitLibrary.load()
-
-    return scenario_library(scenario)
-
-
-def _build_policy(spec: TrialSpec, scenario, intent_source=None):
-    from mpteleop.env.factory import make_policy
-
-    return make_policy(
-        spec.condition,
-        scenario,
-        lowpass_alpha=spec.lowpass_alpha,
-        lowpass_rate=spec.lowpass_rate,
-        intent=condition_intent_config(spec.condition, scenario),
-        intent_source=intent_source,
-    )
-
-
-def _build_operator(spec: TrialSpec, scenario, **overrides):
     factory = resolve_operator_factory(spec.operator)
     if factory is not None:
         return factory(scenario)
-    return scenario.make_operator(spec.operator, **overrides)
-
-
-def _walking_setup(spec: TrialSpec, scenario):
-    """What a study trial of the humanoid needs: ``(library, vehicle, input_rate_hz, operator)``.
-
-    The library is the default gait library (cache, else the packaged copy); the input
-    rate is ``INPUTS_PER_STEP`` per step of the straight gait; the simulated operator
-    steers by heading: its wanted turn rate ω* is mapped linearly onto the ψ axis, full
-    stick = the library's turn rate at ψ_max (``omega_max``).
-    """
-    from mpteleop.vehicles.biped import INPUTS_PER_STEP, BipedVehicle, GaitLibrary
-
-    library = GaitLibrary.load()
-    vehicle = BipedVehicle(library, "full" if spec.vehicle == "biped-full" else "map")
-    omega_max = float(abs(library.commands()[-1, 1]))
-    operator = _build_operator(spec, scenario, omega_max=omega_max)
-    return library, vehicle, INPUTS_PER_STEP / library.duration, operator
+    return scenario.make_operator(spec.operator, **spec.platform_entry.operator_options(library))
 
 
 def run_trial(spec: TrialSpec) -> TrialOutcome:
@@ -348,33 +281,27 @@ def run_trial(spec: TrialSpec) -> TrialOutcome:
         diverging quadrotor (``FloatingPointError``) is not raised: the trial ends as
         ``failed`` with the signals up to then.
     """
-    from mpteleop.env import TeleopEnv, run_episode
-    from mpteleop.env.factory import make_vehicle
-    from mpteleop.scenarios import get_scenario
-    from mpteleop.teleop import LoopConfig
-
     wall0 = time.perf_counter()
-    scenario = get_scenario(spec.scenario)
-    if spec.max_duration is not None:
-        scenario = scenario.replace(max_duration=spec.max_duration)
-    if spec.vehicle in BIPED_VEHICLES:
-        library, vehicle, input_rate, operator = _walking_setup(spec, scenario)
-    else:
-        library = build_library(scenario)
-        vehicle = make_vehicle(spec.vehicle, control_rate_hz=CONTROL_RATE_HZ)
-        input_rate, operator = INPUT_RATE_HZ, _build_operator(spec, scenario)
-    space = library.space
-    operator = IntentRecordingOperator(operator)
-    env = TeleopEnv(
-        library,
-        _build_policy(spec, scenario, intent_source=operator.current),
-        vehicle,
+    plat = spec.platform_entry
+    scenario = resolve_scenario(spec.scenario, spec.max_duration)
+    assert scenario is not None
+    library = plat.build_library(scenario)
+    vehicle = plat.build_vehicle(library, plat.model_of(spec.model))
+    operator = IntentRecordingOperator(build_operator(spec, scenario, library))
+    env = build_env(
+        plat,
+        spec.condition,
         scenario,
-        loop_config=LoopConfig(input_rate_hz=input_rate),
+        library=library,
+        vehicle=vehicle,
+        lowpass_alpha=spec.lowpass_alpha,
+        lowpass_rate=spec.lowpass_rate,
+        intent_source=operator.current,
     )
     episode = run_episode(env, operator, seed=spec.seed)
     wall = time.perf_counter() - wall0
 
+    space = library.space
     log = episode.arrays(space.ndim)
     status = env.status
     ts = log["t"]
@@ -407,11 +334,9 @@ def run_trial(spec: TrialSpec) -> TrialOutcome:
     metrics["task_completed"] = status is TrialStatus.COMPLETED
     metrics["completion_time_s"] = result.duration if status is TrialStatus.COMPLETED else math.nan
     metrics["n_switches"] = int(np.sum(log["switched"]))
-    metrics.update(vehicle.diagnostics())
-    if spec.vehicle in BIPED_VEHICLES:  # inputs per walking step (the humanoid's frequency)
-        steps = metrics.get("steps", 0.0)
-        metrics["inputs_per_step"] = float(np.sum(new_input)) / steps if steps else math.nan
-        metrics["fell"] = env.failure.startswith("fell")
+    diagnostics = vehicle.diagnostics()
+    metrics.update(diagnostics)
+    metrics.update(plat.trial_metrics(TrialSignals(new_input, env.failure, diagnostics)))
     metrics["sim_time_s"] = result.duration
     metrics["wall_time_s"] = wall
     metrics["sim_per_wall"] = result.duration / wall if wall > 0 else math.nan
@@ -471,7 +396,8 @@ def trial_metrics(
         Steering-entropy scale of the operator.
     """
     row: dict[str, Any] = {"trial_id": spec.trial_id}
-    row.update({k: v for k, v in spec.to_dict().items()})
+    row.update(spec.to_dict())
+    row["vehicle"] = spec.vehicle
     row.update({f"seed_{k}": v for k, v in spec.child_seeds().items()})
     meta_keys = set(result.metadata)
     summary = summarize(
@@ -513,8 +439,7 @@ def intent_errors(result: TrialResult, grid_step: float) -> dict[str, float]:
     ok = (result.time >= t0) & np.isfinite(intent)
     if not ok.any():
         return nan
-    from mpteleop.env.factory import scenario_library  # ω_max of the study's grid
-    from mpteleop.scenarios import get_scenario
+    from mpteleop.platforms._arcs import scenario_library  # ω_max of the arc library
 
     omega_max = scenario_library(get_scenario(result.metadata["scenario"])).space.grids[0].high
     executed = result.action[ok, 0] / omega_max
