@@ -44,7 +44,7 @@ def test_common_intent_across_conditions_and_error_definition():
     assert a.result.signals["intent"][0] == b.result.signals["intent"][0]
     r = a.result
     step = 0.02
-    e = intent_errors(r, step)
+    e = intent_errors(r, step, 3.0)
     ok = r.time >= r.event_times[0]
     expect = np.sqrt(np.mean((r.action[ok, 0] / 3.0 - r.signals["intent"][ok]) ** 2)) / step
     assert e["intent_error_executed_steps"] == pytest.approx(expect)

@@ -114,9 +114,7 @@ def outcome_from_log(log):
             **events,
         },
     )
-    metrics = trial_metrics(
-        spec, result, scenario, env.library.size, space.grids[0].normalized_step
-    )
+    metrics = trial_metrics(spec, result, scenario, env.library)
     metrics["log"] = str(log.path)
     metrics["session_end"] = status_name
     metrics["failure"] = (log.outcome or {}).get("failure", "")

@@ -45,7 +45,6 @@ from mpteleop.env.factory import build_env, resolve_scenario
 from mpteleop.metrics import TrialResult, TrialStatus, summarize
 from mpteleop.platforms import Platform, TrialSignals, get_platform, platform_of_vehicle
 from mpteleop.primitives.library import PrimitiveLibrary
-from mpteleop.scenarios import get_scenario
 from mpteleop.study.config import LOWPASS_RATES, resolve_operator_factory
 
 __all__ = [
@@ -327,7 +326,7 @@ def run_trial(spec: TrialSpec) -> TrialOutcome:
             **events,
         },
     )
-    metrics = trial_metrics(spec, result, scenario, library.size, space.grids[0].normalized_step)
+    metrics = trial_metrics(spec, result, scenario, library)
     metrics["failure"] = env.failure
     assert env.tracker is not None
     metrics["progress_fraction"] = env.tracker.covered / scenario.task_length
@@ -378,7 +377,7 @@ def _input_events(records, space) -> dict[str, np.ndarray]:
 
 
 def trial_metrics(
-    spec: TrialSpec, result: TrialResult, scenario, library_size: int, grid_step: float, alpha=None
+    spec: TrialSpec, result: TrialResult, scenario, library: PrimitiveLibrary, alpha=None
 ) -> dict[str, Any]:
     """The metric row of a trial (steering entropy only when ``alpha`` is given).
 
@@ -388,13 +387,15 @@ def trial_metrics(
     result : TrialResult
     scenario : Scenario
         For the path (distance metrics; the closed track's closing segment included).
-    library_size : int
-        N, for the subsample fraction.
-    grid_step : float
-        Grid spacing in stick units, for the diagnostics in grid steps.
+    library : PrimitiveLibrary
+        The trial's library: its size N (subsample fraction) and its grid (diagnostics
+        in grid steps; executed actions in stick units).
     alpha : float, optional
         Steering-entropy scale of the operator.
     """
+    library_size = library.size
+    grid = library.space.grids[0]
+    grid_step = grid.normalized_step
     row: dict[str, Any] = {"trial_id": spec.trial_id}
     row.update(spec.to_dict())
     row["vehicle"] = spec.vehicle
@@ -415,21 +416,23 @@ def trial_metrics(
     altered = (off != 0) & (prev >= 0)
     toward = np.sign(off) == np.sign(prev - d)
     row["assist_holdback_fraction"] = float(np.mean(toward[altered])) if altered.any() else math.nan
-    row.update(intent_errors(result, grid_step))
+    row.update(intent_errors(result, grid_step, grid.high))
     bstd = result.signals["belief_std"]
     bstd = bstd[np.isfinite(bstd)]
     row["belief_std_mean_steps"] = float(np.mean(bstd) / grid_step) if bstd.size else math.nan
     return row
 
 
-def intent_errors(result: TrialResult, grid_step: float) -> dict[str, float]:
+def intent_errors(result: TrialResult, grid_step: float, action_high: float) -> dict[str, float]:
     """Intent errors of a trial, in grid steps.
 
     RMS of executed − intent and of raw − intent over the ticks from the first new input on
     where the operator's intent is known (NaN without an intent signal).
 
-    The executed action is ``action`` / ω_max (``action`` is in rad/s on the ±3 rad/s ω
-    grid; stick units = normalised), the raw input the clamped stick held between reads.
+    The executed action in stick units is ``action / action_high`` (``action`` in the
+    grid's unit, e.g. rad/s on the ±3 rad/s ω grid or rad on the biped's ±0.4 rad ψ grid;
+    ``action_high`` the grid's upper end), the raw input the clamped stick held between
+    reads.
     """
     intent = result.signals.get("intent")
     nan = {"intent_error_executed_steps": math.nan, "intent_error_raw_steps": math.nan}
@@ -439,10 +442,7 @@ def intent_errors(result: TrialResult, grid_step: float) -> dict[str, float]:
     ok = (result.time >= t0) & np.isfinite(intent)
     if not ok.any():
         return nan
-    from mpteleop.platforms._arcs import scenario_library  # ω_max of the arc library
-
-    omega_max = scenario_library(get_scenario(result.metadata["scenario"])).space.grids[0].high
-    executed = result.action[ok, 0] / omega_max
+    executed = result.action[ok, 0] / action_high
     raw = result.stick[ok, 0]
     it = intent[ok]
     return {
