@@ -29,6 +29,7 @@ import numpy as np
 
 from mpteleop.app.session import SessionConfig, session_conditions, session_platforms
 from mpteleop.conditions import paper_condition_names
+from mpteleop.platforms import get_platform
 
 __all__ = ["Experiment", "ExperimentConfig", "ExperimentError", "PlannedTrial"]
 
@@ -62,7 +63,7 @@ class ExperimentConfig:
 
     participant: str
     scenarios: tuple[str, ...] = ("racetrack", "lemniscate")
-    conditions: tuple[str, ...] = ()
+    conditions: tuple[str, ...] | None = None
     trials: int = 5
     seed: int = 0
     platform: str = "quadrotor"
@@ -70,15 +71,18 @@ class ExperimentConfig:
     out: str = "mpteleop-out/experiment"
 
     def __post_init__(self) -> None:
-        from mpteleop.scenarios import SCENARIOS
-
         if not isinstance(self.participant, str) or not _ID.match(self.participant):
             raise ExperimentError(
                 f"participant ID {self.participant!r}: use 1-64 letters, digits, '_' or '-'"
             )
-        if not self.conditions:
+        if self.platform not in session_platforms():
+            raise ExperimentError(
+                f"unknown platform {self.platform!r}; valid: {', '.join(session_platforms())}"
+            )
+        if self.conditions is None:
             object.__setattr__(self, "conditions", paper_condition_names())
-        for name, valid in (("scenarios", tuple(SCENARIOS)), ("conditions", session_conditions())):
+        scenarios = get_platform(self.platform).scenarios
+        for name, valid in (("scenarios", scenarios), ("conditions", session_conditions())):
             values = tuple(getattr(self, name))
             bad = [v for v in values if v not in valid]
             if bad or not values or len(set(values)) != len(values):
@@ -91,10 +95,6 @@ class ExperimentConfig:
             raise ExperimentError(f"trials must be an integer >= 1, got {self.trials!r}")
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             raise ExperimentError(f"seed must be an integer >= 0, got {self.seed!r}")
-        if self.platform not in session_platforms():
-            raise ExperimentError(
-                f"unknown platform {self.platform!r}; valid: {', '.join(session_platforms())}"
-            )
         SessionConfig(max_duration=self.max_duration)  # same check as a session's
 
     @property
