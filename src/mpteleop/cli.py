@@ -44,24 +44,24 @@ def _cmd_primitives(args: argparse.Namespace) -> int:
 
 def _cmd_probe(args: argparse.Namespace) -> int:
     import json
-    from dataclasses import replace
 
     from mpteleop.intent import table3_lwpr
-    from mpteleop.intent.config import intent_preset
+    from mpteleop.intent.config import LwprConfig, intent_preset
     from mpteleop.probe import ProbeConfig, format_probe, run_probe
+    from mpteleop.settings import apply_overrides, update
 
-    overrides = dict(_intent_override(item) for item in args.set or [])
     base = intent_preset(args.preset)
     lwpr = {
-        None: base.lwpr,
-        "library": {},
+        None: base.reward.lwpr,
+        "library": LwprConfig(),
         "table3": table3_lwpr(1.0),
-        "table3-noprune": {**table3_lwpr(1.0), "w_prune": 1.0},
-        "table3-noprune-lowpenalty": {**table3_lwpr(1.0), "w_prune": 1.0, "penalty": 1e-6},
+        "table3-noprune": update(table3_lwpr(1.0), {"w_prune": 1.0}),
+        "table3-noprune-lowpenalty": update(table3_lwpr(1.0), {"w_prune": 1.0, "penalty": 1e-6}),
     }[args.lwpr]
-    bases = tuple(args.bases) if args.bases else base.bases
+    bases = tuple(args.bases) if args.bases else base.features.bases
     try:
-        intent = replace(base, lwpr=lwpr, bases=bases, **overrides)
+        base = update(base, {"reward.lwpr": lwpr, "features.bases": bases})
+        intent = apply_overrides(base, args.set or [])
         cfg = ProbeConfig(
             seed=args.seed,
             noise=args.noise,
@@ -78,39 +78,6 @@ def _cmd_probe(args: argparse.Namespace) -> int:
     else:
         print(format_probe(result))
     return 0
-
-
-def _intent_override(item: str) -> tuple[str, object]:
-    """``NAME=VALUE`` of ``--set`` → (name, value typed like the IntentConfig field)."""
-    from dataclasses import fields
-
-    from mpteleop.intent import IntentConfig
-
-    key, sep, value = item.partition("=")
-    kinds = {f.name: str(f.type) for f in fields(IntentConfig)}
-    if not sep or key not in kinds or key in ("lwpr", "bases"):
-        raise UsageError(
-            f"--set {item!r}: expected NAME=VALUE with NAME an IntentConfig parameter "
-            f"(not lwpr or bases; use --lwpr and --bases): "
-            f"{', '.join(k for k in kinds if k not in ('lwpr', 'bases'))}"
-        )
-    kind = kinds[key]
-    if value == "None" and "None" in kind:
-        return key, None
-    try:
-        if kind.startswith("int"):
-            return key, int(value)
-        if kind.startswith("float"):
-            return key, finite_float(value)
-        if kind == "bool":
-            if value.lower() not in ("true", "false", "1", "0"):
-                raise ValueError("expected true or false")
-            return key, value.lower() in ("true", "1")
-        if kind.startswith("tuple[float"):
-            return key, tuple(finite_float(v) for v in value.split(","))
-    except (ValueError, argparse.ArgumentTypeError) as exc:
-        raise UsageError(f"--set {key}={value!r}: expected {kind} ({exc})") from None
-    return key, value
 
 
 def _record_path(text: str) -> str:
@@ -219,7 +186,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--set",
         action="append",
         metavar="NAME=VALUE",
-        help="override an IntentConfig parameter, e.g. --set mode=global (repeatable)",
+        help="override an intent setting (docs/intent.md, Settings), e.g. --set reward.mode=selective or --set tracker.process_noise=0.1,1e-5 (repeatable)",
     )
     p.add_argument(
         "--preset",

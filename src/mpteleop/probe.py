@@ -43,7 +43,7 @@ with ``direct``, and per-step timing.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -51,6 +51,7 @@ from mpteleop.assist import AdaptivePolicy, DirectPolicy
 from mpteleop.env import IntentRecordingOperator, ScriptedOperator, TeleopEnv, run_episode
 from mpteleop.intent.config import IntentConfig
 from mpteleop.primitives import MotionState, ground_library
+from mpteleop.settings import update
 from mpteleop.teleop import LoopConfig
 from mpteleop.vehicles.kinematic import KinematicVehicle
 
@@ -365,7 +366,9 @@ def uniform_agreement(cfg: ProbeConfig, intent: IntentConfig, rng: np.random.Gen
     sticks = rng.uniform(-1, 1, 1000)
     res = {}
     for label, k in (("K=N", None), ("K=20N", 20 * 101)):
-        flat = replace(intent, prior_uniform=1.0, belief_floor=1.0, n_samples=k)
+        flat = update(
+            intent, {"belief.prior_uniform": 1.0, "belief.floor": 1.0, "sampling.n_samples": k}
+        )
         _, a, _ = _run(AdaptivePolicy(flat), sticks, cfg.seed, interval=cfg.input_interval)
         _, b, _ = _run(DirectPolicy(), sticks, cfg.seed, interval=cfg.input_interval)
         res[label] = float(
@@ -430,7 +433,7 @@ def preview_streams(cfg: ProbeConfig, intent: IntentConfig) -> dict:
     one tick (0.1 s) later, which on the kinematic vehicle is the reference the policy
     advances to, and the reading now — and compared with the next tick's intent, beside
     the next tick's raw stick (what ``direct`` executes then). Empty (only
-    ``"mean_ratio"``: NaN) when ``intent.preview`` is off.
+    ``"mean_ratio"``: NaN) when ``intent.preview.enabled`` is off.
 
     Returns
     -------
@@ -447,7 +450,7 @@ def preview_streams(cfg: ProbeConfig, intent: IntentConfig) -> dict:
     scenario = get_scenario("racetrack")
     lib = scenario_library(scenario)
     grid = lib.space.grids[0]
-    if not intent.preview:
+    if not intent.preview.enabled:
         return {"mean_ratio": float("nan")}
     omega_max = float(np.max(np.abs(grid.values)))
     out: dict = {}
@@ -470,7 +473,7 @@ def preview_streams(cfg: ProbeConfig, intent: IntentConfig) -> dict:
                 state.position,
                 float(state.yaw),
                 scenario.forward_speed,
-                intent.preview_lookaheads,
+                intent.preview.lookaheads,
                 omega_max,
                 hint,
             )

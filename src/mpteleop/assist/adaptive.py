@@ -13,16 +13,16 @@ At each new input u_t:
 
 Before the first input there is no evidence, so Γ̄_1 is the whole library.
 
-Where the path is known (``reference_path``) and ``IntentConfig.preview`` is on, every
+Where the path is known (``reference_path``) and ``IntentConfig.preview.enabled`` is on, every
 reading of the yaw-rate axis also goes to a
 :class:`~mpteleop.intent.preview.PreviewForecaster`, and once it has learnt how this
 operator's stick answers the path ahead, its forecast replaces the trend tracker's on that
 axis (the belief's centre, spread and change region; the forecast basis).
 
 No new input: the executed action is kept (a_{t+1} = a_t) — unless the operator holds the
-stick more than ``held_input_steps`` grid steps away from the executed action, which counts
-as a repeated input at each tick (see :class:`~mpteleop.intent.IntentConfig`). With
-``refresh_on_hold`` (default) the held reading still goes to each dimension's tracker and
+stick more than ``sampling.held_input_steps`` grid steps away from the executed action,
+which counts as a repeated input at each tick (see :class:`~mpteleop.intent.IntentConfig`). With
+``sampling.refresh_on_hold`` (default) the held reading still goes to each dimension's tracker and
 Γ̄_{t+1} is rebuilt from the tick's state (steps 4–5, no training), so the set offered at
 the next input is forecast from the latest reading, not from the last input event.
 """
@@ -85,14 +85,14 @@ class AdaptivePolicy:
         self.rng = np.random.default_rng(seed)
         self.dims = [DimensionIntent(g, cfg) for g in library.space.grids]
         self._names = [
-            active_bases(cfg.bases, g.name == "v_x", self.reference_path is not None)
+            active_bases(cfg.features.bases, g.name == "v_x", self.reference_path is not None)
             for g in library.space.grids
         ]
         # no evidence yet: the whole library is available for the first input (drawing K
         # from the uniform belief would refuse ≈37 % of the grid to the very first input)
         self.available = [np.arange(g.n) for g in library.space.grids]
-        self._actions: deque[np.ndarray] = deque(maxlen=cfg.window + 1)
-        self._points: deque[np.ndarray] = deque(maxlen=cfg.window + 1)
+        self._actions: deque[np.ndarray] = deque(maxlen=cfg.features.window + 1)
+        self._points: deque[np.ndarray] = deque(maxlen=cfg.features.window + 1)
         self._last_multi: np.ndarray | None = None
         self._s_hint: float | None = None
         self._preview_hint: float | None = None
@@ -101,18 +101,18 @@ class AdaptivePolicy:
         self._preview_axis = names.index("omega") if "omega" in names else None
         self.preview: PreviewForecaster | None = None
         self._omega_max = 1.0  # turn rate of full stick on the preview axis, rad/s
-        if cfg.preview and self.reference_path is not None and self._preview_axis is not None:
+        if cfg.preview.enabled and self.reference_path is not None and self._preview_axis is not None:
             grid = library.space.grids[self._preview_axis]
             self.preview = forecaster_for(cfg, grid.normalized_step)
             self._omega_max = float(np.max(np.abs(grid.values)))
 
     def _draw(self, w: np.ndarray) -> np.ndarray:
-        k = self.config.n_samples or w.shape[0]
-        return draw(w, k, self.rng, self.config.sampling)
+        k = self.config.sampling.n_samples or w.shape[0]
+        return draw(w, k, self.rng, self.config.sampling.method)
 
     def _overriding(self, stick: np.ndarray, current: int, space) -> bool:
         """Whether a held stick is far enough from the executed action to count as input."""
-        limit = self.config.held_input_steps
+        limit = self.config.sampling.held_input_steps
         if limit is None or current < 0:
             return False
         executed = space.normalized(current)[0]
@@ -123,8 +123,8 @@ class AdaptivePolicy:
         """Select the primitive for ``stick`` (q,) and subsample the next available set.
 
         Runs Algorithm 1 (select, learn, record, predict, subsample) on a new input, or on a
-        held stick more than ``held_input_steps`` grid steps away from the executed action;
-        otherwise returns None (keep the current primitive).
+        held stick more than ``sampling.held_input_steps`` grid steps away from the executed
+        action; otherwise returns None (keep the current primitive).
 
         Returns
         -------
@@ -133,7 +133,7 @@ class AdaptivePolicy:
             indices for a 1-D space, else None) and its size. ``info`` holds the belief
             mean and variance per dimension (stick units), the sizes of the next available
             set, the receptive fields of the predicting models, the number of fallbacks
-            (non-finite predictions), the timing of each stage (s), with ``band_gate`` the
+            (non-finite predictions), the timing of each stage (s), with ``gate.kind`` on the
             gate's opening and reversion estimate per dimension and, with
             ``record_belief``, the belief and the predicted reward (N,) of each dimension.
         """
@@ -142,7 +142,7 @@ class AdaptivePolicy:
         if self.preview is not None:
             self._observe_preview(t, stick, context)
         if not new_input and not self._overriding(stick, context.current_index, space):
-            if self.config.refresh_on_hold and self._last_multi is not None:
+            if self.config.sampling.refresh_on_hold and self._last_multi is not None:
                 self._refresh(t, stick, context)
             return None
         timing = {}
@@ -164,7 +164,7 @@ class AdaptivePolicy:
         self._last_multi = multi
         self._actions.append(space.normalized(index)[0])
         self._points.append(end)
-        nxt = advance(now, self.config.decision_period, tau)
+        nxt = advance(now, self.config.sampling.decision_period, tau)
         forecasts = self._forecasts(nxt, stick)
         features = [self._features(lib, nxt, multi, d, forecasts[d]) for d in range(space.ndim)]
         t3 = time.perf_counter()
@@ -198,7 +198,7 @@ class AdaptivePolicy:
                 [np.sqrt(f.predictive_var) for f in forecasts]
             )
             info["changes"] = int(sum(dim.tracker.changes for dim in self.dims))
-            if self.config.band_gate != "off":
+            if self.config.gate.kind != "off":
                 info["gate_opening"] = np.array([dim.gate_opening for dim in self.dims])
                 info["gate_reversion"] = np.array(
                     [np.nan if dim.gate is None else dim.gate.reversion for dim in self.dims]
@@ -220,7 +220,7 @@ class AdaptivePolicy:
             dim.observe(t, float(stick[d]))
         multi = self._last_multi
         assert multi is not None  # refreshed only after a first input
-        nxt = advance(context.state, self.config.decision_period, lib.transition_time)
+        nxt = advance(context.state, self.config.sampling.decision_period, lib.transition_time)
         forecasts = self._forecasts(nxt, stick)
         for d, dim in enumerate(self.dims):
             fc = forecasts[d]
@@ -237,7 +237,7 @@ class AdaptivePolicy:
             state.position,
             float(state.yaw),
             float(state.command[0]),
-            self.config.preview_lookaheads,
+            self.config.preview.lookaheads,
             self._omega_max,
             self._preview_hint,
         )
@@ -282,7 +282,7 @@ class AdaptivePolicy:
         names = self._names[d]
         use_path = "distance" in names
         times = (
-            np.linspace(0.0, lib.duration, self.config.path_samples)
+            np.linspace(0.0, lib.duration, self.config.features.path_samples)
             if use_path
             else np.array([lib.duration])
         )
@@ -304,7 +304,7 @@ class AdaptivePolicy:
         )
         hist_a = np.array([a[d] for a in self._actions])
         hist_p = np.array(self._points)
-        return feature_matrix(names, self.config, hist_a, hist_p, geometry)
+        return feature_matrix(names, self.config.features, hist_a, hist_p, geometry)
 
     def _reference(self, state, times: np.ndarray) -> np.ndarray:
         """The reference stretch matching the candidates' samples.

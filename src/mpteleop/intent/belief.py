@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from mpteleop.intent.config import IntentConfig
+from mpteleop.intent.config import BeliefConfig
 
 
-def prior(n: int, center: int | None, config: IntentConfig) -> np.ndarray:
+def prior(n: int, center: int | None, config: BeliefConfig) -> np.ndarray:
     """The prior ``p(γ^n_{t+1} | γ_{t−m:t})`` over the ``n`` library indices.
 
     Gaussian (``prior_std`` grid steps) around the last executed index mixed with a uniform
@@ -51,14 +51,14 @@ def change_component(values: np.ndarray, mean: float, radius: float) -> np.ndarr
     return c / c.sum()
 
 
-def likelihood(predicted_reward: np.ndarray, config: IntentConfig) -> np.ndarray:
+def likelihood(predicted_reward: np.ndarray, config: BeliefConfig) -> np.ndarray:
     """``ℓ_n = (max(R̂_n, 0) + floor)^β`` (non-finite predictions must be handled before)."""
     r = np.maximum(np.asarray(predicted_reward, dtype=float), 0.0)
     return (r + config.likelihood_floor) ** config.likelihood_power
 
 
-def posterior(lik: np.ndarray, pri: np.ndarray, config: IntentConfig) -> np.ndarray:
-    """``w ∝ ℓ ⊙ prior``, normalised, then mixed with ``belief_floor`` of uniform mass."""
+def posterior(lik: np.ndarray, pri: np.ndarray, config: BeliefConfig) -> np.ndarray:
+    """``w ∝ ℓ ⊙ prior``, normalised, then mixed with ``floor`` of uniform mass."""
     w = lik * pri
     total = w.sum()
     n = w.shape[0]
@@ -66,7 +66,7 @@ def posterior(lik: np.ndarray, pri: np.ndarray, config: IntentConfig) -> np.ndar
         w = np.full(n, 1.0 / n)
     else:
         w = w / total
-    return (1.0 - config.belief_floor) * w + config.belief_floor / n
+    return (1.0 - config.floor) * w + config.floor / n
 
 
 def moments(w: np.ndarray, values: np.ndarray) -> tuple[float, float]:

@@ -1,12 +1,34 @@
-"""Configuration of the intent model and the adaptive policy, with documented defaults."""
+"""Configuration of the intent model and the adaptive policy: nested, self-describing.
+
+:class:`IntentConfig` composes one frozen configuration per part of the model:
+
+=============  ====================================  =============================================
+field          class                                 part
+=============  ====================================  =============================================
+``tracker``    :class:`TrackerConfig`                trend tracker (:mod:`~mpteleop.intent.tracker`)
+``gate``       :class:`GateConfig`                   reversion gate (:mod:`~mpteleop.intent.gate`)
+``preview``    :class:`PreviewConfig`                path preview (:mod:`~mpteleop.intent.preview`)
+``belief``     :class:`BeliefConfig`                 prior, likelihood, posterior (``belief``)
+``features``   :class:`FeatureConfig`                reward bases (:mod:`~mpteleop.intent.features`)
+``reward``     :class:`RewardConfig`                 LWPR reward models (:mod:`~mpteleop.intent.reward`)
+``sampling``   :class:`SamplingConfig`               the available set's draws and timing
+=============  ====================================  =============================================
+
+Every leaf is declared once with :func:`mpteleop.settings.setting` (default, doc, unit,
+range or choices); validation, ``--set`` parsing (``tracker.process_noise=0.1,1e-5``), the
+ROS 2 parameters ``intent.<dotted name>`` and the table in docs/intent.md
+(``python -m mpteleop.settings mpteleop.intent:IntentConfig docs/intent.md``) all come from
+that declaration. Distances on the action grid are in *grid steps* of each dimension, so
+one set of defaults serves every dimension whatever its unit.
+"""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields
-
-import numpy as np
+from collections.abc import Mapping
+from dataclasses import dataclass
 
 from mpteleop.lwpr import PAPER_TABLE3
+from mpteleop.settings import Settings, group, setting, update
 
 MODES = ("selective", "rolling", "global")
 PENALTIES = {"paper": 1.0, "library": 1e-6}
@@ -15,494 +37,596 @@ PRIOR_WIDTHS = ("scaled", "gain")
 BAND_GATES = ("off", "reversion")
 SAMPLINGS = ("systematic", "iid")
 BASES = ("smoothness", "orthogonality", "time", "distance", "action", "change", "forecast")
+KERNELS = ("gaussian", "bisquare")
+PRUNINGS = ("wider", "narrower")
 
 
-def table3_lwpr(penalty: float = 1.0) -> dict:
+@dataclass(frozen=True)
+class TrackerConfig(Settings):
+    """The trend tracker (:class:`~mpteleop.intent.tracker.TrendTracker`) of the raw input.
+
+    Notes
+    -----
+    ``process_noise``: 0.1 follows the probe's sine intent (acceleration amplitude 0.55
+    stick units/s²), 1e-5 averages a steady one; the better recent predictor forecasts.
+    ``change_threshold`` = 4 gives 6e-5 false alarms per input for Gaussian noise.
+    ``horizon``: longer horizons compensate part of the operator's response lag on a
+    smoothly turning intent and cost at corners and jumps (probe, hand-model streams,
+    docs/intent.md): a trade, not a default.
+    """
+
+    process_noise: tuple[float, ...] = setting(
+        (0.1, 1e-5),
+        doc="spectral densities of the trend filters' white-noise acceleration",
+        unit="stick units²/s³",
+        low=0.0,
+    )
+    change_threshold: float = setting(
+        4.0,
+        doc="predictive standard deviations beyond which an input restarts the tracker",
+        unit="predictive std",
+        low=0.0,
+        low_open=True,
+    )
+    noise_window: int = setting(
+        40, doc="raw inputs in the noise estimate (second differences)", unit="inputs", low=4
+    )
+    noise_floor_steps: float = setting(
+        0.5,
+        doc="lower bound of the estimated stick noise's standard deviation",
+        unit="grid steps",
+        low=0.0,
+        low_open=True,
+    )
+    discount: float = setting(
+        0.9, doc="discount per input of the filters' predictive log scores", low=0.0, high=1.0
+    )
+    margin: float = setting(
+        3.0,
+        doc="by how much a filter with more process noise must beat the steadiest to forecast",
+        unit="nats",
+        low=0.0,
+    )
+    horizon: float | None = setting(
+        None,
+        doc="time ahead of the last input at which the intent is forecast for the belief",
+        unit="s",
+        low=0.0,
+        low_open=True,
+        none="the decision period, sampling.decision_period",
+    )
+
+
+@dataclass(frozen=True)
+class GateConfig(Settings):
+    """The reversion gate (:class:`~mpteleop.intent.gate.ReversionGate`) of the band.
+
+    Notes
+    -----
+    ``kind="reversion"`` (``tracked`` prior only, trend forecasts only: the path
+    preview's forecast is judged by its own prequential fit) opens the band towards the
+    raw stick when the stick's deviations from the forecast persist instead of reverting.
+    For each reading the gate keeps the clip the band would have applied and fits, with
+    discounting, the share of it the stick reverts by its reading ``horizon`` s later:
+    β̂ ≈ 1 for white stick noise, ≤ 0 for a clean stick trailing a moving intent. The
+    opening ``g = clip((β_hi − β̂)/(β_hi − β_lo), 0, 1)`` mixes into the belief, with
+    weight g, a uniform share on the ⌈g²K⌉ candidates nearest the forecast (g = 1 offers
+    the whole library: the raw stick passes). Probe (seeds 0–5, docs/intent.md):
+    executed ÷ direct on the hand streams from 0.97–1.15 to 0.94–1.00.
+
+    Pairs further apart than twice ``horizon`` are not scored: with readings sparser
+    than that (the biped's every 0.26 s) the gate stays at its prior, open, unless
+    ``sparse``, which pairs a reading with the next one once the typical reading interval
+    (median of the last 5) exceeds 1.5 × the horizon. Measured at 0.26 s, the gate then
+    partly closes on the simulated hands' steps (intent error up to 1.37 × direct), so
+    ``sparse`` is off. ``reversion``: measured β̂ (5th–95th percentiles, probe):
+    white-noise streams 0.31–1.21, the hands of A, B, C, N2 −0.46–0.32. Each scored clip
+    is one vote (the reverted share, bounded to [−1, 2]) weighted by its size squared up
+    to ``cap_steps``: a jump of intent is one large clip that must not outweigh the clips
+    of the noise around it. ``prior_reversion`` None starts the gate open (β_lo).
+    """
+
+    kind: str = setting(
+        "reversion",
+        doc="reversion: open the band at a trend forecast towards the raw stick while the "
+        "stick's deviations from it persist; off: never",
+        choices=BAND_GATES,
+    )
+    horizon: float = setting(
+        0.1,
+        doc="time from a reading to the reading it is scored against (at most twice this)",
+        unit="s",
+        low=0.0,
+        low_open=True,
+    )
+    sparse: bool = setting(
+        False, doc="pair readings sparser than the horizon with the next one"
+    )
+    discount: float = setting(
+        0.95,
+        doc="discount per scored pair of the gate's fit",
+        low=0.0,
+        high=1.0,
+        low_open=True,
+    )
+    reversion: tuple[float, ...] = setting(
+        (0.1, 0.3),
+        doc="(β_lo, β_hi): fully open at a fitted reversion β̂ <= β_lo, closed at >= β_hi",
+        length=2,
+    )
+    prior_weight: float = setting(
+        4.0, doc="pseudo-evidence of the gate's prior β₀", unit="grid steps²", low=0.0
+    )
+    cap_steps: float = setting(
+        3.0,
+        doc="size up to which a scored clip's weight grows (as its square)",
+        unit="grid steps",
+        low=0.0,
+        low_open=True,
+    )
+    prior_reversion: float | None = setting(
+        None,
+        doc="β₀, the gate's prior reversion (votes lie in [-1, 2])",
+        low=-1.0,
+        high=2.0,
+        none="β_lo, the gate starts open",
+    )
+
+    def _check(self) -> None:
+        lo, hi = self.reversion
+        if not lo < hi:
+            raise ValueError(f"GateConfig.reversion must be (lo, hi) with lo < hi, got {lo, hi}")
+
+
+@dataclass(frozen=True)
+class PreviewConfig(Settings):
+    """The path preview (:class:`~mpteleop.intent.preview.PreviewForecaster`).
+
+    Notes
+    -----
+    Where the policy knows the path, the yaw-rate input is forecast from the path ahead (a
+    least-squares fit, per operator and online, of the stick on the turn rates towards
+    path points ahead and on the stick itself, at the delay that explains the stick best)
+    instead of from the stick's own trend. ``lookaheads`` give 0.8–4 s of preview at
+    0.5 m/s, the range of human steering preview; ``lags`` span the visual-motor delay
+    0.14–0.25 s plus intermittent correction; ``forgetting`` 0.995 is a half-life of about
+    14 s at 10 Hz.
+    """
+
+    enabled: bool = setting(
+        True,
+        doc="forecast the yaw rate from the reference path ahead where the path is known",
+    )
+    lookaheads: tuple[float, ...] = setting(
+        (0.4, 0.8, 1.2, 1.6, 2.0),
+        doc="look-ahead distances of the preview features",
+        unit="m",
+        low=0.0,
+        low_open=True,
+    )
+    lags: tuple[float, ...] = setting(
+        (0.1, 0.2, 0.3, 0.4, 0.5),
+        doc="candidate delays of the stick behind the path",
+        unit="s",
+        low=0.0,
+        low_open=True,
+    )
+    forgetting: float = setting(
+        0.995,
+        doc="forgetting factor per reading of the preview fits",
+        low=0.0,
+        high=1.0,
+        low_open=True,
+    )
+    min_readings: int = setting(
+        50,
+        doc="readings before the preview forecasts (the trend tracker until then)",
+        unit="readings",
+        low=1,
+    )
+
+
+@dataclass(frozen=True)
+class BeliefConfig(Settings):
+    """Prior, likelihood and posterior of the belief (Eq. 10; :mod:`~mpteleop.intent.belief`).
+
+    Notes
+    -----
+    ``prior="tracked"``: a Gaussian around the trend tracker's forecast of the raw input
+    one decision period ahead, with the forecast's own standard deviation (at least
+    ``prior_min_steps``): the belief moves with the estimated rate of change of the intent
+    instead of trailing it. ``executed``: a Gaussian of ``prior_std`` grid steps around
+    the last executed action mixed with ``prior_uniform``.
+
+    ``prior_scale``: with systematic draws every candidate whose belief exceeds 1/K is
+    offered, so the offered band around a Gaussian of std s is about ±2.4 s at
+    K = N = 101; a band narrower than the forecast's own uncertainty clips more noise than
+    it adds forecast error. ``prior_width="gain"`` uses the spread of the tracker's own
+    update of the intent by the next input, P / √(P + r), so the band narrows when the
+    stick is noisy (measured, without the gate: hand streams 0.95–1.02 × direct instead
+    of 0.97–1.11, white-noise sine 0.84–0.94 instead of 0.79–0.83).
+
+    ``change_mass`` goes to the candidates farther than 2 × ``tracker.change_threshold``
+    predictive standard deviations from the forecast, with density ∝ 1/distance: a jump
+    of intent finds an available primitive near it at its first input.
+
+    ``likelihood_power`` β = 1 lets R̂ reweight the forecast's belief without overruling
+    it (β = 30 made a wide, noisy R̂ bump decide alone); the ``selective`` and ``paper``
+    presets keep β = 30, where the prior at the executed action changes behaviour only
+    when narrower than the stick noise. ``floor`` is 0 with the ``tracked`` prior: a stray
+    uniform draw between the band and the change region caught inputs 30 grid steps from
+    a steady intent (probe: executed/raw std up to 0.67 with 0.002).
+    """
+
+    prior: str = setting(
+        "tracked",
+        doc="prior of the belief: tracked (Gaussian at the trend forecast) or executed "
+        "(around the last executed action)",
+        choices=PRIORS,
+    )
+    prior_width: str = setting(
+        "scaled",
+        doc="tracked prior's std: scaled (prior_scale × the forecast's intent std) or gain "
+        "(the spread of the tracker's update by the next input)",
+        choices=PRIOR_WIDTHS,
+    )
+    prior_scale: float = setting(
+        0.3,
+        doc="tracked prior's std as a multiple of the forecast's intent std",
+        low=0.0,
+        low_open=True,
+    )
+    prior_min_steps: float = setting(
+        0.5,
+        doc="lower bound of the tracked prior's std",
+        unit="grid steps",
+        low=0.0,
+        low_open=True,
+    )
+    change_mass: float = setting(
+        0.12,
+        doc="share of the belief for a change of intent, far from the forecast",
+        low=0.0,
+        high=1.0,
+    )
+    prior_std: float = setting(
+        10.0,
+        doc="std of the executed prior around the last executed action",
+        unit="grid steps",
+        low=0.0,
+        low_open=True,
+    )
+    prior_uniform: float = setting(
+        0.05, doc="uniform share mixed into the executed prior", low=0.0, high=1.0
+    )
+    likelihood_power: float = setting(
+        1.0,
+        doc="β in ℓ = (max(R̂, 0) + likelihood_floor)^β",
+        low=0.0,
+        low_open=True,
+    )
+    likelihood_floor: float = setting(
+        1e-3,
+        doc="added to the clipped predicted reward before the power",
+        low=0.0,
+        low_open=True,
+    )
+    floor: float = setting(
+        0.0, doc="uniform share mixed into the posterior", low=0.0, high=1.0
+    )
+
+
+@dataclass(frozen=True)
+class FeatureConfig(Settings):
+    """Reward bases and their scaling (Sect. 3.2.1; :mod:`~mpteleop.intent.features`).
+
+    Notes
+    -----
+    ``bases`` apply where they can (``time`` only on a v_x dimension, ``distance`` only
+    with a reference path). ``forecast`` (the candidate's signed distance from the
+    tracker's forecast, in predictive standard deviations) and ``action`` (the candidate's
+    own action value) are additions to the paper. The hindsight bases ``smoothness`` and
+    ``orthogonality`` are implemented but off by default: with them the belief was wider
+    and wandered, and LWPR hit ``reward.max_rfs`` (docs/intent.md).
+    """
+
+    bases: tuple[str, ...] = setting(
+        ("forecast", "time", "distance"),
+        doc="bases of the reward features, where they apply",
+        choices=BASES,
+    )
+    window: int = setting(
+        5, doc="m, executed primitives in the history of the bases", unit="inputs", low=1
+    )
+    smoothness_scale: float = setting(
+        0.2,
+        doc="feature unit of the smoothness (and action, change) basis",
+        unit="stick units",
+        low=0.0,
+        low_open=True,
+    )
+    orthogonality_scale: float = setting(
+        0.02,
+        doc="feature unit of the bounded orthogonality basis 1 − 1/ρ",
+        low=0.0,
+        low_open=True,
+    )
+    time_scale: float = setting(
+        5.0,
+        doc="feature unit of the time basis (guarded at v_min = 0.05 m/s)",
+        unit="s/m",
+        low=0.0,
+        low_open=True,
+    )
+    distance_scale: float = setting(
+        0.05,
+        doc="feature unit of the distance basis (Eq. 14 area over the horizon)",
+        unit="m²",
+        low=0.0,
+        low_open=True,
+    )
+    path_samples: int = setting(
+        10, doc="S, samples of each candidate path for the distance basis", low=2
+    )
+    clip: float = setting(
+        10.0,
+        doc="scaled features are clipped to [0, clip] (bounded LWPR inputs)",
+        low=0.0,
+        low_open=True,
+    )
+
+
+@dataclass(frozen=True)
+class LwprConfig(Settings):
+    """Parameters of each LWPR reward model (:class:`~mpteleop.lwpr.LWPR`, scalar forms).
+
+    Defaults: the reference library's. The paper's Table 3 (:func:`table3_lwpr`) is
+    available but measured worse here: with ``w_gen = 0.3`` and ``w_prune = 0.5`` two
+    neighbouring fields overlap above 0.5 at their midpoint, so fields are pruned and
+    re-created every step (≈460 prunings in 30 inputs) and the model forgets; with pruning
+    off, ``penalty = 1.0`` widens the fields and the belief (executed/raw std ≈ 0.8
+    instead of 0.45).
+    """
+
+    init_D: float = setting(  # noqa: N815 (the reference library's name)
+        25.0,
+        doc="initial distance metric of new receptive fields (larger: narrower)",
+        low=0.0,
+        low_open=True,
+    )
+    init_alpha: float = setting(
+        50.0, doc="initial learning rate of the metric's factor", low=0.0, low_open=True
+    )
+    w_gen: float = setting(
+        0.1,
+        doc="a field is created where the largest activation is <= w_gen",
+        low=0.0,
+        high=1.0,
+        low_open=True,
+        high_open=True,
+    )
+    w_prune: float = setting(
+        1.0,
+        doc="one of two fields both active above w_prune is pruned (1: never)",
+        low=0.0,
+        low_open=True,
+    )
+    penalty: float = setting(1e-6, doc="smoothness penalty γ on the distance metric", low=0.0)
+    diag_only: bool = setting(True, doc="learn only a diagonal distance metric")
+    update_D: bool = setting(True, doc="learn the distance metric")  # noqa: N815
+    meta: bool = setting(False, doc="meta-learn the learning rates")
+    meta_rate: float = setting(250.0, doc="meta learning rate", low=0.0, low_open=True)
+    init_lambda: float = setting(
+        0.999, doc="initial forgetting factor λ", low=0.0, high=1.0, low_open=True
+    )
+    tau_lambda: float = setting(
+        0.9999, doc="τ of λ ← τλ + (1 − τ)λ_final per update", low=0.0, high=1.0
+    )
+    final_lambda: float = setting(
+        0.99999, doc="final forgetting factor λ_final", low=0.0, high=1.0, low_open=True
+    )
+    init_S2: float = setting(  # noqa: N815
+        1e-10, doc="initial PLS projection variances (regulariser)", low=0.0, low_open=True
+    )
+    add_threshold: float = setting(
+        0.5,
+        doc="a PLS projection is added below this ratio of the last two errors",
+        low=0.0,
+        low_open=True,
+    )
+    kernel: str = setting("gaussian", doc="receptive-field kernel", choices=KERNELS)
+    norm_in: float = setting(1.0, doc="input normalisation", low=0.0, low_open=True)
+    norm_out: float = setting(1.0, doc="output normalisation", low=0.0, low_open=True)
+    cutoff: float = setting(
+        0.001,
+        doc="activation above which a trustworthy field predicts",
+        low=0.0,
+        high=1.0,
+        high_open=True,
+    )
+    prune: str = setting(
+        "wider", doc="which of two overlapping fields is pruned", choices=PRUNINGS
+    )
+
+    def kwargs(self) -> dict[str, object]:
+        """Keyword arguments of :class:`~mpteleop.lwpr.LWPR` (without ``max_rfs``)."""
+        return self.to_dict()
+
+
+@dataclass(frozen=True)
+class RewardConfig(Settings):
+    """The LWPR reward models (Sect. 3.2.2; :class:`~mpteleop.intent.reward.RewardModel`).
+
+    Notes
+    -----
+    ``mode``: ``rolling`` is the queue of ``queue_length`` models of the paper, the
+    oldest predicts (time-varying intent); ``global`` one persistent model (single
+    intent); ``selective`` global model + queue, the best recent predictor predicts
+    (``score_discount`` 0.7 ≈ 3 inputs of memory; ``switch_margin`` guards against
+    switching on noise). ``max_rfs`` bounds a drifting input, which once created one
+    field per sample.
+    """
+
+    mode: str = setting(
+        "global",
+        doc="selective (global model + queue), rolling queue, or global",
+        choices=MODES,
+    )
+    score_discount: float = setting(
+        0.7,
+        doc="discount of the predictive log score per input (selective mode)",
+        low=0.0,
+        high=1.0,
+    )
+    switch_margin: float = setting(
+        2.0,
+        doc="by how much a shorter-memory model must beat the longest to predict",
+        unit="nats",
+        low=0.0,
+        low_open=True,
+    )
+    queue_length: int = setting(
+        10, doc="l, LWPR models in the rolling queue", unit="inputs", low=1
+    )
+    sigma_r: float = setting(
+        3.0,
+        doc="width of the training reward exp(−(a − u)²/(2σ_r²)) around the raw input u",
+        unit="grid steps",
+        low=0.0,
+        low_open=True,
+    )
+    max_rfs: int = setting(200, doc="upper bound on receptive fields per LWPR model", low=1)
+    lwpr: LwprConfig = group(LwprConfig, doc="parameters of each LWPR model")
+
+
+@dataclass(frozen=True)
+class SamplingConfig(Settings):
+    """The available set: how many candidates are drawn, how, and when (Algorithm 1).
+
+    Notes
+    -----
+    ``method``: ``iid`` draws K with replacement (the paper); ``systematic`` takes one
+    uniform offset and K evenly spaced quantiles of the belief (same expected counts,
+    lower variance: a region of mass m always gets ⌊mK⌋ or ⌈mK⌉ draws).
+    ``held_input_steps``: an operator holding the stick away from what executes is
+    overriding the assistance (retention of control); 0.5 (the stick is on another grid
+    value) because with 1.5 a perfectly held stick after a jump could stay 1–1.5 steps
+    from what executes for good (probe, held-stick steps: 2 of 38 never within one step).
+    """
+
+    method: str = setting(
+        "systematic", doc="draws of the available set: systematic or iid", choices=SAMPLINGS
+    )
+    n_samples: int | None = setting(
+        None, doc="K, draws per dimension", unit="draws", low=1, none="K = N, the grid size"
+    )
+    refresh_on_hold: bool = setting(
+        True,
+        doc="between input events, feed held readings to the tracker and redraw the set",
+    )
+    held_input_steps: float | None = setting(
+        0.5,
+        doc="a held stick this far from the executed action counts as a repeated input",
+        unit="grid steps",
+        low=0.0,
+        low_open=True,
+        none="never: a_{t+1} = a_t between input events",
+    )
+    decision_period: float = setting(
+        0.1,
+        doc="time between decisions assumed when the next candidates are evaluated",
+        unit="s",
+        low=0.0,
+        low_open=True,
+    )
+
+
+@dataclass(frozen=True)
+class IntentConfig(Settings):
+    """Parameters of the intent model (per input dimension) and of Algorithm 1.
+
+    Every leaf, with its type, default, range, unit and doc, is in the table of
+    docs/intent.md (``mpteleop.settings.markdown_table(IntentConfig)``); the reasons for
+    the defaults are in each group's notes.
+
+    Examples
+    --------
+    >>> from mpteleop.settings import apply_overrides
+    >>> cfg = apply_overrides(IntentConfig(), ["gate.kind=off", "tracker.horizon=0.2"])
+    >>> cfg.gate.kind, cfg.horizon
+    ('off', 0.2)
+    """
+
+    tracker: TrackerConfig = group(TrackerConfig, doc="the trend tracker")
+    gate: GateConfig = group(GateConfig, doc="the reversion gate of the band")
+    preview: PreviewConfig = group(PreviewConfig, doc="the path preview")
+    belief: BeliefConfig = group(BeliefConfig, doc="prior, likelihood and posterior")
+    features: FeatureConfig = group(FeatureConfig, doc="reward bases")
+    reward: RewardConfig = group(RewardConfig, doc="LWPR reward models")
+    sampling: SamplingConfig = group(SamplingConfig, doc="the available set")
+
+    @property
+    def horizon(self) -> float:
+        """Forecast horizon of the belief, s (``tracker.horizon`` or the decision period)."""
+        h = self.tracker.horizon
+        return self.sampling.decision_period if h is None else h
+
+
+def table3_lwpr(penalty: float = 1.0) -> LwprConfig:
     """LWPR parameters of the paper's Table 3 (others: the reference library defaults).
 
     ``init_D = 7``, ``init_alpha = 250``, ``w_gen = 0.3``, ``w_prune`` (w_cutoff) ``= 0.5``,
     ``meta = False``, ``penalty = 1.0``.
     """
-    return {**PAPER_TABLE3, "penalty": penalty}
+    return LwprConfig(**{**PAPER_TABLE3, "penalty": penalty})
 
 
-@dataclass(frozen=True)
-class IntentConfig:
-    """Parameters of the intent model (per input dimension) and of Algorithm 1.
-
-    Distances on the action grid are in *grid steps* of each dimension, so one set of
-    defaults serves every dimension whatever its unit.
-
-    Parameters
-    ----------
-    prior : {"tracked", "executed"}, default="tracked"
-        ``p(γ_{t+1} | γ_{t−m:t})`` of Eq. (10). ``tracked``: a Gaussian around the
-        :class:`~mpteleop.intent.tracker.TrendTracker` forecast of the raw input one
-        decision period ahead, with the forecast's own standard deviation (at least
-        ``prior_min_steps``): the belief moves with the estimated rate of change of the
-        intent instead of trailing it. ``executed``: a Gaussian of ``prior_std`` grid steps
-        around the last executed action mixed with ``prior_uniform`` (the previous default).
-    change_mass : float, default=0.12
-        Share of the belief (``tracked`` prior) put on the candidates farther than
-        ``change_threshold`` predictive standard deviations from the forecast, with density
-        ∝ 1/distance (as many draws per octave of distance): a jump of intent finds an
-        available primitive near it at its first input. Keeps ≥ 0.88 of the mass at the
-        forecast (probe: mass within ±5 steps of a steady intent ≥ 0.8).
-    process_noise : tuple of float, default=(0.1, 1e-5)
-        Spectral densities (stick units²/s³) of the tracker's filters: 0.1 follows the
-        probe's sine intent (acceleration amplitude 0.55 stick units/s²), 1e-5 averages a
-        steady one; the better recent predictor forecasts.
-    change_threshold : float, default=4.0
-        Predictive standard deviations beyond which an input restarts the tracker (a change
-        of intent; 6e-5 false alarms per input for Gaussian noise).
-    noise_window : int, default=40
-        Raw inputs of the tracker's noise estimate (second differences).
-    noise_floor_steps : float, default=0.5
-        Lower bound of the tracker's noise standard deviation, grid steps.
-    tracker_discount : float, default=0.9
-        Discount per input of the tracker filters' predictive log scores.
-    tracker_margin : float, default=3.0
-        Nats by which a tracker filter with more process noise must beat the steadiest
-        one before it forecasts.
-    prior_scale : float, default=0.3
-        Standard deviation of the ``tracked`` prior as a multiple of the forecast's intent
-        standard deviation. With systematic draws every candidate whose belief exceeds 1/K
-        is offered, so the offered band around a Gaussian of std s is about ±2.4 s at
-        K = N = 101; a band narrower than the forecast's own uncertainty clips more noise
-        than it adds forecast error (measured on the probe's streams, docs/intent.md).
-    prior_width : {"scaled", "gain"}, default="scaled"
-        ``scaled``: the prior's std is ``prior_scale`` × the forecast's intent std.
-        ``gain``: it is the spread of the tracker's own update of the intent by the next
-        input, P / √(P + r) (P: intent variance, r: stick-noise variance), so the band
-        narrows when the stick is noisy and opens when it is clean (the input then carries
-        the intent). Measured without the reversion gate: on the probe's hand streams (the
-        simulated operators' stick) it moves the executed ÷ direct intent error of the
-        sine, steps and corners from 0.97–1.11 to 0.95–1.02 (small corrections unchanged,
-        1.06–1.16), and costs on the white-noise streams (sine 0.84–0.94 instead of
-        0.79–0.83; docs/intent.md).
-    prior_min_steps : float, default=0.5
-        Lower bound of the ``tracked`` prior's standard deviation, grid steps.
-    band_gate : {"off", "reversion"}, default="reversion"
-        ``reversion`` (``tracked`` prior only; the trend tracker's forecasts only: the path
-        preview's forecast is judged by its own prequential fit): open the band towards
-        the raw stick when the stick's deviations from the forecast persist instead of
-        reverting (:class:`~mpteleop.intent.gate.ReversionGate`), using the readings and
-        their times only. For each reading the gate keeps the clip the band would have
-        applied and fits, with discounting, the share of it the stick reverts by its reading
-        ``gate_horizon`` s later: β̂ ≈ 1 for white stick noise (the next reading comes
-        back), ≤ 0 for a clean stick trailing a moving intent (the band clipped real
-        movement). The opening ``g = clip((β_hi − β̂)/(β_hi − β_lo), 0, 1)`` mixes into the
-        belief, with weight g, a uniform share on the ⌈g²K⌉ candidates nearest the forecast
-        (the band widens contiguously; g = 1 offers the whole library: the raw stick
-        passes). Probe (seeds 0–5, docs/intent.md): executed ÷ direct on the hand streams
-        (means over the hands) from 0.97–1.15 to 0.94–1.00 (A, B, C, N2 1.00 ± 0.04), on
-        the white-noise sine from 0.79–0.83 to 0.79–0.85; steps, constant and retention
-        unchanged, linear ramp 0.53–0.69 → 0.56–0.70.
-    gate_horizon : float, default=0.1
-        s from a reading to the reading it is scored against: the first reading at least
-        this much later (the next input at 10 Hz) and at most twice this later (pairs
-        further apart are not scored: with readings sparser than that, the biped's every
-        0.26 s for one, the gate stays at its prior, open, unless ``gate_sparse``). Longer
-        horizons score the stick's lag, not its noise (measured: they do not separate a
-        clean late stick from a noisy sine).
-    gate_sparse : bool, default=False
-        Pair readings sparser than ``gate_horizon`` with the next one: the window
-        becomes twice the typical reading interval (the median of the last 5 intervals)
-        once that exceeds 1.5 × the horizon (a pause longer than twice it is never
-        bridged; at 10 Hz, jittered or not, nothing changes). Off: measured at 0.26 s on
-        the probe (``--input-interval 0.26``), the band at the trend forecast is worse
-        than the raw stick on every moving stream, and the gate, which then scores
-        pairs, partly closes on the simulated hands' steps and small corrections (intent
-        error up to 1.37 × direct), where it stays open without this (1.00).
-    gate_discount : float, default=0.95
-        Discount per scored pair of the gate's fit, in (0, 1].
-    gate_reversion : tuple of float, default=(0.1, 0.3)
-        (β_lo, β_hi): the gate is fully open at β̂ ≤ β_lo and closed at β̂ ≥ β_hi.
-        Measured β̂ (5th–95th percentiles, probe, with (β_lo, β_hi) = (0, 0.4)):
-        white-noise streams 0.31–1.21, the
-        hands of A, B, C, N2 −0.46–0.32, N1's pulses 0.08–0.87 (the band helps them).
-    gate_prior_weight : float, default=4.0
-        Pseudo-evidence (grid steps²) of the gate's prior β₀.
-    gate_cap_steps : float, default=3.0
-        Each scored clip is one vote (the reverted share, bounded to [−1, 2]) weighted by
-        its size squared up to this many grid steps: a jump of intent is one large clip
-        that does not revert and must not outweigh the clips of the noise around it.
-    gate_prior_reversion : float or None, default=None
-        β₀; None: β_lo, the gate starts open (no restriction before the stick has shown
-        that its deviations revert). β_hi starts with the band as it is without the gate
-        (measured: white-noise sine as without the gate, hand steps and corners 1.01–1.03).
-    sampling : {"systematic", "iid"}, default="systematic"
-        Algorithm 1's K draws: ``iid`` with replacement (the paper), or systematic
-        (one uniform offset, K evenly spaced quantiles of the belief: the same expected
-        counts, lower variance, so a region of mass m always gets ⌊mK⌋ or ⌈mK⌉ draws).
-    refresh_on_hold : bool, default=True
-        At a tick without a new input, feed the held reading to the tracker and rebuild the
-        available set for the next input from the state of that tick (no LWPR training).
-        False: nothing changes between inputs (the previous default).
-    mode : {"selective", "rolling", "global"}, default="global"
-        ``rolling``: the queue of ``queue_length`` LWPR models of Sect. 3.2.2, the oldest
-        predicts (time-varying intent); ``global``: one persistent model (single intent);
-        ``selective`` (ours): global model + queue, the best recent predictor predicts.
-    score_discount : float, default=0.7
-        Discount of the predictive log score per input in ``selective`` mode (≈3 inputs
-        of memory: a change of intent is noticed within a few inputs).
-    switch_margin : float, default=2.0
-        Nats of discounted log score by which a shorter-memory model must beat the
-        longest-memory one before it predicts (guards against switching on noise).
-    queue_length : int, default=10
-        l, models in the rolling queue: the oldest has seen the last l inputs (1 s at
-        10 Hz). In ``selective`` mode the queue supplies the short memories.
-    window : int, default=5
-        m, executed primitives in the history of the bases (0.5 s at 10 Hz).
-    sigma_r : float, default=3.0
-        Width (grid steps) of the training reward ``r_n = exp(−(a_n − u)²/(2σ_r²))``
-        around the raw input u.
-    likelihood_power : float, default=1.0
-        β in ``ℓ_n = (max(R̂_n, 0) + likelihood_floor)^β``. With the ``tracked`` prior the
-        width of the belief comes from the forecast, and β = 1 lets R̂ reweight it without
-        overruling it: β = 30 made a wide, noisy R̂ bump over the forecast basis decide
-        alone (probe: steady-intent belief mass near the intent 0.0 in some seeds). The
-        ``selective`` and ``paper`` presets keep β = 30: with the prior at the executed
-        action the belief changes behaviour only when narrower than the stick noise
-        (R̂ ≈ noise + σ_r wide; β = 30 narrows it ≈5.5×; β = 4 gave executed/raw std 0.8).
-    likelihood_floor : float, default=1e-3
-        Added to the clipped reward before the power: candidates no field covers keep a
-        small likelihood instead of zero.
-    prior_std : float, default=10.0
-        Std (grid steps) of the Gaussian prior around the last executed action
-        ("drift" of the intent between inputs).
-    prior_uniform : float, default=0.05
-        Uniform share ρ mixed into the prior, so a jump of intent is never impossible.
-    belief_floor : float, default=0.0
-        Share of uniform mass mixed into the posterior (``selective``/``paper`` presets:
-        0.002, so every primitive stays drawable). 0 with the ``tracked`` prior: a stray
-        uniform draw between the band and the change region caught inputs 30 grid steps
-        from a steady intent (probe: executed/raw std up to 0.67 with 0.002); a held or
-        repeated input there moves the tracker, and the band with it, within a few ticks.
-    bases : tuple of str, default=("forecast", "time", "distance")
-        Bases to use where they apply (``time`` only on a v_x dimension, ``distance`` only
-        with a reference path). ``forecast`` (the candidate's signed distance from the
-        tracker's forecast, in predictive standard deviations) and ``action`` (the
-        candidate's own action value) are our additions to Sect. 3.2.1. The hindsight
-        bases ``smoothness`` and ``orthogonality`` are implemented but off by default:
-        measured with them the belief was wider and wandered, and LWPR hit ``max_rfs``
-        (their values move with the executed action, so the same candidate rarely maps to
-        the same input twice); see docs/intent.md.
-    n_samples : int or None, default=None
-        K, draws with replacement in Algorithm 1; None means K = N (the paper's choice).
-    smoothness_scale : float, default=0.2
-        Stick units per feature unit of the smoothness basis (10 grid steps of a 101 grid).
-    orthogonality_scale : float, default=0.02
-        Feature unit of the bounded orthogonality basis ``1 − 1/ρ``.
-    time_scale : float, default=5.0
-        s/m per feature unit of the time basis (guarded at v_min = 0.05 m/s).
-    distance_scale : float, default=0.05
-        m² per feature unit of the distance basis (Eq. 14 area over the horizon).
-    path_samples : int, default=10
-        S, samples of each candidate path for the distance basis.
-    feature_clip : float, default=10.0
-        Features are clipped to [0, feature_clip] after scaling (bounded inputs for LWPR).
-    held_input_steps : float or None, default=0.5
-        (``selective``/``paper`` presets: 1.5.)
-        A held stick (no new input event) farther than this many grid steps from the
-        executed action, in any dimension, is treated as a repeated input at each tick:
-        an operator holding the stick away from what executes is overriding the assistance
-        (retention of control). None: held input never counts (strict ``a_{t+1} = a_t``).
-        0.5 (half a step: the stick is on another grid value): with 1.5 a perfectly held
-        stick after a jump could stay 1–1.5 steps from what executes for good (probe,
-        held-stick steps: 2 of 38 never within one step).
-    decision_period : float, default=0.1
-        s between decisions assumed when the next candidates are evaluated (the input
-        period at 10 Hz): candidates start from the reference state this much later.
-    forecast_horizon : float or None, default=None
-        s ahead of the last input at which the tracker forecasts the intent for the belief
-        (None: ``decision_period``). Longer horizons compensate part of the operator's
-        response lag on a smoothly turning intent and cost at corners and jumps (probe,
-        hand-model streams, docs/intent.md): a trade, not a default.
-    preview : bool, default=True
-        Where the policy knows the path, forecast the yaw-rate input from the path ahead
-        (:class:`~mpteleop.intent.preview.PreviewForecaster`: a least-squares fit, per
-        operator and online, of the stick on the turn rates towards path points ahead and
-        on the stick itself, at the delay that explains the stick best) instead of from the
-        stick's own trend. No effect without a known path.
-    preview_lookaheads : tuple of float, default=(0.4, 0.8, 1.2, 1.6, 2.0)
-        Look-ahead distances of the preview features, m (> 0): 0.8–4 s of preview at
-        0.5 m/s, the range of human steering preview (pure-pursuit and two-point models).
-    preview_lags : tuple of float, default=(0.1, 0.2, 0.3, 0.4, 0.5)
-        Candidate delays of the stick behind the path, s (> 0): visual-motor delay
-        0.14–0.25 s plus intermittent correction.
-    preview_forgetting : float, default=0.995
-        Forgetting factor per reading of the preview fits, in (0, 1] (half-life ≈ 14 s at
-        10 Hz).
-    preview_min_readings : int, default=50
-        Readings (5 s at 10 Hz) before the preview forecasts; the trend tracker until then.
-    max_rfs : int, default=200
-        Upper bound on receptive fields per LWPR model (a drifting input once
-        created one field per sample).
-    lwpr : dict
-        LWPR parameters; default ``{}``: the reference library defaults. The paper's
-        Table 3 (:func:`table3_lwpr`) is available but measured worse here: with
-        ``w_gen = 0.3`` and ``w_prune = 0.5`` two neighbouring fields overlap above 0.5 at
-        their midpoint, so fields are pruned and re-created every step (≈460 prunings in 30
-        inputs) and the model forgets; with pruning off, ``penalty = 1.0`` widens the
-        fields and the belief (executed/raw std ≈ 0.8 instead of 0.45).
-    """
-
-    prior: str = "tracked"
-    change_mass: float = 0.12
-    process_noise: tuple[float, ...] = (0.1, 1e-5)
-    change_threshold: float = 4.0
-    noise_window: int = 40
-    noise_floor_steps: float = 0.5
-    tracker_discount: float = 0.9
-    tracker_margin: float = 3.0
-    prior_scale: float = 0.3
-    prior_width: str = "scaled"
-    prior_min_steps: float = 0.5
-    band_gate: str = "reversion"
-    gate_horizon: float = 0.1
-    gate_sparse: bool = False
-    gate_discount: float = 0.95
-    gate_reversion: tuple[float, ...] = (0.1, 0.3)
-    gate_prior_weight: float = 4.0
-    gate_cap_steps: float = 3.0
-    gate_prior_reversion: float | None = None
-    sampling: str = "systematic"
-    refresh_on_hold: bool = True
-    mode: str = "global"
-    score_discount: float = 0.7
-    switch_margin: float = 2.0
-    queue_length: int = 10
-    window: int = 5
-    sigma_r: float = 3.0
-    likelihood_power: float = 1.0
-    likelihood_floor: float = 1e-3
-    prior_std: float = 10.0
-    prior_uniform: float = 0.05
-    belief_floor: float = 0.0
-    bases: tuple[str, ...] = ("forecast", "time", "distance")
-    n_samples: int | None = None
-    smoothness_scale: float = 0.2
-    orthogonality_scale: float = 0.02
-    time_scale: float = 5.0
-    distance_scale: float = 0.05
-    path_samples: int = 10
-    feature_clip: float = 10.0
-    held_input_steps: float | None = 0.5
-    decision_period: float = 0.1
-    forecast_horizon: float | None = None
-    preview: bool = True
-    preview_lookaheads: tuple[float, ...] = (0.4, 0.8, 1.2, 1.6, 2.0)
-    preview_lags: tuple[float, ...] = (0.1, 0.2, 0.3, 0.4, 0.5)
-    preview_forgetting: float = 0.995
-    preview_min_readings: int = 50
-    max_rfs: int = 200
-    lwpr: dict = field(default_factory=dict)
-
-    def __post_init__(self) -> None:
-        if self.mode not in MODES:
-            raise ValueError(f"mode must be one of {MODES}, got {self.mode!r}")
-        if self.prior_width not in PRIOR_WIDTHS:
-            raise ValueError(f"prior_width must be one of {PRIOR_WIDTHS}, got {self.prior_width!r}")
-        if self.band_gate not in BAND_GATES:
-            raise ValueError(f"band_gate must be one of {BAND_GATES}, got {self.band_gate!r}")
-        gr = tuple(self.gate_reversion) if isinstance(self.gate_reversion, (list, tuple)) else ()
-        if (
-            len(gr) != 2
-            or any(isinstance(x, bool) or not isinstance(x, (int, float)) for x in gr)
-            or not (np.isfinite(gr[0]) and np.isfinite(gr[1]) and gr[0] < gr[1])
-        ):
-            raise ValueError(
-                f"gate_reversion must be two finite numbers lo < hi, got {self.gate_reversion!r}"
-            )
-        object.__setattr__(self, "gate_reversion", (float(gr[0]), float(gr[1])))
-        gd = self.gate_discount
-        if isinstance(gd, bool) or not (isinstance(gd, (int, float)) and 0.0 < gd <= 1.0):
-            raise ValueError(f"gate_discount must be in (0, 1], got {gd!r}")
-        gp = self.gate_prior_reversion
-        if gp is not None and not (
-            isinstance(gp, (int, float)) and not isinstance(gp, bool) and np.isfinite(gp)
-        ):
-            raise ValueError(f"gate_prior_reversion must be None or finite, got {gp!r}")
-        gw = self.gate_prior_weight
-        if isinstance(gw, bool) or not (
-            isinstance(gw, (int, float)) and np.isfinite(gw) and gw >= 0
-        ):
-            raise ValueError(f"gate_prior_weight must be a finite number >= 0, got {gw!r}")
-        if self.prior not in PRIORS:
-            raise ValueError(f"prior must be one of {PRIORS}, got {self.prior!r}")
-        if self.sampling not in SAMPLINGS:
-            raise ValueError(f"sampling must be one of {SAMPLINGS}, got {self.sampling!r}")
-        if not isinstance(self.gate_sparse, bool):
-            raise ValueError(f"gate_sparse must be a bool, got {self.gate_sparse!r}")  # noqa: TRY004
-        if not isinstance(self.refresh_on_hold, bool):
-            raise ValueError(f"refresh_on_hold must be a bool, got {self.refresh_on_hold!r}")  # noqa: TRY004
-        pn = tuple(self.process_noise) if isinstance(self.process_noise, (list, tuple)) else ()
-        if not pn or any(
-            isinstance(q, bool)
-            or not isinstance(q, (int, float))
-            or not (np.isfinite(q) and q >= 0)
-            for q in pn
-        ):
-            raise ValueError(
-                "process_noise must be a non-empty tuple of numbers >= 0, "
-                f"got {self.process_noise!r}"
-            )
-        object.__setattr__(self, "process_noise", tuple(float(q) for q in pn))
-        if not isinstance(self.preview, bool):
-            raise ValueError(f"preview must be a bool, got {self.preview!r}")  # noqa: TRY004
-        for name in ("preview_lookaheads", "preview_lags"):
-            v = getattr(self, name)
-            vals = tuple(v) if isinstance(v, (list, tuple)) else ()
-            if not vals or any(
-                isinstance(x, bool)
-                or not isinstance(x, (int, float))
-                or not (np.isfinite(x) and x > 0)
-                for x in vals
-            ):
-                raise ValueError(f"{name} must be a non-empty tuple of numbers > 0, got {v!r}")
-            object.__setattr__(self, name, tuple(float(x) for x in vals))
-        pf = self.preview_forgetting
-        if not (isinstance(pf, (int, float)) and 0.0 < pf <= 1.0):
-            raise ValueError(f"preview_forgetting must be in (0, 1], got {pf!r}")
-        ints = {
-            "queue_length": 1,
-            "window": 1,
-            "path_samples": 2,
-            "max_rfs": 1,
-            "noise_window": 4,
-            "preview_min_readings": 1,
-        }
-        for name, low in ints.items():
-            v = getattr(self, name)
-            if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or v < low:
-                raise ValueError(f"{name} must be an integer >= {low}, got {v!r}")
-        if self.n_samples is not None and (
-            not isinstance(self.n_samples, (int, np.integer)) or self.n_samples < 1
-        ):
-            raise ValueError(f"n_samples must be None or an integer >= 1, got {self.n_samples!r}")
-        positive = (
-            "sigma_r",
-            "likelihood_power",
-            "likelihood_floor",
-            "prior_std",
-            "smoothness_scale",
-            "orthogonality_scale",
-            "time_scale",
-            "distance_scale",
-            "feature_clip",
-            "decision_period",
-            "switch_margin",
-            "change_threshold",
-            "noise_floor_steps",
-            "prior_min_steps",
-            "prior_scale",
-            "gate_horizon",
-            "gate_cap_steps",
-        )
-        if not (isinstance(self.tracker_margin, (int, float)) and self.tracker_margin >= 0):
-            raise ValueError(f"tracker_margin must be >= 0, got {self.tracker_margin!r}")
-        for name in positive:
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and np.isfinite(v) and v > 0):
-                raise ValueError(f"{name} must be a finite number > 0, got {v!r}")
-        fh = self.forecast_horizon
-        if fh is not None and not (
-            isinstance(fh, (int, float)) and not isinstance(fh, bool) and np.isfinite(fh) and fh > 0
-        ):
-            raise ValueError(f"forecast_horizon must be None or a finite number > 0, got {fh!r}")
-        if self.held_input_steps is not None and not self.held_input_steps > 0:
-            raise ValueError(f"held_input_steps must be None or > 0, got {self.held_input_steps}")
-        for name in (
-            "prior_uniform",
-            "belief_floor",
-            "score_discount",
-            "change_mass",
-            "tracker_discount",
-        ):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and 0.0 <= v <= 1.0):
-                raise ValueError(f"{name} must be in [0, 1], got {v!r}")
-        known = BASES
-        bad = [b for b in self.bases if b not in known]
-        if bad or not self.bases:
-            raise ValueError(f"bases must be a non-empty subset of {known}, got {self.bases!r}")
-        object.__setattr__(self, "bases", tuple(self.bases))
-        if not isinstance(self.lwpr, dict):
-            raise ValueError("lwpr must be a dict of LWPR parameters")
-        from mpteleop.lwpr import LWPR
-
-        try:  # validate the LWPR parameters now, not at the first update
-            LWPR(**self.lwpr, max_rfs=self.max_rfs).partial_fit(np.zeros((1, 2)), np.zeros(1))
-        except TypeError as exc:
-            raise ValueError(f"invalid LWPR parameter: {exc}") from None
-
-    @classmethod
-    def field_names(cls) -> tuple[str, ...]:
-        """Names of the configuration fields, in declaration order."""
-        return tuple(f.name for f in fields(cls))
-
-    @property
-    def horizon(self) -> float:
-        """Forecast horizon of the belief, s (``forecast_horizon`` or ``decision_period``)."""
-        return self.decision_period if self.forecast_horizon is None else self.forecast_horizon
-
-
-#: The previous default (selective LWPR pool, action basis, prior at the executed action,
-#: i.i.d. draws): steady intents are smoothed, a moving intent is trailed.
-SELECTIVE = {
-    "preview": False,
-    "band_gate": "off",
-    "likelihood_power": 30.0,
-    "held_input_steps": 1.5,
-    "belief_floor": 0.002,
-    "prior": "executed",
-    "change_mass": 0.0,
-    "sampling": "iid",
-    "refresh_on_hold": False,
-    "mode": "selective",
-    "bases": ("time", "distance", "action"),
-}
+#: The selective model: LWPR pool, action basis, prior at the executed action, i.i.d.
+#: draws: steady intents are smoothed, a moving intent is trailed.
+SELECTIVE = IntentConfig(
+    gate=GateConfig(kind="off"),
+    preview=PreviewConfig(enabled=False),
+    belief=BeliefConfig(
+        prior="executed", change_mass=0.0, likelihood_power=30.0, floor=0.002
+    ),
+    features=FeatureConfig(bases=("time", "distance", "action")),
+    reward=RewardConfig(mode="selective"),
+    sampling=SamplingConfig(method="iid", refresh_on_hold=False, held_input_steps=1.5),
+)
 
 #: The paper's configuration: its bases (Sect. 3.2.1), Table 3 as printed, the rolling
 #: queue of Sect. 3.2.2, i.i.d. draws (Algorithm 1). Not stated in the paper and kept from
-#: ours: β, σ_r, the prior around the executed action, the queue length l = 10, m = 5.
-PAPER = {
-    "preview": False,
-    "band_gate": "off",
-    "likelihood_power": 30.0,
-    "held_input_steps": 1.5,
-    "belief_floor": 0.002,
-    "prior": "executed",
-    "change_mass": 0.0,
-    "sampling": "iid",
-    "refresh_on_hold": False,
-    "mode": "rolling",
-    "bases": ("smoothness", "orthogonality", "time", "distance"),
-}
+#: the selective model: β, σ_r, the prior around the executed action, l = 10, m = 5.
+PAPER = update(
+    SELECTIVE,
+    {
+        "features.bases": ("smoothness", "orthogonality", "time", "distance"),
+        "reward.mode": "rolling",
+        "reward.lwpr": table3_lwpr(),
+    },
+)
 
 #: Named configurations (``intent_preset``).
-PRESET_NAMES = ("anticipating", "selective", "paper")
+PRESETS: Mapping[str, IntentConfig] = {
+    "anticipating": IntentConfig(),
+    "selective": SELECTIVE,
+    "paper": PAPER,
+}
+PRESET_NAMES = tuple(PRESETS)
 
 
-def intent_preset(name: str, **changes) -> IntentConfig:
-    """A named intent configuration.
+def intent_preset(name: str, changes: Mapping[str, object] | None = None) -> IntentConfig:
+    """A named intent configuration, optionally with dotted-name ``changes``.
 
-    ``anticipating`` (the default), ``selective`` (the previous default) or ``paper`` (its
-    bases, Table 3 LWPR as printed, rolling queue); ``changes`` override fields.
+    ``anticipating`` (the default :class:`IntentConfig`), ``selective`` or ``paper`` (its
+    bases, Table 3 LWPR as printed, rolling queue); ``changes`` as for
+    :func:`mpteleop.settings.update`, e.g. ``{"features.bases": ("distance",)}``.
 
     Raises
     ------
     ValueError
-        For an unknown name (the message lists the valid ones).
+        For an unknown name (the message lists the valid ones) or a bad change.
     """
-    if name == "anticipating":
-        base: dict = {}
-    elif name == "selective":
-        base = dict(SELECTIVE)
-    elif name == "paper":
-        base = dict(PAPER, lwpr=table3_lwpr())
-    else:
+    if name not in PRESETS:
         raise ValueError(f"unknown intent preset {name!r}; valid: {', '.join(PRESET_NAMES)}")
-    base.update(changes)
-    return IntentConfig(**base)
+    return update(PRESETS[name], changes or {})

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from mpteleop.intent import bases
-from mpteleop.intent.config import IntentConfig
+from mpteleop.intent.config import FeatureConfig
 
 BASIS_NAMES = ("smoothness", "orthogonality", "time", "distance", "action", "change", "forecast")
 
@@ -71,7 +71,7 @@ def active_bases(wanted: tuple[str, ...], varies_v_x: bool, has_reference: bool)
 
 def feature_matrix(
     names: tuple[str, ...],
-    config: IntentConfig,
+    config: FeatureConfig,
     history_actions: np.ndarray,
     history_points: np.ndarray,
     geometry: CandidateGeometry,
@@ -128,4 +128,4 @@ def feature_matrix(
             raise ValueError(f"unknown basis {name!r}; choose from {BASIS_NAMES}")
         cols.append(col)
     x = np.stack(cols, axis=1)
-    return np.clip(np.nan_to_num(x, nan=config.feature_clip), 0.0, config.feature_clip)
+    return np.clip(np.nan_to_num(x, nan=config.clip), 0.0, config.clip)

@@ -1,4 +1,4 @@
-"""Whether the band at the forecast helps: the reversion gate (``IntentConfig.band_gate``).
+"""Whether the band at the forecast helps: the reversion gate (``IntentConfig.gate``).
 
 The offered band around the trend forecast clips the raw stick towards the forecast. That
 helps when the stick's deviations from the forecast are noise, and harms when they are real

@@ -33,7 +33,7 @@ class DimensionIntent:
     forecast : Forecast or None
         The forecast the last belief was built from (stick units).
     gate : ReversionGate or None
-        With ``band_gate="reversion"``: how far the band at the forecast is opened.
+        With ``gate.kind="reversion"``: how far the band at the forecast is opened.
     gate_opening : float
         The opening g mixed into the last belief (0 without the gate).
     """
@@ -46,31 +46,32 @@ class DimensionIntent:
         self.predicted_reward = np.zeros(grid.n)
         self.fallbacks = 0
         self._features: np.ndarray | None = None
-        self._sigma = config.sigma_r * grid.normalized_step if grid.n > 1 else 1.0
+        self._sigma = config.reward.sigma_r * grid.normalized_step if grid.n > 1 else 1.0
         step = grid.normalized_step if grid.n > 1 else 1.0
         self._step = step
         self.tracker = TrendTracker(
-            process_noise=config.process_noise,
-            change_threshold=config.change_threshold,
-            noise_window=config.noise_window,
-            noise_floor=config.noise_floor_steps * step,
-            score_discount=config.tracker_discount,
-            switch_margin=config.tracker_margin,
+            process_noise=config.tracker.process_noise,
+            change_threshold=config.tracker.change_threshold,
+            noise_window=config.tracker.noise_window,
+            noise_floor=config.tracker.noise_floor_steps * step,
+            score_discount=config.tracker.discount,
+            switch_margin=config.tracker.margin,
         )
         self.forecast: Forecast | None = None
         self.changed = False
         self.gate: ReversionGate | None = None
-        if config.band_gate == "reversion" and config.prior == "tracked":  # gates that prior
-            lo, hi = config.gate_reversion
+        gc = config.gate
+        if gc.kind == "reversion" and config.belief.prior == "tracked":  # gates that prior
+            lo, hi = gc.reversion
             self.gate = ReversionGate(
-                horizon=config.gate_horizon,
-                discount=config.gate_discount,
+                horizon=gc.horizon,
+                discount=gc.discount,
                 open_below=lo,
                 closed_above=hi,
-                prior_weight=config.gate_prior_weight * step**2,
-                cap=config.gate_cap_steps * step,
-                prior_reversion=config.gate_prior_reversion,
-                sparse=config.gate_sparse,
+                prior_weight=gc.prior_weight * step**2,
+                cap=gc.cap_steps * step,
+                prior_reversion=gc.prior_reversion,
+                sparse=gc.sparse,
             )
         self.gate_opening = 0.0
         # the narrow band's interval and change radius of the last belief (the gate's clip)
@@ -127,7 +128,7 @@ class DimensionIntent:
         With the ``tracked`` prior and a ``forecast``: prior = Gaussian at the forecast
         (its intent standard deviation, at least ``prior_min_steps``), posterior mixed with
         ``change_mass`` of :func:`~mpteleop.intent.belief.change_component` beyond
-        ``change_threshold`` predictive standard deviations; with ``band_gate="reversion"``
+        ``tracker.change_threshold`` predictive standard deviations; with ``gate.kind="reversion"``
         then mixed with the gate's opening (:func:`opening_window`).
         """
         if features.shape[0] != self.grid.n:
@@ -140,7 +141,7 @@ class DimensionIntent:
         if not np.all(np.isfinite(r_hat)):
             self.fallbacks += 1
             return self.w
-        cfg = self.config
+        cfg = self.config.belief
         lik = B.likelihood(r_hat, cfg)
         values = self.grid.normalized_values
         self.forecast = forecast
@@ -157,7 +158,7 @@ class DimensionIntent:
             # Eq. (16) picks the nearest offered primitive: an input midway between the band
             # at the forecast and the first change draw goes to the draw, so the change
             # region starts at 2k predictive std (inputs within k std stay with the band)
-            radius = 2.0 * cfg.change_threshold * np.sqrt(forecast.predictive_var)
+            radius = 2.0 * self.config.tracker.change_threshold * np.sqrt(forecast.predictive_var)
             far = B.change_component(values, forecast.mean, radius)
             if far is not None and cfg.change_mass > 0:
                 w = (1.0 - cfg.change_mass) * w + cfg.change_mass * far
@@ -165,13 +166,13 @@ class DimensionIntent:
             self._band = None
             self.gate_opening = 0.0
             if self.gate is not None and forecast.model >= 0:  # a trend forecast
-                k = cfg.n_samples or n  # draws
+                k = self.config.sampling.n_samples or n  # draws
                 self._band = band_interval(w, values, k, forecast.mean, radius)
                 g = self.gate_opening = self.gate.opening
                 if g > 0.0:
                     window = opening_window(values, forecast.mean, g * g, k)
                     w = (1.0 - g) * w + g * window
-            self.w = (1.0 - cfg.belief_floor) * w + cfg.belief_floor / n
+            self.w = (1.0 - cfg.floor) * w + cfg.floor / n
             return self.w
         pri = B.prior(self.grid.n, last_index, cfg)
         self.w = B.posterior(lik, pri, cfg)

@@ -298,12 +298,13 @@ def forecaster_for(config, step: float) -> PreviewForecaster:
     """The forecaster of an :class:`~mpteleop.intent.IntentConfig`'s preview settings.
 
     ``step``: the yaw-rate grid step in stick units (the floor of the forecast's standard
-    deviation is ``config.prior_min_steps`` of them).
+    deviation is ``config.belief.prior_min_steps`` of them).
     """
+    pc = config.preview
     return PreviewForecaster(
-        len(config.preview_lookaheads),
-        lags=config.preview_lags,
-        forgetting=config.preview_forgetting,
-        min_readings=config.preview_min_readings,
-        floor=config.prior_min_steps * step,
+        len(pc.lookaheads),
+        lags=pc.lags,
+        forgetting=pc.forgetting,
+        min_readings=pc.min_readings,
+        floor=config.belief.prior_min_steps * step,
     )

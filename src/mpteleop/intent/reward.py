@@ -47,11 +47,11 @@ class RewardModel:
 
     def __init__(self, config: IntentConfig) -> None:
         self.config = config
-        self._template = LWPR(**config.lwpr, max_rfs=config.max_rfs)
-        self.global_model = self._template.clone() if config.mode != "rolling" else None
+        rc = config.reward
+        self._template = LWPR(**rc.lwpr.kwargs(), max_rfs=rc.max_rfs)
+        self.global_model = self._template.clone() if rc.mode != "rolling" else None
         self.queue: deque[LWPR] = deque(
-            self._template.clone()
-            for _ in range(config.queue_length if config.mode != "global" else 0)
+            self._template.clone() for _ in range(rc.queue_length if rc.mode != "global" else 0)
         )
         n = len(self.models)
         self.scores = np.zeros(n)
@@ -69,8 +69,8 @@ class RewardModel:
 
         ``features`` (N, Q), ``targets`` (N,) in [0, 1], peaked at the raw input.
         """
-        if self._last_pred is not None and self.config.mode == "selective":
-            self.scores = self.config.score_discount * self.scores + np.array(
+        if self._last_pred is not None and self.config.reward.mode == "selective":
+            self.scores = self.config.reward.score_discount * self.scores + np.array(
                 [self._log_score(p, targets) for p in self._last_pred]
             )
         for model in self.models:
@@ -78,9 +78,10 @@ class RewardModel:
 
     def _log_score(self, pred: np.ndarray, targets: np.ndarray) -> float:
         """Log of the (normalised, floored) predicted reward mass where the targets are."""
-        lik = np.maximum(pred, 0.0) + self.config.likelihood_floor
+        floor = self.config.belief.likelihood_floor
+        lik = np.maximum(pred, 0.0) + floor
         if not np.all(np.isfinite(lik)):
-            return float(np.log(self.config.likelihood_floor))
+            return float(np.log(floor))
         return float(np.log(np.dot(lik / lik.sum(), targets / targets.sum())))
 
     def predict(self, features: np.ndarray) -> np.ndarray:
@@ -92,7 +93,7 @@ class RewardModel:
         Afterwards the queue rolls (rolling and selective modes): its oldest model retires
         and a fresh one joins (scores and stored predictions roll with it).
         """
-        cfg = self.config
+        cfg = self.config.reward
         n = features.shape[0]
         models = self.models
         if cfg.mode == "selective":

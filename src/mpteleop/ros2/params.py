@@ -13,13 +13,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass
 from types import MappingProxyType
 
 from mpteleop.actions import CHANNELS
 from mpteleop.assist import POLICIES
 from mpteleop.intent import IntentConfig
-from mpteleop.intent.config import BAND_GATES, BASES, MODES, PRIOR_WIDTHS, PRIORS, SAMPLINGS
+from mpteleop.settings import Leaf, leaves
 
 INPUT_SOURCES = ("joy", "twist")
 LOWPASS_RATES = ("input", "tick")
@@ -41,6 +41,8 @@ class ParamSpec:
         Inclusive range for numbers (None: unbounded on that side).
     choices : tuple of str, optional
         Allowed values of a string parameter (or of each item of a string array).
+    none : int or float, optional
+        The value that stands for None in the configuration (ROS has no None).
     """
 
     name: str
@@ -49,6 +51,7 @@ class ParamSpec:
     low: float | None = None
     high: float | None = None
     choices: tuple[str, ...] = ()
+    none: int | float | None = None
 
     def check(self, value) -> None:
         """Raise ValueError if ``value`` breaks the type, range or choices."""
@@ -104,92 +107,32 @@ class ParamSpec:
                 )
 
 
-def _intent_specs() -> list[ParamSpec]:
-    """``intent.<field>`` for the scalar fields of :class:`IntentConfig` (its defaults)."""
-    d = IntentConfig()
-    text = {
-        "mode": "intent model: selective (global model + queue), rolling queue, or global",
-        "score_discount": "discount of the predictive log score per input (selective mode)",
-        "switch_margin": "nats a shorter-memory model must win by before it predicts",
-        "queue_length": "LWPR models in the rolling queue (inputs of memory)",
-        "window": "executed primitives in the history of the bases",
-        "sigma_r": "width of the training reward around the raw input, grid steps",
-        "likelihood_power": "exponent sharpening the predicted reward into a likelihood",
-        "likelihood_floor": "added to the clipped reward before the power",
-        "prior_std": "std of the prior around the last executed action, grid steps",
-        "prior_uniform": "uniform share mixed into the prior",
-        "belief_floor": "uniform share mixed into the posterior",
-        "n_samples": "draws per dimension for the available set; 0 = the grid size",
-        "held_input_steps": "a held stick this many grid steps from the executed action "
-        "counts as a repeated input; 0 = never",
-        "decision_period": "s between decisions assumed for the next candidates",
-        "max_rfs": "upper bound on receptive fields per LWPR model",
-        "bases": "bases of the reward features (time, distance, action, smoothness, "
-        "orthogonality, change, forecast)",
-        "prior": "prior of the belief: tracked (Gaussian at the trend forecast) or executed "
-        "(around the last executed action)",
-        "change_mass": "share of the belief for a change of intent, beyond 2k predictive std",
-        "process_noise": "spectral densities of the trend filters' white-noise acceleration, "
-        "stick units^2/s^3",
-        "change_threshold": "k: predictive std beyond which an input restarts the trend filters",
-        "noise_window": "raw inputs in the trend tracker's noise estimate",
-        "noise_floor_steps": "lower bound of the estimated stick noise, grid steps",
-        "tracker_discount": "discount per input of the trend filters' predictive log scores",
-        "tracker_margin": "nats a more agile trend filter must win by before it forecasts",
-        "prior_scale": "prior std at the forecast, as a fraction of the forecast's std",
-        "prior_width": "prior std: scaled (prior_scale x the forecast's std) or gain (the "
-        "spread of the tracker's update by the next input)",
-        "prior_min_steps": "lower bound of that prior std, grid steps",
-        "sampling": "draws of the available set: systematic or iid (Algorithm 1)",
-        "refresh_on_hold": "rebuild the available set from held readings between input events",
-        "forecast_horizon": "s ahead of the last input the belief is forecast; 0 = the "
-        "decision period",
-        "preview": "forecast the yaw rate from the reference path ahead when one is given "
-        "(topic reference_path)",
-        "band_gate": "reversion: open the band at a trend forecast towards the raw stick "
-        "while the stick's deviations from it persist; off: never",
-    }
-    specs = []
-    for name, desc in text.items():
-        value = getattr(d, name)
-        if name == "mode":
-            specs.append(ParamSpec(f"intent.{name}", value, desc, choices=MODES))
-        elif name == "bases":
-            known = BASES
-            specs.append(ParamSpec(f"intent.{name}", list(value), desc, choices=known))
-        elif name == "prior":
-            specs.append(ParamSpec(f"intent.{name}", value, desc, choices=PRIORS))
-        elif name == "prior_width":
-            specs.append(ParamSpec(f"intent.{name}", value, desc, choices=PRIOR_WIDTHS))
-        elif name == "sampling":
-            specs.append(ParamSpec(f"intent.{name}", value, desc, choices=SAMPLINGS))
-        elif name == "band_gate":
-            specs.append(ParamSpec(f"intent.{name}", value, desc, choices=BAND_GATES))
-        elif name == "process_noise":
-            specs.append(ParamSpec(f"intent.{name}", [float(q) for q in value], desc, 0.0, 1e6))
-        elif name in ("refresh_on_hold", "preview"):
-            specs.append(ParamSpec(f"intent.{name}", bool(value), desc))
-        elif name == "forecast_horizon":
-            specs.append(ParamSpec(f"intent.{name}", float(value or 0.0), desc, 0.0, 10.0))
-        elif name == "noise_window":
-            specs.append(ParamSpec(f"intent.{name}", value, desc, 4, 100_000))
-        elif name == "n_samples":
-            specs.append(ParamSpec(f"intent.{name}", value or 0, desc, 0, 100_000))
-        elif name == "held_input_steps":
-            specs.append(ParamSpec(f"intent.{name}", float(value or 0.0), desc, 0.0, 1000.0))
-        elif isinstance(value, int):
-            specs.append(ParamSpec(f"intent.{name}", value, desc, 1, 100_000))
-        elif name in (
-            "prior_uniform",
-            "belief_floor",
-            "score_discount",
-            "change_mass",
-            "tracker_discount",
-        ):
-            specs.append(ParamSpec(f"intent.{name}", float(value), desc, 0.0, 1.0))
-        else:
-            specs.append(ParamSpec(f"intent.{name}", float(value), desc, 0.0, 1e6))
-    return specs
+def _none_code(leaf: Leaf) -> int | float:
+    """The ROS value that stands for None (ROS has no None): 0, else just below the range."""
+    if not leaf.allows(0):
+        return 0 if leaf.kind is int else 0.0
+    assert leaf.meta.low is not None, leaf.name  # an optional field allowing 0 needs a range
+    return leaf.kind(leaf.meta.low - 1)
+
+
+def _intent_spec(leaf: Leaf) -> ParamSpec:
+    """``intent.<dotted name>`` of one :class:`IntentConfig` leaf, from its declaration."""
+    m = leaf.meta
+    text = m.doc + (f", {m.unit}" if m.unit else "")
+    default = leaf.default
+    low, high = m.low, m.high
+    none = None
+    if leaf.optional:
+        none = _none_code(leaf)
+        text += f"; {none:g}: {m.none}"
+        low = none if low is None else min(low, none)
+        high = None if high is None else max(high, none)
+        default = none if default is None else default
+    if leaf.sequence:
+        default = list(default)
+    elif leaf.kind is float:
+        default = float(default)
+    return ParamSpec(f"intent.{leaf.name}", default, text, low, high, m.choices or (), none)
 
 
 #: Every parameter the node declares, in the order of the documentation's table.
@@ -269,7 +212,7 @@ NODE_PARAMETERS: tuple[ParamSpec, ...] = (
     ParamSpec("library.v_x", 0.5, "forward speed when v_x is not a channel, m/s", -5.0, 5.0),
     ParamSpec("library.duration_s", 1.0, "primitive length T, s", 0.05, 60.0),
     ParamSpec("library.transition_time_s", 0.3, "blend time of a switch, s", 0.01, 10.0),
-    *_intent_specs(),
+    *(_intent_spec(leaf) for leaf in leaves(IntentConfig)),
 )
 
 SPECS: dict[str, ParamSpec] = {s.name: s for s in NODE_PARAMETERS}
@@ -347,6 +290,31 @@ class NodeConfig:
         return tuple(self.values["library.channels"])
 
 
+def _intent_values(full: Mapping[str, object]) -> dict[str, object]:
+    """The ``intent.*`` values by dotted field name, the None stand-ins as None."""
+    leaf_of = {leaf.name: leaf for leaf in leaves(IntentConfig)}
+    out = {}
+    for name, value in full.items():
+        if name.startswith("intent."):
+            spec, key = SPECS[name], name.removeprefix("intent.")
+            if spec.none is not None and value == spec.none:
+                value = None
+            out[key] = leaf_of[key].check(value, owner="intent.")
+    return out
+
+
+def _nest(flat: Mapping[str, object]) -> dict[str, object]:
+    """``{"a.b": 1}`` → ``{"a": {"b": 1}}``."""
+    out: dict[str, object] = {}
+    for name, value in flat.items():
+        *heads, last = name.split(".")
+        node = out
+        for h in heads:
+            node = node.setdefault(h, {})  # type: ignore[assignment]
+        node[last] = value  # type: ignore[index]
+    return out
+
+
 def build_config(values: Mapping[str, object] | None = None) -> NodeConfig:
     """Validate parameter values (missing ones take their defaults) into a NodeConfig.
 
@@ -395,19 +363,5 @@ def build_config(values: Mapping[str, object] | None = None) -> NodeConfig:
         },
         inverted_reverse=full["inverted_reverse"],
     )
-    intent_fields = {f.name for f in fields(IntentConfig)}
-    overrides = {}
-    for name, value in full.items():
-        if not name.startswith("intent."):
-            continue
-        key = name.removeprefix("intent.")
-        assert key in intent_fields
-        if key in ("n_samples", "held_input_steps", "forecast_horizon"):
-            value = value or None
-        elif key == "bases":
-            value = tuple(value)
-        elif key == "process_noise":
-            value = tuple(float(q) for q in value)
-        overrides[key] = value
-    intent = replace(IntentConfig(), **overrides)
+    intent = IntentConfig.from_dict(_nest(_intent_values(full)))
     return NodeConfig(joy, MappingProxyType(full), intent)
