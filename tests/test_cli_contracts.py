@@ -82,10 +82,11 @@ def test_usage_errors_exit_2(capsys, tmp_path):
 
 def test_usage_errors_found_after_parsing_exit_2(capsys, tmp_path):
     cases = [
-        (["probe", "--set", "window"], "NAME=VALUE"),
+        (["probe", "--set", "features.window"], "NAME=VALUE"),
         (["probe", "--set", "nonsense=1"], "nonsense"),
-        (["probe", "--set", "window=abc"], "window"),
-        (["probe", "--set", "sigma_r=-1"], "sigma_r"),
+        (["probe", "--set", "features.window=abc"], "features.window"),
+        (["probe", "--set", "reward.sigma_r=-1"], "reward.sigma_r"),
+        (["probe", "--set", "sigma_r=1"], "reward.sigma_r"),  # did you mean …
         (["probe", "--record", str(tmp_path)], "--record"),
         (["probe", "--input-interval", "0"], "input_interval"),
         (["probe", "--input-interval", "2"], "input_interval"),

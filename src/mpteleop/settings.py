@@ -503,7 +503,7 @@ def markdown_table(cls: type[Settings]) -> str:
     for leaf in leaves(cls):
         doc = leaf.meta.doc
         if leaf.meta.none:
-            doc = f"{doc} (None: {leaf.meta.none})"
+            doc = f"{doc}; None: {leaf.meta.none}"
         cells = [
             f"`{leaf.name}`",
             leaf.type_text(),
@@ -550,5 +550,7 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-if __name__ == "__main__":
-    raise SystemExit(main())
+if __name__ == "__main__":  # the package's module, not this copy run as __main__
+    from mpteleop.settings import main as _main
+
+    raise SystemExit(_main())

@@ -8,6 +8,7 @@ from mpteleop.app.snapshot import Scene, take_snapshot
 from mpteleop.assist import AdaptivePolicy
 from mpteleop.primitives import MotionState
 from mpteleop.scenarios import get_scenario
+from mpteleop.settings import update
 from mpteleop.study.trial import build_library, intent_config_for
 from mpteleop.teleop import TeleopLoop
 
@@ -18,7 +19,7 @@ def snap():
     lib = build_library(sc)
     # the band itself: this clean scripted stick would open the reversion gate, which
     # offers the whole library until the preview forecasts
-    cfg = dataclasses.replace(intent_config_for(sc), band_gate="off")
+    cfg = update(intent_config_for(sc), {"gate.kind": "off"})
     pol = AdaptivePolicy(cfg, reference_path=sc.path, record_belief=True)
     loop = TeleopLoop(lib, pol)
     loop.reset(MotionState.at_rest(sc.start_position, sc.start_yaw), seed=0)

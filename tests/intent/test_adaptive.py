@@ -5,7 +5,7 @@ import pytest
 
 from mpteleop.assist import AdaptivePolicy, PolicyContext
 from mpteleop.intent import IntentConfig
-from mpteleop.intent.config import intent_preset
+from mpteleop.intent.config import TrackerConfig, intent_preset
 from mpteleop.primitives import MotionState, air_library, ground_library
 from mpteleop.probe import (
     ProbeConfig,
@@ -16,6 +16,7 @@ from mpteleop.probe import (
     uniform_agreement,
 )
 from mpteleop.scenarios import Path
+from mpteleop.settings import update
 from mpteleop.teleop import LoopConfig, TeleopLoop
 
 
@@ -63,7 +64,7 @@ def test_moving_intent_executed_closer_than_direct():
     assert sine["adaptive"]["lag_s"] <= 0.1
     lin = linear_stream(cfg, IntentConfig(), np.random.default_rng(0))
     assert lin["intent_error"]["ratio"] <= 0.75
-    ungated = ramp_stream(cfg, IntentConfig(band_gate="off"), np.random.default_rng(0))
+    ungated = ramp_stream(cfg, update(IntentConfig(), {"gate.kind": "off"}), np.random.default_rng(0))
     assert ungated["intent_error"]["ratio"] <= 0.9  # this realisation: 0.87
 
 
@@ -83,7 +84,7 @@ def test_uniform_belief_matches_direct_up_to_grid_coverage():
     # systematic draws (default): K = N covers every primitive of a uniform belief
     assert res["K=N"] == 1.0 and res["K=20N"] == 1.0
     iid = uniform_agreement(
-        ProbeConfig(), IntentConfig(sampling="iid"), np.random.default_rng(0)
+        ProbeConfig(), update(IntentConfig(), {"sampling.method": "iid"}), np.random.default_rng(0)
     )  # Algorithm 1 read literally: grid coverage 1 − e⁻¹ ≈ 0.63
     assert 0.6 <= iid["K=N"] <= 0.67 and iid["K=20N"] == 1.0
 
@@ -91,7 +92,7 @@ def test_uniform_belief_matches_direct_up_to_grid_coverage():
 @pytest.mark.parametrize("refresh", [False, True])
 def test_nan_input_never_reaches_models(refresh):
     lib = ground_library()
-    pol = AdaptivePolicy(IntentConfig(refresh_on_hold=refresh))
+    pol = AdaptivePolicy(update(IntentConfig(), {"sampling.refresh_on_hold": refresh}))
     loop = TeleopLoop(lib, pol, LoopConfig(change_threshold=0.0))
     loop.reset(MotionState.steady(lib.commands(50)[0]), seed=0)
     rng = np.random.default_rng(1)
@@ -155,7 +156,7 @@ def test_distance_basis_moves_belief_to_path_follower():
     )
     # the belief of the previous default (prior at the executed action, β = 30) is the
     # reward estimate's: the distance basis alone must locate the path follower
-    cfg = intent_preset("selective", bases=("distance",))
+    cfg = intent_preset("selective", {"features.bases": ("distance",)})
     rng = np.random.default_rng(0)
     sticks = np.clip(0.3 + rng.normal(0, 0.15, 60), -1, 1)
     pol = AdaptivePolicy(cfg, reference_path=circle)
@@ -270,8 +271,8 @@ def test_probe_config_rejects_unknown_hand_operator():
 
 
 def test_forecast_horizon_defaults_to_the_decision_period_and_is_validated():
-    assert IntentConfig().horizon == IntentConfig().decision_period
-    assert IntentConfig(forecast_horizon=0.25).horizon == 0.25
+    assert IntentConfig().horizon == IntentConfig().sampling.decision_period
+    assert IntentConfig(tracker=TrackerConfig(horizon=0.25)).horizon == 0.25
     for bad in (0.0, -1.0, float("nan"), True):
-        with pytest.raises(ValueError, match="forecast_horizon"):
-            IntentConfig(forecast_horizon=bad)
+        with pytest.raises(ValueError, match="tracker.horizon"):
+            update(IntentConfig(), {"tracker.horizon": bad})

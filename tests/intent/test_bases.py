@@ -68,7 +68,7 @@ def test_bases_never_nan(xs):
 def test_feature_matrix_scales_and_clips():
     from mpteleop.intent import CandidateGeometry, IntentConfig, feature_matrix
 
-    cfg = IntentConfig()
+    cfg = IntentConfig().features
     acts = np.linspace(-1, 1, 5)
     geo = CandidateGeometry(acts, np.zeros((5, 3)) + [1.0, 0, 0], np.full(5, 0.5))
     x = feature_matrix(
@@ -81,7 +81,7 @@ def test_feature_matrix_scales_and_clips():
     assert np.allclose(x[:, 0], (acts + 1) / cfg.smoothness_scale)
     assert np.allclose(x[:, 1], np.clip((acts - 0.5 + 2) / cfg.smoothness_scale, 0, 10))
     assert np.allclose(x[:, 2], np.abs(acts - 0.5) / cfg.smoothness_scale)
-    assert x.max() <= cfg.feature_clip and x.min() >= 0
+    assert x.max() <= cfg.clip and x.min() >= 0
 
 
 @settings(max_examples=60, deadline=None)

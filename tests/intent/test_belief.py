@@ -4,10 +4,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from mpteleop.intent import IntentConfig, draw, likelihood, moments, posterior, prior
+from mpteleop.intent.config import BeliefConfig
+from mpteleop.settings import update
 
 
 def test_prior_uniform_at_start_and_peaked_at_last_action():
-    cfg = IntentConfig()
+    cfg = BeliefConfig()
     p = prior(101, None, cfg)
     assert np.allclose(p, 1 / 101)
     p = prior(101, 70, cfg)
@@ -18,15 +20,15 @@ def test_prior_uniform_at_start_and_peaked_at_last_action():
 @settings(max_examples=100, deadline=None)
 @given(st.lists(st.floats(-1e6, 1e6), min_size=101, max_size=101), st.integers(0, 100))
 def test_posterior_normalised_floored_finite(r_hat, last):
-    cfg = IntentConfig()
+    cfg = BeliefConfig()
     w = posterior(likelihood(np.array(r_hat), cfg), prior(101, last, cfg), cfg)
     assert np.all(np.isfinite(w))
     assert w.sum() == pytest.approx(1.0)
-    assert w.min() >= cfg.belief_floor / 101 - 1e-15
+    assert w.min() >= cfg.floor / 101 - 1e-15
 
 
 def test_likelihood_clips_negative_and_sharpens():
-    cfg = IntentConfig()
+    cfg = BeliefConfig()
     lik = likelihood(np.array([-5.0, 0.0, 0.5, 1.0]), cfg)
     assert lik[0] == lik[1]
     assert lik[3] / lik[2] == pytest.approx((1.001 / 0.501) ** cfg.likelihood_power)
@@ -55,19 +57,19 @@ def test_moments():
 @pytest.mark.parametrize(
     "kwargs, msg",
     [
-        ({"mode": "sometimes"}, "mode"),
-        ({"queue_length": 0}, "queue_length"),
-        ({"sigma_r": -1.0}, "sigma_r"),
-        ({"belief_floor": 1.5}, "belief_floor"),
-        ({"bases": ("smoothness", "charm")}, "bases"),
-        ({"lwpr": {"w_gen": 2.0}}, "w_gen"),
-        ({"lwpr": {"bogus": 1}}, "LWPR parameter"),
-        ({"n_samples": 0}, "n_samples"),
+        ({"reward.mode": "sometimes"}, "reward.mode"),
+        ({"reward.queue_length": 0}, "reward.queue_length"),
+        ({"reward.sigma_r": -1.0}, "reward.sigma_r"),
+        ({"belief.floor": 1.5}, "belief.floor"),
+        ({"features.bases": ("smoothness", "charm")}, "features.bases"),
+        ({"reward.lwpr.w_gen": 2.0}, "reward.lwpr.w_gen"),
+        ({"reward.lwpr.bogus": 1}, "unknown setting 'reward.lwpr.bogus'"),
+        ({"sampling.n_samples": 0}, "sampling.n_samples"),
     ],
 )
 def test_config_validation(kwargs, msg):
     with pytest.raises(ValueError, match=msg):
-        IntentConfig(**kwargs)
+        update(IntentConfig(), kwargs)
 
 
 @pytest.mark.parametrize("width", ["scaled", "gain"])
@@ -81,7 +83,10 @@ def test_tracked_prior_width_closed_form(width, intent_var, noise_var):
     from mpteleop.intent.tracker import Forecast
 
     grid = ActionGrid("omega", -3.0, 3.0, 101)
-    cfg = IntentConfig(prior_width=width, change_mass=0.0, band_gate="off")
+    cfg = update(
+        IntentConfig(),
+        {"belief.prior_width": width, "belief.change_mass": 0.0, "gate.kind": "off"},
+    )
     dim = DimensionIntent(grid, cfg)
     dim.reward.predict = lambda features: np.ones(features.shape[0])  # flat likelihood
     fc = Forecast(0.1, intent_var, intent_var + noise_var, 0)
@@ -90,12 +95,12 @@ def test_tracked_prior_width_closed_form(width, intent_var, noise_var):
     if width == "gain":
         spread = intent_var / np.sqrt(intent_var + noise_var)
     else:
-        spread = cfg.prior_scale * np.sqrt(intent_var)
-    std = max(spread, cfg.prior_min_steps * step)
+        spread = cfg.belief.prior_scale * np.sqrt(intent_var)
+    std = max(spread, cfg.belief.prior_min_steps * step)
     expected = np.exp(-0.5 * ((grid.normalized_values - 0.1) / std) ** 2)
     np.testing.assert_allclose(w, expected / expected.sum(), rtol=1e-9, atol=1e-15)
 
 
 def test_unknown_prior_width_is_refused():
     with pytest.raises(ValueError, match="prior_width"):
-        IntentConfig(prior_width="wide")
+        BeliefConfig(prior_width="wide")

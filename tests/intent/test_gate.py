@@ -1,4 +1,4 @@
-"""The reversion gate (``IntentConfig.band_gate="reversion"``): opens for a clean late stick,
+"""The reversion gate (``IntentConfig.gate.kind="reversion"``): opens for a clean late stick,
 stays closed for white stick noise, finite and bounded whatever it is fed."""
 
 import numpy as np
@@ -7,7 +7,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from mpteleop.intent import IntentConfig
-from mpteleop.intent.config import intent_preset
+from mpteleop.intent.config import GateConfig, intent_preset
+from mpteleop.settings import update
 from mpteleop.intent.gate import ReversionGate
 from mpteleop.intent.model import DimensionIntent, opening_window
 from mpteleop.operators import OPERATORS, ScriptedIntentOperator
@@ -19,7 +20,7 @@ STEP = 0.02  # grid step of the 101-value ω library, stick units
 
 
 def _intent(**changes) -> DimensionIntent:
-    cfg = IntentConfig(band_gate="reversion", **changes)
+    cfg = IntentConfig(gate=GateConfig(kind="reversion", **changes))
     return DimensionIntent(ground_library().space.grids[0], cfg)
 
 
@@ -79,10 +80,11 @@ def test_open_gate_offers_the_whole_library():
 
 
 def test_gate_is_the_default_and_off_changes_nothing():
-    assert IntentConfig().band_gate == "reversion"
+    assert IntentConfig().gate.kind == "reversion"
     for preset in ("selective", "paper"):
-        assert intent_preset(preset).band_gate == "off"
-    dim = DimensionIntent(ground_library().space.grids[0], IntentConfig(band_gate="off"))
+        assert intent_preset(preset).gate.kind == "off"
+    off = update(IntentConfig(), {"gate.kind": "off"})
+    dim = DimensionIntent(ground_library().space.grids[0], off)
     assert dim.gate is None
     _drive(dim, _clean_late_sine()[:20])
     assert dim.gate_opening == 0.0
@@ -94,7 +96,9 @@ def test_gate_leaves_a_preview_forecast_alone():
     from mpteleop.intent.tracker import Forecast
 
     grid = ground_library().space.grids[0]
-    gated, plain = _intent(), DimensionIntent(grid, IntentConfig(band_gate="off"))
+    gated, plain = _intent(), DimensionIntent(
+        grid, update(IntentConfig(), {"gate.kind": "off"})
+    )
     for dim in (gated, plain):
         dim.reward.predict = lambda features: np.ones(features.shape[0])
     assert gated.gate is not None and gated.gate.opening == 1.0  # starts open
@@ -108,14 +112,14 @@ def test_gate_leaves_a_preview_forecast_alone():
 
 
 def test_gate_parameters_are_validated():
-    with pytest.raises(ValueError, match="band_gate"):
-        IntentConfig(band_gate="maybe")
-    with pytest.raises(ValueError, match="gate_reversion"):
-        IntentConfig(gate_reversion=(0.4, 0.1))
-    with pytest.raises(ValueError, match="gate_discount"):
-        IntentConfig(gate_discount=0.0)
-    with pytest.raises(ValueError, match="gate_prior_weight"):
-        IntentConfig(gate_prior_weight=-1.0)
+    with pytest.raises(ValueError, match="gate.kind"):
+        update(IntentConfig(), {"gate.kind": "maybe"})
+    with pytest.raises(ValueError, match="reversion"):
+        GateConfig(reversion=(0.4, 0.1))
+    with pytest.raises(ValueError, match="gate.discount"):
+        update(IntentConfig(), {"gate.discount": 0.0})
+    with pytest.raises(ValueError, match="prior_weight"):
+        GateConfig(prior_weight=-1.0)
     with pytest.raises(ValueError):
         ReversionGate(horizon=0.0)
 
@@ -184,10 +188,10 @@ def test_sparse_pairing_is_off_by_default():
     g = _drive(default, sticks, 0.26)
     assert default.gate.pairs == 0 and min(g) == 1.0
     assert default.gate.interval == pytest.approx(0.26)  # estimated, not used
-    a, b = _intent(), _intent(gate_sparse=True)
+    a, b = _intent(), _intent(sparse=True)
     np.testing.assert_array_equal(_drive(a, sticks, 0.1), _drive(b, sticks, 0.1))
-    with pytest.raises(ValueError, match="gate_sparse"):
-        IntentConfig(gate_sparse=1)
+    with pytest.raises(ValueError, match="sparse"):
+        GateConfig(sparse=1)  # type: ignore[arg-type]
     with pytest.raises(TypeError, match="sparse"):
         ReversionGate(sparse=1)  # type: ignore[arg-type]
 
@@ -203,7 +207,7 @@ def test_gate_pairs_sparse_readings_and_closes_for_white_stick_noise(seed):
         0.3 + rng.normal(0, 0.15, k.size),
         0.06 * np.sin(2 * np.pi * 0.26 * k / 8.0) + rng.normal(0, 0.05, k.size),
     ):
-        dim = _intent(gate_sparse=True)
+        dim = _intent(sparse=True)
         g = _drive(dim, sticks, 0.26)
         assert dim.gate.pairs > 60
         assert dim.gate.interval == pytest.approx(0.26)
@@ -213,7 +217,7 @@ def test_gate_pairs_sparse_readings_and_closes_for_white_stick_noise(seed):
 @pytest.mark.parametrize("operator", ["A", "B", "C", "N2"])
 def test_gate_opens_for_a_clean_late_stick_at_sparse_readings(operator):
     """The hands' sine read every 0.26 s: their movement persists, the gate opens."""
-    dim = _intent(gate_sparse=True)
+    dim = _intent(sparse=True)
     g = _drive(dim, _clean_late_sine(operator, dt=0.26), 0.26)
     assert dim.gate.pairs > 40
     assert np.mean(g[15:]) > 0.8

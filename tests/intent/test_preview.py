@@ -9,9 +9,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from mpteleop.intent import IntentConfig
-from mpteleop.intent.config import intent_preset
+from mpteleop.intent.config import PreviewConfig, intent_preset
 from mpteleop.intent.preview import ForgettingLeastSquares, PreviewForecaster, preview_features
 from mpteleop.scenarios.path import Path
+from mpteleop.settings import update
 
 
 def test_forgetting_least_squares_matches_the_weighted_ridge_closed_form():
@@ -198,7 +199,9 @@ def test_policy_uses_the_preview_only_where_the_path_is_known():
     lib = ground_library()
     for policy, expect in (
         (AdaptivePolicy(IntentConfig(), reference_path=path), True),
-        (AdaptivePolicy(IntentConfig(preview=False), reference_path=path), False),
+        (AdaptivePolicy(
+                IntentConfig(preview=PreviewConfig(enabled=False)), reference_path=path
+            ), False),
         (AdaptivePolicy(IntentConfig()), False),
     ):
         policy.reset(lib, seed=0)
@@ -220,8 +223,12 @@ def test_preview_forecasts_in_the_closed_loop_and_executes_closer_to_the_intent(
     assert policy.preview is not None and policy.preview.lag is not None
     assert any(lag is not None for lag in lags)
     _, _, err_none = _racetrack_run("none")
-    _, _, err_trend = _racetrack_run("adaptive", IntentConfig(preview=False, band_gate="off"))
-    _, _, err_gated = _racetrack_run("adaptive", IntentConfig(preview=False))
+    _, _, err_trend = _racetrack_run(
+        "adaptive", update(IntentConfig(), {"preview.enabled": False, "gate.kind": "off"})
+    )
+    _, _, err_gated = _racetrack_run(
+        "adaptive", IntentConfig(preview=PreviewConfig(enabled=False))
+    )
     assert err_preview < err_none < err_trend
     assert abs(err_gated - err_none) <= 0.05 * err_none
 
@@ -236,7 +243,7 @@ def test_probe_preview_streams_report_the_forecast_against_the_raw_stick():
     b = res["B"]
     assert res["mean_ratio"] == b["ratio"]
     assert 0.9 < b["forecast_share"] < 1.0  # 5 s of warm-up in a 143 s lap
-    assert b["lag_s"] in IntentConfig().preview_lags
+    assert b["lag_s"] in IntentConfig().preview.lags
     assert np.isfinite(b["preview"]) and np.isfinite(b["raw"])
     assert b["ratio"] < 0.8
     lines = probe.format_preview(res)
@@ -250,19 +257,23 @@ def test_probe_preview_streams_report_the_forecast_against_the_raw_stick():
 
 def test_preview_config_is_validated():
     for bad in (
-        {"preview": 1},
-        {"preview_lookaheads": ()},
-        {"preview_lookaheads": (0.0,)},
-        {"preview_lags": (-0.1,)},
-        {"preview_lags": (True,)},
-        {"preview_forgetting": 0.0},
-        {"preview_forgetting": 1.5},
-        {"preview_min_readings": 0},
+        {"enabled": 1},
+        {"lookaheads": ()},
+        {"lookaheads": (0.0,)},
+        {"lags": (-0.1,)},
+        {"lags": (True,)},
+        {"forgetting": 0.0},
+        {"forgetting": 1.5},
+        {"min_readings": 0},
     ):
-        with pytest.raises(ValueError, match="preview"):
-            IntentConfig(**bad)
-    assert IntentConfig(preview_lags=[0.2, 0.3]).preview_lags == (0.2, 0.3)
-    assert not intent_preset("paper").preview and not intent_preset("selective").preview
+        name = next(iter(bad))
+        with pytest.raises(ValueError, match=f"preview.{name}"):
+            update(IntentConfig(), {f"preview.{name}": bad[name]})
+        with pytest.raises(ValueError, match=f"PreviewConfig.{name}"):
+            PreviewConfig(**bad)
+    assert PreviewConfig(lags=[0.2, 0.3]).lags == (0.2, 0.3)  # type: ignore[arg-type]
+    assert not intent_preset("paper").preview.enabled
+    assert not intent_preset("selective").preview.enabled
 
 
 @settings(max_examples=40, deadline=None)

@@ -6,7 +6,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from mpteleop.intent import belief as B
-from mpteleop.intent.config import PRESET_NAMES, IntentConfig, intent_preset
+from mpteleop.intent.config import PRESET_NAMES, IntentConfig, TrackerConfig, intent_preset
 from mpteleop.intent.tracker import TrendTracker, second_difference_noise
 
 
@@ -103,13 +103,14 @@ def test_systematic_draws_have_floor_or_ceiling_counts():
 def test_presets_by_name():
     assert intent_preset("anticipating") == IntentConfig()
     paper = intent_preset("paper")
-    assert paper.mode == "rolling" and paper.sampling == "iid" and paper.prior == "executed"
-    assert paper.bases == ("smoothness", "orthogonality", "time", "distance")
-    assert paper.lwpr["w_gen"] == 0.3
+    assert paper.reward.mode == "rolling" and paper.sampling.method == "iid"
+    assert paper.belief.prior == "executed"
+    assert paper.features.bases == ("smoothness", "orthogonality", "time", "distance")
+    assert paper.reward.lwpr.w_gen == 0.3
     assert set(PRESET_NAMES) == {"anticipating", "selective", "paper"}
     with pytest.raises(ValueError, match="valid"):
         intent_preset("nope")
-    with pytest.raises(ValueError):
-        IntentConfig(prior="bad")
-    with pytest.raises(ValueError):
-        IntentConfig(process_noise=(-1.0,))
+    with pytest.raises(ValueError, match="belief.prior"):
+        intent_preset("anticipating", {"belief.prior": "bad"})
+    with pytest.raises(ValueError, match="process_noise"):
+        TrackerConfig(process_noise=(-1.0,))

@@ -52,8 +52,8 @@ def test_teleop_twist_joy_names_are_present():
         ({"library.channels": ["psi"]}, "choices"),
         ({"control_rate_hz": 5.0, "input_rate_hz": 10.0}, "control_rate_hz"),
         ({"joy_timeout_s": 0.05}, "joy_timeout_s"),
-        ({"intent.mode": "psychic"}, "choices"),
-        ({"intent.sigma_r": 0.0}, "sigma_r"),
+        ({"intent.reward.mode": "psychic"}, "choices"),
+        ({"intent.reward.sigma_r": 0.0}, "intent.reward.sigma_r"),
     ],
 )
 def test_bad_parameters_are_refused_with_the_name(values, match):
@@ -64,11 +64,11 @@ def test_bad_parameters_are_refused_with_the_name(values, match):
 def test_intent_and_library_parameters_reach_their_configs():
     cfg = build_config(
         {
-            "intent.mode": "global",
-            "intent.n_samples": 0,
-            "intent.held_input_steps": 0.0,
-            "intent.queue_length": 4,
-            "intent.bases": ["action"],
+            "intent.reward.mode": "global",
+            "intent.sampling.n_samples": 0,
+            "intent.sampling.held_input_steps": 0.0,
+            "intent.reward.queue_length": 4,
+            "intent.features.bases": ["action"],
             "library.channels": ["omega"],
             "library.n": 21,
             "library.v_x": 0.3,
@@ -79,9 +79,9 @@ def test_intent_and_library_parameters_reach_their_configs():
             "scale_angular.yaw": 2,  # an int where a float is declared is accepted
         }
     )
-    assert cfg.intent.mode == "global" and cfg.intent.n_samples is None
-    assert cfg.intent.held_input_steps is None and cfg.intent.queue_length == 4
-    assert cfg.intent.bases == ("action",)
+    assert cfg.intent.reward.mode == "global" and cfg.intent.sampling.n_samples is None
+    assert cfg.intent.sampling.held_input_steps is None and cfg.intent.reward.queue_length == 4
+    assert cfg.intent.features.bases == ("action",)
     lib = build_library(cfg)
     assert lib.size == 21 and lib.kind == "ground" and lib.fixed["v_x"] == 0.3
     assert lib.transition_time == 0.2
@@ -178,34 +178,38 @@ def test_ros2_without_ros_installed_is_a_clear_error(monkeypatch, capsys):
 def test_trend_tracker_parameters_reach_the_intent_config():
     cfg = build_config(
         {
-            "intent.process_noise": [0.2, 1e-4, 1e-6],
-            "intent.forecast_horizon": 0.25,
-            "intent.prior": "executed",
-            "intent.sampling": "iid",
-            "intent.refresh_on_hold": False,
-            "intent.change_mass": 0.2,
-            "intent.noise_window": 20,
-            "intent.prior_width": "gain",
+            "intent.tracker.process_noise": [0.2, 1e-4, 1e-6],
+            "intent.tracker.horizon": 0.25,
+            "intent.belief.prior": "executed",
+            "intent.sampling.method": "iid",
+            "intent.sampling.refresh_on_hold": False,
+            "intent.belief.change_mass": 0.2,
+            "intent.tracker.noise_window": 20,
+            "intent.belief.prior_width": "gain",
         }
     )
     i = cfg.intent
-    assert i.process_noise == (0.2, 1e-4, 1e-6) and i.forecast_horizon == 0.25
-    assert i.prior == "executed" and i.sampling == "iid" and i.refresh_on_hold is False
-    assert i.change_mass == 0.2 and i.noise_window == 20 and i.prior_width == "gain"
+    assert i.tracker.process_noise == (0.2, 1e-4, 1e-6) and i.tracker.horizon == 0.25
+    assert i.belief.prior == "executed" and i.sampling.method == "iid"
+    assert i.sampling.refresh_on_hold is False
+    assert i.belief.change_mass == 0.2 and i.tracker.noise_window == 20
+    assert i.belief.prior_width == "gain"
     assert build_config().intent == IntentConfig()  # 0 = the decision period, as the default
 
 
 @pytest.mark.parametrize(
     "values, message",
     [
-        ({"intent.process_noise": []}, "non-empty list"),
-        ({"intent.process_noise": [0.1, float("nan")]}, "finite"),
-        ({"intent.process_noise": [0.1, -1.0]}, "every value"),
-        ({"intent.process_noise": ["a"]}, "numbers"),
-        ({"intent.change_mass": 1.5}, "change_mass"),
-        ({"intent.noise_window": 2}, "noise_window"),
-        ({"intent.sampling": "lucky"}, "choices"),
-        ({"intent.refresh_on_hold": 1}, "bool"),
+        ({"intent.tracker.process_noise": []}, "non-empty list"),
+        ({"intent.tracker.process_noise": [0.1, float("nan")]}, "finite"),
+        ({"intent.tracker.process_noise": [0.1, -1.0]}, "every value"),
+        ({"intent.tracker.process_noise": ["a"]}, "numbers"),
+        ({"intent.belief.change_mass": 1.5}, "belief.change_mass"),
+        ({"intent.tracker.noise_window": 2}, "tracker.noise_window"),
+        ({"intent.sampling.method": "lucky"}, "choices"),
+        ({"intent.sampling.refresh_on_hold": 1}, "bool"),
+        ({"intent.gate.reversion": [0.1]}, "intent.gate.reversion"),
+        ({"intent.gate.prior_reversion": -1.5}, "intent.gate.prior_reversion"),
     ],
 )
 def test_bad_trend_tracker_parameters_are_refused(values, message):

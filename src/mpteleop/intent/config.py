@@ -63,7 +63,7 @@ class TrackerConfig(Settings):
     )
     change_threshold: float = setting(
         4.0,
-        doc="predictive standard deviations beyond which an input restarts the tracker",
+        doc="distance from the forecast beyond which an input restarts the tracker",
         unit="predictive std",
         low=0.0,
         low_open=True,
@@ -93,7 +93,7 @@ class TrackerConfig(Settings):
         unit="s",
         low=0.0,
         low_open=True,
-        none="the decision period, sampling.decision_period",
+        none="the decision period (sampling.decision_period)",
     )
 
 
@@ -151,7 +151,8 @@ class GateConfig(Settings):
     )
     reversion: tuple[float, ...] = setting(
         (0.1, 0.3),
-        doc="(β_lo, β_hi): fully open at a fitted reversion β̂ <= β_lo, closed at >= β_hi",
+        doc="(β_lo, β_hi), β_lo < β_hi: fully open at a fitted reversion β̂ <= β_lo, "
+        "closed at β̂ >= β_hi",
         length=2,
     )
     prior_weight: float = setting(
@@ -166,7 +167,7 @@ class GateConfig(Settings):
     )
     prior_reversion: float | None = setting(
         None,
-        doc="β₀, the gate's prior reversion (votes lie in [-1, 2])",
+        doc="β₀, the gate's prior reversion (each vote lies in [-1, 2])",
         low=-1.0,
         high=2.0,
         none="β_lo, the gate starts open",
