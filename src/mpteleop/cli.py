@@ -186,7 +186,8 @@ def build_parser() -> argparse.ArgumentParser:
         "--set",
         action="append",
         metavar="NAME=VALUE",
-        help="override an intent setting (docs/intent.md, Settings), e.g. --set reward.mode=selective or --set tracker.process_noise=0.1,1e-5 (repeatable)",
+        help="override an intent setting (docs/intent.md, Configuration), e.g. --set "
+        "reward.mode=selective or --set tracker.process_noise=0.1,1e-5 (repeatable)",
     )
     p.add_argument(
         "--preset",

@@ -41,7 +41,6 @@ import numbers
 import typing
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
-from functools import cache
 from types import NoneType, UnionType
 from typing import Any, TypeVar
 
@@ -331,9 +330,18 @@ def _resolve(annotation: Any) -> tuple[type, bool, bool]:
     return annotation, False, optional
 
 
-@cache
+_TREES: dict[type, tuple[tuple[str, Any], ...]] = {}
+
+
 def _tree(cls: type) -> tuple[tuple[str, Any], ...]:
     """(field name, Leaf or nested class) per field of ``cls``, in declaration order."""
+    tree = _TREES.get(cls)
+    if tree is None:
+        tree = _TREES[cls] = _resolve_tree(cls)
+    return tree
+
+
+def _resolve_tree(cls: type) -> tuple[tuple[str, Any], ...]:
     hints = typing.get_type_hints(cls)
     out: list[tuple[str, Any]] = []
     for f in dataclasses.fields(cls):
@@ -412,8 +420,7 @@ class Settings:
         unknown = sorted(set(data) - set(tree))
         if unknown:
             raise ValueError(
-                f"{cls.__name__}: unknown setting(s) {', '.join(unknown)}; valid: "
-                f"{', '.join(tree)}"
+                f"{cls.__name__}: unknown setting(s) {', '.join(unknown)}; valid: {', '.join(tree)}"
             )
         kwargs: dict[str, Any] = {}
         for name, value in data.items():

@@ -64,7 +64,9 @@ def test_moving_intent_executed_closer_than_direct():
     assert sine["adaptive"]["lag_s"] <= 0.1
     lin = linear_stream(cfg, IntentConfig(), np.random.default_rng(0))
     assert lin["intent_error"]["ratio"] <= 0.75
-    ungated = ramp_stream(cfg, update(IntentConfig(), {"gate.kind": "off"}), np.random.default_rng(0))
+    ungated = ramp_stream(
+        cfg, update(IntentConfig(), {"gate.kind": "off"}), np.random.default_rng(0)
+    )
     assert ungated["intent_error"]["ratio"] <= 0.9  # this realisation: 0.87
 
 

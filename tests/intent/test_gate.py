@@ -8,12 +8,12 @@ from hypothesis import strategies as st
 
 from mpteleop.intent import IntentConfig
 from mpteleop.intent.config import GateConfig, intent_preset
-from mpteleop.settings import update
 from mpteleop.intent.gate import ReversionGate
 from mpteleop.intent.model import DimensionIntent, opening_window
 from mpteleop.operators import OPERATORS, ScriptedIntentOperator
 from mpteleop.operators.scripted_intent import sine_intent
 from mpteleop.primitives import ground_library
+from mpteleop.settings import update
 from mpteleop.vehicles import VehicleState
 
 STEP = 0.02  # grid step of the 101-value ω library, stick units
@@ -96,9 +96,7 @@ def test_gate_leaves_a_preview_forecast_alone():
     from mpteleop.intent.tracker import Forecast
 
     grid = ground_library().space.grids[0]
-    gated, plain = _intent(), DimensionIntent(
-        grid, update(IntentConfig(), {"gate.kind": "off"})
-    )
+    gated, plain = _intent(), DimensionIntent(grid, update(IntentConfig(), {"gate.kind": "off"}))
     for dim in (gated, plain):
         dim.reward.predict = lambda features: np.ones(features.shape[0])
     assert gated.gate is not None and gated.gate.opening == 1.0  # starts open

@@ -199,9 +199,10 @@ def test_policy_uses_the_preview_only_where_the_path_is_known():
     lib = ground_library()
     for policy, expect in (
         (AdaptivePolicy(IntentConfig(), reference_path=path), True),
-        (AdaptivePolicy(
-                IntentConfig(preview=PreviewConfig(enabled=False)), reference_path=path
-            ), False),
+        (
+            AdaptivePolicy(IntentConfig(preview=PreviewConfig(enabled=False)), reference_path=path),
+            False,
+        ),
         (AdaptivePolicy(IntentConfig()), False),
     ):
         policy.reset(lib, seed=0)
@@ -226,9 +227,7 @@ def test_preview_forecasts_in_the_closed_loop_and_executes_closer_to_the_intent(
     _, _, err_trend = _racetrack_run(
         "adaptive", update(IntentConfig(), {"preview.enabled": False, "gate.kind": "off"})
     )
-    _, _, err_gated = _racetrack_run(
-        "adaptive", IntentConfig(preview=PreviewConfig(enabled=False))
-    )
+    _, _, err_gated = _racetrack_run("adaptive", IntentConfig(preview=PreviewConfig(enabled=False)))
     assert err_preview < err_none < err_trend
     assert abs(err_gated - err_none) <= 0.05 * err_none
 

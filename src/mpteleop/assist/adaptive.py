@@ -101,7 +101,11 @@ class AdaptivePolicy:
         self._preview_axis = names.index("omega") if "omega" in names else None
         self.preview: PreviewForecaster | None = None
         self._omega_max = 1.0  # turn rate of full stick on the preview axis, rad/s
-        if cfg.preview.enabled and self.reference_path is not None and self._preview_axis is not None:
+        if (
+            cfg.preview.enabled
+            and self.reference_path is not None
+            and self._preview_axis is not None
+        ):
             grid = library.space.grids[self._preview_axis]
             self.preview = forecaster_for(cfg, grid.normalized_step)
             self._omega_max = float(np.max(np.abs(grid.values)))

@@ -2,17 +2,17 @@
 
 :class:`IntentConfig` composes one frozen configuration per part of the model:
 
-=============  ====================================  =============================================
-field          class                                 part
-=============  ====================================  =============================================
-``tracker``    :class:`TrackerConfig`                trend tracker (:mod:`~mpteleop.intent.tracker`)
-``gate``       :class:`GateConfig`                   reversion gate (:mod:`~mpteleop.intent.gate`)
-``preview``    :class:`PreviewConfig`                path preview (:mod:`~mpteleop.intent.preview`)
-``belief``     :class:`BeliefConfig`                 prior, likelihood, posterior (``belief``)
-``features``   :class:`FeatureConfig`                reward bases (:mod:`~mpteleop.intent.features`)
-``reward``     :class:`RewardConfig`                 LWPR reward models (:mod:`~mpteleop.intent.reward`)
-``sampling``   :class:`SamplingConfig`               the available set's draws and timing
-=============  ====================================  =============================================
+============  ========================  ===============================================
+field         class                     part (module of :mod:`mpteleop.intent`)
+============  ========================  ===============================================
+``tracker``   :class:`TrackerConfig`    trend tracker (``tracker``)
+``gate``      :class:`GateConfig`       reversion gate of the band (``gate``)
+``preview``   :class:`PreviewConfig`    path-preview forecast (``preview``)
+``belief``    :class:`BeliefConfig`     prior, likelihood, posterior (``belief``)
+``features``  :class:`FeatureConfig`    reward bases and their scales (``features``)
+``reward``    :class:`RewardConfig`     LWPR reward models, with ``lwpr`` (``reward``)
+``sampling``  :class:`SamplingConfig`   the available set's draws and timing
+============  ========================  ===============================================
 
 Every leaf is declared once with :func:`mpteleop.settings.setting` (default, doc, unit,
 range or choices); validation, ``--set`` parsing (``tracker.process_noise=0.1,1e-5``), the
@@ -139,9 +139,7 @@ class GateConfig(Settings):
         low=0.0,
         low_open=True,
     )
-    sparse: bool = setting(
-        False, doc="pair readings sparser than the horizon with the next one"
-    )
+    sparse: bool = setting(False, doc="pair readings sparser than the horizon with the next one")
     discount: float = setting(
         0.95,
         doc="discount per scored pair of the gate's fit",
@@ -312,9 +310,7 @@ class BeliefConfig(Settings):
         low=0.0,
         low_open=True,
     )
-    floor: float = setting(
-        0.0, doc="uniform share mixed into the posterior", low=0.0, high=1.0
-    )
+    floor: float = setting(0.0, doc="uniform share mixed into the posterior", low=0.0, high=1.0)
 
 
 @dataclass(frozen=True)
@@ -445,9 +441,7 @@ class LwprConfig(Settings):
         high=1.0,
         high_open=True,
     )
-    prune: str = setting(
-        "wider", doc="which of two overlapping fields is pruned", choices=PRUNINGS
-    )
+    prune: str = setting("wider", doc="which of two overlapping fields is pruned", choices=PRUNINGS)
 
     def kwargs(self) -> dict[str, object]:
         """Keyword arguments of :class:`~mpteleop.lwpr.LWPR` (without ``max_rfs``)."""
@@ -486,9 +480,7 @@ class RewardConfig(Settings):
         low=0.0,
         low_open=True,
     )
-    queue_length: int = setting(
-        10, doc="l, LWPR models in the rolling queue", unit="inputs", low=1
-    )
+    queue_length: int = setting(10, doc="l, LWPR models in the rolling queue", unit="inputs", low=1)
     sigma_r: float = setting(
         3.0,
         doc="width of the training reward exp(−(a − u)²/(2σ_r²)) around the raw input u",
@@ -579,7 +571,7 @@ def table3_lwpr(penalty: float = 1.0) -> LwprConfig:
     ``init_D = 7``, ``init_alpha = 250``, ``w_gen = 0.3``, ``w_prune`` (w_cutoff) ``= 0.5``,
     ``meta = False``, ``penalty = 1.0``.
     """
-    return LwprConfig(**{**PAPER_TABLE3, "penalty": penalty})
+    return LwprConfig.from_dict({**PAPER_TABLE3, "penalty": penalty})
 
 
 #: The selective model: LWPR pool, action basis, prior at the executed action, i.i.d.
@@ -587,9 +579,7 @@ def table3_lwpr(penalty: float = 1.0) -> LwprConfig:
 SELECTIVE = IntentConfig(
     gate=GateConfig(kind="off"),
     preview=PreviewConfig(enabled=False),
-    belief=BeliefConfig(
-        prior="executed", change_mass=0.0, likelihood_power=30.0, floor=0.002
-    ),
+    belief=BeliefConfig(prior="executed", change_mass=0.0, likelihood_power=30.0, floor=0.002),
     features=FeatureConfig(bases=("time", "distance", "action")),
     reward=RewardConfig(mode="selective"),
     sampling=SamplingConfig(method="iid", refresh_on_hold=False, held_input_steps=1.5),
