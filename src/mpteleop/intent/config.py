@@ -31,7 +31,6 @@ from mpteleop.lwpr import PAPER_TABLE3
 from mpteleop.settings import Settings, group, setting, update
 
 MODES = ("selective", "rolling", "global")
-PENALTIES = {"paper": 1.0, "library": 1e-6}
 PRIORS = ("tracked", "executed")
 PRIOR_WIDTHS = ("scaled", "gain")
 BAND_GATES = ("off", "reversion")
