@@ -45,23 +45,17 @@ def _cmd_primitives(args: argparse.Namespace) -> int:
 def _cmd_probe(args: argparse.Namespace) -> int:
     import json
 
-    from mpteleop.intent import table3_lwpr
-    from mpteleop.intent.config import LwprConfig, intent_preset
+    from mpteleop.intent.config import LWPR_VARIANTS, intent_preset
     from mpteleop.probe import ProbeConfig, format_probe, run_probe
-    from mpteleop.settings import apply_overrides, update
+    from mpteleop.settings import apply_overrides
 
-    base = intent_preset(args.preset)
-    lwpr = {
-        None: base.reward.lwpr,
-        "library": LwprConfig(),
-        "table3": table3_lwpr(1.0),
-        "table3-noprune": update(table3_lwpr(1.0), {"w_prune": 1.0}),
-        "table3-noprune-lowpenalty": update(table3_lwpr(1.0), {"w_prune": 1.0, "penalty": 1e-6}),
-    }[args.lwpr]
-    bases = tuple(args.bases) if args.bases else base.features.bases
+    changes: dict[str, object] = {}
+    if args.lwpr is not None:
+        changes["reward.lwpr"] = LWPR_VARIANTS[args.lwpr]
+    if args.bases:
+        changes["features.bases"] = tuple(args.bases)
     try:
-        base = update(base, {"reward.lwpr": lwpr, "features.bases": bases})
-        intent = apply_overrides(base, args.set or [])
+        intent = apply_overrides(intent_preset(args.preset, changes), args.set or [])
         cfg = ProbeConfig(
             seed=args.seed,
             noise=args.noise,

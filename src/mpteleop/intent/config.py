@@ -573,6 +573,15 @@ def table3_lwpr(penalty: float = 1.0) -> LwprConfig:
     return LwprConfig.from_dict({**PAPER_TABLE3, "penalty": penalty})
 
 
+#: LWPR parameters by the names of ``mpteleop probe --lwpr``: the library defaults, Table 3
+#: (w_cutoff read as w_prune), without pruning, and without pruning at the library penalty.
+LWPR_VARIANTS: Mapping[str, LwprConfig] = {
+    "library": LwprConfig(),
+    "table3": table3_lwpr(1.0),
+    "table3-noprune": update(table3_lwpr(1.0), {"w_prune": 1.0}),
+    "table3-noprune-lowpenalty": update(table3_lwpr(1.0), {"w_prune": 1.0, "penalty": 1e-6}),
+}
+
 #: The selective model: LWPR pool, action basis, prior at the executed action, i.i.d.
 #: draws: steady intents are smoothed, a moving intent is trailed.
 SELECTIVE = IntentConfig(
