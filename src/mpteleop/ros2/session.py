@@ -27,7 +27,7 @@ Reference path
 :meth:`AssistSession.set_reference_path` gives the adaptive policy the path the robot is
 meant to follow (world frame); it takes effect at the next engagement (the policy's
 episode starts there), and turns on the distance basis and the path-preview forecast
-(``IntentConfig.preview``). A path whose last point is within ``CLOSE_TOLERANCE`` of its
+(``IntentConfig.preview.enabled``). A path whose last point is within ``CLOSE_TOLERANCE`` of its
 first is a loop.
 """
 
