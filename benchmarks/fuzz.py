@@ -270,7 +270,8 @@ VOCAB = [
     "--steps", "--seed", "--noise", "--omega", "--set", "--bases", "--lwpr", "--times", "--dim",
     "--trials", "--workers", "--max-duration", "--operators", "--conditions", "--scenarios",
     "--config", "--json", "--out", "--record", "--debug", "0", "-1", "2", "1e400", "nan", "x",
-    "A,Q", "B", "none,magic", "mode=global", "window=-3", "n_samples=None", "", "é", "--",
+    "A,Q", "B", "none,magic", "reward.mode=global", "features.window=-3",
+    "sampling.n_samples=None", "", "é", "--",
     "out.png", "outdir/", "run.npz", "cfg.toml",
 ]  # fmt: skip
 
