@@ -510,7 +510,7 @@ class SamplingConfig(Settings):
         "systematic", doc="draws of the available set: systematic or iid", choices=SAMPLINGS
     )
     n_samples: int | None = setting(
-        None, doc="K, draws per dimension", unit="draws", low=1, none="K = N, the grid size"
+        None, doc="K, draws per dimension", low=1, none="K = N, the grid size"
     )
     refresh_on_hold: bool = setting(
         True,
@@ -522,7 +522,7 @@ class SamplingConfig(Settings):
         unit="grid steps",
         low=0.0,
         low_open=True,
-        none="never: a_{t+1} = a_t between input events",
+        none="never (a_{t+1} = a_t between input events)",
     )
     decision_period: float = setting(
         0.1,

@@ -32,8 +32,12 @@ def defaults_yaml(node_name: str = "mpteleop") -> str:
     for spec in NODE_PARAMETERS:
         value = literal(spec.default)
         rng = ""
-        if spec.low is not None or spec.high is not None:
+        if spec.low is not None and spec.high is not None:
             rng = f" [{spec.low}, {spec.high}]"
+        elif spec.low is not None:
+            rng = f" (>= {spec.low})"
+        elif spec.high is not None:
+            rng = f" (<= {spec.high})"
         if spec.choices:
             rng = f" (one of {', '.join(spec.choices)})"
         lines.append(f"    # {spec.description}{rng}")
