@@ -38,6 +38,8 @@ def defaults_yaml(node_name: str = "mpteleop") -> str:
             rng = f" (>= {spec.low})"
         elif spec.high is not None:
             rng = f" (<= {spec.high})"
+        if spec.constraint:
+            rng = f" ({spec.constraint})"
         if spec.choices:
             rng = f" (one of {', '.join(spec.choices)})"
         lines.append(f"    # {spec.description}{rng}")

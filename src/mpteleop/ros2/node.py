@@ -104,6 +104,8 @@ def descriptor(spec: ParamSpec) -> ParameterDescriptor:
         ]
     if spec.choices:
         d.additional_constraints = "one of: " + ", ".join(spec.choices)
+    elif spec.constraint:
+        d.additional_constraints = spec.constraint
     return d
 
 

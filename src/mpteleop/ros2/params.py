@@ -43,6 +43,9 @@ class ParamSpec:
         Allowed values of a string parameter (or of each item of a string array).
     none : int or float, optional
         The value that stands for None in the configuration (ROS has no None).
+    constraint : str, optional
+        The exact constraint in words where the inclusive range says less (an open bound:
+        ``"> 0"``); checked when the config is built.
     """
 
     name: str
@@ -52,6 +55,7 @@ class ParamSpec:
     high: float | None = None
     choices: tuple[str, ...] = ()
     none: int | float | None = None
+    constraint: str = ""
 
     def check(self, value) -> None:
         """Raise ValueError if ``value`` breaks the type, range or choices."""
@@ -132,7 +136,12 @@ def _intent_spec(leaf: Leaf) -> ParamSpec:
         default = list(default)
     elif leaf.kind is float:
         default = float(default)
-    return ParamSpec(f"intent.{leaf.name}", default, text, low, high, m.choices or (), none)
+    constraint = "" if m.choices else leaf.range_text()
+    if constraint and none is not None:
+        constraint += f", or {none:g}"
+    return ParamSpec(
+        f"intent.{leaf.name}", default, text, low, high, m.choices or (), none, constraint
+    )
 
 
 #: Every parameter the node declares, in the order of the documentation's table.
