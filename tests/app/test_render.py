@@ -1,5 +1,3 @@
-import dataclasses
-
 import numpy as np
 import pytest
 
@@ -10,6 +8,7 @@ from mpteleop.intent.config import IntentConfig
 from mpteleop.platforms import get_platform
 from mpteleop.primitives import MotionState
 from mpteleop.scenarios import get_scenario
+from mpteleop.settings import update
 from mpteleop.teleop import TeleopLoop
 
 
@@ -19,7 +18,7 @@ def snap():
     lib = get_platform("quadrotor").build_library(sc)
     # the band itself: this clean scripted stick would open the reversion gate, which
     # offers the whole library until the preview forecasts
-    cfg = dataclasses.replace(IntentConfig(), band_gate="off")
+    cfg = update(IntentConfig(), {"gate.kind": "off"})
     pol = AdaptivePolicy(cfg, reference_path=sc.path, record_belief=True)
     loop = TeleopLoop(lib, pol)
     loop.reset(MotionState.at_rest(sc.start_position, sc.start_yaw), seed=0)
