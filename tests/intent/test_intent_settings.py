@@ -212,11 +212,11 @@ def test_dict_round_trip(data):
 @pytest.mark.parametrize("condition", ["adaptive", "adaptive-paper"])
 def test_the_study_record_holds_the_intent_config_as_a_nested_dict(condition):
     """What a trial record hashes (``hashed.intent``, JSON) rebuilds the config that ran."""
-    from mpteleop.scenarios import get_scenario
-    from mpteleop.study.trial import TrialSpec, condition_intent_config
+    from mpteleop.conditions import get_condition
+    from mpteleop.study.trial import TrialSpec
 
     spec = TrialSpec("lemniscate", "B", condition, 1, 0)
     hashed = json.loads(json.dumps(spec.hash_payload()))["intent"]
-    want = condition_intent_config(condition, get_scenario("lemniscate"))
+    want = get_condition(condition).intent_config()
     assert set(hashed) == {"tracker", "gate", "preview", "belief", "features", "reward", "sampling"}
     assert IntentConfig.from_dict(hashed) == want and hashed == want.to_dict()
