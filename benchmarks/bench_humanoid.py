@@ -64,8 +64,8 @@ def main() -> None:
     args = ap.parse_args()
 
     from mpteleop.biped.gait_library import GaitLibrary
+    from mpteleop.humanoid.verify import compare_models
     from mpteleop.vehicles.biped import BipedVehicle
-    from mpteleop.vehicles.biped_verify import compare_models
 
     t0 = time.perf_counter()
     lib = GaitLibrary.load()

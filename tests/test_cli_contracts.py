@@ -96,7 +96,9 @@ def test_usage_errors_found_after_parsing_exit_2(capsys, tmp_path):
     for argv, needle in cases:
         code, _, err = run_cli(argv, capsys)
         assert code == EXIT_USAGE, (argv, err)
-        assert err.startswith("mpteleop: error:") and needle in err, (argv, err)
+        error, see = err.splitlines()  # the same two lines as argparse's usage errors
+        assert error.startswith(f"mpteleop {argv[0]}: error:") and needle in error, (argv, err)
+        assert see == f"see 'mpteleop {argv[0]} --help'"
         assert "--debug" not in err  # a usage error is not an internal error
 
 

@@ -3,10 +3,11 @@
 Two families, one rule: a bad value is refused with a message that names the argument
 and shows what was given.
 
-* **Argument types** (``positive_int``, ``seed``, ``finite_float``, ``positive_float``,
+* **Argument types** (``positive_int``, ``nonnegative_int``, ``int_at_least``, ``seed``,
+  ``finite_float``, ``nonnegative_float``, ``positive_float``, ``finite_floats``,
   ``names``) are ``type=`` callables for :mod:`argparse`: they raise
   :class:`argparse.ArgumentTypeError`, which ``argparse`` turns into a usage error (exit
-  status 2) naming the option.
+  status 2) naming the option. Every number they accept is finite.
 * **Value checks** (``real_scalar``, ``real_array``, ``figure_path``, ``read_npz``) are
   for library entry points: they raise :class:`ValueError` (``figure_path`` the subclass
   :class:`UsageError`, which the command line reports as a usage error). Only real
@@ -29,6 +30,8 @@ __all__ = [
     "UsageError",
     "figure_path",
     "finite_float",
+    "finite_floats",
+    "int_at_least",
     "names",
     "nonnegative_float",
     "nonnegative_int",
@@ -93,9 +96,27 @@ def nonnegative_int(text: str) -> int:
     return value
 
 
+def int_at_least(low: int):
+    """The argument type of an integer ``>= low``."""
+
+    def parse(text: str) -> int:
+        value = _int(text)
+        if value < low:
+            raise argparse.ArgumentTypeError(f"must be >= {low}, got {value}")
+        return value
+
+    parse.__name__ = f"int_at_least({low})"
+    return parse
+
+
 def finite_float(text: str) -> float:
     """A finite number (``nan`` and ``inf`` are refused)."""
     return _float(text)
+
+
+def finite_floats(text: str) -> list[float]:
+    """Comma-separated finite numbers (an empty text: none)."""
+    return [_float(word) for word in text.split(",") if word.strip()]
 
 
 def nonnegative_float(text: str) -> float:

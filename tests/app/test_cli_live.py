@@ -111,7 +111,7 @@ def test_mapping_that_does_not_fit_the_gamepad(tmp_path, sdl, capsys):
 
 
 def test_experiment_runs_trials_in_windows_and_resumes(tmp_path, sdl, capsys, monkeypatch):
-    import mpteleop.app.cli as live_cli
+    import mpteleop.cli.experiment as live_cli
     from mpteleop.app import window
 
     starts = []

@@ -13,7 +13,7 @@ pytest.importorskip("pinocchio")
 from mpteleop.biped.optimise import GaitRecipe
 from mpteleop.biped.trajopt import PACKAGED_GAIT, gait_digest, load_gait
 from mpteleop.cli import build_parser, main
-from mpteleop.humanoid_cli import gait_cache_key, gait_command, gait_recipe, straight_cache_key
+from mpteleop.humanoid.commands import gait_cache_key, gait_command, gait_recipe, straight_cache_key
 
 SETTINGS = ("design", "dt", "config", "turn", "warm_turns", "turning_config")
 

@@ -144,7 +144,7 @@ def test_heading_command_turns_by_the_library_amount_in_the_full_simulation(bm, 
 def test_fast_path_matches_the_full_simulation(bm, lib):
     """Step map versus full simulation over 16 steps of a circle (the whole-lap numbers are
     in docs/humanoid.md, from ``mpteleop humanoid verify-fast-path``)."""
-    from mpteleop.vehicles.biped_verify import compare_models
+    from mpteleop.humanoid.verify import compare_models
 
     rep = compare_models(lib, n_steps=16, radius=5.0)
     assert rep["fell_at_step"] == -1

@@ -7,7 +7,8 @@ import json
 import pytest
 
 import mpteleop.study.runner as runner
-from mpteleop.study import StudyConfig, StudyConfigError, add_study_parser, run_study
+from mpteleop.cli.study import add_parser as add_study_parser
+from mpteleop.study import StudyConfig, StudyConfigError, run_study
 
 
 def _parser():
@@ -209,7 +210,7 @@ def test_interrupted_study_resumes_without_redoing_finished_trials(tmp_path, mon
 
 
 def test_config_file_and_options_precedence(tmp_path):
-    from mpteleop.study.cli import config_from_args
+    from mpteleop.cli.study import config_from_args
 
     f = tmp_path / "s.toml"
     f.write_text('trials = 3\noperators = ["A", "C"]\nseed = 4\n')

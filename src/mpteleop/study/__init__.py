@@ -1,4 +1,4 @@
-"""The study: protocol, runner, report and command line.
+"""The study: protocol, runner and report.
 
 - :mod:`~mpteleop.study.config`: :class:`StudyConfig` (validated; JSON/TOML files).
 - :mod:`~mpteleop.study.trial`: :class:`TrialSpec`, :func:`run_trial` (one seeded trial),
@@ -6,10 +6,9 @@
 - :mod:`~mpteleop.study.runner`: :func:`plan_trials` (randomised order), :func:`run_study`
   (parallel, resumable, failures recorded), :func:`replay_trial`.
 - :mod:`~mpteleop.study.report`: :func:`write_report` (Markdown + PNG figures).
-- :mod:`~mpteleop.study.cli`: :func:`add_study_parser` (``mpteleop study quadrotor``).
+- The command ``mpteleop study`` is :mod:`mpteleop.cli.study`.
 """
 
-from mpteleop.study.cli import add_study_parser, study_command
 from mpteleop.study.config import (
     CONDITIONS,
     LOWPASS_RATES,
@@ -37,12 +36,10 @@ __all__ = [
     "StudyRun",
     "TrialOutcome",
     "TrialSpec",
-    "add_study_parser",
     "intent_config_for",
     "plan_trials",
     "replay_trial",
     "run_study",
     "run_trial",
-    "study_command",
     "trial_seed",
 ]

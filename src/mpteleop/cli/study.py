@@ -1,11 +1,10 @@
-"""``mpteleop study quadrotor``: the study's command line (thin over :func:`run_study`).
+"""``mpteleop study quadrotor|humanoid``: the study's command (thin over :func:`run_study`).
 
-Wire it into the main parser with ``add_study_parser(subparsers)``; the registered
-sub-command sets ``func`` to :func:`study_command`, which returns the exit status (0: all
-trials finished, 1: some failed — they are listed in the report, 130: interrupted;
-run the same command again to resume). Invalid names, values,
+:func:`add_parser` registers it; the parsed arguments' ``func`` is :func:`run`, which
+returns the exit status (0: all trials finished, 1: some failed — they are listed in the
+report, 130: interrupted; run the same command again to resume). Invalid names, values,
 config files or output folders raise :class:`~mpteleop.study.config.StudyConfigError`
-(a ``ValueError``) before any trial runs.
+(a ``ValueError``) or :class:`~mpteleop.validators.UsageError` before any trial runs.
 
 Precedence: defaults (or the ``--quick`` preset) < ``--config FILE`` < explicit options.
 """
@@ -17,52 +16,60 @@ import sys
 import time
 from typing import Any
 
-from mpteleop.study.config import (
-    CONDITIONS,
-    HUMANOID_SCENARIO_NAMES,
-    LOWPASS_RATES,
-    SCENARIO_NAMES,
-    VEHICLES,
-    StudyConfig,
+from mpteleop.cli.options import (
+    add_command,
+    add_conditions,
+    add_max_duration,
+    add_out,
+    add_scenarios,
+    add_seed,
+    add_trials,
+    add_vehicle,
+    add_workers,
+    check_choices,
+    choice,
+    condition_choices,
+    platform_choices,
+    scenario_choices,
 )
-from mpteleop.validators import names, positive_float, positive_int, seed
+from mpteleop.study.config import LOWPASS_RATES, StudyConfig, StudyConfigError
+from mpteleop.validators import names
 
-__all__ = ["FAMILIES", "add_study_parser", "config_from_args", "study_command"]
+__all__ = ["FAMILY_VEHICLES", "add_parser", "config_from_args", "family_scenarios", "run"]
 
-#: Experiment families: name → scenarios.
-FAMILIES = {"quadrotor": SCENARIO_NAMES, "humanoid": HUMANOID_SCENARIO_NAMES}
+#: Experiment families: name → the vehicle whose scenarios the family runs.
+FAMILY_VEHICLES = {"humanoid": "biped", "quadrotor": "quadrotor"}
+MODELS = ("map", "full")
 
 
-def add_study_parser(subparsers) -> argparse.ArgumentParser:
-    """Register the ``study`` sub-command on an ``argparse`` sub-parsers object.
+def family_scenarios(family: str) -> tuple[str, ...]:
+    """The scenarios of an experiment family."""
+    return scenario_choices(FAMILY_VEHICLES[family])
 
-    Parameters
-    ----------
-    subparsers : argparse._SubParsersAction
-        From ``parser.add_subparsers(...)``.
 
-    Returns
-    -------
-    argparse.ArgumentParser
-        The ``study`` parser (its ``func`` default is :func:`study_command`).
-    """
-    p = subparsers.add_parser(
+def add_parser(subparsers) -> argparse.ArgumentParser:
+    """Register the ``study`` sub-command on ``subparsers``; returns its parser."""
+    p = add_command(
+        subparsers,
         "study",
+        run,
         help="run the simulated-operator study and write a report (docs/study.md)",
         description="Run scenarios x operators x conditions x trials of simulated "
         "teleoperation in randomised order on all cores, write one JSON record per trial, "
         "trials.csv, study.json and report.md with figures. Interrupted studies resume.",
     )
+    families = sorted(FAMILY_VEHICLES)
     p.add_argument(
         "family",
-        choices=sorted(FAMILIES),
+        type=choice("family", families),
+        choices=families,
         help="experiment family: 'quadrotor' = racetrack and lemniscate; 'humanoid' = "
         "circle and sinusoid with the walking biped",
     )
-    p.add_argument(
-        "--out",
-        default=None,
-        help="output folder (default mpteleop-out/study, or mpteleop-out/study-quick with --quick)",
+    add_out(
+        p,
+        None,
+        "output folder (default mpteleop-out/study, or mpteleop-out/study-quick with --quick)",
     )
     p.add_argument(
         "--quick",
@@ -70,12 +77,7 @@ def add_study_parser(subparsers) -> argparse.ArgumentParser:
         help="smoke configuration: operator B, 2 trials, 45 s per trial "
         "(about 10-20 s with the report on 2 cores); humanoid: 1 trial, 30 s",
     )
-    p.add_argument(
-        "--trials",
-        type=positive_int,
-        default=None,
-        help="trials per scenario x operator x condition (default 5)",
-    )
+    add_trials(p, None, "trials per scenario x operator x condition (default 5)")
     p.add_argument(
         "--operators",
         type=names,
@@ -83,56 +85,33 @@ def add_study_parser(subparsers) -> argparse.ArgumentParser:
         help="comma-separated operator presets (A,B,C practised; N1,N2,N3 novices) or "
         "plug-ins 'package.module:factory' (default: all six presets)",
     )
-    p.add_argument(
-        "--conditions",
-        type=names,
-        default=None,
-        help=f"comma-separated conditions from {','.join(CONDITIONS)} (default all)",
-    )
-    p.add_argument(
-        "--scenarios",
-        type=names,
-        default=None,
-        help="comma-separated scenarios of the family (default: all of it)",
-    )
-    p.add_argument(
-        "--vehicle",
-        choices=VEHICLES,
-        default=None,
-        help="quadrotor (RotorPy, default) or kinematic (state = reference, fast); "
+    add_conditions(p, condition_choices(), "(default all)")
+    add_scenarios(p, scenario_choices(), None, "those of the family (default: all of it)")
+    add_vehicle(
+        p,
+        platform_choices(),
+        None,
+        "quadrotor (RotorPy, default) or kinematic (state = reference, fast); "
         "humanoid: biped (step-to-step map, default) or biped-full",
     )
     p.add_argument(
         "--model",
-        choices=("map", "full"),
+        type=choice("model", MODELS),
+        choices=MODELS,
         default=None,
         help="humanoid only: walk on the tabulated step-to-step map (default) or run "
         "every step through the full hybrid simulation (slow)",
     )
-    p.add_argument(
-        "--workers",
-        type=positive_int,
-        default=None,
-        help="worker processes (default: os.cpu_count(); 1 runs in this process)",
-    )
-    p.add_argument(
-        "--seed",
-        type=seed,
-        default=None,
-        help="base seed of the trial seeds and of the randomised order (default 0)",
-    )
+    add_workers(p, None, "worker processes (default: os.cpu_count(); 1 runs in this process)")
+    add_seed(p, None, "base seed of the trial seeds and of the randomised order (default 0)")
     p.add_argument(
         "--lowpass-rate",
+        type=choice("low-pass rate", LOWPASS_RATES),
         choices=LOWPASS_RATES,
         default=None,
         help="run the low-pass filter at every 10 Hz tick (default) or on each input event only",
     )
-    p.add_argument(
-        "--max-duration",
-        type=positive_float,
-        default=None,
-        help="time limit per trial in s (default: the scenario's, 2 x nominal lap)",
-    )
+    add_max_duration(p, "time limit per trial in s (default: the scenario's, 2 x nominal lap)")
     p.add_argument(
         "--config",
         metavar="FILE",
@@ -152,7 +131,6 @@ def add_study_parser(subparsers) -> argparse.ArgumentParser:
         default=True,
         help="show a progress bar on stderr (default on)",
     )
-    p.set_defaults(func=study_command)
     return p
 
 
@@ -163,9 +141,12 @@ def config_from_args(args: argparse.Namespace) -> StudyConfig:
     ------
     StudyConfigError
         For invalid names or values, or a malformed config file.
+    UsageError
+        For a scenario of another family (given here or in the config file).
     """
     humanoid = args.family == "humanoid"
-    family = {"vehicle": "biped", "scenarios": FAMILIES["humanoid"]} if humanoid else {}
+    scenarios = family_scenarios(args.family)
+    family = {"vehicle": "biped", "scenarios": scenarios} if humanoid else {}
     if humanoid:
         family["out"] = "mpteleop-out/study-humanoid" + ("-quick" if args.quick else "")
         if args.quick:  # 6 trials of 30 s: a smoke run of the whole pipeline
@@ -190,27 +171,20 @@ def config_from_args(args: argparse.Namespace) -> StudyConfig:
             changes[key] = v
     if getattr(args, "model", None) is not None:
         if not humanoid:
-            from mpteleop.study.config import StudyConfigError
-
             raise StudyConfigError("--model applies to the humanoid family only")
         changes["vehicle"] = "biped-full" if args.model == "full" else "biped"
     if args.lowpass_rate is not None:
         changes["lowpass_rate"] = args.lowpass_rate
     if args.scenarios is None and not args.config:
-        changes["scenarios"] = FAMILIES[args.family]
+        changes["scenarios"] = scenarios
+    where = f" in the {args.family} family"
+    check_choices("scenario", args.scenarios or (), scenarios, where)  # before the vehicle's
     cfg = base.replace(**changes)
-    bad = [s for s in cfg.scenarios if s not in FAMILIES[args.family]]
-    if bad:
-        from mpteleop.study.config import StudyConfigError
-
-        raise StudyConfigError(
-            f"scenario(s) {', '.join(bad)} are not in the {args.family!r} "
-            f"family ({', '.join(FAMILIES[args.family])})"
-        )
+    check_choices("scenario", cfg.scenarios, scenarios, where)  # also a config file's
     return cfg
 
 
-def study_command(args: argparse.Namespace) -> int:
+def run(args: argparse.Namespace) -> int:
     """Run the study of ``args``; print where the outputs are. Returns the exit status."""
     from mpteleop.study.runner import run_study
 

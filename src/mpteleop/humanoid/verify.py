@@ -1,4 +1,4 @@
-"""Fast path versus full simulation: the same heading commands through both models."""
+"""The biped's fast path against its full simulation: the same heading commands through both."""
 
 from __future__ import annotations
 

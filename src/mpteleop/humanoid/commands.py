@@ -1,38 +1,18 @@
-"""``mpteleop humanoid …``.
+"""The commands of ``mpteleop humanoid``: gait library, fast-path check, gait optimisation.
 
-build and inspect the gait library, check the fast path, draw the walker.
+Each command takes the parsed arguments of its parser (:mod:`mpteleop.cli.humanoid`) and
+returns the exit status.
 """
 
 from __future__ import annotations
 
-import argparse
 import sys
 import time
 from pathlib import Path
 
 
-def _float_list(text: str) -> list[float]:
-    """Comma-separated finite numbers (empty text: none)."""
-    from mpteleop.validators import finite_float
-
-    return [finite_float(word) for word in text.split(",") if word.strip()]
-
-
-def _at_least_two(text: str) -> int:
-    value = int(text)
-    if value < 2:
-        raise argparse.ArgumentTypeError(f"must be >= 2, got {value}")
-    return value
-
-
-def _positive_int(text: str) -> int:
-    value = int(text)
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
-    return value
-
-
-def _spec(args):
+def library_spec(args):
+    """The :class:`~mpteleop.biped.library.LibrarySpec` of the library options."""
     from mpteleop.biped.library import LibrarySpec
 
     return LibrarySpec(
@@ -40,29 +20,12 @@ def _spec(args):
     )
 
 
-def _add_spec_options(p) -> None:
-    p.add_argument("--n-psi", type=_positive_int, default=101, help="headings (odd, default 101)")
-    p.add_argument(
-        "--psi-max",
-        type=float,
-        default=0.4,
-        help="heading range ±psi_max, rad per step, also the steering's saturation (default 0.4)",
-    )
-    p.add_argument(
-        "--n-table", type=_positive_int, default=21, help="fast-path table grid per axis (21)"
-    )
-    p.add_argument(
-        "--cache-dir",
-        default=None,
-        help="cache folder (default $MPTELEOP_CACHE/humanoid or ~/.cache/mpteleop/humanoid)",
-    )
-
-
-def _cmd_build(args) -> int:
+def build_library(args) -> int:
+    """Compute (or load) the gait library and cache it."""
     from mpteleop.biped.gait_library import GaitLibrary
     from mpteleop.biped.library import cache_path, load_tables, save_tables
 
-    spec = _spec(args)
+    spec = library_spec(args)
     path = cache_path(spec, args.cache_dir)
     if path.exists() and not args.force:
         t0 = time.perf_counter()
@@ -105,29 +68,32 @@ def _print_summary(lib, every: int = 10) -> None:
     )
 
 
-def _cmd_summary(args) -> int:
+def summary(args) -> int:
+    """Print the per-heading table of a cached library."""
     from mpteleop.biped.gait_library import GaitLibrary
 
-    _print_summary(GaitLibrary.load(_spec(args), args.cache_dir), every=args.rows)
+    _print_summary(GaitLibrary.load(library_spec(args), args.cache_dir), every=args.rows)
     return 0
 
 
-def _cmd_verify(args) -> int:
+def verify_fast_path(args) -> int:
+    """Walk a circle with both models; print their largest differences."""
     from mpteleop.biped.gait_library import GaitLibrary
-    from mpteleop.vehicles.biped_verify import compare_models
+    from mpteleop.humanoid.verify import compare_models
 
-    lib = GaitLibrary.load(_spec(args), args.cache_dir)
+    lib = GaitLibrary.load(library_spec(args), args.cache_dir)
     rep = compare_models(lib, n_steps=args.steps, radius=args.radius)
     for k, v in rep.items():
         print(f"{k:>28s}: {v:.6g}" if isinstance(v, float) else f"{k:>28s}: {v}")
     return 0
 
 
-def _cmd_animate(args) -> int:
+def animate(args) -> int:
+    """Draw the walker as a film strip (.png) or an animation (.gif)."""
     from mpteleop.biped.gait_library import GaitLibrary
     from mpteleop.figures.biped import draw_walker_animation, draw_walker_frames
 
-    lib = GaitLibrary.load(_spec(args), args.cache_dir)
+    lib = GaitLibrary.load(library_spec(args), args.cache_dir)
     if str(args.out).endswith(".gif"):
         out = draw_walker_animation(lib, Path(args.out), n_steps=args.steps, psi=args.psi)
     else:
@@ -136,11 +102,12 @@ def _cmd_animate(args) -> int:
     return 0
 
 
-def _cmd_figures(args) -> int:
+def figures(args) -> int:
+    """Draw the library figures."""
     from mpteleop.biped.gait_library import GaitLibrary
     from mpteleop.figures.biped import draw_library
 
-    lib = GaitLibrary.load(_spec(args), args.cache_dir)
+    lib = GaitLibrary.load(library_spec(args), args.cache_dir)
     for out in draw_library(lib, Path(args.out)):
         print(f"wrote {out}")
     return 0
@@ -257,11 +224,12 @@ def _code_version() -> dict:
     }
 
 
-def _cmd_optimise_gait(args) -> int:
+def optimise_gait(args) -> int:
+    """Optimise the gait (or load it from the cache) and write the copies asked for."""
     import json
 
     from mpteleop.biped.library import default_cache_dir
-    from mpteleop.biped.optimise import optimise_gait
+    from mpteleop.biped.optimise import optimise_gait as run_optimisation
     from mpteleop.biped.trajopt import PACKAGED_GAIT, gait_digest, load_gait, save_gait
 
     recipe = gait_recipe(args)
@@ -282,7 +250,7 @@ def _cmd_optimise_gait(args) -> int:
 
         straight_key = straight_cache_key(recipe, start_digest)
         straight_file = cache.parent / f"optimised_straight_{straight_key}.npz"
-        gait, meta = optimise_gait(recipe, log=log, start=start, straight_file=straight_file)
+        gait, meta = run_optimisation(recipe, log=log, start=start, straight_file=straight_file)
         if start is not None:
             meta["start"] = {"file": str(args.start), "digest": gait_digest(start)}
         meta["seconds"] = time.perf_counter() - t0
@@ -297,7 +265,8 @@ def _cmd_optimise_gait(args) -> int:
     return 0
 
 
-def _cmd_turns(args) -> int:
+def turns(args) -> int:
+    """Print the CoP margins of steady turns."""
     from mpteleop.biped.design import GaitDesign
     from mpteleop.biped.library import LibrarySpec, spec_gait
     from mpteleop.biped.optimise import steady_turns
@@ -326,152 +295,11 @@ def _cmd_turns(args) -> int:
     return 0
 
 
-def _cmd_search_design(args) -> int:
+def search_design(args) -> int:
+    """Search the keyframe design for the largest CoP margin; print the best."""
     from mpteleop.biped.optimise import optimise
 
     best, margin, res = optimise(turn=args.turn, max_evals=args.evals)
     print(f"best margin {margin * 1000:.2f} mm after {res.nfev} evaluations")
     print(best)
     return 0
-
-
-def add_humanoid_parser(subparsers) -> argparse.ArgumentParser:
-    """Register ``humanoid`` and its sub-commands."""
-    p = subparsers.add_parser(
-        "humanoid",
-        help="the walking biped: build the gait library, check the fast path, draw it",
-        description="Gait library of the 3-D walking biped (G1 legs, HZD, DLQR heading).",
-    )
-    sub = p.add_subparsers(dest="humanoid_command", metavar="ACTION", required=True)
-
-    b = sub.add_parser(
-        "build-library",
-        help="compute (or load) the gait library and cache it",
-        description="Run the whole pipeline on the full simulation and cache it on disk; "
-        "a cached library of the same code version and spec is only loaded.",
-    )
-    _add_spec_options(b)
-    b.add_argument("--workers", type=_positive_int, default=2, help="processes (default 2)")
-    b.add_argument("--force", action="store_true", help="rebuild even if cached")
-    b.add_argument("--out", default=None, help="also write the tables to this .npz")
-    b.set_defaults(func=_cmd_build)
-
-    s = sub.add_parser("summary", help="print the per-heading table of a cached library")
-    _add_spec_options(s)
-    s.add_argument("--rows", type=_positive_int, default=10, help="rows to print (about)")
-    s.set_defaults(func=_cmd_summary)
-
-    v = sub.add_parser(
-        "verify-fast-path",
-        help="walk a circle with the full simulation and with the step map; compare",
-        description="Walk n steps of a circle (pursuit on the heading) with both models "
-        "and print the largest differences of the stance-foot positions and headings.",
-    )
-    _add_spec_options(v)
-    v.add_argument("--steps", type=_positive_int, default=840, help="steps (840 ≈ one lap)")
-    v.add_argument("--radius", type=float, default=20.0, help="circle radius, m")
-    v.set_defaults(func=_cmd_verify)
-
-    a = sub.add_parser(
-        "animate", help="stick-figure film strip (.png) or animation (.gif) of the walker"
-    )
-    _add_spec_options(a)
-    a.add_argument("--out", default="docs/figures/humanoid_walker.png", help="output PNG")
-    a.add_argument("--steps", type=_positive_int, default=2, help="steps to draw")
-    a.add_argument("--psi", type=float, default=0.0, help="heading command, rad")
-    a.set_defaults(func=_cmd_animate)
-
-    # the defaults are GaitRecipe()'s (tested; not imported here: it needs pinocchio)
-    o = sub.add_parser(
-        "optimise-gait",
-        help="trajectory optimisation (SLSQP) of the gait's Bezier coefficients",
-        description="SLSQP on the full simulation: the straight gait's coefficients "
-        "(periodic orbit, CoP, friction, torque, clearance, landing-tilt and step "
-        "constraints; largest CoP margin, then least torque squared per metre, kept if "
-        "feasible), then the steering direction for a steady turn. The defaults make the "
-        "gait the library uses (--package writes it there). Cached.",
-    )
-    o.add_argument(
-        "--turn",
-        type=float,
-        default=0.4,
-        help="steady turn of the steering optimisation, rad/step (0.4; 0: none; it must "
-        "exceed the --warm-turns)",
-    )
-    o.add_argument(
-        "--warm-turns",
-        type=_float_list,
-        default=[0.15, 0.275],
-        help="smaller turns optimised first, each from the previous, comma-separated "
-        "rad/step (0.15,0.275; empty: none)",
-    )
-    o.add_argument(
-        "--min-margin",
-        type=float,
-        default=0.024,
-        help="CoP margin the cost phase keeps at least (or the margin phase's less 1 mm), "
-        "m (0.024)",
-    )
-    o.add_argument(
-        "--iterations",
-        type=_positive_int,
-        default=20,
-        help="SLSQP iterations of the straight gait's margin phase (20)",
-    )
-    o.add_argument(
-        "--cost-iterations",
-        type=_positive_int,
-        default=15,
-        help="SLSQP iterations of the straight gait's cost phase (15)",
-    )
-    o.add_argument(
-        "--turn-iterations",
-        type=_positive_int,
-        default=16,
-        help="SLSQP iterations of each steering optimisation (16)",
-    )
-    o.add_argument("--dt", type=float, default=0.005, help="integration step, s (0.005)")
-    o.add_argument("--cache-dir", default=None, help="cache folder (as build-library)")
-    o.add_argument("--force", action="store_true", help="recompute even if cached")
-    o.add_argument("--start", default=None, help="first iterate: a gait .npz (default: design)")
-    o.add_argument("--no-cost-phase", action="store_true", help="straight: margin phase only")
-    o.add_argument("--out", default=None, help="also write the gait to this .npz")
-    o.add_argument(
-        "--package",
-        action="store_true",
-        help="also write the gait the library uses (mpteleop/biped/data/optimised_gait.npz)",
-    )
-    o.set_defaults(func=_cmd_optimise_gait)
-
-    tu = sub.add_parser(
-        "turns",
-        help="CoP margins of steady turns of the shipped gait (full simulation)",
-        description="Walk steady turns both ways from the straight orbit and print each "
-        "turn's smallest centre-of-pressure margin (first step, later steps), landing tilt, "
-        "torque saturations and heading change per step.",
-    )
-    tu.add_argument(
-        "--turns",
-        type=_float_list,
-        default=[0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.4],
-        help="turns, rad per step, comma-separated (0.05,...,0.4)",
-    )
-    tu.add_argument("--steps", type=_at_least_two, default=8, help="steps per turn (8, >= 2)")
-    tu.add_argument("--gait", default=None, help="a gait .npz (default: the shipped gait)")
-    tu.set_defaults(func=_cmd_turns)
-
-    sd = sub.add_parser(
-        "search-design",
-        help="search the keyframe design for the largest centre-of-pressure margin",
-        description="Nelder-Mead over the GaitDesign numbers on the simulated orbit and "
-        "steady turns; prints the best design (the defaults come from this search).",
-    )
-    sd.add_argument("--turn", type=float, default=0.05, help="steady turn, rad/step (0.05)")
-    sd.add_argument("--evals", type=_positive_int, default=120, help="evaluations (120)")
-    sd.set_defaults(func=_cmd_search_design)
-
-    f = sub.add_parser("figures", help="library figures (paper Fig. 4)")
-    _add_spec_options(f)
-    f.add_argument("--out", default="docs/figures", help="output folder")
-    f.set_defaults(func=_cmd_figures)
-    return p

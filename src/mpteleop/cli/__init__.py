@@ -1,0 +1,140 @@
+"""The ``mpteleop`` command line: thin wrappers over the library.
+
+One module per command registers its parser (``add_parser``) and runs it; the options
+several commands share are defined once in :mod:`mpteleop.cli.options`.
+
+Errors never show a traceback unless ``mpteleop --debug ...`` is given. Exit status:
+
+====  =====================================================================================
+0     success
+1     failure: a file could not be read or written, an input file is damaged or of another
+      kind, a study had failed trials, or an internal error (``--debug`` shows where)
+2     usage: unknown command or option, an invalid option value, name or config file
+      (``argparse`` and :class:`~mpteleop.validators.UsageError`,
+      :class:`~mpteleop.study.config.StudyConfigError`); printed as
+      ``mpteleop CMD: error: …`` and ``see 'mpteleop CMD --help'``
+130   interrupted (Ctrl-C); an interrupted study resumes when run again
+====  =====================================================================================
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import traceback
+import warnings
+
+from mpteleop.cli import (
+    analyze,
+    drive,
+    experiment,
+    humanoid,
+    plot,
+    primitives,
+    probe,
+    replay,
+    ros2,
+    study,
+)
+from mpteleop.cli.options import (
+    EXIT_FAILURE,
+    EXIT_INTERRUPT,
+    EXIT_OK,
+    EXIT_USAGE,
+    Parser,
+    usage_message,
+)
+from mpteleop.validators import UsageError
+
+__all__ = ["EXIT_FAILURE", "EXIT_INTERRUPT", "EXIT_OK", "EXIT_USAGE", "build_parser", "main"]
+
+#: The command modules, in the order of ``mpteleop --help``.
+COMMANDS = (primitives, probe, plot, ros2, study, humanoid, drive, replay, analyze, experiment)
+
+
+def build_parser() -> Parser:
+    """The argument parser (every option has a help text; see tests/test_cli.py)."""
+    parser = Parser(
+        prog="mpteleop",
+        description="Assistive teleoperation through motion primitives and intent inference.",
+        epilog="Exit status: 0 success, 1 failure, 2 usage error, 130 interrupted.",
+    )
+    parser.add_argument(
+        "--debug",
+        action="store_true",
+        help="show the Python traceback of an error (put it before the command)",
+    )
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for command in COMMANDS:
+        command.add_parser(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the ``mpteleop`` command line.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        Arguments without the program name (None: ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        Exit status (see the module docstring). ``argparse`` usage errors (and ``--help``)
+        raise ``SystemExit`` as usual (status 2 and 0).
+    """
+    parser = build_parser()
+    argv = list(sys.argv[1:] if argv is None else argv)
+    ros_args = []
+    if "--ros-args" in argv:  # ROS arguments go to rclpy untouched
+        cut = argv.index("--ros-args")
+        argv, ros_args = argv[:cut], argv[cut:]
+    args = parser.parse_args(argv)
+    if ros_args:
+        if args.command != "ros2":
+            parser.error("--ros-args is only for the ros2 command")
+        args.ros_args = ros_args
+    with warnings.catch_warnings():
+        warnings.simplefilter("default")
+        warnings.showwarning = _show_warning
+        try:
+            return int(args.func(args) or 0)
+        except KeyboardInterrupt:
+            _report(args, "interrupted")
+            return EXIT_INTERRUPT
+        except Exception as exc:  # noqa: BLE001 - the one top-level handler
+            return _fail(args, exc)
+
+
+def _fail(args: argparse.Namespace, exc: Exception) -> int:
+    from mpteleop.study.config import StudyConfigError
+
+    if isinstance(exc, (UsageError, StudyConfigError)):
+        if args.debug:
+            traceback.print_exc(file=sys.stderr)
+        print(usage_message(args.command_prog, str(exc)), end="", file=sys.stderr)
+        return EXIT_USAGE
+    if isinstance(exc, (ValueError, OSError)):
+        _report(args, f"error: {exc}")
+        return EXIT_FAILURE
+    _report(
+        args,
+        f"internal error: {type(exc).__name__}: {exc}"
+        + ("" if args.debug else " (run `mpteleop --debug ...` for the traceback)"),
+    )
+    return EXIT_FAILURE
+
+
+def _report(args: argparse.Namespace, message: str) -> None:
+    if args.debug:
+        traceback.print_exc(file=sys.stderr)
+    print(f"mpteleop: {message}", file=sys.stderr)
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    print(f"mpteleop: warning: {message}", file=sys.stderr)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

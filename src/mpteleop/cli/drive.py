@@ -1,0 +1,140 @@
+"""``mpteleop drive``: drive a vehicle yourself in a live window."""
+
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+from pathlib import Path
+
+from mpteleop.cli._live import OUT, add_device_options, fail, live_scenarios, open_device, usage
+from mpteleop.cli.options import (
+    add_assist,
+    add_command,
+    add_scenario,
+    add_seed,
+    check_choices,
+    condition_choices,
+    scenario_choices,
+)
+from mpteleop.validators import nonnegative_int
+
+
+def add_parser(sub) -> None:
+    """Register ``drive`` on ``sub``."""
+    p = add_command(
+        sub,
+        "drive",
+        run,
+        help="drive a vehicle yourself in a live window (gamepad or keyboard)",
+        description="Open a window and drive the vehicle with a gamepad (or the keyboard): "
+        "the library fan, the available set coloured by belief and the selected primitive "
+        "are drawn live; the session is logged to an MCAP file.",
+    )
+    add_scenario(p, live_scenarios(), "racetrack")
+    add_assist(
+        p, condition_choices(live=True), "adaptive", "assistance: none, EMA low-pass, adaptive"
+    )
+    add_seed(p, 0, "episode seed")
+    add_device_options(p)
+    p.add_argument(
+        "--log",
+        default=None,
+        help=f"session log (.mcap; default {OUT}/sessions/SCENARIO-ASSIST-TIME.mcap)",
+    )
+    p.add_argument(
+        "--foxglove",
+        action="store_true",
+        help="also serve the channels live over Foxglove's WebSocket protocol",
+    )
+    p.add_argument(
+        "--foxglove-port",
+        type=nonnegative_int,
+        default=8765,
+        help="port of the Foxglove server (loopback only)",
+    )
+    p.add_argument(
+        "--list-devices",
+        action="store_true",
+        help="list the gamepads SDL sees (axis and button counts) and exit",
+    )
+    p.add_argument(
+        "--frames",
+        type=nonnegative_int,
+        default=None,
+        help="close after this many frames of the running session (scripted or headless runs)",
+    )
+    p.add_argument(
+        "--screenshot", default=None, help="save the last frame to this PNG when the window closes"
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    """Drive one session (or list the gamepads); returns the exit status."""
+    from mpteleop.devices import DeviceError
+
+    valid = scenario_choices(args.vehicle)
+    check_choices("scenario", [args.scenario], valid, f" for the {args.vehicle}")
+    try:
+        return _drive(args)
+    except (DeviceError, ImportError) as exc:
+        return fail(str(exc))
+
+
+def _drive(args: argparse.Namespace) -> int:
+    from mpteleop.app.session import Session, SessionConfig
+    from mpteleop.app.window import DriveWindow
+
+    if args.list_devices:
+        from mpteleop.devices import list_gamepads
+
+        pads = list_gamepads()
+        for p in pads:
+            print(f"{p['index']}: {p['name']} ({p['axes']} axes, {p['buttons']} buttons)")
+        if not pads:
+            print("no gamepad found")
+        return 0
+
+    config = usage(
+        lambda: SessionConfig(
+            scenario=args.scenario,
+            vehicle=args.vehicle,
+            condition=args.assist,
+            seed=args.seed,
+            max_duration=args.max_duration,
+        )
+    )
+    stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
+    log = Path(args.log or f"{OUT}/sessions/{args.scenario}-{args.assist}-{stamp}.mcap")
+    device = open_device(args, ("omega",))
+    sinks = ()
+    live = None
+    if args.foxglove:
+        from mpteleop.app.live import FoxgloveLive
+
+        live = FoxgloveLive(port=args.foxglove_port)
+        sinks = (live,)
+        print(f"Foxglove live view: open a connection to {live.url}")
+    try:
+        session = Session(config, device, clock="wall", log_path=log, sinks=sinks)
+        window = DriveWindow(
+            session,
+            args.size,
+            args.fps,
+            screenshot=args.screenshot,
+            screenshot_on_close=bool(args.screenshot),
+        )
+        window.run(max_frames=args.frames)
+        if args.screenshot:
+            print(f"wrote {args.screenshot}")
+    finally:
+        if live is not None:
+            live.close()
+        device.close()
+    if session.error is not None:
+        return fail(f"the session stopped: {session.error}")
+    out = session.outcome()
+    print(
+        f"session {out['status']} after {out['duration_s']:.1f} s; log: {log}; "
+        f"tick lateness p99 {1e3 * out['overrun_p99_s']:.1f} ms"
+    )
+    return 0

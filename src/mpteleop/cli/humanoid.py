@@ -1,0 +1,204 @@
+"""``mpteleop humanoid ACTION``: the parser; the commands are :mod:`mpteleop.humanoid.commands`."""
+
+from __future__ import annotations
+
+import argparse
+
+from mpteleop.cli.options import add_command, add_out, add_workers
+from mpteleop.validators import (
+    finite_float,
+    finite_floats,
+    int_at_least,
+    positive_float,
+    positive_int,
+)
+
+
+def _command(name: str):
+    """The command ``name`` of :mod:`mpteleop.humanoid.commands` (imported when it runs)."""
+
+    def run(args: argparse.Namespace) -> int:
+        from mpteleop.humanoid import commands
+
+        return getattr(commands, name)(args)
+
+    run.__name__ = name
+    return run
+
+
+def _add_cache_dir(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--cache-dir",
+        default=None,
+        help="cache folder (default $MPTELEOP_CACHE/humanoid or ~/.cache/mpteleop/humanoid)",
+    )
+
+
+def _add_force(p: argparse.ArgumentParser, help: str) -> None:
+    p.add_argument("--force", action="store_true", help=help)
+
+
+def _add_spec_options(p: argparse.ArgumentParser) -> None:
+    """The options of the gait library's spec, and its cache folder."""
+    p.add_argument("--n-psi", type=positive_int, default=101, help="headings (odd, default 101)")
+    p.add_argument(
+        "--psi-max",
+        type=positive_float,
+        default=0.4,
+        help="heading range ±psi_max, rad per step, also the steering's saturation (default 0.4)",
+    )
+    p.add_argument(
+        "--n-table", type=positive_int, default=21, help="fast-path table grid per axis (21)"
+    )
+    _add_cache_dir(p)
+
+
+def add_parser(subparsers) -> None:
+    """Register ``humanoid`` and its actions on ``subparsers``."""
+    p = subparsers.add_parser(
+        "humanoid",
+        help="the walking biped: build the gait library, check the fast path, draw it",
+        description="Gait library of the 3-D walking biped (G1 legs, HZD, DLQR heading).",
+    )
+    sub = p.add_subparsers(dest="humanoid_command", metavar="ACTION", required=True)
+
+    b = add_command(
+        sub,
+        "build-library",
+        _command("build_library"),
+        help="compute (or load) the gait library and cache it",
+        description="Run the whole pipeline on the full simulation and cache it on disk; "
+        "a cached library of the same code version and spec is only loaded.",
+    )
+    _add_spec_options(b)
+    add_workers(b, 2, "processes (default 2)")
+    _add_force(b, "rebuild even if cached")
+    add_out(b, None, "also write the tables to this .npz")
+
+    s = add_command(
+        sub,
+        "summary",
+        _command("summary"),
+        help="print the per-heading table of a cached library",
+    )
+    _add_spec_options(s)
+    s.add_argument("--rows", type=positive_int, default=10, help="rows to print (about)")
+
+    v = add_command(
+        sub,
+        "verify-fast-path",
+        _command("verify_fast_path"),
+        help="walk a circle with the full simulation and with the step map; compare",
+        description="Walk n steps of a circle (pursuit on the heading) with both models "
+        "and print the largest differences of the stance-foot positions and headings.",
+    )
+    _add_spec_options(v)
+    v.add_argument("--steps", type=positive_int, default=840, help="steps (840 ≈ one lap)")
+    v.add_argument("--radius", type=positive_float, default=20.0, help="circle radius, m")
+
+    a = add_command(
+        sub,
+        "animate",
+        _command("animate"),
+        help="stick-figure film strip (.png) or animation (.gif) of the walker",
+    )
+    _add_spec_options(a)
+    add_out(a, "docs/figures/humanoid_walker.png", "output PNG (or .gif: an animation)")
+    a.add_argument("--steps", type=positive_int, default=2, help="steps to draw")
+    a.add_argument("--psi", type=finite_float, default=0.0, help="heading command, rad")
+
+    # the defaults are GaitRecipe()'s (tested; not imported here: it needs pinocchio)
+    o = add_command(
+        sub,
+        "optimise-gait",
+        _command("optimise_gait"),
+        help="trajectory optimisation (SLSQP) of the gait's Bezier coefficients",
+        description="SLSQP on the full simulation: the straight gait's coefficients "
+        "(periodic orbit, CoP, friction, torque, clearance, landing-tilt and step "
+        "constraints; largest CoP margin, then least torque squared per metre, kept if "
+        "feasible), then the steering direction for a steady turn. The defaults make the "
+        "gait the library uses (--package writes it there). Cached.",
+    )
+    o.add_argument(
+        "--turn",
+        type=finite_float,
+        default=0.4,
+        help="steady turn of the steering optimisation, rad/step (0.4; 0: none; it must "
+        "exceed the --warm-turns)",
+    )
+    o.add_argument(
+        "--warm-turns",
+        type=finite_floats,
+        default=[0.15, 0.275],
+        help="smaller turns optimised first, each from the previous, comma-separated "
+        "rad/step (0.15,0.275; empty: none)",
+    )
+    o.add_argument(
+        "--min-margin",
+        type=finite_float,
+        default=0.024,
+        help="CoP margin the cost phase keeps at least (or the margin phase's less 1 mm), "
+        "m (0.024)",
+    )
+    o.add_argument(
+        "--iterations",
+        type=positive_int,
+        default=20,
+        help="SLSQP iterations of the straight gait's margin phase (20)",
+    )
+    o.add_argument(
+        "--cost-iterations",
+        type=positive_int,
+        default=15,
+        help="SLSQP iterations of the straight gait's cost phase (15)",
+    )
+    o.add_argument(
+        "--turn-iterations",
+        type=positive_int,
+        default=16,
+        help="SLSQP iterations of each steering optimisation (16)",
+    )
+    o.add_argument("--dt", type=positive_float, default=0.005, help="integration step, s (0.005)")
+    _add_cache_dir(o)
+    _add_force(o, "recompute even if cached")
+    o.add_argument("--start", default=None, help="first iterate: a gait .npz (default: design)")
+    o.add_argument("--no-cost-phase", action="store_true", help="straight: margin phase only")
+    add_out(o, None, "also write the gait to this .npz")
+    o.add_argument(
+        "--package",
+        action="store_true",
+        help="also write the gait the library uses (mpteleop/biped/data/optimised_gait.npz)",
+    )
+
+    tu = add_command(
+        sub,
+        "turns",
+        _command("turns"),
+        help="CoP margins of steady turns of the shipped gait (full simulation)",
+        description="Walk steady turns both ways from the straight orbit and print each "
+        "turn's smallest centre-of-pressure margin (first step, later steps), landing tilt, "
+        "torque saturations and heading change per step.",
+    )
+    tu.add_argument(
+        "--turns",
+        type=finite_floats,
+        default=[0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.4],
+        help="turns, rad per step, comma-separated (0.05,...,0.4)",
+    )
+    tu.add_argument("--steps", type=int_at_least(2), default=8, help="steps per turn (8, >= 2)")
+    tu.add_argument("--gait", default=None, help="a gait .npz (default: the shipped gait)")
+
+    sd = add_command(
+        sub,
+        "search-design",
+        _command("search_design"),
+        help="search the keyframe design for the largest centre-of-pressure margin",
+        description="Nelder-Mead over the GaitDesign numbers on the simulated orbit and "
+        "steady turns; prints the best design (the defaults come from this search).",
+    )
+    sd.add_argument("--turn", type=finite_float, default=0.05, help="steady turn, rad/step (0.05)")
+    sd.add_argument("--evals", type=positive_int, default=120, help="evaluations (120)")
+
+    f = add_command(sub, "figures", _command("figures"), help="library figures (paper Fig. 4)")
+    _add_spec_options(f)
+    add_out(f, "docs/figures", "output folder")
