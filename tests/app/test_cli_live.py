@@ -52,8 +52,10 @@ def test_users_mistakes(tmp_path, sdl, capsys):
     assert "deadzone" in capsys.readouterr().err
     assert main(["experiment", "--participant", "no good", "--out", str(tmp_path)]) == 2
     assert "participant ID" in capsys.readouterr().err
-    assert main(["drive", "--scenario", "moon", "--frames", "1"]) == 2
-    assert "unknown scenario" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exc:  # refused by the parser
+        main(["drive", "--scenario", "moon", "--frames", "1"])
+    assert exc.value.code == 2
+    assert "unknown scenario 'moon'; valid: racetrack, lemniscate" in capsys.readouterr().err
 
 
 def test_drive_with_the_foxglove_server(tmp_path, sdl, capsys):

@@ -160,8 +160,7 @@ def test_errors_before_any_trial(tmp_path, monkeypatch):
     bad_config.write_text('{"trials": 1, "speed": 3}')
     cases = [
         ["--operators", "A,Q"],
-        ["--conditions", "none,magic"],
-        ["--scenarios", "moon"],
+        ["--scenarios", "circle"],  # a scenario of the other family
         ["--config", str(bad_config)],
         ["--config", str(tmp_path / "missing.toml")],
         ["--out", str(blocker / "sub")],
@@ -180,7 +179,13 @@ def test_errors_before_any_trial(tmp_path, monkeypatch):
                 ]
                 + extra
             )
-    for extra in (["--vehicle", "boat"], ["--trials", "0"], ["--bogus"]):
+    for extra in (
+        ["--vehicle", "boat"],
+        ["--trials", "0"],
+        ["--bogus"],
+        ["--conditions", "none,magic"],
+        ["--scenarios", "moon"],
+    ):
         with pytest.raises(SystemExit):
             _parser().parse_args(["study", "quadrotor"] + extra)
     with pytest.raises(SystemExit):

@@ -90,7 +90,10 @@ def main(argv: list[str] | None = None) -> int:
     if "--ros-args" in argv:  # ROS arguments go to rclpy untouched
         cut = argv.index("--ros-args")
         argv, ros_args = argv[:cut], argv[cut:]
-    args = parser.parse_args(argv)
+    args, unknown = parser.parse_known_args(argv)
+    if unknown:  # named by the command they were given to
+        prog = getattr(args, "command_prog", parser.prog)
+        parser.exit(EXIT_USAGE, usage_message(prog, f"unrecognized arguments: {' '.join(unknown)}"))
     if ros_args:
         if args.command != "ros2":
             parser.error("--ros-args is only for the ros2 command")
