@@ -106,7 +106,7 @@ def _drive(args: argparse.Namespace) -> int:
     stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
     log = Path(args.log or f"{OUT}/sessions/{args.scenario}-{args.assist}-{stamp}.mcap")
     device = open_device(args, ("omega",))
-    sinks = ()
+    sinks: tuple = ()
     live = None
     if args.foxglove:
         from mpteleop.app.live import FoxgloveLive

@@ -74,8 +74,9 @@ class Parser(argparse.ArgumentParser):
     def _check_value(self, action: argparse.Action, value: Any) -> None:
         # options validate their names in their type (choice); what is left are command names
         if action.choices is not None and value not in action.choices:
-            kind = (action.metavar or action.dest or "value").lower()
-            raise argparse.ArgumentError(action, _unknown(kind, value, action.choices))
+            kind = str(action.metavar or action.dest or "value").lower()
+            valid = [str(name) for name in action.choices]
+            raise argparse.ArgumentError(action, _unknown(kind, value, valid))
 
 
 def add_command(sub, name: str, func: Callable[[argparse.Namespace], int], **kwargs) -> Parser:

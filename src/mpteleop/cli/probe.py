@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import Any
 
 from mpteleop.cli.options import add_command, add_json, add_seed, add_set, choice, intent_override
 from mpteleop.validators import UsageError, finite_float, names, nonnegative_float
@@ -95,7 +96,7 @@ def run(args: argparse.Namespace) -> int:
     from mpteleop.intent.config import intent_preset
     from mpteleop.probe import ProbeConfig, format_probe, run_probe
 
-    overrides = dict(intent_override(item) for item in args.set or [])
+    overrides: dict[str, Any] = dict(intent_override(item) for item in args.set or [])
     base = intent_preset(args.preset)
     lwpr = {
         None: base.lwpr,

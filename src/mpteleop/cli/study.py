@@ -146,7 +146,7 @@ def config_from_args(args: argparse.Namespace) -> StudyConfig:
     """
     humanoid = args.family == "humanoid"
     scenarios = family_scenarios(args.family)
-    family = {"vehicle": "biped", "scenarios": scenarios} if humanoid else {}
+    family: dict[str, Any] = {"vehicle": "biped", "scenarios": scenarios} if humanoid else {}
     if humanoid:
         family["out"] = "mpteleop-out/study-humanoid" + ("-quick" if args.quick else "")
         if args.quick:  # 6 trials of 30 s: a smoke run of the whole pipeline
