@@ -251,3 +251,18 @@ def test_primitives_writes_png(tmp_path):
 def test_unknown_option_fails():
     with pytest.raises(SystemExit):
         main(["primitives", "--bogus"])
+
+
+def test_range_and_list_types():
+    from mpteleop.validators import finite_floats, int_range
+
+    assert int_range(2)("2") == 2 and int_range(0, 9)("9") == 9
+    for bad in ("1", "x", "1.5"):
+        with pytest.raises(argparse.ArgumentTypeError):
+            int_range(2)(bad)
+    with pytest.raises(argparse.ArgumentTypeError, match=r"in \[0, 9\]"):
+        int_range(0, 9)("10")
+    assert finite_floats("0.1, 0.2") == [0.1, 0.2] and finite_floats("") == []
+    for bad in ("0.1,nan", "inf", "0.1,x"):
+        with pytest.raises(argparse.ArgumentTypeError):
+            finite_floats(bad)

@@ -3,7 +3,7 @@
 Two families, one rule: a bad value is refused with a message that names the argument
 and shows what was given.
 
-* **Argument types** (``positive_int``, ``nonnegative_int``, ``int_at_least``, ``seed``,
+* **Argument types** (``positive_int``, ``nonnegative_int``, ``int_range``, ``seed``,
   ``finite_float``, ``nonnegative_float``, ``positive_float``, ``finite_floats``,
   ``names``) are ``type=`` callables for :mod:`argparse`: they raise
   :class:`argparse.ArgumentTypeError`, which ``argparse`` turns into a usage error (exit
@@ -31,7 +31,7 @@ __all__ = [
     "figure_path",
     "finite_float",
     "finite_floats",
-    "int_at_least",
+    "int_range",
     "names",
     "nonnegative_float",
     "nonnegative_int",
@@ -96,16 +96,17 @@ def nonnegative_int(text: str) -> int:
     return value
 
 
-def int_at_least(low: int):
-    """The argument type of an integer ``>= low``."""
+def int_range(low: int, high: int | None = None):
+    """The argument type of an integer ``>= low`` (and ``<= high`` unless None)."""
 
     def parse(text: str) -> int:
         value = _int(text)
-        if value < low:
-            raise argparse.ArgumentTypeError(f"must be >= {low}, got {value}")
+        if value < low or (high is not None and value > high):
+            bounds = f">= {low}" if high is None else f"in [{low}, {high}]"
+            raise argparse.ArgumentTypeError(f"must be {bounds}, got {value}")
         return value
 
-    parse.__name__ = f"int_at_least({low})"
+    parse.__name__ = f"int_range({low}, {high})"
     return parse
 
 

@@ -16,7 +16,7 @@ from mpteleop.cli.options import (
     condition_choices,
     scenario_choices,
 )
-from mpteleop.validators import nonnegative_int
+from mpteleop.validators import int_range, nonnegative_int
 
 
 def add_parser(sub) -> None:
@@ -48,9 +48,9 @@ def add_parser(sub) -> None:
     )
     p.add_argument(
         "--foxglove-port",
-        type=nonnegative_int,
+        type=int_range(0, 65535),
         default=8765,
-        help="port of the Foxglove server (loopback only)",
+        help="port of the Foxglove server (loopback only; 0 to 65535)",
     )
     p.add_argument(
         "--list-devices",

@@ -8,7 +8,7 @@ from mpteleop.cli.options import add_command, add_out, add_workers
 from mpteleop.validators import (
     finite_float,
     finite_floats,
-    int_at_least,
+    int_range,
     positive_float,
     positive_int,
 )
@@ -185,7 +185,7 @@ def add_parser(subparsers) -> None:
         default=[0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.4],
         help="turns, rad per step, comma-separated (0.05,...,0.4)",
     )
-    tu.add_argument("--steps", type=int_at_least(2), default=8, help="steps per turn (8, >= 2)")
+    tu.add_argument("--steps", type=int_range(2), default=8, help="steps per turn (8, >= 2)")
     tu.add_argument("--gait", default=None, help="a gait .npz (default: the shipped gait)")
 
     sd = add_command(
