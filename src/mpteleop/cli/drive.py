@@ -34,7 +34,7 @@ def add_parser(sub) -> None:
     add_assist(
         p, condition_choices(live=True), "adaptive", "assistance: none, EMA low-pass, adaptive"
     )
-    add_seed(p, 0, "episode seed")
+    add_seed(p, 0, "episode seed (>= 0)")
     add_device_options(p)
     p.add_argument(
         "--log",

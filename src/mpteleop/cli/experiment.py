@@ -32,8 +32,8 @@ def add_parser(sub) -> None:
     )
     p.add_argument("--participant", required=True, help="participant ID (letters, digits, _ -)")
     add_scenarios(p, live_scenarios(), "racetrack,lemniscate", "run in this order")
-    add_trials(p, 5, "trials per scenario and condition")
-    add_seed(p, 0, "base seed (order and trials)")
+    add_trials(p, 5, "trials per scenario and condition (>= 1)")
+    add_seed(p, 0, "base seed (order and trials), >= 0")
     add_out(p, f"{OUT}/experiment", "experiment folder")
     p.add_argument(
         "--report-only",

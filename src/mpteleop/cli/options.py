@@ -182,12 +182,12 @@ def add_out(p: argparse.ArgumentParser, default: str | None, help: str) -> None:
 
 def add_seed(p: argparse.ArgumentParser, default: int | None, help: str) -> None:
     """``--seed``: an integer >= 0."""
-    p.add_argument("--seed", type=seed, default=default, help=f"{help} (an integer >= 0)")
+    p.add_argument("--seed", type=seed, default=default, help=help)
 
 
 def add_trials(p: argparse.ArgumentParser, default: int | None, help: str) -> None:
     """``--trials``: an integer >= 1."""
-    p.add_argument("--trials", type=positive_int, default=default, help=f"{help} (>= 1)")
+    p.add_argument("--trials", type=positive_int, default=default, help=help)
 
 
 def add_workers(p: argparse.ArgumentParser, default: int | None, help: str) -> None:
@@ -220,7 +220,7 @@ def add_scenarios(
         type=choice_list("scenario", valid),
         default=default,
         metavar="NAME[,NAME...]",
-        help=f"comma-separated scenarios of {', '.join(valid)}: {help}",
+        help=f"comma-separated scenarios ({', '.join(valid)}); {help}",
     )
 
 
@@ -231,7 +231,7 @@ def add_conditions(p: argparse.ArgumentParser, valid: Sequence[str], help: str) 
         type=choice_list("condition", valid),
         default=None,
         metavar="NAME[,NAME...]",
-        help=f"comma-separated conditions of {', '.join(valid)}: {help}",
+        help=f"comma-separated conditions ({', '.join(valid)}); {help}",
     )
 
 

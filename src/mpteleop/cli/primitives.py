@@ -35,7 +35,7 @@ def add_parser(sub) -> None:
         default=4,
         help="number of inputs in the concatenated trajectory (panel c)",
     )
-    add_seed(p, 0, "seed of the random stick sequence")
+    add_seed(p, 0, "seed of the random stick sequence (>= 0)")
 
 
 def run(args: argparse.Namespace) -> int:

@@ -27,7 +27,7 @@ def add_parser(sub) -> None:
         "intent errors against direct, agreement with direct and per-step timing.",
     )
     add_json(p)
-    add_seed(p, 0, "seed of the scripted streams and policy")
+    add_seed(p, 0, "seed of the scripted streams and policy (>= 0)")
     p.add_argument(
         "--noise",
         type=nonnegative_float,

@@ -77,7 +77,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         help="smoke configuration: operator B, 2 trials, 45 s per trial "
         "(about 10-20 s with the report on 2 cores); humanoid: 1 trial, 30 s",
     )
-    add_trials(p, None, "trials per scenario x operator x condition (default 5)")
+    add_trials(p, None, "trials per scenario x operator x condition, >= 1 (default 5)")
     p.add_argument(
         "--operators",
         type=names,
@@ -85,7 +85,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         help="comma-separated operator presets (A,B,C practised; N1,N2,N3 novices) or "
         "plug-ins 'package.module:factory' (default: all six presets)",
     )
-    add_conditions(p, condition_choices(), "(default all)")
+    add_conditions(p, condition_choices(), "default: all")
     add_scenarios(p, scenario_choices(), None, "those of the family (default: all of it)")
     add_vehicle(
         p,
@@ -103,7 +103,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "every step through the full hybrid simulation (slow)",
     )
     add_workers(p, None, "worker processes (default: os.cpu_count(); 1 runs in this process)")
-    add_seed(p, None, "base seed of the trial seeds and of the randomised order (default 0)")
+    add_seed(p, None, "base seed of the trial seeds and of the randomised order, >= 0 (default 0)")
     p.add_argument(
         "--lowpass-rate",
         type=choice("low-pass rate", LOWPASS_RATES),
