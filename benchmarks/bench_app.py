@@ -1,6 +1,6 @@
 """Frame rate of the live window and the 10 Hz input schedule while it renders (headless).
 
-Run: ``python benchmarks/bench_app.py [--seconds 20] [--vehicle quadrotor] [--fps 60]``
+Run: ``python benchmarks/bench_app.py [--seconds 20] [--platform quadrotor] [--fps 60]``
 
 Needs the ``live`` extra. Runs with ``SDL_VIDEODRIVER=dummy`` (no screen) and prints:
 
@@ -138,7 +138,7 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=20.0, help="length of each run, s")
     parser.add_argument(
-        "--vehicle",
+        "--platform",
         default="quadrotor",
         choices=("quadrotor", "kinematic"),
         help="vehicle of the session",
@@ -148,17 +148,17 @@ def main() -> int:
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(
         f"# bench_app: {platform.node()}, {os.cpu_count()} cores, load {load:.1f}, "
-        f"Python {platform.python_version()}, {args.vehicle}, adaptive, racetrack, "
+        f"Python {platform.python_version()}, {args.platform}, adaptive, racetrack, "
         f"{args.seconds:g} s per run"
     )
     rows = []
     fps_render = render_only()
     rows.append(("render only (101-primitive fan)", fps_render, None))
-    fps_cap, lat_cap = window_run(args.vehicle, args.seconds, args.fps)
+    fps_cap, lat_cap = window_run(args.platform, args.seconds, args.fps)
     rows.append((f"window + session, cap {args.fps:g}/s", fps_cap, lat_cap))
-    fps_free, lat_free = window_run(args.vehicle, args.seconds, 0.0)
+    fps_free, lat_free = window_run(args.platform, args.seconds, 0.0)
     rows.append(("window + session, uncapped", fps_free, lat_free))
-    lat_alone = session_alone(args.vehicle, args.seconds)
+    lat_alone = session_alone(args.platform, args.seconds)
     rows.append(("session alone (no window)", None, lat_alone))
     print()
     print(

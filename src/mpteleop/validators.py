@@ -3,10 +3,11 @@
 Two families, one rule: a bad value is refused with a message that names the argument
 and shows what was given.
 
-* **Argument types** (``positive_int``, ``seed``, ``finite_float``, ``positive_float``,
+* **Argument types** (``positive_int``, ``nonnegative_int``, ``int_range``, ``seed``,
+  ``finite_float``, ``nonnegative_float``, ``positive_float``, ``finite_floats``,
   ``names``) are ``type=`` callables for :mod:`argparse`: they raise
   :class:`argparse.ArgumentTypeError`, which ``argparse`` turns into a usage error (exit
-  status 2) naming the option.
+  status 2) naming the option. Every number they accept is finite.
 * **Value checks** (``real_scalar``, ``real_array``, ``figure_path``, ``read_npz``) are
   for library entry points: they raise :class:`ValueError` (``figure_path`` the subclass
   :class:`UsageError`, which the command line reports as a usage error). Only real
@@ -29,6 +30,8 @@ __all__ = [
     "UsageError",
     "figure_path",
     "finite_float",
+    "finite_floats",
+    "int_range",
     "names",
     "nonnegative_float",
     "nonnegative_int",
@@ -93,9 +96,28 @@ def nonnegative_int(text: str) -> int:
     return value
 
 
+def int_range(low: int, high: int | None = None):
+    """The argument type of an integer ``>= low`` (and ``<= high`` unless None)."""
+
+    def parse(text: str) -> int:
+        value = _int(text)
+        if value < low or (high is not None and value > high):
+            bounds = f">= {low}" if high is None else f"in [{low}, {high}]"
+            raise argparse.ArgumentTypeError(f"must be {bounds}, got {value}")
+        return value
+
+    parse.__name__ = f"int_range({low}, {high})"
+    return parse
+
+
 def finite_float(text: str) -> float:
     """A finite number (``nan`` and ``inf`` are refused)."""
     return _float(text)
+
+
+def finite_floats(text: str) -> list[float]:
+    """Comma-separated finite numbers (an empty text: none)."""
+    return [_float(word) for word in text.split(",") if word.strip()]
 
 
 def nonnegative_float(text: str) -> float:

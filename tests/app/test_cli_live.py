@@ -14,7 +14,7 @@ def test_drive_replay_analyze(tmp_path, sdl, capsys):
     rc = main(
         [
             "drive",
-            "--vehicle",
+            "--platform",
             "kinematic",
             "--device",
             "keyboard",
@@ -52,8 +52,10 @@ def test_users_mistakes(tmp_path, sdl, capsys):
     assert "deadzone" in capsys.readouterr().err
     assert main(["experiment", "--participant", "no good", "--out", str(tmp_path)]) == 2
     assert "participant ID" in capsys.readouterr().err
-    assert main(["drive", "--scenario", "moon", "--frames", "1"]) == 2
-    assert "unknown scenario" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exc:  # refused by the parser
+        main(["drive", "--scenario", "moon", "--frames", "1"])
+    assert exc.value.code == 2
+    assert "unknown scenario 'moon'; valid: racetrack, lemniscate" in capsys.readouterr().err
 
 
 def test_drive_with_the_foxglove_server(tmp_path, sdl, capsys):
@@ -61,7 +63,7 @@ def test_drive_with_the_foxglove_server(tmp_path, sdl, capsys):
     rc = main(
         [
             "drive",
-            "--vehicle",
+            "--platform",
             "kinematic",
             "--device",
             "keyboard",
@@ -111,7 +113,7 @@ def test_mapping_that_does_not_fit_the_gamepad(tmp_path, sdl, capsys):
 
 
 def test_experiment_runs_trials_in_windows_and_resumes(tmp_path, sdl, capsys, monkeypatch):
-    import mpteleop.app.cli as live_cli
+    import mpteleop.cli.experiment as live_cli
     from mpteleop.app import window
 
     starts = []
@@ -132,7 +134,7 @@ def test_experiment_runs_trials_in_windows_and_resumes(tmp_path, sdl, capsys, mo
         "racetrack",
         "--trials",
         "1",
-        "--vehicle",
+        "--platform",
         "kinematic",
         "--max-duration",
         "0.3",

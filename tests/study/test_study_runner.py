@@ -7,7 +7,8 @@ import json
 import pytest
 
 import mpteleop.study.runner as runner
-from mpteleop.study import StudyConfig, StudyConfigError, add_study_parser, run_study
+from mpteleop.cli.study import add_parser as add_study_parser
+from mpteleop.study import StudyConfig, StudyConfigError, run_study
 
 
 def _parser():
@@ -157,8 +158,7 @@ def test_errors_before_any_trial(tmp_path, monkeypatch):
     bad_config.write_text('{"trials": 1, "speed": 3}')
     cases = [
         ["--operators", "A,Q"],
-        ["--conditions", "none,magic"],
-        ["--scenarios", "moon"],
+        ["--scenarios", "circle"],  # a scenario of the other family
         ["--config", str(bad_config)],
         ["--config", str(tmp_path / "missing.toml")],
         ["--out", str(blocker / "sub")],
@@ -177,7 +177,13 @@ def test_errors_before_any_trial(tmp_path, monkeypatch):
                 ]
                 + extra
             )
-    for extra in (["--model", "boat"], ["--trials", "0"], ["--bogus"]):
+    for extra in (
+        ["--model", "boat"],
+        ["--trials", "0"],
+        ["--bogus"],
+        ["--conditions", "none,magic"],
+        ["--scenarios", "moon"],
+    ):
         with pytest.raises(SystemExit):
             _parser().parse_args(["study", "quadrotor"] + extra)
     with pytest.raises(SystemExit):
@@ -207,7 +213,7 @@ def test_interrupted_study_resumes_without_redoing_finished_trials(tmp_path, mon
 
 
 def test_config_file_and_options_precedence(tmp_path):
-    from mpteleop.study.cli import config_from_args
+    from mpteleop.cli.study import config_from_args
 
     f = tmp_path / "s.toml"
     f.write_text('trials = 3\noperators = ["A", "C"]\nseed = 4\n')

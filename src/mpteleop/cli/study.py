@@ -1,11 +1,10 @@
-"""``mpteleop study quadrotor``: the study's command line (thin over :func:`run_study`).
+"""``mpteleop study quadrotor|humanoid``: the study's command (thin over :func:`run_study`).
 
-Wire it into the main parser with ``add_study_parser(subparsers)``; the registered
-sub-command sets ``func`` to :func:`study_command`, which returns the exit status (0: all
-trials finished, 1: some failed — they are listed in the report, 130: interrupted;
-run the same command again to resume). Invalid names, values,
+:func:`add_parser` registers it; the parsed arguments' ``func`` is :func:`run`, which
+returns the exit status (0: all trials finished, 1: some failed — they are listed in the
+report, 130: interrupted; run the same command again to resume). Invalid names, values,
 config files or output folders raise :class:`~mpteleop.study.config.StudyConfigError`
-(a ``ValueError``) before any trial runs.
+(a ``ValueError``) or :class:`~mpteleop.validators.UsageError` before any trial runs.
 
 Precedence: defaults (or the ``--quick`` preset) < ``--config FILE`` < explicit options.
 """
@@ -17,43 +16,50 @@ import sys
 import time
 from typing import Any
 
-from mpteleop.conditions import condition_names
-from mpteleop.platforms import PLATFORMS, get_platform, platform_names
+from mpteleop.cli.options import (
+    add_command,
+    add_conditions,
+    add_max_duration,
+    add_out,
+    add_scenarios,
+    add_seed,
+    add_trials,
+    add_workers,
+    check_choices,
+    choice,
+    condition_choices,
+    platform_choices,
+    scenario_choices,
+)
+from mpteleop.platforms import PLATFORMS, get_platform
 from mpteleop.study.config import LOWPASS_RATES, StudyConfig, StudyConfigError
-from mpteleop.validators import names, positive_float, positive_int, seed
+from mpteleop.validators import names
 
-__all__ = ["add_study_parser", "config_from_args", "study_command"]
+__all__ = ["add_parser", "config_from_args", "run"]
 
 
-def add_study_parser(subparsers) -> argparse.ArgumentParser:
-    """Register the ``study`` sub-command on an ``argparse`` sub-parsers object.
-
-    Parameters
-    ----------
-    subparsers : argparse._SubParsersAction
-        From ``parser.add_subparsers(...)``.
-
-    Returns
-    -------
-    argparse.ArgumentParser
-        The ``study`` parser (its ``func`` default is :func:`study_command`).
-    """
-    p = subparsers.add_parser(
+def add_parser(subparsers) -> argparse.ArgumentParser:
+    """Register the ``study`` sub-command on ``subparsers``; returns its parser."""
+    p = add_command(
+        subparsers,
         "study",
+        run,
         help="run the simulated-operator study and write a report (docs/study.md)",
         description="Run scenarios x operators x conditions x trials of simulated "
         "teleoperation in randomised order on all cores, write one JSON record per trial, "
         "trials.csv, study.json and report.md with figures. Interrupted studies resume.",
     )
+    platforms = platform_choices()
     p.add_argument(
         "platform",
-        choices=platform_names(),
+        type=choice("platform", platforms),
+        choices=platforms,
         help="; ".join(f"{pl.name}: {pl.summary} ({', '.join(pl.scenarios)})" for pl in PLATFORMS),
     )
-    p.add_argument(
-        "--out",
-        default=None,
-        help="output folder (default mpteleop-out/study, or mpteleop-out/study-quick with --quick)",
+    add_out(
+        p,
+        None,
+        "output folder (default mpteleop-out/study, or mpteleop-out/study-quick with --quick)",
     )
     p.add_argument(
         "--quick",
@@ -61,12 +67,7 @@ def add_study_parser(subparsers) -> argparse.ArgumentParser:
         help="smoke configuration: operator B, 2 trials, 45 s per trial "
         "(about 10-20 s with the report on 2 cores); humanoid: 1 trial, 30 s",
     )
-    p.add_argument(
-        "--trials",
-        type=positive_int,
-        default=None,
-        help="trials per scenario x operator x condition (default 5)",
-    )
+    add_trials(p, None, "trials per scenario x operator x condition, >= 1 (default 5)")
     p.add_argument(
         "--operators",
         type=names,
@@ -74,52 +75,31 @@ def add_study_parser(subparsers) -> argparse.ArgumentParser:
         help="comma-separated operator presets (A,B,C practised; N1,N2,N3 novices) or "
         "plug-ins 'package.module:factory' (default: all six presets)",
     )
-    p.add_argument(
-        "--conditions",
-        type=names,
-        default=None,
-        help=f"comma-separated conditions from {','.join(condition_names())} (default all)",
-    )
-    p.add_argument(
-        "--scenarios",
-        type=names,
-        default=None,
-        help="comma-separated scenarios of the platform (default: all of its)",
-    )
+    add_conditions(p, condition_choices(), "default: all")
+    add_scenarios(p, scenario_choices(), None, "those of the platform (default: all of them)")
+    models = tuple(dict.fromkeys(m for pl in PLATFORMS for m in pl.models))
     p.add_argument(
         "--model",
-        choices=tuple(dict.fromkeys(m for pl in PLATFORMS for m in pl.models)),
+        type=choice("model", models),
+        choices=models,
         default=None,
-        help="; ".join(
+        help="the platform's vehicle model: "
+        + "; ".join(
             f"{pl.name}: {' or '.join(pl.models)}" for pl in PLATFORMS if len(pl.models) > 1
         )
-        + " (default: the first; humanoid full runs every step through the full hybrid "
+        + " (default: the first; the humanoid's full runs every step through the full hybrid "
         "simulation, slow)",
     )
-    p.add_argument(
-        "--workers",
-        type=positive_int,
-        default=None,
-        help="worker processes (default: os.cpu_count(); 1 runs in this process)",
-    )
-    p.add_argument(
-        "--seed",
-        type=seed,
-        default=None,
-        help="base seed of the trial seeds and of the randomised order (default 0)",
-    )
+    add_workers(p, None, "worker processes (default: os.cpu_count(); 1 runs in this process)")
+    add_seed(p, None, "base seed of the trial seeds and of the randomised order, >= 0 (default 0)")
     p.add_argument(
         "--lowpass-rate",
+        type=choice("low-pass rate", LOWPASS_RATES),
         choices=LOWPASS_RATES,
         default=None,
         help="run the low-pass filter at every 10 Hz tick (default) or on each input event only",
     )
-    p.add_argument(
-        "--max-duration",
-        type=positive_float,
-        default=None,
-        help="time limit per trial in s (default: the scenario's, 2 x nominal lap)",
-    )
+    add_max_duration(p, "time limit per trial in s (default: the scenario's, 2 x nominal lap)")
     p.add_argument(
         "--config",
         metavar="FILE",
@@ -139,7 +119,6 @@ def add_study_parser(subparsers) -> argparse.ArgumentParser:
         default=True,
         help="show a progress bar on stderr (default on)",
     )
-    p.set_defaults(func=study_command)
     return p
 
 
@@ -150,8 +129,13 @@ def config_from_args(args: argparse.Namespace) -> StudyConfig:
     ------
     StudyConfigError
         For invalid names or values, or a malformed config file.
+    UsageError
+        For a scenario of another platform.
     """
     plat = get_platform(args.platform)
+    scenarios = plat.scenarios
+    where = f" of the {plat.name} platform"
+    check_choices("scenario", args.scenarios or (), scenarios, where)
     base = StudyConfig.quick(platform=plat.name) if args.quick else StudyConfig(platform=plat.name)
     if args.config:
         base = StudyConfig.from_file(args.config, base=base)
@@ -179,7 +163,7 @@ def config_from_args(args: argparse.Namespace) -> StudyConfig:
     return base.replace(**changes)
 
 
-def study_command(args: argparse.Namespace) -> int:
+def run(args: argparse.Namespace) -> int:
     """Run the study of ``args``; print where the outputs are. Returns the exit status."""
     from mpteleop.study.runner import run_study
 
