@@ -8,8 +8,8 @@ Vijayakumar, with numba kernels over whole batches.  See ``docs/lwpr.md``.
 >>> model = LWPR(init_D=50.0, init_alpha=250.0)
 """
 
-from .io import load, save
-from .model import LWPR, NotFittedError
+from .io import save
+from .model import LWPR, NotFittedError, load
 
 #: LWPR settings of Table 3 of the teleoperation paper (all others at library defaults).
 #: ``w_cutoff`` in the paper is the pruning threshold ``w_prune``.  On generic test functions

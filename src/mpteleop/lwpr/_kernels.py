@@ -37,6 +37,11 @@ from numba.core import config as _numba_config
 from numba.extending import intrinsic
 from numba.np.arrayobj import populate_array
 
+try:  # private numba API: only asked whether it offers the ``_nrt`` option
+    from numba.core.cpu import CPUTargetOptions
+except ImportError:  # pragma: no cover - numba reorganised
+    CPUTargetOptions = None
+
 # -- layout constants (module globals are compile-time constants for numba) --------------
 M_M, M_D, M_ALPHA, M_B, M_H = 0, 1, 2, 3, 4
 N_MATS = 5
@@ -74,11 +79,7 @@ MAX_ABS = 1e50
 
 def nrt_option_available() -> bool:
     """Whether this numba accepts the private ``_nrt`` compile option."""
-    try:
-        from numba.core.cpu import CPUTargetOptions
-    except ImportError:  # pragma: no cover - numba reorganised
-        return False
-    return hasattr(CPUTargetOptions, "_nrt")
+    return CPUTargetOptions is not None and hasattr(CPUTargetOptions, "_nrt")
 
 
 #: Options of the kernels that allocate nothing.  Every array they see is a view without a

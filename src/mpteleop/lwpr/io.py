@@ -49,13 +49,15 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
 from mpteleop.validators import read_npz
 
 from . import _kernels as K
-from .model import _PARAM_NAMES, LWPR, _SubModel
+from ._state import PARAM_NAMES, SubModel
 
 FORMAT = "mpteleop.lwpr"
 VERSION = 1
@@ -71,8 +73,11 @@ def _json_value(v):
     return v
 
 
-def save(model: LWPR, path: str | os.PathLike) -> None:
-    """Write ``model`` to ``path`` (an ``.npz`` archive; the suffix is not added)."""
+def save(model: Any, path: str | os.PathLike) -> None:
+    """Write the :class:`~mpteleop.lwpr.LWPR` ``model`` to ``path``.
+
+    The file is an ``.npz`` archive; the suffix is not added.
+    """
     arrays: dict[str, np.ndarray] = {}
     params = {}
     for name, v in model.get_params().items():
@@ -93,7 +98,7 @@ def save(model: LWPR, path: str | os.PathLike) -> None:
         arrays["single_output"] = np.array(bool(model._single_output))
         arrays["stats"] = model._stats
         for o, sub in enumerate(model._subs):
-            for name in _SubModel.ARRAYS:
+            for name in SubModel.ARRAYS:
                 arrays[f"sub{o}.{name}"] = getattr(sub, name)[: sub.nrf]
             arrays[f"sub{o}.counters"] = sub.counters
     arrays["checksum"] = np.array(_checksum(arrays))
@@ -110,8 +115,11 @@ def _checksum(arrays: dict[str, np.ndarray]) -> str:
     return "sha256:" + h.hexdigest()
 
 
-def load(path: str | os.PathLike) -> LWPR:
-    """Read a model written by :func:`save`.
+def read(path: str | os.PathLike, make: Callable[..., Any]) -> Any:
+    """Read a model written by :func:`save`; ``make(**params)`` builds the untrained model.
+
+    :func:`mpteleop.lwpr.load` and ``LWPR.load`` call this with the class
+    :class:`~mpteleop.lwpr.LWPR`, which this module does not import.
 
     Raises
     ------
@@ -122,7 +130,7 @@ def load(path: str | os.PathLike) -> LWPR:
         If the file cannot be opened.
     """
     arrays = read_npz(path, "mpteleop.lwpr model file")
-    return _Reader(str(path), arrays).model()
+    return _Reader(str(path), arrays).model(make)
 
 
 class _Reader:
@@ -169,7 +177,7 @@ class _Reader:
         if not np.all(ok):
             self.fail(key, what)
 
-    def model(self) -> LWPR:
+    def model(self, make: Callable[..., Any]) -> Any:
         z = self.z
         fmt = z.get("format")
         if fmt is None or fmt.shape != () or fmt.dtype.kind != "U" or str(fmt) != FORMAT:
@@ -190,7 +198,7 @@ class _Reader:
                 )
         params = self.params()
         try:
-            model = LWPR(**params)
+            model = make(**params)
         except TypeError as exc:
             self.fail("params", str(exc))
         fitted = bool(self.scalar("fitted", "b"))
@@ -211,7 +219,7 @@ class _Reader:
             self.fail("params", f"not valid JSON ({exc})")
         if not isinstance(params, dict):
             self.fail("params", "expected a JSON object")
-        unknown = sorted(set(params) - set(_PARAM_NAMES))
+        unknown = sorted(set(params) - set(PARAM_NAMES))
         if unknown:
             self.fail("params", f"unknown parameters {unknown}")
         for name, v in params.items():
@@ -227,7 +235,7 @@ class _Reader:
                 self.fail("params", f"{name}: arrays must be stored as param.{name}")
         return params
 
-    def fitted_state(self, model: LWPR) -> set[str]:
+    def fitted_state(self, model: Any) -> set[str]:
         """Check and install the fitted state; return the keys it used."""
         d = self.integer("n_features_in", 1)
         n_out = self.integer("n_outputs", 1)
@@ -250,7 +258,7 @@ class _Reader:
         used = {"n_features_in", "n_outputs", "single_output", "stats"}
         subs = [self.sub_model(o, d) for o in range(n_out)]
         for o in range(n_out):
-            used |= {f"sub{o}.{name}" for name in (*_SubModel.ARRAYS, "counters")}
+            used |= {f"sub{o}.{name}" for name in (*SubModel.ARRAYS, "counters")}
         model._subs = subs
         model._stats = stats.astype(np.float64).copy()
         model._single_output = single
@@ -258,7 +266,7 @@ class _Reader:
         model.n_features_in_ = d
         return used
 
-    def sub_model(self, o: int, d: int) -> _SubModel:
+    def sub_model(self, o: int, d: int) -> SubModel:
         key = f"sub{o}.nreg"
         nreg = self.get(key)
         if nreg.ndim != 1:
@@ -310,8 +318,8 @@ class _Reader:
         r_last = np.maximum(r_used - 1, 0)
         den = pvec[rows, K.V_SUMW, r_last] - scal[:, K.S_SSP]
         self.check(den[(trust == 1) & (r_used >= 1)] != 0, p + "pvec", "sum_w - SSp must not be 0")
-        sub = _SubModel(d, capacity=max(16, n))
-        for name in _SubModel.ARRAYS:
+        sub = SubModel(d, capacity=max(16, n))
+        for name in SubModel.ARRAYS:
             src = nreg if name == "nreg" else a[name]
             getattr(sub, name)[:n] = src
         sub.nrf = n

@@ -8,46 +8,23 @@ import numbers
 from typing import Any
 
 import numpy as np
+from numba.core import config as numba_config
 from numba.core import types
 
 from . import _kernels as K
+from . import io
+from ._state import DEFAULTS, PARAM_NAMES, SubModel
 
-__all__ = ["LWPR", "NotFittedError"]
+__all__ = ["LWPR", "NotFittedError", "load"]
 
 
 class NotFittedError(ValueError, AttributeError):
     """Raised when a method that needs a trained model is called before ``partial_fit``."""
 
 
-# Parameter names in constructor order, with defaults (the reference library's, plus the
-# documented extras).
-_DEFAULTS: dict[str, Any] = {
-    "init_D": 25.0,
-    "init_alpha": 50.0,
-    "w_gen": 0.1,
-    "w_prune": 1.0,
-    "penalty": 1e-6,
-    "diag_only": True,
-    "update_D": True,
-    "meta": False,
-    "meta_rate": 250.0,
-    "init_lambda": 0.999,
-    "tau_lambda": 0.9999,
-    "final_lambda": 0.99999,
-    "init_S2": 1e-10,
-    "add_threshold": 0.5,
-    "kernel": "gaussian",
-    "norm_in": 1.0,
-    "norm_out": 1.0,
-    "cutoff": 0.001,
-    "max_rfs": None,
-    "prune": "wider",
-}
-_PARAM_NAMES = tuple(_DEFAULTS)
-_PARAM_SET = frozenset(_DEFAULTS)
+_PARAM_SET = frozenset(DEFAULTS)
 _KERNELS = {"gaussian": K.KERNEL_GAUSSIAN, "bisquare": K.KERNEL_BISQUARE}
 _PRUNE = {"wider": K.PRUNE_WIDER, "narrower": K.PRUNE_NARROWER}
-_INITIAL_CAPACITY = 16
 _F64 = np.dtype(np.float64)
 #: Attributes whose assignment replaces state arrays (and so invalidates the handle).
 _STATE_NAMES = frozenset({"_subs", "_stats", "n_features_in_", "n_outputs_"})
@@ -77,57 +54,6 @@ class _Config:
         self.norm_out = norm_out
         self.cutoff = cutoff
         self.kind = kind
-
-
-class _SubModel:
-    """Receptive fields of one output dimension (arrays described in ``_kernels``)."""
-
-    __slots__ = ("ints", "mats", "nreg", "proj", "pvec", "scal", "xvec")
-
-    def __init__(self, d: int, capacity: int = _INITIAL_CAPACITY):
-        self.mats = np.zeros((capacity, K.N_MATS, d, d))
-        self.proj = np.zeros((capacity, K.N_PROJ, d, d))
-        self.pvec = np.zeros((capacity, K.N_PVEC, d))
-        self.xvec = np.zeros((capacity, K.N_XVEC, d))
-        self.scal = np.zeros((capacity, K.N_SCAL))
-        self.nreg = np.zeros(capacity, dtype=np.int64)
-        self.ints = np.zeros(K.N_INTS, dtype=np.int64)  # [nrf, n_pruned, n_refused_by_max_rfs]
-
-    ARRAYS = ("mats", "proj", "pvec", "xvec", "scal", "nreg")
-
-    @property
-    def nrf(self) -> int:
-        """Number of receptive fields in use (the first ``nrf`` slots)."""
-        return int(self.ints[K.INT_NRF])
-
-    @nrf.setter
-    def nrf(self, value: int) -> None:
-        self.ints[K.INT_NRF] = value
-
-    @property
-    def counters(self) -> np.ndarray:
-        """View ``[n_pruned, n_refused_by_max_rfs]``; assigning copies the values in."""
-        return self.ints[K.INT_PRUNED :]
-
-    @counters.setter
-    def counters(self, value) -> None:
-        self.ints[K.INT_PRUNED :] = value
-
-    @property
-    def capacity(self) -> int:
-        return self.mats.shape[0]
-
-    def grow(self, capacity: int) -> None:
-        """Reallocate with ``capacity`` slots (the model must rebuild its handle)."""
-        nrf = self.nrf
-        for name in self.ARRAYS:
-            old = getattr(self, name)
-            new = np.zeros((capacity,) + old.shape[1:], dtype=old.dtype)
-            new[:nrf] = old[:nrf]
-            setattr(self, name, new)
-
-    def args(self):
-        return self.mats, self.proj, self.pvec, self.xvec, self.scal, self.nreg
 
 
 def _address(a: np.ndarray) -> int:
@@ -383,7 +309,7 @@ class LWPR:
     # ------------------------------------------------------------------ parameters
     def get_params(self, deep: bool = True) -> dict[str, Any]:
         """Constructor parameters as a dict (``deep`` is accepted for scikit-learn)."""
-        return {name: getattr(self, name) for name in _PARAM_NAMES}
+        return {name: getattr(self, name) for name in PARAM_NAMES}
 
     def set_params(self, **params) -> LWPR:
         """Set constructor parameters; they are validated at the next fit/predict call.
@@ -393,8 +319,8 @@ class LWPR:
         stored fields are in normalised units).
         """
         for name, value in params.items():
-            if name not in _DEFAULTS:
-                raise ValueError(f"unknown parameter {name!r} for LWPR; valid: {_PARAM_NAMES}")
+            if name not in DEFAULTS:
+                raise ValueError(f"unknown parameter {name!r} for LWPR; valid: {PARAM_NAMES}")
             setattr(self, name, value)
         return self
 
@@ -426,9 +352,9 @@ class LWPR:
 
     def __repr__(self) -> str:
         items = []
-        for name in _PARAM_NAMES:
+        for name in PARAM_NAMES:
             v = getattr(self, name)
-            dv = _DEFAULTS[name]
+            dv = DEFAULTS[name]
             same = v is dv
             if not same:
                 try:
@@ -713,7 +639,7 @@ class LWPR:
         if err:
             raise ValueError(_TRAINING_ERRORS[err])
         if not fitted:
-            self._subs = [_SubModel(d) for _ in range(n_out)]
+            self._subs = [SubModel(d) for _ in range(n_out)]
             self._stats = np.zeros(2 * d + 1)
             self._single_output = bool(one_d) and n_out == 1
             self.n_outputs_ = n_out
@@ -760,7 +686,7 @@ class LWPR:
         new.partial_fit(X, y)  # validation errors leave ``self`` untouched
         self._drop_handle()
         new._drop_handle()
-        self.__dict__.update({k: v for k, v in new.__dict__.items() if k not in _PARAM_NAMES})
+        self.__dict__.update({k: v for k, v in new.__dict__.items() if k not in PARAM_NAMES})
         return self
 
     # ------------------------------------------------------------------ prediction
@@ -984,7 +910,7 @@ class LWPR:
         self._check_fitted()
         return tuple(int(s.counters[1]) for s in self._subs)
 
-    def _sub(self, output: int) -> _SubModel:
+    def _sub(self, output: int) -> SubModel:
         self._check_fitted()
         if not (isinstance(output, numbers.Integral) and 0 <= output < self.n_outputs_):
             raise ValueError(f"output must be an int in [0, {self.n_outputs_}), got {output!r}")
@@ -1046,22 +972,27 @@ class LWPR:
     # ------------------------------------------------------------------ persistence
     def save(self, path) -> None:
         """Write the model (parameters and state) to an ``.npz`` file; see ``docs/lwpr.md``."""
-        from .io import save
-
-        save(self, path)
+        io.save(self, path)
 
     @classmethod
     def load(cls, path) -> LWPR:
         """Read a model written by :meth:`save`."""
-        from .io import load
-
-        return load(path)
+        return io.read(path, cls)
 
     def __getstate__(self):
         state = self.__dict__.copy()
         for k in ("_cfg_cache", "_ws_out", *_HANDLE_KEYS):
             state.pop(k, None)
         return state
+
+
+def load(path) -> LWPR:
+    """Read a model written by :meth:`LWPR.save` or :func:`~mpteleop.lwpr.save`.
+
+    Raises ``ValueError`` naming the file and the field if it is not a valid model file,
+    ``OSError`` if it cannot be opened (the checks are listed in :mod:`mpteleop.lwpr.io`).
+    """
+    return io.read(path, LWPR)
 
 
 # ---------------------------------------------------------------------- entry points
@@ -1091,9 +1022,7 @@ def _entries(d: int) -> tuple:
     """The entry points of ``_SIGNATURES`` (in that order) for input dimension d."""
     ent = _ENTRIES.get(d)
     if ent is None:
-        from numba.core import config
-
-        if getattr(config, "DISABLE_JIT", False):  # interpreted: the plain functions
+        if getattr(numba_config, "DISABLE_JIT", False):  # interpreted: the plain functions
             ent = tuple(getattr(K, name) for name, _ in _SIGNATURES)
         else:
             lit = types.literal(d)
