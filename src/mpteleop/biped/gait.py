@@ -172,11 +172,6 @@ class HeadingController:
         z = np.concatenate([[heading_error_m], np.asarray(xi) - self.xi_star])
         return float(np.clip(-(self.K @ z)[0], -self.beta_max, self.beta_max))
 
-    @property
-    def closed_loop_eigenvalues(self) -> np.ndarray:
-        """Eigenvalues of A − BK (the linearised closed loop)."""
-        return np.linalg.eigvals(self.A - self.B @ self.K)
-
 
 def linearise(step: StepMap, xi_star: np.ndarray, h: float = 1e-6, h_beta: float = 1e-4):
     """Numerical linearisation of the heading-augmented step map.

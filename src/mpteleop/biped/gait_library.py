@@ -71,11 +71,6 @@ class GaitLibrary(ForwardArcLibrary):
         out[:, 1] = self._w[idx]
         return out
 
-    def command_of_action(self, action: np.ndarray) -> np.ndarray:
-        """Unicycle command (3,) of a heading ψ (rad; interpolated, clamped to the range)."""
-        psi = float(np.clip(np.asarray(action, dtype=float).reshape(-1)[0], *self.psi[[0, -1]]))
-        return np.array([np.interp(psi, self.psi, self._v), np.interp(psi, self.psi, self._w), 0])
-
     def entry(self, index: int) -> dict[str, np.ndarray]:
         """All the library's arrays of one primitive."""
         if not 0 <= index < self.size:

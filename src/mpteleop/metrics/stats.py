@@ -17,7 +17,7 @@ Randomness only from the injected generator (or ``seed``).
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -76,16 +76,6 @@ class PairedComparison:
     n_lower: int
     n_higher: int
     confidence: float
-
-    def as_dict(self) -> dict:
-        """The fields as a plain dict.
-
-        Returns
-        -------
-        dict
-            Field name → value.
-        """
-        return asdict(self)
 
     @property
     def verdict(self) -> str:
@@ -198,16 +188,6 @@ class Trend:
     slope_ci_high: float
     p_value: float
     confidence: float
-
-    def as_dict(self) -> dict:
-        """The fields as a plain dict.
-
-        Returns
-        -------
-        dict
-            Field name → value.
-        """
-        return asdict(self)
 
 
 def linear_trend(t, y, *, confidence: float = 0.95) -> Trend:

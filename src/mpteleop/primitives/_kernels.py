@@ -50,7 +50,7 @@ def _ssi(s: float) -> float:
 def _shared_chan(c, r, base, ages, pdel, tau, order):
     """Channel c, derivative ``order``, at relative time r, without the candidate's switch.
 
-    The candidate's own term ``Δ_k S(r/τ)`` is added last (:func:`_chan`), so evaluating
+    The candidate's own term ``Δ_k S(r/τ)`` is added last, by the caller, so evaluating
     this once for all candidates gives the same floating-point result as per candidate.
     """
     scale = 1.0 / tau**order
@@ -67,19 +67,6 @@ def _shared_integ(c, r, base, ages, pdel, tau):
     for p in range(ages.shape[0]):
         val += pdel[p, c] * tau * (_ssi((r + ages[p]) / tau) - _ssi(ages[p] / tau))
     return val
-
-
-@njit(cache=True, inline="always")
-def _chan(c, r, base, ages, pdel, dk, tau, order):
-    """Channel c, derivative ``order``, at relative time r."""
-    scale = 1.0 / tau**order
-    return _shared_chan(c, r, base, ages, pdel, tau, order) + dk[c] * _ss(r / tau, order) * scale
-
-
-@njit(cache=True, inline="always")
-def _integ(c, r, base, ages, pdel, dk, tau):
-    """∫_0^r channel c."""
-    return _shared_integ(c, r, base, ages, pdel, tau) + dk[c] * tau * _ssi(r / tau)
 
 
 @njit(cache=True)

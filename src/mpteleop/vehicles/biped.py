@@ -41,7 +41,8 @@ class BipedFell(VehicleFailure):
         super().__init__("fell", reason)
 
 
-def _yaw_rot(yaw: float) -> pin.SE3:
+def _yaw_rot(yaw: float) -> np.ndarray:
+    """Rotation matrix (3, 3) of a yaw angle (rad) about z."""
     c, s = np.cos(yaw), np.sin(yaw)
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
