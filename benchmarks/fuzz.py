@@ -276,7 +276,7 @@ VOCAB = [
 
 
 def fuzz_cli(rng: np.random.Generator, tmp: Path) -> None:
-    from mpteleop import probe
+    from mpteleop.diagnostics import probe
     from mpteleop.study import runner
 
     argv = [str(rng.choice(VOCAB)) for _ in range(int(rng.integers(0, 8)))]

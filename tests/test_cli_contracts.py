@@ -9,7 +9,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from mpteleop import probe
+from mpteleop.diagnostics import probe
 from mpteleop.assist import AdaptivePolicy
 from mpteleop.cli import EXIT_FAILURE, EXIT_INTERRUPT, EXIT_OK, EXIT_USAGE, main
 from mpteleop.primitives import MotionState, ground_library

@@ -230,7 +230,7 @@ def test_probe_preview_streams_report_the_forecast_against_the_raw_stick():
     """One racetrack lap of B without assistance: the forecast covers the lap after its
     warm-up, its figures are finite, and it is closer to B's intent than B's stick
     (open loop, seed 0: 0.55×; docs/intent.md)."""
-    from mpteleop import probe
+    from mpteleop.diagnostics import probe
 
     res = probe.preview_streams(probe.ProbeConfig(seed=0, preview_operators=("B",)), IntentConfig())
     b = res["B"]

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from mpteleop.operators import OPERATORS
-from mpteleop.plausibility import ideal_unicycle_trial
+from mpteleop.diagnostics.plausibility import ideal_unicycle_trial
 from mpteleop.scenarios import get_scenario
 
 
