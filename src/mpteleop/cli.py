@@ -46,9 +46,9 @@ def _cmd_probe(args: argparse.Namespace) -> int:
     import json
     from dataclasses import replace
 
+    from mpteleop.diagnostics.probe import ProbeConfig, format_probe, run_probe
     from mpteleop.intent import table3_lwpr
     from mpteleop.intent.config import intent_preset
-    from mpteleop.diagnostics.probe import ProbeConfig, format_probe, run_probe
 
     overrides = dict(_intent_override(item) for item in args.set or [])
     base = intent_preset(args.preset)

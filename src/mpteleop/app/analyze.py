@@ -20,6 +20,13 @@ from typing import Any
 
 import numpy as np
 
+from mpteleop.app.session import SessionConfig, build_env
+from mpteleop.logs import LogError, TruncatedLogWarning, read_session
+from mpteleop.metrics import TrialResult, TrialStatus
+from mpteleop.study.report import write_report
+from mpteleop.study.runner import StudyRun, _write_csv, collect_rows
+from mpteleop.study.trial import TrialOutcome, TrialSpec, _input_events, trial_metrics
+
 __all__ = ["AnalysisResult", "analyze_logs", "outcome_from_log"]
 
 #: How a session ended (its log's outcome) → the study's trial status. A session closed
@@ -39,10 +46,6 @@ def outcome_from_log(log):
     -------
     mpteleop.study.trial.TrialOutcome
     """
-    from mpteleop.app.session import SessionConfig, build_env
-    from mpteleop.metrics import TrialResult, TrialStatus
-    from mpteleop.study.trial import TrialSpec, _input_events, trial_metrics
-
     config = SessionConfig.from_dict(log.session.get("config", {}))
     env = build_env(config, clock="sim")  # library and scenario exactly as the session had
     space = env.library.space
@@ -120,12 +123,6 @@ def outcome_from_log(log):
     metrics["sim_time_s"] = duration
     metrics["wall_time_s"] = duration if log.session.get("clock") == "wall" else math.nan
     metrics["sim_per_wall"] = 1.0 if log.session.get("clock") == "wall" else math.nan
-    return _Outcome(spec, result, metrics)
-
-
-def _Outcome(spec, result, metrics):
-    from mpteleop.study.trial import TrialOutcome
-
     return TrialOutcome(spec, result, metrics)
 
 
@@ -193,9 +190,6 @@ def analyze_logs(
     AnalysisResult
         Unreadable logs are listed in ``skipped`` (with the reason), not raised.
     """
-    from mpteleop.logs import LogError, TruncatedLogWarning, read_session
-    from mpteleop.study.runner import StudyRun, _write_csv, collect_rows
-
     files: list[Path] = []
     for p in map(Path, paths):
         files += sorted(p.rglob("*.mcap")) if p.is_dir() else [p]
@@ -214,8 +208,6 @@ def analyze_logs(
     res.paths["csv"] = out / "trials.csv"
     _write_csv(res.paths["csv"], res.rows)
     if report and res.outcomes:
-        from mpteleop.study.report import write_report
-
         specs = [o.spec for o in res.outcomes]
         cfg = _LogStudy(
             scenarios=tuple(dict.fromkeys(s.scenario for s in specs)),

@@ -21,13 +21,18 @@ from __future__ import annotations
 import json
 import os
 import re
+import warnings
 import zlib
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
 
-from mpteleop.app.session import CONDITIONS, VEHICLES, SessionConfig
+from mpteleop.app.analyze import analyze_logs
+from mpteleop.app.session import CONDITIONS, VEHICLES, Session, SessionConfig
+from mpteleop.logs import LogError, read_session
+from mpteleop.scenarios import SCENARIOS
+from mpteleop.study.trial import trial_seed
 
 __all__ = ["Experiment", "ExperimentConfig", "ExperimentError", "PlannedTrial"]
 
@@ -68,8 +73,6 @@ class ExperimentConfig:
     out: str = "mpteleop-out/experiment"
 
     def __post_init__(self) -> None:
-        from mpteleop.scenarios import SCENARIOS
-
         if not isinstance(self.participant, str) or not _ID.match(self.participant):
             raise ExperimentError(
                 f"participant ID {self.participant!r}: use 1-64 letters, digits, '_' or '-'"
@@ -115,8 +118,6 @@ class PlannedTrial:
 
 def plan_trials(cfg: ExperimentConfig) -> list[PlannedTrial]:
     """The participant's randomised order (see the module docstring)."""
-    from mpteleop.study.trial import trial_seed
-
     out: list[PlannedTrial] = []
     for scenario in cfg.scenarios:
         cells = [(c, k) for k in range(cfg.trials) for c in cfg.conditions]
@@ -171,10 +172,6 @@ class Experiment:
 
     def is_done(self, trial: PlannedTrial) -> bool:
         """Whether the trial has a log that says how it ended."""
-        import warnings
-
-        from mpteleop.logs import LogError, read_session
-
         path = self.log_path(trial)
         if not path.exists():
             return False
@@ -212,8 +209,6 @@ class Experiment:
 
         A log of an earlier, unfinished attempt is moved to ``aborted/``.
         """
-        from mpteleop.app.session import Session
-
         path = self.log_path(trial)
         if path.exists():
             dest = self.config.folder / "aborted"
@@ -233,8 +228,6 @@ class Experiment:
 
 def pooled_report(out: str | os.PathLike):
     """The study report over every participant's finished trials under ``out``."""
-    from mpteleop.app.analyze import analyze_logs
-
     root = Path(out)
     logs = sorted((root / "participants").glob("*/*.mcap"))
     return analyze_logs(logs, root / "report")

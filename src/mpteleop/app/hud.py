@@ -14,6 +14,8 @@ from collections import deque
 
 import numpy as np
 
+from mpteleop.metrics import steering_alpha, steering_entropy
+
 __all__ = ["RunningMetrics"]
 
 RATE_WINDOW_S = 5.0
@@ -43,8 +45,6 @@ class RunningMetrics:
 
     def update(self, t: float, record, position, env) -> None:
         """Feed one tick (its time s, its loop record, the observed position, the env)."""
-        from mpteleop.metrics import steering_alpha, steering_entropy
-
         if self._t0 is None:
             self._t0 = t
         self._t = t

@@ -9,6 +9,9 @@ binds to the loopback interface by default.
 
 from __future__ import annotations
 
+from mpteleop.logs.encode import ChannelEncoder
+from mpteleop.logs.msgdefs import CHANNELS
+
 __all__ = ["FoxgloveLive"]
 
 
@@ -30,8 +33,6 @@ class FoxgloveLive:
             raise ImportError(
                 "--foxglove needs foxglove-sdk: pip install 'mpteleop[live]'"
             ) from exc
-        from mpteleop.logs.encode import ChannelEncoder
-        from mpteleop.logs.msgdefs import CHANNELS
 
         enc = ChannelEncoder()
         self._ctx = foxglove.Context()

@@ -19,6 +19,7 @@ from mpteleop.biped.bezier import fit_bezier
 from mpteleop.biped.dynamics import GRAVITY, LOCAL
 from mpteleop.biped.hzd import OUTPUT_JOINTS, StepGait
 from mpteleop.biped.model import FOOT_X, FOOT_Y, BipedModel, other
+from mpteleop.biped.simulate import state_on_foot
 
 
 @dataclass(frozen=True)
@@ -239,7 +240,6 @@ def initial_state(
     q0 = solve_ik(bm, data, k0["com"], k0["swing"])
     q1 = solve_ik(bm, data, k1["com"], k1["swing"], q0=q0)
     v = pin.difference(bm.model, q0, q1) / h
-    from mpteleop.biped.simulate import state_on_foot
 
     return state_on_foot(
         bm, data, bm.mirrored(q0, "left", velocity=False), bm.mirror_matrix("left") @ v, "left"

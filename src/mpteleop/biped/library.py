@@ -36,8 +36,9 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
+import pinocchio as pin
 
-from mpteleop.biped.design import GaitDesign, design_gait
+from mpteleop.biped.design import GaitDesign, design_gait, initial_state
 from mpteleop.biped.fastpath import build_step_table
 from mpteleop.biped.gait import (
     NX,
@@ -124,8 +125,6 @@ class LibrarySpec:
 
     def key(self) -> str:
         """Cache key: code version, spec and the pinocchio version."""
-        import pinocchio as pin
-
         payload = {"code": GAIT_CODE_VERSION, "spec": asdict(self), "pin": pin.__version__}
         if self.gait == "optimised":
             payload["coefficients"] = gait_digest(load_gait(PACKAGED_GAIT)[0])
@@ -168,8 +167,6 @@ def _walker(spec: LibrarySpec) -> tuple[StepMap, object]:
 def build_controller(spec: LibrarySpec) -> Controller:
     """Steps 1–3 of the pipeline: straight fixed point, linearisation, DLQR gain."""
     step, bm = _walker(spec)
-    from mpteleop.biped.design import initial_state
-
     q0, v0 = initial_state(bm, spec.design)
     xi0 = reduced_state(bm, q0, v0, "left")
     # the keyframe start is not on the orbit: let its transient die out without the

@@ -34,6 +34,7 @@ from mpteleop.biped.dynamics import (
     compute_terms,
     forward_dynamics,
     impact_map,
+    kinetic_energy,
 )
 from mpteleop.biped.hzd import Gains, StepGait, control, phase
 from mpteleop.biped.model import FOOT_X, FOOT_Y, BipedModel, other
@@ -333,8 +334,6 @@ class Walker:
         oMs = self.data.oMf[bm.sole[swing]].copy()
         tilt = np.arccos(np.clip(oMs.rotation[2, 2], -1.0, 1.0))
         v_plus, impulse = impact_map(bm, self.data, q, v, bm.sole[swing])
-        from mpteleop.biped.dynamics import kinetic_energy
-
         e_b = kinetic_energy(bm, self.data, q, v)
         e_a = kinetic_energy(bm, self.data, q, v_plus)
         status, reason = "ok", ""

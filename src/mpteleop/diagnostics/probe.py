@@ -49,8 +49,14 @@ import numpy as np
 
 from mpteleop.assist import AdaptivePolicy, DirectPolicy
 from mpteleop.env import IntentRecordingOperator, ScriptedOperator, TeleopEnv, run_episode
+from mpteleop.env.factory import make_policy, scenario_library
 from mpteleop.intent.config import IntentConfig
+from mpteleop.intent.preview import forecaster_for, preview_features
+from mpteleop.operators import OPERATORS, ScriptedIntentOperator
+from mpteleop.operators.scripted_intent import corner_intent, sine_intent, step_intent
 from mpteleop.primitives import MotionState, ground_library
+from mpteleop.recording import save_run
+from mpteleop.scenarios import get_scenario
 from mpteleop.teleop import LoopConfig
 from mpteleop.vehicles.kinematic import KinematicVehicle
 
@@ -110,8 +116,6 @@ class ProbeConfig:
             raise ValueError("noise levels must be >= 0")
         if any(abs(v) > 1 for v in self.levels) or len(self.levels) < 2:
             raise ValueError("levels must be at least two values in [-1, 1]")
-        from mpteleop.operators import OPERATORS
-
         unknown = [o for o in self.hand_operators if o not in OPERATORS]
         if not self.hand_operators:
             raise ValueError("hand_operators must name at least one operator preset")
@@ -203,8 +207,6 @@ def constant_stream(
     dt = cfg.input_interval
     lib, loop, times = _run(pol, sticks, cfg.seed, interval=dt)
     if record is not None:
-        from mpteleop.recording import save_run
-
         save_run(loop.records, lib.space, record)
     centre = _step_index(lib, target)
     mass, distinct, var = [], [], []
@@ -388,9 +390,6 @@ def hand_streams(cfg: ProbeConfig, intent: IntentConfig) -> dict:
         ``sine``, ``steps``, ``corners``, ``small``) and ``"mean_ratio"`` per shape over the
         operators.
     """
-    from mpteleop.operators import OPERATORS, ScriptedIntentOperator
-    from mpteleop.operators.scripted_intent import corner_intent, sine_intent, step_intent
-
     shapes = {
         "sine": sine_intent(cfg.ramp_amplitude, cfg.ramp_period),
         "steps": step_intent((-0.9, -0.45, 0.0, 0.45, 0.9, 0.0, -0.45, 0.9, -0.9, 0.45), 3.0),
@@ -440,10 +439,6 @@ def preview_streams(cfg: ProbeConfig, intent: IntentConfig) -> dict:
         their ratio, the chosen delay at the end (s), and the share of ticks with a
         forecast; ``"mean_ratio"`` over the operators.
     """
-    from mpteleop.env.factory import make_policy, scenario_library
-    from mpteleop.intent.preview import forecaster_for, preview_features
-    from mpteleop.scenarios import get_scenario
-
     scenario = get_scenario("racetrack")
     lib = scenario_library(scenario)
     grid = lib.space.grids[0]

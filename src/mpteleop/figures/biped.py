@@ -9,8 +9,11 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pinocchio as pin
 
+from mpteleop.biped.model import FOOT_X, FOOT_Y
 from mpteleop.figures.primitives import _pyplot, save_figure
+from mpteleop.vehicles.biped import BipedVehicle
 
 #: Chains of frames drawn as the stick figure (the locked arms hang at their neutral pose).
 CHAINS = (
@@ -32,8 +35,6 @@ def _in_frame(points: np.ndarray, pose: np.ndarray) -> np.ndarray:
 
 
 def _foot(ax, pose, color, sigma=1.0):
-    from mpteleop.biped.model import FOOT_X, FOOT_Y
-
     corners = np.array(
         [
             [FOOT_X[0], FOOT_Y[0]],
@@ -53,8 +54,6 @@ def draw_library(library, out_dir: Path, n_show: int = 9, n_walk: int = 50, seed
     primitives from the straight gait (Fig. 4a), a 50-step walk made of selected primitives (Fig.
     4b, map model, random headings) and the per-heading table. Returns their paths.
     """
-    from mpteleop.vehicles.biped import BipedVehicle
-
     plt = _pyplot()
     out_dir = Path(out_dir)
     t = library.tables
@@ -143,8 +142,6 @@ def walker_configs(library, n_steps: int, psi: float, frames: int):
     Configurations (list of (nq,)) of ``n_steps`` full-simulation steps with command
     ``psi`` from the straight gait, ``frames`` per step, and the model.
     """
-    from mpteleop.vehicles.biped import BipedVehicle
-
     veh = BipedVehicle(library, "full")
     veh.reset(np.zeros(3), 0.0)
     configs = []
@@ -157,8 +154,6 @@ def walker_configs(library, n_steps: int, psi: float, frames: int):
 
 
 def _segments(bm, data, q):
-    import pinocchio as pin
-
     pin.framesForwardKinematics(bm.model, data, q)
     return [
         np.array([data.oMf[bm.model.getFrameId(n)].translation for n in chain]) for chain in CHAINS

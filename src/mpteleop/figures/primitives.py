@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
+from mpteleop.assist.selector import select_per_axis
 from mpteleop.primitives.kinematics import MotionState
 from mpteleop.primitives.library import ForwardArcLibrary, air_library, ground_library
 from mpteleop.primitives.trajectory import Trajectory
@@ -48,8 +49,6 @@ def concatenated_trajectory(
     Returns the trajectory and, per step, the positions (N, M, 3) of the whole library
     offered at that switch (for drawing the alternatives).
     """
-    from mpteleop.assist.selector import select_per_axis
-
     start = MotionState.steady(
         library.commands(select_per_axis(library.space, stick_sequence[0]))[0]
     )

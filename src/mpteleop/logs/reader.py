@@ -9,6 +9,7 @@ MCAP file written by another program, or a complete file with a damaged record r
 
 from __future__ import annotations
 
+import io
 import json
 import math
 import os
@@ -115,10 +116,15 @@ def read_session(path: str | os.PathLike) -> SessionLog:
     TruncatedLogWarning
         The file ended early; the records up to the last complete one are returned.
     """
-    from mcap.exceptions import InvalidMagic
-    from mcap.records import Channel, Message, Metadata, Schema
-    from mcap.stream_reader import StreamReader
-    from mcap_ros2.decoder import DecoderFactory
+    try:
+        from mcap.exceptions import InvalidMagic
+        from mcap.records import Channel, Message, Metadata, Schema
+        from mcap.stream_reader import StreamReader
+        from mcap_ros2.decoder import DecoderFactory
+    except ImportError as exc:  # pragma: no cover - depends on the install
+        raise ImportError(
+            "session logs need mcap and mcap-ros2-support: pip install 'mpteleop[live]'"
+        ) from exc
 
     path = Path(path)
     try:
@@ -133,8 +139,6 @@ def read_session(path: str | os.PathLike) -> SessionLog:
     if not data.startswith(_MAGIC):
         raise LogError(f"{path}: not an MCAP file (it does not start with the MCAP magic bytes)")
     complete = len(data) >= 2 * len(_MAGIC) and data.endswith(_MAGIC)
-
-    import io
 
     reader = StreamReader(io.BytesIO(data), validate_crcs=True)
     factory = DecoderFactory()

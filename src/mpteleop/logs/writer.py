@@ -42,11 +42,13 @@ import json
 import math
 import os
 import time
+from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 from typing import Any, Self
 
 import numpy as np
 
+from mpteleop.logs.encode import ChannelEncoder
 from mpteleop.logs.msgdefs import CHANNELS
 
 __all__ = ["FORMAT", "SessionLogWriter"]
@@ -97,9 +99,12 @@ class SessionLogWriter:
         chunk_size: int = 256 * 1024,
         sinks: tuple = (),
     ) -> None:
-        from mcap.writer import CompressionType, Writer
-
-        from mpteleop.logs.encode import ChannelEncoder
+        try:
+            from mcap.writer import CompressionType, Writer
+        except ImportError as exc:  # pragma: no cover - depends on the install
+            raise ImportError(
+                "session logs need mcap and mcap-ros2-support: pip install 'mpteleop[live]'"
+            ) from exc
 
         if not (math.isfinite(flush_interval_s) and flush_interval_s > 0):
             raise ValueError(f"flush_interval_s must be > 0, got {flush_interval_s}")
@@ -348,8 +353,6 @@ class SessionLogWriter:
 
 
 def _version() -> str:
-    from importlib.metadata import PackageNotFoundError, version
-
     try:
         return version("mpteleop")
     except PackageNotFoundError:  # pragma: no cover - running from a source tree

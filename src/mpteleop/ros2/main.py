@@ -8,15 +8,15 @@ status 0).
 from __future__ import annotations
 
 import contextlib
+import json
 import signal
 import sys
+
+from mpteleop.ros2.params import NODE_PARAMETERS
 
 
 def defaults_yaml(node_name: str = "mpteleop") -> str:
     """Every parameter with its default, as a ``--params-file`` YAML (with descriptions)."""
-    import json
-
-    from mpteleop.ros2.params import NODE_PARAMETERS
 
     def literal(v) -> str:
         # YAML 1.1 (ROS, PyYAML) reads 1e-05 as a string: floats need a point in the mantissa

@@ -28,6 +28,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from mpteleop.operators import get_operator
 from mpteleop.scenarios.path import Path
 from mpteleop.scenarios.tracks import circle, lemniscate, racetrack, sinusoid
 from mpteleop.validators import real_array, real_scalar
@@ -127,8 +128,6 @@ class Scenario:
         ``overrides`` replace fields of the preset's :class:`~mpteleop.operators.OperatorParams`;
         ``speed`` defaults to this scenario's forward speed.
         """
-        from mpteleop.operators import get_operator
-
         overrides.setdefault("speed", self.forward_speed)
         return get_operator(name, self.operator_plan, start_s=self.start_s, **overrides)
 

@@ -51,10 +51,12 @@ from typing import Any
 
 import numpy as np
 
+from mpteleop.vehicles import _se3
 from mpteleop.vehicles.base import FLAT_OUTPUT_KEYS, Reference, VehicleState, sample_reference
 
 INTEGRATORS = ("rk4", "solve_ivp")
 BACKENDS = ("fast", "rotorpy")
+_NEEDS_ROTORPY = "the quadrotor needs RotorPy: pip install 'mpteleop[quadrotor]'"
 AIRFRAMES = ("crazyflie", "crazyfliebrushless", "hummingbird")
 _REQUIRED_KEYS = ("x", "x_dot", "x_ddot", "yaw", "yaw_dot")
 # Where each flat-output key goes in the packed sample (see _pack_reference).
@@ -168,7 +170,10 @@ def _load_airframe(params: Mapping[str, Any] | str | None) -> dict[str, Any]:
             raise ValueError(
                 f"unknown airframe {params!r}; choose one of {', '.join(AIRFRAMES)} or pass a dict"
             )
-        module = importlib.import_module(f"rotorpy.vehicles.{params}_params")
+        try:
+            module = importlib.import_module(f"rotorpy.vehicles.{params}_params")
+        except ImportError as exc:  # pragma: no cover - depends on the install
+            raise ImportError(_NEEDS_ROTORPY) from exc
         params = module.quad_params
     if not isinstance(params, Mapping):
         raise ValueError(
@@ -302,8 +307,11 @@ class QuadrotorVehicle:
         self.seed = seed
         self.wind = self._make_wind(wind)
 
-        from rotorpy.controllers.quadrotor_control import SE3Control
-        from rotorpy.vehicles.multirotor import Multirotor
+        try:
+            from rotorpy.controllers.quadrotor_control import SE3Control
+            from rotorpy.vehicles.multirotor import Multirotor
+        except ImportError as exc:  # pragma: no cover - depends on the install
+            raise ImportError(_NEEDS_ROTORPY) from exc
 
         cfg = self.config
         ivp_kwargs: dict[str, Any] = {"method": "RK45"}
@@ -330,8 +338,6 @@ class QuadrotorVehicle:
             self._multirotor.mass * self._multirotor.g / (4.0 * self._multirotor.k_eta)
         )
         if cfg.backend == "fast":
-            from mpteleop.vehicles import _se3
-
             self._se3 = _se3
             self._p = _se3.pack_params(self._multirotor, self._controller, bool(cfg.drag))
             self._out = np.empty(8)
