@@ -400,7 +400,9 @@ def main(argv=None):
     ap.add_argument(
         "--reference",
         metavar="DIR",
-        help="also time the reference C library built in DIR (DIR/include, DIR/lib/liblwpr.a)",
+        default=os.environ.get("MPTELEOP_LWPR_REFERENCE") or None,
+        help="also time the reference C library built in DIR (DIR/include, DIR/lib/liblwpr.a);"
+        " default: the MPTELEOP_LWPR_REFERENCE environment variable",
     )
     ap.add_argument(
         "--clock",

@@ -24,3 +24,10 @@ def test_docs_cite_no_issue_or_design_note(path):
     text = path.read_text()
     assert "DESIGN.md" not in text
     assert not re.search(r"\bissue #?\d+", text, flags=re.IGNORECASE)
+
+
+@pytest.mark.parametrize("path", DOCS, ids=lambda p: p.name)
+def test_docs_name_no_path_of_a_development_machine(path):
+    """A reader's machine has other folders: docs name a variable or a placeholder."""
+    found = re.findall(r"(?<![\w.~])/(?:work|home|root|tmp|Users)/[^\s`)\"']*", path.read_text())
+    assert not found, f"{path.name}: {found}"
