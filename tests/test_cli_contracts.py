@@ -9,9 +9,9 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from mpteleop.diagnostics import probe
 from mpteleop.assist import AdaptivePolicy
 from mpteleop.cli import EXIT_FAILURE, EXIT_INTERRUPT, EXIT_OK, EXIT_USAGE, main
+from mpteleop.diagnostics import probe
 from mpteleop.primitives import MotionState, ground_library
 from mpteleop.recording import save_run
 from mpteleop.teleop import LoopConfig, TeleopLoop

@@ -4,9 +4,6 @@ import numpy as np
 import pytest
 
 from mpteleop.assist import AdaptivePolicy, PolicyContext
-from mpteleop.intent import IntentConfig
-from mpteleop.intent.config import intent_preset
-from mpteleop.primitives import MotionState, air_library, ground_library
 from mpteleop.diagnostics.probe import (
     ProbeConfig,
     constant_stream,
@@ -15,6 +12,9 @@ from mpteleop.diagnostics.probe import (
     step_stream,
     uniform_agreement,
 )
+from mpteleop.intent import IntentConfig
+from mpteleop.intent.config import intent_preset
+from mpteleop.primitives import MotionState, air_library, ground_library
 from mpteleop.scenarios import Path
 from mpteleop.teleop import LoopConfig, TeleopLoop
 
@@ -185,8 +185,8 @@ def test_multidimensional_library_samples_per_dimension():
 def test_hand_streams_report_both_policies_on_identical_readings():
     """The hand streams: adaptive and direct see the same readings; direct's executed
     error is the raw error up to the grid; the figures are finite."""
-    from mpteleop.diagnostics import probe
     from mpteleop.assist import DirectPolicy
+    from mpteleop.diagnostics import probe
     from mpteleop.operators import OPERATORS, ScriptedIntentOperator
     from mpteleop.operators.scripted_intent import sine_intent
 
@@ -212,8 +212,8 @@ def test_probe_streams_at_another_input_interval():
     """``input_interval``: the streams are read every 0.26 s, the intents keep their time
     scales in s (a level held 3 s is 12 inputs), the hand streams are the simulated hand
     read at those times, and the default is the 0.1 s stream."""
-    from mpteleop.diagnostics import probe
     from mpteleop.assist import DirectPolicy
+    from mpteleop.diagnostics import probe
     from mpteleop.operators import OPERATORS, ScriptedIntentOperator
     from mpteleop.operators.scripted_intent import sine_intent
 

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from mpteleop.operators import OPERATORS
 from mpteleop.diagnostics.plausibility import ideal_unicycle_trial
+from mpteleop.operators import OPERATORS
 from mpteleop.scenarios import get_scenario
 
 

@@ -7,8 +7,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from mpteleop.operators import OPERATORS, Operator, OperatorParams, SimulatedOperator, get_operator
 from mpteleop.diagnostics.plausibility import ideal_unicycle_trial
+from mpteleop.operators import OPERATORS, Operator, OperatorParams, SimulatedOperator, get_operator
 from mpteleop.scenarios import Path, get_scenario
 from mpteleop.vehicles import VehicleState
 
