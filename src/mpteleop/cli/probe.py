@@ -92,8 +92,8 @@ def run(args: argparse.Namespace) -> int:
     """Run the probe; print its table (or JSON)."""
     import json
 
+    from mpteleop.diagnostics.probe import ProbeConfig, format_probe, run_probe
     from mpteleop.intent.config import intent_preset
-    from mpteleop.probe import ProbeConfig, format_probe, run_probe
     from mpteleop.settings import apply_overrides
 
     changes: dict[str, Any] = {}
