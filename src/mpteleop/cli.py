@@ -32,6 +32,8 @@ from mpteleop.validators import (
 )
 
 EXIT_OK, EXIT_FAILURE, EXIT_USAGE, EXIT_INTERRUPT = 0, 1, 2, 130
+#: Commands that run the numba kernels: a cold numba cache is announced before they start.
+COMPILING_COMMANDS = ("study", "probe", "drive", "experiment", "replay", "ros2")
 
 
 def _cmd_primitives(args: argparse.Namespace) -> int:
@@ -335,6 +337,12 @@ def main(argv: list[str] | None = None) -> int:
         if args.command != "ros2":
             parser.error("--ros-args is only for the ros2 command")
         args.ros_args = ros_args
+    if args.command in COMPILING_COMMANDS:
+        from mpteleop.warmup import first_run_message
+
+        notice = first_run_message()
+        if notice:
+            print(f"mpteleop: {notice}", file=sys.stderr, flush=True)
     with warnings.catch_warnings():
         warnings.simplefilter("default")
         warnings.showwarning = _show_warning

@@ -43,6 +43,10 @@ is needed. ``render_mode="human"``: the same picture in a window, drawn by every
 and ``step`` and paced to ``metadata["render_fps"]`` (the input rate, 10 /s: real time).
 Both need pygame-ce (``pip install 'mpteleop[live]'``).
 
+The first episode of a fresh install compiles the numba kernels (about 1.5 min of one
+core; :mod:`mpteleop.warmup`, which says so on the ``mpteleop`` logger and can compile them
+ahead).
+
 Keyword arguments of ``gym.make``: ``assistance``, ``vehicle`` (``"kinematic"`` default or
 ``"quadrotor"``), ``render_mode``, ``render_size``, ``max_duration`` (s) and any
 :func:`mpteleop.env.factory.make_env` option.
@@ -69,6 +73,7 @@ from mpteleop.app.snapshot import Scene, take_snapshot
 from mpteleop.devices._sdl import DeviceError, require_pygame
 from mpteleop.env.factory import make_env
 from mpteleop.scenarios.scenario import Scenario
+from mpteleop.warmup import announce_first_run
 
 __all__ = ["TeleopGymEnv"]
 
@@ -126,6 +131,7 @@ class TeleopGymEnv(gymnasium.Env):
                 ) from exc
         self.render_mode = render_mode
         self.render_size = (w, h)
+        announce_first_run()  # INFO on the "mpteleop" logger when numba's cache is cold
         self.env = make_env(scenario, assistance, vehicle, **options)
         assert self.env.scenario is not None  # make_env always sets one
         self._scenario: Scenario = self.env.scenario
