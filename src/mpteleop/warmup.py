@@ -4,9 +4,10 @@ The primitive, LWPR, intent, geometry and quadrotor kernels are compiled by numb
 first call and kept in numba's on-disk cache (``cache=True``): next to the package's
 sources in ``__pycache__`` folders when those are writable, else in numba's per-user
 cache folder, or in ``NUMBA_CACHE_DIR`` when that is set. A fresh install therefore spends
-about :data:`FIRST_RUN_S` seconds of one core compiling in its first episode; every later
-process loads the compiled code in about a second. Changing a kernel's source, or another
-numba version, compiles that kernel again.
+one to three minutes compiling in its first episodes (at most :data:`FIRST_RUN_S` s of
+CPU); every later process loads the compiled code in about a second. Changing a kernel's
+source, or the numba version, compiles that kernel again; so does the first episode of an
+intent model with another number of reward bases (the LWPR kernels are specialised to it).
 
 * :func:`cold_kernels` says which of the kernels that dominate this time have nothing in
   the cache yet (without compiling anything).
@@ -33,7 +34,7 @@ __all__ = ["ENTRY_KERNELS", "FIRST_RUN_S", "announce_first_run", "cold_kernels",
 logger = logging.getLogger(__name__)
 
 #: The kernels whose compilation dominates a first run, as (module, function): together
-#: about 80 % of it (the remainder: the intent, geometry and quadrotor kernels).
+#: about three quarters of it (the rest: the intent, geometry and quadrotor kernels).
 ENTRY_KERNELS = (
     ("mpteleop.primitives._kernels", "advance_kernel"),
     ("mpteleop.primitives._kernels", "evaluate_kernel"),
@@ -41,9 +42,10 @@ ENTRY_KERNELS = (
     ("mpteleop.lwpr._kernels", "update_batch"),
 )
 
-#: Compile time of a first run, s of one core: :func:`warm_up` on the 2-core development
-#: machine (``benchmarks/bench_first_run.py`` measures it).
-FIRST_RUN_S = 100
+#: Compile time of everything :func:`warm_up` runs, s of CPU (measured: 158 s on the 2-core
+#: development machine); one study or episode compiles a part of it
+#: (``benchmarks/bench_first_run.py`` measures both).
+FIRST_RUN_S = 160
 
 _announced = False
 
@@ -76,8 +78,8 @@ def first_run_message() -> str | None:
     if not cold_kernels():
         return None
     return (
-        f"compiling the numba kernels (first run: about {FIRST_RUN_S / 60:.1f} min of CPU, "
-        "once; later runs load them from numba's cache; "
+        f"compiling the numba kernels (first run only: up to about {FIRST_RUN_S / 60:.0f} min; "
+        "later runs load them from numba's cache in about a second; "
         "`python -m mpteleop.warmup` compiles them ahead)"
     )
 
@@ -158,7 +160,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     logging.basicConfig(level=logging.INFO, format="mpteleop: %(message)s")
     cache = getattr(importlib.import_module(ENTRY_KERNELS[0][0]), ENTRY_KERNELS[0][1])._cache
     if cold_kernels():
-        logger.info("compiling the numba kernels (about %.1f min of CPU)", FIRST_RUN_S / 60)
+        logger.info("compiling the numba kernels (up to about %.0f min)", FIRST_RUN_S / 60)
     else:
         logger.info("numba's cache is warm; loading every kernel once")
     seconds = warm_up(args.vehicle)
