@@ -43,9 +43,8 @@ is needed. ``render_mode="human"``: the same picture in a window, drawn by every
 and ``step`` and paced to ``metadata["render_fps"]`` (the input rate, 10 /s: real time).
 Both need pygame-ce (``pip install 'mpteleop[live]'``).
 
-The first episode of a fresh install compiles the numba kernels (about 1.5 min of one
-core; :mod:`mpteleop.warmup`, which says so on the ``mpteleop`` logger and can compile them
-ahead).
+The first episode of a fresh install compiles the numba kernels (about a minute;
+:mod:`mpteleop.warmup` says so on the ``mpteleop`` logger and can compile them ahead).
 
 Keyword arguments of ``gym.make``: ``assistance``, ``vehicle`` (``"kinematic"`` default or
 ``"quadrotor"``), ``render_mode``, ``render_size``, ``max_duration`` (s) and any
