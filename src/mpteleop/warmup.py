@@ -29,7 +29,14 @@ from importlib.util import find_spec
 
 import numpy as np
 
-__all__ = ["ENTRY_KERNELS", "FIRST_RUN_S", "announce_first_run", "cold_kernels", "warm_up"]
+__all__ = [
+    "ENTRY_KERNELS",
+    "FIRST_RUN_S",
+    "announce_first_run",
+    "cold_kernels",
+    "first_run_message",
+    "warm_up",
+]
 
 logger = logging.getLogger(__name__)
 
