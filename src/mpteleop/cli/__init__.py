@@ -45,8 +45,12 @@ from mpteleop.cli.options import (
     usage_message,
 )
 from mpteleop.validators import UsageError
+from mpteleop.warmup import first_run_message
 
 __all__ = ["EXIT_FAILURE", "EXIT_INTERRUPT", "EXIT_OK", "EXIT_USAGE", "build_parser", "main"]
+
+#: Commands that run the numba kernels: a cold numba cache is announced before they start.
+COMPILING_COMMANDS = ("study", "probe", "drive", "experiment", "replay", "ros2")
 
 #: The command modules, in the order of ``mpteleop --help``.
 COMMANDS = (primitives, probe, plot, ros2, study, humanoid, drive, replay, analyze, experiment)
@@ -98,6 +102,10 @@ def main(argv: list[str] | None = None) -> int:
         if args.command != "ros2":
             parser.error("--ros-args is only for the ros2 command")
         args.ros_args = ros_args
+    if args.command in COMPILING_COMMANDS:
+        notice = first_run_message()
+        if notice:
+            print(f"mpteleop: {notice}", file=sys.stderr, flush=True)
     with warnings.catch_warnings():
         warnings.simplefilter("default")
         warnings.showwarning = _show_warning
