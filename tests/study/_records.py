@@ -14,10 +14,13 @@ from __future__ import annotations
 
 import json
 import math
-import platform
+import sys
 from pathlib import Path
 
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).parents[1]))  # tests/, for conftest as a script
+from conftest import numerical_stack  # noqa: E402
 
 DATA = Path(__file__).parent / "data"
 JSON, NPZ = DATA / "trial_records.json", DATA / "trial_records.npz"
@@ -77,21 +80,8 @@ def spec_of(case: dict):
 
 
 def fingerprint() -> dict:
-    """The numerical stack: NumPy, SciPy, numba versions, machine and NumPy's CPU features."""
-    import numba
-    import scipy
-
-    try:
-        from numpy._core._multiarray_umath import __cpu_features__ as feats
-    except ImportError:  # pragma: no cover - older NumPy
-        feats = {}
-    return {
-        "numpy": np.__version__,
-        "scipy": scipy.__version__,
-        "numba": numba.__version__,
-        "machine": platform.machine(),
-        "cpu_features": sorted(k for k, v in feats.items() if v),
-    }
+    """The numerical stack (:func:`conftest.numerical_stack`)."""
+    return numerical_stack()
 
 
 def summary(outcome) -> tuple[dict, dict]:

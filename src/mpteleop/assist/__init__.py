@@ -1,4 +1,8 @@
-"""Assistance policies: raw stick input → a primitive of the library."""
+"""Assistance policies: raw stick input → a primitive of the library.
+
+The conditions that name them are in :mod:`mpteleop.conditions`; ``none`` runs
+:class:`DirectPolicy` (the raw stick's nearest primitive).
+"""
 
 from mpteleop.assist.adaptive import AdaptivePolicy
 from mpteleop.assist.base import AssistPolicy, PolicyContext, Selection
@@ -7,10 +11,8 @@ from mpteleop.assist.lowpass import LowPassPolicy
 from mpteleop.assist.oracle import OraclePolicy
 from mpteleop.assist.selector import check_stick, select_in_set, select_per_axis
 
-POLICIES = ("direct", "lowpass", "adaptive")  # the oracle ruler is a diagnostic, not listed
 
 __all__ = [
-    "POLICIES",
     "AdaptivePolicy",
     "AssistPolicy",
     "DirectPolicy",

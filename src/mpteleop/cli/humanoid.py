@@ -61,7 +61,18 @@ def add_parser(subparsers) -> None:
         description="Gait library of the 3-D walking biped (G1 legs, HZD, DLQR heading).",
     )
     sub = p.add_subparsers(dest="humanoid_command", metavar="ACTION", required=True)
+    _add_build_library(sub)
+    _add_summary(sub)
+    _add_verify_fast_path(sub)
+    _add_animate(sub)
+    _add_optimise_gait(sub)
+    _add_turns(sub)
+    _add_search_design(sub)
+    _add_figures(sub)
 
+
+def _add_build_library(sub) -> None:
+    """``mpteleop humanoid build-library``."""
     b = add_command(
         sub,
         "build-library",
@@ -75,6 +86,9 @@ def add_parser(subparsers) -> None:
     _add_force(b, "rebuild even if cached")
     add_out(b, None, "also write the tables to this .npz")
 
+
+def _add_summary(sub) -> None:
+    """``mpteleop humanoid summary``."""
     s = add_command(
         sub,
         "summary",
@@ -84,6 +98,9 @@ def add_parser(subparsers) -> None:
     _add_spec_options(s)
     s.add_argument("--rows", type=positive_int, default=10, help="rows to print (about)")
 
+
+def _add_verify_fast_path(sub) -> None:
+    """``mpteleop humanoid verify-fast-path``."""
     v = add_command(
         sub,
         "verify-fast-path",
@@ -96,6 +113,9 @@ def add_parser(subparsers) -> None:
     v.add_argument("--steps", type=positive_int, default=840, help="steps (840 ≈ one lap)")
     v.add_argument("--radius", type=positive_float, default=20.0, help="circle radius, m")
 
+
+def _add_animate(sub) -> None:
+    """``mpteleop humanoid animate``."""
     a = add_command(
         sub,
         "animate",
@@ -107,6 +127,9 @@ def add_parser(subparsers) -> None:
     a.add_argument("--steps", type=positive_int, default=2, help="steps to draw")
     a.add_argument("--psi", type=finite_float, default=0.0, help="heading command, rad")
 
+
+def _add_optimise_gait(sub) -> None:
+    """``mpteleop humanoid optimise-gait``."""
     # the defaults are GaitRecipe()'s (tested; not imported here: it needs pinocchio)
     o = add_command(
         sub,
@@ -170,6 +193,9 @@ def add_parser(subparsers) -> None:
         help="also write the gait the library uses (mpteleop/biped/data/optimised_gait.npz)",
     )
 
+
+def _add_turns(sub) -> None:
+    """``mpteleop humanoid turns``."""
     tu = add_command(
         sub,
         "turns",
@@ -188,6 +214,9 @@ def add_parser(subparsers) -> None:
     tu.add_argument("--steps", type=int_range(2), default=8, help="steps per turn (8, >= 2)")
     tu.add_argument("--gait", default=None, help="a gait .npz (default: the shipped gait)")
 
+
+def _add_search_design(sub) -> None:
+    """``mpteleop humanoid search-design``."""
     sd = add_command(
         sub,
         "search-design",
@@ -199,6 +228,9 @@ def add_parser(subparsers) -> None:
     sd.add_argument("--turn", type=finite_float, default=0.05, help="steady turn, rad/step (0.05)")
     sd.add_argument("--evals", type=positive_int, default=120, help="evaluations (120)")
 
+
+def _add_figures(sub) -> None:
+    """``mpteleop humanoid figures``."""
     f = add_command(sub, "figures", _command("figures"), help="library figures (paper Fig. 4)")
     _add_spec_options(f)
     add_out(f, "docs/figures", "output folder")

@@ -150,146 +150,167 @@ def _findings(
     scenario: str, rows: list[dict], alphas: dict, grid_step: float, conditions: list[str]
 ) -> list[str]:
     """Generated findings of one scenario (bullet lines)."""
-    out: list[str] = []
     good = [r for r in rows if r.get("status") != "error"]
     if "none" not in conditions:
         return ["- No `none` trials: nothing to compare against."]
+    out: list[str] = []
     for treat in [c for c in ("adaptive", "lowpass") if c in conditions]:
-        for metric, label, unit in (
-            ("steering_entropy", "steering entropy", ""),
-            ("input_rate_hz", "input frequency", " 1/s"),
-            ("path_distance_mean_m", "mean distance to the path", " m"),
-        ):
-            pd = paired_difference(good, metric, treat)
-            if pd["n"] == 0:
-                continue
-            rel = condition_table(good, metric, treatment=treat)[-1]["relative_change"]
-            spread = (
-                f"paired difference {pd['mean']:+.4g} ± {pd['std']:.2g}{unit} "
-                f"(mean ± std over {pd['n']} pairs)"
-                if pd["n"] >= 2
-                else f"paired difference {pd['mean']:+.4g}{unit} (1 pair)"
-            )
-            out.append(
-                f"- **{treat} vs none, {label}**: {pd['verdict']} — pooled relative "
-                f"change {_pct(rel)}; {spread}; {treat} lower in {pd['n_lower']} of "
-                f"{pd['n']} pairs."
-            )
-        ops = sorted({r["operator"] for r in good})
-        lower = []
-        for op in ops:
-            a = _mean(
-                r["steering_entropy"]
-                for r in good
-                if r["operator"] == op and r["condition"] == treat
-            )
-            n = _mean(
-                r["steering_entropy"]
-                for r in good
-                if r["operator"] == op and r["condition"] == "none"
-            )
-            if math.isfinite(a) and math.isfinite(n) and a < n:
-                lower.append(op)
-        out.append(
-            f"- {treat}: mean steering entropy below `none` for "
-            f"{len(lower)} of {len(ops)} operators ({', '.join(lower) or 'none'})."
-        )
-    if "adaptive" in conditions:
-        ad = [r for r in good if r["condition"] == "adaptive"]
-        if ad:
-            altered = _mean(r.get("assist_altered_fraction") for r in ad)
-            offset = _mean(r.get("assist_offset_mean_steps") for r in ad)
-            bstd = _mean(r.get("belief_std_mean_steps") for r in ad)
-            frac = _mean(r.get("subsample_fraction_mean") for r in ad)
-            a_steps = _mean(a / grid_step for (s, _), (a, _) in alphas.items() if s == scenario)
-            out.append(
-                f"- **What the assistance did (adaptive trials)**: the policy executed a "
-                f"primitive other than the one nearest to the raw input at "
-                f"{_fmt(100 * altered, 1)} % of the inputs (mean |offset| "
-                f"{_fmt(offset, 2)} grid steps); it offered {_fmt(100 * frac, 1)} % of the "
-                f"library per input on average; the belief's std averaged "
-                f"{_fmt(bstd, 1)} grid steps, against the operators' input prediction "
-                f"error α (90th percentile, `none` trials) of {_fmt(a_steps, 1)} grid steps."
-            )
-            hold = _mean(r.get("assist_holdback_fraction") for r in ad)
-            first = [bool(r["first_input_altered"]) for r in ad if "first_input_altered" in r]
-            lag = paired_difference(good, "intent_error_executed_steps", "adaptive")
-            lag_text = {
-                "higher": " and the executed action was further from the operators' intent "
-                "than without assistance (the available set lagged their change of command)",
-                "lower": ", yet the executed action was closer to the operators' intent "
-                "than without assistance",
-            }.get(lag["verdict"], "")
-            out.append(
-                f"- Of the inputs the policy overrode, {_fmt(100 * hold, 1)} % were moved "
-                f"towards the previously executed primitive{lag_text}."
-                + (
-                    f" The very first input (no evidence yet) "
-                    f"was overridden in {sum(first)} of {len(first)} adaptive trials."
-                    if first
-                    else ""
-                )
-            )
-            pd = paired_difference(good, "steering_entropy", "adaptive")
-            if pd["verdict"] != "lower":
-                rel = {
-                    m: condition_table(good, m)[-1]["relative_change"]
-                    for m in ("input_rate_hz", "path_distance_mean_m")
-                }
-                why = []
-                if math.isfinite(altered) and altered < 0.25:
-                    why.append(
-                        "the executed commands were mostly those of no assistance: the "
-                        "subsampled set nearly always still held a primitive at the grid "
-                        "value nearest to the input, so the selector (Eq. 16) returned the "
-                        "direct choice"
-                    )
-                elif math.isfinite(altered):
-                    part = (
-                        f"the policy overrode {_fmt(100 * altered, 1)} % of the inputs "
-                        f"(mean offset {_fmt(offset, 2)} grid steps)"
-                    )
-                    if math.isfinite(hold) and hold > 0.5:
-                        part += f", mostly ({_fmt(100 * hold, 1)} %) towards the previous action"
-                        if lag["verdict"] == "higher":
-                            part += ", so the executed yaw rate lagged the commanded one"
-                    d_rel, f_rel = rel["path_distance_mean_m"], rel["input_rate_hz"]
-                    if math.isfinite(d_rel) and d_rel > 0:
-                        part += (
-                            f"; the vehicle flew further from the path (mean distance "
-                            f"{_pct(d_rel)} against none)"
-                        )
-                    if math.isfinite(f_rel) and f_rel > 0:
-                        part += (
-                            f" and the operators, who steer by the vehicle's motion, "
-                            f"corrected more often (input frequency {_pct(f_rel)})"
-                        )
-                    why.append(part)
-                few = math.isfinite(altered) and altered < 0.25
-                if few and math.isfinite(bstd) and math.isfinite(a_steps) and bstd > a_steps:
-                    why.append(
-                        f"the belief ({_fmt(bstd, 1)} steps std) was wider than the "
-                        f"operators' own input variation ({_fmt(a_steps, 1)} steps): a belief "
-                        "wider than the stick noise leaves the available set dense around "
-                        "the input and cannot filter that noise"
-                    )
-                if few and math.isfinite(bstd) and math.isfinite(a_steps) and bstd <= a_steps:
-                    why.append(
-                        f"the belief ({_fmt(bstd, 1)} steps std) was narrower than the "
-                        f"operators' input variation ({_fmt(a_steps, 1)} steps), so the "
-                        "subsampled set could constrain the commands, yet seldom did"
-                    )
-                why.append(
-                    "the steering entropy is measured on the raw stick: the simulated "
-                    "operators' noise does not depend on the condition (common seeds), so "
-                    "the assistance can change the entropy only through the vehicle's motion "
-                    "that the operators react to"
-                )
-                out.append(
-                    "- **Why adaptation did not lower the entropy here** (from the "
-                    "numbers above): " + "; ".join(why) + "."
-                )
+        out += _comparison_findings(good, treat)
+    ad = [r for r in good if r["condition"] == "adaptive"]
+    if "adaptive" in conditions and ad:
+        a_steps = _mean(a / grid_step for (s, _), (a, _) in alphas.items() if s == scenario)
+        out += _adaptive_findings(good, ad, a_steps)
     return out
+
+
+def _comparison_findings(good: list[dict], treat: str) -> list[str]:
+    """``treat`` against ``none``: paired differences and the operators it lowered."""
+    out: list[str] = []
+    for metric, label, unit in (
+        ("steering_entropy", "steering entropy", ""),
+        ("input_rate_hz", "input frequency", " 1/s"),
+        ("path_distance_mean_m", "mean distance to the path", " m"),
+    ):
+        pd = paired_difference(good, metric, treat)
+        if pd["n"] == 0:
+            continue
+        rel = condition_table(good, metric, treatment=treat)[-1]["relative_change"]
+        spread = (
+            f"paired difference {pd['mean']:+.4g} ± {pd['std']:.2g}{unit} "
+            f"(mean ± std over {pd['n']} pairs)"
+            if pd["n"] >= 2
+            else f"paired difference {pd['mean']:+.4g}{unit} (1 pair)"
+        )
+        out.append(
+            f"- **{treat} vs none, {label}**: {pd['verdict']} — pooled relative "
+            f"change {_pct(rel)}; {spread}; {treat} lower in {pd['n_lower']} of "
+            f"{pd['n']} pairs."
+        )
+    ops = sorted({r["operator"] for r in good})
+    lower = []
+    for op in ops:
+        a = _mean(
+            r["steering_entropy"] for r in good if r["operator"] == op and r["condition"] == treat
+        )
+        n = _mean(
+            r["steering_entropy"] for r in good if r["operator"] == op and r["condition"] == "none"
+        )
+        if math.isfinite(a) and math.isfinite(n) and a < n:
+            lower.append(op)
+    out.append(
+        f"- {treat}: mean steering entropy below `none` for "
+        f"{len(lower)} of {len(ops)} operators ({', '.join(lower) or 'none'})."
+    )
+    return out
+
+
+def _adaptive_findings(good: list[dict], ad: list[dict], a_steps: float) -> list[str]:
+    """What the adaptive policy did, and why it did not lower the entropy if it did not."""
+    altered = _mean(r.get("assist_altered_fraction") for r in ad)
+    offset = _mean(r.get("assist_offset_mean_steps") for r in ad)
+    bstd = _mean(r.get("belief_std_mean_steps") for r in ad)
+    frac = _mean(r.get("subsample_fraction_mean") for r in ad)
+    out = [
+        f"- **What the assistance did (adaptive trials)**: the policy executed a "
+        f"primitive other than the one nearest to the raw input at "
+        f"{_fmt(100 * altered, 1)} % of the inputs (mean |offset| "
+        f"{_fmt(offset, 2)} grid steps); it offered {_fmt(100 * frac, 1)} % of the "
+        f"library per input on average; the belief's std averaged "
+        f"{_fmt(bstd, 1)} grid steps, against the operators' input prediction "
+        f"error α (90th percentile, `none` trials) of {_fmt(a_steps, 1)} grid steps."
+    ]
+    hold = _mean(r.get("assist_holdback_fraction") for r in ad)
+    first = [bool(r["first_input_altered"]) for r in ad if "first_input_altered" in r]
+    lag = paired_difference(good, "intent_error_executed_steps", "adaptive")
+    lag_text = {
+        "higher": " and the executed action was further from the operators' intent "
+        "than without assistance (the available set lagged their change of command)",
+        "lower": ", yet the executed action was closer to the operators' intent "
+        "than without assistance",
+    }.get(lag["verdict"], "")
+    out.append(
+        f"- Of the inputs the policy overrode, {_fmt(100 * hold, 1)} % were moved "
+        f"towards the previously executed primitive{lag_text}."
+        + (
+            f" The very first input (no evidence yet) "
+            f"was overridden in {sum(first)} of {len(first)} adaptive trials."
+            if first
+            else ""
+        )
+    )
+    if paired_difference(good, "steering_entropy", "adaptive")["verdict"] != "lower":
+        why = _why_not_lower(good, altered, offset, hold, lag["verdict"], bstd, a_steps)
+        out.append(
+            "- **Why adaptation did not lower the entropy here** (from the "
+            "numbers above): " + "; ".join(why) + "."
+        )
+    return out
+
+
+def _why_not_lower(
+    good: list[dict],
+    altered: float,
+    offset: float,
+    hold: float,
+    lag: str,
+    bstd: float,
+    a_steps: float,
+) -> list[str]:
+    """The reasons, read off the numbers, that the adaptive entropy was not lower."""
+    rel = {
+        m: condition_table(good, m)[-1]["relative_change"]
+        for m in ("input_rate_hz", "path_distance_mean_m")
+    }
+    why = []
+    if math.isfinite(altered) and altered < 0.25:
+        why.append(
+            "the executed commands were mostly those of no assistance: the "
+            "subsampled set nearly always still held a primitive at the grid "
+            "value nearest to the input, so the selector (Eq. 16) returned the "
+            "direct choice"
+        )
+    elif math.isfinite(altered):
+        part = (
+            f"the policy overrode {_fmt(100 * altered, 1)} % of the inputs "
+            f"(mean offset {_fmt(offset, 2)} grid steps)"
+        )
+        if math.isfinite(hold) and hold > 0.5:
+            part += f", mostly ({_fmt(100 * hold, 1)} %) towards the previous action"
+            if lag == "higher":
+                part += ", so the executed yaw rate lagged the commanded one"
+        d_rel, f_rel = rel["path_distance_mean_m"], rel["input_rate_hz"]
+        if math.isfinite(d_rel) and d_rel > 0:
+            part += (
+                f"; the vehicle flew further from the path (mean distance "
+                f"{_pct(d_rel)} against none)"
+            )
+        if math.isfinite(f_rel) and f_rel > 0:
+            part += (
+                f" and the operators, who steer by the vehicle's motion, "
+                f"corrected more often (input frequency {_pct(f_rel)})"
+            )
+        why.append(part)
+    few = math.isfinite(altered) and altered < 0.25
+    if few and math.isfinite(bstd) and math.isfinite(a_steps) and bstd > a_steps:
+        why.append(
+            f"the belief ({_fmt(bstd, 1)} steps std) was wider than the "
+            f"operators' own input variation ({_fmt(a_steps, 1)} steps): a belief "
+            "wider than the stick noise leaves the available set dense around "
+            "the input and cannot filter that noise"
+        )
+    if few and math.isfinite(bstd) and math.isfinite(a_steps) and bstd <= a_steps:
+        why.append(
+            f"the belief ({_fmt(bstd, 1)} steps std) was narrower than the "
+            f"operators' input variation ({_fmt(a_steps, 1)} steps), so the "
+            "subsampled set could constrain the commands, yet seldom did"
+        )
+    why.append(
+        "the steering entropy is measured on the raw stick: the simulated "
+        "operators' noise does not depend on the condition (common seeds), so "
+        "the assistance can change the entropy only through the vehicle's motion "
+        "that the operators react to"
+    )
+    return why
 
 
 #: Metrics of the paired comparisons: key, label, decimals.
