@@ -6,15 +6,41 @@ returns the exit status.
 
 from __future__ import annotations
 
+import hashlib
+import json
+import platform
+import subprocess
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
+
+import numpy
+import pinocchio
+import scipy
+
+import mpteleop
+from mpteleop.biped.design import GaitDesign
+from mpteleop.biped.gait_library import GaitLibrary
+from mpteleop.biped.library import (
+    GAIT_CODE_VERSION,
+    LibrarySpec,
+    cache_path,
+    default_cache_dir,
+    load_tables,
+    save_tables,
+    spec_gait,
+)
+from mpteleop.biped.optimise import GaitRecipe, optimise, steady_turns
+from mpteleop.biped.optimise import optimise_gait as run_optimisation
+from mpteleop.biped.trajopt import PACKAGED_GAIT, gait_digest, load_gait, save_gait
+from mpteleop.figures.biped import draw_library, draw_walker_animation, draw_walker_frames
+from mpteleop.humanoid.verify import compare_models
+from mpteleop.validators import UsageError
 
 
 def library_spec(args):
     """The :class:`~mpteleop.biped.library.LibrarySpec` of the library options."""
-    from mpteleop.biped.library import LibrarySpec
-
     return LibrarySpec(
         n_psi=args.n_psi, psi_max=args.psi_max, beta_max=args.psi_max, n_table=args.n_table
     )
@@ -22,9 +48,6 @@ def library_spec(args):
 
 def build_library(args) -> int:
     """Compute (or load) the gait library and cache it."""
-    from mpteleop.biped.gait_library import GaitLibrary
-    from mpteleop.biped.library import cache_path, load_tables, save_tables
-
     spec = library_spec(args)
     path = cache_path(spec, args.cache_dir)
     if path.exists() and not args.force:
@@ -70,17 +93,12 @@ def _print_summary(lib, every: int = 10) -> None:
 
 def summary(args) -> int:
     """Print the per-heading table of a cached library."""
-    from mpteleop.biped.gait_library import GaitLibrary
-
     _print_summary(GaitLibrary.load(library_spec(args), args.cache_dir), every=args.rows)
     return 0
 
 
 def verify_fast_path(args) -> int:
     """Walk a circle with both models; print their largest differences."""
-    from mpteleop.biped.gait_library import GaitLibrary
-    from mpteleop.humanoid.verify import compare_models
-
     lib = GaitLibrary.load(library_spec(args), args.cache_dir)
     rep = compare_models(lib, n_steps=args.steps, radius=args.radius)
     for k, v in rep.items():
@@ -90,9 +108,6 @@ def verify_fast_path(args) -> int:
 
 def animate(args) -> int:
     """Draw the walker as a film strip (.png) or an animation (.gif)."""
-    from mpteleop.biped.gait_library import GaitLibrary
-    from mpteleop.figures.biped import draw_walker_animation, draw_walker_frames
-
     lib = GaitLibrary.load(library_spec(args), args.cache_dir)
     if str(args.out).endswith(".gif"):
         out = draw_walker_animation(lib, Path(args.out), n_steps=args.steps, psi=args.psi)
@@ -104,9 +119,6 @@ def animate(args) -> int:
 
 def figures(args) -> int:
     """Draw the library figures."""
-    from mpteleop.biped.gait_library import GaitLibrary
-    from mpteleop.figures.biped import draw_library
-
     lib = GaitLibrary.load(library_spec(args), args.cache_dir)
     for out in draw_library(lib, Path(args.out)):
         print(f"wrote {out}")
@@ -115,10 +127,6 @@ def figures(args) -> int:
 
 def gait_recipe(args):
     """The :class:`~mpteleop.biped.optimise.GaitRecipe` of ``optimise-gait`` options."""
-    from dataclasses import replace
-
-    from mpteleop.biped.optimise import GaitRecipe
-
     recipe = GaitRecipe()
     straight = replace(
         recipe.straight,
@@ -127,7 +135,6 @@ def gait_recipe(args):
         cost_iter=args.cost_iterations,
         cost_phase=not args.no_cost_phase,
     )
-    from mpteleop.validators import UsageError
 
     turning = replace(recipe.turning, max_iter=args.turn_iterations)
     # --turn 0: no steering optimisation, so no continuation either
@@ -161,11 +168,6 @@ def gait_command(args) -> str:
 
 def gait_cache_key(recipe, start_digest: str | None = None) -> str:
     """Cache key of an optimised gait: code version, recipe and the first iterate's digest."""
-    import hashlib
-    import json
-
-    from mpteleop.biped.library import GAIT_CODE_VERSION
-
     payload = {"code": GAIT_CODE_VERSION, "recipe": recipe.settings()}
     if start_digest is not None:
         payload["start"] = start_digest
@@ -178,26 +180,12 @@ def straight_cache_key(recipe, start_digest: str | None = None) -> str:
     The recipe without its steering part: changing the steering settings does not re-run
     the straight optimisation.
     """
-    from dataclasses import replace
-
-    from mpteleop.biped.optimise import GaitRecipe
-
     straight = replace(recipe, turn=0.0, warm_turns=(), turning=GaitRecipe().turning)
     return gait_cache_key(straight, start_digest)
 
 
 def _code_version() -> dict:
     """Versions the optimisation ran with: the package, the git commit, the libraries."""
-    import platform
-    import subprocess
-
-    import numpy
-    import pinocchio
-    import scipy
-
-    import mpteleop
-    from mpteleop.biped.library import GAIT_CODE_VERSION
-
     here = Path(mpteleop.__file__).parent
     commit = "unknown"
     try:
@@ -226,12 +214,6 @@ def _code_version() -> dict:
 
 def optimise_gait(args) -> int:
     """Optimise the gait (or load it from the cache) and write the copies asked for."""
-    import json
-
-    from mpteleop.biped.library import default_cache_dir
-    from mpteleop.biped.optimise import optimise_gait as run_optimisation
-    from mpteleop.biped.trajopt import PACKAGED_GAIT, gait_digest, load_gait, save_gait
-
     recipe = gait_recipe(args)
     start = load_gait(Path(args.start))[0] if args.start else None
     start_digest = None if start is None else gait_digest(start)
@@ -267,11 +249,6 @@ def optimise_gait(args) -> int:
 
 def turns(args) -> int:
     """Print the CoP margins of steady turns."""
-    from mpteleop.biped.design import GaitDesign
-    from mpteleop.biped.library import LibrarySpec, spec_gait
-    from mpteleop.biped.optimise import steady_turns
-    from mpteleop.biped.trajopt import load_gait
-
     spec = LibrarySpec()
     design, dt = spec.design, spec.dt
     if args.gait:  # a gait file of optimise-gait records the design and step it was made for
@@ -297,8 +274,6 @@ def turns(args) -> int:
 
 def search_design(args) -> int:
     """Search the keyframe design for the largest CoP margin; print the best."""
-    from mpteleop.biped.optimise import optimise
-
     best, margin, res = optimise(turn=args.turn, max_evals=args.evals)
     print(f"best margin {margin * 1000:.2f} mm after {res.nfev} evaluations")
     print(best)
