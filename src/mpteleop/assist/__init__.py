@@ -11,7 +11,6 @@ from mpteleop.assist.lowpass import LowPassPolicy
 from mpteleop.assist.oracle import OraclePolicy
 from mpteleop.assist.selector import check_stick, select_in_set, select_per_axis
 
-
 __all__ = [
     "AdaptivePolicy",
     "AssistPolicy",
