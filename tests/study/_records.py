@@ -19,8 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).parents[1]))  # tests/, for conftest as a script
-from conftest import numerical_stack  # noqa: E402
+sys.path.insert(0, str(Path(__file__).parents[1]))  # tests/
+from _numerical_stack import numerical_stack  # noqa: E402
 
 DATA = Path(__file__).parent / "data"
 JSON, NPZ = DATA / "trial_records.json", DATA / "trial_records.npz"
@@ -80,7 +80,7 @@ def spec_of(case: dict):
 
 
 def fingerprint() -> dict:
-    """The numerical stack (:func:`conftest.numerical_stack`)."""
+    """The numerical stack (``tests/_numerical_stack.py``)."""
     return numerical_stack()
 
 
