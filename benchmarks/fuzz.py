@@ -15,6 +15,10 @@ Targets and the property each checks:
               raises ValueError naming the file, or the model predicts finitely.
 ``run``       a saved run damaged the same way: ``load_run`` raises ValueError naming the
               file, or the run loads and both figures draw (``mpteleop plot`` exit 0/1).
+``writes``    atomic writes (``mpteleop.atomic``: trial records, trials.csv, report.md, the
+              experiment plan) to a file, a folder or a missing folder, interrupted at a
+              random point or not: the target is the old file or the new one, never a
+              part, and no temporary file is left.
 ``cli``       random command lines from a vocabulary of commands, options and values: the
               exit status is 0/1/2/130 and stderr never holds a traceback or an internal
               error (``probe`` and ``study`` run as stubs that check their arguments).
@@ -32,6 +36,7 @@ import contextlib
 import io
 import math
 import os
+import shutil
 import sys
 import tempfile
 import time
@@ -311,7 +316,44 @@ def fuzz_cli(rng: np.random.Generator, tmp: Path) -> None:
     check("internal error" not in err, f"internal error for {argv}: {err}")
 
 
-TARGETS = {"loop": fuzz_loop, "lwpr": fuzz_lwpr, "run": fuzz_run, "cli": fuzz_cli}
+def fuzz_writes(rng: np.random.Generator, tmp: Path) -> None:
+    from mpteleop.atomic import atomic_write
+
+    folder = Path(tempfile.mkdtemp(prefix="writes-", dir=tmp))
+    kind = rng.choice(["file", "folder", "missing-parent", "new"])
+    target = folder / "t.csv"
+    if kind == "file":
+        target.write_text("old")
+    elif kind == "folder":
+        target.mkdir()
+    elif kind == "missing-parent":
+        target = folder / "no" / "t.csv"
+    interrupt = rng.random() < 0.5
+    text = "x" * int(rng.integers(0, 5000))
+    try:
+        with atomic_write(target, newline=rng.choice([None, ""])) as f:
+            f.write(text[: len(text) // 2])
+            if interrupt:
+                raise KeyboardInterrupt
+            f.write(text[len(text) // 2 :])
+    except (OSError, KeyboardInterrupt):
+        pass
+    left = [p.name for p in folder.rglob(".*")]
+    check(left == [], f"temporary files left: {left} ({kind}, interrupt={interrupt})")
+    if kind == "file":
+        check(target.read_text() in ("old", text), "the target is neither old nor new")
+    if kind == "new":
+        check(not target.exists() if interrupt else target.read_text() == text, "new target")
+    shutil.rmtree(folder)
+
+
+TARGETS = {
+    "loop": fuzz_loop,
+    "lwpr": fuzz_lwpr,
+    "run": fuzz_run,
+    "writes": fuzz_writes,
+    "cli": fuzz_cli,
+}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -30,6 +30,7 @@ import numpy as np
 
 from mpteleop.app.analyze import analyze_logs
 from mpteleop.app.session import Session, SessionConfig, session_conditions, session_platforms
+from mpteleop.atomic import atomic_write
 from mpteleop.conditions import paper_condition_names
 from mpteleop.logs import LogError, read_session
 from mpteleop.platforms import get_platform
@@ -169,9 +170,8 @@ class Experiment:
                     f"other settings ({old.get('settings')}); use another ID or --out folder"
                 )
         else:
-            tmp = plan_file.with_suffix(".tmp")
-            tmp.write_text(json.dumps(data, indent=1))
-            os.replace(tmp, plan_file)
+            with atomic_write(plan_file) as f:
+                f.write(json.dumps(data, indent=1))
 
     def log_path(self, trial: PlannedTrial) -> Path:
         """Where the trial's log goes."""

@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from mpteleop.atomic import atomic_write
 from mpteleop.conditions import condition_names, get_condition
 from mpteleop.figures import study as figs
 from mpteleop.metrics import condition_table
@@ -502,9 +503,8 @@ def write_report(run) -> Path:
         lines += _scenario_section(run, sc_name, used_rows, conditions, fig_dir)
     lines += _speed_section(run) + _failures_section(run) + _reproduce_section()
     path = out / "report.md"
-    tmp = out / ".report.md.tmp"
-    tmp.write_text("\n".join(lines), encoding="utf-8")
-    os.replace(tmp, path)
+    with atomic_write(path) as f:
+        f.write("\n".join(lines))
     return path
 
 

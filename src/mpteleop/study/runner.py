@@ -34,6 +34,7 @@ from typing import Any
 
 import numpy as np
 
+from mpteleop.atomic import atomic_write
 from mpteleop.platforms import get_platform
 from mpteleop.scenarios import get_scenario
 from mpteleop.study.config import StudyConfig, StudyConfigError
@@ -147,18 +148,9 @@ def trial_path(out: str | os.PathLike, spec: TrialSpec) -> Path:
 
 
 def _write_json(path: Path, data: Any) -> None:
-    """Write atomically: a temporary file in the same folder, then rename."""
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            json.dump(data, f, allow_nan=False, separators=(",", ":"))
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
+    """Write atomically (:func:`mpteleop.atomic.atomic_write`)."""
+    with atomic_write(path) as f:
+        json.dump(data, f, allow_nan=False, separators=(",", ":"))
 
 
 def load_record(path: str | os.PathLike) -> dict | None:
@@ -430,15 +422,13 @@ def _write_csv(path: Path, rows: list[dict]) -> None:
         for k in r:
             if k not in keys:
                 keys.append(k)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    with os.fdopen(fd, "w", newline="", encoding="utf-8") as f:
+    with atomic_write(path, newline="") as f:
         w = csv.DictWriter(f, fieldnames=keys, restval="")
         w.writeheader()
         for r in rows:
             w.writerow(
                 {k: ("" if isinstance(v, float) and math.isnan(v) else v) for k, v in r.items()}
             )
-    os.replace(tmp, path)
 
 
 def run_study(
