@@ -304,7 +304,9 @@ def fuzz_cli(rng: np.random.Generator, tmp: Path) -> None:
     probe.format_probe = lambda res: "table"
     try:
         os.chdir(tmp)
-        (tmp / "cfg.toml").write_bytes(rng.choice([b"trials = 2\n", b"\xff\xfe", b"[x"]))
+        configs = [b"trials = 2\n", b"\xff\xfe", b"[x", b'out = "a\\u0000b"\n']
+        configs += [b"a = " + b"[" * int(rng.integers(1, 200_000)), b"[[" * 50_000]
+        (tmp / "cfg.toml").write_bytes(configs[int(rng.integers(len(configs)))])
         (tmp / "run.npz").write_bytes(_RUN_CACHE.get("bytes", b"")[: int(rng.integers(0, 4000))])
         code, err = _cli(argv)
     finally:

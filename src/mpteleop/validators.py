@@ -33,6 +33,8 @@ __all__ = [
     "finite_floats",
     "int_range",
     "names",
+    "parse_structured",
+    "path_text",
     "nonnegative_float",
     "nonnegative_int",
     "positive_float",
@@ -251,3 +253,34 @@ def read_npz(path: str | os.PathLike, what: str) -> dict[str, np.ndarray]:
             raise ValueError(
                 f"{os.fspath(path)}: not a readable {what} ({type(exc).__name__}: {exc})"
             ) from None
+
+
+def path_text(name: str, value) -> str:
+    """``value`` as a path string: non-empty, no NUL character (ValueError names ``name``)."""
+    if isinstance(value, os.PathLike):
+        value = os.fspath(value)
+    if not isinstance(value, str) or not value:
+        raise ValueError(f"{name} must be a non-empty path, got {value!r}")
+    if "\x00" in value:
+        raise ValueError(f"{name} must not contain a NUL character, got {value!r}")
+    return value
+
+
+def parse_structured(text: str, kind: str):
+    """Parse configuration ``text`` as ``kind`` (``"json"`` or ``"toml"``).
+
+    Raises
+    ------
+    ValueError
+        If it is not valid ``kind``, or nested too deeply to parse (the parsers recurse; a
+        file nested thousands of levels deep is refused, not a crash).
+    """
+    import json
+    import tomllib
+
+    if kind not in ("json", "toml"):
+        raise ValueError(f"kind must be 'json' or 'toml', got {kind!r}")
+    try:
+        return json.loads(text) if kind == "json" else tomllib.loads(text)
+    except RecursionError:
+        raise ValueError("nested too deeply") from None

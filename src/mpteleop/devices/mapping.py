@@ -24,11 +24,12 @@ from __future__ import annotations
 
 import math
 import os
-import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
+
+from mpteleop.validators import parse_structured
 
 __all__ = ["AxisMap", "JoyMapping", "MappingError", "default_mapping", "load_mapping"]
 
@@ -202,12 +203,13 @@ def load_mapping(path: str | os.PathLike) -> JoyMapping:
     """
     try:
         with open(path, "rb") as fh:
-            data = tomllib.load(fh)
+            text = fh.read().decode("utf-8")
+        data = parse_structured(text, "toml")
     except FileNotFoundError:
         raise MappingError(f"{path}: no such mapping file") from None
     except (OSError, UnicodeDecodeError) as exc:
         raise MappingError(f"{path}: cannot read: {exc}") from None
-    except tomllib.TOMLDecodeError as exc:
+    except ValueError as exc:  # TOMLDecodeError, or nested too deeply
         raise MappingError(f"{path}: not valid TOML: {exc}") from None
     return JoyMapping.from_dict(data, source=str(path))
 

@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import dataclasses
 import importlib
-import json
 import math
 import os
 from collections.abc import Mapping
@@ -32,6 +31,7 @@ from typing import Any
 
 from mpteleop.conditions import condition_names
 from mpteleop.platforms import get_platform, platform_names
+from mpteleop.validators import parse_structured, path_text
 
 __all__ = [
     "LOWPASS_RATES",
@@ -228,10 +228,10 @@ class StudyConfig:
             set_("max_duration", float(m))
         if self.out is None:
             set_("out", plat.study_out)
-        if isinstance(self.out, os.PathLike):
-            set_("out", os.fspath(self.out))
-        if not isinstance(self.out, str) or not self.out:
-            raise StudyConfigError(f"out must be a non-empty path, got {self.out!r}")
+        try:
+            set_("out", path_text("out", self.out))
+        except ValueError as exc:
+            raise StudyConfigError(str(exc)) from None
         if self.workers is not None:
             set_("workers", _int("workers", self.workers, 1))
 
@@ -334,12 +334,7 @@ class StudyConfig:
                 f"config file {p} is not UTF-8 text (byte {exc.start}: {exc.reason})"
             ) from None
         try:
-            if suffix == ".json":
-                data = json.loads(text)
-            else:
-                import tomllib
-
-                data = tomllib.loads(text)
+            data = parse_structured(text, suffix[1:])
         except (ValueError, UnicodeDecodeError) as exc:  # JSONDecodeError, TOMLDecodeError
             raise StudyConfigError(f"config file {p} is malformed: {exc}") from None
         try:
