@@ -210,3 +210,28 @@ def test_rendering_without_pygame_says_what_to_install(monkeypatch):
     env = gymnasium.make("mpteleop/Racetrack-v0")  # without rendering pygame is not needed
     env.reset(seed=0)
     env.close()
+
+
+@pytest.mark.parametrize(
+    "action",
+    [
+        "0.5",
+        np.array(["0.5"]),
+        0.3 + 0.1j,
+        np.array([True]),
+        True,
+        np.array([object()]),
+        [[0.1, 0.2]],
+    ],
+    ids=["str", "str-array", "complex", "bool-array", "bool", "object-array", "two-values"],
+)
+def test_an_action_that_is_not_one_real_number_is_refused_and_changes_nothing(action):
+    env = gymnasium.make("mpteleop/Racetrack-v0").unwrapped
+    env.reset(seed=0)
+    env.step(np.array([0.2]))
+    before = (env.env.time, env.env.loop.index)
+    with pytest.raises(ValueError, match="action"):
+        env.step(action)
+    assert (env.env.time, env.env.loop.index) == before
+    obs, *_ = env.step(np.array([0.2]))
+    assert np.all(np.isfinite(obs["position"]))

@@ -73,6 +73,7 @@ from mpteleop.app.snapshot import Scene, take_snapshot
 from mpteleop.devices._sdl import DeviceError, require_pygame
 from mpteleop.env.factory import make_env
 from mpteleop.scenarios.scenario import Scenario
+from mpteleop.validators import real_array
 from mpteleop.warmup import announce_first_run
 
 __all__ = ["TeleopGymEnv"]
@@ -177,8 +178,21 @@ class TeleopGymEnv(gymnasium.Env):
         return obs, {"t": info["t"], "seeds": info["seeds"]}
 
     def step(self, action: np.ndarray):
-        """One input tick with the stick ``action`` (q,) in [−1, 1]."""
-        reading = np.asarray(action, dtype=float).reshape(self.action_space.shape)
+        """One input tick with the stick ``action`` (q,) in [−1, 1].
+
+        Raises
+        ------
+        ValueError
+            If ``action`` is not an array of real numbers of the action space's size
+            (strings, bools, complex numbers and objects are refused, as by the loop);
+            nothing changes then.
+        """
+        reading = real_array("action", action)
+        if reading.size != int(np.prod(self.action_space.shape)):
+            raise ValueError(
+                f"action must have {self.action_space.shape} values, got shape {reading.shape}"
+            )
+        reading = reading.reshape(self.action_space.shape)
         t = self.env.time
         obs, reward, terminated, truncated, info = self.env.step(reading)
         if self.render_mode is not None:
