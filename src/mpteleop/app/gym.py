@@ -188,11 +188,10 @@ class TeleopGymEnv(gymnasium.Env):
             nothing changes then.
         """
         reading = real_array("action", action)
-        if reading.size != int(np.prod(self.action_space.shape)):
-            raise ValueError(
-                f"action must have {self.action_space.shape} values, got shape {reading.shape}"
-            )
-        reading = reading.reshape(self.action_space.shape)
+        q = self.env.library.space.ndim
+        if reading.size != q:
+            raise ValueError(f"action must have {q} value(s), got shape {reading.shape}")
+        reading = reading.reshape(q)
         t = self.env.time
         obs, reward, terminated, truncated, info = self.env.step(reading)
         if self.render_mode is not None:
