@@ -229,11 +229,11 @@ def fuzz_lwpr(rng: np.random.Generator, tmp: Path) -> None:
 _RUN_CACHE: dict = {}
 
 
-def _cli(argv: list[str]) -> tuple[int, str]:
+def _cli(argv: list[str], stdout: io.StringIO | None = None) -> tuple[int, str]:
     from mpteleop.cli import main
 
     err = io.StringIO()
-    with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
+    with contextlib.redirect_stderr(err), contextlib.redirect_stdout(stdout or io.StringIO()):
         try:
             code = main(argv)
         except SystemExit as exc:
@@ -275,6 +275,7 @@ VOCAB = [
     "--steps", "--seed", "--noise", "--omega", "--set", "--bases", "--lwpr", "--times", "--dim",
     "--trials", "--workers", "--max-duration", "--operators", "--conditions", "--scenarios",
     "--config", "--json", "--out", "--record", "--debug", "0", "-1", "2", "1e400", "nan", "x",
+    "1e300", "1000000000000", "kinematic",
     "A,Q", "B", "none,magic", "reward.mode=global", "features.window=-3",
     "sampling.n_samples=None", "", "é", "--",
     "out.png", "outdir/", "run.npz", "cfg.toml",
@@ -292,7 +293,8 @@ def fuzz_cli(rng: np.random.Generator, tmp: Path) -> None:
 
     def fake_probe(cfg, intent, record=None):
         check(cfg.noise >= 0 and math.isfinite(cfg.omega), f"probe got {cfg}")
-        return {"config": {}, "constant": {}, "steps": {}, "ramp": {}, "uniform_agreement": {}}
+        inf = float("inf")
+        return {"config": {}, "constant": {"std": inf}, "steps": {}, "ramp": {}, "x": -inf}
 
     def fake_study(cfg, **kw):
         check(cfg.n_trials >= 1, "study with no trials")
@@ -308,12 +310,16 @@ def fuzz_cli(rng: np.random.Generator, tmp: Path) -> None:
         configs += [b"a = " + b"[" * int(rng.integers(1, 200_000)), b"[[" * 50_000]
         (tmp / "cfg.toml").write_bytes(configs[int(rng.integers(len(configs)))])
         (tmp / "run.npz").write_bytes(_RUN_CACHE.get("bytes", b"")[: int(rng.integers(0, 4000))])
-        code, err = _cli(argv)
+        stdout = io.StringIO()
+        code, err = _cli(argv, stdout)
+        out = stdout.getvalue()
     finally:
         os.chdir(cwd)
         probe.run_probe, runner.run_study = saved
         probe.format_probe = fmt
     check(code in (0, 1, 2, 130), f"exit status {code} for {argv}")
+    if code == 0 and "probe" in argv and "--json" in argv:
+        check("Infinity" not in out and "NaN" not in out, f"probe --json not JSON: {out[:80]}")
     check("Traceback" not in err, f"traceback for {argv}: {err}")
     check("internal error" not in err, f"internal error for {argv}: {err}")
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 from pathlib import Path
 from typing import Any
 
@@ -88,6 +89,17 @@ def record_path(text: str) -> str:
     return text
 
 
+def json_safe(value: Any) -> Any:
+    """``value`` with every non-finite float as None, so that it is valid JSON."""
+    if isinstance(value, dict):
+        return {k: json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_safe(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
 def run(args: argparse.Namespace) -> int:
     """Run the probe; print its table (or JSON)."""
     import json
@@ -114,7 +126,7 @@ def run(args: argparse.Namespace) -> int:
     record = None if args.record is None else record_path(args.record)
     result = run_probe(cfg, intent, record=record)
     if args.json:
-        print(json.dumps(result))
+        print(json.dumps(json_safe(result), allow_nan=False))
     else:
         print(format_probe(result))
     return 0

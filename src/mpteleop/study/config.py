@@ -35,6 +35,7 @@ from mpteleop.validators import parse_structured, path_text
 
 __all__ = [
     "LOWPASS_RATES",
+    "MAX_TRIALS",
     "StudyConfig",
     "StudyConfigError",
     "resolve_operator_factory",
@@ -42,6 +43,9 @@ __all__ = [
 
 #: Rate at which the low-pass filter runs: every 10 Hz loop tick, or each input event.
 LOWPASS_RATES = ("tick", "input")
+#: Most trials one study plans (its plan, records and report live in memory and one folder;
+#: 10⁶ two-minute flights are about 30,000 CPU-hours).
+MAX_TRIALS = 1_000_000
 
 
 class StudyConfigError(ValueError):
@@ -208,6 +212,11 @@ class StudyConfig:
                 )
         set_("operators", ops)
         set_("trials", _int("trials", self.trials, 1))
+        if self.n_trials > MAX_TRIALS:
+            raise StudyConfigError(
+                f"trials: {self.trials} per cell make {self.n_trials:,} trials in all; a study "
+                f"runs at most {MAX_TRIALS:,} (split it into several)"
+            )
         set_("seed", _int("seed", self.seed, 0))
         if self.lowpass_rate not in LOWPASS_RATES:
             raise StudyConfigError(
