@@ -101,11 +101,6 @@ class Condition:
         if self.role not in ROLES:
             raise ValueError(f"role must be one of {', '.join(ROLES)}, got {self.role!r}")
 
-    @property
-    def needs_intent_source(self) -> bool:
-        """Whether the policy needs the simulated operator's intent (rulers)."""
-        return self.role == "ruler"
-
     def intent_config(self) -> IntentConfig | None:
         """The intent model the condition runs (None for conditions without one)."""
         return None if self.intent is None else self.intent()

@@ -18,7 +18,6 @@ __all__ = [
     "get_platform",
     "live_platform_names",
     "platform_names",
-    "platform_of_scenario",
     "platform_of_vehicle",
 ]
 
@@ -47,14 +46,6 @@ def platform_names() -> tuple[str, ...]:
 def live_platform_names() -> tuple[str, ...]:
     """The platforms the live window and the experiment mode offer."""
     return tuple(p.name for p in PLATFORMS if p.live)
-
-
-def platform_of_scenario(scenario: str) -> Platform:
-    """The first platform studied on ``scenario`` (ValueError if none is)."""
-    for p in PLATFORMS:
-        if scenario in p.scenarios:
-            return p
-    raise ValueError(f"no platform is studied on scenario {scenario!r}")
 
 
 def platform_of_vehicle(vehicle: str) -> tuple[Platform, str]:

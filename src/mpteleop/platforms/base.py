@@ -73,8 +73,6 @@ class Platform:
         The vehicle label of each model in trial records (default: the platform name).
     input_rate_hz : callable (PrimitiveLibrary) -> float
         Rate at which the stick is read, Hz (default 10 Hz, the paper's bound).
-    control_rate_hz : float, default=100.0
-        Rate of the vehicle's controller, Hz.
     operator_options : callable (PrimitiveLibrary) -> dict
         Overrides of a preset simulated operator's parameters on this platform (e.g. the
         turn rate a full stick means).
@@ -104,7 +102,6 @@ class Platform:
     models: tuple[str, ...] = ("default",)
     vehicle_ids: tuple[str, ...] = ()
     input_rate_hz: Callable[[PrimitiveLibrary], float] = lambda library: 10.0
-    control_rate_hz: float = 100.0
     operator_options: Callable[[PrimitiveLibrary], dict[str, Any]] = _no_options
     trial_metrics: Callable[[TrialSignals], dict[str, Any]] = _no_metrics
     requires: tuple[tuple[str, str], ...] = ()

@@ -21,7 +21,6 @@ PLATFORM = Platform(
     scenarios=("racetrack", "lemniscate"),
     build_library=scenario_library,
     build_vehicle=build_vehicle,
-    control_rate_hz=CONTROL_RATE_HZ,
     requires=(("rotorpy", "quadrotor"),),
     vehicle_text=lambda model: (
         f"RotorPy Crazyflie, drag on, SE(3) controller at {CONTROL_RATE_HZ:g} Hz"

@@ -129,12 +129,15 @@ def preflight(config: StudyConfig) -> None:
         raise StudyConfigError(
             f"platform {plat.name!r} needs {module} (pip install 'mpteleop[{extra}]')"
         )
+    libraries: dict[str, Any] = {}  # built once per scenario, not once per operator
     for sc in config.scenarios:
         for op in config.operators:
             spec = TrialSpec(sc, op, "none", 0, 0, platform=plat.name)
             try:
                 scenario = get_scenario(sc)
-                build_operator(spec, scenario, plat.build_library(scenario))
+                if sc not in libraries:
+                    libraries[sc] = plat.build_library(scenario)
+                build_operator(spec, scenario, libraries[sc])
             except Exception as exc:  # noqa: BLE001
                 raise StudyConfigError(
                     f"operator {op!r} cannot be built for scenario "
