@@ -53,14 +53,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from mpteleop.assist.base import AssistPolicy, PolicyContext
+from mpteleop.assist.base import STOP_INDEX, AssistPolicy, PolicyContext, Selection
 from mpteleop.assist.selector import check_stick
 from mpteleop.primitives.kinematics import MotionState
 from mpteleop.primitives.library import PrimitiveLibrary
 from mpteleop.primitives.trajectory import Trajectory
 from mpteleop.validators import real_scalar
 
-STOP_INDEX = -1
 INITIAL_INDEX = -2
 #: Tolerance of the loop's time comparisons (rate bound and stale timeout), s: far above
 #: float rounding of tick times (~1e-15 s) and far below any tick period. At large times
@@ -308,10 +307,11 @@ class TeleopLoop:
         elif stick is not None and (new_input or not stopped):
             context = PolicyContext(self.library, now, self.index)
             selection = self.policy.select(t, stick, new_input, context)
-            if selection is not None and selection.index != index:
-                command = self.library.commands(selection.index)[0]
-                traj.switch(t, command, selection.index)  # atomic
-                index, switched = int(selection.index), True
+            if selection is not None:
+                command = self._command_of(selection)
+                if selection.index != index or not np.array_equal(command, traj.state.command):
+                    traj.switch(t, command, selection.index)  # atomic
+                    index, switched = int(selection.index), True
             if new_input:
                 stopped = False
 
@@ -353,6 +353,17 @@ class TeleopLoop:
         )
         self.records.append(record)
         return record
+
+    def _command_of(self, selection: Selection) -> np.ndarray:
+        """The command (3,) a selection asks for: its own, the stop, or the library's."""
+        if selection.command is not None:
+            command = np.asarray(selection.command, dtype=float).reshape(3)
+            if not np.all(np.isfinite(command)):
+                raise ValueError(f"policy {self.policy.name!r} selected a non-finite command")
+            return command
+        if selection.index == STOP_INDEX:
+            return np.asarray(self.library.stop_command, dtype=float)
+        return self.library.commands(selection.index)[0]
 
     def log(self) -> dict[str, np.ndarray]:
         """The kept records as arrays, see :func:`records_to_arrays`.

@@ -110,4 +110,4 @@ def test_registries_refuse_what_is_not_an_entry(tmp_path, monkeypatch):
     (tmp_path / "dup_condition.py").write_text("from mpteleop.conditions.none import CONDITION\n")
     with pytest.raises(ValueError, match="registered twice"):
         CONDITIONS.add_module("dup_condition")
-    assert "none" in condition_names() and len(condition_names()) == 5
+    assert "none" in condition_names() and len(condition_names()) == 7

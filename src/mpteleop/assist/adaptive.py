@@ -35,7 +35,7 @@ from collections import deque
 import numpy as np
 
 from mpteleop.assist.base import PolicyContext, Selection
-from mpteleop.assist.selector import select_per_axis
+from mpteleop.assist.selector import select_in_set, select_per_axis
 from mpteleop.intent.belief import draw
 from mpteleop.intent.config import IntentConfig
 from mpteleop.intent.features import CandidateGeometry, active_bases, feature_matrix
@@ -151,8 +151,12 @@ class AdaptivePolicy:
             return None
         timing = {}
         t0 = time.perf_counter()
-        index = select_per_axis(space, stick, self.available)
         offered = [a.copy() for a in self.available]
+        safe_offered = self._safe_offered(space, offered, context.allowed)
+        if safe_offered is None:
+            index = select_per_axis(space, stick, self.available)
+        else:
+            index = select_in_set(space, stick, safe_offered)
         t1 = time.perf_counter()
         timing["select"] = t1 - t0
 
@@ -179,7 +183,7 @@ class AdaptivePolicy:
         t4 = time.perf_counter()
         timing["predict_belief"] = t4 - t3
 
-        self.available = [self._draw(dim.w) for dim in self.dims]
+        self.available = self._draw_all(context.allowed)
         t5 = time.perf_counter()
         timing["subsample"] = t5 - t4
 
@@ -210,8 +214,38 @@ class AdaptivePolicy:
         if self.record_belief:
             info["belief"] = [dim.w.copy() for dim in self.dims]
             info["predicted_reward"] = [dim.predicted_reward.copy() for dim in self.dims]
+        if safe_offered is not None:
+            return Selection(index, safe_offered, int(safe_offered.size), info)
         candidates = space.ravel(offered[0][:, None]) if space.ndim == 1 else None
         return Selection(index, candidates, n_offered, info)
+
+    def _safe_offered(self, space, offered: list[np.ndarray], allowed) -> np.ndarray | None:
+        """Flat indices of the offered set that ``allowed`` (N,) keeps (None: no pruning).
+
+        When pruning leaves none of the offered set, every allowed primitive is offered;
+        when nothing is allowed, the offered set is returned as is (the safety layer
+        then stops).
+        """
+        if allowed is None:
+            return None
+        grids = np.meshgrid(*offered, indexing="ij")
+        flat = space.ravel(np.stack([g.ravel() for g in grids], axis=1))
+        kept = flat[allowed[flat]]
+        if kept.size:
+            return kept
+        return np.flatnonzero(allowed) if allowed.any() else flat
+
+    def _draw_all(self, allowed) -> list[np.ndarray]:
+        """The next available set per dimension, drawn from the belief.
+
+        On a one-axis library under a safety layer the belief is restricted to the
+        primitives ``allowed`` (N,) now, so the draws land on safe primitives.
+        """
+        if allowed is not None and len(self.dims) == 1:
+            w = self.dims[0].w * allowed
+            if w.sum() > 0:
+                return [self._draw(w)]
+        return [self._draw(dim.w) for dim in self.dims]
 
     def _refresh(self, t: float, stick: np.ndarray, context: PolicyContext) -> None:
         """Handle a tick without a new input.
@@ -229,7 +263,7 @@ class AdaptivePolicy:
         for d, dim in enumerate(self.dims):
             fc = forecasts[d]
             dim.predict(self._features(lib, nxt, multi, d, fc), int(multi[d]), fc)
-        self.available = [self._draw(dim.w) for dim in self.dims]
+        self.available = self._draw_all(context.allowed)
 
     def _preview_features(self, state, track: bool) -> np.ndarray:
         """Preview features of ``state`` (see :func:`preview_features`).

@@ -11,6 +11,9 @@ import numpy as np
 from mpteleop.primitives.kinematics import MotionState
 from mpteleop.primitives.library import PrimitiveLibrary
 
+#: Index of the stop command (zero speed and yaw rate; hover for a quadrotor).
+STOP_INDEX = -1
+
 
 class PolicyContext:
     """What a policy may look at when it decides.
@@ -23,6 +26,9 @@ class PolicyContext:
         access, so policies that do not look at it cost nothing).
     current_index : int
         Library index being executed (−1: stop command, −2: initial state).
+    allowed : ndarray (N,) of bool, or None
+        Primitives a policy may select (None: all); set by a safety layer that prunes
+        the library before the policy decides.
     """
 
     def __init__(
@@ -30,10 +36,12 @@ class PolicyContext:
         library: PrimitiveLibrary,
         state: MotionState | Callable[[], MotionState],
         current_index: int,
+        allowed: np.ndarray | None = None,
     ) -> None:
         self.library = library
         self._state = state
         self.current_index = current_index
+        self.allowed = allowed
 
     @property
     def state(self) -> MotionState:
@@ -50,19 +58,24 @@ class Selection:
     Attributes
     ----------
     index : int
-        Flat library index of the selected primitive.
+        Flat library index of the selected primitive; ``STOP_INDEX`` (−1): the stop
+        command.
     candidates : ndarray of int, or None
         Flat indices that were available (None: the full library).
     n_candidates : int
         Size of the available set.
     info : dict
         Policy-specific diagnostics (e.g. belief statistics).
+    command : ndarray (3,) or None
+        A command to execute instead of the library's command of ``index`` (e.g. a twist
+        scaled down near an obstacle); ``index`` then labels it. None: the library's.
     """
 
     index: int
     candidates: np.ndarray | None
     n_candidates: int
     info: dict = field(default_factory=dict)
+    command: np.ndarray | None = None
 
 
 @runtime_checkable

@@ -5,14 +5,15 @@ from __future__ import annotations
 import numpy as np
 
 from mpteleop.assist.base import PolicyContext, Selection
-from mpteleop.assist.selector import select_per_axis
+from mpteleop.assist.selector import select_in_set, select_per_axis
 from mpteleop.primitives.library import PrimitiveLibrary
 
 
 class DirectPolicy:
     """Eq. (16) over the whole library.
 
-    The operator's input passes through unchanged up to the grid resolution.
+    The operator's input passes through unchanged up to the grid resolution. Under a
+    safety layer (``context.allowed``) it is the nearest *safe* primitive.
     """
 
     name = "direct"
@@ -30,10 +31,14 @@ class DirectPolicy:
         Returns
         -------
         Selection or None
-            The nearest flat index, with all ``library.size`` primitives available; None
-            when ``new_input`` is false (keep the current primitive).
+            The nearest flat index, with all ``library.size`` primitives available (or the
+            allowed ones, when ``context.allowed`` has any); None when ``new_input`` is
+            false (keep the current primitive).
         """
         if not new_input:
             return None
         lib = context.library
+        if context.allowed is not None and context.allowed.any():
+            allowed = np.flatnonzero(context.allowed)
+            return Selection(select_in_set(lib.space, stick, allowed), allowed, int(allowed.size))
         return Selection(select_per_axis(lib.space, stick), None, lib.size)

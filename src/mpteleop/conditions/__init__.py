@@ -1,7 +1,10 @@
 """The registry of conditions: every condition name of flags, configs, records and reports.
 
 ``none`` (no assistance), ``lowpass`` (EMA on the raw stick), ``adaptive`` (the default
-intent model), ``adaptive-paper`` (the paper's configuration) and the ``oracle`` ruler.
+intent model; in a world with obstacles, on the safe primitives), ``adaptive-paper`` (the
+paper's configuration), the ``oracle`` ruler, and for worlds with obstacles
+``nearest-safe`` (the safe primitive nearest to the stick) and ``safety-scale`` (the
+operator's twist slowed by the time to collision).
 Each is one module of this package exporting ``CONDITION`` (a :class:`Condition`); the
 registry lists the modules. :func:`make_policy` builds a condition's policy.
 """
@@ -34,6 +37,8 @@ CONDITIONS: Registry[Condition] = Registry(
         "mpteleop.conditions.adaptive",
         "mpteleop.conditions.adaptive_paper",
         "mpteleop.conditions.oracle",
+        "mpteleop.conditions.nearest_safe",
+        "mpteleop.conditions.safety_scale",
     ),
 )
 

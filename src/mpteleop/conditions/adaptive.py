@@ -5,6 +5,8 @@ from __future__ import annotations
 import dataclasses
 
 from mpteleop.assist.adaptive import AdaptivePolicy
+from mpteleop.assist.base import AssistPolicy
+from mpteleop.assist.safe import SafePolicy
 from mpteleop.conditions.base import Condition, ConditionContext
 from mpteleop.intent.config import IntentConfig
 
@@ -14,11 +16,17 @@ def intent_config() -> IntentConfig:
     return IntentConfig()
 
 
-def build_adaptive(ctx: ConditionContext, default=intent_config) -> AdaptivePolicy:
-    """An :class:`AdaptivePolicy` with ``ctx.intent`` (else ``default()``) and the known path."""
-    return AdaptivePolicy(
+def build_adaptive(ctx: ConditionContext, default=intent_config) -> AssistPolicy:
+    """An :class:`AdaptivePolicy` with ``ctx.intent`` (else ``default()``) and the known path.
+
+    With a map (``ctx.world``) it chooses among the safe primitives (:class:`SafePolicy`).
+    """
+    policy = AdaptivePolicy(
         ctx.intent or default(), reference_path=ctx.reference_path, record_belief=ctx.record_belief
     )
+    if ctx.world is None:
+        return policy
+    return SafePolicy(policy, ctx.pruner())
 
 
 CONDITION = Condition(

@@ -18,6 +18,8 @@ import numpy as np
 
 from mpteleop.assist.base import AssistPolicy
 from mpteleop.intent.config import IntentConfig
+from mpteleop.world.grid import OccupancyGrid
+from mpteleop.world.pruning import Pruner, SafetyConfig
 
 __all__ = ["ROLES", "Condition", "ConditionContext"]
 
@@ -45,6 +47,10 @@ class ConditionContext:
         Keep the full belief in each step record (figures; N floats per step).
     intent_source : callable () -> ndarray (q,) or None, optional
         The simulated operator's true intent in stick units (rulers only).
+    world : OccupancyGrid or None, default=None
+        The map the assistance sees (None: no obstacles are known).
+    safety : SafetyConfig or None, default=None
+        The robot's pruning rule (footprint, margin …; None: the defaults).
     """
 
     reference_path: Any = None
@@ -53,6 +59,12 @@ class ConditionContext:
     intent: IntentConfig | None = None
     record_belief: bool = False
     intent_source: Callable[[], np.ndarray | None] | None = None
+    world: OccupancyGrid | None = None
+    safety: SafetyConfig | None = None
+
+    def pruner(self) -> Pruner:
+        """A :class:`Pruner` of :attr:`world` with :attr:`safety`."""
+        return Pruner(self.world, self.safety)
 
 
 @dataclass(frozen=True)
@@ -82,6 +94,8 @@ class Condition:
         Its label in figures ("" : the name).
     color : str, default=""
         Its matplotlib colour in figures ("" : the colour cycle's).
+    needs_world : bool, default=False
+        Whether it only makes sense with obstacles (a scenario with a world).
     """
 
     name: str
@@ -94,6 +108,7 @@ class Condition:
     paper: bool = False
     label: str = ""
     color: str = ""
+    needs_world: bool = False
 
     def __post_init__(self) -> None:
         if not self.name or not all(c.isalnum() or c in "-_" for c in self.name):

@@ -19,7 +19,7 @@ from mpteleop.env.core import TeleopEnv
 from mpteleop.intent.config import IntentConfig
 from mpteleop.platforms import Platform, get_platform
 from mpteleop.primitives.library import PrimitiveLibrary
-from mpteleop.scenarios.scenario import Scenario, get_scenario
+from mpteleop.scenarios.scenario import SCENARIOS, Scenario, get_scenario
 from mpteleop.teleop import LoopConfig
 from mpteleop.vehicles.base import Vehicle
 
@@ -94,6 +94,15 @@ def build_env(
     if loop_config is None:
         assert plat is not None
         loop_config = LoopConfig(input_rate_hz=plat.input_rate_hz(library))
+    cond = get_condition(condition)
+    world = sc.map if sc is not None else None
+    if cond.needs_world and world is None:
+        where = f"scenario {sc.name!r}" if sc is not None else "no scenario"
+        with_worlds = ", ".join(n for n in SCENARIOS if get_scenario(n).world is not None)
+        raise ValueError(
+            f"condition {condition!r} needs a world with obstacles; {where} has none "
+            f"(scenarios with obstacles: {with_worlds})"
+        )
     context = ConditionContext(
         reference_path=sc.path if sc is not None and sc.path_known else None,
         lowpass_alpha=lowpass_alpha,
@@ -101,8 +110,10 @@ def build_env(
         intent=intent,
         record_belief=record_belief,
         intent_source=intent_source,
+        world=world,
+        safety=plat.safety_config() if plat is not None else None,
     )
-    policy: AssistPolicy = get_condition(condition).build(context)
+    policy: AssistPolicy = cond.build(context)
     return TeleopEnv(library, policy, vehicle, sc, loop_config=loop_config, **env_options)
 
 

@@ -5,6 +5,9 @@ from __future__ import annotations
 from mpteleop.primitives import ForwardArcLibrary, air_library
 from mpteleop.scenarios.scenario import Scenario
 
+#: The worlds with obstacles the arc platforms run.
+OBSTACLE_SCENARIOS = ("forest", "forest-tight", "warehouse", "warehouse-tight")
+
 
 def scenario_library(scenario: Scenario) -> ForwardArcLibrary:
     """101 ω primitives (Table 4, [−3, 3] rad/s) at the scenario's v_x, with v_z = 0."""

@@ -20,6 +20,7 @@ import numpy as np
 from mpteleop.primitives.library import PrimitiveLibrary
 from mpteleop.scenarios.scenario import Scenario
 from mpteleop.vehicles.base import Vehicle
+from mpteleop.world.pruning import SafetyConfig
 
 __all__ = ["Platform", "TrialSignals"]
 
@@ -92,6 +93,12 @@ class Platform:
         Whether it flies (the live window then shows an altitude strip).
     live : bool, default=True
         Whether the live window and the experiment mode offer it.
+    obstacle_scenarios : tuple of str, default=()
+        Scenarios with obstacles it also runs (not in its default study).
+    footprint_radius : float, default=0.2
+        Radius of a disc containing the robot, m (collisions and pruning).
+    safety_margin : float, default=0.05
+        Distance pruning keeps beyond the footprint, m (its tracking error, say).
     """
 
     name: str
@@ -111,6 +118,9 @@ class Platform:
     quick: dict[str, Any] = field(default_factory=dict)
     flies: bool = False
     live: bool = True
+    obstacle_scenarios: tuple[str, ...] = ()
+    footprint_radius: float = 0.2
+    safety_margin: float = 0.05
 
     def __post_init__(self) -> None:
         if not self.name or not all(c.isalnum() or c in "-_" for c in self.name):
@@ -121,6 +131,19 @@ class Platform:
             raise ValueError(f"platform {self.name!r} needs at least one model")
         if self.vehicle_ids and len(self.vehicle_ids) != len(self.models):
             raise ValueError(f"platform {self.name!r}: one vehicle id per model")
+
+    @property
+    def all_scenarios(self) -> tuple[str, ...]:
+        """Every scenario it runs: its study's, then those with obstacles."""
+        return self.scenarios + self.obstacle_scenarios
+
+    def safety_config(self, **overrides: Any) -> SafetyConfig:
+        """The pruning rule for this robot: its footprint and margin.
+
+        Other settings at their defaults (``overrides``: fields of :class:`SafetyConfig`).
+        """
+        fields = {"footprint_radius": self.footprint_radius, "margin": self.safety_margin}
+        return SafetyConfig(**{**fields, **overrides})
 
     def model_of(self, model: str = "") -> str:
         """``model``, or the default model for "" (ValueError for an unknown one)."""

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from mpteleop.platforms._arcs import arc_library_text, scenario_library
+from mpteleop.platforms._arcs import OBSTACLE_SCENARIOS, arc_library_text, scenario_library
 from mpteleop.platforms.base import Platform
 from mpteleop.vehicles.kinematic import KinematicVehicle
 
@@ -16,4 +16,7 @@ PLATFORM = Platform(
     library_text=arc_library_text,
     study_out="mpteleop-out/study-kinematic",
     quick={"max_duration": 45.0},
+    obstacle_scenarios=OBSTACLE_SCENARIOS,
+    footprint_radius=0.2,
+    safety_margin=0.05,
 )

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from mpteleop.platforms._arcs import arc_library_text, scenario_library
+from mpteleop.platforms._arcs import OBSTACLE_SCENARIOS, arc_library_text, scenario_library
 from mpteleop.platforms.base import Platform
 
 CONTROL_RATE_HZ = 100.0
@@ -28,4 +28,7 @@ PLATFORM = Platform(
     library_text=arc_library_text,
     quick={"max_duration": 45.0},
     flies=True,
+    obstacle_scenarios=OBSTACLE_SCENARIOS,
+    footprint_radius=0.1,
+    safety_margin=0.1,
 )

@@ -23,15 +23,24 @@ from __future__ import annotations
 import dataclasses
 import numbers
 from dataclasses import dataclass
-from functools import cache
+from functools import cache, cached_property
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from mpteleop.operators import get_operator
+from mpteleop.scenarios.obstacles import (
+    HEIGHT,
+    forest_world,
+    operator_route,
+    rounded,
+    warehouse_world,
+)
 from mpteleop.scenarios.path import Path
 from mpteleop.scenarios.tracks import circle, lemniscate, racetrack, sinusoid
 from mpteleop.validators import real_array, real_scalar
+from mpteleop.world.grid import OccupancyGrid
+from mpteleop.world.shapes import ShapeWorld
 
 if TYPE_CHECKING:  # pragma: no cover
     from mpteleop.operators import SimulatedOperator
@@ -69,6 +78,10 @@ class Scenario:
         Arc length of the start on ``path`` and on ``operator_plan``, m.
     description : str
         One line for reports.
+    world : ShapeWorld or None, default=None
+        The obstacles (ground truth: collisions are counted against these shapes).
+    map_resolution : float, default=0.05
+        Cell size of the occupancy grid the assistance sees (:attr:`map`), m.
     """
 
     name: str
@@ -82,6 +95,8 @@ class Scenario:
     max_duration: float | None = None
     start_s: float = 0.0
     description: str = ""
+    world: ShapeWorld | None = None
+    map_resolution: float = 0.05
 
     def __post_init__(self) -> None:
         pos = real_array("start_position", self.start_position)
@@ -100,6 +115,13 @@ class Scenario:
             object.__setattr__(self, "max_duration", 2.0 * self.nominal_duration)
         elif not real_scalar("max_duration", self.max_duration) > 0:
             raise ValueError(f"max_duration must be > 0 s, got {self.max_duration}")
+
+    @cached_property
+    def map(self) -> OccupancyGrid | None:
+        """The occupancy grid of :attr:`world` the assistance sees (None without one)."""
+        if self.world is None:
+            return None
+        return self.world.rasterise(self.map_resolution)
 
     @property
     def distance_basis(self) -> bool:
@@ -250,12 +272,56 @@ def _sinusoid() -> Scenario:
     )
 
 
-#: Scenario factories by name (quadrotor: racetrack, lemniscate; humanoid: circle, sinusoid).
+def _forest(tight: bool) -> Scenario:
+    density, gap = (0.20, 1.1) if tight else (0.12, 1.6)
+    world, start, goal = forest_world(density, gap, seed=0)
+    route = Path([[*start, HEIGHT], [*goal, HEIGHT]])
+    name = "forest-tight" if tight else "forest"
+    return Scenario(
+        name=name,
+        path=route,
+        path_known=False,
+        start_position=route.point_at(0.0),
+        start_yaw=0.0,
+        operator_plan=operator_route(world, start, goal),
+        description=(
+            f"Forest 30 m x 8 m, {density:g} trees/m2, gaps >= {gap:g} m, start to goal "
+            "28 m, path not known"
+        ),
+        world=world,
+    )
+
+
+def _warehouse(tight: bool) -> Scenario:
+    aisle, door = (1.4, 1.0) if tight else (2.0, 1.4)
+    world, waypoints = warehouse_world(aisle, door)
+    route = Path(np.column_stack((waypoints, np.full(len(waypoints), HEIGHT))))
+    plan = rounded(waypoints, radius=aisle / 2)
+    return Scenario(
+        name="warehouse-tight" if tight else "warehouse",
+        path=route,
+        path_known=False,
+        start_position=route.point_at(0.0),
+        start_yaw=float(route.yaw_at(0.0)),
+        operator_plan=plan,
+        description=(
+            f"Warehouse serpentine, aisles {aisle:g} m, doorways {door:g} m, path not known"
+        ),
+        world=world,
+    )
+
+
+#: Scenario factories by name (quadrotor: racetrack, lemniscate; humanoid: circle, sinusoid;
+#: obstacle worlds: forest, warehouse and their tight variants).
 SCENARIOS = {
     "racetrack": _racetrack,
     "lemniscate": _lemniscate,
     "circle": _circle,
     "sinusoid": _sinusoid,
+    "forest": cache(lambda: _forest(False)),
+    "forest-tight": cache(lambda: _forest(True)),
+    "warehouse": cache(lambda: _warehouse(False)),
+    "warehouse-tight": cache(lambda: _warehouse(True)),
 }
 
 

@@ -29,8 +29,9 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
-from mpteleop.conditions import condition_names
+from mpteleop.conditions import CONDITIONS, condition_names, get_condition
 from mpteleop.platforms import get_platform, platform_names
+from mpteleop.scenarios.scenario import get_scenario
 from mpteleop.validators import parse_structured, path_text
 
 __all__ = [
@@ -85,6 +86,14 @@ def resolve_operator_factory(name: str):
             f"operator {name!r}: module {module_name!r} has no callable {attr!r}"
         )
     return factory
+
+
+def _default_conditions(worlds: bool) -> tuple[str, ...]:
+    """Every condition that applies.
+
+    With obstacles in every scenario, all of them; otherwise those that need none.
+    """
+    return tuple(c.name for c in CONDITIONS if worlds or not c.needs_world)
 
 
 def _names(key: str, value: Any, valid: tuple[str, ...] | None) -> tuple[str, ...]:
@@ -184,14 +193,15 @@ class StudyConfig:
             _names(
                 "scenarios",
                 plat.scenarios if self.scenarios is None else self.scenarios,
-                plat.scenarios,
+                plat.all_scenarios,
             ),
         )
+        worlds = all(get_scenario(s).world is not None for s in self.scenarios)
         set_(
             "conditions",
             _names(
                 "conditions",
-                condition_names() if self.conditions is None else self.conditions,
+                _default_conditions(worlds) if self.conditions is None else self.conditions,
                 None,
             ),
         )
@@ -199,6 +209,11 @@ class StudyConfig:
             if c not in condition_names():
                 raise StudyConfigError(
                     f"unknown condition {c!r} in conditions; valid: {', '.join(condition_names())}"
+                )
+            if get_condition(c).needs_world and not worlds:
+                bare = [s for s in self.scenarios if get_scenario(s).world is None]
+                raise StudyConfigError(
+                    f"condition {c!r} needs obstacles; scenario(s) {', '.join(bare)} have none"
                 )
         ops = _names("operators", self.operators, None)
         presets = _preset_operators()

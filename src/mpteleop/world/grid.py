@@ -61,8 +61,9 @@ class OccupancyGrid:
         Values at or above it are occupied (``map_server``'s default 0.65).
     unknown_is_occupied : bool, default=True
         Whether unknown cells (and everything outside the grid) are blocked.
-    stamp : float, default=0.0
-        Time of the data, s (for the staleness rules of the users of the grid).
+    stamp : float or None, default=None
+        Time of the data, s (for the staleness rules of the users of the grid); None: a
+        static map, which never goes stale.
 
     Attributes
     ----------
@@ -79,14 +80,16 @@ class OccupancyGrid:
     frame: str = "map"
     occupied_threshold: int = 65
     unknown_is_occupied: bool = True
-    stamp: float = 0.0
+    stamp: float | None = None
     blocked: np.ndarray = field(init=False, repr=False)
     distance: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         values = np.asarray(self.values)
         if values.ndim != 2 or values.shape[0] < 1 or values.shape[1] < 1:
-            raise ValueError(f"an occupancy grid is a non-empty 2-D array, got shape {values.shape}")
+            raise ValueError(
+                f"an occupancy grid is a non-empty 2-D array, got shape {values.shape}"
+            )
         if values.size > MAX_CELLS:
             raise ValueError(
                 f"an occupancy grid of {values.shape[0]} x {values.shape[1]} cells is larger "
@@ -114,7 +117,8 @@ class OccupancyGrid:
         thr = self.occupied_threshold
         if isinstance(thr, bool) or not isinstance(thr, int | np.integer) or not 0 < thr <= 100:
             raise ValueError(f"occupied_threshold must be an integer in [1, 100], got {thr!r}")
-        real_scalar("stamp", self.stamp)
+        if self.stamp is not None:
+            real_scalar("stamp", self.stamp)
         blocked = values >= thr
         if self.unknown_is_occupied:
             blocked |= values == UNKNOWN
@@ -125,9 +129,13 @@ class OccupancyGrid:
         set_(self, "origin", tuple(float(v) for v in origin))
         set_(self, "unknown_is_occupied", bool(self.unknown_is_occupied))
         set_(self, "occupied_threshold", int(thr))
-        set_(self, "stamp", float(self.stamp))
+        set_(self, "stamp", None if self.stamp is None else float(self.stamp))
         set_(self, "blocked", blocked)
         set_(self, "distance", _distance_field(blocked, res, self.unknown_is_occupied))
+
+    def is_stale(self, now: float, max_age: float) -> bool:
+        """Whether the data is older than ``max_age`` s at ``now`` s (a static map never is)."""
+        return self.stamp is not None and not now - self.stamp <= max_age
 
     # ------------------------------------------------------------------ geometry
 
@@ -154,7 +162,9 @@ class OccupancyGrid:
         q = np.asarray(points, dtype=float)
         x0, y0, yaw = self.origin
         c, s = math.cos(yaw), math.sin(yaw)
-        return np.stack((x0 + c * q[..., 0] - s * q[..., 1], y0 + s * q[..., 0] + c * q[..., 1]), -1)
+        return np.stack(
+            (x0 + c * q[..., 0] - s * q[..., 1], y0 + s * q[..., 0] + c * q[..., 1]), -1
+        )
 
     def cell_centres(self) -> np.ndarray:
         """World positions (H, W, 2) of every cell centre, m."""

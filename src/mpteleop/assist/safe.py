@@ -1,0 +1,104 @@
+"""A safety layer over any policy: prune the library, then let the policy choose.
+
+Every tick the :class:`~mpteleop.world.Pruner` checks the library at the current state
+and puts the safe set into :attr:`PolicyContext.allowed`, so the wrapped policy decides
+among safe primitives only (the adaptive policy's belief is drawn on them too). Then:
+
+* the wrapped policy's choice is executed when it is safe;
+* when it keeps the current primitive (no new input) and that primitive is still safe,
+  nothing changes;
+* otherwise (its choice, or the primitive being executed, is no longer safe) the safe
+  primitive nearest to the stick (Eq. 16 over the safe set) is executed;
+* when no primitive is safe, the stop command: zero speed and yaw rate (a ground robot
+  brakes to rest, a quadrotor brakes and hovers) through the same snap-continuous blend
+  as every switch. A held stick resumes as soon as a safe primitive exists again.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from mpteleop.assist.base import STOP_INDEX, AssistPolicy, PolicyContext, Selection
+from mpteleop.assist.selector import select_in_set
+from mpteleop.primitives.library import PrimitiveLibrary
+from mpteleop.world.pruning import Pruner
+
+#: Largest library pruned whole at every tick (larger ones: prune an offered subset).
+MAX_PRUNED_PRIMITIVES = 20_000
+
+
+class SafePolicy:
+    """``inner`` restricted to the primitives ``pruner`` finds safe.
+
+    Parameters
+    ----------
+    inner : AssistPolicy
+        The policy that chooses among safe primitives (``direct``: nearest safe).
+    pruner : Pruner
+        The map and the safety rule.
+
+    Attributes
+    ----------
+    last : PruneResult or None
+        The latest check (for drawing and diagnostics).
+    """
+
+    def __init__(self, inner: AssistPolicy, pruner: Pruner) -> None:
+        self.inner = inner
+        self.pruner = pruner
+        self.name = inner.name
+        self.last = None
+        self._safety_stop = False
+
+    def reset(self, library: PrimitiveLibrary, *, seed: int | None = None) -> None:
+        """Start an episode (the library must be small enough to prune whole)."""
+        if library.size > MAX_PRUNED_PRIMITIVES:
+            raise ValueError(
+                f"pruning checks the whole library every tick: {library.size} primitives "
+                f"exceed {MAX_PRUNED_PRIMITIVES}"
+            )
+        self.inner.reset(library, seed=seed)
+        self.last = None
+        self._safety_stop = False
+
+    def select(
+        self, t: float, stick: np.ndarray, new_input: bool, context: PolicyContext
+    ) -> Selection | None:
+        """The wrapped policy's choice among safe primitives (see the module docstring).
+
+        ``info`` gains ``n_safe``, ``clearance`` (m, the robot's own), ``escape`` and
+        ``stop_reason`` ("" unless the stop was commanded for want of a safe primitive).
+        """
+        lib = context.library
+        result = self.pruner.check(lib, context.state, now=t)
+        self.last = result
+        safe = result.safe
+        context.allowed = safe
+        chosen = self.inner.select(t, stick, new_input, context)
+        info = {
+            "n_safe": result.n_safe,
+            "clearance": result.clearance,
+            "escape": result.escape,
+            "stop_reason": "",
+        }
+        current = context.current_index
+        if chosen is not None and 0 <= chosen.index and safe[chosen.index]:
+            self._safety_stop = False
+            return dataclasses.replace(chosen, info={**chosen.info, **info})
+        if chosen is None:
+            keep = safe[current] if current >= 0 else not self._safety_stop
+            if keep or (current == STOP_INDEX and not safe.any()):
+                return None
+        if safe.any():
+            allowed = np.flatnonzero(safe)
+            index = select_in_set(lib.space, stick, allowed)
+            self._safety_stop = False
+            extra = chosen.info if chosen is not None else {}
+            return Selection(
+                index, allowed, int(allowed.size), {**extra, **info, "overridden": True}
+            )
+        self._safety_stop = True
+        info["stop_reason"] = result.reason
+        return Selection(STOP_INDEX, None, 0, info)

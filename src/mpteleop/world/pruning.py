@@ -1,0 +1,195 @@
+"""Pruning motion primitives against an occupancy grid.
+
+A primitive switched to at the current state is **safe** when, at every one of its M
+samples ``t_j`` over the horizon (default: the primitive's duration T),
+
+    clearance(x(t_j)) ≥ r + m + v_j·L + b(v_j) + v̂·Δt/2,
+
+with ``r`` the footprint radius, ``m`` the margin, ``v_j`` the planar speed at the sample,
+``L`` the latency (the time until a new decision takes effect), ``b(v)`` the braking
+distance (``v²/(2·a_max)``, or, without ``a_max``, ``v·τ/2``: the distance the library's
+own stop blend of duration τ covers), ``v̂`` the primitive's largest sample speed and
+``Δt`` the sample spacing (a point between two samples is within ``v̂·Δt/2`` of one of
+them). ``clearance`` is the grid's lower bound (:meth:`OccupancyGrid.clearance`), so a
+primitive found safe keeps the footprint plus margin off every blocked cell along the
+whole continuous trajectory, and can still stop.
+
+When the robot is already inside its envelope (its own clearance below what is required
+at its speed, e.g. after a tracking error or a map update), a primitive that never comes
+closer to an obstacle than the robot is now, and ends farther from it, also passes
+(``escape``): the robot may drive away from an obstacle but never towards it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from mpteleop.primitives.kinematics import MotionState
+from mpteleop.primitives.library import PrimitiveLibrary
+from mpteleop.validators import real_scalar
+from mpteleop.world.grid import OccupancyGrid
+
+__all__ = ["PruneResult", "Pruner", "SafetyConfig"]
+
+
+@dataclass(frozen=True)
+class SafetyConfig:
+    """How primitives are checked against the map.
+
+    Parameters
+    ----------
+    footprint_radius : float, default=0.2
+        Radius of a disc that contains the robot, m.
+    margin : float, default=0.05
+        Extra distance kept from obstacles, m (tracking error, map error).
+    latency : float, default=0.1
+        Time from sensing to the command taking effect, s (one 10 Hz input tick).
+    max_deceleration : float or None, default=None
+        Braking deceleration, m/s²; None: that of the library's stop blend
+        (braking distance ``v·τ/2``).
+    n_samples : int, default=20
+        Samples M per primitive over the horizon.
+    horizon : float or None, default=None
+        Checked time span, s; None: the primitive duration T.
+    altitude_limits : tuple (z_min, z_max) or None, default=None
+        Heights a flying robot must stay within over the horizon, m.
+    max_age : float, default=1.0
+        Age beyond which a map is stale, s: with a stale map nothing is safe.
+    """
+
+    footprint_radius: float = 0.2
+    margin: float = 0.05
+    latency: float = 0.1
+    max_deceleration: float | None = None
+    n_samples: int = 20
+    horizon: float | None = None
+    altitude_limits: tuple[float, float] | None = None
+    max_age: float = 1.0
+
+    def __post_init__(self) -> None:
+        for name in ("footprint_radius", "margin", "latency"):
+            if not real_scalar(name, getattr(self, name)) >= 0:
+                raise ValueError(f"{name} must be >= 0, got {getattr(self, name)!r}")
+        a = self.max_deceleration
+        if a is not None and not real_scalar("max_deceleration", a) > 0:
+            raise ValueError(f"max_deceleration must be > 0 m/s² or None, got {a!r}")
+        n = self.n_samples
+        if isinstance(n, bool) or not isinstance(n, int) or n < 2:
+            raise ValueError(f"n_samples must be an integer >= 2, got {n!r}")
+        if self.horizon is not None and not real_scalar("horizon", self.horizon) > 0:
+            raise ValueError(f"horizon must be > 0 s or None, got {self.horizon!r}")
+        lim = self.altitude_limits
+        if lim is not None:
+            if len(lim) != 2 or not all(math.isfinite(real_scalar("altitude", v)) for v in lim):
+                raise ValueError(f"altitude_limits must be (z_min, z_max) in m, got {lim!r}")
+            if not lim[0] < lim[1]:
+                raise ValueError(f"altitude_limits need z_min < z_max, got {lim!r}")
+        if not real_scalar("max_age", self.max_age) > 0:
+            raise ValueError(f"max_age must be > 0 s, got {self.max_age!r}")
+
+
+@dataclass(frozen=True)
+class PruneResult:
+    """The check of K primitives at one state.
+
+    Attributes
+    ----------
+    safe : ndarray (K,) of bool
+        Primitives that may be executed.
+    margin : ndarray (K,)
+        Smallest ``clearance − required`` over each primitive's samples, m (≥ 0 when
+        safe by the rule; the escape rule may pass a negative one).
+    clearance : float
+        The robot's own clearance now, m.
+    escape : bool
+        Whether the escape rule was used (the robot was inside its envelope).
+    reason : str
+        ``""``, or why nothing is safe: ``"blocked"``, ``"stale map"``, ``"no map"``.
+    """
+
+    safe: np.ndarray
+    margin: np.ndarray
+    clearance: float
+    escape: bool
+    reason: str
+
+    @property
+    def n_safe(self) -> int:
+        """Number of safe primitives."""
+        return int(self.safe.sum())
+
+
+class Pruner:
+    """Checks primitives of a library against an occupancy grid.
+
+    Parameters
+    ----------
+    grid : OccupancyGrid or None
+        The map (None: no map yet; nothing is safe).
+    config : SafetyConfig, optional
+    """
+
+    def __init__(self, grid: OccupancyGrid | None, config: SafetyConfig | None = None) -> None:
+        self.grid = grid
+        self.config = config or SafetyConfig()
+
+    def update(self, grid: OccupancyGrid | None) -> None:
+        """Replace the map (atomic: the next check uses the new one)."""
+        self.grid = grid
+
+    def times(self, library: PrimitiveLibrary) -> np.ndarray:
+        """Sample times (M,) over the horizon, s."""
+        horizon = self.config.horizon or library.duration
+        return np.linspace(0.0, min(horizon, library.duration), self.config.n_samples)
+
+    def required(self, speed: np.ndarray, library: PrimitiveLibrary) -> np.ndarray:
+        """Clearance needed at planar speeds ``speed`` (...,) m/s, m (without sampling)."""
+        cfg = self.config
+        if cfg.max_deceleration is None:
+            braking = speed * library.transition_time / 2.0
+        else:
+            braking = speed**2 / (2.0 * cfg.max_deceleration)
+        return cfg.footprint_radius + cfg.margin + speed * cfg.latency + braking
+
+    def check(
+        self,
+        library: PrimitiveLibrary,
+        state: MotionState,
+        indices: np.ndarray | None = None,
+        now: float | None = None,
+    ) -> PruneResult:
+        """Check primitives (flat ``indices``, all if None) switched to at ``state``.
+
+        ``now`` (s, default ``state.t``) is compared with the map's stamp for staleness.
+        """
+        k = library.size if indices is None else int(np.asarray(indices).size)
+        grid = self.grid
+        now = state.t if now is None else float(now)
+        if grid is None or grid.is_stale(now, self.config.max_age):
+            reason = "no map" if grid is None else "stale map"
+            return PruneResult(np.zeros(k, bool), np.full(k, -np.inf), 0.0, False, reason)
+        times = self.times(library)
+        out = library.evaluate(state, indices, times, order=1)
+        x, xd = out["x"], out["x_dot"]  # (K, M, 3)
+        speed = np.hypot(xd[..., 0], xd[..., 1])
+        dt = times[1] - times[0]
+        need = self.required(speed, library) + speed.max(axis=1, keepdims=True) * (dt / 2.0)
+        clear = grid.clearance(x)
+        margin = (clear - need).min(axis=1)
+        safe = margin >= 0.0
+        lim = self.config.altitude_limits
+        if lim is not None:
+            z = x[..., 2]
+            safe &= (z.min(axis=1) >= lim[0]) & (z.max(axis=1) <= lim[1])
+        here = float(grid.clearance(state.position[None])[0])
+        escape = False
+        if not safe.any() and here < float(self.required(np.array(speed[0, 0]), library)):
+            # inside the envelope: allow what never comes closer than the robot is now
+            escape = True
+            safe = (clear.min(axis=1) >= here - 1e-9) & (clear[:, -1] > here)
+            if lim is not None:
+                safe &= (x[..., 2].min(axis=1) >= lim[0]) & (x[..., 2].max(axis=1) <= lim[1])
+        return PruneResult(safe, margin, here, escape, "" if safe.any() else "blocked")
