@@ -155,7 +155,8 @@ class OccupancyGrid:
         x0, y0, yaw = self.origin
         c, s = math.cos(yaw), math.sin(yaw)
         dx, dy = p[..., 0] - x0, p[..., 1] - y0
-        return np.stack((c * dx + s * dy, -s * dx + c * dy), axis=-1)
+        with np.errstate(invalid="ignore"):  # inf · 0 for a non-finite point: NaN
+            return np.stack((c * dx + s * dy, -s * dx + c * dy), axis=-1)
 
     def to_world(self, points) -> np.ndarray:
         """Grid-frame points (..., 2) m → world points (..., 2) m."""
