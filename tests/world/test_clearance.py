@@ -6,14 +6,13 @@ import math
 
 import numpy as np
 import pytest
+from _exact import exact_distance
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from mpteleop.world import MAX_CELLS, OccupancyGrid, grid_from_array
 from mpteleop.world.grid import CLEARANCE_SLACK
 from mpteleop.world.shapes import Box, Disc, ShapeWorld
-
-from _exact import exact_distance
 
 
 @settings(max_examples=60, deadline=None)

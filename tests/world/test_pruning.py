@@ -27,7 +27,9 @@ LIB = ground_library(n=21)
 def random_forest(rng: np.random.Generator, n: int) -> ShapeWorld:
     discs = tuple(
         Disc(float(x), float(y), float(r))
-        for x, y, r in zip(rng.uniform(0, 8, n), rng.uniform(0, 8, n), rng.uniform(0.1, 0.4, n))
+        for x, y, r in zip(
+            rng.uniform(0, 8, n), rng.uniform(0, 8, n), rng.uniform(0.1, 0.4, n), strict=True
+        )
     )
     return ShapeWorld(discs, (0.0, 0.0, 8.0, 8.0))
 
