@@ -112,10 +112,10 @@ def scenario_choices(platform: str | None = None) -> tuple[str, ...]:
         For a name that is not a registered platform.
     """
     if platform is None:
-        return tuple(dict.fromkeys(s for p in PLATFORMS for s in p.scenarios))
+        return tuple(dict.fromkeys(s for p in PLATFORMS for s in p.all_scenarios))
     if platform not in platform_names():
         raise UsageError(_unknown("platform", platform, platform_names()))
-    return get_platform(platform).scenarios
+    return get_platform(platform).all_scenarios
 
 
 def _unknown(kind: str, value: object, valid: Sequence[str], where: str = "") -> str:

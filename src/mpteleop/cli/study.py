@@ -133,7 +133,7 @@ def config_from_args(args: argparse.Namespace) -> StudyConfig:
         For a scenario of another platform.
     """
     plat = get_platform(args.platform)
-    scenarios = plat.scenarios
+    scenarios = plat.all_scenarios
     where = f" of the {plat.name} platform"
     check_choices("scenario", args.scenarios or (), scenarios, where)
     base = StudyConfig.quick(platform=plat.name) if args.quick else StudyConfig(platform=plat.name)

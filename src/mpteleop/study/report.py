@@ -51,6 +51,11 @@ METRICS = (
     ("assist_altered_fraction", "Inputs whose primitive was changed by the policy", "-", 3, False),
     ("assist_offset_mean_steps", "Mean |executed − nearest to input|", "grid steps", 2, False),
     ("tracking_rms_m", "Quadrotor tracking error RMS", "m", 4, False),
+    ("collisions", "Collisions (starts of contact with an obstacle)", "-", 2, False),
+    ("contact_time_s", "Time in contact", "s", 2, False),
+    ("min_clearance_m", "Smallest clearance, footprint to obstacle", "m", 3, False),
+    ("stops", "Stops commanded by the assistance", "-", 2, False),
+    ("stopped_time_s", "Time at the stop command", "s", 1, False),
 )
 
 
@@ -322,8 +327,20 @@ PAIRED_METRICS = (
     ("path_distance_mean_m", "mean distance to path [m]", 3),
 )
 
+#: Paired metrics of worlds with obstacles, compared with each obstacle baseline.
+OBSTACLE_PAIRED_METRICS = (
+    ("collisions", "collisions", 2),
+    ("stops", "stops commanded", 2),
+    ("completion_time_s", "completion time [s]", 1),
+    ("progress_fraction", "progress (fraction of the task)", 3),
+    ("intent_error_executed_steps", "intent error of the executed action [grid steps]", 2),
+    ("steering_entropy", "steering entropy", 3),
+)
 
-def _pairs(rows: list[dict], metric: str, treatment: str, operator: str | None):
+
+def _pairs(
+    rows: list[dict], metric: str, treatment: str, operator: str | None, reference: str = "none"
+):
     """(reference, treatment) values of the (operator, trial) pairs with both present."""
     by = {}
     for r in rows:
@@ -333,48 +350,54 @@ def _pairs(rows: list[dict], metric: str, treatment: str, operator: str | None):
         if operator is not None and r["operator"] != operator:
             continue
         by[(r["operator"], r["trial"], r["condition"])] = float(v)
-    keys = sorted((o, k) for (o, k, c) in by if c == treatment and (o, k, "none") in by)
+    keys = sorted((o, k) for (o, k, c) in by if c == treatment and (o, k, reference) in by)
     return (
-        np.array([by[(o, k, "none")] for o, k in keys]),
+        np.array([by[(o, k, reference)] for o, k in keys]),
         np.array([by[(o, k, treatment)] for o, k in keys]),
     )
 
 
-def _paired_section(rows: list[dict], conditions: list[str], operators) -> list[str]:
-    """Paired comparisons of every condition with ``none``, per operator and pooled.
+def _paired_section(
+    rows: list[dict],
+    conditions: list[str],
+    operators,
+    reference: str = "none",
+    metrics=PAIRED_METRICS,
+) -> list[str]:
+    """Paired comparisons of every condition with ``reference``, per operator and pooled.
 
     Bootstrap 95 % intervals (10,000 resamples of the pairs, seed 0) and the Wilcoxon
     signed-rank test.
     """
-    treats = [c for c in conditions if c != "none"]
-    if "none" not in conditions or not treats:
+    treats = [c for c in conditions if c != reference]
+    if reference not in conditions or not treats:
         return []
     L = [
-        "### Paired comparisons with `none` (common seeds)",
+        f"### Paired comparisons with `{reference}` (common seeds)",
         "",
         (
             "Pairs are (operator, trial number), which share every seed. Difference = "
-            "condition − none; intervals: 95 % percentile bootstrap over the pairs (10,000 "
+            f"condition − {reference}; intervals: 95 % percentile bootstrap over the pairs (10,000 "
             "resamples); p: two-sided Wilcoxon signed-rank test of the differences (zeros "
             "dropped). A difference is called lower/higher when its interval excludes 0."
         ),
         "",
     ]
-    for key, label, prec in PAIRED_METRICS:
+    for key, label, prec in metrics:
         if not any(key in r for r in rows):
             continue
         L += [
             f"**{label}**",
             "",
             (
-                "| condition | operator | n | none | condition | difference [95 % CI] | "
+                f"| condition | operator | n | {reference} | condition | difference [95 % CI] | "
                 "relative [95 % CI] | p (Wilcoxon) | lower / higher | call |"
             ),
             "|---|---|---|---|---|---|---|---|---|---|",
         ]
         for c in treats:
             for op in [*operators, None]:
-                a, b = _pairs(rows, key, c, op)
+                a, b = _pairs(rows, key, c, op, reference)
                 if a.size == 0:
                     continue
                 pc = paired_comparison(a, b, seed=0)
@@ -638,6 +661,11 @@ def _scenario_section(run, sc_name: str, used_rows, conditions, fig_dir: Path) -
             lines += [f"**{label}** [{unit}]", ""] + _table(rows, key, prec, omit, conditions)
             lines += [""]
     lines += _paired_section(rows, conditions, cfg.operators)
+    if sc.world is not None:
+        for baseline in ("nearest-safe", "safety-scale"):
+            lines += _paired_section(
+                rows, conditions, cfg.operators, baseline, OBSTACLE_PAIRED_METRICS
+            )
     lines += _frequency_trend_section(outs, conditions)
     findings = _findings(sc_name, rows, run.alphas, grid_step, conditions)
     return lines + ["### Findings", ""] + findings + [""]

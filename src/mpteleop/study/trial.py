@@ -43,6 +43,7 @@ from mpteleop.env import child_seeds, run_episode
 from mpteleop.env.episode import IntentRecordingOperator
 from mpteleop.env.factory import build_env, resolve_scenario
 from mpteleop.metrics import TrialResult, TrialStatus, summarize
+from mpteleop.metrics.obstacles import collision_metrics, stop_metrics
 from mpteleop.platforms import Platform, TrialSignals, get_platform, platform_of_vehicle
 from mpteleop.primitives.library import PrimitiveLibrary
 from mpteleop.study.config import LOWPASS_RATES, resolve_operator_factory
@@ -333,6 +334,11 @@ def run_trial(spec: TrialSpec) -> TrialOutcome:
     metrics["task_completed"] = status is TrialStatus.COMPLETED
     metrics["completion_time_s"] = result.duration if status is TrialStatus.COMPLETED else math.nan
     metrics["n_switches"] = int(np.sum(log["switched"]))
+    if scenario.world is not None:
+        metrics.update(
+            collision_metrics(log["position"], env.tick, scenario.world, plat.footprint_radius)
+        )
+        metrics.update(stop_metrics(log["index"], log["stale"], log["switched"], env.tick))
     diagnostics = vehicle.diagnostics()
     metrics.update(diagnostics)
     metrics.update(plat.trial_metrics(TrialSignals(new_input, env.failure, diagnostics)))
