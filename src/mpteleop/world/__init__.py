@@ -2,6 +2,7 @@
 
 from mpteleop.world.grid import MAX_CELLS, UNKNOWN, OccupancyGrid, grid_from_array
 from mpteleop.world.maps import MapFileError, load_map, save_map
+from mpteleop.world.scan import grid_from_points, scan_points, scan_rays
 
 __all__ = [
     "MAX_CELLS",
@@ -9,6 +10,9 @@ __all__ = [
     "MapFileError",
     "OccupancyGrid",
     "grid_from_array",
+    "grid_from_points",
     "load_map",
     "save_map",
+    "scan_points",
+    "scan_rays",
 ]
