@@ -173,6 +173,18 @@ def test_colour_png_channels_are_averaged(tmp_path):
     np.testing.assert_array_equal(load_map(path).values, [[100, -1, 0]])
 
 
+def test_palette_and_transparent_grey_pngs(tmp_path):
+    grey = np.array([[0, 255, 128]], np.uint8)
+    path = write_map(tmp_path, png(grey, mode="P"), "m.png")
+    np.testing.assert_array_equal(load_map(path).values, [[100, 0, -1]])
+    buf = io.BytesIO()
+    Image.fromarray(grey).save(buf, format="PNG", transparency=255)  # white is transparent
+    path = write_map(tmp_path, buf.getvalue(), "m.png")
+    np.testing.assert_array_equal(load_map(path).values, [[100, -1, -1]])
+    path = write_map(tmp_path, buf.getvalue(), "m.png", mode="scale")
+    np.testing.assert_array_equal(load_map(path).values, [[100, -1, 67]])
+
+
 def test_sixteen_bit_images(tmp_path):
     path = write_map(tmp_path, pgm([[0, 65535, 32768]], maxval=65535))
     np.testing.assert_array_equal(load_map(path).values, [[100, 0, -1]])
