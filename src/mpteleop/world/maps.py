@@ -182,21 +182,25 @@ def _read_image(path: Path, image: Path) -> tuple[np.ndarray, int, int, np.ndarr
 
 
 def _pixels(im: Image.Image) -> tuple[np.ndarray, int, int, np.ndarray | None]:
-    """(colour channel sum (H, W) int64, channels summed, full scale, alpha or None)."""
+    """(colour channel sum (H, W), channels summed, full scale, alpha (H, W) or None).
+
+    Arrays stay small integers (uint8 or uint16, int32 for 16-bit grey): a map of
+    ``MAX_CELLS`` pixels takes 1 to 4 bytes a pixel here.
+    """
     if im.mode in ("I", "I;16", "I;16B", "I;16L"):  # 16-bit grey (PNG or PGM, maxval > 255)
-        grey = np.asarray(im).astype(np.int64)
+        grey = np.asarray(im)
         if grey.min() < 0 or grey.max() > 65535:
             raise ValueError(f"16-bit pixel values outside [0, 65535] in mode {im.mode}")
         return grey, 1, 65535, None
     has_alpha = "A" in im.mode or "transparency" in im.info
     if im.mode in ("1", "L") and not has_alpha:
-        return np.asarray(im.convert("L")).astype(np.int64), 1, 255, None
+        return np.asarray(im.convert("L")), 1, 255, None
     if im.mode == "LA":
-        la = np.asarray(im).astype(np.int64)
-        return 3 * la[..., 0], 3, 255, la[..., 1]
-    rgb = np.asarray(im.convert("RGBA" if has_alpha else "RGB")).astype(np.int64)
+        la = np.asarray(im)
+        return 3 * la[..., 0].astype(np.uint16), 3, 255, la[..., 1]
+    rgb = np.asarray(im.convert("RGBA" if has_alpha else "RGB"))
     alpha = rgb[..., 3] if has_alpha else None
-    return rgb[..., :3].sum(axis=-1), 3, 255, alpha
+    return rgb[..., :3].sum(axis=-1, dtype=np.uint16), 3, 255, alpha
 
 
 def _cell_values(
@@ -205,7 +209,7 @@ def _cell_values(
     """Occupancy (H, W) int8 of the image rows as read (first row the map's top)."""
     mode = p["mode"]
     if mode == "trinary" and alpha is not None:
-        total, channels = total + alpha, channels + 1
+        total, channels = total.astype(np.uint16) + alpha, channels + 1
     # one value per possible channel sum: a table, exact and small (≤ 4·65535 + 1 entries)
     sums = np.arange(channels * full + 1, dtype=np.float64)
     x = sums / channels
