@@ -58,7 +58,7 @@ def test_map_file_to_message_and_back(tmp_path):
     mask[2, 3:] = True
     grid = OccupancyGrid(np.where(mask, 100, -1).astype(np.int8), 0.1, (0.0, 1.0, 0.0))
     save_map(grid, tmp_path / "m.yaml")
-    loaded = load_map(tmp_path / "m.yaml")
+    loaded = load_map(tmp_path / "m.yaml", stamp=0.0)  # a message always carries a stamp
     same_grid(world_msgs.grid_from_msg(world_msgs.grid_to_msg(loaded)), loaded)
 
 

@@ -104,7 +104,7 @@ def grid_to_msg(grid: OccupancyGrid, stamp: float | None = None) -> GridMsg:
     ``stamp`` defaults to ``grid.stamp``; it is also the map load time. Rows are written
     in order (row 0, lowest y, first), as the message wants.
     """
-    t = time_msg(grid.stamp if stamp is None else float(stamp))
+    t = time_msg((grid.stamp or 0.0) if stamp is None else float(stamp))
     msg = GridMsg(header=Header(stamp=t, frame_id=grid.frame))
     info = msg.info
     info.map_load_time = t
