@@ -169,7 +169,7 @@ def test_a_usage_error_is_one_line_and_the_help_pointer(capsys, argv, prog):
         (["humanoid", "magic"], "unknown action 'magic'; valid: build-library, summary"),
         (
             ["drive", "--scenario", "magic"],
-            "unknown scenario 'magic'; valid: racetrack, lemniscate",
+            "unknown scenario 'magic'; valid: racetrack, lemniscate, forest, forest-tight, warehouse, warehouse-tight",
         ),
         (
             ["drive", "--condition", "magic"],
@@ -186,7 +186,7 @@ def test_a_usage_error_is_one_line_and_the_help_pointer(capsys, argv, prog):
         ),
         (
             ["study", "quadrotor", "--scenarios", "magic"],
-            "unknown scenario 'magic'; valid: racetrack, lemniscate, circle, sinusoid",
+            "unknown scenario 'magic'; valid: racetrack, lemniscate, forest, forest-tight, warehouse, warehouse-tight, circle, sinusoid",
         ),
         (
             ["study", "quadrotor", "--scenarios", "circle"],
@@ -203,7 +203,7 @@ def test_a_usage_error_is_one_line_and_the_help_pointer(capsys, argv, prog):
         (["plot", "magic", "r.npz"], "unknown figure 'magic'; valid: belief, subsample"),
         (
             ["experiment", "--participant", "P1", "--scenarios", "racetrack,magic"],
-            "unknown scenario 'magic'; valid: racetrack, lemniscate",
+            "unknown scenario 'magic'; valid: racetrack, lemniscate, forest, forest-tight, warehouse, warehouse-tight",
         ),
     ],
     ids=repr,
@@ -217,13 +217,20 @@ def test_invalid_choices_name_the_valid_ones(capsys, argv, message):
 def test_drive_takes_only_the_scenarios_its_help_lists(capsys):
     parser = dict(_parsers(build_parser()))[("drive",)]
     (scenario,) = [a for a in parser._actions if a.dest == "scenario"]
-    assert tuple(scenario.choices) == ("racetrack", "lemniscate")
-    assert "racetrack, lemniscate" in scenario.help
+    arcs = ("racetrack", "lemniscate", "forest", "forest-tight", "warehouse", "warehouse-tight")
+    assert tuple(scenario.choices) == arcs
+    assert ", ".join(arcs) in scenario.help
     for name in ("circle", "sinusoid"):
         line = usage_error(["drive", "--scenario", name, "--frames", "1"], capsys)
-        assert f"unknown scenario '{name}'; valid: racetrack, lemniscate" in line
+        assert (
+            f"unknown scenario '{name}'; valid: racetrack, lemniscate, forest, forest-tight, warehouse, warehouse-tight"
+            in line
+        )
     line = usage_error(["experiment", "--participant", "P1", "--scenarios", "circle"], capsys)
-    assert "unknown scenario 'circle'; valid: racetrack, lemniscate" in line
+    assert (
+        "unknown scenario 'circle'; valid: racetrack, lemniscate, forest, forest-tight, warehouse, warehouse-tight"
+        in line
+    )
 
 
 # ------------------------------------------------------------------ names
@@ -236,9 +243,10 @@ def test_choices_are_the_registries():
     assert condition_choices(live=True) == session_conditions() == condition_names("product")
     assert platform_choices() == platform_names()
     assert platform_choices(live=True) == session_platforms() == ("quadrotor", "kinematic")
-    assert scenario_choices() == ("racetrack", "lemniscate", "circle", "sinusoid")
+    arcs = ("racetrack", "lemniscate", "forest", "forest-tight", "warehouse", "warehouse-tight")
+    assert scenario_choices() == (*arcs, "circle", "sinusoid")
     for p in PLATFORMS:
-        assert scenario_choices(p.name) == p.scenarios
+        assert scenario_choices(p.name) == p.all_scenarios
     with pytest.raises(UsageError, match="unknown platform 'moon'; valid: quadrotor"):
         scenario_choices("moon")
 

@@ -53,6 +53,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from mpteleop.actions import CHANNELS
 from mpteleop.assist.base import STOP_INDEX, AssistPolicy, PolicyContext, Selection
 from mpteleop.assist.selector import check_stick
 from mpteleop.primitives.kinematics import MotionState
@@ -137,7 +138,8 @@ class StepRecord:
     index : int
         Library index executed after the step (−1 stop, −2 initial).
     action : ndarray (q,)
-        Physical action of ``index`` (NaN for stop/initial).
+        Physical action executed: that of ``index``, or the channels of the policy's own
+        command when it gave one (NaN for stop/initial without one).
     n_candidates : int
         Size of the available set offered (0 when the policy was not asked).
     candidates : ndarray or None
@@ -331,7 +333,7 @@ class TeleopLoop:
         if cfg.history_s is not None:
             traj.forget_before(t - cfg.history_s)
 
-        action = space.values(index)[0] if index >= 0 else np.full(space.ndim, np.nan)
+        action = self._action_of(index, selection)
         record = StepRecord(
             t=t,
             raw=raw,
@@ -353,6 +355,21 @@ class TeleopLoop:
         )
         self.records.append(record)
         return record
+
+    def _action_of(self, index: int, selection: Selection | None) -> np.ndarray:
+        """The physical action (q,) executed after the step.
+
+        The library action of ``index``, or, when the policy gave its own command (a
+        slowed twist, a turn on the spot), that command's values on the space's channels;
+        NaN for the stop and the initial state.
+        """
+        space = self.library.space
+        if selection is not None and selection.command is not None and selection.index == index:
+            command = np.asarray(selection.command, dtype=float).reshape(3)
+            return np.array(
+                [command[CHANNELS.index(n)] if n in CHANNELS else np.nan for n in space.names]
+            )
+        return space.values(index)[0] if index >= 0 else np.full(space.ndim, np.nan)
 
     def _command_of(self, selection: Selection) -> np.ndarray:
         """The command (3,) a selection asks for: its own, the stop, or the library's."""

@@ -8,7 +8,16 @@ from mpteleop.scenarios import PATHS, SCENARIOS, LapTracker, Scenario, get_path,
 
 
 def test_registry_names_and_errors():
-    assert set(SCENARIOS) == {"racetrack", "lemniscate", "circle", "sinusoid"}
+    assert set(SCENARIOS) == {
+        "racetrack",
+        "lemniscate",
+        "circle",
+        "sinusoid",
+        "forest",
+        "forest-tight",
+        "warehouse",
+        "warehouse-tight",
+    }
     with pytest.raises(ValueError, match="lemniscate.*racetrack"):
         get_scenario("figure8")
     with pytest.raises(ValueError, match="circle"):

@@ -9,9 +9,11 @@ among safe primitives only (the adaptive policy's belief is drawn on them too). 
   nothing changes;
 * otherwise (its choice, or the primitive being executed, is no longer safe) the safe
   primitive nearest to the stick (Eq. 16 over the safe set) is executed;
-* when no primitive is safe, the stop command: zero speed and yaw rate (a ground robot
-  brakes to rest, a quadrotor brakes and hovers) through the same snap-continuous blend
-  as every switch. A held stick resumes as soon as a safe primitive exists again.
+* when no primitive is safe, the stop: zero speed (a ground robot brakes to rest, a
+  quadrotor brakes and hovers) through the same snap-continuous blend as every switch,
+  while turning on the spot at the yaw rate of the primitive nearest to the stick, so the
+  operator can still turn towards a way out (a disc-shaped robot that turns on the spot
+  does not move). A held stick resumes as soon as a safe primitive exists again.
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ import dataclasses
 import numpy as np
 
 from mpteleop.assist.base import STOP_INDEX, AssistPolicy, PolicyContext, Selection
-from mpteleop.assist.selector import select_in_set
+from mpteleop.assist.selector import select_in_set, select_per_axis
 from mpteleop.primitives.library import PrimitiveLibrary
 from mpteleop.world.pruning import Pruner
 
@@ -101,4 +103,11 @@ class SafePolicy:
             )
         self._safety_stop = True
         info["stop_reason"] = result.reason
-        return Selection(STOP_INDEX, None, 0, info)
+        return Selection(STOP_INDEX, None, 0, info, command=self._turn_on_the_spot(lib, stick))
+
+    @staticmethod
+    def _turn_on_the_spot(lib: PrimitiveLibrary, stick: np.ndarray) -> np.ndarray:
+        """The stop command (3,) with the yaw rate of the primitive nearest to ``stick``."""
+        command = np.array(lib.stop_command, dtype=float)
+        command[1] = lib.commands(select_per_axis(lib.space, stick))[0][1]
+        return command

@@ -1,27 +1,30 @@
 """Worlds with obstacles: a forest and a warehouse, each with a tight variant.
 
 The ground truth of each world is a :class:`~mpteleop.world.ShapeWorld` (discs, boxes);
-the assistance sees only its occupancy grid (``Scenario.map``). The task path (progress
-and completion) runs from the start to the goal and is **not** given to the assistance.
-The simulated operator follows its own plan, made from the true shapes by methods of its
-own (below), never from the grid or from anything the assistance computes:
+the assistance sees only its occupancy grid (``Scenario.map``, 0.025 m cells). The task
+path (progress and completion) runs from the start to the goal and is **not** given to the
+assistance. The simulated operator follows its own plan, made from the true shapes by a
+method of its own, never from the grid or from anything the assistance computes: a
+cheapest path on a 0.1 m lattice whose cost grows near obstacles (:func:`operator_route`;
+it prefers ``prefer`` m of clearance and never comes within 0.25 m of a shape at a lattice
+node), smoothed over 0.5 m.
 
-* **forest**: discs (trees) of radius 0.15–0.30 m, placed by seeded rejection sampling at a
-  stated density with a smallest gap between trunks, inside a walled 30 m × 8 m strip.
-  The operator's plan is a shortest path on a 0.1 m lattice over the true shapes whose
-  cost grows near trunks (it prefers 0.6 m of clearance), smoothed over 0.5 m.
-* **warehouse**: a serpentine of three aisles between shelves, each aisle crossed by a
-  wall with an off-centre doorway. The operator's plan runs along the aisle centres,
-  through the middle of every doorway, with its corners rounded.
+* **forest**: discs (trees) of radius 0.15–0.30 m, placed by seeded rejection sampling
+  with a smallest gap between trunks, inside a walled 30 m × 8 m strip.
+* **warehouse**: a serpentine of three 16 m aisles between 1 m shelves, each aisle crossed
+  by a wall with an off-centre doorway.
 
-========================== ======= ================================================
-name                       width   obstacles
-========================== ======= ================================================
-forest                     —       0.12 trees/m², gaps ≥ 1.6 m between trunks
-forest-tight               —       0.20 trees/m², gaps ≥ 1.1 m
-warehouse                  2.0 m   aisles 2.0 m, doorways 1.4 m
-warehouse-tight            1.4 m   aisles 1.4 m, doorways 1.0 m
-========================== ======= ================================================
+================ ============================================ ==================
+name             obstacles                                    operator's plan
+================ ============================================ ==================
+forest           0.12 trees/m² asked, gaps ≥ 1.6 m            prefers 0.6 m
+forest-tight     0.20 trees/m² asked, gaps ≥ 1.0 m            prefers 0.3 m
+warehouse        aisles 2.0 m, doorways 1.4 m                 prefers 0.6 m
+warehouse-tight  aisles 1.6 m, doorways 1.0 m                 prefers 0.3 m
+================ ============================================ ==================
+
+In the tight variants the operator is in a hurry: its plan passes obstacles closely, so
+its own steering errors (delay, lookahead, noise) bring the footprint into contact.
 """
 
 from __future__ import annotations
@@ -82,11 +85,17 @@ def forest_world(
     return world, start, goal
 
 
-def warehouse_world(aisle: float, door: float) -> tuple[ShapeWorld, np.ndarray]:
+def warehouse_world(
+    aisle: float,
+    door: float,
+    doors_x: tuple[float, float, float] = (6.0, 9.0, 7.0),
+    offset: float = 0.25,
+) -> tuple[ShapeWorld, np.ndarray]:
     """A three-aisle serpentine; returns (world, the operator's waypoints (P, 2)).
 
-    Aisles ``aisle`` m wide between 1 m shelves, 16 m long; one wall across each aisle
-    with a doorway ``door`` m wide, alternately above and below the aisle's centre line.
+    Aisles ``aisle`` m wide between 1 m shelves, 16 m long; one wall across each aisle at
+    ``doors_x`` m with a doorway ``door`` m wide, its centre ``offset × (aisle − door)``
+    alternately above and below the aisle's centre line.
     """
     length, shelf = 16.0, 1.0
     y_lo = [WALL + k * (aisle + shelf) for k in range(3)]  # lower edge of each aisle
@@ -95,53 +104,20 @@ def warehouse_world(aisle: float, door: float) -> tuple[ShapeWorld, np.ndarray]:
     turn = aisle  # the passage at the end of a shelf
     shapes.append(Box(0.0, y_lo[0] + aisle, length - WALL - turn, y_lo[1]))
     shapes.append(Box(WALL + turn, y_lo[1] + aisle, length, y_lo[2]))
-    doors_x = (6.0, 9.0, 7.0)
     waypoints: list[tuple[float, float]] = []
     for k, (lo, dx) in enumerate(zip(y_lo, doors_x, strict=True)):
         centre = lo + aisle / 2
-        offset = (0.25 if k % 2 == 0 else -0.25) * (aisle - door)
-        d0, d1 = centre + offset - door / 2, centre + offset + door / 2
+        shift = (offset if k % 2 == 0 else -offset) * (aisle - door)
+        d0, d1 = centre + shift - door / 2, centre + shift + door / 2
         shapes.append(Box(dx - 0.1, lo, dx + 0.1, d0))
         shapes.append(Box(dx - 0.1, d1, dx + 0.1, lo + aisle))
         going_right = k % 2 == 0
         x_in = WALL + turn / 2 if k else 1.0
         x_out = length - WALL - turn / 2 if k < 2 else length - 1.0
         ends = (x_in, x_out) if going_right else (x_out, x_in)
-        waypoints += [(ends[0], centre), (dx, centre + offset), (ends[1], centre)]
+        waypoints += [(ends[0], centre), (dx, centre + shift), (ends[1], centre)]
     world = ShapeWorld(tuple(shapes), (0.0, 0.0, length, height))
     return world, np.array(waypoints)
-
-
-def rounded(waypoints: np.ndarray, radius: float, ds: float = 0.05) -> Path:
-    """The polyline through ``waypoints`` (P, 2) with its corners rounded.
-
-    Fillets of at most ``radius`` m, at height :data:`HEIGHT`, vertex spacing ≤ ``ds``.
-    """
-    pts = [np.asarray(waypoints[0], float)]
-    for i in range(1, len(waypoints) - 1):
-        a, b, c = (np.asarray(waypoints[j], float) for j in (i - 1, i, i + 1))
-        u, v = (b - a) / np.linalg.norm(b - a), (c - b) / np.linalg.norm(c - b)
-        turn = math.atan2(u[0] * v[1] - u[1] * v[0], float(u @ v))
-        if abs(turn) < 1e-6:
-            pts.append(b)
-            continue
-        cut = min(radius * math.tan(abs(turn) / 2), 0.45 * np.linalg.norm(b - a))
-        cut = min(cut, 0.45 * np.linalg.norm(c - b))
-        r = cut / math.tan(abs(turn) / 2)
-        p0 = b - u * cut
-        normal = np.array([-u[1], u[0]]) * math.copysign(1.0, turn)
-        centre = p0 + normal * r
-        a0 = math.atan2(*(p0 - centre)[::-1])
-        n = max(int(abs(turn) * r / ds), 2)
-        ang = a0 + np.linspace(0.0, turn, n + 1)
-        pts += list(centre + r * np.column_stack((np.cos(ang), np.sin(ang))))
-    pts.append(np.asarray(waypoints[-1], float))
-    dense = [pts[0]]
-    for p in pts[1:]:
-        k = max(int(math.ceil(np.linalg.norm(p - dense[-1]) / ds)), 1)
-        dense += list(dense[-1] + (p - dense[-1]) * (np.arange(1, k + 1)[:, None] / k))
-    xy = np.array(dense)
-    return Path(np.column_stack((xy, np.full(len(xy), HEIGHT))))
 
 
 def operator_route(
@@ -152,7 +128,7 @@ def operator_route(
     spacing: float = 0.1,
     smooth: float = 0.5,
 ) -> Path:
-    """The forest operator's own plan: a cheapest lattice path from start to goal.
+    """A simulated operator's own plan: a cheapest lattice path from start to goal.
 
     Nodes every ``spacing`` m over the world's bounds, 8-connected; nodes within 0.25 m of
     a shape are impassable; an edge costs its length × (1 + 4·max(0, 1 − d/prefer)²),

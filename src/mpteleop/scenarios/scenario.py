@@ -33,14 +33,13 @@ from mpteleop.scenarios.obstacles import (
     HEIGHT,
     forest_world,
     operator_route,
-    rounded,
     warehouse_world,
 )
 from mpteleop.scenarios.path import Path
 from mpteleop.scenarios.tracks import circle, lemniscate, racetrack, sinusoid
 from mpteleop.validators import real_array, real_scalar
 from mpteleop.world.grid import OccupancyGrid
-from mpteleop.world.shapes import ShapeWorld
+from mpteleop.world.shapes import Disc, ShapeWorld
 
 if TYPE_CHECKING:  # pragma: no cover
     from mpteleop.operators import SimulatedOperator
@@ -272,42 +271,52 @@ def _sinusoid() -> Scenario:
     )
 
 
+#: Cell size of the maps of the obstacle worlds, m.
+OBSTACLE_MAP_RESOLUTION = 0.025
+
+
 def _forest(tight: bool) -> Scenario:
-    density, gap = (0.20, 1.1) if tight else (0.12, 1.6)
+    density, gap, prefer = (0.20, 1.0, 0.3) if tight else (0.12, 1.6, 0.6)
     world, start, goal = forest_world(density, gap, seed=0)
     route = Path([[*start, HEIGHT], [*goal, HEIGHT]])
-    name = "forest-tight" if tight else "forest"
+    trees = sum(isinstance(s, Disc) for s in world.shapes)
+    x0, y0, x1, y1 = world.bounds
     return Scenario(
-        name=name,
+        name="forest-tight" if tight else "forest",
         path=route,
         path_known=False,
         start_position=route.point_at(0.0),
         start_yaw=0.0,
-        operator_plan=operator_route(world, start, goal),
+        operator_plan=operator_route(world, start, goal, prefer=prefer),
         description=(
-            f"Forest 30 m x 8 m, {density:g} trees/m2, gaps >= {gap:g} m, start to goal "
-            "28 m, path not known"
+            f"Forest {x1 - x0:g} m x {y1 - y0:g} m, {trees} trees "
+            f"({trees / ((x1 - x0) * (y1 - y0)):.2f} per m2), gaps >= {gap:g} m; start to "
+            f"goal {route.length:g} m; the operator's plan keeps {prefer:g} m from trunks "
+            "where it can; path not known"
         ),
         world=world,
+        map_resolution=OBSTACLE_MAP_RESOLUTION,
     )
 
 
 def _warehouse(tight: bool) -> Scenario:
-    aisle, door = (1.4, 1.0) if tight else (2.0, 1.4)
+    aisle, door, prefer = (1.6, 1.0, 0.3) if tight else (2.0, 1.4, 0.6)
     world, waypoints = warehouse_world(aisle, door)
     route = Path(np.column_stack((waypoints, np.full(len(waypoints), HEIGHT))))
-    plan = rounded(waypoints, radius=aisle / 2)
     return Scenario(
         name="warehouse-tight" if tight else "warehouse",
         path=route,
         path_known=False,
         start_position=route.point_at(0.0),
         start_yaw=float(route.yaw_at(0.0)),
-        operator_plan=plan,
+        operator_plan=operator_route(world, waypoints[0], waypoints[-1], prefer=prefer),
         description=(
-            f"Warehouse serpentine, aisles {aisle:g} m, doorways {door:g} m, path not known"
+            f"Warehouse serpentine of three aisles {aisle:g} m wide with doorways {door:g} m "
+            f"wide, {route.length:.1f} m along the aisles; the operator's plan keeps "
+            f"{prefer:g} m from walls where it can; path not known"
         ),
         world=world,
+        map_resolution=OBSTACLE_MAP_RESOLUTION,
     )
 
 
