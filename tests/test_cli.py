@@ -169,7 +169,8 @@ def test_a_usage_error_is_one_line_and_the_help_pointer(capsys, argv, prog):
         (["humanoid", "magic"], "unknown action 'magic'; valid: build-library, summary"),
         (
             ["drive", "--scenario", "magic"],
-            "unknown scenario 'magic'; valid: racetrack, lemniscate, forest, forest-tight, warehouse, warehouse-tight",
+            "unknown scenario 'magic'; valid: racetrack, lemniscate, forest, forest-tight, "
+            "warehouse, warehouse-tight",
         ),
         (
             ["drive", "--condition", "magic"],
@@ -186,7 +187,8 @@ def test_a_usage_error_is_one_line_and_the_help_pointer(capsys, argv, prog):
         ),
         (
             ["study", "quadrotor", "--scenarios", "magic"],
-            "unknown scenario 'magic'; valid: racetrack, lemniscate, forest, forest-tight, warehouse, warehouse-tight, circle, sinusoid",
+            "unknown scenario 'magic'; valid: racetrack, lemniscate, forest, forest-tight, "
+            "warehouse, warehouse-tight, circle, sinusoid",
         ),
         (
             ["study", "quadrotor", "--scenarios", "circle"],
@@ -203,7 +205,8 @@ def test_a_usage_error_is_one_line_and_the_help_pointer(capsys, argv, prog):
         (["plot", "magic", "r.npz"], "unknown figure 'magic'; valid: belief, subsample"),
         (
             ["experiment", "--participant", "P1", "--scenarios", "racetrack,magic"],
-            "unknown scenario 'magic'; valid: racetrack, lemniscate, forest, forest-tight, warehouse, warehouse-tight",
+            "unknown scenario 'magic'; valid: racetrack, lemniscate, forest, forest-tight, "
+            "warehouse, warehouse-tight",
         ),
     ],
     ids=repr,
@@ -222,15 +225,9 @@ def test_drive_takes_only_the_scenarios_its_help_lists(capsys):
     assert ", ".join(arcs) in scenario.help
     for name in ("circle", "sinusoid"):
         line = usage_error(["drive", "--scenario", name, "--frames", "1"], capsys)
-        assert (
-            f"unknown scenario '{name}'; valid: racetrack, lemniscate, forest, forest-tight, warehouse, warehouse-tight"
-            in line
-        )
+        assert f"unknown scenario '{name}'; valid: {', '.join(arcs)}" in line
     line = usage_error(["experiment", "--participant", "P1", "--scenarios", "circle"], capsys)
-    assert (
-        "unknown scenario 'circle'; valid: racetrack, lemniscate, forest, forest-tight, warehouse, warehouse-tight"
-        in line
-    )
+    assert f"unknown scenario 'circle'; valid: {', '.join(arcs)}" in line
 
 
 # ------------------------------------------------------------------ names
