@@ -19,14 +19,14 @@ def intent_config() -> IntentConfig:
 def build_adaptive(ctx: ConditionContext, default=intent_config) -> AssistPolicy:
     """An :class:`AdaptivePolicy` with ``ctx.intent`` (else ``default()``) and the known path.
 
-    With a map (``ctx.world``) it chooses among the safe primitives (:class:`SafePolicy`).
+    With a map (``ctx.pruner``) it chooses among the safe primitives (:class:`SafePolicy`).
     """
     policy = AdaptivePolicy(
         ctx.intent or default(), reference_path=ctx.reference_path, record_belief=ctx.record_belief
     )
-    if ctx.world is None:
+    if ctx.pruner is None:
         return policy
-    return SafePolicy(policy, ctx.pruner())
+    return SafePolicy(policy, ctx.pruner)
 
 
 CONDITION = Condition(

@@ -18,8 +18,7 @@ import numpy as np
 
 from mpteleop.assist.base import AssistPolicy
 from mpteleop.intent.config import IntentConfig
-from mpteleop.world.grid import OccupancyGrid
-from mpteleop.world.pruning import Pruner, SafetyConfig
+from mpteleop.world.pruning import Pruner
 
 __all__ = ["ROLES", "Condition", "ConditionContext"]
 
@@ -47,10 +46,9 @@ class ConditionContext:
         Keep the full belief in each step record (figures; N floats per step).
     intent_source : callable () -> ndarray (q,) or None, optional
         The simulated operator's true intent in stick units (rulers only).
-    world : OccupancyGrid or None, default=None
-        The map the assistance sees (None: no obstacles are known).
-    safety : SafetyConfig or None, default=None
-        The robot's pruning rule (footprint, margin …; None: the defaults).
+    pruner : Pruner or None, default=None
+        The map the assistance sees with the robot's pruning rule (None: no obstacles
+        are known). Shared, so a driver whose map changes (a ROS 2 costmap) updates it.
     """
 
     reference_path: Any = None
@@ -59,12 +57,13 @@ class ConditionContext:
     intent: IntentConfig | None = None
     record_belief: bool = False
     intent_source: Callable[[], np.ndarray | None] | None = None
-    world: OccupancyGrid | None = None
-    safety: SafetyConfig | None = None
+    pruner: Pruner | None = None
 
-    def pruner(self) -> Pruner:
-        """A :class:`Pruner` of :attr:`world` with :attr:`safety`."""
-        return Pruner(self.world, self.safety)
+    def safety_pruner(self) -> Pruner:
+        """:attr:`pruner` (ValueError without one: the condition needs a map)."""
+        if self.pruner is None:
+            raise ValueError("this condition prunes primitives against a map; none was given")
+        return self.pruner
 
 
 @dataclass(frozen=True)

@@ -22,6 +22,7 @@ from mpteleop.primitives.library import PrimitiveLibrary
 from mpteleop.scenarios.scenario import SCENARIOS, Scenario, get_scenario
 from mpteleop.teleop import LoopConfig
 from mpteleop.vehicles.base import Vehicle
+from mpteleop.world.pruning import Pruner, SafetyConfig
 
 __all__ = ["build_env", "make_env", "resolve_scenario"]
 
@@ -51,6 +52,7 @@ def build_env(
     record_belief: bool = False,
     intent_source: Callable[[], np.ndarray | None] | None = None,
     loop_config: LoopConfig | None = None,
+    pruner: Pruner | None = None,
     **env_options: Any,
 ) -> TeleopEnv:
     """A :class:`TeleopEnv` of ``platform`` under ``condition`` in ``scenario``.
@@ -76,6 +78,10 @@ def build_env(
         known path of the scenario is passed as its ``reference_path``.
     loop_config : LoopConfig, optional
         Default: the platform's input rate, other settings at their defaults.
+    pruner : Pruner, optional
+        The map and pruning rule of a driver that has its own map (the ROS 2 node); by
+        default that of the scenario's world with the platform's footprint (none
+        without a world).
     **env_options
         Further :class:`TeleopEnv` options (``clock``, ``record_candidates`` …).
     """
@@ -95,8 +101,10 @@ def build_env(
         assert plat is not None
         loop_config = LoopConfig(input_rate_hz=plat.input_rate_hz(library))
     cond = get_condition(condition)
-    world = sc.map if sc is not None else None
-    if cond.needs_world and world is None:
+    if pruner is None and sc is not None and sc.map is not None:
+        safety = plat.safety_config() if plat is not None else SafetyConfig()
+        pruner = Pruner(sc.map, safety)
+    if cond.needs_world and pruner is None:
         where = f"scenario {sc.name!r}" if sc is not None else "no scenario"
         with_worlds = ", ".join(n for n in SCENARIOS if get_scenario(n).world is not None)
         raise ValueError(
@@ -110,8 +118,7 @@ def build_env(
         intent=intent,
         record_belief=record_belief,
         intent_source=intent_source,
-        world=world,
-        safety=plat.safety_config() if plat is not None else None,
+        pruner=pruner,
     )
     policy: AssistPolicy = cond.build(context)
     return TeleopEnv(library, policy, vehicle, sc, loop_config=loop_config, **env_options)
