@@ -178,4 +178,5 @@ def operator_route(
         kernel = np.ones(2 * k + 1) / (2 * k + 1)
         padded = np.vstack((np.repeat(pts[:1], k, 0), pts, np.repeat(pts[-1:], k, 0)))
         pts = np.column_stack([np.convolve(padded[:, j], kernel, "valid") for j in (0, 1)])
+        pts[0], pts[-1] = start, goal  # the plan starts and ends where the task does
     return Path(np.column_stack((pts, np.full(len(pts), HEIGHT))))
