@@ -46,7 +46,7 @@ def test_closed_forms():
     grid = grid_from_array(occ, 0.1, unknown_is_occupied=False)
     # a point on a cell centre: D − r/√2 with D the centre distance
     c = grid.clearance(np.array([[2.05, 0.55]]))[0]
-    assert c == pytest.approx(1.5 - 0.1 / math.sqrt(2))
+    assert c == pytest.approx(1.5 - 0.1 / math.sqrt(2), abs=1e-5)  # float32 transform
     assert grid.clearance(np.array([[1.0, 2.5]]))[0] == 0.0
     assert grid.is_blocked(np.array([[1.0, 2.5], [1.0, 1.5]])).tolist() == [True, False]
     # a rotated grid: the same answer for the rotated point

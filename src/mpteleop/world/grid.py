@@ -17,7 +17,9 @@ of the nearest blocked cell (one ``scipy.ndimage.distance_transform_edt`` of the
 
     clearance(p) = max(0, D(c) − |p − centre(c)| − r/√2),
 
-which the triangle inequality makes a lower bound; it is at most ``(√2 + 1/√2)·r ≈ 2.12 r``
+(``D`` from the exact Euclidean distance transform of the ``edt`` package, ~3× faster
+than ``scipy.ndimage.distance_transform_edt`` on 400 × 400), which the triangle
+inequality makes a lower bound; it is at most ``(√2 + 1/√2)·r ≈ 2.12 r``
 below the exact distance for a point inside the grid. With no blocked cell at all the
 clearance is infinite.
 """
@@ -28,7 +30,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy import ndimage
+import edt
 
 from mpteleop.validators import real_array, real_scalar
 
@@ -209,19 +211,24 @@ class OccupancyGrid:
         return np.where(inside, self.blocked[ri, ci], self.unknown_is_occupied)
 
 
+#: Relative shrink of the float32 distance transform, so that its rounding (≤ 2⁻²⁴
+#: relative) never lifts the clearance bound above the exact distance.
+_FLOAT32_SHRINK = 1.0 - 2.0**-20
+
+
 def _distance_field(blocked: np.ndarray, resolution: float, border_blocked: bool) -> np.ndarray:
     """Centre-to-centre distance (H, W) to the nearest blocked cell, m.
 
-    With ``border_blocked`` the ring of cells just outside the grid counts as blocked.
+    One exact Euclidean distance transform (the ``edt`` package, float32, shrunk by
+    2⁻²⁰ relative to stay a lower bound). With ``border_blocked`` the ring of cells just
+    outside the grid counts as blocked.
     """
-    if border_blocked:
-        padded = np.pad(blocked, 1, constant_values=True)
-        dist = ndimage.distance_transform_edt(~padded)[1:-1, 1:-1]
-    elif blocked.any():
-        dist = ndimage.distance_transform_edt(~blocked)
+    if not border_blocked and not blocked.any():
+        out = np.full(blocked.shape, np.inf)
     else:
-        dist = np.full(blocked.shape, np.inf)
-    out = np.asarray(dist, dtype=float) * resolution
+        free = np.ascontiguousarray(~blocked, dtype=np.uint8)
+        dist = edt.edt(free, black_border=border_blocked, parallel=1)
+        out = dist.astype(float) * (resolution * _FLOAT32_SHRINK)
     out.setflags(write=False)
     return out
 

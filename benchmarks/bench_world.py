@@ -1,0 +1,104 @@
+"""World benchmarks: the distance transform, pruning, the safety layer's tick.
+
+Run: ``python benchmarks/bench_world.py``. Prints one table (median / p99 over repeats)
+with the targets: pruning 101 primitives × 20 samples on a 400 × 400 grid ≤ 1 ms p99; the
+distance transform of a 400 × 400 grid ≤ 10 ms; pruning the offered subsample of the
+three-axis library ≤ 2 ms. The adaptive policy's default (K = N draws per axis) offers
+nearly the whole 101³ library, so the three-axis rows prune its planar part: the 101²
+(v_x, ω) pairs (v_z moves only z and is checked against altitude limits alone), all of
+them and an offered subsample of 500.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from scipy import ndimage
+
+from mpteleop.assist import DirectPolicy
+from mpteleop.assist.base import PolicyContext
+from mpteleop.assist.safe import SafePolicy
+from mpteleop.assist.safety_scale import SafetyScalePolicy
+from mpteleop.primitives import MotionState, advance, air_library, ground_library
+from mpteleop.world import OccupancyGrid
+from mpteleop.world.pruning import Pruner, SafetyConfig
+
+
+def timeit(fn, repeat: int, warmup: int = 3) -> np.ndarray:
+    for _ in range(warmup):
+        fn()
+    out = np.empty(repeat)
+    for i in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        out[i] = time.perf_counter() - t0
+    return out
+
+
+def forest_values(rng: np.random.Generator, n: int = 400, trees: int = 300) -> np.ndarray:
+    """A 400 × 400 grid (0.05 m cells, 20 m × 20 m) of random trunks and some unknown."""
+    vals = np.zeros((n, n), np.int8)
+    yy, xx = np.mgrid[0:n, 0:n]
+    for cx, cy, r in zip(
+        rng.uniform(0, n, trees), rng.uniform(0, n, trees), rng.uniform(3, 6, trees), strict=True
+    ):
+        vals[(xx - cx) ** 2 + (yy - cy) ** 2 <= r * r] = 100
+    vals[:, :20] = -1
+    return vals
+
+
+def main() -> None:
+    rng = np.random.default_rng(0)
+    vals = forest_values(rng)
+    rows = []
+    s = timeit(lambda: OccupancyGrid(vals, 0.05), 50)
+    rows.append(("map → clearance field, 400 × 400 (OccupancyGrid)", s, 10e-3))
+    blocked = vals != 0
+    s = timeit(lambda: ndimage.distance_transform_edt(~blocked), 50)
+    rows.append(("  of which scipy distance_transform_edt alone", s, None))
+    grid = OccupancyGrid(vals, 0.05)
+    free = np.argwhere(grid.distance > 1.0)
+    row, col = free[len(free) // 2]
+    start = np.array([(col + 0.5) * 0.05, (row + 0.5) * 0.05, 0.0])
+
+    lib = ground_library(n=101)
+    pruner = Pruner(grid, SafetyConfig(n_samples=20))
+    state = advance(MotionState.at_rest(start, 0.4), 0.0, lib.transition_time, lib.commands(70)[0])
+    state = advance(state, 0.15, lib.transition_time, lib.commands(30)[0])
+    res = pruner.check(lib, state)
+    s = timeit(lambda: pruner.check(lib, state), 2000)
+    rows.append((f"prune 101 ω primitives × 20 samples ({res.n_safe} safe)", s, 1e-3))
+    pts = np.random.default_rng(1).uniform(0, 20, size=(2020, 3))
+    s = timeit(lambda: grid.clearance(pts), 2000)
+    rows.append(("  of which the clearance lookup of 2020 points", s, None))
+
+    # the planar part of the three-axis library: its 101² (v_x, ω) pairs (v_z moves only z)
+    planar = air_library(channels=("v_x", "omega"), n=101)
+    pstate = advance(MotionState.at_rest(start, 0.4), 0.0, 0.3, planar.commands(7000)[0])
+    s = timeit(lambda: pruner.check(planar, pstate), 50)
+    rows.append(("prune the 101² (v_x, ω) pairs of the 101³ library × 20 samples", s, 2e-3))
+    sub = np.random.default_rng(2).choice(planar.size, 500, replace=False)
+    s = timeit(lambda: pruner.check(planar, pstate, sub), 500)
+    rows.append(("prune 500 of those pairs (an offered subsample)", s, None))
+
+    safe = SafePolicy(DirectPolicy(), pruner)
+    safe.reset(lib)
+    ctx = PolicyContext(lib, state, 70)
+    s = timeit(lambda: safe.select(0.0, np.array([0.2]), True, ctx), 2000)
+    rows.append(("nearest-safe decision (prune + Eq. 16)", s, None))
+    scale = SafetyScalePolicy(pruner)
+    scale.reset(lib)
+    s = timeit(lambda: scale.select(0.0, np.array([0.2]), True, ctx), 2000)
+    rows.append(("safety-scale decision (Nav2's rule, 10 poses)", s, None))
+
+    print(f"{'case':72s} {'median':>10s} {'p99':>10s} {'target':>10s}  ok")
+    for name, t, target in rows:
+        med, p99 = np.median(t), np.percentile(t, 99)
+        tgt = f"{target * 1e3:.1f} ms" if target else "-"
+        ok = "" if target is None else ("yes" if p99 <= target else "NO")
+        print(f"{name:72s} {med * 1e3:8.3f} ms {p99 * 1e3:8.3f} ms {tgt:>10s}  {ok}")
+
+
+if __name__ == "__main__":
+    main()
