@@ -29,8 +29,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-import numpy as np
 import edt
+import numpy as np
 
 from mpteleop.validators import real_array, real_scalar
 
