@@ -31,21 +31,32 @@ does not depend on the condition, so all conditions of a trial see the same oper
 
 Observation (what an operator may see)
 --------------------------------------
-=============== ======= ====== ================================================
-key             shape   unit   meaning
-=============== ======= ====== ================================================
-``position``    (3,)    m      vehicle position, world frame
-``velocity``    (3,)    m/s    vehicle velocity, world frame
-``yaw``         (1,)    rad    heading (not wrapped)
-``yaw_rate``    (1,)    rad/s  heading rate
-``path_ahead``  (P, 2)  m      only when the scenario shows its path
-                               (``path_known``): P points of the path ahead,
-                               every ``path_spacing`` m from the vehicle's
-                               progress, in the body frame (x forward, y left)
-=============== ======= ====== ================================================
+=================== ======= ====== ============================================
+key                 shape   unit   meaning
+=================== ======= ====== ============================================
+``position``        (3,)    m      vehicle position, world frame
+``velocity``        (3,)    m/s    vehicle velocity, world frame
+``yaw``             (1,)    rad    heading (not wrapped)
+``yaw_rate``        (1,)    rad/s  heading rate
+``path_ahead``      (P, 2)  m      only when the scenario shows its path
+                                   (``path_known``): P points of the path
+                                   ahead, every ``path_spacing`` m from the
+                                   vehicle's progress, in the body frame (x
+                                   forward, y left)
+``clearance_patch`` (N, N)  m      only when the scenario has a world: the
+                                   map's clearance at N × N body-frame points
+                                   around the vehicle (:mod:`mpteleop.env.patch`)
+=================== ======= ====== ============================================
 
 Reward: minus the vehicle's distance to the scenario path after the tick, m (0 without a
 scenario). It is a convenience for learning; the study's metrics do not use it.
+
+Contacts
+--------
+With a world and a ``footprint_radius``, the footprint disc is checked against the true
+shapes after every tick (and at the reset): ``info["collided"]`` says whether it overlaps
+one, ``info["collisions"]`` counts the contacts so far (starts of runs of overlapping
+ticks, as :func:`mpteleop.metrics.obstacles.collision_metrics` counts them).
 """
 
 from __future__ import annotations
@@ -57,6 +68,7 @@ from typing import Any
 import numpy as np
 
 from mpteleop.assist.base import AssistPolicy
+from mpteleop.env import patch as _patch
 from mpteleop.env.clock import Clock, make_clock
 from mpteleop.metrics import TrialStatus
 from mpteleop.primitives.kinematics import MotionState
@@ -103,6 +115,14 @@ class TeleopEnv:
         P, points of ``path_ahead`` in the observation.
     path_spacing : float, default=0.5
         Spacing of ``path_ahead`` along the path, m.
+    footprint_radius : float or None, default=None
+        Radius of the disc checked against the world's shapes for contacts, m (None: no
+        contacts are checked; :func:`~mpteleop.env.factory.build_env` gives the
+        platform's).
+    patch_points : int, default=16
+        N, points along each side of ``clearance_patch``.
+    patch_size : float, default=4.0
+        Side of ``clearance_patch``'s square, m.
 
     Attributes
     ----------
@@ -114,6 +134,8 @@ class TeleopEnv:
         Child seeds of the last reset (see the module docstring).
     status : TrialStatus or None
         How the episode ended (None while it runs).
+    collisions : int
+        Contacts with the world's shapes so far (see the module docstring).
     """
 
     def __init__(
@@ -129,6 +151,9 @@ class TeleopEnv:
         record_candidates: bool = False,
         path_points: int = 8,
         path_spacing: float = 0.5,
+        footprint_radius: float | None = None,
+        patch_points: int = _patch.PATCH_POINTS,
+        patch_size: float = _patch.PATCH_SIZE,
     ) -> None:
         if max_duration is not None and not (math.isfinite(max_duration) and max_duration > 0):
             raise ValueError(f"max_duration must be > 0 s, got {max_duration!r}")
@@ -136,6 +161,9 @@ class TeleopEnv:
             raise ValueError(f"path_points must be a positive integer, got {path_points!r}")
         if not (math.isfinite(path_spacing) and path_spacing > 0):
             raise ValueError(f"path_spacing must be > 0 m, got {path_spacing!r}")
+        r = footprint_radius
+        if r is not None and not (math.isfinite(r) and r >= 0):
+            raise ValueError(f"footprint_radius must be >= 0 m or None, got {r!r}")
         self.library = library
         self.policy = policy
         self.vehicle = vehicle
@@ -150,6 +178,14 @@ class TeleopEnv:
         self.path_spacing = float(path_spacing)
         self.tick = 1.0 / self.loop.config.input_rate_hz
         self.shows_path = scenario is not None and scenario.path_known
+        self.world = scenario.world if scenario is not None else None
+        self.map = scenario.map if scenario is not None else None
+        self.shows_map = self.map is not None
+        self.footprint_radius = None if r is None else float(r)
+        self.patch = _patch.patch_points(patch_points, patch_size)  # (N, N, 2) body frame, m
+        self.patch.setflags(write=False)
+        self.collisions = 0
+        self.collided = False
         self.tracker: LapTracker | None = None
         self.status: TrialStatus | None = None
         self.failure = ""
@@ -230,6 +266,8 @@ class TeleopEnv:
             else None
         )
         self.clock.start(start.t)
+        self.collided = self._in_contact(self._state)
+        self.collisions = int(self.collided)
         info = {"t": start.t, "state": self._state, "seeds": dict(self.seeds)}
         return self._observation(), info
 
@@ -259,8 +297,9 @@ class TeleopEnv:
             ``t`` (tick time, s), ``record`` (the loop's :class:`StepRecord`), ``state``
             (vehicle after the tick), ``observed`` (the state the reading was made on),
             ``reference`` (reference position at ``t``, (3,) m), ``distance`` (m, NaN
-            without a scenario), ``status``, ``failure``, ``timing`` (``policy_s``,
-            ``vehicle_s``, ``overrun_s``).
+            without a scenario), ``status``, ``failure``, ``collided`` (the footprint
+            overlaps a shape after the tick), ``collisions`` (so far), ``timing``
+            (``policy_s``, ``vehicle_s``, ``overrun_s``).
         """
         if self._state is None:
             raise RuntimeError("call reset() before step()")
@@ -282,6 +321,9 @@ class TeleopEnv:
             terminated = True
         c2 = time.perf_counter()
         self._k += 1
+        contact = self._in_contact(self._state)
+        self.collisions += int(contact and not self.collided)
+        self.collided = contact
         distance = math.nan
         if not terminated:
             t_end = t + self.tick
@@ -306,6 +348,8 @@ class TeleopEnv:
             "distance": distance,
             "status": self.status,
             "failure": self.failure,
+            "collided": self.collided,
+            "collisions": self.collisions,
             "timing": {"policy_s": c1 - c0, "vehicle_s": c2 - c1, "overrun_s": overrun},
         }
         return self._observation(), reward, terminated, truncated, info
@@ -325,7 +369,15 @@ class TeleopEnv:
         }
         if self.shows_path:
             obs["path_ahead"] = self._path_ahead(s)
+        if self.map is not None:
+            obs["clearance_patch"] = _patch.clearance_patch(self.map, s.position, s.yaw, self.patch)
         return obs
+
+    def _in_contact(self, s: VehicleState) -> bool:
+        """Whether the footprint at ``s`` overlaps a shape of the world."""
+        if self.world is None or self.footprint_radius is None:
+            return False
+        return bool(self.world.distance(s.position[None])[0] < self.footprint_radius)
 
     def _path_ahead(self, s: VehicleState) -> np.ndarray:
         assert self.scenario is not None and self.tracker is not None

@@ -83,7 +83,8 @@ def build_env(
         default that of the scenario's world with the platform's footprint (none
         without a world).
     **env_options
-        Further :class:`TeleopEnv` options (``clock``, ``record_candidates`` …).
+        Further :class:`TeleopEnv` options (``clock``, ``record_candidates`` …); the
+        ``footprint_radius`` contacts are checked with is the platform's by default.
     """
     plat = get_platform(platform) if isinstance(platform, str) else platform
     sc = resolve_scenario(scenario, max_duration)
@@ -121,6 +122,8 @@ def build_env(
         pruner=pruner,
     )
     policy: AssistPolicy = cond.build(context)
+    if plat is not None:
+        env_options.setdefault("footprint_radius", plat.footprint_radius)
     return TeleopEnv(library, policy, vehicle, sc, loop_config=loop_config, **env_options)
 
 
