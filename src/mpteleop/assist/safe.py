@@ -54,6 +54,11 @@ class SafePolicy:
         self.last = None
         self._safety_stop = False
 
+    @property
+    def available(self):
+        """The wrapped policy's offered set (``available``; None if it has none), for drawing."""
+        return getattr(self.inner, "available", None)
+
     def reset(self, library: PrimitiveLibrary, *, seed: int | None = None) -> None:
         """Start an episode (the library must be small enough to prune whole)."""
         if library.size > MAX_PRUNED_PRIMITIVES:
