@@ -86,7 +86,7 @@ class ExperimentConfig:
             )
         if self.conditions is None:
             object.__setattr__(self, "conditions", paper_condition_names())
-        scenarios = get_platform(self.platform).scenarios
+        scenarios = get_platform(self.platform).all_scenarios
         for name, valid in (("scenarios", scenarios), ("conditions", session_conditions())):
             values = tuple(getattr(self, name))
             bad = [v for v in values if v not in valid]

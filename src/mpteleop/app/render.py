@@ -4,6 +4,10 @@ Top-down view of the track and the vehicle (the paper's Fig. 1 and Fig. 6): the 
 library fan in grey, the available set coloured by belief (viridis: dark = low, yellow =
 high; uniform teal without an intent model), the executing primitive highlighted in red,
 the recent trail; for the quadrotor an altitude strip on the right; a heads-up display.
+Among obstacles (:mod:`mpteleop.app.obstacle_draw`): the map's blocked cells filled and
+the true shapes outlined, the task path thin with its goal circled, the pruned primitives
+of the fan dimmed, the footprint disc (red while it overlaps a shape) and the clearance,
+safe set, contacts and stop reason in the HUD.
 pygame-ce is imported when a :class:`Renderer` is made.
 """
 
@@ -13,6 +17,7 @@ import math
 
 import numpy as np
 
+from mpteleop.app.obstacle_draw import ObstacleDrawer
 from mpteleop.app.snapshot import Scene, Snapshot, fmt
 from mpteleop.devices._sdl import require_pygame
 
@@ -27,6 +32,10 @@ VEHICLE = (250, 250, 250)
 TEXT = (225, 228, 235)
 WARN = (255, 170, 40)
 UNIFORM = (40, 170, 160)
+PRUNED = (44, 46, 52)
+SAFE = (118, 124, 138)
+FOOTPRINT = (200, 205, 215)
+CONTACT = (255, 40, 40)
 STRIP_W = 70
 
 # viridis anchors (0, 0.25, 0.5, 0.75, 1)
@@ -98,6 +107,7 @@ class Renderer:
         self._set_view(np.array([0.5 * (x0 + x1), 0.5 * (y0 + y1)]))
         self._minimap = None
         self._mini = (0.0, 0.0, 1.0, 1)
+        self._obstacles = ObstacleDrawer(pg, scene.obstacles) if scene.obstacles else None
 
     def _set_view(self, center: np.ndarray) -> None:
         c = np.asarray(center, dtype=float)[:2]
@@ -175,6 +185,8 @@ class Renderer:
         pts = np.column_stack(
             [(self.scene.path[:, 0] - x0) * s, h - (self.scene.path[:, 1] - y0) * s]
         )
+        if self._obstacles is not None:
+            self._obstacles.minimap(surf, (x0, y0), s, h)
         pg.draw.lines(surf, TRACK, self.scene.closed, pts.tolist(), 2)
         return surf, (x0, y0, s, h)
 
@@ -184,17 +196,23 @@ class Renderer:
         surface.fill(BACKGROUND)
         if snap is not None and self.follow:
             self._set_view(snap.position)
-        width = max(3, int(0.08 * self.scale))
-        for run in self._visible_runs(self._track_px(), width):
-            for ribbon in _ribbons(np.asarray(run), 0.5 * width):
-                pg.draw.polygon(surface, TRACK, ribbon)
+        if self._obstacles is not None:
+            self._obstacles.draw(surface, self.origin, self.scale, (self.map_w, self.size[1]))
+            self._task_path(surface)
+        else:
+            width = max(3, int(0.08 * self.scale))
+            for run in self._visible_runs(self._track_px(), width):
+                for ribbon in _ribbons(np.asarray(run), 0.5 * width):
+                    pg.draw.polygon(surface, TRACK, ribbon)
         if snap is None:
             self._text(surface, "starting…", (20, 20), TEXT, self.big)
             return
         fan = self.to_screen(snap.fan)
         k = fan.shape[0]
+        safe = snap.safe if snap.safe is not None and snap.safe.size == k else None
         for i in range(k):
-            pg.draw.lines(surface, FAN, False, fan[i].tolist(), 1)
+            color = FAN if safe is None else SAFE if safe[i] else PRUNED
+            pg.draw.lines(surface, color, False, fan[i].tolist(), 1)
         if snap.available is not None:
             members = snap.available[(snap.available >= 0) & (snap.available < k)]
             if snap.weights is not None and snap.weights.size == k:
@@ -219,9 +237,27 @@ class Renderer:
             self._altitude(surface, snap)
         self._hud(surface, snap, fps)
 
+    def _task_path(self, surface) -> None:
+        """The task path among obstacles: a thin line (it is no road), its goal circled."""
+        pg = self.pg
+        for run in self._visible_runs(self._track_px(), 4):
+            pg.draw.lines(surface, TRACK, False, run, 2)
+        if not self.scene.closed:
+            goal = self.to_screen(self.scene.path[-1, :2])
+            pg.draw.circle(surface, TRACK, goal.tolist(), max(0.3 * self.scale, 4.0), 2)
+
     def _vehicle(self, surface, snap: Snapshot) -> None:
         pg = self.pg
         c = self.to_screen(snap.position[:2])
+        if self.scene.obstacles is not None and self.scene.footprint_radius > 0:
+            radius = max(self.scene.footprint_radius * self.scale, 2.0)
+            if snap.contact:
+                disc = pg.Surface((2 * radius + 2, 2 * radius + 2), pg.SRCALPHA)
+                pg.draw.circle(disc, (*CONTACT, 90), (radius + 1, radius + 1), radius)
+                surface.blit(disc, (c[0] - radius - 1, c[1] - radius - 1))
+                pg.draw.circle(surface, CONTACT, c.tolist(), radius, 3)
+            else:
+                pg.draw.circle(surface, FOOTPRINT, c.tolist(), radius, 1)
         r = 9.0
         h = snap.yaw
         tip = c + r * 1.6 * np.array([math.cos(h), -math.sin(h)])
@@ -284,6 +320,14 @@ class Renderer:
             ),
             f"frame rate {fmt(fps, ' /s', 0)}",
         ]
+        if self.scene.obstacles is not None:
+            n_safe = hud.get("n_safe")
+            lines += [
+                f"clearance  {fmt(hud.get('clearance_m', math.nan), ' m', 2)}",
+                f"safe       {'–' if n_safe is None else f'{n_safe} of {snap.fan.shape[0]}'}",
+                f"contacts   {hud.get('contacts', 0)}",
+                f"stop       {hud.get('stop_reason') or '–'}",
+            ]
         panel = self.pg.Surface((250, 22 * len(lines) + 12), self.pg.SRCALPHA)
         panel.fill((24, 26, 30, 190))
         surface.blit(panel, (4, 4))

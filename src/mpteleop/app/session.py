@@ -25,11 +25,12 @@ from typing import Any
 import numpy as np
 
 from mpteleop.app.hud import RunningMetrics
+from mpteleop.app.obstacles import SafetyView, obstacle_layer
 from mpteleop.app.snapshot import Scene, Snapshot, take_snapshot
-from mpteleop.conditions import condition_names
+from mpteleop.conditions import condition_names, get_condition
 from mpteleop.env import factory
 from mpteleop.platforms import get_platform, live_platform_names, platform_of_vehicle
-from mpteleop.scenarios import SCENARIOS
+from mpteleop.scenarios import SCENARIOS, get_scenario
 
 __all__ = ["Session", "SessionConfig", "build_env", "session_conditions", "session_platforms"]
 
@@ -51,11 +52,12 @@ class SessionConfig:
     Parameters
     ----------
     scenario : str, default="racetrack"
-        Scenario name, among the platform's scenarios.
+        Scenario name, among the platform's scenarios (those with obstacles included).
     platform : str, default="quadrotor"
         A platform the live window offers (:func:`session_platforms`).
     condition : str, default="adaptive"
-        A condition a person can drive (:func:`session_conditions`).
+        A condition a person can drive (:func:`session_conditions`); one that needs a
+        world only in a scenario with one.
     seed : int, default=0
         Episode seed (the env spawns the vehicle's and the policy's seeds from it).
     max_duration : float or None, default=None
@@ -79,12 +81,18 @@ class SessionConfig:
             raise ValueError(
                 f"unknown platform {self.platform!r}; valid: {', '.join(session_platforms())}"
             )
-        valid = [n for n in get_platform(self.platform).scenarios if n in SCENARIOS]
+        valid = [n for n in get_platform(self.platform).all_scenarios if n in SCENARIOS]
         if self.scenario not in valid:
             raise ValueError(f"unknown scenario {self.scenario!r}; valid: {', '.join(valid)}")
         if self.condition not in session_conditions():
             raise ValueError(
                 f"unknown condition {self.condition!r}; valid: {', '.join(session_conditions())}"
+            )
+        if get_condition(self.condition).needs_world and get_scenario(self.scenario).world is None:
+            with_world = ", ".join(get_platform(self.platform).obstacle_scenarios)
+            raise ValueError(
+                f"condition {self.condition!r} needs a scenario with obstacles ({with_world}), "
+                f"not {self.scenario!r}"
             )
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             raise ValueError(f"seed must be an integer >= 0, got {self.seed!r}")
@@ -124,7 +132,7 @@ def build_env(config: SessionConfig, clock="wall"):
 
 
 def scene_of(env, platform: str) -> Scene:
-    """The static view of an env's scenario on ``platform``."""
+    """The static view of an env's scenario on ``platform`` (its obstacles, if any)."""
     sc = env.scenario
     return Scene(
         path=np.asarray(sc.path.vertices, dtype=float),
@@ -133,6 +141,8 @@ def scene_of(env, platform: str) -> Scene:
         vehicle=platform,
         altitude=get_platform(platform).flies,
         title=sc.name,
+        obstacles=obstacle_layer(sc),
+        footprint_radius=float(env.footprint_radius or 0.0),
     )
 
 
@@ -149,7 +159,9 @@ class Session:
     log_path : path-like, optional
         Session log (MCAP); None: no log.
     show_condition : bool, default=True
-        Put the condition's name in the HUD (False in study mode).
+        Put the condition's name in the HUD, and among obstacles the policy's own safe set
+        in the fan (False in study mode: the name is hidden and the safe set is the map's
+        check for every condition, :class:`~mpteleop.app.obstacles.SafetyView`).
     sinks : sequence of callable, optional
         Extra receivers of every logged message (the Foxglove live view).
     label : str, optional
@@ -182,6 +194,8 @@ class Session:
         self.clock = clock
         self.env = build_env(config, clock)
         self.scene = scene_of(self.env, config.platform)
+        safety = get_platform(config.platform).safety_config()
+        self.safety = SafetyView(self.env, safety, blind=not show_condition)
         self.log_path = None if log_path is None else Path(log_path)
         self.show_condition = show_condition
         self.label = label
@@ -226,6 +240,7 @@ class Session:
         from mpteleop.env import child_seeds
 
         self.metrics = RunningMetrics(env.scenario, env.tick)
+        self.safety.reset()
         if self.log_path is not None:  # before the reset: the wall clock starts there
             from mpteleop.logs import SessionLogWriter
 
@@ -320,6 +335,8 @@ class Session:
         hud = self.metrics.values()
         hud["condition"] = self.config.condition if self.show_condition else ""
         hud["label"] = self.label
+        safe, obstacle_hud = self.safety.update(info)
+        hud.update(obstacle_hud)
         available = getattr(env.policy, "available", None)
         avail = (
             np.asarray(available[0], dtype=int)
@@ -341,6 +358,8 @@ class Session:
             device=status.message if status is not None else "",
             device_ok=status.connected if status is not None else True,
             done=self.done,
+            safe=safe,
+            contact=bool(info.get("collided", False)),
         )
 
     def run(self, stop: threading.Event | None = None) -> None:

@@ -12,10 +12,42 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["FAN_SAMPLES", "Scene", "Snapshot", "take_snapshot"]
+__all__ = ["FAN_SAMPLES", "ObstacleLayer", "Scene", "Snapshot", "take_snapshot"]
 
 #: Samples per primitive drawn in the fan.
 FAN_SAMPLES = 12
+
+
+@dataclass(frozen=True, eq=False)
+class ObstacleLayer:
+    """The obstacles of a world, as drawn.
+
+    Attributes
+    ----------
+    blocked : ndarray of bool of shape (H, W)
+        The map's blocked cells (what the assistance sees); rows along +y.
+    resolution : float
+        Cell size, m.
+    origin : (float, float)
+        World position of cell (0, 0)'s outer corner, m (the map is not rotated).
+    discs : ndarray of shape (D, 3)
+        The true discs: x, y, radius, m.
+    boxes : ndarray of shape (B, 4)
+        The true boxes: x0, y0, x1, y1, m.
+    """
+
+    blocked: np.ndarray
+    resolution: float
+    origin: tuple[float, float]
+    discs: np.ndarray
+    boxes: np.ndarray
+
+    @property
+    def bounds(self) -> tuple[float, float, float, float]:
+        """(x_min, x_max, y_min, y_max) of the map, m."""
+        h, w = self.blocked.shape
+        x0, y0 = self.origin
+        return x0, x0 + w * self.resolution, y0, y0 + h * self.resolution
 
 
 @dataclass(frozen=True)
@@ -36,6 +68,10 @@ class Scene:
         Show an altitude strip (a flying platform).
     title : str
         Window title / scenario name.
+    obstacles : ObstacleLayer or None, default=None
+        The world's obstacles (None: a scenario without a world).
+    footprint_radius : float, default=0.0
+        Radius of the footprint disc drawn around the vehicle among obstacles, m.
     """
 
     path: np.ndarray
@@ -44,12 +80,19 @@ class Scene:
     vehicle: str
     altitude: bool = False
     title: str = "mpteleop"
+    obstacles: ObstacleLayer | None = None
+    footprint_radius: float = 0.0
 
     @property
     def bounds(self) -> tuple[float, float, float, float]:
-        """(x_min, x_max, y_min, y_max) of the track with a 1.5 m margin, m."""
-        lo = self.path[:, :2].min(axis=0) - 1.5
-        hi = self.path[:, :2].max(axis=0) + 1.5
+        """(x_min, x_max, y_min, y_max) of the track (and the map) with a 1.5 m margin, m."""
+        lo = self.path[:, :2].min(axis=0)
+        hi = self.path[:, :2].max(axis=0)
+        if self.obstacles is not None:
+            x0, x1, y0, y1 = self.obstacles.bounds
+            lo = np.minimum(lo, [x0, y0])
+            hi = np.maximum(hi, [x1, y1])
+        lo, hi = lo - 1.5, hi + 1.5
         return float(lo[0]), float(hi[0]), float(lo[1]), float(hi[1])
 
 
@@ -79,7 +122,9 @@ class Snapshot:
         Recent vehicle positions, m.
     hud : dict
         Heads-up values: ``condition`` (str), ``input_rate_hz``, ``steering_entropy``,
-        ``distance_m``, ``lap_time_s``, ``progress`` (0..1), ``overrun_ms``.
+        ``distance_m``, ``lap_time_s``, ``progress`` (0..1), ``overrun_ms``; among
+        obstacles ``clearance_m``, ``contacts``, ``stop_reason`` (str) and, with a safe
+        set, ``n_safe``.
     device : str
         The input device's status line.
     device_ok : bool
@@ -88,6 +133,10 @@ class Snapshot:
         Whether the stop primitive is commanded.
     done : str
         "" while running, else how the session ended (``completed``, ``timeout``…).
+    safe : ndarray of bool of shape (K,) or None, default=None
+        The primitives of the fan found safe (None: nothing is pruned).
+    contact : bool, default=False
+        Whether the footprint overlaps an obstacle.
     """
 
     t: float
@@ -104,6 +153,8 @@ class Snapshot:
     device_ok: bool = True
     stopped: bool = False
     done: str = ""
+    safe: np.ndarray | None = None
+    contact: bool = False
 
 
 def take_snapshot(
@@ -121,6 +172,8 @@ def take_snapshot(
     device: str = "",
     device_ok: bool = True,
     done: str = "",
+    safe: np.ndarray | None = None,
+    contact: bool = False,
 ) -> Snapshot:
     """Build a snapshot from the loop's state at time ``t``.
 
@@ -135,7 +188,7 @@ def take_snapshot(
         Observed vehicle position, m; ``yaw`` rad.
     record : StepRecord
         The tick's loop record.
-    available, weights, trail, hud, device, device_ok, done
+    available, weights, trail, hud, device, device_ok, done, safe, contact
         See :class:`Snapshot`.
     """
     t = max(float(t), float(trajectory.state.t))  # float round-off at a switch
@@ -158,6 +211,8 @@ def take_snapshot(
         device_ok=bool(device_ok),
         stopped=int(record.index) == -1,
         done=done,
+        safe=None if safe is None else np.array(safe, dtype=bool),
+        contact=bool(contact),
     )
 
 
