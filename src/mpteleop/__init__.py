@@ -17,7 +17,14 @@ __version__ = "0.1.0"
 
 #: Gymnasium ids registered on import (when Gymnasium is installed) and their scenarios.
 #: The env class is :class:`mpteleop.app.gym.TeleopGymEnv`.
-GYM_ENV_IDS = {"mpteleop/Racetrack-v0": "racetrack", "mpteleop/Lemniscate-v0": "lemniscate"}
+GYM_ENV_IDS = {
+    "mpteleop/Racetrack-v0": "racetrack",
+    "mpteleop/Lemniscate-v0": "lemniscate",
+    "mpteleop/Forest-v0": "forest",
+    "mpteleop/ForestTight-v0": "forest-tight",
+    "mpteleop/Warehouse-v0": "warehouse",
+    "mpteleop/WarehouseTight-v0": "warehouse-tight",
+}
 
 
 def _register_gym_envs() -> None:

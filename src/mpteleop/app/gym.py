@@ -15,23 +15,37 @@ operator model, or a learned assistance policy in place of the built-in one, sta
 
 ``gym.make("mpteleop:mpteleop/Racetrack-v0")`` imports mpteleop itself.
 
-=================== =========================================================================
-id                  scenario
-=================== =========================================================================
-mpteleop/Racetrack-v0   quadrotor racetrack 30 m × 10 m, one lap, path shown (``path_ahead``)
-mpteleop/Lemniscate-v0  free-form figure eight 5 m long, path not shown
-=================== =========================================================================
+=========================== =================================================================
+id                          scenario
+=========================== =================================================================
+mpteleop/Racetrack-v0       quadrotor racetrack 30 m × 10 m, one lap, path shown
+                            (``path_ahead``)
+mpteleop/Lemniscate-v0      free-form figure eight 5 m long, path not shown
+mpteleop/Forest-v0          ``forest``: trees in a walled 30 m × 8 m strip, start to goal
+mpteleop/ForestTight-v0     ``forest-tight``: more trees, narrower gaps
+mpteleop/Warehouse-v0       ``warehouse``: a serpentine of aisles with doorways
+mpteleop/WarehouseTight-v0  ``warehouse-tight``: narrower aisles and doorways
+=========================== =================================================================
+
+The four worlds with obstacles observe ``clearance_patch`` and report contacts in
+``info`` (below); their path is not shown.
 
 Spaces
 ------
 * ``action_space``: ``Box(-1, 1, (1,), float32)``, the yaw-rate stick (ω = stick · 3 rad/s at
   the scenario's constant 0.5 m/s).
 * ``observation_space``: ``Dict`` of ``Box`` (float64): ``position`` (3,) m, ``velocity``
-  (3,) m/s, ``yaw`` (1,) rad, ``yaw_rate`` (1,) rad/s, and on the racetrack ``path_ahead``
-  (8, 2) m (the next 8 path points every 0.5 m, body frame). See :mod:`mpteleop.env.core`.
+  (3,) m/s, ``yaw`` (1,) rad, ``yaw_rate`` (1,) rad/s, on the racetrack ``path_ahead``
+  (8, 2) m (the next 8 path points every 0.5 m, body frame), and among obstacles
+  ``clearance_patch`` (16, 16) m in [0, ∞): the map's clearance at points every 0.25 m
+  of a body-frame square from 1 m behind to 3 m ahead and 2 m to each side
+  (:mod:`mpteleop.env.patch`; 0 on and beyond a blocked cell). See
+  :mod:`mpteleop.env.core`.
 * reward: minus the distance to the path after the tick, m.
 * terminated: the lap is done (or the vehicle failed); truncated: the time limit (2 × the
-  nominal lap time).
+  nominal lap time). A contact with an obstacle ends nothing.
+* ``info`` among obstacles (of ``reset`` too): ``collided`` (the footprint overlaps a true
+  shape after the tick) and ``collisions`` (contacts so far).
 
 Rendering
 ---------
@@ -67,11 +81,13 @@ except ImportError as exc:  # pragma: no cover - exercised only without the extr
     raise ImportError("mpteleop.app.gym needs Gymnasium: pip install 'mpteleop[gym]'") from exc
 
 from mpteleop.app.hud import RunningMetrics
+from mpteleop.app.obstacles import SafetyView
 from mpteleop.app.render import Renderer
 from mpteleop.app.session import scene_of
 from mpteleop.app.snapshot import Scene, take_snapshot
 from mpteleop.devices._sdl import DeviceError, require_pygame
 from mpteleop.env.factory import make_env
+from mpteleop.platforms import get_platform
 from mpteleop.scenarios.scenario import Scenario
 from mpteleop.validators import real_array
 from mpteleop.warmup import announce_first_run
@@ -87,7 +103,9 @@ class TeleopGymEnv(gymnasium.Env):
 
     Parameters
     ----------
-    scenario : {"racetrack", "lemniscate"}
+    scenario : str, default="racetrack"
+        ``racetrack``, ``lemniscate`` or a world with obstacles (``forest``,
+        ``forest-tight``, ``warehouse``, ``warehouse-tight``).
     condition : str, default="none"
         A registered condition (:func:`mpteleop.conditions.condition_names`; the ``oracle``
         ruler needs a simulated operator's intent and is not offered here).
@@ -153,6 +171,9 @@ class TeleopGymEnv(gymnasium.Env):
         }
         if self.env.shows_path:
             obs["path_ahead"] = spaces.Box(-inf, inf, (self.env.path_points, 2), np.float64)
+        if self.env.shows_map:
+            patch = self.env.patch.shape[:2]
+            obs["clearance_patch"] = spaces.Box(0.0, inf, patch, np.float64)
         self.observation_space = spaces.Dict(obs)
         self._renderer: Renderer | None = None
         self._surface: Any = None
@@ -160,6 +181,10 @@ class TeleopGymEnv(gymnasium.Env):
         self._clock: Any = None
         self._trail: list[np.ndarray] = []
         self._record: Any = None
+        self._safety = SafetyView(self.env, get_platform(platform).safety_config())
+        self._safe: np.ndarray | None = None
+        self._safety_hud: dict[str, Any] = {}
+        self._contact = False
         self._metrics = RunningMetrics(self._scenario, self.env.tick)
         self._done = ""
         self._reset_view()
@@ -175,7 +200,10 @@ class TeleopGymEnv(gymnasium.Env):
         self._trail.append(np.asarray(info["state"].position, dtype=float))
         if self.render_mode == "human":
             self.render()
-        return obs, {"t": info["t"], "seeds": info["seeds"]}
+        out = {"t": info["t"], "seeds": info["seeds"]}
+        if self.env.shows_map:
+            out["collided"], out["collisions"] = self.env.collided, self.env.collisions
+        return obs, out
 
     def step(self, action: np.ndarray):
         """One input tick with the stick ``action`` (q,) in [−1, 1].
@@ -200,9 +228,11 @@ class TeleopGymEnv(gymnasium.Env):
             self._trail.append(np.asarray(info["state"].position, dtype=float))
             del self._trail[:-TRAIL_LENGTH]
             self._done = "" if info["status"] is None else info["status"].value
+            self._safe, self._safety_hud = self._safety.update(info)
+            self._contact = bool(info["collided"])
             if self.render_mode == "human":
                 self.render()
-        return obs, float(reward), terminated, truncated, _plain_info(info)
+        return obs, float(reward), terminated, truncated, _plain_info(info, self.env.shows_map)
 
     def render(self) -> np.ndarray | None:
         """The picture after the last tick: ``(H, W, 3)`` uint8 (``rgb_array``), or None.
@@ -254,6 +284,10 @@ class TeleopGymEnv(gymnasium.Env):
         self._record = SimpleNamespace(index=-2)  # the initial primitive
         self._metrics = RunningMetrics(self._scenario, self.env.tick)
         self._done = ""
+        self._safety.reset()
+        self._safe = None
+        self._safety_hud = {}
+        self._contact = bool(getattr(self.env, "collided", False))
 
     def _scene(self) -> Scene:
         return scene_of(self.env, self._platform)
@@ -269,6 +303,7 @@ class TeleopGymEnv(gymnasium.Env):
         )
         hud: dict[str, Any] = dict(self._metrics.values())
         hud["condition"] = self._condition
+        hud.update(self._safety_hud)
         return take_snapshot(
             env.library,
             env.trajectory,
@@ -281,16 +316,19 @@ class TeleopGymEnv(gymnasium.Env):
             hud=hud,
             device="gymnasium agent",
             done=self._done,
+            safe=self._safe,
+            contact=self._contact,
         )
 
 
-def _plain_info(info: dict[str, Any]) -> dict[str, Any]:
+def _plain_info(info: dict[str, Any], obstacles: bool = False) -> dict[str, Any]:
     """The step info as plain numbers (Gymnasium compares infos for determinism).
 
     ``t`` s, ``distance`` m, ``status`` (None or the ``TrialStatus`` value), ``index``
     executed, ``new_input``, ``n_candidates``, ``stick`` (q,), ``belief_mean``/``belief_var``
-    (q,) when the policy has a belief. (No wall-clock timings: they are not
-    deterministic; ``env.unwrapped.env`` is the :class:`TeleopEnv` with all of them.)
+    (q,) when the policy has a belief, and with ``obstacles`` ``collided`` (bool) and
+    ``collisions`` (int). (No wall-clock timings: they are not deterministic;
+    ``env.unwrapped.env`` is the :class:`TeleopEnv` with all of them.)
     """
     rec = info["record"]
     out: dict[str, Any] = {
@@ -302,6 +340,9 @@ def _plain_info(info: dict[str, Any]) -> dict[str, Any]:
         "n_candidates": rec.n_candidates,
         "stick": rec.stick.copy(),
     }
+    if obstacles:
+        out["collided"] = bool(info["collided"])
+        out["collisions"] = int(info["collisions"])
     for key in ("belief_mean", "belief_var"):
         if key in rec.info:
             out[key] = np.asarray(rec.info[key], dtype=float).copy()
