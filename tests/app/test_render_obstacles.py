@@ -154,3 +154,15 @@ def test_drive_in_the_forest_runs_and_exits(tmp_path, sdl, capsys):
     assert main([*args, "--screenshot", str(shot)]) == 0
     assert shot.read_bytes()[:4] == b"\x89PNG"
     assert "session" in capsys.readouterr().out
+
+
+def test_an_experiment_among_obstacles_is_blinded(tmp_path):
+    from mpteleop.app.experiment import Experiment, ExperimentConfig
+
+    cfg = ExperimentConfig(
+        participant="P1", scenarios=("forest",), trials=1, platform="kinematic", out=str(tmp_path)
+    )
+    exp = Experiment(cfg)
+    session = exp.new_session(exp.plan[0], ScriptedOperator(np.zeros((1, 1))), clock="sim")
+    assert session.safety.blind and session.safety.pruner is not None
+    assert session.scene.obstacles is not None
