@@ -13,7 +13,7 @@ import sys
 import time
 from pathlib import Path
 
-BENCHMARKS = ("primitives", "lwpr", "intent", "quadrotor", "study", "app")
+BENCHMARKS = ("primitives", "lwpr", "intent", "quadrotor", "study", "app", "world")
 
 
 def main() -> int:
