@@ -14,20 +14,10 @@ import time
 
 import numpy as np
 
+from _timing import timeit
 from mpteleop.assist import DirectPolicy
 from mpteleop.primitives import MotionState, advance, air_library, ground_library
 from mpteleop.teleop import TeleopLoop
-
-
-def timeit(fn, repeat: int, warmup: int = 3) -> np.ndarray:
-    for _ in range(warmup):
-        fn()
-    out = np.empty(repeat)
-    for i in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        out[i] = time.perf_counter() - t0
-    return out
 
 
 def _peak_child() -> None:

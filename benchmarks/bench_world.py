@@ -11,11 +11,10 @@ them and an offered subsample of 500.
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 from scipy import ndimage
 
+from _timing import timeit
 from mpteleop.assist import DirectPolicy
 from mpteleop.assist.base import PolicyContext
 from mpteleop.assist.safe import SafePolicy
@@ -23,17 +22,6 @@ from mpteleop.assist.safety_scale import SafetyScalePolicy
 from mpteleop.primitives import MotionState, advance, air_library, ground_library
 from mpteleop.world import OccupancyGrid
 from mpteleop.world.pruning import Pruner, SafetyConfig
-
-
-def timeit(fn, repeat: int, warmup: int = 3) -> np.ndarray:
-    for _ in range(warmup):
-        fn()
-    out = np.empty(repeat)
-    for i in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        out[i] = time.perf_counter() - t0
-    return out
 
 
 def forest_values(rng: np.random.Generator, n: int = 400, trees: int = 300) -> np.ndarray:

@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+from _gym_rollout import assert_same, rollout
 
 gymnasium = pytest.importorskip("gymnasium", reason="the gym extra is not installed")
 
@@ -105,29 +106,10 @@ def test_a_start_in_a_tree_is_a_collision():
 
 
 def _rollout(env_id, seed, n=20, render_mode=None):
-    env = gymnasium.make(env_id, condition="nearest-safe", render_mode=render_mode)
-    obs, info = env.reset(seed=seed)
-    env.action_space.seed(seed)
-    steps, frames = [(obs, info)], []
-    for _ in range(n):
-        steps.append(env.step(env.action_space.sample()))
-        if render_mode == "rgb_array":
-            frames.append(env.render())
-    env.close()
-    return steps, frames
+    return rollout(env_id, seed, "nearest-safe", n, render_mode)
 
 
-def _assert_same(a, b):
-    if isinstance(a, dict):
-        assert a.keys() == b.keys()
-        for k in a:
-            _assert_same(a[k], b[k])
-    elif isinstance(a, (tuple, list)):
-        assert len(a) == len(b)
-        for x, y in zip(a, b, strict=True):
-            _assert_same(x, y)
-    else:
-        np.testing.assert_array_equal(a, b)
+_assert_same = assert_same
 
 
 def test_same_seed_same_rollout_and_frames(sdl):
