@@ -120,3 +120,47 @@ def test_study_defaults_fit_the_scenarios():
     assert {"nearest-safe", "safety-scale", "adaptive", "none"} <= set(worlds.conditions)
     with pytest.raises(StudyConfigError, match="needs obstacles"):
         StudyConfig(platform="kinematic", scenarios=("racetrack",), conditions=("nearest-safe",))
+
+
+def _drive(env, ticks: int, stick: float = 0.0) -> list:
+    infos = []
+    for _ in range(ticks):
+        infos.append(env.step(np.array([stick]))[4])
+    return infos
+
+
+def test_a_map_update_during_a_blend_takes_effect_at_the_next_tick():
+    env = make_env("forest", "nearest-safe", max_duration=30.0)
+    env.reset(seed=0)
+    _drive(env, 12)  # moving at 0.5 m/s from (1, 0) heading +x
+    x = env.state.position[0]
+    grid = env.policy.pruner.grid
+    occ = grid.blocked.copy()
+    col = int((x + 0.8 - grid.origin[0]) / grid.resolution)
+    occ[:, col : col + 4] = True  # a wall right across the way, 0.8 m ahead
+    env.policy.pruner.update(grid_from_array(occ, grid.resolution, grid.origin))
+    infos = _drive(env, 20, stick=0.0)
+    first = infos[0]["record"]  # the next tick already sees the wall: it turns away or stops
+    assert first.switched and (first.index == STOP_INDEX or first.info["overridden"])
+    ts = np.linspace(env.trajectory.start_time, env.time, 3000)
+    out = env.trajectory.sample(ts, order=2)
+    assert np.all(np.isfinite(out["x_ddot"]))  # the stop blends: no jump in acceleration
+    assert np.abs(np.diff(out["x_dot"][:, 0])).max() < 0.01
+    assert np.all(out["x"][:, 0] < x + 0.8 - 0.2)  # the footprint never reaches the wall
+
+
+def test_a_stale_map_stops_the_robot_and_never_moves_it_on_stale_data():
+    env = make_env("forest", "nearest-safe", max_duration=30.0)
+    env.reset(seed=0)
+    grid = env.policy.pruner.grid
+    stamped = grid_from_array(grid.blocked.copy(), grid.resolution, grid.origin, stamp=0.0)
+    env.policy.pruner.update(stamped)  # max_age 1 s: stale from t > 1 s
+    infos = _drive(env, 40, stick=0.2)
+    reasons = [i["record"].info.get("stop_reason") for i in infos]
+    assert "stale map" in reasons
+    first = reasons.index("stale map")
+    assert infos[first]["t"] > 1.0
+    assert all(i["record"].index == STOP_INDEX for i in infos[first:])
+    # braking: at rest one blend time (0.3 s) after the stop, and it stays there
+    speeds = [np.linalg.norm(i["state"].velocity[:2]) for i in infos[first + 3 :]]
+    assert max(speeds) < 1e-9
