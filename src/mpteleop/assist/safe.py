@@ -8,7 +8,9 @@ among safe primitives only (the adaptive policy's belief is drawn on them too). 
 * when it keeps the current primitive (no new input) and that primitive is still safe,
   nothing changes;
 * otherwise (its choice, or the primitive being executed, is no longer safe) the safe
-  primitive nearest to the stick (Eq. 16 over the safe set) is executed;
+  primitive nearest to the stick (Eq. 16 over the safe set) is executed, and the layer
+  re-decides so at every tick, held stick or not, until the stick's own primitive is
+  safe again (so an override never outlasts the obstacle that caused it);
 * when no primitive is safe, the stop: zero speed (a ground robot brakes to rest, a
   quadrotor brakes and hovers) through the same snap-continuous blend as every switch,
   while turning on the spot at the yaw rate of the primitive nearest to the stick, so the
@@ -52,7 +54,7 @@ class SafePolicy:
         self.pruner = pruner
         self.name = inner.name
         self.last = None
-        self._safety_stop = False
+        self._overriding = False
 
     @property
     def available(self):
@@ -68,7 +70,7 @@ class SafePolicy:
             )
         self.inner.reset(library, seed=seed)
         self.last = None
-        self._safety_stop = False
+        self._overriding = False
 
     def select(
         self, t: float, stick: np.ndarray, new_input: bool, context: PolicyContext
@@ -92,21 +94,22 @@ class SafePolicy:
         }
         current = context.current_index
         if chosen is not None and 0 <= chosen.index and safe[chosen.index]:
-            self._safety_stop = False
+            self._overriding = False
             return dataclasses.replace(chosen, info={**chosen.info, **info})
-        if chosen is None:
-            keep = safe[current] if current >= 0 else not self._safety_stop
-            if keep or (current == STOP_INDEX and not safe.any()):
+        if chosen is None and not self._overriding:
+            keep = safe[current] if current >= 0 else True
+            if keep:
                 return None
         if safe.any():
             allowed = np.flatnonzero(safe)
             index = select_in_set(lib.space, stick, allowed)
-            self._safety_stop = False
+            # until the stick's own primitive is safe again, re-decide at every tick
+            self._overriding = index != select_per_axis(lib.space, stick)
             extra = chosen.info if chosen is not None else {}
             return Selection(
                 index, allowed, int(allowed.size), {**extra, **info, "overridden": True}
             )
-        self._safety_stop = True
+        self._overriding = True
         info["stop_reason"] = result.reason
         return Selection(STOP_INDEX, None, 0, info, command=self._turn_on_the_spot(lib, stick))
 
