@@ -2,6 +2,7 @@
 
 from mpteleop.world.grid import MAX_CELLS, UNKNOWN, OccupancyGrid, grid_from_array
 from mpteleop.world.maps import MapFileError, load_map, save_map
+from mpteleop.world.raycast import cast_rays, scan_angles
 from mpteleop.world.scan import grid_from_points, scan_points, scan_rays
 
 __all__ = [
@@ -9,10 +10,12 @@ __all__ = [
     "UNKNOWN",
     "MapFileError",
     "OccupancyGrid",
+    "cast_rays",
     "grid_from_array",
     "grid_from_points",
     "load_map",
     "save_map",
+    "scan_angles",
     "scan_points",
     "scan_rays",
 ]
