@@ -15,11 +15,13 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
+from typing import Any
 
 from mpteleop.actions import CHANNELS
-from mpteleop.conditions import condition_names
+from mpteleop.conditions import condition_names, get_condition
 from mpteleop.intent import IntentConfig
 from mpteleop.settings import Leaf, leaves
+from mpteleop.world.grid import MAX_CELLS
 
 INPUT_SOURCES = ("joy", "twist")
 LOWPASS_RATES = ("input", "tick")
@@ -226,6 +228,43 @@ NODE_PARAMETERS: tuple[ParamSpec, ...] = (
     ParamSpec("library.v_x", 0.5, "forward speed when v_x is not a channel, m/s", -5.0, 5.0),
     ParamSpec("library.duration_s", 1.0, "primitive length T, s", 0.05, 60.0),
     ParamSpec("library.transition_time_s", 0.3, "blend time of a switch, s", 0.01, 10.0),
+    # --- world (obstacles) ---
+    ParamSpec(
+        "world.map_topic",
+        "",
+        "nav_msgs/OccupancyGrid topic of the obstacles, in world_frame (e.g. map, "
+        "local_costmap/costmap); empty: no map",
+    ),
+    ParamSpec(
+        "world.scan_topic",
+        "",
+        "sensor_msgs/LaserScan topic, in world_frame or the robot's base frame (e.g. scan); "
+        "empty: no scan",
+    ),
+    ParamSpec("world.footprint_radius", 0.2, "radius of a disc containing the robot, m", 0.0, 10.0),
+    ParamSpec("world.margin", 0.05, "distance kept beyond the footprint, m", 0.0, 10.0),
+    ParamSpec("world.latency", 0.1, "time from sensing to the command taking effect, s", 0.0, 10.0),
+    ParamSpec(
+        "world.max_age", 0.5, "age beyond which a scan is stale (nothing is safe), s", 0.01, 60.0
+    ),
+    ParamSpec(
+        "world.map_max_age",
+        0.0,
+        "age beyond which a map is stale, s; 0: a static map (map_server), never stale "
+        "(a map stamped 0 is always static)",
+        0.0,
+        3600.0,
+    ),
+    ParamSpec(
+        "world.unknown_is_occupied",
+        True,
+        "unknown cells (map value -1, outside the map, what a scan did not see) are blocked",
+    ),
+    ParamSpec(
+        "world.occupied_threshold", 65, "cell values at or above it are blocked, percent", 1, 100
+    ),
+    ParamSpec("world.scan_resolution", 0.05, "cell size of a scan's local grid, m", 0.005, 1.0),
+    ParamSpec("world.scan_half_width", 4.0, "half the side of a scan's local grid, m", 0.1, 100.0),
     *(_intent_spec(leaf) for leaf in leaves(IntentConfig)),
 )
 
@@ -329,6 +368,23 @@ def _nest(flat: Mapping[str, object]) -> dict[str, object]:
     return out
 
 
+def _check_world(full: Mapping[str, Any]) -> None:
+    """Raise ValueError for world parameters that cannot work together."""
+    if get_condition(str(full["condition"])).needs_world and not (
+        full["world.map_topic"] or full["world.scan_topic"]
+    ):
+        raise ValueError(
+            f"condition {full['condition']!r} prunes against obstacles: set world.map_topic "
+            "and/or world.scan_topic"
+        )
+    side = 2 * math.ceil(full["world.scan_half_width"] / full["world.scan_resolution"] - 1e-9)
+    if full["world.scan_topic"] and side * side > MAX_CELLS:
+        raise ValueError(
+            f"world.scan_half_width / world.scan_resolution make a {side} x {side} local grid, "
+            f"more than the {MAX_CELLS:,} cells accepted"
+        )
+
+
 def build_config(values: Mapping[str, object] | None = None) -> NodeConfig:
     """Validate parameter values (missing ones take their defaults) into a NodeConfig.
 
@@ -356,6 +412,7 @@ def build_config(values: Mapping[str, object] | None = None) -> NodeConfig:
         raise ValueError("control_rate_hz must be >= input_rate_hz")
     if full["joy_timeout_s"] <= 1.0 / full["input_rate_hz"]:
         raise ValueError("joy_timeout_s must exceed one input period (1 / input_rate_hz)")
+    _check_world(full)
     joy = JoyMapping(
         require_enable_button=full["require_enable_button"],
         enable_button=full["enable_button"],

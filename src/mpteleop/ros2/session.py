@@ -29,6 +29,16 @@ meant to follow (world frame); it takes effect at the next engagement (the polic
 episode starts there), and turns on the distance basis and the path-preview forecast
 (``IntentConfig.preview.enabled``). A path whose last point is within ``CLOSE_TOLERANCE`` of its
 first is a loop.
+
+Obstacles
+---------
+With a ``world.map_topic`` or ``world.scan_topic``, :attr:`AssistSession.world` holds the
+node's layers (:mod:`mpteleop.ros2.world`) and :attr:`AssistSession.pruner` is the pruner
+of the condition's policy. Every tick first hands the pruner the world's fresh view, or
+None (nothing is safe: the pruning policies stop) while a source has no data yet, was
+refused or is stale; the env's next input tick prunes against it. Pruning checks the
+executed trajectory, which starts at the odometry pose, so with a world the session
+engages only with fresh odometry, and nothing is safe while odometry is stale.
 """
 
 from __future__ import annotations
@@ -47,10 +57,17 @@ from mpteleop.primitives.library import ForwardArcLibrary, LibraryConfig
 from mpteleop.ros2.inputs import InputSample, to_stick
 from mpteleop.ros2.params import NodeConfig
 from mpteleop.ros2.vehicle import OdometryVehicle
+from mpteleop.ros2.world import WorldMonitor, WorldSettings, WorldView
 from mpteleop.teleop import LoopConfig
+from mpteleop.world.grid import grid_from_array
+from mpteleop.world.pruning import Pruner
 
 #: A reference path whose end is this close to its start (m) is closed (a loop).
 CLOSE_TOLERANCE = 0.05
+#: Why a session with obstacles does not engage, or prunes nothing, without odometry.
+NO_POSE = "no fresh odometry: with obstacles the robot's pose must be known"
+#: Diagnostic levels, least severe first.
+_SEVERITY = ("ok", "warn", "error")
 
 
 def build_library(config: NodeConfig) -> ForwardArcLibrary:
@@ -111,6 +128,9 @@ class _Status:
     path_problem: str = ""
     last_record: object = None
     belief_std: np.ndarray | None = None
+    stop_reason: str = ""
+    world_problem: str = ""
+    world_level: str = "ok"
     received: deque = field(default_factory=lambda: deque(maxlen=1000))
 
 
@@ -129,6 +149,12 @@ class AssistSession:
     env : mpteleop.env.TeleopEnv
         The closed loop; ``env.loop.trajectory`` is the executed trajectory of the
         current episode.
+    world : WorldMonitor or None
+        The obstacle layers (None: no ``world.*_topic`` set).
+    pruner : Pruner or None
+        The pruner the condition's policy is given (None without a world).
+    prunes : bool
+        Whether the condition's policy uses the pruner (``none`` and ``lowpass`` do not).
     """
 
     def __init__(self, config: NodeConfig, vehicle: OdometryVehicle) -> None:
@@ -142,6 +168,9 @@ class AssistSession:
             change_threshold=config["change_threshold"],
         )
         ctx = condition_context(config)
+        settings = WorldSettings.from_config(config)
+        self.world = WorldMonitor(settings) if settings is not None else None
+        self.pruner = Pruner(None, settings.safety) if settings is not None else None
         self.env = build_env(
             None,
             config["condition"],
@@ -151,8 +180,12 @@ class AssistSession:
             lowpass_alpha=ctx.lowpass_alpha,
             lowpass_rate=ctx.lowpass_rate,
             intent=ctx.intent,
+            pruner=self.pruner,
         )
         self.policy = self.env.loop.policy
+        self.prunes = (
+            self.pruner is not None and getattr(self.policy, "pruner", None) is self.pruner
+        )
         self.status = _Status()
         self._sample: InputSample | None = None
         self._valid_time = -math.inf
@@ -163,12 +196,19 @@ class AssistSession:
     def warm_up(self) -> None:
         """Run one throwaway episode, so JIT compilation happens before the first input.
 
-        A cold compilation cache costs seconds. The session state is left as new.
+        A cold compilation cache costs seconds. With a world, the pruning runs on a free
+        throwaway grid. The session state is left as new.
         """
         self.env.reset(seed=self.config["seed"], options={"start": MotionState.at_rest()})
+        if self.pruner is not None:
+            frame = self.config["world_frame"]
+            free = grid_from_array(np.zeros((8, 8), bool), 1.0, (-4.0, -4.0, 0.0), frame=frame)
+            self.pruner.update(WorldView((free,)))  # type: ignore[arg-type]
         q = self.library.space.ndim
         for reading in (np.zeros(q), np.full(q, 0.5), None):
             self.env.step(reading)
+        if self.pruner is not None:
+            self.pruner.update(None)
         self.status.engaged = True
         self.visual(self.env.time, 10)
         self.status = _Status()
@@ -231,6 +271,7 @@ class AssistSession:
     def tick(self, now: float) -> TickOutput:
         """One control tick at node time ``now`` (s, non-decreasing)."""
         st = self.status
+        self._refresh_world(now)
         age = self.input_age(now)
         stale = age > self.config["joy_timeout_s"]
         enabled = self._sample is not None and self._sample.enabled
@@ -243,6 +284,8 @@ class AssistSession:
                 if not st.reason.startswith("enable button released"):
                     st.reason = "enable button not pressed"
                 st.level = "ok"
+            elif self.world is not None and self.vehicle.latest_pose() is None:
+                st.reason, st.level = NO_POSE, "warn"
             else:
                 self._engage(now)
         if st.engaged and (stale or not enabled):
@@ -262,6 +305,16 @@ class AssistSession:
             stepped += 1
         return TickOutput(self.command_at(t_rel), stepped)
 
+    def _refresh_world(self, now: float) -> None:
+        """Hand the pruner the world's fresh view at ``now`` s, or None (nothing is safe)."""
+        if self.world is None or self.pruner is None:
+            return
+        view, problem, level = self.world.status(now)
+        if not problem and self.status.engaged and self.vehicle.latest_pose() is None:
+            view, problem, level = None, NO_POSE, "warn"
+        self.pruner.update(view)  # type: ignore[arg-type]
+        self.status.world_problem, self.status.world_level = problem, level
+
     def _stale_reason(self, age: float) -> str:
         if math.isinf(age):
             return "no valid input yet"
@@ -280,6 +333,7 @@ class AssistSession:
         self._fresh = self._sample is not None and self._sample.valid
         st = self.status
         st.engaged, st.reason, st.level, st.zero_sent = True, "", "ok", False
+        st.stop_reason = ""
         st.engagements += 1
 
     def _disengage(self, now: float, reason: str, level: str) -> TickOutput:
@@ -297,6 +351,8 @@ class AssistSession:
         if record is None:
             return
         self.status.last_record = record
+        if record.info and "stop_reason" in record.info:
+            self.status.stop_reason = str(record.info["stop_reason"])
         var = record.info.get("belief_var") if record.info else None
         if var is not None:
             half = np.array([(g.high - g.low) / 2 for g in self.library.space.grids])
@@ -376,6 +432,11 @@ class AssistSession:
             message = st.reason + (" (zero command sent)" if st.zero_sent else "")
         if st.problem:
             message = f"{message}; invalid input: {st.problem}"
+        if self.prunes and st.world_problem:
+            message = f"{message}; nothing is safe: {st.world_problem}"
+            level = max(level, st.world_level, key=_SEVERITY.index)
+        elif self.prunes and st.engaged and st.stop_reason:
+            message = f"{message}; stopped: {st.stop_reason}"
         loop_counts = (
             self.env.loop.counts if st.engaged and hasattr(self.env.loop, "counts") else {}
         )
@@ -402,4 +463,42 @@ class AssistSession:
             values[f"belief_std.{g.name}"] = float(width)
         for k, v in loop_counts.items():
             values[f"loop.{k}"] = v
+        if self.world is not None:
+            values.update(self.world_values(now))
         return level, message, values
+
+    def world_values(self, now: float) -> dict[str, object]:
+        """The ``world.*`` diagnostics: layers, pruning, clearance (m), why it stopped."""
+        assert self.world is not None
+        st = self.status
+        last = getattr(self.policy, "last", None)  # the latest PruneResult of a SafePolicy
+        values = self.world.diagnostics(now)
+        values.update(
+            {
+                "world.problem": st.world_problem,
+                "world.pruning": self.prunes,
+                "world.n_safe": last.n_safe if st.engaged and last is not None else -1,
+                "world.n_primitives": self.library.size,
+                "world.clearance_m": self.clearance(now),
+                "world.stop_reason": st.stop_reason if st.engaged else "",
+            }
+        )
+        return values
+
+    def clearance(self, now: float) -> float:
+        """The robot's clearance on the world, m (nan unless every layer is fresh).
+
+        At the odometry pose when it is fresh, else at the executed trajectory's state.
+        """
+        grid = self.pruner.grid if self.pruner is not None else None
+        if grid is None or self.status.world_problem:
+            return float("nan")
+        pose = self.vehicle.latest_pose()
+        if pose is not None:
+            position = pose[0]
+        elif self.status.engaged:
+            traj = self.env.loop.trajectory
+            position = np.asarray(traj.flat_output(max(now - self._t0, traj.state.t))["x"])
+        else:
+            position = self._last_pose[0]
+        return float(grid.clearance(np.asarray(position, dtype=float)[None])[0])
