@@ -8,6 +8,8 @@ topic                        type                                  QoS
 ``joy`` (in)                 sensor_msgs/Joy                       best effort, keep last 1
 ``cmd_vel_in`` (in)          geometry_msgs/Twist                   best effort, keep last 1
 ``odom`` (in)                nav_msgs/Odometry                     best effort, keep last 1
+``world.map_topic`` (in)     nav_msgs/OccupancyGrid                reliable, transient local, 1
+``world.scan_topic`` (in)    sensor_msgs/LaserScan                 sensor data (best effort, 5)
 ``cmd_vel`` (out)            geometry_msgs/Twist or TwistStamped   reliable, volatile, keep last 10
 ``~/primitive`` (out)        nav_msgs/Path                         reliable, volatile, keep last 1
 ``~/available`` (out)        visualization_msgs/MarkerArray        reliable, volatile, keep last 1
@@ -15,7 +17,9 @@ topic                        type                                  QoS
 ============================ ===================================== ===============================
 
 Best-effort subscriptions match both reliable and best-effort publishers and keep only
-the latest message: an old stick position is never worth delivering late.
+the latest message: an old stick position is never worth delivering late. The map and
+scan subscriptions exist only when their ``world.*_topic`` parameter is set
+(:mod:`mpteleop.ros2.world_input`).
 """
 
 from __future__ import annotations
@@ -38,6 +42,7 @@ from mpteleop.ros2.inputs import map_joy, map_twist
 from mpteleop.ros2.params import NODE_PARAMETERS, ParamSpec, build_config
 from mpteleop.ros2.session import AssistSession
 from mpteleop.ros2.vehicle import OdometryVehicle
+from mpteleop.ros2.world_input import WorldInput
 from mpteleop.validators import UsageError
 
 NODE_NAME = "mpteleop"
@@ -116,6 +121,9 @@ class AssistNode(Node):
     ----------
     cli_args : list of str, optional
         ROS arguments for this node (``--ros-args ...``).
+    defaults : dict, optional
+        Defaults replacing those of :data:`NODE_PARAMETERS` (ROS arguments still win),
+        e.g. the world topics of ``--sim-world``.
 
     Raises
     ------
@@ -124,13 +132,16 @@ class AssistNode(Node):
         line exits with status 2).
     """
 
-    def __init__(self, cli_args: list[str] | None = None) -> None:
+    def __init__(
+        self, cli_args: list[str] | None = None, defaults: dict[str, object] | None = None
+    ) -> None:
         super().__init__(NODE_NAME, cli_args=cli_args)
         values = {}
+        defaults = defaults or {}
         for spec in NODE_PARAMETERS:
             try:
                 values[spec.name] = self.declare_parameter(
-                    spec.name, spec.default, descriptor(spec)
+                    spec.name, defaults.get(spec.name, spec.default), descriptor(spec)
                 ).value
             except ParameterException as exc:  # wrong type or out of range
                 raise UsageError(f"parameter {spec.name!r}: {exc}") from None
@@ -156,13 +167,17 @@ class AssistNode(Node):
             self.create_subscription(Twist, "cmd_vel_in", self._on_twist, INPUT_QOS)
         self.create_subscription(Odometry, "odom", self._on_odom, INPUT_QOS)
         self.create_subscription(PathMsg, "reference_path", self._on_reference_path, PATH_QOS)
+        world = self.session.world
+        self.world_input = (
+            WorldInput(self, world, self.vehicle.latest_pose, self.now) if world else None
+        )
 
         self._period = 1.0 / cfg["control_rate_hz"]
         viz = cfg["viz_rate_hz"]
         self._viz_every = max(1, round(cfg["control_rate_hz"] / viz)) if viz > 0 else 0
         self._ticks = 0
         self._stopped = False
-        self._last_reason = None
+        self._last_reason: tuple[str, str, str] | None = None
         self.create_timer(self._period, self._on_timer)
         self.create_timer(cfg["diagnostics_period_s"], self._publish_diagnostics)
         self.get_logger().info(
@@ -170,6 +185,14 @@ class AssistNode(Node):
             f"({', '.join(cfg.channels)}); input {cfg['input_source']}, "
             f"commands at {cfg['control_rate_hz']:g} Hz"
         )
+        if world is not None:
+            topics = ", ".join(f"{k} on {v!r}" for k, v in world.settings.topics.items())
+            self.get_logger().info(f"obstacles: {topics}, in {cfg['world_frame']!r}")
+            if not self.session.prunes:
+                self.get_logger().warning(
+                    f"condition {cfg['condition']!r} does not prune: the obstacles are only "
+                    "reported (use adaptive, adaptive-paper, nearest-safe or safety-scale)"
+                )
 
     def now(self) -> float:
         """The node clock, s."""
@@ -190,6 +213,8 @@ class AssistNode(Node):
             self.get_logger().warning(f"odometry ignored: {exc}", throttle_duration_sec=5.0)
             return
         self.vehicle.observe(position, yaw, velocity, yaw_rate)
+        if self.session.world is not None:
+            self.session.world.observe_odometry_frames(msg.header.frame_id, msg.child_frame_id)
 
     def _on_reference_path(self, msg: PathMsg) -> None:
         points, frame = convert.path_points(msg)
@@ -208,10 +233,12 @@ class AssistNode(Node):
         out = self.session.tick(now)
         if out.command is not None:
             self.publish_command(out.command, now)
-        if out.reason != self._last_reason:
-            self._last_reason = out.reason
-            if out.reason:
+        st = self.session.status
+        reason = (out.reason, st.world_problem, st.stop_reason)
+        if reason != self._last_reason:
+            if out.reason and (self._last_reason is None or out.reason != self._last_reason[0]):
                 self.get_logger().info(out.reason)
+            self._last_reason = reason
             self._publish_diagnostics()
         self._ticks += 1
         if self._viz_every and self._ticks % self._viz_every == 0:
@@ -234,9 +261,17 @@ class AssistNode(Node):
         self._stopped = True
         for timer in self.timers:
             timer.cancel()
+        if self.world_input is not None:
+            self.world_input.close()
         if self.session.status.engaged:
             self.publish_command(np.zeros(3), self.now())
             self.cmd_pub.wait_for_all_acked(Duration(seconds=ack_timeout_s))
+
+    def destroy_node(self) -> None:
+        """Stop the world worker thread, then destroy the node."""
+        if self.world_input is not None:
+            self.world_input.close()
+        super().destroy_node()
 
     def _publish_visual(self, now: float) -> None:
         visual = self.session.visual(now, self.config["max_markers"])

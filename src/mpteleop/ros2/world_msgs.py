@@ -18,7 +18,13 @@ from mpteleop.ros2.convert import quaternion_to_yaw, seconds, time_msg, yaw_to_q
 from mpteleop.world.grid import MAX_CELLS, OccupancyGrid
 from mpteleop.world.scan import scan_rays
 
-__all__ = ["grid_from_msg", "grid_to_msg", "points_from_scan_msg", "rays_from_scan_msg"]
+__all__ = [
+    "grid_from_msg",
+    "grid_to_msg",
+    "points_from_scan_msg",
+    "rays_from_scan_msg",
+    "scan_msg",
+]
 
 #: Largest tilt of a grid's origin orientation taken as planar, rad.
 PLANAR_TOLERANCE = 1e-6
@@ -162,3 +168,30 @@ def points_from_scan_msg(msg: LaserScan) -> np.ndarray:
     for the clear rays of +inf readings).
     """
     return rays_from_scan_msg(msg)[0]
+
+
+def scan_msg(
+    ranges,
+    angle_min: float,
+    angle_increment: float,
+    range_min: float,
+    range_max: float,
+    *,
+    frame: str,
+    stamp: float,
+    scan_time: float = 0.0,
+) -> LaserScan:
+    """A ``sensor_msgs/LaserScan`` of ``ranges`` (N,) m (+inf: no return), stamped ``stamp`` s.
+
+    Angles in rad; ``scan_time`` s between scans (0: unknown). All readings are taken at
+    once (``time_increment`` 0), as a simulated sensor takes them.
+    """
+    r = np.asarray(ranges, dtype=np.float32).reshape(-1)
+    msg = LaserScan(header=Header(stamp=time_msg(float(stamp)), frame_id=frame))
+    msg.angle_min = float(angle_min)
+    msg.angle_increment = float(angle_increment)
+    msg.angle_max = float(angle_min + angle_increment * (r.size - 1))
+    msg.range_min, msg.range_max = float(range_min), float(range_max)
+    msg.scan_time = float(scan_time)
+    msg.ranges = array.array("f", r.tobytes())
+    return msg
