@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from mpteleop.cli.options import add_command
+from mpteleop.platforms import get_platform
 
 
 def add_parser(sub) -> None:
@@ -25,6 +26,16 @@ def add_parser(sub) -> None:
         help="also run a kinematic robot that follows cmd_vel and publishes odom (a demo)",
     )
     p.add_argument(
+        "--sim-world",
+        metavar="NAME",
+        choices=get_platform("kinematic").obstacle_scenarios,
+        default="",
+        help="run --sim in an obstacle scenario's world ("
+        + ", ".join(get_platform("kinematic").obstacle_scenarios)
+        + "): the robot starts at its start, publishes its map on map and a simulated "
+        "LaserScan on scan, and the node prunes against both",
+    )
+    p.add_argument(
         "--print-params",
         action="store_true",
         help="print every node parameter with its default as a --params-file YAML and exit",
@@ -40,4 +51,4 @@ def run(args: argparse.Namespace) -> int:
     if args.print_params:
         print(defaults_yaml(), end="")
         return 0
-    return run_node(args.ros_args, sim=args.sim)
+    return run_node(args.ros_args, sim=args.sim, sim_world=args.sim_world)

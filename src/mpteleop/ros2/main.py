@@ -1,5 +1,9 @@
 """``mpteleop ros2``: start the assistance node (and, with ``--sim``, a kinematic robot).
 
+With ``--sim-world NAME`` the robot runs in an obstacle scenario's world and publishes its
+map and a simulated scan; the node's ``world.map_topic`` and ``world.scan_topic`` then
+default to ``map`` and ``scan`` (ROS arguments still override them).
+
 SIGINT and SIGTERM end the spin loop; the node then publishes a zero command if it was
 commanding the robot, and the nodes and the ROS context are shut down in order (exit
 status 0).
@@ -47,7 +51,15 @@ def defaults_yaml(node_name: str = "mpteleop") -> str:
     return "\n".join(lines) + "\n"
 
 
-def run(ros_args: list[str] | None = None, *, sim: bool = False) -> int:
+#: Parameter defaults of the assistance node in a simulated world.
+SIM_WORLD_DEFAULTS: dict[str, object] = {
+    "world.map_topic": "map",
+    "world.scan_topic": "scan",
+    "library.n": 51,  # pruning 101 x 101 primitives costs ~70 ms a decision on a small machine
+}
+
+
+def run(ros_args: list[str] | None = None, *, sim: bool = False, sim_world: str = "") -> int:
     """Spin the assistance node (and the simulated robot) until SIGINT/SIGTERM.
 
     Parameters
@@ -56,6 +68,8 @@ def run(ros_args: list[str] | None = None, *, sim: bool = False) -> int:
         ``["--ros-args", ...]`` (parameters, remappings, ``--params-file``).
     sim : bool, default=False
         Also run :class:`~mpteleop.ros2.sim.SimRobotNode` in this process.
+    sim_world : str, default=""
+        An obstacle scenario for the simulated robot (implies ``sim``; "" : none).
 
     Returns
     -------
@@ -71,7 +85,10 @@ def run(ros_args: list[str] | None = None, *, sim: bool = False) -> int:
             f"ROS 2 is not installed ({exc}); install the extra: pip install 'mpteleop[ros2]'"
         ) from None
     from mpteleop.ros2.node import AssistNode
-    from mpteleop.ros2.sim import SimRobotNode
+    from mpteleop.ros2.sim import SimRobotNode, world_scenario
+
+    scenario = world_scenario(sim_world) if sim_world else None
+    sim = sim or scenario is not None
 
     args = ["mpteleop", *(ros_args or [])]
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
@@ -84,10 +101,10 @@ def run(ros_args: list[str] | None = None, *, sim: bool = False) -> int:
     nodes = []
     executor = SingleThreadedExecutor()
     try:
-        nodes.append(AssistNode())
+        nodes.append(AssistNode(defaults=SIM_WORLD_DEFAULTS if scenario else None))
         if sim:
             stamped = nodes[0].config["publish_stamped_twist"]
-            nodes.append(SimRobotNode(stamped=stamped))
+            nodes.append(SimRobotNode(stamped=stamped, world=scenario))
         for node in nodes:
             executor.add_node(node)
         while not stop:
