@@ -15,15 +15,28 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
+from nav_msgs.msg import OccupancyGrid as GridMsg
 from nav_msgs.msg import Odometry
 from nav_msgs.msg import Path as PathMsg
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-from sensor_msgs.msg import Joy
+from rclpy.qos import (
+    DurabilityPolicy,
+    HistoryPolicy,
+    QoSProfile,
+    ReliabilityPolicy,
+    qos_profile_sensor_data,
+)
+from sensor_msgs.msg import Joy, LaserScan
 from visualization_msgs.msg import MarkerArray
+
+from mpteleop.ros2.convert import odometry_msg
+from mpteleop.ros2.sim import integrate
+from mpteleop.ros2.world_msgs import grid_to_msg, scan_msg
+from mpteleop.world.grid import grid_from_array
 
 NODE_CMD = [sys.executable, "-c", "import sys; from mpteleop.cli import main; sys.exit(main())"]
 
@@ -97,10 +110,16 @@ class Probe(Node):
         self.joy_pub.publish(msg)
         self.last_joy = self.now()
 
-    def play(self, seconds: float, axes=None, buttons=None, twist=None, rate: float = 20.0):
-        """Spin ``seconds`` s, publishing Joy (or Twist) at ``rate`` Hz if given."""
+    def play(
+        self, seconds: float, axes=None, buttons=None, twist=None, rate: float = 20.0, also=None
+    ):
+        """Spin ``seconds`` s, publishing Joy (or Twist) at ``rate`` Hz if given.
+
+        ``also``: ``[(rate_hz, callable), ...]`` called at their rates (maps, scans, odom).
+        """
         end = self.now() + seconds
         next_pub = self.now()
+        extra = [[self.now(), r, fn] for r, fn in (also or [])]
         while self.now() < end:
             if self.now() >= next_pub:
                 if axes is not None:
@@ -110,6 +129,10 @@ class Probe(Node):
                     msg.linear.x, msg.angular.z = twist
                     self.twist_pub.publish(msg)
                 next_pub += 1.0 / rate
+            for item in extra:
+                if self.now() >= item[0]:
+                    item[2]()
+                    item[0] += 1.0 / item[1]
             rclpy.spin_once(self, timeout_sec=0.002)
 
     def wait_ready(self, timeout: float = 600.0) -> float:
@@ -237,7 +260,192 @@ def scenario_bad_param(opts: dict, tmp: Path) -> dict:
     return {"exit_code": code, "log": node_log(tmp)}
 
 
-SCENARIOS = {"joy": scenario_joy, "sim": scenario_sim, "bad_param": scenario_bad_param}
+LATCHED = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=1,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+)
+FORWARD = ([0.0, 0.8], [1])  # v_x 0.2 m/s, omega 0 with the default mapping
+
+
+class Robot:
+    """The probe as the robot: odometry (odom → base_link) integrating the commands it got."""
+
+    def __init__(self, probe: Probe, pose) -> None:
+        self.probe = probe
+        self.position = np.array([pose[0], pose[1], 0.0])
+        self.yaw = float(pose[2])
+        self.t = None
+        self.pub = probe.create_publisher(Odometry, "odom", 10)
+
+    def stamp(self) -> float:
+        return self.probe.get_clock().now().nanoseconds * 1e-9
+
+    def __call__(self) -> None:
+        t = self.probe.now()
+        twists = self.probe.twists
+        command = np.array(twists[-1][1:4], dtype=float) if twists else np.zeros(3)
+        if self.t is not None:
+            self.position, self.yaw = integrate(self.position, self.yaw, command, t - self.t)
+        self.t = t
+        velocity = np.array([command[0], 0.0, command[2]])
+        self.pub.publish(
+            odometry_msg(
+                self.position,
+                self.yaw,
+                velocity,
+                stamp=self.stamp(),
+                frame="odom",
+                child_frame="base_link",
+            )
+        )
+
+    def pose(self) -> list[float]:
+        return [float(self.position[0]), float(self.position[1]), self.yaw]
+
+
+def _world_node(params: dict, tmp: Path) -> subprocess.Popen:
+    args = [a for k, v in params.items() for a in ("-p", f"{k}:={v}")]
+    return start_node(["--ros-args", *args], tmp)
+
+
+def _marks_result(probe, proc, marks, tmp, **extra) -> dict:
+    code = stop_node(proc)
+    probe.play(0.3)
+    return {**probe.result(), "marks": marks, "exit_code": code, "log": node_log(tmp), **extra}
+
+
+def scenario_world_map(opts: dict, tmp: Path) -> dict:
+    """A costmap-like map: no odometry → no engagement; no map yet, odometry lost, a stale
+    map or one in another frame → stop; a fresh map → drive."""
+    proc = _world_node(opts["params"], tmp)
+    probe = Probe()
+    map_pub = probe.create_publisher(GridMsg, "map", LATCHED)
+    free = grid_from_array(np.zeros((200, 200), bool), 0.05, (-5.0, -5.0, 0.0), frame="odom")
+
+    robot = Robot(probe, (0.0, 0.0, 0.0))
+
+    def publish(frame="odom"):
+        msg = grid_to_msg(free, stamp=robot.stamp())
+        msg.header.frame_id = frame
+        map_pub.publish(msg)
+
+    marks = {}
+    try:
+        probe.wait_ready()
+        phases = [
+            ("start", 1.0, []),  # no odometry: the node does not engage
+            ("no_map", 1.5, [(50.0, robot)]),
+            ("fresh", 2.0, [(50.0, robot), (5.0, publish)]),
+            ("odom_lost", 2.0, [(5.0, publish)]),
+            ("stale", 2.5, [(50.0, robot)]),  # no map for longer than world.map_max_age
+            ("frame", 1.5, [(50.0, robot), (5.0, lambda: publish("map"))]),
+        ]
+        for name, seconds, also in phases:
+            marks[name] = probe.now()
+            probe.play(seconds, *FORWARD, also=also)
+        marks["end"] = probe.now()
+        return _marks_result(probe, proc, marks, tmp)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+
+
+def scenario_world_scan(opts: dict, tmp: Path) -> dict:
+    """Scans in base_link placed with the odometry pose (the robot starts at (2, 1) facing +y).
+
+    The probe is the robot: its odometry integrates the commands it receives.
+    """
+    proc = _world_node(opts["params"], tmp)
+    probe = Probe()
+    scan_pub = probe.create_publisher(LaserScan, "scan", qos_profile_sensor_data)
+    n = 360
+    angles = -np.pi + 2 * np.pi / n * np.arange(n)
+    robot = Robot(probe, opts["pose"])
+
+    def scan(kind, frame="base_link"):
+        def publish():
+            ranges = np.full(n, np.inf)
+            ahead = np.abs(angles) < 0.6
+            behind = np.abs(np.abs(angles) - np.pi) < 0.6
+            if kind == "ahead":
+                ranges[ahead] = 0.45 / np.cos(angles[ahead])
+            elif kind == "behind":
+                ranges[behind] = 0.45 / np.abs(np.cos(angles[behind]))
+            elif kind == "nan":
+                ranges[:] = np.nan
+            msg = scan_msg(
+                ranges,
+                angles[0],
+                angles[1] - angles[0],
+                0.05,
+                8.0,
+                frame=frame,
+                stamp=robot.stamp(),
+            )
+            scan_pub.publish(msg)
+
+        return publish
+
+    marks = {}
+    try:
+        probe.wait_ready()
+        probe.play(0.5, also=[(50.0, robot)])
+        phases = [
+            ("behind", 2.0, [(10.0, scan("behind"))]),
+            ("ahead", 2.0, [(10.0, scan("ahead"))]),
+            ("stale", 1.5, []),
+            ("nan", 1.5, [(10.0, scan("nan"))]),
+            ("laser_frame", 1.5, [(10.0, scan("behind", "laser"))]),
+        ]
+        for name, seconds, also in phases:
+            marks[name] = probe.now()
+            probe.play(seconds, *FORWARD, also=[(50.0, robot), *also])
+        marks["end"] = probe.now()
+        return _marks_result(probe, proc, marks, tmp, pose=robot.pose())
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+
+
+def scenario_sim_world(opts: dict, tmp: Path) -> dict:
+    """``--sim-world``: the simulated robot publishes its world's map and a scan."""
+    proc = start_node(["--sim-world", opts["world"], "--ros-args", *opts.get("ros_args", [])], tmp)
+    probe = Probe()
+    maps, scans = [], []
+
+    def on_map(msg):
+        maps.append([msg.info.width, msg.info.height, msg.info.resolution, msg.header.frame_id])
+
+    def on_scan(msg):
+        r = np.asarray(msg.ranges)
+        scans.append([msg.header.frame_id, len(r), float(np.min(r)), int(np.isinf(r).sum())])
+
+    probe.create_subscription(GridMsg, "map", on_map, LATCHED)
+    probe.create_subscription(LaserScan, "scan", on_scan, qos_profile_sensor_data)
+    marks = {}
+    try:
+        probe.wait_ready()
+        marks["start"] = probe.now()
+        probe.play(opts.get("seconds", 3.0), *FORWARD)
+        marks["end"] = probe.now()
+        return _marks_result(
+            probe, proc, marks, tmp, maps=maps, scans=scans[-3:], n_scans=len(scans)
+        )
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+
+
+SCENARIOS = {
+    "joy": scenario_joy,
+    "sim": scenario_sim,
+    "bad_param": scenario_bad_param,
+    "world_map": scenario_world_map,
+    "world_scan": scenario_world_scan,
+    "sim_world": scenario_sim_world,
+}
 
 
 def main() -> None:
