@@ -135,8 +135,8 @@ def test_a_scan_in_an_unknown_frame_is_refused(scan_run):
     twists, diags = _phase(scan_run, "laser_frame")
     assert all(abs(tw[1]) < 1e-3 for tw in twists)
     last = diags[-1]
-    assert "frame 'laser' is neither the odometry frame 'odom' nor the base frame" in (
-        last["message"]
+    assert (
+        "frame 'laser' is neither the odometry frame 'odom' nor the base frame" in (last["message"])
     )
     assert int(last["values"]["world.scans_refused"]) > 0
     assert scan_run["exit_code"] == 0
