@@ -232,7 +232,7 @@ NODE_PARAMETERS: tuple[ParamSpec, ...] = (
     ParamSpec(
         "world.map_topic",
         "",
-        "nav_msgs/OccupancyGrid topic of the obstacles, in world_frame (e.g. map, "
+        "nav_msgs/OccupancyGrid topic of the obstacles, in world_frame (e.g. "
         "local_costmap/costmap); empty: no map",
     ),
     ParamSpec(
@@ -250,7 +250,7 @@ NODE_PARAMETERS: tuple[ParamSpec, ...] = (
     ParamSpec(
         "world.map_max_age",
         0.0,
-        "age beyond which a map is stale, s; 0: a static map (map_server), never stale "
+        "age beyond which a map is stale, s; 0: a static map (map_server's), never stale "
         "(a map stamped 0 is always static)",
         0.0,
         3600.0,
