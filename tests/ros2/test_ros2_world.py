@@ -127,6 +127,7 @@ def test_world_parameters_reach_the_settings():
             },
             "local grid",
         ),
+        ({"world.map_topic": "map", "library.n": 201}, "more than 20000"),
         ({"world.margin": -0.1}, "world.margin"),
         ({"world.max_age": 0.0}, "world.max_age"),
         ({"world.occupied_threshold": 0}, "world.occupied_threshold"),

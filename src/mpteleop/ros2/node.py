@@ -136,6 +136,7 @@ class AssistNode(Node):
         self, cli_args: list[str] | None = None, defaults: dict[str, object] | None = None
     ) -> None:
         super().__init__(NODE_NAME, cli_args=cli_args)
+        self.world_input: WorldInput | None = None  # destroy_node may run before it is made
         values = {}
         defaults = defaults or {}
         for spec in NODE_PARAMETERS:

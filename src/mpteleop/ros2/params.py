@@ -18,6 +18,7 @@ from types import MappingProxyType
 from typing import Any
 
 from mpteleop.actions import CHANNELS
+from mpteleop.assist.safe import MAX_PRUNED_PRIMITIVES
 from mpteleop.conditions import condition_names, get_condition
 from mpteleop.intent import IntentConfig
 from mpteleop.settings import Leaf, leaves
@@ -376,6 +377,12 @@ def _check_world(full: Mapping[str, Any]) -> None:
         raise ValueError(
             f"condition {full['condition']!r} prunes against obstacles: set world.map_topic "
             "and/or world.scan_topic"
+        )
+    size = full["library.n"] ** len(full["library.channels"])
+    if (full["world.map_topic"] or full["world.scan_topic"]) and size > MAX_PRUNED_PRIMITIVES:
+        raise ValueError(
+            f"with obstacles every primitive is checked at every input tick: library.n "
+            f"{full['library.n']} gives {size} primitives, more than {MAX_PRUNED_PRIMITIVES}"
         )
     side = 2 * math.ceil(full["world.scan_half_width"] / full["world.scan_resolution"] - 1e-9)
     if full["world.scan_topic"] and side * side > MAX_CELLS:

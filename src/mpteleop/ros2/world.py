@@ -177,7 +177,8 @@ def scan_grid(
         stamp,
         pose=sensor_pose,
         clear=clear,
-        **settings.grid_options,
+        occupied_threshold=settings.occupied_threshold,
+        unknown_is_occupied=settings.unknown_is_occupied,
     )
 
 
