@@ -235,6 +235,7 @@ def test_with_obstacles_the_session_engages_only_with_fresh_odometry():
 def test_a_condition_that_does_not_prune_only_reports_the_world():
     rig = Rig(condition="none")
     assert rig.session.pruner is not None and not rig.session.prunes
+    rig.odometry = False  # nor does it wait for odometry
     cmds = rig.run(1.0)  # no map: "none" drives anyway (it never looked at obstacles)
     assert cmds[-1][0] == pytest.approx(0.2)
     level, message, values = rig.diagnostics()

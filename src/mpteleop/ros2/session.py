@@ -37,8 +37,8 @@ node's layers (:mod:`mpteleop.ros2.world`) and :attr:`AssistSession.pruner` is t
 of the condition's policy. Every tick first hands the pruner the world's fresh view, or
 None (nothing is safe: the pruning policies stop) while a source has no data yet, was
 refused or is stale; the env's next input tick prunes against it. Pruning checks the
-executed trajectory, which starts at the odometry pose, so with a world the session
-engages only with fresh odometry, and nothing is safe while odometry is stale.
+executed trajectory, which starts at the odometry pose, so a session that prunes engages
+only with fresh odometry, and nothing is safe while odometry is stale.
 """
 
 from __future__ import annotations
@@ -284,7 +284,7 @@ class AssistSession:
                 if not st.reason.startswith("enable button released"):
                     st.reason = "enable button not pressed"
                 st.level = "ok"
-            elif self.world is not None and self.vehicle.latest_pose() is None:
+            elif self.prunes and self.vehicle.latest_pose() is None:
                 st.reason, st.level = NO_POSE, "warn"
             else:
                 self._engage(now)
