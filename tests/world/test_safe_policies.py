@@ -118,6 +118,9 @@ def test_study_defaults_fit_the_scenarios():
     assert "nearest-safe" not in bare.conditions and "none" in bare.conditions
     worlds = StudyConfig(platform="kinematic", scenarios=("forest", "warehouse-tight"))
     assert {"nearest-safe", "safety-scale", "adaptive", "none"} <= set(worlds.conditions)
+    quick = StudyConfig.quick(platform="kinematic", scenarios=("forest-tight",))
+    assert quick.conditions == ("none", "safety-scale", "nearest-safe", "adaptive")
+    assert StudyConfig.quick(platform="kinematic").conditions == ("none", "lowpass", "adaptive")
     with pytest.raises(StudyConfigError, match="needs obstacles"):
         StudyConfig(platform="kinematic", scenarios=("racetrack",), conditions=("nearest-safe",))
 

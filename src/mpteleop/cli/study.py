@@ -136,7 +136,10 @@ def config_from_args(args: argparse.Namespace) -> StudyConfig:
     scenarios = plat.all_scenarios
     where = f" of the {plat.name} platform"
     check_choices("scenario", args.scenarios or (), scenarios, where)
-    base = StudyConfig.quick(platform=plat.name) if args.quick else StudyConfig(platform=plat.name)
+    if args.quick:
+        base = StudyConfig.quick(platform=plat.name, scenarios=args.scenarios or None)
+    else:
+        base = StudyConfig(platform=plat.name)
     if args.config:
         base = StudyConfig.from_file(args.config, base=base)
         if base.platform != plat.name:

@@ -31,7 +31,7 @@ from typing import Any
 
 from mpteleop.conditions import CONDITIONS, condition_names, get_condition
 from mpteleop.platforms import get_platform, platform_names
-from mpteleop.scenarios.scenario import get_scenario
+from mpteleop.scenarios.scenario import SCENARIOS, get_scenario
 from mpteleop.validators import parse_structured, path_text
 
 __all__ = [
@@ -280,16 +280,23 @@ class StudyConfig:
     def quick(cls, **changes: Any) -> StudyConfig:
         """The ``--quick`` smoke configuration of a platform (``changes["platform"]``).
 
-        The platform's scenarios, operator B, conditions none, lowpass and adaptive, 2
-        trials each, then the platform's own ``quick`` settings (quadrotor: 45 s per trial,
+        The platform's scenarios, operator B, conditions none, lowpass and adaptive (in
+        worlds with obstacles: none, safety-scale, nearest-safe and adaptive), 2 trials
+        each, then the platform's own ``quick`` settings (quadrotor: 45 s per trial,
         so the racetrack lap is not finished and those trials end as ``timeout``; humanoid:
         1 trial of 30 s); output in the platform's folder + ``-quick``. ``changes``
         override fields.
         """
         plat = get_platform(changes.get("platform", cls.platform))
+        scenarios = changes.get("scenarios") or plat.scenarios
+        worlds = all(s in SCENARIOS and get_scenario(s).world is not None for s in scenarios)
         base: dict[str, Any] = dict(
             operators=("B",),
-            conditions=("none", "lowpass", "adaptive"),
+            conditions=(
+                ("none", "safety-scale", "nearest-safe", "adaptive")
+                if worlds
+                else ("none", "lowpass", "adaptive")
+            ),
             trials=2,
             out=plat.study_out + "-quick",
         )
