@@ -97,6 +97,37 @@ def test_repeated_identical_sample(x, y, n, meta, diag):
         assert p == 0.0  # no trustworthy field: the documented 0 prediction
 
 
+@pytest.mark.parametrize("lam", [0.3, 0.5, 0.7, 0.95])
+@pytest.mark.parametrize("x", [(0.0, 0.0), (0.5, 0.25), (0.3, -0.2)])
+def test_a_field_that_keeps_seeing_its_mean_input_stays_finite(lam, x):
+    """Its projection variances forget geometrically (s = 0): they stop at MIN_S2.
+
+    Without the floor, λ = 0.3 or 0.5 raised ZeroDivisionError after 600 or 1042 samples,
+    and λ ≥ 0.6 left a subnormal variance whose reciprocal is inf (NaN in the state).
+    """
+    from mpteleop.lwpr._kernels import MIN_S2
+
+    m = LWPR(init_lambda=lam, final_lambda=lam, tau_lambda=0.0)
+    x = np.array(x)
+    m.partial_fit(x, 0.5)
+    for _ in range(3000):
+        m.update_one(x, 0.5)
+    assert state_is_finite(m)
+    sub = m._subs[0]
+    assert np.all(sub.pvec[: sub.nrf, 1, : sub.nreg[0]] >= MIN_S2)
+    # (with λ < 0.75 the field never sees more than 2d = 4 samples' worth: never trusted, 0)
+    assert m.predict(x) == (pytest.approx(0.5) if sub.scal[0, 3] else 0.0)
+
+
+def test_forgetting_factors_below_the_smallest_normal_float_are_refused():
+    for name in ("init_lambda", "final_lambda"):
+        with pytest.raises(ValueError, match=name):
+            LWPR(**{name: 1e-310}).partial_fit(np.zeros(2), 0.0)
+    m = LWPR(init_lambda=2.3e-308, final_lambda=2.3e-308, tau_lambda=0.5)
+    m.partial_fit(np.zeros((20, 2)), np.zeros(20))
+    assert np.all(m.rf_info(0)["lambda"] > 0) and state_is_finite(m)
+
+
 @SETTINGS
 @given(
     data=st.data(), scale=st.sampled_from([1.0, 1e3, 1e6]), meta=st.booleans(), diag=st.booleans()

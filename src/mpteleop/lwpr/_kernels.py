@@ -29,6 +29,7 @@ from __future__ import annotations
 import ctypes
 import math
 import os
+import sys
 
 import numpy as np
 from numba import njit, types
@@ -75,6 +76,12 @@ N_WM = 6
 W_UPDATE_MIN = 0.001
 #: Largest accepted |x / norm_in| and |y / norm_out| for training (squares must not overflow).
 MAX_ABS = 1e50
+#: Smallest projection variance SSs2 an update leaves (the smallest normal float64, whose
+#: reciprocal is finite).  A field that keeps seeing its own mean input (s = 0) forgets its
+#: variance geometrically, λ·SSs2 per sample: with λ = 0.5 it reached 0 after about 1000
+#: samples (ZeroDivisionError), with λ ≥ 0.6 a subnormal whose reciprocal is inf (NaN in
+#: the state).  Inactive otherwise: real variances are many orders of magnitude larger.
+MIN_S2 = sys.float_info.min
 
 
 def nrt_option_available() -> bool:
@@ -298,9 +305,12 @@ def _update_regression(k, ymz, w, d, proj, pvec, scal, nreg, wv, wm):
                 proj[k, P_U, j, i] = proj[k, P_SXY, j, i] * inv
         sj = pvec[k, V_S, j]
         wsj = w * sj
-        pvec[k, V_SSS2, j] = lam * pvec[k, V_SSS2, j] + sj * wsj
+        ss = lam * pvec[k, V_SSS2, j] + sj * wsj
+        if ss < MIN_S2:  # safety (not in the reference): see MIN_S2
+            ss = MIN_S2
+        pvec[k, V_SSS2, j] = ss
         pvec[k, V_SSY, j] = lam * pvec[k, V_SSY, j] + wv[WV_YTAR, j] * wsj
-        inv_ss = 1.0 / pvec[k, V_SSS2, j]
+        inv_ss = 1.0 / ss
         for i in range(d):
             v = lam * proj[k, P_SXR, j, i] + wsj * wm[WM_XRES, j, i]
             proj[k, P_SXR, j, i] = v

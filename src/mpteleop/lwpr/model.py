@@ -5,6 +5,7 @@ from __future__ import annotations
 import copy as _copy
 import math
 import numbers
+import sys
 from typing import Any
 
 import numpy as np
@@ -32,6 +33,8 @@ _STATE_NAMES = frozenset({"_subs", "_stats", "n_features_in_", "n_outputs_"})
 _HANDLE_KEYS = ("_h", "_fast", "_ent", "update_one", "predict_one")
 #: Largest accepted |x / norm_in| and |y / norm_out| in training (squares must not overflow).
 _MAX_ABS = K.MAX_ABS
+#: Smallest forgetting factor (init_lambda, final_lambda): the smallest normal float64.
+_MIN_LAMBDA = sys.float_info.min
 _TRAINING_ERRORS = {
     K.ERR_X_NONFINITE: "X contains NaN or infinity",
     K.ERR_X_RANGE: f"X / norm_in must be within ±{K.MAX_ABS:g} (float64 statistics would overflow)",
@@ -172,7 +175,8 @@ class LWPR:
         Meta learning rate.  Range (0, inf).
     init_lambda, tau_lambda, final_lambda : float, default=0.999, 0.9999, 0.99999
         Forgetting factor: starts at ``init_lambda`` and moves to ``final_lambda`` by
-        ``λ ← τ·λ + (1-τ)·λ_final`` each update.  λ in (0, 1], τ in [0, 1].
+        ``λ ← τ·λ + (1-τ)·λ_final`` each update.  λ in (0, 1] (at least the smallest
+        normal float64, 2.2e-308), τ in [0, 1].
     init_S2 : float, default=1e-10
         Initial value of the PLS projection variances (regulariser).  Range (0, inf).
     add_threshold : float, default=0.5
@@ -250,9 +254,11 @@ class LWPR:
         "w_prune": ("real", 0.0, None, True, False),
         "penalty": ("real", 0.0, None, False, False),
         "meta_rate": ("real", 0.0, None, True, False),
-        "init_lambda": ("real", 0.0, 1.0, True, False),
+        # (> 0: at least the smallest normal float64, so that τ·λ + (1 − τ)·λ_final, the
+        # forgetting factor of every field, cannot round to 0)
+        "init_lambda": ("real", _MIN_LAMBDA, 1.0, False, False),
         "tau_lambda": ("real", 0.0, 1.0, False, False),
-        "final_lambda": ("real", 0.0, 1.0, True, False),
+        "final_lambda": ("real", _MIN_LAMBDA, 1.0, False, False),
         "init_S2": ("real", 0.0, None, True, False),
         "add_threshold": ("real", 0.0, None, True, False),
         "cutoff": ("real", 0.0, 1.0, False, True),
