@@ -292,6 +292,117 @@ def test_messages_name_the_file_and_the_field(tmp_path, edit, field):
         load(path)
 
 
+def _set(key, index, value):
+    """An edit of the file's arrays: ``key[index] = value``."""
+
+    def edit(a):
+        v = a[key].copy()
+        v[index] = value
+        a[key] = v
+
+    return edit
+
+
+@pytest.mark.parametrize(
+    "edit, field, what",
+    [
+        # λ = 0 in a projection in use: the next update divided by a variance of 0
+        (_set("sub0.pvec", (0, 8, 0), 0.0), "sub0.pvec", "forgetting factors in use"),
+        # one projection at d = 2 (fields start with two): the update read the error of
+        # projection -1, an unused one, and divided by its weight sum of 0
+        (_set("sub0.nreg", 0, 1), "sub0.nreg", "within 2..2"),
+        (_set("sub1.pvec", (0, 1, 1), 0.0), "sub1.pvec", "projection variances in use"),
+    ],
+    ids=["lambda-0", "nreg-1", "sss2-0"],
+)
+def test_values_training_never_produces_are_refused(tmp_path, edit, field, what):
+    arrays = dict(GOOD)
+    arrays.pop("checksum")
+    edit(arrays)
+    with pytest.raises(ValueError, match=f"range.npz.*{field}.*{what}"):
+        load(_write(tmp_path, arrays, "range.npz"))
+
+
+@pytest.mark.parametrize(
+    "edit, field",
+    [
+        (_set("stats", 0, 1e300), "stats"),
+        (_set("stats", 4, 1e300), "stats"),
+        (_set("sub0.xvec", (0, 1, 0), -1e60), "sub0.xvec"),
+        (_set("sub0.scal", (0, 0), 1e60), "sub0.scal"),
+        (_set("sub1.proj", (0, 1, 0, 1), 1.5), "sub1.proj"),
+        (_set("sub1.proj", (0, 2, 0, 0), 1e200), "sub1.proj"),
+        (_set("sub0.pvec", (0, 0, 0), -1e150), "sub0.pvec"),
+        (_set("sub0.pvec", (0, 7, 0), 1e17), "sub0.pvec"),
+    ],
+    ids=["stats-mean", "stats-count", "mean", "beta0", "U", "P", "beta", "n_data"],
+)
+def test_values_beyond_the_bound_of_their_kind_are_refused(tmp_path, edit, field):
+    arrays = dict(GOOD)
+    arrays.pop("checksum")
+    edit(arrays)
+    with pytest.raises(ValueError, match=f"huge.npz.*{field}.*within"):
+        load(_write(tmp_path, arrays, "huge.npz"))
+
+
+def _state_is_finite(m):
+    arrays = [getattr(s, n)[: s.nrf] for s in m._subs for n in ("mats", "proj", "pvec", "xvec")]
+    arrays += [s.scal[: s.nrf] for s in m._subs] + [m._stats]
+    return all(np.all(np.isfinite(a)) for a in arrays)
+
+
+def test_random_single_value_changes_are_refused_or_harmless(tmp_path):
+    """Any one float of a saved model (no checksum) set to a random value up to ±1e308.
+
+    Before the magnitude bounds about 20 of 600 such files (values of ±1e300) loaded, and
+    one partial_fit on good data left inf/NaN in the model.
+    """
+    rng = np.random.default_rng(25)
+    base = dict(GOOD)
+    base.pop("checksum")
+    keys = sorted(k for k in base if base[k].dtype.kind == "f" and k != "param.init_D")
+    n_loaded = 0
+    for case in range(600):
+        arrays = dict(base)
+        key = keys[rng.integers(len(keys))]
+        v = arrays[key].copy()
+        i = int(rng.integers(v.size))
+        v.flat[i] = rng.choice([-1.0, 1.0]) * (1e300 if case % 4 == 0 else 10 ** rng.uniform(0, 308))
+        arrays[key] = v
+        path = _write(tmp_path, arrays, "one.npz")
+        try:
+            m = load(path)
+        except ValueError as exc:
+            assert "one.npz" in str(exc) and "field '" in str(exc), exc
+            continue
+        n_loaded += 1
+        X = rng.uniform(-1, 1, (40, 2))
+        m.partial_fit(X, np.stack([np.sin(2 * X.sum(1)), 2 * np.sin(2 * X.sum(1))], axis=1))
+        y, conf = m.predict(PROBE, return_conf=True)
+        where = f"{key}.flat[{i}] = {v.flat[i]:g}"
+        assert _state_is_finite(m) and np.all(np.isfinite(y)), where
+        assert not np.any(np.isnan(conf)), where
+    assert n_loaded > 50  # values within their bounds (and the guarded ones) still load
+
+
+@pytest.mark.parametrize(
+    "scale_x, scale_y, kw",
+    [(1.0, 1e49, {}), (1.0, 1e45, {"meta": True}), (1e45, 1e45, {"diag_only": False})],
+    ids=["y-1e49", "y-1e45-meta", "x-y-1e45-full"],
+)
+def test_models_trained_at_the_training_limits_load(tmp_path, scale_x, scale_y, kw):
+    """Training on values near ±1e50 stays within the bounds that load checks."""
+    rng = np.random.default_rng(4)
+    X = rng.uniform(-1, 1, (600, 3 if kw.get("diag_only") is False else 2)) * scale_x
+    y = np.sin(3 * X.sum(1) / scale_x) * scale_y
+    m = LWPR(init_D=10.0 / scale_x**2, **kw)
+    for _ in range(3):
+        m.partial_fit(X, y)
+    path = tmp_path / "limit.npz"
+    save(m, path)
+    np.testing.assert_array_equal(load(path).predict(X[:20]), m.predict(X[:20]))
+
+
 def test_checksum_catches_a_changed_value_that_is_otherwise_plausible(tmp_path):
     arrays = dict(GOOD)
     arrays["sub0.scal"] = arrays["sub0.scal"].copy()

@@ -38,10 +38,12 @@ naming the file and the field for anything wrong: not a readable ``.npz`` archiv
 (truncated, another format, pickled objects), another format or version, missing or
 unknown entries, malformed parameters, and for every array its dtype, shape (consistent
 with ``n_features_in`` and the number of fields), finiteness and the invariants training
-maintains (1 ≤ projections ≤ d, non-negative counts, variances and weights, forgetting
-factors in [0, 1], positive learning rates, symmetric metrics ``D = MᵀM``, trust flags 0 or
-1). A checksum mismatch means the file was changed after it was written. A file that
-cannot be opened at all (missing, a folder, no permission) raises ``OSError``.
+maintains (min(2, d) ≤ projections ≤ d, non-negative counts, variances and weights,
+forgetting factors in [0, 1] and > 0 and variances > 0 in the projections in use, positive
+learning rates, symmetric metrics ``D = MᵀM``, trust flags 0 or 1), and the magnitude of
+every value by its kind (``_limits``: positions ±1e50, directions ±1, counts ≤ 2**53,
+sums ±1e120). A checksum mismatch means the file was changed after it was written. A file
+that cannot be opened at all (missing, a folder, no permission) raises ``OSError``.
 """
 
 from __future__ import annotations
@@ -57,6 +59,7 @@ import numpy as np
 from mpteleop.validators import read_npz
 
 from . import _kernels as K
+from . import _limits as L
 from ._state import PARAM_NAMES, SubModel
 
 FORMAT = "mpteleop.lwpr"
@@ -177,6 +180,14 @@ class _Reader:
         if not np.all(ok):
             self.fail(key, what)
 
+    def bounded(self, a: np.ndarray, key: str, label: str, bound, low=None) -> None:
+        """``low <= a <= bound`` (``|a| <= bound`` without ``low``), see ``_limits``."""
+        if low is None:
+            self.check(np.abs(a) <= bound, key, f"{label} must be within ±{np.max(bound):g}")
+        else:
+            ok = (a >= low) & (a <= bound)
+            self.check(ok, key, f"{label} must be within [{low:g}, {np.max(bound):g}]")
+
     def model(self, make: Callable[..., Any]) -> Any:
         z = self.z
         fmt = z.get("format")
@@ -251,10 +262,15 @@ class _Reader:
             self.fail("n_outputs", f"{n_out}, but the file holds {n_subs} sub-models")
         stats = self.array("stats", (2 * d + 1,), "f")
         try:
-            model._validate_params(d, n_out)
+            cfg = model._validate_params(d, n_out)
         except ValueError as exc:
             self.fail("params", str(exc))
-        self.check(stats[d:] >= 0, "stats", "variances and the sample count must be >= 0")
+        # raw input units: training inputs are within ±MAX_ABS·norm_in
+        scale = cfg.norm_in
+        with np.errstate(over="ignore"):
+            self.bounded(stats[:d], "stats", "input means", L.POSITION_MAX * scale)
+            self.bounded(stats[d : 2 * d], "stats", "input variances", L.SUM_MAX * scale**2, 0.0)
+        self.bounded(stats[2 * d], "stats", "the sample count", L.COUNT_MAX, 0.0)
         used = {"n_features_in", "n_outputs", "single_output", "stats"}
         subs = [self.sub_model(o, d) for o in range(n_out)]
         for o in range(n_out):
@@ -266,6 +282,11 @@ class _Reader:
         model.n_features_in_ = d
         return used
 
+    def magnitudes(self, p: str, a: dict[str, np.ndarray]) -> None:
+        """Every value of a field within the bound of its kind (``_limits.FIELD_BOUNDS``)."""
+        for name, idx, label, low, high in L.FIELD_BOUNDS:
+            self.bounded(a[name][:, idx], p + name, label, high, low)
+
     def sub_model(self, o: int, d: int) -> SubModel:
         key = f"sub{o}.nreg"
         nreg = self.get(key)
@@ -273,7 +294,8 @@ class _Reader:
             self.fail(key, f"expected a 1-D array, got shape {nreg.shape}")
         n = nreg.shape[0]
         nreg = self.array(key, (n,), "i")
-        self.check((nreg >= 1) & (nreg <= d), key, f"projections must be within 1..{d}")
+        r0 = min(2, d)  # a new field starts with min(2, d) projections; up to d are added
+        self.check((nreg >= r0) & (nreg <= d), key, f"projections must be within {r0}..{d}")
         shapes = {
             "mats": (n, K.N_MATS, d, d),
             "proj": (n, K.N_PROJ, d, d),
@@ -289,21 +311,21 @@ class _Reader:
         D, M = mats[:, K.M_D], mats[:, K.M_M]
         self.check(D == np.swapaxes(D, 1, 2), p + "mats", "distance metrics D must be symmetric")
         self.check(np.tril(M, -1) == 0, p + "mats", "Cholesky factors M must be upper triangular")
-        MtM = np.swapaxes(M, 1, 2) @ M
-        self.check(np.abs(MtM - D) <= 1e-8 * (1.0 + np.abs(D)), p + "mats", "D must equal MᵀM")
+        with np.errstate(over="ignore", invalid="ignore"):  # an inf or NaN fails the check
+            MtM = np.swapaxes(M, 1, 2) @ M
+            close = np.abs(MtM - D) <= 1e-8 * (1.0 + np.abs(D))
+        self.check(close, p + "mats", "D must equal MᵀM")
         self.check(mats[:, K.M_ALPHA] > 0, p + "mats", "learning rates alpha must be > 0")
-        for idx, label in (
-            (K.V_SSS2, "projection variances"),
-            (K.V_SUMW, "weight sums"),
-            (K.V_SECV, "cross-validation errors"),
-            (K.V_NDATA, "sample counts"),
-        ):
-            self.check(pvec[:, idx] >= 0, p + "pvec", f"{label} must be >= 0")
+        self.magnitudes(p, a)
+        # The projections in use (r < nreg) divide by their variance and forget with λ:
+        # training keeps both > 0 (λ moves between init_lambda and final_lambda).
+        in_use = np.arange(d)[None, :] < nreg[:, None]
         lam = pvec[:, K.V_LAM]
         self.check((lam >= 0) & (lam <= 1), p + "pvec", "forgetting factors must be in [0, 1]")
-        self.check(a["xvec"][:, K.X_VAR] >= 0, p + "xvec", "input variances must be >= 0")
-        for idx, label in ((K.S_SUME2, "error sums"), (K.S_SSP, "SSp")):
-            self.check(scal[:, idx] >= 0, p + "scal", f"{label} must be >= 0")
+        self.check(lam[in_use] > 0, p + "pvec", "forgetting factors in use must be > 0")
+        self.check(
+            pvec[:, K.V_SSS2][in_use] > 0, p + "pvec", "projection variances in use must be > 0"
+        )
         trust = scal[:, K.S_TRUST]
         self.check((trust == 0) | (trust == 1), p + "scal", "trust flags must be 0 or 1")
         # What prediction divides by, for the fields it uses (trusted; the last projection
@@ -311,10 +333,6 @@ class _Reader:
         rows = np.arange(n)
         last = nreg - 1
         r_used = np.where(pvec[rows, K.V_NDATA, last] <= 2.0 * d, last, nreg)
-        used = (np.arange(d)[None, :] < r_used[:, None]) & (trust == 1)[:, None]
-        self.check(
-            pvec[:, K.V_SSS2][used] > 0, p + "pvec", "projection variances in use must be > 0"
-        )
         r_last = np.maximum(r_used - 1, 0)
         den = pvec[rows, K.V_SUMW, r_last] - scal[:, K.S_SSP]
         self.check(den[(trust == 1) & (r_used >= 1)] != 0, p + "pvec", "sum_w - SSp must not be 0")
