@@ -72,12 +72,18 @@ def test_defaults_match_design_notes():
     }
 
 
-def test_init_only_stores_and_set_params_roundtrip():
-    m = LWPR(w_gen=-5)  # invalid values are stored, and rejected at fit time
-    assert m.w_gen == -5
-    with pytest.raises(ValueError, match="w_gen"):
-        m.partial_fit([0.0, 0.0], 1.0)
-    assert not hasattr(m, "n_features_in_")
+def test_parameters_are_stored_as_given_and_checked_when_set():
+    with pytest.raises(ValueError, match="w_gen"):  # refused at once, naming it
+        LWPR(w_gen=-5)
+    init_D = [50.0, 20.0]
+    m = LWPR(init_D=init_D)
+    assert m.get_params()["init_D"] is init_D  # stored as given (scikit-learn)
+    with pytest.raises(ValueError, match="init_D"):  # a call that raises sets nothing
+        m.set_params(w_gen=0.2, init_D="x")
+    assert m.w_gen == 0.1 and m.init_D is init_D
+    with pytest.raises(ValueError, match="kernel"):
+        m.kernel = "box"
+    assert m.kernel == "gaussian"
     m.set_params(w_gen=0.2)
     m.partial_fit([0.0, 0.0], 1.0)
     assert m.get_params()["w_gen"] == 0.2
@@ -97,7 +103,7 @@ def test_clone_and_get_params_construct_fresh_models(trained):
     twin = arr.clone()
     assert twin.init_D is not arr.init_D
     np.testing.assert_array_equal(twin.init_D, arr.init_D)
-    twin.set_params(init_D=-1.0)
+    twin.set_params(init_D=[1.0, 2.0, 3.0])  # of another length than d: refused at the fit
     with pytest.raises(ValueError, match="init_D"):
         twin.partial_fit(np.zeros((1, 2)), [0.0])
     arr.partial_fit(np.zeros((1, 2)), [0.0])
@@ -111,8 +117,8 @@ def test_copy_shares_validated_parameters_until_its_own_change(data):
     c.partial_fit(X[50:], y[50:])
     m.partial_fit(X[50:], y[50:])
     assert_same_state(m, c)
-    c.set_params(w_gen=-1.0)  # the copy's own change is validated again; m is unaffected
-    with pytest.raises(ValueError, match="w_gen"):
+    c.set_params(norm_in=[1.0, 1.0, 1.0])  # the copy's own change is validated again
+    with pytest.raises(ValueError, match="norm_in"):
         c.partial_fit(X[:1], y[:1])
     assert "_cfg_cache" in m.__dict__
     m.partial_fit(X[:1], y[:1])
@@ -135,39 +141,60 @@ def test_full_init_D_matrix_needs_full_metric(data):
     np.testing.assert_allclose(m.metrics_[0], D0)
 
 
-@pytest.mark.parametrize(
-    "params,match",
-    [
-        ({"init_D": -1.0}, "init_D"),
-        ({"init_D": [[1.0, 2.0], [2.0, 1.0]], "diag_only": False}, "positive definite"),
-        ({"init_D": [[1.0, 0.5], [0.0, 1.0]], "diag_only": False}, "symmetric"),
-        ({"init_D": [1.0, 2.0, 3.0]}, "init_D"),
-        ({"init_D": np.nan}, "init_D"),
-        ({"init_alpha": 0.0}, "init_alpha"),
-        ({"init_alpha": [1.0, 2.0]}, "init_alpha"),
-        ({"w_gen": 1.5}, "w_gen"),
-        ({"w_prune": 0.0}, "w_prune"),
-        ({"penalty": -1e-3}, "penalty"),
-        ({"meta_rate": 0.0}, "meta_rate"),
-        ({"init_lambda": 1.1}, "init_lambda"),
-        ({"tau_lambda": -0.1}, "tau_lambda"),
-        ({"final_lambda": 0.0}, "final_lambda"),
-        ({"init_S2": 0.0}, "init_S2"),
-        ({"add_threshold": 0.0}, "add_threshold"),
-        ({"kernel": "cauchy"}, "kernel"),
-        ({"norm_in": [1.0, 0.0]}, "norm_in"),
-        ({"norm_in": [1.0, 1.0, 1.0]}, "norm_in"),
-        ({"norm_out": -2.0}, "norm_out"),
-        ({"cutoff": 1.0}, "cutoff"),
-        ({"max_rfs": 0}, "max_rfs"),
-        ({"max_rfs": 2.5}, "max_rfs"),
-        ({"prune": "random"}, "prune"),
-        ({"diag_only": "yes"}, "diag_only"),
-        ({"meta": 1}, "meta"),
-        ({"w_gen": True}, "w_gen"),
-    ],
-)
-def test_invalid_parameters_raise_and_leave_state_unchanged(trained, data, params, match):
+#: Parameters refused when set (they do not depend on the data's dimensions).
+BAD_WHEN_SET = [
+    ({"init_D": -1.0}, "init_D"),
+    ({"init_D": np.nan}, "init_D"),
+    ({"init_D": [1.0, -2.0]}, "init_D"),
+    ({"init_D": np.zeros((2, 3))}, "init_D"),
+    ({"init_alpha": 0.0}, "init_alpha"),
+    ({"init_alpha": [1.0, 2.0]}, "init_alpha"),
+    ({"w_gen": 1.5}, "w_gen"),
+    ({"w_prune": 0.0}, "w_prune"),
+    ({"penalty": -1e-3}, "penalty"),
+    ({"meta_rate": 0.0}, "meta_rate"),
+    ({"init_lambda": 1.1}, "init_lambda"),
+    ({"tau_lambda": -0.1}, "tau_lambda"),
+    ({"final_lambda": 0.0}, "final_lambda"),
+    ({"init_S2": 0.0}, "init_S2"),
+    ({"add_threshold": 0.0}, "add_threshold"),
+    ({"kernel": "cauchy"}, "kernel"),
+    ({"norm_in": [1.0, 0.0]}, "norm_in"),
+    ({"norm_out": -2.0}, "norm_out"),
+    ({"cutoff": 1.0}, "cutoff"),
+    ({"max_rfs": 0}, "max_rfs"),
+    ({"max_rfs": 2.5}, "max_rfs"),
+    ({"prune": "random"}, "prune"),
+    ({"diag_only": "yes"}, "diag_only"),
+    ({"meta": 1}, "meta"),
+    ({"w_gen": True}, "w_gen"),
+]
+#: Parameters refused at the first fit (they need d or the number of outputs).
+BAD_AT_FIT = [
+    ({"init_D": [[1.0, 2.0], [2.0, 1.0]], "diag_only": False}, "positive definite"),
+    ({"init_D": [[1.0, 0.5], [0.0, 1.0]], "diag_only": False}, "symmetric"),
+    ({"init_D": [1.0, 2.0, 3.0]}, "init_D"),
+    ({"norm_in": [1.0, 1.0, 1.0]}, "norm_in"),
+    ({"norm_out": [1.0, 1.0]}, "norm_out"),
+]
+
+
+@pytest.mark.parametrize("params,match", BAD_WHEN_SET)
+def test_invalid_parameters_are_refused_when_set_and_change_nothing(trained, params, match):
+    with pytest.raises(ValueError, match=match):
+        LWPR(**params)
+    m = trained.copy()
+    before, params_before = state(m), m.get_params()
+    with pytest.raises(ValueError, match=match):
+        m.set_params(**params)
+    assert m.get_params() == params_before
+    after = state(m)
+    for k in before:
+        np.testing.assert_array_equal(before[k], after[k])
+
+
+@pytest.mark.parametrize("params,match", BAD_AT_FIT)
+def test_invalid_parameters_raise_at_fit_and_leave_state_unchanged(trained, data, params, match):
     X, y = data
     m = trained.copy()
     before = state(m)

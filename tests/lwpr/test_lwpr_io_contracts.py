@@ -367,7 +367,8 @@ def test_random_single_value_changes_are_refused_or_harmless(tmp_path):
         key = keys[rng.integers(len(keys))]
         v = arrays[key].copy()
         i = int(rng.integers(v.size))
-        v.flat[i] = rng.choice([-1.0, 1.0]) * (1e300 if case % 4 == 0 else 10 ** rng.uniform(0, 308))
+        size = 1e300 if case % 4 == 0 else 10 ** rng.uniform(0, 308)
+        v.flat[i] = rng.choice([-1.0, 1.0]) * size
         arrays[key] = v
         path = _write(tmp_path, arrays, "one.npz")
         try:
@@ -461,10 +462,61 @@ def test_every_trained_model_round_trips(tmp_path, d, n_out, kw):
 )
 def test_parameters_of_the_wrong_type_are_refused(params):
     name = next(iter(params))
-    m = LWPR(**params)  # stored as given (scikit-learn convention) ...
-    with pytest.raises(ValueError, match=name):  # ... and refused before any training
-        m.partial_fit(np.zeros((1, 1)), [0.0])
-    assert not m._is_fitted()
+    with pytest.raises(ValueError, match=name):  # at construction, naming the parameter
+        LWPR(**params)
+    m = LWPR()
+    with pytest.raises(ValueError, match=name):  # and when set, which then changes nothing
+        m.set_params(**params)
+    with pytest.raises(ValueError, match=name):
+        setattr(m, name, next(iter(params.values())))
+    assert m.get_params() == LWPR().get_params()
+
+
+@pytest.mark.parametrize(
+    "name, value, field",
+    [
+        ("init_D", "25", "params"),
+        ("init_D", -5, "params"),
+        ("kernel", "box", "params"),
+        ("max_rfs", 0.5, "params"),
+        ("init_D", {"__array__": "param.init_D"}, "param.init_D"),
+    ],
+    ids=["init_D-str", "init_D-negative", "kernel-box", "max_rfs-float", "init_D-array"],
+)
+@pytest.mark.parametrize("fitted", [False, True], ids=["unfitted", "fitted"])
+def test_bad_parameters_of_a_file_are_refused_naming_the_file_and_field(
+    tmp_path, name, value, field, fitted
+):
+    model = MODEL if fitted else LWPR()
+    arrays = _arrays(_bytes(model))
+    arrays.pop("checksum")
+    p = json.loads(str(arrays["params"]))
+    p[name] = value
+    arrays["params"] = np.array(json.dumps(p))
+    if field == "param.init_D":
+        arrays["param.init_D"] = np.array([10.0, -1.0])
+    path = _write(tmp_path, arrays, "params.npz")
+    with pytest.raises(ValueError, match=f"params.npz: field '{field}': {name}"):
+        load(path)
+
+
+def test_saved_parameters_are_json_numbers_and_checked(tmp_path):
+    from fractions import Fraction
+
+    m = LWPR(w_gen=Fraction(1, 10), max_rfs=np.int64(3), init_D=np.float32(20.0))
+    m.save(tmp_path / "f.npz")
+    assert load(tmp_path / "f.npz").get_params() == {
+        **LWPR().get_params(),
+        "w_gen": 0.1,
+        "max_rfs": 3,
+        "init_D": 20.0,
+    }
+    init_D = [20.0, 10.0]
+    m = LWPR(init_D=init_D)
+    init_D.append("x")  # changed in place after it was checked
+    with pytest.raises(ValueError, match="cannot save.*bad.npz.*init_D"):
+        m.save(tmp_path / "bad.npz")
+    assert not (tmp_path / "bad.npz").exists()
 
 
 @given(X=st.lists(st.floats(allow_nan=True, allow_infinity=True, width=64), min_size=1, max_size=6))

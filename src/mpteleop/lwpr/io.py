@@ -50,6 +50,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import numbers
 import os
 from collections.abc import Callable
 from typing import Any
@@ -60,6 +61,7 @@ from mpteleop.validators import read_npz
 
 from . import _kernels as K
 from . import _limits as L
+from ._params import check_param
 from ._state import PARAM_NAMES, SubModel
 
 FORMAT = "mpteleop.lwpr"
@@ -67,11 +69,12 @@ VERSION = 1
 
 
 def _json_value(v):
+    """A checked scalar parameter as a JSON value (NumPy scalars and Fractions included)."""
     if isinstance(v, (bool, np.bool_)):
         return bool(v)
-    if isinstance(v, (np.integer,)):
+    if isinstance(v, numbers.Integral):
         return int(v)
-    if isinstance(v, (np.floating,)):
+    if isinstance(v, numbers.Real):
         return float(v)
     return v
 
@@ -84,6 +87,10 @@ def save(model: Any, path: str | os.PathLike) -> None:
     arrays: dict[str, np.ndarray] = {}
     params = {}
     for name, v in model.get_params().items():
+        try:  # (checked when set; an array parameter may have been changed in place since)
+            check_param(name, v)
+        except ValueError as exc:
+            raise ValueError(f"cannot save the model to {path}: {exc}") from None
         if isinstance(v, (np.ndarray, list, tuple)):
             key = f"param.{name}"
             arrays[key] = np.asarray(v, dtype=float)
@@ -210,7 +217,7 @@ class _Reader:
         params = self.params()
         try:
             model = make(**params)
-        except TypeError as exc:
+        except (TypeError, ValueError) as exc:
             self.fail("params", str(exc))
         fitted = bool(self.scalar("fitted", "b"))
         expected = {"format", "version", "params", "fitted", "checksum"}
@@ -244,6 +251,10 @@ class _Reader:
                 params[name] = a.copy()
             elif isinstance(v, list):
                 self.fail("params", f"{name}: arrays must be stored as param.{name}")
+            try:
+                check_param(name, params[name])
+            except ValueError as exc:
+                self.fail(f"param.{name}" if isinstance(v, dict) else "params", str(exc))
         return params
 
     def fitted_state(self, model: Any) -> set[str]:

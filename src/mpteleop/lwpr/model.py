@@ -3,9 +3,7 @@
 from __future__ import annotations
 
 import copy as _copy
-import math
 import numbers
-import sys
 from typing import Any
 
 import numpy as np
@@ -14,6 +12,7 @@ from numba.core import types
 
 from . import _kernels as K
 from . import io
+from ._params import CONSTRAINTS, KERNELS, PRUNE, check_param, is_bool, real, real_array
 from ._state import DEFAULTS, PARAM_NAMES, SubModel
 
 __all__ = ["LWPR", "NotFittedError", "load"]
@@ -24,8 +23,6 @@ class NotFittedError(ValueError, AttributeError):
 
 
 _PARAM_SET = frozenset(DEFAULTS)
-_KERNELS = {"gaussian": K.KERNEL_GAUSSIAN, "bisquare": K.KERNEL_BISQUARE}
-_PRUNE = {"wider": K.PRUNE_WIDER, "narrower": K.PRUNE_NARROWER}
 _F64 = np.dtype(np.float64)
 #: Attributes whose assignment replaces state arrays (and so invalidates the handle).
 _STATE_NAMES = frozenset({"_subs", "_stats", "n_features_in_", "n_outputs_"})
@@ -33,8 +30,6 @@ _STATE_NAMES = frozenset({"_subs", "_stats", "n_features_in_", "n_outputs_"})
 _HANDLE_KEYS = ("_h", "_fast", "_ent", "update_one", "predict_one")
 #: Largest accepted |x / norm_in| and |y / norm_out| in training (squares must not overflow).
 _MAX_ABS = K.MAX_ABS
-#: Smallest forgetting factor (init_lambda, final_lambda): the smallest normal float64.
-_MIN_LAMBDA = sys.float_info.min
 _TRAINING_ERRORS = {
     K.ERR_X_NONFINITE: "X contains NaN or infinity",
     K.ERR_X_RANGE: f"X / norm_in must be within ±{K.MAX_ABS:g} (float64 statistics would overflow)",
@@ -66,43 +61,11 @@ def _address(a: np.ndarray) -> int:
     return K.data_address(a)
 
 
-def _is_bool(v) -> bool:
-    return isinstance(v, (bool, np.bool_))
-
-
-def _real(name, v, lo=None, hi=None, lo_open=False, hi_open=False) -> float:
-    if _is_bool(v) or not isinstance(v, numbers.Real):
-        raise ValueError(f"{name} must be a real number, got {v!r}")
-    f = float(v)
-    if not math.isfinite(f):
-        raise ValueError(f"{name} must be finite, got {v!r}")
-    if lo is not None and (f < lo or (lo_open and f == lo)):
-        raise ValueError(f"{name} must be {'>' if lo_open else '>='} {lo}, got {v!r}")
-    if hi is not None and (f > hi or (hi_open and f == hi)):
-        raise ValueError(f"{name} must be {'<' if hi_open else '<='} {hi}, got {v!r}")
-    return f
-
-
-def _real_array(name: str, v, what: str) -> np.ndarray:
-    """Return ``v`` as a float array if it holds real numbers only.
-
-    Strings, bools, complex numbers and objects are refused (``np.asarray(v, dtype=float)``
-    would convert or truncate them).
-    """
-    try:
-        raw = np.asarray(v)
-    except (TypeError, ValueError):
-        raw = None
-    if raw is None or raw.dtype.kind not in "iuf":
-        raise ValueError(f"{name} must be {what}, got {v!r}")
-    return raw.astype(np.float64, copy=False)
-
-
 def _as_matrix_param(name: str, v, d: int, allow_vector: bool) -> np.ndarray:
     """Scalar → scalar·I (init_D) or filled matrix (init_alpha); vector → diagonal."""
-    if _is_bool(v):
+    if is_bool(v):
         raise ValueError(f"{name} must be a number or an array, got {v!r}")
-    a = _real_array(name, v, "a number or an array of numbers")
+    a = real_array(name, v, "a number or an array of numbers")
     if not np.all(np.isfinite(a)):
         raise ValueError(f"{name} must be finite")
     if a.ndim == 0:
@@ -124,9 +87,9 @@ def _as_matrix_param(name: str, v, d: int, allow_vector: bool) -> np.ndarray:
 
 
 def _vector_param(name: str, v, n: int, what: str) -> np.ndarray:
-    if _is_bool(v):
+    if is_bool(v):
         raise ValueError(f"{name} must be a positive number or vector, got {v!r}")
-    a = _real_array(name, v, "a positive number or vector")
+    a = real_array(name, v, "a positive number or vector")
     if a.ndim == 0:
         a = np.full(n, float(a))
     elif a.ndim != 1 or a.shape[0] != n:
@@ -245,27 +208,8 @@ class LWPR:
     # Compiled entry points for this model's d (set with the packed-state handle).
     _ent: tuple[Any, ...]
 
-    #: Declared constraints of the scalar parameters: ("real", low, high, low_open,
-    #: high_open) with None for no bound, or ("bool",).  The array-valued and string
-    #: parameters (init_D, init_alpha, norm_in, norm_out, kernel, prune, max_rfs) have
-    #: hand-written checks in :meth:`_validate_params` because they depend on d.
-    _parameter_constraints = {
-        "w_gen": ("real", 0.0, 1.0, True, True),
-        "w_prune": ("real", 0.0, None, True, False),
-        "penalty": ("real", 0.0, None, False, False),
-        "meta_rate": ("real", 0.0, None, True, False),
-        # (> 0: at least the smallest normal float64, so that τ·λ + (1 − τ)·λ_final, the
-        # forgetting factor of every field, cannot round to 0)
-        "init_lambda": ("real", _MIN_LAMBDA, 1.0, False, False),
-        "tau_lambda": ("real", 0.0, 1.0, False, False),
-        "final_lambda": ("real", _MIN_LAMBDA, 1.0, False, False),
-        "init_S2": ("real", 0.0, None, True, False),
-        "add_threshold": ("real", 0.0, None, True, False),
-        "cutoff": ("real", 0.0, 1.0, False, True),
-        "diag_only": ("bool",),
-        "update_D": ("bool",),
-        "meta": ("bool",),
-    }
+    #: Declared constraints of the scalar parameters (see ``_params.CONSTRAINTS``).
+    _parameter_constraints = CONSTRAINTS
 
     def __init__(
         self,
@@ -318,15 +262,18 @@ class LWPR:
         return {name: getattr(self, name) for name in PARAM_NAMES}
 
     def set_params(self, **params) -> LWPR:
-        """Set constructor parameters; they are validated at the next fit/predict call.
+        """Set constructor parameters.
 
-        Parameters that shape new fields (``init_D``, ``w_gen``, …) apply from the next
-        update on.  ``norm_in``/``norm_out`` should not be changed after fitting (the
-        stored fields are in normalised units).
+        Each is checked at once as far as it does not depend on the data (``ValueError``
+        naming it; then nothing is set), and fully at the next fit/predict call (the
+        length of a vector, a positive definite ``init_D``).  Parameters that shape new
+        fields (``init_D``, ``w_gen``, …) apply from the next update on.
+        ``norm_in``/``norm_out`` should not be changed after fitting (the stored fields are
+        in normalised units).
         """
         for name, value in params.items():
-            if name not in DEFAULTS:
-                raise ValueError(f"unknown parameter {name!r} for LWPR; valid: {PARAM_NAMES}")
+            check_param(name, value)
+        for name, value in params.items():
             setattr(self, name, value)
         return self
 
@@ -374,7 +321,8 @@ class LWPR:
         return f"{type(self).__name__}({', '.join(items)})"
 
     def __setattr__(self, name, value):
-        if name in _PARAM_SET:  # any parameter change invalidates the validated config
+        if name in _PARAM_SET:  # checked now; any change invalidates the validated config
+            check_param(name, value)
             self.__dict__.pop("_cfg_cache", None)
             self._drop_handle()
         elif name in _STATE_NAMES:  # the handle points into the state arrays
@@ -465,30 +413,13 @@ class LWPR:
 
     def _validate_params(self, d: int, n_out: int) -> _Config:
         p = self.get_params()
-        v = {}
-        for name, rule in self._parameter_constraints.items():
-            if rule[0] == "real":
-                _, lo, hi, lo_open, hi_open = rule
-                v[name] = _real(name, p[name], lo, hi, lo_open=lo_open, hi_open=hi_open)
-            elif rule[0] == "bool" and not _is_bool(p[name]):
-                raise ValueError(f"{name} must be a bool, got {p[name]!r}")
+        v = {name: check_param(name, p[name]) for name in PARAM_NAMES}  # (again: in-place edits)
         w_gen, w_prune, penalty = v["w_gen"], v["w_prune"], v["penalty"]
         meta_rate, init_S2, add_threshold = v["meta_rate"], v["init_S2"], v["add_threshold"]
         init_lambda, tau_lambda = v["init_lambda"], v["tau_lambda"]
         final_lambda, cutoff = v["final_lambda"], v["cutoff"]
-        kernel = p["kernel"]
-        if not isinstance(kernel, str) or kernel.lower() not in _KERNELS:
-            raise ValueError(f"kernel must be one of {sorted(_KERNELS)}, got {kernel!r}")
-        prune = p["prune"]
-        if not isinstance(prune, str) or prune not in _PRUNE:
-            raise ValueError(f"prune must be one of {sorted(_PRUNE)}, got {prune!r}")
-        max_rfs = p["max_rfs"]
-        if max_rfs is None:
-            max_rfs_i = -1
-        elif _is_bool(max_rfs) or not isinstance(max_rfs, numbers.Integral) or max_rfs < 1:
-            raise ValueError(f"max_rfs must be None or an int >= 1, got {max_rfs!r}")
-        else:
-            max_rfs_i = int(max_rfs)
+        kernel, prune = p["kernel"], p["prune"]
+        max_rfs_i = -1 if p["max_rfs"] is None else int(p["max_rfs"])
         # init_D: scalar -> s*I, vector -> diag, matrix -> SPD
         D0 = _as_matrix_param("init_D", p["init_D"], d, allow_vector=True)
         if D0.ndim == 0:
@@ -528,13 +459,13 @@ class LWPR:
         fp[K.F_FINAL_LAMBDA] = final_lambda
         fp[K.F_INIT_S2] = init_S2
         fp[K.F_ADD_THRESHOLD] = add_threshold
-        fp[K.F_Q_SKIP] = K.update_q_skip(_KERNELS[kernel.lower()], w_gen, w_prune)
+        fp[K.F_Q_SKIP] = K.update_q_skip(KERNELS[kernel.lower()], w_gen, w_prune)
         ip = np.empty(K.N_IP, dtype=np.int64)
-        ip[K.I_KERNEL] = _KERNELS[kernel.lower()]
+        ip[K.I_KERNEL] = KERNELS[kernel.lower()]
         ip[K.I_DIAG] = int(p["diag_only"])
         ip[K.I_META] = int(p["meta"])
         ip[K.I_UPDATE_D] = int(p["update_D"])
-        ip[K.I_PRUNE] = _PRUNE[prune]
+        ip[K.I_PRUNE] = PRUNE[prune]
         ip[K.I_MAX_RFS] = max_rfs_i
         init = np.ascontiguousarray(np.stack([D0, M0, A0]))
         return _Config(fp, ip, init, norm_in, norm_out, cutoff, int(ip[K.I_KERNEL]))
@@ -555,7 +486,7 @@ class LWPR:
 
         Values are checked for NaN/inf by the (compiled) callers.
         """
-        A = _real_array(what, X, "a numeric array")
+        A = real_array(what, X, "a numeric array")
         single = A.ndim == 1
         if single:
             A = A.reshape(1, -1)
@@ -611,7 +542,7 @@ class LWPR:
         d = self.n_features_in_ if fitted else None
         Xa, single = self._check_X(X, d)
         n, d = Xa.shape
-        Y = _real_array("y", y, "a numeric array")
+        Y = real_array("y", y, "a numeric array")
         if single:
             if Y.ndim > 1:
                 raise ValueError(
@@ -703,7 +634,7 @@ class LWPR:
         if cutoff is None:
             c = cfg.cutoff
         else:
-            c = _real("cutoff", cutoff, 0.0, 1.0, hi_open=True)
+            c = real("cutoff", cutoff, 0.0, 1.0, hi_open=True)
         return Xa, single, cfg, c
 
     def _shape_out(self, A: np.ndarray, single: bool):
