@@ -90,6 +90,9 @@ _ARRAYS = {
 
 def _array_param(name: str, v) -> None:
     forms, what, positive = _ARRAYS[name]
+    if type(v) is float or type(v) is int:  # the common case, without NumPy (clone is cheap)
+        real(name, v, 0.0, lo_open=True)
+        return
     if is_bool(v):
         raise ValueError(f"{name} must be {what}, got {v!r}")
     a = real_array(name, v, what)
