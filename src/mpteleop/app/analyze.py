@@ -47,7 +47,7 @@ def outcome_from_log(log):
     -------
     mpteleop.study.trial.TrialOutcome
     """
-    config = SessionConfig.from_dict(log.session.get("config", {}))
+    config = SessionConfig.from_log(log)
     env = build_env(config, clock="sim")  # library and scenario exactly as the session had
     space = env.library.space
     scenario = env.scenario
@@ -55,6 +55,12 @@ def outcome_from_log(log):
     n = len(ticks["t"])
     if n == 0:
         raise ValueError(f"{log.path}: the log has no ticks")
+    n_primitives = env.library.size
+    if np.any((ticks["index"] < -2) | (ticks["index"] >= n_primitives)):
+        raise ValueError(
+            f"{log.path}: a tick's index is not one of the library's {n_primitives} "
+            "primitives (or -1 stop, -2 initial): the log is not of this session's library"
+        )
     # the belief logged at a new input, keyed by tick time
     belief = {
         round(float(t), 6): (m, s)
@@ -205,8 +211,9 @@ def analyze_logs(
                 warnings.simplefilter("ignore", TruncatedLogWarning)
                 log = read_session(f)
             res.outcomes.append(outcome_from_log(log))
-        except (LogError, ValueError) as exc:
-            res.skipped.append((str(f), str(exc)))
+        except (LogError, ValueError) as exc:  # (a LogError is a ValueError)
+            reason = str(exc)
+            res.skipped.append((str(f), reason if reason.startswith(str(f)) else f"{f}: {reason}"))
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     res.rows, alphas = collect_rows(res.outcomes, [])

@@ -66,7 +66,7 @@ class ReplayResult:
 
 def replay_log(log) -> ReplayResult:
     """Replay a :class:`~mpteleop.logs.SessionLog`; see the module docstring."""
-    config = SessionConfig.from_dict(log.session.get("config", {}))
+    config = SessionConfig.from_log(log)
     env = build_env(config, clock="sim")
     operator = LoggedReadings(log.readings())
     ticks = log.ticks

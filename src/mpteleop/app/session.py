@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 import threading
 import time
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -28,6 +29,7 @@ from mpteleop.app.hud import RunningMetrics
 from mpteleop.app.snapshot import Scene, Snapshot, take_snapshot
 from mpteleop.conditions import condition_names
 from mpteleop.env import factory
+from mpteleop.logs import LogError, SessionLog
 from mpteleop.platforms import get_platform, live_platform_names, platform_of_vehicle
 from mpteleop.scenarios import SCENARIOS
 
@@ -89,21 +91,45 @@ class SessionConfig:
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             raise ValueError(f"seed must be an integer >= 0, got {self.seed!r}")
         m = self.max_duration
-        if m is not None and not (isinstance(m, (int, float)) and math.isfinite(m) and m > 0):
+        number = isinstance(m, (int, float)) and not isinstance(m, bool)
+        if m is not None and not (number and math.isfinite(m) and m > 0):
             raise ValueError(f"max_duration must be > 0 s or None, got {m!r}")
+        if not isinstance(self.participant, str):
+            raise ValueError(f"participant must be a string, got {self.participant!r}")
+        t = self.trial
+        if isinstance(t, bool) or not isinstance(t, int) or t < -1:
+            raise ValueError(f"trial must be an integer >= -1, got {t!r}")
 
     def to_dict(self) -> dict[str, Any]:
         """As a JSON-ready dict."""
         return asdict(self)
 
     @classmethod
-    def from_dict(cls, data: dict[str, Any]) -> SessionConfig:
-        """From :meth:`to_dict` (unknown keys ignored; a ``vehicle`` label names the platform)."""
+    def from_dict(cls, data: Mapping[str, Any]) -> SessionConfig:
+        """From :meth:`to_dict` (unknown keys ignored; a ``vehicle`` label names the platform).
+
+        Raises ``ValueError`` naming the field for a value of the wrong type or out of range,
+        or if ``data`` is not a mapping.
+        """
+        if not isinstance(data, Mapping):
+            raise ValueError(f"a session config must be a mapping, got {data!r:.60}")
         keys = cls.__dataclass_fields__
         data = dict(data)
         if "platform" not in data and isinstance(data.get("vehicle"), str):
             data["platform"] = platform_of_vehicle(data["vehicle"])[0].name
         return cls(**{k: v for k, v in data.items() if k in keys})
+
+    @classmethod
+    def from_log(cls, log: SessionLog) -> SessionConfig:
+        """The config a session log's description holds (its ``config``).
+
+        Raises :class:`~mpteleop.logs.LogError` naming the file and the field if it is not
+        a valid config (an unknown scenario, a bad seed, …).
+        """
+        try:
+            return cls.from_dict(log.session.get("config", {}))
+        except (TypeError, ValueError) as exc:
+            raise LogError(f"{log.path}: session description: field 'config': {exc}") from None
 
 
 def build_env(config: SessionConfig, clock="wall"):

@@ -24,12 +24,16 @@ def add_parser(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Analyse the logs; print what was written."""
+    """Analyse the logs; print what was written.
+
+    A log that cannot be used is named on stderr (``mpteleop: skipped FILE: reason``) and
+    the others are analysed: exit status 0 if at least one was, else 1 (no usable logs).
+    """
     from mpteleop.app.analyze import analyze_logs
 
     result = analyze_logs(args.logs, args.out)
-    for _path, reason in result.skipped:
-        print(f"skipped {reason}", file=sys.stderr)
+    for _path, reason in result.skipped:  # (the reason starts with the file's name)
+        print(f"mpteleop: skipped {reason}", file=sys.stderr)
     if not result.outcomes:
         return fail("no usable session logs")
     print(f"{len(result.outcomes)} sessions analysed")

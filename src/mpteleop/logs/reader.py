@@ -3,8 +3,10 @@
 :func:`read_session` reads every complete record. A file that ends early (the session
 crashed or was killed before it wrote its summary) is read up to its last complete chunk
 and a :class:`TruncatedLogWarning` says how much was recovered. A file that is not MCAP, an
-MCAP file written by another program, or a complete file with a damaged record raises
-:class:`LogError` naming the file and what is wrong.
+MCAP file written by another program, a complete file with a damaged record, or a session
+description (or outcome) that is not a JSON object or has a field of the wrong type
+(``start_ns``, ``n_actions``, ``input_rate_hz``, ``config``) raises :class:`LogError` naming
+the file and what is wrong.
 """
 
 from __future__ import annotations
@@ -108,8 +110,10 @@ def read_session(path: str | os.PathLike) -> SessionLog:
     Raises
     ------
     LogError
-        Missing file, not an MCAP file, not an mpteleop session log, or a damaged record in
-        a complete file; the message names the file.
+        Missing file, not an MCAP file, not an mpteleop session log, a damaged record in
+        a complete file, or a session description or outcome that is not a JSON object or
+        whose fields are of the wrong type or out of range (see :func:`_check_session`);
+        the message names the file.
 
     Warns
     -----
@@ -191,17 +195,18 @@ def read_session(path: str | os.PathLike) -> SessionLog:
         raise LogError(
             f"{path}: an MCAP file but not an mpteleop session log (no 'mpteleop.session' metadata)"
         )
-    try:
-        session = json.loads(meta["mpteleop.session"]["json"])
-    except (KeyError, json.JSONDecodeError) as exc:
-        raise LogError(f"{path}: unreadable session description: {exc}") from None
+    session = _json_object(path, meta["mpteleop.session"], "session description")
     if session.get("format") != FORMAT:
         raise LogError(
             f"{path}: session log format {session.get('format')!r}, this mpteleop reads {FORMAT!r}"
         )
+    _check_session(path, session)
     outcome = None
     if "mpteleop.outcome" in meta:
-        outcome = json.loads(meta["mpteleop.outcome"]["json"])
+        outcome = _json_object(path, meta["mpteleop.outcome"], "session outcome")
+        for key in ("status", "failure"):
+            if key in outcome and not isinstance(outcome[key], str):
+                raise LogError(f"{path}: session outcome: field {key!r} is not a string")
     n_msgs = sum(len(v) for v in msgs.values())
     if truncated:
         warnings.warn(
@@ -214,6 +219,61 @@ def read_session(path: str | os.PathLike) -> SessionLog:
     return _assemble(path, session, outcome, truncated, msgs)
 
 
+def _json_object(path: Path, record: dict, what: str) -> dict[str, Any]:
+    """The JSON object of a metadata record (``{"json": text}``), or LogError naming it."""
+    try:
+        value = json.loads(record["json"])
+    except (KeyError, ValueError) as exc:
+        raise LogError(f"{path}: unreadable {what}: {exc}") from None
+    if not isinstance(value, dict):
+        raise LogError(f"{path}: the {what} is not a JSON object: {value!r:.60}")
+    return value
+
+
+def _is_int(v: Any) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool)
+
+
+def _check_session(path: Path, session: dict[str, Any]) -> None:
+    """The fields of the session description the reader and the analysis use.
+
+    ``start_ns`` (UNIX time of t = 0, ns: an integer in [0, 2**63)), ``n_actions`` (an
+    integer >= 1; the ticks' lengths are checked against it), ``input_rate_hz`` (a number >
+    0) and ``config`` (a JSON object; :class:`mpteleop.app.session.SessionConfig` checks
+    its fields). Absent fields take their defaults.
+    """
+
+    def bad(key: str, what: str) -> LogError:
+        return LogError(
+            f"{path}: session description: field {key!r} must be {what}, got {session[key]!r:.60}"
+        )
+
+    if "start_ns" in session:
+        v = session["start_ns"]
+        if not (_is_int(v) and 0 <= v < 2**63):
+            raise bad("start_ns", "an integer in [0, 2**63) (UNIX time, ns)")
+    if "n_actions" in session and not (_is_int(session["n_actions"]) and session["n_actions"] >= 1):
+        raise bad("n_actions", "an integer >= 1")
+    if "input_rate_hz" in session:
+        v = session["input_rate_hz"]
+        ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+        if not (ok and v > 0):
+            raise bad("input_rate_hz", "a number > 0")
+    if "config" in session and not isinstance(session["config"], dict):
+        raise bad("config", "a JSON object")
+
+
+def _check_ticks(path: Path, ticks: list, q: int) -> None:
+    """Every tick's stick (and reading, if any) has the description's n_actions values."""
+    for k, m in enumerate(ticks):
+        n_reading = len(m.reading) if m.has_reading else q
+        if len(m.stick) != q or n_reading != q:
+            raise LogError(
+                f"{path}: tick {k} has {len(m.stick)} stick and {n_reading} reading values, "
+                f"but the session description says n_actions = {q}"
+            )
+
+
 def _last_t(msgs: dict[str, list]) -> float:
     ticks = msgs.get("/teleop/tick", [])
     return float(ticks[-1].t) if ticks else 0.0
@@ -223,6 +283,7 @@ def _assemble(path, session, outcome, truncated, msgs) -> SessionLog:
     start = int(session.get("start_ns", 0))
     q = int(session.get("n_actions", 1))
     tk = msgs.get("/teleop/tick", [])
+    _check_ticks(path, tk, q)
     ticks = {
         "tick": np.array([m.tick for m in tk], dtype=int),
         "t": np.array([m.t for m in tk], dtype=float),
