@@ -267,7 +267,9 @@ def path_text(name: str, value) -> str:
 
 
 def parse_structured(text: str, kind: str):
-    """Parse configuration ``text`` as ``kind`` (``"json"`` or ``"toml"``).
+    """Parse configuration ``text`` as ``kind`` (``"json"``, ``"toml"`` or ``"yaml"``).
+
+    YAML is read with PyYAML's safe loader (PyYAML comes with the ``ros2`` extra).
 
     Raises
     ------
@@ -278,9 +280,23 @@ def parse_structured(text: str, kind: str):
     import json
     import tomllib
 
-    if kind not in ("json", "toml"):
-        raise ValueError(f"kind must be 'json' or 'toml', got {kind!r}")
+    if kind not in ("json", "toml", "yaml"):
+        raise ValueError(f"kind must be 'json', 'toml' or 'yaml', got {kind!r}")
     try:
+        if kind == "yaml":
+            return _parse_yaml(text)
         return json.loads(text) if kind == "json" else tomllib.loads(text)
     except RecursionError:
         raise ValueError("nested too deeply") from None
+
+
+def _parse_yaml(text: str):
+    import yaml
+
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        raise ValueError(f"{problem}{where}") from None

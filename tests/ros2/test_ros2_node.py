@@ -197,3 +197,22 @@ def test_out_of_range_parameter_refuses_to_start(tmp_path):
     assert "Traceback" not in run["log"]
     run = run_scenario("bad_param", tmp_path, ros_args=["-p", "condition:=magic"])
     assert run["exit_code"] == 2 and "condition" in run["log"] and "choices" in run["log"]
+
+
+@pytest.mark.parametrize(
+    "content",
+    [None, b"a: [1\n", b"- 1\n", b"mpteleop:\n  x: 1\n"],
+    ids=["missing", "malformed", "list", "shape"],
+)
+def test_a_bad_params_file_is_one_line_naming_it_exit_2(tmp_path, content):
+    """Checked before rclpy: no rcl [ERROR] line, no RCLError over two lines."""
+    path = tmp_path / "params.yaml"
+    if content is not None:
+        path.write_bytes(content)
+    run = run_scenario("bad_param", tmp_path, ros_args=["--params-file", str(path)])
+    assert run["exit_code"] == 2, run["log"]
+    errors = [line for line in run["log"].splitlines() if "error" in line.lower()]
+    assert len(errors) == 1 and str(path) in errors[0], run["log"]
+    assert errors[0].startswith("mpteleop ros2: error: --params-file ")
+    for text in ("[ERROR]", "RCLError", "internal error", "Traceback"):
+        assert text not in run["log"], run["log"]

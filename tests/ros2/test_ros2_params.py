@@ -215,3 +215,66 @@ def test_trend_tracker_parameters_reach_the_intent_config():
 def test_bad_trend_tracker_parameters_are_refused(values, message):
     with pytest.raises(ValueError, match=message):
         build_config(values)
+
+
+# ------------------------------------------------------------------ --params-file
+PARAMS_FILES = {
+    "no ros__parameters": b"mpteleop:\n  x: 1\n",
+    "a list": b"- 1\n- 2\n",
+    "a scalar": b"5\n",
+    "empty": b"",
+    "node without parameters": b"mpteleop:\n",
+    "empty ros__parameters": b"mpteleop:\n  ros__parameters:\n",
+    "a value beside ros__parameters": b"mpteleop:\n  ros__parameters:\n    a: 1\n  b: 2\n",
+    "no value": b"mpteleop:\n  ros__parameters:\n    a:\n",
+    "a list of lists": b"mpteleop:\n  ros__parameters:\n    a: [[1], [2]]\n",
+    "a list of mappings": b"mpteleop:\n  ros__parameters:\n    a: [{x: 1}]\n",
+    "malformed YAML": b"a: [1\n",
+    "a tab": b"mpteleop:\n\tros__parameters: {}\n",
+    "not UTF-8": b"\xff\xfe",
+    "deep": b"a: " + b"[" * 50_000,
+}
+
+
+@pytest.mark.parametrize("content", PARAMS_FILES.values(), ids=PARAMS_FILES.keys())
+def test_a_malformed_params_file_is_a_usage_error_naming_it(tmp_path, content):
+    from mpteleop.ros2.params_file import check_ros_args
+    from mpteleop.validators import UsageError
+
+    path = tmp_path / "p.yaml"
+    path.write_bytes(content)
+    with pytest.raises(UsageError, match=f"--params-file {path}: ") as exc:
+        check_ros_args(["--ros-args", "--params-file", str(path)])
+    assert "\n" not in str(exc.value)
+
+
+def test_a_missing_or_unreadable_params_file_is_a_usage_error(tmp_path):
+    from mpteleop.ros2.params_file import check_params_file, check_ros_args, params_files
+    from mpteleop.validators import UsageError
+
+    with pytest.raises(UsageError, match="missing.yaml: no such file"):
+        check_params_file(str(tmp_path / "missing.yaml"))
+    with pytest.raises(UsageError, match="is a folder"):
+        check_params_file(str(tmp_path))
+    with pytest.raises(UsageError, match="NUL"):
+        check_params_file("a\0b.yaml")
+    with pytest.raises(UsageError, match="needs a file name"):
+        check_ros_args(["--ros-args", "-p", "a:=1", "--params-file"])
+    args = ["--ros-args", "--params-file", "a.yaml", "--", "--params-file", "x"]
+    assert params_files([*args, "--ros-args", "--params-file", "b.yaml"]) == ["a.yaml", "b.yaml"]
+
+
+def test_params_files_of_the_ros_2_shape_pass(tmp_path):
+    from mpteleop.ros2.main import defaults_yaml
+    from mpteleop.ros2.params_file import check_params_file
+
+    good = [
+        defaults_yaml(),
+        "/**:\n  ros__parameters:\n    condition: none\n",
+        "ns:\n  mpteleop:\n    ros__parameters:\n      library:\n        n: 21\n",
+        "mpteleop:\n  ros__parameters:\n    a: [1.0, 2.0]\n    b: 1e-05\n    c: 2024-01-01\n",
+    ]
+    for k, text in enumerate(good):
+        path = tmp_path / f"good{k}.yaml"
+        path.write_text(text)
+        check_params_file(str(path))

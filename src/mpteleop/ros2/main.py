@@ -13,6 +13,8 @@ import signal
 import sys
 
 from mpteleop.ros2.params import NODE_PARAMETERS
+from mpteleop.ros2.params_file import check_ros_args
+from mpteleop.validators import UsageError
 
 
 def defaults_yaml(node_name: str = "mpteleop") -> str:
@@ -47,6 +49,13 @@ def defaults_yaml(node_name: str = "mpteleop") -> str:
     return "\n".join(lines) + "\n"
 
 
+def _rcl_message(exc: Exception) -> str:
+    """An ``RCLError``'s message on one line, without rcl's source locations."""
+    text = " ".join(str(exc).split())
+    text = text.split(", at /")[0]
+    return text.removeprefix("failed to initialize rcl: ")
+
+
 def run(ros_args: list[str] | None = None, *, sim: bool = False) -> int:
     """Spin the assistance node (and the simulated robot) until SIGINT/SIGTERM.
 
@@ -61,6 +70,13 @@ def run(ros_args: list[str] | None = None, *, sim: bool = False) -> int:
     -------
     int
         0 after a clean shutdown.
+
+    Raises
+    ------
+    UsageError
+        A ``--params-file`` that is missing, unreadable or not a ROS 2 parameters file
+        (:func:`~mpteleop.ros2.params_file.check_ros_args`, before rclpy sees it), or ROS
+        arguments that rcl refuses.
     """
     try:
         import rclpy
@@ -73,8 +89,12 @@ def run(ros_args: list[str] | None = None, *, sim: bool = False) -> int:
     from mpteleop.ros2.node import AssistNode
     from mpteleop.ros2.sim import SimRobotNode
 
+    check_ros_args(list(ros_args or []))  # a bad --params-file: one line naming it (exit 2)
     args = ["mpteleop", *(ros_args or [])]
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    try:
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    except RuntimeError as exc:  # rclpy's RCLError: arguments rcl refuses (after its log line)
+        raise UsageError(f"ROS arguments refused: {_rcl_message(exc)}") from None
     stop = []
 
     def request_stop(signum, frame):
