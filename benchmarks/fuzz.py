@@ -11,8 +11,11 @@ Targets and the property each checks:
               times): every bad call raises ValueError and changes nothing (the loop then
               matches a twin that never saw it); the stale-input rule holds exactly.
 ``lwpr``      a saved model damaged at random (byte flips, truncation, array edits of
-              value, dtype, shape, removal, extra keys; with and without checksum): load
-              raises ValueError naming the file, or the model predicts finitely.
+              value, dtype, shape, removal, extra keys; huge values of any magnitude up
+              to ±1e308; out-of-range counts, forgetting factors and parameters; with and
+              without checksum; fitted or not): load raises ValueError naming the file, or
+              the model takes a partial_fit on good data and then predicts finitely, with
+              a finite state.
 ``run``       a saved run damaged the same way: ``load_run`` raises ValueError naming the
               file, or the run loads and both figures draw (``mpteleop plot`` exit 0/1).
 ``writes``    atomic writes (``mpteleop.atomic``: trial records, trials.csv, report.md, the
@@ -22,6 +25,14 @@ Targets and the property each checks:
 ``cli``       random command lines from a vocabulary of commands, options and values: the
               exit status is 0/1/2/130 and stderr never holds a traceback or an internal
               error (``probe`` and ``study`` run as stubs that check their arguments).
+``gym``       the Gymnasium env stepped with actions of odd types, shapes and values (str,
+              bytes, bool, complex, None, objects, nested lists, other sizes, NaN/inf,
+              huge): each is refused with ValueError and changes nothing, or taken, and
+              the observation and reward stay finite.
+``logs``      a session log whose description (``mpteleop.session``) or outcome is edited
+              at random (values of other types, out of range, removed; not a JSON object):
+              reading, replaying and analysing it raise ValueError naming the file or
+              work, and ``analyze`` of it with a good log analyses the good one.
 
 Run::
 
@@ -170,7 +181,10 @@ def _damage_arrays(rng, arrays: dict) -> dict:
         elif op == 2:
             a[k] = v.reshape(-1)[: max(v.size - 1, 0)]
         elif op == 3:
-            with contextlib.suppress(ValueError, TypeError), np.errstate(invalid="ignore"):
+            with (
+                contextlib.suppress(ValueError, TypeError),
+                np.errstate(invalid="ignore", over="ignore"),
+            ):
                 a[k] = v.astype(rng.choice(["f4", "i4", "?", "U4"]))
         elif op == 4:
             a[f"extra{int(rng.integers(3))}"] = np.zeros(int(rng.integers(0, 3)))
@@ -194,36 +208,104 @@ def _arrays(path: Path) -> dict:
 
 
 _LWPR_CACHE: dict = {}
+#: Parameter values out of range or of the wrong type (JSON), and fields that training
+#: keeps within a range (array, index along axis 1, value).
+BAD_PARAMS = [
+    ("init_lambda", 0.0), ("final_lambda", -0.5), ("tau_lambda", 2.0), ("init_D", "25"),
+    ("init_D", -5), ("init_D", [[1.0, 2.0, 3.0]]), ("kernel", "box"), ("max_rfs", 0),
+    ("w_gen", 1.0), ("cutoff", None), ("norm_in", 0.0), ("init_S2", 1e400), ("meta", 1),
+    ("prune", ["wider"]), ("penalty", -1e-300), ("init_alpha", {"x": 1}),
+]  # fmt: skip
+RANGES = [("pvec", 8, 0.0), ("pvec", 1, 0.0), ("pvec", 7, 1e17), ("pvec", 5, -1.0)]
+
+
+def _huge(rng: np.random.Generator) -> float:
+    return float(rng.choice([-1.0, 1.0]) * 10 ** rng.uniform(0, 308.25))
+
+
+def _damage_model(rng: np.random.Generator, arrays: dict) -> dict:
+    """LWPR-specific damage: huge values, bad parameters, values training never makes."""
+    import json
+
+    a = dict(arrays)
+    kind = rng.integers(4)
+    subs = sorted(k for k in a if k.startswith("sub") and a[k].dtype.kind == "f")
+    if kind == 0 and subs:  # one to three values of any magnitude
+        for _ in range(int(rng.integers(1, 4))):
+            k = subs[int(rng.integers(len(subs)))] if rng.random() < 0.9 else "stats"
+            v = a[k].copy()
+            v.flat[int(rng.integers(v.size))] = _huge(rng)
+            a[k] = v
+    elif kind == 1 and "params" in a:
+        params = json.loads(str(a["params"]))
+        name, value = BAD_PARAMS[int(rng.integers(len(BAD_PARAMS)))]
+        params[name] = value
+        a["params"] = np.array(json.dumps(params))
+    elif kind == 2 and subs:
+        name, row, value = RANGES[int(rng.integers(len(RANGES)))]
+        key = f"sub{int(rng.integers(2))}.{name}"
+        v = a[key].copy()
+        v[int(rng.integers(v.shape[0])), row, int(rng.integers(v.shape[2]))] = value
+        a[key] = v
+    elif "sub0.nreg" in a:  # one projection at d = 2, or more than d
+        v = a["sub0.nreg"].copy()
+        v[int(rng.integers(v.size))] = int(rng.choice([0, 1, 3]))
+        a["sub0.nreg"] = v
+    return a
+
+
+def _lwpr_files(tmp: Path) -> None:
+    from mpteleop.lwpr import LWPR, save
+
+    g = np.random.default_rng(0)
+    X = g.uniform(-1, 1, (300, 2))
+    m = LWPR(init_D=10.0).partial_fit(X, np.stack([np.sin(X.sum(1)), X[:, 0]], 1))
+    for name, model in (("fitted", m), ("unfitted", LWPR(init_D=[10.0, 20.0], meta=True))):
+        save(model, tmp / f"good-lwpr-{name}.npz")
+        _LWPR_CACHE[name] = (
+            (tmp / f"good-lwpr-{name}.npz").read_bytes(),
+            _arrays(tmp / f"good-lwpr-{name}.npz"),
+        )
+    _LWPR_CACHE["probe"] = g.uniform(-2, 2, (32, 2))
+    _LWPR_CACHE["train"] = g.uniform(-1, 1, (40, 2))
 
 
 def fuzz_lwpr(rng: np.random.Generator, tmp: Path) -> None:
-    from mpteleop.lwpr import LWPR, load, save
+    from mpteleop.lwpr import load
 
     if not _LWPR_CACHE:
-        g = np.random.default_rng(0)
-        X = g.uniform(-1, 1, (300, 2))
-        m = LWPR(init_D=10.0).partial_fit(X, np.stack([np.sin(X.sum(1)), X[:, 0]], 1))
-        save(m, tmp / "good-lwpr.npz")
-        _LWPR_CACHE["bytes"] = (tmp / "good-lwpr.npz").read_bytes()
-        _LWPR_CACHE["arrays"] = _arrays(tmp / "good-lwpr.npz")
-        _LWPR_CACHE["probe"] = g.uniform(-2, 2, (32, 2))
+        _lwpr_files(tmp)
+    data, arrays = _LWPR_CACHE["fitted" if rng.random() < 0.85 else "unfitted"]
     path = tmp / "fuzz-lwpr.npz"
-    if rng.random() < 0.4:
-        path.write_bytes(_damage_bytes(rng, _LWPR_CACHE["bytes"]))
+    if rng.random() < 0.3:
+        path.write_bytes(_damage_bytes(rng, data))
     else:
-        arrays = _damage_arrays(rng, _LWPR_CACHE["arrays"])
-        if rng.random() < 0.5:
-            arrays.pop("checksum", None)
+        arrays = _damage_model(rng, arrays) if rng.random() < 0.5 else arrays
+        arrays = _damage_arrays(rng, arrays) if rng.random() < 0.6 else arrays
+        if rng.random() < 0.7:
+            arrays = {k: v for k, v in arrays.items() if k != "checksum"}
         _write_npz(path, arrays)
     try:
         model = load(path)
     except ValueError as exc:
         check(str(path) in str(exc), f"message does not name the file: {exc}")
         return
+    X = _LWPR_CACHE["train"]
+    Y = np.stack([np.sin(X.sum(1)), X[:, 0]], 1)  # good data
     if model._is_fitted():
-        y, conf = model.predict(_LWPR_CACHE["probe"], return_conf=True)
-        check(bool(np.all(np.isfinite(y))), "a loaded model predicts NaN/inf")
-        check(not np.any(np.isnan(conf)), "a loaded model gives NaN confidence")
+        model.partial_fit(X, Y[:, 0] if model._single_output else Y[:, : model.n_outputs_])
+    else:
+        try:
+            model.partial_fit(X, Y[:, 0])
+        except ValueError as exc:  # the checks that need d wait for the first fit
+            check(any(n in str(exc) for n in ("init_D", "init_alpha", "norm_")), str(exc))
+            return
+    y, conf = model.predict(_LWPR_CACHE["probe"], return_conf=True)
+    check(bool(np.all(np.isfinite(y))), "a loaded model predicts NaN/inf after an update")
+    check(not np.any(np.isnan(conf)), "a loaded model gives NaN confidence after an update")
+    for sub in model._subs:
+        for name in ("mats", "proj", "pvec", "xvec", "scal"):
+            check(bool(np.all(np.isfinite(getattr(sub, name)[: sub.nrf]))), f"non-finite {name}")
 
 
 _RUN_CACHE: dict = {}
@@ -355,12 +437,191 @@ def fuzz_writes(rng: np.random.Generator, tmp: Path) -> None:
     shutil.rmtree(folder)
 
 
+_GYM: dict = {}
+
+
+def _odd_action(rng: np.random.Generator):
+    """An action of an odd type, shape or value (some of them valid)."""
+    x = float(rng.uniform(-3, 3))
+    choices = [
+        lambda: np.array([x]),
+        lambda: np.array([[x]]),
+        lambda: [x],
+        lambda: x,
+        lambda: np.array([x]).astype(rng.choice(["f2", "f4", "i1", "u8"])),
+        lambda: np.array([rng.choice([np.nan, np.inf, -np.inf, 1e300, -1e308])]),
+        lambda: np.array([x, x]),
+        lambda: np.zeros(0),
+        lambda: np.zeros((2, 1)),
+        lambda: str(x),
+        lambda: np.array([str(x)]),
+        lambda: str(x).encode(),
+        lambda: bool(rng.random() < 0.5),
+        lambda: np.array([True]),
+        lambda: complex(x, 1.0),
+        lambda: np.array([x + 0j]),
+        lambda: None,
+        lambda: [None],
+        lambda: object(),
+        lambda: np.array([object()]),
+        lambda: {"omega": x},
+        lambda: [[x], [x]],
+        lambda: [[x, [x]]],
+        lambda: np.ma.masked_array([x], mask=[True]),
+    ]
+    with np.errstate(invalid="ignore", over="ignore"):  # (casts of negative values)
+        return choices[int(rng.integers(len(choices)))]()
+
+
+def _gym_state(env) -> tuple:
+    loop = env.env.loop
+    return env.env.time, env.env.n_ticks, loop.index, dict(loop.counts), len(loop.records)
+
+
+def fuzz_gym(rng: np.random.Generator, _tmp: Path) -> None:
+    if not _GYM:
+        import gymnasium
+
+        import mpteleop  # noqa: F401 - registers the ids
+
+        _GYM["env"] = gymnasium.make("mpteleop/Racetrack-v0", max_duration=1e9).unwrapped
+    env = _GYM["env"]
+    env.reset(seed=int(rng.integers(2**31)))
+    for _ in range(int(rng.integers(1, 30))):
+        action = _odd_action(rng) if rng.random() < 0.6 else rng.uniform(-1, 1, 1)
+        before = _gym_state(env)
+        try:
+            obs, reward, terminated, truncated, _ = env.step(action)
+        except ValueError:
+            check(_gym_state(env) == before, f"a refused action changed the env: {action!r}")
+            continue
+        for key, value in obs.items():
+            check(bool(np.all(np.isfinite(value))), f"observation {key} not finite: {action!r}")
+        check(np.isfinite(reward), f"reward {reward} for {action!r}")
+        if terminated or truncated:
+            return
+
+
+_LOGS: dict = {}
+
+
+def _good_log(tmp: Path) -> Path:
+    """A short simulated session's log (made once)."""
+    if "good" not in _LOGS:
+        from mpteleop.app.session import Session, SessionConfig
+
+        class Hand:
+            def reset(self, *, seed=None):
+                self.rng = np.random.default_rng(seed)
+
+            def act(self, t, state):
+                return np.array([0.3 * np.sin(t) + 0.05 * self.rng.standard_normal()])
+
+        path = tmp / "good-session.mcap"
+        cfg = SessionConfig("racetrack", "kinematic", "none", seed=3, max_duration=1.5)
+        Session(cfg, Hand(), clock="sim", log_path=path).run()
+        _LOGS["good"] = path
+    return _LOGS["good"]
+
+
+def _rewrite_log(src: Path, dst: Path, session_text: str, outcome_text: str | None) -> None:
+    """A copy of the log ``src`` with other session (and outcome) metadata."""
+    from mcap.reader import make_reader
+    from mcap.writer import Writer
+
+    if "records" not in _LOGS:
+        with open(src, "rb") as fh:
+            reader = make_reader(fh)
+            _LOGS["meta"] = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
+            _LOGS["records"] = list(reader.iter_messages())
+    with open(dst, "wb") as fh:
+        w = Writer(fh)
+        w.start(profile="ros2", library="fuzz")
+        w.add_metadata("mpteleop.session", {"json": session_text})
+        schemas: dict[int, int] = {}
+        channels: dict[int, int] = {}
+        for schema, channel, message in _LOGS["records"]:
+            if schema.id not in schemas:
+                schemas[schema.id] = w.register_schema(schema.name, schema.encoding, schema.data)
+            if channel.id not in channels:
+                channels[channel.id] = w.register_channel(
+                    channel.topic, channel.message_encoding, schemas[schema.id]
+                )
+            w.add_message(
+                channels[channel.id], message.log_time, message.data, message.publish_time
+            )
+        if outcome_text is not None:
+            w.add_metadata("mpteleop.outcome", {"json": outcome_text})
+        w.finish()
+
+
+#: Values of other types, out of range or odd (JSON: NaN and Infinity included).
+ODD_JSON = [
+    "", "x", "racetrack", "moon", "kinematic", "none", "wall", -1, 0, 1, 2, 7, 1.5, -0.0,
+    2**63, 2**70, -(2**70), 1e300, float("nan"), float("inf"), True, False, None, [], [1],
+    ["racetrack"], {}, {"a": 1},
+]  # fmt: skip
+
+
+def _odd_description(rng: np.random.Generator, session: dict) -> str:
+    import copy
+    import json
+
+    s = copy.deepcopy(session)
+    for _ in range(int(rng.integers(1, 4))):
+        target = s["config"] if isinstance(s.get("config"), dict) and rng.random() < 0.6 else s
+        keys = sorted(target)
+        extra = ["seed", "scenario", "platform", "condition", "trial", "participant"]
+        key = str(rng.choice(keys + extra if target is not s else keys))
+        if rng.random() < 0.15:
+            target.pop(key, None)
+        else:
+            target[key] = ODD_JSON[int(rng.integers(len(ODD_JSON)))]
+    if rng.random() < 0.05:
+        s = ODD_JSON[int(rng.integers(len(ODD_JSON)))]  # not an object at all
+    return json.dumps(s) if rng.random() > 0.03 else json.dumps(s)[:-1]
+
+
+def fuzz_logs(rng: np.random.Generator, tmp: Path) -> None:
+    import json
+    import warnings
+
+    from mpteleop.app.analyze import analyze_logs
+    from mpteleop.app.replay import replay_log
+    from mpteleop.logs import read_session
+
+    good = _good_log(tmp)
+    if "session" not in _LOGS:
+        _LOGS["session"] = read_session(good).session
+    path = tmp / "fuzz-session.mcap"
+    outcome = None
+    if rng.random() < 0.2:
+        outcome = json.dumps(ODD_JSON[int(rng.integers(len(ODD_JSON)))])
+        if rng.random() < 0.5:
+            outcome = json.dumps({"status": json.loads(outcome), "failure": 3})
+    _rewrite_log(good, path, _odd_description(rng, _LOGS["session"]), outcome)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        try:
+            log = read_session(path)
+            replay_log(log)
+        except ValueError as exc:  # (LogError is one)
+            check(str(path) in str(exc), f"replay: message does not name the file: {exc}")
+        report = rng.random() < 0.05  # the report too, now and then (figures are slow)
+        res = analyze_logs([path, good], tmp / "fuzz-analysis", report=report)
+    check(any(o.metrics["log"] == str(good) for o in res.outcomes), "the good log was dropped")
+    for name, reason in res.skipped:
+        check(name == str(path) and reason.startswith(str(path)), f"skipped: {reason}")
+
+
 TARGETS = {
     "loop": fuzz_loop,
     "lwpr": fuzz_lwpr,
     "run": fuzz_run,
     "writes": fuzz_writes,
     "cli": fuzz_cli,
+    "gym": fuzz_gym,
+    "logs": fuzz_logs,
 }
 
 
