@@ -27,14 +27,17 @@ guarded       M, D, alpha, b, h (metric and meta     finite only: every update o
                                                      before it is read
 ============  =====================================  =====================================
 
-Why these bounds keep an update finite: an update multiplies a position by a count (at most
-1e66), squares a sum (``|SXresYres|²``, at most 1e240 · d) or a position, multiplies a sum or
-ratio by a residual of data of the model's scale (a product of two bounded values, at most
-1e240 for data within ±1), and divides only by values it has just made positive (``SSs2 >=
-MIN_S2``, ``sum_w >= w``). Every such intermediate stays below the float64 maximum (1.8e308),
-and the result is stored only after it, so one out-of-scale value of a file (tested: random
-single values of a saved model set anywhere up to ±1e308) is refused or harmless. Values far
-beyond these bounds (1e155 and up) made the next update overflow to inf/NaN.
+Why these bounds keep an update finite: the update multiplies a position by a count (at
+most 1e66), squares a position or a sum (``|SXresYres|²`` is at most 1e240 · d), multiplies a
+sum or a ratio by a residual of data of the model's scale (at most about 1e240), and divides
+only by values it has just made positive (``SSs2 >= MIN_S2``, ``sum_w >= w``): every
+intermediate stays below the float64 maximum (1.8e308). Values beyond the bounds (1e155 and
+up) made the next update on good data overflow to inf/NaN. Tested: random single values of
+a saved model set anywhere up to ±1e308 are refused or leave the next update finite, and
+models trained on values near the ±1e50 limit load. (The bounds cannot promise more for
+data far beyond the model's scale: a ratio at its bound times a residual of 1e50 is 1e170,
+and its square overflows.) ``stats`` is in raw input units: its means are positions times
+``norm_in``, its variances sums times ``norm_in²``.
 """
 
 from __future__ import annotations
