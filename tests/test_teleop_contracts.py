@@ -237,6 +237,24 @@ def test_a_reading_deferred_when_the_input_goes_stale_is_dropped():
     assert r.new_input and not r.stale and r.index == 60
 
 
+def test_the_first_valid_reading_after_a_stale_stop_resumes_at_once():
+    """Found by the fuzzer: a deferred reading released late (0.47 s after it was read), the
+    stale stop 0.04 s later, then a valid reading at the same instant: the rate bound,
+    counting from the released input, held it back, so the loop stayed stopped while the
+    input was not stale."""
+    loop = make_loop()
+    loop.step(0.0, np.array([0.5]))
+    assert loop.step(0.05, np.array([-0.5])).rate_limited
+    r = loop.step(0.52, None)  # the deferred reading, released: 0.47 s after it was read
+    assert r.new_input and not r.stale
+    r = loop.step(0.56, None)  # 0.51 s after the last valid reading: stale
+    assert r.stale and r.index == STOP_INDEX
+    r = loop.step(0.56, np.array([0.2]))  # a valid reading at the same instant
+    assert r.new_input and not r.stale and not r.rate_limited and r.index == 60
+    r = loop.step(0.58, np.array([-0.2]))  # the rate bound counts from that input again
+    assert r.rate_limited and r.index == 60
+
+
 def test_repeated_time_after_a_switch_whose_anchor_time_rounded_up():
     """Found by the fuzzer: the anchor of a switch at t is computed as prev + (t − prev),
     which can be one ulp after t; a repeated t then looked like time going backwards."""

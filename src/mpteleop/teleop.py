@@ -18,7 +18,8 @@ the raw reading. Semantics, in order:
    last valid reading, or the start), the loop commands the stop primitive
    (zero speed and yaw rate; hover for a quadrotor) once, and waits for a valid reading to
    resume; a reading still deferred by the rate bound at that moment is dropped (it is
-   older than the timeout). With ticks at ``k/10`` s and the default 0.5 s timeout the stop
+   older than the timeout), and the rate bound starts again: the first valid reading after
+   the stop is an input at once. With ticks at ``k/10`` s and the default 0.5 s timeout the stop
    therefore comes exactly at the sixth tick (0.6 s) after the last valid reading, whatever
    the rounding of the tick times.
 6. No new input ⇒ ``a_{t+1} = a_t``: the policy is still asked (a filter may run on the held
@@ -293,7 +294,8 @@ class TeleopLoop:
         tol = time_tolerance(t)
         stale = t - last_valid > cfg.stale_timeout_s + tol
         if stale:
-            deferred = False  # a reading still deferred when the input goes stale is dropped
+            deferred = False  # a reading still deferred when the input goes stale is dropped,
+            last_accept_time = -math.inf  # and the first valid reading after it is taken at once
         elif deferred:
             if t - last_accept_time >= 1.0 / cfg.input_rate_hz - tol:
                 new_input, deferred = True, False
