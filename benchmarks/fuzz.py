@@ -130,7 +130,7 @@ def fuzz_loop(rng: np.random.Generator, _tmp: Path) -> None:
                 elif kind == 2:
                     loop.step(float(rng.choice([np.nan, np.inf, -np.inf, 1e300, 2e10])), reading)
                 else:
-                    loop.step(rng.choice(["1.0", 1j, None, True]), reading)
+                    loop.step(["1.0", 1j, None, True, 10**400][rng.integers(5)], reading)
             except ValueError:
                 pass
             else:
@@ -558,7 +558,8 @@ def _rewrite_log(src: Path, dst: Path, session_text: str, outcome_text: str | No
 #: Values of other types, out of range or odd (JSON: NaN and Infinity included).
 ODD_JSON = [
     "", "x", "racetrack", "moon", "kinematic", "none", "wall", -1, 0, 1, 2, 7, 1.5, -0.0,
-    2**63, 2**70, -(2**70), 1e300, float("nan"), float("inf"), True, False, None, [], [1],
+    2**63, 2**70, -(2**70), 10**400, 1e300, float("nan"), float("inf"), True, False, None, [],
+    [1],
     ["racetrack"], {}, {"a": 1},
 ]  # fmt: skip
 

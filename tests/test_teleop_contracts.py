@@ -68,6 +68,7 @@ BAD_TIMES = [
     (-1.0, "backwards"),
     (1e300, "limit"),
     (-2e10, "limit"),
+    (10**400, "finite"),  # an int beyond the float range: OverflowError before
     (1j, "real number"),
     ("0.3", "real number"),
     (True, "real number"),

@@ -167,7 +167,10 @@ def real_scalar(name: str, value, *, finite: bool = True) -> float:
         and value.ndim == 0
         and value.dtype.kind in _REAL_KINDS
     ):
-        f = float(value)
+        try:
+            f = float(value)
+        except OverflowError:  # an integer beyond the float range (10**400, say)
+            raise ValueError(f"{name} must be finite, got an integer beyond ±1.8e308") from None
     else:
         raise ValueError(f"{name} must be a real number, got {value!r}")
     if finite and not math.isfinite(f):

@@ -103,6 +103,9 @@ BAD = {
     "start_ns-float": {"start_ns": 1e300},
     "input_rate-zero": {"input_rate_hz": 0},
     "input_rate-string": {"input_rate_hz": "fast"},
+    "input_rate-huge-int": {"input_rate_hz": 10**400},  # no float: OverflowError before
+    "max_duration-huge-int": {"config_max_duration": 10**400},
+    "max_duration-string": {"config_max_duration": "long"},
 }
 
 

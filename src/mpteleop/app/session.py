@@ -15,7 +15,6 @@ log and re-runs it.
 
 from __future__ import annotations
 
-import math
 import threading
 import time
 from collections.abc import Mapping
@@ -32,6 +31,7 @@ from mpteleop.env import factory
 from mpteleop.logs import LogError, SessionLog
 from mpteleop.platforms import get_platform, live_platform_names, platform_of_vehicle
 from mpteleop.scenarios import SCENARIOS
+from mpteleop.validators import real_scalar
 
 __all__ = ["Session", "SessionConfig", "build_env", "session_conditions", "session_platforms"]
 
@@ -91,8 +91,7 @@ class SessionConfig:
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             raise ValueError(f"seed must be an integer >= 0, got {self.seed!r}")
         m = self.max_duration
-        number = isinstance(m, (int, float)) and not isinstance(m, bool)
-        if m is not None and not (number and math.isfinite(m) and m > 0):
+        if m is not None and not real_scalar("max_duration", m) > 0:
             raise ValueError(f"max_duration must be > 0 s or None, got {m!r}")
         if not isinstance(self.participant, str):
             raise ValueError(f"participant must be a string, got {self.participant!r}")

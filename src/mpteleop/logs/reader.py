@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from mpteleop.logs.writer import FORMAT
+from mpteleop.validators import real_scalar
 
 __all__ = ["LogError", "SessionLog", "TruncatedLogWarning", "read_session"]
 
@@ -234,6 +235,14 @@ def _is_int(v: Any) -> bool:
     return isinstance(v, int) and not isinstance(v, bool)
 
 
+def _positive_float(v: Any) -> bool:
+    """A finite real number > 0 (not a bool; JSON integers may be beyond the float range)."""
+    try:
+        return real_scalar("value", v) > 0
+    except ValueError:
+        return False
+
+
 def _check_session(path: Path, session: dict[str, Any]) -> None:
     """The fields of the session description the reader and the analysis use.
 
@@ -254,11 +263,8 @@ def _check_session(path: Path, session: dict[str, Any]) -> None:
             raise bad("start_ns", "an integer in [0, 2**63) (UNIX time, ns)")
     if "n_actions" in session and not (_is_int(session["n_actions"]) and session["n_actions"] >= 1):
         raise bad("n_actions", "an integer >= 1")
-    if "input_rate_hz" in session:
-        v = session["input_rate_hz"]
-        ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
-        if not (ok and v > 0):
-            raise bad("input_rate_hz", "a number > 0")
+    if "input_rate_hz" in session and not _positive_float(session["input_rate_hz"]):
+        raise bad("input_rate_hz", "a number > 0")
     if "config" in session and not isinstance(session["config"], dict):
         raise bad("config", "a JSON object")
 
