@@ -215,6 +215,7 @@ BAD_PARAMS = [
     ("init_D", -5), ("init_D", [[1.0, 2.0, 3.0]]), ("kernel", "box"), ("max_rfs", 0),
     ("w_gen", 1.0), ("cutoff", None), ("norm_in", 0.0), ("init_S2", 1e400), ("meta", 1),
     ("prune", ["wider"]), ("penalty", -1e-300), ("init_alpha", {"x": 1}),
+    ("max_rfs", 10**400), ("max_rfs", 2**63), ("init_D", 10**400), ("w_prune", 10**400),
 ]  # fmt: skip
 RANGES = [("pvec", 8, 0.0), ("pvec", 1, 0.0), ("pvec", 7, 1e17), ("pvec", 5, -1.0)]
 

@@ -164,6 +164,9 @@ BAD_WHEN_SET = [
     ({"cutoff": 1.0}, "cutoff"),
     ({"max_rfs": 0}, "max_rfs"),
     ({"max_rfs": 2.5}, "max_rfs"),
+    ({"max_rfs": 2**63}, "max_rfs"),  # beyond int64: OverflowError at the fit before
+    ({"init_D": 10**400}, "init_D"),  # beyond the float range: OverflowError before
+    ({"w_prune": 10**400}, "w_prune"),
     ({"prune": "random"}, "prune"),
     ({"diag_only": "yes"}, "diag_only"),
     ({"meta": 1}, "meta"),

@@ -479,9 +479,17 @@ def test_parameters_of_the_wrong_type_are_refused(params):
         ("init_D", -5, "params"),
         ("kernel", "box", "params"),
         ("max_rfs", 0.5, "params"),
+        ("max_rfs", 10**400, "params"),
         ("init_D", {"__array__": "param.init_D"}, "param.init_D"),
     ],
-    ids=["init_D-str", "init_D-negative", "kernel-box", "max_rfs-float", "init_D-array"],
+    ids=[
+        "init_D-str",
+        "init_D-negative",
+        "kernel-box",
+        "max_rfs-float",
+        "max_rfs-huge",
+        "init_D-array",
+    ],
 )
 @pytest.mark.parametrize("fitted", [False, True], ids=["unfitted", "fitted"])
 def test_bad_parameters_of_a_file_are_refused_naming_the_file_and_field(

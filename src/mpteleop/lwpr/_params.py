@@ -54,7 +54,10 @@ def real(name, v, lo=None, hi=None, lo_open=False, hi_open=False) -> float:
     """``v`` as a float if it is a finite real number within the bounds, else ValueError."""
     if is_bool(v) or not isinstance(v, numbers.Real):
         raise ValueError(f"{name} must be a real number, got {v!r}")
-    f = float(v)
+    try:
+        f = float(v)
+    except OverflowError:  # an integer beyond the float range (10**400 in a file)
+        raise ValueError(f"{name} must be finite, got an integer beyond ±1.8e308") from None
     if not math.isfinite(f):
         raise ValueError(f"{name} must be finite, got {v!r}")
     if lo is not None and (f < lo or (lo_open and f == lo)):
@@ -129,7 +132,7 @@ def check_param(name: str, value: Any) -> Any:
         if not isinstance(value, str) or value not in PRUNE:
             raise ValueError(f"prune must be one of {sorted(PRUNE)}, got {value!r}")
     elif value is not None and (
-        is_bool(value) or not isinstance(value, numbers.Integral) or value < 1
-    ):  # max_rfs
-        raise ValueError(f"max_rfs must be None or an int >= 1, got {value!r}")
+        is_bool(value) or not isinstance(value, numbers.Integral) or not 1 <= value < 2**63
+    ):  # max_rfs (an int64 in the compiled code)
+        raise ValueError(f"max_rfs must be None or an int in [1, 2**63), got {value!r:.40}")
     return value
