@@ -469,6 +469,8 @@ def _odd_action(rng: np.random.Generator):
         lambda: [[x], [x]],
         lambda: [[x, [x]]],
         lambda: np.ma.masked_array([x], mask=[True]),
+        lambda: 10**400,
+        lambda: [2**64],
     ]
     with np.errstate(invalid="ignore", over="ignore"):  # (casts of negative values)
         return choices[int(rng.integers(len(choices)))]()
