@@ -172,9 +172,10 @@ class Pruner:
             reason = "no map" if grid is None else "stale map"
             return PruneResult(np.zeros(k, bool), np.full(k, -np.inf), 0.0, False, reason)
         times = self.times(library)
-        out = library.evaluate(state, indices, times, order=1)
-        x, xd = out["x"], out["x_dot"]  # (K, M, 3)
-        speed = np.hypot(xd[..., 0], xd[..., 1])
+        out = library.evaluate(state, indices, times, order=0)
+        x = out["x"]  # (K, M, 3)
+        # planar speed of a forward-arc primitive: its blended forward speed |v_x(t)|
+        speed = np.abs(out["command"][..., 0])
         dt = times[1] - times[0]
         need = self.required(speed, library) + speed.max(axis=1, keepdims=True) * (dt / 2.0)
         clear = grid.clearance(x)
