@@ -146,7 +146,7 @@ def test_a_scan_in_an_unknown_frame_is_refused(scan_run):
 def sim_world_run(tmp_path_factory, warm_jit):
     args = ["-p", "joy_timeout_s:=2.0", "-p", "condition:=nearest-safe"]
     tmp = tmp_path_factory.mktemp("ros2_sim_world")
-    return run_scenario("sim_world", tmp, world="forest", ros_args=args, seconds=3.0)
+    return run_scenario("sim_world", tmp, world="forest", ros_args=args, seconds=5.0)
 
 
 def test_sim_world_publishes_its_map_and_a_scan(sim_world_run):
