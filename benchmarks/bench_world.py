@@ -44,7 +44,7 @@ def main() -> None:
     rows.append(("map → clearance field, 400 × 400 (OccupancyGrid)", s, 10e-3))
     blocked = vals != 0
     s = timeit(lambda: ndimage.distance_transform_edt(~blocked), 50)
-    rows.append(("  scipy.ndimage.distance_transform_edt of the same grid, for comparison", s, None))
+    rows.append(("  scipy.ndimage.distance_transform_edt, same grid, for comparison", s, None))
     grid = OccupancyGrid(vals, 0.05)
     free = np.argwhere(grid.distance > 1.0)
     row, col = free[len(free) // 2]
