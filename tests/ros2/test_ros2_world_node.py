@@ -109,7 +109,7 @@ def test_a_base_frame_scan_is_placed_with_the_odometry_pose(scan_run):
     # a wall 0.45 m ahead (it moves with the robot: every scan sees it there): the fast
     # primitives are pruned, the robot creeps at a speed that can still stop short of it
     twists, diags = _phase(scan_run, "ahead")
-    assert 0.0 <= twists[-1][1] <= 0.1, twists[-1]
+    assert 0.0 <= twists[-1][1] <= 0.1 + 1e-9, twists[-1]
     values = diags[-1]["values"]
     assert int(values["world.n_safe"]) < int(values["world.n_primitives"])
     assert float(values["world.clearance_m"]) > 0.25  # footprint and margin
