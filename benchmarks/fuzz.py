@@ -190,7 +190,8 @@ def _damage_arrays(rng, arrays: dict) -> dict:
             a[f"extra{int(rng.integers(3))}"] = np.zeros(int(rng.integers(0, 3)))
         elif op == 5 and v.dtype.kind in "iu" and v.size:
             v = v.copy()
-            v.flat[int(rng.integers(v.size))] = int(rng.choice([-1, 0, 2**40]))
+            lo, hi = np.iinfo(v.dtype).min, np.iinfo(v.dtype).max  # op 3 may have made it i4
+            v.flat[int(rng.integers(v.size))] = min(max(int(rng.choice([-1, 0, 2**40])), lo), hi)
             a[k] = v
         elif op == 6:
             a[k] = np.array(rng.choice(["", "{}", "[1]", "mpteleop.lwpr"]))

@@ -101,6 +101,12 @@ def test_stale_and_missing_maps_make_nothing_safe():
     assert pruner.check(LIB, s).reason == "no map"
 
 
+def test_an_empty_set_of_indices_has_nothing_safe():
+    pruner = Pruner(grid_from_array(np.zeros((50, 50), bool), 0.1), SafetyConfig())
+    res = pruner.check(LIB, MotionState.at_rest(np.array([2.5, 2.5, 0.0])), np.array([], int))
+    assert res.safe.shape == (0,) and res.reason == "blocked" and res.clearance > 2.0
+
+
 def test_escape_only_drives_away():
     occ = np.zeros((100, 100), bool)
     occ[:, 60:] = True  # wall at x = 3 m

@@ -171,6 +171,9 @@ class Pruner:
         if grid is None or grid.is_stale(now, self.config.max_age):
             reason = "no map" if grid is None else "stale map"
             return PruneResult(np.zeros(k, bool), np.full(k, -np.inf), 0.0, False, reason)
+        here = float(grid.clearance(state.position[None])[0])
+        if k == 0:
+            return PruneResult(np.zeros(0, bool), np.zeros(0), here, False, "blocked")
         times = self.times(library)
         out = library.evaluate(state, indices, times, order=0)
         x = out["x"]  # (K, M, 3)
@@ -185,7 +188,6 @@ class Pruner:
         if lim is not None:
             z = x[..., 2]
             safe &= (z.min(axis=1) >= lim[0]) & (z.max(axis=1) <= lim[1])
-        here = float(grid.clearance(state.position[None])[0])
         escape = False
         if not safe.any() and here < float(self.required(np.array(speed[0, 0]), library)):
             # inside the envelope: allow what never comes closer than the robot is now
