@@ -115,7 +115,8 @@ def test_a_base_frame_scan_is_placed_with_the_odometry_pose(scan_run):
     assert float(values["world.clearance_m"]) > 0.25  # footprint and margin
     # the robot drove along +y (odometry frame), not along the scan's x axis
     x, y, _yaw = scan_run["pose"]
-    assert abs(x - 2.0) < 0.05 and 1.15 < y < 2.0, scan_run["pose"]  # a few cm of steering
+    # along +y; in the "ahead" phase it may turn away from the wall that moves with it
+    assert abs(x - 2.0) < 0.25 and 1.15 < y < 2.0, scan_run["pose"]
 
 
 def test_a_stale_scan_stops_the_robot(scan_run):
