@@ -218,5 +218,14 @@ def test_the_study_record_holds_the_intent_config_as_a_nested_dict(condition):
     spec = TrialSpec("lemniscate", "B", condition, 1, 0)
     hashed = json.loads(json.dumps(spec.hash_payload()))["intent"]
     want = get_condition(condition).intent_config()
-    assert set(hashed) == {"tracker", "gate", "preview", "belief", "features", "reward", "sampling"}
+    assert set(hashed) == {
+        "tracker",
+        "gate",
+        "preview",
+        "free_space",
+        "belief",
+        "features",
+        "reward",
+        "sampling",
+    }
     assert IntentConfig.from_dict(hashed) == want and hashed == want.to_dict()

@@ -17,7 +17,10 @@ Where the path is known (``reference_path``) and ``IntentConfig.preview.enabled`
 reading of the yaw-rate axis also goes to a
 :class:`~mpteleop.intent.preview.PreviewForecaster`, and once it has learnt how this
 operator's stick answers the path ahead, its forecast replaces the trend tracker's on that
-axis (the belief's centre, spread and change region; the forecast basis).
+axis (the belief's centre, spread and change region; the forecast basis). Where no path is
+known but a map is (``world``) and ``IntentConfig.free_space.enabled`` is on, the same
+forecaster is fed the turn rates towards the free-space centreline ahead
+(:class:`~mpteleop.intent.free_space.FreeSpacePreview`) instead.
 
 No new input: the executed action is kept (a_{t+1} = a_t) — unless the operator holds the
 stick more than ``sampling.held_input_steps`` grid steps away from the executed action,
@@ -39,6 +42,7 @@ from mpteleop.assist.selector import select_in_set, select_per_axis
 from mpteleop.intent.belief import draw
 from mpteleop.intent.config import IntentConfig
 from mpteleop.intent.features import CandidateGeometry, active_bases, feature_matrix
+from mpteleop.intent.free_space import FreeSpacePreview
 from mpteleop.intent.model import DimensionIntent
 from mpteleop.intent.preview import PreviewForecaster, forecaster_for, preview_features
 from mpteleop.primitives.kinematics import advance, evaluate
@@ -54,6 +58,10 @@ class AdaptivePolicy:
     reference_path : path-like, optional
         Known path (``project(points, s_hint=None, window=None) -> (s, dist)`` and
         ``point_at(s)``, e.g. :class:`mpteleop.scenarios.Path`); turns on the distance basis.
+    world : object, optional
+        Holds the current map as ``world.grid`` (e.g. the :class:`~mpteleop.world.Pruner`
+        of a safety layer): with ``free_space.enabled`` and no ``reference_path``, the
+        preview follows the free-space centreline ahead.
     record_belief : bool, default=True
         Put the full belief (N,) of each dimension into the selection info.
 
@@ -67,10 +75,15 @@ class AdaptivePolicy:
     name = "adaptive"
 
     def __init__(
-        self, config: IntentConfig | None = None, reference_path=None, record_belief: bool = True
+        self,
+        config: IntentConfig | None = None,
+        reference_path=None,
+        record_belief: bool = True,
+        world=None,
     ) -> None:
         self.config = config or IntentConfig()
         self.reference_path = reference_path
+        self.world = world
         self.record_belief = record_belief
         self.library: PrimitiveLibrary | None = None
 
@@ -85,7 +98,12 @@ class AdaptivePolicy:
         self.rng = np.random.default_rng(seed)
         self.dims = [DimensionIntent(g, cfg) for g in library.space.grids]
         self._names = [
-            active_bases(cfg.features.bases, g.name == "v_x", self.reference_path is not None)
+            active_bases(
+                cfg.features.bases,
+                g.name == "v_x",
+                self.reference_path is not None,
+                self.world is not None,
+            )
             for g in library.space.grids
         ]
         # no evidence yet: the whole library is available for the first input (drawing K
@@ -100,15 +118,18 @@ class AdaptivePolicy:
         names = library.space.names
         self._preview_axis = names.index("omega") if "omega" in names else None
         self.preview: PreviewForecaster | None = None
+        self.free_space: FreeSpacePreview | None = None
         self._omega_max = 1.0  # turn rate of full stick on the preview axis, rad/s
-        if (
-            cfg.preview.enabled
-            and self.reference_path is not None
-            and self._preview_axis is not None
-        ):
+        known = cfg.preview.enabled and self.reference_path is not None
+        mapped = cfg.free_space.enabled and self.reference_path is None and self.world is not None
+        if (known or mapped) and self._preview_axis is not None:
             grid = library.space.grids[self._preview_axis]
             self.preview = forecaster_for(cfg, grid.normalized_step)
             self._omega_max = float(np.max(np.abs(grid.values)))
+            if mapped:
+                self.free_space = FreeSpacePreview(
+                    self.world, cfg.preview.lookaheads, cfg.free_space
+                )
 
     def _draw(self, w: np.ndarray) -> np.ndarray:
         k = self.config.sampling.n_samples or w.shape[0]
@@ -265,11 +286,15 @@ class AdaptivePolicy:
             dim.predict(self._features(lib, nxt, multi, d, fc), int(multi[d]), fc)
         self.available = self._draw_all(context.allowed)
 
-    def _preview_features(self, state, track: bool) -> np.ndarray:
-        """Preview features of ``state`` (see :func:`preview_features`).
+    def _preview_features(self, state, track: bool) -> np.ndarray | None:
+        """Preview features of ``state`` (see :func:`preview_features`); None without a map.
 
         ``track``: keep its projection as the hint of the next one.
         """
+        if self.free_space is not None:
+            return self.free_space.features(
+                state.position, float(state.yaw), float(state.command[0]), self._omega_max
+            )
         f, s = preview_features(
             self.reference_path,
             state.position,
@@ -288,7 +313,9 @@ class AdaptivePolicy:
         d, preview = self._preview_axis, self.preview
         assert d is not None and preview is not None
         if np.isfinite(stick[d]):
-            preview.observe(t, float(stick[d]), self._preview_features(context.state, True))
+            features = self._preview_features(context.state, True)
+            if features is not None:
+                preview.observe(t, float(stick[d]), features)
 
     def _forecasts(self, nxt, stick: np.ndarray) -> list:
         """Each dimension's forecast for the next input.
@@ -299,9 +326,11 @@ class AdaptivePolicy:
         self._forecast_source = "trend"
         out: list = [None] * len(self.dims)
         if preview is not None and d is not None and self.dims[d].tracker.started:
-            out[d] = preview.forecast(self._preview_features(nxt, False), float(stick[d]))
+            features = self._preview_features(nxt, False)
+            if features is not None:
+                out[d] = preview.forecast(features, float(stick[d]))
             if out[d] is not None:
-                self._forecast_source = "preview"
+                self._forecast_source = "free_space" if self.free_space else "preview"
         # the trend tracker's forecast (pure) only where the preview gives none
         for i, dim in enumerate(self.dims):
             if out[i] is None:
@@ -319,16 +348,25 @@ class AdaptivePolicy:
         flat = space.ravel(cand)
         names = self._names[d]
         use_path = "distance" in names
+        use_map = "clearance" in names
         times = (
             np.linspace(0.0, lib.duration, self.config.features.path_samples)
-            if use_path
+            if use_path or use_map
             else np.array([lib.duration])
         )
         # candidate geometry only for the bases that use it (orthogonality: end points;
-        # distance: sampled paths); the forecast, action and time bases need none
-        need_geometry = use_path or "orthogonality" in names
+        # distance, clearance: sampled paths); the forecast, action and time bases need none
+        need_geometry = use_path or use_map or "orthogonality" in names
         out = lib.evaluate(state, flat, times, order=0) if need_geometry else None
         reference = self._reference(state, times) if use_path else None
+        clearance = None
+        if use_map and out is not None:
+            world_map = getattr(self.world, "grid", None)
+            clearance = (
+                np.zeros(len(flat))
+                if world_map is None
+                else world_map.clearance(out["x"]).min(axis=1)
+            )
         geometry = CandidateGeometry(
             actions=grid.normalized_values,
             end_points=out["x"][:, -1] if out is not None else None,
@@ -339,6 +377,7 @@ class AdaptivePolicy:
             forecast=None
             if forecast is None
             else (forecast.mean, float(np.sqrt(forecast.predictive_var))),
+            clearance=clearance,
         )
         hist_a = np.array([a[d] for a in self._actions])
         hist_p = np.array(self._points)

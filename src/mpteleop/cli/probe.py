@@ -76,6 +76,15 @@ def add_parser(sub) -> None:
         "hindsight bases) or action (default: the preset's, where they apply)",
     )
     p.add_argument(
+        "--map",
+        type=names,
+        default=None,
+        metavar="SCENARIOS",
+        help="also run the map streams on these obstacle scenarios (comma-separated, e.g. "
+        "forest,warehouse): the open-loop intent error of the free-space forecast and of "
+        "the operator's own plan (a ceiling) against the raw stick",
+    )
+    p.add_argument(
         "--record",
         default=None,
         help="also save the constant-stream run to this .npz (for `mpteleop plot`)",
@@ -120,6 +129,7 @@ def run(args: argparse.Namespace) -> int:
             noise=args.noise,
             omega=args.omega,
             input_interval=args.input_interval,
+            map_scenarios=tuple(args.map or ()),
         )
     except ValueError as exc:
         raise UsageError(str(exc)) from None

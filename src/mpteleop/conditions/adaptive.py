@@ -19,10 +19,14 @@ def intent_config() -> IntentConfig:
 def build_adaptive(ctx: ConditionContext, default=intent_config) -> AssistPolicy:
     """An :class:`AdaptivePolicy` with ``ctx.intent`` (else ``default()``) and the known path.
 
-    With a map (``ctx.pruner``) it chooses among the safe primitives (:class:`SafePolicy`).
+    With a map (``ctx.pruner``) it chooses among the safe primitives (:class:`SafePolicy`),
+    and the map is the world of its free-space path hypothesis (``free_space``).
     """
     policy = AdaptivePolicy(
-        ctx.intent or default(), reference_path=ctx.reference_path, record_belief=ctx.record_belief
+        ctx.intent or default(),
+        reference_path=ctx.reference_path,
+        record_belief=ctx.record_belief,
+        world=ctx.pruner,
     )
     if ctx.pruner is None:
         return policy

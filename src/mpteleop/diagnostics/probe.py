@@ -44,6 +44,7 @@ with ``direct``, and per-step timing.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -51,6 +52,7 @@ from mpteleop.assist import AdaptivePolicy, DirectPolicy
 from mpteleop.env import IntentRecordingOperator, ScriptedOperator, TeleopEnv, run_episode
 from mpteleop.env.factory import build_env
 from mpteleop.intent.config import IntentConfig
+from mpteleop.intent.free_space import FreeSpacePreview
 from mpteleop.intent.preview import forecaster_for, preview_features
 from mpteleop.operators import OPERATORS, ScriptedIntentOperator
 from mpteleop.operators.scripted_intent import corner_intent, sine_intent, step_intent
@@ -90,7 +92,10 @@ class ProbeConfig:
     hand_duration : float, default=30.0
         Length of each hand stream, s.
     preview_operators : tuple of str, default=("A", "B", "C", "N1", "N2", "N3")
-        Operator presets of the preview streams (one racetrack lap each; () skips them).
+        Operator presets of the preview streams (one racetrack lap each; () skips them),
+        and of the map streams.
+    map_scenarios : tuple of str, default=()
+        Obstacle scenarios of the map streams (:func:`map_streams`; () skips them).
     input_interval : float, default=0.1
         s between two readings of every stream but the preview's (in (0, 1]): the loop's
         input rate is its inverse; the intents keep their time scales in s.
@@ -108,6 +113,7 @@ class ProbeConfig:
     hand_operators: tuple[str, ...] = ("A", "B", "C", "N1", "N2")
     hand_duration: float = 30.0
     preview_operators: tuple[str, ...] = ("A", "B", "C", "N1", "N2", "N3")
+    map_scenarios: tuple[str, ...] = ()
     input_interval: float = 0.1
     seed: int = 0
 
@@ -126,6 +132,9 @@ class ProbeConfig:
         unknown = [o for o in self.preview_operators if o not in OPERATORS]
         if unknown:
             raise ValueError(f"unknown preview operators {unknown}; valid: {', '.join(OPERATORS)}")
+        bad = [m for m in self.map_scenarios if getattr(get_scenario(m), "world", None) is None]
+        if bad:
+            raise ValueError(f"map streams need obstacle scenarios, got {bad}")
         if not (np.isfinite(self.hand_duration) and self.hand_duration >= 1.0):
             raise ValueError(f"hand_duration must be >= 1 s, got {self.hand_duration}")
         dt = self.input_interval
@@ -502,6 +511,108 @@ def preview_streams(cfg: ProbeConfig, intent: IntentConfig) -> dict:
     return out
 
 
+def _forecast_errors(lib, episode, intents: np.ndarray, intent: IntentConfig, features) -> dict:
+    """Open-loop intent error of a preview forecast over one recorded episode.
+
+    As :func:`preview_streams`: every reading goes to a fresh forecaster with
+    ``features(state)`` of the state it was made on (None: no reading for it); the forecast
+    from the next tick's features and the reading now is compared with the next tick's
+    intent, beside the next tick's raw stick.
+    """
+    grid = lib.space.grids[0]
+    forecaster = forecaster_for(intent, grid.normalized_step)
+    feats = [features(st) for st in episode.observed]
+    sticks = [float(rec.stick[0]) for rec in episode.records]
+    pred, raw, meant = [], [], []
+    for k, t in enumerate(episode.t[:-1]):
+        if feats[k] is not None:
+            forecaster.observe(t, sticks[k], feats[k])
+        fc = None if feats[k + 1] is None else forecaster.forecast(feats[k + 1], sticks[k])
+        if fc is not None and np.isfinite(intents[k + 1]) and np.isfinite(sticks[k + 1]):
+            pred.append(fc.mean)
+            raw.append(sticks[k + 1])
+            meant.append(intents[k + 1])
+    if not pred:
+        return {"forecast": float("nan"), "raw": float("nan"), "ratio": float("nan")}
+    step = grid.normalized_step
+    e_p = intent_error(np.array(pred), np.array(meant), step)
+    e_r = intent_error(np.array(raw), np.array(meant), step)
+    return {"forecast": e_p, "raw": e_r, "ratio": e_p / max(e_r, 1e-12)}
+
+
+def _map_stream(scenario, lib, op: str, seed: int, intent: IntentConfig, free_space) -> dict:
+    """One operator's row of :func:`map_streams`."""
+    operator = IntentRecordingOperator(scenario.make_operator(op))
+    env = build_env("kinematic", "none", scenario, library=lib)
+    episode = run_episode(env, operator, seed=seed)
+    intents = np.array([float(u[0]) for u in operator.intents])
+    omega_max = float(np.max(np.abs(lib.space.grids[0].values)))
+    speed = scenario.forward_speed
+    hint: list = [None]
+
+    def on_free_space(state):
+        return free_space.features(state.position, float(state.yaw), speed, omega_max)
+
+    def on_plan(state):
+        f, hint[0] = preview_features(
+            scenario.operator_plan,
+            state.position,
+            float(state.yaw),
+            speed,
+            intent.preview.lookaheads,
+            omega_max,
+            hint[0],
+        )
+        return f
+
+    fs = _forecast_errors(lib, episode, intents, intent, on_free_space)
+    plan = _forecast_errors(lib, episode, intents, intent, on_plan)
+    return {
+        "free_space": fs["forecast"],
+        "plan": plan["forecast"],
+        "raw": fs["raw"],
+        "free_space_ratio": fs["ratio"],
+        "plan_ratio": plan["ratio"],
+    }
+
+
+def map_streams(cfg: ProbeConfig, intent: IntentConfig) -> dict:
+    """Open-loop intent error of the free-space forecast, per obstacle scenario and operator.
+
+    Each operator of ``cfg.preview_operators`` drives each scenario of
+    ``cfg.map_scenarios`` once with ``none`` (kinematic vehicle, seed ``cfg.seed``). Over
+    its readings, as in :func:`preview_streams`, a forecaster is fed the turn rates towards
+    the free-space centreline of the scenario's map
+    (:class:`~mpteleop.intent.free_space.FreeSpacePreview`, ``intent.free_space``'s trace)
+    and, as a ceiling no map can give, towards the operator's own plan (its route, which
+    the assistance never sees).
+
+    Returns
+    -------
+    dict
+        ``{scenario: {operator: {"free_space", "plan", "raw", "free_space_ratio",
+        "plan_ratio"}, "mean_free_space_ratio", "mean_plan_ratio"}}``: RMS forecast −
+        intent and raw stick − intent (grid steps) and their ratios.
+    """
+    out: dict = {}
+    for name in cfg.map_scenarios:
+        scenario = get_scenario(name)
+        lib = get_platform("kinematic").build_library(scenario)
+        free_space = FreeSpacePreview(
+            SimpleNamespace(grid=scenario.map), intent.preview.lookaheads, intent.free_space
+        )
+        rows: dict = {
+            op: _map_stream(scenario, lib, op, cfg.seed, intent, free_space)
+            for op in cfg.preview_operators
+        }
+        for key in ("free_space", "plan"):
+            rows[f"mean_{key}_ratio"] = float(
+                np.mean([rows[o][f"{key}_ratio"] for o in cfg.preview_operators])
+            )
+        out[name] = rows
+    return out
+
+
 def run_probe(
     cfg: ProbeConfig | None = None, intent: IntentConfig | None = None, record: str | None = None
 ) -> dict:
@@ -521,6 +632,7 @@ def run_probe(
         "uniform_agreement": uniform_agreement(cfg, intent, rng),
         "hand": hand_streams(cfg, intent),
         "preview": preview_streams(cfg, intent),
+        "map": map_streams(cfg, intent),
     }
 
 
@@ -537,6 +649,24 @@ def format_preview(prev: dict) -> list[str]:
                 f"  {o:3s} {e['preview']:6.2f} / {e['raw']:6.2f}  ({e['ratio']:.2f}),"
                 f" delay {lag}, forecast on {e['forecast_share']:.0%} of ticks"
             )
+    return lines
+
+
+def format_map(streams: dict) -> list[str]:
+    """Lines of the map streams (:func:`map_streams`)."""
+    lines: list[str] = []
+    for scenario, rows in streams.items():
+        lines.append(
+            f"map streams ({scenario}, no assistance), intent error of the forecast / raw"
+            f" stick, open loop: free-space centreline {rows['mean_free_space_ratio']:.2f},"
+            f" the operator's own plan (a ceiling) {rows['mean_plan_ratio']:.2f}"
+        )
+        for o, e in rows.items():
+            if isinstance(e, dict):
+                lines.append(
+                    f"  {o:3s} free space {e['free_space']:6.2f} ({e['free_space_ratio']:.2f}),"
+                    f" plan {e['plan']:6.2f} ({e['plan_ratio']:.2f}), raw {e['raw']:6.2f}"
+                )
     return lines
 
 
@@ -602,6 +732,7 @@ def format_probe(res: dict) -> str:
     prev = res.get("preview")
     if prev is not None and len(prev) > 1:
         lines.extend(format_preview(prev))
+    lines.extend(format_map(res.get("map") or {}))
     lines.append(
         "uniform belief, agreement with direct        : "
         + ", ".join(f"{k} {v:.2f}" for k, v in u.items())

@@ -8,6 +8,7 @@ field         class                     part (module of :mod:`mpteleop.intent`)
 ``tracker``   :class:`TrackerConfig`    trend tracker (``tracker``)
 ``gate``      :class:`GateConfig`       reversion gate of the band (``gate``)
 ``preview``   :class:`PreviewConfig`    path-preview forecast (``preview``)
+``free_space`` :class:`FreeSpaceConfig` free-space path hypothesis (``free_space``)
 ``belief``    :class:`BeliefConfig`     prior, likelihood, posterior (``belief``)
 ``features``  :class:`FeatureConfig`    reward bases and their scales (``features``)
 ``reward``    :class:`RewardConfig`     LWPR reward models, with ``lwpr`` (``reward``)
@@ -35,7 +36,16 @@ PRIORS = ("tracked", "executed")
 PRIOR_WIDTHS = ("scaled", "gain")
 BAND_GATES = ("off", "reversion")
 SAMPLINGS = ("systematic", "iid")
-BASES = ("smoothness", "orthogonality", "time", "distance", "action", "change", "forecast")
+BASES = (
+    "smoothness",
+    "orthogonality",
+    "time",
+    "distance",
+    "action",
+    "change",
+    "forecast",
+    "clearance",
+)
 KERNELS = ("gaussian", "bisquare")
 PRUNINGS = ("wider", "narrower")
 
@@ -225,6 +235,50 @@ class PreviewConfig(Settings):
 
 
 @dataclass(frozen=True)
+class FreeSpaceConfig(Settings):
+    """The free-space path hypothesis (:class:`~mpteleop.intent.free_space.FreeSpacePreview`).
+
+    Notes
+    -----
+    Where no path is known but the policy has a map, the path preview's forecaster can be
+    fed the turn rates towards the free-space centreline ahead (a greedy ascent of the
+    clearance field from the robot's pose) instead of towards a known path; its
+    look-ahead distances, lags and fits are the ``preview`` group's. The trace's step and
+    turn limit give a curvature of at most 3.5 /m (a radius of 0.29 m); the cap says when
+    space is open enough to go straight. A step towards more clearance gains at most
+    ``step · sin(turn)``, so the trace climbs towards a centreline only while ``turn_cost``
+    is below ``step`` per rad (at 0.1 m/rad, the cost of a 0.1 m step, it never left a wall
+    it ran beside).
+    """
+
+    enabled: bool = setting(
+        False,
+        doc="forecast the yaw rate from the free-space centreline where a map but no path is known",
+    )
+    step: float = setting(
+        0.1, doc="length of a step of the trace", unit="m", low=0.0, low_open=True
+    )
+    turn_limit: float = setting(
+        0.35, doc="largest heading change per step of the trace", unit="rad", low=0.0, high=1.5
+    )
+    headings_per_side: int = setting(
+        4,
+        doc="headings tried per step on each side of straight on (2k + 1 in all)",
+        low=0,
+    )
+    clearance_cap: float = setting(
+        1.0,
+        doc="clearance beyond which the trace goes straight",
+        unit="m",
+        low=0.0,
+        low_open=True,
+    )
+    turn_cost: float = setting(
+        0.02, doc="score lost per rad of turn of the trace", unit="m/rad", low=0.0
+    )
+
+
+@dataclass(frozen=True)
 class BeliefConfig(Settings):
     """Prior, likelihood and posterior of the belief (Eq. 10; :mod:`~mpteleop.intent.belief`).
 
@@ -321,7 +375,9 @@ class FeatureConfig(Settings):
     ``bases`` apply where they can (``time`` only on a v_x dimension, ``distance`` only
     with a reference path). ``forecast`` (the candidate's signed distance from the
     tracker's forecast, in predictive standard deviations) and ``action`` (the candidate's
-    own action value) are additions to the paper. The hindsight bases ``smoothness`` and
+    own action value) are additions to the paper; ``clearance`` is the paper's obstacle
+    field (Sect. 3.2.1: the smallest clearance along the candidate, where the policy has a
+    map). The hindsight bases ``smoothness`` and
     ``orthogonality`` are implemented but off by default: with them the belief was wider
     and wandered, and LWPR hit ``reward.max_rfs`` (docs/intent.md).
     """
@@ -361,8 +417,15 @@ class FeatureConfig(Settings):
         low=0.0,
         low_open=True,
     )
+    clearance_scale: float = setting(
+        0.2,
+        doc="feature unit of the clearance basis (smallest clearance along the candidate)",
+        unit="m",
+        low=0.0,
+        low_open=True,
+    )
     path_samples: int = setting(
-        10, doc="S, samples of each candidate path for the distance basis", low=2
+        10, doc="S, samples of each candidate path for the distance and clearance bases", low=2
     )
     clip: float = setting(
         10.0,
@@ -552,6 +615,7 @@ class IntentConfig(Settings):
     tracker: TrackerConfig = group(TrackerConfig, doc="the trend tracker")
     gate: GateConfig = group(GateConfig, doc="the reversion gate of the band")
     preview: PreviewConfig = group(PreviewConfig, doc="the path preview")
+    free_space: FreeSpaceConfig = group(FreeSpaceConfig, doc="the free-space path hypothesis")
     belief: BeliefConfig = group(BeliefConfig, doc="prior, likelihood and posterior")
     features: FeatureConfig = group(FeatureConfig, doc="reward bases")
     reward: RewardConfig = group(RewardConfig, doc="LWPR reward models")

@@ -14,7 +14,16 @@ import numpy as np
 from mpteleop.intent import bases
 from mpteleop.intent.config import FeatureConfig
 
-BASIS_NAMES = ("smoothness", "orthogonality", "time", "distance", "action", "change", "forecast")
+BASIS_NAMES = (
+    "smoothness",
+    "orthogonality",
+    "time",
+    "distance",
+    "action",
+    "change",
+    "forecast",
+    "clearance",
+)
 
 #: The forecast basis is the signed z-score plus this offset, clipped to [0, feature_clip].
 FORECAST_OFFSET = 5.0
@@ -39,6 +48,8 @@ class CandidateGeometry:
     forecast : tuple of float or None
         (mean, predictive std) of the raw input at the next decision, stick units
         (forecast basis only).
+    clearance : ndarray (N,) or None
+        Smallest clearance along each candidate's samples, m (clearance basis only).
     """
 
     actions: np.ndarray
@@ -47,13 +58,17 @@ class CandidateGeometry:
     paths: np.ndarray | None = None
     reference: np.ndarray | None = None
     forecast: tuple[float, float] | None = None
+    clearance: np.ndarray | None = None
 
 
-def active_bases(wanted: tuple[str, ...], varies_v_x: bool, has_reference: bool) -> tuple[str, ...]:
+def active_bases(
+    wanted: tuple[str, ...], varies_v_x: bool, has_reference: bool, has_map: bool = False
+) -> tuple[str, ...]:
     """The ``wanted`` bases that can differ between the candidates of a dimension.
 
-    ``time`` is constant unless the dimension is v_x; ``distance`` needs a reference path.
-    Constant bases carry no information about which candidate the operator prefers.
+    ``time`` is constant unless the dimension is v_x; ``distance`` needs a reference path,
+    ``clearance`` a map. Constant bases carry no information about which candidate the
+    operator prefers.
     """
     out = []
     for name in BASIS_NAMES:
@@ -62,6 +77,8 @@ def active_bases(wanted: tuple[str, ...], varies_v_x: bool, has_reference: bool)
         if name == "time" and not varies_v_x:
             continue
         if name == "distance" and not has_reference:
+            continue
+        if name == "clearance" and not has_map:
             continue
         out.append(name)
     if not out:
@@ -120,6 +137,10 @@ def feature_matrix(
             col = (np.asarray(geometry.actions, dtype=float) + 1.0) / config.smoothness_scale
         elif name == "time":
             col = bases.time_cost(geometry.v_x) / config.time_scale
+        elif name == "clearance":
+            if geometry.clearance is None:
+                raise ValueError("the clearance basis needs the candidates' clearances")
+            col = np.asarray(geometry.clearance, dtype=float) / config.clearance_scale
         elif name == "distance":
             if geometry.paths is None or geometry.reference is None:
                 raise ValueError("the distance basis needs candidate paths and a reference")
