@@ -181,7 +181,8 @@ def test_replay_of_a_truncated_log_warns_in_one_line(tmp_path, capsys):
         s.step()
     s._writer.flush()
     s._writer._file.close()  # a crash: no summary, no outcome
-    assert main(["replay", str(path)]) == 0
+    assert not path.exists()  # only a closed log has the final name
+    assert main(["replay", f"{path}.partial"]) == 0
     captured = capsys.readouterr()
     assert "mpteleop: warning:" in captured.err and "ends early" in captured.err
     assert "12 ticks" in captured.out

@@ -59,9 +59,9 @@ def test_crashed_session_log_replays_its_complete_part(tmp_path):
     s.start()
     for _ in range(25):
         s.step()
-    s._writer.flush()  # the 1 s timer's flush, then a "crash": never closed
+    s._writer.flush()  # the timer's flush, then a "crash": never closed
     with pytest.warns(TruncatedLogWarning):
-        log = read_session(path)
+        log = read_session(f"{path}.partial")
     assert len(log.ticks["t"]) == 25
     assert replay_log(log).ok
     s._writer._file.close()

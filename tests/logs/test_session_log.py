@@ -76,13 +76,16 @@ def test_crashed_session_is_read_up_to_the_last_flush_with_a_warning(tmp_path):
     path = tmp_path / "crash.mcap"
     _readings, _, w = _session(path, n=20, close=False)
     w.flush()  # what the 1 s timer does; then the process "dies" (no close)
-    size = path.stat().st_size
+    assert not path.exists()  # only a closed log has the final name
+    partial = w.writing_path
+    assert partial.name == "crash.mcap.partial"
+    size = partial.stat().st_size
     with pytest.warns(TruncatedLogWarning, match="ends early"):
-        log = read_session(path)
+        log = read_session(partial)
     assert log.truncated and log.outcome is None
     assert len(log.ticks["t"]) == 20
     # cut inside the last chunk: everything before that chunk survives
-    data = path.read_bytes()
+    data = partial.read_bytes()
     (tmp_path / "cut.mcap").write_bytes(data[: size - 50])
     with pytest.warns(TruncatedLogWarning):
         cut = read_session(tmp_path / "cut.mcap")
@@ -100,7 +103,7 @@ def test_timer_flushes_at_most_every_interval(tmp_path):
     assert w.n_flushes == n0 + 1
     with warnings.catch_warnings(record=True):
         warnings.simplefilter("always")
-        log = read_session(path)  # unclosed, but both messages are on disk
+        log = read_session(w.writing_path)  # unclosed, but both messages are on disk
     assert len(log.metrics) == 2
     w.close()
 

@@ -22,18 +22,43 @@ import numpy as np
 
 from mpteleop.app.session import SessionConfig, build_env
 from mpteleop.conditions import condition_names
-from mpteleop.logs import LogError, TruncatedLogWarning, read_session
+from mpteleop.logs import PARTIAL_SUFFIX, LogError, TruncatedLogWarning, read_session
 from mpteleop.metrics import TrialResult, TrialStatus
 from mpteleop.study.report import write_report
 from mpteleop.study.runner import StudyRun, _write_csv, collect_rows
 from mpteleop.study.trial import TrialOutcome, TrialSpec, _input_events, trial_metrics
 
-__all__ = ["AnalysisResult", "analyze_logs", "outcome_from_log"]
+__all__ = ["ENDED", "AnalysisResult", "analyze_logs", "outcome_from_log", "session_status"]
 
-#: How a session ended (its log's outcome) → the study's trial status. A session closed
-#: before its end ("stopped") or a log without an outcome (crash) counts as truncated
-#: (timeout); the row's ``session_end`` keeps what happened.
+#: How a session ended (its log's outcome) → the status of the signals' TrialResult (the
+#: metrics code knows these three). The row's ``status`` is the log's own: ``completed``,
+#: ``timeout``, ``failed``, ``stopped`` (closed before its end) or ``crashed`` (no outcome:
+#: the process died; a ``.partial`` log).
 _STATUS = {"completed": "completed", "timeout": "timeout", "failed": "failed"}
+#: Statuses of a session that ran to its end (a trial of the protocol counts only these).
+ENDED = ("completed", "timeout", "failed")
+
+
+def session_status(log) -> str:
+    """How the session of ``log`` ended, from the log's own outcome (``crashed``: none)."""
+    status = (log.outcome or {}).get("status")
+    return str(status) if isinstance(status, str) and status else "crashed"
+
+
+def trial_id(log, config) -> str:
+    """A trial id unique per session: participant, session (scenario, condition, trial), start.
+
+    E.g. ``P03-racetrack-adaptive-02-20261223T101502.123``; ``drive`` for no participant
+    and ``s`` for a session outside a protocol. The start is the log's wall-clock start
+    (UTC, ms).
+    """
+    import datetime as _dt
+
+    start_ns = int(log.session.get("start_ns", 0))
+    start = _dt.datetime.fromtimestamp(start_ns / 1e9, _dt.UTC).strftime("%Y%m%dT%H%M%S.%f")[:-3]
+    who = "".join(c if c.isalnum() or c in "_-" else "_" for c in config.participant or "drive")
+    trial = f"{config.trial:02d}" if config.trial >= 0 else "s"
+    return f"{who}-{config.scenario}-{config.condition}-{trial}-{start}"
 
 
 def outcome_from_log(log):
@@ -89,7 +114,7 @@ def outcome_from_log(log):
         action[ok] = space.values(index[ok])
     stick = np.where(np.isfinite(ticks["stick"]), ticks["stick"], 0.0)
     new_input = ticks["new_input"]
-    status_name = (log.outcome or {}).get("status", "truncated")
+    status_name = session_status(log)
     status = TrialStatus(_STATUS.get(status_name, "timeout"))
     t = ticks["t"]
     tick = 1.0 / float(log.session.get("input_rate_hz", 10.0))
@@ -123,7 +148,9 @@ def outcome_from_log(log):
         },
     )
     metrics = trial_metrics(spec, result, scenario, env.library)
+    metrics["trial_id"] = trial_id(log, config)
     metrics["log"] = str(log.path)
+    metrics["status"] = status_name
     metrics["session_end"] = status_name
     metrics["failure"] = (log.outcome or {}).get("failure", "")
     metrics["task_completed"] = status is TrialStatus.COMPLETED
@@ -203,7 +230,10 @@ def analyze_logs(
     """
     files: list[Path] = []
     for p in map(Path, paths):
-        files += sorted(p.rglob("*.mcap")) if p.is_dir() else [p]
+        if p.is_dir():  # finished logs and those of sessions whose process died
+            files += sorted([*p.rglob("*.mcap"), *p.rglob(f"*.mcap{PARTIAL_SUFFIX}")])
+        else:
+            files.append(p)
     res = AnalysisResult()
     for f in files:
         try:

@@ -32,7 +32,7 @@ from mpteleop.app.analyze import analyze_logs
 from mpteleop.app.session import Session, SessionConfig, session_conditions, session_platforms
 from mpteleop.atomic import atomic_write
 from mpteleop.conditions import paper_condition_names
-from mpteleop.logs import LogError, read_session
+from mpteleop.logs import LogError, partial_path, read_session
 from mpteleop.platforms import get_platform
 from mpteleop.study.trial import trial_seed
 
@@ -214,14 +214,16 @@ class Experiment:
     def new_session(self, trial: PlannedTrial, device, *, clock: str = "wall", sinks=()):
         """The trial's :class:`~mpteleop.app.session.Session`, the condition hidden.
 
-        A log of an earlier, unfinished attempt is moved to ``aborted/``.
+        A log of an earlier, unfinished attempt (also the ``.partial`` log of a crash) is
+        moved to ``aborted/``.
         """
         path = self.log_path(trial)
-        if path.exists():
-            dest = self.config.folder / "aborted"
-            dest.mkdir(exist_ok=True)
-            n = len(list(dest.glob(f"{trial.name}*.mcap")))
-            os.replace(path, dest / f"{trial.name}.attempt{n + 1}.mcap")
+        for old in (path, partial_path(path)):
+            if old.exists():
+                dest = self.config.folder / "aborted"
+                dest.mkdir(exist_ok=True)
+                n = len(list(dest.glob(f"{trial.name}*.mcap")))
+                os.replace(old, dest / f"{trial.name}.attempt{n + 1}.mcap")
         return Session(
             self.session_config(trial),
             device,

@@ -12,7 +12,11 @@ from __future__ import annotations
 from mpteleop.logs.encode import ChannelEncoder
 from mpteleop.logs.msgdefs import CHANNELS
 
-__all__ = ["FoxgloveLive"]
+__all__ = ["FoxgloveLive", "LiveViewError"]
+
+
+class LiveViewError(OSError):
+    """The live view's server could not start (e.g. its port is in use)."""
 
 
 class FoxgloveLive:
@@ -21,9 +25,14 @@ class FoxgloveLive:
     Parameters
     ----------
     host : str, default="127.0.0.1"
-        Interface to bind (loopback by default).
+        Interface to bind (loopback by default; ``0.0.0.0`` for every interface).
     port : int, default=8765
         TCP port (0: any free port; see :attr:`port`).
+
+    Raises
+    ------
+    LiveViewError
+        If the server cannot start; the message says how to pick another port.
     """
 
     def __init__(self, host: str = "127.0.0.1", port: int = 8765) -> None:
@@ -47,9 +56,20 @@ class FoxgloveLive:
             )
             for topic, datatype in CHANNELS.items()
         }
-        self._server = foxglove.start_server(
-            name="mpteleop", host=host, port=int(port), context=self._ctx
-        )
+        try:
+            self._server = foxglove.start_server(
+                name="mpteleop", host=host, port=int(port), context=self._ctx
+            )
+        except RuntimeError as exc:  # foxglove's FoxgloveError
+            text = str(exc)
+            if "in use" in text:
+                raise LiveViewError(
+                    f"the Foxglove port {port} on {host} is in use (another server?); "
+                    "choose another with --foxglove-port N (0 picks a free one)"
+                ) from None
+            raise LiveViewError(
+                f"the Foxglove server could not start on {host}:{port}: {text}"
+            ) from None
         self.host = host
         self._closed = False
 

@@ -36,6 +36,10 @@ from mpteleop.validators import real_scalar
 
 __all__ = ["Session", "SessionConfig", "build_env", "session_conditions", "session_platforms"]
 
+#: Wall time between flushes of a session's log, s: a killed session loses at most this plus
+#: one tick (0.1 s) and its lateness, within the promised last second.
+LOG_FLUSH_S = 0.5
+
 
 def session_conditions() -> tuple[str, ...]:
     """Conditions a person can drive (the registered ``product`` conditions)."""
@@ -281,7 +285,9 @@ class Session:
                 or type(self.device).__name__,
                 "clock": self.clock,
             }
-            self._writer = SessionLogWriter(self.log_path, meta, sinks=self.sinks)
+            self._writer = SessionLogWriter(
+                self.log_path, meta, sinks=self.sinks, flush_interval_s=LOG_FLUSH_S
+            )
         self.device.reset(seed=child_seeds(self.config.seed)["operator"])
         env.reset(seed=self.config.seed)
         self._origin = time.perf_counter()  # the wall clock started in the reset

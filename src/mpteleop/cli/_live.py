@@ -25,6 +25,9 @@ from mpteleop.validators import positive_float
 #: Default output folder of the live commands.
 OUT = "mpteleop-out"
 DEVICES = ("auto", "gamepad", "keyboard")
+#: Seconds a session's window stays open after the session ended (``drive`` without
+#: ``--stay``, and every experiment trial).
+END_PAUSE_S = 2.0
 
 
 def live_scenarios() -> tuple[str, ...]:

@@ -6,7 +6,15 @@ import argparse
 import datetime as _dt
 from pathlib import Path
 
-from mpteleop.cli._live import OUT, add_device_options, fail, live_scenarios, open_device, usage
+from mpteleop.cli._live import (
+    END_PAUSE_S,
+    OUT,
+    add_device_options,
+    fail,
+    live_scenarios,
+    open_device,
+    usage,
+)
 from mpteleop.cli.options import (
     add_command,
     add_condition,
@@ -49,7 +57,19 @@ def add_parser(sub) -> None:
         "--foxglove-port",
         type=int_range(0, 65535),
         default=8765,
-        help="port of the Foxglove server (loopback only; 0 to 65535)",
+        help="port of the Foxglove server (0 to 65535; 0 picks a free one)",
+    )
+    p.add_argument(
+        "--foxglove-host",
+        default="127.0.0.1",
+        help="interface the Foxglove server binds (default 127.0.0.1, this machine only; "
+        "0.0.0.0 to view from another machine)",
+    )
+    p.add_argument(
+        "--stay",
+        action="store_true",
+        help="keep the window open after the session ends (until Esc); "
+        f"default: close {END_PAUSE_S:g} s after the end",
     )
     p.add_argument(
         "--list-devices",
@@ -69,13 +89,15 @@ def add_parser(sub) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Drive one session (or list the gamepads); returns the exit status."""
+    from mpteleop.app.live import LiveViewError
+    from mpteleop.app.preflight import PreflightError
     from mpteleop.devices import DeviceError
 
     valid = scenario_choices(args.platform)
     check_choices("scenario", [args.scenario], valid, f" for the {args.platform}")
     try:
         return _drive(args)
-    except (DeviceError, ImportError) as exc:
+    except (DeviceError, ImportError, PreflightError, LiveViewError) as exc:
         return fail(str(exc))
 
 
@@ -102,17 +124,27 @@ def _drive(args: argparse.Namespace) -> int:
             max_duration=args.max_duration,
         )
     )
+    from mpteleop.app.preflight import check_writable
+
     stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
     log = Path(args.log or f"{OUT}/sessions/{args.scenario}-{args.condition}-{stamp}.mcap")
-    device = open_device(args, ("omega",))
+    check_writable(log, "--log")  # before the session, not after it
+    if args.screenshot:
+        check_writable(args.screenshot, "--screenshot")
     sinks: tuple = ()
     live = None
     if args.foxglove:
         from mpteleop.app.live import FoxgloveLive
 
-        live = FoxgloveLive(port=args.foxglove_port)
+        live = FoxgloveLive(host=args.foxglove_host, port=args.foxglove_port)
         sinks = (live,)
         print(f"Foxglove live view: open a connection to {live.url}")
+    try:
+        device = open_device(args, ("omega",))
+    except BaseException:
+        if live is not None:
+            live.close()
+        raise
     try:
         session = Session(config, device, clock="wall", log_path=log, sinks=sinks)
         window = DriveWindow(
@@ -122,7 +154,7 @@ def _drive(args: argparse.Namespace) -> int:
             screenshot=args.screenshot,
             screenshot_on_close=bool(args.screenshot),
         )
-        window.run(max_frames=args.frames)
+        window.run(max_frames=args.frames, close_after_end=None if args.stay else END_PAUSE_S)
         if args.screenshot:
             print(f"wrote {args.screenshot}")
     finally:

@@ -4,7 +4,15 @@ from __future__ import annotations
 
 import argparse
 
-from mpteleop.cli._live import OUT, add_device_options, fail, live_scenarios, open_device, usage
+from mpteleop.cli._live import (
+    END_PAUSE_S,
+    OUT,
+    add_device_options,
+    fail,
+    live_scenarios,
+    open_device,
+    usage,
+)
 from mpteleop.cli.options import (
     add_command,
     add_out,
@@ -14,9 +22,6 @@ from mpteleop.cli.options import (
     check_choices,
     scenario_choices,
 )
-
-#: Seconds an experiment trial's window stays open after the trial ended.
-END_PAUSE_S = 2.0
 
 
 def add_parser(sub) -> None:

@@ -29,11 +29,14 @@ Time base: ``log_time`` (ns) = the wall-clock start of the session (UNIX ns) + t
 time ``t`` in ns, so a live session's stamps are real times and a simulated one is laid
 out from its start.
 
-Crash safety: messages are collected in compressed chunks; the chunk in progress is written
-and the file flushed (``flush`` of the OS buffer, no ``fsync``) whenever
-``flush_interval_s`` (1 s) of wall time has passed since the last flush, so a crashed
-process loses at most the last second. A file without its summary (crash, kill) is read up
-to its last complete chunk by :func:`mpteleop.logs.read_session`.
+Crash safety: the log is written to ``<path>.partial`` (:func:`partial_path`) and renamed to
+``path`` only when :meth:`SessionLogWriter.close` has written the outcome and the summary
+(and synced the file), so a file under the final name is always complete. Messages are
+collected in compressed chunks; the chunk in progress is written and the file flushed
+(``flush`` of the OS buffer, no ``fsync``) whenever ``flush_interval_s`` of wall time has
+passed since the last flush, so a killed process loses at most that interval plus one write
+(the session flushes every 0.5 s: at most its last second). A ``.partial`` file (crash,
+kill) is read up to its last complete chunk by :func:`mpteleop.logs.read_session`.
 """
 
 from __future__ import annotations
@@ -51,10 +54,20 @@ import numpy as np
 from mpteleop.logs.encode import ChannelEncoder
 from mpteleop.logs.msgdefs import CHANNELS
 
-__all__ = ["FORMAT", "SessionLogWriter"]
+__all__ = ["FORMAT", "PARTIAL_SUFFIX", "SessionLogWriter", "partial_path"]
 
 #: Value of the ``format`` key in the ``mpteleop.session`` metadata.
 FORMAT = "mpteleop.session/1"
+
+
+#: Suffix of a log that is still being written (or whose process died).
+PARTIAL_SUFFIX = ".partial"
+
+
+def partial_path(path: str | os.PathLike) -> Path:
+    """Where the log of ``path`` is written until it is closed: ``<path>.partial``."""
+    p = Path(path)
+    return p.with_name(p.name + PARTIAL_SUFFIX)
 
 
 def _stamp(ns: int) -> dict[str, int]:
@@ -75,7 +88,8 @@ class SessionLogWriter:
     Parameters
     ----------
     path : path-like
-        Output file (``.mcap``); its folder is created. An existing file is replaced.
+        Output file (``.mcap``); its folder is created. Written as ``<path>.partial`` and
+        renamed to ``path`` (replacing a file there) when closed.
     session : dict
         Session description (JSON-serialisable), stored as metadata ``mpteleop.session``.
     start_ns : int, optional
@@ -109,12 +123,13 @@ class SessionLogWriter:
         if not (math.isfinite(flush_interval_s) and flush_interval_s > 0):
             raise ValueError(f"flush_interval_s must be > 0, got {flush_interval_s}")
         self.path = Path(path)
+        self.writing_path = partial_path(self.path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.start_ns = time.time_ns() if start_ns is None else int(start_ns)
         self.flush_interval_s = float(flush_interval_s)
         self.sinks = list(sinks)
         self._encoder = ChannelEncoder()
-        self._file = open(self.path, "wb")  # noqa: SIM115 - closed in close()
+        self._file = open(self.writing_path, "wb")  # noqa: SIM115 - closed in close()
         self._w = Writer(self._file, chunk_size=chunk_size, compression=CompressionType.ZSTD)
         self._w.start(profile="ros2", library=f"mpteleop {_version()}")
         schema_ids = {
@@ -332,7 +347,11 @@ class SessionLogWriter:
 
     # -- end -----------------------------------------------------------------------------
     def close(self, outcome: dict[str, Any] | None = None) -> None:
-        """Write the outcome metadata and the summary, and close the file; safe twice."""
+        """Write the outcome metadata and the summary, close the file, rename it to ``path``.
+
+        The file is synced before the rename, so ``path`` holds a complete log or nothing.
+        Safe to call twice. If writing the end fails, the ``.partial`` file stays.
+        """
         if self._closed:
             return
         self._closed = True
@@ -342,8 +361,11 @@ class SessionLogWriter:
                     "mpteleop.outcome", {"json": json.dumps(outcome, default=_json_default)}
                 )
             self._w.finish()
+            self._file.flush()
+            os.fsync(self._file.fileno())
         finally:
             self._file.close()
+        os.replace(self.writing_path, self.path)
 
     def __enter__(self) -> Self:
         return self
