@@ -51,7 +51,7 @@ def test_trials_hide_the_condition_resume_and_pool(tmp_path):
     assert len(first) == 6
     s = ex.new_session(first[0], Hand(), clock="sim")
     s.run()
-    assert s.latest.hud["label"] == "trial 1 of 6" and s.latest.hud["condition"] == ""
+    assert s.latest.hud["label"] == "trial 1 of 6" and "condition" not in s.latest.hud
     assert first[0].condition not in str(s.latest.hud)
     # a trial stopped before its end is not done and is run again (old log kept aside)
     s2 = ex.new_session(first[1], Hand(), clock="sim")

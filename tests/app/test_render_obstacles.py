@@ -136,7 +136,7 @@ def test_blinded_every_condition_shows_the_maps_check():
         s = _session(condition, blind=True)
         assert s.latest.safe is not None and s.latest.safe.shape == (101,)
         assert s.latest.hud.keys() == pruning.latest.hud.keys()
-        assert s.latest.hud["condition"] == ""
+        assert "condition" not in s.latest.hud
 
 
 def test_a_condition_that_needs_a_world_is_refused_without_one():

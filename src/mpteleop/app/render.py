@@ -81,6 +81,13 @@ class Renderer:
     scene : Scene
     size : (int, int), default=(1280, 720)
         Surface size, px.
+    follow : bool, default=True
+        Follow the vehicle (False: the whole scene).
+    pixels_per_m : float, default=300.0
+        Scale when following.
+    blind : bool, default=False
+        The experiment's blinded view: no frame rate (it depends on the drawing load) and
+        only the HUD lines of :data:`mpteleop.app.blind.BLIND_HUD_KEYS`.
     """
 
     def __init__(
@@ -90,7 +97,9 @@ class Renderer:
         *,
         follow: bool = True,
         pixels_per_m: float = 300.0,
+        blind: bool = False,
     ) -> None:
+        self.blind = bool(blind)
         self.pg = pg = require_pygame()
         if not pg.font.get_init():
             pg.font.init()
@@ -309,25 +318,29 @@ class Renderer:
             lines.append(f"condition  {hud['condition']}")
         if hud.get("label"):
             lines.append(str(hud["label"]))
+        lines.append(f"time       {snap.t:6.1f} s")
+        if "input_rate_hz" in hud:  # (not in the blinded view: mpteleop.app.blind)
+            lines.append(f"input rate {fmt(hud['input_rate_hz'], ' /s', 1)}")
+        if "steering_entropy" in hud:
+            lines.append(f"steer. ent {fmt(hud['steering_entropy'], '', 3)}")
         lines += [
-            f"time       {snap.t:6.1f} s",
-            f"input rate {fmt(hud.get('input_rate_hz', math.nan), ' /s', 1)}",
-            f"steer. ent {fmt(hud.get('steering_entropy', math.nan), '', 3)}",
             f"dist. path {fmt(hud.get('distance_m', math.nan), ' m', 2)}",
             (
                 f"lap time   {fmt(hud.get('lap_time_s', math.nan), ' s', 1)}"
                 f"  ({fmt(100 * hud.get('progress', math.nan), ' %', 0)})"
             ),
-            f"frame rate {fmt(fps, ' /s', 0)}",
         ]
+        if not self.blind:
+            lines.append(f"frame rate {fmt(fps, ' /s', 0)}")
         if self.scene.obstacles is not None:
             n_safe = hud.get("n_safe")
             lines += [
                 f"clearance  {fmt(hud.get('clearance_m', math.nan), ' m', 2)}",
                 f"safe       {'–' if n_safe is None else f'{n_safe} of {snap.fan.shape[0]}'}",
                 f"contacts   {hud.get('contacts', 0)}",
-                f"stop       {hud.get('stop_reason') or '–'}",
             ]
+            if "stop_reason" in hud:
+                lines.append(f"stop       {hud['stop_reason'] or '–'}")
         panel = self.pg.Surface((250, 22 * len(lines) + 12), self.pg.SRCALPHA)
         panel.fill((24, 26, 30, 190))
         surface.blit(panel, (4, 4))

@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from mpteleop.app.blind import blind_snapshot
 from mpteleop.app.hud import RunningMetrics
 from mpteleop.app.obstacles import SafetyView, obstacle_layer
 from mpteleop.app.snapshot import Scene, Snapshot, take_snapshot
@@ -188,9 +189,10 @@ class Session:
     log_path : path-like, optional
         Session log (MCAP); None: no log.
     show_condition : bool, default=True
-        Put the condition's name in the HUD, and among obstacles the policy's own safe set
-        in the fan (False in study mode: the name is hidden and the safe set is the map's
-        check for every condition, :class:`~mpteleop.app.obstacles.SafetyView`).
+        Show what the condition does: its name in the HUD, the offered set coloured by
+        belief and, among obstacles, the policy's own safe set. False in study mode: the
+        blinded view of :mod:`mpteleop.app.blind` (the same for every condition; the safe
+        set is the map's check, :class:`~mpteleop.app.obstacles.SafetyView`).
     sinks : sequence of callable, optional
         Extra receivers of every logged message (the Foxglove live view).
     label : str, optional
@@ -375,7 +377,7 @@ class Session:
             else None
         )
         t_next = env.time
-        self.latest = take_snapshot(
+        snap = take_snapshot(
             env.library,
             env.trajectory,
             t_next,
@@ -392,6 +394,7 @@ class Session:
             safe=safe,
             contact=bool(info.get("collided", False)),
         )
+        self.latest = snap if self.show_condition else blind_snapshot(snap)
 
     def run(self, stop: threading.Event | None = None) -> None:
         """Tick until the session ends or ``stop`` is set, then close (control thread)."""

@@ -92,7 +92,8 @@ class DriveWindow:
             pg.display.init()
         pg.display.set_caption(f"mpteleop drive - {self.session.scene.title}")
         self._screen = pg.display.set_mode(self.size)
-        self.renderer = Renderer(self.session.scene, self.size)
+        blind = not getattr(self.session, "show_condition", True)
+        self.renderer = Renderer(self.session.scene, self.size, blind=blind)
         self._old_switch = sys.getswitchinterval()
         sys.setswitchinterval(0.001)
         # objects alive now (modules, kernels, the library) never become garbage: keep
