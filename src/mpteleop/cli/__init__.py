@@ -11,7 +11,8 @@ Errors never show a traceback unless ``mpteleop --debug ...`` is given. Exit sta
       kind, a study had failed trials, or an internal error (``--debug`` shows where)
 2     usage: unknown command or option, an invalid option value, name or config file
       (``argparse`` and :class:`~mpteleop.validators.UsageError`,
-      :class:`~mpteleop.study.config.StudyConfigError`); printed as
+      :class:`~mpteleop.study.config.StudyConfigError`,
+      :class:`~mpteleop.app.toml_file.SettingsFileError`); printed as
       ``mpteleop CMD: error: …`` and ``see 'mpteleop CMD --help'``
 130   interrupted (Ctrl-C); an interrupted study resumes when run again
 ====  =====================================================================================
@@ -110,6 +111,7 @@ def main(argv: list[str] | None = None) -> int:
         warnings.simplefilter("default")
         warnings.showwarning = _show_warning
         try:
+            args = _with_config_file(parser, argv, args)
             return int(args.func(args) or 0)
         except KeyboardInterrupt:
             _report(args, "interrupted")
@@ -118,10 +120,25 @@ def main(argv: list[str] | None = None) -> int:
             return _fail(args, exc)
 
 
+def _with_config_file(parser, argv: list[str], args: argparse.Namespace) -> argparse.Namespace:
+    """``args`` with a command's ``--config FILE`` applied: the file's values are defaults.
+
+    A command that reads a config file sets ``config_loader`` (path → ``{dest: value}``)
+    and ``command_parser``; options given on the command line win over the file.
+    """
+    loader = getattr(args, "config_loader", None)
+    if loader is None or not getattr(args, "config", None):
+        return args
+    args.command_parser.set_defaults(**loader(args.config))
+    again, _ = parser.parse_known_args(argv)
+    return again
+
+
 def _fail(args: argparse.Namespace, exc: Exception) -> int:
+    from mpteleop.app.toml_file import SettingsFileError
     from mpteleop.study.config import StudyConfigError
 
-    if isinstance(exc, (UsageError, StudyConfigError)):
+    if isinstance(exc, (UsageError, StudyConfigError, SettingsFileError)):
         if args.debug:
             traceback.print_exc(file=sys.stderr)
         print(usage_message(args.command_prog, str(exc)), end="", file=sys.stderr)

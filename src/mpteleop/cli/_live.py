@@ -106,10 +106,13 @@ def usage(make):
 
 def open_device(args, actions):
     """The input device ``args`` ask for (its message printed)."""
-    from mpteleop.devices import load_mapping
+    from mpteleop.devices import JoyMapping, load_mapping
     from mpteleop.devices import open_device as open_input
 
     mapping = load_mapping(args.mapping) if args.mapping else None
+    table = getattr(args, "mapping_table", None)
+    if mapping is None and table is not None:  # a config file's [device.mapping]
+        mapping = JoyMapping.from_dict(table, source=f"{args.config}: [device.mapping]")
     device, message = open_input(actions, args.device, mapping)
     print(message)
     return device

@@ -38,6 +38,13 @@ def add_parser(sub) -> None:
         "the library fan, the available set coloured by belief and the selected primitive "
         "are drawn live; the session is logged to an MCAP file.",
     )
+    p.add_argument(
+        "--config",
+        default=None,
+        help="drive config file (TOML: session, device, log, window, foxglove; see "
+        "docs/drive.md); options given here win over it",
+    )
+    p.set_defaults(config_loader=_config_defaults, command_parser=p, mapping_table=None)
     add_scenario(p, live_scenarios(), "racetrack")
     live = condition_choices(live=True)
     add_condition(p, live, "adaptive", "condition: " + ", ".join(live))
@@ -46,7 +53,12 @@ def add_parser(sub) -> None:
     p.add_argument(
         "--log",
         default=None,
-        help=f"session log (.mcap; default {OUT}/sessions/SCENARIO-CONDITION-TIME.mcap)",
+        help="session log (.mcap; default LOG_FOLDER/SCENARIO-CONDITION-TIME.mcap)",
+    )
+    p.add_argument(
+        "--log-folder",
+        default=f"{OUT}/sessions",
+        help=f"folder of the session logs named by time (default {OUT}/sessions)",
     )
     p.add_argument(
         "--foxglove",
@@ -61,6 +73,7 @@ def add_parser(sub) -> None:
     )
     p.add_argument(
         "--foxglove-host",
+        type=_host,
         default="127.0.0.1",
         help="interface the Foxglove server binds (default 127.0.0.1, this machine only; "
         "0.0.0.0 to view from another machine)",
@@ -85,6 +98,22 @@ def add_parser(sub) -> None:
     p.add_argument(
         "--screenshot", default=None, help="save the last frame to this PNG when the window closes"
     )
+
+
+def _host(text: str) -> str:
+    from mpteleop.app.drive_config import check_host
+
+    try:
+        return check_host(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def _config_defaults(path: str) -> dict:
+    """The options a drive config file sets (``{dest: value}``)."""
+    from mpteleop.app.drive_config import load_drive_config
+
+    return load_drive_config(path).defaults()
 
 
 def run(args: argparse.Namespace) -> int:
@@ -127,7 +156,7 @@ def _drive(args: argparse.Namespace) -> int:
     from mpteleop.app.preflight import check_writable
 
     stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
-    log = Path(args.log or f"{OUT}/sessions/{args.scenario}-{args.condition}-{stamp}.mcap")
+    log = Path(args.log or f"{args.log_folder}/{args.scenario}-{args.condition}-{stamp}.mcap")
     check_writable(log, "--log")  # before the session, not after it
     if args.screenshot:
         check_writable(args.screenshot, "--screenshot")
