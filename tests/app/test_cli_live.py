@@ -118,7 +118,7 @@ def test_experiment_runs_trials_in_windows_and_resumes(tmp_path, sdl, capsys, mo
 
     starts = []
 
-    def press_start(lines, device=None, size=None, timeout=None):
+    def press_start(lines, device=None, size=None, timeout=None, *, min_wait=0.0):
         starts.append(lines[0])
         return len(starts) <= 2 or "All trials" in lines[0]  # Esc at the third break
 
@@ -142,6 +142,8 @@ def test_experiment_runs_trials_in_windows_and_resumes(tmp_path, sdl, capsys, mo
         "keyboard",
         "--size",
         "320x200",
+        "--questionnaire",
+        "none",
     ]
     assert main(args) == 0
     out = capsys.readouterr().out

@@ -21,28 +21,49 @@ class Hand:
 
 
 def _cfg(pid, tmp_path, **kw):
-    base = {"scenarios": ("racetrack",), "trials": 2, "platform": "kinematic", "max_duration": 1.0}
+    base = {
+        "scenarios": ("racetrack",),
+        "trials": 2,
+        "platform": "kinematic",
+        "max_duration": 1.0,
+        "questionnaire": "none",
+    }
     base.update(kw)
     return ExperimentConfig(pid, out=str(tmp_path), **base)
 
 
-def test_plan_is_randomised_per_participant_and_balanced(tmp_path):
-    full = plan_trials(ExperimentConfig("P01", out=str(tmp_path)))
+def test_plan_is_blocks_in_latin_square_order_randomised_within(tmp_path):
+    full = plan_trials(ExperimentConfig("P01", out=str(tmp_path)), row=0)
     assert len(full) == 2 * 5 * 3
-    for sc in ("racetrack", "lemniscate"):
-        cells = [(p.condition, p.trial) for p in full if p.scenario == sc]
-        assert sorted(cells) == sorted(
-            (c, k) for c in ("none", "lowpass", "adaptive") for k in range(5)
-        )
-    assert [p.scenario for p in full[:15]] == ["racetrack"] * 15  # scenario blocks
-    again = plan_trials(ExperimentConfig("P01", out=str(tmp_path)))
-    other = plan_trials(ExperimentConfig("P02", out=str(tmp_path)))
-    assert full == again and [p.condition for p in full] != [p.condition for p in other]
+    blocks = [[p for p in full if p.block == b] for b in (1, 2, 3)]
+    assert [b[0].condition for b in blocks] == ["none", "lowpass", "adaptive"]  # row 0
+    for b in blocks:
+        assert len({p.condition for p in b}) == 1
+        cells = sorted((p.scenario, p.trial) for p in b)
+        assert cells == sorted((s, k) for s in ("racetrack", "lemniscate") for k in range(5))
+    assert [p.number for p in full] == list(range(1, 31))
+    again = plan_trials(ExperimentConfig("P01", out=str(tmp_path)), row=0)
+    other = plan_trials(ExperimentConfig("P02", out=str(tmp_path)), row=0)
+    assert full == again and [(p.scenario, p.trial) for p in full] != [
+        (p.scenario, p.trial) for p in other
+    ]
+    row1 = plan_trials(ExperimentConfig("P01", out=str(tmp_path)), row=1)
+    assert [row1[i].condition for i in (0, 10, 20)] == ["lowpass", "adaptive", "none"]
     # the trial seed does not depend on the condition
     seeds = {(p.scenario, p.trial): set() for p in full}
     for p in full:
         seeds[(p.scenario, p.trial)].add(p.seed)
     assert all(len(s) == 1 for s in seeds.values())
+
+
+def test_practice_trials_open_each_block(tmp_path):
+    plan = plan_trials(ExperimentConfig("P01", out=str(tmp_path), practice=1), row=0)
+    assert len(plan) == 30 + 3 * 2
+    for b in (1, 2, 3):
+        block = [p for p in plan if p.block == b]
+        assert [p.practice for p in block[:2]] == [True, True]
+        assert not any(p.practice for p in block[2:])
+    assert plan[0].name == "practice-racetrack-none-00" and plan[0].number == 0
 
 
 def test_trials_hide_the_condition_resume_and_pool(tmp_path):

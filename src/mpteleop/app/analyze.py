@@ -4,8 +4,9 @@ Each log becomes a study :class:`~mpteleop.study.trial.TrialOutcome` — the sam
 signals (:class:`~mpteleop.metrics.TrialResult`) and metric row
 (:func:`~mpteleop.study.trial.trial_metrics`) as a simulated trial, with the participant as
 the operator — and the logs together go through the study's own steering-entropy scale
-(per participant and scenario, over their unassisted trials) and report
-(:func:`mpteleop.study.report.write_report`).
+(per participant and scenario, over their unassisted trials; the row's ``alpha_basis``
+says when all their trials were pooled instead) and the pooled report of a study with
+people (:func:`mpteleop.app.pooled.write_pooled_report`), with the questionnaires found.
 """
 
 from __future__ import annotations
@@ -16,16 +17,15 @@ import types
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
-from mpteleop.app.session import SessionConfig, build_env
-from mpteleop.conditions import condition_names
+from mpteleop.app.pooled import write_pooled_report
+from mpteleop.app.session import PRACTICE_BASE, SessionConfig, build_env
+from mpteleop.app.tlx import load_rating
 from mpteleop.logs import PARTIAL_SUFFIX, LogError, TruncatedLogWarning, read_session
 from mpteleop.metrics import TrialResult, TrialStatus
-from mpteleop.study.report import write_report
-from mpteleop.study.runner import StudyRun, _write_csv, collect_rows
+from mpteleop.study.runner import _write_csv, collect_rows
 from mpteleop.study.trial import TrialOutcome, TrialSpec, _input_events, trial_metrics
 
 __all__ = ["ENDED", "AnalysisResult", "analyze_logs", "outcome_from_log", "session_status"]
@@ -149,6 +149,7 @@ def outcome_from_log(log):
     )
     metrics = trial_metrics(spec, result, scenario, env.library)
     metrics["trial_id"] = trial_id(log, config)
+    metrics["practice"] = config.trial >= PRACTICE_BASE
     metrics["log"] = str(log.path)
     metrics["status"] = status_name
     metrics["session_end"] = status_name
@@ -163,31 +164,6 @@ def outcome_from_log(log):
     return TrialOutcome(spec, result, metrics)
 
 
-@dataclass(frozen=True)
-class _LogStudy:
-    """What the study report reads of a study configuration, for logged trials."""
-
-    scenarios: tuple[str, ...]
-    operators: tuple[str, ...]
-    conditions: tuple[str, ...]
-    trials: int
-    seed: int
-    platform: str
-    out: str
-    lowpass_alpha: float = 0.5
-    lowpass_rate: str = "tick"
-    max_duration: float | None = None
-    n_workers: int = 1
-    model: str = ""
-
-    @property
-    def out_dir(self) -> Path:
-        return Path(self.out)
-
-    def to_dict(self) -> dict[str, Any]:
-        return {k: getattr(self, k) for k in self.__dataclass_fields__}
-
-
 @dataclass
 class AnalysisResult:
     """What :func:`analyze_logs` produced.
@@ -198,7 +174,9 @@ class AnalysisResult:
     rows : list of dict
         ``trials.csv`` rows (with the steering entropy).
     skipped : list of (str, str)
-        Logs that could not be used: (path, reason).
+        Logs (and questionnaire files) that could not be used: (path, reason).
+    ratings : list of TLXRating
+        The questionnaires found.
     paths : dict
         Written files (``csv``, ``report``).
     """
@@ -206,22 +184,31 @@ class AnalysisResult:
     outcomes: list = field(default_factory=list)
     rows: list = field(default_factory=list)
     skipped: list = field(default_factory=list)
+    ratings: list = field(default_factory=list)
     paths: dict = field(default_factory=dict)
 
 
 def analyze_logs(
-    paths: list[str | os.PathLike], out: str | os.PathLike, *, report: bool = True
+    paths: list[str | os.PathLike],
+    out: str | os.PathLike,
+    *,
+    report: bool = True,
+    ratings: str | os.PathLike | None = None,
 ) -> AnalysisResult:
-    """Metrics (``trials.csv``) and the study report of session logs.
+    """Metrics (``trials.csv``) and the pooled report of session logs.
 
     Parameters
     ----------
     paths : list of path-like
-        Log files or folders (searched for ``*.mcap``).
+        Log files or folders (searched for ``*.mcap`` and ``*.mcap.partial``).
     out : path-like
         Output folder.
     report : bool, default=True
-        Also write ``report.md`` and figures.
+        Also write ``report.md``, ``tlx.csv`` and figures
+        (:func:`mpteleop.app.pooled.write_pooled_report`).
+    ratings : path-like, optional
+        A folder searched for questionnaires (``tlx/*.json``); None: the folders in
+        ``paths`` are.
 
     Returns
     -------
@@ -246,21 +233,19 @@ def analyze_logs(
             res.skipped.append((str(f), reason if reason.startswith(str(f)) else f"{f}: {reason}"))
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    res.rows, alphas = collect_rows(res.outcomes, [])
+    res.rows, _alphas = collect_rows(res.outcomes, [])
     res.paths["csv"] = out / "trials.csv"
     _write_csv(res.paths["csv"], res.rows)
+    folders = (
+        [Path(ratings)] if ratings is not None else [p for p in map(Path, paths) if p.is_dir()]
+    )
+    for folder in folders:
+        for f in sorted(folder.rglob("tlx/*.json")):
+            try:
+                res.ratings.append(load_rating(f))
+            except ValueError as exc:
+                res.skipped.append((str(f), str(exc)))
     if report and res.outcomes:
-        specs = [o.spec for o in res.outcomes]
-        cfg = _LogStudy(
-            scenarios=tuple(dict.fromkeys(s.scenario for s in specs)),
-            operators=tuple(dict.fromkeys(s.operator for s in specs)),
-            conditions=tuple(c for c in condition_names() if any(s.condition == c for s in specs)),
-            trials=max(s.trial for s in specs) + 1,
-            seed=0,
-            platform=specs[0].platform,
-            out=str(out),
-        )
-        run = StudyRun(cfg, specs, outcomes=res.outcomes, n_run=len(specs))
-        run.rows, run.alphas = res.rows, alphas
-        res.paths["report"] = write_report(run)
+        res.paths["report"] = write_pooled_report(res.rows, res.ratings, out)
+        res.paths["tlx"] = out / "tlx.csv"
     return res

@@ -37,6 +37,9 @@ from mpteleop.validators import real_scalar
 
 __all__ = ["Session", "SessionConfig", "build_env", "session_conditions", "session_platforms"]
 
+#: Trial numbers from here are practice trials of an experiment (logged, not analysed).
+PRACTICE_BASE = 1000
+
 #: Wall time between flushes of a session's log, s: a killed session loses at most this plus
 #: one tick (0.1 s) and its lateness, within the promised last second.
 LOG_FLUSH_S = 0.5
@@ -72,7 +75,8 @@ class SessionConfig:
     participant : str, default=""
         Participant ID (study mode).
     trial : int, default=-1
-        Trial number within scenario × condition (study mode; −1 outside it).
+        Trial number within scenario × condition (study mode; −1 outside it; from
+        :data:`PRACTICE_BASE` a practice trial).
     """
 
     scenario: str = "racetrack"

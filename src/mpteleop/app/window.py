@@ -214,12 +214,19 @@ class DriveWindow:
             self.pg.display.quit()
 
 
-def message_screen(lines: list[str], device=None, size=(1280, 720), timeout: float | None = None):
+def message_screen(
+    lines: list[str],
+    device=None,
+    size=(1280, 720),
+    timeout: float | None = None,
+    *,
+    min_wait: float = 0.0,
+):
     """Show ``lines`` and wait for the person to go on (True) or stop (False).
 
-    Space, Enter or any gamepad button go on; Esc, Q or closing the window stop; after
-    ``timeout`` s (None: wait forever) it returns False. Used between the trials of an
-    experiment (breaks).
+    Space, Enter or any gamepad button go on (not before ``min_wait`` s, counted down on
+    the screen: a rest); Esc, Q or closing the window stop; after ``timeout`` s (None: wait
+    forever) it returns False. Used between the trials of an experiment (breaks).
     """
     pg = require_pygame()
     if not pg.display.get_init():
@@ -240,11 +247,14 @@ def message_screen(lines: list[str], device=None, size=(1280, 720), timeout: flo
         for ev in events:
             if ev.type == pg.QUIT or (ev.type == pg.KEYDOWN and ev.key in stop_keys):
                 return False
-            if (ev.type == pg.KEYDOWN and ev.key in go_keys) or ev.type == pg.JOYBUTTONDOWN:
+            go = (ev.type == pg.KEYDOWN and ev.key in go_keys) or ev.type == pg.JOYBUTTONDOWN
+            if go and time.perf_counter() - t0 >= min_wait:
                 return True
         screen.fill((24, 26, 30))
         y = screen.get_height() // 3
-        for line in lines:
+        left = min_wait - (time.perf_counter() - t0)
+        shown = [*lines, f"Rest: {left:.0f} s"] if left > 0 else lines
+        for line in shown:
             img = font.render(line, True, (225, 228, 235))
             screen.blit(img, ((screen.get_width() - img.get_width()) // 2, y))
             y += 46

@@ -74,6 +74,48 @@ def add_device_options(p: argparse.ArgumentParser) -> None:
     )
 
 
+def _host(text: str) -> str:
+    from mpteleop.app.drive_config import check_host
+
+    try:
+        return check_host(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def add_foxglove_options(p: argparse.ArgumentParser) -> None:
+    """``--foxglove``, ``--foxglove-port``, ``--foxglove-host``: the live view's server."""
+    from mpteleop.validators import int_range
+
+    p.add_argument(
+        "--foxglove",
+        action="store_true",
+        help="also serve the channels live over Foxglove's WebSocket protocol",
+    )
+    p.add_argument(
+        "--foxglove-port",
+        type=int_range(0, 65535),
+        default=8765,
+        help="port of the Foxglove server (0 to 65535; 0 picks a free one)",
+    )
+    p.add_argument(
+        "--foxglove-host",
+        type=_host,
+        default="127.0.0.1",
+        help="interface the Foxglove server binds (default 127.0.0.1, this machine only; "
+        "0.0.0.0 to view from another machine)",
+    )
+
+
+def start_live_view(args):
+    """The Foxglove server ``args`` ask for (its address printed)."""
+    from mpteleop.app.live import FoxgloveLive
+
+    live = FoxgloveLive(host=args.foxglove_host, port=args.foxglove_port)
+    print(f"Foxglove live view: open a connection to {live.url}")
+    return live
+
+
 def needs_extra(command):
     """``command`` with a missing optional dependency reported in one line."""
 

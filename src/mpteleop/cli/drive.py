@@ -10,9 +10,11 @@ from mpteleop.cli._live import (
     END_PAUSE_S,
     OUT,
     add_device_options,
+    add_foxglove_options,
     fail,
     live_scenarios,
     open_device,
+    start_live_view,
     usage,
 )
 from mpteleop.cli.options import (
@@ -24,7 +26,7 @@ from mpteleop.cli.options import (
     condition_choices,
     scenario_choices,
 )
-from mpteleop.validators import int_range, nonnegative_int
+from mpteleop.validators import nonnegative_int
 
 
 def add_parser(sub) -> None:
@@ -60,24 +62,7 @@ def add_parser(sub) -> None:
         default=f"{OUT}/sessions",
         help=f"folder of the session logs named by time (default {OUT}/sessions)",
     )
-    p.add_argument(
-        "--foxglove",
-        action="store_true",
-        help="also serve the channels live over Foxglove's WebSocket protocol",
-    )
-    p.add_argument(
-        "--foxglove-port",
-        type=int_range(0, 65535),
-        default=8765,
-        help="port of the Foxglove server (0 to 65535; 0 picks a free one)",
-    )
-    p.add_argument(
-        "--foxglove-host",
-        type=_host,
-        default="127.0.0.1",
-        help="interface the Foxglove server binds (default 127.0.0.1, this machine only; "
-        "0.0.0.0 to view from another machine)",
-    )
+    add_foxglove_options(p)
     p.add_argument(
         "--stay",
         action="store_true",
@@ -98,15 +83,6 @@ def add_parser(sub) -> None:
     p.add_argument(
         "--screenshot", default=None, help="save the last frame to this PNG when the window closes"
     )
-
-
-def _host(text: str) -> str:
-    from mpteleop.app.drive_config import check_host
-
-    try:
-        return check_host(text)
-    except ValueError as exc:
-        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def _config_defaults(path: str) -> dict:
@@ -163,11 +139,8 @@ def _drive(args: argparse.Namespace) -> int:
     sinks: tuple = ()
     live = None
     if args.foxglove:
-        from mpteleop.app.live import FoxgloveLive
-
-        live = FoxgloveLive(host=args.foxglove_host, port=args.foxglove_port)
+        live = start_live_view(args)
         sinks = (live,)
-        print(f"Foxglove live view: open a connection to {live.url}")
     try:
         device = open_device(args, ("omega",))
     except BaseException:
