@@ -42,6 +42,8 @@ STATE_HUD = (
     "clearance_m",
     "contacts",
     "n_safe",
+    "speed_ms",  # the executing primitive's command (three axes)
+    "climb_ms",
 )
 TICKS = (0, 4, 9, 14)
 
@@ -54,9 +56,16 @@ class Hand:
         return np.array([0.5 * np.sin(1.5 * t)])
 
 
-def _snapshots(scenario, condition, blind):
-    cfg = SessionConfig(scenario, "kinematic", condition, seed=3, max_duration=5.0)
-    s = Session(cfg, Hand(), clock="sim", show_condition=not blind, label="trial 2 of 6")
+class TwoSticks(Hand):
+    def act(self, t, state):
+        return np.array([0.6, 0.2 * np.cos(t), 0.5 * np.sin(1.5 * t)])
+
+
+def _snapshots(scenario, condition, blind, axes=("omega",)):
+    platform = "kinematic" if axes == ("omega",) else "quadrotor"
+    cfg = SessionConfig(scenario, platform, condition, seed=3, max_duration=5.0, axes=axes)
+    hand = Hand() if axes == ("omega",) else TwoSticks()
+    s = Session(cfg, hand, clock="sim", show_condition=not blind, label="trial 2 of 6")
     s.start()
     out = []
     for k in range(max(TICKS) + 1):
@@ -73,13 +82,11 @@ def _on_state(snap, ref):
     return replace(snap, hud=hud, **{f: getattr(ref, f) for f in STATE})
 
 
-def _frames(scenario, blind, sdl):
+def _frames(scenario, blind, sdl, axes=("omega",)):
     conditions = [
-        c
-        for c in session_conditions()
-        if scenario != "racetrack" or not get_condition(c).needs_world
+        c for c in session_conditions() if scenario == "forest" or not get_condition(c).needs_world
     ]
-    runs = {c: _snapshots(scenario, c, blind) for c in conditions}
+    runs = {c: _snapshots(scenario, c, blind, axes) for c in conditions}
     scene, ref = runs[conditions[0]]
     renderer = Renderer(scene, (480, 270), blind=blind)
     surface = sdl.Surface((480, 270))
@@ -92,11 +99,16 @@ def _frames(scenario, blind, sdl):
     return frames
 
 
-@pytest.mark.parametrize("scenario", ["racetrack", "forest"])
-def test_blinded_frames_of_every_condition_are_identical(scenario, sdl):
-    frames = _frames(scenario, True, sdl)
+@pytest.mark.parametrize(
+    "scenario, axes",
+    [("racetrack", ("omega",)), ("forest", ("omega",)), ("lemniscate", ("v_x", "v_z", "omega"))],
+)
+def test_blinded_frames_of_every_condition_are_identical(scenario, axes, sdl):
+    if len(axes) > 1:
+        pytest.importorskip("rotorpy", reason="three axes fly the quadrotor")
+    frames = _frames(scenario, True, sdl, axes)
     first, *others = frames
-    assert len(frames) >= (4 if scenario == "racetrack" else 6)
+    assert len(frames) >= (6 if scenario == "forest" else 4)
     for c in others:
         for k, (a, b) in enumerate(zip(frames[first], frames[c], strict=True)):
             assert np.array_equal(a, b), f"{c} differs from {first} at tick {TICKS[k]}"

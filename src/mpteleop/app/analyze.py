@@ -139,7 +139,7 @@ def outcome_from_log(log):
         subsample_size=ticks["n_candidates"][new_input],
         status=status,
         duration=duration,
-        metadata=spec.result_metadata(),
+        metadata={**spec.result_metadata(), "axes": tuple(space.names)},
         signals={
             "yaw": log.pose["yaw"][:n],
             "new_input": new_input.astype(float),
@@ -162,6 +162,36 @@ def outcome_from_log(log):
     metrics["wall_time_s"] = duration if log.session.get("clock") == "wall" else math.nan
     metrics["sim_per_wall"] = 1.0 if log.session.get("clock") == "wall" else math.nan
     return TrialOutcome(spec, result, metrics)
+
+
+def _steering_per_axis(outcomes, rows) -> None:
+    """Steering entropy per axis of several-axis logs; ``steering_entropy`` is ω's.
+
+    The study's rows take the first stick dimension; a three-axis session's first axis is
+    v_x. Each axis gets ``steering_entropy_<axis>`` with α over the participant's ``none``
+    trials of the scenario and that axis (all their trials without any), as the study does.
+    """
+    from mpteleop.metrics import steering_alpha, steering_entropy
+
+    for o, row in zip(outcomes, rows, strict=True):
+        names = o.result.metadata.get("axes") or ()
+        if len(names) < 2:
+            continue
+        group = [
+            g
+            for g in outcomes
+            if (g.spec.scenario, g.spec.operator) == (o.spec.scenario, o.spec.operator)
+            and tuple(g.result.metadata.get("axes") or ()) == tuple(names)
+        ]
+        base = [g for g in group if g.spec.condition == "none"] or group
+        for d, name in enumerate(names):
+            try:
+                a = float(np.atleast_1d(steering_alpha([g.result.stick[:, d] for g in base]))[0])
+                h = float(np.atleast_1d(steering_entropy(o.result.stick[:, d], a))[0])
+            except ValueError:
+                h = math.nan
+            row[f"steering_entropy_{name}"] = h
+        row["steering_entropy"] = row.get("steering_entropy_omega", math.nan)
 
 
 @dataclass
@@ -234,6 +264,7 @@ def analyze_logs(
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     res.rows, _alphas = collect_rows(res.outcomes, [])
+    _steering_per_axis(res.outcomes, res.rows)
     res.paths["csv"] = out / "trials.csv"
     _write_csv(res.paths["csv"], res.rows)
     folders = (

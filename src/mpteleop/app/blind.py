@@ -13,8 +13,9 @@ sees is a function of the state of the vehicle and the map, the same for every c
 * the executing primitive, the trail, the vehicle, its footprint and contacts, STOPPED
   while the stop primitive runs (a stop is what the vehicle does: a pruning condition
   stops more often, as the person would see on the vehicle itself), and no stop reason;
-* a HUD of the trial's label, time, progress, lap time, distance to the path and, among
-  obstacles, clearance, contacts and the map's safe count (:data:`BLIND_HUD_KEYS`); not
+* a HUD of the trial's label, time, progress, lap time, distance to the path, with three
+  axes the commanded speed and climb rate, and among obstacles clearance, contacts and the
+  map's safe count (:data:`BLIND_HUD_KEYS`); not
   the condition and not the running input rate and steering entropy (the measures the
   conditions are compared on).
 
@@ -41,6 +42,8 @@ BLIND_HUD_KEYS = (
     "clearance_m",
     "contacts",
     "n_safe",
+    "speed_ms",
+    "climb_ms",
 )
 
 

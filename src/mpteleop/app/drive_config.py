@@ -8,6 +8,7 @@ Every table and key is optional; a key given on the command line wins over the f
     platform = "quadrotor"        # quadrotor or kinematic
     seed = 0                      # >= 0
     max_duration = 120.0          # s; omit for the scenario's limit
+    axes = ["omega"]              # or ["v_x", "v_z", "omega"] (quadrotor, no obstacles)
 
     [device]
     kind = "auto"                 # auto, gamepad or keyboard
@@ -77,6 +78,7 @@ class DriveConfig:
     platform: str | None = None
     seed: int | None = None
     max_duration: float | None = None
+    axes: tuple[str, ...] | None = None
     device: str | None = None
     mapping: str | None = None
     mapping_table: dict | None = None
@@ -109,7 +111,14 @@ def load_drive_config(path: str | os.PathLike) -> DriveConfig:
     )
     base = p.parent
     out: dict[str, Any] = {}
-    s = top.table("session", ("scenario", "condition", "platform", "seed", "max_duration"))
+    s = top.table("session", ("scenario", "condition", "platform", "seed", "max_duration", "axes"))
+    if "axes" in s:
+        from mpteleop.app.session import AXES
+
+        axes = s.names("axes")
+        if axes not in AXES:
+            raise s.error("axes", f"expected {' or '.join(map(list.__repr__, map(list, AXES)))}")
+        out["axes"] = axes
     for key in ("scenario", "condition", "platform"):
         if key in s:
             out[key] = s.text(key)

@@ -46,6 +46,7 @@ import numpy as np
 from mpteleop.app.analyze import ENDED
 from mpteleop.app.latin import balanced_latin_square
 from mpteleop.app.session import (
+    ONE_AXIS,
     PRACTICE_BASE,
     Session,
     SessionConfig,
@@ -112,6 +113,8 @@ class ExperimentConfig:
         Where the questionnaire is answered.
     rest_s : float, default=0.0
         Least rest between blocks, s (the break screen waits that long).
+    axes : tuple of str, default=("omega",)
+        The input axes of every trial (:class:`~mpteleop.app.session.SessionConfig`).
     """
 
     participant: str
@@ -127,6 +130,7 @@ class ExperimentConfig:
     questionnaire: str = "nasa-tlx"
     entry: str = "window"
     rest_s: float = 0.0
+    axes: tuple[str, ...] = ONE_AXIS
 
     def __post_init__(self) -> None:
         if not isinstance(self.participant, str) or not _ID.match(self.participant):
@@ -163,10 +167,11 @@ class ExperimentConfig:
         for c in self.conditions:
             try:
                 for s in self.scenarios:
-                    SessionConfig(scenario=s, platform=self.platform, condition=c)
+                    SessionConfig(scenario=s, platform=self.platform, condition=c, axes=self.axes)
             except ValueError as exc:
                 raise ExperimentError(str(exc)) from None
         SessionConfig(max_duration=self.max_duration)  # same check as a session's
+        object.__setattr__(self, "axes", tuple(self.axes))
 
     @property
     def folder(self) -> Path:
@@ -354,6 +359,7 @@ class Experiment:
             max_duration=c.max_duration,
             participant=c.participant,
             trial=trial.trial,
+            axes=c.axes,
         )
 
     def label(self, trial: PlannedTrial) -> str:

@@ -29,10 +29,13 @@ class RunningMetrics:
     scenario : Scenario or None
     tick : float
         Tick period, s.
+    steer : int, default=0
+        The stick dimension the steering entropy is of (ω).
     """
 
-    def __init__(self, scenario, tick: float) -> None:
+    def __init__(self, scenario, tick: float, steer: int = 0) -> None:
         self.scenario = scenario
+        self.steer = int(steer)
         self.tick = float(tick)
         self._inputs: deque[float] = deque()
         self._stick: list[float] = []
@@ -52,7 +55,8 @@ class RunningMetrics:
             self._inputs.append(t)
         while self._inputs and self._inputs[0] < t - RATE_WINDOW_S:
             self._inputs.popleft()
-        s = float(record.stick[0]) if np.isfinite(record.stick[0]) else 0.0
+        u = record.stick[self.steer]
+        s = float(u) if np.isfinite(u) else 0.0
         self._stick.append(s)
         n = len(self._stick)
         if n >= 8 and n % 10 == 0:

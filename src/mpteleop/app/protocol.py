@@ -15,6 +15,7 @@ the command line wins over the file::
     trials = 5                        # per scenario and condition
     practice = 1                      # per scenario at the start of each block
     max_duration = 120.0              # s per trial; omit for the scenario's
+    axes = ["omega"]                  # or ["v_x", "v_z", "omega"]: three axes
 
     [breaks]
     rest_s = 60                       # least rest between condition blocks, s
@@ -69,7 +70,11 @@ def load_protocol(path: str | os.PathLike) -> dict[str, Any]:
             except ExperimentError as exc:
                 raise st.error("participants", str(exc)) from None
         out["participants"] = ids
-    pr = top.table("protocol", ("scenarios", "conditions", "trials", "practice", "max_duration"))
+    pr = top.table(
+        "protocol", ("scenarios", "conditions", "trials", "practice", "max_duration", "axes")
+    )
+    if "axes" in pr:
+        out["axes"] = pr.names("axes")
     for key in ("scenarios", "conditions"):
         if key in pr:
             out[key] = list(pr.names(key))
@@ -95,7 +100,15 @@ def load_protocol(path: str | os.PathLike) -> dict[str, Any]:
                 raise q.error(key, f"{value!r}; valid: {', '.join(valid)}")
             out[dest] = value
     try:  # the whole protocol as an experiment checks it (names against the registries)
-        fields = ("scenarios", "conditions", "trials", "practice", "platform", "max_duration")
+        fields = (
+            "scenarios",
+            "conditions",
+            "trials",
+            "practice",
+            "platform",
+            "max_duration",
+            "axes",
+        )
         ExperimentConfig(
             "check",
             **{k: tuple(v) if isinstance(v, list) else v for k, v in out.items() if k in fields},

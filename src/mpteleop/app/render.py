@@ -330,6 +330,9 @@ class Renderer:
                 f"  ({fmt(100 * hud.get('progress', math.nan), ' %', 0)})"
             ),
         ]
+        if "speed_ms" in hud:  # three axes
+            lines.append(f"speed      {fmt(hud['speed_ms'], ' m/s', 2)}")
+            lines.append(f"climb      {fmt(hud.get('climb_ms', math.nan), ' m/s', 2)}")
         if not self.blind:
             lines.append(f"frame rate {fmt(fps, ' /s', 0)}")
         if self.scene.obstacles is not None:

@@ -37,6 +37,13 @@ from mpteleop.validators import real_scalar
 
 __all__ = ["Session", "SessionConfig", "build_env", "session_conditions", "session_platforms"]
 
+#: The input axes a session can be driven with.
+ONE_AXIS = ("omega",)
+THREE_AXES = ("v_x", "v_z", "omega")
+AXES = (ONE_AXIS, THREE_AXES)
+#: Values per axis of the three-axis library (the paper's Table 4 grids).
+THREE_AXIS_N = 101
+
 #: Trial numbers from here are practice trials of an experiment (logged, not analysed).
 PRACTICE_BASE = 1000
 
@@ -77,6 +84,11 @@ class SessionConfig:
     trial : int, default=-1
         Trial number within scenario × condition (study mode; −1 outside it; from
         :data:`PRACTICE_BASE` a practice trial).
+    axes : tuple of str, default=("omega",)
+        The input axes: ``("omega",)``, the study's library (101 ω primitives at the
+        scenario's speed), or :data:`THREE_AXES` ``("v_x", "v_z", "omega")``, the paper's
+        three-dimensional library (101 values per axis, Table 4) with the factorised
+        inference of the adaptive condition (a flying platform, no obstacles).
     """
 
     scenario: str = "racetrack"
@@ -86,8 +98,16 @@ class SessionConfig:
     max_duration: float | None = None
     participant: str = ""
     trial: int = -1
+    axes: tuple[str, ...] = ONE_AXIS
 
     def __post_init__(self) -> None:
+        axes = self.axes
+        if isinstance(axes, str):
+            axes = tuple(a.strip() for a in axes.split(","))
+        if not isinstance(axes, (tuple, list)) or tuple(axes) not in AXES:
+            valid = "; ".join(",".join(a) for a in AXES)
+            raise ValueError(f"axes must be one of {valid}, got {self.axes!r:.60}")
+        object.__setattr__(self, "axes", tuple(axes))
         if self.platform not in session_platforms():
             raise ValueError(
                 f"unknown platform {self.platform!r}; valid: {', '.join(session_platforms())}"
@@ -107,6 +127,16 @@ class SessionConfig:
             )
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             raise ValueError(f"seed must be an integer >= 0, got {self.seed!r}")
+        if self.axes == THREE_AXES:
+            if not get_platform(self.platform).flies:
+                raise ValueError(
+                    f"three axes (v_x, v_z, omega) need a flying platform, not {self.platform!r}"
+                )
+            if get_scenario(self.scenario).world is not None:
+                raise ValueError(
+                    "three axes are driven on scenarios without obstacles (the safety layer "
+                    f"checks one-axis libraries only), not {self.scenario!r}"
+                )
         m = self.max_duration
         if m is not None and not real_scalar("max_duration", m) > 0:
             raise ValueError(f"max_duration must be > 0 s or None, got {m!r}")
@@ -152,17 +182,39 @@ def build_env(config: SessionConfig, clock="wall"):
     """The :class:`~mpteleop.env.TeleopEnv` of a session (clock ``"wall"`` or ``"sim"``).
 
     Built as the study builds a trial's (:func:`mpteleop.env.factory.build_env`), keeping
-    the belief and the offered sets for the window.
+    the belief and the offered sets for the window; with :data:`THREE_AXES` the library is
+    ``air_library(THREE_AXES, n=101)``.
     """
+    library = None
+    if config.axes == THREE_AXES:
+        from mpteleop.primitives import air_library
+
+        library = air_library(THREE_AXES, n=THREE_AXIS_N)
     return factory.build_env(
         config.platform,
         config.condition,
         config.scenario,
+        library=library,
         max_duration=config.max_duration,
         record_belief=True,
         clock=clock,
         record_candidates=True,
     )
+
+
+def fan_indices(space, index: int) -> np.ndarray | None:
+    """The primitives the window draws: all (None) for one axis, else the ω slice.
+
+    For several axes the fan is the ω grid at the executing primitive's other values (at
+    the grids' middle while stopped or before the first selection).
+    """
+    if space.ndim == 1:
+        return None
+    k = space.names.index("omega")
+    base = space.unravel(index)[0] if index >= 0 else np.array([n // 2 for n in space.shape])
+    multi = np.repeat(base[None, :], space.shape[k], axis=0)
+    multi[:, k] = np.arange(space.shape[k])
+    return space.ravel(multi)
 
 
 def scene_of(env, platform: str) -> Scene:
@@ -265,6 +317,7 @@ class Session:
                 info["state"].position,
                 info["state"].yaw,
                 info["record"],
+                fan_indices=fan_indices(env.library.space, info["record"].index),
             )
 
     def start(self) -> None:
@@ -274,7 +327,9 @@ class Session:
             self.warm_up()
         from mpteleop.env import child_seeds
 
-        self.metrics = RunningMetrics(env.scenario, env.tick)
+        names = env.library.space.names
+        steer = names.index("omega") if "omega" in names else 0
+        self.metrics = RunningMetrics(env.scenario, env.tick, steer=steer)
         self.safety.reset()
         if self.log_path is not None:  # before the reset: the wall clock starts there
             from mpteleop.logs import SessionLogWriter
@@ -374,6 +429,9 @@ class Session:
         hud["label"] = self.label
         safe, obstacle_hud = self.safety.update(info)
         hud.update(obstacle_hud)
+        if env.library.space.ndim > 1:  # what the sticks command: speed and climb
+            cmd = env.library.commands(record.index)[0] if record.index >= 0 else np.zeros(3)
+            hud["speed_ms"], hud["climb_ms"] = float(cmd[0]), float(cmd[2])
         available = getattr(env.policy, "available", None)
         avail = (
             np.asarray(available[0], dtype=int)
@@ -388,6 +446,7 @@ class Session:
             state.position,
             state.yaw,
             record,
+            fan_indices=fan_indices(env.library.space, record.index),
             available=avail,
             weights=self._weights,
             trail=np.array(self._trail),

@@ -174,6 +174,7 @@ def take_snapshot(
     done: str = "",
     safe: np.ndarray | None = None,
     contact: bool = False,
+    fan_indices: np.ndarray | None = None,
 ) -> Snapshot:
     """Build a snapshot from the loop's state at time ``t``.
 
@@ -190,11 +191,13 @@ def take_snapshot(
         The tick's loop record.
     available, weights, trail, hud, device, device_ok, done, safe, contact
         See :class:`Snapshot`.
+    fan_indices : ndarray of int, optional
+        The library's primitives drawn as the fan (None: all of them).
     """
     t = max(float(t), float(trajectory.state.t))  # float round-off at a switch
     anchor = trajectory.state_at(t)
     times = np.linspace(0.0, library.duration, FAN_SAMPLES)
-    fan = library.evaluate(anchor, None, times, order=0)["x"][..., :2].astype(np.float32)
+    fan = library.evaluate(anchor, fan_indices, times, order=0)["x"][..., :2].astype(np.float32)
     ahead = trajectory.sample(t + times, order=0)["x"]
     return Snapshot(
         t=float(t),

@@ -67,11 +67,28 @@ def add_device_options(p: argparse.ArgumentParser) -> None:
         "the robot: "
         + "; ".join(f"{n}: {get_platform(n).summary}" for n in platform_choices(live=True)),
     )
+    p.add_argument(
+        "--axes",
+        type=_axes,
+        default="omega",
+        help="input axes: omega (the study's ω library) or v_x,v_z,omega (the quadrotor's "
+        "three-axis library: forward speed, climb, yaw from two sticks)",
+    )
     add_max_duration(p, "time limit per session, s (default: the scenario's)")
     p.add_argument("--size", type=window_size, default=(1280, 720), help="window size WIDTHxHEIGHT")
     p.add_argument(
         "--fps", type=positive_float, default=60.0, help="frame-rate cap of the window (> 0)"
     )
+
+
+def _axes(text: str) -> tuple[str, ...]:
+    from mpteleop.app.session import AXES
+
+    axes = tuple(a.strip() for a in text.split(","))
+    if axes not in AXES:
+        valid = " or ".join(",".join(a) for a in AXES)
+        raise argparse.ArgumentTypeError(f"expected {valid}, got {text!r}")
+    return axes
 
 
 def _host(text: str) -> str:

@@ -127,6 +127,7 @@ def _drive(args: argparse.Namespace) -> int:
             condition=args.condition,
             seed=args.seed,
             max_duration=args.max_duration,
+            axes=tuple(args.axes),
         )
     )
     from mpteleop.app.preflight import check_writable
@@ -142,7 +143,7 @@ def _drive(args: argparse.Namespace) -> int:
         live = start_live_view(args)
         sinks = (live,)
     try:
-        device = open_device(args, ("omega",))
+        device = open_device(args, config.axes)
     except BaseException:
         if live is not None:
             live.close()

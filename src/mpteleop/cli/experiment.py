@@ -143,6 +143,7 @@ def _config(args, scenarios):
             questionnaire=args.questionnaire,
             entry=args.entry,
             rest_s=args.rest_s,
+            axes=tuple(args.axes),
         )
     )
 
@@ -183,7 +184,7 @@ def _run_steps(args, exp, steps) -> str:
     live = start_live_view(args) if args.foxglove else None  # the experimenter's view
     sinks = (live,) if live is not None else ()
     try:
-        device = open_device(args, ("omega",))
+        device = open_device(args, cfg.axes)
     except BaseException:
         if live is not None:
             live.close()
