@@ -22,6 +22,7 @@ import numpy as np
 
 from mpteleop.app.tlx import KEYS as TLX_KEYS
 from mpteleop.atomic import atomic_write
+from mpteleop.conditions import condition_names
 from mpteleop.metrics.stats import paired_comparison
 
 __all__ = ["METRICS", "participant_means", "write_pooled_report"]
@@ -95,7 +96,8 @@ def write_pooled_report(rows: list[dict], ratings: list, out: Path, *, seed: int
     rng = np.random.default_rng(seed)
     used = _compared(rows)
     participants = list(dict.fromkeys(r["operator"] for r in rows))
-    conditions = list(dict.fromkeys(r["condition"] for r in rows))
+    order = {c: i for i, c in enumerate(condition_names())}  # the registry's order
+    conditions = sorted(dict.fromkeys(r["condition"] for r in rows), key=lambda c: order.get(c, 99))
     scenarios = list(dict.fromkeys(r["scenario"] for r in rows))
     reference = "none" if "none" in conditions else (conditions[0] if conditions else "")
     tlx_rows = [
