@@ -125,3 +125,20 @@ def test_break_screen_waits_for_a_key(sdl):
     sdl.event.post(sdl.event.Event(sdl.KEYDOWN, key=sdl.K_ESCAPE, mod=0))
     assert not message_screen(["trial 1 of 6"], size=(320, 200), timeout=2.0)
     assert not message_screen(["trial 1 of 6"], size=(320, 200), timeout=0.1)
+
+
+def test_a_crashed_trial_is_run_again_on_resume(tmp_path):
+    ex = Experiment(_cfg("P01", tmp_path))
+    first = ex.pending()[0]
+    s = ex.new_session(first, Hand(), clock="sim")
+    s.start()
+    for _ in range(3):
+        s.step()
+    s._writer.flush()
+    s._writer._file.close()  # the process died: only the .partial log is left
+    again = Experiment(_cfg("P01", tmp_path))
+    assert again.pending()[0] == first  # not done
+    again.new_session(first, Hand(), clock="sim").run()
+    aborted = list((tmp_path / "participants" / "P01" / "aborted").glob("*.mcap"))
+    assert [p.name for p in aborted] == [f"{first.name}.attempt1.mcap"]
+    assert Experiment(_cfg("P01", tmp_path)).pending()[0] != first

@@ -357,7 +357,7 @@ class Renderer:
             self._text(surface, "STOPPED", (self.map_w // 2 - 60, 16), WARN, self.big)
         if snap.done:
             self._text(
-                surface, f"{snap.done} - press Esc", (self.map_w // 2 - 150, 56), WARN, self.big
+                surface, f"session {snap.done}", (self.map_w // 2 - 150, 56), WARN, self.big
             )
 
     def screenshot(self, surface, path) -> None:
