@@ -356,9 +356,7 @@ class Renderer:
         if snap.stopped:
             self._text(surface, "STOPPED", (self.map_w // 2 - 60, 16), WARN, self.big)
         if snap.done:
-            self._text(
-                surface, f"session {snap.done}", (self.map_w // 2 - 150, 56), WARN, self.big
-            )
+            self._text(surface, f"session {snap.done}", (self.map_w // 2 - 150, 56), WARN, self.big)
 
     def screenshot(self, surface, path) -> None:
         """Save ``surface`` as PNG to ``path``."""
