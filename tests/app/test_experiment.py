@@ -101,6 +101,10 @@ def test_other_settings_for_an_existing_participant_are_refused(tmp_path):
     Experiment(_cfg("P01", tmp_path))
     with pytest.raises(ExperimentError, match="already has a plan"):
         Experiment(_cfg("P01", tmp_path, trials=3))
+    plan = tmp_path / "participants" / "P01" / "plan.json"
+    plan.write_text('{"settings": {}, "trials": []}')  # an older version's plan
+    with pytest.raises(ExperimentError, match="without condition blocks"):
+        Experiment(_cfg("P01", tmp_path))
 
 
 @pytest.mark.parametrize(

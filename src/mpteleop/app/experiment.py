@@ -263,9 +263,15 @@ class Experiment:
         if plan_file.exists():
             try:
                 old = json.loads(plan_file.read_text())
-                row = int(old["order_row"])
-            except (OSError, ValueError, KeyError, TypeError) as exc:
+            except (OSError, ValueError) as exc:
                 raise ExperimentError(f"{plan_file}: unreadable plan: {exc}") from None
+            try:
+                row = int(old["order_row"])
+            except (KeyError, TypeError, ValueError):
+                raise ExperimentError(
+                    f"{plan_file}: a plan without condition blocks (an older mpteleop's); "
+                    "finish it with that version or use another --out folder"
+                ) from None
             if settings != old.get("settings") or config.order_row not in (None, row):
                 raise ExperimentError(
                     f"{plan_file}: participant {config.participant!r} already has a plan with "
