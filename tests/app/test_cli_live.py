@@ -118,7 +118,7 @@ def test_experiment_runs_trials_in_windows_and_resumes(tmp_path, sdl, capsys, mo
 
     starts = []
 
-    def press_start(lines, device=None, size=None, timeout=None):
+    def press_start(lines, device=None, size=None, timeout=None, *, min_wait=0.0):
         starts.append(lines[0])
         return len(starts) <= 2 or "All trials" in lines[0]  # Esc at the third break
 
@@ -142,6 +142,8 @@ def test_experiment_runs_trials_in_windows_and_resumes(tmp_path, sdl, capsys, mo
         "keyboard",
         "--size",
         "320x200",
+        "--questionnaire",
+        "none",
     ]
     assert main(args) == 0
     out = capsys.readouterr().out
@@ -181,7 +183,8 @@ def test_replay_of_a_truncated_log_warns_in_one_line(tmp_path, capsys):
         s.step()
     s._writer.flush()
     s._writer._file.close()  # a crash: no summary, no outcome
-    assert main(["replay", str(path)]) == 0
+    assert not path.exists()  # only a closed log has the final name
+    assert main(["replay", f"{path}.partial"]) == 0
     captured = capsys.readouterr()
     assert "mpteleop: warning:" in captured.err and "ends early" in captured.err
     assert "12 ticks" in captured.out

@@ -6,7 +6,17 @@ import argparse
 import datetime as _dt
 from pathlib import Path
 
-from mpteleop.cli._live import OUT, add_device_options, fail, live_scenarios, open_device, usage
+from mpteleop.cli._live import (
+    END_PAUSE_S,
+    OUT,
+    add_device_options,
+    add_foxglove_options,
+    fail,
+    live_scenarios,
+    open_device,
+    start_live_view,
+    usage,
+)
 from mpteleop.cli.options import (
     add_command,
     add_condition,
@@ -16,7 +26,7 @@ from mpteleop.cli.options import (
     condition_choices,
     scenario_choices,
 )
-from mpteleop.validators import int_range, nonnegative_int
+from mpteleop.validators import nonnegative_int
 
 
 def add_parser(sub) -> None:
@@ -30,6 +40,13 @@ def add_parser(sub) -> None:
         "the library fan, the available set coloured by belief and the selected primitive "
         "are drawn live; the session is logged to an MCAP file.",
     )
+    p.add_argument(
+        "--config",
+        default=None,
+        help="drive config file (TOML: session, device, log, window, foxglove; see "
+        "docs/drive.md); options given here win over it",
+    )
+    p.set_defaults(config_loader=_config_defaults, command_parser=p, mapping_table=None)
     add_scenario(p, live_scenarios(), "racetrack")
     live = condition_choices(live=True)
     add_condition(p, live, "adaptive", "condition: " + ", ".join(live))
@@ -38,18 +55,19 @@ def add_parser(sub) -> None:
     p.add_argument(
         "--log",
         default=None,
-        help=f"session log (.mcap; default {OUT}/sessions/SCENARIO-CONDITION-TIME.mcap)",
+        help="session log (.mcap; default LOG_FOLDER/SCENARIO-CONDITION-TIME.mcap)",
     )
     p.add_argument(
-        "--foxglove",
+        "--log-folder",
+        default=f"{OUT}/sessions",
+        help=f"folder of the session logs named by time (default {OUT}/sessions)",
+    )
+    add_foxglove_options(p)
+    p.add_argument(
+        "--stay",
         action="store_true",
-        help="also serve the channels live over Foxglove's WebSocket protocol",
-    )
-    p.add_argument(
-        "--foxglove-port",
-        type=int_range(0, 65535),
-        default=8765,
-        help="port of the Foxglove server (loopback only; 0 to 65535)",
+        help="keep the window open after the session ends (until Esc); "
+        f"default: close {END_PAUSE_S:g} s after the end",
     )
     p.add_argument(
         "--list-devices",
@@ -67,15 +85,24 @@ def add_parser(sub) -> None:
     )
 
 
+def _config_defaults(path: str) -> dict:
+    """The options a drive config file sets (``{dest: value}``)."""
+    from mpteleop.app.drive_config import load_drive_config
+
+    return load_drive_config(path).defaults()
+
+
 def run(args: argparse.Namespace) -> int:
     """Drive one session (or list the gamepads); returns the exit status."""
+    from mpteleop.app.live import LiveViewError
+    from mpteleop.app.preflight import PreflightError
     from mpteleop.devices import DeviceError
 
     valid = scenario_choices(args.platform)
     check_choices("scenario", [args.scenario], valid, f" for the {args.platform}")
     try:
         return _drive(args)
-    except (DeviceError, ImportError) as exc:
+    except (DeviceError, ImportError, PreflightError, LiveViewError) as exc:
         return fail(str(exc))
 
 
@@ -100,19 +127,27 @@ def _drive(args: argparse.Namespace) -> int:
             condition=args.condition,
             seed=args.seed,
             max_duration=args.max_duration,
+            axes=tuple(args.axes),
         )
     )
+    from mpteleop.app.preflight import check_writable
+
     stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
-    log = Path(args.log or f"{OUT}/sessions/{args.scenario}-{args.condition}-{stamp}.mcap")
-    device = open_device(args, ("omega",))
+    log = Path(args.log or f"{args.log_folder}/{args.scenario}-{args.condition}-{stamp}.mcap")
+    check_writable(log, "--log")  # before the session, not after it
+    if args.screenshot:
+        check_writable(args.screenshot, "--screenshot")
     sinks: tuple = ()
     live = None
     if args.foxglove:
-        from mpteleop.app.live import FoxgloveLive
-
-        live = FoxgloveLive(port=args.foxglove_port)
+        live = start_live_view(args)
         sinks = (live,)
-        print(f"Foxglove live view: open a connection to {live.url}")
+    try:
+        device = open_device(args, config.axes)
+    except BaseException:
+        if live is not None:
+            live.close()
+        raise
     try:
         session = Session(config, device, clock="wall", log_path=log, sinks=sinks)
         window = DriveWindow(
@@ -122,7 +157,7 @@ def _drive(args: argparse.Namespace) -> int:
             screenshot=args.screenshot,
             screenshot_on_close=bool(args.screenshot),
         )
-        window.run(max_frames=args.frames)
+        window.run(max_frames=args.frames, close_after_end=None if args.stay else END_PAUSE_S)
         if args.screenshot:
             print(f"wrote {args.screenshot}")
     finally:
