@@ -203,14 +203,9 @@ def ask_window(
     """
     import time
 
-    from mpteleop.devices._sdl import require_pygame
+    from mpteleop.app.window import open_screen
 
-    pg = require_pygame()
-    if not pg.display.get_init():
-        pg.display.init()
-    if not pg.font.get_init():
-        pg.font.init()
-    screen = pg.display.get_surface() or pg.display.set_mode(size)
+    pg, screen = open_screen(size)
     font, small = pg.font.Font(None, 36), pg.font.Font(None, 26)
     clock = pg.time.Clock()
     scales: dict[str, int] = {}

@@ -214,6 +214,16 @@ class DriveWindow:
             self.pg.display.quit()
 
 
+def open_screen(size=(1280, 720)):
+    """The pygame module (display and fonts initialised) and the window surface (made if none)."""
+    pg = require_pygame()
+    if not pg.display.get_init():
+        pg.display.init()
+    if not pg.font.get_init():
+        pg.font.init()
+    return pg, pg.display.get_surface() or pg.display.set_mode(size)
+
+
 def message_screen(
     lines: list[str],
     device=None,
@@ -228,12 +238,7 @@ def message_screen(
     the screen: a rest); Esc, Q or closing the window stop; after ``timeout`` s (None: wait
     forever) it returns False. Used between the trials of an experiment (breaks).
     """
-    pg = require_pygame()
-    if not pg.display.get_init():
-        pg.display.init()
-    if not pg.font.get_init():
-        pg.font.init()
-    screen = pg.display.get_surface() or pg.display.set_mode(size)
+    pg, screen = open_screen(size)
     font = pg.font.Font(None, 36)
     clock = pg.time.Clock()
     t0 = time.perf_counter()

@@ -12,18 +12,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from mpteleop.intent import bases
-from mpteleop.intent.config import FeatureConfig
+from mpteleop.intent.config import BASES, FeatureConfig
 
-BASIS_NAMES = (
-    "smoothness",
-    "orthogonality",
-    "time",
-    "distance",
-    "action",
-    "change",
-    "forecast",
-    "clearance",
-)
+#: Every basis by name, in the order of the feature columns.
+BASIS_NAMES = BASES
 
 #: The forecast basis is the signed z-score plus this offset, clipped to [0, feature_clip].
 FORECAST_OFFSET = 5.0
