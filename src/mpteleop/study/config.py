@@ -115,6 +115,59 @@ def _names(key: str, value: Any, valid: tuple[str, ...] | None) -> tuple[str, ..
     return tuple(out)
 
 
+def _pairs(key: str, value: Any) -> tuple[tuple[str, Any], ...]:
+    from mpteleop.study.trial import override_pairs
+
+    if value is None:
+        return ()
+    if not isinstance(value, (Mapping, tuple, list)):
+        raise StudyConfigError(f"{key} must be a mapping of names to values, got {value!r}")
+    try:
+        return override_pairs(value)
+    except (ValueError, TypeError) as exc:
+        raise StudyConfigError(f"{key}: {exc}") from None
+
+
+def _operator_params(value: Any, operators: tuple[str, ...]) -> tuple[tuple[str, Any], ...]:
+    """Validated overrides of the preset operators' parameters (each preset is checked)."""
+    from mpteleop.operators import OPERATORS, OperatorParams
+
+    pairs = _pairs("operator_params", value)
+    if not pairs:
+        return pairs
+    valid = [f.name for f in fields(OperatorParams)]
+    unknown = [k for k, _ in pairs if k not in valid]
+    if unknown:
+        raise StudyConfigError(
+            f"unknown operator parameter(s) {', '.join(unknown)} in operator_params; "
+            f"valid: {', '.join(valid)}"
+        )
+    for op in operators:
+        if ":" in op:
+            raise StudyConfigError(
+                f"operator_params apply to preset operators; {op!r} is a plug-in"
+            )
+        try:
+            dataclasses.replace(OPERATORS[op], **dict(pairs))
+        except (ValueError, TypeError) as exc:
+            raise StudyConfigError(f"operator_params: {exc}") from None
+    return pairs
+
+
+def _intent_settings(value: Any) -> tuple[tuple[str, Any], ...]:
+    """Validated dotted intent-model settings (checked against the default model)."""
+    from mpteleop.intent.config import IntentConfig
+    from mpteleop.settings import update
+
+    pairs = _pairs("intent", value)
+    if pairs:
+        try:
+            update(IntentConfig(), dict(pairs))
+        except (ValueError, TypeError) as exc:
+            raise StudyConfigError(f"intent: {exc}") from None
+    return pairs
+
+
 def _int(key: str, value: Any, low: int) -> int:
     if isinstance(value, bool) or not isinstance(value, int) or value < low:
         raise StudyConfigError(f"{key} must be an integer >= {low}, got {value!r}")
@@ -157,6 +210,12 @@ class StudyConfig:
         Output folder.
     workers : int or None, default=None
         Worker processes; None uses ``os.cpu_count()``. 1 runs the trials in this process.
+    operator_params : mapping of str to value, default={}
+        Fields of :class:`~mpteleop.operators.OperatorParams` replaced in every preset
+        operator (``{"delay": 0.3, "motor_noise": 0.2}``); not for plug-in operators.
+    intent : mapping of str to value, default={}
+        Dotted :class:`~mpteleop.intent.IntentConfig` settings replaced in the intent model
+        of the conditions that have one (``{"tracker.horizon": 0.2}``).
 
     Raises
     ------
@@ -176,6 +235,8 @@ class StudyConfig:
     max_duration: float | None = None
     out: str | None = None
     workers: int | None = None
+    operator_params: Any = ()
+    intent: Any = ()
 
     def __post_init__(self) -> None:
         set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
@@ -258,6 +319,8 @@ class StudyConfig:
             raise StudyConfigError(str(exc)) from None
         if self.workers is not None:
             set_("workers", _int("workers", self.workers, 1))
+        set_("operator_params", _operator_params(self.operator_params, ops))
+        set_("intent", _intent_settings(self.intent))
 
     # ------------------------------------------------------------------ derived
     @property
@@ -378,7 +441,10 @@ class StudyConfig:
         return dataclasses.replace(self, **self._rebased(changes))
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-serialisable dict of the fields (tuples as lists)."""
-        return {
+        """JSON-serialisable dict of the fields (tuples as lists, overrides as mappings)."""
+        out = {
             k: (list(v) if isinstance(v, tuple) else v) for k, v in dataclasses.asdict(self).items()
         }
+        for key in ("operator_params", "intent"):
+            out[key] = {k: list(v) if isinstance(v, tuple) else v for k, v in getattr(self, key)}
+        return out

@@ -82,6 +82,8 @@ def plan_trials(config: StudyConfig) -> list[TrialSpec]:
             lowpass_rate=config.lowpass_rate,
             lowpass_alpha=config.lowpass_alpha,
             max_duration=config.max_duration,
+            operator_params=config.operator_params,
+            intent=config.intent,
         )
         for sc in config.scenarios
         for op in config.operators

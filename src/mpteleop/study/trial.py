@@ -33,6 +33,7 @@ import json
 import math
 import time
 import zlib
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -94,6 +95,14 @@ class TrialSpec:
     lowpass_alpha : float, default=0.5
     max_duration : float or None, default=None
         Time limit, s (None: the scenario's).
+    operator_params : tuple of (str, value), default=()
+        Fields of the preset's :class:`~mpteleop.operators.OperatorParams` replaced for this
+        trial (``(("delay", 0.3),)``); a mapping is accepted and sorted by name.
+    intent : tuple of (str, value), default=()
+        Dotted :class:`~mpteleop.intent.IntentConfig` settings replaced in the condition's
+        intent model (``(("tracker.horizon", 0.2),)``); ignored by conditions without one.
+        Both are left out of the record and the spec hash when empty, so the trials of a
+        study without them keep their hashes.
     """
 
     scenario: str
@@ -106,8 +115,12 @@ class TrialSpec:
     lowpass_rate: str = "tick"
     lowpass_alpha: float = 0.5
     max_duration: float | None = None
+    operator_params: tuple[tuple[str, Any], ...] = ()
+    intent: tuple[tuple[str, Any], ...] = ()
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "operator_params", override_pairs(self.operator_params))
+        object.__setattr__(self, "intent", override_pairs(self.intent))
         get_condition(self.condition)
         get_platform(self.platform).model_of(self.model)
         if self.lowpass_rate not in LOWPASS_RATES:
@@ -148,8 +161,31 @@ class TrialSpec:
         return child_seeds(self.seed)
 
     def to_dict(self) -> dict[str, Any]:
-        """The fields as a JSON-serialisable dict (inverse of :meth:`from_dict`)."""
-        return dataclasses.asdict(self)
+        """The fields as a JSON-serialisable dict (inverse of :meth:`from_dict`).
+
+        ``operator_params`` and ``intent`` are mappings, and left out when empty.
+        """
+        out = dataclasses.asdict(self)
+        for key in _OVERRIDES:
+            pairs = getattr(self, key)
+            if pairs:
+                out[key] = {k: list(v) if isinstance(v, tuple) else v for k, v in pairs}
+            else:
+                del out[key]
+        return out
+
+    def intent_config(self):
+        """The condition's intent model with ``intent`` applied.
+
+        None without ``intent`` or for a condition without an intent model (the condition
+        then builds its own, as in a study without overrides).
+        """
+        base = get_condition(self.condition).intent_config()
+        if base is None or not self.intent:
+            return None
+        from mpteleop.settings import update
+
+        return update(base, dict(self.intent))
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> TrialSpec:
@@ -176,6 +212,8 @@ class TrialSpec:
         for name in ("lowpass_rate", "lowpass_alpha"):
             if name not in cond.settings:  # the filter's settings do not touch other trials
                 del spec[name]
+        if cond.intent is None:  # nor the intent settings a condition without a model
+            spec.pop("intent", None)
         payload: dict[str, Any] = {"spec": spec, "record_version": RECORD_VERSION}
         if cond.hashed is not None:
             payload.update(cond.hashed())
@@ -240,6 +278,27 @@ class TrialOutcome:
         )
 
 
+#: The override fields of a :class:`TrialSpec` (pairs of name and value).
+_OVERRIDES = ("operator_params", "intent")
+
+
+def override_pairs(value: Any) -> tuple[tuple[str, Any], ...]:
+    """``value`` (a mapping or pairs of name and value) as pairs sorted by name.
+
+    Lists become tuples (hashable, so a spec stays hashable); a name may appear once.
+    """
+    items = value.items() if isinstance(value, Mapping) else value
+    pairs: dict[str, Any] = {}
+    for item in items:
+        name, v = item
+        if not isinstance(name, str) or not name:
+            raise ValueError(f"an override name must be a non-empty string, got {name!r}")
+        if name in pairs:
+            raise ValueError(f"override {name!r} is given twice")
+        pairs[name] = tuple(v) if isinstance(v, list) else v
+    return tuple(sorted(pairs.items()))
+
+
 def _json_scalars(row: dict[str, Any]) -> dict[str, Any]:
     out = {}
     for k, v in row.items():
@@ -259,8 +318,13 @@ def build_operator(spec: TrialSpec, scenario, library: PrimitiveLibrary):
     """
     factory = resolve_operator_factory(spec.operator)
     if factory is not None:
+        if spec.operator_params:
+            raise ValueError(
+                f"operator {spec.operator!r} is a plug-in; operator_params apply to presets only"
+            )
         return factory(scenario)
-    return scenario.make_operator(spec.operator, **spec.platform_entry.operator_options(library))
+    options = {**spec.platform_entry.operator_options(library), **dict(spec.operator_params)}
+    return scenario.make_operator(spec.operator, **options)
 
 
 def run_trial(spec: TrialSpec) -> TrialOutcome:
@@ -296,6 +360,7 @@ def run_trial(spec: TrialSpec) -> TrialOutcome:
         vehicle=vehicle,
         lowpass_alpha=spec.lowpass_alpha,
         lowpass_rate=spec.lowpass_rate,
+        intent=spec.intent_config(),
         intent_source=operator.current,
     )
     episode = run_episode(env, operator, seed=spec.seed)
@@ -404,6 +469,9 @@ def trial_metrics(
     grid_step = grid.normalized_step
     row: dict[str, Any] = {"trial_id": spec.trial_id}
     row.update(spec.to_dict())
+    for key, prefix in zip(_OVERRIDES, ("operator", "intent"), strict=True):
+        row.pop(key, None)  # one column per override, named as in a sweep spec
+        row.update({f"{prefix}.{k}": v for k, v in getattr(spec, key)})
     row["vehicle"] = spec.vehicle
     row.update({f"seed_{k}": v for k, v in spec.child_seeds().items()})
     meta_keys = set(result.metadata)
