@@ -41,3 +41,27 @@ def noise_operator(scenario):
 
 def broken_factory(scenario):
     raise RuntimeError("cannot build this operator")
+
+
+def killing_operator(scenario):
+    """Kills its dask worker the first time (marker file ``$MPTELEOP_TEST_KILL_MARKER``).
+
+    Built in the middle of a trial (after the library), so the worker dies mid-trial; outside
+    a dask worker (the preflight) and after the first kill it is a :class:`NoiseOperator`.
+    """
+    import os
+    import signal
+
+    marker = os.environ.get("MPTELEOP_TEST_KILL_MARKER")
+    try:
+        from distributed import get_worker
+
+        get_worker()
+        in_worker = True
+    except (ImportError, ValueError):
+        in_worker = False
+    if in_worker and marker and not os.path.exists(marker):
+        with open(marker, "w") as f:
+            f.write(str(os.getpid()))
+        os.kill(os.getpid(), signal.SIGKILL)
+    return NoiseOperator()

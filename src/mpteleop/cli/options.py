@@ -47,8 +47,10 @@ __all__ = [
     "add_set",
     "add_trials",
     "add_platform",
+    "add_executor",
     "add_workers",
     "check_choices",
+    "executor_of",
     "choice",
     "choice_list",
     "condition_choices",
@@ -181,6 +183,53 @@ def add_trials(p: argparse.ArgumentParser, default: int | None, help: str) -> No
 def add_workers(p: argparse.ArgumentParser, default: int | None, help: str) -> None:
     """``--workers``: processes, an integer >= 1."""
     p.add_argument("--workers", type=positive_int, default=default, help=help)
+
+
+def add_executor(p: argparse.ArgumentParser) -> None:
+    """``--executor``, ``--scheduler`` and ``--scheduler-timeout``: where trials run."""
+    from mpteleop.study.executors import EXECUTORS
+
+    p.add_argument(
+        "--executor",
+        type=choice("executor", EXECUTORS),
+        choices=EXECUTORS,
+        default=None,
+        help="where the trials run: local worker processes (default) or dask (a LocalCluster "
+        "of --workers processes here, or the cluster of --scheduler; the dask extra)",
+    )
+    p.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        default=None,
+        help="address of a running Dask scheduler, e.g. tcp://10.0.0.5:8786 (implies "
+        "--executor dask; docs/study.md)",
+    )
+    p.add_argument(
+        "--scheduler-timeout",
+        type=positive_float,
+        default=10.0,
+        help="seconds to wait for the scheduler before giving up (default 10)",
+    )
+
+
+def executor_of(args: argparse.Namespace, workers: int | None):
+    """The executor of parsed ``add_executor`` options, or None for the default (local).
+
+    Raises
+    ------
+    UsageError
+        For ``--scheduler`` with ``--executor local``.
+    """
+    from mpteleop.study.executors import make_executor
+
+    name = args.executor or ("dask" if args.scheduler else None)
+    if name is None:
+        return None
+    if name == "local" and args.scheduler:
+        raise UsageError("--scheduler needs --executor dask")
+    return make_executor(
+        name, workers=workers, scheduler=args.scheduler, timeout=args.scheduler_timeout
+    )
 
 
 def add_max_duration(p: argparse.ArgumentParser, help: str) -> None:

@@ -19,6 +19,7 @@ from typing import Any
 from mpteleop.cli.options import (
     add_command,
     add_conditions,
+    add_executor,
     add_max_duration,
     add_out,
     add_scenarios,
@@ -28,6 +29,7 @@ from mpteleop.cli.options import (
     check_choices,
     choice,
     condition_choices,
+    executor_of,
     platform_choices,
     scenario_choices,
 )
@@ -91,6 +93,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "simulation, slow)",
     )
     add_workers(p, None, "worker processes (default: os.cpu_count(); 1 runs in this process)")
+    add_executor(p)
     add_seed(p, None, "base seed of the trial seeds and of the randomised order, >= 0 (default 0)")
     p.add_argument(
         "--lowpass-rate",
@@ -171,14 +174,23 @@ def run(args: argparse.Namespace) -> int:
     from mpteleop.study.runner import run_study
 
     cfg = config_from_args(args)
+    executor = executor_of(args, cfg.workers)
     t0 = time.perf_counter()
+    where = (
+        f"{cfg.n_workers} worker(s)"
+        if executor is None
+        else f"dask ({args.scheduler or f'LocalCluster of {cfg.n_workers}'})"
+    )
     print(
-        f"mpteleop study {args.platform}: {cfg.n_trials} trials on {cfg.n_workers} worker(s) "
-        f"-> {cfg.out_dir}",
+        f"mpteleop study {args.platform}: {cfg.n_trials} trials on {where} -> {cfg.out_dir}",
         file=sys.stderr,
     )
     try:
-        run = run_study(cfg, resume=args.resume, progress=args.progress)
+        if executor is None:
+            run = run_study(cfg, resume=args.resume, progress=args.progress)
+        else:
+            with executor:
+                run = run_study(cfg, resume=args.resume, progress=args.progress, executor=executor)
     except KeyboardInterrupt:
         done = len(list((cfg.out_dir / "trials").glob("*.json")))
         print(

@@ -539,7 +539,8 @@ def _header(run) -> list[str]:
         f"# mpteleop study: {plat.name} teleoperation with motion primitives",
         "",
         f"Generated {now} on {_host.node() or 'this machine'} "
-        f"({os.cpu_count()} cores, {cfg.n_workers} workers, Python {_host.python_version()}).",
+        f"({os.cpu_count()} cores, {run.n_workers} {run.executor} workers, "
+        f"Python {_host.python_version()}).",
         "",
     ]
 
@@ -702,7 +703,6 @@ def _scenario_figures(sc_name, sc, outs, rows, library_size: int, fig_dir: Path)
 
 
 def _speed_section(run) -> list[str]:
-    cfg = run.config
     lines = ["## Speed: simulated seconds per wall second, per trial", ""]
     if not run.outcomes:
         return lines
@@ -713,7 +713,7 @@ def _speed_section(run) -> list[str]:
         f"{sim:.0f} simulated s in {wall:.1f} s of trial wall time summed over workers "
         f"({sim / wall:.0f}× real time overall; per trial median "
         f"{np.median(ratios):.0f}×, min {ratios.min():.0f}×, max {ratios.max():.0f}×). "
-        f"Study trial phase: {run.wall_time_s:.1f} s wall on {cfg.n_workers} workers"
+        f"Study trial phase: {run.wall_time_s:.1f} s wall on {run.n_workers} {run.executor} workers"
         + (
             f" ({run.n_skipped} trials resumed, their times are from the earlier run)"
             if run.n_skipped

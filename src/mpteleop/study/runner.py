@@ -19,15 +19,12 @@ from __future__ import annotations
 import csv
 import json
 import math
-import multiprocessing
 import os
 import sys
 import tempfile
 import time
 import traceback
 import warnings
-from concurrent.futures import ProcessPoolExecutor, as_completed
-from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -38,6 +35,8 @@ from mpteleop.atomic import atomic_write
 from mpteleop.platforms import get_platform
 from mpteleop.scenarios import get_scenario
 from mpteleop.study.config import StudyConfig, StudyConfigError
+from mpteleop.study.executors import Executor, TrialWork
+from mpteleop.study.executors.local import LocalExecutor
 from mpteleop.study.trial import (
     TrialOutcome,
     TrialSpec,
@@ -58,6 +57,8 @@ __all__ = [
     "replay_trial",
     "run_study",
     "trial_path",
+    "trial_record",
+    "write_record",
 ]
 
 #: Extra entropy word for the order permutation (independent of the trial seeds).
@@ -211,20 +212,13 @@ def _resume_check(path: Path, spec: TrialSpec, spec_hash: str) -> bool:
     return False
 
 
-def execute_trial(spec: TrialSpec, out: str) -> dict[str, Any]:
-    """Run ``spec`` and write its record (success or failure); return a short status."""
+def trial_record(spec: TrialSpec) -> dict[str, Any]:
+    """Run ``spec`` and return its record (success or failure), without writing it."""
     t0 = time.perf_counter()
-    path = trial_path(out, spec)
     try:
-        outcome = run_trial(spec)
-        record = outcome.to_dict()
-        status = {
-            "ok": True,
-            "sim_time_s": outcome.metrics["sim_time_s"],
-            "wall_time_s": outcome.metrics["wall_time_s"],
-        }
+        return run_trial(spec).to_dict()
     except Exception as exc:  # noqa: BLE001 - a failing trial must not stop the rest
-        record = {
+        return {
             "ok": False,
             "spec": spec.to_dict(),
             "spec_hash": spec.spec_hash(),
@@ -233,14 +227,23 @@ def execute_trial(spec: TrialSpec, out: str) -> dict[str, Any]:
             "traceback": traceback.format_exc(),
             "wall_time_s": time.perf_counter() - t0,
         }
-        status = {"ok": False, "error": record["error"]}
-    _write_json(path, record)
+
+
+def write_record(spec: TrialSpec, record: dict[str, Any], out: str) -> dict[str, Any]:
+    """Write the record of ``spec`` (from :func:`trial_record`); return a short status."""
+    _write_json(trial_path(out, spec), record)
+    if record.get("ok"):
+        m = record["metrics"]
+        status = {"ok": True, "sim_time_s": m["sim_time_s"], "wall_time_s": m["wall_time_s"]}
+    else:
+        status = {"ok": False, "error": record.get("error", "")}
     status["trial_id"] = spec.trial_id
     return status
 
 
-def _run_chunk(specs: list[TrialSpec], out: str) -> list[dict[str, Any]]:
-    return [execute_trial(s, out) for s in specs]
+def execute_trial(spec: TrialSpec, out: str) -> dict[str, Any]:
+    """Run ``spec`` and write its record (success or failure); return a short status."""
+    return write_record(spec, trial_record(spec), out)
 
 
 def _warm_up() -> None:
@@ -274,6 +277,10 @@ class StudyRun:
         ``(scenario, operator) -> (alpha, basis)``.
     paths : dict
         Written files by role (``csv``, ``summary``, ``report``).
+    executor : str
+        Where the trials ran (``local``, ``dask``).
+    n_workers : int
+        Workers of the executor.
     """
 
     config: StudyConfig
@@ -286,68 +293,48 @@ class StudyRun:
     rows: list[dict] = field(default_factory=list)
     alphas: dict = field(default_factory=dict)
     paths: dict = field(default_factory=dict)
+    executor: str = "local"
+    n_workers: int = 1
 
 
-def _chunks(items: list, size: int) -> list[list]:
-    return [items[i : i + size] for i in range(0, len(items), size)]
+def _trial_work() -> TrialWork:
+    """The trial functions of this module, looked up now (so a test can replace one)."""
+    return TrialWork(
+        execute=execute_trial,
+        record=trial_record,
+        write=write_record,
+        crash=_record_crash,
+        warm_up=_warm_up,
+    )
 
 
 def _run_pending(
-    pending: list[TrialSpec], config: StudyConfig, progress: bool, n_done: int
+    pending: list[TrialSpec], out: str, executor: Executor, progress: bool, n_done: int
 ) -> list[dict]:
-    """Run ``pending`` in worker processes (or here with one worker) with a progress bar."""
+    """Run ``pending`` on ``executor`` with a progress bar; the statuses as they finished."""
     from tqdm import tqdm
 
-    out = str(config.out_dir)
-    workers = min(config.n_workers, max(len(pending), 1))
     statuses: list[dict] = []
-    total = n_done + len(pending)
-
-    def bar():
-        return tqdm(
-            total=total,
-            initial=n_done,
-            desc="study",
-            unit="trial",
-            disable=not progress,
-            file=sys.stderr,
-            dynamic_ncols=True,
-        )
-
-    if workers <= 1:
-        _warm_up()
-        with bar() as pbar:
-            for spec in pending:
-                st = execute_trial(spec, out)
-                statuses.append(st)
-                pbar.update(1)
-                if not st["ok"]:
-                    pbar.set_postfix(failed=sum(not s["ok"] for s in statuses))
+    if not pending:
         return statuses
+    with tqdm(
+        total=n_done + len(pending),
+        initial=n_done,
+        desc="study",
+        unit="trial",
+        disable=not progress,
+        file=sys.stderr,
+        dynamic_ncols=True,
+    ) as pbar:
 
-    size = max(1, min(4, len(pending) // (workers * 8)))
-    chunks = _chunks(pending, size)
-    executor = ProcessPoolExecutor(max_workers=workers, initializer=_warm_up)
-    try:
-        futures = {executor.submit(_run_chunk, c, out): c for c in chunks}
-        with bar() as pbar:  # after submit: the workers exist before the bar's thread
-            for fut in as_completed(futures):
-                chunk = futures[fut]
-                try:
-                    got = fut.result()
-                except BrokenProcessPool as exc:  # a worker died (e.g. killed, out of memory)
-                    got = [_record_crash(s, out, f"worker process died: {exc}") for s in chunk]
-                statuses.extend(got)
-                pbar.update(len(got))
-                n_failed = sum(not s["ok"] for s in statuses)
-                if n_failed:
-                    pbar.set_postfix(failed=n_failed)
-    except BaseException:  # interrupted (Ctrl-C) or a bug here: stop the workers now
-        for proc in multiprocessing.active_children():
-            proc.terminate()  # trials in flight leave no record and are re-run on resume
-        executor.shutdown(wait=False, cancel_futures=True)
-        raise
-    executor.shutdown(wait=True)
+        def done(got: list[dict]) -> None:
+            statuses.extend(got)
+            pbar.update(len(got))
+            n_failed = sum(not s["ok"] for s in statuses)
+            if n_failed:
+                pbar.set_postfix(failed=n_failed)
+
+        executor.run(pending, out, _trial_work(), done)
     return statuses
 
 
@@ -437,7 +424,12 @@ def _write_csv(path: Path, rows: list[dict]) -> None:
 
 
 def run_study(
-    config: StudyConfig, *, resume: bool = True, progress: bool = True, report: bool = True
+    config: StudyConfig,
+    *,
+    resume: bool = True,
+    progress: bool = True,
+    report: bool = True,
+    executor: Executor | None = None,
 ) -> StudyRun:
     """Run (or resume) the study of ``config`` and write its outputs.
 
@@ -453,6 +445,10 @@ def run_study(
         Show a tqdm progress bar on stderr.
     report : bool, default=True
         Write ``report.md`` and the figures (:func:`mpteleop.study.report.write_report`).
+    executor : Executor, optional
+        Where the trials run (:mod:`mpteleop.study.executors`; started here, and left
+        running for the caller to close). Default: local processes, ``config.n_workers``
+        of them (started and stopped here). Records, resume and results do not depend on it.
 
     Returns
     -------
@@ -462,6 +458,9 @@ def run_study(
     ------
     StudyConfigError
         If the output folder is not writable (before any trial runs).
+    ExecutorError
+        If the executor cannot run the trials (an unreachable scheduler, a worker without
+        a package the platform needs), before any trial runs.
     """
     preflight(config)
     out = check_output_dir(config.out_dir)
@@ -473,11 +472,29 @@ def run_study(
             n_skipped += 1
         else:
             pending.append(spec)
-    t0 = time.perf_counter()
-    _run_pending(pending, config, progress, n_skipped)
-    wall = time.perf_counter() - t0
+    own = executor is None
+    ex: Executor = LocalExecutor(config.n_workers) if executor is None else executor
+    try:
+        ex.__enter__()
+        if pending:
+            ex.check(get_platform(config.platform).requires)
+        t0 = time.perf_counter()
+        _run_pending(pending, str(out), ex, progress, n_skipped)
+        wall = time.perf_counter() - t0
+        n_workers = ex.n_workers
+    finally:
+        if own:
+            ex.__exit__(None, None, None)
 
-    run = StudyRun(config, plan, n_run=len(pending), n_skipped=n_skipped, wall_time_s=wall)
+    run = StudyRun(
+        config,
+        plan,
+        n_run=len(pending),
+        n_skipped=n_skipped,
+        wall_time_s=wall,
+        executor=ex.name,
+        n_workers=n_workers,
+    )
     for spec in plan:  # read back in plan order: resumed and new trials alike
         rec = load_record(trial_path(out, spec))
         if rec is None or rec.get("spec_hash") != hashes[spec.trial_id]:
@@ -524,7 +541,8 @@ def _summary(run: StudyRun) -> dict[str, Any]:
         "format": "mpteleop.study",
         "version": 1,
         "config": run.config.to_dict(),
-        "n_workers": run.config.n_workers,
+        "executor": run.executor,
+        "n_workers": run.n_workers,
         "cpu_count": os.cpu_count(),
         "n_planned": len(run.plan),
         "n_run": run.n_run,
