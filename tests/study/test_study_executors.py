@@ -3,10 +3,8 @@ trial is run again and recorded once; bad input (no scheduler, a worker without 
 no distributed) fails with one clear line before any trial."""
 
 import csv
-import os
 import sys
 import time
-from pathlib import Path
 
 import pytest
 
@@ -14,35 +12,11 @@ import mpteleop.study.runner as runner
 from mpteleop.cli import main as cli_main
 from mpteleop.study import StudyConfig, run_study
 from mpteleop.study.executors import ExecutorError, make_executor
-from mpteleop.study.executors.dask_cluster import DaskExecutor, import_distributed
+from mpteleop.study.executors.dask_cluster import import_distributed
 
 pytest.importorskip("distributed", reason="needs the dask extra")
 
-HERE = Path(__file__).resolve().parent
-SRC = HERE.parents[1] / "src"
 TIMING = {"wall_time_s", "sim_per_wall"}
-
-
-@pytest.fixture(scope="module")
-def cluster(tmp_path_factory):
-    """One LocalCluster of 2 processes for this module (always closed)."""
-    marker = tmp_path_factory.mktemp("kill") / "killed"
-    saved = {k: os.environ.get(k) for k in ("PYTHONPATH", "MPTELEOP_TEST_KILL_MARKER")}
-    os.environ["PYTHONPATH"] = os.pathsep.join(
-        [str(SRC), str(HERE)] + ([saved["PYTHONPATH"]] if saved["PYTHONPATH"] else [])
-    )
-    os.environ["MPTELEOP_TEST_KILL_MARKER"] = str(marker)
-    ex = DaskExecutor(2, timeout=60)
-    try:
-        ex.start()
-        yield ex, marker
-    finally:
-        ex.close()
-        for k, v in saved.items():
-            if v is None:
-                os.environ.pop(k, None)
-            else:
-                os.environ[k] = v
 
 
 def _config(out, **kw):
@@ -67,8 +41,8 @@ def _rows(path):
     )
 
 
-def test_dask_and_local_give_identical_trials_and_resume_each_other(cluster, tmp_path):
-    ex, _ = cluster
+def test_dask_and_local_give_identical_trials_and_resume_each_other(dask_cluster, tmp_path):
+    ex, _ = dask_cluster
     local = run_study(_config(tmp_path / "local", workers=1), progress=False, report=False)
     remote = run_study(_config(tmp_path / "dask"), progress=False, report=False, executor=ex)
     assert local.executor == "local" and remote.executor == "dask" and remote.n_workers == 2
@@ -82,8 +56,8 @@ def test_dask_and_local_give_identical_trials_and_resume_each_other(cluster, tmp
     assert (back.n_run, back.n_skipped) == (0, 4)
 
 
-def test_a_lost_worker_trial_runs_again_and_is_recorded_once(cluster, tmp_path, monkeypatch):
-    ex, marker = cluster
+def test_a_lost_worker_trial_runs_again_and_is_recorded_once(dask_cluster, tmp_path, monkeypatch):
+    ex, marker = dask_cluster
     written = []
     real = runner.write_record
 
@@ -100,8 +74,8 @@ def test_a_lost_worker_trial_runs_again_and_is_recorded_once(cluster, tmp_path, 
     assert len(list((tmp_path / "kill" / "trials").glob("*.json"))) == 6
 
 
-def test_a_worker_without_a_package_is_named(cluster):
-    ex, _ = cluster
+def test_a_worker_without_a_package_is_named(dask_cluster):
+    ex, _ = dask_cluster
     needle = r"cannot import 'no_such_pkg_4711'.*mpteleop\[quadrotor\]"
     with pytest.raises(ExecutorError, match=needle):
         ex.check([("no_such_pkg_4711", "quadrotor")])

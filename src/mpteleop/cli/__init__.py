@@ -35,6 +35,7 @@ from mpteleop.cli import (
     replay,
     ros2,
     study,
+    sweep,
 )
 from mpteleop.cli.options import (
     EXIT_FAILURE,
@@ -50,10 +51,22 @@ from mpteleop.warmup import first_run_message
 __all__ = ["EXIT_FAILURE", "EXIT_INTERRUPT", "EXIT_OK", "EXIT_USAGE", "build_parser", "main"]
 
 #: Commands that run the numba kernels: a cold numba cache is announced before they start.
-COMPILING_COMMANDS = ("study", "probe", "drive", "experiment", "replay", "ros2")
+COMPILING_COMMANDS = ("study", "sweep", "probe", "drive", "experiment", "replay", "ros2")
 
 #: The command modules, in the order of ``mpteleop --help``.
-COMMANDS = (primitives, probe, plot, ros2, study, humanoid, drive, replay, analyze, experiment)
+COMMANDS = (
+    primitives,
+    probe,
+    plot,
+    ros2,
+    study,
+    sweep,
+    humanoid,
+    drive,
+    replay,
+    analyze,
+    experiment,
+)
 
 
 def build_parser() -> Parser:
