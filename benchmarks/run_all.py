@@ -13,7 +13,7 @@ import sys
 import time
 from pathlib import Path
 
-BENCHMARKS = ("primitives", "lwpr", "intent", "quadrotor", "study", "app", "world")
+BENCHMARKS = ("primitives", "lwpr", "intent", "quadrotor", "study", "sweep", "app", "world")
 
 
 def main() -> int:

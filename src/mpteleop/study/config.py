@@ -30,8 +30,10 @@ from pathlib import Path
 from typing import Any
 
 from mpteleop.conditions import CONDITIONS, condition_names, get_condition
+from mpteleop.intent.config import IntentConfig
 from mpteleop.platforms import get_platform, platform_names
 from mpteleop.scenarios.scenario import SCENARIOS, get_scenario
+from mpteleop.settings import update
 from mpteleop.validators import parse_structured, path_text
 
 __all__ = [
@@ -39,6 +41,7 @@ __all__ = [
     "MAX_TRIALS",
     "StudyConfig",
     "StudyConfigError",
+    "override_pairs",
     "resolve_operator_factory",
 ]
 
@@ -115,9 +118,24 @@ def _names(key: str, value: Any, valid: tuple[str, ...] | None) -> tuple[str, ..
     return tuple(out)
 
 
-def _pairs(key: str, value: Any) -> tuple[tuple[str, Any], ...]:
-    from mpteleop.study.trial import override_pairs
+def override_pairs(value: Any) -> tuple[tuple[str, Any], ...]:
+    """``value`` (a mapping or pairs of name and value) as pairs sorted by name.
 
+    Lists become tuples (hashable, so a spec stays hashable); a name may appear once.
+    """
+    items = value.items() if isinstance(value, Mapping) else value
+    pairs: dict[str, Any] = {}
+    for item in items:
+        name, v = item
+        if not isinstance(name, str) or not name:
+            raise ValueError(f"an override name must be a non-empty string, got {name!r}")
+        if name in pairs:
+            raise ValueError(f"override {name!r} is given twice")
+        pairs[name] = tuple(v) if isinstance(v, list) else v
+    return tuple(sorted(pairs.items()))
+
+
+def _pairs(key: str, value: Any) -> tuple[tuple[str, Any], ...]:
     if value is None:
         return ()
     if not isinstance(value, (Mapping, tuple, list)):
@@ -156,9 +174,6 @@ def _operator_params(value: Any, operators: tuple[str, ...]) -> tuple[tuple[str,
 
 def _intent_settings(value: Any) -> tuple[tuple[str, Any], ...]:
     """Validated dotted intent-model settings (checked against the default model)."""
-    from mpteleop.intent.config import IntentConfig
-    from mpteleop.settings import update
-
     pairs = _pairs("intent", value)
     if pairs:
         try:

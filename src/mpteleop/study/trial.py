@@ -33,7 +33,6 @@ import json
 import math
 import time
 import zlib
-from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -47,7 +46,8 @@ from mpteleop.metrics import TrialResult, TrialStatus, summarize
 from mpteleop.metrics.obstacles import collision_metrics, stop_metrics
 from mpteleop.platforms import Platform, TrialSignals, get_platform, platform_of_vehicle
 from mpteleop.primitives.library import PrimitiveLibrary
-from mpteleop.study.config import LOWPASS_RATES, resolve_operator_factory
+from mpteleop.settings import update
+from mpteleop.study.config import LOWPASS_RATES, override_pairs, resolve_operator_factory
 
 __all__ = [
     "TrialOutcome",
@@ -183,8 +183,6 @@ class TrialSpec:
         base = get_condition(self.condition).intent_config()
         if base is None or not self.intent:
             return None
-        from mpteleop.settings import update
-
         return update(base, dict(self.intent))
 
     @classmethod
@@ -280,23 +278,6 @@ class TrialOutcome:
 
 #: The override fields of a :class:`TrialSpec` (pairs of name and value).
 _OVERRIDES = ("operator_params", "intent")
-
-
-def override_pairs(value: Any) -> tuple[tuple[str, Any], ...]:
-    """``value`` (a mapping or pairs of name and value) as pairs sorted by name.
-
-    Lists become tuples (hashable, so a spec stays hashable); a name may appear once.
-    """
-    items = value.items() if isinstance(value, Mapping) else value
-    pairs: dict[str, Any] = {}
-    for item in items:
-        name, v = item
-        if not isinstance(name, str) or not name:
-            raise ValueError(f"an override name must be a non-empty string, got {name!r}")
-        if name in pairs:
-            raise ValueError(f"override {name!r} is given twice")
-        pairs[name] = tuple(v) if isinstance(v, list) else v
-    return tuple(sorted(pairs.items()))
 
 
 def _json_scalars(row: dict[str, Any]) -> dict[str, Any]:

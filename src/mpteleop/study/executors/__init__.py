@@ -13,6 +13,7 @@ records and resume are the same whatever the executor. Tasks carry trial specs o
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any, Protocol
@@ -115,8 +116,6 @@ def make_executor(
     ValueError
         For an unknown name, or a scheduler with the local executor.
     """
-    import os
-
     n = workers or (os.cpu_count() or 1)
     if name == "local":
         if scheduler is not None:
