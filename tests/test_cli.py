@@ -120,11 +120,21 @@ def test_shared_options_are_defined_once():
     for flag in ("--out", "--seed", "--trials", "--scenarios", "--conditions", "--platform"):
         defined = sum(len(re.findall(rf'add_argument\(\s*"{flag}"', s)) for s in sources)
         assert defined == 1, (flag, defined)
-    for flag in ("--set", "--json", "--condition", "--scenario", "--max-duration", "--workers"):
+    for flag in (
+        "--set",
+        "--json",
+        "--condition",
+        "--scenario",
+        "--max-duration",
+        "--workers",
+        "--executor",
+        "--scheduler",
+    ):
         defined = sum(len(re.findall(rf'add_argument\(\s*"{flag}"', s)) for s in sources)
         assert defined == 1, (flag, defined)
     uses = {path: {a.dest for a in p._actions} for path, p in _parsers(build_parser())}
-    assert sum("out" in dests for dests in uses.values()) == 9
+    assert sum("out" in dests for dests in uses.values()) == 10  # … study and sweep
+    assert sum("executor" in dests for dests in uses.values()) == 2
     assert sum("seed" in dests for dests in uses.values()) == 5
 
 
