@@ -10,7 +10,9 @@ trials per condition of ``--max-duration`` s each) runs from scratch on
 * the local executor with 1 worker (this process) and 2 worker processes;
 * a dask ``LocalCluster`` of 1 and of 2 processes (its start-up timed apart);
 
-and the table gives the trial phase's wall time and trials per minute. Then:
+and the table gives the trial phase's wall time (each worker's warm-up included, on both
+executors), trials per minute, and the mean wall time of one trial inside its worker (it
+grows when other work shares the cores). Then:
 
 * per-task overhead: 200 tasks that do nothing and 50 that return a trial-sized record
   (≈ 0.3 MB of JSON-ready data), on the local pool and on the cluster, per task;
@@ -58,6 +60,11 @@ def _config(out: Path, trials: int, max_duration: float, workers: int):
 def _rows(path: Path) -> list[dict]:
     rows = list(csv.DictReader(open(path)))
     return sorted(({k: v for k, v in r.items() if k not in TIMING} for r in rows), key=str)
+
+
+def _per_trial(run) -> float:
+    """Mean wall time of one trial inside its worker (grows when the cores are shared)."""
+    return sum(o.metrics["wall_time_s"] for o in run.outcomes) / max(len(run.outcomes), 1)
 
 
 def _noop(x=None):
@@ -115,7 +122,8 @@ def main(argv: list[str] | None = None) -> int:
         f"{args.max_duration:g} s\n"
     )
     status = 0
-    results: list[tuple[str, int, float, float]] = []  # executor, workers, start-up, trial phase
+    # executor, workers, start-up, trial phase, mean wall time of one trial
+    results: list[tuple[str, int, float, float, float]] = []
     tables: dict[str, list[dict]] = {}
     overheads: dict[str, tuple[float, float]] = {}
     with tempfile.TemporaryDirectory() as tmp:
@@ -129,7 +137,7 @@ def main(argv: list[str] | None = None) -> int:
                 executor=LocalExecutor(workers),
             )
             status |= bool(run.failures)
-            results.append(("local", workers, 0.0, run.wall_time_s))
+            results.append(("local", workers, 0.0, run.wall_time_s, _per_trial(run)))
             tables[f"local-{workers}"] = _rows(out / "trials.csv")
         overheads["local pool (2 processes)"] = _overhead_local(2)
         if not args.skip_dask:
@@ -150,7 +158,7 @@ def main(argv: list[str] | None = None) -> int:
                     if workers == 2:
                         overheads["dask LocalCluster (2 processes)"] = _overhead_dask(ex.client)
                 status |= bool(run.failures)
-                results.append(("dask", workers, start, run.wall_time_s))
+                results.append(("dask", workers, start, run.wall_time_s, _per_trial(run)))
                 tables[f"dask-{workers}"] = _rows(out / "trials.csv")
         # the serial part: everything a fully resumed study does, report and figures included
         t0 = time.perf_counter()
@@ -163,16 +171,22 @@ def main(argv: list[str] | None = None) -> int:
     first = next(iter(tables.values()))
     same = all(t == first for t in tables.values())
     status |= not same
-    print(f"{'executor':<8} {'workers':>7} {'start-up s':>10} {'trials s':>9} {'trials/min':>10}")
-    for name, workers, start, wall in results:
-        print(f"{name:<8} {workers:>7} {start:>10.1f} {wall:>9.1f} {60 * n / wall:>10.1f}")
+    print(
+        f"{'executor':<8} {'workers':>7} {'start-up s':>10} {'trials s':>9} {'trials/min':>10} "
+        f"{'s per trial':>11}"
+    )
+    for name, workers, start, wall, one in results:
+        print(
+            f"{name:<8} {workers:>7} {start:>10.1f} {wall:>9.1f} {60 * n / wall:>10.1f} "
+            f"{one:>11.2f}"
+        )
     print(f"\ntrials.csv identical on every executor (timings aside): {same}")
     print("\nper-task overhead      no-op task ms   0.3 MB result ms")
     for name, (noop, big) in overheads.items():
         print(f"{name:<32} {1e3 * noop:>8.2f} {1e3 * big:>12.2f}")
     print(f"\nserial part (resumed study: read records, tables, report, figures): {serial:.1f} s")
 
-    t_trial = results[0][3] / n  # one worker, per trial
+    t_trial = results[0][3] / n  # one worker, per trial (trial phase / trials)
     dask_over = overheads.get("dask LocalCluster (2 processes)", (0.0, 0.0))[1]
     print(
         f"\nprojection: T(N) = serial + n * (t_trial + overhead) / N, t_trial = {t_trial:.2f} s, "
