@@ -12,7 +12,7 @@ import mpteleop.study.runner as runner
 from mpteleop.cli import main as cli_main
 from mpteleop.study import StudyConfig, run_study
 from mpteleop.study.executors import ExecutorError, make_executor
-from mpteleop.study.executors.dask_cluster import import_distributed
+from mpteleop.study.executors.dask_cluster import DaskExecutor, import_distributed
 
 pytest.importorskip("distributed", reason="needs the dask extra")
 
@@ -108,3 +108,14 @@ def test_a_scheduler_needs_the_dask_executor(tmp_path, capsys):
     assert "--scheduler needs --executor dask" in capsys.readouterr().err
     with pytest.raises(ValueError, match="unknown executor"):
         make_executor("ray")
+
+
+def test_a_scheduler_without_workers_is_named():
+    import distributed
+
+    with distributed.LocalCluster(
+        n_workers=0, processes=False, dashboard_address=":0", silence_logs=50
+    ) as empty:
+        with DaskExecutor(1, scheduler=empty.scheduler_address, timeout=1) as ex:
+            with pytest.raises(ExecutorError, match="has no worker"):
+                ex.check([])

@@ -87,7 +87,12 @@ class DaskExecutor:
                 dashboard_address=":0",  # any free port: never clash with a running cluster
                 silence_logs=logging.ERROR,
             )
-            self.client = distributed.Client(self.cluster, timeout=self.timeout)
+            try:
+                self.client = distributed.Client(self.cluster, timeout=self.timeout)
+            except BaseException:
+                self.cluster.close()
+                self.cluster = None
+                raise
         else:
             try:
                 self.client = distributed.Client(self.scheduler, timeout=self.timeout)
@@ -121,13 +126,21 @@ class DaskExecutor:
         Raises
         ------
         ExecutorError
-            Naming the worker, the missing package and the extra that brings it.
+            Naming the worker, the missing package and the extra that brings it; or when
+            the scheduler has no worker within the timeout.
         """
         import cloudpickle
 
         from mpteleop.study.executors import _worker_check
 
         self.start()
+        try:
+            self.client.wait_for_workers(1, timeout=self.timeout)
+        except TimeoutError:
+            raise ExecutorError(
+                f"the dask scheduler at {self.client.scheduler.address!r} has no worker "
+                f"(waited {self.timeout:g} s); start some with `dask worker ADDRESS --nthreads 1`"
+            ) from None
         modules = {"mpteleop": "", **{m: extra for m, extra in requires}}
         cloudpickle.register_pickle_by_value(_worker_check)  # the workers need no mpteleop
         try:
