@@ -36,6 +36,16 @@ def _sorted_values(values) -> list:
         return vals
 
 
+def _finish(fig, axes, image, y: str, label: str, title: str, out) -> Path:
+    """The y label, the colour bar (when something was drawn) and the title; save."""
+    axes[0][0].set_ylabel(y)
+    if image is not None:
+        fig.colorbar(image, ax=list(axes[0]), label=label, shrink=0.9)
+    if title:
+        fig.suptitle(title, fontsize=10)
+    return _save(fig, Path(out))
+
+
 def draw_paired_lines(
     rows: Sequence[dict], x: str, out: Path, *, label: str, title: str = ""
 ) -> Path:
@@ -114,12 +124,7 @@ def draw_paired_heatmap(
         ax.set_yticks(range(len(ys)), [f"{v:g}" if isinstance(v, float) else v for v in ys])
         ax.set_xlabel(x)
         ax.set_title(f"{sc}, operator {op}", fontsize=9)
-    axes[0][0].set_ylabel(y)
-    if image is not None:
-        fig.colorbar(image, ax=list(axes[0]), label=label, shrink=0.9)
-    if title:
-        fig.suptitle(title, fontsize=10)
-    return _save(fig, Path(out))
+    return _finish(fig, axes, image, y, label, title, out)
 
 
 def draw_paired_scatter(
@@ -152,9 +157,4 @@ def draw_paired_scatter(
         )
         ax.set_xlabel(x)
         ax.set_title(f"{sc}, operator {op}", fontsize=9)
-    axes[0][0].set_ylabel(y)
-    if image is not None:
-        fig.colorbar(image, ax=list(axes[0]), label=label, shrink=0.9)
-    if title:
-        fig.suptitle(title, fontsize=10)
-    return _save(fig, Path(out))
+    return _finish(fig, axes, image, y, label, title, out)
