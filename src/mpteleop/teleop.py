@@ -214,10 +214,20 @@ class TeleopLoop:
         self.records: RecordBuffer = RecordBuffer(maxlen=self.config.max_records)
         self.trajectory: Trajectory | None = None
 
-    def reset(self, start: MotionState, *, seed: int | None = None) -> None:
-        """Start from ``start``; the policy is reset with ``seed``."""
+    def reset(
+        self, start: MotionState, *, seed: int | None = None, keep_policy: bool = False
+    ) -> None:
+        """Start from ``start``; the policy is reset with ``seed``.
+
+        With ``keep_policy``, a policy that has a ``resume(library)`` method (the adaptive
+        one) keeps what it learnt instead (``seed`` is then unused); others are reset.
+        """
         self.trajectory = Trajectory(start, self.library.transition_time)
-        self.policy.reset(self.library, seed=seed)
+        resume = getattr(self.policy, "resume", None) if keep_policy else None
+        if resume is not None:
+            resume(self.library)
+        else:
+            self.policy.reset(self.library, seed=seed)
         self.records = RecordBuffer(maxlen=self.config.max_records)
         self.index = INITIAL_INDEX
         self._last_t = start.t
@@ -230,6 +240,35 @@ class TeleopLoop:
         self.counts = dict.fromkeys(
             ("steps", "inputs", "no_reading", "invalid", "clamped", "rate_limited", "stale"), 0
         )
+
+    @property
+    def last_time(self) -> float:
+        """Time of the latest step (the start's before the first), s."""
+        if self.trajectory is None:
+            raise RuntimeError("call reset() before using the loop")
+        return self._last_t
+
+    def accepts(self, t: float, reading) -> bool:
+        """Whether a step at ``t`` with ``reading`` would take it as a new input at once.
+
+        Pure (the loop is unchanged): true for a valid reading that differs from the last
+        accepted input by more than ``change_threshold`` (or is the first, or the first
+        after a stale stop) when the rate bound lets an input through at ``t``. An
+        event-driven driver steps at an input's arrival when this holds.
+        """
+        if self.trajectory is None or reading is None:
+            return False
+        raw = np.asarray(reading, dtype=float).reshape(-1)
+        if raw.shape != (self.library.space.ndim,) or not np.all(np.isfinite(raw)):
+            return False
+        last = self._last_accepted
+        changed = (
+            last is None
+            or self._stopped
+            or float(np.abs(raw.clip(-1.0, 1.0) - last).max()) > self.config.change_threshold
+        )
+        bound = 1.0 / self.config.input_rate_hz - time_tolerance(t)
+        return changed and t - self._last_accept_time >= bound
 
     def step(self, t: float, reading) -> StepRecord:
         """Process one stick reading at time ``t``.

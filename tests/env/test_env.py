@@ -137,3 +137,56 @@ def test_recorder_arrays_line_up_with_the_ticks():
     assert arr["position"].shape == (30, 3) and arr["reference"].shape == (30, 3)
     # the kinematic vehicle observed at each tick is at that tick's reference
     np.testing.assert_allclose(arr["position"][1:], arr["reference"][1:], atol=1e-12)
+
+
+def test_an_event_tick_runs_at_its_time_and_restarts_the_grid():
+    env = _env(None)
+    env.reset(seed=0)
+    env.step(None)  # t = 0; the vehicle runs to 0.1
+    *_, info = env.step(np.array([0.4]), t=0.03)  # an input arriving before the next tick
+    assert info["t"] == 0.03 and info["record"].new_input
+    assert env.time == pytest.approx(0.13) and info["state"].t == pytest.approx(0.13)
+    *_, info = env.step(None)
+    assert info["t"] == pytest.approx(0.13) and env.time == pytest.approx(0.23)
+    *_, info = env.step(None, t=0.5)  # late: the vehicle runs from 0.23 on to 0.6
+    assert info["state"].t == pytest.approx(0.6) and env.time == pytest.approx(0.6)
+    with pytest.raises(ValueError, match="not before the previous tick"):
+        env.step(None, t=0.4)
+    with pytest.raises(ValueError, match="finite"):
+        env.step(None, t=math.nan)
+
+
+def test_event_ticks_keep_the_loops_rate_bound():
+    env = _env(None)
+    env.reset(seed=0)
+    assert env.loop.accepts(0.0, np.array([0.2]))
+    env.step(np.array([0.2]), t=0.0)
+    assert not env.loop.accepts(0.05, np.array([0.6]))  # within the input period
+    assert not env.loop.accepts(0.2, np.array([0.2]))  # unchanged: not a new input
+    assert not env.loop.accepts(0.2, np.array([np.nan]))  # invalid
+    assert env.loop.accepts(0.1, np.array([0.6]))
+    *_, info = env.step(np.array([0.6]), t=0.05)
+    assert info["record"].rate_limited and not info["record"].new_input
+    *_, info = env.step(np.array([0.6]), t=0.1)
+    assert info["record"].new_input
+
+
+def test_keep_policy_resumes_the_adaptive_belief_and_otherwise_resets_it():
+    env = _env(None, policy=AdaptivePolicy())
+    env.reset(seed=0)
+    for k in range(30):
+        env.step(np.array([0.6 * math.sin(0.3 * k)]))
+    learnt = [d.w.copy() for d in env.policy.dims]
+    models = [d.reward for d in env.policy.dims]
+    assert env.policy.dims[0].tracker.started and models[0].n_rfs > 0
+    start = MotionState.at_rest((1.0, 2.0, 0.0), 0.3, t=env.time + 5.0)
+    env.reset(seed=0, options={"start": start, "keep_policy": True})
+    for d, w, m in zip(env.policy.dims, learnt, models, strict=True):
+        np.testing.assert_array_equal(d.w, w)
+        assert d.reward is m
+    assert len(env.policy._actions) == 0  # the executed history starts empty
+    env.reset(seed=0, options={"start": start})
+    assert not env.policy.dims[0].tracker.started  # reset: a fresh model
+    assert env.policy.dims[0].reward is not models[0]
+    with pytest.raises(ValueError, match="keep_policy"):
+        env.reset(options={"keep_policy": 1})

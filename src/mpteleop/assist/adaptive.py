@@ -110,6 +110,22 @@ class AdaptivePolicy:
             self.preview = forecaster_for(cfg, grid.normalized_step)
             self._omega_max = float(np.max(np.abs(grid.values)))
 
+    def resume(self, library: PrimitiveLibrary) -> None:
+        """Start a new episode on the same ``library`` keeping what was learnt.
+
+        The intent models, the belief, the draws' generator and the available set carry
+        over; the executed history (the bases' window, the path hints) starts empty, as the
+        new episode starts at rest wherever the robot now is.
+        """
+        if self.library is not library:
+            self.reset(library)
+            return
+        self._actions.clear()
+        self._points.clear()
+        self._last_multi = None
+        self._s_hint = None
+        self._preview_hint = None
+
     def _draw(self, w: np.ndarray) -> np.ndarray:
         k = self.config.sampling.n_samples or w.shape[0]
         return draw(w, k, self.rng, self.config.sampling.method)

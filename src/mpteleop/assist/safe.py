@@ -72,6 +72,16 @@ class SafePolicy:
         self.last = None
         self._overriding = False
 
+    def resume(self, library: PrimitiveLibrary) -> None:
+        """A new episode keeping the wrapped policy's learnt state (where it keeps any)."""
+        resume = getattr(self.inner, "resume", None)
+        if resume is None:
+            self.reset(library)
+            return
+        resume(library)
+        self.last = None
+        self._overriding = False
+
     def select(
         self, t: float, stick: np.ndarray, new_input: bool, context: PolicyContext
     ) -> Selection | None:

@@ -11,6 +11,14 @@ One :meth:`TeleopEnv.step` is one input tick (``1 / input_rate_hz``, 0.1 s by de
    :class:`~mpteleop.vehicles.base.VehicleFailure` (a walker that fell) terminates the
    episode with status ``failed`` and the message in ``info["failure"]``.
 
+A driver whose input arrives as events (the ROS 2 node) passes the event's time:
+``step(reading, t=t_event)`` runs the tick at ``t_event`` (not before the previous tick)
+instead of at :attr:`TeleopEnv.time`; the next tick's time is then ``t_event + tick``.
+The loop's rate bound still keeps new inputs ``1 / input_rate_hz`` apart. The vehicle
+continues from where the previous tick left it (:attr:`TeleopEnv.time` before the call) to
+``t_event + tick``; when ``t_event`` is earlier than that, the vehicle already executed
+the stretch after ``t_event`` on the previous plan, as a moving robot does.
+
 Every driver is a few lines over this object: the study trial, the probe, the operator
 plausibility check, the live window and the ROS 2 node::
 
@@ -192,6 +200,9 @@ class TeleopEnv:
         self.seeds: dict[str, int] = {}
         self._state: VehicleState | None = None
         self._k = 0
+        self._anchor: tuple[float, int] = (0.0, 0)  # (time, tick count) of the tick grid
+        self._evented = False  # a tick ran at an event's time since the reset
+        self._last_t = -math.inf
 
     # ------------------------------------------------------------------ episode
 
@@ -211,10 +222,14 @@ class TeleopEnv:
 
     @property
     def time(self) -> float:
-        """Time of the next tick, s: ``start.t + k · tick``."""
+        """Time of the next tick, s: ``start.t + k · tick``.
+
+        After an event tick at ``t_event`` the grid restarts there: ``t_event + tick``.
+        """
         if self._state is None:
             raise RuntimeError("call reset() before using the env")
-        return self._start.t + self._k * self.tick
+        t_anchor, k_anchor = self._anchor
+        return t_anchor + (self._k - k_anchor) * self.tick
 
     @property
     def n_ticks(self) -> int:
@@ -233,6 +248,8 @@ class TeleopEnv:
         options : dict, optional
             ``"start"``: a :class:`MotionState` to start from (default: at rest at the
             scenario's start pose, or at the origin heading +x without a scenario).
+            ``"keep_policy"``: True keeps the policy's learnt state (a policy with a
+            ``resume`` method; :meth:`mpteleop.teleop.TeleopLoop.reset`).
 
         Returns
         -------
@@ -241,9 +258,14 @@ class TeleopEnv:
             ``t``, ``state``, ``seeds``.
         """
         options = dict(options or {})
-        unknown = set(options) - {"start"}
+        unknown = set(options) - {"start", "keep_policy"}
         if unknown:
-            raise ValueError(f"unknown reset options {sorted(unknown)}; valid: ['start']")
+            raise ValueError(
+                f"unknown reset options {sorted(unknown)}; valid: ['keep_policy', 'start']"
+            )
+        keep_policy = options.get("keep_policy", False)
+        if not isinstance(keep_policy, bool):
+            raise ValueError(f"options['keep_policy'] must be a bool, got {keep_policy!r}")
         start = options.get("start")
         if start is None:
             if self.scenario is not None:
@@ -255,9 +277,11 @@ class TeleopEnv:
         self.seeds = child_seeds(seed)
         self._start = start
         self._k = 0
+        self._anchor, self._evented = (start.t, 0), False
+        self._last_t = -math.inf
         self.status = None
         self.failure = ""
-        self.loop.reset(start, seed=self.seeds["policy"])
+        self.loop.reset(start, seed=self.seeds["policy"], keep_policy=keep_policy)
         self._state = self.vehicle.reset(start.position, start.yaw, seed=self.seeds["vehicle"])
         self.tracker = self.scenario.lap_tracker() if self.scenario is not None else None
         self._max_ticks = (
@@ -280,9 +304,16 @@ class TeleopEnv:
         return self.clock.wait_until(self.time)
 
     def step(
-        self, reading: np.ndarray | None
+        self, reading: np.ndarray | None, *, t: float | None = None
     ) -> tuple[dict[str, np.ndarray], float, bool, bool, dict[str, Any]]:
         """Run one input tick with the operator's ``reading`` (q,) stick units, or None.
+
+        Parameters
+        ----------
+        reading : ndarray of shape (q,) or None
+        t : float, optional
+            Run the tick at this episode time, s (an input event), not at :attr:`time`:
+            finite and not before the previous tick's time. None: at :attr:`time`.
 
         Returns
         -------
@@ -305,8 +336,17 @@ class TeleopEnv:
             raise RuntimeError("call reset() before step()")
         if self.status is not None:
             raise RuntimeError(f"the episode has ended ({self.status.value}); call reset()")
-        overrun = self.clock.wait_until(self.time)
-        t = self.time
+        vehicle_t = self.time  # where the previous tick left the vehicle
+        if t is None:
+            t = vehicle_t
+        else:
+            t = float(t)
+            if not (math.isfinite(t) and t >= self._last_t):
+                raise ValueError(
+                    f"t must be finite and not before the previous tick ({self._last_t} s), "
+                    f"got {t!r}"
+                )
+        overrun = self.clock.wait_until(t)
         observed = self._state
         c0 = time.perf_counter()
         record: StepRecord = self.loop.step(t, reading)
@@ -315,12 +355,18 @@ class TeleopEnv:
         reference = trajectory.sample(np.array([t]), order=0)["x"][0]
         terminated = truncated = False
         try:
-            self._state = self.vehicle.step(t, self.tick, trajectory)
+            if t == vehicle_t:
+                self._state = self.vehicle.step(t, self.tick, trajectory)
+            elif t + self.tick > vehicle_t:  # an event tick at t: the vehicle on to t + tick
+                self._state = self.vehicle.step(vehicle_t, t + self.tick - vehicle_t, trajectory)
         except (FloatingPointError, VehicleFailure) as exc:
             self.status, self.failure = TrialStatus.FAILED, str(exc)
             terminated = True
         c2 = time.perf_counter()
+        if t != vehicle_t:
+            self._anchor, self._evented = (t, self._k), True
         self._k += 1
+        self._last_t = t
         contact = self._in_contact(self._state)
         self.collisions += int(contact and not self.collided)
         self.collided = contact
@@ -332,8 +378,10 @@ class TeleopEnv:
                 distance = self.tracker.distance
             elif self.max_duration is not None:
                 truncated = t_end >= self.max_duration
-            if self._max_ticks is not None and self._k >= self._max_ticks:
+            if self._max_ticks is not None and self._k >= self._max_ticks and not self._evented:
                 truncated = not terminated
+            elif self._evented and self.max_duration is not None:
+                truncated = truncated or (not terminated and t_end >= self.max_duration)
             if terminated:
                 self.status = TrialStatus.COMPLETED
             elif truncated:
