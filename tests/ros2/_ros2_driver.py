@@ -438,7 +438,81 @@ def scenario_sim_world(opts: dict, tmp: Path) -> dict:
             proc.kill()
 
 
+def _call(probe: Probe, client, request, timeout: float = 10.0):
+    """Call a service from the probe and wait for its answer (None on a time-out)."""
+    if not client.wait_for_service(timeout_sec=timeout):
+        return None
+    future = client.call_async(request)
+    end = probe.now() + timeout
+    while not future.done() and probe.now() < end:
+        rclpy.spin_once(probe, timeout_sec=0.01)
+    return future.result() if future.done() else None
+
+
+def scenario_live(opts: dict, tmp: Path) -> dict:
+    """Joy steps timed to the first changed Twist; stale input; parameters set at runtime;
+    the belief reset service."""
+    from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+    from rcl_interfaces.srv import SetParameters
+    from std_srvs.srv import Trigger
+
+    params = [a for k, v in opts["params"].items() for a in ("-p", f"{k}:={v}")]
+    proc = start_node(["--ros-args", *params], tmp)
+    probe = Probe()
+    set_client = probe.create_client(SetParameters, "/mpteleop/set_parameters")
+    reset_client = probe.create_client(Trigger, "/mpteleop/reset_belief")
+
+    def set_param(name, value) -> list:
+        p = Parameter(name=name)
+        if isinstance(value, bool):
+            p.value = ParameterValue(type=ParameterType.PARAMETER_BOOL, bool_value=value)
+        elif isinstance(value, int):
+            p.value = ParameterValue(type=ParameterType.PARAMETER_INTEGER, integer_value=value)
+        else:
+            p.value = ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=value)
+        answer = _call(probe, set_client, SetParameters.Request(parameters=[p]))
+        if answer is None:
+            return [False, "no answer"]
+        return [answer.results[0].successful, answer.results[0].reason]
+
+    latencies = []
+    marks: dict = {}
+    try:
+        probe.wait_ready()
+        probe.play(1.5, [0.3, 0.8], [1])  # engaged, settled
+        for k in range(opts["steps"]):
+            probe.play(0.1 + 0.05 * (k % 3) / 3, [0.3 if k % 2 else -0.3, 0.8], [1])
+            n0 = len(probe.twists)
+            prev = probe.twists[-1][2] if probe.twists else 0.0
+            t_pub = probe.now()
+            probe.joy([-0.3 if k % 2 else 0.3, 0.8], [1])
+            probe.play(0.5, [-0.3 if k % 2 else 0.3, 0.8], [1])
+            changed = [t for t, _, w, *_ in probe.twists[n0:] if abs(w - prev) > 1e-9]
+            latencies.append(changed[0] - t_pub if changed else None)
+        marks["stale"] = probe.now()
+        probe.play(3.0)  # no Joy: stale
+        marks["stale_end"] = probe.now()
+        marks["set"] = [
+            set_param("scale_angular.yaw", 0.75),  # applied
+            set_param("control_rate_hz", 20.0),  # read-only
+            set_param("joy_timeout_s", 0.05),  # below one input period: refused
+            set_param("no_such", 1),  # unknown
+        ]
+        marks["scaled"] = probe.now()
+        probe.play(1.5, [0.6, 0.8], [1])  # omega 0.45 rad/s with the new scale
+        marks["scaled_end"] = probe.now()
+        answer = _call(probe, reset_client, Trigger.Request())
+        marks["reset"] = None if answer is None else [answer.success, answer.message]
+        probe.play(0.5, [0.6, 0.8], [1])
+        marks["end"] = probe.now()
+        return _marks_result(probe, proc, marks, tmp, latencies=latencies)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+
+
 SCENARIOS = {
+    "live": scenario_live,
     "joy": scenario_joy,
     "sim": scenario_sim,
     "bad_param": scenario_bad_param,

@@ -112,7 +112,8 @@ def test_stale_joy_sends_one_zero_and_says_why(joy_run):
     assert len(zeros) == 1 and after[-1] is zeros[0], after  # commands until the timeout
     delay = zeros[0][0] - m["last_joy"]
     assert 0.4 < delay < 0.8, delay  # joy_timeout_s 0.4 after the last Joy
-    last = [d for d in joy_run["diags"] if m["silence"] + 0.4 < d["t"] < m["end"]]
+    # reported at once when it happens (joy_timeout_s 0.4 after the last Joy)
+    last = [d for d in joy_run["diags"] if m["last_joy"] + 0.35 < d["t"] < m["end"]]
     assert last and "stale input" in last[-1]["message"], last[-1:]
     assert last[-1]["level"] == 1  # WARN
     assert last[-1]["values"]["stale"] == "True"

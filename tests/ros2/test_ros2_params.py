@@ -138,7 +138,10 @@ def test_docs_table_lists_every_parameter_with_its_default():
     import json
     from pathlib import Path
 
+    from mpteleop.ros2.main import params_table
+
     doc = (Path(__file__).parents[2] / "docs" / "ros2.md").read_text()
+    assert params_table() in doc  # the table is the declarations', verbatim
     for spec in NODE_PARAMETERS:
         assert f"| `{spec.name}` |" in doc, spec.name
         row = next(line for line in doc.splitlines() if line.startswith(f"| `{spec.name}` |"))

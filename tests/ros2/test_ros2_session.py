@@ -26,14 +26,19 @@ def _session(**values):
 
 
 def _run(session, clock, seconds, sample=None, joy_rate=25.0, control_rate=50.0):
-    """Advance the fake clock, feeding ``sample`` at joy_rate; returns the outputs."""
+    """Advance the fake clock, feeding ``sample`` at joy_rate; returns the outputs.
+
+    The outputs of the input events (what the node publishes at once) are among them.
+    """
     outs = []
     n = round(seconds * control_rate)
     every = round(control_rate / joy_rate)
     for k in range(n):
         clock.t += 1.0 / control_rate
         if sample is not None and k % every == 0:
-            session.on_input(sample, clock.t)
+            out = session.on_input(sample, clock.t)
+            if out.command is not None or out.stepped:
+                outs.append((clock.t, out))
         outs.append((clock.t, session.tick(clock.t)))
     return outs
 
@@ -202,3 +207,71 @@ def test_reference_path_in_another_frame_is_refused():
 def test_reference_path_with_a_policy_that_has_none_is_refused():
     s, _, _, _ = _session(condition="none")
     assert "does not use a path" in s.set_reference_path(np.array([[0.0, 0, 0], [1.0, 0, 0]]))
+
+
+def test_an_input_is_decided_at_its_arrival_at_most_once_per_input_period():
+    s, _, clock, cfg = _session()
+    _run(s, clock, 0.5, _enabled([0.0, 0.8], cfg))
+    inputs = s.env.loop.counts["inputs"]
+    clock.t += 0.007  # between two control ticks
+    out = s.on_input(_enabled([0.6, 0.8], cfg), clock.t)
+    assert out.stepped == 1 and s.env.loop.counts["inputs"] == inputs + 1
+    assert s.env.loop.last_time == pytest.approx(clock.t - s._t0)
+    # the first command already leaves the old one (half a control period ahead)
+    assert out.command is not None and out.command[1] != 0.0
+    # a change 30 ms later waits for the input period, then is decided without a new message
+    clock.t += 0.03
+    assert s.on_input(_enabled([-0.6, 0.8], cfg), clock.t).command is None
+    assert s.env.loop.counts["inputs"] == inputs + 1
+    t_decided = clock.t - 0.03 + 0.1
+    while s.env.loop.counts["inputs"] == inputs + 1:
+        clock.t += 0.02
+        s.tick(clock.t)
+    assert t_decided <= clock.t < t_decided + 0.02 + 1e-9
+    # an unchanged stick is not stepped at its arrival (the next step is a poll)
+    clock.t += 0.005
+    assert s.on_input(_enabled([-0.6, 0.8], cfg), clock.t).stepped == 0
+
+
+def test_stale_input_keeps_one_state_key_while_its_age_grows():
+    s, _, clock, cfg = _session()
+    _run(s, clock, 0.5, _enabled([0.6, 0.8], cfg))
+    outs = _run(s, clock, 2.0)  # no more Joy
+    assert sum(o.command is not None for _, o in outs) >= 1
+    keys = set()
+    for _ in range(50):
+        clock.t += 0.02
+        s.tick(clock.t)
+        keys.add(s.state_key())
+    assert len(keys) == 1 and "stale input" in next(iter(keys))
+
+
+def _drive_adaptive(s, clock, cfg, seconds=2.0):
+    rng = np.random.default_rng(1)
+    for _ in range(round(seconds / 0.1)):
+        _run(s, clock, 0.1, _enabled([0.5 + 0.3 * rng.normal(), 0.8], cfg))
+
+
+def test_the_belief_survives_disengagement_and_a_reset_starts_it_afresh():
+    s, _, clock, cfg = _session(condition="adaptive")
+    _drive_adaptive(s, clock, cfg)
+    models = [d.reward for d in s.policy.dims]
+    assert models[0].n_rfs > 0
+    _run(s, clock, 0.3, map_joy([0.0, 0.0], [0], cfg.joy))  # released
+    assert not s.status.engaged
+    _drive_adaptive(s, clock, cfg, 0.3)
+    assert s.status.engagements == 2
+    assert [d.reward for d in s.policy.dims] == models  # the same learnt models
+    assert s.env.trajectory.segments[0].state.t > 2.0  # episode time goes on
+    s.reset_belief()  # while engaged: at once
+    assert s.policy.dims[0].reward is not models[0]
+    assert s.diagnostics(clock.t)[2]["belief_resets"] == 1
+
+
+def test_without_keep_belief_each_engagement_starts_afresh():
+    s, _, clock, cfg = _session(condition="adaptive", keep_belief=False)
+    _drive_adaptive(s, clock, cfg)
+    model = s.policy.dims[0].reward
+    _run(s, clock, 0.3, map_joy([0.0, 0.0], [0], cfg.joy))
+    _drive_adaptive(s, clock, cfg, 0.3)
+    assert s.status.engagements == 2 and s.policy.dims[0].reward is not model

@@ -15,6 +15,9 @@ Errors never show a traceback unless ``mpteleop --debug ...`` is given. Exit sta
       ``mpteleop CMD: error: …`` and ``see 'mpteleop CMD --help'``
 130   interrupted (Ctrl-C); an interrupted study resumes when run again
 ====  =====================================================================================
+
+Deprecation warnings raised outside mpteleop (third-party packages) are not shown unless
+``--debug`` is given.
 """
 
 from __future__ import annotations
@@ -108,6 +111,10 @@ def main(argv: list[str] | None = None) -> int:
             print(f"mpteleop: {notice}", file=sys.stderr, flush=True)
     with warnings.catch_warnings():
         warnings.simplefilter("default")
+        if not args.debug:  # deprecations in third-party code are not the user's business
+            for category in (DeprecationWarning, PendingDeprecationWarning):
+                warnings.filterwarnings("ignore", category=category)
+                warnings.filterwarnings("default", category=category, module=r"mpteleop\b")
         warnings.showwarning = _show_warning
         try:
             return int(args.func(args) or 0)

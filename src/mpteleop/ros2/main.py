@@ -53,6 +53,51 @@ def defaults_yaml(node_name: str = "mpteleop") -> str:
     return "\n".join(lines) + "\n"
 
 
+def _ros_type(default) -> str:
+    if isinstance(default, bool):
+        return "bool"
+    if isinstance(default, int):
+        return "int"
+    if isinstance(default, float):
+        return "double"
+    if isinstance(default, str):
+        return "string"
+    return "double[]" if default and isinstance(default[0], float) else "string[]"
+
+
+def _range_text(spec) -> str:
+    if spec.choices:
+        return ", ".join(spec.choices)
+    if spec.constraint:
+        return spec.constraint
+    if spec.low is not None and spec.high is not None:
+        return f"[{spec.low:g}, {spec.high:g}]"
+    if spec.low is not None:
+        return f">= {spec.low:g}"
+    return "" if spec.high is None else f"<= {spec.high:g}"
+
+
+def params_table() -> str:
+    """The Markdown table of every parameter (docs/ros2.md holds it verbatim).
+
+    ``at runtime``: ``yes`` (``ros2 param set`` applies it), ``rebuilds`` (applied by
+    rebuilding the policy) or ``no`` (read-only; the reason is in its descriptor).
+    """
+    from mpteleop.ros2.params import rebuilds
+
+    lines = [
+        "| parameter | type | default | range / choices | at runtime | meaning |",
+        "| --- | --- | --- | --- | --- | --- |",
+    ]
+    for spec in NODE_PARAMETERS:
+        runtime = "no" if spec.read_only else ("rebuilds" if rebuilds(spec.name) else "yes")
+        lines.append(
+            f"| `{spec.name}` | {_ros_type(spec.default)} | `{json.dumps(spec.default)}` | "
+            f"{_range_text(spec)} | {runtime} | {spec.description} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
 #: Parameter defaults of the assistance node in a simulated world.
 SIM_WORLD_DEFAULTS: dict[str, object] = {
     "world.map_topic": "map",
@@ -101,7 +146,7 @@ def run(ros_args: list[str] | None = None, *, sim: bool = False, sim_world: str 
             f"ROS 2 is not installed ({exc}); install the extra: pip install 'mpteleop[ros2]'"
         ) from None
     from mpteleop.ros2.node import AssistNode
-    from mpteleop.ros2.sim import SimRobotNode, world_scenario
+    from mpteleop.ros2.sim import SIM_PARAMETERS, SimRobotNode, world_scenario
 
     scenario = world_scenario(sim_world) if sim_world else None
     sim = sim or scenario is not None
@@ -121,7 +166,12 @@ def run(ros_args: list[str] | None = None, *, sim: bool = False, sim_world: str 
     nodes = []
     executor = SingleThreadedExecutor()
     try:
-        nodes.append(AssistNode(defaults=SIM_WORLD_DEFAULTS if scenario else None))
+        nodes.append(
+            AssistNode(
+                defaults=SIM_WORLD_DEFAULTS if scenario else None,
+                other_names=SIM_PARAMETERS if sim else (),
+            )
+        )
         if sim:
             stamped = nodes[0].config["publish_stamped_twist"]
             nodes.append(SimRobotNode(stamped=stamped, world=scenario))

@@ -11,6 +11,8 @@ grids of the library).
 
 from __future__ import annotations
 
+import dataclasses
+import difflib
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -49,6 +51,9 @@ class ParamSpec:
     constraint : str, optional
         The exact constraint in words where the inclusive range says less (an open bound:
         ``"> 0"``); checked when the config is built.
+    read_only : str, optional
+        Why the parameter cannot change while the node runs ("" : it can; see
+        :data:`READ_ONLY`).
     """
 
     name: str
@@ -59,6 +64,7 @@ class ParamSpec:
     choices: tuple[str, ...] = ()
     none: int | float | None = None
     constraint: str = ""
+    read_only: str = ""
 
     def check(self, value) -> None:
         """Raise ValueError if ``value`` breaks the type, range or choices."""
@@ -206,10 +212,18 @@ NODE_PARAMETERS: tuple[ParamSpec, ...] = (
     ParamSpec(
         "condition",
         "adaptive",
-        "condition: " + ", ".join(condition_names("product")),
+        "condition: "
+        + ", ".join(condition_names("product"))
+        + " (the last two need a `world.*_topic`)",
         choices=condition_names("product"),
     ),
     ParamSpec("seed", 0, "seed of the adaptive policy's draws", 0, 2**31 - 1),
+    ParamSpec(
+        "keep_belief",
+        True,
+        "keep the adaptive policy's learnt intent from one engagement to the next (false: "
+        "each engagement starts afresh); ~/reset_belief starts it afresh at once",
+    ),
     ParamSpec("lowpass.alpha", 0.5, "weight of the newest input in the low-pass filter", 1e-6, 1.0),
     ParamSpec(
         "lowpass.rate",
@@ -269,7 +283,65 @@ NODE_PARAMETERS: tuple[ParamSpec, ...] = (
     *(_intent_spec(leaf) for leaf in leaves(IntentConfig)),
 )
 
+#: Why a parameter is read-only at runtime, by name or ``prefix.`` (every other parameter
+#: can be changed with ``ros2 param set`` and is validated as at start).
+READ_ONLY: dict[str, str] = {
+    "publish_stamped_twist": "the cmd_vel publisher's message type is fixed at start",
+    "input_source": "the input subscription is made at start",
+    "control_rate_hz": "the control timer is made at start",
+    "input_rate_hz": "the loop's input period is fixed at start",
+    "odom_timeout_s": "the odometry vehicle reads it at start",
+    "world_frame": "the episodes and layers are in this frame from the start",
+    "viz_rate_hz": "the visualisation schedule is fixed at start",
+    "library.": "the primitive library is built at start",
+    "world.": "the map and scan subscriptions and layers are made at start",
+}
+#: Runtime changes of these rebuild the policy (one zero command if the robot was moving;
+#: the next engagement starts with a fresh belief).
+REBUILDS = ("condition", "lowpass.", "intent.")
+
+
+def read_only_reason(name: str) -> str:
+    """Why ``name`` cannot change at runtime ("" : it can)."""
+    for key, reason in READ_ONLY.items():
+        if name == key or (key.endswith(".") and name.startswith(key)):
+            return reason
+    return ""
+
+
+def rebuilds(name: str) -> bool:
+    """Whether a runtime change of ``name`` rebuilds the policy."""
+    return any(name == k or (k.endswith(".") and name.startswith(k)) for k in REBUILDS)
+
+
+NODE_PARAMETERS = tuple(
+    dataclasses.replace(spec, read_only=read_only_reason(spec.name)) for spec in NODE_PARAMETERS
+)
 SPECS: dict[str, ParamSpec] = {s.name: s for s in NODE_PARAMETERS}
+
+
+#: Former names of parameters, suggested under their current name.
+RENAMED = {"policy": "condition"}
+
+
+def unknown_names(names, known) -> str:
+    """One line naming unknown ``names`` with the closest ``known`` ones ("" : none)."""
+    known = sorted(set(known))
+    bad = sorted(set(names) - set(known))
+    if not bad:
+        return ""
+    words = known + [a for a, target in RENAMED.items() if target in known]
+    parts = []
+    for name in bad[:3]:
+        matches = difflib.get_close_matches(name, words, n=3, cutoff=0.6)
+        close = list(dict.fromkeys(RENAMED.get(m, m) for m in matches))
+        hint = f" (did you mean {', '.join(repr(c) for c in close)}?)" if close else ""
+        parts.append(f"{name!r}{hint}")
+    more = f" and {len(bad) - 3} more" if len(bad) > 3 else ""
+    return (
+        f"unknown parameter{'s' if len(bad) > 1 else ''} {', '.join(parts)}{more}; "
+        "'mpteleop ros2 --print-params' lists them all"
+    )
 
 
 @dataclass(frozen=True)

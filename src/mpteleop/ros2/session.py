@@ -2,8 +2,22 @@
 
 No ROS import: the node calls :meth:`AssistSession.on_input` for each operator message and
 :meth:`AssistSession.tick` from its control timer with its clock's time (s). The closed
-loop itself is :class:`mpteleop.env.TeleopEnv`, stepped once per input tick; the node's
-clock drives it (episode time = node time − engagement time).
+loop itself is :class:`mpteleop.env.TeleopEnv`; the node's clock drives it (episode time =
+node time − the session's first engagement).
+
+Input as events
+---------------
+An input is decided when it arrives: :meth:`AssistSession.on_input` steps the environment
+at the message's time when the loop would take the reading as a new input there
+(:meth:`mpteleop.teleop.TeleopLoop.accepts`: changed, and at least ``1 / input_rate_hz``
+after the previous new input), and returns the first command to publish. Otherwise the
+reading waits for the next step: the control tick at which ``1 / input_rate_hz`` has passed
+since the previous step (a held stick, a reading deferred by the rate bound, or no reading
+at all) steps the environment at that tick's time. So decisions are never closer than the
+input period, and never wait for a polling tick.
+
+Each command is the executed trajectory's velocity half a control period ahead
+(``0.5 / control_rate_hz``): the middle of the time the robot holds it.
 
 Engagement
 ----------
@@ -16,8 +30,10 @@ It disengages when
 * no valid input arrived for more than ``joy_timeout_s`` (``reason = "stale input ..."``),
 
 and the tick that disengages returns a zero command to publish once; no command is
-published until the next engagement (which starts a new episode: the adaptive belief
-is learned per engagement).
+published until the next engagement. Each engagement starts a new episode at the robot's
+pose; with ``keep_belief`` (the default) the policy's learned intent carries over
+(:meth:`mpteleop.teleop.TeleopLoop.reset` with ``keep_policy``), and
+:meth:`AssistSession.reset_belief` starts it afresh.
 
 The loop bounds its own memory (``LoopConfig.max_records``, ``history_s``), so one
 engagement may last for hours.
@@ -56,6 +72,7 @@ from mpteleop.primitives.kinematics import MotionState
 from mpteleop.primitives.library import ForwardArcLibrary, LibraryConfig
 from mpteleop.ros2.inputs import InputSample, to_stick
 from mpteleop.ros2.params import NodeConfig
+from mpteleop.ros2.reporting import kind
 from mpteleop.ros2.vehicle import OdometryVehicle
 from mpteleop.ros2.world import WorldMonitor, WorldSettings, WorldView
 from mpteleop.teleop import LoopConfig
@@ -121,6 +138,7 @@ class _Status:
     level: str = "warn"
     problem: str = ""
     engagements: int = 0
+    belief_resets: int = 0
     zero_commands: int = 0
     zero_sent: bool = False
     invalid_inputs: int = 0
@@ -142,6 +160,9 @@ class AssistSession:
     config : NodeConfig
     vehicle : OdometryVehicle
         Reports the robot's odometry (or dead-reckons).
+    world : WorldMonitor, optional
+        The obstacle layers to use (a session rebuilt at runtime keeps the node's);
+        default: new ones when a ``world.*_topic`` is set.
 
     Attributes
     ----------
@@ -157,8 +178,9 @@ class AssistSession:
         Whether the condition's policy uses the pruner (``none`` and ``lowpass`` do not).
     """
 
-    def __init__(self, config: NodeConfig, vehicle: OdometryVehicle) -> None:
-
+    def __init__(
+        self, config: NodeConfig, vehicle: OdometryVehicle, world: WorldMonitor | None = None
+    ) -> None:
         self.config = config
         self.vehicle = vehicle
         self.library = build_library(config)
@@ -169,7 +191,9 @@ class AssistSession:
         )
         ctx = condition_context(config)
         settings = WorldSettings.from_config(config)
-        self.world = WorldMonitor(settings) if settings is not None else None
+        if world is None and settings is not None:
+            world = WorldMonitor(settings)
+        self.world = world if settings is not None else None
         self.pruner = Pruner(None, settings.safety) if settings is not None else None
         self.env = build_env(
             None,
@@ -190,7 +214,10 @@ class AssistSession:
         self._sample: InputSample | None = None
         self._valid_time = -math.inf
         self._fresh = False
-        self._t0 = 0.0
+        self._t0 = 0.0  # node time of the first engagement, s
+        self._t_end = 0.0  # episode time of the last stop, s
+        self._fresh_belief = False
+        self._lead = 0.5 / config["control_rate_hz"]
         self._last_pose: tuple[np.ndarray, float] = (np.zeros(3), 0.0)
 
     def warm_up(self) -> None:
@@ -248,8 +275,13 @@ class AssistSession:
         return ""
 
     # ------------------------------------------------------------------ input
-    def on_input(self, sample: InputSample, now: float) -> None:
-        """Record an operator input received at ``now`` (s)."""
+    def on_input(self, sample: InputSample, now: float) -> TickOutput:
+        """Handle an operator input received at ``now`` (s): decide on it if it is one.
+
+        Returns what to publish at once: the first command of a decision taken now (or the
+        zero command of a stop, e.g. the enable button released); ``command`` None when
+        the reading waits for the next step (unchanged, or within the input period).
+        """
         self._sample, self._fresh = sample, True
         self.status.received.append(now)
         if sample.valid:
@@ -258,6 +290,15 @@ class AssistSession:
         else:
             self.status.invalid_inputs += 1
             self.status.problem = sample.problem
+        return self.tick(now, event=True)
+
+    def reset_belief(self) -> None:
+        """Start the policy's learnt intent afresh (at once, also while engaged)."""
+        self._fresh_belief = True
+        if self.status.engaged:
+            self.policy.reset(self.library, seed=self.env.seeds.get("policy"))
+            self._fresh_belief = False
+        self.status.belief_resets += 1
 
     def input_rate(self, now: float, window: float = 1.0) -> float:
         """Operator messages per second over the last ``window`` s."""
@@ -268,8 +309,12 @@ class AssistSession:
         return now - self._valid_time
 
     # ------------------------------------------------------------------ ticks
-    def tick(self, now: float) -> TickOutput:
-        """One control tick at node time ``now`` (s, non-decreasing)."""
+    def tick(self, now: float, *, event: bool = False) -> TickOutput:
+        """One control tick at node time ``now`` (s, non-decreasing).
+
+        ``event``: called for an input's arrival (:meth:`on_input`); a command is then
+        returned only when something was decided or stopped.
+        """
         st = self.status
         self._refresh_world(now)
         age = self.input_age(now)
@@ -293,17 +338,22 @@ class AssistSession:
             return self._disengage(now, reason, "warn" if stale else "ok")
         if not st.engaged:
             return TickOutput(None, reason=st.reason)
-        stepped = 0
-        t_rel = max(now - self._t0, self.env.trajectory.state.t)  # a clock set back waits
-        while self.env.time <= t_rel + 1e-9:
-            reading = None
-            if self._fresh:
-                self._fresh = False
-                reading = to_stick(self._sample.command, self.library)
-            *_, info = self.env.step(reading)
-            self._note(info)
-            stepped += 1
-        return TickOutput(self.command_at(t_rel), stepped)
+        t_rel = self._episode_time(now)
+        reading = None
+        if self._fresh and self._sample is not None:
+            reading = to_stick(self._sample.command, self.library)
+        due = self.env.time <= t_rel + 1e-9  # the input period has passed since the last step
+        if not (due or (reading is not None and self.env.loop.accepts(t_rel, reading))):
+            return TickOutput(None if event else self.command_at(t_rel + self._lead), 0)
+        self._fresh = False
+        *_, info = self.env.step(reading, t=t_rel)
+        self._note(info)
+        return TickOutput(self.command_at(t_rel + self._lead), 1)
+
+    def _episode_time(self, now: float) -> float:
+        """Episode time at node time ``now``, s (a clock set back waits for the last step)."""
+        loop = self.env.loop
+        return max(now - self._t0, self.env.trajectory.state.t, loop.last_time)
 
     def _refresh_world(self, now: float) -> None:
         """Hand the pruner the world's fresh view at ``now`` s, or None (nothing is safe)."""
@@ -327,9 +377,16 @@ class AssistSession:
         if pose is not None:
             self._last_pose = pose
         position, yaw = self._last_pose
-        start = MotionState.at_rest(position, yaw, t=0.0)
-        self.env.reset(seed=self.config["seed"], options={"start": start})
-        self._t0 = now
+        st = self.status
+        if st.engagements == 0:
+            self._t0 = now
+        t_start = max(now - self._t0, self._t_end)
+        start = MotionState.at_rest(position, yaw, t=t_start)
+        keep = st.engagements > 0 and self.config["keep_belief"] and not self._fresh_belief
+        self.env.reset(
+            seed=self.config["seed"], options={"start": start, "keep_policy": bool(keep)}
+        )
+        self._fresh_belief = False
         self._fresh = self._sample is not None and self._sample.valid
         st = self.status
         st.engaged, st.reason, st.level, st.zero_sent = True, "", "ok", False
@@ -339,9 +396,10 @@ class AssistSession:
     def _disengage(self, now: float, reason: str, level: str) -> TickOutput:
         st = self.status
         traj = self.env.loop.trajectory
-        t_rel = max(now - self._t0, traj.state.t)
+        t_rel = self._episode_time(now)
         ref = traj.flat_output(t_rel)  # where the episode left the robot: the next start
         self._last_pose = (np.array(ref["x"], dtype=float), float(ref["yaw"]))
+        self._t_end = t_rel
         st.engaged, st.reason, st.level, st.zero_sent = False, reason, level, True
         st.zero_commands += 1
         return TickOutput(np.zeros(3), reason=reason)
@@ -377,9 +435,7 @@ class AssistSession:
         """
         if not self.status.engaged or self.env.loop.index < 0:
             return None
-        state = self.env.loop.trajectory.state_at(
-            max(now - self._t0, self.env.loop.trajectory.state.t)
-        )
+        state = self.env.loop.trajectory.state_at(self._episode_time(now))
         pose = self.vehicle.latest_pose()
         if pose is not None:  # the same command state, anchored at the robot's real pose
             state = MotionState(state.t, pose[0], pose[1], state.command, state.pending)
@@ -421,6 +477,16 @@ class AssistSession:
         mesh = np.meshgrid(*picked, indexing="ij")
         return self.library.space.ravel(np.stack([m.ravel() for m in mesh], axis=-1)).reshape(-1)
 
+    def state_key(self) -> tuple:
+        """The session's state without numbers (:func:`mpteleop.ros2.reporting.kind`).
+
+        It changes when the reason for (not) commanding does, not with an age.
+        """
+        st = self.status
+        world = kind(st.world_problem) if self.prunes else ""
+        stop = kind(st.stop_reason) if self.prunes and st.engaged else ""
+        return (st.engaged, kind(st.reason), st.zero_sent, kind(st.problem), world, stop)
+
     def diagnostics(self, now: float) -> tuple[str, str, dict[str, object]]:
         """``(level, message, values)`` for the node's DiagnosticStatus."""
         st = self.status
@@ -452,6 +518,8 @@ class AssistSession:
             "invalid_inputs": st.invalid_inputs,
             "zero_commands": st.zero_commands,
             "engagements": st.engagements,
+            "belief_resets": st.belief_resets,
+            "keep_belief": bool(self.config["keep_belief"]),
             "odometry": self.vehicle.source,
             "odometry_age_s": float(min(self.vehicle.odometry_age(), 1e9)),
             "reference_path_points": st.path_points,
@@ -498,7 +566,7 @@ class AssistSession:
             position = pose[0]
         elif self.status.engaged:
             traj = self.env.loop.trajectory
-            position = np.asarray(traj.flat_output(max(now - self._t0, traj.state.t))["x"])
+            position = np.asarray(traj.flat_output(self._episode_time(now))["x"])
         else:
             position = self._last_pose[0]
         return float(grid.clearance(np.asarray(position, dtype=float)[None])[0])

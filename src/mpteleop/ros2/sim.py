@@ -35,6 +35,18 @@ from mpteleop.validators import UsageError
 from mpteleop.world.raycast import cast_rays, scan_angles
 
 SIM_NODE_NAME = "mpteleop_sim_robot"
+#: The simulated robot's parameters (``-p`` gives a value to every node in the process).
+SIM_PARAMETERS = (
+    "rate_hz",
+    "cmd_timeout_s",
+    "stamped",
+    "odom_frame",
+    "base_frame",
+    "scan_rate_hz",
+    "scan_rays",
+    "scan_range_max",
+    "footprint_radius",
+)
 
 
 def world_scenario(name: str) -> Scenario:
@@ -133,7 +145,9 @@ class SimRobotNode(Node):
             from tf2_msgs.msg import TFMessage
         except ImportError:
             self._tf_type = None
-            self.get_logger().info("tf2_msgs is not installed: no TF, odometry only")
+            self.get_logger().info(
+                "tf2_msgs cannot be imported: no TF on /tf, odometry only (docs/ros2.md, TF)"
+            )
         else:
             self._tf_type = TFMessage
             self.tf_pub = self.create_publisher(TFMessage, "/tf", 10)
