@@ -26,6 +26,9 @@ step it records
 Between steps the scans are free again and the stick moves a little (a new input), so the
 robot drives on.
 
+The first row is a reference: a minimal rclpy node (``PASSTHROUGH``) that publishes a Twist
+inside its Joy callback, as ``teleop_twist_joy`` does, measured the same way.
+
 Prints one table row per configuration: p50, p99 and max in ms; then the cost of one
 environment step on a new input (the policy's share of the latency) for the node's
 default library, measured on the environment alone. ``--steps 0`` or ``--scan-steps 0``
@@ -48,10 +51,36 @@ from pathlib import Path
 
 NS_FLAG = "MPTELEOP_BENCH_NETNS"
 CONFIGS = [
+    {"condition": "passthrough", "input_rate_hz": 0.0, "control_rate_hz": 0.0},
     {"condition": "none", "input_rate_hz": 10.0, "control_rate_hz": 50.0},
     {"condition": "adaptive", "input_rate_hz": 10.0, "control_rate_hz": 50.0},
     {"condition": "none", "input_rate_hz": 50.0, "control_rate_hz": 100.0},
 ]
+#: The reference row: a minimal rclpy node that publishes a Twist inside the Joy callback,
+#: as teleop_twist_joy does (same axes and scales as the node's defaults, same QoS).
+PASSTHROUGH = """
+import rclpy
+from geometry_msgs.msg import Twist
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import Joy
+
+rclpy.init()
+node = rclpy.create_node("passthrough")
+pub = node.create_publisher(Twist, "cmd_vel", 10)
+
+def on_joy(msg):
+    out = Twist()
+    out.linear.x = 0.25 * msg.axes[1]
+    out.angular.z = 1.5 * msg.axes[0]
+    pub.publish(out)
+
+qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
+node.create_subscription(Joy, "joy", on_joy, qos)
+try:
+    rclpy.spin(node)
+except KeyboardInterrupt:
+    pass
+"""
 #: Yaw axis values stepped between (scale 1.5 rad/s: ω = ±0.9 rad/s, grid values).
 AXIS_VALUES = (0.6, -0.6)
 #: Scan latency: the node runs with ``--sim`` and these parameters (and the scan topic).
@@ -95,9 +124,11 @@ def measure(config: dict, steps: int, tmp: Path) -> dict:
 
     args = [f"{k}:={v}" for k, v in config.items()]
     ros_args = ["--ros-args"] + [a for p in args for a in ("-p", p)]
-    proc = _start_node(
-        ros_args, tmp / f"node_{config['condition']}_{config['input_rate_hz']:g}.log"
-    )
+    log_path = tmp / f"node_{config['condition']}_{config['input_rate_hz']:g}.log"
+    if config["condition"] == "passthrough":
+        proc = _start_node([], log_path, code=PASSTHROUGH)
+    else:
+        proc = _start_node(ros_args, log_path)
     node = Node("mpteleop_bench")
     twists: list[tuple[float, float]] = []
     node.create_subscription(
@@ -128,7 +159,7 @@ def measure(config: dict, steps: int, tmp: Path) -> dict:
         while not twists and time.perf_counter() < deadline:  # wait for the node (warm-up)
             spin(0.2, AXIS_VALUES[0])
         if not twists:
-            raise RuntimeError("the node sent no command")
+            raise RuntimeError(f"the node sent no command; its log:\n{log_path.read_text()}")
         spin(1.0, AXIS_VALUES[0])
         for k in range(steps):
             value = AXIS_VALUES[(k + 1) % 2]
@@ -151,8 +182,11 @@ def measure(config: dict, steps: int, tmp: Path) -> dict:
     return {"config": config, "n": len(latencies), "latency": latencies, "settle": settles}
 
 
-def _start_node(args: list[str], log_path: Path) -> subprocess.Popen:
+def _start_node(args: list[str], log_path: Path, code: str = "") -> subprocess.Popen:
+    """``mpteleop ros2 ARGS`` (or the Python ``code``) in a child process logging to a file."""
     log = open(log_path, "w")  # noqa: SIM115 (the child writes it)
+    if code:
+        return subprocess.Popen([sys.executable, "-c", code], stdout=log, stderr=subprocess.STDOUT)
     return subprocess.Popen(
         [
             sys.executable,
@@ -293,9 +327,10 @@ def _table(title: str, results: list[dict], steps: int, settle: str) -> None:
     print("-" * len(header))
     for r in results:
         c, lat, st = r["config"], r["latency"], r["settle"]
+        rates = [f"{c[k]:.0f}" if c[k] else "-" for k in ("input_rate_hz", "control_rate_hz")]
         print(
-            f"{c['condition']:12} {c.get('library.n', 101):4d} {c['input_rate_hz']:8.0f} "
-            f"{c['control_rate_hz']:7.0f} {r['n']:5d} {1e3 * _percentile(lat, 50):7.1f} "
+            f"{c['condition']:12} {c.get('library.n', 101):4d} {rates[0]:>8} "
+            f"{rates[1]:>7} {r['n']:5d} {1e3 * _percentile(lat, 50):7.1f} "
             f"{1e3 * _percentile(lat, 99):7.1f} {1e3 * max(lat, default=float('nan')):7.1f} "
             f"{1e3 * _percentile(st, 50):11.1f} {1e3 * _percentile(st, 99):11.1f}"
         )
@@ -310,6 +345,9 @@ def main() -> int:
         "--scan-steps", type=int, default=40, help="blocking scans per scan configuration"
     )
     parser.add_argument("--json", default=None, help="also write the raw figures to this file")
+    parser.add_argument(
+        "--only", default="", help="comma-separated conditions of the Joy rows to run (all)"
+    )
     args = parser.parse_args()
     if os.environ.get(NS_FLAG) != "1":
         return _reexec_in_netns()
@@ -319,8 +357,10 @@ def main() -> int:
     results, scan_results = [], []
     with tempfile.TemporaryDirectory() as tmp:
         if args.steps > 0:
+            only = set(filter(None, args.only.split(",")))
             for config in CONFIGS:
-                results.append(measure(config, args.steps, Path(tmp)))
+                if not only or config["condition"] in only:
+                    results.append(measure(config, args.steps, Path(tmp)))
         if args.scan_steps > 0:
             for config in SCAN_CONFIGS:
                 scan_results.append(measure_scan(config, args.scan_steps, Path(tmp)))
