@@ -190,3 +190,22 @@ def test_keep_policy_resumes_the_adaptive_belief_and_otherwise_resets_it():
     assert env.policy.dims[0].reward is not models[0]
     with pytest.raises(ValueError, match="keep_policy"):
         env.reset(options={"keep_policy": 1})
+
+
+@pytest.mark.parametrize("finish_after_step", [True, False])
+def test_a_deferred_adaptive_update_gives_the_same_episode(finish_after_step):
+    envs = [_env(None, policy=AdaptivePolicy()) for _ in range(2)]
+    envs[1].policy.defer_update = True
+    records = [[], []]
+    for env, out in zip(envs, records, strict=True):
+        env.reset(seed=4)
+        for k in range(40):
+            *_, info = env.step(np.array([0.7 * math.sin(0.25 * k)]))
+            if env.policy.defer_update and finish_after_step:
+                env.policy.finish()
+            out.append(info["record"])
+    envs[1].policy.finish()
+    for a, b in zip(*records, strict=True):
+        assert a.index == b.index
+        np.testing.assert_array_equal(a.info.get("belief_var"), b.info.get("belief_var"))
+    np.testing.assert_array_equal(envs[0].policy.available[0], envs[1].policy.available[0])

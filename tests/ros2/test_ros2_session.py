@@ -275,3 +275,16 @@ def test_without_keep_belief_each_engagement_starts_afresh():
     _run(s, clock, 0.3, map_joy([0.0, 0.0], [0], cfg.joy))
     _drive_adaptive(s, clock, cfg, 0.3)
     assert s.status.engagements == 2 and s.policy.dims[0].reward is not model
+
+
+def test_the_adaptive_policy_learns_after_the_decisions_command():
+    s, _, clock, cfg = _session(condition="adaptive")
+    _run(s, clock, 0.5, _enabled([0.0, 0.8], cfg))
+    s.settle()
+    clock.t += 0.005
+    out = s.on_input(_enabled([0.6, 0.8], cfg), clock.t)
+    assert out.stepped == 1 and s.policy.pending  # selected; the learning waits
+    record = s.status.last_record
+    assert "belief_var" not in record.info
+    s.settle()
+    assert not s.policy.pending and "belief_var" in record.info

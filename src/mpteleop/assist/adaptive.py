@@ -62,6 +62,13 @@ class AdaptivePolicy:
     dims : list of DimensionIntent
     available : list of ndarray
         Per-dimension grid indices of the available set Γ̄.
+    defer_update : bool
+        False (default): :meth:`select` runs Algorithm 1 whole. True: it returns once the
+        primitive is selected (step 1) and leaves steps 2–5 to :meth:`finish`, which
+        the next call (or reading :attr:`available`) runs first; the results are the
+        same. A driver that must act on the selection at once (the ROS 2 node
+        publishes the command) calls :meth:`finish` after acting. The selection's
+        ``info`` is filled in place when the work is done.
     """
 
     name = "adaptive"
@@ -72,7 +79,20 @@ class AdaptivePolicy:
         self.config = config or IntentConfig()
         self.reference_path = reference_path
         self.record_belief = record_belief
+        self.defer_update = False
         self.library: PrimitiveLibrary | None = None
+        self._pending: tuple | None = None
+        self._available: list[np.ndarray] = []
+
+    @property
+    def available(self) -> list[np.ndarray]:
+        """Per-dimension grid indices of the set offered next (deferred work done first)."""
+        self.finish()
+        return self._available
+
+    @available.setter
+    def available(self, value: list[np.ndarray]) -> None:
+        self._available = value
 
     def reset(self, library: PrimitiveLibrary, *, seed: int | None = None) -> None:
         """Start an episode on ``library``: fresh intent models, no history.
@@ -81,6 +101,7 @@ class AdaptivePolicy:
         available.
         """
         cfg = self.config
+        self._pending = None
         self.library = library
         self.rng = np.random.default_rng(seed)
         self.dims = [DimensionIntent(g, cfg) for g in library.space.grids]
@@ -120,6 +141,7 @@ class AdaptivePolicy:
         if self.library is not library:
             self.reset(library)
             return
+        self.finish()
         self._actions.clear()
         self._points.clear()
         self._last_multi = None
@@ -157,6 +179,7 @@ class AdaptivePolicy:
             gate's opening and reversion estimate per dimension and, with
             ``record_belief``, the belief and the predicted reward (N,) of each dimension.
         """
+        self.finish()
         lib = context.library
         space = lib.space
         if self.preview is not None:
@@ -173,9 +196,35 @@ class AdaptivePolicy:
             index = select_per_axis(space, stick, self.available)
         else:
             index = select_in_set(space, stick, safe_offered)
-        t1 = time.perf_counter()
-        timing["select"] = t1 - t0
+        timing["select"] = time.perf_counter() - t0
+        info: dict[str, object] = {"timing": timing}
+        work = (t, np.array(stick, dtype=float), context, index, timing, info)
+        if self.defer_update:
+            self._pending = work
+        else:
+            self._learn(*work)
+        n_offered = int(np.prod([a.size for a in offered]))
+        if safe_offered is not None:
+            return Selection(index, safe_offered, int(safe_offered.size), info)
+        candidates = space.ravel(offered[0][:, None]) if space.ndim == 1 else None
+        return Selection(index, candidates, n_offered, info)
 
+    @property
+    def pending(self) -> bool:
+        """Whether a deferred :meth:`select` left work for :meth:`finish`."""
+        return self._pending is not None
+
+    def finish(self) -> None:
+        """Run the work a deferred :meth:`select` left (nothing if there is none)."""
+        work, self._pending = self._pending, None
+        if work is not None:
+            self._learn(*work)
+
+    def _learn(self, t, stick, context, index, timing, info) -> None:
+        """Steps 2–5 of a new input: learn, record, predict, subsample; fills ``info``."""
+        lib = context.library
+        space = lib.space
+        t1 = time.perf_counter()
         for d, dim in enumerate(self.dims):
             dim.update(float(stick[d]), t)
         t2 = time.perf_counter()
@@ -204,8 +253,7 @@ class AdaptivePolicy:
         timing["subsample"] = t5 - t4
 
         moments = [dim.moments() for dim in self.dims]
-        n_offered = int(np.prod([a.size for a in offered]))
-        info: dict[str, object] = {
+        info |= {
             "preview_lag": None if self.preview is None else self.preview.lag,
             "forecast_source": self._forecast_source,
             "belief_mean": np.array([m[0] for m in moments]),
@@ -230,10 +278,6 @@ class AdaptivePolicy:
         if self.record_belief:
             info["belief"] = [dim.w.copy() for dim in self.dims]
             info["predicted_reward"] = [dim.predicted_reward.copy() for dim in self.dims]
-        if safe_offered is not None:
-            return Selection(index, safe_offered, int(safe_offered.size), info)
-        candidates = space.ravel(offered[0][:, None]) if space.ndim == 1 else None
-        return Selection(index, candidates, n_offered, info)
 
     def _safe_offered(self, space, offered: list[np.ndarray], allowed) -> np.ndarray | None:
         """Flat indices of the offered set that ``allowed`` (N,) keeps (None: no pruning).

@@ -252,6 +252,7 @@ class AssistNode(Node):
         if out.command is not None:
             self.publish_command(out.command, now)
             self._timer.reset()  # the next command one control period after this one
+        self.session.settle()  # the policy learns once the command is out
         self._report(now)
 
     def _on_odom(self, msg: Odometry) -> None:
@@ -289,6 +290,7 @@ class AssistNode(Node):
         out = self.session.tick(now)
         if out.command is not None:
             self.publish_command(out.command, now)
+        self.session.settle()
         self._report(now)
         self._ticks += 1
         if self._viz_every and self._ticks % self._viz_every == 0:

@@ -17,7 +17,8 @@ at all) steps the environment at that tick's time. So decisions are never closer
 input period, and never wait for a polling tick.
 
 Each command is the executed trajectory's velocity half a control period ahead
-(``0.5 / control_rate_hz``): the middle of the time the robot holds it.
+(``0.5 / control_rate_hz``): the middle of the time the robot holds it. The adaptive
+policy learns after the command of its decision is out (:meth:`AssistSession.settle`).
 
 Engagement
 ----------
@@ -66,6 +67,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from mpteleop.actions import table4_space
+from mpteleop.assist.adaptive import AdaptivePolicy
 from mpteleop.conditions import ConditionContext, make_policy
 from mpteleop.env.factory import build_env
 from mpteleop.primitives.kinematics import MotionState
@@ -207,6 +209,8 @@ class AssistSession:
             pruner=self.pruner,
         )
         self.policy = self.env.loop.policy
+        if isinstance(self.policy, AdaptivePolicy):  # learn after the command is out
+            self.policy.defer_update = True
         self.prunes = (
             self.pruner is not None and getattr(self.policy, "pruner", None) is self.pruner
         )
@@ -350,6 +354,18 @@ class AssistSession:
         self._note(info)
         return TickOutput(self.command_at(t_rel + self._lead), 1)
 
+    def settle(self) -> None:
+        """Run the policy's work left after a decision (call once its command is out).
+
+        The adaptive policy selects at once and learns afterwards
+        (:attr:`~mpteleop.assist.adaptive.AdaptivePolicy.defer_update`), so the command of
+        a decision is not delayed by the learning; its next call would run it anyway.
+        """
+        policy = self.policy
+        if isinstance(policy, AdaptivePolicy) and policy.pending:
+            policy.finish()
+            self._note({"record": self.status.last_record})
+
     def _episode_time(self, now: float) -> float:
         """Episode time at node time ``now``, s (a clock set back waits for the last step)."""
         loop = self.env.loop
@@ -489,6 +505,7 @@ class AssistSession:
 
     def diagnostics(self, now: float) -> tuple[str, str, dict[str, object]]:
         """``(level, message, values)`` for the node's DiagnosticStatus."""
+        self.settle()
         st = self.status
         record = st.last_record
         level = "error" if st.problem else st.level
