@@ -53,10 +53,16 @@ def test_a_parameter_set_at_runtime_is_applied_or_refused_with_the_reason(live_r
     assert "parameters changed: scale_angular.yaw" in live_run["log"]
 
 
-def test_the_belief_reset_service_answers_and_is_counted(live_run):
-    assert live_run["marks"]["reset"] == [True, "the learnt intent starts afresh"]
+def test_the_belief_is_kept_across_engagements_until_reset(live_run):
+    m = live_run["marks"]
+    # the stick came back after the stale stop: a second engagement, on the learnt belief
+    second = [d["values"] for d in live_run["diags"] if m["scaled"] < d["t"] < m["scaled_end"]]
+    assert second and second[-1]["engagements"] == "2"
+    assert int(second[-1]["belief_inputs"]) > int(second[-1]["loop.inputs"]) > 0
+    assert m["reset"] == [True, "the learnt intent starts afresh"]
     last = live_run["diags"][-1]["values"]
     assert last["belief_resets"] == "1" and last["keep_belief"] == "True"
+    assert int(last["belief_inputs"]) <= int(last["loop.inputs"])
 
 
 def test_an_unknown_parameter_is_a_usage_error_naming_the_closest(tmp_path):

@@ -262,10 +262,13 @@ def test_the_belief_survives_disengagement_and_a_reset_starts_it_afresh():
     _drive_adaptive(s, clock, cfg, 0.3)
     assert s.status.engagements == 2
     assert [d.reward for d in s.policy.dims] == models  # the same learnt models
+    values = s.diagnostics(clock.t)[2]
+    assert values["belief_inputs"] > values["loop.inputs"] > 0  # learnt over two episodes
     assert s.env.trajectory.segments[0].state.t > 2.0  # episode time goes on
     s.reset_belief()  # while engaged: at once
     assert s.policy.dims[0].reward is not models[0]
     assert s.diagnostics(clock.t)[2]["belief_resets"] == 1
+    assert s.diagnostics(clock.t)[2]["belief_inputs"] == 0
 
 
 def test_without_keep_belief_each_engagement_starts_afresh():

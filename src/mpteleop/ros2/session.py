@@ -141,6 +141,7 @@ class _Status:
     problem: str = ""
     engagements: int = 0
     belief_resets: int = 0
+    belief_inputs: int = 0
     zero_commands: int = 0
     zero_sent: bool = False
     invalid_inputs: int = 0
@@ -303,6 +304,7 @@ class AssistSession:
             self.policy.reset(self.library, seed=self.env.seeds.get("policy"))
             self._fresh_belief = False
         self.status.belief_resets += 1
+        self.status.belief_inputs = 0
 
     def input_rate(self, now: float, window: float = 1.0) -> float:
         """Operator messages per second over the last ``window`` s."""
@@ -399,6 +401,8 @@ class AssistSession:
         t_start = max(now - self._t0, self._t_end)
         start = MotionState.at_rest(position, yaw, t=t_start)
         keep = st.engagements > 0 and self.config["keep_belief"] and not self._fresh_belief
+        if not keep:
+            st.belief_inputs = 0
         self.env.reset(
             seed=self.config["seed"], options={"start": start, "keep_policy": bool(keep)}
         )
@@ -424,6 +428,8 @@ class AssistSession:
         record = info.get("record")
         if record is None:
             return
+        if record is not self.status.last_record and record.new_input:
+            self.status.belief_inputs += 1
         self.status.last_record = record
         if record.info and "stop_reason" in record.info:
             self.status.stop_reason = str(record.info["stop_reason"])
@@ -501,7 +507,15 @@ class AssistSession:
         st = self.status
         world = kind(st.world_problem) if self.prunes else ""
         stop = kind(st.stop_reason) if self.prunes and st.engaged else ""
-        return (st.engaged, kind(st.reason), st.zero_sent, kind(st.problem), world, stop)
+        return (
+            st.engaged,
+            kind(st.reason),
+            st.zero_sent,
+            kind(st.problem),
+            world,
+            stop,
+            st.belief_resets,
+        )
 
     def diagnostics(self, now: float) -> tuple[str, str, dict[str, object]]:
         """``(level, message, values)`` for the node's DiagnosticStatus."""
@@ -536,6 +550,7 @@ class AssistSession:
             "zero_commands": st.zero_commands,
             "engagements": st.engagements,
             "belief_resets": st.belief_resets,
+            "belief_inputs": st.belief_inputs,
             "keep_belief": bool(self.config["keep_belief"]),
             "odometry": self.vehicle.source,
             "odometry_age_s": float(min(self.vehicle.odometry_age(), 1e9)),
