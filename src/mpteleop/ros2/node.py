@@ -177,7 +177,9 @@ class AssistNode(Node):
                 ).value
             except ParameterException as exc:  # wrong type or out of range
                 raise UsageError(f"parameter {spec.name!r}: {exc}") from None
-        unknown = unknown_names(self._parameter_overrides, {*self._parameters, *other_names})
+        # rclpy ignores overrides of undeclared names; it keeps them only here (no public API)
+        declared = self.list_parameters([], 0).names
+        unknown = unknown_names(self._parameter_overrides, {*declared, *other_names})
         if unknown:  # a misspelt name in a params file or a -p
             raise UsageError(unknown)
         try:
