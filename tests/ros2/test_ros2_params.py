@@ -281,3 +281,25 @@ def test_params_files_of_the_ros_2_shape_pass(tmp_path):
         path = tmp_path / f"good{k}.yaml"
         path.write_text(text)
         check_params_file(str(path))
+
+
+def test_unknown_names_name_the_closest_valid_ones():
+    from mpteleop.ros2.params import SPECS, unknown_names
+
+    assert unknown_names(["condition", "scale_linear.x"], SPECS) == ""
+    text = unknown_names(["scale_angular.yw", "polcy", "zzz"], SPECS)
+    assert "'scale_angular.yw' (did you mean 'scale_angular.yaw'" in text
+    assert "'polcy' (did you mean 'condition'?)" in text  # its former name, 'policy'
+    assert "'zzz'" in text and "\n" not in text
+
+
+def test_read_only_parameters_say_why_and_the_others_can_change():
+    from mpteleop.ros2.params import SPECS, rebuilds
+
+    assert "timer" in SPECS["control_rate_hz"].read_only
+    assert "library" in SPECS["library.n"].read_only
+    assert SPECS["world.margin"].read_only and SPECS["input_source"].read_only
+    for name in ("scale_angular.yaw", "enable_button", "joy_timeout_s", "condition"):
+        assert SPECS[name].read_only == "", name
+    assert SPECS["intent.gate.kind"].read_only == "" and rebuilds("intent.gate.kind")
+    assert rebuilds("condition") and not rebuilds("scale_angular.yaw")
