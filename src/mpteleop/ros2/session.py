@@ -14,7 +14,10 @@ after the previous new input), and returns the first command to publish. Otherwi
 reading waits for the next step: the control tick at which ``1 / input_rate_hz`` has passed
 since the previous step (a held stick, a reading deferred by the rate bound, or no reading
 at all) steps the environment at that tick's time. So decisions are never closer than the
-input period, and never wait for a polling tick.
+input period, and never wait for a polling tick. With obstacles (a ``world.*_topic``)
+inputs are decided at those steps only, as before: decided on arrival, a nearest-safe
+run was seen to keep a slow override after a blocking scan had cleared (not yet
+understood).
 
 Each command is the executed trajectory's velocity half a control period ahead
 (``0.5 / control_rate_hz``): the middle of the time the robot holds it. The adaptive
@@ -349,7 +352,10 @@ class AssistSession:
         if self._fresh and self._sample is not None:
             reading = to_stick(self._sample.command, self.library)
         due = self.env.time <= t_rel + 1e-9  # the input period has passed since the last step
-        if not (due or (reading is not None and self.env.loop.accepts(t_rel, reading))):
+        # with obstacles, inputs wait for the next step: a decision on arrival can run on
+        # the layer of an older scan and then hold a slow override (see docs/ros2.md)
+        on_arrival = self.world is None and reading is not None
+        if not (due or (on_arrival and self.env.loop.accepts(t_rel, reading))):
             return TickOutput(None if event else self.command_at(t_rel + self._lead), 0)
         self._fresh = False
         *_, info = self.env.step(reading, t=t_rel)
