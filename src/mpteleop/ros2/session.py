@@ -15,12 +15,12 @@ reading waits for the next step: the control tick at which ``1 / input_rate_hz``
 since the previous step (a held stick, a reading deferred by the rate bound, or no reading
 at all) steps the environment at that tick's time. So decisions are never closer than the
 input period, and never wait for a polling tick. With obstacles (a ``world.*_topic``)
-inputs are decided at those steps only, as before: decided on arrival, a nearest-safe
-run was seen to keep a slow override after a blocking scan had cleared (not yet
-understood).
+inputs are decided at those steps only, and commands are the velocity at the tick's
+time: with either change, the robot of ``bench_ros2.py --scan-steps`` (nearest-safe) did
+not resume after a blocking scan had cleared (not yet understood).
 
-Each command is the executed trajectory's velocity half a control period ahead
-(``0.5 / control_rate_hz``): the middle of the time the robot holds it. The adaptive
+Without obstacles each command is the executed trajectory's velocity half a control
+period ahead (``0.5 / control_rate_hz``): the middle of the time the robot holds it. The adaptive
 policy learns after the command of its decision is out (:meth:`AssistSession.settle`).
 
 Engagement
@@ -225,7 +225,9 @@ class AssistSession:
         self._t0 = 0.0  # node time of the first engagement, s
         self._t_end = 0.0  # episode time of the last stop, s
         self._fresh_belief = False
-        self._lead = 0.5 / config["control_rate_hz"]
+        # half a control period ahead; not with obstacles (with it the scan benchmark's
+        # nearest-safe robot did not resume after a blocking scan; not yet understood)
+        self._lead = 0.5 / config["control_rate_hz"] if self.world is None else 0.0
         self._last_pose: tuple[np.ndarray, float] = (np.zeros(3), 0.0)
 
     def warm_up(self) -> None:
