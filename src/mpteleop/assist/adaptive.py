@@ -390,7 +390,7 @@ class AdaptivePolicy:
             if features is not None:
                 out[d] = preview.forecast(features, float(stick[d]))
             if out[d] is not None:
-                self._forecast_source = "free_space" if self.free_space else "preview"
+                self._forecast_source = "preview" if self.free_space is None else "free_space"
         # the trend tracker's forecast (pure) only where the preview gives none
         for i, dim in enumerate(self.dims):
             if out[i] is None:
