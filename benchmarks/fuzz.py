@@ -531,32 +531,17 @@ def _good_log(tmp: Path) -> Path:
 def _rewrite_log(src: Path, dst: Path, session_text: str, outcome_text: str | None) -> None:
     """A copy of the log ``src`` with other session (and outcome) metadata."""
     from mcap.reader import make_reader
-    from mcap.writer import Writer
+
+    from mpteleop.logs.copy import write_log_copy
 
     if "records" not in _LOGS:
         with open(src, "rb") as fh:
             reader = make_reader(fh)
-            _LOGS["meta"] = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
             _LOGS["records"] = list(reader.iter_messages())
-    with open(dst, "wb") as fh:
-        w = Writer(fh)
-        w.start(profile="ros2", library="fuzz")
-        w.add_metadata("mpteleop.session", {"json": session_text})
-        schemas: dict[int, int] = {}
-        channels: dict[int, int] = {}
-        for schema, channel, message in _LOGS["records"]:
-            if schema.id not in schemas:
-                schemas[schema.id] = w.register_schema(schema.name, schema.encoding, schema.data)
-            if channel.id not in channels:
-                channels[channel.id] = w.register_channel(
-                    channel.topic, channel.message_encoding, schemas[schema.id]
-                )
-            w.add_message(
-                channels[channel.id], message.log_time, message.data, message.publish_time
-            )
-        if outcome_text is not None:
-            w.add_metadata("mpteleop.outcome", {"json": outcome_text})
-        w.finish()
+    metadata = {"mpteleop.session": {"json": session_text}}
+    if outcome_text is not None:
+        metadata["mpteleop.outcome"] = {"json": outcome_text}
+    write_log_copy(dst, _LOGS["records"], metadata, library="fuzz")
 
 
 #: Values of other types, out of range or odd (JSON: NaN and Infinity included).

@@ -31,7 +31,8 @@ class Hand:
 def rewrite(src, dst, session_text=None, outcome_text=None):
     """A copy of the log ``src`` with other metadata text (None: the same)."""
     from mcap.reader import make_reader
-    from mcap.writer import Writer
+
+    from mpteleop.logs.copy import write_log_copy
 
     with open(src, "rb") as fh:
         reader = make_reader(fh)
@@ -41,24 +42,7 @@ def rewrite(src, dst, session_text=None, outcome_text=None):
         meta["mpteleop.session"] = {"json": session_text}
     if outcome_text is not None:
         meta["mpteleop.outcome"] = {"json": outcome_text}
-    with open(dst, "wb") as fh:
-        w = Writer(fh)
-        w.start(profile="ros2", library="test")
-        w.add_metadata("mpteleop.session", meta.pop("mpteleop.session"))
-        schemas, channels = {}, {}
-        for schema, channel, message in messages:
-            if schema.id not in schemas:
-                schemas[schema.id] = w.register_schema(schema.name, schema.encoding, schema.data)
-            if channel.id not in channels:
-                channels[channel.id] = w.register_channel(
-                    channel.topic, channel.message_encoding, schemas[schema.id]
-                )
-            w.add_message(
-                channels[channel.id], message.log_time, message.data, message.publish_time
-            )
-        for name, data in meta.items():
-            w.add_metadata(name, data)
-        w.finish()
+    write_log_copy(dst, messages, meta, library="test")
     return dst
 
 
