@@ -463,48 +463,28 @@ def preview_streams(cfg: ProbeConfig, intent: IntentConfig) -> dict:
         operator = IntentRecordingOperator(scenario.make_operator(name))
         env = build_env("kinematic", "none", scenario, library=lib)
         episode = run_episode(env, operator, seed=cfg.seed)
-        forecaster = forecaster_for(intent, grid.normalized_step)
-        hint = None
-        feats = []
-        for state in episode.observed:
-            f, hint = preview_features(
+        intents = np.array([float(u[0]) for u in operator.intents])
+        hint: list = [None]
+
+        def on_path(state, hint=hint):
+            f, hint[0] = preview_features(
                 scenario.path,
                 state.position,
                 float(state.yaw),
                 scenario.forward_speed,
                 intent.preview.lookaheads,
                 omega_max,
-                hint,
+                hint[0],
             )
-            feats.append(f)
-        sticks = [float(rec.stick[0]) for rec in episode.records]
-        intents = [float(u[0]) for u in operator.intents]
-        pred, raw, meant = [], [], []
-        for k, t in enumerate(episode.t):
-            forecaster.observe(t, sticks[k], feats[k])
-            if k + 1 >= len(feats):
-                break
-            # as the policy: the features 0.1 s ahead (on the kinematic vehicle, the next
-            # tick's state) with the reading now, for the input of the next tick
-            fc = forecaster.forecast(feats[k + 1], sticks[k])
-            if fc is not None and np.isfinite(intents[k + 1]) and np.isfinite(sticks[k + 1]):
-                pred.append(fc.mean)
-                raw.append(sticks[k + 1])
-                meant.append(intents[k + 1])
-        step = grid.normalized_step
-        n_ticks = len(episode.records)
-        if pred:
-            e_p = intent_error(np.array(pred), np.array(meant), step)
-            e_r = intent_error(np.array(raw), np.array(meant), step)
-            ratio = e_p / max(e_r, 1e-12)
-        else:
-            e_p = e_r = ratio = float("nan")
+            return f
+
+        e = _forecast_errors(lib, episode, intents, intent, on_path)
         out[name] = {
-            "preview": e_p,
-            "raw": e_r,
-            "ratio": ratio,
-            "lag_s": forecaster.lag,
-            "forecast_share": len(pred) / max(n_ticks, 1),
+            "preview": e["forecast"],
+            "raw": e["raw"],
+            "ratio": e["ratio"],
+            "lag_s": e["lag_s"],
+            "forecast_share": e["n_forecasts"] / max(len(episode.records), 1),
         }
     ratios = [out[o]["ratio"] for o in cfg.preview_operators]
     out["mean_ratio"] = float(np.mean(ratios)) if ratios else float("nan")
@@ -514,30 +494,39 @@ def preview_streams(cfg: ProbeConfig, intent: IntentConfig) -> dict:
 def _forecast_errors(lib, episode, intents: np.ndarray, intent: IntentConfig, features) -> dict:
     """Open-loop intent error of a preview forecast over one recorded episode.
 
-    As :func:`preview_streams`: every reading goes to a fresh forecaster with
-    ``features(state)`` of the state it was made on (None: no reading for it); the forecast
-    from the next tick's features and the reading now is compared with the next tick's
-    intent, beside the next tick's raw stick.
+    Every reading goes to a fresh forecaster with ``features(state)`` of the state it was
+    made on (None: the reading is not observed). After each reading the forecast is made
+    as the adaptive policy makes it, from the features of the state one tick (0.1 s)
+    later (on the kinematic vehicle, the reference the policy advances to) and the reading
+    now, and compared with the next tick's intent, beside the next tick's raw stick (what
+    ``direct`` executes then).
+
+    Returns ``forecast`` and ``raw`` (RMS error to the intent over the ticks with a
+    forecast, grid steps; NaN without one), their ``ratio``, ``lag_s`` (the delay chosen at
+    the end) and ``n_forecasts``.
     """
     grid = lib.space.grids[0]
     forecaster = forecaster_for(intent, grid.normalized_step)
     feats = [features(st) for st in episode.observed]
     sticks = [float(rec.stick[0]) for rec in episode.records]
     pred, raw, meant = [], [], []
-    for k, t in enumerate(episode.t[:-1]):
+    for k, t in enumerate(episode.t):
         if feats[k] is not None:
             forecaster.observe(t, sticks[k], feats[k])
+        if k + 1 >= len(feats):
+            break
         fc = None if feats[k + 1] is None else forecaster.forecast(feats[k + 1], sticks[k])
         if fc is not None and np.isfinite(intents[k + 1]) and np.isfinite(sticks[k + 1]):
             pred.append(fc.mean)
             raw.append(sticks[k + 1])
             meant.append(intents[k + 1])
+    out = {"lag_s": forecaster.lag, "n_forecasts": len(pred)}
     if not pred:
-        return {"forecast": float("nan"), "raw": float("nan"), "ratio": float("nan")}
+        return {**out, "forecast": float("nan"), "raw": float("nan"), "ratio": float("nan")}
     step = grid.normalized_step
     e_p = intent_error(np.array(pred), np.array(meant), step)
     e_r = intent_error(np.array(raw), np.array(meant), step)
-    return {"forecast": e_p, "raw": e_r, "ratio": e_p / max(e_r, 1e-12)}
+    return {**out, "forecast": e_p, "raw": e_r, "ratio": e_p / max(e_r, 1e-12)}
 
 
 def _map_stream(scenario, lib, op: str, seed: int, intent: IntentConfig, free_space) -> dict:
