@@ -245,3 +245,51 @@ def test_candidates_evaluated_together_equal_one_by_one(switches, times, order):
         alone = evaluate(s, deltas[k : k + 1], r, tau, order=order)
         for key, value in alone.items():
             np.testing.assert_array_equal(together[key][k : k + 1], value, err_msg=key)
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    st.floats(0.0, 0.4),
+    st.floats(0.0, 0.6),
+    st.lists(st.floats(-5.0, 5.0), min_size=3, max_size=3),
+    st.floats(-4.0, 4.0),
+)
+def test_relocate_replaces_only_the_pose(gap, later, position, yaw):
+    """A relocated trajectory keeps its command, blends and index, starts at the new pose,
+    moves from it exactly as the old one moved from its own pose, and is unchanged before."""
+    tau = 0.3
+    traj = Trajectory(MotionState.at_rest([0, 0, 0], 0.3), tau)
+    traj.switch(0.1, np.array([0.4, 1.2, 0.0]), 7)
+    before = traj.sample(np.array([0.0, 0.05, 0.09]), order=1)
+    old = traj.state_at(0.1 + gap)
+    new = traj.relocate(0.1 + gap, np.array(position), yaw)
+    assert traj.segments[-1].index == 7 and new.t == pytest.approx(old.t)
+    assert np.array_equal(new.command, old.command)
+    assert np.array_equal(new.pending, old.pending)
+    assert np.allclose(new.position, position) and new.yaw == yaw
+    t = np.array([0.1 + gap + later])
+    a = evaluate(old, None, t - old.t, tau, order=1)
+    b = traj.sample(t, order=1)
+    # same speed and turn rate; the displacement is the old one's turned by the yaw change
+    speed_old, speed_new = np.linalg.norm(a["x_dot"][0, 0, :2]), np.linalg.norm(b["x_dot"][0, :2])
+    assert speed_new == pytest.approx(speed_old, abs=1e-12)
+    assert b["yaw"][0] - yaw == pytest.approx(a["yaw"][0, 0] - old.yaw, abs=1e-9)
+    c, s = np.cos(yaw - old.yaw), np.sin(yaw - old.yaw)
+    d = a["x"][0, 0, :2] - old.position[:2]
+    assert np.allclose(b["x"][0, :2] - new.position[:2], [c * d[0] - s * d[1], s * d[0] + c * d[1]])
+    after = traj.sample(np.array([0.0, 0.05, 0.09]), order=1)
+    for key in before:
+        assert np.array_equal(before[key], after[key])
+
+
+def test_relocate_refuses_a_bad_pose_or_time():
+    traj = Trajectory(MotionState.at_rest([0, 0, 0], 0.0), 0.3)
+    traj.switch(1.0, np.array([0.4, 0.0, 0.0]), 3)
+    n = len(traj.segments)
+    with pytest.raises(ValueError, match="precedes"):
+        traj.relocate(0.5, np.zeros(3), 0.0)
+    with pytest.raises(ValueError, match="finite"):
+        traj.relocate(1.5, np.array([np.nan, 0, 0]), 0.0)
+    with pytest.raises(ValueError, match="finite"):
+        traj.relocate(1.5, np.zeros(3), np.inf)
+    assert len(traj.segments) == n

@@ -92,3 +92,28 @@ def test_bad_vehicle_inputs(lib):
     veh.reset(np.zeros(3), 0.0)
     with pytest.raises(ValueError, match="trajectory"):
         veh.step(0.0, 0.25, {"x": np.zeros(3)})
+
+
+def test_decisions_start_at_the_walker_and_the_preview_forecasts_its_heading(lib):
+    """The walker does not track the reference's position: every decision sees the
+    executed trajectory re-seated at the observed pelvis pose, and on a known path the
+    heading axis gets the path preview's forecasts once it has learnt."""
+    from mpteleop.assist.adaptive import steering_axis
+    from mpteleop.env import IntentRecordingOperator
+    from mpteleop.env.factory import build_env
+    from mpteleop.platforms import get_platform
+    from mpteleop.scenarios import get_scenario
+
+    scenario = get_scenario("sinusoid")
+    plat = get_platform("humanoid")
+    axis, omega_max = steering_axis(lib)
+    assert axis == 0 and omega_max == pytest.approx(abs(lib.commands()[-1, 1]))
+    operator = IntentRecordingOperator(scenario.make_operator("B", **plat.operator_options(lib)))
+    env = build_env("humanoid", "adaptive", scenario, library=lib, max_duration=25.0)
+    rec = run_episode(env, operator, seed=3)
+    ref = np.array(rec.reference)
+    obs = np.array([s.position for s in rec.observed])
+    assert np.abs(ref[:, :2] - obs[:, :2]).max() < 1e-9
+    sources = [r.info.get("forecast_source") for r in rec.records if r.info]
+    assert "preview" in sources and sources[0] == "trend"
+    assert env.policy.preview is not None and env.policy.preview.lag is not None

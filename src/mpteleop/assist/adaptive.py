@@ -14,7 +14,8 @@ At each new input u_t:
 Before the first input there is no evidence, so Γ̄_1 is the whole library.
 
 Where the path is known (``reference_path``) and ``IntentConfig.preview.enabled`` is on, every
-reading of the yaw-rate axis also goes to a
+reading of the steering axis (a yaw rate ``omega``, or a walker's heading per step ``psi``,
+:func:`steering_axis`) also goes to a
 :class:`~mpteleop.intent.preview.PreviewForecaster`, and once it has learnt how this
 operator's stick answers the path ahead, its forecast replaces the trend tracker's on that
 axis (the belief's centre, spread and change region; the forecast basis). Where no path is
@@ -47,6 +48,23 @@ from mpteleop.intent.model import DimensionIntent
 from mpteleop.intent.preview import PreviewForecaster, forecaster_for, preview_features
 from mpteleop.primitives.kinematics import advance, evaluate
 from mpteleop.primitives.library import PrimitiveLibrary
+
+
+def steering_axis(library) -> tuple[int | None, float]:
+    """The axis the path preview forecasts, and the turn rate of its full stick (rad/s).
+
+    A yaw-rate axis ``omega`` (its largest |value|), else a heading-per-step axis ``psi``
+    (a walking step's heading command; the turn rate of its step at the largest |ψ|, from
+    the library's unicycle ``commands``, as a simulated walker's stick is scaled). None and
+    1.0 without either.
+    """
+    names = library.space.names
+    if "omega" in names:
+        d = names.index("omega")
+        return d, float(np.max(np.abs(library.space.grids[d].values)))
+    if "psi" in names and library.space.ndim == 1:
+        return 0, float(np.max(np.abs(library.commands()[:, 1])))
+    return None, 1.0
 
 
 class AdaptivePolicy:
@@ -136,17 +154,14 @@ class AdaptivePolicy:
         self._s_hint: float | None = None
         self._preview_hint: float | None = None
         self._forecast_source = "trend"
-        names = library.space.names
-        self._preview_axis = names.index("omega") if "omega" in names else None
+        self._preview_axis, self._omega_max = steering_axis(library)
         self.preview: PreviewForecaster | None = None
         self.free_space: FreeSpacePreview | None = None
-        self._omega_max = 1.0  # turn rate of full stick on the preview axis, rad/s
         known = cfg.preview.enabled and self.reference_path is not None
         mapped = cfg.free_space.enabled and self.reference_path is None and self.world is not None
         if (known or mapped) and self._preview_axis is not None:
             grid = library.space.grids[self._preview_axis]
             self.preview = forecaster_for(cfg, grid.normalized_step)
-            self._omega_max = float(np.max(np.abs(grid.values)))
             if mapped:
                 self.free_space = FreeSpacePreview(
                     self.world, cfg.preview.lookaheads, cfg.free_space
@@ -369,7 +384,7 @@ class AdaptivePolicy:
         return f
 
     def _observe_preview(self, t: float, stick: np.ndarray, context: PolicyContext) -> None:
-        """Feed every reading of the yaw-rate axis to the preview forecaster."""
+        """Feed every reading of the steering axis to the preview forecaster."""
         d, preview = self._preview_axis, self.preview
         assert d is not None and preview is not None
         if np.isfinite(stick[d]):

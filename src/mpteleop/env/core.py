@@ -349,6 +349,8 @@ class TeleopEnv:
         overrun = self.clock.wait_until(t)
         observed = self._state
         c0 = time.perf_counter()
+        if not getattr(self.vehicle, "tracks_reference_pose", True):
+            self.trajectory.relocate(t, observed.position, observed.yaw)
         record: StepRecord = self.loop.step(t, reading)
         c1 = time.perf_counter()
         trajectory = self.trajectory

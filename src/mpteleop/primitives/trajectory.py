@@ -75,6 +75,26 @@ class Trajectory:
         self.segments.append(Segment(new, int(index)))
         return new
 
+    def relocate(self, t: float, position: np.ndarray, yaw: float) -> MotionState:
+        """Re-seat the trajectory at the pose ``position`` (3,) m, ``yaw`` rad at ``t`` (s).
+
+        A new segment starts at ``t`` with the current primitive's index, command and
+        blends still running, only its pose replaced: for a vehicle that executes the
+        primitives' commands but not their positions (a walker, one heading command per
+        step), the reference then starts from where the vehicle is. Evaluation before
+        ``t`` is unchanged.
+        """
+        dt = self._since_anchor(t)
+        if dt < 0:
+            raise ValueError(f"relocate at t={t} s precedes the last switch at {self.state.t} s")
+        pos = np.asarray(position, dtype=float).reshape(3)
+        if not (np.all(np.isfinite(pos)) and math.isfinite(yaw)):
+            raise ValueError("relocate: position and yaw must be finite")
+        now = advance(self.state, dt, self.tau)
+        new = MotionState(now.t, pos, float(yaw), now.command, now.pending)
+        self.segments.append(Segment(new, self.segments[-1].index))
+        return new
+
     @property
     def start_time(self) -> float:
         """Earliest time the trajectory can still be evaluated at, s."""

@@ -7,6 +7,13 @@ The flat-output keys, shapes and units are defined once, in
 :mod:`mpteleop.primitives.reference`. For tests and analytic references, vehicles also take
 a callable ``reference(t) -> one flat-output sample`` or one sample dict (held over the
 step); :func:`sample_reference` turns all three into arrays.
+
+A vehicle that executes the primitives' commands but not their positions (a walker takes
+one heading command per step and walks where its steps take it) sets the class attribute
+``tracks_reference_pose = False``: :class:`~mpteleop.env.TeleopEnv` then re-seats the
+executed trajectory at the vehicle's observed pose before every decision
+(:meth:`~mpteleop.primitives.trajectory.Trajectory.relocate`), so policies reason from
+where the vehicle is. Absent, it is True (the vehicle tracks the reference).
 """
 
 from __future__ import annotations

@@ -62,6 +62,9 @@ class BipedVehicle:
         from the full simulation, is at least this; if none is, β is kept. None: off.
     """
 
+    #: A step walks where it walks: the executed trajectory is re-seated at the pelvis.
+    tracks_reference_pose = False
+
     def __init__(
         self, library: GaitLibrary, model: str = "map", safety_margin: float | None = 0.001
     ) -> None:
