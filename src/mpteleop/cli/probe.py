@@ -85,6 +85,15 @@ def add_parser(sub) -> None:
         "the operator's own plan (a ceiling) against the raw stick",
     )
     p.add_argument(
+        "--walk",
+        type=names,
+        default=None,
+        metavar="SCENARIOS",
+        help="also run the walk streams on these humanoid scenarios (circle,sinusoid; the "
+        "humanoid extra): the open-loop intent error of the path preview on the heading "
+        "axis, read twice per step, against the raw stick",
+    )
+    p.add_argument(
         "--record",
         default=None,
         help="also save the constant-stream run to this .npz (for `mpteleop plot`)",
@@ -130,6 +139,7 @@ def run(args: argparse.Namespace) -> int:
             omega=args.omega,
             input_interval=args.input_interval,
             map_scenarios=tuple(args.map or ()),
+            walk_scenarios=tuple(args.walk or ()),
         )
     except ValueError as exc:
         raise UsageError(str(exc)) from None

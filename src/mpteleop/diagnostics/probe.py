@@ -96,6 +96,9 @@ class ProbeConfig:
         and of the map streams.
     map_scenarios : tuple of str, default=()
         Obstacle scenarios of the map streams (:func:`map_streams`; () skips them).
+    walk_scenarios : tuple of str, default=()
+        Humanoid scenarios of the walk streams (:func:`walk_streams`, the ``humanoid``
+        extra; () skips them).
     input_interval : float, default=0.1
         s between two readings of every stream but the preview's (in (0, 1]): the loop's
         input rate is its inverse; the intents keep their time scales in s.
@@ -114,6 +117,7 @@ class ProbeConfig:
     hand_duration: float = 30.0
     preview_operators: tuple[str, ...] = ("A", "B", "C", "N1", "N2", "N3")
     map_scenarios: tuple[str, ...] = ()
+    walk_scenarios: tuple[str, ...] = ()
     input_interval: float = 0.1
     seed: int = 0
 
@@ -135,6 +139,10 @@ class ProbeConfig:
         bad = [m for m in self.map_scenarios if getattr(get_scenario(m), "world", None) is None]
         if bad:
             raise ValueError(f"map streams need obstacle scenarios, got {bad}")
+        walkable = get_platform("humanoid").scenarios
+        bad = [w for w in self.walk_scenarios if w not in walkable]
+        if bad:
+            raise ValueError(f"walk streams need humanoid scenarios {walkable}, got {bad}")
         if not (np.isfinite(self.hand_duration) and self.hand_duration >= 1.0):
             raise ValueError(f"hand_duration must be >= 1 s, got {self.hand_duration}")
         dt = self.input_interval
@@ -491,15 +499,80 @@ def preview_streams(cfg: ProbeConfig, intent: IntentConfig) -> dict:
     return out
 
 
+def walk_streams(cfg: ProbeConfig, intent: IntentConfig) -> dict:
+    """Open-loop intent error of the path preview on the walking humanoid's heading axis.
+
+    Each operator of ``cfg.preview_operators`` walks each scenario of
+    ``cfg.walk_scenarios`` (circle, sinusoid) once with ``none`` on the step map (seed
+    ``cfg.seed``), read twice per step (every ≈ 0.265 s), its stick the heading command ψ
+    scaled as the study's walker operators scale it. Over its readings a forecaster is fed
+    the turn rates towards the path ahead (in units of the turn rate at ψ_max), as in
+    :func:`preview_streams`; the forecast made after each reading is compared with the
+    next reading's intent, beside the next raw stick.
+
+    Returns
+    -------
+    dict
+        ``{scenario: {operator: {"preview", "raw", "ratio", "lag_s", "forecast_share"},
+        "mean_ratio"}}`` as :func:`preview_streams` per scenario.
+    """
+    out: dict = {}
+    if not cfg.walk_scenarios:
+        return out
+    platform = get_platform("humanoid")
+    for module, extra in platform.missing():
+        raise RuntimeError(f"walk streams need {module} (pip install 'mpteleop[{extra}]')")
+    for name in cfg.walk_scenarios:
+        scenario = get_scenario(name)
+        lib = platform.build_library(scenario)
+        omega_max = float(platform.operator_options(lib)["omega_max"])
+        speed = float(np.mean(lib.commands()[:, 0]))  # the steps' mean forward speed, m/s
+        rows: dict = {}
+        for op in cfg.preview_operators:
+            operator = IntentRecordingOperator(
+                scenario.make_operator(op, **platform.operator_options(lib))
+            )
+            episode = run_episode(
+                build_env(platform, "none", scenario, library=lib), operator, seed=cfg.seed
+            )
+            intents = np.array([float(u[0]) for u in operator.intents])
+            hint: list = [None]
+
+            def on_path(state, hint=hint, path=scenario.path, speed=speed, w=omega_max):
+                f, hint[0] = preview_features(
+                    path,
+                    state.position,
+                    float(state.yaw),
+                    speed,
+                    intent.preview.lookaheads,
+                    w,
+                    hint[0],
+                )
+                return f
+
+            e = _forecast_errors(lib, episode, intents, intent, on_path)
+            rows[op] = {
+                "preview": e["forecast"],
+                "raw": e["raw"],
+                "ratio": e["ratio"],
+                "lag_s": e["lag_s"],
+                "forecast_share": e["n_forecasts"] / max(len(episode.records), 1),
+            }
+        ratios = [rows[o]["ratio"] for o in cfg.preview_operators]
+        rows["mean_ratio"] = float(np.mean(ratios)) if ratios else float("nan")
+        out[name] = rows
+    return out
+
+
 def _forecast_errors(lib, episode, intents: np.ndarray, intent: IntentConfig, features) -> dict:
     """Open-loop intent error of a preview forecast over one recorded episode.
 
     Every reading goes to a fresh forecaster with ``features(state)`` of the state it was
     made on (None: the reading is not observed). After each reading the forecast is made
-    as the adaptive policy makes it, from the features of the state one tick (0.1 s)
-    later (on the kinematic vehicle, the reference the policy advances to) and the reading
-    now, and compared with the next tick's intent, beside the next tick's raw stick (what
-    ``direct`` executes then).
+    as the adaptive policy makes it, from the features of the state one tick later (0.1 s
+    on the kinematic vehicle, where it is the reference the policy advances to; the next
+    reading's state on the walker) and the reading now, and compared with the next tick's
+    intent, beside the next tick's raw stick (what ``direct`` executes then).
 
     Returns ``forecast`` and ``raw`` (RMS error to the intent over the ticks with a
     forecast, grid steps; NaN without one), their ``ratio``, ``lag_s`` (the delay chosen at
@@ -622,6 +695,7 @@ def run_probe(
         "hand": hand_streams(cfg, intent),
         "preview": preview_streams(cfg, intent),
         "map": map_streams(cfg, intent),
+        "walk": walk_streams(cfg, intent),
     }
 
 
@@ -638,6 +712,24 @@ def format_preview(prev: dict) -> list[str]:
                 f"  {o:3s} {e['preview']:6.2f} / {e['raw']:6.2f}  ({e['ratio']:.2f}),"
                 f" delay {lag}, forecast on {e['forecast_share']:.0%} of ticks"
             )
+    return lines
+
+
+def format_walk(streams: dict) -> list[str]:
+    """Lines of the walk streams (:func:`walk_streams`)."""
+    lines: list[str] = []
+    for scenario, rows in streams.items():
+        lines.append(
+            f"walk streams ({scenario}, humanoid, no assistance, one reading per half step),"
+            f" intent error forecast / raw stick, open loop: mean ratio {rows['mean_ratio']:.2f}"
+        )
+        for o, e in rows.items():
+            if isinstance(e, dict):
+                lag = "-" if e["lag_s"] is None else f"{e['lag_s']:.1f} s"
+                lines.append(
+                    f"  {o:3s} {e['preview']:6.2f} / {e['raw']:6.2f}  ({e['ratio']:.2f}),"
+                    f" delay {lag}, forecast on {e['forecast_share']:.0%} of readings"
+                )
     return lines
 
 
@@ -722,6 +814,7 @@ def format_probe(res: dict) -> str:
     if prev is not None and len(prev) > 1:
         lines.extend(format_preview(prev))
     lines.extend(format_map(res.get("map") or {}))
+    lines.extend(format_walk(res.get("walk") or {}))
     lines.append(
         "uniform belief, agreement with direct        : "
         + ", ".join(f"{k} {v:.2f}" for k, v in u.items())
