@@ -175,7 +175,16 @@ def evaluate(
     return _evaluate_unchecked(state, deltas, r, float(tau), order)
 
 
-def _evaluate_unchecked(state, deltas, r, tau, order):
+#: The Gauss–Legendre rules of the evaluation kernel: long pieces (x, w), short pieces (x, w).
+QUADRATURE = (_GL_X, _GL_W, _GS_X, _GS_W)
+
+
+def blend_terms(state: MotionState, tau: float):
+    """``state``'s blend as the evaluation kernel takes it.
+
+    Returns the base command (3,), the ages of the pending switches (P,) s, their
+    changes (P, 3) and the relative times where blends end (P + 1,) s, the largest last.
+    """
     pending = state.pending
     ages = state.t - pending[:, 0]
     if pending.shape[0]:
@@ -184,6 +193,11 @@ def _evaluate_unchecked(state, deltas, r, tau, order):
     else:
         base = state.command
         breaks = np.array([tau])
+    return base, ages, np.ascontiguousarray(pending[:, 1:]), breaks
+
+
+def _evaluate_unchecked(state, deltas, r, tau, order):
+    base, ages, pdel, breaks = blend_terms(state, tau)
     sort = None
     if r.shape[0] > 1 and np.any(np.diff(r) < 0):
         sort = np.argsort(r, kind="stable")
@@ -194,7 +208,7 @@ def _evaluate_unchecked(state, deltas, r, tau, order):
         state.yaw,
         base,
         ages,
-        np.ascontiguousarray(pending[:, 1:]),
+        pdel,
         deltas,
         r,
         breaks,

@@ -18,21 +18,35 @@ When the robot is already inside its envelope (its own clearance below what is r
 at its speed, e.g. after a tracking error or a map update), a primitive that never comes
 closer to an obstacle than the robot is now, and ends farther from it, also passes
 (``escape``): the robot may drive away from an obstacle but never towards it.
+
+Two ways to the same rule. A forward-arc library checked whole is pruned by its distinct
+(v_x, ω) pairs (:func:`planar_pairs` of them; v_z moves only z, so each v_z value is
+checked once, against the altitude limits alone) in a fused compiled kernel
+(:mod:`mpteleop.world._prune_kernel`); its safe set is the product of the safe pairs and
+the v_z values within the limits. One-axis libraries, other libraries and given
+``indices`` evaluate every primitive's samples (``method="samples"``). The two agree to
+rounding (margins within ≈1e-12 m).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from mpteleop.primitives.kinematics import MotionState
-from mpteleop.primitives.library import PrimitiveLibrary
+from mpteleop.primitives.kinematics import QUADRATURE, MotionState, blend_terms
+from mpteleop.primitives.library import ForwardArcLibrary, PrimitiveLibrary
 from mpteleop.validators import real_scalar
+from mpteleop.world import _prune_kernel as kernel
 from mpteleop.world.grid import OccupancyGrid
 
-__all__ = ["PruneResult", "Pruner", "SafetyConfig"]
+__all__ = ["PruneResult", "Pruner", "SafetyConfig", "planar_pairs"]
+
+#: How :meth:`Pruner.check` may prune: the fastest that applies, per primitive's samples,
+#: or by (v_x, ω) pairs (a forward-arc library checked whole).
+METHODS = ("auto", "samples", "pairs")
 
 
 @dataclass(frozen=True)
@@ -111,15 +125,24 @@ class PruneResult:
     """
 
     safe: np.ndarray
-    margin: np.ndarray
+    _margin: np.ndarray | Callable[[], np.ndarray] = field(repr=False)
     clearance: float
     escape: bool
     reason: str
 
     @property
+    def margin(self) -> np.ndarray:
+        """Smallest ``clearance − required`` (K,), m (computed on first use by pairs)."""
+        m = self._margin
+        if callable(m):
+            m = m()
+            object.__setattr__(self, "_margin", m)
+        return m
+
+    @property
     def n_safe(self) -> int:
         """Number of safe primitives."""
-        return int(self.safe.sum())
+        return int(np.count_nonzero(self.safe))
 
 
 class Pruner:
@@ -160,11 +183,23 @@ class Pruner:
         state: MotionState,
         indices: np.ndarray | None = None,
         now: float | None = None,
+        *,
+        method: str = "auto",
     ) -> PruneResult:
         """Check primitives (flat ``indices``, all if None) switched to at ``state``.
 
         ``now`` (s, default ``state.t``) is compared with the map's stamp for staleness.
+        ``method``: ``"auto"`` prunes a forward-arc library of several axes checked whole
+        by its (v_x, ω) pairs and everything else per primitive's samples; ``"samples"``
+        and ``"pairs"`` force one (``"pairs"`` needs a forward-arc library and no
+        ``indices``).
         """
+        if method not in METHODS:
+            raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+        by_pairs = isinstance(library, ForwardArcLibrary) and indices is None
+        if method == "pairs" and not by_pairs:
+            raise ValueError("pruning by pairs needs a forward-arc library checked whole")
+        by_pairs = by_pairs and (method == "pairs" or (method == "auto" and library.space.ndim > 1))
         k = library.size if indices is None else int(np.asarray(indices).size)
         grid = self.grid
         now = state.t if now is None else float(now)
@@ -174,6 +209,9 @@ class Pruner:
         here = float(grid.clearance(state.position[None])[0])
         if k == 0:
             return PruneResult(np.zeros(0, bool), np.zeros(0), here, False, "blocked")
+        if by_pairs:
+            assert isinstance(library, ForwardArcLibrary)
+            return self._check_pairs(grid, library, state, here)
         times = self.times(library)
         out = library.evaluate(state, indices, times, order=0)
         x = out["x"]  # (K, M, 3)
@@ -196,3 +234,118 @@ class Pruner:
             if lim is not None:
                 safe &= (x[..., 2].min(axis=1) >= lim[0]) & (x[..., 2].max(axis=1) <= lim[1])
         return PruneResult(safe, margin, here, escape, "" if safe.any() else "blocked")
+
+    def _check_pairs(
+        self, grid: OccupancyGrid, library: ForwardArcLibrary, state: MotionState, here: float
+    ) -> PruneResult:
+        """The rule over a whole forward-arc library, by (v_x, ω) pairs and v_z values."""
+        vx, omega, vz = _channel_values(library)
+        tau = library.transition_time
+        times = self.times(library)
+        base, ages, pdel, breaks = blend_terms(state, tau)
+        dvs = vx - state.command[0]
+        speed = np.empty((vx.size, times.size))
+        kernel.channel_table(base, ages, pdel, dvs, times, tau, 0, speed)
+        np.abs(speed, out=speed)
+        dt = times[1] - times[0]
+        need = self.required(speed, library) + speed.max(axis=1, keepdims=True) * (dt / 2.0)
+        a = np.empty((omega.size, times.size, 2))
+        b = np.empty_like(a)
+        kernel.planar_tables(
+            state.position,
+            state.yaw,
+            base,
+            ages,
+            pdel,
+            omega - state.command[1],
+            times,
+            breaks,
+            tau,
+            *QUADRATURE,
+            a,
+            b,
+        )
+        qa = np.ascontiguousarray(grid.to_grid(a))
+        c, s = math.cos(grid.origin[2]), math.sin(grid.origin[2])
+        qb = np.stack((c * b[..., 0] + s * b[..., 1], -s * b[..., 0] + c * b[..., 1]), axis=-1)
+        res = grid.resolution
+        fixed = (
+            grid.distance,
+            res,
+            res / math.sqrt(2.0),
+            grid.shape[1] * res,
+            grid.shape[0] * res,
+            grid.unknown_is_occupied,
+        )
+        planar = np.empty((vx.size, omega.size), bool)
+        kernel.safe_pairs(qa, qb, dvs, need, *fixed, planar)
+
+        def margins() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+            """Margin, smallest and last clearance of every pair (X, W), m."""
+            out = np.empty((3, vx.size, omega.size))
+            kernel.check_pairs(qa, qb, dvs, need, *fixed, out[0], out[1], out[2])
+            return out[0], out[1], out[2]
+
+        lim = self.config.altitude_limits
+        if lim is None:
+            level = np.ones(vz.size, bool)
+        else:
+            z = np.empty((vz.size, times.size))
+            dzs = vz - state.command[2]
+            kernel.height_table(state.position[2], base, ages, pdel, dzs, times, tau, z)
+            level = (z.min(axis=1) >= lim[0]) & (z.max(axis=1) <= lim[1])
+        escape = False
+        pair_margin: np.ndarray | None = None
+        if not (planar.any() and level.any()):
+            if here < float(self.required(np.array(speed[0, 0]), library)):
+                escape = True
+                pair_margin, cmin, cend = margins()
+                planar = (cmin >= here - 1e-9) & (cend > here)
+        safe = _spread(library, planar, level)
+        safe_any = bool(planar.any() and level.any())
+
+        def full_margin() -> np.ndarray:
+            return _spread(library, margins()[0] if pair_margin is None else pair_margin, None)
+
+        return PruneResult(safe, full_margin, here, escape, "" if safe_any else "blocked")
+
+
+def _channel_values(library: ForwardArcLibrary) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The values (X,), (W,), (Z,) of v_x, ω and v_z over the library (one if fixed)."""
+    space = library.space
+    out = []
+    for name in ("v_x", "omega", "v_z"):
+        if name in space.names:
+            out.append(space.grids[space.names.index(name)].values)
+        else:
+            out.append(np.array([float(library.fixed[name])]))
+    return out[0], out[1], out[2]
+
+
+def planar_pairs(library: PrimitiveLibrary) -> int:
+    """Trajectories a check of the whole library evaluates.
+
+    A forward-arc library: its distinct (v_x, ω) pairs (v_z moves only z); any other
+    library: its size.
+    """
+    if not isinstance(library, ForwardArcLibrary):
+        return library.size
+    vx, omega, _ = _channel_values(library)
+    return int(vx.size * omega.size)
+
+
+def _spread(library: ForwardArcLibrary, planar: np.ndarray, level: np.ndarray | None):
+    """Per-pair values (X, W) spread over the flat library (N,).
+
+    With ``level`` (Z,): the product mask ``planar[v_x, ω] & level[v_z]``.
+    """
+    names = library.space.names
+    if "v_x" in names and "omega" in names and names.index("omega") < names.index("v_x"):
+        planar = planar.T
+    shape = library.space.shape
+    pshape = [n if name in ("v_x", "omega") else 1 for name, n in zip(names, shape, strict=True)]
+    p = planar.reshape(pshape)
+    if level is None:
+        return np.broadcast_to(p, shape).reshape(-1)
+    zshape = [n if name == "v_z" else 1 for name, n in zip(names, shape, strict=True)]
+    return np.logical_and(p, level.reshape(zshape) if "v_z" in names else level[0]).reshape(-1)

@@ -1,0 +1,254 @@
+"""Compiled kernels of the fast pruning path, :meth:`mpteleop.world.Pruner.check`.
+
+Profiling the NumPy path on the 101² (v_x, ω) pairs × 20 samples (38 ms a check): 52 % in
+the evaluation of every pair's samples (about 90 sines and cosines per pair for the
+quadrature of the blend), 40 % in the clearance lookup and its temporaries.
+
+The fast path rests on one identity of the snap-continuous blend. Switched to from the
+same state, a primitive's heading depends on its yaw-rate change Δω alone, and its planar
+speed is ``v(t) = v_shared(t) + Δv_x·S(t/τ)``, linear in its forward-speed change Δv_x. So
+its planar position at every sample is
+
+    x(t_j) = a_j(Δω) + Δv_x · b_j(Δω),
+
+with ``a`` and ``b`` (complex) the same quadrature of ``v_shared e^{iθ}`` and of
+``S e^{iθ}`` over the same Gauss–Legendre nodes as
+:func:`mpteleop.primitives._kernels.evaluate_kernel`, and after the blend the same closed
+arc (its amplitude is linear in the final speed too). :func:`planar_tables` computes
+``a`` and ``b`` once per yaw-rate value (W × nodes sines and cosines instead of
+X × W × nodes); :func:`check_pairs` then evaluates the X × W pairs' samples as two
+multiply-adds each and looks up their clearance with the formula of
+:meth:`OccupancyGrid.clearance`, fused, without temporaries. Positions differ from the
+per-pair evaluation by rounding only (≈1e-15 m), so margins agree to ≈1e-12 m.
+
+Channel values and heights (:func:`channel_table`, :func:`height_table`) use the same
+helper functions in the same order as the evaluation kernel, so they are equal to the bit.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from mpteleop.primitives._kernels import _quadrature_pieces, _shared_chan, _shared_integ, _ss, _ssi
+
+
+@njit(cache=True)
+def channel_table(base, ages, pdel, deltas, r_sorted, tau, c, out):
+    """Blended channel ``c`` (0: v_x) of switches by ``deltas`` (K,) at ``r_sorted`` (M,).
+
+    ``out`` (K, M) as the evaluation kernel's ``command[..., c]``.
+    """
+    for m in range(r_sorted.shape[0]):
+        r = r_sorted[m]
+        shared = _shared_chan(c, r, base, ages, pdel, tau, 0)
+        ss = _ss(r / tau, 0)
+        for k in range(deltas.shape[0]):
+            out[k, m] = shared + deltas[k] * ss * 1.0
+
+
+@njit(cache=True)
+def height_table(z0, base, ages, pdel, deltas, r_sorted, tau, out):
+    """Heights z (K, M), m, of switches by climb-rate changes ``deltas`` (K,) at (M,) times."""
+    for m in range(r_sorted.shape[0]):
+        r = r_sorted[m]
+        integ = _shared_integ(2, r, base, ages, pdel, tau)
+        ssi = _ssi(r / tau)
+        for k in range(deltas.shape[0]):
+            out[k, m] = z0 + (integ + deltas[k] * tau * ssi)
+
+
+@njit(cache=True)
+def planar_tables(
+    pos0, yaw0, base, ages, pdel, dws, r_sorted, breaks, tau, gl_x, gl_w, gs_x, gs_w, a, b
+):
+    """Planar positions ``a + Δv_x·b`` of switches by yaw-rate changes ``dws`` (W,).
+
+    ``a`` and ``b`` (W, M, 2) receive the world-frame position at Δv_x = 0, m, and its
+    derivative in Δv_x, s, at the sorted relative times ``r_sorted`` (M,). ``breaks`` as
+    for the evaluation kernel (the largest last).
+    """
+    m_count = r_sorted.shape[0]
+    r_end = breaks[breaks.shape[0] - 1]
+    nodes, weights, first, done = _quadrature_pieces(r_sorted, breaks, tau, gl_x, gl_w, gs_x, gs_w)
+    n_nodes = nodes.shape[0]
+    end_piece = first.shape[0] - 1
+    node_wv = np.empty(n_nodes)
+    node_ws = np.empty(n_nodes)
+    node_th = np.empty(n_nodes)
+    node_ssi = np.empty(n_nodes)
+    for n in range(n_nodes):
+        u = nodes[n]
+        node_wv[n] = weights[n] * _shared_chan(0, u, base, ages, pdel, tau, 0)
+        node_ws[n] = weights[n] * _ss(u / tau, 0)
+        node_th[n] = _shared_integ(1, u, base, ages, pdel, tau)
+        node_ssi[n] = _ssi(u / tau)
+    v_end_shared = _shared_chan(0, r_end, base, ages, pdel, tau, 0)
+    w_end_shared = _shared_chan(1, r_end, base, ages, pdel, tau, 0)
+    th_end_shared = _shared_integ(1, r_end, base, ages, pdel, tau)
+    ss_end = _ss(r_end / tau, 0)
+    ssi_end = _ssi(r_end / tau)
+    for i in range(dws.shape[0]):
+        dw = dws[i]
+        dth = dw * tau
+        ax = pos0[0]
+        ay = pos0[1]
+        bx = 0.0
+        by = 0.0
+        end_ax, end_ay, end_bx, end_by = ax, ay, bx, by
+        w_end = w_end_shared + dw * ss_end
+        th_end = yaw0 + (th_end_shared + dth * ssi_end)
+        piece = 0
+        for m in range(m_count):
+            r = r_sorted[m]
+            while piece < done[m]:
+                for n in range(first[piece], first[piece + 1]):
+                    th = yaw0 + (node_th[n] + dth * node_ssi[n])
+                    c = math.cos(th)
+                    s = math.sin(th)
+                    ax += node_wv[n] * c
+                    ay += node_wv[n] * s
+                    bx += node_ws[n] * c
+                    by += node_ws[n] * s
+                piece += 1
+                if piece == end_piece:
+                    end_ax, end_ay, end_bx, end_by = ax, ay, bx, by
+            if r <= r_end:
+                a[i, m, 0] = ax
+                a[i, m, 1] = ay
+                b[i, m, 0] = bx
+                b[i, m, 1] = by
+            else:
+                d = r - r_end
+                half = 0.5 * w_end * d
+                sinc = 1.0 if half == 0.0 else math.sin(half) / half
+                gx = d * sinc * math.cos(th_end + half)
+                gy = d * sinc * math.sin(th_end + half)
+                a[i, m, 0] = end_ax + v_end_shared * gx
+                a[i, m, 1] = end_ay + v_end_shared * gy
+                b[i, m, 0] = end_bx + ss_end * gx
+                b[i, m, 1] = end_by + ss_end * gy
+
+
+@njit(cache=True, inline="always")
+def _clearance(qx, qy, dist, res, inv_res, half_diag, width_m, height_m, unknown_blocked):
+    """:meth:`OccupancyGrid.clearance` of one grid-frame point (qx, qy), m.
+
+    The same bound, to rounding: the cell by ``q·(1/r)`` and the offset by a square root
+    (``np.hypot`` guards against overflow, which a point on a map cannot reach).
+    """
+    inside = qx >= 0.0 and qx < width_m and qy >= 0.0 and qy < height_m
+    if inside:
+        col = min(int(qx * inv_res), dist.shape[1] - 1)
+        row = min(int(qy * inv_res), dist.shape[0] - 1)
+    elif unknown_blocked or not (math.isfinite(qx) and math.isfinite(qy)):
+        return 0.0
+    else:
+        fc = math.floor(qx * inv_res) if abs(qx) < 1e15 else math.copysign(1e15, qx)
+        fr = math.floor(qy * inv_res) if abs(qy) < 1e15 else math.copysign(1e15, qy)
+        col = 0 if fc < 0 else min(int(fc), dist.shape[1] - 1)
+        row = 0 if fr < 0 else min(int(fr), dist.shape[0] - 1)
+    dx = qx - (col + 0.5) * res
+    dy = qy - (row + 0.5) * res
+    out = dist[row, col] - math.sqrt(dx * dx + dy * dy) - half_diag
+    return out if out > 0.0 else 0.0
+
+
+@njit(cache=True)
+def check_pairs(
+    qa, qb, dvs, need, dist, res, half_diag, width_m, height_m, unknown_blocked, margin, cmin, cend
+):
+    """Margins of the X × W (v_x, ω) pairs at M samples.
+
+    ``qa``, ``qb`` (W, M, 2): grid-frame positions ``qa + Δv_x·qb``, m; ``dvs`` (X,)
+    forward-speed changes, m/s; ``need`` (X, M) the clearance each sample needs, m;
+    ``dist`` (H, W) the grid's distance field, m. Fills (X, W): ``margin`` the smallest
+    ``clearance − need``, ``cmin`` the smallest clearance and ``cend`` the last sample's, m.
+    """
+    m_count = qa.shape[1]
+    inv_res = 1.0 / res
+    for ix in range(dvs.shape[0]):
+        dv = dvs[ix]
+        for iw in range(qa.shape[0]):
+            low = np.inf
+            cm = np.inf
+            c = np.inf
+            for m in range(m_count):
+                qx = qa[iw, m, 0] + dv * qb[iw, m, 0]
+                qy = qa[iw, m, 1] + dv * qb[iw, m, 1]
+                c = _clearance(
+                    qx, qy, dist, res, inv_res, half_diag, width_m, height_m, unknown_blocked
+                )
+                g = c - need[ix, m]
+                if g < low:
+                    low = g
+                if c < cm:
+                    cm = c
+            margin[ix, iw] = low
+            cmin[ix, iw] = cm
+            cend[ix, iw] = c
+
+
+@njit(cache=True)
+def safe_pairs(qa, qb, dvs, need, dist, res, half_diag, width_m, height_m, unknown_blocked, safe):
+    """Whether each of the X × W pairs of :func:`check_pairs` has a margin ≥ 0, (X, W).
+
+    The same decision as ``margin >= 0``, made cheaply where it can be:
+
+    * a yaw-rate row whose samples (all forward speeds) lie in a box of the grid where
+      every cell's distance exceeds the largest need by ``2·r/√2`` (the bound's offset
+      from its cell's distance is at most that) plus 1e-9 m of rounding is safe whole;
+    * otherwise each pair is checked sample by sample, the last (farthest) first, up to
+      its first failing sample.
+    """
+    n_x = dvs.shape[0]
+    m_count = qa.shape[1]
+    h, w = dist.shape
+    inv_res = 1.0 / res
+    dv_lo = dvs.min()
+    dv_hi = dvs.max()
+    need_max = need.max()
+    slack = 2.0 * half_diag + 1e-9
+    for iw in range(qa.shape[0]):
+        x_lo = np.inf
+        x_hi = -np.inf
+        y_lo = np.inf
+        y_hi = -np.inf
+        for m in range(m_count):
+            for dv in (dv_lo, dv_hi):
+                qx = qa[iw, m, 0] + dv * qb[iw, m, 0]
+                qy = qa[iw, m, 1] + dv * qb[iw, m, 1]
+                x_lo = min(x_lo, qx)
+                x_hi = max(x_hi, qx)
+                y_lo = min(y_lo, qy)
+                y_hi = max(y_hi, qy)
+        if x_lo >= 0.0 and x_hi < width_m and y_lo >= 0.0 and y_hi < height_m:
+            # one cell of padding: a sample's cell, however rounded, lies in the box
+            c0 = max(int(x_lo * inv_res) - 1, 0)
+            c1 = min(int(x_hi * inv_res) + 1, w - 1)
+            r0 = max(int(y_lo * inv_res) - 1, 0)
+            r1 = min(int(y_hi * inv_res) + 1, h - 1)
+            if (c1 - c0 + 1) * (r1 - r0 + 1) <= n_x * m_count:
+                low = np.inf
+                for row in range(r0, r1 + 1):
+                    for col in range(c0, c1 + 1):
+                        low = min(low, dist[row, col])
+                if low - slack >= need_max:
+                    for ix in range(n_x):
+                        safe[ix, iw] = True
+                    continue
+        for ix in range(n_x):
+            dv = dvs[ix]
+            ok = True
+            for m in range(m_count - 1, -1, -1):
+                qx = qa[iw, m, 0] + dv * qb[iw, m, 0]
+                qy = qa[iw, m, 1] + dv * qb[iw, m, 1]
+                c = _clearance(
+                    qx, qy, dist, res, inv_res, half_diag, width_m, height_m, unknown_blocked
+                )
+                if c - need[ix, m] < 0.0:
+                    ok = False
+                    break
+            safe[ix, iw] = ok
