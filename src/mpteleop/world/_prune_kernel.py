@@ -132,28 +132,56 @@ def planar_tables(
                 b[i, m, 1] = end_by + ss_end * gy
 
 
-@njit(cache=True, inline="always")
-def _clearance(qx, qy, dist, res, inv_res, half_diag, width_m, height_m, unknown_blocked):
-    """:meth:`OccupancyGrid.clearance` of one grid-frame point (qx, qy), m.
+#: A point within this many cells of a cell's edge may lie in either cell, by rounding.
+EDGE = 1e-9
 
-    The same bound, to rounding: the cell by ``q·(1/r)`` and the offset by a square root
-    (``np.hypot`` guards against overflow, which a point on a map cannot reach).
-    """
-    inside = qx >= 0.0 and qx < width_m and qy >= 0.0 and qy < height_m
-    if inside:
-        col = min(int(qx * inv_res), dist.shape[1] - 1)
-        row = min(int(qy * inv_res), dist.shape[0] - 1)
-    elif unknown_blocked or not (math.isfinite(qx) and math.isfinite(qy)):
-        return 0.0
-    else:
-        fc = math.floor(qx * inv_res) if abs(qx) < 1e15 else math.copysign(1e15, qx)
-        fr = math.floor(qy * inv_res) if abs(qy) < 1e15 else math.copysign(1e15, qy)
-        col = 0 if fc < 0 else min(int(fc), dist.shape[1] - 1)
-        row = 0 if fr < 0 else min(int(fr), dist.shape[0] - 1)
+
+@njit(cache=True, inline="always")
+def _bound(qx, qy, row, col, dist, res, half_diag):
+    """``max(0, D(cell) − |q − centre(cell)| − r/√2)`` of one cell, m."""
     dx = qx - (col + 0.5) * res
     dy = qy - (row + 0.5) * res
     out = dist[row, col] - math.sqrt(dx * dx + dy * dy) - half_diag
     return out if out > 0.0 else 0.0
+
+
+@njit(cache=True, inline="always")
+def _clearance(qx, qy, dist, res, half_diag, width_m, height_m, unknown_blocked):
+    """:meth:`OccupancyGrid.clearance` of one grid-frame point (qx, qy), m.
+
+    The same bound, of the same cell (by ``q / r``, as there; the offset by a square root:
+    ``np.hypot`` guards against an overflow a point on a map cannot reach). A point
+    within :data:`EDGE` cells of a cell edge, where the rounding of its position decides
+    the cell, takes the smaller bound of the cells it may be in, and one that close to
+    the grid's edge counts as outside: the bound is never above the sample path's.
+    """
+    h, w = dist.shape
+    if not (math.isfinite(qx) and math.isfinite(qy)):
+        return 0.0
+    fx = qx / res
+    fy = qy / res
+    inside = fx >= 0.0 and fx < w and fy >= 0.0 and fy < h
+    if unknown_blocked:
+        if not (fx >= EDGE and fx < w - EDGE and fy >= EDGE and fy < h - EDGE):
+            return 0.0
+    elif not inside:
+        fx = min(max(fx, 0.0), w - 1.0)
+        fy = min(max(fy, 0.0), h - 1.0)
+        col = min(int(fx), w - 1)
+        row = min(int(fy), h - 1)
+        return _bound(qx, qy, row, col, dist, res, half_diag)
+    col = min(int(fx), w - 1)
+    row = min(int(fy), h - 1)
+    c_lo = col - 1 if fx - col < EDGE and col > 0 else col
+    c_hi = col + 1 if col + 1 - fx < EDGE and col + 1 < w else col
+    r_lo = row - 1 if fy - row < EDGE and row > 0 else row
+    r_hi = row + 1 if row + 1 - fy < EDGE and row + 1 < h else row
+    out = _bound(qx, qy, row, col, dist, res, half_diag)
+    if c_lo != c_hi or r_lo != r_hi:
+        for r in range(r_lo, r_hi + 1):
+            for c in range(c_lo, c_hi + 1):
+                out = min(out, _bound(qx, qy, r, c, dist, res, half_diag))
+    return out
 
 
 @njit(cache=True)
@@ -165,10 +193,10 @@ def check_pairs(
     ``qa``, ``qb`` (W, M, 2): grid-frame positions ``qa + Δv_x·qb``, m; ``dvs`` (X,)
     forward-speed changes, m/s; ``need`` (X, M) the clearance each sample needs, m;
     ``dist`` (H, W) the grid's distance field, m. Fills (X, W): ``margin`` the smallest
-    ``clearance − need``, ``cmin`` the smallest clearance and ``cend`` the last sample's, m.
+    ``clearance − need``, ``cmin`` the smallest clearance after the first sample (which is
+    the robot's position) and ``cend`` the last sample's, m.
     """
     m_count = qa.shape[1]
-    inv_res = 1.0 / res
     for ix in range(dvs.shape[0]):
         dv = dvs[ix]
         for iw in range(qa.shape[0]):
@@ -178,13 +206,11 @@ def check_pairs(
             for m in range(m_count):
                 qx = qa[iw, m, 0] + dv * qb[iw, m, 0]
                 qy = qa[iw, m, 1] + dv * qb[iw, m, 1]
-                c = _clearance(
-                    qx, qy, dist, res, inv_res, half_diag, width_m, height_m, unknown_blocked
-                )
+                c = _clearance(qx, qy, dist, res, half_diag, width_m, height_m, unknown_blocked)
                 g = c - need[ix, m]
                 if g < low:
                     low = g
-                if c < cm:
+                if c < cm and m > 0:
                     cm = c
             margin[ix, iw] = low
             cmin[ix, iw] = cm
@@ -245,9 +271,7 @@ def safe_pairs(qa, qb, dvs, need, dist, res, half_diag, width_m, height_m, unkno
             for m in range(m_count - 1, -1, -1):
                 qx = qa[iw, m, 0] + dv * qb[iw, m, 0]
                 qy = qa[iw, m, 1] + dv * qb[iw, m, 1]
-                c = _clearance(
-                    qx, qy, dist, res, inv_res, half_diag, width_m, height_m, unknown_blocked
-                )
+                c = _clearance(qx, qy, dist, res, half_diag, width_m, height_m, unknown_blocked)
                 if c - need[ix, m] < 0.0:
                     ok = False
                     break

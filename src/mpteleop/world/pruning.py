@@ -281,7 +281,7 @@ class Pruner:
         kernel.safe_pairs(qa, qb, dvs, need, *fixed, planar)
 
         def margins() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-            """Margin, smallest and last clearance of every pair (X, W), m."""
+            """Margin, smallest clearance after the first sample, last clearance (X, W), m."""
             out = np.empty((3, vx.size, omega.size))
             kernel.check_pairs(qa, qb, dvs, need, *fixed, out[0], out[1], out[2])
             return out[0], out[1], out[2]
@@ -300,7 +300,11 @@ class Pruner:
             if here < float(self.required(np.array(speed[0, 0]), library)):
                 escape = True
                 pair_margin, cmin, cend = margins()
-                planar = (cmin >= here - 1e-9) & (cend > here)
+                # ``cmin`` is over the samples after the first (the robot's position, whose
+                # clearance is ``here``); "ends farther" by more than rounding (1e-9 m),
+                # so a primitive that does not move (its speed cancels to rounding) never
+                # passes
+                planar = (cmin >= here - 1e-9) & (cend > here + 1e-9)
         safe = _spread(library, planar, level)
         safe_any = bool(planar.any() and level.any())
 
