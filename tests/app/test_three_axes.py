@@ -48,8 +48,7 @@ def test_three_axis_session_logs_replays_and_analyses(tmp_path):
 def test_three_axes_are_refused_where_they_do_not_apply():
     with pytest.raises(ValueError, match="flying platform"):
         SessionConfig(platform="kinematic", axes=THREE_AXES)
-    with pytest.raises(ValueError, match="without obstacles"):
-        SessionConfig(scenario="forest", axes=THREE_AXES)
+    assert SessionConfig(scenario="forest", axes=THREE_AXES).axes == THREE_AXES  # pruned
     with pytest.raises(ValueError, match="axes must be one of"):
         SessionConfig(axes=("omega", "v_x"))
 

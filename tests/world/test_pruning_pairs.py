@@ -53,8 +53,10 @@ def samples(pruner: Pruner, lib, state, indices=None) -> tuple[np.ndarray, np.nd
     """Clearance (K, M) of the primitives' samples as the sample path computes it, and
     whether any sample of each (K,) lies within rounding of a cell's edge."""
     x = lib.evaluate(state, indices, pruner.times(lib), order=0)["x"]
-    u = pruner.grid.to_grid(x) / pruner.grid.resolution
-    edge = (np.abs(u - np.round(u)) < 1e-7).any(axis=(1, 2))
+    edge = np.zeros(x.shape[0], bool)
+    for g in getattr(pruner.grid, "layers", (pruner.grid,)):
+        u = g.to_grid(x) / g.resolution
+        edge |= (np.abs(u - np.round(u)) < 1e-7).any(axis=(1, 2))
     return pruner.grid.clearance(x), edge
 
 
@@ -255,3 +257,41 @@ def test_pairs_are_sound_and_tight_against_dense_brute_force(seed, n, res):
     need = pruner.required(speed[:, ::25], lib) + speed[:, ::25].max(1, keepdims=True) * dt / 2
     clear_enough = (exact[:, ::25] - need >= CLEARANCE_SLACK * res + 1e-9).all(axis=1)
     assert np.all(result.safe[clear_enough])
+
+
+class Layers:
+    """A view of several grids, as the ROS 2 node's map and scan layers."""
+
+    stamp = None
+
+    def __init__(self, *layers: OccupancyGrid) -> None:
+        self.layers = layers
+
+    def is_stale(self, now: float, max_age: float) -> bool:
+        return False
+
+    def clearance(self, points) -> np.ndarray:
+        return np.minimum(*(g.clearance(points) for g in self.layers))
+
+
+def test_a_view_of_several_layers_is_pruned_by_pairs_as_their_smallest_clearance():
+    rng = np.random.default_rng(11)
+    lib = library(("v_x", "v_z", "omega"), 7)
+    for _ in range(10):
+        view = Layers(
+            random_world(rng, 10, 0.05, 0.0, True), random_world(rng, 10, 0.1, 0.4, False)
+        )
+        pruner = Pruner(view, SafetyConfig())  # type: ignore[arg-type]
+        compare(pruner, lib, random_state(rng, lib, view.layers[0]))
+
+    class Opaque:  # a grid-like of no known layers
+        stamp = None
+        is_stale = view.is_stale
+        clearance = view.clearance
+
+    opaque = Pruner(Opaque(), SafetyConfig())  # type: ignore[arg-type]
+    state = MotionState.at_rest([3.0, 3.0, 0.0])
+    ref = Pruner(view, SafetyConfig()).check(lib, state, method="samples")  # type: ignore[arg-type]
+    assert np.array_equal(opaque.check(lib, state).safe, ref.safe)  # by samples
+    with pytest.raises(ValueError, match="occupancy grids"):
+        opaque.check(lib, state, method="pairs")

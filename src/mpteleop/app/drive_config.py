@@ -8,7 +8,7 @@ Every table and key is optional; a key given on the command line wins over the f
     platform = "quadrotor"        # quadrotor or kinematic
     seed = 0                      # >= 0
     max_duration = 120.0          # s; omit for the scenario's limit
-    axes = ["omega"]              # or ["v_x", "v_z", "omega"] (quadrotor, no obstacles)
+    axes = ["omega"]              # or ["v_x", "v_z", "omega"] (quadrotor)
 
     [device]
     kind = "auto"                 # auto, gamepad or keyboard

@@ -88,7 +88,8 @@ class SessionConfig:
         The input axes: ``("omega",)``, the study's library (101 ω primitives at the
         scenario's speed), or :data:`THREE_AXES` ``("v_x", "v_z", "omega")``, the paper's
         three-dimensional library (101 values per axis, Table 4) with the factorised
-        inference of the adaptive condition (a flying platform, no obstacles).
+        inference of the adaptive condition (a flying platform; among obstacles the
+        safety layer prunes it by its 101² (v_x, ω) pairs).
     """
 
     scenario: str = "racetrack"
@@ -131,11 +132,6 @@ class SessionConfig:
             if not get_platform(self.platform).flies:
                 raise ValueError(
                     f"three axes (v_x, v_z, omega) need a flying platform, not {self.platform!r}"
-                )
-            if get_scenario(self.scenario).world is not None:
-                raise ValueError(
-                    "three axes are driven on scenarios without obstacles (the safety layer "
-                    f"checks one-axis libraries only), not {self.scenario!r}"
                 )
         m = self.max_duration
         if m is not None and not real_scalar("max_duration", m) > 0:

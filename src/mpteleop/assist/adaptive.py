@@ -38,7 +38,7 @@ from collections import deque
 import numpy as np
 
 from mpteleop.assist.base import PolicyContext, Selection
-from mpteleop.assist.selector import select_in_set, select_per_axis
+from mpteleop.assist.selector import select_in_mask, select_in_set, select_per_axis
 from mpteleop.intent.belief import draw
 from mpteleop.intent.config import IntentConfig
 from mpteleop.intent.features import CandidateGeometry, active_bases, feature_matrix
@@ -215,8 +215,10 @@ class AdaptivePolicy:
         safe_offered = self._safe_offered(space, offered, context.allowed)
         if safe_offered is None:
             index = select_per_axis(space, stick, self.available)
-        else:
+        elif space.ndim == 1:
             index = select_in_set(space, stick, safe_offered)
+        else:
+            index = select_in_mask(space, stick, safe_offered)
         timing["select"] = time.perf_counter() - t0
         info: dict[str, object] = {"timing": timing}
         work = (t, np.array(stick, dtype=float), context, index, timing, info)
@@ -225,8 +227,10 @@ class AdaptivePolicy:
         else:
             self._learn(*work)
         n_offered = int(np.prod([a.size for a in offered]))
-        if safe_offered is not None:
+        if safe_offered is not None and space.ndim == 1:
             return Selection(index, safe_offered, int(safe_offered.size), info)
+        if safe_offered is not None:
+            return Selection(index, None, int(np.count_nonzero(safe_offered)), info)
         candidates = space.ravel(offered[0][:, None]) if space.ndim == 1 else None
         return Selection(index, candidates, n_offered, info)
 
@@ -301,14 +305,22 @@ class AdaptivePolicy:
             info["predicted_reward"] = [dim.predicted_reward.copy() for dim in self.dims]
 
     def _safe_offered(self, space, offered: list[np.ndarray], allowed) -> np.ndarray | None:
-        """Flat indices of the offered set that ``allowed`` (N,) keeps (None: no pruning).
+        """The offered set that ``allowed`` (N,) keeps (None: no pruning).
 
-        When pruning leaves none of the offered set, every allowed primitive is offered;
-        when nothing is allowed, the offered set is returned as is (the safety layer
-        then stops).
+        Flat indices for a one-axis space; with more axes a mask (N,) (the product of
+        the offered values per axis, up to the whole library). When pruning leaves none
+        of the offered set, every allowed primitive is offered; when nothing is allowed,
+        the offered set is returned as is (the safety layer then stops).
         """
         if allowed is None:
             return None
+        if space.ndim > 1:
+            mask = np.zeros(space.shape, bool)
+            mask[np.ix_(*offered)] = True
+            kept = mask.reshape(-1) & allowed
+            if kept.any():
+                return kept
+            return allowed if allowed.any() else mask.reshape(-1)
         grids = np.meshgrid(*offered, indexing="ij")
         flat = space.ravel(np.stack([g.ravel() for g in grids], axis=1))
         kept = flat[allowed[flat]]

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from mpteleop.assist.base import PolicyContext, Selection
-from mpteleop.assist.selector import select_in_set, select_per_axis
+from mpteleop.assist.selector import nearest_allowed, select_per_axis
 from mpteleop.primitives.library import PrimitiveLibrary
 
 
@@ -39,6 +39,5 @@ class DirectPolicy:
             return None
         lib = context.library
         if context.allowed is not None and context.allowed.any():
-            allowed = np.flatnonzero(context.allowed)
-            return Selection(select_in_set(lib.space, stick, allowed), allowed, int(allowed.size))
+            return Selection(*nearest_allowed(lib.space, stick, context.allowed))
         return Selection(select_per_axis(lib.space, stick), None, lib.size)

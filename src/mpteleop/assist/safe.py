@@ -25,12 +25,31 @@ import dataclasses
 import numpy as np
 
 from mpteleop.assist.base import STOP_INDEX, AssistPolicy, PolicyContext, Selection
-from mpteleop.assist.selector import select_in_set, select_per_axis
-from mpteleop.primitives.library import PrimitiveLibrary
-from mpteleop.world.pruning import Pruner
+from mpteleop.assist.selector import nearest_allowed, select_per_axis
+from mpteleop.primitives.library import ForwardArcLibrary, PrimitiveLibrary
+from mpteleop.world.pruning import Pruner, planar_pairs
 
-#: Largest library pruned whole at every tick (larger ones: prune an offered subset).
+#: Most trajectories pruned at every tick: a forward-arc library's (v_x, ω) pairs (its
+#: v_z values are checked against altitude alone), any other library's primitives. The
+#: 101³ three-axis library has 101² pairs.
 MAX_PRUNED_PRIMITIVES = 20_000
+
+
+def check_prunable(library: PrimitiveLibrary) -> None:
+    """Raise ValueError unless the whole ``library`` can be pruned at every tick.
+
+    At most :data:`MAX_PRUNED_PRIMITIVES` trajectories: a forward-arc library's distinct
+    (v_x, ω) pairs, another library's primitives.
+    """
+    n = planar_pairs(library)
+    if n <= MAX_PRUNED_PRIMITIVES:
+        return
+    what = "distinct (v_x, ω) pairs" if isinstance(library, ForwardArcLibrary) else "primitives"
+    raise ValueError(
+        f"pruning checks the whole library every tick: its {n} {what} exceed "
+        f"{MAX_PRUNED_PRIMITIVES} (a forward-arc library is checked by its (v_x, ω) pairs, "
+        "any other by its primitives)"
+    )
 
 
 class SafePolicy:
@@ -63,11 +82,7 @@ class SafePolicy:
 
     def reset(self, library: PrimitiveLibrary, *, seed: int | None = None) -> None:
         """Start an episode (the library must be small enough to prune whole)."""
-        if library.size > MAX_PRUNED_PRIMITIVES:
-            raise ValueError(
-                f"pruning checks the whole library every tick: {library.size} primitives "
-                f"exceed {MAX_PRUNED_PRIMITIVES}"
-            )
+        check_prunable(library)
         self.inner.reset(library, seed=seed)
         self.last = None
         self._overriding = False
@@ -111,14 +126,11 @@ class SafePolicy:
             if keep:
                 return None
         if safe.any():
-            allowed = np.flatnonzero(safe)
-            index = select_in_set(lib.space, stick, allowed)
+            index, allowed, n_allowed = nearest_allowed(lib.space, stick, safe)
             # until the stick's own primitive is safe again, re-decide at every tick
             self._overriding = index != select_per_axis(lib.space, stick)
             extra = chosen.info if chosen is not None else {}
-            return Selection(
-                index, allowed, int(allowed.size), {**extra, **info, "overridden": True}
-            )
+            return Selection(index, allowed, n_allowed, {**extra, **info, "overridden": True})
         self._overriding = True
         info["stop_reason"] = result.reason
         return Selection(STOP_INDEX, None, 0, info, command=self._turn_on_the_spot(lib, stick))

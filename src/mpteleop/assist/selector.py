@@ -50,6 +50,42 @@ def select_in_set(space: ActionSpace, stick: np.ndarray, candidates: np.ndarray)
     return int(cand[np.argmin(dist2)])
 
 
+def select_in_mask(space: ActionSpace, stick: np.ndarray, mask: np.ndarray) -> int:
+    """Flat index nearest to ``stick`` (q,) among those ``mask`` (N,) keeps.
+
+    The same as ``select_in_set(space, stick, np.flatnonzero(mask))`` (the same sums in the
+    same order, ties to the lowest index) without listing the set: the squared distances
+    are summed per axis over the grid, so a three-axis library of 101³ primitives costs a
+    few ms instead of a sort of its safe set.
+    """
+    stick = finite_stick(space, stick)
+    mask = np.asarray(mask, dtype=bool)
+    if mask.shape != (space.size,):
+        raise ValueError(f"a mask of the library has shape ({space.size},), got {mask.shape}")
+    if not mask.any():
+        raise ValueError("the candidate set is empty")
+    dist2 = np.zeros(())
+    for d, grid in enumerate(space.grids):
+        shape = [1] * space.ndim
+        shape[d] = grid.n
+        dist2 = dist2 + ((grid.normalized_values - stick[d]) ** 2).reshape(shape)
+    return int(np.argmin(np.where(mask.reshape(space.shape), dist2, np.inf)))
+
+
+def nearest_allowed(
+    space: ActionSpace, stick: np.ndarray, mask: np.ndarray
+) -> tuple[int, np.ndarray | None, int]:
+    """The flat index nearest to ``stick`` among ``mask`` (N,), the set and its size.
+
+    The set is listed (flat indices) for a one-axis space only; with more axes it is None
+    (a three-axis library's safe set has up to 101³ members, too many to list or log).
+    """
+    if space.ndim == 1:
+        allowed = np.flatnonzero(mask)
+        return select_in_set(space, stick, allowed), allowed, int(allowed.size)
+    return select_in_mask(space, stick, mask), None, int(np.count_nonzero(mask))
+
+
 def _nearest_on_grid(grid, u: float) -> int:
     """``argmin |grid − u|`` over the whole grid (lowest index on ties).
 

@@ -102,7 +102,9 @@ def params_table() -> str:
 SIM_WORLD_DEFAULTS: dict[str, object] = {
     "world.map_topic": "map",
     "world.scan_topic": "scan",
-    "library.n": 51,  # pruning 101 x 101 primitives costs ~70 ms a decision on a small machine
+    # chosen when pruning 101 x 101 primitives cost ~70 ms a decision on a small machine
+    # (pruned by pairs it now takes about 1 ms)
+    "library.n": 51,
 }
 
 

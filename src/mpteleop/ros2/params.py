@@ -450,11 +450,14 @@ def _check_world(full: Mapping[str, Any]) -> None:
             f"condition {full['condition']!r} prunes against obstacles: set world.map_topic "
             "and/or world.scan_topic"
         )
-    size = full["library.n"] ** len(full["library.channels"])
+    # pruned by its (v_x, ω) pairs: v_z moves only z and is checked against altitude alone
+    planar = [c for c in full["library.channels"] if c != "v_z"]
+    size = full["library.n"] ** len(planar)
     if (full["world.map_topic"] or full["world.scan_topic"]) and size > MAX_PRUNED_PRIMITIVES:
         raise ValueError(
-            f"with obstacles every primitive is checked at every input tick: library.n "
-            f"{full['library.n']} gives {size} primitives, more than {MAX_PRUNED_PRIMITIVES}"
+            f"with obstacles every (v_x, omega) pair of the library is checked at every "
+            f"input tick: library.n {full['library.n']} over {', '.join(planar)} gives "
+            f"{size} pairs, more than {MAX_PRUNED_PRIMITIVES}"
         )
     side = 2 * math.ceil(full["world.scan_half_width"] / full["world.scan_resolution"] - 1e-9)
     if full["world.scan_topic"] and side * side > MAX_CELLS:

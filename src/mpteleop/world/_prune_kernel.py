@@ -186,7 +186,7 @@ def _clearance(qx, qy, dist, res, half_diag, width_m, height_m, unknown_blocked)
 
 @njit(cache=True)
 def check_pairs(
-    qa, qb, dvs, need, dist, res, half_diag, width_m, height_m, unknown_blocked, margin, cmin, cend
+    qa, qb, dvs, need, margin, cmin, cend, dist, res, half_diag, width_m, height_m, unknown_blocked
 ):
     """Margins of the X × W (v_x, ω) pairs at M samples.
 
@@ -218,7 +218,7 @@ def check_pairs(
 
 
 @njit(cache=True)
-def safe_pairs(qa, qb, dvs, need, dist, res, half_diag, width_m, height_m, unknown_blocked, safe):
+def safe_pairs(qa, qb, dvs, need, safe, dist, res, half_diag, width_m, height_m, unknown_blocked):
     """Whether each of the X × W pairs of :func:`check_pairs` has a margin ≥ 0, (X, W).
 
     The same decision as ``margin >= 0``, made cheaply where it can be:

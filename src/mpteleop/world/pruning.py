@@ -33,6 +33,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -199,6 +200,10 @@ class Pruner:
         by_pairs = isinstance(library, ForwardArcLibrary) and indices is None
         if method == "pairs" and not by_pairs:
             raise ValueError("pruning by pairs needs a forward-arc library checked whole")
+        if self.grid is not None and _layers(self.grid) is None:
+            if method == "pairs":
+                raise ValueError("pruning by pairs needs occupancy grids (or a view of them)")
+            by_pairs = False
         by_pairs = by_pairs and (method == "pairs" or (method == "auto" and library.space.ndim > 1))
         k = library.size if indices is None else int(np.asarray(indices).size)
         grid = self.grid
@@ -236,7 +241,7 @@ class Pruner:
         return PruneResult(safe, margin, here, escape, "" if safe.any() else "blocked")
 
     def _check_pairs(
-        self, grid: OccupancyGrid, library: ForwardArcLibrary, state: MotionState, here: float
+        self, grid, library: ForwardArcLibrary, state: MotionState, here: float
     ) -> PruneResult:
         """The rule over a whole forward-arc library, by (v_x, ω) pairs and v_z values."""
         vx, omega, vz = _channel_values(library)
@@ -265,26 +270,26 @@ class Pruner:
             a,
             b,
         )
-        qa = np.ascontiguousarray(grid.to_grid(a))
-        c, s = math.cos(grid.origin[2]), math.sin(grid.origin[2])
-        qb = np.stack((c * b[..., 0] + s * b[..., 1], -s * b[..., 0] + c * b[..., 1]), axis=-1)
-        res = grid.resolution
-        fixed = (
-            grid.distance,
-            res,
-            res / math.sqrt(2.0),
-            grid.shape[1] * res,
-            grid.shape[0] * res,
-            grid.unknown_is_occupied,
-        )
-        planar = np.empty((vx.size, omega.size), bool)
-        kernel.safe_pairs(qa, qb, dvs, need, *fixed, planar)
+        grids = _layers(grid)
+        assert grids is not None  # checked by the caller
+        layers = [_layer_inputs(g, a, b) for g in grids]
+        planar = np.ones((vx.size, omega.size), bool)
+        for qa, qb, fixed in layers:
+            part = np.empty_like(planar)
+            kernel.safe_pairs(qa, qb, dvs, need, part, *fixed)
+            planar &= part
 
         def margins() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-            """Margin, smallest clearance after the first sample, last clearance (X, W), m."""
-            out = np.empty((3, vx.size, omega.size))
-            kernel.check_pairs(qa, qb, dvs, need, *fixed, out[0], out[1], out[2])
-            return out[0], out[1], out[2]
+            """Margin, smallest clearance after the first sample, last clearance (X, W), m.
+
+            Of the smallest clearance of the layers, as the sample path takes it.
+            """
+            best = np.full((3, vx.size, omega.size), np.inf)
+            for qa, qb, fixed in layers:
+                out = np.empty_like(best)
+                kernel.check_pairs(qa, qb, dvs, need, out[0], out[1], out[2], *fixed)
+                np.minimum(best, out, out=best)
+            return best[0], best[1], best[2]
 
         lim = self.config.altitude_limits
         if lim is None:
@@ -312,6 +317,39 @@ class Pruner:
             return _spread(library, margins()[0] if pair_margin is None else pair_margin, None)
 
         return PruneResult(safe, full_margin, here, escape, "" if safe_any else "blocked")
+
+
+def _layers(grid) -> tuple[OccupancyGrid, ...] | None:
+    """The occupancy grids whose smallest clearance ``grid`` is (None: not known).
+
+    An :class:`OccupancyGrid` is its own one layer; a view of several (``layers``, e.g.
+    a map and a scan) is theirs.
+    """
+    if isinstance(grid, OccupancyGrid):
+        return (grid,)
+    layers = getattr(grid, "layers", None)
+    if isinstance(layers, tuple) and layers and all(isinstance(g, OccupancyGrid) for g in layers):
+        return layers
+    return None
+
+
+def _layer_inputs(
+    grid: OccupancyGrid, a: np.ndarray, b: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, tuple[Any, ...]]:
+    """Grid-frame tables ``qa``, ``qb`` (W, M, 2) of world ones, and the grid's kernel inputs."""
+    qa = np.ascontiguousarray(grid.to_grid(a))
+    c, s = math.cos(grid.origin[2]), math.sin(grid.origin[2])
+    qb = np.stack((c * b[..., 0] + s * b[..., 1], -s * b[..., 0] + c * b[..., 1]), axis=-1)
+    res = grid.resolution
+    fixed: tuple[Any, ...] = (
+        grid.distance,
+        res,
+        res / math.sqrt(2.0),
+        grid.shape[1] * res,
+        grid.shape[0] * res,
+        grid.unknown_is_occupied,
+    )
+    return qa, qb, fixed
 
 
 def _channel_values(library: ForwardArcLibrary) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
