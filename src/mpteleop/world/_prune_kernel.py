@@ -146,36 +146,42 @@ def _bound(qx, qy, row, col, dist, res, half_diag):
 
 
 @njit(cache=True, inline="always")
+def _cells(f, n):
+    """The cell of grid coordinate ``f`` (cells) among ``n``, clipped, and its range.
+
+    Returns (cell, first, last): the cells the coordinate may be in by rounding.
+    """
+    if not f >= 0.0:  # below the grid (or NaN, refused by the caller)
+        return 0, 0, 0
+    if f >= n:
+        return n - 1, n - 1, n - 1
+    i = min(int(f), n - 1)
+    e = f - i
+    lo = i - 1 if e < EDGE and i > 0 else i
+    hi = i + 1 if e > 1.0 - EDGE and i + 1 < n else i
+    return i, lo, hi
+
+
+@njit(cache=True, inline="always")
 def _clearance(qx, qy, dist, res, half_diag, width_m, height_m, unknown_blocked):
     """:meth:`OccupancyGrid.clearance` of one grid-frame point (qx, qy), m.
 
-    The same bound, of the same cell (by ``q / r``, as there; the offset by a square root:
-    ``np.hypot`` guards against an overflow a point on a map cannot reach). A point
-    within :data:`EDGE` cells of a cell edge, where the rounding of its position decides
-    the cell, takes the smaller bound of the cells it may be in, and one that close to
+    The same bound, of the same cell (the offset by a square root: ``np.hypot`` guards
+    against an overflow a point on a map cannot reach). A point within :data:`EDGE`
+    cells of a cell edge, where rounding decides its cell (here ``q·(1/r)``, there
+    ``q / r``), takes the smaller bound of the cells it may be in, and one that close to
     the grid's edge counts as outside: the bound is never above the sample path's.
     """
     h, w = dist.shape
-    if not (math.isfinite(qx) and math.isfinite(qy)):
-        return 0.0
-    fx = qx / res
-    fy = qy / res
-    inside = fx >= 0.0 and fx < w and fy >= 0.0 and fy < h
+    fx = qx * (1.0 / res)
+    fy = qy * (1.0 / res)
     if unknown_blocked:
         if not (fx >= EDGE and fx < w - EDGE and fy >= EDGE and fy < h - EDGE):
-            return 0.0
-    elif not inside:
-        fx = min(max(fx, 0.0), w - 1.0)
-        fy = min(max(fy, 0.0), h - 1.0)
-        col = min(int(fx), w - 1)
-        row = min(int(fy), h - 1)
-        return _bound(qx, qy, row, col, dist, res, half_diag)
-    col = min(int(fx), w - 1)
-    row = min(int(fy), h - 1)
-    c_lo = col - 1 if fx - col < EDGE and col > 0 else col
-    c_hi = col + 1 if col + 1 - fx < EDGE and col + 1 < w else col
-    r_lo = row - 1 if fy - row < EDGE and row > 0 else row
-    r_hi = row + 1 if row + 1 - fy < EDGE and row + 1 < h else row
+            return 0.0  # outside (or NaN)
+    elif not (math.isfinite(qx) and math.isfinite(qy)):
+        return 0.0
+    col, c_lo, c_hi = _cells(fx, w)
+    row, r_lo, r_hi = _cells(fy, h)
     out = _bound(qx, qy, row, col, dist, res, half_diag)
     if c_lo != c_hi or r_lo != r_hi:
         for r in range(r_lo, r_hi + 1):
@@ -217,62 +223,68 @@ def check_pairs(
             cend[ix, iw] = c
 
 
+#: Neighbouring forward speeds whose samples share one box in :func:`safe_pairs`.
+CHUNK = 13
+
+
 @njit(cache=True)
 def safe_pairs(qa, qb, dvs, need, safe, dist, res, half_diag, width_m, height_m, unknown_blocked):
     """Whether each of the X × W pairs of :func:`check_pairs` has a margin ≥ 0, (X, W).
 
-    The same decision as ``margin >= 0``, made cheaply where it can be:
-
-    * a yaw-rate row whose samples (all forward speeds) lie in a box of the grid where
-      every cell's distance exceeds the largest need by ``2·r/√2`` (the bound's offset
-      from its cell's distance is at most that) plus 1e-9 m of rounding is safe whole;
-    * otherwise each pair is checked sample by sample, the last (farthest) first, up to
-      its first failing sample.
+    The same decision as ``margin >= 0``, made cheaply where it can be. For each
+    yaw rate and each run of :data:`CHUNK` neighbouring forward speeds (sorted), a box of
+    the grid holds all their samples (positions are linear in Δv_x, so the box of the
+    run's two ends holds them, padded by a cell); a pair whose largest need is below the
+    smallest distance in the box less ``2·r/√2`` (the bound's offset from its cell's
+    distance is at most that) and 1e-9 m of rounding is safe without a lookup. The
+    other pairs are checked sample by sample, the last (farthest) first, up to their
+    first failing sample.
     """
     n_x = dvs.shape[0]
     m_count = qa.shape[1]
     h, w = dist.shape
     inv_res = 1.0 / res
-    dv_lo = dvs.min()
-    dv_hi = dvs.max()
-    need_max = need.max()
     slack = 2.0 * half_diag + 1e-9
+    need_max = np.empty(n_x)
+    for ix in range(n_x):
+        need_max[ix] = need[ix].max()
     for iw in range(qa.shape[0]):
-        x_lo = np.inf
-        x_hi = -np.inf
-        y_lo = np.inf
-        y_hi = -np.inf
-        for m in range(m_count):
-            for dv in (dv_lo, dv_hi):
-                qx = qa[iw, m, 0] + dv * qb[iw, m, 0]
-                qy = qa[iw, m, 1] + dv * qb[iw, m, 1]
-                x_lo = min(x_lo, qx)
-                x_hi = max(x_hi, qx)
-                y_lo = min(y_lo, qy)
-                y_hi = max(y_hi, qy)
-        if x_lo >= 0.0 and x_hi < width_m and y_lo >= 0.0 and y_hi < height_m:
-            # one cell of padding: a sample's cell, however rounded, lies in the box
-            c0 = max(int(x_lo * inv_res) - 1, 0)
-            c1 = min(int(x_hi * inv_res) + 1, w - 1)
-            r0 = max(int(y_lo * inv_res) - 1, 0)
-            r1 = min(int(y_hi * inv_res) + 1, h - 1)
-            if (c1 - c0 + 1) * (r1 - r0 + 1) <= n_x * m_count:
-                low = np.inf
-                for row in range(r0, r1 + 1):
-                    for col in range(c0, c1 + 1):
-                        low = min(low, dist[row, col])
-                if low - slack >= need_max:
-                    for ix in range(n_x):
-                        safe[ix, iw] = True
+        for i0 in range(0, n_x, CHUNK):
+            i1 = min(i0 + CHUNK, n_x)
+            x_lo = np.inf
+            x_hi = -np.inf
+            y_lo = np.inf
+            y_hi = -np.inf
+            for m in range(m_count):
+                for dv in (dvs[i0], dvs[i1 - 1]):
+                    qx = qa[iw, m, 0] + dv * qb[iw, m, 0]
+                    qy = qa[iw, m, 1] + dv * qb[iw, m, 1]
+                    x_lo = min(x_lo, qx)
+                    x_hi = max(x_hi, qx)
+                    y_lo = min(y_lo, qy)
+                    y_hi = max(y_hi, qy)
+            low = -np.inf
+            if x_lo >= 0.0 and x_hi < width_m and y_lo >= 0.0 and y_hi < height_m:
+                c0 = max(int(x_lo * inv_res) - 1, 0)
+                c1 = min(int(x_hi * inv_res) + 1, w - 1)
+                r0 = max(int(y_lo * inv_res) - 1, 0)
+                r1 = min(int(y_hi * inv_res) + 1, h - 1)
+                if (c1 - c0 + 1) * (r1 - r0 + 1) <= (i1 - i0) * m_count:
+                    low = np.inf
+                    for row in range(r0, r1 + 1):
+                        for col in range(c0, c1 + 1):
+                            low = min(low, dist[row, col])
+            for ix in range(i0, i1):
+                if low - slack >= need_max[ix]:
+                    safe[ix, iw] = True
                     continue
-        for ix in range(n_x):
-            dv = dvs[ix]
-            ok = True
-            for m in range(m_count - 1, -1, -1):
-                qx = qa[iw, m, 0] + dv * qb[iw, m, 0]
-                qy = qa[iw, m, 1] + dv * qb[iw, m, 1]
-                c = _clearance(qx, qy, dist, res, half_diag, width_m, height_m, unknown_blocked)
-                if c - need[ix, m] < 0.0:
-                    ok = False
-                    break
-            safe[ix, iw] = ok
+                dv = dvs[ix]
+                ok = True
+                for m in range(m_count - 1, -1, -1):
+                    qx = qa[iw, m, 0] + dv * qb[iw, m, 0]
+                    qy = qa[iw, m, 1] + dv * qb[iw, m, 1]
+                    c = _clearance(qx, qy, dist, res, half_diag, width_m, height_m, unknown_blocked)
+                    if c - need[ix, m] < 0.0:
+                        ok = False
+                        break
+                safe[ix, iw] = ok
