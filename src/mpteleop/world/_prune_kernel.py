@@ -225,66 +225,84 @@ def check_pairs(
 
 #: Neighbouring forward speeds whose samples share one box in :func:`safe_pairs`.
 CHUNK = 13
+#: Consecutive samples that share one box in :func:`safe_pairs`.
+BLOCK = 5
 
 
 @njit(cache=True)
 def safe_pairs(qa, qb, dvs, need, safe, dist, res, half_diag, width_m, height_m, unknown_blocked):
     """Whether each of the X × W pairs of :func:`check_pairs` has a margin ≥ 0, (X, W).
 
-    The same decision as ``margin >= 0``, made cheaply where it can be. For each
-    yaw rate and each run of :data:`CHUNK` neighbouring forward speeds (sorted), a box of
-    the grid holds all their samples (positions are linear in Δv_x, so the box of the
-    run's two ends holds them, padded by a cell); a pair whose largest need is below the
+    The same decision as ``margin >= 0``, made cheaply where it can be. For each yaw
+    rate, each run of :data:`CHUNK` neighbouring forward speeds (sorted) and each block of
+    :data:`BLOCK` samples, a box of the grid holds all their sample points (positions are
+    linear in Δv_x, so the box of the run's two ends holds them; padded by a cell). A
+    block's samples of a pair need no lookup when its largest need there is below the
     smallest distance in the box less ``2·r/√2`` (the bound's offset from its cell's
-    distance is at most that) and 1e-9 m of rounding is safe without a lookup. The
-    other pairs are checked sample by sample, the last (farthest) first, up to their
-    first failing sample.
+    distance is at most that) and 1e-9 m of rounding. The other samples are checked one by
+    one, the last (farthest) first, up to the pair's first failing sample.
     """
     n_x = dvs.shape[0]
     m_count = qa.shape[1]
     h, w = dist.shape
     inv_res = 1.0 / res
     slack = 2.0 * half_diag + 1e-9
-    need_max = np.empty(n_x)
+    n_b = (m_count + BLOCK - 1) // BLOCK
+    need_max = np.empty((n_x, n_b))
     for ix in range(n_x):
-        need_max[ix] = need[ix].max()
+        for bb in range(n_b):
+            v = -np.inf
+            for m in range(bb * BLOCK, min((bb + 1) * BLOCK, m_count)):
+                v = max(v, need[ix, m])
+            need_max[ix, bb] = v
+    low = np.empty(n_b)
     for iw in range(qa.shape[0]):
         for i0 in range(0, n_x, CHUNK):
             i1 = min(i0 + CHUNK, n_x)
-            x_lo = np.inf
-            x_hi = -np.inf
-            y_lo = np.inf
-            y_hi = -np.inf
-            for m in range(m_count):
-                for dv in (dvs[i0], dvs[i1 - 1]):
-                    qx = qa[iw, m, 0] + dv * qb[iw, m, 0]
-                    qy = qa[iw, m, 1] + dv * qb[iw, m, 1]
-                    x_lo = min(x_lo, qx)
-                    x_hi = max(x_hi, qx)
-                    y_lo = min(y_lo, qy)
-                    y_hi = max(y_hi, qy)
-            low = -np.inf
-            if x_lo >= 0.0 and x_hi < width_m and y_lo >= 0.0 and y_hi < height_m:
-                c0 = max(int(x_lo * inv_res) - 1, 0)
-                c1 = min(int(x_hi * inv_res) + 1, w - 1)
-                r0 = max(int(y_lo * inv_res) - 1, 0)
-                r1 = min(int(y_hi * inv_res) + 1, h - 1)
-                if (c1 - c0 + 1) * (r1 - r0 + 1) <= (i1 - i0) * m_count:
-                    low = np.inf
-                    for row in range(r0, r1 + 1):
-                        for col in range(c0, c1 + 1):
-                            low = min(low, dist[row, col])
+            for bb in range(n_b):
+                m0 = bb * BLOCK
+                m1 = min(m0 + BLOCK, m_count)
+                x_lo = np.inf
+                x_hi = -np.inf
+                y_lo = np.inf
+                y_hi = -np.inf
+                for m in range(m0, m1):
+                    for dv in (dvs[i0], dvs[i1 - 1]):
+                        qx = qa[iw, m, 0] + dv * qb[iw, m, 0]
+                        qy = qa[iw, m, 1] + dv * qb[iw, m, 1]
+                        x_lo = min(x_lo, qx)
+                        x_hi = max(x_hi, qx)
+                        y_lo = min(y_lo, qy)
+                        y_hi = max(y_hi, qy)
+                lb = -np.inf
+                if x_lo >= 0.0 and x_hi < width_m and y_lo >= 0.0 and y_hi < height_m:
+                    c0 = max(int(x_lo * inv_res) - 1, 0)
+                    c1 = min(int(x_hi * inv_res) + 1, w - 1)
+                    r0 = max(int(y_lo * inv_res) - 1, 0)
+                    r1 = min(int(y_hi * inv_res) + 1, h - 1)
+                    if (c1 - c0 + 1) * (r1 - r0 + 1) <= 2 * (i1 - i0) * (m1 - m0):
+                        lb = np.inf
+                        for row in range(r0, r1 + 1):
+                            for col in range(c0, c1 + 1):
+                                lb = min(lb, dist[row, col])
+                low[bb] = lb - slack
             for ix in range(i0, i1):
-                if low - slack >= need_max[ix]:
-                    safe[ix, iw] = True
-                    continue
                 dv = dvs[ix]
                 ok = True
-                for m in range(m_count - 1, -1, -1):
-                    qx = qa[iw, m, 0] + dv * qb[iw, m, 0]
-                    qy = qa[iw, m, 1] + dv * qb[iw, m, 1]
-                    c = _clearance(qx, qy, dist, res, half_diag, width_m, height_m, unknown_blocked)
-                    if c - need[ix, m] < 0.0:
-                        ok = False
+                for bb in range(n_b - 1, -1, -1):
+                    if low[bb] >= need_max[ix, bb]:
+                        continue
+                    m0 = bb * BLOCK
+                    m1 = min(m0 + BLOCK, m_count)
+                    for m in range(m1 - 1, m0 - 1, -1):
+                        qx = qa[iw, m, 0] + dv * qb[iw, m, 0]
+                        qy = qa[iw, m, 1] + dv * qb[iw, m, 1]
+                        c = _clearance(
+                            qx, qy, dist, res, half_diag, width_m, height_m, unknown_blocked
+                        )
+                        if c - need[ix, m] < 0.0:
+                            ok = False
+                            break
+                    if not ok:
                         break
                 safe[ix, iw] = ok
