@@ -18,8 +18,12 @@ arc (its amplitude is linear in the final speed too). :func:`planar_tables` comp
 ``a`` and ``b`` once per yaw-rate value (W × nodes sines and cosines instead of
 X × W × nodes); :func:`check_pairs` then evaluates the X × W pairs' samples as two
 multiply-adds each and looks up their clearance with the formula of
-:meth:`OccupancyGrid.clearance`, fused, without temporaries. Positions differ from the
-per-pair evaluation by rounding only (≈1e-15 m), so margins agree to ≈1e-12 m.
+:meth:`OccupancyGrid.clearance`, fused, without temporaries, and :func:`safe_pairs`
+decides safety alone, sparing most lookups by a bound over boxes of cells. Positions
+differ from the per-pair evaluation by rounding only (≈1e-15 m), so margins agree to far
+better than 1e-9 m, except at a sample within rounding of a cell's edge, where rounding
+picks the cell (and the bound of two cells differs by up to a cell): there the smaller
+bound is taken (:data:`EDGE`).
 
 Channel values and heights (:func:`channel_table`, :func:`height_table`) use the same
 helper functions in the same order as the evaluation kernel, so they are equal to the bit.

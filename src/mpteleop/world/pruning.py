@@ -19,13 +19,14 @@ at its speed, e.g. after a tracking error or a map update), a primitive that nev
 closer to an obstacle than the robot is now, and ends farther from it, also passes
 (``escape``): the robot may drive away from an obstacle but never towards it.
 
-Two ways to the same rule. A forward-arc library checked whole is pruned by its distinct
-(v_x, ω) pairs (:func:`planar_pairs` of them; v_z moves only z, so each v_z value is
-checked once, against the altitude limits alone) in a fused compiled kernel
+Two ways to the same rule. A forward-arc library of several axes checked whole is pruned
+by its distinct (v_x, ω) pairs (:func:`planar_pairs` of them; v_z moves only z, so each
+v_z value is checked once, against the altitude limits alone) in a fused compiled kernel
 (:mod:`mpteleop.world._prune_kernel`); its safe set is the product of the safe pairs and
 the v_z values within the limits. One-axis libraries, other libraries and given
 ``indices`` evaluate every primitive's samples (``method="samples"``). The two agree to
-rounding (margins within ≈1e-12 m).
+rounding (margins within 1e-9 m), except that a sample within rounding of a cell's edge
+takes the smaller bound of the two cells by pairs (never a larger one).
 """
 
 from __future__ import annotations
