@@ -472,31 +472,48 @@ def preview_streams(cfg: ProbeConfig, intent: IntentConfig) -> dict:
         env = build_env("kinematic", "none", scenario, library=lib)
         episode = run_episode(env, operator, seed=cfg.seed)
         intents = np.array([float(u[0]) for u in operator.intents])
-        hint: list = [None]
-
-        def on_path(state, hint=hint):
-            f, hint[0] = preview_features(
-                scenario.path,
-                state.position,
-                float(state.yaw),
-                scenario.forward_speed,
-                intent.preview.lookaheads,
-                omega_max,
-                hint[0],
-            )
-            return f
-
-        e = _forecast_errors(lib, episode, intents, intent, on_path)
-        out[name] = {
-            "preview": e["forecast"],
-            "raw": e["raw"],
-            "ratio": e["ratio"],
-            "lag_s": e["lag_s"],
-            "forecast_share": e["n_forecasts"] / max(len(episode.records), 1),
-        }
+        out[name] = _preview_row(
+            lib, episode, intents, intent, scenario.path, scenario.forward_speed, omega_max
+        )
     ratios = [out[o]["ratio"] for o in cfg.preview_operators]
     out["mean_ratio"] = float(np.mean(ratios)) if ratios else float("nan")
     return out
+
+
+def _path_features(path, speed: float, omega_max: float, intent: IntentConfig):
+    """``state -> preview features`` towards ``path`` ahead, each projection the next's hint."""
+    hint: list = [None]
+
+    def on_path(state):
+        f, hint[0] = preview_features(
+            path,
+            state.position,
+            float(state.yaw),
+            speed,
+            intent.preview.lookaheads,
+            omega_max,
+            hint[0],
+        )
+        return f
+
+    return on_path
+
+
+def _preview_row(lib, episode, intents, intent: IntentConfig, path, speed, omega_max) -> dict:
+    """One operator's row of the preview figures over ``episode`` on a known ``path``.
+
+    The forecaster is fed the turn rates towards ``path`` ahead at ``speed`` (m/s), in
+    units of ``omega_max`` (rad/s); see :func:`_forecast_errors`.
+    """
+    features = _path_features(path, speed, omega_max, intent)
+    e = _forecast_errors(lib, episode, intents, intent, features)
+    return {
+        "preview": e["forecast"],
+        "raw": e["raw"],
+        "ratio": e["ratio"],
+        "lag_s": e["lag_s"],
+        "forecast_share": e["n_forecasts"] / max(len(episode.records), 1),
+    }
 
 
 def walk_streams(cfg: ProbeConfig, intent: IntentConfig) -> dict:
@@ -536,28 +553,7 @@ def walk_streams(cfg: ProbeConfig, intent: IntentConfig) -> dict:
                 build_env(platform, "none", scenario, library=lib), operator, seed=cfg.seed
             )
             intents = np.array([float(u[0]) for u in operator.intents])
-            hint: list = [None]
-
-            def on_path(state, hint=hint, path=scenario.path, speed=speed, w=omega_max):
-                f, hint[0] = preview_features(
-                    path,
-                    state.position,
-                    float(state.yaw),
-                    speed,
-                    intent.preview.lookaheads,
-                    w,
-                    hint[0],
-                )
-                return f
-
-            e = _forecast_errors(lib, episode, intents, intent, on_path)
-            rows[op] = {
-                "preview": e["forecast"],
-                "raw": e["raw"],
-                "ratio": e["ratio"],
-                "lag_s": e["lag_s"],
-                "forecast_share": e["n_forecasts"] / max(len(episode.records), 1),
-            }
+            rows[op] = _preview_row(lib, episode, intents, intent, scenario.path, speed, omega_max)
         ratios = [rows[o]["ratio"] for o in cfg.preview_operators]
         rows["mean_ratio"] = float(np.mean(ratios)) if ratios else float("nan")
         out[name] = rows
@@ -610,23 +606,11 @@ def _map_stream(scenario, lib, op: str, seed: int, intent: IntentConfig, free_sp
     intents = np.array([float(u[0]) for u in operator.intents])
     omega_max = float(np.max(np.abs(lib.space.grids[0].values)))
     speed = scenario.forward_speed
-    hint: list = [None]
 
     def on_free_space(state):
         return free_space.features(state.position, float(state.yaw), speed, omega_max)
 
-    def on_plan(state):
-        f, hint[0] = preview_features(
-            scenario.operator_plan,
-            state.position,
-            float(state.yaw),
-            speed,
-            intent.preview.lookaheads,
-            omega_max,
-            hint[0],
-        )
-        return f
-
+    on_plan = _path_features(scenario.operator_plan, speed, omega_max, intent)
     fs = _forecast_errors(lib, episode, intents, intent, on_free_space)
     plan = _forecast_errors(lib, episode, intents, intent, on_plan)
     return {
@@ -705,12 +689,18 @@ def format_preview(prev: dict) -> list[str]:
         "preview (racetrack lap, no assistance), intent error forecast / raw stick,"
         f" open loop: mean ratio {prev['mean_ratio']:.2f}"
     ]
-    for o, e in prev.items():
-        if o != "mean_ratio":
+    return lines + _preview_lines(prev, "ticks")
+
+
+def _preview_lines(rows: dict, unit: str) -> list[str]:
+    """One line per operator of preview rows (:func:`_preview_row`); ``unit``: ticks, readings."""
+    lines = []
+    for o, e in rows.items():
+        if isinstance(e, dict):
             lag = "-" if e["lag_s"] is None else f"{e['lag_s']:.1f} s"
             lines.append(
                 f"  {o:3s} {e['preview']:6.2f} / {e['raw']:6.2f}  ({e['ratio']:.2f}),"
-                f" delay {lag}, forecast on {e['forecast_share']:.0%} of ticks"
+                f" delay {lag}, forecast on {e['forecast_share']:.0%} of {unit}"
             )
     return lines
 
@@ -723,13 +713,7 @@ def format_walk(streams: dict) -> list[str]:
             f"walk streams ({scenario}, humanoid, no assistance, one reading per half step),"
             f" intent error forecast / raw stick, open loop: mean ratio {rows['mean_ratio']:.2f}"
         )
-        for o, e in rows.items():
-            if isinstance(e, dict):
-                lag = "-" if e["lag_s"] is None else f"{e['lag_s']:.1f} s"
-                lines.append(
-                    f"  {o:3s} {e['preview']:6.2f} / {e['raw']:6.2f}  ({e['ratio']:.2f}),"
-                    f" delay {lag}, forecast on {e['forecast_share']:.0%} of readings"
-                )
+        lines.extend(_preview_lines(rows, "readings"))
     return lines
 
 
