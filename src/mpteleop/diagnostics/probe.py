@@ -542,13 +542,12 @@ def walk_streams(cfg: ProbeConfig, intent: IntentConfig) -> dict:
     for name in cfg.walk_scenarios:
         scenario = get_scenario(name)
         lib = platform.build_library(scenario)
-        omega_max = float(platform.operator_options(lib)["omega_max"])
+        options = platform.operator_options(lib)
+        omega_max = float(options["omega_max"])
         speed = float(np.mean(lib.commands()[:, 0]))  # the steps' mean forward speed, m/s
         rows: dict = {}
         for op in cfg.preview_operators:
-            operator = IntentRecordingOperator(
-                scenario.make_operator(op, **platform.operator_options(lib))
-            )
+            operator = IntentRecordingOperator(scenario.make_operator(op, **options))
             episode = run_episode(
                 build_env(platform, "none", scenario, library=lib), operator, seed=cfg.seed
             )

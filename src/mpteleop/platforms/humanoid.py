@@ -42,8 +42,14 @@ def walking_metrics(signals: TrialSignals) -> dict[str, Any]:
 
 
 def operator_options(library) -> dict[str, Any]:
-    """A full stick is the library's turn rate at ψ_max (rad/s)."""
-    return {"omega_max": float(abs(library.commands()[-1, 1]))}
+    """A full stick is the library's turn rate at ψ_max (rad/s), the assistance's scale too.
+
+    The same number the path preview scales its features by
+    (:func:`~mpteleop.assist.adaptive.steering_axis`).
+    """
+    from mpteleop.assist.adaptive import steering_axis
+
+    return {"omega_max": steering_axis(library)[1]}
 
 
 def vehicle_text(model: str) -> str:
