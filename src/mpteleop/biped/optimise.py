@@ -112,7 +112,9 @@ def orbit_of(gait, bm, design: GaitDesign, dt: float = 0.005):
 
 
 def _straight_config() -> TrajOptConfig:
-    return TrajOptConfig(min_margin=0.024, max_iter=20, cost_iter=15)
+    return TrajOptConfig(
+        min_margin=0.015, max_iter=20, cost_iter=60, solver="ipopt", step_bound=0.1
+    )
 
 
 def _turning_config() -> TrajOptConfig:
@@ -128,10 +130,14 @@ class GaitRecipe:
 
     Parameters
     ----------
-    straight : TrajOptConfig, default ``TrajOptConfig(min_margin=0.024, max_iter=20, cost_iter=15)``
+    straight : TrajOptConfig
+        Default ``TrajOptConfig(min_margin=0.015, max_iter=20, cost_iter=60,
+        solver="ipopt", step_bound=0.1)``.
         The straight gait's optimisation from the keyframe design: 20 SLSQP iterations of
-        the margin phase, then 15 of the cost phase, which may lower the CoP margin to
-        24 mm (or to the margin phase's less 1 mm) and is kept only if feasible.
+        the margin phase, then 60 IPOPT iterations of the cost phase with every
+        coefficient within 0.1 of the margin optimum's, which may lower the CoP margin to
+        15 mm (or to the margin phase's less 1 mm); the least-cost feasible candidate is
+        kept.
     turn : float, default=0.4
         Steady turn the steering direction is optimised for, rad per step (the gait
         library's range; 0: no steering optimisation).

@@ -1,9 +1,10 @@
-"""Trajectory optimisation of the virtual constraints on the simulated step (SLSQP).
+"""Trajectory optimisation of the virtual constraints on the simulated step (SLSQP, IPOPT).
 
 The decision variables are Bézier coefficients of the HZD outputs; every candidate is
 evaluated by the full hybrid simulation (:class:`~mpteleop.biped.simulate.Walker`, every
-integration step recorded), and ``scipy.optimize.minimize(method="SLSQP")`` gets the
-objective and all constraints with forward-difference Jacobians of the simulation.
+integration step recorded), and the solver (``scipy.optimize.minimize(method="SLSQP")``,
+or IPOPT through casadi, :mod:`mpteleop.biped._ipopt`) gets the objective and all
+constraints with forward-difference Jacobians of the simulation.
 
 * **Straight gait** (:func:`optimise_straight`): the coefficients 2…M of the 11 joint
   outputs and 1…4 of the speed output (the first ones are re-anchored at every step's
@@ -30,13 +31,17 @@ strike pushing up (at least ``MIN_STRIKE_SPEED`` times the mass); the step lengt
 and duration within a tolerance of the design's (so the gait still walks at 0.3 m/s)
 and, for a turn, the heading change per step within ``heading_tol`` of ``turn``.
 
-Two SLSQP phases from the keyframe design: (1) the *margin phase* maximises the smallest
-CoP margin t (an epigraph variable: every CoP row ≥ t) with every other row ≥ 0 — the
-design itself violates the torque rows, so this also makes it feasible; (2) the *cost
-phase* minimises the integral of the squared joint torques per metre walked,
-``∫‖u‖² dt / L`` (N²·m·s), with every CoP row ≥ min(``min_margin``, t − ``margin_slack``)
-and every other row ≥ 0, from the first phase's point; its result is kept only if all
-rows hold there.
+Two phases from the keyframe design: (1) the *margin phase* (SLSQP) maximises the
+smallest CoP margin t (an epigraph variable: every CoP row ≥ t) with every other row ≥ 0
+— the design itself violates the torque rows, so this also makes it feasible; (2) the
+*cost phase* (SLSQP or IPOPT, :attr:`TrajOptConfig.solver`) minimises the integral of the
+squared joint torques per metre walked, ``∫‖u‖² dt / L`` (N²·m·s), with every CoP row ≥
+min(``min_margin``, t − ``margin_slack``) and every other row ≥ 0, from the first phase's
+point, optionally within a box of ``step_bound`` around it. Neither solver's iterates
+need be feasible (SLSQP's leave the feasible set on this problem; IPOPT's approach it
+from outside), so the cost phase's result is the least-cost candidate it simulated at
+which every row holds within :data:`FEASIBILITY_TOL`, the first phase's point if none
+is cheaper.
 """
 
 from __future__ import annotations
@@ -57,9 +62,15 @@ from mpteleop.biped.model import FOOT_X, FOOT_Y, BipedModel
 from mpteleop.biped.simulate import S_SCUFF, SimConfig, Walker
 
 #: What a diverging candidate's simulation raises (its objective and rows are then a
-#: penalty: objective 1e3, every row −1).
+#: penalty for SLSQP, objective 1e3 and every row −1, and NaN for IPOPT).
 SIMULATION_ERRORS = (ValueError, RuntimeError, ArithmeticError, np.linalg.LinAlgError)
 PENALTY = 1e3
+
+#: The cost phase's solvers (:attr:`TrajOptConfig.solver`).
+SOLVERS = ("slsqp", "ipopt")
+
+#: A candidate is feasible if no row is below its bound by more than this.
+FEASIBILITY_TOL = 1e-5
 
 #: Samples per step of the time-series constraints (every ≈ 5 ms).
 N_SAMPLES = 100
@@ -105,6 +116,12 @@ class TrajOptConfig:
         The cost phase keeps the CoP margin within this of the margin phase's, m.
     fd_step : float, default=1e-4
         Forward-difference step in the coefficients (rad, m/s).
+    solver : {"slsqp", "ipopt"}, default="slsqp"
+        The cost phase's solver: SLSQP (scipy) or IPOPT's interior point (casadi, in the
+        ``humanoid`` extra). The margin phase is SLSQP in both cases.
+    step_bound : float or None, default=None
+        The cost phase keeps every coefficient within this of its start (rad, m/s; None:
+        unbounded).
     """
 
     min_margin: float = 0.015
@@ -121,8 +138,14 @@ class TrajOptConfig:
     fd_step: float = 1e-4
     margin_slack: float = 0.001
     cost_iter: int | None = None
+    solver: str = "slsqp"
+    step_bound: float | None = None
 
     def __post_init__(self) -> None:
+        if self.solver not in SOLVERS:
+            raise ValueError(f"solver must be one of {SOLVERS}, got {self.solver!r}")
+        if self.step_bound is not None and not self.step_bound > 0:
+            raise ValueError("step_bound must be None or > 0")
         for name in ("mu", "torque_fraction", "min_clearance", "fd_step", "max_tilt"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name} must be > 0")
@@ -194,7 +217,12 @@ def step_constraints(
 class _Simulated:
     """Raw ``(cost, rows)`` of a coefficient vector, cached, and its Jacobian.
 
-    The Jacobian is a forward difference (one simulation per coefficient), also cached.
+    ``evaluate(x)`` returns ``(cost, rows)``, or None if the simulation failed; a failed
+    (or non-finite) candidate is ``(PENALTY, −1 …)``, or all NaN with ``nan_failures``
+    (for IPOPT). The first candidate evaluated must not fail (it fixes the number of
+    rows). ``observer(x, cost, rows)``, if set, sees every candidate that did not fail.
+    The Jacobian is a forward difference (one simulation per coefficient; with
+    ``nan_failures`` a backward one where the forward candidate failed), also cached.
     """
 
     def __init__(self, evaluate, h: float, log=None, cop: np.ndarray | None = None) -> None:
@@ -202,15 +230,33 @@ class _Simulated:
         self.h = h
         self.log = log
         self.cop = cop
+        self.nan_failures = False
+        self.observer = None
+        self.n_rows: int | None = None
         self._point = None
         self._jac = None
         self.n_evaluations = 0
         self.n_jacobians = 0
 
+    def _run(self, x: np.ndarray) -> tuple[float, np.ndarray]:
+        out = self.evaluate(x)
+        self.n_evaluations += 1
+        if out is not None and np.isfinite(out[0]) and np.all(np.isfinite(out[1])):
+            f, g = float(out[0]), np.asarray(out[1], dtype=float)
+            if self.n_rows is None:
+                self.n_rows = len(g)
+            if self.observer is not None:
+                self.observer(x, f, g)
+            return f, g
+        if self.n_rows is None:
+            raise ValueError("the simulation of the first candidate failed")
+        if self.nan_failures:
+            return np.nan, np.full(self.n_rows, np.nan)
+        return PENALTY, np.full(self.n_rows, -1.0)
+
     def at(self, x: np.ndarray) -> tuple[float, np.ndarray]:
         if self._point is None or not np.array_equal(self._point[0], x):
-            f, g = self.evaluate(x)
-            self.n_evaluations += 1
+            f, g = self._run(x)
             self._point = (x.copy(), f, g)
         return self._point[1], self._point[2]
 
@@ -221,9 +267,13 @@ class _Simulated:
             for i in range(len(x)):
                 xp = x.copy()
                 xp[i] += self.h
-                f, g = self.evaluate(xp)
-                self.n_evaluations += 1
-                jf[i], jg[:, i] = (f - f0) / self.h, (g - g0) / self.h
+                f, g = self._run(xp)
+                h = self.h
+                if not np.isfinite(f):  # only with nan_failures: a backward difference
+                    xp[i] = x[i] - self.h
+                    f, g = self._run(xp)
+                    h = -self.h
+                jf[i], jg[:, i] = (f - f0) / h, (g - g0) / h
             self._jac = (x.copy(), jf, jg)
             self.n_jacobians += 1
             if self.log:
@@ -283,32 +333,76 @@ def _margin_phase(sim: _Simulated, x0: np.ndarray, cop: np.ndarray, cfg: TrajOpt
     return res.x[:-1], float(res.x[-1]), res
 
 
+class _BestFeasible:
+    """The least-cost candidate with every CoP row ≥ ``margin`` and every other ≥ 0."""
+
+    def __init__(self, cop: np.ndarray, margin: float) -> None:
+        self.lower = np.where(cop, margin, 0.0)
+        self.x: np.ndarray | None = None
+        self.cost = np.inf
+
+    def offer(self, x: np.ndarray, cost: float, rows: np.ndarray) -> None:
+        if cost < self.cost and np.min(rows - self.lower) >= -FEASIBILITY_TOL:
+            self.x, self.cost = x.copy(), cost
+
+
 def _cost_phase(sim: _Simulated, x0: np.ndarray, cop: np.ndarray, margin: float, cfg):
-    """Phase 2: least cost with every CoP row ≥ ``margin`` m and every other row ≥ 0."""
-    scale = sim.at(x0)[0]
+    """Phase 2: least cost with every CoP row ≥ ``margin`` m and every other row ≥ 0.
 
-    def cons(x):
-        g = sim.at(x)[1].copy()
-        g[cop] -= margin
-        return g
+    Returns ``(x, message)``: the least-cost feasible candidate the solver simulated (its
+    iterates, line-search trials and difference points; ``x0`` if none was feasible) and
+    the solver's message. ``cfg.solver`` picks SLSQP or IPOPT.
+    """
+    cost0, rows0 = sim.at(x0)
+    scale = cost0
+    best = _BestFeasible(cop, margin)
+    best.offer(x0, cost0, rows0)
+    iterations = cfg.max_iter if cfg.cost_iter is None else cfg.cost_iter
+    bound = np.inf if cfg.step_bound is None else cfg.step_bound
+    sim.observer = best.offer
+    try:
+        if cfg.solver == "ipopt":
+            from mpteleop.biped._ipopt import minimise
 
-    res = minimize(
-        lambda x: sim.at(x)[0] / scale,
-        x0,
-        jac=lambda x: sim.jac(x)[0] / scale,
-        constraints=[{"type": "ineq", "fun": cons, "jac": lambda x: sim.jac(x)[1]}],
-        method="SLSQP",
-        options={"maxiter": cfg.max_iter if cfg.cost_iter is None else cfg.cost_iter, "ftol": 1e-4},
-    )
-    return res.x, res
+            sim.nan_failures = True
+            _, message = minimise(
+                lambda x: (sim.at(x)[0] / scale, sim.at(x)[1]),
+                lambda x: (sim.jac(x)[0] / scale, sim.jac(x)[1]),
+                x0,
+                best.lower,
+                (x0 - bound, x0 + bound),
+                iterations,
+                verbose=sim.log is not None,
+            )
+        else:
+
+            def cons(x):
+                g = sim.at(x)[1].copy()
+                g[cop] -= margin
+                return g
+
+            res = minimize(
+                lambda x: sim.at(x)[0] / scale,
+                x0,
+                jac=lambda x: sim.jac(x)[0] / scale,
+                constraints=[{"type": "ineq", "fun": cons, "jac": lambda x: sim.jac(x)[1]}],
+                bounds=None if cfg.step_bound is None else [(a - bound, a + bound) for a in x0],
+                method="SLSQP",
+                options={"maxiter": iterations, "ftol": 1e-4},
+            )
+            message = str(res.message)
+    finally:
+        sim.observer = None
+        sim.nan_failures = False
+    return (x0 if best.x is None else best.x), message
 
 
 def _optimise(evaluate, x0: np.ndarray, cop: np.ndarray, cfg: TrajOptConfig, log):
     """Both phases; ``(x, result numbers)``.
 
     The cost phase asks for ``min(cfg.min_margin, t* − margin_slack)`` of CoP margin, t*
-    the first phase's margin, and its result is kept only if every row holds there
-    (otherwise the first phase's point is the result).
+    the first phase's margin; the result is the least-cost candidate it simulated where
+    every row holds (the first phase's point if none of lower cost does).
     """
     sim = _Simulated(evaluate, cfg.fd_step, log, cop)
     cost0, rows0 = sim.at(x0)
@@ -318,16 +412,17 @@ def _optimise(evaluate, x0: np.ndarray, cop: np.ndarray, cfg: TrajOptConfig, log
         log(f"margin phase: smallest CoP margin {t1 * 1000:.2f} mm ({r1.message})")
     req = min(cfg.min_margin, t1 - cfg.margin_slack)
     if cfg.cost_phase:
-        x2, r2 = _cost_phase(sim, x1, cop, req, cfg)
-        message2 = str(r2.message)
+        x2, message2 = _cost_phase(sim, x1, cop, req, cfg)
     else:
         x2, message2 = x1, "not run"
-    cost2, rows2 = sim.at(x2)
-    ok = cfg.cost_phase and np.min(np.where(cop, rows2 - req, rows2)) > -1e-5
-    x = x2 if ok else x1
+    ok = not np.array_equal(x2, x1)
+    x = x2
     cost, rows = sim.at(x)
     if log:
-        log(f"cost phase: cost {cost0:.5g} -> {cost2:.5g} ({message2}); kept: {bool(ok)}")
+        log(
+            f"cost phase ({cfg.solver}): cost {sim.at(x1)[0]:.5g} -> {cost:.5g} ({message2}); "
+            f"a feasible candidate of lower cost found: {ok}"
+        )
     return x, {
         "cost0": float(cost0),
         "cost": float(cost),
@@ -338,6 +433,7 @@ def _optimise(evaluate, x0: np.ndarray, cop: np.ndarray, cfg: TrajOptConfig, log
         "min_other_row": float(np.min(rows[~cop])),
         "margin_phase": str(r1.message),
         "cost_phase": message2,
+        "cost_phase_solver": cfg.solver if cfg.cost_phase else "none",
         "cost_phase_kept": bool(ok),
         "n_evaluations": sim.n_evaluations,
     }
@@ -403,7 +499,6 @@ def optimise_straight(
     cfg = cfg or TrajOptConfig()
     free = replace(cfg, min_margin=0.0)  # the CoP rows are the raw margins here
     walker = _free_walker(bm, dt)
-    n_rows = [0]
 
     def evaluate(x):
         step = StepMap(walker, _straight_gait(base, x))
@@ -413,9 +508,7 @@ def optimise_straight(
                 bm, out.result, out.offset, out.dyaw, free, (*target, 0.0)
             )
         except SIMULATION_ERRORS:
-            return PENALTY, np.full(n_rows[0], -1.0)
-        if not (np.isfinite(cost) and np.all(np.isfinite(rows))):
-            return PENALTY, np.full(n_rows[0], -1.0)
+            return None
         return cost / target[0], rows
 
     x0 = np.zeros(base.alpha.shape[0] * (base.alpha.shape[1] - 2) + len(base.alpha_v) - 1)
@@ -423,8 +516,10 @@ def optimise_straight(
         x0 = np.concatenate(
             [(start.alpha - base.alpha)[:, 2:].ravel(), (start.alpha_v - base.alpha_v)[1:]]
         )
-    n_rows[0] = len(evaluate(x0)[1])
-    x, numbers = _optimise(evaluate, x0, _cop_mask(n_rows), cfg, log)
+    first = evaluate(x0)
+    if first is None:
+        raise ValueError("the start gait's simulation failed")
+    x, numbers = _optimise(evaluate, x0, _cop_mask([len(first[1])]), cfg, log)
     return OptimisedGait(_straight_gait(base, x), numbers)
 
 
@@ -532,9 +627,7 @@ def optimise_turning(
                 sizes.extend(len(r) for r in rows)
             flat = np.concatenate(rows)
         except SIMULATION_ERRORS:
-            return PENALTY, np.full(sum(sizes), -1.0)
-        if not (np.isfinite(cost) and np.all(np.isfinite(flat))):
-            return PENALTY, np.full(sum(sizes), -1.0)
+            return None
         return cost / (2 * target[0]), flat
 
     if base.steer_offsets is None:
@@ -542,7 +635,8 @@ def optimise_turning(
     else:  # continuation: from the largest turn optimised so far
         direction = base.steer_offsets[-1] / base.steer_turns[-1]
     x0 = (direction - d_start)[:, 2:].ravel().copy()
-    evaluate(x0)
+    if evaluate(x0) is None:
+        raise ValueError(f"the start of the {turn} rad/step turn's simulation failed")
     x, numbers = _optimise(evaluate, x0, _cop_mask(sizes), cfg, log)
     return OptimisedGait(_turning_gait(base, d_start, x, turn), numbers)
 

@@ -135,12 +135,13 @@ def _add_optimise_gait(sub) -> None:
         sub,
         "optimise-gait",
         _command("optimise_gait"),
-        help="trajectory optimisation (SLSQP) of the gait's Bezier coefficients",
-        description="SLSQP on the full simulation: the straight gait's coefficients "
+        help="trajectory optimisation (SLSQP, IPOPT) of the gait's Bezier coefficients",
+        description="Optimisation on the full simulation: the straight gait's coefficients "
         "(periodic orbit, CoP, friction, torque, clearance, landing-tilt and step "
-        "constraints; largest CoP margin, then least torque squared per metre, kept if "
-        "feasible), then the steering direction for a steady turn. The defaults make the "
-        "gait the library uses (--package writes it there). Cached.",
+        "constraints; largest CoP margin with SLSQP, then least torque squared per metre "
+        "with IPOPT or SLSQP, the least-cost feasible candidate kept), then the steering "
+        "direction for a steady turn (SLSQP). The defaults make the gait the library uses "
+        "(--package writes it there). Cached.",
     )
     o.add_argument(
         "--turn",
@@ -159,9 +160,9 @@ def _add_optimise_gait(sub) -> None:
     o.add_argument(
         "--min-margin",
         type=finite_float,
-        default=0.024,
+        default=0.015,
         help="CoP margin the cost phase keeps at least (or the margin phase's less 1 mm), "
-        "m (0.024)",
+        "m (0.015)",
     )
     o.add_argument(
         "--iterations",
@@ -172,8 +173,21 @@ def _add_optimise_gait(sub) -> None:
     o.add_argument(
         "--cost-iterations",
         type=positive_int,
-        default=15,
-        help="SLSQP iterations of the straight gait's cost phase (15)",
+        default=60,
+        help="iterations of the straight gait's cost phase (60)",
+    )
+    o.add_argument(
+        "--solver",
+        choices=("ipopt", "slsqp"),
+        default="ipopt",
+        help="the cost phase's solver: IPOPT (casadi) or SLSQP (ipopt)",
+    )
+    o.add_argument(
+        "--step-bound",
+        type=positive_float,
+        default=0.1,
+        help="the cost phase keeps every coefficient within this of the margin phase's "
+        "result, rad or m/s (0.1)",
     )
     o.add_argument(
         "--turn-iterations",

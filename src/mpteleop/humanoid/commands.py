@@ -134,6 +134,8 @@ def gait_recipe(args):
         max_iter=args.iterations,
         cost_iter=args.cost_iterations,
         cost_phase=not args.no_cost_phase,
+        solver=args.solver,
+        step_bound=args.step_bound,
     )
 
     turning = replace(recipe.turning, max_iter=args.turn_iterations)
@@ -156,6 +158,8 @@ def gait_command(args) -> str:
         f"--min-margin {args.min_margin!r}",
         f"--iterations {args.iterations}",
         f"--cost-iterations {args.cost_iterations}",
+        f"--solver {args.solver}",
+        f"--step-bound {args.step_bound!r}",
         f"--turn-iterations {args.turn_iterations}",
         f"--dt {args.dt!r}",
     ]
