@@ -36,8 +36,11 @@ def test_cli_defaults_are_the_recipe():
     assert gait_recipe(again) == GaitRecipe()
     assert gait_command(again) == gait_command(args)
     # an option changes the recipe, its command and its cache key
-    other = _args("--iterations", "3", "--turn", "0.3", "--warm-turns=0.1")
+    other = _args("--iterations", "3", "--turn", "0.3", "--warm-turns=0.1", "--solver", "slsqp")
+    other = _args(*shlex.split(gait_command(other))[3:], "--step-bound", "0.05")
     assert gait_recipe(other).straight.max_iter == 3 and gait_recipe(other).turn == 0.3
+    assert gait_recipe(other).straight.solver == "slsqp"
+    assert gait_recipe(other).straight.step_bound == 0.05
     assert gait_recipe(other).warm_turns == (0.1,)
     assert gait_recipe(_args("--warm-turns=")).warm_turns == ()
     assert gait_recipe(_args_of_command(gait_command(other))) == gait_recipe(other)

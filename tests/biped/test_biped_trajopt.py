@@ -123,27 +123,103 @@ def test_optimised_gait_is_a_periodic_orbit_whose_constraints_hold(bm, optimised
     assert cost / target[0] < 1.01 * cost_d / target_d[0]
 
 
-def test_two_phase_slsqp_on_a_closed_form_problem():
+def _closed_form(x):
+    """CoP-like rows ``1 − x₀`` and ``1 + x₀ − x₁``, another row ``x₁ + 1 ≥ 0``, cost
+    ``(x₀ − 3)² + x₁²``."""
+    cost = (x[0] - 3.0) ** 2 + x[1] ** 2
+    return cost, np.array([1.0 - x[0], 1.0 + x[0] - x[1], x[1] + 1.0])
+
+
+@pytest.mark.parametrize("solver", ["slsqp", "ipopt"])
+def test_two_phases_on_a_closed_form_problem(solver):
     """The margin phase maximises the smallest "CoP" row, the cost phase then minimises
-    the cost keeping the required margin: a problem with a known answer. CoP-like rows
-    ``1 − x₀`` and ``1 + x₀ − x₁``, another row ``x₁ + 1 ≥ 0``, cost ``(x₀ − 3)² + x₁²``."""
+    the cost keeping the required margin: a problem with a known answer, by either
+    solver of the cost phase."""
     from mpteleop.biped.trajopt import _optimise
 
-    def evaluate(x):
-        cost = (x[0] - 3.0) ** 2 + x[1] ** 2
-        return cost, np.array([1.0 - x[0], 1.0 + x[0] - x[1], x[1] + 1.0])
-
     cop = np.array([True, True, False])
-    cfg = TrajOptConfig(min_margin=0.5, margin_slack=0.1, max_iter=50, fd_step=1e-7)
-    x, numbers = _optimise(evaluate, np.zeros(2), cop, cfg, None)
+    cfg = TrajOptConfig(min_margin=0.5, margin_slack=0.1, max_iter=50, fd_step=1e-7, solver=solver)
+    x, numbers = _optimise(_closed_form, np.zeros(2), cop, cfg, None)
     # margin phase: max over x of min(1 − x0, 1 + x0 − x1) s.t. x1 ≥ −1 → x0 = −0.5, x1 = −1
     # gives 1.5; the cost phase keeps both rows ≥ min(0.5, 1.5 − 0.1) = 0.5: the nearest
     # feasible point to (3, 0) is x0 = 0.5 (row 1 binding), x1 = 0
     assert numbers["required_margin"] == pytest.approx(0.5)
-    assert numbers["cost_phase_kept"]
+    assert numbers["cost_phase_kept"] and numbers["cost_phase_solver"] == solver
     np.testing.assert_allclose(x, [0.5, 0.0], atol=1e-4)
     assert numbers["cost"] == pytest.approx(6.25, abs=1e-3)
-    assert numbers["min_cop_margin"] == pytest.approx(0.5, abs=1e-4)
+    # the result is feasible (within the tolerance), not merely the solver's last iterate
+    assert numbers["min_cop_margin"] >= 0.5 - 1e-5
+    assert numbers["min_other_row"] >= -1e-5
+
+
+@pytest.mark.parametrize("solver", ["slsqp", "ipopt"])
+def test_cost_phase_stays_in_its_box_and_survives_failed_simulations(solver):
+    """``step_bound`` boxes the cost phase around the margin optimum (−0.5, −1): with 0.2
+    the least cost is at the box's corner (−0.3, −0.8). A candidate whose simulation
+    fails (None; here every x₀ > 0.8) is a penalty for SLSQP and NaN for IPOPT, and never
+    the result."""
+    from mpteleop.biped.trajopt import _optimise
+
+    cop = np.array([True, True, False])
+    cfg = TrajOptConfig(
+        min_margin=0.5, margin_slack=0.1, max_iter=50, fd_step=1e-7, solver=solver, step_bound=0.2
+    )
+    x, numbers = _optimise(_closed_form, np.zeros(2), cop, cfg, None)
+    np.testing.assert_allclose(x, [-0.3, -0.8], atol=1e-4)
+    assert numbers["cost_phase_kept"]
+
+    def failing(x):
+        return None if x[0] > 0.8 else _closed_form(x)
+
+    free = replace(cfg, step_bound=None)
+    x, numbers = _optimise(failing, np.zeros(2), cop, free, None)
+    np.testing.assert_allclose(x, [0.5, 0.0], atol=1e-4)
+    assert np.isfinite(numbers["cost"])
+
+
+def test_simulated_candidates_fail_safely():
+    """The first candidate must simulate (it fixes the rows); later failures are a
+    penalty (SLSQP) or NaN (IPOPT), and a forward difference that fails falls back to a
+    backward one."""
+    from mpteleop.biped.trajopt import PENALTY, _Simulated
+
+    with pytest.raises(ValueError, match="first candidate"):
+        _Simulated(lambda x: None, 1e-6).at(np.zeros(2))
+    sim = _Simulated(lambda x: None if x[0] > 0 else _closed_form(x), 1e-6)
+    sim.at(np.zeros(2))
+    f, g = sim.at(np.ones(2))
+    assert f == PENALTY and np.all(g == -1.0)
+    sim.nan_failures = True
+    f, g = sim.at(np.full(2, 2.0))
+    assert np.isnan(f) and np.all(np.isnan(g)) and g.shape == (3,)
+    jf, jg = sim.jac(np.zeros(2))  # x0 + h fails: backward in x0
+    np.testing.assert_allclose(jf, [-6.0, 0.0], atol=1e-4)
+    np.testing.assert_allclose(jg, [[-1, 0], [1, -1], [0, 1]], atol=1e-6)
+    # a non-finite result is a failure too
+    sim = _Simulated(lambda x: (np.inf, np.zeros(3)) if x[0] > 0 else _closed_form(x), 1e-6)
+    sim.at(np.zeros(2))
+    assert sim.at(np.ones(2))[0] == PENALTY
+
+
+def test_ipopt_on_a_closed_form_problem():
+    """min x₀² + x₁² subject to x₀ + x₁ ≥ 1 and x₁ ≤ 0.2: (0.8, 0.2); a region where the
+    functions are NaN (x₀ > 1.5) only cuts IPOPT's steps back."""
+    from mpteleop.biped._ipopt import minimise
+
+    def at(x):
+        if x[0] > 1.5:
+            return np.nan, np.full(1, np.nan)
+        return float(x @ x), np.array([x[0] + x[1]])
+
+    def jac(x):
+        return 2 * x, np.ones((1, 2))
+
+    bounds = (np.full(2, -np.inf), np.array([np.inf, 0.2]))
+    x, status = minimise(at, jac, np.array([1.4, -1.0]), np.array([1.0]), bounds, 100)
+    assert status == "Solve_Succeeded"
+    np.testing.assert_allclose(x, [0.8, 0.2], atol=1e-4)  # IPOPT's tol is 1e-4
+    with pytest.raises(ValueError, match="shape"):
+        minimise(at, jac, np.zeros(2), np.zeros(2), bounds, 10)
 
 
 def test_optimised_turns_hold_their_constraints(bm, optimised):
@@ -198,3 +274,10 @@ def test_steady_turns_report_both_directions(bm, capsys):
     options = ["--turns", "0.1", "--steps", "2", "--gait", str(PACKAGED_GAIT)]
     assert main(["humanoid", "turns", *options]) == 0
     assert capsys.readouterr().out.splitlines()[2:] == lines[2:]
+
+
+def test_config_refuses_an_unknown_solver_or_bound():
+    for bad in ({"solver": "newton"}, {"step_bound": 0.0}, {"step_bound": -1.0}):
+        with pytest.raises(ValueError, match="solver|step_bound"):
+            TrajOptConfig(**bad)
+    assert TrajOptConfig(solver="ipopt", step_bound=0.1).step_bound == 0.1

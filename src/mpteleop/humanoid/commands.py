@@ -7,6 +7,7 @@ returns the exit status.
 from __future__ import annotations
 
 import hashlib
+import importlib.metadata
 import json
 import platform
 import subprocess
@@ -188,6 +189,14 @@ def straight_cache_key(recipe, start_digest: str | None = None) -> str:
     return gait_cache_key(straight, start_digest)
 
 
+def _version_of(distribution: str) -> str:
+    """The installed version of ``distribution``, or ``"not installed"``."""
+    try:
+        return importlib.metadata.version(distribution)
+    except importlib.metadata.PackageNotFoundError:
+        return "not installed"
+
+
 def _code_version() -> dict:
     """Versions the optimisation ran with: the package, the git commit, the libraries."""
     here = Path(mpteleop.__file__).parent
@@ -213,6 +222,7 @@ def _code_version() -> dict:
         "numpy": numpy.__version__,
         "scipy": scipy.__version__,
         "pinocchio": pinocchio.__version__,
+        "casadi": _version_of("casadi"),
     }
 
 
