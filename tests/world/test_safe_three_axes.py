@@ -78,3 +78,33 @@ def test_a_three_axis_session_among_obstacles_never_executes_an_unsafe_primitive
     x = env.trajectory.sample(ts, order=0)["x"][:, :2]
     envelope = cfg_safety.footprint_radius + cfg_safety.margin
     assert np.all(exact_distance(env.map, x) >= envelope - 1e-9)
+
+
+def test_adaptive_draws_on_several_axes_land_on_allowed_primitives():
+    """Each axis's belief scores the primitives varying that axis with the others at the
+    executed one; under a safety layer its draws keep to the allowed ones among those,
+    else to the axis values some allowed primitive has, else (nothing allowed) to all."""
+    from mpteleop.assist import AdaptivePolicy
+
+    lib = air_library(n=11)
+    policy = AdaptivePolicy()
+    policy.reset(lib, seed=0)
+    shape, multi = lib.space.shape, np.array([8, 5, 5])
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        cube = rng.random(shape) < 0.05
+        drawn = policy._draw_all(cube.reshape(-1), lib.space, multi)
+        for d in range(3):
+            line = tuple(slice(None) if k == d else int(m) for k, m in enumerate(multi))
+            keep = cube[line]
+            if not keep.any():
+                keep = cube.any(axis=tuple(k for k in range(3) if k != d))
+            assert drawn[d].size and np.all(keep[drawn[d]]), (d, drawn[d], np.flatnonzero(keep))
+    # a line with nothing allowed: the axis values of the allowed primitives elsewhere
+    cube = np.zeros(shape, bool)
+    cube[2, 1, 3] = cube[3, 9, 0] = True
+    drawn = policy._draw_all(cube.reshape(-1), lib.space, multi)
+    assert [a.tolist() for a in drawn] == [[2, 3], [1, 9], [0, 3]]
+    # nothing allowed: the belief unrestricted, as without a safety layer
+    drawn = policy._draw_all(np.zeros(lib.size, bool), lib.space, multi)
+    assert all(a.size > 1 for a in drawn)

@@ -288,7 +288,7 @@ class AdaptivePolicy:
         t4 = time.perf_counter()
         timing["predict_belief"] = t4 - t3
 
-        self.available = self._draw_all(context.allowed)
+        self.available = self._draw_all(context.allowed, space, multi)
         t5 = time.perf_counter()
         timing["subsample"] = t5 - t4
 
@@ -343,17 +343,32 @@ class AdaptivePolicy:
             return kept
         return np.flatnonzero(allowed) if allowed.any() else flat
 
-    def _draw_all(self, allowed) -> list[np.ndarray]:
+    def _draw_all(self, allowed, space, multi) -> list[np.ndarray]:
         """The next available set per dimension, drawn from the belief.
 
-        On a one-axis library under a safety layer the belief is restricted to the
-        primitives ``allowed`` (N,) now, so the draws land on safe primitives.
+        Under a safety layer the belief is restricted to the primitives ``allowed`` (N,)
+        now, so the draws land on safe primitives. With several axes, dimension d's
+        belief scores the primitives that vary d with the other axes at the executed
+        ``multi`` (its features'), and is restricted to the allowed ones among those; if
+        none is allowed, to the values of d that some allowed primitive has; if no
+        primitive is allowed at all, it is not restricted (the safety layer stops).
         """
-        if allowed is not None and len(self.dims) == 1:
+        if allowed is None:
+            return [self._draw(dim.w) for dim in self.dims]
+        if len(self.dims) == 1:
             w = self.dims[0].w * allowed
-            if w.sum() > 0:
-                return [self._draw(w)]
-        return [self._draw(dim.w) for dim in self.dims]
+            return [self._draw(w if w.sum() > 0 else self.dims[0].w)]
+        cube = allowed.reshape(space.shape)
+        out = []
+        for d, dim in enumerate(self.dims):
+            line = tuple(slice(None) if k == d else int(m) for k, m in enumerate(multi))
+            keep = cube[line]
+            if not keep.any():
+                others = tuple(k for k in range(space.ndim) if k != d)
+                keep = cube.any(axis=others)
+            w = dim.w * keep
+            out.append(self._draw(w if w.sum() > 0 else dim.w))
+        return out
 
     def _refresh(self, t: float, stick: np.ndarray, context: PolicyContext) -> None:
         """Handle a tick without a new input.
@@ -371,7 +386,7 @@ class AdaptivePolicy:
         for d, dim in enumerate(self.dims):
             fc = forecasts[d]
             dim.predict(self._features(lib, nxt, multi, d, fc), int(multi[d]), fc)
-        self.available = self._draw_all(context.allowed)
+        self.available = self._draw_all(context.allowed, lib.space, multi)
 
     def _preview_features(self, state, track: bool) -> np.ndarray | None:
         """Preview features of ``state`` (see :func:`preview_features`); None without a map.
