@@ -177,6 +177,23 @@ def test_cost_phase_stays_in_its_box_and_survives_failed_simulations(solver):
     assert np.isfinite(numbers["cost"])
 
 
+@pytest.mark.parametrize("solver", ["slsqp", "ipopt"])
+def test_jacobians_in_worker_processes_give_the_same_optimisation(solver):
+    """Two processes simulate each Jacobian's candidates (a closure, failures included):
+    the same iterates, result and numbers as one."""
+    from mpteleop.biped.trajopt import _optimise
+
+    def failing(x):
+        return None if x[0] > 0.8 else _closed_form(x)
+
+    cop = np.array([True, True, False])
+    cfg = TrajOptConfig(min_margin=0.5, margin_slack=0.1, max_iter=30, fd_step=1e-7, solver=solver)
+    one = _optimise(failing, np.zeros(2), cop, cfg, None, workers=1)
+    two = _optimise(failing, np.zeros(2), cop, cfg, None, workers=2)
+    np.testing.assert_array_equal(one[0], two[0])
+    assert one[1] == two[1]
+
+
 def test_simulated_candidates_fail_safely():
     """The first candidate must simulate (it fixes the rows); later failures are a
     penalty (SLSQP) or NaN (IPOPT), and a forward difference that fails falls back to a

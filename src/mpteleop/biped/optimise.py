@@ -253,7 +253,11 @@ def steady_turns(
 
 
 def optimise_gait(
-    recipe: GaitRecipe | None = None, log=None, start=None, straight_file: Path | None = None
+    recipe: GaitRecipe | None = None,
+    log=None,
+    start=None,
+    straight_file: Path | None = None,
+    workers: int = 1,
 ):
     """Trajectory optimisation of the straight gait, then of its steering (``recipe``).
 
@@ -267,6 +271,8 @@ def optimise_gait(
     straight phase's first iterate instead of the design. ``straight_file``: where the
     optimised straight gait is kept between the two optimisations (if it exists, the
     straight optimisation is not run again; the caller keys its name by the settings).
+    ``workers``: processes simulating each Jacobian's candidates (the result does not
+    depend on it).
     """
     recipe = recipe or GaitRecipe()
     design, cfg, dt, turn = recipe.design, recipe.straight, recipe.dt, recipe.turn
@@ -279,7 +285,7 @@ def optimise_gait(
         gait, numbers = load_gait(Path(straight_file))
         log(f"straight gait from {straight_file}")
     else:
-        straight = optimise_straight(bm, base, xi0, target, cfg, dt, log, start)
+        straight = optimise_straight(bm, base, xi0, target, cfg, dt, log, start, workers)
         gait, numbers = straight.gait, straight.numbers
         if straight_file is not None:
             save_gait(Path(straight_file), gait, numbers)
@@ -300,7 +306,9 @@ def optimise_gait(
     if turn > 0:
         meta["warm_turning"] = []
         for t in (*recipe.warm_turns, turn):
-            turning = optimise_turning(bm, gait, xi_star, t, target, recipe.turning, dt, log)
+            turning = optimise_turning(
+                bm, gait, xi_star, t, target, recipe.turning, dt, log, workers
+            )
             log(f"turning {t} rad/step: {turning.numbers}")
             gait = turning.gait
             if t != turn:

@@ -48,7 +48,9 @@ from __future__ import annotations
 
 import hashlib
 import json
+import multiprocessing
 import os
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -214,6 +216,21 @@ def step_constraints(
     return cost, np.concatenate([np.ravel(r) for r in rows] + [geo])
 
 
+_WORKER_EVALUATE = None
+_NOT_RUN = object()  # a candidate not simulated yet (None is a failed simulation)
+
+
+def _install_evaluate(evaluate) -> None:
+    """A worker process's initializer: the candidate evaluation it runs."""
+    global _WORKER_EVALUATE
+    _WORKER_EVALUATE = evaluate
+
+
+def _evaluate_in_worker(x: np.ndarray):
+    assert _WORKER_EVALUATE is not None
+    return _WORKER_EVALUATE(x)
+
+
 class _Simulated:
     """Raw ``(cost, rows)`` of a coefficient vector, cached, and its Jacobian.
 
@@ -223,13 +240,26 @@ class _Simulated:
     rows). ``observer(x, cost, rows)``, if set, sees every candidate that did not fail.
     The Jacobian is a forward difference (one simulation per coefficient; with
     ``nan_failures`` a backward one where the forward candidate failed), also cached.
+    With ``workers`` > 1 the forward candidates of a Jacobian are simulated in that many
+    forked processes (the same numbers as in one: every candidate is simulated alike);
+    use it as a context manager, which shuts the processes down.
     """
 
-    def __init__(self, evaluate, h: float, log=None, cop: np.ndarray | None = None) -> None:
+    def __init__(
+        self, evaluate, h: float, log=None, cop: np.ndarray | None = None, workers: int = 1
+    ) -> None:
         self.evaluate = evaluate
         self.h = h
         self.log = log
         self.cop = cop
+        self._pool = None
+        if workers > 1:  # fork: the workers inherit ``evaluate`` (a closure) unpickled
+            self._pool = ProcessPoolExecutor(
+                max_workers=workers,
+                mp_context=multiprocessing.get_context("fork"),
+                initializer=_install_evaluate,
+                initargs=(evaluate,),
+            )
         self.nan_failures = False
         self.observer = None
         self.n_rows: int | None = None
@@ -238,8 +268,18 @@ class _Simulated:
         self.n_evaluations = 0
         self.n_jacobians = 0
 
-    def _run(self, x: np.ndarray) -> tuple[float, np.ndarray]:
-        out = self.evaluate(x)
+    def __enter__(self) -> _Simulated:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self._pool is not None:
+            self._pool.shutdown()
+            self._pool = None
+
+    def _run(self, x: np.ndarray, out=_NOT_RUN) -> tuple[float, np.ndarray]:
+        """``(cost, rows)`` of ``x``; ``out``: its evaluation if already simulated."""
+        if out is _NOT_RUN:
+            out = self.evaluate(x)
         self.n_evaluations += 1
         if out is not None and np.isfinite(out[0]) and np.all(np.isfinite(out[1])):
             f, g = float(out[0]), np.asarray(out[1], dtype=float)
@@ -264,10 +304,13 @@ class _Simulated:
         if self._jac is None or not np.array_equal(self._jac[0], x):
             f0, g0 = self.at(x)
             jf, jg = np.empty(len(x)), np.empty((len(g0), len(x)))
+            forward = [x + self.h * e for e in np.eye(len(x))]
+            done = [_NOT_RUN] * len(x)
+            if self._pool is not None:
+                done = list(self._pool.map(_evaluate_in_worker, forward))
             for i in range(len(x)):
-                xp = x.copy()
-                xp[i] += self.h
-                f, g = self._run(xp)
+                xp = forward[i]
+                f, g = self._run(xp, done[i])
                 h = self.h
                 if not np.isfinite(f):  # only with nan_failures: a backward difference
                     xp[i] = x[i] - self.h
@@ -397,14 +440,19 @@ def _cost_phase(sim: _Simulated, x0: np.ndarray, cop: np.ndarray, margin: float,
     return (x0 if best.x is None else best.x), message
 
 
-def _optimise(evaluate, x0: np.ndarray, cop: np.ndarray, cfg: TrajOptConfig, log):
+def _optimise(evaluate, x0: np.ndarray, cop: np.ndarray, cfg: TrajOptConfig, log, workers=1):
     """Both phases; ``(x, result numbers)``.
 
     The cost phase asks for ``min(cfg.min_margin, t* − margin_slack)`` of CoP margin, t*
     the first phase's margin; the result is the least-cost candidate it simulated where
-    every row holds (the first phase's point if none of lower cost does).
+    every row holds (the first phase's point if none of lower cost does). ``workers``:
+    processes simulating each Jacobian's candidates.
     """
-    sim = _Simulated(evaluate, cfg.fd_step, log, cop)
+    with _Simulated(evaluate, cfg.fd_step, log, cop, workers) as sim:
+        return _two_phases(sim, x0, cop, cfg, log)
+
+
+def _two_phases(sim: _Simulated, x0: np.ndarray, cop: np.ndarray, cfg: TrajOptConfig, log):
     cost0, rows0 = sim.at(x0)
     x1, _, r1 = _margin_phase(sim, x0, cop, cfg)
     t1 = float(np.min(sim.at(x1)[1][cop]))  # the margin reached (not SLSQP's epigraph value)
@@ -489,12 +537,14 @@ def optimise_straight(
     dt: float = 0.005,
     log=None,
     start: StepGait | None = None,
+    workers: int = 1,
 ) -> OptimisedGait:
     """Optimise the straight gait (see the module docstring).
 
     ``xi_start`` is a post-impact state near the orbit (24,), ``target`` the design's
     ``(step length m, lateral offset m, duration s)``; ``start`` (default ``base``) is
-    the first iterate (a gait with ``base``'s shape, e.g. an earlier optimum).
+    the first iterate (a gait with ``base``'s shape, e.g. an earlier optimum);
+    ``workers`` processes simulate each Jacobian's candidates (the same result).
     """
     cfg = cfg or TrajOptConfig()
     free = replace(cfg, min_margin=0.0)  # the CoP rows are the raw margins here
@@ -519,7 +569,7 @@ def optimise_straight(
     first = evaluate(x0)
     if first is None:
         raise ValueError("the start gait's simulation failed")
-    x, numbers = _optimise(evaluate, x0, _cop_mask([len(first[1])]), cfg, log)
+    x, numbers = _optimise(evaluate, x0, _cop_mask([len(first[1])]), cfg, log, workers)
     return OptimisedGait(_straight_gait(base, x), numbers)
 
 
@@ -582,6 +632,7 @@ def optimise_turning(
     cfg: TrajOptConfig | None = None,
     dt: float = 0.005,
     log=None,
+    workers: int = 1,
 ) -> OptimisedGait:
     """Optimise the steering direction for a steady turn of ``turn`` rad per step.
 
@@ -637,7 +688,7 @@ def optimise_turning(
     x0 = (direction - d_start)[:, 2:].ravel().copy()
     if evaluate(x0) is None:
         raise ValueError(f"the start of the {turn} rad/step turn's simulation failed")
-    x, numbers = _optimise(evaluate, x0, _cop_mask(sizes), cfg, log)
+    x, numbers = _optimise(evaluate, x0, _cop_mask(sizes), cfg, log, workers)
     return OptimisedGait(_turning_gait(base, d_start, x, turn), numbers)
 
 

@@ -196,6 +196,12 @@ def _add_optimise_gait(sub) -> None:
         help="SLSQP iterations of each steering optimisation (16)",
     )
     o.add_argument("--dt", type=positive_float, default=0.005, help="integration step, s (0.005)")
+    add_workers(
+        o,
+        2,
+        "processes simulating each Jacobian's candidates (default 2; the result "
+        "does not depend on it)",
+    )
     _add_cache_dir(o)
     _add_force(o, "recompute even if cached")
     o.add_argument("--start", default=None, help="first iterate: a gait .npz (default: design)")

@@ -246,7 +246,9 @@ def optimise_gait(args) -> int:
 
         straight_key = straight_cache_key(recipe, start_digest)
         straight_file = cache.parent / f"optimised_straight_{straight_key}.npz"
-        gait, meta = run_optimisation(recipe, log=log, start=start, straight_file=straight_file)
+        gait, meta = run_optimisation(
+            recipe, log=log, start=start, straight_file=straight_file, workers=args.workers
+        )
         if start is not None:
             meta["start"] = {"file": str(args.start), "digest": gait_digest(start)}
         meta["seconds"] = time.perf_counter() - t0
