@@ -294,7 +294,41 @@ def test_steady_turns_report_both_directions(bm, capsys):
 
 
 def test_config_refuses_an_unknown_solver_or_bound():
-    for bad in ({"solver": "newton"}, {"step_bound": 0.0}, {"step_bound": -1.0}):
-        with pytest.raises(ValueError, match="solver|step_bound"):
+    bad_settings = (
+        {"solver": "newton"},
+        {"step_bound": 0.0},
+        {"step_bound": -1.0},
+        {"restore_iter": -1},
+        {"restore_iter": 1.5},
+    )
+    for bad in bad_settings:
+        with pytest.raises(ValueError, match="solver|step_bound|restore_iter"):
             TrajOptConfig(**bad)
     assert TrajOptConfig(solver="ipopt", step_bound=0.1).step_bound == 0.1
+
+
+def test_restoration_from_an_infeasible_last_iterate(monkeypatch):
+    """The cost phase's solver ends infeasible (a stand-in IPOPT stopping at (0.9, 0),
+    where the first "CoP" row is 0.4 short of 0.5): the restoration's SLSQP maximises the
+    smallest slack from there, and the result is the least-cost feasible candidate seen,
+    cheaper than the start."""
+    import mpteleop.biped._ipopt as ipopt
+    from mpteleop.biped.trajopt import _cost_phase, _Simulated
+
+    def stopped(at, jac, x0, lower, bounds, max_iter, verbose=False):
+        at(np.array([0.9, 0.0]))
+        return np.array([0.9, 0.0]), "Maximum_Iterations_Exceeded"
+
+    monkeypatch.setattr(ipopt, "minimise", stopped)
+    cop = np.array([True, True, False])
+    start = np.array([-0.5, -1.0])  # the margin optimum: cost 13.25
+    for restore in (0, 20):
+        cfg = TrajOptConfig(fd_step=1e-7, solver="ipopt", restore_iter=restore)
+        sim = _Simulated(_closed_form, cfg.fd_step)
+        x, message = _cost_phase(sim, start, cop, 0.5, cfg)
+        cost, rows = _closed_form(x)
+        assert np.min(rows - np.array([0.5, 0.5, 0.0])) >= -1e-5
+        if restore:
+            assert "restoration" in message and cost < 13.25 - 1.0
+        else:  # nothing feasible but the start
+            np.testing.assert_array_equal(x, start)

@@ -113,7 +113,7 @@ def orbit_of(gait, bm, design: GaitDesign, dt: float = 0.005):
 
 def _straight_config() -> TrajOptConfig:
     return TrajOptConfig(
-        min_margin=0.015, max_iter=20, cost_iter=60, solver="ipopt", step_bound=0.1
+        min_margin=0.015, max_iter=20, cost_iter=60, solver="ipopt", step_bound=0.1, restore_iter=15
     )
 
 
@@ -132,12 +132,13 @@ class GaitRecipe:
     ----------
     straight : TrajOptConfig
         Default ``TrajOptConfig(min_margin=0.015, max_iter=20, cost_iter=60,
-        solver="ipopt", step_bound=0.1)``.
+        solver="ipopt", step_bound=0.1, restore_iter=15)``.
         The straight gait's optimisation from the keyframe design: 20 SLSQP iterations of
         the margin phase, then 60 IPOPT iterations of the cost phase with every
         coefficient within 0.1 of the margin optimum's, which may lower the CoP margin to
-        15 mm (or to the margin phase's less 1 mm); the least-cost feasible candidate is
-        kept.
+        15 mm (or to the margin phase's less 1 mm), and 15 SLSQP iterations of
+        restoration from IPOPT's last iterate if it is not feasible; the least-cost
+        feasible candidate is kept.
     turn : float, default=0.4
         Steady turn the steering direction is optimised for, rad per step (the gait
         library's range; 0: no steering optimisation).

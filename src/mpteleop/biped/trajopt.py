@@ -124,6 +124,9 @@ class TrajOptConfig:
     step_bound : float or None, default=None
         The cost phase keeps every coefficient within this of its start (rad, m/s; None:
         unbounded).
+    restore_iter : int, default=0
+        SLSQP iterations of a restoration after the cost phase's solver, if its last
+        iterate violates a row: from there, maximise the smallest row's slack.
     """
 
     min_margin: float = 0.015
@@ -142,12 +145,15 @@ class TrajOptConfig:
     cost_iter: int | None = None
     solver: str = "slsqp"
     step_bound: float | None = None
+    restore_iter: int = 0
 
     def __post_init__(self) -> None:
         if self.solver not in SOLVERS:
             raise ValueError(f"solver must be one of {SOLVERS}, got {self.solver!r}")
         if self.step_bound is not None and not self.step_bound > 0:
             raise ValueError("step_bound must be None or > 0")
+        if not (isinstance(self.restore_iter, int) and self.restore_iter >= 0):
+            raise ValueError("restore_iter must be an integer >= 0")
         for name in ("mu", "torque_fraction", "min_clearance", "fd_step", "max_tilt"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name} must be > 0")
@@ -339,6 +345,15 @@ def _margin_phase(sim: _Simulated, x0: np.ndarray, cop: np.ndarray, cfg: TrajOpt
 
     t is an epigraph variable appended to the coefficients; returns ``(x, t, result)``.
     """
+    return _epigraph(sim, x0, cop, np.zeros(len(cop)), cfg.max_iter)
+
+
+def _epigraph(sim: _Simulated, x0, which, lower, iterations: int, bounds=None):
+    """SLSQP: maximise t with the rows ``which`` ≥ ``lower`` + t and the others ≥ ``lower``.
+
+    t is an epigraph variable appended to the coefficients (``bounds``: the
+    coefficients' (lo, hi) pairs, or None); returns ``(x, t, result)``.
+    """
 
     def split(z):
         return z[:-1], z[-1]
@@ -353,25 +368,26 @@ def _margin_phase(sim: _Simulated, x0: np.ndarray, cop: np.ndarray, cfg: TrajOpt
 
     def cons(z):
         x, t = split(z)
-        g = sim.at(x)[1].copy()
-        g[cop] -= t
+        g = sim.at(x)[1] - lower
+        g[which] -= t
         return g
 
     def cons_jac(z):
         x, _ = split(z)
         jg = sim.jac(x)[1]
-        col = np.where(cop, -1.0, 0.0)[:, None]
+        col = np.where(which, -1.0, 0.0)[:, None]
         return np.hstack([jg, col])
 
-    g0 = sim.at(x0)[1]
-    z0 = np.append(x0, np.min(g0[cop]))
+    g0 = sim.at(x0)[1] - lower
+    z0 = np.append(x0, np.min(g0[which]))
     res = minimize(
         fun,
         z0,
         jac=grad,
         constraints=[{"type": "ineq", "fun": cons, "jac": cons_jac}],
+        bounds=None if bounds is None else [*bounds, (None, None)],
         method="SLSQP",
-        options={"maxiter": cfg.max_iter, "ftol": 1e-6},
+        options={"maxiter": iterations, "ftol": 1e-6},
     )
     return res.x[:-1], float(res.x[-1]), res
 
@@ -394,7 +410,10 @@ def _cost_phase(sim: _Simulated, x0: np.ndarray, cop: np.ndarray, margin: float,
 
     Returns ``(x, message)``: the least-cost feasible candidate the solver simulated (its
     iterates, line-search trials and difference points; ``x0`` if none was feasible) and
-    the solver's message. ``cfg.solver`` picks SLSQP or IPOPT.
+    the solver's message. ``cfg.solver`` picks SLSQP or IPOPT. If the solver's last
+    iterate is not feasible, ``cfg.restore_iter`` SLSQP iterations from it maximise the
+    smallest row's slack t (every row ≥ its bound + t, in the same box): a restoration
+    whose candidates are offered too.
     """
     cost0, rows0 = sim.at(x0)
     scale = cost0
@@ -408,7 +427,7 @@ def _cost_phase(sim: _Simulated, x0: np.ndarray, cop: np.ndarray, margin: float,
             from mpteleop.biped._ipopt import minimise
 
             sim.nan_failures = True
-            _, message = minimise(
+            last, message = minimise(
                 lambda x: (sim.at(x)[0] / scale, sim.at(x)[1]),
                 lambda x: (sim.jac(x)[0] / scale, sim.jac(x)[1]),
                 x0,
@@ -433,7 +452,14 @@ def _cost_phase(sim: _Simulated, x0: np.ndarray, cop: np.ndarray, margin: float,
                 method="SLSQP",
                 options={"maxiter": iterations, "ftol": 1e-4},
             )
-            message = str(res.message)
+            last, message = res.x, str(res.message)
+        sim.nan_failures = False
+        slack = np.min(sim.at(last)[1] - best.lower)
+        if cfg.restore_iter and slack < -FEASIBILITY_TOL:
+            box = None if cfg.step_bound is None else [(a - bound, a + bound) for a in x0]
+            every = np.ones(len(rows0), dtype=bool)
+            _, t, res = _epigraph(sim, last, every, best.lower, cfg.restore_iter, box)
+            message += f"; restoration from a slack of {slack:.3g}: {t:.3g} ({res.message})"
     finally:
         sim.observer = None
         sim.nan_failures = False

@@ -190,6 +190,13 @@ def _add_optimise_gait(sub) -> None:
         "result, rad or m/s (0.1)",
     )
     o.add_argument(
+        "--restore-iterations",
+        type=int_range(0),
+        default=15,
+        help="SLSQP iterations restoring feasibility from the cost phase's last iterate "
+        "if it violates a row (15; 0: none)",
+    )
+    o.add_argument(
         "--turn-iterations",
         type=positive_int,
         default=16,

@@ -137,6 +137,7 @@ def gait_recipe(args):
         cost_phase=not args.no_cost_phase,
         solver=args.solver,
         step_bound=args.step_bound,
+        restore_iter=args.restore_iterations,
     )
 
     turning = replace(recipe.turning, max_iter=args.turn_iterations)
@@ -161,6 +162,7 @@ def gait_command(args) -> str:
         f"--cost-iterations {args.cost_iterations}",
         f"--solver {args.solver}",
         f"--step-bound {args.step_bound!r}",
+        f"--restore-iterations {args.restore_iterations}",
         f"--turn-iterations {args.turn_iterations}",
         f"--dt {args.dt!r}",
     ]
