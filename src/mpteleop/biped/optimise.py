@@ -113,7 +113,7 @@ def orbit_of(gait, bm, design: GaitDesign, dt: float = 0.005):
 
 def _straight_config() -> TrajOptConfig:
     return TrajOptConfig(
-        min_margin=0.015, max_iter=20, cost_iter=60, solver="ipopt", step_bound=0.1, restore_iter=15
+        min_margin=0.02, max_iter=20, cost_iter=60, solver="ipopt", step_bound=0.1, restore_iter=15
     )
 
 
@@ -131,12 +131,12 @@ class GaitRecipe:
     Parameters
     ----------
     straight : TrajOptConfig
-        Default ``TrajOptConfig(min_margin=0.015, max_iter=20, cost_iter=60,
+        Default ``TrajOptConfig(min_margin=0.02, max_iter=20, cost_iter=60,
         solver="ipopt", step_bound=0.1, restore_iter=15)``.
         The straight gait's optimisation from the keyframe design: 20 SLSQP iterations of
         the margin phase, then 60 IPOPT iterations of the cost phase with every
         coefficient within 0.1 of the margin optimum's, which may lower the CoP margin to
-        15 mm (or to the margin phase's less 1 mm), and 15 SLSQP iterations of
+        20 mm (or to the margin phase's less 1 mm), and 15 SLSQP iterations of
         restoration from IPOPT's last iterate if it is not feasible; the least-cost
         feasible candidate is kept.
     turn : float, default=0.4

@@ -160,9 +160,9 @@ def _add_optimise_gait(sub) -> None:
     o.add_argument(
         "--min-margin",
         type=finite_float,
-        default=0.015,
+        default=0.02,
         help="CoP margin the cost phase keeps at least (or the margin phase's less 1 mm), "
-        "m (0.015)",
+        "m (0.02)",
     )
     o.add_argument(
         "--iterations",
