@@ -45,6 +45,14 @@ def test_cli_defaults_are_the_recipe():
     assert gait_recipe(_args("--warm-turns=")).warm_turns == ()
     assert gait_recipe(_args_of_command(gait_command(other))) == gait_recipe(other)
     assert gait_cache_key(gait_recipe(other)) != gait_cache_key(GaitRecipe())
+    # settings added later are recorded (and keyed) only away from the original algorithm's
+    # values, so earlier gait files and cache keys stay valid
+    assert not {"solver", "step_bound", "restore_iter"} & set(GaitRecipe().settings()["config"])
+    ipopt = _args("--solver", "ipopt", "--step-bound", "0.1", "--restore-iterations", "5")
+    config = gait_recipe(ipopt).settings()["config"]
+    assert (config["solver"], config["step_bound"], config["restore_iter"]) == ("ipopt", 0.1, 5)
+    assert gait_recipe(_args_of_command(gait_command(ipopt))) == gait_recipe(ipopt)
+    assert gait_cache_key(gait_recipe(ipopt)) != gait_cache_key(GaitRecipe())
 
 
 def test_shipped_gait_is_made_by_the_default_command():

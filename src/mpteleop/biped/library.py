@@ -58,7 +58,7 @@ from mpteleop.biped.trajopt import PACKAGED_GAIT, gait_digest, load_gait
 GAITS = ("optimised", "designed")
 
 #: Bump when the simulation, controller or pipeline changes results (invalidates caches).
-GAIT_CODE_VERSION = "5"
+GAIT_CODE_VERSION = "4"
 
 
 @dataclass(frozen=True)

@@ -112,9 +112,7 @@ def orbit_of(gait, bm, design: GaitDesign, dt: float = 0.005):
 
 
 def _straight_config() -> TrajOptConfig:
-    return TrajOptConfig(
-        min_margin=0.02, max_iter=20, cost_iter=60, solver="ipopt", step_bound=0.1, restore_iter=15
-    )
+    return TrajOptConfig(min_margin=0.024, max_iter=20, cost_iter=15)
 
 
 def _turning_config() -> TrajOptConfig:
@@ -130,15 +128,10 @@ class GaitRecipe:
 
     Parameters
     ----------
-    straight : TrajOptConfig
-        Default ``TrajOptConfig(min_margin=0.02, max_iter=20, cost_iter=60,
-        solver="ipopt", step_bound=0.1, restore_iter=15)``.
+    straight : TrajOptConfig, default ``TrajOptConfig(min_margin=0.024, max_iter=20, cost_iter=15)``
         The straight gait's optimisation from the keyframe design: 20 SLSQP iterations of
-        the margin phase, then 60 IPOPT iterations of the cost phase with every
-        coefficient within 0.1 of the margin optimum's, which may lower the CoP margin to
-        20 mm (or to the margin phase's less 1 mm), and 15 SLSQP iterations of
-        restoration from IPOPT's last iterate if it is not feasible; the least-cost
-        feasible candidate is kept.
+        the margin phase, then 15 of the cost phase (SLSQP), which may lower the CoP margin
+        to 24 mm (or to the margin phase's less 1 mm) and is kept only if feasible.
     turn : float, default=0.4
         Steady turn the steering direction is optimised for, rad per step (the gait
         library's range; 0: no steering optimisation).
@@ -181,11 +174,26 @@ class GaitRecipe:
         return {
             "design": asdict(self.design),
             "dt": self.dt,
-            "config": asdict(self.straight),
+            "config": config_settings(self.straight),
             "turn": self.turn,
             "warm_turns": list(self.warm_turns),
-            "turning_config": asdict(self.turning),
+            "turning_config": config_settings(self.turning),
         }
+
+
+#: Settings added to :class:`TrajOptConfig` after gaits were first recorded, at the values
+#: that run the original algorithm (SLSQP, no box, no restoration): recorded (and part of
+#: the cache key) only when they differ, so earlier gait files and cache keys stay valid.
+LATER_SETTINGS = {"solver": "slsqp", "step_bound": None, "restore_iter": 0}
+
+
+def config_settings(cfg: TrajOptConfig) -> dict:
+    """``cfg`` as a gait file records it (see :data:`LATER_SETTINGS`)."""
+    out = asdict(cfg)
+    for name, original in LATER_SETTINGS.items():
+        if out[name] == original:
+            del out[name]
+    return out
 
 
 def orbit_numbers(bm, gait, xi_star: np.ndarray, dt: float = 0.005) -> dict:

@@ -408,12 +408,13 @@ class _BestFeasible:
 def _cost_phase(sim: _Simulated, x0: np.ndarray, cop: np.ndarray, margin: float, cfg):
     """Phase 2: least cost with every CoP row ≥ ``margin`` m and every other row ≥ 0.
 
-    Returns ``(x, message)``: the least-cost feasible candidate the solver simulated (its
-    iterates, line-search trials and difference points; ``x0`` if none was feasible) and
-    the solver's message. ``cfg.solver`` picks SLSQP or IPOPT. If the solver's last
-    iterate is not feasible, ``cfg.restore_iter`` SLSQP iterations from it maximise the
-    smallest row's slack t (every row ≥ its bound + t, in the same box): a restoration
-    whose candidates are offered too.
+    ``cfg.solver`` picks SLSQP or IPOPT. If the solver's last iterate is not feasible,
+    ``cfg.restore_iter`` SLSQP iterations from it maximise the smallest row's slack t
+    (every row ≥ its bound + t, in the same box). Returns ``(x, message)`` with the
+    solver's message and as ``x``: with IPOPT or a restoration (whose iterates approach
+    the feasible set from outside), the least-cost feasible candidate simulated (iterates,
+    line-search trials and difference points alike); with SLSQP alone (the original
+    algorithm), its last iterate if feasible; otherwise ``x0``.
     """
     cost0, rows0 = sim.at(x0)
     scale = cost0
@@ -463,6 +464,8 @@ def _cost_phase(sim: _Simulated, x0: np.ndarray, cop: np.ndarray, margin: float,
     finally:
         sim.observer = None
         sim.nan_failures = False
+    if cfg.solver == "slsqp" and not cfg.restore_iter:
+        return (last if slack >= -FEASIBILITY_TOL else x0), message
     return (x0 if best.x is None else best.x), message
 
 
@@ -495,7 +498,7 @@ def _two_phases(sim: _Simulated, x0: np.ndarray, cop: np.ndarray, cfg: TrajOptCo
     if log:
         log(
             f"cost phase ({cfg.solver}): cost {sim.at(x1)[0]:.5g} -> {cost:.5g} ({message2}); "
-            f"a feasible candidate of lower cost found: {ok}"
+            f"kept: {ok}"
         )
     return x, {
         "cost0": float(cost0),

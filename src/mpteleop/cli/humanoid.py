@@ -160,9 +160,9 @@ def _add_optimise_gait(sub) -> None:
     o.add_argument(
         "--min-margin",
         type=finite_float,
-        default=0.02,
+        default=0.024,
         help="CoP margin the cost phase keeps at least (or the margin phase's less 1 mm), "
-        "m (0.02)",
+        "m (0.024)",
     )
     o.add_argument(
         "--iterations",
@@ -173,28 +173,28 @@ def _add_optimise_gait(sub) -> None:
     o.add_argument(
         "--cost-iterations",
         type=positive_int,
-        default=60,
-        help="iterations of the straight gait's cost phase (60)",
+        default=15,
+        help="iterations of the straight gait's cost phase (15)",
     )
     o.add_argument(
         "--solver",
-        choices=("ipopt", "slsqp"),
-        default="ipopt",
-        help="the cost phase's solver: IPOPT (casadi) or SLSQP (ipopt)",
+        choices=("slsqp", "ipopt"),
+        default="slsqp",
+        help="the cost phase's solver: SLSQP or IPOPT (casadi) (slsqp)",
     )
     o.add_argument(
         "--step-bound",
         type=positive_float,
-        default=0.1,
+        default=None,
         help="the cost phase keeps every coefficient within this of the margin phase's "
-        "result, rad or m/s (0.1)",
+        "result, rad or m/s (default: unbounded)",
     )
     o.add_argument(
         "--restore-iterations",
         type=int_range(0),
-        default=15,
+        default=0,
         help="SLSQP iterations restoring feasibility from the cost phase's last iterate "
-        "if it violates a row (15; 0: none)",
+        "if it violates a row (0: none)",
     )
     o.add_argument(
         "--turn-iterations",

@@ -161,11 +161,12 @@ def gait_command(args) -> str:
         f"--iterations {args.iterations}",
         f"--cost-iterations {args.cost_iterations}",
         f"--solver {args.solver}",
-        f"--step-bound {args.step_bound!r}",
         f"--restore-iterations {args.restore_iterations}",
         f"--turn-iterations {args.turn_iterations}",
         f"--dt {args.dt!r}",
     ]
+    if args.step_bound is not None:
+        words.append(f"--step-bound {args.step_bound!r}")
     if args.no_cost_phase:
         words.append("--no-cost-phase")
     if args.start:
