@@ -139,9 +139,10 @@ def _add_optimise_gait(sub) -> None:
         description="Optimisation on the full simulation: the straight gait's coefficients "
         "(periodic orbit, CoP, friction, torque, clearance, landing-tilt and step "
         "constraints; largest CoP margin with SLSQP, then least torque squared per metre "
-        "with IPOPT or SLSQP, the least-cost feasible candidate kept), then the steering "
-        "direction for a steady turn (SLSQP). The defaults make the gait the library uses "
-        "(--package writes it there). Cached.",
+        "with SLSQP, kept if feasible, or with IPOPT and/or a restoration, the least-cost "
+        "feasible candidate kept), then the steering direction for a steady turn "
+        "(SLSQP). The defaults make the gait the library uses (--package writes it "
+        "there). Cached.",
     )
     o.add_argument(
         "--turn",
