@@ -422,6 +422,7 @@ def _cost_phase(sim: _Simulated, x0: np.ndarray, cop: np.ndarray, margin: float,
     best.offer(x0, cost0, rows0)
     iterations = cfg.max_iter if cfg.cost_iter is None else cfg.cost_iter
     bound = np.inf if cfg.step_bound is None else cfg.step_bound
+    box = None if cfg.step_bound is None else [(a - bound, a + bound) for a in x0]
     sim.observer = best.offer
     try:
         if cfg.solver == "ipopt":
@@ -449,7 +450,7 @@ def _cost_phase(sim: _Simulated, x0: np.ndarray, cop: np.ndarray, margin: float,
                 x0,
                 jac=lambda x: sim.jac(x)[0] / scale,
                 constraints=[{"type": "ineq", "fun": cons, "jac": lambda x: sim.jac(x)[1]}],
-                bounds=None if cfg.step_bound is None else [(a - bound, a + bound) for a in x0],
+                bounds=box,
                 method="SLSQP",
                 options={"maxiter": iterations, "ftol": 1e-4},
             )
@@ -457,7 +458,6 @@ def _cost_phase(sim: _Simulated, x0: np.ndarray, cop: np.ndarray, margin: float,
         sim.nan_failures = False
         slack = np.min(sim.at(last)[1] - best.lower)
         if cfg.restore_iter and slack < -FEASIBILITY_TOL:
-            box = None if cfg.step_bound is None else [(a - bound, a + bound) for a in x0]
             every = np.ones(len(rows0), dtype=bool)
             _, t, res = _epigraph(sim, last, every, best.lower, cfg.restore_iter, box)
             message += f"; restoration from a slack of {slack:.3g}: {t:.3g} ({res.message})"
@@ -484,7 +484,8 @@ def _optimise(evaluate, x0: np.ndarray, cop: np.ndarray, cfg: TrajOptConfig, log
 def _two_phases(sim: _Simulated, x0: np.ndarray, cop: np.ndarray, cfg: TrajOptConfig, log):
     cost0, rows0 = sim.at(x0)
     x1, _, r1 = _margin_phase(sim, x0, cop, cfg)
-    t1 = float(np.min(sim.at(x1)[1][cop]))  # the margin reached (not SLSQP's epigraph value)
+    cost1, rows1 = sim.at(x1)
+    t1 = float(np.min(rows1[cop]))  # the margin reached (not SLSQP's epigraph value)
     if log:
         log(f"margin phase: smallest CoP margin {t1 * 1000:.2f} mm ({r1.message})")
     req = min(cfg.min_margin, t1 - cfg.margin_slack)
@@ -496,10 +497,7 @@ def _two_phases(sim: _Simulated, x0: np.ndarray, cop: np.ndarray, cfg: TrajOptCo
     x = x2
     cost, rows = sim.at(x)
     if log:
-        log(
-            f"cost phase ({cfg.solver}): cost {sim.at(x1)[0]:.5g} -> {cost:.5g} ({message2}); "
-            f"kept: {ok}"
-        )
+        log(f"cost phase ({cfg.solver}): cost {cost1:.5g} -> {cost:.5g} ({message2}); kept: {ok}")
     return x, {
         "cost0": float(cost0),
         "cost": float(cost),
