@@ -99,7 +99,11 @@ class Probe(Node):
         if msg.poses:
             p = msg.poses[0].pose.position
             q = msg.poses[-1].pose.position
-            self.paths.append([self.now(), p.x, p.y, q.x, q.y, len(msg.poses), msg.header.frame_id])
+            # the robot where the driver last saw it when the path arrived (None: not yet)
+            robot = self.odom[-1][1:3] if self.odom else None
+            self.paths.append(
+                [self.now(), p.x, p.y, q.x, q.y, len(msg.poses), msg.header.frame_id, robot]
+            )
 
     def _on_markers(self, msg: MarkerArray) -> None:
         self.markers.append(sum(len(m.points) for m in msg.markers))

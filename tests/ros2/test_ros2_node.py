@@ -167,9 +167,11 @@ def test_sim_robot_follows_the_adaptive_assistance(sim_run):
     assert last["reference_path_points"] == "41" and last["reference_path_problem"] == ""
     assert last["preview"] == "True"
     # the selected primitive starts at the robot (odometry) and the available set is drawn
-    _, px, py, _, _, n_poses, frame = sim_run["paths"][-1]
+    # (compared with the odometry the driver had when the path arrived, not the last one:
+    # under load the two can be a few tenths of a second apart)
+    _, px, py, _, _, n_poses, frame, robot = sim_run["paths"][-1]
     assert frame == "odom" and n_poses == 20
-    assert np.hypot(px - x, py - y) < 0.1
+    assert robot is not None and np.hypot(px - robot[0], py - robot[1]) < 0.1
     assert sim_run["markers"][-1] > 0
 
 
