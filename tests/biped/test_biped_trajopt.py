@@ -332,3 +332,48 @@ def test_restoration_from_an_infeasible_last_iterate(monkeypatch):
             assert "restoration" in message and cost < 13.25 - 1.0
         else:  # nothing feasible but the start
             np.testing.assert_array_equal(x, start)
+
+
+def test_a_margin_phase_never_ends_worse_than_it_started(monkeypatch):
+    """If SLSQP stops on an iterate worse than the start by the merit t − v (smallest CoP
+    slack less the largest violation of the other rows), as on the real gait when the
+    iteration limit fell on a candidate that tipped over (−4.6 m of "margin") or whose
+    simulation failed (rows −1), the phase keeps its best iterate by that merit, or the
+    start; a last iterate no worse than the start is kept as it is."""
+    from scipy.optimize import OptimizeResult
+
+    from mpteleop.biped import trajopt
+    from mpteleop.biped.trajopt import _margin_phase, _Simulated
+
+    def failing(x):
+        return None if x[1] < -0.6 else _closed_form(x)
+
+    cop = np.array([True, True, False])
+    good = np.array([-0.2, -0.4, 1.2])  # rows (1.2, 1.2, 0.6): merit 1.2 (start: 1.0)
+    better = np.array([-0.25, -0.5, 1.25])  # merit 1.25
+    failed = np.array([-0.5, -1.0, 1.5])  # its simulation fails: merit −2
+    tipped = np.array([5.0, 0.0, -4.0])  # rows (−4, 6, 1): merit −4
+
+    def stops_on(iterates):
+        def fake_minimize(fun, z0, jac, constraints, bounds, method, options, callback):
+            for z in iterates:
+                constraints[0]["fun"](z)  # SLSQP simulates each iterate, then reports it
+                callback(z)
+            return OptimizeResult(x=iterates[-1], message="Iteration limit reached")
+
+        return fake_minimize
+
+    cfg = TrajOptConfig(max_iter=3, fd_step=1e-7)
+    for iterates, kept, t in (
+        ([good, better, failed], better, 1.25),
+        ([better, good, tipped], better, 1.25),
+        ([failed], np.zeros(3), 1.0),  # the start
+    ):
+        monkeypatch.setattr(trajopt, "minimize", stops_on(iterates))
+        x, t_kept, res = _margin_phase(_Simulated(failing, 1e-7), np.zeros(2), cop, cfg)
+        np.testing.assert_array_equal(x, kept[:2])
+        assert t_kept == pytest.approx(t) and "worse than the start" in res.message
+    monkeypatch.setattr(trajopt, "minimize", stops_on([better, good]))
+    x, t_kept, res = _margin_phase(_Simulated(failing, 1e-7), np.zeros(2), cop, cfg)
+    np.testing.assert_array_equal(x, good[:2])  # no worse than the start: SLSQP's own
+    assert t_kept == 1.2 and res.message == "Iteration limit reached"
