@@ -14,10 +14,11 @@ from mpteleop.biped.dynamics import (  # noqa: E402
 from mpteleop.biped.model import load_g1  # noqa: E402
 
 
-@pytest.fixture(scope="module")
-def bm():
+@pytest.fixture(scope="module", params=[12, 15], ids=["12-joints", "15-joints"])
+def bm(request):
+    """Both model sizes: the legs (waist locked) and the legs with the waist."""
     try:
-        return load_g1()
+        return load_g1(request.param)
     except FileNotFoundError:
         pytest.skip("example-robot-data (the humanoid extra) is not installed")
 
@@ -25,13 +26,16 @@ def bm():
 def random_state(bm, rng):
     q = pin.neutral(bm.model)
     q[2] = 0.8
-    q[7:] = rng.uniform(-0.3, 0.3, 12)
+    q[7:] = rng.uniform(-0.3, 0.3, bm.n_joints)
     q[bm.joint_q["left"][3]] = q[bm.joint_q["right"][3]] = 0.5
     return q, rng.normal(0, 0.5, bm.nv)
 
 
 def test_model_dimensions_and_mass(bm):
-    assert (bm.nq, bm.nv) == (19, 18)
+    n = bm.n_joints
+    assert (bm.nq, bm.nv) == (7 + n, 6 + n)
+    assert len(bm.lower) == len(bm.upper) == len(bm.effort) == n
+    assert len(bm.waist_q) == len(bm.waist_v) == n - 12
     assert 33.0 < bm.mass < 33.7  # G1 with the upper body locked: whole robot's mass
     assert np.all(bm.lower < bm.upper)
     d = bm.data()
@@ -56,6 +60,33 @@ def test_mirror_roundtrip(bm):
         )
 
 
+def test_the_mirror_is_a_symmetry_of_the_robot(bm):
+    """The same stance/swing joints on either stance foot give mirror-image bodies: the
+    centre of mass and the swing sole in the stance sole's frame have opposite y (the
+    URDF's left and right sides differ by < 1 mm), the same x and z."""
+    rng = np.random.default_rng(4)
+    qm = bm.mirrored(random_state(bm, rng)[0], "left", velocity=False)
+    d = bm.data()
+    seen = {}
+    for stance in ("left", "right"):
+        q = pin.neutral(bm.model)
+        bm.unmirror_into(q, qm, stance, velocity=False)
+        pin.framesForwardKinematics(bm.model, d, q)
+        c_m_s = d.oMf[bm.sole[stance]]
+        com = c_m_s.actInv(pin.centerOfMass(bm.model, d, q))
+        swing = c_m_s.actInv(d.oMf[bm.sole["right" if stance == "left" else "left"]])
+        seen[stance] = (com, swing.translation, pin.rpy.matrixToRpy(swing.rotation))
+    (cl, sl, rl), (cr, sr, rr) = seen["left"], seen["right"]
+    np.testing.assert_allclose(cl * [1, -1, 1], cr, atol=1e-3)
+    np.testing.assert_allclose(sl * [1, -1, 1], sr, atol=1e-3)
+    np.testing.assert_allclose(rl * [-1, 1, -1], rr, atol=1e-6)  # roll and yaw flip
+
+
+def test_joint_counts_other_than_12_or_15_are_refused():
+    with pytest.raises(ValueError, match="12, 15"):
+        load_g1(13)
+
+
 def test_constrained_dynamics_keeps_the_foot_and_matches_kkt(bm):
     rng = np.random.default_rng(1)
     d = bm.data()
@@ -63,7 +94,7 @@ def test_constrained_dynamics_keeps_the_foot_and_matches_kkt(bm):
     t = compute_terms(bm, d, q, v, "left")
     v = v - np.linalg.pinv(t.Jc) @ (t.Jc @ v)  # consistent with the contact
     t = compute_terms(bm, d, q, v, "left")
-    u = rng.normal(0, 20, 12)
+    u = rng.normal(0, 20, bm.n_joints)
     qdd, lam = forward_dynamics(t, u)
     np.testing.assert_allclose(t.Jc @ qdd + t.dc, 0, atol=1e-9)
     tau = np.concatenate([np.zeros(6), u])

@@ -95,14 +95,16 @@ def test_recipe_refuses_a_continuation_that_does_not_increase():
 
 
 def test_one_command_runs_straight_and_turning(tmp_path, capsys):
-    """The pipeline with one SLSQP iteration per phase (10 ms steps, no cost phase), from
-    the shipped gait (one iteration from the design does not give a gait that walks)."""
+    """The pipeline with one SLSQP iteration per phase (10 ms steps, no cost phase, one
+    warm turn), from the shipped gait (one iteration from the design does not give a gait
+    that walks)."""
     from mpteleop.biped.design import design_gait
     from mpteleop.biped.model import load_g1
 
     out = tmp_path / "gait.npz"
     options = [
         *("--iterations", "1", "--turn-iterations", "1", "--no-cost-phase", "--dt", "0.01"),
+        "--warm-turns=0.2",
         *("--start", str(PACKAGED_GAIT), "--cache-dir", str(tmp_path / "cache")),
         *("--out", str(out)),
     ]
@@ -112,7 +114,7 @@ def test_one_command_runs_straight_and_turning(tmp_path, capsys):
     gait, meta = load_gait(out)
     start = load_gait(PACKAGED_GAIT)[0]
     recipe = gait_recipe(_args(*options))
-    assert recipe.turn == 0.4 and recipe.warm_turns == (0.15, 0.275)
+    assert recipe.turn == 0.4 and recipe.warm_turns == (0.2,)
     assert recipe.dt == 0.01 and not recipe.straight.cost_phase
     assert {k: meta[k] for k in SETTINGS} == recipe.settings()
     assert meta["start"]["digest"] == gait_digest(start)
@@ -124,11 +126,11 @@ def test_one_command_runs_straight_and_turning(tmp_path, capsys):
     assert meta["seconds"] == pytest.approx(seconds, rel=0.2)
     # both optimisations ran: one iteration, its Jacobian and its line search
     phases = [meta["straight"], *meta["warm_turning"], meta["turning"]]
-    for numbers, n in zip(phases, (59, 55, 55, 55), strict=True):
+    for numbers, n in zip(phases, (59, 55, 55), strict=True):
         assert numbers["margin_phase"] == "Iteration limit reached"
         assert numbers["n_evaluations"] > n
         assert numbers["cost_phase"] == "not run"
-    assert gait.steer_turns.tolist() == [0.15, 0.275, 0.4]
+    assert gait.steer_turns.tolist() == [0.2, 0.4]
     assert not np.array_equal(gait.alpha, start.alpha)  # the straight coefficients moved
     designed = design_gait(load_g1(), recipe.design)
     assert not np.allclose(gait.dalpha, designed.dalpha)  # and the steering direction
@@ -155,3 +157,62 @@ def test_straight_cache_key_ignores_the_steering_settings():
     for options in (("--iterations", "3"), ("--dt", "0.01"), ("--min-margin", "0.02")):
         assert straight_cache_key(gait_recipe(_args(*options))) != straight_cache_key(base)
     assert straight_cache_key(base, "abc") != straight_cache_key(base)
+
+
+def test_the_15_joint_model_is_a_recorded_setting(capsys):
+    """``--joints 15`` (legs and waist) is recorded and keyed; the 12-joint default is not
+    recorded, so the shipped gait's settings and key are those of before the option; a
+    first iterate of the other model is a usage error."""
+    assert "joints" not in GaitRecipe().settings()
+    waist = _args("--joints", "15")
+    recipe = gait_recipe(waist)
+    assert recipe.joints == 15 and recipe.settings()["joints"] == 15
+    assert "--joints 15" in gait_command(waist)
+    assert gait_recipe(_args_of_command(gait_command(waist))) == recipe
+    assert gait_cache_key(recipe) != gait_cache_key(GaitRecipe())
+    assert straight_cache_key(recipe) != straight_cache_key(GaitRecipe())
+    with pytest.raises(ValueError, match="joints"):
+        GaitRecipe(joints=13)
+    with pytest.raises(SystemExit):
+        _args("--joints", "13")
+    capsys.readouterr()
+    assert main(["humanoid", "optimise-gait", "--joints", "15", "--start", str(PACKAGED_GAIT)]) == 2
+    assert "12-joint model" in capsys.readouterr().err
+
+
+def test_the_shipped_15_joint_gait_is_made_by_its_command():
+    """The 15-joint gait shipped alongside is what ``optimise-gait --joints 15`` makes: its
+    recorded recipe, command and key are the current code's, it holds 14 joint outputs and
+    the three turns of the continuation, and it walks its orbit with > 20 mm of margin."""
+    from mpteleop.biped.design import initial_state
+    from mpteleop.biped.gait import StepMap, reduced_state
+    from mpteleop.biped.library import GAIT_CODE_VERSION
+    from mpteleop.biped.model import load_g1
+    from mpteleop.biped.simulate import SimConfig, Walker
+    from mpteleop.biped.trajopt import PACKAGED_WAIST_GAIT
+
+    gait, meta = load_gait(PACKAGED_WAIST_GAIT)
+    recipe = GaitRecipe(joints=15)
+    assert {k: meta[k] for k in (*SETTINGS, "joints")} == recipe.settings()
+    assert meta["key"] == gait_cache_key(recipe)
+    assert gait_recipe(_args_of_command(meta["command"])) == recipe
+    assert meta["digest"] == gait_digest(gait)
+    assert meta["code"]["gait_code_version"] == GAIT_CODE_VERSION
+    assert gait.n_joints == 15 and gait.alpha.shape == (14, 7)
+    assert gait.steer_turns.tolist() == [*recipe.warm_turns, recipe.turn]
+    bm = load_g1(15)
+    q, v = initial_state(bm, recipe.design)
+    warm = StepMap(Walker(bm, SimConfig(check_falls=False)), gait)
+    xi = reduced_state(bm, q, v, "left")
+    for _ in range(3):  # the keyframe start is off the orbit (as the recipe's start)
+        xi = warm(xi).xi
+    out = StepMap(Walker(bm), gait)(xi)  # GaitFell if it falls
+    assert out.result.min_cop_margin > 0.02
+
+
+def test_turns_of_the_15_joint_gait_from_the_cli(capsys):
+    assert main(["humanoid", "turns", "--joints", "15", "--turns", "0.1", "--steps", "2"]) == 0
+    out = capsys.readouterr().out
+    assert "the 15-joint gait (15 joints)" in out and out.count("0.100") == 2
+    with pytest.raises(SystemExit):
+        main(["humanoid", "turns", "--joints", "15", "--gait", str(PACKAGED_GAIT)])

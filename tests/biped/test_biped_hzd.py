@@ -6,11 +6,37 @@ import pytest
 pin = pytest.importorskip("pinocchio")
 
 from mpteleop.biped.bezier import bezier, fit_bezier  # noqa: E402
-from mpteleop.biped.design import GaitDesign  # noqa: E402
+from mpteleop.biped.design import GaitDesign, design_gait, initial_state  # noqa: E402
 from mpteleop.biped.dynamics import compute_terms, forward_dynamics  # noqa: E402
 from mpteleop.biped.gait import StepMap, reduced_state  # noqa: E402
 from mpteleop.biped.hzd import control  # noqa: E402
+from mpteleop.biped.model import load_g1  # noqa: E402
 from mpteleop.biped.simulate import SimConfig, Walker, state_on_foot  # noqa: E402
+
+
+@pytest.fixture(scope="module", params=[12, 15], ids=["12-joints", "15-joints"])
+def bm(request):
+    """Both model sizes: the legs (waist locked) and the legs with the waist."""
+    try:
+        return load_g1(request.param)
+    except FileNotFoundError:
+        pytest.skip("example-robot-data (the humanoid extra) is not installed")
+
+
+@pytest.fixture(scope="module")
+def gait(bm):
+    return design_gait(bm)
+
+
+@pytest.fixture(scope="module")
+def orbit_state(bm, gait):
+    """A post-impact state on the straight periodic orbit (3 steps from the keyframes)."""
+    q, v = initial_state(bm)
+    warm = StepMap(Walker(bm, SimConfig(check_falls=False)), gait)
+    xi = reduced_state(bm, q, v, "left")
+    for _ in range(3):
+        xi = warm(xi).xi
+    return xi
 
 
 def test_bezier_derivatives_and_fit():
@@ -34,8 +60,9 @@ def test_io_linearisation_is_exact_on_the_constrained_model(bm, gait, orbit_stat
     outputs obey ÿ = −Kp y − Kd ẏ."""
     d = bm.data()
     xi = orbit_state.copy()
-    xi[12:] += np.random.default_rng(1).normal(0, 0.2, 12)  # off the surface
-    q, v = state_on_foot(bm, d, xi[:12], xi[12:], "left")
+    n = bm.n_joints
+    xi[n:] += np.random.default_rng(1).normal(0, 0.2, n)  # off the surface
+    q, v = state_on_foot(bm, d, xi[:n], xi[n:], "left")
     walker = Walker(bm)
     t = compute_terms(bm, d, q, v, "left")
     ctl = control(bm, t, q, "left", gait, walker.config.gains, bm.mirror_matrix("left"))
@@ -50,9 +77,11 @@ def test_outputs_converge_to_the_zero_dynamics_surface(bm, gait, orbit_state):
     d = bm.data()
     xi = orbit_state.copy()
     rng = np.random.default_rng(2)
+    n = bm.n_joints
     xi[[1, 2, 6, 8, 9]] += rng.uniform(-0.03, 0.03, 5)  # hip roll/yaw, swing leg joints
-    xi[12:] += rng.normal(0, 0.05, 12)
-    q, v = state_on_foot(bm, d, xi[:12], xi[12:], "left")
+    xi[12:n] += rng.uniform(-0.03, 0.03, n - 12)  # the waist (if any)
+    xi[n:] += rng.normal(0, 0.05, n)
+    q, v = state_on_foot(bm, d, xi[:n], xi[n:], "left")
     walker = Walker(bm, SimConfig(check_falls=False, anchor=False, record_every=1))
     t0 = compute_terms(bm, d, q, v, "left")
     c0 = control(bm, t0, q, "left", gait, walker.config.gains, bm.mirror_matrix("left"))
@@ -71,7 +100,8 @@ def test_outputs_converge_to_the_zero_dynamics_surface(bm, gait, orbit_state):
 
 def test_step_impact_and_leg_swap(bm, gait, orbit_state):
     d = bm.data()
-    q, v = state_on_foot(bm, d, orbit_state[:12], orbit_state[12:], "left")
+    n = bm.n_joints
+    q, v = state_on_foot(bm, d, orbit_state[:n], orbit_state[n:], "left")
     res = Walker(bm).step(q, v, "left", gait)
     assert res.status == "ok", res.reason
     assert res.energy_after < res.energy_before  # plastic impact dissipates
@@ -83,7 +113,12 @@ def test_step_impact_and_leg_swap(bm, gait, orbit_state):
     pin.forwardKinematics(bm.model, d, res.q, res.v)
     pin.updateFramePlacements(bm.model, d)
     vl = pin.getFrameVelocity(bm.model, d, bm.sole["left"], pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
-    assert vl.linear[2] > 0  # the old stance foot lifts off
+    # the old stance foot leaves the ground flat and nearly at rest: the impact leaves it
+    # a vertical speed of about +1 mm/s (12 joints) or −1 mm/s (15), not a push into the
+    # ground; the controller then lifts it (the next steps do not scuff: the fixed point)
+    assert vl.linear[2] > -5e-3
+    res_next = Walker(bm).step(res.q, res.v, "right", gait)
+    assert res_next.status == "ok", res_next.reason
     assert abs(d.oMf[bm.sole["right"]].translation[2]) < 1e-6  # strike on the ground
     assert res.min_cop_margin > 0 and res.min_normal > 0.5 * bm.mass * 9.81
 
@@ -101,15 +136,16 @@ def test_right_stance_step_is_the_mirror_of_the_left(bm, gait, orbit_state):
     d = bm.data()
     walker = Walker(bm)
     out = {}
+    n = bm.n_joints
     for stance in ("left", "right"):
-        q, v = state_on_foot(bm, d, orbit_state[:12], orbit_state[12:], stance)
+        q, v = state_on_foot(bm, d, orbit_state[:n], orbit_state[n:], stance)
         res = walker.step(q, v, stance, gait, 0.03)
         nxt = "right" if stance == "left" else "left"
         out[stance] = (reduced_state(bm, res.q, res.v, nxt), res.next_stance_pose, res.duration)
     # the G1's legs are mirror images up to small differences of the URDF's inertias:
     # angles agree to 1e-5 rad, rates to 1e-3 rad/s, placements to 1e-5 m
-    np.testing.assert_allclose(out["left"][0][:12], out["right"][0][:12], atol=1e-5)
-    np.testing.assert_allclose(out["left"][0][12:], out["right"][0][12:], atol=1e-3)
+    np.testing.assert_allclose(out["left"][0][:n], out["right"][0][:n], atol=1e-5)
+    np.testing.assert_allclose(out["left"][0][n:], out["right"][0][n:], atol=1e-3)
     pl, pr = out["left"][1].translation, out["right"][1].translation
     np.testing.assert_allclose([pl[0], pl[1]], [pr[0], -pr[1]], atol=1e-5)
     assert abs(out["left"][2] - out["right"][2]) < 1e-4

@@ -17,7 +17,7 @@ import pinocchio as pin
 
 from mpteleop.biped.bezier import fit_bezier
 from mpteleop.biped.dynamics import GRAVITY, LOCAL
-from mpteleop.biped.hzd import OUTPUT_JOINTS, StepGait
+from mpteleop.biped.hzd import StepGait, output_joints
 from mpteleop.biped.model import FOOT_X, FOOT_Y, BipedModel, other
 from mpteleop.biped.simulate import state_on_foot
 
@@ -140,9 +140,11 @@ def solve_ik(
 
     Configuration (nq,) with the stance sole at the origin (flat), the swing sole flat at
     ``swing`` (3,) m turned by ``swing_yaw`` rad, the centre of mass at ``com`` (3,) m and
-    a level pelvis turned by ``pelvis_yaw`` rad.
+    a level pelvis turned by ``pelvis_yaw`` rad; with the waist, the waist joints at zero
+    (the torso upright on the pelvis, as in the 12-joint model that locks them there).
 
-    Damped Gauss–Newton on the 18 task residuals; RuntimeError if it does not converge.
+    Damped Gauss–Newton on the 18 task residuals (21 with the waist); RuntimeError if it
+    does not converge.
     """
     model = bm.model
     q = pin.neutral(model) if q0 is None else q0.copy()
@@ -169,6 +171,9 @@ def solve_ik(
         rows.append(jcom)
         errs.append(pin.log3(pelvis_target.T @ data.oMi[1].rotation))
         rows.append(pin.getJointJacobian(model, data, 1, LOCAL)[3:])
+        if len(bm.waist_q):
+            errs.append(q[bm.waist_q])
+            rows.append(np.eye(model.nv)[bm.waist_v])
         e = np.concatenate(errs)
         if np.linalg.norm(e) < tol:
             return q
@@ -219,7 +224,7 @@ def _design(bm: BipedModel, design: GaitDesign, beta: float, start_yaw: float) -
         joints.append(bm.mirrored(q, "left", velocity=False))
     thetas = np.array(thetas)
     s = (thetas - thetas[0]) / (thetas[-1] - thetas[0])
-    alpha = fit_bezier(s, np.array(joints)[:, OUTPUT_JOINTS], design.degree)
+    alpha = fit_bezier(s, np.array(joints)[:, output_joints(bm.n_joints)], design.degree)
     alpha_v = fit_bezier(s, np.array(speeds)[:, None], 4)[0]
     return StepGait(alpha, alpha_v, float(thetas[0]), float(thetas[-1]))
 

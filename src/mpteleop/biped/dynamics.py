@@ -96,9 +96,10 @@ def compute_terms(bm: BipedModel, data, q: np.ndarray, v: np.ndarray, stance: st
 
 
 def selection(bm: BipedModel) -> np.ndarray:
-    """Actuation matrix Sᵀ (nv, 12): torques act on the 12 leg joints, not on the base."""
-    st = np.zeros((bm.nv, 12))
-    st[6:, :] = np.eye(12)
+    """Actuation matrix Sᵀ (nv, n): torques act on the n actuated joints, not on the base."""
+    n = bm.n_joints
+    st = np.zeros((bm.nv, n))
+    st[6:, :] = np.eye(n)
     return st
 
 
@@ -113,7 +114,7 @@ def forward_dynamics(
     oMc_ref=None,
     omega: float = BAUMGARTE_OMEGA,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Constrained forward dynamics: joint torques ``u`` (12,) N·m → (q̈ (nv,), λ (6,)).
+    """Constrained forward dynamics: joint torques ``u`` (n,) N·m → (q̈ (nv,), λ (6,)).
 
     ``λ`` is the ground wrench on the stance sole in its frame (force N, then moment N·m).
     With ``oMc_ref`` (the sole's ground placement) the drift is Baumgarte-stabilised.

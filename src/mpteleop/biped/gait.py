@@ -4,8 +4,9 @@ Step-to-step (Poincaré) maps of the simulated walker, their fixed points, numer
 linearisation and the DLQR heading controller.
 
 The Poincaré section is the instant just after foot strike. Its reduced state is
-``ξ = (q_m, q̇_m) ∈ R²⁴``: the 12 leg joints and rates in stance/swing order (the stance
-sole then fixes the base pose and velocity; :func:`~mpteleop.biped.simulate.state_on_foot`).
+``ξ = (q_m, q̇_m) ∈ R²ⁿ``: the n actuated joints and rates in stance/swing order (n = 12,
+ξ ∈ R²⁴; with the waist n = 15, ξ ∈ R³⁰; the stance sole then fixes the base pose and
+velocity; :func:`~mpteleop.biped.simulate.state_on_foot`).
 Because the model is left/right symmetric, a step in stance/swing coordinates does not
 depend on which leg stands, so a straight gait is a fixed point of one step.
 
@@ -31,11 +32,9 @@ from mpteleop.biped.hzd import StepGait
 from mpteleop.biped.model import BipedModel
 from mpteleop.biped.simulate import StepResult, Walker, state_on_foot
 
-NX = 24
-
 
 def reduced_state(bm: BipedModel, q: np.ndarray, v: np.ndarray, stance: str) -> np.ndarray:
-    """ξ (24,) of a state with ``stance`` on the ground."""
+    """ξ (2n,) of a state with ``stance`` on the ground."""
     mat = bm.mirror_matrix(stance)
     return np.concatenate([bm.mirrored(q, stance, velocity=False), mat @ v])
 
@@ -50,7 +49,7 @@ def sole_yaw(oMc) -> float:
 class MapOutput:
     """One step of the reduced map."""
 
-    xi: np.ndarray  # (24,) next reduced state
+    xi: np.ndarray  # (2n,) next reduced state
     dyaw: float  # rad, yaw change of the stance sole, stance/swing (mirrored) sign
     offset: np.ndarray  # (2,) m, new stance sole in the old sole's frame (mirrored y sign)
     result: StepResult
@@ -75,12 +74,13 @@ class StepMap:
         self.n_steps = 0
 
     def __call__(self, xi: np.ndarray, beta_m: float = 0.0) -> MapOutput:
-        """One step from ξ (24,) with steering ``beta_m`` rad; GaitFell if it falls."""
+        """One step from ξ (2n,) with steering ``beta_m`` rad; GaitFell if it falls."""
         bm = self.bm
         xi = np.asarray(xi, dtype=float)
-        if xi.shape != (NX,):
-            raise ValueError(f"reduced state must have shape ({NX},), got {xi.shape}")
-        q, v = state_on_foot(bm, self._data, xi[:12], xi[12:], "left")
+        n = bm.n_joints
+        if xi.shape != (2 * n,):
+            raise ValueError(f"reduced state must have shape ({2 * n},), got {xi.shape}")
+        q, v = state_on_foot(bm, self._data, xi[:n], xi[n:], "left")
         res = self.walker.step(q, v, "left", self.gait, float(beta_m), pin.SE3.Identity())
         self.n_steps += 1
         if res.status != "ok":
@@ -113,7 +113,7 @@ def fixed_point(
     ``policy(k, ξ) → β_m`` gives the steering parameter of step k of the period (default 0).
     Iterates the map ``n_iter`` times (it is contracting), then takes ``newton`` Newton
     steps with a forward-difference Jacobian (step ``h``). Returns ``(ξ*, J, residual)``:
-    the Jacobian (24, 24) of the period map at the last Newton point and
+    the Jacobian (2n, 2n) of the period map at the last Newton point and
     ``‖P(ξ*) − ξ*‖∞``.
     """
     policy = policy or (lambda k, xi: 0.0)
@@ -126,11 +126,12 @@ def fixed_point(
     xi = np.asarray(xi0, dtype=float).copy()
     for _ in range(n_iter):
         xi = period_map(xi)
-    jac = np.eye(NX)
+    nx = len(xi)
+    jac = np.eye(nx)
     for _ in range(newton):
         base = period_map(xi)
         jac = jacobian(period_map, xi, base, h)
-        xi = xi - np.linalg.solve(jac - np.eye(NX), base - xi)
+        xi = xi - np.linalg.solve(jac - np.eye(nx), base - xi)
     res = float(np.max(np.abs(period_map(xi) - xi)))
     return xi, jac, res
 
@@ -151,11 +152,11 @@ class HeadingController:
 
     Attributes
     ----------
-    xi_star : ndarray (24,)
+    xi_star : ndarray (2n,)
         Straight-gait fixed point.
-    A, B : ndarray (25, 25), (25, 1)
+    A, B : ndarray (2n + 1, 2n + 1), (2n + 1, 1)
         Linearised map of ``z = (e_m, ξ)`` at the straight gait.
-    K : ndarray (1, 25)
+    K : ndarray (1, 2n + 1)
         DLQR gain.
     beta_max : float
         Saturation of the steering parameter, rad.
@@ -186,14 +187,15 @@ def linearise(step: StepMap, xi_star: np.ndarray, h: float = 1e-6, h_beta: float
         return np.concatenate([[out.dyaw], out.xi])
 
     fx = np.concatenate([[base.dyaw], base.xi])
-    jx = jacobian(f, xi_star, fx, h)  # (25, 24)
+    jx = jacobian(f, xi_star, fx, h)  # (2n + 1, 2n)
     ob = step(xi_star, h_beta)
     jb = (np.concatenate([[ob.dyaw], ob.xi]) - fx) / h_beta
-    a = np.zeros((NX + 1, NX + 1))
+    nx = len(xi_star)
+    a = np.zeros((nx + 1, nx + 1))
     a[0, 0] = -1.0
     a[0, 1:] = -jx[0]
     a[1:, 1:] = jx[1:]
-    b = np.zeros((NX + 1, 1))
+    b = np.zeros((nx + 1, 1))
     b[0, 0] = -jb[0]
     b[1:, 0] = jb[1:]
     return a, b

@@ -4,17 +4,19 @@ Bézier virtual constraints enforced by input–output linearisation.
 
 Phase variable: ``θ = e_x · (c − p_st)``, the forward position (m) of the centre of mass
 relative to the stance sole along the stance foot's heading, normalised to
-``s = (θ − θ⁺)/(θ⁻ − θ⁺) ∈ [0, 1]`` over a step. Outputs (12 = number of actuators):
+``s = (θ − θ⁺)/(θ⁻ − θ⁺) ∈ [0, 1]`` over a step. Outputs (n = number of actuators, 12
+or 15 with the waist):
 
-* 11 of relative degree 2: ``y_i = q_i − h_i(s)``, the stance/swing-ordered leg joints
-  except the stance ankle pitch (which the phase variable replaces), ``h`` Bézier
-  polynomials of degree M;
+* n − 1 of relative degree 2: ``y_i = q_i − h_i(s)``, the stance/swing-ordered joints
+  (legs, then the waist: the torso's attitude on the pelvis) except the stance ankle
+  pitch (which the phase variable replaces), ``h`` Bézier polynomials of degree M;
 * 1 of relative degree 1: ``y_v = θ̇ − v_d(s)``, the forward speed of the centre of mass.
 
 The controller picks the joint accelerations that give ``ÿ = −K_p y − K_d ẏ`` and
-``ẏ_v = −k_v y_v`` under the stance-foot constraint (an 18 × 18 linear system: 6 contact
-rows, 1 phase row, 11 output rows: the decoupling matrix), then the torques by inverse
-dynamics with the contact wrench (exact feedback linearisation of the constrained model).
+``ẏ_v = −k_v y_v`` under the stance-foot constraint (an (n + 6) × (n + 6) linear system:
+6 contact rows, 1 phase row, n − 1 output rows: the decoupling matrix), then the torques
+by inverse dynamics with the contact wrench (exact feedback linearisation of the
+constrained model).
 """
 
 from __future__ import annotations
@@ -26,11 +28,25 @@ import numpy as np
 
 from mpteleop.biped.bezier import bezier_with, derivative_coefficients
 from mpteleop.biped.dynamics import Terms
-from mpteleop.biped.model import BipedModel
+from mpteleop.biped.model import JOINT_COUNTS, BipedModel
 
-#: Stance/swing-ordered joint indices used as relative-degree-2 outputs (all but stance
-#: ankle pitch, index 4).
-OUTPUT_JOINTS = np.array([0, 1, 2, 3, 5, 6, 7, 8, 9, 10, 11])
+#: Stance/swing-ordered index of the stance ankle pitch (the one joint not an output).
+STANCE_ANKLE_PITCH = 4
+
+
+def output_joints(n_joints: int) -> np.ndarray:
+    """Stance/swing-ordered joints (n − 1,) used as relative-degree-2 outputs.
+
+    All but the stance ankle pitch; ``n_joints`` is 12 (legs) or 15 (legs and waist).
+    """
+    if n_joints not in _OUTPUTS:
+        raise ValueError(f"the model has 12 or 15 actuated joints, not {n_joints}")
+    return _OUTPUTS[n_joints]
+
+
+_OUTPUTS = {n: np.delete(np.arange(n), STANCE_ANKLE_PITCH) for n in JOINT_COUNTS}
+for _out in _OUTPUTS.values():
+    _out.flags.writeable = False
 
 
 @dataclass(frozen=True)
@@ -65,22 +81,23 @@ class StepGait:
 
     Attributes
     ----------
-    alpha : ndarray (11, M + 1)
-        Bézier coefficients of the joint outputs, rad (rows follow ``OUTPUT_JOINTS``).
+    alpha : ndarray (n − 1, M + 1)
+        Bézier coefficients of the joint outputs, rad (rows follow :func:`output_joints`;
+        11 rows for the 12-joint model, 14 with the waist).
     alpha_v : ndarray (Mv + 1,)
         Bézier coefficients of the desired forward speed ``v_d(s)``, m/s.
     theta0, theta1 : float
         Phase variable at the start and end of the step, m.
-    dalpha : ndarray (11, M + 1) or None
+    dalpha : ndarray (n − 1, M + 1) or None
         Sensitivity of ``alpha`` to the steering parameter β, rad/rad (None: no steering).
-    dalpha_start : ndarray (11, M + 1) or None
+    dalpha_start : ndarray (n − 1, M + 1) or None
         Sensitivity of ``alpha`` to the swing sole's yaw relative to the stance sole at
         the start of the step, rad/rad.
     steer_turns : ndarray (k,) or None
         Steering schedule: increasing turns β_1 < … < β_k > 0, rad, at which the
         coefficient offsets of a steered step were optimised (None: the offset is
         ``β·dalpha`` for every β).
-    steer_offsets : ndarray (k, 11, M + 1) or None
+    steer_offsets : ndarray (k, n − 1, M + 1) or None
         The offsets ``δα(β_i)`` at those turns, rad; ``steer_offsets[0]`` is
         ``β_1·dalpha``.
     """
@@ -123,7 +140,7 @@ class StepGait:
             object.__setattr__(self, "steer_offsets", offsets)
 
     def steering_offset(self, beta_m: float) -> np.ndarray:
-        """``δα(β)`` (11, M + 1), rad, the coefficient offset of a step steered by β rad.
+        """``δα(β)`` (n − 1, M + 1), rad, the coefficient offset of a step steered by β rad.
 
         Without a schedule ``β·dalpha``. With one (a gait library's gait, optimised at
         several turns) it is odd in β and piecewise linear in |β| through the optimised
@@ -162,6 +179,16 @@ class StepGait:
         return h, dh, ddh, vd[0], dvd[0]
 
     @property
+    def n_joints(self) -> int:
+        """Actuated joints of the model these constraints are for (``alpha``'s rows + 1)."""
+        return self.alpha.shape[0] + 1
+
+    @property
+    def outputs(self) -> np.ndarray:
+        """The stance/swing-ordered joints (n − 1,) that ``alpha``'s rows constrain."""
+        return output_joints(self.n_joints)
+
+    @property
     def span(self) -> float:
         """θ⁻ − θ⁺, m."""
         return self.theta1 - self.theta0
@@ -196,8 +223,9 @@ class StepGait:
         m = self.alpha.shape[1] - 1
         span = self.theta1 - theta
         alpha = self.alpha.copy()
-        alpha[:, 0] = qm[OUTPUT_JOINTS]
-        alpha[:, 1] = alpha[:, 0] + span * qdm[OUTPUT_JOINTS] / (m * theta_dot)
+        outputs = self.outputs
+        alpha[:, 0] = qm[outputs]
+        alpha[:, 1] = alpha[:, 0] + span * qdm[outputs] / (m * theta_dot)
         alpha_v = self.alpha_v.copy()
         alpha_v[0] = theta_dot
         return replace(self, alpha=alpha, alpha_v=alpha_v, theta0=float(theta))
@@ -207,14 +235,14 @@ class StepGait:
 class ControlOutput:
     """What the controller computed at one instant."""
 
-    u: np.ndarray  # (12,) N·m, pinocchio joint order
+    u: np.ndarray  # (n,) N·m, pinocchio joint order
     qdd: np.ndarray  # (nv,) designed acceleration
     wrench: np.ndarray  # (6,) predicted stance wrench
     s: float
     theta: float
     theta_dot: float
-    y: np.ndarray  # (11,) rad
-    dy: np.ndarray  # (11,) rad/s
+    y: np.ndarray  # (n − 1,) rad
+    dy: np.ndarray  # (n − 1,) rad/s
     y_v: float  # m/s
 
 
@@ -247,8 +275,13 @@ def control(
     theta_dd = dvd * sd - gains.k_v * y_v
     qm = bm.mirrored(q, stance, velocity=False)
     qdm = mirror @ v
-    y = qm[OUTPUT_JOINTS] - h
-    dy = qdm[OUTPUT_JOINTS] - dh * sd
+    outputs = output_joints(len(qm))
+    if len(outputs) != len(h):
+        raise ValueError(
+            f"the gait constrains {len(h)} outputs, the model has {len(outputs)} ({len(qm)} joints)"
+        )
+    y = qm[outputs] - h
+    dy = qdm[outputs] - dh * sd
     kp, kd = gains.omega**2, 2.0 * gains.zeta * gains.omega
     out_dd = ddh * sd**2 + dh * theta_dd / span - kp * y - kd * dy
     nv = bm.nv
@@ -258,7 +291,7 @@ def control(
     b[:6] = -terms.dc
     a[6] = j_theta
     b[6] = theta_dd - d_theta
-    a[7:] = mirror[OUTPUT_JOINTS]
+    a[7:] = mirror[outputs]
     b[7:] = out_dd
     qdd = np.linalg.solve(a, b)
     tau = terms.M @ qdd + terms.h

@@ -41,7 +41,6 @@ import pinocchio as pin
 from mpteleop.biped.design import GaitDesign, design_gait, initial_state
 from mpteleop.biped.fastpath import build_step_table
 from mpteleop.biped.gait import (
-    NX,
     GaitFell,
     HeadingController,
     StepMap,
@@ -160,8 +159,9 @@ def spec_gait(spec: LibrarySpec, bm=None) -> StepGait:
 
 
 def _walker(spec: LibrarySpec) -> tuple[StepMap, object]:
-    bm = load_g1()
-    return StepMap(Walker(bm, SimConfig(dt=spec.dt)), spec_gait(spec, bm)), bm
+    gait = spec_gait(spec)
+    bm = load_g1(gait.n_joints)  # the model the gait was made for
+    return StepMap(Walker(bm, SimConfig(dt=spec.dt)), gait), bm
 
 
 def build_controller(spec: LibrarySpec) -> Controller:
@@ -176,7 +176,7 @@ def build_controller(spec: LibrarySpec) -> Controller:
         xi0 = warm(xi0).xi
     xi_star, jac, res = fixed_point(step, xi0, n_iter=1, newton=1)
     a, b = linearise(step, xi_star)
-    q = np.diag([spec.q_heading] + [spec.q_state] * NX)
+    q = np.diag([spec.q_heading] + [spec.q_state] * len(xi_star))
     k = dlqr(a, b, q, np.array([[spec.r_beta]]))
     return Controller(xi_star, a, b, k, res, np.linalg.eigvals(jac))
 
@@ -356,8 +356,9 @@ def build_tables(spec: LibrarySpec, workers: int = 1, progress=None) -> dict[str
         r["psi"] = np.array(psis[i])
     tables = {k: np.stack([r[k] for r in rows]) for k in ENTRY_KEYS}
     # the fast path's step table, from steps that measure (not stop at) the margins
-    bm = load_g1()
-    free = StepMap(Walker(bm, SimConfig(dt=spec.dt, check_falls=False)), spec_gait(spec, bm))
+    gait = spec_gait(spec)
+    bm = load_g1(gait.n_joints)
+    free = StepMap(Walker(bm, SimConfig(dt=spec.dt, check_falls=False)), gait)
     tables.update(build_step_table(free, ctl.xi_star, spec.beta_max, spec.n_table))
     tables.update(
         xi_star=ctl.xi_star,

@@ -2,23 +2,26 @@
 
 The masses, inertias, lengths and joint limits are those of the Unitree G1 humanoid
 (``g1_29dof_rev_1_0.urdf`` of the PyPI package ``example-robot-data``; 33.3 kg, leg length
-0.79 m from hip to sole). The waist (3 joints) and both arms (7 joints each) are locked at
-their neutral angles with :func:`pinocchio.buildReducedModel`, leaving a floating base
-(R³ × SO(3)) and 12 actuated leg joints. Each foot gets a *sole* frame on the ground plane of
+0.79 m from hip to sole). Both arms (7 joints each) are locked at their neutral angles
+with :func:`pinocchio.buildReducedModel`. Two model sizes (:data:`JOINT_COUNTS`): 12
+actuated joints (the legs; the waist's 3 joints locked too, the default) or 15 (the legs
+and the waist: yaw, roll, pitch; the paper's 6-DoF base and 15 actuated joints), on a
+floating base (R³ × SO(3)). Each foot gets a *sole* frame on the ground plane of
 its contact points (0.035 m below the ankle roll axis) and a flat rectangular support
 ``x ∈ [−0.05, 0.12] m, y ∈ [−0.025, 0.025] m`` in that frame (the URDF's four contact spheres).
 
 Joint coordinates are also used in *stance/swing order* ("mirrored"): the six stance-leg
 joints then the six swing-leg joints, each ``(hip pitch, hip roll, hip yaw, knee, ankle
 pitch, ankle roll)``, with roll and yaw angles negated when the right leg is the stance leg,
-so that a right-stance step is described exactly like a left-stance step.
+so that a right-stance step is described exactly like a left-stance step. With the
+waist, its three joints ``(yaw, roll, pitch)`` follow, yaw and roll negated likewise.
 """
 
 from __future__ import annotations
 
 import os
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cache
 
 import numpy as np
@@ -32,6 +35,11 @@ LEG_JOINTS = ("hip_pitch", "hip_roll", "hip_yaw", "knee", "ankle_pitch", "ankle_
 SIDES = ("left", "right")
 #: Sign of each leg joint under the left/right mirror (roll and yaw flip).
 MIRROR_SIGN = np.array([1.0, -1.0, -1.0, 1.0, 1.0, -1.0])
+WAIST_JOINTS = ("waist_yaw", "waist_roll", "waist_pitch")
+#: Sign of each waist joint under the mirror (yaw and roll flip).
+WAIST_MIRROR_SIGN = np.array([-1.0, -1.0, 1.0])
+#: The model sizes: actuated joints (legs only, or legs and waist).
+JOINT_COUNTS = (12, 15)
 SOLE_OFFSET = 0.035  # m, ankle roll axis to the plane of the contact spheres' bottoms
 FOOT_X = (-0.05, 0.12)  # m, support rectangle in the sole frame
 FOOT_Y = (-0.025, 0.025)
@@ -59,19 +67,23 @@ class BipedModel:
     Attributes
     ----------
     model : pinocchio.Model
-        nq = 19 (base position, base quaternion xyzw, 12 joints), nv = 18.
+        nq = 7 + n (base position, base quaternion xyzw, n joints), nv = 6 + n, for
+        ``n = n_joints`` (12 or 15).
     sole : dict
         Frame id of each side's sole frame.
     joint_q : dict
         Side → indices (6,) of that leg's joints in ``q`` (order of :data:`LEG_JOINTS`).
     joint_v : dict
         Side → indices (6,) in the velocity vector.
-    lower, upper : ndarray of shape (12,)
-        Joint limits, rad, in pinocchio order of the 12 leg joints.
-    effort : ndarray of shape (12,)
+    lower, upper : ndarray of shape (n,)
+        Joint limits, rad, in pinocchio order of the n actuated joints.
+    effort : ndarray of shape (n,)
         Torque limits, N·m.
     mass : float
         Total mass, kg.
+    waist_q, waist_v : ndarray of shape (3,) or (0,)
+        Indices of the waist joints (order of :data:`WAIST_JOINTS`) in ``q`` and in the
+        velocity vector; empty when the waist is locked.
     """
 
     model: object
@@ -82,16 +94,23 @@ class BipedModel:
     upper: np.ndarray
     effort: np.ndarray
     mass: float
+    waist_q: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
+    waist_v: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
 
     @property
     def nq(self) -> int:
-        """Configuration size (19)."""
+        """Configuration size (7 + n_joints)."""
         return self.model.nq
 
     @property
     def nv(self) -> int:
-        """Velocity size (18)."""
+        """Velocity size (6 + n_joints)."""
         return self.model.nv
+
+    @property
+    def n_joints(self) -> int:
+        """Actuated joints (12: legs; 15: legs and waist)."""
+        return self.model.nv - 6
 
     def data(self):
         """A fresh pinocchio Data for this model (one per simulator; not thread-safe)."""
@@ -99,27 +118,40 @@ class BipedModel:
 
     # -- stance/swing ("mirrored") joint coordinates ------------------------------------
     def mirrored(self, vec_q_or_v: np.ndarray, stance: str, *, velocity: bool) -> np.ndarray:
-        """Leg joints of a configuration (nq,) or velocity (nv,) in stance/swing order (12,)."""
+        """Joints of a configuration (nq,) or velocity (nv,) in stance/swing order (n,)."""
         idx = self.joint_v if velocity else self.joint_q
         st, sw = stance, other(stance)
-        sign = MIRROR_SIGN if stance == "right" else np.ones(6)
-        return np.concatenate([vec_q_or_v[idx[st]] * sign, vec_q_or_v[idx[sw]] * sign])
+        right = stance == "right"
+        sign = MIRROR_SIGN if right else np.ones(6)
+        parts = [vec_q_or_v[idx[st]] * sign, vec_q_or_v[idx[sw]] * sign]
+        if len(self.waist_q):
+            waist = self.waist_v if velocity else self.waist_q
+            parts.append(vec_q_or_v[waist] * (WAIST_MIRROR_SIGN if right else 1.0))
+        return np.concatenate(parts)
 
     def unmirror_into(self, out: np.ndarray, m: np.ndarray, stance: str, *, velocity: bool):
-        """Write stance/swing-ordered joints ``m`` (12,) into ``out`` (nq or nv) in place."""
+        """Write stance/swing-ordered joints ``m`` (n,) into ``out`` (nq or nv) in place."""
         idx = self.joint_v if velocity else self.joint_q
-        sign = MIRROR_SIGN if stance == "right" else np.ones(6)
+        right = stance == "right"
+        sign = MIRROR_SIGN if right else np.ones(6)
         out[idx[stance]] = m[:6] * sign
-        out[idx[other(stance)]] = m[6:] * sign
+        out[idx[other(stance)]] = m[6:12] * sign
+        if len(self.waist_q):
+            waist = self.waist_v if velocity else self.waist_q
+            out[waist] = m[12:15] * (WAIST_MIRROR_SIGN if right else 1.0)
         return out
 
     def mirror_matrix(self, stance: str) -> np.ndarray:
-        """Matrix (12, nv) mapping a velocity (or acceleration) to stance/swing joint order."""
-        mat = np.zeros((12, self.nv))
-        sign = MIRROR_SIGN if stance == "right" else np.ones(6)
+        """Matrix (n, nv) mapping a velocity (or acceleration) to stance/swing joint order."""
+        mat = np.zeros((self.n_joints, self.nv))
+        right = stance == "right"
+        sign = MIRROR_SIGN if right else np.ones(6)
         for k in range(6):
             mat[k, self.joint_v[stance][k]] = sign[k]
             mat[6 + k, self.joint_v[other(stance)][k]] = sign[k]
+        waist_sign = WAIST_MIRROR_SIGN if right else np.ones(3)
+        for k, col in enumerate(self.waist_v):
+            mat[12 + k, col] = waist_sign[k]
         return mat
 
 
@@ -131,11 +163,19 @@ def other(side: str) -> str:
 
 
 @cache
-def load_g1() -> BipedModel:
-    """Build (once per process) the reduced G1 leg model with sole frames."""
+def load_g1(joints: int = 12) -> BipedModel:
+    """Build (once per process and size) the reduced G1 model with sole frames.
+
+    ``joints``: 12 (the legs; waist and arms locked) or 15 (the legs and the waist; arms
+    locked); see :data:`JOINT_COUNTS`.
+    """
+    if joints not in JOINT_COUNTS:
+        raise ValueError(f"joints must be one of {JOINT_COUNTS}, got {joints!r}")
     full = pin.buildModelFromUrdf(find_g1_urdf(), pin.JointModelFreeFlyer())
-    leg_names = {f"{s}_{j}_joint" for s in SIDES for j in LEG_JOINTS}
-    lock = [i for i, n in enumerate(full.names) if i > 1 and n not in leg_names]
+    keep = {f"{s}_{j}_joint" for s in SIDES for j in LEG_JOINTS}
+    if joints == 15:
+        keep |= {f"{j}_joint" for j in WAIST_JOINTS}
+    lock = [i for i, n in enumerate(full.names) if i > 1 and n not in keep]
     model = pin.buildReducedModel(full, lock, pin.neutral(full))
     sole = {}
     for s in SIDES:
@@ -150,9 +190,12 @@ def load_g1() -> BipedModel:
         jids = [model.getJointId(f"{s}_{j}_joint") for j in LEG_JOINTS]
         joint_q[s] = np.array([model.joints[j].idx_q for j in jids])
         joint_v[s] = np.array([model.joints[j].idx_v for j in jids])
+    wids = [model.getJointId(f"{j}_joint") for j in WAIST_JOINTS] if joints == 15 else []
+    waist_q = np.array([model.joints[j].idx_q for j in wids], dtype=int)
+    waist_v = np.array([model.joints[j].idx_v for j in wids], dtype=int)
     qidx = np.arange(7, model.nq)
     lower = np.asarray(model.lowerPositionLimit)[qidx].copy()
     upper = np.asarray(model.upperPositionLimit)[qidx].copy()
     effort = np.asarray(model.effortLimit)[6:].copy()
     mass = float(pin.computeTotalMass(model))
-    return BipedModel(model, sole, joint_q, joint_v, lower, upper, effort, mass)
+    return BipedModel(model, sole, joint_q, joint_v, lower, upper, effort, mass, waist_q, waist_v)

@@ -32,7 +32,7 @@ from scipy.optimize import minimize
 
 from mpteleop.biped.design import GaitDesign, design_gait, initial_state
 from mpteleop.biped.gait import GaitFell, StepMap, fixed_point, reduced_state
-from mpteleop.biped.model import load_g1
+from mpteleop.biped.model import JOINT_COUNTS, load_g1
 from mpteleop.biped.simulate import SimConfig, Walker
 from mpteleop.biped.trajopt import (
     TrajOptConfig,
@@ -145,6 +145,10 @@ class GaitRecipe:
         The keyframe design (the start and the step length, width and duration kept).
     dt : float, default=0.005
         Integration step, s.
+    joints : int, default=12
+        The model's actuated joints (:func:`~mpteleop.biped.model.load_g1`): 12 (legs,
+        waist locked upright) or 15 (legs and waist, the waist's outputs starting at the
+        keyframe design's upright torso).
     """
 
     straight: TrajOptConfig = field(default_factory=_straight_config)
@@ -153,6 +157,7 @@ class GaitRecipe:
     turning: TrajOptConfig = field(default_factory=_turning_config)
     design: GaitDesign = field(default_factory=GaitDesign)
     dt: float = 0.005
+    joints: int = 12
 
     def __post_init__(self) -> None:
         if not 0 <= self.turn < 0.6:
@@ -168,10 +173,16 @@ class GaitRecipe:
             )
         if not self.dt > 0:
             raise ValueError("dt must be > 0")
+        if self.joints not in JOINT_COUNTS:
+            raise ValueError(f"joints must be one of {JOINT_COUNTS}, got {self.joints!r}")
 
     def settings(self) -> dict:
-        """The recipe as the gait file's metadata records it (JSON-serialisable)."""
-        return {
+        """The recipe as the gait file's metadata records it (JSON-serialisable).
+
+        ``joints`` is recorded only for the 15-joint model: gaits were first made with
+        12 only, so their files and cache keys stay valid.
+        """
+        out = {
             "design": asdict(self.design),
             "dt": self.dt,
             "config": config_settings(self.straight),
@@ -179,6 +190,9 @@ class GaitRecipe:
             "warm_turns": list(self.warm_turns),
             "turning_config": config_settings(self.turning),
         }
+        if self.joints != 12:
+            out["joints"] = self.joints
+        return out
 
 
 #: Settings added to :class:`TrajOptConfig` after gaits were first recorded, at the values
@@ -232,7 +246,7 @@ def steady_turns(
     """
     if n_steps < 2:
         raise ValueError(f"n_steps must be >= 2 (a first and later steps), got {n_steps}")
-    bm = bm or load_g1()
+    bm = bm or load_g1(gait.n_joints)
     xi_star, _, _ = orbit_of(gait, bm, design or GaitDesign(), dt)
     step = StepMap(Walker(bm, SimConfig(dt=dt, check_falls=False)), gait)
     rows = []
@@ -286,7 +300,7 @@ def optimise_gait(
     recipe = recipe or GaitRecipe()
     design, cfg, dt, turn = recipe.design, recipe.straight, recipe.dt, recipe.turn
     log = log or (lambda text: None)
-    bm = load_g1()
+    bm = load_g1(recipe.joints)
     base = design_gait(bm, design)
     xi0, res0, target = orbit_of(base, bm, design, dt)
     log(f"designed gait: orbit residual {res0:.1e}; target {target}")

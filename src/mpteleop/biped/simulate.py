@@ -127,7 +127,7 @@ class StepResult:
         Configurations at the recorded times (the last one is pre-impact).
     wrench_path : ndarray (n − 1, 6)
         Stance wrench in the sole frame (N, N·m) at the recorded times before strike.
-    torque_path : ndarray (n − 1, 12)
+    torque_path : ndarray (n − 1, n_joints)
         Applied (saturated) joint torques, N·m, pinocchio order, same times.
     swing_z : ndarray (n − 1,)
         Height of the swing sole, m, same times.
@@ -220,7 +220,7 @@ class Walker:
             a = g.alpha.copy()
             a[i, 2] += h
             cols.append((self._cop(terms, q, stance, replace(g, alpha=a)) - c0) / h)
-        jac = np.stack(cols, axis=1)  # (2, 11)
+        jac = np.stack(cols, axis=1)  # (2, n − 1)
         step = np.linalg.lstsq(jac, target - c0, rcond=None)[0]
         a = g.alpha.copy()
         a[:, 2] += step
@@ -365,7 +365,7 @@ class Walker:
             np.array(ys),
             np.array(qs),
             np.array(wrenches).reshape(-1, 6),
-            np.array(torques).reshape(-1, 12),
+            np.array(torques).reshape(-1, self.bm.n_joints),
             np.array(swing_zs),
             np.array(phases),
             float(tilt),
@@ -434,7 +434,7 @@ def state_on_foot(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Full state from stance/swing joint coordinates.
 
-    Full state (q, v) from stance/swing joints ``qm``, rates ``qdm`` (12,) with the stance
+    Full state (q, v) from stance/swing joints ``qm``, rates ``qdm`` (n,) with the stance
     sole at ``oMc`` (default: flat at the origin) and at rest on the ground.
     """
     model = bm.model

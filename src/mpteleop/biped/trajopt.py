@@ -750,6 +750,9 @@ def optimise_turning(
 
 #: The optimised gait shipped with the package (made by ``mpteleop humanoid optimise-gait``).
 PACKAGED_GAIT = Path(__file__).parent / "data" / "optimised_gait.npz"
+#: The same recipe's gait on the 15-joint model (``optimise-gait --joints 15``), shipped
+#: alongside; the library is built from :data:`PACKAGED_GAIT`.
+PACKAGED_WAIST_GAIT = Path(__file__).parent / "data" / "optimised_gait_15.npz"
 GAIT_FIELDS = ("alpha", "alpha_v", "theta0", "theta1", "dalpha", "dalpha_start")
 #: Written and hashed only when present (gaits without a steering schedule).
 SCHEDULE_FIELDS = ("steer_turns", "steer_offsets")

@@ -204,6 +204,14 @@ def _add_optimise_gait(sub) -> None:
         help="SLSQP iterations of each steering optimisation (16)",
     )
     o.add_argument("--dt", type=positive_float, default=0.005, help="integration step, s (0.005)")
+    o.add_argument(
+        "--joints",
+        type=int,
+        choices=(12, 15),
+        default=12,
+        help="the model's actuated joints: 12 (legs, waist locked upright) or 15 (legs and "
+        "waist: the 6-DoF base and 15 joints of the paper) (12)",
+    )
     add_workers(
         o,
         2,
@@ -218,7 +226,9 @@ def _add_optimise_gait(sub) -> None:
     o.add_argument(
         "--package",
         action="store_true",
-        help="also write the gait the library uses (mpteleop/biped/data/optimised_gait.npz)",
+        help="also write the shipped gait of its model: the library's "
+        "(mpteleop/biped/data/optimised_gait.npz; 12 joints) or the 15-joint one "
+        "(optimised_gait_15.npz)",
     )
 
 
@@ -240,7 +250,16 @@ def _add_turns(sub) -> None:
         help="turns, rad per step, comma-separated (0.05,...,0.4)",
     )
     tu.add_argument("--steps", type=int_range(2), default=8, help="steps per turn (8, >= 2)")
-    tu.add_argument("--gait", default=None, help="a gait .npz (default: the shipped gait)")
+    which = tu.add_mutually_exclusive_group()
+    which.add_argument("--gait", default=None, help="a gait .npz (default: the shipped gait)")
+    which.add_argument(
+        "--joints",
+        type=int,
+        choices=(12, 15),
+        default=12,
+        help="the shipped gait of this model: 12 joints (the library's) or 15 (legs and "
+        "waist) (12)",
+    )
 
 
 def _add_search_design(sub) -> None:

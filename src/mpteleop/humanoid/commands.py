@@ -34,7 +34,13 @@ from mpteleop.biped.library import (
 )
 from mpteleop.biped.optimise import GaitRecipe, optimise, steady_turns
 from mpteleop.biped.optimise import optimise_gait as run_optimisation
-from mpteleop.biped.trajopt import PACKAGED_GAIT, gait_digest, load_gait, save_gait
+from mpteleop.biped.trajopt import (
+    PACKAGED_GAIT,
+    PACKAGED_WAIST_GAIT,
+    gait_digest,
+    load_gait,
+    save_gait,
+)
 from mpteleop.figures.biped import draw_library, draw_walker_animation, draw_walker_frames
 from mpteleop.humanoid.verify import compare_models
 from mpteleop.validators import UsageError
@@ -145,7 +151,13 @@ def gait_recipe(args):
     warm = tuple(args.warm_turns) if args.turn > 0 else ()
     try:
         return replace(
-            recipe, straight=straight, turn=args.turn, warm_turns=warm, turning=turning, dt=args.dt
+            recipe,
+            straight=straight,
+            turn=args.turn,
+            warm_turns=warm,
+            turning=turning,
+            dt=args.dt,
+            joints=args.joints,
         )
     except ValueError as exc:
         raise UsageError(f"optimise-gait: {exc}") from None
@@ -165,6 +177,8 @@ def gait_command(args) -> str:
         f"--turn-iterations {args.turn_iterations}",
         f"--dt {args.dt!r}",
     ]
+    if args.joints != 12:
+        words.append(f"--joints {args.joints}")
     if args.step_bound is not None:
         words.append(f"--step-bound {args.step_bound!r}")
     if args.no_cost_phase:
@@ -233,6 +247,11 @@ def optimise_gait(args) -> int:
     """Optimise the gait (or load it from the cache) and write the copies asked for."""
     recipe = gait_recipe(args)
     start = load_gait(Path(args.start))[0] if args.start else None
+    if start is not None and start.n_joints != recipe.joints:
+        raise UsageError(
+            f"optimise-gait: --start {args.start} is a gait of the {start.n_joints}-joint "
+            f"model, not of --joints {recipe.joints}"
+        )
     start_digest = None if start is None else gait_digest(start)
     key = gait_cache_key(recipe, start_digest)
     cache = Path(args.cache_dir or default_cache_dir()) / f"optimised_gait_{key}.npz"
@@ -258,7 +277,8 @@ def optimise_gait(args) -> int:
         meta.update(command=command, code=code, key=key, digest=gait_digest(gait))
         save_gait(cache, gait, meta)
         print(f"optimised in {meta['seconds']:.0f} s -> {cache}")
-    for out in ([Path(args.out)] if args.out else []) + ([PACKAGED_GAIT] if args.package else []):
+    packaged = PACKAGED_GAIT if recipe.joints == 12 else PACKAGED_WAIST_GAIT
+    for out in ([Path(args.out)] if args.out else []) + ([packaged] if args.package else []):
         save_gait(out, gait, meta)
         print(f"copy: {out}")
     shown = ("straight", "orbit", "turning", "digest")
@@ -270,15 +290,17 @@ def turns(args) -> int:
     """Print the CoP margins of steady turns."""
     spec = LibrarySpec()
     design, dt = spec.design, spec.dt
-    if args.gait:  # a gait file of optimise-gait records the design and step it was made for
-        gait, meta = load_gait(Path(args.gait))
+    name = args.gait or ("the shipped gait" if args.joints == 12 else "the 15-joint gait")
+    path = Path(args.gait) if args.gait else (PACKAGED_WAIST_GAIT if args.joints == 15 else None)
+    if path is not None:  # a gait file of optimise-gait records its design and step
+        gait, meta = load_gait(path)
         design = GaitDesign(**meta["design"]) if "design" in meta else design
         dt = float(meta.get("dt", dt))
     else:
         gait = spec_gait(spec)
     rows = steady_turns(gait, args.turns, args.steps, design=design, dt=dt)
     print(
-        f"steady turns of {args.gait or 'the shipped gait'}, {args.steps} steps from the "
+        f"steady turns of {name} ({gait.n_joints} joints), {args.steps} steps from the "
         "straight orbit (full simulation, falls not stopping it)"
     )
     print("turn [rad/step]  direction  first step [mm]  later [mm]  tilt [mrad]  saturated  dyaw")

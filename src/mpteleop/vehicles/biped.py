@@ -76,7 +76,7 @@ class BipedVehicle:
         self.model = model
         t = library.tables
         self.hc = HeadingController(t["xi_star"], t["A"], t["B"], t["K"], library.spec.beta_max)
-        self.bm = load_g1()
+        self.bm = load_g1(len(t["xi_star"]) // 2)  # the model the library was built on
         if model == "full":
             self.walker = Walker(self.bm, SimConfig(dt=library.spec.dt))
             self.gait = spec_gait(library.spec, self.bm)
@@ -98,7 +98,8 @@ class BipedVehicle:
         if not np.all(np.isfinite(position)) or not np.isfinite(yaw):
             raise ValueError("start position and yaw must be finite")
         xi = self.hc.xi_star.copy()
-        q, _ = state_on_foot(self.bm, self._data, xi[:12], xi[12:], "left")
+        n = self.bm.n_joints
+        q, _ = state_on_foot(self.bm, self._data, xi[:n], xi[n:], "left")
         rel = q[:2]  # pelvis in the sole frame (sole at the origin, zero yaw)
         rot = _yaw_rot(yaw)
         sole_xy = position[:2] - rot[:2, :2] @ rel
@@ -107,7 +108,7 @@ class BipedVehicle:
         self.xi = xi
         self.gamma = 0.0
         oMc = pin.SE3(rot, np.array([sole_xy[0], sole_xy[1], 0.0]))
-        self.q, self.v = state_on_foot(self.bm, self._data, xi[:12], xi[12:], "left", oMc)
+        self.q, self.v = state_on_foot(self.bm, self._data, xi[:n], xi[n:], "left", oMc)
         self.t_next = 0.0
         self.steps: list[dict] = []
         self.counts = {"steps": 0, "beta_saturated": 0, "beta_filtered": 0}
