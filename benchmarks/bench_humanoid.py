@@ -6,6 +6,9 @@ Rows (best and median of ``--repeats``):
 
 * ``full hybrid step``: one walking step of the full simulation (RK4 at 5 ms, HZD
   controller, KKT dynamics, strike detection, impact map) from the straight gait;
+* ``step, 12 joints`` and ``step, 15 joints``: one full step of each model's shipped gait
+  (:class:`~mpteleop.biped.simulate.Walker`, three steps from the keyframes), timed alike,
+  and their ratio;
 * ``step-map step``: one step of the tabulated step-to-step map (``--model map``);
 * ``cache hit``: loading the default 101-heading library from disk;
 * ``library build``: the build time recorded in the library (measured when it was built,
@@ -54,6 +57,26 @@ def _time_study(which: str) -> float:
         return time.perf_counter() - t0
 
 
+def _model_step(joints: int):
+    """One full step of the shipped gait of the ``joints``-joint model, as a callable."""
+    from mpteleop.biped.design import GaitDesign, initial_state
+    from mpteleop.biped.gait import StepMap, reduced_state
+    from mpteleop.biped.model import load_g1
+    from mpteleop.biped.simulate import SimConfig, Walker, state_on_foot
+    from mpteleop.biped.trajopt import PACKAGED_GAIT, PACKAGED_WAIST_GAIT, load_gait
+
+    gait, meta = load_gait(PACKAGED_GAIT if joints == 12 else PACKAGED_WAIST_GAIT)
+    bm = load_g1(joints)
+    walker = Walker(bm, SimConfig(dt=meta["dt"], check_falls=False))
+    q, v = initial_state(bm, GaitDesign(**meta["design"]))
+    xi = reduced_state(bm, q, v, "left")
+    warm = StepMap(walker, gait)
+    for _ in range(3):
+        xi = warm(xi).xi
+    q, v = state_on_foot(bm, bm.data(), xi[:joints], xi[joints:], "left")
+    return lambda: walker.step(q, v, "left", gait)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=5)
@@ -81,12 +104,17 @@ def main() -> None:
 
     full_best, full_med = _time(lambda: one(full), args.repeats)
     fast_best, fast_med = _time(lambda: one(fast), args.repeats * 20)
+    by_model = {n: _time(_model_step(n), args.repeats) for n in (12, 15)}
     print(
         f"# {platform.node()} {platform.processor() or platform.machine()}, "
         f"{os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f}"
     )
     print(f"{'row':<22s} {'best':>10s} {'median':>10s}")
     print(f"{'full hybrid step':<22s} {full_best:9.3f}s {full_med:9.3f}s")
+    for n, (best, med) in by_model.items():
+        print(f"{f'step, {n} joints':<22s} {best:9.3f}s {med:9.3f}s")
+    ratio = by_model[15][1] / by_model[12][1]
+    print(f"{'15 / 12 joints':<22s} {'':>10s} {ratio:9.2f}x  (medians)")
     print(f"{'step-map step':<22s} {fast_best * 1e3:8.3f}ms {fast_med * 1e3:8.3f}ms")
     print(f"{'cache hit':<22s} {load_best:9.3f}s {load_med:9.3f}s   (first: {first_load:.3f}s)")
     build = float(lib.tables.get("build_seconds", np.nan))

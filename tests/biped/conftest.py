@@ -1,35 +1,73 @@
+"""The walker's fixtures: the model, its designed gait and a state on its orbit.
+
+A test module that sets ``BOTH_MODELS = True`` runs its tests that use them on both model
+sizes (12 joints, and 15 with the waist); otherwise on the 12-joint model. The gait and
+the orbit state are computed once per model size.
+"""
+
+from functools import cache
+
 import pytest
 
 pytest.importorskip("pinocchio")
 
+JOINT_COUNTS = (12, 15)
 
-@pytest.fixture(scope="session")
-def bm():
+
+def pytest_generate_tests(metafunc):
+    if getattr(metafunc.module, "BOTH_MODELS", False) and "joints" in metafunc.fixturenames:
+        metafunc.parametrize(
+            "joints", JOINT_COUNTS, indirect=True, scope="module", ids=lambda n: f"{n}-joints"
+        )
+
+
+@cache
+def _gait(joints: int):
+    from mpteleop.biped.design import design_gait
+    from mpteleop.biped.model import load_g1
+
+    return design_gait(load_g1(joints))
+
+
+@cache
+def _orbit_state(joints: int):
+    """A post-impact state on the straight periodic orbit (3 steps from the keyframes)."""
+    from mpteleop.biped.design import initial_state
+    from mpteleop.biped.gait import StepMap, reduced_state
+    from mpteleop.biped.model import load_g1
+    from mpteleop.biped.simulate import SimConfig, Walker
+
+    bm = load_g1(joints)
+    q, v = initial_state(bm)
+    warm = StepMap(Walker(bm, SimConfig(check_falls=False)), _gait(joints))
+    xi = reduced_state(bm, q, v, "left")
+    for _ in range(3):
+        xi = warm(xi).xi
+    xi.flags.writeable = False  # shared by the tests: they copy it to change it
+    return xi
+
+
+@pytest.fixture(scope="module")
+def joints(request) -> int:
+    """The model's actuated joints (12 unless the module runs ``BOTH_MODELS``)."""
+    return getattr(request, "param", 12)
+
+
+@pytest.fixture(scope="module")
+def bm(joints):
     from mpteleop.biped.model import load_g1
 
     try:
-        return load_g1()
+        return load_g1(joints)
     except FileNotFoundError:
         pytest.skip("example-robot-data (the humanoid extra) is not installed")
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def gait(bm):
-    from mpteleop.biped.design import design_gait
-
-    return design_gait(bm)
+    return _gait(bm.n_joints)
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def orbit_state(bm, gait):
-    """A post-impact state on the straight periodic orbit (3 steps from the keyframes)."""
-    from mpteleop.biped.design import initial_state
-    from mpteleop.biped.gait import StepMap, reduced_state
-    from mpteleop.biped.simulate import SimConfig, Walker
-
-    q, v = initial_state(bm)
-    warm = StepMap(Walker(bm, SimConfig(check_falls=False)), gait)
-    xi = reduced_state(bm, q, v, "left")
-    for _ in range(3):
-        xi = warm(xi).xi
-    return xi
+    return _orbit_state(bm.n_joints)

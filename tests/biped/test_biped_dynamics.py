@@ -13,14 +13,8 @@ from mpteleop.biped.dynamics import (  # noqa: E402
 )
 from mpteleop.biped.model import load_g1  # noqa: E402
 
-
-@pytest.fixture(scope="module", params=[12, 15], ids=["12-joints", "15-joints"])
-def bm(request):
-    """Both model sizes: the legs (waist locked) and the legs with the waist."""
-    try:
-        return load_g1(request.param)
-    except FileNotFoundError:
-        pytest.skip("example-robot-data (the humanoid extra) is not installed")
+#: Every test here runs on both model sizes (tests/biped/conftest.py).
+BOTH_MODELS = True
 
 
 def random_state(bm, rng):

@@ -6,37 +6,14 @@ import pytest
 pin = pytest.importorskip("pinocchio")
 
 from mpteleop.biped.bezier import bezier, fit_bezier  # noqa: E402
-from mpteleop.biped.design import GaitDesign, design_gait, initial_state  # noqa: E402
+from mpteleop.biped.design import GaitDesign  # noqa: E402
 from mpteleop.biped.dynamics import compute_terms, forward_dynamics  # noqa: E402
 from mpteleop.biped.gait import StepMap, reduced_state  # noqa: E402
 from mpteleop.biped.hzd import control  # noqa: E402
-from mpteleop.biped.model import load_g1  # noqa: E402
 from mpteleop.biped.simulate import SimConfig, Walker, state_on_foot  # noqa: E402
 
-
-@pytest.fixture(scope="module", params=[12, 15], ids=["12-joints", "15-joints"])
-def bm(request):
-    """Both model sizes: the legs (waist locked) and the legs with the waist."""
-    try:
-        return load_g1(request.param)
-    except FileNotFoundError:
-        pytest.skip("example-robot-data (the humanoid extra) is not installed")
-
-
-@pytest.fixture(scope="module")
-def gait(bm):
-    return design_gait(bm)
-
-
-@pytest.fixture(scope="module")
-def orbit_state(bm, gait):
-    """A post-impact state on the straight periodic orbit (3 steps from the keyframes)."""
-    q, v = initial_state(bm)
-    warm = StepMap(Walker(bm, SimConfig(check_falls=False)), gait)
-    xi = reduced_state(bm, q, v, "left")
-    for _ in range(3):
-        xi = warm(xi).xi
-    return xi
+#: Every test here runs on both model sizes (tests/biped/conftest.py).
+BOTH_MODELS = True
 
 
 def test_bezier_derivatives_and_fit():

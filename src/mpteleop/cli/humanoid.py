@@ -204,12 +204,9 @@ def _add_optimise_gait(sub) -> None:
         help="SLSQP iterations of each steering optimisation (16)",
     )
     o.add_argument("--dt", type=positive_float, default=0.005, help="integration step, s (0.005)")
-    o.add_argument(
-        "--joints",
-        type=int,
-        choices=(12, 15),
-        default=12,
-        help="the model's actuated joints: 12 (legs, waist locked upright) or 15 (legs and "
+    _add_joints(
+        o,
+        "the model's actuated joints: 12 (legs, waist locked upright) or 15 (legs and "
         "waist: the 6-DoF base and 15 joints of the paper) (12)",
     )
     add_workers(
@@ -252,14 +249,15 @@ def _add_turns(sub) -> None:
     tu.add_argument("--steps", type=int_range(2), default=8, help="steps per turn (8, >= 2)")
     which = tu.add_mutually_exclusive_group()
     which.add_argument("--gait", default=None, help="a gait .npz (default: the shipped gait)")
-    which.add_argument(
-        "--joints",
-        type=int,
-        choices=(12, 15),
-        default=12,
-        help="the shipped gait of this model: 12 joints (the library's) or 15 (legs and "
-        "waist) (12)",
+    _add_joints(
+        which,
+        "the shipped gait of this model: 12 joints (the library's) or 15 (legs and waist) (12)",
     )
+
+
+def _add_joints(parser, help_text: str) -> None:
+    """``--joints {12,15}``: the walker model's size (default 12)."""
+    parser.add_argument("--joints", type=int, choices=(12, 15), default=12, help=help_text)
 
 
 def _add_search_design(sub) -> None:
