@@ -7,8 +7,8 @@ Rows (best and median of ``--repeats``):
 * ``full hybrid step``: one walking step of the full simulation (RK4 at 5 ms, HZD
   controller, KKT dynamics, strike detection, impact map) from the straight gait;
 * ``step, 12 joints`` and ``step, 15 joints``: one full step of each model's shipped gait
-  (:class:`~mpteleop.biped.simulate.Walker`, three steps from the keyframes), timed alike,
-  and their ratio;
+  (:class:`~mpteleop.biped.simulate.Walker`, three steps from the keyframes), timed in
+  turn, and the ratio of their medians;
 * ``step-map step``: one step of the tabulated step-to-step map (``--model map``);
 * ``cache hit``: loading the default 101-heading library from disk;
 * ``library build``: the build time recorded in the library (measured when it was built,
@@ -40,6 +40,18 @@ def _time(fn, repeats: int) -> tuple[float, float]:
         fn()
         runs.append(time.perf_counter() - t0)
     return min(runs), statistics.median(runs)
+
+
+def _interleaved(fns: dict, repeats: int) -> dict:
+    """Best and median of each callable, timed in turn (so a drift of the machine's speed
+    affects all alike)."""
+    runs: dict = {k: [] for k in fns}
+    for _ in range(repeats):
+        for k, fn in fns.items():
+            t0 = time.perf_counter()
+            fn()
+            runs[k].append(time.perf_counter() - t0)
+    return {k: (min(r), statistics.median(r)) for k, r in runs.items()}
 
 
 def _time_study(which: str) -> float:
@@ -104,7 +116,7 @@ def main() -> None:
 
     full_best, full_med = _time(lambda: one(full), args.repeats)
     fast_best, fast_med = _time(lambda: one(fast), args.repeats * 20)
-    by_model = {n: _time(_model_step(n), args.repeats) for n in (12, 15)}
+    by_model = _interleaved({n: _model_step(n) for n in (12, 15)}, args.repeats)
     print(
         f"# {platform.node()} {platform.processor() or platform.machine()}, "
         f"{os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f}"

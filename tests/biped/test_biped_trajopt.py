@@ -338,8 +338,8 @@ def test_a_margin_phase_never_ends_worse_than_it_started(monkeypatch):
     """If SLSQP stops on an iterate worse than the start by the merit t − v (smallest CoP
     slack less the largest violation of the other rows), as on the real gait when the
     iteration limit fell on a candidate that tipped over (−4.6 m of "margin") or whose
-    simulation failed (rows −1), the phase keeps its best iterate by that merit, or the
-    start; a last iterate no worse than the start is kept as it is."""
+    simulation failed (rows −1), the phase keeps the point of best merit it evaluated, or
+    the start; a last iterate no worse than the start is kept as it is."""
     from scipy.optimize import OptimizeResult
 
     from mpteleop.biped import trajopt
@@ -355,10 +355,9 @@ def test_a_margin_phase_never_ends_worse_than_it_started(monkeypatch):
     tipped = np.array([5.0, 0.0, -4.0])  # rows (−4, 6, 1): merit −4
 
     def stops_on(iterates):
-        def fake_minimize(fun, z0, jac, constraints, bounds, method, options, callback):
+        def fake_minimize(fun, z0, jac, constraints, bounds, method, options):
             for z in iterates:
-                constraints[0]["fun"](z)  # SLSQP simulates each iterate, then reports it
-                callback(z)
+                constraints[0]["fun"](z)  # SLSQP evaluates the rows of each point it tries
             return OptimizeResult(x=iterates[-1], message="Iteration limit reached")
 
         return fake_minimize

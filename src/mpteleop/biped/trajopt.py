@@ -306,12 +306,6 @@ class _Simulated:
             self._point = (x.copy(), f, g)
         return self._point[1], self._point[2]
 
-    def cached(self, x: np.ndarray) -> tuple[float, np.ndarray] | None:
-        """``(cost, rows)`` of ``x`` if it is the last point of :meth:`at`, else None."""
-        if self._point is None or not np.array_equal(self._point[0], x):
-            return None
-        return self._point[1], self._point[2]
-
     def jac(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         if self._jac is None or not np.array_equal(self._jac[0], x):
             f0, g0 = self.at(x)
@@ -361,8 +355,9 @@ def _epigraph(sim: _Simulated, x0, which, lower, iterations: int, bounds=None):
     coefficients' (lo, hi) pairs, or None); returns ``(x, t, result)``: SLSQP's last
     iterate, unless it is worse than the start by the merit ``t − v`` (t the smallest
     slack of the rows ``which``, v the largest violation of the others; a failed
-    simulation's rows are all −1): then the iterate (or the start) of the best merit, t
-    its smallest slack of the rows ``which``, and the result's message says so.
+    simulation's rows are all −1): then the point of best merit SLSQP evaluated (its
+    iterates and line-search trials; the start if none is better), t its smallest slack
+    of the rows ``which``, and the result's message says so.
     """
 
     def split(z):
@@ -376,9 +371,20 @@ def _epigraph(sim: _Simulated, x0, which, lower, iterations: int, bounds=None):
         out[-1] = -100.0
         return out
 
+    def merit(slack):
+        other = slack[~which]
+        violation = max(0.0, -float(np.min(other))) if other.size else 0.0
+        return float(np.min(slack[which])) - violation
+
+    g0 = sim.at(x0)[1] - lower
+    start = merit(g0)
+    best = [start, x0.copy()]
+
     def cons(z):
         x, t = split(z)
         g = sim.at(x)[1] - lower
+        if (m := merit(g)) > best[0]:  # every point SLSQP evaluates (not the differences)
+            best[:] = [m, x.copy()]
         g[which] -= t
         return g
 
@@ -388,21 +394,7 @@ def _epigraph(sim: _Simulated, x0, which, lower, iterations: int, bounds=None):
         col = np.where(which, -1.0, 0.0)[:, None]
         return np.hstack([jg, col])
 
-    def merit(x):
-        g = sim.at(x)[1] - lower
-        other = g[~which]
-        return float(np.min(g[which]) - (max(0.0, -np.min(other)) if other.size else 0.0))
-
-    g0 = sim.at(x0)[1] - lower
     z0 = np.append(x0, np.min(g0[which]))
-    start = merit(x0)
-    best = [start, x0.copy()]
-
-    def iterate(zk):  # SLSQP reports each iterate just simulated: nothing new is simulated
-        x = zk[:-1]
-        if sim.cached(x) is not None and (m := merit(x)) > best[0]:
-            best[:] = [m, x.copy()]
-
     res = minimize(
         fun,
         z0,
@@ -411,10 +403,9 @@ def _epigraph(sim: _Simulated, x0, which, lower, iterations: int, bounds=None):
         bounds=None if bounds is None else [*bounds, (None, None)],
         method="SLSQP",
         options={"maxiter": iterations, "ftol": 1e-6},
-        callback=iterate,
     )
     x, t = res.x[:-1], float(res.x[-1])
-    if merit(x) < start:
+    if merit(sim.at(x)[1] - lower) < start:
         x = best[1]
         t = float(np.min((sim.at(x)[1] - lower)[which]))
         res.message = f"{res.message}; its last iterate was worse than the start: the best kept"
