@@ -95,16 +95,14 @@ def test_recipe_refuses_a_continuation_that_does_not_increase():
 
 
 def test_one_command_runs_straight_and_turning(tmp_path, capsys):
-    """The pipeline with one SLSQP iteration per phase (10 ms steps, no cost phase, one
-    warm turn), from the shipped gait (one iteration from the design does not give a gait
-    that walks)."""
+    """The pipeline with one SLSQP iteration per phase (10 ms steps, no cost phase), from
+    the shipped gait (one iteration from the design does not give a gait that walks)."""
     from mpteleop.biped.design import design_gait
     from mpteleop.biped.model import load_g1
 
     out = tmp_path / "gait.npz"
     options = [
         *("--iterations", "1", "--turn-iterations", "1", "--no-cost-phase", "--dt", "0.01"),
-        "--warm-turns=0.2",
         *("--start", str(PACKAGED_GAIT), "--cache-dir", str(tmp_path / "cache")),
         *("--out", str(out)),
     ]
@@ -114,7 +112,7 @@ def test_one_command_runs_straight_and_turning(tmp_path, capsys):
     gait, meta = load_gait(out)
     start = load_gait(PACKAGED_GAIT)[0]
     recipe = gait_recipe(_args(*options))
-    assert recipe.turn == 0.4 and recipe.warm_turns == (0.2,)
+    assert recipe.turn == 0.4 and recipe.warm_turns == (0.15, 0.275)
     assert recipe.dt == 0.01 and not recipe.straight.cost_phase
     assert {k: meta[k] for k in SETTINGS} == recipe.settings()
     assert meta["start"]["digest"] == gait_digest(start)
@@ -126,11 +124,12 @@ def test_one_command_runs_straight_and_turning(tmp_path, capsys):
     assert meta["seconds"] == pytest.approx(seconds, rel=0.2)
     # both optimisations ran: one iteration, its Jacobian and its line search
     phases = [meta["straight"], *meta["warm_turning"], meta["turning"]]
-    for numbers, n in zip(phases, (59, 55, 55), strict=True):
-        assert numbers["margin_phase"] == "Iteration limit reached"
+    for numbers, n in zip(phases, (59, 55, 55, 55), strict=True):
+        # (one iteration at 0.4 rad from a poor start ends worse still: the start is kept)
+        assert numbers["margin_phase"].startswith("Iteration limit reached")
         assert numbers["n_evaluations"] > n
         assert numbers["cost_phase"] == "not run"
-    assert gait.steer_turns.tolist() == [0.2, 0.4]
+    assert gait.steer_turns.tolist() == [0.15, 0.275, 0.4]
     assert not np.array_equal(gait.alpha, start.alpha)  # the straight coefficients moved
     designed = design_gait(load_g1(), recipe.design)
     assert not np.allclose(gait.dalpha, designed.dalpha)  # and the steering direction

@@ -74,6 +74,12 @@ SOLVERS = ("slsqp", "ipopt")
 #: A candidate is feasible if no row is below its bound by more than this.
 FEASIBILITY_TOL = 1e-5
 
+#: An SLSQP phase ends "worse than it started" (and then keeps its best point) when its
+#: last iterate's merit is below the start's by more than this (1 mm of CoP margin, or
+#: 0.1 % on a normalised row): it catches a phase that stops on a candidate that tipped
+#: over or failed, not the small trades of margin for a row's slack SLSQP makes on the way.
+WORSE_TOL = 1e-3
+
 #: Samples per step of the time-series constraints (every ≈ 5 ms).
 N_SAMPLES = 100
 
@@ -353,11 +359,11 @@ def _epigraph(sim: _Simulated, x0, which, lower, iterations: int, bounds=None):
 
     t is an epigraph variable appended to the coefficients (``bounds``: the
     coefficients' (lo, hi) pairs, or None); returns ``(x, t, result)``: SLSQP's last
-    iterate, unless it is worse than the start by the merit ``t − v`` (t the smallest
-    slack of the rows ``which``, v the largest violation of the others; a failed
-    simulation's rows are all −1): then the point of best merit SLSQP evaluated (its
-    iterates and line-search trials; the start if none is better), t its smallest slack
-    of the rows ``which``, and the result's message says so.
+    iterate, unless it is worse than the start by more than :data:`WORSE_TOL` in the merit
+    ``t − v`` (t the smallest slack of the rows ``which``, v the largest violation of the
+    others; a failed simulation's rows are all −1): then the point of best merit SLSQP
+    evaluated (its iterates and line-search trials; the start if none is better), t its
+    smallest slack of the rows ``which``, and the result's message says so.
     """
 
     def split(z):
@@ -405,7 +411,7 @@ def _epigraph(sim: _Simulated, x0, which, lower, iterations: int, bounds=None):
         options={"maxiter": iterations, "ftol": 1e-6},
     )
     x, t = res.x[:-1], float(res.x[-1])
-    if merit(sim.at(x)[1] - lower) < start:
+    if merit(sim.at(x)[1] - lower) < start - WORSE_TOL:
         x = best[1]
         t = float(np.min((sim.at(x)[1] - lower)[which]))
         res.message = f"{res.message}; its last iterate was worse than the start: the best kept"

@@ -257,7 +257,7 @@ def _add_turns(sub) -> None:
 
 def _add_joints(parser, help_text: str) -> None:
     """``--joints {12,15}``: the walker model's size (default 12)."""
-    parser.add_argument("--joints", type=int, choices=(12, 15), default=12, help=help_text)
+    parser.add_argument("--joints", type=positive_int, choices=(12, 15), default=12, help=help_text)
 
 
 def _add_search_design(sub) -> None:
