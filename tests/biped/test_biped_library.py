@@ -173,3 +173,36 @@ def test_mirrored_primitives_match_a_direct_simulation(bm, lib):
     u = np.linspace(0.0, len(com) - 1.0, N_PATH)
     direct = np.stack([np.interp(u, np.arange(len(com)), com[:, k]) for k in range(3)], axis=1)
     np.testing.assert_allclose(direct, t["step_com"][i, 0], atol=1e-4)
+
+
+def test_a_step_that_leaves_the_models_domain_is_a_table_cell_without_outcome():
+    """A step of the table that raises a simulation error (a singular constrained system,
+    as the 15-joint gait met at a large (γ, β)) is a cell without an outcome, like a fall
+    for another reason: margin −1 and its β-neighbour's outcome, not a failed build."""
+    from types import SimpleNamespace
+
+    from mpteleop.biped.fastpath import N_BASE, build_step_table
+
+    class FakeStep:
+        bm = None
+
+        def __call__(self, xi, beta):
+            if beta > 0.3 and xi is not xi_star:  # a table step, not a row's start
+                raise np.linalg.LinAlgError("Singular matrix")
+            t = np.linspace(0.0, 0.5, 11)
+            base = np.zeros((11, 7))
+            base[:, 0], base[:, 6] = t, 1.0
+            result = SimpleNamespace(duration=0.5, t=t, base=base, min_cop_margin=0.02 - beta / 100)
+            return SimpleNamespace(
+                offset=np.array([0.15, beta]), dyaw=beta, xi=xi + beta, result=result
+            )
+
+    xi_star = np.zeros(4)
+    table = build_step_table(FakeStep(), xi_star, 0.4, n_grid=5)
+    margin = table["table_margin"]
+    assert margin.shape == (5, 5) and np.all(margin[:, -1] == -1.0)
+    expected = 0.02 - np.linspace(-0.4, 0.2, 4) / 100  # the β grid's first four
+    np.testing.assert_allclose(margin[:, :-1], np.broadcast_to(expected, (5, 4)))
+    np.testing.assert_array_equal(table["table_dyaw"][:, -1], table["table_dyaw"][:, -2])
+    assert table["table_base"].shape == (5, 5, N_BASE, 4)
+    assert all(np.all(np.isfinite(v)) for v in table.values())

@@ -21,6 +21,7 @@ from scipy.interpolate import RegularGridInterpolator
 
 from mpteleop.biped.gait import GaitFell, StepMap
 from mpteleop.biped.model import BipedModel
+from mpteleop.biped.simulate import SIMULATION_ERRORS
 
 N_BASE = 25
 
@@ -63,7 +64,8 @@ def build_step_table(
         for j, beta in enumerate(grid):
             try:
                 out = step(start, float(beta))
-            except GaitFell:  # fell for a reason other than the CoP: no outcome
+            except (GaitFell, *SIMULATION_ERRORS):  # fell another way, or left the model's
+                # domain (a singular constrained system): no outcome
                 offset[i, j], dyaw[i, j], duration[i, j] = np.nan, np.nan, np.nan
                 xi[i, j], base[i, j], margin[i, j] = np.nan, np.nan, -1.0
                 continue

@@ -39,6 +39,11 @@ from mpteleop.biped.dynamics import (
 from mpteleop.biped.hzd import Gains, StepGait, control, phase
 from mpteleop.biped.model import FOOT_X, FOOT_Y, BipedModel, other
 
+#: What a step's simulation raises when it leaves the model's domain without the validity
+#: checks (a singular constrained system, a non-finite state): callers that simulate
+#: without them (the trajectory optimisation, the step table) count it as a failed step.
+SIMULATION_ERRORS = (ValueError, RuntimeError, ArithmeticError, np.linalg.LinAlgError)
+
 MU = 0.8
 MIN_NORMAL = 0.05
 S_SCUFF = 0.7

@@ -61,11 +61,10 @@ from mpteleop.biped.dynamics import GRAVITY
 from mpteleop.biped.gait import StepMap
 from mpteleop.biped.hzd import StepGait
 from mpteleop.biped.model import FOOT_X, FOOT_Y, BipedModel
-from mpteleop.biped.simulate import S_SCUFF, SimConfig, Walker
+from mpteleop.biped.simulate import S_SCUFF, SIMULATION_ERRORS, SimConfig, Walker
 
-#: What a diverging candidate's simulation raises (its objective and rows are then a
-#: penalty for SLSQP, objective 1e3 and every row −1, and NaN for IPOPT).
-SIMULATION_ERRORS = (ValueError, RuntimeError, ArithmeticError, np.linalg.LinAlgError)
+#: A candidate whose simulation raises one of ``SIMULATION_ERRORS`` is a penalty for
+#: SLSQP (objective 1e3 and every row −1) and NaN for IPOPT.
 PENALTY = 1e3
 
 #: The cost phase's solvers (:attr:`TrajOptConfig.solver`).
