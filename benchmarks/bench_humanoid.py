@@ -75,9 +75,9 @@ def _model_step(joints: int):
     from mpteleop.biped.gait import StepMap, reduced_state
     from mpteleop.biped.model import load_g1
     from mpteleop.biped.simulate import SimConfig, Walker, state_on_foot
-    from mpteleop.biped.trajopt import PACKAGED_GAIT, PACKAGED_WAIST_GAIT, load_gait
+    from mpteleop.biped.trajopt import load_gait, packaged_gait
 
-    gait, meta = load_gait(PACKAGED_GAIT if joints == 12 else PACKAGED_WAIST_GAIT)
+    gait, meta = load_gait(packaged_gait(joints))
     bm = load_g1(joints)
     walker = Walker(bm, SimConfig(dt=meta["dt"], check_falls=False))
     q, v = initial_state(bm, GaitDesign(**meta["design"]))

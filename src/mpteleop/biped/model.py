@@ -162,15 +162,20 @@ def other(side: str) -> str:
     return "right" if side == "left" else "left"
 
 
-@cache
 def load_g1(joints: int = 12) -> BipedModel:
-    """Build (once per process and size) the reduced G1 model with sole frames.
+    """The reduced G1 model with sole frames, built once per process and size.
 
     ``joints``: 12 (the legs; waist and arms locked) or 15 (the legs and the waist; arms
-    locked); see :data:`JOINT_COUNTS`.
+    locked); see :data:`JOINT_COUNTS`. ``load_g1()`` and ``load_g1(12)`` are the same
+    object.
     """
     if joints not in JOINT_COUNTS:
         raise ValueError(f"joints must be one of {JOINT_COUNTS}, got {joints!r}")
+    return _build_g1(int(joints))
+
+
+@cache
+def _build_g1(joints: int) -> BipedModel:
     full = pin.buildModelFromUrdf(find_g1_urdf(), pin.JointModelFreeFlyer())
     keep = {f"{s}_{j}_joint" for s in SIDES for j in LEG_JOINTS}
     if joints == 15:

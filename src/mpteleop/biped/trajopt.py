@@ -60,7 +60,7 @@ from scipy.optimize import minimize
 from mpteleop.biped.dynamics import GRAVITY
 from mpteleop.biped.gait import StepMap
 from mpteleop.biped.hzd import StepGait
-from mpteleop.biped.model import FOOT_X, FOOT_Y, BipedModel
+from mpteleop.biped.model import FOOT_X, FOOT_Y, JOINT_COUNTS, BipedModel
 from mpteleop.biped.simulate import S_SCUFF, SIMULATION_ERRORS, SimConfig, Walker
 
 #: A candidate whose simulation raises one of ``SIMULATION_ERRORS`` is a penalty for
@@ -749,6 +749,15 @@ PACKAGED_GAIT = Path(__file__).parent / "data" / "optimised_gait.npz"
 #: The same recipe's gait on the 15-joint model (``optimise-gait --joints 15``), shipped
 #: alongside; the library is built from :data:`PACKAGED_GAIT`.
 PACKAGED_WAIST_GAIT = Path(__file__).parent / "data" / "optimised_gait_15.npz"
+
+
+def packaged_gait(joints: int) -> Path:
+    """The shipped gait file of the ``joints``-joint model (12: the library's; 15)."""
+    if joints not in JOINT_COUNTS:
+        raise ValueError(f"joints must be one of {JOINT_COUNTS}, got {joints!r}")
+    return PACKAGED_GAIT if joints == 12 else PACKAGED_WAIST_GAIT
+
+
 GAIT_FIELDS = ("alpha", "alpha_v", "theta0", "theta1", "dalpha", "dalpha_start")
 #: Written and hashed only when present (gaits without a steering schedule).
 SCHEDULE_FIELDS = ("steer_turns", "steer_offsets")

@@ -35,10 +35,9 @@ from mpteleop.biped.library import (
 from mpteleop.biped.optimise import GaitRecipe, optimise, steady_turns
 from mpteleop.biped.optimise import optimise_gait as run_optimisation
 from mpteleop.biped.trajopt import (
-    PACKAGED_GAIT,
-    PACKAGED_WAIST_GAIT,
     gait_digest,
     load_gait,
+    packaged_gait,
     save_gait,
 )
 from mpteleop.figures.biped import draw_library, draw_walker_animation, draw_walker_frames
@@ -277,8 +276,8 @@ def optimise_gait(args) -> int:
         meta.update(command=command, code=code, key=key, digest=gait_digest(gait))
         save_gait(cache, gait, meta)
         print(f"optimised in {meta['seconds']:.0f} s -> {cache}")
-    packaged = PACKAGED_GAIT if recipe.joints == 12 else PACKAGED_WAIST_GAIT
-    for out in ([Path(args.out)] if args.out else []) + ([packaged] if args.package else []):
+    packaged = [packaged_gait(recipe.joints)] if args.package else []
+    for out in ([Path(args.out)] if args.out else []) + packaged:
         save_gait(out, gait, meta)
         print(f"copy: {out}")
     shown = ("straight", "orbit", "turning", "digest")
@@ -291,7 +290,7 @@ def turns(args) -> int:
     spec = LibrarySpec()
     design, dt = spec.design, spec.dt
     name = args.gait or ("the shipped gait" if args.joints == 12 else "the 15-joint gait")
-    path = Path(args.gait) if args.gait else (PACKAGED_WAIST_GAIT if args.joints == 15 else None)
+    path = Path(args.gait) if args.gait else (packaged_gait(15) if args.joints == 15 else None)
     if path is not None:  # a gait file of optimise-gait records its design and step
         gait, meta = load_gait(path)
         design = GaitDesign(**meta["design"]) if "design" in meta else design
