@@ -1,8 +1,9 @@
 """The walker's fixtures: the model, its designed gait and a state on its orbit.
 
 A test module that sets ``BOTH_MODELS = True`` runs its tests that use them on both model
-sizes (12 joints, and 15 with the waist); otherwise on the 12-joint model. The gait and
-the orbit state are computed once per model size.
+sizes (12 joints, and 15 with the waist); otherwise on the default model (15 joints, the
+shipped gait's and library's). The gait and the orbit state are computed once per model
+size.
 """
 
 from functools import cache
@@ -11,7 +12,7 @@ import pytest
 
 pytest.importorskip("pinocchio")
 
-JOINT_COUNTS = (12, 15)
+from mpteleop.biped.sizes import DEFAULT_JOINTS, JOINT_COUNTS  # noqa: E402
 
 
 def pytest_generate_tests(metafunc):
@@ -49,8 +50,8 @@ def _orbit_state(joints: int):
 
 @pytest.fixture(scope="module")
 def joints(request) -> int:
-    """The model's actuated joints (12 unless the module runs ``BOTH_MODELS``)."""
-    return getattr(request, "param", 12)
+    """The model's actuated joints (the default unless the module runs ``BOTH_MODELS``)."""
+    return getattr(request, "param", DEFAULT_JOINTS)
 
 
 @pytest.fixture(scope="module")

@@ -79,7 +79,7 @@ def test_the_mirror_is_a_symmetry_of_the_robot(bm):
 def test_joint_counts_other_than_12_or_15_are_refused():
     with pytest.raises(ValueError, match="12, 15"):
         load_g1(13)
-    assert load_g1() is load_g1(12)  # one model per size, however it is asked for
+    assert load_g1() is load_g1(15)  # one model per size, however it is asked for
 
 
 def test_constrained_dynamics_keeps_the_foot_and_matches_kkt(bm):

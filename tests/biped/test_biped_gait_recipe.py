@@ -11,7 +11,7 @@ import pytest
 pytest.importorskip("pinocchio")
 
 from mpteleop.biped.optimise import GaitRecipe
-from mpteleop.biped.trajopt import PACKAGED_GAIT, gait_digest, load_gait
+from mpteleop.biped.trajopt import PACKAGED_GAIT, gait_digest, load_gait, packaged_gait
 from mpteleop.cli import build_parser, main
 from mpteleop.humanoid.commands import gait_cache_key, gait_command, gait_recipe, straight_cache_key
 
@@ -55,23 +55,44 @@ def test_cli_defaults_are_the_recipe():
     assert gait_cache_key(gait_recipe(ipopt)) != gait_cache_key(GaitRecipe())
 
 
-def test_shipped_gait_is_made_by_the_default_command():
-    """If this fails, the defaults or the code changed since the shipped gait was made:
-    rerun ``mpteleop humanoid optimise-gait --package`` and rebuild the libraries."""
+@pytest.mark.parametrize("joints", [15, 12])
+def test_shipped_gait_is_made_by_the_default_command(joints):
+    """The shipped gait of each model (15 joints: the library's; 12: waist locked) is what
+    ``optimise-gait --joints N`` makes: its recorded recipe, command, key and digest are
+    the current code's, it holds the three turns of the continuation and walks its orbit
+    with > 20 mm of CoP margin. If this fails, the defaults or the code changed since it
+    was made: rerun ``mpteleop humanoid optimise-gait --joints N --package`` and rebuild
+    the libraries."""
+    from mpteleop.biped.design import initial_state
+    from mpteleop.biped.gait import StepMap, reduced_state
     from mpteleop.biped.library import GAIT_CODE_VERSION
+    from mpteleop.biped.model import load_g1
+    from mpteleop.biped.simulate import SimConfig, Walker
 
-    gait, meta = load_gait(PACKAGED_GAIT)
-    recipe = GaitRecipe()
-    assert {k: meta[k] for k in SETTINGS} == recipe.settings()
+    gait, meta = load_gait(packaged_gait(joints))
+    recipe = GaitRecipe(joints=joints)
+    recorded = (*SETTINGS, "joints") if joints != 12 else SETTINGS
+    assert {k: meta[k] for k in recorded} == recipe.settings()
     assert meta["key"] == gait_cache_key(recipe)
-    assert gait_recipe(_args_of_command(meta["command"])) == recipe
+    command = meta["command"]  # the 12-joint gait's predates --joints (then its default)
+    command += "" if "--joints" in command else " --joints 12"
+    assert gait_recipe(_args_of_command(command)) == recipe
     assert meta["digest"] == gait_digest(gait)
     assert meta["code"]["gait_code_version"] == GAIT_CODE_VERSION
     assert "start" not in meta  # from the keyframe design, not from an earlier gait
     assert "turning" in meta and meta["turn"] > 0
+    assert gait.n_joints == joints and gait.alpha.shape == (joints - 1, 7)
     # the steering schedule: every turn of the continuation, in order
     assert gait.steer_turns.tolist() == [*recipe.warm_turns, recipe.turn]
     assert [w["turn"] for w in meta["warm_turning"]] == list(recipe.warm_turns)
+    bm = load_g1(joints)
+    q, v = initial_state(bm, recipe.design)
+    warm = StepMap(Walker(bm, SimConfig(check_falls=False)), gait)
+    xi = reduced_state(bm, q, v, "left")
+    for _ in range(3):  # the keyframe start is off the orbit (as the recipe's start)
+        xi = warm(xi).xi
+    out = StepMap(Walker(bm), gait)(xi)  # GaitFell if it falls
+    assert out.result.min_cop_margin > 0.02
 
 
 def test_recipe_refuses_a_continuation_that_does_not_increase():
@@ -114,7 +135,7 @@ def test_one_command_runs_straight_and_turning(tmp_path, capsys):
     recipe = gait_recipe(_args(*options))
     assert recipe.turn == 0.4 and recipe.warm_turns == (0.15, 0.275)
     assert recipe.dt == 0.01 and not recipe.straight.cost_phase
-    assert {k: meta[k] for k in SETTINGS} == recipe.settings()
+    assert {k: meta[k] for k in recipe.settings()} == recipe.settings()
     assert meta["start"]["digest"] == gait_digest(start)
     assert meta["key"] == gait_cache_key(recipe, gait_digest(start))
     assert meta["key"] != gait_cache_key(recipe)
@@ -124,7 +145,7 @@ def test_one_command_runs_straight_and_turning(tmp_path, capsys):
     assert meta["seconds"] == pytest.approx(seconds, rel=0.2)
     # both optimisations ran: one iteration, its Jacobian and its line search
     phases = [meta["straight"], *meta["warm_turning"], meta["turning"]]
-    for numbers, n in zip(phases, (59, 55, 55, 55), strict=True):
+    for numbers, n in zip(phases, (74, 70, 70, 70), strict=True):
         # (one iteration at 0.4 rad from a poor start ends worse still: the start is kept)
         assert numbers["margin_phase"].startswith("Iteration limit reached")
         assert numbers["n_evaluations"] > n
@@ -132,7 +153,10 @@ def test_one_command_runs_straight_and_turning(tmp_path, capsys):
     assert gait.steer_turns.tolist() == [0.15, 0.275, 0.4]
     assert not np.array_equal(gait.alpha, start.alpha)  # the straight coefficients moved
     designed = design_gait(load_g1(), recipe.design)
-    assert not np.allclose(gait.dalpha, designed.dalpha)  # and the steering direction
+    # and the steering directions (a phase whose one iteration ends worse than its start
+    # keeps the start, but not all three do)
+    linear = gait.steer_turns[:, None, None] * designed.dalpha
+    assert not np.allclose(gait.steer_offsets, linear)
     assert meta["orbit"]["step_length"] > 0.1 and meta["orbit"]["min_cop_margin"] > 0
     # the same options again: the cached file, not a new run
     capsys.readouterr()
@@ -158,16 +182,16 @@ def test_straight_cache_key_ignores_the_steering_settings():
     assert straight_cache_key(base, "abc") != straight_cache_key(base)
 
 
-def test_the_15_joint_model_is_a_recorded_setting(capsys):
-    """``--joints 15`` (legs and waist) is recorded and keyed; the 12-joint default is not
-    recorded, so the shipped gait's settings and key are those of before the option; a
-    first iterate of the other model is a usage error."""
-    assert "joints" not in GaitRecipe().settings()
-    waist = _args("--joints", "15")
-    recipe = gait_recipe(waist)
-    assert recipe.joints == 15 and recipe.settings()["joints"] == 15
-    assert "--joints 15" in gait_command(waist)
-    assert gait_recipe(_args_of_command(gait_command(waist))) == recipe
+def test_the_model_size_is_a_recorded_setting(capsys):
+    """The model (``--joints``, 15 by default) is recorded and keyed, except 12 (the gaits
+    first made had no option and 12 joints, so their settings and keys stand); a first
+    iterate of the other model is a usage error."""
+    assert GaitRecipe().joints == 15 and GaitRecipe().settings()["joints"] == 15
+    locked = _args("--joints", "12")
+    recipe = gait_recipe(locked)
+    assert recipe.joints == 12 and "joints" not in recipe.settings()
+    assert "--joints 12" in gait_command(locked) and "--joints 15" in gait_command(_args())
+    assert gait_recipe(_args_of_command(gait_command(locked))) == recipe
     assert gait_cache_key(recipe) != gait_cache_key(GaitRecipe())
     assert straight_cache_key(recipe) != straight_cache_key(GaitRecipe())
     with pytest.raises(ValueError, match="joints"):
@@ -175,43 +199,17 @@ def test_the_15_joint_model_is_a_recorded_setting(capsys):
     with pytest.raises(SystemExit):
         _args("--joints", "13")
     capsys.readouterr()
-    assert main(["humanoid", "optimise-gait", "--joints", "15", "--start", str(PACKAGED_GAIT)]) == 2
-    assert "12-joint model" in capsys.readouterr().err
+    assert main(["humanoid", "optimise-gait", "--joints", "12", "--start", str(PACKAGED_GAIT)]) == 2
+    assert "15-joint model" in capsys.readouterr().err
 
 
-def test_the_shipped_15_joint_gait_is_made_by_its_command():
-    """The 15-joint gait shipped alongside is what ``optimise-gait --joints 15`` makes: its
-    recorded recipe, command and key are the current code's, it holds 14 joint outputs and
-    the three turns of the continuation, and it walks its orbit with > 20 mm of margin."""
-    from mpteleop.biped.design import initial_state
-    from mpteleop.biped.gait import StepMap, reduced_state
-    from mpteleop.biped.library import GAIT_CODE_VERSION
-    from mpteleop.biped.model import load_g1
-    from mpteleop.biped.simulate import SimConfig, Walker
-    from mpteleop.biped.trajopt import PACKAGED_WAIST_GAIT
-
-    gait, meta = load_gait(PACKAGED_WAIST_GAIT)
-    recipe = GaitRecipe(joints=15)
-    assert {k: meta[k] for k in (*SETTINGS, "joints")} == recipe.settings()
-    assert meta["key"] == gait_cache_key(recipe)
-    assert gait_recipe(_args_of_command(meta["command"])) == recipe
-    assert meta["digest"] == gait_digest(gait)
-    assert meta["code"]["gait_code_version"] == GAIT_CODE_VERSION
-    assert gait.n_joints == 15 and gait.alpha.shape == (14, 7)
-    assert gait.steer_turns.tolist() == [*recipe.warm_turns, recipe.turn]
-    bm = load_g1(15)
-    q, v = initial_state(bm, recipe.design)
-    warm = StepMap(Walker(bm, SimConfig(check_falls=False)), gait)
-    xi = reduced_state(bm, q, v, "left")
-    for _ in range(3):  # the keyframe start is off the orbit (as the recipe's start)
-        xi = warm(xi).xi
-    out = StepMap(Walker(bm), gait)(xi)  # GaitFell if it falls
-    assert out.result.min_cop_margin > 0.02
-
-
-def test_turns_of_the_15_joint_gait_from_the_cli(capsys):
-    assert main(["humanoid", "turns", "--joints", "15", "--turns", "0.1", "--steps", "2"]) == 0
+def test_turns_of_the_12_joint_gait_from_the_cli(capsys):
+    assert main(["humanoid", "turns", "--joints", "12", "--turns", "0.1", "--steps", "2"]) == 0
     out = capsys.readouterr().out
-    assert "the 15-joint gait (15 joints)" in out and out.count("0.100") == 2
+    assert "the shipped 12-joint gait (12 joints)" in out
+    assert [line.split()[:2] for line in out.splitlines()[2:]] == [
+        ["0.100", "left"],
+        ["0.100", "right"],
+    ]
     with pytest.raises(SystemExit):
-        main(["humanoid", "turns", "--joints", "15", "--gait", str(PACKAGED_GAIT)])
+        main(["humanoid", "turns", "--joints", "12", "--gait", str(PACKAGED_GAIT)])

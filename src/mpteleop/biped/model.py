@@ -4,8 +4,8 @@ The masses, inertias, lengths and joint limits are those of the Unitree G1 human
 (``g1_29dof_rev_1_0.urdf`` of the PyPI package ``example-robot-data``; 33.3 kg, leg length
 0.79 m from hip to sole). Both arms (7 joints each) are locked at their neutral angles
 with :func:`pinocchio.buildReducedModel`. Two model sizes (:data:`JOINT_COUNTS`): 12
-actuated joints (the legs; the waist's 3 joints locked too, the default) or 15 (the legs
-and the waist: yaw, roll, pitch; the paper's 6-DoF base and 15 actuated joints), on a
+actuated joints (the legs; the waist's 3 joints locked too) or 15 (the legs and the
+waist: yaw, roll, pitch; the paper's 6-DoF base and 15 actuated joints, the default), on a
 floating base (R³ × SO(3)). Each foot gets a *sole* frame on the ground plane of
 its contact points (0.035 m below the ankle roll axis) and a flat rectangular support
 ``x ∈ [−0.05, 0.12] m, y ∈ [−0.025, 0.025] m`` in that frame (the URDF's four contact spheres).
@@ -31,6 +31,8 @@ try:
 except ImportError as exc:  # pragma: no cover - exercised only without the extra
     raise ImportError("the humanoid needs pinocchio: pip install 'mpteleop[humanoid]'") from exc
 
+from mpteleop.biped.sizes import DEFAULT_JOINTS, JOINT_COUNTS
+
 LEG_JOINTS = ("hip_pitch", "hip_roll", "hip_yaw", "knee", "ankle_pitch", "ankle_roll")
 SIDES = ("left", "right")
 #: Sign of each leg joint under the left/right mirror (roll and yaw flip).
@@ -38,8 +40,6 @@ MIRROR_SIGN = np.array([1.0, -1.0, -1.0, 1.0, 1.0, -1.0])
 WAIST_JOINTS = ("waist_yaw", "waist_roll", "waist_pitch")
 #: Sign of each waist joint under the mirror (yaw and roll flip).
 WAIST_MIRROR_SIGN = np.array([-1.0, -1.0, 1.0])
-#: The model sizes: actuated joints (legs only, or legs and waist).
-JOINT_COUNTS = (12, 15)
 SOLE_OFFSET = 0.035  # m, ankle roll axis to the plane of the contact spheres' bottoms
 FOOT_X = (-0.05, 0.12)  # m, support rectangle in the sole frame
 FOOT_Y = (-0.025, 0.025)
@@ -162,12 +162,12 @@ def other(side: str) -> str:
     return "right" if side == "left" else "left"
 
 
-def load_g1(joints: int = 12) -> BipedModel:
+def load_g1(joints: int = DEFAULT_JOINTS) -> BipedModel:
     """The reduced G1 model with sole frames, built once per process and size.
 
     ``joints``: 12 (the legs; waist and arms locked) or 15 (the legs and the waist; arms
-    locked); see :data:`JOINT_COUNTS`. ``load_g1()`` and ``load_g1(12)`` are the same
-    object.
+    locked); see :data:`JOINT_COUNTS`. ``load_g1()`` is the default model
+    (:data:`DEFAULT_JOINTS`), the same object as ``load_g1(15)``.
     """
     if joints not in JOINT_COUNTS:
         raise ValueError(f"joints must be one of {JOINT_COUNTS}, got {joints!r}")

@@ -32,7 +32,7 @@ from scipy.optimize import minimize
 
 from mpteleop.biped.design import GaitDesign, design_gait, initial_state
 from mpteleop.biped.gait import GaitFell, StepMap, fixed_point, reduced_state
-from mpteleop.biped.model import JOINT_COUNTS, load_g1
+from mpteleop.biped.model import DEFAULT_JOINTS, JOINT_COUNTS, load_g1
 from mpteleop.biped.simulate import SimConfig, Walker
 from mpteleop.biped.trajopt import (
     TrajOptConfig,
@@ -145,10 +145,10 @@ class GaitRecipe:
         The keyframe design (the start and the step length, width and duration kept).
     dt : float, default=0.005
         Integration step, s.
-    joints : int, default=12
-        The model's actuated joints (:func:`~mpteleop.biped.model.load_g1`): 12 (legs,
-        waist locked upright) or 15 (legs and waist, the waist's outputs starting at the
-        keyframe design's upright torso).
+    joints : int, default=15
+        The model's actuated joints (:func:`~mpteleop.biped.model.load_g1`): 15 (legs and
+        waist, the waist's outputs starting at the keyframe design's upright torso) or 12
+        (legs, waist locked upright).
     """
 
     straight: TrajOptConfig = field(default_factory=_straight_config)
@@ -157,7 +157,7 @@ class GaitRecipe:
     turning: TrajOptConfig = field(default_factory=_turning_config)
     design: GaitDesign = field(default_factory=GaitDesign)
     dt: float = 0.005
-    joints: int = 12
+    joints: int = DEFAULT_JOINTS
 
     def __post_init__(self) -> None:
         if not 0 <= self.turn < 0.6:
@@ -179,8 +179,8 @@ class GaitRecipe:
     def settings(self) -> dict:
         """The recipe as the gait file's metadata records it (JSON-serialisable).
 
-        ``joints`` is recorded only for the 15-joint model: gaits were first made with
-        12 only, so their files and cache keys stay valid.
+        ``joints`` is recorded only when it is not 12: gaits were first made with 12
+        only, so their files and cache keys stay valid.
         """
         out = {
             "design": asdict(self.design),

@@ -744,18 +744,19 @@ def optimise_turning(
     return OptimisedGait(_turning_gait(base, d_start, x, turn), numbers)
 
 
-#: The optimised gait shipped with the package (made by ``mpteleop humanoid optimise-gait``).
+#: The optimised gait shipped with the package, the library's: the 15-joint model's
+#: (made by ``mpteleop humanoid optimise-gait --package``).
 PACKAGED_GAIT = Path(__file__).parent / "data" / "optimised_gait.npz"
-#: The same recipe's gait on the 15-joint model (``optimise-gait --joints 15``), shipped
-#: alongside; the library is built from :data:`PACKAGED_GAIT`.
-PACKAGED_WAIST_GAIT = Path(__file__).parent / "data" / "optimised_gait_15.npz"
+#: The same recipe's gait on the 12-joint model (waist locked), shipped as an option
+#: (``optimise-gait --joints 12``).
+PACKAGED_LOCKED_WAIST_GAIT = Path(__file__).parent / "data" / "optimised_gait_12.npz"
 
 
 def packaged_gait(joints: int) -> Path:
-    """The shipped gait file of the ``joints``-joint model (12: the library's; 15)."""
+    """The shipped gait file of the ``joints``-joint model (15: the library's; 12)."""
     if joints not in JOINT_COUNTS:
         raise ValueError(f"joints must be one of {JOINT_COUNTS}, got {joints!r}")
-    return PACKAGED_GAIT if joints == 12 else PACKAGED_WAIST_GAIT
+    return PACKAGED_GAIT if joints == 15 else PACKAGED_LOCKED_WAIST_GAIT
 
 
 GAIT_FIELDS = ("alpha", "alpha_v", "theta0", "theta1", "dalpha", "dalpha_start")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 
+from mpteleop.biped.sizes import DEFAULT_JOINTS, JOINT_COUNTS
 from mpteleop.cli.options import add_command, add_out, add_workers
 from mpteleop.validators import (
     finite_float,
@@ -206,8 +207,8 @@ def _add_optimise_gait(sub) -> None:
     o.add_argument("--dt", type=positive_float, default=0.005, help="integration step, s (0.005)")
     _add_joints(
         o,
-        "the model's actuated joints: 12 (legs, waist locked upright) or 15 (legs and "
-        "waist: the 6-DoF base and 15 joints of the paper) (12)",
+        "the model's actuated joints: 15 (legs and waist: the 6-DoF base and 15 joints "
+        "of the paper) or 12 (legs, waist locked upright) (15)",
     )
     add_workers(
         o,
@@ -224,8 +225,8 @@ def _add_optimise_gait(sub) -> None:
         "--package",
         action="store_true",
         help="also write the shipped gait of its model: the library's "
-        "(mpteleop/biped/data/optimised_gait.npz; 12 joints) or the 15-joint one "
-        "(optimised_gait_15.npz)",
+        "(mpteleop/biped/data/optimised_gait.npz; 15 joints) or the 12-joint one "
+        "(optimised_gait_12.npz)",
     )
 
 
@@ -251,13 +252,16 @@ def _add_turns(sub) -> None:
     which.add_argument("--gait", default=None, help="a gait .npz (default: the shipped gait)")
     _add_joints(
         which,
-        "the shipped gait of this model: 12 joints (the library's) or 15 (legs and waist) (12)",
+        "the shipped gait of this model: 15 joints (legs and waist; the library's) or 12 "
+        "(waist locked) (15)",
     )
 
 
 def _add_joints(parser, help_text: str) -> None:
-    """``--joints {12,15}``: the walker model's size (default 12)."""
-    parser.add_argument("--joints", type=positive_int, choices=(12, 15), default=12, help=help_text)
+    """``--joints {12,15}``: the walker model's size (default :data:`DEFAULT_JOINTS`)."""
+    parser.add_argument(
+        "--joints", type=positive_int, choices=JOINT_COUNTS, default=DEFAULT_JOINTS, help=help_text
+    )
 
 
 def _add_search_design(sub) -> None:

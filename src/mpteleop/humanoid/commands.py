@@ -30,7 +30,6 @@ from mpteleop.biped.library import (
     default_cache_dir,
     load_tables,
     save_tables,
-    spec_gait,
 )
 from mpteleop.biped.optimise import GaitRecipe, optimise, steady_turns
 from mpteleop.biped.optimise import optimise_gait as run_optimisation
@@ -175,9 +174,8 @@ def gait_command(args) -> str:
         f"--restore-iterations {args.restore_iterations}",
         f"--turn-iterations {args.turn_iterations}",
         f"--dt {args.dt!r}",
+        f"--joints {args.joints}",
     ]
-    if args.joints != 12:
-        words.append(f"--joints {args.joints}")
     if args.step_bound is not None:
         words.append(f"--step-bound {args.step_bound!r}")
     if args.no_cost_phase:
@@ -289,14 +287,11 @@ def turns(args) -> int:
     """Print the CoP margins of steady turns."""
     spec = LibrarySpec()
     design, dt = spec.design, spec.dt
-    name = args.gait or ("the shipped gait" if args.joints == 12 else "the 15-joint gait")
-    path = Path(args.gait) if args.gait else (packaged_gait(15) if args.joints == 15 else None)
-    if path is not None:  # a gait file of optimise-gait records its design and step
-        gait, meta = load_gait(path)
-        design = GaitDesign(**meta["design"]) if "design" in meta else design
-        dt = float(meta.get("dt", dt))
-    else:
-        gait = spec_gait(spec)
+    name = args.gait or f"the shipped {args.joints}-joint gait"
+    path = Path(args.gait) if args.gait else packaged_gait(args.joints)
+    gait, meta = load_gait(path)  # a gait file of optimise-gait records its design and step
+    design = GaitDesign(**meta["design"]) if "design" in meta else design
+    dt = float(meta.get("dt", dt))
     rows = steady_turns(gait, args.turns, args.steps, design=design, dt=dt)
     print(
         f"steady turns of {name} ({gait.n_joints} joints), {args.steps} steps from the "

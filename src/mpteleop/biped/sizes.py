@@ -1,0 +1,6 @@
+"""The walker model's sizes, importable without pinocchio (the command line's choices)."""
+
+#: The model sizes: actuated joints (legs only, or legs and waist).
+JOINT_COUNTS = (12, 15)
+#: The model the shipped gait, library and studies use: the paper's 6-DoF base and 15 joints.
+DEFAULT_JOINTS = 15
