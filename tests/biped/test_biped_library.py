@@ -206,3 +206,22 @@ def test_a_step_that_leaves_the_models_domain_is_a_table_cell_without_outcome():
     np.testing.assert_array_equal(table["table_dyaw"][:, -1], table["table_dyaw"][:, -2])
     assert table["table_base"].shape == (5, 5, N_BASE, 4)
     assert all(np.all(np.isfinite(v)) for v in table.values())
+
+
+def test_the_step_table_is_exact_at_its_grid_points():
+    """The cubic spline of the shipped 21 × 21 table passes through its full-simulation
+    outcomes: SciPy's default iterative solver left ≈ 1e-6 rad there, which a walk summed
+    step by step (0.36 mrad of heading over a lap of 840 steps)."""
+    from mpteleop.biped.fastpath import StepTable
+
+    t = GaitLibrary.load(LibrarySpec()).tables
+    table = StepTable(t)
+    grid = t["table_grid"]
+    assert len(grid) == 21
+    for i in range(0, 21, 4):
+        for j in range(0, 21, 5):
+            out = table(float(grid[i]), float(grid[j]))
+            assert out["dyaw"] == pytest.approx(t["table_dyaw"][i, j], abs=1e-12)
+            np.testing.assert_allclose(out["offset"], t["table_offset"][i, j], atol=1e-12)
+            np.testing.assert_allclose(out["xi"], t["table_xi"][i, j], atol=1e-10)
+            assert out["margin"] == pytest.approx(t["table_margin"][i, j], abs=1e-12)

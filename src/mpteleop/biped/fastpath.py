@@ -8,7 +8,7 @@ the swing sole's start yaw γ (the previous step's steering) and on its own stee
 offset (m) and yaw (rad) in the old sole's frame, the duration (s), the smallest
 centre-of-pressure margin (m, negative when the full simulation falls), the next reduced state
 ξ and the base path (x, y, z m, yaw rad, in the sole frame, at N evenly spaced times).
-Between grid points it is interpolated with cubic splines.
+Between grid points it is interpolated with cubic splines, exact at the grid points.
 
 How well this matches the full hybrid simulation over a lap is measured (not assumed)
 by ``mpteleop humanoid verify-fast-path`` and a test over a shorter walk.
@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 from scipy.interpolate import RegularGridInterpolator
+from scipy.sparse.linalg import spsolve
 
 from mpteleop.biped.gait import GaitFell, StepMap
 from mpteleop.biped.model import BipedModel
@@ -115,7 +116,10 @@ class StepTable:
             axis=2,
         )
         self._nxi = tables["table_xi"].shape[2]
-        self._interp = RegularGridInterpolator(pts, flat, method=method)
+        # the spline's coefficients by a direct solve: SciPy's default iterative solver
+        # (gcrotmk) leaves ≈ 1e-6 of error at the nodes, which the walk sums step by step
+        solver = {"solver": spsolve} if method == "cubic" else {}
+        self._interp = RegularGridInterpolator(pts, flat, method=method, **solver)
 
     def __call__(self, gamma: float, beta: float) -> dict[str, np.ndarray]:
         """Interpolated outcome of one step.
