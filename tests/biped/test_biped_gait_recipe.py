@@ -117,13 +117,16 @@ def test_recipe_refuses_a_continuation_that_does_not_increase():
 
 def test_one_command_runs_straight_and_turning(tmp_path, capsys):
     """The pipeline with one SLSQP iteration per phase (10 ms steps, no cost phase), from
-    the shipped gait (one iteration from the design does not give a gait that walks)."""
+    the shipped gait (one iteration from the design does not give a gait that walks), and
+    a continuation of two turns (0.15 then 0.275 rad per step; the default's three are
+    checked on the shipped gait's schedule)."""
     from mpteleop.biped.design import design_gait
     from mpteleop.biped.model import load_g1
 
     out = tmp_path / "gait.npz"
     options = [
         *("--iterations", "1", "--turn-iterations", "1", "--no-cost-phase", "--dt", "0.01"),
+        *("--turn", "0.275", "--warm-turns=0.15"),
         *("--start", str(PACKAGED_GAIT), "--cache-dir", str(tmp_path / "cache")),
         *("--out", str(out)),
     ]
@@ -133,7 +136,7 @@ def test_one_command_runs_straight_and_turning(tmp_path, capsys):
     gait, meta = load_gait(out)
     start = load_gait(PACKAGED_GAIT)[0]
     recipe = gait_recipe(_args(*options))
-    assert recipe.turn == 0.4 and recipe.warm_turns == (0.15, 0.275)
+    assert recipe.turn == 0.275 and recipe.warm_turns == (0.15,)
     assert recipe.dt == 0.01 and not recipe.straight.cost_phase
     assert {k: meta[k] for k in recipe.settings()} == recipe.settings()
     assert meta["start"]["digest"] == gait_digest(start)
@@ -145,16 +148,16 @@ def test_one_command_runs_straight_and_turning(tmp_path, capsys):
     assert meta["seconds"] == pytest.approx(seconds, rel=0.2)
     # both optimisations ran: one iteration, its Jacobian and its line search
     phases = [meta["straight"], *meta["warm_turning"], meta["turning"]]
-    for numbers, n in zip(phases, (74, 70, 70, 70), strict=True):
-        # (one iteration at 0.4 rad from a poor start ends worse still: the start is kept)
+    for numbers, n in zip(phases, (74, 70, 70), strict=True):
+        # (a phase whose one iteration ends worse than its start keeps the start)
         assert numbers["margin_phase"].startswith("Iteration limit reached")
         assert numbers["n_evaluations"] > n
         assert numbers["cost_phase"] == "not run"
-    assert gait.steer_turns.tolist() == [0.15, 0.275, 0.4]
+    assert gait.steer_turns.tolist() == [0.15, 0.275]
     assert not np.array_equal(gait.alpha, start.alpha)  # the straight coefficients moved
     designed = design_gait(load_g1(), recipe.design)
     # and the steering directions (a phase whose one iteration ends worse than its start
-    # keeps the start, but not all three do)
+    # keeps the start, but not both do)
     linear = gait.steer_turns[:, None, None] * designed.dalpha
     assert not np.allclose(gait.steer_offsets, linear)
     assert meta["orbit"]["step_length"] > 0.1 and meta["orbit"]["min_cop_margin"] > 0
