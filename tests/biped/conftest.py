@@ -10,9 +10,9 @@ from functools import cache
 
 import pytest
 
-pytest.importorskip("pinocchio")
+from mpteleop.biped.sizes import DEFAULT_JOINTS, JOINT_COUNTS  # needs no pinocchio
 
-from mpteleop.biped.sizes import DEFAULT_JOINTS, JOINT_COUNTS  # noqa: E402
+pytest.importorskip("pinocchio")
 
 
 def pytest_generate_tests(metafunc):

@@ -28,7 +28,8 @@ import numpy as np
 
 from mpteleop.biped.bezier import bezier_with, derivative_coefficients
 from mpteleop.biped.dynamics import Terms
-from mpteleop.biped.model import JOINT_COUNTS, BipedModel
+from mpteleop.biped.model import BipedModel
+from mpteleop.biped.sizes import JOINT_COUNTS
 
 #: Stance/swing-ordered index of the stance ankle pitch (the one joint not an output).
 STANCE_ANKLE_PITCH = 4

@@ -3,7 +3,7 @@
 The masses, inertias, lengths and joint limits are those of the Unitree G1 humanoid
 (``g1_29dof_rev_1_0.urdf`` of the PyPI package ``example-robot-data``; 33.3 kg, leg length
 0.79 m from hip to sole). Both arms (7 joints each) are locked at their neutral angles
-with :func:`pinocchio.buildReducedModel`. Two model sizes (:data:`JOINT_COUNTS`): 12
+with :func:`pinocchio.buildReducedModel`. Two model sizes (``sizes.JOINT_COUNTS``): 12
 actuated joints (the legs; the waist's 3 joints locked too) or 15 (the legs and the
 waist: yaw, roll, pitch; the paper's 6-DoF base and 15 actuated joints, the default), on a
 floating base (R³ × SO(3)). Each foot gets a *sole* frame on the ground plane of
@@ -31,7 +31,7 @@ try:
 except ImportError as exc:  # pragma: no cover - exercised only without the extra
     raise ImportError("the humanoid needs pinocchio: pip install 'mpteleop[humanoid]'") from exc
 
-from mpteleop.biped.sizes import DEFAULT_JOINTS, JOINT_COUNTS
+from mpteleop.biped.sizes import DEFAULT_JOINTS, check_joints
 
 LEG_JOINTS = ("hip_pitch", "hip_roll", "hip_yaw", "knee", "ankle_pitch", "ankle_roll")
 SIDES = ("left", "right")
@@ -166,12 +166,10 @@ def load_g1(joints: int = DEFAULT_JOINTS) -> BipedModel:
     """The reduced G1 model with sole frames, built once per process and size.
 
     ``joints``: 12 (the legs; waist and arms locked) or 15 (the legs and the waist; arms
-    locked); see :data:`JOINT_COUNTS`. ``load_g1()`` is the default model
+    locked); see :data:`~mpteleop.biped.sizes.JOINT_COUNTS`. ``load_g1()`` is the default model
     (:data:`DEFAULT_JOINTS`), the same object as ``load_g1(15)``.
     """
-    if joints not in JOINT_COUNTS:
-        raise ValueError(f"joints must be one of {JOINT_COUNTS}, got {joints!r}")
-    return _build_g1(int(joints))
+    return _build_g1(check_joints(joints))
 
 
 @cache

@@ -32,8 +32,9 @@ from scipy.optimize import minimize
 
 from mpteleop.biped.design import GaitDesign, design_gait, initial_state
 from mpteleop.biped.gait import GaitFell, StepMap, fixed_point, reduced_state
-from mpteleop.biped.model import DEFAULT_JOINTS, JOINT_COUNTS, load_g1
+from mpteleop.biped.model import load_g1
 from mpteleop.biped.simulate import SimConfig, Walker
+from mpteleop.biped.sizes import DEFAULT_JOINTS, check_joints
 from mpteleop.biped.trajopt import (
     TrajOptConfig,
     load_gait,
@@ -173,8 +174,7 @@ class GaitRecipe:
             )
         if not self.dt > 0:
             raise ValueError("dt must be > 0")
-        if self.joints not in JOINT_COUNTS:
-            raise ValueError(f"joints must be one of {JOINT_COUNTS}, got {self.joints!r}")
+        check_joints(self.joints)
 
     def settings(self) -> dict:
         """The recipe as the gait file's metadata records it (JSON-serialisable).

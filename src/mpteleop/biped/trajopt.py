@@ -60,8 +60,9 @@ from scipy.optimize import minimize
 from mpteleop.biped.dynamics import GRAVITY
 from mpteleop.biped.gait import StepMap
 from mpteleop.biped.hzd import StepGait
-from mpteleop.biped.model import FOOT_X, FOOT_Y, JOINT_COUNTS, BipedModel
+from mpteleop.biped.model import FOOT_X, FOOT_Y, BipedModel
 from mpteleop.biped.simulate import S_SCUFF, SIMULATION_ERRORS, SimConfig, Walker
+from mpteleop.biped.sizes import check_joints
 
 #: A candidate whose simulation raises one of ``SIMULATION_ERRORS`` is a penalty for
 #: SLSQP (objective 1e3 and every row −1) and NaN for IPOPT.
@@ -754,9 +755,7 @@ PACKAGED_LOCKED_WAIST_GAIT = Path(__file__).parent / "data" / "optimised_gait_12
 
 def packaged_gait(joints: int) -> Path:
     """The shipped gait file of the ``joints``-joint model (15: the library's; 12)."""
-    if joints not in JOINT_COUNTS:
-        raise ValueError(f"joints must be one of {JOINT_COUNTS}, got {joints!r}")
-    return PACKAGED_GAIT if joints == 15 else PACKAGED_LOCKED_WAIST_GAIT
+    return PACKAGED_GAIT if check_joints(joints) == 15 else PACKAGED_LOCKED_WAIST_GAIT
 
 
 GAIT_FIELDS = ("alpha", "alpha_v", "theta0", "theta1", "dalpha", "dalpha_start")
