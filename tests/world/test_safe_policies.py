@@ -111,6 +111,21 @@ def test_obstacle_conditions_need_a_map():
     assert isinstance(make_env("forest", "nearest-safe").policy, SafePolicy)
 
 
+def test_the_oracle_ruler_prunes_where_there_is_a_map():
+    """Among obstacles the ruler chooses among safe primitives, as adaptive does."""
+    intent = np.array([0.0])  # the operator means straight on, into the wall
+    free = get_condition("oracle").build(ConditionContext(intent_source=lambda: intent))
+    assert not isinstance(free, SafePolicy)
+    ctx = ConditionContext(intent_source=lambda: intent, pruner=wall_ahead())
+    ruler = get_condition("oracle").build(ctx)
+    assert isinstance(ruler, SafePolicy)
+    ruler.reset(LIB)
+    far = ruler.select(0.0, np.array([0.0]), True, context(0.5))
+    assert far is not None and far.index == 10  # nothing pruned: the band's choice
+    near = ruler.select(0.0, np.array([0.0]), True, context(2.2))
+    assert near is not None and near.index != 10 and ruler.last.safe[near.index]
+
+
 def test_study_defaults_fit_the_scenarios():
     from mpteleop.study import StudyConfig, StudyConfigError
 
