@@ -71,8 +71,8 @@ def _time_study(which: str) -> float:
 
 def _model_step(joints: int):
     """One full step of the shipped gait of the ``joints``-joint model, as a callable."""
-    from mpteleop.biped.design import GaitDesign, initial_state
-    from mpteleop.biped.gait import StepMap, reduced_state
+    from mpteleop.biped.design import GaitDesign
+    from mpteleop.biped.gait import settled_state
     from mpteleop.biped.model import load_g1
     from mpteleop.biped.simulate import SimConfig, Walker, state_on_foot
     from mpteleop.biped.trajopt import load_gait, packaged_gait
@@ -80,11 +80,7 @@ def _model_step(joints: int):
     gait, meta = load_gait(packaged_gait(joints))
     bm = load_g1(joints)
     walker = Walker(bm, SimConfig(dt=meta["dt"], check_falls=False))
-    q, v = initial_state(bm, GaitDesign(**meta["design"]))
-    xi = reduced_state(bm, q, v, "left")
-    warm = StepMap(walker, gait)
-    for _ in range(3):
-        xi = warm(xi).xi
+    xi = settled_state(bm, gait, GaitDesign(**meta["design"]), meta["dt"])
     q, v = state_on_foot(bm, bm.data(), xi[:joints], xi[joints:], "left")
     return lambda: walker.step(q, v, "left", gait)
 

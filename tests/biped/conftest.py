@@ -33,17 +33,10 @@ def _gait(joints: int):
 @cache
 def _orbit_state(joints: int):
     """A post-impact state on the straight periodic orbit (3 steps from the keyframes)."""
-    from mpteleop.biped.design import initial_state
-    from mpteleop.biped.gait import StepMap, reduced_state
+    from mpteleop.biped.gait import settled_state
     from mpteleop.biped.model import load_g1
-    from mpteleop.biped.simulate import SimConfig, Walker
 
-    bm = load_g1(joints)
-    q, v = initial_state(bm)
-    warm = StepMap(Walker(bm, SimConfig(check_falls=False)), _gait(joints))
-    xi = reduced_state(bm, q, v, "left")
-    for _ in range(3):
-        xi = warm(xi).xi
+    xi = settled_state(load_g1(joints), _gait(joints))
     xi.flags.writeable = False  # shared by the tests: they copy it to change it
     return xi
 

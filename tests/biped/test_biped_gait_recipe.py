@@ -63,11 +63,10 @@ def test_shipped_gait_is_made_by_the_default_command(joints):
     with > 20 mm of CoP margin. If this fails, the defaults or the code changed since it
     was made: rerun ``mpteleop humanoid optimise-gait --joints N --package`` and rebuild
     the libraries."""
-    from mpteleop.biped.design import initial_state
-    from mpteleop.biped.gait import StepMap, reduced_state
+    from mpteleop.biped.gait import StepMap, settled_state
     from mpteleop.biped.library import GAIT_CODE_VERSION
     from mpteleop.biped.model import load_g1
-    from mpteleop.biped.simulate import SimConfig, Walker
+    from mpteleop.biped.simulate import Walker
 
     gait, meta = load_gait(packaged_gait(joints))
     recipe = GaitRecipe(joints=joints)
@@ -86,11 +85,7 @@ def test_shipped_gait_is_made_by_the_default_command(joints):
     assert gait.steer_turns.tolist() == [*recipe.warm_turns, recipe.turn]
     assert [w["turn"] for w in meta["warm_turning"]] == list(recipe.warm_turns)
     bm = load_g1(joints)
-    q, v = initial_state(bm, recipe.design)
-    warm = StepMap(Walker(bm, SimConfig(check_falls=False)), gait)
-    xi = reduced_state(bm, q, v, "left")
-    for _ in range(3):  # the keyframe start is off the orbit (as the recipe's start)
-        xi = warm(xi).xi
+    xi = settled_state(bm, gait, recipe.design)  # the keyframe start is off the orbit
     out = StepMap(Walker(bm), gait)(xi)  # GaitFell if it falls
     assert out.result.min_cop_margin > 0.02
 

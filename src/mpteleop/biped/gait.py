@@ -28,9 +28,10 @@ import numpy as np
 import pinocchio as pin
 from scipy.linalg import solve_discrete_are
 
+from mpteleop.biped.design import GaitDesign, initial_state
 from mpteleop.biped.hzd import StepGait
 from mpteleop.biped.model import BipedModel
-from mpteleop.biped.simulate import StepResult, Walker, state_on_foot
+from mpteleop.biped.simulate import SimConfig, StepResult, Walker, state_on_foot
 
 
 def reduced_state(bm: BipedModel, q: np.ndarray, v: np.ndarray, stance: str) -> np.ndarray:
@@ -97,6 +98,27 @@ class GaitFell(RuntimeError):
         super().__init__(f"the step fell: {reason}")
         self.reason = reason
         self.result = result
+
+
+def settled_state(
+    bm: BipedModel,
+    gait: StepGait,
+    design: GaitDesign | None = None,
+    dt: float = 0.005,
+    steps: int = 3,
+) -> np.ndarray:
+    """ξ (2n,), left stance: the design's keyframe start after ``steps`` straight steps.
+
+    The keyframe start is off the periodic orbit; its transient dies out over the steps,
+    which run without the validity checks (``check_falls=False``), so the state is near
+    the orbit and a fixed-point search with the checks can start from it.
+    """
+    q, v = initial_state(bm, design)
+    xi = reduced_state(bm, q, v, "left")
+    warm = StepMap(Walker(bm, SimConfig(dt=dt, check_falls=False)), gait)
+    for _ in range(steps):
+        xi = warm(xi).xi
+    return xi
 
 
 def fixed_point(

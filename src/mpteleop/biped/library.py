@@ -38,7 +38,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from mpteleop.biped.design import GaitDesign, design_gait, initial_state
+from mpteleop.biped.design import GaitDesign, design_gait
 from mpteleop.biped.fastpath import build_step_table
 from mpteleop.biped.gait import (
     GaitFell,
@@ -47,7 +47,7 @@ from mpteleop.biped.gait import (
     dlqr,
     fixed_point,
     linearise,
-    reduced_state,
+    settled_state,
 )
 from mpteleop.biped.hzd import StepGait
 from mpteleop.biped.model import load_g1
@@ -167,13 +167,9 @@ def _walker(spec: LibrarySpec) -> tuple[StepMap, object]:
 def build_controller(spec: LibrarySpec) -> Controller:
     """Steps 1–3 of the pipeline: straight fixed point, linearisation, DLQR gain."""
     step, bm = _walker(spec)
-    q0, v0 = initial_state(bm, spec.design)
-    xi0 = reduced_state(bm, q0, v0, "left")
     # the keyframe start is not on the orbit: let its transient die out without the
     # validity checks, then find the fixed point with them
-    warm = StepMap(Walker(bm, SimConfig(dt=spec.dt, check_falls=False)), step.gait)
-    for _ in range(3):
-        xi0 = warm(xi0).xi
+    xi0 = settled_state(bm, step.gait, spec.design, spec.dt)
     xi_star, jac, res = fixed_point(step, xi0, n_iter=1, newton=1)
     a, b = linearise(step, xi_star)
     q = np.diag([spec.q_heading] + [spec.q_state] * len(xi_star))

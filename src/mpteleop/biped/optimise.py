@@ -30,8 +30,8 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import minimize
 
-from mpteleop.biped.design import GaitDesign, design_gait, initial_state
-from mpteleop.biped.gait import GaitFell, StepMap, fixed_point, reduced_state
+from mpteleop.biped.design import GaitDesign, design_gait
+from mpteleop.biped.gait import GaitFell, StepMap, fixed_point, settled_state
 from mpteleop.biped.model import load_g1
 from mpteleop.biped.simulate import SimConfig, Walker
 from mpteleop.biped.sizes import DEFAULT_JOINTS, check_joints
@@ -57,11 +57,9 @@ NAMES = (
 def evaluate_design(design: GaitDesign, turn: float = 0.05) -> tuple[float, int]:
     """(smallest CoP margin m, saturated integration steps) of the orbit and turns."""
     bm = load_g1()
-    step = StepMap(Walker(bm, SimConfig(check_falls=False)), design_gait(bm, design))
-    q, v = initial_state(bm, design)
-    xi = reduced_state(bm, q, v, "left")
-    for _ in range(3):
-        xi = step(xi).xi
+    gait = design_gait(bm, design)
+    step = StepMap(Walker(bm, SimConfig(check_falls=False)), gait)
+    xi = settled_state(bm, gait, design)
     out = step(xi)
     margins, sat = [out.result.min_cop_margin], out.result.saturated
     for sign in (1.0, -1.0):
@@ -100,11 +98,7 @@ def orbit_of(gait, bm, design: GaitDesign, dt: float = 0.005):
     ``(ξ*, residual, (step length m, lateral offset m, duration s))``: three steps
     without the validity checks, one iteration and one Newton step (as the library).
     """
-    q, v = initial_state(bm, design)
-    xi = reduced_state(bm, q, v, "left")
-    warm = StepMap(Walker(bm, SimConfig(dt=dt, check_falls=False)), gait)
-    for _ in range(3):
-        xi = warm(xi).xi
+    xi = settled_state(bm, gait, design, dt)
     step = StepMap(Walker(bm, SimConfig(dt=dt)), gait)
     xi_star, _, res = fixed_point(step, xi, n_iter=1, newton=1)
     out = step(xi_star)
