@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from mpteleop.metrics.obstacles import collision_metrics, stop_metrics
+from mpteleop.metrics.obstacles import collision_metrics, rest_metrics, stop_metrics
 from mpteleop.scenarios import get_scenario
 from mpteleop.scenarios.obstacles import forest_world, operator_route
 from mpteleop.study.trial import TrialSpec, run_trial, trial_seed
@@ -83,6 +83,26 @@ def test_collision_metrics_in_closed_form():
     assert s["stops"] == 1 and s["stopped_time_s"] == pytest.approx(0.3)
 
 
+def test_halts_count_the_robot_coming_to_rest_after_it_first_moved():
+    tick, cruise = 0.1, 0.5
+    # at rest for 3 ticks at the start (not counted), 0.5 m/s, at rest for 4 ticks, moving,
+    # then a slow crawl just below 10 % of the cruise speed for 2 ticks
+    steps = [0.0] * 3 + [0.05] * 5 + [0.0] * 4 + [0.05] * 3 + [0.0049] * 2 + [0.05]
+    x = np.concatenate([[0.0], np.cumsum(steps)])
+    pos = np.column_stack((x, np.zeros_like(x), np.zeros_like(x)))
+    m = rest_metrics(pos, tick, cruise)
+    assert m["halts"] == 2 and m["rest_time_s"] == pytest.approx(0.6)
+    # the same path turned and offset: planar speed only; z is ignored
+    turned = np.column_stack((x * 0.6 + 2.0, x * 0.8 - 1.0, np.linspace(0.0, 3.0, x.size)))
+    assert rest_metrics(turned, tick, cruise) == m
+    # never moving, a single position, or nothing: no halt
+    for still in (np.zeros((5, 3)), np.zeros((1, 3)), np.zeros((0, 3))):
+        assert rest_metrics(still, tick, cruise) == {"halts": 0, "rest_time_s": 0.0}
+    # steady motion: no halt
+    moving = np.column_stack((np.arange(10) * 0.05, np.zeros(10), np.zeros(10)))
+    assert rest_metrics(moving, tick, cruise)["halts"] == 0
+
+
 def test_a_tight_trial_collides_without_assistance_and_not_with_it():
     sc = "forest-tight"
     seed = trial_seed(0, sc, "N2", 0)
@@ -93,3 +113,6 @@ def test_a_tight_trial_collides_without_assistance_and_not_with_it():
     assert rows["none"].metrics["collisions"] > 0
     assert rows["nearest-safe"].metrics["collisions"] == 0
     assert rows["nearest-safe"].metrics["min_clearance_m"] > 0.0
+    # the forward-arc library keeps its speed: only a stop command brings the robot to rest
+    assert rows["none"].metrics["halts"] == 0 and rows["none"].metrics["stops"] == 0
+    assert rows["nearest-safe"].metrics["halts"] <= rows["nearest-safe"].metrics["stops"]

@@ -56,6 +56,8 @@ METRICS = (
     ("min_clearance_m", "Smallest clearance, footprint to obstacle", "m", 3, False),
     ("stops", "Stops commanded by the assistance", "-", 2, False),
     ("stopped_time_s", "Time at the stop command", "s", 1, False),
+    ("halts", "Halts (the robot comes to rest)", "-", 2, False),
+    ("rest_time_s", "Time at rest", "s", 1, False),
 )
 
 
@@ -331,6 +333,7 @@ PAIRED_METRICS = (
 OBSTACLE_PAIRED_METRICS = (
     ("collisions", "collisions", 2),
     ("stops", "stops commanded", 2),
+    ("halts", "halts (the robot comes to rest)", 2),
     ("completion_time_s", "completion time [s]", 1),
     ("progress_fraction", "progress (fraction of the task)", 3),
     ("intent_error_executed_steps", "intent error of the executed action [grid steps]", 2),

@@ -43,7 +43,7 @@ from mpteleop.env import child_seeds, run_episode
 from mpteleop.env.episode import IntentRecordingOperator
 from mpteleop.env.factory import build_env, resolve_scenario
 from mpteleop.metrics import TrialResult, TrialStatus, summarize
-from mpteleop.metrics.obstacles import collision_metrics, stop_metrics
+from mpteleop.metrics.obstacles import collision_metrics, rest_metrics, stop_metrics
 from mpteleop.platforms import Platform, TrialSignals, get_platform, platform_of_vehicle
 from mpteleop.primitives.library import PrimitiveLibrary
 from mpteleop.settings import update
@@ -385,6 +385,7 @@ def run_trial(spec: TrialSpec) -> TrialOutcome:
             collision_metrics(log["position"], env.tick, scenario.world, plat.footprint_radius)
         )
         metrics.update(stop_metrics(log["index"], log["stale"], log["switched"], env.tick))
+        metrics.update(rest_metrics(log["position"], env.tick, scenario.forward_speed))
     diagnostics = vehicle.diagnostics()
     metrics.update(diagnostics)
     metrics.update(plat.trial_metrics(TrialSignals(new_input, env.failure, diagnostics)))
