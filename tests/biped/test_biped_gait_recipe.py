@@ -53,6 +53,14 @@ def test_cli_defaults_are_the_recipe():
     assert (config["solver"], config["step_bound"], config["restore_iter"]) == ("ipopt", 0.1, 5)
     assert gait_recipe(_args_of_command(gait_command(ipopt))) == gait_recipe(ipopt)
     assert gait_cache_key(gait_recipe(ipopt)) != gait_cache_key(GaitRecipe())
+    # a restoration after each steering optimisation: the turning config's, keyed likewise
+    assert "restore_iter" not in GaitRecipe().settings()["turning_config"]
+    restoring = _args("--turn-restore-iterations", "10")
+    assert gait_recipe(restoring).turning.restore_iter == 10
+    assert gait_recipe(restoring).settings()["turning_config"]["restore_iter"] == 10
+    assert gait_recipe(restoring).straight == GaitRecipe().straight
+    assert gait_recipe(_args_of_command(gait_command(restoring))) == gait_recipe(restoring)
+    assert gait_cache_key(gait_recipe(restoring)) != gait_cache_key(GaitRecipe())
 
 
 @pytest.mark.parametrize("joints", [15, 12])

@@ -338,6 +338,40 @@ def test_restoration_from_an_infeasible_last_iterate(monkeypatch):
             np.testing.assert_array_equal(x, start)
 
 
+@pytest.mark.parametrize("restore", [0, 20])
+def test_a_margin_phase_alone_is_restored_when_it_ends_infeasible(monkeypatch, restore):
+    """Without a cost phase (a steering optimisation), a margin phase ending where another
+    row is violated (a stand-in stopping at (−0.5, −1.5): rows (1.5, 2.0, −0.5)) is
+    followed, with ``restore_iter``, by a restoration that maximises the smallest slack of
+    every row, the CoP rows held to the cost phase's margin min(0.5, 1.5 − 0.1) = 0.5; the
+    result then holds every row. Without it the phase's point is the result, as before."""
+    from scipy.optimize import OptimizeResult
+
+    from mpteleop.biped import trajopt
+    from mpteleop.biped.trajopt import _optimise
+
+    stop = np.array([-0.5, -1.5])
+    monkeypatch.setattr(
+        trajopt,
+        "_margin_phase",
+        lambda sim, x0, cop, cfg: (stop, 1.5, OptimizeResult(message="Iteration limit reached")),
+    )
+    cop = np.array([True, True, False])
+    cfg = TrajOptConfig(
+        min_margin=0.5, margin_slack=0.1, fd_step=1e-7, cost_phase=False, restore_iter=restore
+    )
+    x, numbers = _optimise(_closed_form, np.zeros(2), cop, cfg, None)
+    assert numbers["cost_phase"] == "not run" and not numbers["cost_phase_kept"]
+    if not restore:
+        np.testing.assert_array_equal(x, stop)
+        assert numbers["margin_phase"] == "Iteration limit reached"
+        return
+    _, rows = _closed_form(x)
+    assert np.min(rows - np.array([0.5, 0.5, 0.0])) >= -1e-6
+    assert numbers["min_other_row"] >= -1e-6 and numbers["min_cop_margin"] >= 0.5 - 1e-6
+    assert "restoration from a slack of -0.5" in numbers["margin_phase"]
+
+
 def test_a_margin_phase_never_ends_worse_than_it_started(monkeypatch):
     """If SLSQP stops on an iterate worse than the start by the merit t − v (smallest CoP
     slack less the largest violation of the other rows), as on the real gait when the

@@ -132,7 +132,9 @@ class TrajOptConfig:
         unbounded).
     restore_iter : int, default=0
         SLSQP iterations of a restoration after the cost phase's solver, if its last
-        iterate violates a row: from there, maximise the smallest row's slack.
+        iterate violates a row: from there, maximise the smallest row's slack. Without a
+        cost phase, after the margin phase, if its result violates a row (every CoP row
+        held to the cost phase's margin, :func:`_optimise`).
     """
 
     min_margin: float = 0.015
@@ -482,11 +484,10 @@ def _cost_phase(sim: _Simulated, x0: np.ndarray, cop: np.ndarray, margin: float,
             )
             last, message = res.x, str(res.message)
         sim.nan_failures = False
-        slack = np.min(sim.at(last)[1] - best.lower)
-        if cfg.restore_iter and slack < -FEASIBILITY_TOL:
-            every = np.ones(len(rows0), dtype=bool)
-            _, t, res = _epigraph(sim, last, every, best.lower, cfg.restore_iter, box)
-            message += f"; restoration from a slack of {slack:.3g}: {t:.3g} ({res.message})"
+        rows_last = sim.at(last)[1]
+        slack = np.min(rows_last - best.lower)
+        if cfg.restore_iter:  # its candidates are offered to ``best``; its result is not used
+            message += _restore(sim, last, rows_last, best.lower, cfg.restore_iter, box)[1]
     finally:
         sim.observer = None
         sim.nan_failures = False
@@ -515,10 +516,16 @@ def _two_phases(sim: _Simulated, x0: np.ndarray, cop: np.ndarray, cfg: TrajOptCo
     if log:
         log(f"margin phase: smallest CoP margin {t1 * 1000:.2f} mm ({r1.message})")
     req = min(cfg.min_margin, t1 - cfg.margin_slack)
+    margin_message = str(r1.message)
     if cfg.cost_phase:
         x2, message2 = _cost_phase(sim, x1, cop, req, cfg)
     else:
         x2, message2 = x1, "not run"
+        if cfg.restore_iter:
+            x1, restored = _restore(sim, x1, rows1, np.where(cop, req, 0.0), cfg.restore_iter)
+            x2, margin_message = x1, f"{margin_message}{restored}"
+            if log and restored:
+                log(f"margin phase:{restored}")
     ok = not np.array_equal(x2, x1)
     x = x2
     cost, rows = sim.at(x)
@@ -532,12 +539,35 @@ def _two_phases(sim: _Simulated, x0: np.ndarray, cop: np.ndarray, cfg: TrajOptCo
         "required_margin": float(req),
         "min_other_row0": float(np.min(rows0[~cop])),
         "min_other_row": float(np.min(rows[~cop])),
-        "margin_phase": str(r1.message),
+        "margin_phase": margin_message,
         "cost_phase": message2,
         "cost_phase_solver": cfg.solver if cfg.cost_phase else "none",
         "cost_phase_kept": bool(ok),
         "n_evaluations": sim.n_evaluations,
     }
+
+
+def _restore(
+    sim: _Simulated,
+    x: np.ndarray,
+    rows: np.ndarray,
+    lower: np.ndarray,
+    iterations: int,
+    bounds=None,
+):
+    """A restoration from ``x`` if a row is below its ``lower`` bound: ``(x, message)``.
+
+    ``iterations`` SLSQP iterations (in the box ``bounds``, or None) maximise the smallest
+    slack of every row (``rows`` at ``x``); the result is the restoration's point (or
+    ``x`` if it ends worse, see :func:`_epigraph`); the message is empty when ``x`` needed
+    none.
+    """
+    slack = float(np.min(rows - lower))
+    if slack >= -FEASIBILITY_TOL:
+        return x, ""
+    every = np.ones(len(rows), dtype=bool)
+    restored, t, res = _epigraph(sim, x, every, lower, iterations, bounds)
+    return restored, f"; restoration from a slack of {slack:.3g}: {t:.3g} ({res.message})"
 
 
 def _free_walker(bm: BipedModel, dt: float) -> Walker:

@@ -204,6 +204,14 @@ def _add_optimise_gait(sub) -> None:
         default=16,
         help="SLSQP iterations of each steering optimisation (16)",
     )
+    o.add_argument(
+        "--turn-restore-iterations",
+        type=int_range(0),
+        default=0,
+        help="SLSQP iterations restoring feasibility after each steering optimisation "
+        "if its result violates a row, its CoP rows held to the phase's margin less 1 mm "
+        "(at most 15 mm) (0: none)",
+    )
     o.add_argument("--dt", type=positive_float, default=0.005, help="integration step, s (0.005)")
     _add_joints(
         o,

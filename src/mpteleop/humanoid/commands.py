@@ -144,7 +144,9 @@ def gait_recipe(args):
         restore_iter=args.restore_iterations,
     )
 
-    turning = replace(recipe.turning, max_iter=args.turn_iterations)
+    turning = replace(
+        recipe.turning, max_iter=args.turn_iterations, restore_iter=args.turn_restore_iterations
+    )
     # --turn 0: no steering optimisation, so no continuation either
     warm = tuple(args.warm_turns) if args.turn > 0 else ()
     try:
@@ -173,6 +175,7 @@ def gait_command(args) -> str:
         f"--solver {args.solver}",
         f"--restore-iterations {args.restore_iterations}",
         f"--turn-iterations {args.turn_iterations}",
+        f"--turn-restore-iterations {args.turn_restore_iterations}",
         f"--dt {args.dt!r}",
         f"--joints {args.joints}",
     ]
