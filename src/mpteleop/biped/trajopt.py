@@ -525,7 +525,7 @@ def _two_phases(sim: _Simulated, x0: np.ndarray, cop: np.ndarray, cfg: TrajOptCo
             x1, restored = _restore(sim, x1, rows1, np.where(cop, req, 0.0), cfg.restore_iter)
             x2, margin_message = x1, f"{margin_message}{restored}"
             if log and restored:
-                log(f"margin phase:{restored}")
+                log(f"margin phase{restored}")
     ok = not np.array_equal(x2, x1)
     x = x2
     cost, rows = sim.at(x)
