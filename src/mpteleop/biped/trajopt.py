@@ -522,11 +522,11 @@ def _two_phases(sim: _Simulated, x0: np.ndarray, cop: np.ndarray, cfg: TrajOptCo
     else:
         x2, message2 = x1, "not run"
         if cfg.restore_iter:
-            x1, restored = _restore(sim, x1, rows1, np.where(cop, req, 0.0), cfg.restore_iter)
-            x2, margin_message = x1, f"{margin_message}{restored}"
+            x2, restored = _restore(sim, x1, rows1, np.where(cop, req, 0.0), cfg.restore_iter)
+            margin_message += restored
             if log and restored:
                 log(f"margin phase{restored}")
-    ok = not np.array_equal(x2, x1)
+    ok = cfg.cost_phase and not np.array_equal(x2, x1)  # the cost phase's result is kept
     x = x2
     cost, rows = sim.at(x)
     if log:
