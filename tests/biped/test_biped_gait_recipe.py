@@ -219,3 +219,80 @@ def test_turns_of_the_12_joint_gait_from_the_cli(capsys):
     ]
     with pytest.raises(SystemExit):
         main(["humanoid", "turns", "--joints", "12", "--gait", str(PACKAGED_GAIT)])
+
+
+def test_the_steered_cost_phase_is_a_recorded_setting():
+    """``--steered-cost-iterations K`` (0 by default: none) adds the steered cost phase
+    (IPOPT, its margin, box and restoration) to the recipe: recorded and keyed only when
+    on, its start the recipe without it, the straight gait's key unchanged; it needs a
+    steering schedule."""
+    assert GaitRecipe().steered is None and "steered_config" not in GaitRecipe().settings()
+    args = _args("--steered-cost-iterations", "7", "--steered-min-margin", "0.016")
+    recipe = gait_recipe(args)
+    steered = recipe.steered
+    assert steered is not None and (steered.cost_iter, steered.solver) == (7, "ipopt")
+    assert (steered.min_margin, steered.step_bound, steered.restore_iter) == (0.016, 0.1, 15)
+    config = recipe.settings()["steered_config"]
+    assert (config["cost_iter"], config["solver"], config["step_bound"]) == (7, "ipopt", 0.1)
+    assert recipe.before_steered() == GaitRecipe()
+    assert gait_cache_key(recipe) != gait_cache_key(GaitRecipe())
+    assert straight_cache_key(recipe) == straight_cache_key(GaitRecipe())
+    assert gait_recipe(_args_of_command(gait_command(args))) == recipe
+    assert "--steered-cost-iterations 0" in gait_command(_args())
+    assert "--steered-step-bound" not in gait_command(_args())
+    from mpteleop.validators import UsageError
+
+    with pytest.raises(UsageError, match="steering schedule"):
+        gait_recipe(_args("--turn", "0", "--steered-cost-iterations", "3"))
+    bad_options = (
+        "--steered-cost-iterations=-1",
+        "--steered-step-bound=0",
+        "--steered-min-margin=nan",
+    )
+    for bad in bad_options:
+        with pytest.raises(SystemExit):
+            _args(bad)
+
+
+def test_the_steered_cost_phase_starts_from_the_cached_gait_without_it(
+    tmp_path, capsys, monkeypatch
+):
+    """With a steered cost phase the command first takes the gait of the recipe without
+    it (here the shipped gait, in the cache under that recipe's key: not optimised again),
+    runs the phase from it (a stand-in here) and caches the result under its own key, with
+    the start's key, digest and time recorded; the same command again is a cache hit, and
+    ``--force`` re-runs only the phase."""
+    import shutil
+    from dataclasses import replace
+
+    from mpteleop.humanoid import commands
+
+    shipped, shipped_meta = load_gait(PACKAGED_GAIT)
+    cache = tmp_path / "cache"
+    cache.mkdir()
+    shutil.copy(PACKAGED_GAIT, cache / f"optimised_gait_{gait_cache_key(GaitRecipe())}.npz")
+    starts = []
+
+    def stand_in(recipe, gait, meta, log=None, workers=1):
+        starts.append(gait_digest(gait))
+        moved = replace(gait, alpha=gait.alpha + 1e-3)
+        return moved, {**meta, **recipe.settings(), "steered": {"cost": 1.0}}
+
+    monkeypatch.setattr(commands, "optimise_steered_gait", stand_in)
+    out = tmp_path / "steered.npz"
+    options = ["--steered-cost-iterations", "2", "--cache-dir", str(cache), "--out", str(out)]
+    assert main(["humanoid", "optimise-gait", *options]) == 0
+    printed = capsys.readouterr().out
+    assert "cache hit" in printed and "--steered-cost-iterations 2" in printed
+    assert starts == [shipped_meta["digest"]]
+    gait, meta = load_gait(out)
+    recipe = gait_recipe(_args(*options))
+    assert meta["key"] == gait_cache_key(recipe) and meta["digest"] == gait_digest(gait)
+    assert meta["before_steered"] == {k: shipped_meta[k] for k in ("key", "digest", "seconds")}
+    assert gait_recipe(_args_of_command(meta["command"])) == recipe
+    assert meta["steered"] == {"cost": 1.0} and meta["steered_config"]["cost_iter"] == 2
+    assert (cache / f"optimised_gait_{meta['key']}.npz").exists()
+    assert main(["humanoid", "optimise-gait", *options]) == 0
+    assert "cache hit" in capsys.readouterr().out and len(starts) == 1
+    assert main(["humanoid", "optimise-gait", *options, "--force"]) == 0
+    assert len(starts) == 2 and "cache hit" in capsys.readouterr().out  # the start's

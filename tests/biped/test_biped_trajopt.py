@@ -414,3 +414,78 @@ def test_a_margin_phase_never_ends_worse_than_it_started(monkeypatch):
     x, t_kept, res = _margin_phase(_Simulated(failing, 1e-7), np.zeros(2), cop, cfg)
     np.testing.assert_array_equal(x, good[:2])  # no worse than the start: SLSQP's own
     assert t_kept == 1.2 and res.message == "Iteration limit reached"
+
+
+def test_held_bounds_keep_a_violated_row_at_its_start_value():
+    """A row at or above its bound keeps the bound; one the start violates is held to its
+    start value, so the start itself is feasible."""
+    from mpteleop.biped.trajopt import held_bounds
+
+    bound = np.array([0.015, 0.015, 0.0, 0.0])
+    rows0 = np.array([0.02, 0.01, 0.3, -4e-4])
+    lower = held_bounds(rows0, bound)
+    np.testing.assert_array_equal(lower, [0.015, 0.01, 0.0, -4e-4])
+    assert np.all(rows0 >= lower) and np.all(lower <= bound)
+
+
+def test_steered_cost_phase_holds_the_turns_of_the_schedule(monkeypatch, bm, optimised):
+    """``optimise_steered`` on the shipped gait's straight walk and its 0.4 rad per step
+    turn (a schedule of that turn alone, to keep it short), with a stand-in IPOPT that
+    tries the start and a candidate whose speed coefficients are far off. The rows it
+    sees are the straight
+    step's (the third from the orbit) and ``turn_rows``' from there, each held to its
+    bound or, where the start violates it, to its start value: the start is feasible, the
+    far candidate breaks a row (or its simulation fails), so the result is the start."""
+    import mpteleop.biped._ipopt as ipopt
+    from mpteleop.biped.design import GaitDesign, design_gait
+    from mpteleop.biped.optimise import orbit_of
+    from mpteleop.biped.trajopt import optimise_steered, turn_rows
+
+    gait, meta = optimised
+    last = gait.steer_offsets[-1:]  # the schedule of its 0.4 rad per step turn alone
+    one = replace(gait, dalpha=last[0] / 0.4, steer_turns=np.array([0.4]), steer_offsets=last)
+    design = GaitDesign(**meta["design"])
+    target = orbit_of(design_gait(bm, design), bm, design)[2]
+    xi_star = orbit_of(one, bm, design)[0]
+    n = one.alpha.shape[0] * (one.alpha.shape[1] - 2) + len(one.alpha_v) - 1
+    far = np.zeros(n)
+    far[-4:] = 0.3  # the speed output's coefficients, m/s
+    tried, bounds = [], []
+
+    def stand_in(at, jac, x0, lower, box, max_iter, verbose=False):
+        bounds.append(lower)
+        tried.extend(at(x) for x in (x0, far))
+        return far, "Maximum_Iterations_Exceeded"
+
+    monkeypatch.setattr(ipopt, "minimise", stand_in)
+    cfg = TrajOptConfig(min_margin=0.015, solver="ipopt", cost_iter=1, step_bound=0.5)
+    result = optimise_steered(bm, one, xi_star, target, cfg)
+    numbers = result.numbers
+    # the rows of the start, computed here
+    free = replace(cfg, min_margin=0.0)
+    straight = _orbit_step(bm, one, xi_star, n=3)
+    cost, rows = step_constraints(
+        bm, straight.result, straight.offset, straight.dyaw, free, (*target, 0.0)
+    )
+    step = StepMap(Walker(bm, SimConfig(record_every=1, check_falls=False)), one)
+    turn_cost, turn = turn_rows(bm, step, straight.xi, 0.4, target[2], free)
+    rows0 = np.concatenate([rows, *turn])
+    cop = np.concatenate([np.arange(len(r)) < 4 * N_SAMPLES for r in (rows, *turn)])
+    bound = np.where(cop, 0.015, 0.0)
+    np.testing.assert_array_equal(bounds[0], bound)
+    np.testing.assert_allclose(tried[0][1], rows0 - (np.minimum(bound, rows0) - bound), atol=1e-12)
+    assert np.min(tried[0][1] - bound) >= -1e-12  # the start is feasible
+    assert numbers["rows_held_at_start"] == np.count_nonzero(rows0 < bound) >= 1
+    assert np.isnan(tried[1][0]) or np.min(tried[1][1] - bound) < -1e-5
+    # so the result is the start, and the numbers are its
+    assert gait_digest(result.gait) == gait_digest(one) and not numbers["cost_phase_kept"]
+    assert numbers["cost"] == numbers["cost0"] == pytest.approx(cost / target[0], rel=1e-12)
+    assert numbers["turns"] == [0.4]
+    assert numbers["turn_costs0"] == [pytest.approx(turn_cost / (2 * target[0]), rel=1e-12)]
+    assert numbers["min_cop_margin0"] == pytest.approx(np.min(rows[: 4 * N_SAMPLES]), abs=1e-15)
+    turn_cop = rows0[cop][4 * N_SAMPLES :]
+    assert numbers["min_turn_cop_margin0"] == pytest.approx(np.min(turn_cop), abs=1e-15)
+    assert numbers["smallest_slack"] >= 0.0
+    with pytest.raises(ValueError, match="steering schedule"):
+        no_schedule = replace(one, steer_turns=None, steer_offsets=None)
+        optimise_steered(bm, no_schedule, xi_star, target, cfg)

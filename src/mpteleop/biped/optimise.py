@@ -24,7 +24,7 @@ result of shorter searches from hand-made LIP keyframes, with ``turn = 0.05``.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -38,6 +38,7 @@ from mpteleop.biped.sizes import DEFAULT_JOINTS, check_joints
 from mpteleop.biped.trajopt import (
     TrajOptConfig,
     load_gait,
+    optimise_steered,
     optimise_straight,
     optimise_turning,
     save_gait,
@@ -144,6 +145,11 @@ class GaitRecipe:
         The model's actuated joints (:func:`~mpteleop.biped.model.load_g1`): 15 (legs and
         waist, the waist's outputs starting at the keyframe design's upright torso) or 12
         (legs, waist locked upright).
+    steered : TrajOptConfig or None, default=None
+        After the steering: the straight coefficients re-optimised for least torque with
+        every turn of the schedule held (:func:`~mpteleop.biped.trajopt.optimise_steered`:
+        its ``min_margin``, ``solver``, ``cost_iter``, ``step_bound`` and
+        ``restore_iter``); None: not run. It needs a steering schedule (``turn`` > 0).
     """
 
     straight: TrajOptConfig = field(default_factory=_straight_config)
@@ -153,8 +159,11 @@ class GaitRecipe:
     design: GaitDesign = field(default_factory=GaitDesign)
     dt: float = 0.005
     joints: int = DEFAULT_JOINTS
+    steered: TrajOptConfig | None = None
 
     def __post_init__(self) -> None:
+        if self.steered is not None and not self.turn > 0:
+            raise ValueError("steered needs a steering schedule to hold (turn > 0)")
         if not 0 <= self.turn < 0.6:
             raise ValueError(f"turn must be in [0, 0.6) rad per step, got {self.turn}")
         warm = self.warm_turns
@@ -173,8 +182,9 @@ class GaitRecipe:
     def settings(self) -> dict:
         """The recipe as the gait file's metadata records it (JSON-serialisable).
 
-        ``joints`` is recorded only when it is not 12: gaits were first made with 12
-        only, so their files and cache keys stay valid.
+        ``joints`` is recorded only when it is not 12 (gaits were first made with 12
+        only) and ``steered_config`` only when the steered cost phase runs, so earlier
+        files and cache keys stay valid.
         """
         out = {
             "design": asdict(self.design),
@@ -186,7 +196,13 @@ class GaitRecipe:
         }
         if self.joints != 12:
             out["joints"] = self.joints
+        if self.steered is not None:
+            out["steered_config"] = config_settings(self.steered)
         return out
+
+    def before_steered(self) -> GaitRecipe:
+        """The recipe without its steered cost phase: the gait that phase starts from."""
+        return replace(self, steered=None)
 
 
 #: Settings added to :class:`TrajOptConfig` after gaits were first recorded, at the values
@@ -331,4 +347,37 @@ def optimise_gait(
             if t != turn:
                 meta["warm_turning"].append({"turn": t, **turning.numbers})
         meta["turning"] = turning.numbers
+    if recipe.steered is not None:
+        return optimise_steered_gait(recipe, gait, meta, log, workers)
     return gait, meta
+
+
+def optimise_steered_gait(recipe: GaitRecipe, gait, meta: dict, log=None, workers: int = 1):
+    """The steered cost phase of ``recipe`` (:attr:`GaitRecipe.steered`) from ``gait``.
+
+    ``gait`` and ``meta`` are what :func:`optimise_gait` makes of
+    :meth:`GaitRecipe.before_steered`. Returns ``(gait, meta)``: ``meta`` with the recipe's
+    settings, the phase's numbers (``"steered"``), the orbit before it
+    (``"orbit_before_steered"``) and the new orbit (``"orbit"``).
+    """
+    if recipe.steered is None:
+        raise ValueError("the recipe has no steered cost phase")
+    log = log or (lambda text: None)
+    bm = load_g1(recipe.joints)
+    # the step held to the keyframe design's, as in the straight and turning phases
+    target = orbit_of(design_gait(bm, recipe.design), bm, recipe.design, recipe.dt)[2]
+    xi_star = orbit_of(gait, bm, recipe.design, recipe.dt)[0]
+    steered = optimise_steered(bm, gait, xi_star, target, recipe.steered, recipe.dt, log, workers)
+    log(f"steered: {steered.numbers}")
+    xi_new, res, _ = orbit_of(steered.gait, bm, recipe.design, recipe.dt)
+    log(f"steered straight orbit: fixed-point residual {res:.1e}")
+    meta = {
+        **meta,
+        **recipe.settings(),
+        "steered": steered.numbers,
+        "steered_residual": res,
+        "orbit_before_steered": meta.get("orbit"),
+        "orbit": orbit_numbers(bm, steered.gait, xi_new, recipe.dt),
+    }
+    log(f"steered straight orbit: {meta['orbit']}")
+    return steered.gait, meta

@@ -21,6 +21,10 @@ constraints with forward-difference Jacobians of the simulation.
   <mpteleop.biped.hzd.StepGait.steering_offset>`). The constraints are imposed on the steps
   of :func:`turn_steps`: a turn towards the stance side (entry from the straight gait and
   both steps of the steady turn) and the first two steps of one away from it.
+* **Steered cost phase** (:func:`optimise_steered`): the straight coefficients of a gait
+  with a steering schedule re-optimised for least torque, its offsets kept, with every
+  turn of the schedule held to the turning rows (a gait that must steer: the straight
+  torque optimum alone cannot).
 
 Constraints (each a vector of ``≥ 0`` rows): the centre of pressure at least
 ``min_margin`` inside the support rectangle at every integration step; the friction cone
@@ -644,7 +648,7 @@ def optimise_straight(
             return None
         return cost / target[0], rows
 
-    x0 = np.zeros(base.alpha.shape[0] * (base.alpha.shape[1] - 2) + len(base.alpha_v) - 1)
+    x0 = np.zeros(_n_straight(base))
     if start is not None:
         x0 = np.concatenate(
             [(start.alpha - base.alpha)[:, 2:].ravel(), (start.alpha_v - base.alpha_v)[1:]]
@@ -706,6 +710,36 @@ def turn_steps(step: StepMap, xi_star: np.ndarray, turn: float) -> list:
     ]
 
 
+def turn_rows(
+    bm: BipedModel,
+    step: StepMap,
+    xi_star: np.ndarray,
+    turn: float,
+    duration: float,
+    cfg: TrajOptConfig,
+) -> tuple[float, list[np.ndarray]]:
+    """Torque-squared cost of the steady turn's two steps (N²·m²·s) and each step's rows.
+
+    The steps of :func:`turn_steps` from ``xi_star``: every step's CoP, force, torque,
+    clearance, impulse and landing-tilt rows of :func:`step_constraints`; the steady
+    steps' also their ``duration`` (s) and a heading change of ``±turn``. Raises one of
+    ``SIMULATION_ERRORS`` if a step fails.
+    """
+    n_geo = 5
+    rows, cost = [], 0.0
+    for out, sign, steady in turn_steps(step, xi_star, turn):
+        c, r = step_constraints(
+            bm, out.result, out.offset, out.dyaw, cfg, (0.0, 0.0, duration, sign * turn)
+        )
+        if steady:
+            cost += c
+            r = np.concatenate([r[: 1 - n_geo], r[-2:]])  # tilt, duration, heading
+        else:
+            r = r[: 1 - n_geo]  # a step entering the turn: of the geometry rows the tilt
+        rows.append(r)
+    return cost, rows
+
+
 def optimise_turning(
     bm: BipedModel,
     base: StepGait,
@@ -740,29 +774,17 @@ def optimise_turning(
     free = replace(cfg, min_margin=0.0)
     walker = _free_walker(bm, dt)
     d_start = base.dalpha_start
-    n_geo = 5
     sizes: list[int] = []
 
     def evaluate(x):
         step = StepMap(walker, _turning_gait(base, d_start, x, turn))
         try:
-            rows, cost = [], 0.0
-            for out, sign, steady in turn_steps(step, xi_star, turn):
-                c, r = step_constraints(
-                    bm, out.result, out.offset, out.dyaw, free, (0.0, 0.0, target[2], sign * turn)
-                )
-                if steady:
-                    cost += c
-                    r = np.concatenate([r[: 1 - n_geo], r[-2:]])  # tilt, duration, heading
-                else:
-                    r = r[: 1 - n_geo]  # a step entering the turn: of the geometry rows the tilt
-                rows.append(r)
-            if not sizes:
-                sizes.extend(len(r) for r in rows)
-            flat = np.concatenate(rows)
+            cost, rows = turn_rows(bm, step, xi_star, turn, target[2], free)
         except SIMULATION_ERRORS:
             return None
-        return cost / (2 * target[0]), flat
+        if not sizes:
+            sizes.extend(len(r) for r in rows)
+        return cost / (2 * target[0]), np.concatenate(rows)
 
     if base.steer_offsets is None:
         direction = base.dalpha
@@ -773,6 +795,118 @@ def optimise_turning(
         raise ValueError(f"the start of the {turn} rad/step turn's simulation failed")
     x, numbers = _optimise(evaluate, x0, _cop_mask(sizes), cfg, log, workers)
     return OptimisedGait(_turning_gait(base, d_start, x, turn), numbers)
+
+
+def optimise_steered(
+    bm: BipedModel,
+    gait: StepGait,
+    xi_start: np.ndarray,
+    target: tuple[float, float, float],
+    cfg: TrajOptConfig,
+    dt: float = 0.005,
+    log=None,
+    workers: int = 1,
+) -> OptimisedGait:
+    """Least torque of a steered gait's straight walk with every turn of its schedule held.
+
+    The decision variables are those of :func:`optimise_straight` (the coefficients 2…M
+    of the joint outputs, 1…4 of the speed output), from ``gait`` itself; its steering
+    schedule's offsets are kept, so each turn's coefficients move with the straight
+    ones. The cost is the straight step's ``∫‖u‖² dt`` per metre (N²·m·s). The rows are
+    the straight step's (the third from ``xi_start``, as :func:`optimise_straight`) and,
+    for every turn of the schedule, those of :func:`turn_rows` from the end of that step
+    (the candidate's straight orbit to ≈ 1e-6). Each row is held to its bound (CoP:
+    ``cfg.min_margin``; others: 0) or to its value at ``gait`` where that is already
+    below: the start is feasible and no row ends worse than it began. One cost phase
+    (:func:`_cost_phase`: ``cfg.solver``, ``cfg.step_bound``, ``cfg.restore_iter``);
+    the result is the least-cost candidate simulated where every row holds, ``gait`` if
+    none is cheaper. ``numbers`` also has the turns' steady-step cost per metre before and
+    after (``turn_costs0``, ``turn_costs``), the rows held at their start value and the
+    smallest CoP margin of the turns.
+    """
+    if gait.steer_turns is None:
+        raise ValueError("the gait has no steering schedule to hold")
+    free = replace(cfg, min_margin=0.0)
+    walker = _free_walker(bm, dt)
+    length, _, duration = target
+    turns = [float(t) for t in gait.steer_turns]
+
+    def simulate(x):
+        step = StepMap(walker, _straight_gait(gait, x))
+        straight = step(step(step(xi_start).xi).xi)
+        cost, rows = step_constraints(
+            bm, straight.result, straight.offset, straight.dyaw, free, (*target, 0.0)
+        )
+        parts, turn_costs = [rows], []
+        for turn in turns:
+            c, r = turn_rows(bm, step, straight.xi, turn, duration, free)
+            parts.extend(r)
+            turn_costs.append(c / (2 * length))
+        return cost / length, parts, turn_costs
+
+    try:
+        cost0, parts0, turn_costs0 = simulate(np.zeros(_n_straight(gait)))
+    except SIMULATION_ERRORS as exc:
+        raise ValueError(f"the start gait's straight walk or a turn failed: {exc}") from None
+    cop = _cop_mask([len(r) for r in parts0])
+    rows0 = np.concatenate(parts0)
+    bound = np.where(cop, cfg.min_margin, 0.0)
+    lower = held_bounds(rows0, bound)
+    shift = lower - bound  # the solver sees ``rows − shift ≥ bound``
+
+    def evaluate(x):
+        try:
+            cost, parts, _ = simulate(x)
+        except SIMULATION_ERRORS:
+            return None
+        return cost, np.concatenate(parts) - shift
+
+    x0 = np.zeros(_n_straight(gait))
+    with _Simulated(evaluate, cfg.fd_step, log, cop, workers) as sim:
+        x, message = _cost_phase(sim, x0, cop, cfg.min_margin, cfg)
+        n_evaluations = sim.n_evaluations
+    cost, parts, turn_costs = simulate(x)
+    rows = np.concatenate(parts)
+    n_straight_rows = len(parts0[0])
+    turning = np.arange(len(rows)) >= n_straight_rows
+    held = lower < bound
+    numbers = {
+        "cost0": float(cost0),
+        "cost": float(cost),
+        "turns": turns,
+        "turn_costs0": [float(c) for c in turn_costs0],
+        "turn_costs": [float(c) for c in turn_costs],
+        "min_cop_margin0": float(np.min(rows0[cop & ~turning])),
+        "min_cop_margin": float(np.min(rows[cop & ~turning])),
+        "min_turn_cop_margin0": float(np.min(rows0[cop & turning])),
+        "min_turn_cop_margin": float(np.min(rows[cop & turning])),
+        "required_margin": float(cfg.min_margin),
+        "rows_held_at_start": int(np.count_nonzero(held)),
+        "min_other_row0": float(np.min(rows0[~cop])),
+        "min_other_row": float(np.min(rows[~cop])),
+        "smallest_slack": float(np.min(rows - lower)),
+        "cost_phase": message,
+        "cost_phase_solver": cfg.solver,
+        "cost_phase_kept": bool(np.any(x != 0.0)),
+        "n_evaluations": n_evaluations,
+    }
+    if log:
+        log(f"steered cost phase ({cfg.solver}): cost {cost0:.5g} -> {cost:.5g} ({message})")
+    return OptimisedGait(_straight_gait(gait, x), numbers)
+
+
+def held_bounds(rows0: np.ndarray, bound: np.ndarray) -> np.ndarray:
+    """Each row's lower bound: ``bound``, or the row's start value ``rows0`` if lower.
+
+    A row the start already violates is held to its value (it may not get worse), so the
+    start is feasible and the result no worse than it in any row. Shapes ``(n_rows,)``.
+    """
+    return np.minimum(bound, rows0)
+
+
+def _n_straight(base: StepGait) -> int:
+    """The number of straight coefficients optimised (:func:`_straight_gait`)."""
+    return base.alpha.shape[0] * (base.alpha.shape[1] - 2) + len(base.alpha_v) - 1
 
 
 #: The optimised gait shipped with the package, the library's: the 15-joint model's

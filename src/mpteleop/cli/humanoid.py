@@ -212,6 +212,35 @@ def _add_optimise_gait(sub) -> None:
         "if its result violates a row, its CoP rows held to the phase's margin less 1 mm "
         "(at most 15 mm) (0: none)",
     )
+    o.add_argument(
+        "--steered-cost-iterations",
+        type=int_range(0),
+        default=0,
+        help="IPOPT iterations of the steered cost phase after the steering: the straight "
+        "coefficients re-optimised for least torque squared with every turn of the "
+        "schedule held (0: none)",
+    )
+    o.add_argument(
+        "--steered-min-margin",
+        type=finite_float,
+        default=0.015,
+        help="CoP margin the steered cost phase keeps on the straight step and every turn's "
+        "steps, m (0.015)",
+    )
+    o.add_argument(
+        "--steered-step-bound",
+        type=positive_float,
+        default=0.1,
+        help="the steered cost phase keeps every coefficient within this of its start, "
+        "rad or m/s (0.1)",
+    )
+    o.add_argument(
+        "--steered-restore-iterations",
+        type=int_range(0),
+        default=15,
+        help="SLSQP iterations restoring feasibility from the steered cost phase's last "
+        "iterate if it violates a row (15)",
+    )
     o.add_argument("--dt", type=positive_float, default=0.005, help="integration step, s (0.005)")
     _add_joints(
         o,

@@ -6,6 +6,7 @@ returns the exit status.
 
 from __future__ import annotations
 
+import argparse
 import hashlib
 import importlib.metadata
 import json
@@ -31,9 +32,10 @@ from mpteleop.biped.library import (
     load_tables,
     save_tables,
 )
-from mpteleop.biped.optimise import GaitRecipe, optimise, steady_turns
+from mpteleop.biped.optimise import GaitRecipe, optimise, optimise_steered_gait, steady_turns
 from mpteleop.biped.optimise import optimise_gait as run_optimisation
 from mpteleop.biped.trajopt import (
+    TrajOptConfig,
     gait_digest,
     load_gait,
     packaged_gait,
@@ -150,6 +152,15 @@ def gait_recipe(args):
     # --turn 0: no steering optimisation, so no continuation either
     warm = tuple(args.warm_turns) if args.turn > 0 else ()
     try:
+        steered = None
+        if args.steered_cost_iterations:
+            steered = TrajOptConfig(
+                min_margin=args.steered_min_margin,
+                solver="ipopt",
+                cost_iter=args.steered_cost_iterations,
+                step_bound=args.steered_step_bound,
+                restore_iter=args.steered_restore_iterations,
+            )
         return replace(
             recipe,
             straight=straight,
@@ -158,6 +169,7 @@ def gait_recipe(args):
             turning=turning,
             dt=args.dt,
             joints=args.joints,
+            steered=steered,
         )
     except ValueError as exc:
         raise UsageError(f"optimise-gait: {exc}") from None
@@ -179,6 +191,13 @@ def gait_command(args) -> str:
         f"--dt {args.dt!r}",
         f"--joints {args.joints}",
     ]
+    words.append(f"--steered-cost-iterations {args.steered_cost_iterations}")
+    if args.steered_cost_iterations:
+        words += [
+            f"--steered-min-margin {args.steered_min_margin!r}",
+            f"--steered-step-bound {args.steered_step_bound!r}",
+            f"--steered-restore-iterations {args.steered_restore_iterations}",
+        ]
     if args.step_bound is not None:
         words.append(f"--step-bound {args.step_bound!r}")
     if args.no_cost_phase:
@@ -202,7 +221,7 @@ def straight_cache_key(recipe, start_digest: str | None = None) -> str:
     The recipe without its steering part: changing the steering settings does not re-run
     the straight optimisation.
     """
-    straight = replace(recipe, turn=0.0, warm_turns=(), turning=GaitRecipe().turning)
+    straight = replace(recipe, turn=0.0, warm_turns=(), turning=GaitRecipe().turning, steered=None)
     return gait_cache_key(straight, start_digest)
 
 
@@ -252,6 +271,23 @@ def optimise_gait(args) -> int:
             f"optimise-gait: --start {args.start} is a gait of the {start.n_joints}-joint "
             f"model, not of --joints {recipe.joints}"
         )
+    gait, meta = _optimised(args, recipe, start)
+    packaged = [packaged_gait(recipe.joints)] if args.package else []
+    for out in ([Path(args.out)] if args.out else []) + packaged:
+        save_gait(out, gait, meta)
+        print(f"copy: {out}")
+    shown = ("straight", "orbit", "turning", "steered", "digest")
+    print(json.dumps({k: meta[k] for k in shown if k in meta}, indent=1))
+    return 0
+
+
+def _optimised(args, recipe, start):
+    """``(gait, meta)`` of ``recipe`` from the cache, or optimised and cached.
+
+    With a steered cost phase its start is the recipe without it
+    (:meth:`~mpteleop.biped.optimise.GaitRecipe.before_steered`), itself from the cache
+    or optimised and cached (``--force`` re-runs only the steered phase then).
+    """
     start_digest = None if start is None else gait_digest(start)
     key = gait_cache_key(recipe, start_digest)
     cache = Path(args.cache_dir or default_cache_dir()) / f"optimised_gait_{key}.npz"
@@ -259,13 +295,19 @@ def optimise_gait(args) -> int:
     if cache.exists() and not args.force:
         gait, meta = load_gait(cache)
         print(f"cache hit: {cache} (loaded in {time.perf_counter() - t0:.2f} s)")
-    else:
-        command, code = gait_command(args), _code_version()
-        print(f"{command}\n{code}", flush=True)
+        return gait, meta
+    before = None
+    if recipe.steered is not None:
+        before_args = argparse.Namespace(**{**vars(args), "steered_cost_iterations": 0})
+        before = _optimised(before_args, recipe.before_steered(), start)
+    t0 = time.perf_counter()
+    command, code = gait_command(args), _code_version()
+    print(f"{command}\n{code}", flush=True)
 
-        def log(text: str) -> None:
-            print(f"[{time.perf_counter() - t0:7.1f} s] {text}", flush=True)
+    def log(text: str) -> None:
+        print(f"[{time.perf_counter() - t0:7.1f} s] {text}", flush=True)
 
+    if before is None:
         straight_key = straight_cache_key(recipe, start_digest)
         straight_file = cache.parent / f"optimised_straight_{straight_key}.npz"
         gait, meta = run_optimisation(
@@ -273,17 +315,14 @@ def optimise_gait(args) -> int:
         )
         if start is not None:
             meta["start"] = {"file": str(args.start), "digest": gait_digest(start)}
-        meta["seconds"] = time.perf_counter() - t0
-        meta.update(command=command, code=code, key=key, digest=gait_digest(gait))
-        save_gait(cache, gait, meta)
-        print(f"optimised in {meta['seconds']:.0f} s -> {cache}")
-    packaged = [packaged_gait(recipe.joints)] if args.package else []
-    for out in ([Path(args.out)] if args.out else []) + packaged:
-        save_gait(out, gait, meta)
-        print(f"copy: {out}")
-    shown = ("straight", "orbit", "turning", "digest")
-    print(json.dumps({k: meta[k] for k in shown if k in meta}, indent=1))
-    return 0
+    else:
+        gait, meta = optimise_steered_gait(recipe, *before, log=log, workers=args.workers)
+        meta["before_steered"] = {k: before[1][k] for k in ("key", "digest", "seconds")}
+    meta["seconds"] = time.perf_counter() - t0
+    meta.update(command=command, code=code, key=key, digest=gait_digest(gait))
+    save_gait(cache, gait, meta)
+    print(f"optimised in {meta['seconds']:.0f} s -> {cache}")
+    return gait, meta
 
 
 def turns(args) -> int:
