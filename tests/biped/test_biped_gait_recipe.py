@@ -77,12 +77,14 @@ def test_shipped_gait_is_made_by_the_default_command(joints):
     from mpteleop.biped.simulate import Walker
 
     gait, meta = load_gait(packaged_gait(joints))
-    recipe = GaitRecipe(joints=joints)
-    recorded = (*SETTINGS, "joints") if joints != 12 else SETTINGS
+    # the 12-joint gait is the CoP-margin optimum: the recipe without the steered phase
+    recipe = GaitRecipe(joints=joints) if joints == 15 else GaitRecipe(joints=12, steered=None)
+    recorded = (*SETTINGS, "joints", "steered_config") if joints != 12 else SETTINGS
     assert {k: meta[k] for k in recorded} == recipe.settings()
     assert meta["key"] == gait_cache_key(recipe)
-    command = meta["command"]  # the 12-joint gait's predates --joints (then its default)
+    command = meta["command"]  # the 12-joint gait's predates --joints and --steered-...
     command += "" if "--joints" in command else " --joints 12"
+    command += "" if "--steered-cost" in command else " --steered-cost-iterations 0"
     assert gait_recipe(_args_of_command(command)) == recipe
     assert meta["digest"] == gait_digest(gait)
     assert meta["code"]["gait_code_version"] == GAIT_CODE_VERSION
@@ -95,7 +97,13 @@ def test_shipped_gait_is_made_by_the_default_command(joints):
     bm = load_g1(joints)
     xi = settled_state(bm, gait, recipe.design)  # the keyframe start is off the orbit
     out = StepMap(Walker(bm), gait)(xi)  # GaitFell if it falls
-    assert out.result.min_cop_margin > 0.02
+    if recipe.steered is None:
+        assert out.result.min_cop_margin > 0.02
+        return
+    # the steered cost phase ran from the margin optimum of the recipe without it
+    assert meta["before_steered"]["key"] == gait_cache_key(recipe.before_steered())
+    assert meta["steered"]["cost"] < meta["steered"]["cost0"] and meta["steered"]["cost_phase_kept"]
+    assert out.result.min_cop_margin > recipe.steered.min_margin - 5e-4
 
 
 def test_recipe_refuses_a_continuation_that_does_not_increase():
@@ -129,6 +137,7 @@ def test_one_command_runs_straight_and_turning(tmp_path, capsys):
     out = tmp_path / "gait.npz"
     options = [
         *("--iterations", "1", "--turn-iterations", "1", "--no-cost-phase", "--dt", "0.01"),
+        *("--steered-cost-iterations", "0"),
         *("--turn", "0.275", "--warm-turns=0.15"),
         *("--start", str(PACKAGED_GAIT), "--cache-dir", str(tmp_path / "cache")),
         *("--out", str(out)),
@@ -179,6 +188,8 @@ def test_straight_cache_key_ignores_the_steering_settings():
         ("--turn-iterations", "3"),
         ("--turn", "0.3", "--warm-turns=0.1"),
         ("--turn", "0"),
+        ("--steered-cost-iterations", "3"),
+        ("--steered-cost-iterations", "0"),
     ):
         other = gait_recipe(_args(*options))
         assert straight_cache_key(other) == straight_cache_key(base)
@@ -222,11 +233,16 @@ def test_turns_of_the_12_joint_gait_from_the_cli(capsys):
 
 
 def test_the_steered_cost_phase_is_a_recorded_setting():
-    """``--steered-cost-iterations K`` (0 by default: none) adds the steered cost phase
-    (IPOPT, its margin, box and restoration) to the recipe: recorded and keyed only when
-    on, its start the recipe without it, the straight gait's key unchanged; it needs a
-    steering schedule."""
-    assert GaitRecipe().steered is None and "steered_config" not in GaitRecipe().settings()
+    """``--steered-cost-iterations K`` (40 by default; 0: none) sets the steered cost
+    phase (IPOPT, its margin, box and restoration) of the recipe: recorded and keyed only
+    when on, its start the recipe without it, the straight gait's key unchanged; it needs
+    a steering schedule (``--turn 0``: none)."""
+    default = GaitRecipe().steered
+    assert default is not None and (default.cost_iter, default.solver) == (40, "ipopt")
+    assert (default.min_margin, default.step_bound, default.restore_iter) == (0.015, 0.1, 15)
+    off = gait_recipe(_args("--steered-cost-iterations", "0"))
+    assert off == GaitRecipe().before_steered() and "steered_config" not in off.settings()
+    assert gait_cache_key(off) != gait_cache_key(GaitRecipe())
     args = _args("--steered-cost-iterations", "7", "--steered-min-margin", "0.016")
     recipe = gait_recipe(args)
     steered = recipe.steered
@@ -234,16 +250,20 @@ def test_the_steered_cost_phase_is_a_recorded_setting():
     assert (steered.min_margin, steered.step_bound, steered.restore_iter) == (0.016, 0.1, 15)
     config = recipe.settings()["steered_config"]
     assert (config["cost_iter"], config["solver"], config["step_bound"]) == (7, "ipopt", 0.1)
-    assert recipe.before_steered() == GaitRecipe()
+    assert recipe.before_steered() == off
     assert gait_cache_key(recipe) != gait_cache_key(GaitRecipe())
     assert straight_cache_key(recipe) == straight_cache_key(GaitRecipe())
     assert gait_recipe(_args_of_command(gait_command(args))) == recipe
-    assert "--steered-cost-iterations 0" in gait_command(_args())
-    assert "--steered-step-bound" not in gait_command(_args())
-    from mpteleop.validators import UsageError
-
-    with pytest.raises(UsageError, match="steering schedule"):
-        gait_recipe(_args("--turn", "0", "--steered-cost-iterations", "3"))
+    assert gait_recipe(_args_of_command(gait_command(_args()))) == GaitRecipe()
+    zero = _args("--steered-cost-iterations", "0")
+    assert "--steered-step-bound" not in gait_command(zero)
+    assert gait_recipe(_args_of_command(gait_command(zero))) == off
+    # --turn 0: no schedule, so no steered phase either; the recipe itself refuses one
+    no_turn = _args("--turn", "0", "--steered-cost-iterations", "3")
+    assert gait_recipe(no_turn).steered is None
+    assert "--steered-cost-iterations 0" in gait_command(no_turn)
+    with pytest.raises(ValueError, match="steering schedule"):
+        GaitRecipe(turn=0.0, warm_turns=())
     bad_options = (
         "--steered-cost-iterations=-1",
         "--steered-step-bound=0",
@@ -270,7 +290,8 @@ def test_the_steered_cost_phase_starts_from_the_cached_gait_without_it(
     shipped, shipped_meta = load_gait(PACKAGED_GAIT)
     cache = tmp_path / "cache"
     cache.mkdir()
-    shutil.copy(PACKAGED_GAIT, cache / f"optimised_gait_{gait_cache_key(GaitRecipe())}.npz")
+    before = gait_cache_key(GaitRecipe().before_steered())
+    shutil.copy(PACKAGED_GAIT, cache / f"optimised_gait_{before}.npz")
     starts = []
 
     def stand_in(recipe, gait, meta, log=None, workers=1):

@@ -152,8 +152,8 @@ def gait_recipe(args):
     # --turn 0: no steering optimisation, so no continuation either
     warm = tuple(args.warm_turns) if args.turn > 0 else ()
     try:
-        steered = None
-        if args.steered_cost_iterations:
+        steered = None  # --turn 0: no schedule to hold either
+        if args.steered_cost_iterations and args.turn > 0:
             steered = TrajOptConfig(
                 min_margin=args.steered_min_margin,
                 solver="ipopt",
@@ -191,8 +191,9 @@ def gait_command(args) -> str:
         f"--dt {args.dt!r}",
         f"--joints {args.joints}",
     ]
-    words.append(f"--steered-cost-iterations {args.steered_cost_iterations}")
-    if args.steered_cost_iterations:
+    steered = args.steered_cost_iterations if args.turn > 0 else 0
+    words.append(f"--steered-cost-iterations {steered}")
+    if steered:
         words += [
             f"--steered-min-margin {args.steered_min_margin!r}",
             f"--steered-step-bound {args.steered_step_bound!r}",
@@ -298,7 +299,9 @@ def _optimised(args, recipe, start):
         return gait, meta
     before = None
     if recipe.steered is not None:
-        before_args = argparse.Namespace(**{**vars(args), "steered_cost_iterations": 0})
+        # --force re-runs the steered phase only: its start stays cached
+        unsteered = {"steered_cost_iterations": 0, "force": False}
+        before_args = argparse.Namespace(**{**vars(args), **unsteered})
         before = _optimised(before_args, recipe.before_steered(), start)
     t0 = time.perf_counter()
     command, code = gait_command(args), _code_version()
