@@ -98,13 +98,15 @@ def optimised():
 
 
 def test_optimised_gait_is_a_periodic_orbit_whose_constraints_hold(bm, optimised):
-    from mpteleop.biped.design import GaitDesign
+    from mpteleop.biped.design import GaitDesign, design_gait
     from mpteleop.biped.optimise import orbit_of
 
     gait, meta = optimised
     design = GaitDesign(**meta["design"])
-    cfg = TrajOptConfig(**meta["config"])
-    xi_star, residual, target = orbit_of(gait, bm, design, meta["dt"])
+    # the steered cost phase made it last: its rows, with the design's step as the target
+    cfg = TrajOptConfig(**meta["steered_config"])
+    xi_star, residual, _ = orbit_of(gait, bm, design, meta["dt"])
+    target = orbit_of(design_gait(bm, design), bm, design, meta["dt"])[2]
     assert residual < 1e-8  # a fixed point of the simulated step map
     out = _orbit_step(bm, gait, xi_star)
     np.testing.assert_allclose(out.xi, xi_star, atol=1e-7)
@@ -112,17 +114,15 @@ def test_optimised_gait_is_a_periodic_orbit_whose_constraints_hold(bm, optimised
     # every constraint of the optimisation holds on the orbit (resampled rows, 0.2 mm slack)
     assert np.min(rows) > -2e-4, np.argmin(rows)
     assert out.result.min_cop_margin > cfg.min_margin - 5e-4
-    # a larger CoP margin than the keyframe design, and about its torque: the cost phase
-    # did not end feasible, so the shipped gait is the margin optimum, whose torque cost
-    # is 0.1 % above the design's (docs/humanoid.md §4); not more than 1 %
-    from mpteleop.biped.design import design_gait
-
+    # a larger CoP margin than the keyframe design, and less torque: the steered cost
+    # phase's least-torque gait, 31 % below the margin optimum (docs/humanoid.md §4);
+    # at least 20 % below the design
     designed = design_gait(bm, design)
     xi_d, _, target_d = orbit_of(designed, bm, design, meta["dt"])
     out_d = _orbit_step(bm, designed, xi_d)
     cost_d, _ = step_constraints(bm, out_d.result, out_d.offset, out_d.dyaw, cfg, (*target_d, 0.0))
     assert out.result.min_cop_margin > out_d.result.min_cop_margin + 0.01
-    assert cost / target[0] < 1.01 * cost_d / target_d[0]
+    assert cost / out.offset[0] < 0.8 * cost_d / target_d[0]
 
 
 def _closed_form(x):
@@ -257,11 +257,12 @@ def test_optimised_turns_hold_their_constraints(bm, optimised):
     xi_star, _, target = orbit_of(gait, bm, GaitDesign(**meta["design"]), meta["dt"])
     step = StepMap(Walker(bm, SimConfig(record_every=1, check_falls=False)), gait)
     phases = [*meta["warm_turning"], meta["turning"]]
+    steered = meta["steered"]  # the last phase: every turn's CoP rows held to 15 mm
     for turn, phase in zip(turns, phases, strict=True):
-        margin = phase["min_cop_margin"]
+        margin = min(phase["min_cop_margin"], steered["required_margin"])
         # the heading row held as its optimisation left it (the 0.4 rad turn of the shipped
-        # gait ended 4e-4 beyond its tolerance)
-        heading_slack = max(2e-4, 1e-4 - phase["min_other_row"])
+        # gait ended 4e-4 beyond its tolerance, and the steered phase held it there)
+        heading_slack = max(2e-4, 1e-4 - min(phase["min_other_row"], steered["min_other_row"]))
         for out, sign, steady in turn_steps(step, xi_star, turn):
             _, rows = step_constraints(
                 bm, out.result, out.offset, out.dyaw, cfg, (0.0, 0.0, target[2], sign * turn)

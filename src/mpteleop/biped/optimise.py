@@ -1,7 +1,8 @@
 """The gait's design: a search over its keyframe numbers and the trajectory optimisation.
 
 :func:`optimise_gait` runs the trajectory optimisation of the Bézier coefficients
-(:mod:`mpteleop.biped.trajopt`) from the keyframe design, straight gait then steering;
+(:mod:`mpteleop.biped.trajopt`) from the keyframe design: straight gait, steering, then
+the straight gait's torque with the steering held (:func:`optimise_steered_gait`);
 :class:`GaitRecipe` holds its settings, whose defaults make the gait the library uses
 (``mpteleop humanoid optimise-gait``). :func:`optimise` is the earlier search over
 the seven keyframe numbers (``mpteleop humanoid search-design``), whose result are the
@@ -115,6 +116,12 @@ def _turning_config() -> TrajOptConfig:
     return TrajOptConfig(max_iter=16, cost_phase=False)
 
 
+def _steered_config() -> TrajOptConfig:
+    return TrajOptConfig(
+        min_margin=0.015, solver="ipopt", cost_iter=40, step_bound=0.1, restore_iter=15
+    )
+
+
 @dataclass(frozen=True)
 class GaitRecipe:
     """How the optimised gait is made: the settings of :func:`optimise_gait`.
@@ -145,11 +152,15 @@ class GaitRecipe:
         The model's actuated joints (:func:`~mpteleop.biped.model.load_g1`): 15 (legs and
         waist, the waist's outputs starting at the keyframe design's upright torso) or 12
         (legs, waist locked upright).
-    steered : TrajOptConfig or None, default=None
-        After the steering: the straight coefficients re-optimised for least torque with
-        every turn of the schedule held (:func:`~mpteleop.biped.trajopt.optimise_steered`:
-        its ``min_margin``, ``solver``, ``cost_iter``, ``step_bound`` and
-        ``restore_iter``); None: not run. It needs a steering schedule (``turn`` > 0).
+    steered : TrajOptConfig or None, default: IPOPT, 40 iterations (below)
+        After the steering, the *steered cost phase*: the straight coefficients
+        re-optimised for least torque with every turn of the schedule held
+        (:func:`~mpteleop.biped.trajopt.optimise_steered`), by default
+        ``TrajOptConfig(min_margin=0.015, solver="ipopt", cost_iter=40, step_bound=0.1,
+        restore_iter=15)``: 40 IPOPT iterations, every coefficient within 0.1 of the
+        margin optimum's, every CoP row ≥ 15 mm, then up to 15 SLSQP iterations of
+        restoration. None: not run (the gait is then the margin optimum). It needs a
+        steering schedule (``turn`` > 0).
     """
 
     straight: TrajOptConfig = field(default_factory=_straight_config)
@@ -159,11 +170,9 @@ class GaitRecipe:
     design: GaitDesign = field(default_factory=GaitDesign)
     dt: float = 0.005
     joints: int = DEFAULT_JOINTS
-    steered: TrajOptConfig | None = None
+    steered: TrajOptConfig | None = field(default_factory=_steered_config)
 
     def __post_init__(self) -> None:
-        if self.steered is not None and not self.turn > 0:
-            raise ValueError("steered needs a steering schedule to hold (turn > 0)")
         if not 0 <= self.turn < 0.6:
             raise ValueError(f"turn must be in [0, 0.6) rad per step, got {self.turn}")
         warm = self.warm_turns
@@ -175,6 +184,8 @@ class GaitRecipe:
             raise ValueError(
                 f"warm_turns must increase from > 0 to below turn = {self.turn}, got {warm}"
             )
+        if self.steered is not None and not self.turn > 0:
+            raise ValueError("steered needs a steering schedule to hold (turn > 0)")
         if not self.dt > 0:
             raise ValueError("dt must be > 0")
         check_joints(self.joints)
@@ -298,9 +309,10 @@ def optimise_gait(
     straight gait's coefficients are optimised on its simulated orbit
     (:func:`~mpteleop.biped.trajopt.optimise_straight`, ``recipe.straight``), then
     (``recipe.turn`` > 0 rad per step) the steering direction for a steady turn of
-    ``turn`` (:func:`~mpteleop.biped.trajopt.optimise_turning`, ``recipe.turning``).
-    Returns ``(gait, meta)``; the metadata holds :meth:`GaitRecipe.settings` and both
-    optimisations' numbers. ``start`` (a :class:`~mpteleop.biped.hzd.StepGait`) is the
+    ``turn`` (:func:`~mpteleop.biped.trajopt.optimise_turning`, ``recipe.turning``),
+    then (``recipe.steered``) the steered cost phase (:func:`optimise_steered_gait`).
+    Returns ``(gait, meta)``; the metadata holds :meth:`GaitRecipe.settings` and every
+    optimisation's numbers. ``start`` (a :class:`~mpteleop.biped.hzd.StepGait`) is the
     straight phase's first iterate instead of the design. ``straight_file``: where the
     optimised straight gait is kept between the two optimisations (if it exists, the
     straight optimisation is not run again; the caller keys its name by the settings).

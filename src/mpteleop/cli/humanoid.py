@@ -142,8 +142,10 @@ def _add_optimise_gait(sub) -> None:
         "constraints; largest CoP margin with SLSQP, then least torque squared per metre "
         "with SLSQP, kept if feasible, or with IPOPT and/or a restoration, the least-cost "
         "feasible candidate kept), then the steering direction for a steady turn "
-        "(SLSQP). The defaults make the gait the library uses (--package writes it "
-        "there). Cached.",
+        "(SLSQP), then the steered cost phase: the straight coefficients again, for least "
+        "torque squared with every turn of the steering schedule held (IPOPT). The "
+        "defaults make the gait the library uses (--package writes it there). Cached, "
+        "each stage under its settings.",
     )
     o.add_argument(
         "--turn",
@@ -215,10 +217,11 @@ def _add_optimise_gait(sub) -> None:
     o.add_argument(
         "--steered-cost-iterations",
         type=int_range(0),
-        default=0,
+        default=40,
         help="IPOPT iterations of the steered cost phase after the steering: the straight "
         "coefficients re-optimised for least torque squared with every turn of the "
-        "schedule held (0: none)",
+        "schedule held (40; 0: none, the gait is then the CoP-margin optimum; --turn 0: "
+        "none)",
     )
     o.add_argument(
         "--steered-min-margin",
