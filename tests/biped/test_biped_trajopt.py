@@ -433,10 +433,10 @@ def test_steered_cost_phase_holds_the_turns_of_the_schedule(monkeypatch, bm, opt
     """``optimise_steered`` on the shipped gait's straight walk and its 0.4 rad per step
     turn (a schedule of that turn alone, to keep it short), with a stand-in IPOPT that
     tries the start and a candidate whose speed coefficients are far off. The rows it
-    sees are the straight
-    step's (the third from the orbit) and ``turn_rows``' from there, each held to its
-    bound or, where the start violates it, to its start value: the start is feasible, the
-    far candidate breaks a row (or its simulation fails), so the result is the start."""
+    sees are the straight step's (the third from the orbit) and ``turn_rows``' from there,
+    each held to its bound or, where the start violates it, to its start value: the start
+    is feasible, the far candidate breaks a row (or its simulation fails), so the result
+    is the start."""
     import mpteleop.biped._ipopt as ipopt
     from mpteleop.biped.design import GaitDesign, design_gait
     from mpteleop.biped.optimise import orbit_of

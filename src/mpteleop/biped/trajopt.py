@@ -844,8 +844,9 @@ def optimise_steered(
             turn_costs.append(c / (2 * length))
         return cost / length, parts, turn_costs
 
+    x0 = np.zeros(_n_straight(gait))
     try:
-        cost0, parts0, turn_costs0 = simulate(np.zeros(_n_straight(gait)))
+        cost0, parts0, turn_costs0 = simulate(x0)
     except SIMULATION_ERRORS as exc:
         raise ValueError(f"the start gait's straight walk or a turn failed: {exc}") from None
     cop = _cop_mask([len(r) for r in parts0])
@@ -861,7 +862,6 @@ def optimise_steered(
             return None
         return cost, np.concatenate(parts) - shift
 
-    x0 = np.zeros(_n_straight(gait))
     with _Simulated(evaluate, cfg.fd_step, log, cop, workers) as sim:
         x, message = _cost_phase(sim, x0, cop, cfg.min_margin, cfg)
         n_evaluations = sim.n_evaluations

@@ -152,12 +152,12 @@ def gait_recipe(args):
     # --turn 0: no steering optimisation, so no continuation either
     warm = tuple(args.warm_turns) if args.turn > 0 else ()
     try:
-        steered = None  # --turn 0: no schedule to hold either
-        if args.steered_cost_iterations and args.turn > 0:
+        steered = None
+        if iterations := _steered_iterations(args):
             steered = TrajOptConfig(
                 min_margin=args.steered_min_margin,
                 solver="ipopt",
-                cost_iter=args.steered_cost_iterations,
+                cost_iter=iterations,
                 step_bound=args.steered_step_bound,
                 restore_iter=args.steered_restore_iterations,
             )
@@ -173,6 +173,11 @@ def gait_recipe(args):
         )
     except ValueError as exc:
         raise UsageError(f"optimise-gait: {exc}") from None
+
+
+def _steered_iterations(args) -> int:
+    """``--steered-cost-iterations``, or 0 with ``--turn 0`` (no schedule to hold)."""
+    return args.steered_cost_iterations if args.turn > 0 else 0
 
 
 def gait_command(args) -> str:
@@ -191,7 +196,7 @@ def gait_command(args) -> str:
         f"--dt {args.dt!r}",
         f"--joints {args.joints}",
     ]
-    steered = args.steered_cost_iterations if args.turn > 0 else 0
+    steered = _steered_iterations(args)
     words.append(f"--steered-cost-iterations {steered}")
     if steered:
         words += [
